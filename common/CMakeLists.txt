@@ -1,0 +1,26 @@
+# auvmap_common: the pure core every process shares (no DDS inside).
+add_library(auvmap_common
+  src/grid3.cpp
+  src/position_mass.cpp
+  src/field_map.cpp
+  src/face_velocities.cpp
+  src/flow_field.cpp
+)
+add_library(auvmap::common ALIAS auvmap_common)
+target_include_directories(auvmap_common PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(auvmap_common PUBLIC Eigen3::Eigen PRIVATE auvmap::warnings)
+target_compile_features(auvmap_common PUBLIC cxx_std_17)
+# Bit-identical results across machines: no fused multiply-add contraction.
+target_compile_options(auvmap_common PRIVATE -ffp-contract=off)
+
+if(AUVMAP_BUILD_TESTS)
+  auvmap_add_test(auvmap_common_test
+    SOURCES
+      test/grid3_test.cpp
+      test/position_mass_test.cpp
+      test/field_map_test.cpp
+      test/advection_test.cpp
+    LIBS auvmap::common)
+endif()
+
+auvmap_add_benchmark(field_map_benchmark SOURCES test/field_map_benchmark.cpp LIBS auvmap::common)

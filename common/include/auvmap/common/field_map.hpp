@@ -1,0 +1,160 @@
+#pragma once
+/// \file
+/// FieldMap: the grid Kalman filter of one ocean variable (PAPER.md eq. 1-5).
+///
+/// Per cell r the map holds an estimate Theta(r) and its variance B(r).
+/// Cells are treated as independent (a diagonal covariance), as in the paper.
+///
+/// Measurement update (eq. 4-5, with the corrected sign of eq. 5). A
+/// measurement z with noise variance R taken at an uncertain position eta
+/// updates every cell r with the probability P(eta = r) of PositionMass:
+///
+///     Theta(r) += P(r) * (z - Theta(r)) / (1 + R / B(r))
+///     B(r)     -= P(r) * B(r)^2 / (B(r) + R)
+///
+/// This is the expected posterior of the mixture "with probability P the
+/// sample was taken in r": each cell's innovation is z - Theta(r). It is not
+/// commutative when P < 1, so UpdateBatch applies measurements in the
+/// canonical order (t, origin, seq), and the map is the same whatever order
+/// they arrived in.
+///
+/// Prediction (eq. 1). The map is carried with the known flow in information
+/// form: the information I = 1/B and the information-weighted estimate
+/// y = Theta / B are transported as conserved tracers with a finite-volume,
+/// flux-form scheme (upwind-biased with the
+/// limiter of Koren, third order where smooth), sub-stepped to a Courant number <= max_courant), plus explicit
+/// diffusion at `diffusivity_m2_s`, then the process noise grows each
+/// variance by process_noise * dt (never above the prior variance).
+/// Why information form: knowledge moves with the water. In an
+/// incompressible flow with closed boundaries the scheme conserves total
+/// information to rounding, while interpolating B itself smears the few known
+/// cells into the many unknown ones (PAPER.md, Pitfalls). The approximation
+/// is optimistic at fronts: a cell that receives half of a known neighbour's
+/// information counts as half known, with that neighbour's estimate; the
+/// limiter keeps such fronts about two cells wide. Inflow through the grid's
+/// boundary brings the prior (unknown water). Where the sampled flow has a
+/// discrete divergence the scheme subtracts q * div so a uniform state stays
+/// uniform. The variance stays positive and finite by construction.
+///
+/// Thread safety: none; one map per thread.
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "auvmap/common/face_velocities.hpp"
+#include "auvmap/common/frames.hpp"
+#include "auvmap/common/grid3.hpp"
+#include "auvmap/common/position_mass.hpp"
+
+namespace auvmap {
+
+struct FieldMapConfig {
+  double prior_mean = 0.0;         ///< Theta of an unknown cell, field units
+  double prior_variance = 100.0;   ///< B of an unknown cell ("unknown" map), units^2
+  double process_noise = 0.0;      ///< variance growth per second, units^2/s
+  double diffusivity_m2_s = 0.0;   ///< diffusion of the carried map, m^2/s
+  double max_courant = 0.5;        ///< sub-step bound (sum over axes of |u| dt / h)
+  PositionMassOptions position_mass;
+
+  /// \throws InputError naming the field, value and rule.
+  void ValidateOrThrow(const std::string& prefix = "map") const;
+};
+
+/// One measurement with its uncertain position (the core type behind the
+/// `Measurement` message).
+struct PointMeasurement {
+  std::uint16_t origin = 0;
+  std::uint64_t seq = 0;
+  double t_s = 0.0;
+  Vector3 p_W = Vector3::Zero();        ///< estimated position, NED, m
+  Matrix3 p_cov = Matrix3::Identity();  ///< its covariance, m^2
+  double value = 0.0;                   ///< z, field units
+  double noise_variance = 1.0;          ///< R, units^2
+};
+
+enum class UpdateStatus { kApplied, kRejected };
+
+enum class RejectReason {
+  kNone,
+  kNotFinite,
+  kBadNoiseVariance,
+  kOutsideGrid,
+  kBadCovariance,
+  kNoMassInside,
+};
+
+const char* ToString(RejectReason r);
+
+/// What an update did, as data (the caller decides what to log).
+struct UpdateResult {
+  UpdateStatus status = UpdateStatus::kApplied;
+  RejectReason reason = RejectReason::kNone;
+  std::string message;          ///< empty when applied
+  std::size_t cells_touched = 0;
+  double predicted_value = 0.0;  ///< sum_r P(r) Theta(r) before the update
+  bool ok() const { return status == UpdateStatus::kApplied; }
+};
+
+/// What a prediction did.
+struct PredictResult {
+  int substeps = 0;
+  double courant = 0.0;  ///< per sub-step
+};
+
+class FieldMap {
+ public:
+  /// \throws InputError when the config is invalid.
+  FieldMap(const Grid3& grid, const FieldMapConfig& config);
+
+  const Grid3& grid() const { return grid_; }
+  const FieldMapConfig& config() const { return config_; }
+
+  double Estimate(std::size_t cell) const { return y_[cell] / info_[cell]; }
+  double Variance(std::size_t cell) const { return 1.0 / info_[cell]; }
+  double Information(std::size_t cell) const { return info_[cell]; }
+
+  /// Sets one cell (tests, initial conditions). \throws InputError when the
+  /// variance is not finite and > 0 or the estimate is not finite.
+  void SetCell(std::size_t cell, double estimate, double variance);
+
+  /// Applies one measurement (eq. 4-5). A measurement whose numbers are not
+  /// finite, whose noise variance is not > 0, whose position is outside the
+  /// grid or whose covariance is not symmetric positive definite is rejected
+  /// with a reason; the map is then unchanged.
+  UpdateResult Update(const PointMeasurement& m);
+
+  /// Applies measurements in the canonical order (t, origin, seq). Returns
+  /// one result per input, in the input's order.
+  std::vector<UpdateResult> UpdateBatch(const std::vector<PointMeasurement>& batch);
+
+  /// Carries the map over dt_s with the flow (eq. 1); see the file comment.
+  /// \pre faces.grid == grid(), dt_s >= 0 and finite.
+  PredictResult Predict(const FaceVelocities& faces, double dt_s);
+
+  /// Region information (eq. 12) as a metric: sum over cells of
+  /// min(1/B, 1/r_ref). Best attainable: size() / r_ref.
+  double RegionInformation(double r_ref) const;
+  double MeanVariance() const;
+
+  /// A 64-bit digest of the estimates and variances (FNV-1a over each value
+  /// rounded to 40 mantissa bits, in cell order): equal for maps built from
+  /// the same inputs on any machine, and robust to last-bit rounding.
+  std::uint64_t Checksum() const;
+
+ private:
+  void Transport(const FaceVelocities& faces, double dt_s);
+
+  Grid3 grid_;
+  FieldMapConfig config_;
+  std::vector<double> info_;  // I = 1/B
+  std::vector<double> y_;     // y = Theta / B
+  std::vector<double> info_next_;
+  std::vector<double> y_next_;
+  std::vector<double> plane_flux_;  // scratch for the transport
+  PositionMass mass_;
+  std::vector<CellMass> masses_;
+};
+
+}  // namespace auvmap

@@ -1,0 +1,201 @@
+#include "auvmap/common/field_map.hpp"
+
+#include <algorithm>
+#include <random>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "auvmap/common/demand.hpp"
+
+namespace auvmap {
+namespace {
+
+using ::testing::HasSubstr;
+
+const Grid3 kGrid({12, 10, 3}, Vector3(1.0, 1.0, 1.0), Vector3::Zero());
+
+FieldMapConfig Config(double prior_mean = 10.0, double prior_variance = 4.0) {
+  FieldMapConfig c;
+  c.prior_mean = prior_mean;
+  c.prior_variance = prior_variance;
+  return c;
+}
+
+PointMeasurement At(const Vector3& p, double value, double r, double pos_var, std::uint64_t seq = 1) {
+  PointMeasurement m;
+  m.origin = 1;
+  m.seq = seq;
+  m.p_W = p;
+  m.p_cov = Matrix3::Identity() * pos_var;
+  m.value = value;
+  m.noise_variance = r;
+  return m;
+}
+
+TEST(FieldMap, StartsAtThePrior) {
+  FieldMap map(kGrid, Config());
+  for (std::size_t c = 0; c < kGrid.size(); ++c) {
+    EXPECT_DOUBLE_EQ(map.Estimate(c), 10.0);
+    EXPECT_DOUBLE_EQ(map.Variance(c), 4.0);
+  }
+  EXPECT_DOUBLE_EQ(map.RegionInformation(0.01), static_cast<double>(kGrid.size()) / 4.0);
+}
+
+TEST(FieldMap, VarianceShrinksToScalarKalmanClosedForm) {
+  // n measurements at a cell centre with tiny position error: the scalar
+  // Kalman filter gives B = 1 / (1/B0 + n/R) and the posterior mean
+  // (theta0/B0 + sum z / R) * B.
+  const double b0 = 4.0, r = 0.25, theta0 = 10.0;
+  FieldMap map(kGrid, Config(theta0, b0));
+  const CellIndex cell{5, 4, 1};
+  const std::size_t n_cell = kGrid.Linear(cell);
+  std::mt19937 rng(42);
+  std::normal_distribution<double> noise(0.0, std::sqrt(r));
+  const double truth = 13.0;
+  double sum_z = 0.0;
+  for (int n = 1; n <= 400; ++n) {
+    const double z = truth + noise(rng);
+    sum_z += z;
+    const UpdateResult res = map.Update(At(kGrid.CellCenter(cell), z, r, 1e-10, static_cast<std::uint64_t>(n)));
+    ASSERT_TRUE(res.ok()) << res.message;
+    ASSERT_EQ(res.cells_touched, 1u);
+    const double b_expect = 1.0 / (1.0 / b0 + n / r);
+    EXPECT_NEAR(map.Variance(n_cell), b_expect, 1e-12 * b_expect);
+    EXPECT_NEAR(map.Estimate(n_cell), (theta0 / b0 + sum_z / r) * b_expect, 1e-9);
+  }
+  EXPECT_NEAR(map.Estimate(n_cell), truth, 4.0 * std::sqrt(r / 400));
+  // Other cells are untouched.
+  EXPECT_DOUBLE_EQ(map.Variance(kGrid.Linear(CellIndex{0, 0, 0})), b0);
+}
+
+TEST(FieldMap, WidePositionCovarianceSpreadsTheUpdateAndShrinksLess) {
+  const CellIndex cell{6, 5, 1};
+  const std::size_t n_cell = kGrid.Linear(cell);
+  FieldMap sharp(kGrid, Config()), wide(kGrid, Config());
+  const UpdateResult rs = sharp.Update(At(kGrid.CellCenter(cell), 12.0, 0.1, 0.01));
+  const UpdateResult rw = wide.Update(At(kGrid.CellCenter(cell), 12.0, 0.1, 2.0));
+  ASSERT_TRUE(rs.ok() && rw.ok());
+  EXPECT_GT(rw.cells_touched, 10 * rs.cells_touched);
+  EXPECT_GT(wide.Variance(n_cell), 2.0 * sharp.Variance(n_cell));
+  EXPECT_LT(std::abs(wide.Estimate(n_cell) - 12.0), std::abs(12.0 - 10.0));
+  EXPECT_GT(std::abs(wide.Estimate(n_cell) - 12.0), std::abs(sharp.Estimate(n_cell) - 12.0));
+  // The information added sums to less than 1/R: position doubt costs knowledge.
+  const double gained = wide.RegionInformation(1e-9) - static_cast<double>(kGrid.size()) / 4.0;
+  EXPECT_GT(gained, 0.0);
+  EXPECT_LT(gained, 1.0 / 0.1);
+}
+
+TEST(FieldMap, BatchIsIndependentOfArrivalOrder) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> ux(0.5, 11.5), uy(0.5, 9.5), uz(0.2, 2.8), val(8.0, 14.0);
+  std::vector<PointMeasurement> batch;
+  for (int n = 0; n < 300; ++n) {
+    PointMeasurement m = At(Vector3(ux(rng), uy(rng), uz(rng)), val(rng), 0.05, 0.6, static_cast<std::uint64_t>(n / 3));
+    m.origin = static_cast<std::uint16_t>(n % 3);
+    m.t_s = 5.0;
+    m.p_cov(0, 1) = m.p_cov(1, 0) = 0.2;
+    batch.push_back(m);
+  }
+  FieldMap a(kGrid, Config()), b(kGrid, Config()), c(kGrid, Config());
+  a.UpdateBatch(batch);
+  std::shuffle(batch.begin(), batch.end(), rng);
+  b.UpdateBatch(batch);
+  for (std::size_t n = 0; n < kGrid.size(); ++n) {
+    EXPECT_NEAR(a.Estimate(n), b.Estimate(n), 1e-12);
+    EXPECT_NEAR(a.Variance(n), b.Variance(n), 1e-12);
+  }
+  EXPECT_EQ(a.Checksum(), b.Checksum());
+  // Applied one by one in arrival order, the P-weighted update is not
+  // commutative: this is why the batch has a canonical order.
+  for (const auto& m : batch) c.Update(m);
+  EXPECT_NE(a.Checksum(), c.Checksum());
+}
+
+TEST(FieldMap, RejectsBadMeasurementsAndLeavesTheMapUnchanged) {
+  FieldMap map(kGrid, Config());
+  map.Update(At(Vector3(3, 3, 1), 11.0, 0.1, 0.5));
+  const std::uint64_t before = map.Checksum();
+  struct Case {
+    PointMeasurement m;
+    RejectReason reason;
+    const char* text;
+  };
+  PointMeasurement nan_value = At(Vector3(3, 3, 1), std::nan(""), 0.1, 0.5);
+  PointMeasurement bad_r = At(Vector3(3, 3, 1), 11.0, -1.0, 0.5);
+  PointMeasurement zero_r = At(Vector3(3, 3, 1), 11.0, 0.0, 0.5);
+  PointMeasurement outside = At(Vector3(3, 30, 1), 11.0, 0.1, 0.5);
+  PointMeasurement nan_pos = At(Vector3(3, std::nan(""), 1), 11.0, 0.1, 0.5);
+  PointMeasurement bad_cov = At(Vector3(3, 3, 1), 11.0, 0.1, 0.5);
+  bad_cov.p_cov(2, 2) = -1.0;
+  const Case cases[] = {
+      {nan_value, RejectReason::kNotFinite, "value = nan, t_s = 0: must be finite"},
+      {bad_r, RejectReason::kBadNoiseVariance, "noise_variance = -1: must be finite and > 0"},
+      {zero_r, RejectReason::kBadNoiseVariance, "noise_variance = 0: must be finite and > 0"},
+      {outside, RejectReason::kOutsideGrid, "must lie inside the grid"},
+      {nan_pos, RejectReason::kNotFinite, "not finite"},
+      {bad_cov, RejectReason::kBadCovariance, "p_cov: must be symmetric positive definite"},
+  };
+  for (const Case& c : cases) {
+    const UpdateResult r = map.Update(c.m);
+    EXPECT_FALSE(r.ok());
+    EXPECT_EQ(r.reason, c.reason);
+    EXPECT_THAT(r.message, HasSubstr(c.text));
+    EXPECT_EQ(map.Checksum(), before);
+  }
+}
+
+TEST(FieldMap, VarianceStaysPositiveOverManySeededTrials) {
+  for (unsigned seed = 0; seed < 20; ++seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> ux(0.0, 12.0), uy(0.0, 10.0), uz(0.0, 3.0), lr(-8.0, 1.0), lp(-6.0, 1.5);
+    FieldMap map(kGrid, Config());
+    for (int n = 0; n < 200; ++n) {
+      const double r = std::pow(10.0, lr(rng));
+      map.Update(At(Vector3(ux(rng), uy(rng), uz(rng)), 10.0 + lr(rng), r, std::pow(10.0, lp(rng))));
+    }
+    for (std::size_t c = 0; c < kGrid.size(); ++c) {
+      ASSERT_GT(map.Variance(c), 0.0);
+      ASSERT_LE(map.Variance(c), 4.0);
+      ASSERT_TRUE(std::isfinite(map.Estimate(c)));
+    }
+  }
+}
+
+TEST(FieldMap, ChecksumIsDeterministicAndSensitive) {
+  FieldMap a(kGrid, Config()), b(kGrid, Config());
+  EXPECT_EQ(a.Checksum(), b.Checksum());
+  a.Update(At(Vector3(3, 3, 1), 11.0, 0.1, 0.5));
+  EXPECT_NE(a.Checksum(), b.Checksum());
+  b.Update(At(Vector3(3, 3, 1), 11.0, 0.1, 0.5));
+  EXPECT_EQ(a.Checksum(), b.Checksum());
+}
+
+TEST(FieldMapConfig, EveryRuleNamesFieldValueAndRule) {
+  auto message = [](FieldMapConfig c) {
+    try {
+      c.ValidateOrThrow();
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  FieldMapConfig c;
+  c.prior_variance = 0;
+  EXPECT_EQ(message(c), "map.prior_variance = 0: must be finite and > 0");
+  c = {};
+  c.prior_mean = std::nan("");
+  EXPECT_EQ(message(c), "map.prior_mean = nan: must be finite");
+  c = {};
+  c.process_noise = -1;
+  EXPECT_EQ(message(c), "map.process_noise = -1: must be finite and >= 0");
+  c = {};
+  c.diffusivity_m2_s = -0.5;
+  EXPECT_EQ(message(c), "map.diffusivity_m2_s = -0.5: must be finite and >= 0");
+  c = {};
+  c.max_courant = 2;
+  EXPECT_EQ(message(c), "map.max_courant = 2: must be in (0, 1]");
+}
+
+}  // namespace
+}  // namespace auvmap

@@ -1,0 +1,1 @@
+auvmap_idl_library(auvmap_idl auvmap.idl)
