@@ -34,14 +34,15 @@ class CellularVortex final : public StreamFunctionFlow2D {
 };
 
 TEST(Advection, SolidBodyRotationReturnsTheBlobAfterOnePeriod) {
-  const Grid3 g({80, 80, 1}, Vector3(1, 1, 1), Vector3::Zero());
+  // Large enough that the blob's tails never reach the open edges.
+  const Grid3 g({100, 100, 1}, Vector3(1, 1, 1), Vector3::Zero());
   const double period = 240.0;
-  const SolidBodyRotation flow(40.0, 40.0, 2.0 * kPi / period);
+  const SolidBodyRotation flow(50.0, 50.0, 2.0 * kPi / period);
   FieldMapConfig cfg;
   cfg.prior_mean = 0.0;
   cfg.prior_variance = 1.0;
   FieldMap map(g, cfg);
-  const Vector3 c0(40.0 + 15.0, 40.0, 0.5);
+  const Vector3 c0(50.0 + 15.0, 50.0, 0.5);
   const double sigma = 4.0;
   std::vector<double> initial(g.size());
   for (std::size_t n = 0; n < g.size(); ++n) {

@@ -21,9 +21,9 @@
 /// Prediction (eq. 1). The map is carried with the known flow in information
 /// form: the information I = 1/B and the information-weighted estimate
 /// y = Theta / B are transported as conserved tracers with a finite-volume,
-/// flux-form scheme (upwind-biased with the
-/// limiter of Koren, third order where smooth), sub-stepped to a Courant number <= max_courant), plus explicit
-/// diffusion at `diffusivity_m2_s`, then the process noise grows each
+/// flux-form scheme (upwind-biased, with Koren's limiter: third order where
+/// the field is smooth, monotone at fronts), sub-stepped to a Courant number
+/// <= max_courant, plus explicit diffusion at `diffusivity_m2_s`, then the process noise grows each
 /// variance by process_noise * dt (never above the prior variance).
 /// Why information form: knowledge moves with the water. In an
 /// incompressible flow with closed boundaries the scheme conserves total
