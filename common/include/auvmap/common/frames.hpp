@@ -14,6 +14,7 @@
 /// - Time: seconds of simulated mission time since mission start.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace auvmap {
 using Vector3 = Eigen::Vector3d;

@@ -1,0 +1,221 @@
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <random>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "auvmap/common/channel_flow.hpp"
+#include "auvmap/common/demand.hpp"
+#include "auvmap/common/lid_driven_cavity.hpp"
+#include "auvmap/common/netcdf_flow.hpp"
+
+namespace auvmap {
+namespace {
+
+using ::testing::HasSubstr;
+
+// Ghia, Ghia and Shin (1982), J. Comput. Phys. 48, 387-411, Re = 100:
+// Table I, u along the vertical centreline, and Table II, v along the
+// horizontal centreline, both in units of the lid speed.
+struct GhiaPoint {
+  double coord, value;
+};
+const GhiaPoint kGhiaU[] = {{1.0000, 1.00000},  {0.9766, 0.84123},  {0.9688, 0.78871},  {0.9609, 0.73722},
+                            {0.9531, 0.68717},  {0.8516, 0.23151},  {0.7344, 0.00332},  {0.6172, -0.13641},
+                            {0.5000, -0.20581}, {0.4531, -0.21090}, {0.2813, -0.15662}, {0.1719, -0.10150},
+                            {0.1016, -0.06434}, {0.0703, -0.04775}, {0.0625, -0.04192}, {0.0547, -0.03717},
+                            {0.0000, 0.00000}};
+const GhiaPoint kGhiaV[] = {{1.0000, 0.00000},  {0.9688, -0.05906}, {0.9609, -0.07391}, {0.9531, -0.08864},
+                            {0.9453, -0.10313}, {0.9063, -0.16914}, {0.8594, -0.22445}, {0.8047, -0.24533},
+                            {0.5000, 0.05454},  {0.2344, 0.17527},  {0.2266, 0.17507},  {0.1563, 0.16077},
+                            {0.0938, 0.12317},  {0.0781, 0.10890},  {0.0703, 0.10091},  {0.0625, 0.09233},
+                            {0.0000, 0.00000}};
+
+TEST(LidDrivenCavity, MatchesGhiaCentrelinesAtRe100) {
+  LidDrivenCavityConfig cfg;
+  cfg.reynolds = 100.0;
+  const LidDrivenCavity flow(cfg);
+  double worst = 0.0;
+  for (const auto& g : kGhiaU) worst = std::max(worst, std::abs(flow.NonDimensionalVelocity(0.5, g.coord).first - g.value));
+  for (const auto& g : kGhiaV) worst = std::max(worst, std::abs(flow.NonDimensionalVelocity(g.coord, 0.5).second - g.value));
+  // The bound is 0.02 of the lid speed; 65 nodes give about 0.005.
+  EXPECT_LT(worst, 0.02);
+  RecordProperty("worst_ghia_error", std::to_string(worst));
+  std::printf("worst deviation from Ghia et al. at Re 100: %.4f of the lid speed\n", worst);
+}
+
+TEST(LidDrivenCavity, WorldPlacementLidIsTheNorthEdgeMovingEast) {
+  LidDrivenCavityConfig cfg;
+  cfg.side_m = 40.0;
+  cfg.lid_speed_m_s = 1.0;
+  const LidDrivenCavity flow(cfg);
+  const Vector3 near_lid = flow.Velocity(Vector3(39.5, 20.0, 5.0), 0.0);
+  EXPECT_GT(near_lid[1], 0.5);
+  EXPECT_NEAR(near_lid[0], 0.0, 0.05);
+  EXPECT_EQ(near_lid[2], 0.0);
+  // Return flow at mid-depth of the cavity runs west.
+  EXPECT_LT(flow.Velocity(Vector3(20.0, 20.0, 0.0), 0.0)[1], -0.1);
+  // Exactly divergence-free on any map grid.
+  const Grid3 g({40, 40, 2}, Vector3(1, 1, 1), Vector3::Zero());
+  const FaceVelocities f = flow.OnFaces(g, 0.0);
+  EXPECT_LT(f.RelativeMaxDivergence(), 1e-12);
+  // Mean speed of the paper's vortex case is about 0.3 m/s... of the order.
+  double mean = 0.0;
+  for (std::size_t n = 0; n < g.size(); ++n) mean += flow.Velocity(g.CellCenter(n), 0.0).norm();
+  mean /= static_cast<double>(g.size());
+  EXPECT_GT(mean, 0.1);
+  EXPECT_LT(mean, 0.4);
+}
+
+TEST(LidDrivenCavity, ConfigRulesNameFieldValueAndRule) {
+  LidDrivenCavityConfig c;
+  c.reynolds = 400;
+  c.solver_nodes = 65;
+  try {
+    c.ValidateOrThrow();
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "flow.solver_nodes = 65: must be >= reynolds / 2 + 1 = 201 (cell Reynolds number <= 2)");
+  }
+  c = {};
+  c.lid_speed_m_s = -1;
+  EXPECT_THROW(c.ValidateOrThrow(), InputError);
+}
+
+TEST(ChannelFlow, IsDivergenceFreeAndHasTheMeanAndIntensity) {
+  ChannelFlowConfig cfg;
+  cfg.box_size_m = Vector3(84, 128, 32);
+  const ChannelFlow flow(cfg);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> ux(0, 84), uy(0, 128), uz(0, 32);
+  // Analytic field: a central difference with a tiny step sees no divergence.
+  const double h = 1e-4;
+  double mean_u = 0.0, var_v = 0.0, worst = 0.0, grad_scale = 0.0;
+  const int kPoints = 2000;
+  for (int n = 0; n < kPoints; ++n) {
+    const Vector3 p(ux(rng), uy(rng), uz(rng));
+    double div = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      Vector3 e = Vector3::Zero();
+      e[a] = h;
+      const double d = (flow.Velocity(p + e, 0.0)[a] - flow.Velocity(p - e, 0.0)[a]) / (2 * h);
+      div += d;
+      grad_scale = std::max(grad_scale, std::abs(d));
+    }
+    worst = std::max(worst, std::abs(div));
+    const Vector3 u = flow.Velocity(p, 0.0);
+    mean_u += u[0];
+    var_v += u[1] * u[1];
+  }
+  EXPECT_LT(worst, 1e-6 * grad_scale);
+  EXPECT_NEAR(mean_u / kPoints, 0.5, 0.03);
+  EXPECT_GT(std::sqrt(var_v / kPoints), 0.02);
+  EXPECT_LT(std::sqrt(var_v / kPoints), 0.12);
+  // Discrete divergence of the field sampled on the map grid: second order.
+  const Grid3 g({42, 64, 16}, Vector3(2, 2, 2), Vector3::Zero());
+  const FaceVelocities f = flow.OnFaces(g, 0.0);
+  EXPECT_LT(f.RelativeMaxDivergence(), 0.05);
+  // No water crosses the side walls, the surface or the bottom.
+  EXPECT_NEAR(flow.Velocity(Vector3(40, 0, 10), 0.0)[1], 0.0, 1e-12);
+  EXPECT_NEAR(flow.Velocity(Vector3(40, 60, 32), 0.0)[2], 0.0, 1e-12);
+}
+
+TEST(ChannelFlow, SeedMakesItRepeatableAndTimeVaryingMoves) {
+  ChannelFlowConfig cfg;
+  const ChannelFlow a(cfg), b(cfg);
+  cfg.seed = 2;
+  const ChannelFlow c(cfg);
+  const Vector3 p(30, 50, 12);
+  EXPECT_EQ(a.Velocity(p, 0), b.Velocity(p, 0));
+  EXPECT_NE(a.Velocity(p, 0), c.Velocity(p, 0));
+  EXPECT_EQ(a.Velocity(p, 0), a.Velocity(p, 100));
+  cfg.time_varying = true;
+  const ChannelFlow d(cfg);
+  EXPECT_FALSE(d.IsTimeInvariant());
+  EXPECT_NE(d.Velocity(p, 0), d.Velocity(p, 10));
+}
+
+// NetCDF: each test writes its own small file from CDL text with ncgen.
+class NetcdfFlowTest : public ::testing::Test {
+ protected:
+  std::string Make(const std::string& name, const std::string& cdl) {
+    const std::string dir = ::testing::TempDir();
+    const std::string cdl_path = dir + "/" + name + ".cdl", nc_path = dir + "/" + name + ".nc";
+    std::ofstream(cdl_path) << cdl;
+    const std::string cmd = "ncgen -o '" + nc_path + "' '" + cdl_path + "'";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    return nc_path;
+  }
+  static std::string Cdl(const std::string& u_attrs, const std::string& u_data, const std::string& extra_var = "",
+                         const std::string& depth_attrs = "depth:positive = \"down\" ;",
+                         const std::string& x_data = "0, 10, 20") {
+    return "netcdf flow {\n dimensions: x = 3 ; y = 2 ; depth = 2 ;\n variables:\n"
+           "  double x(x) ; x:units = \"m\" ;\n  double y(y) ; y:units = \"m\" ;\n  double depth(depth) ; " +
+           depth_attrs +
+           "\n  double u(depth, y, x) ; " + u_attrs +
+           "\n  double v(depth, y, x) ; v:standard_name = \"northward_sea_water_velocity\" ;\n" + extra_var +
+           " data:\n  x = " + x_data + " ;\n  y = 0, 5 ;\n  depth = 0, 4 ;\n  u = " + u_data +
+           " ;\n  v = 0, 0, 0, 1, 1, 1, 0, 0, 0, 1, 1, 1 ;\n}\n";
+  }
+};
+
+TEST_F(NetcdfFlowTest, LoadsAndInterpolatesInNed) {
+  const std::string path = Make(
+      "good", Cdl("u:standard_name = \"eastward_sea_water_velocity\" ;", "0, 0.1, 0.2, 0, 0.1, 0.2, 0, 0.1, 0.2, 0, 0.1, 0.2",
+                  "  double w(depth, y, x) ; w:standard_name = \"upward_sea_water_velocity\" ;\n") +
+                  "");
+  // The CDL above has no data for w: ncgen fills it, which must be refused.
+  EXPECT_THROW(LoadNetcdfFlow(path), InputError);
+  const std::string ok = Make("ok", Cdl("u:standard_name = \"eastward_sea_water_velocity\" ;",
+                                        "0, 0.1, 0.2, 0, 0.1, 0.2, 0, 0.1, 0.2, 0, 0.1, 0.2"));
+  const auto flow = LoadNetcdfFlow(ok);
+  // p_W = (north = y, east = x, down = depth).
+  const Vector3 u = flow->Velocity(Vector3(2.5, 5.0, 2.0), 0.0);
+  EXPECT_NEAR(u[1], 0.05, 1e-12);  // eastward, halfway between x = 0 and 10
+  EXPECT_NEAR(u[0], 0.5, 1e-12);   // northward, halfway between y = 0 and 5
+  EXPECT_NEAR(u[2], 0.0, 1e-12);   // no upward variable: zero
+  EXPECT_TRUE(flow->IsTimeInvariant());
+  // Held at the edge outside the grid.
+  EXPECT_NEAR(flow->Velocity(Vector3(100, 100, 100), 0.0)[1], 0.2, 1e-12);
+}
+
+TEST_F(NetcdfFlowTest, BadFilesGetClearErrors) {
+  auto message = [](const std::string& path) {
+    try {
+      LoadNetcdfFlow(path);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_THAT(message(Make("missing", Cdl("u:long_name = \"east\" ;", "0,0,0,0,0,0,0,0,0,0,0,0"))),
+              HasSubstr("no variable with standard_name 'eastward_sea_water_velocity'"));
+  EXPECT_THAT(message(Make("nan", Cdl("u:standard_name = \"eastward_sea_water_velocity\" ;", "0,0,0,0,NaN,0,0,0,0,0,0,0"))),
+              HasSubstr("variable 'u' has a non-finite value at [0, 1, 1]"));
+  EXPECT_THAT(message(Make("uneven", Cdl("u:standard_name = \"eastward_sea_water_velocity\" ;", "0,0,0,0,0,0,0,0,0,0,0,0", "",
+                                         "depth:positive = \"down\" ;", "0, 10, 25"))),
+              HasSubstr("coordinate 'x' must be evenly spaced"));
+  const std::string wrong_dims =
+      "netcdf flow {\n dimensions: x = 3 ; y = 2 ;\n variables:\n double x(x) ; double y(y) ;\n"
+      "  double u(y, x) ; u:standard_name = \"eastward_sea_water_velocity\" ;\n"
+      "  double v(y, x) ; v:standard_name = \"northward_sea_water_velocity\" ;\n"
+      " data:\n x = 0, 1, 2 ; y = 0, 1 ; u = 0,0,0,0,0,0 ; v = 0,0,0,0,0,0 ;\n}\n";
+  EXPECT_THAT(message(Make("dims", wrong_dims)), HasSubstr("has 2 dimensions: must be (z, y, x) or (time, z, y, x)"));
+  EXPECT_THAT(message(::testing::TempDir() + "/does-not-exist.nc"), HasSubstr("cannot open"));
+}
+
+TEST_F(NetcdfFlowTest, HeightAxisIsTurnedIntoDepth) {
+  const std::string path = Make("up", Cdl("u:standard_name = \"eastward_sea_water_velocity\" ;",
+                                          "1, 1, 1, 1, 1, 1, 3, 3, 3, 3, 3, 3", "", "depth:positive = \"up\" ;"));
+  // Heights 0 and 4 m become depths -4 and 0: the second level (u = 3) is the
+  // shallower one, at depth -4.
+  const auto flow = LoadNetcdfFlow(path);
+  EXPECT_NEAR(flow->Velocity(Vector3(0, 0, -4.0), 0.0)[1], 3.0, 1e-12);
+  EXPECT_NEAR(flow->Velocity(Vector3(0, 0, 0.0), 0.0)[1], 1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace auvmap
