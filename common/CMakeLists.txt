@@ -8,10 +8,11 @@ add_library(auvmap_common
   src/lid_driven_cavity.cpp
   src/channel_flow.cpp
   src/netcdf_flow.cpp
+  src/scenario.cpp
 )
 add_library(auvmap::common ALIAS auvmap_common)
 target_include_directories(auvmap_common PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(auvmap_common PUBLIC Eigen3::Eigen PRIVATE netCDF::netcdf auvmap::warnings)
+target_link_libraries(auvmap_common PUBLIC Eigen3::Eigen PRIVATE netCDF::netcdf yaml-cpp auvmap::warnings)
 target_compile_features(auvmap_common PUBLIC cxx_std_17)
 # Bit-identical results across machines: no fused multiply-add contraction.
 target_compile_options(auvmap_common PRIVATE -ffp-contract=off)
@@ -25,6 +26,7 @@ if(AUVMAP_BUILD_TESTS)
       test/advection_test.cpp
       test/flow_test.cpp
       test/knowledge_transport_test.cpp
+      test/scenario_test.cpp
     LIBS auvmap::common)
 endif()
 

@@ -1,0 +1,134 @@
+#pragma once
+/// \file
+/// Scenario: everything one mission needs, read from a YAML file.
+///
+/// Loading is strict: an unknown key, a value of the wrong type or a value
+/// that breaks a rule throws InputError with the field's full path, the value
+/// and the rule, e.g.
+/// `vehicles[2].sensor.noise_variance = -1: must be > 0`.
+/// Programs exit with status 2 on such an error before doing anything else.
+/// Every member has a default; the shipped files in scenarios/ say why each
+/// value is what it is.
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "auvmap/common/channel_flow.hpp"
+#include "auvmap/common/field_map.hpp"
+#include "auvmap/common/flow_field.hpp"
+#include "auvmap/common/frames.hpp"
+#include "auvmap/common/grid3.hpp"
+#include "auvmap/common/lid_driven_cavity.hpp"
+
+namespace auvmap {
+
+struct GridConfig {
+  std::array<int, 3> cells{40, 40, 2};  ///< north, east, down
+  Vector3 spacing_m{1.0, 1.0, 1.0};
+  Vector3 origin_m{0.0, 0.0, 0.0};      ///< NED of the grid's low corner
+  Grid3 ToGrid() const { return Grid3(cells, spacing_m, origin_m); }
+};
+
+struct FlowConfig {
+  std::string kind = "lid_driven_cavity";  ///< uniform | lid_driven_cavity | channel | netcdf
+  Vector3 velocity_m_s = Vector3::Zero();  ///< uniform
+  LidDrivenCavityConfig cavity;            ///< lid_driven_cavity
+  ChannelFlowConfig channel;               ///< channel
+  std::string file;                        ///< netcdf, relative to the scenario file
+};
+
+/// A Gaussian bump of the initial true field.
+struct Blob {
+  Vector3 center_m = Vector3::Zero();
+  Vector3 sigma_m{5.0, 5.0, 5.0};
+  double amplitude = 1.0;
+};
+
+/// The initial true field: background + gradient . (p - grid origin) + blobs.
+struct TrueFieldConfig {
+  std::string units = "degC";
+  double background = 10.0;
+  Vector3 gradient_per_m = Vector3::Zero();
+  std::vector<Blob> blobs;
+  double Evaluate(const Vector3& p_W, const Vector3& origin_W) const;
+};
+
+struct SensorConfig {
+  double noise_variance = 0.01;  ///< R, units^2
+  double rate_hz = 1.0;
+};
+
+/// Dead-reckoning (DVL/INS class) error and fixes.
+struct NavigationConfig {
+  double initial_sigma_m = 0.5;          ///< horizontal, at launch
+  double drift_fraction = 0.005;         ///< horizontal sigma growth per metre travelled
+  double random_walk_m2_per_s = 0.001;   ///< horizontal variance growth per second
+  double depth_sigma_m = 0.1;            ///< pressure-sensor depth error
+  double gnss_sigma_m = 3.0;             ///< fix accuracy at the surface
+  double acoustic_fix_interval_s = 0.0;  ///< 0: no USBL/LBL fixes
+  double acoustic_sigma_m = 2.0;
+};
+
+struct VehicleConfig {
+  int id = 1;
+  std::string model = "remus100";  ///< vehicles/<model>.yaml
+  Vector3 start_m = Vector3::Zero();
+  double heading_deg = 0.0;
+  double start_delay_s = 0.0;
+  SensorConfig sensor;
+  NavigationConfig navigation;
+};
+
+struct PlannerConfig {
+  std::string kind = "nmpc";  ///< nmpc | lawnmower
+  int horizon_steps = 15;     ///< Hp
+  double sample_time_s = 1.0; ///< Ts
+  double alpha_info = 1.0;
+  double alpha_coll = 10.0;
+  double rho = 100.0;         ///< weight of the soft constraints' slack
+  double safety_distance_m = 4.0;
+  double lane_spacing_m = 4.0;  ///< lawnmower
+};
+
+struct CommsConfig {
+  bool enabled = false;
+  double range_m = 2000.0;
+  double loss_at_range = 0.5;     ///< packet loss share at range_m, growing with distance
+  double bandwidth_bytes_s = 0.0; ///< per vehicle; 0: unlimited
+};
+
+struct Scenario {
+  std::string name = "unnamed";
+  std::string description;
+  std::uint64_t seed = 1;
+  double duration_s = 300.0;
+  double time_step_s = 1.0;
+  GridConfig grid;
+  FieldMapConfig map;
+  FlowConfig flow;
+  TrueFieldConfig field;
+  SensorConfig sensor;          ///< defaults for every vehicle
+  NavigationConfig navigation;  ///< defaults for every vehicle
+  std::vector<VehicleConfig> vehicles;
+  PlannerConfig planner;
+  CommsConfig comms;
+  std::string source_dir = ".";  ///< directory of the file, for relative paths
+
+  /// Checks every rule that spans sections. \throws InputError.
+  void ValidateOrThrow() const;
+};
+
+/// Parses YAML text. \throws InputError (with `origin` in the message).
+Scenario ParseScenario(const std::string& yaml_text, const std::string& origin = "scenario");
+/// Reads and parses a file. \throws InputError.
+Scenario LoadScenario(const std::string& path);
+
+/// Builds the scenario's flow (solving the cavity or reading the NetCDF
+/// file). \throws InputError.
+std::unique_ptr<FlowField> MakeFlow(const Scenario& s);
+
+}  // namespace auvmap

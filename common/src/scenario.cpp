@@ -1,0 +1,377 @@
+#include "auvmap/common/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "auvmap/common/demand.hpp"
+#include "auvmap/common/netcdf_flow.hpp"
+
+namespace auvmap {
+namespace {
+
+std::string Num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+std::string Vec(const Vector3& v) { return "[" + Num(v[0]) + ", " + Num(v[1]) + ", " + Num(v[2]) + "]"; }
+
+[[noreturn]] void Fail(const std::string& path, const std::string& value, const std::string& rule) {
+  throw InputError(path + " = " + value + ": " + rule);
+}
+
+void Require(bool ok, const std::string& path, double value, const std::string& rule) {
+  if (!ok) Fail(path, Num(value), rule);
+}
+
+// A YAML mapping read strictly: every key read is recorded; Done() turns
+// any other key into an error that lists the known ones.
+class Section {
+ public:
+  Section(YAML::Node node, std::string path) : node_(std::move(node)), path_(std::move(path)) {
+    if (node_ && !node_.IsNull() && !node_.IsMap()) throw InputError(Label() + ": must be a mapping");
+  }
+  std::string P(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  bool Has(const std::string& key) {
+    known_.insert(key);
+    return node_ && node_.IsMap() && node_[key] && !node_[key].IsNull();
+  }
+  double Number(const std::string& key, double def) {
+    if (!Has(key)) return def;
+    return ParseNumber(node_[key], P(key));
+  }
+  int Integer(const std::string& key, int def) {
+    if (!Has(key)) return def;
+    const double v = ParseNumber(node_[key], P(key));
+    if (v != std::floor(v) || std::abs(v) > 2e9) Fail(P(key), Num(v), "must be an integer");
+    return static_cast<int>(v);
+  }
+  std::uint64_t Unsigned(const std::string& key, std::uint64_t def) {
+    if (!Has(key)) return def;
+    const YAML::Node n = node_[key];
+    try {
+      const std::string text = n.as<std::string>();
+      if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) throw YAML::Exception({}, "");
+      return n.as<std::uint64_t>();
+    } catch (const YAML::Exception&) {
+      Fail(P(key), Text(n), "must be a non-negative integer");
+    }
+  }
+  bool Boolean(const std::string& key, bool def) {
+    if (!Has(key)) return def;
+    try {
+      return node_[key].as<bool>();
+    } catch (const YAML::Exception&) {
+      Fail(P(key), Text(node_[key]), "must be true or false");
+    }
+  }
+  std::string String(const std::string& key, const std::string& def) {
+    if (!Has(key)) return def;
+    if (!node_[key].IsScalar()) Fail(P(key), Text(node_[key]), "must be a string");
+    return node_[key].as<std::string>();
+  }
+  Vector3 Vec3(const std::string& key, const Vector3& def) {
+    if (!Has(key)) return def;
+    const YAML::Node n = node_[key];
+    if (!n.IsSequence() || n.size() != 3) Fail(P(key), Text(n), "must be a list of 3 numbers");
+    Vector3 v;
+    for (std::size_t i = 0; i < 3; ++i) v[static_cast<int>(i)] = ParseNumber(n[i], P(key) + "[" + std::to_string(i) + "]");
+    return v;
+  }
+  Section Sub(const std::string& key) {
+    known_.insert(key);
+    return Section(node_ && node_.IsMap() ? node_[key] : YAML::Node(), P(key));
+  }
+  std::vector<YAML::Node> List(const std::string& key) {
+    std::vector<YAML::Node> out;
+    if (!Has(key)) return out;
+    if (!node_[key].IsSequence()) Fail(P(key), Text(node_[key]), "must be a list");
+    for (const auto& n : node_[key]) out.push_back(n);
+    return out;
+  }
+  void Done() const {
+    if (!node_ || !node_.IsMap()) return;
+    for (const auto& kv : node_) {
+      const std::string key = kv.first.as<std::string>();
+      if (known_.count(key)) continue;
+      std::string list;
+      for (const auto& k : known_) list += (list.empty() ? "" : ", ") + k;
+      throw InputError(P(key) + ": unknown key (known here: " + list + ")");
+    }
+  }
+
+  static std::string Text(const YAML::Node& n) {
+    if (n.IsScalar()) return n.Scalar();
+    YAML::Emitter e;
+    e << YAML::Flow << n;
+    return e.c_str();
+  }
+
+ private:
+  std::string Label() const { return path_.empty() ? "scenario" : path_; }
+  static double ParseNumber(const YAML::Node& n, const std::string& path) {
+    if (!n.IsScalar()) Fail(path, Text(n), "must be a number");
+    const std::string& s = n.Scalar();
+    // yaml-cpp reads ".nan" and ".inf"; only finite plain numbers pass.
+    double v = 0.0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      Fail(path, s, "must be a number");
+    }
+    if (!std::isfinite(v)) Fail(path, s, "must be a finite number");
+    return v;
+  }
+
+  YAML::Node node_;
+  std::string path_;
+  std::set<std::string> known_;
+};
+
+void ReadSensor(Section s, SensorConfig& c) {
+  c.noise_variance = s.Number("noise_variance", c.noise_variance);
+  Require(c.noise_variance > 0.0, s.P("noise_variance"), c.noise_variance, "must be > 0");
+  c.rate_hz = s.Number("rate_hz", c.rate_hz);
+  Require(c.rate_hz > 0.0 && c.rate_hz <= 100.0, s.P("rate_hz"), c.rate_hz, "must be in (0, 100]");
+  s.Done();
+}
+
+void ReadNavigation(Section s, NavigationConfig& c) {
+  auto non_negative = [&](const char* key, double& v) {
+    v = s.Number(key, v);
+    Require(v >= 0.0, s.P(key), v, "must be >= 0");
+  };
+  non_negative("initial_sigma_m", c.initial_sigma_m);
+  non_negative("drift_fraction", c.drift_fraction);
+  Require(c.drift_fraction <= 0.2, s.P("drift_fraction"), c.drift_fraction, "must be <= 0.2 (20% of distance)");
+  non_negative("random_walk_m2_per_s", c.random_walk_m2_per_s);
+  c.depth_sigma_m = s.Number("depth_sigma_m", c.depth_sigma_m);
+  Require(c.depth_sigma_m > 0.0, s.P("depth_sigma_m"), c.depth_sigma_m, "must be > 0");
+  c.gnss_sigma_m = s.Number("gnss_sigma_m", c.gnss_sigma_m);
+  Require(c.gnss_sigma_m > 0.0, s.P("gnss_sigma_m"), c.gnss_sigma_m, "must be > 0");
+  non_negative("acoustic_fix_interval_s", c.acoustic_fix_interval_s);
+  c.acoustic_sigma_m = s.Number("acoustic_sigma_m", c.acoustic_sigma_m);
+  Require(c.acoustic_sigma_m > 0.0, s.P("acoustic_sigma_m"), c.acoustic_sigma_m, "must be > 0");
+  s.Done();
+}
+
+void ReadGrid(Section s, GridConfig& g) {
+  const std::string names[3] = {"north", "east", "down"};
+  if (s.Has("cells")) {
+    const Vector3 v = s.Vec3("cells", Vector3::Zero());
+    for (int a = 0; a < 3; ++a) {
+      const std::string p = s.P("cells") + "[" + std::to_string(a) + "] (" + names[a] + ")";
+      Require(v[a] == std::floor(v[a]), p, v[a], "must be an integer");
+      Require(v[a] >= 1.0 && v[a] <= 4096.0, p, v[a], "must be in [1, 4096]");
+      g.cells[static_cast<std::size_t>(a)] = static_cast<int>(v[a]);
+    }
+  }
+  g.spacing_m = s.Vec3("spacing_m", g.spacing_m);
+  for (int a = 0; a < 3; ++a)
+    Require(g.spacing_m[a] > 0.0, s.P("spacing_m") + "[" + std::to_string(a) + "] (" + names[a] + ")", g.spacing_m[a],
+            "must be > 0");
+  g.origin_m = s.Vec3("origin_m", g.origin_m);
+  const double total = static_cast<double>(g.cells[0]) * g.cells[1] * g.cells[2];
+  Require(total <= 5e7, s.P("cells"), total, "must hold at most 50,000,000 cells in all");
+  s.Done();
+}
+
+void ReadMap(Section s, FieldMapConfig& m) {
+  m.prior_mean = s.Number("prior_mean", m.prior_mean);
+  m.prior_variance = s.Number("prior_variance", m.prior_variance);
+  m.process_noise = s.Number("process_noise", m.process_noise);
+  m.diffusivity_m2_s = s.Number("diffusivity_m2_s", m.diffusivity_m2_s);
+  m.max_courant = s.Number("max_courant", m.max_courant);
+  s.Done();
+  m.ValidateOrThrow("map");
+}
+
+void ReadFlow(Section s, const GridConfig& grid, std::uint64_t seed, FlowConfig& f) {
+  f.kind = s.String("kind", f.kind);
+  const Vector3 extent(grid.cells[0] * grid.spacing_m[0], grid.cells[1] * grid.spacing_m[1],
+                       grid.cells[2] * grid.spacing_m[2]);
+  if (f.kind == "uniform") {
+    f.velocity_m_s = s.Vec3("velocity_m_s", f.velocity_m_s);
+    Require(f.velocity_m_s.norm() <= 5.0, s.P("velocity_m_s"), f.velocity_m_s.norm(), "speed must be <= 5 m/s");
+  } else if (f.kind == "lid_driven_cavity") {
+    auto& c = f.cavity;
+    c.lid_speed_m_s = s.Number("lid_speed_m_s", c.lid_speed_m_s);
+    c.side_m = s.Number("side_m", extent[0]);
+    c.reynolds = s.Number("reynolds", c.reynolds);
+    c.solver_nodes = s.Integer("solver_nodes", c.solver_nodes);
+    const Vector3 o = s.Vec3("origin_m", grid.origin_m);
+    c.origin_north_m = o[0];
+    c.origin_east_m = o[1];
+    c.ValidateOrThrow(s.P("").substr(0, s.P("").size() - 1));
+  } else if (f.kind == "channel") {
+    auto& c = f.channel;
+    c.mean_speed_m_s = s.Number("mean_speed_m_s", c.mean_speed_m_s);
+    c.turbulence_intensity = s.Number("turbulence_intensity", c.turbulence_intensity);
+    c.length_scale_m = s.Number("length_scale_m", c.length_scale_m);
+    c.modes = s.Integer("modes", c.modes);
+    c.time_varying = s.Boolean("time_varying", c.time_varying);
+    c.seed = s.Unsigned("seed", seed);
+    c.box_min_W = s.Vec3("box_min_m", grid.origin_m);
+    c.box_size_m = s.Vec3("box_size_m", extent);
+    c.ValidateOrThrow(s.P("").substr(0, s.P("").size() - 1));
+  } else if (f.kind == "netcdf") {
+    f.file = s.String("file", "");
+    if (f.file.empty()) Fail(s.P("file"), "\"\"", "must name a NetCDF file");
+  } else {
+    Fail(s.P("kind"), f.kind, "must be one of uniform, lid_driven_cavity, channel, netcdf");
+  }
+  s.Done();
+}
+
+void ReadField(Section s, TrueFieldConfig& f) {
+  f.units = s.String("units", f.units);
+  f.background = s.Number("background", f.background);
+  f.gradient_per_m = s.Vec3("gradient_per_m", f.gradient_per_m);
+  const auto blobs = s.List("blobs");
+  for (std::size_t i = 0; i < blobs.size(); ++i) {
+    Section b(blobs[i], s.P("blobs") + "[" + std::to_string(i) + "]");
+    Blob blob;
+    blob.center_m = b.Vec3("center_m", blob.center_m);
+    blob.sigma_m = b.Vec3("sigma_m", blob.sigma_m);
+    for (int a = 0; a < 3; ++a)
+      Require(blob.sigma_m[a] > 0.0, b.P("sigma_m") + "[" + std::to_string(a) + "]", blob.sigma_m[a], "must be > 0");
+    blob.amplitude = b.Number("amplitude", blob.amplitude);
+    b.Done();
+    f.blobs.push_back(blob);
+  }
+  s.Done();
+}
+
+void ReadPlanner(Section s, PlannerConfig& p) {
+  p.kind = s.String("kind", p.kind);
+  if (p.kind != "nmpc" && p.kind != "lawnmower") Fail(s.P("kind"), p.kind, "must be nmpc or lawnmower");
+  p.horizon_steps = s.Integer("horizon_steps", p.horizon_steps);
+  Require(p.horizon_steps >= 1 && p.horizon_steps <= 100, s.P("horizon_steps"), p.horizon_steps, "must be in [1, 100]");
+  p.sample_time_s = s.Number("sample_time_s", p.sample_time_s);
+  Require(p.sample_time_s > 0.0 && p.sample_time_s <= 60.0, s.P("sample_time_s"), p.sample_time_s, "must be in (0, 60]");
+  for (auto [key, ref] : {std::pair<const char*, double*>{"alpha_info", &p.alpha_info},
+                          {"alpha_coll", &p.alpha_coll}, {"rho", &p.rho}, {"safety_distance_m", &p.safety_distance_m}}) {
+    *ref = s.Number(key, *ref);
+    Require(*ref >= 0.0, s.P(key), *ref, "must be >= 0");
+  }
+  p.lane_spacing_m = s.Number("lane_spacing_m", p.lane_spacing_m);
+  Require(p.lane_spacing_m > 0.0, s.P("lane_spacing_m"), p.lane_spacing_m, "must be > 0");
+  s.Done();
+}
+
+void ReadComms(Section s, CommsConfig& c) {
+  c.enabled = s.Boolean("enabled", c.enabled);
+  c.range_m = s.Number("range_m", c.range_m);
+  Require(c.range_m > 0.0, s.P("range_m"), c.range_m, "must be > 0");
+  c.loss_at_range = s.Number("loss_at_range", c.loss_at_range);
+  Require(c.loss_at_range >= 0.0 && c.loss_at_range <= 1.0, s.P("loss_at_range"), c.loss_at_range, "must be in [0, 1]");
+  c.bandwidth_bytes_s = s.Number("bandwidth_bytes_s", c.bandwidth_bytes_s);
+  Require(c.bandwidth_bytes_s >= 0.0, s.P("bandwidth_bytes_s"), c.bandwidth_bytes_s, "must be >= 0");
+  s.Done();
+}
+
+}  // namespace
+
+double TrueFieldConfig::Evaluate(const Vector3& p, const Vector3& origin) const {
+  double v = background + gradient_per_m.dot(p - origin);
+  for (const Blob& b : blobs) {
+    const Vector3 d = (p - b.center_m).cwiseQuotient(b.sigma_m);
+    v += b.amplitude * std::exp(-0.5 * d.squaredNorm());
+  }
+  return v;
+}
+
+void Scenario::ValidateOrThrow() const {
+  Require(duration_s > 0.0 && duration_s <= 864000.0, "duration_s", duration_s, "must be in (0, 864000] (10 days)");
+  Require(time_step_s > 0.0 && time_step_s <= duration_s, "time_step_s", time_step_s, "must be > 0 and <= duration_s");
+  const Grid3 g = grid.ToGrid();
+  if (vehicles.empty()) Fail("vehicles", "[]", "must list at least one vehicle");
+  Require(vehicles.size() <= 64, "vehicles", static_cast<double>(vehicles.size()), "must list at most 64 vehicles");
+  std::set<int> ids;
+  for (std::size_t i = 0; i < vehicles.size(); ++i) {
+    const VehicleConfig& v = vehicles[i];
+    const std::string p = "vehicles[" + std::to_string(i) + "]";
+    if (!ids.insert(v.id).second) Fail(p + ".id", std::to_string(v.id), "must be unique among the vehicles");
+    if (!g.Contains(v.start_m))
+      Fail(p + ".start_m", Vec(v.start_m), "must lie inside the grid " + Vec(g.origin()) + " .. " + Vec(g.max_corner()));
+  }
+}
+
+Scenario ParseScenario(const std::string& text, const std::string& origin) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(origin + ": not valid YAML: " + e.what());
+  }
+  if (!root.IsMap()) throw InputError(origin + ": must be a YAML mapping of scenario sections");
+  Scenario s;
+  Section top(root, "");
+  s.name = top.String("name", s.name);
+  s.description = top.String("description", s.description);
+  s.seed = top.Unsigned("seed", s.seed);
+  s.duration_s = top.Number("duration_s", s.duration_s);
+  s.time_step_s = top.Number("time_step_s", s.time_step_s);
+  ReadGrid(top.Sub("grid"), s.grid);
+  ReadMap(top.Sub("map"), s.map);
+  ReadFlow(top.Sub("flow"), s.grid, s.seed, s.flow);
+  ReadField(top.Sub("field"), s.field);
+  ReadSensor(top.Sub("sensor"), s.sensor);
+  ReadNavigation(top.Sub("navigation"), s.navigation);
+  const auto vehicles = top.List("vehicles");
+  for (std::size_t i = 0; i < vehicles.size(); ++i) {
+    Section v(vehicles[i], "vehicles[" + std::to_string(i) + "]");
+    VehicleConfig vc;
+    vc.id = v.Integer("id", static_cast<int>(i) + 1);
+    Require(vc.id >= 1 && vc.id <= 65535, v.P("id"), vc.id, "must be in [1, 65535]");
+    vc.model = v.String("model", vc.model);
+    if (vc.model.empty() || vc.model.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_-") != std::string::npos)
+      Fail(v.P("model"), vc.model, "must be a vehicle file name (a-z, 0-9, _ and -)");
+    vc.start_m = v.Vec3("start_m", vc.start_m);
+    vc.heading_deg = v.Number("heading_deg", vc.heading_deg);
+    vc.start_delay_s = v.Number("start_delay_s", vc.start_delay_s);
+    Require(vc.start_delay_s >= 0.0, v.P("start_delay_s"), vc.start_delay_s, "must be >= 0");
+    vc.sensor = s.sensor;
+    vc.navigation = s.navigation;
+    if (v.Has("sensor")) ReadSensor(v.Sub("sensor"), vc.sensor);
+    if (v.Has("navigation")) ReadNavigation(v.Sub("navigation"), vc.navigation);
+    v.Done();
+    s.vehicles.push_back(vc);
+  }
+  ReadPlanner(top.Sub("planner"), s.planner);
+  ReadComms(top.Sub("comms"), s.comms);
+  top.Done();
+  s.ValidateOrThrow();
+  return s;
+}
+
+Scenario LoadScenario(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("scenario file '" + path + "': cannot be read");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  Scenario s = ParseScenario(ss.str(), "scenario file '" + path + "'");
+  const auto slash = path.find_last_of('/');
+  s.source_dir = slash == std::string::npos ? "." : path.substr(0, slash);
+  return s;
+}
+
+std::unique_ptr<FlowField> MakeFlow(const Scenario& s) {
+  const FlowConfig& f = s.flow;
+  if (f.kind == "uniform") return std::make_unique<UniformFlow>(f.velocity_m_s);
+  if (f.kind == "lid_driven_cavity") return std::make_unique<LidDrivenCavity>(f.cavity);
+  if (f.kind == "channel") return std::make_unique<ChannelFlow>(f.channel);
+  if (f.kind == "netcdf") {
+    const std::string path = (!f.file.empty() && f.file[0] == '/') ? f.file : s.source_dir + "/" + f.file;
+    return LoadNetcdfFlow(path);
+  }
+  throw InputError("flow.kind = " + f.kind + ": must be one of uniform, lid_driven_cavity, channel, netcdf");
+}
+
+}  // namespace auvmap
