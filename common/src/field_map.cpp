@@ -169,17 +169,22 @@ PredictResult FieldMap::Predict(const FaceVelocities& faces, double dt_s) {
   result.substeps = substeps;
   result.courant = courant / substeps;
 
-  const double b0 = config_.prior_variance;
+  // Process noise: B += q dt, i.e. I *= 1 / (1 + q dt I), Theta unchanged,
+  // never less known than the prior.
   const double growth = config_.process_noise * dt_s;
-  const double info_floor = 1.0 / b0;
-  for (std::size_t c = 0; c < info_.size(); ++c) {
-    double info = info_[c];
-    const double theta = y_[c] / info;
-    double b = 1.0 / info + growth;
-    if (!(b < b0)) b = b0;  // never less known than the prior (also catches NaN)
-    info = std::max(1.0 / b, info_floor);
-    info_[c] = info;
-    y_[c] = std::isfinite(theta) ? theta * info : config_.prior_mean * info;
+  const double info_floor = 1.0 / config_.prior_variance;
+  if (growth > 0.0) {
+    for (std::size_t c = 0; c < info_.size(); ++c) {
+      const double f = 1.0 / (1.0 + growth * info_[c]);
+      const double info = info_[c] * f;
+      if (info >= info_floor) {
+        info_[c] = info;
+        y_[c] *= f;
+      } else {
+        y_[c] *= info_floor / info_[c];
+        info_[c] = info_floor;
+      }
+    }
   }
   return result;
 }
