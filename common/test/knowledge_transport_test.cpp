@@ -2,7 +2,9 @@
 // the carried map stays honest about its errors (PAPER.md, Pitfalls).
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -59,6 +61,35 @@ TEST(KnowledgeTransport, MeasuredDiscKeepsNinetyPercentOfItsInformationAfter60s)
   std::printf("disc of %d cells: %.1f%% of its information kept after 60 s (%d sub-steps)\n", disc_cells, 100 * kept,
               substeps);
   EXPECT_GE(kept, 0.90);
+
+  // The pitfall this scheme avoids: a bilinear semi-Lagrangian step applied
+  // to the variance itself, from the same start.
+  std::vector<double> b(kVortexGrid.size(), cfg.prior_variance), b_next(b.size());
+  for (std::size_t n = 0; n < b.size(); ++n)
+    if ((kVortexGrid.CellCenter(n) - center).head<2>().norm() <= 6.0) b[n] = r;
+  auto sample = [&](const std::vector<double>& f, double x, double y, int k) {
+    // Bilinear in the horizontal between cell centres, clamped at the walls.
+    const double s = std::clamp(x - 0.5, 0.0, 39.0), t = std::clamp(y - 0.5, 0.0, 39.0);
+    const int i = std::min(static_cast<int>(s), 38), j = std::min(static_cast<int>(t), 38);
+    const double fs = s - i, ft = t - j;
+    auto at = [&](int a, int c) { return f[kVortexGrid.Linear(CellIndex{a, c, k})]; };
+    return (1 - fs) * (1 - ft) * at(i, j) + fs * (1 - ft) * at(i + 1, j) + (1 - fs) * ft * at(i, j + 1) +
+           fs * ft * at(i + 1, j + 1);
+  };
+  for (int step = 0; step < 60; ++step) {
+    for (std::size_t n = 0; n < b.size(); ++n) {
+      const Vector3 p = kVortexGrid.CellCenter(n);
+      const Vector3 mid = p - 0.5 * flow.Velocity(p, 0);
+      const Vector3 from = p - flow.Velocity(mid, 0);
+      b_next[n] = sample(b, from[0], from[1], kVortexGrid.Unlinear(n).k);
+    }
+    b.swap(b_next);
+  }
+  double smeared = 0.0;
+  for (double v : b) smeared += std::min(1.0 / v, 1.0 / r);
+  const double kept_bilinear = (smeared - baseline) / before;
+  std::printf("the same disc carried by bilinear interpolation of B keeps %.1f%%\n", 100 * kept_bilinear);
+  EXPECT_LT(kept_bilinear, 0.5);
   // The knowledge moved: the disc's centre is no longer the best-known spot.
   const std::size_t c0 = kVortexGrid.Linear(*kVortexGrid.CellOf(center));
   EXPECT_GT(map.Variance(c0), 2 * r);
