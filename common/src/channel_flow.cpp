@@ -5,15 +5,12 @@
 #include <sstream>
 
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/format.hpp"
 
 namespace auvmap {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-std::string Num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
+std::string Num(double v) { return internal::FormatNumber(v); }
 }  // namespace
 
 void ChannelFlowConfig::ValidateOrThrow(const std::string& prefix) const {

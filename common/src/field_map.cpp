@@ -7,15 +7,12 @@
 #include <sstream>
 
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/format.hpp"
 
 namespace auvmap {
 namespace {
 
-std::string Num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
+std::string Num(double v) { return internal::FormatNumber(v); }
 
 // Koren's limited third-order (kappa = 1/3) slope from the upwind-side
 // difference dm and the downwind-side difference dp, in Sweby's

@@ -7,14 +7,11 @@
 #include <sstream>
 
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/format.hpp"
 
 namespace auvmap {
 namespace {
-std::string Num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
+std::string Num(double v) { return internal::FormatNumber(v); }
 }  // namespace
 
 void LidDrivenCavityConfig::ValidateOrThrow(const std::string& prefix) const {

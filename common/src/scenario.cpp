@@ -8,16 +8,13 @@
 #include <sstream>
 
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/format.hpp"
 #include "auvmap/common/netcdf_flow.hpp"
 
 namespace auvmap {
 namespace {
 
-std::string Num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
+std::string Num(double v) { return internal::FormatNumber(v); }
 
 std::string Vec(const Vector3& v) { return "[" + Num(v[0]) + ", " + Num(v[1]) + ", " + Num(v[2]) + "]"; }
 
