@@ -10,12 +10,12 @@
 namespace auvmap {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-std::string Num(double v) { return internal::FormatNumber(v); }
+using internal::FormatNumber;
 }  // namespace
 
 void ChannelFlowConfig::ValidateOrThrow(const std::string& prefix) const {
   auto bad = [&](const std::string& field, double v, const char* rule) {
-    throw InputError(prefix + "." + field + " = " + Num(v) + ": " + rule);
+    throw InputError(prefix + "." + field + " = " + FormatNumber(v) + ": " + rule);
   };
   if (!(std::isfinite(mean_speed_m_s) && mean_speed_m_s >= 0.0 && mean_speed_m_s <= 5.0))
     bad("mean_speed_m_s", mean_speed_m_s, "must be in [0, 5]");

@@ -12,7 +12,7 @@
 namespace auvmap {
 namespace {
 
-std::string Num(double v) { return internal::FormatNumber(v); }
+using internal::FormatNumber;
 
 // Koren's limited third-order (kappa = 1/3) slope from the upwind-side
 // difference dm and the downwind-side difference dp, in Sweby's
@@ -68,7 +68,7 @@ const char* ToString(RejectReason r) {
 
 void FieldMapConfig::ValidateOrThrow(const std::string& prefix) const {
   auto bad = [&](const char* field, double v, const char* rule) {
-    throw InputError(prefix + "." + field + " = " + Num(v) + ": " + rule);
+    throw InputError(prefix + "." + field + " = " + FormatNumber(v) + ": " + rule);
   };
   if (!std::isfinite(prior_mean)) bad("prior_mean", prior_mean, "must be finite");
   if (!std::isfinite(prior_variance) || prior_variance <= 0.0) bad("prior_variance", prior_variance, "must be finite and > 0");
@@ -87,9 +87,9 @@ FieldMap::FieldMap(const Grid3& grid, const FieldMapConfig& config)
 
 void FieldMap::SetCell(std::size_t cell, double estimate, double variance) {
   AUVMAP_DEMAND(cell < grid_.size());
-  if (!std::isfinite(estimate)) throw InputError("estimate = " + Num(estimate) + ": must be finite");
+  if (!std::isfinite(estimate)) throw InputError("estimate = " + FormatNumber(estimate) + ": must be finite");
   if (!std::isfinite(variance) || variance <= 0.0)
-    throw InputError("variance = " + Num(variance) + ": must be finite and > 0");
+    throw InputError("variance = " + FormatNumber(variance) + ": must be finite and > 0");
   info_[cell] = 1.0 / variance;
   y_[cell] = estimate / variance;
 }
@@ -103,10 +103,10 @@ UpdateResult FieldMap::Update(const PointMeasurement& m) {
     return result;
   };
   if (!std::isfinite(m.value) || !std::isfinite(m.t_s))
-    return reject(RejectReason::kNotFinite, "value = " + Num(m.value) + ", t_s = " + Num(m.t_s) + ": must be finite");
+    return reject(RejectReason::kNotFinite, "value = " + FormatNumber(m.value) + ", t_s = " + FormatNumber(m.t_s) + ": must be finite");
   if (!std::isfinite(m.noise_variance) || m.noise_variance <= 0.0)
     return reject(RejectReason::kBadNoiseVariance,
-                  "noise_variance = " + Num(m.noise_variance) + ": must be finite and > 0");
+                  "noise_variance = " + FormatNumber(m.noise_variance) + ": must be finite and > 0");
   std::string why;
   switch (mass_.Compute(grid_, m.p_W, m.p_cov, masses_, &why)) {
     case PositionMassStatus::kOk: break;

@@ -11,12 +11,12 @@
 
 namespace auvmap {
 namespace {
-std::string Num(double v) { return internal::FormatNumber(v); }
+using internal::FormatNumber;
 }  // namespace
 
 void LidDrivenCavityConfig::ValidateOrThrow(const std::string& prefix) const {
   auto bad = [&](const char* field, double v, const std::string& rule) {
-    throw InputError(prefix + "." + field + " = " + Num(v) + ": " + rule);
+    throw InputError(prefix + "." + field + " = " + FormatNumber(v) + ": " + rule);
   };
   if (!(std::isfinite(lid_speed_m_s) && lid_speed_m_s > 0.0 && lid_speed_m_s <= 5.0))
     bad("lid_speed_m_s", lid_speed_m_s, "must be in (0, 5]");
@@ -26,7 +26,7 @@ void LidDrivenCavityConfig::ValidateOrThrow(const std::string& prefix) const {
   // Central differences need a cell Reynolds number Re * h <= 2.
   if (reynolds / (solver_nodes - 1) > 2.0)
     bad("solver_nodes", solver_nodes,
-        "must be >= reynolds / 2 + 1 = " + Num(std::ceil(reynolds / 2.0) + 1) + " (cell Reynolds number <= 2)");
+        "must be >= reynolds / 2 + 1 = " + FormatNumber(std::ceil(reynolds / 2.0) + 1) + " (cell Reynolds number <= 2)");
   if (!std::isfinite(origin_north_m) || !std::isfinite(origin_east_m))
     bad("origin_m", std::isfinite(origin_north_m) ? origin_east_m : origin_north_m, "must be finite");
 }
@@ -43,7 +43,6 @@ std::shared_ptr<const CavitySolution> SolveCavity(double reynolds, int n) {
   }
   auto sol = std::make_shared<CavitySolution>();
   sol->n = n;
-  sol->reynolds = reynolds;
   const double h = 1.0 / (n - 1);
   const double h2 = h * h;
   const auto N = static_cast<std::size_t>(n);
@@ -52,8 +51,20 @@ std::shared_ptr<const CavitySolution> SolveCavity(double reynolds, int n) {
   // Pseudo-time step: diffusive and convective limits with margin.
   const double dt = 0.8 * std::min(h2 * reynolds / 4.0, std::min(h, 2.0 / reynolds));
   const double sor = 2.0 / (1.0 + std::sin(3.14159265358979 * h));
-  int it = 0;
-  for (; it < 200000; ++it) {
+  // One SOR sweep of lap psi = -omega over the interior; returns the largest change.
+  auto sor_sweep = [&] {
+    double delta = 0.0;
+    for (int b = 1; b < n - 1; ++b)
+      for (int a = 1; a < n - 1; ++a) {
+        const double gs =
+            0.25 * (psi[at(a + 1, b)] + psi[at(a - 1, b)] + psi[at(a, b + 1)] + psi[at(a, b - 1)] + h2 * w[at(a, b)]);
+        const double d = sor * (gs - psi[at(a, b)]);
+        psi[at(a, b)] += d;
+        delta = std::max(delta, std::abs(d));
+      }
+    return delta;
+  };
+  for (int it = 0; it < 200000; ++it) {
     // Wall vorticity (Thom): stationary walls and the moving lid at b = n-1.
     for (int a = 0; a < n; ++a) {
       w[at(a, 0)] = -2.0 * psi[at(a, 1)] / h2;
@@ -63,8 +74,9 @@ std::shared_ptr<const CavitySolution> SolveCavity(double reynolds, int n) {
       w[at(0, b)] = -2.0 * psi[at(1, b)] / h2;
       w[at(n - 1, b)] = -2.0 * psi[at(n - 2, b)] / h2;
     }
+    // Only the interior of w_new is written: its wall values are stale after
+    // the swap but are set again above before anything reads them.
     double change = 0.0;
-    w_new = w;
     for (int b = 1; b < n - 1; ++b)
       for (int a = 1; a < n - 1; ++a) {
         const double u = (psi[at(a, b + 1)] - psi[at(a, b - 1)]) / (2 * h);
@@ -77,30 +89,13 @@ std::shared_ptr<const CavitySolution> SolveCavity(double reynolds, int n) {
         change = std::max(change, std::abs(rate));
       }
     w.swap(w_new);
-    // A few SOR sweeps of lap psi = -omega, warm-started.
-    for (int s = 0; s < 4; ++s)
-      for (int b = 1; b < n - 1; ++b)
-        for (int a = 1; a < n - 1; ++a) {
-          const double gs =
-              0.25 * (psi[at(a + 1, b)] + psi[at(a - 1, b)] + psi[at(a, b + 1)] + psi[at(a, b - 1)] + h2 * w[at(a, b)]);
-          psi[at(a, b)] += sor * (gs - psi[at(a, b)]);
-        }
+    // A few warm-started sweeps per pseudo-time step.
+    for (int s = 0; s < 4; ++s) sor_sweep();
     if (it > 100 && change < 1e-7) break;
   }
   // Converge psi fully for the final vorticity.
-  for (int s = 0; s < 2000; ++s) {
-    double delta = 0.0;
-    for (int b = 1; b < n - 1; ++b)
-      for (int a = 1; a < n - 1; ++a) {
-        const double gs =
-            0.25 * (psi[at(a + 1, b)] + psi[at(a - 1, b)] + psi[at(a, b + 1)] + psi[at(a, b - 1)] + h2 * w[at(a, b)]);
-        const double d = sor * (gs - psi[at(a, b)]);
-        psi[at(a, b)] += d;
-        delta = std::max(delta, std::abs(d));
-      }
-    if (delta < 1e-13) break;
-  }
-  sol->iterations = it;
+  for (int s = 0; s < 2000; ++s)
+    if (sor_sweep() < 1e-13) break;
   sol->psi = psi;
   sol->u.assign(N * N, 0.0);
   sol->v.assign(N * N, 0.0);

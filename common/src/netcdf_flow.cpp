@@ -54,13 +54,15 @@ class NcFile {
   int id_ = -1;
 };
 
-GriddedFlow::Axis ReadAxis(const NcFile& f, int dim, const std::string& role) {
+// Reads the coordinate variable of a dimension; `var_out` receives its id.
+GriddedFlow::Axis ReadAxis(const NcFile& f, int dim, const std::string& role, int* var_out = nullptr) {
   char name[NC_MAX_NAME + 1] = {0};
   std::size_t len = 0;
   f.Check(nc_inq_dim(f.id(), dim, name, &len), "dimension of " + role);
   int var = -1;
   if (nc_inq_varid(f.id(), name, &var) != NC_NOERR)
     f.Fail("dimension '" + std::string(name) + "' (" + role + "): no coordinate variable of that name");
+  if (var_out) *var_out = var;
   std::vector<double> v(len);
   f.Check(nc_get_var_double(f.id(), var, v.data()), "reading coordinate '" + std::string(name) + "'");
   GriddedFlow::Axis a;
@@ -76,13 +78,6 @@ GriddedFlow::Axis ReadAxis(const NcFile& f, int dim, const std::string& role) {
     if (std::abs(v[i] - expect) > 1e-6 * std::max(1.0, std::abs(a.step) * static_cast<double>(len)))
       f.Fail("coordinate '" + std::string(name) + "' must be evenly spaced (index " + std::to_string(i) + " is " +
              std::to_string(v[i]) + ", expected " + std::to_string(expect) + ")");
-  }
-  if (role == "z") {
-    const std::string positive = f.TextAttribute(var, "positive");
-    if (positive == "up") {
-      // Height to depth: reverse the axis; the caller flips the data.
-      a.first = -v[len - 1];
-    }
   }
   return a;
 }
@@ -161,14 +156,14 @@ std::unique_ptr<GriddedFlow> LoadNetcdfFlow(const std::string& path) {
   const int o = ndims - 3;
   GriddedFlow::Axis t;
   if (ndims == 4) t = ReadAxis(f, dims[0], "time");
-  const GriddedFlow::Axis z = ReadAxis(f, dims[o + 0], "z");
+  int zvar = -1;
+  GriddedFlow::Axis z = ReadAxis(f, dims[o + 0], "z", &zvar);
   const GriddedFlow::Axis y = ReadAxis(f, dims[o + 1], "y");
   const GriddedFlow::Axis x = ReadAxis(f, dims[o + 2], "x");
-  int zvar = -1;
-  char zname[NC_MAX_NAME + 1] = {0};
-  nc_inq_dimname(f.id(), dims[o], zname);
-  nc_inq_varid(f.id(), zname, &zvar);
+  // A height axis becomes a depth axis: depths are the negated heights in
+  // reverse order, and the data's levels are flipped below.
   const bool z_up = f.TextAttribute(zvar, "positive") == "up";
+  if (z_up) z.first = -(z.first + z.step * (z.count - 1));
 
   const std::size_t nx = static_cast<std::size_t>(x.count), ny = static_cast<std::size_t>(y.count),
                     nz = static_cast<std::size_t>(z.count), nt = static_cast<std::size_t>(t.count);

@@ -14,16 +14,16 @@
 namespace auvmap {
 namespace {
 
-std::string Num(double v) { return internal::FormatNumber(v); }
+using internal::FormatNumber;
 
-std::string Vec(const Vector3& v) { return "[" + Num(v[0]) + ", " + Num(v[1]) + ", " + Num(v[2]) + "]"; }
+std::string Vec(const Vector3& v) { return "[" + FormatNumber(v[0]) + ", " + FormatNumber(v[1]) + ", " + FormatNumber(v[2]) + "]"; }
 
 [[noreturn]] void Fail(const std::string& path, const std::string& value, const std::string& rule) {
   throw InputError(path + " = " + value + ": " + rule);
 }
 
 void Require(bool ok, const std::string& path, double value, const std::string& rule) {
-  if (!ok) Fail(path, Num(value), rule);
+  if (!ok) Fail(path, FormatNumber(value), rule);
 }
 
 // A YAML mapping read strictly: every key read is recorded; Done() turns
@@ -33,6 +33,7 @@ class Section {
   Section(YAML::Node node, std::string path) : node_(std::move(node)), path_(std::move(path)) {
     if (node_ && !node_.IsNull() && !node_.IsMap()) throw InputError(Label() + ": must be a mapping");
   }
+  const std::string& path() const { return path_; }
   std::string P(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
 
   bool Has(const std::string& key) {
@@ -46,18 +47,19 @@ class Section {
   int Integer(const std::string& key, int def) {
     if (!Has(key)) return def;
     const double v = ParseNumber(node_[key], P(key));
-    if (v != std::floor(v) || std::abs(v) > 2e9) Fail(P(key), Num(v), "must be an integer");
+    if (v != std::floor(v) || std::abs(v) > 2e9) Fail(P(key), FormatNumber(v), "must be an integer");
     return static_cast<int>(v);
   }
   std::uint64_t Unsigned(const std::string& key, std::uint64_t def) {
     if (!Has(key)) return def;
     const YAML::Node n = node_[key];
+    const std::string text = n.IsScalar() ? n.Scalar() : Text(n);
+    if (!n.IsScalar() || text.empty() || text.find_first_not_of("0123456789") != std::string::npos)
+      Fail(P(key), text, "must be a non-negative integer");
     try {
-      const std::string text = n.as<std::string>();
-      if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) throw YAML::Exception({}, "");
       return n.as<std::uint64_t>();
     } catch (const YAML::Exception&) {
-      Fail(P(key), Text(n), "must be a non-negative integer");
+      Fail(P(key), text, "must be a non-negative integer");
     }
   }
   bool Boolean(const std::string& key, bool def) {
@@ -205,7 +207,7 @@ void ReadFlow(Section s, const GridConfig& grid, std::uint64_t seed, FlowConfig&
     const Vector3 o = s.Vec3("origin_m", grid.origin_m);
     c.origin_north_m = o[0];
     c.origin_east_m = o[1];
-    c.ValidateOrThrow(s.P("").substr(0, s.P("").size() - 1));
+    c.ValidateOrThrow(s.path());
   } else if (f.kind == "channel") {
     auto& c = f.channel;
     c.mean_speed_m_s = s.Number("mean_speed_m_s", c.mean_speed_m_s);
@@ -216,7 +218,7 @@ void ReadFlow(Section s, const GridConfig& grid, std::uint64_t seed, FlowConfig&
     c.seed = s.Unsigned("seed", seed);
     c.box_min_W = s.Vec3("box_min_m", grid.origin_m);
     c.box_size_m = s.Vec3("box_size_m", extent);
-    c.ValidateOrThrow(s.P("").substr(0, s.P("").size() - 1));
+    c.ValidateOrThrow(s.path());
   } else if (f.kind == "netcdf") {
     f.file = s.String("file", "");
     if (f.file.empty()) Fail(s.P("file"), "\"\"", "must name a NetCDF file");

@@ -62,20 +62,27 @@ int RunFieldDemo(const Scenario& s, const FieldDemoOptions& options, std::ostrea
                 "RMSE", "measurements");
   out << line;
   std::size_t applied = 0, rejected = 0;
+  // One pass over the carried truth per report: the map's RMSE and, for
+  // comparison, that of the prior alone.
+  struct Errors {
+    double map = 0.0, prior = 0.0;
+  };
   auto report = [&](double t) {
-    double se = 0.0;
+    double se = 0.0, prior_se = 0.0;
     for (std::size_t n = 0; n < grid.size(); ++n) {
-      const double e = map.Estimate(n) - TruthAt(s, *flow, grid.CellCenter(n), t);
-      se += e * e;
+      const double truth = TruthAt(s, *flow, grid.CellCenter(n), t);
+      se += (map.Estimate(n) - truth) * (map.Estimate(n) - truth);
+      prior_se += (s.map.prior_mean - truth) * (s.map.prior_mean - truth);
     }
+    const double cells = static_cast<double>(grid.size());
+    const Errors e{std::sqrt(se / cells), std::sqrt(prior_se / cells)};
     const double info = map.RegionInformation(r_ref);
     std::snprintf(line, sizeof line, "%8.0f %12.1f %9.1f%% %12.4f %10.4f %12zu\n", t, info, 100.0 * info / best,
-                  map.MeanVariance(), std::sqrt(se / static_cast<double>(grid.size())), applied);
+                  map.MeanVariance(), e.map, applied);
     out << line << std::flush;
-    return std::sqrt(se / static_cast<double>(grid.size()));
+    return e;
   };
-  report(0.0);
-  double rmse = 0.0;
+  Errors last = report(0.0);
   const int steps = static_cast<int>(std::round(duration / dt));
   for (int k = 1; k <= steps; ++k) {
     const double t = k * dt;
@@ -107,18 +114,13 @@ int RunFieldDemo(const Scenario& s, const FieldDemoOptions& options, std::ostrea
       batch.push_back(m);
     }
     for (const UpdateResult& r : map.UpdateBatch(batch)) (r.ok() ? applied : rejected) += 1;
-    if (std::fmod(t + 1e-9, options.report_every_s) < dt - 1e-9 || k == steps) rmse = report(t);
-  }
-  double prior_se = 0.0;
-  for (std::size_t n = 0; n < grid.size(); ++n) {
-    const double e = s.map.prior_mean - TruthAt(s, *flow, grid.CellCenter(n), duration);
-    prior_se += e * e;
+    if (std::fmod(t + 1e-9, options.report_every_s) < dt - 1e-9 || k == steps) last = report(t);
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   std::snprintf(line, sizeof line,
                 "\nfinal RMSE %.4f %s against the carried truth (prior alone: %.4f); %zu measurements applied, %zu "
                 "rejected; %.1f s wall time\n",
-                rmse, s.field.units.c_str(), std::sqrt(prior_se / static_cast<double>(grid.size())), applied, rejected,
+                last.map, s.field.units.c_str(), last.prior, applied, rejected,
                 wall);
   out << line;
   return 0;

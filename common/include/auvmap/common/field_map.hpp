@@ -23,8 +23,9 @@
 /// y = Theta / B are transported as conserved tracers with a finite-volume,
 /// flux-form scheme (upwind-biased, with Koren's limiter: third order where
 /// the field is smooth, monotone at fronts), sub-stepped to a Courant number
-/// <= max_courant, plus explicit diffusion at `diffusivity_m2_s`, then the process noise grows each
-/// variance by process_noise * dt (never above the prior variance).
+/// <= max_courant, plus explicit diffusion at `diffusivity_m2_s`, then the
+/// process noise grows each variance by process_noise * dt (never above the
+/// prior variance).
 /// Why information form: knowledge moves with the water. In an
 /// incompressible flow with closed boundaries the scheme conserves total
 /// information to rounding, while interpolating B itself smears the few known

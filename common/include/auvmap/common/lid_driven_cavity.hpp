@@ -46,8 +46,6 @@ namespace internal {
 /// The non-dimensional steady solution on an n x n node grid.
 struct CavitySolution {
   int n = 0;
-  double reynolds = 0.0;
-  int iterations = 0;
   std::vector<double> psi, u, v;  // node (a, b) at index a + n * b; a along xi, b along eta
 };
 std::shared_ptr<const CavitySolution> SolveCavity(double reynolds, int n);
@@ -65,7 +63,6 @@ class LidDrivenCavity final : public StreamFunctionFlow2D {
   /// Non-dimensional velocity (u along the lid, v toward the lid) at
   /// cavity coordinates (xi, eta) in [0, 1]^2, for checks against tables.
   std::pair<double, double> NonDimensionalVelocity(double xi, double eta) const;
-  const internal::CavitySolution& solution() const { return *solution_; }
 
  private:
   double Bilinear(const std::vector<double>& f, double xi, double eta) const;
