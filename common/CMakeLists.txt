@@ -10,6 +10,8 @@ add_library(auvmap_common
   src/netcdf_flow.cpp
   src/scenario.cpp
   src/vehicle_model.cpp
+  src/navigation.cpp
+  src/sensor.cpp
 )
 add_library(auvmap::common ALIAS auvmap_common)
 target_include_directories(auvmap_common PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
@@ -31,6 +33,7 @@ if(AUVMAP_BUILD_TESTS)
       test/knowledge_transport_test.cpp
       test/scenario_test.cpp
       test/vehicle_model_test.cpp
+      test/navigation_test.cpp
     LIBS auvmap::common)
 endif()
 

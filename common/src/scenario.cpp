@@ -22,20 +22,24 @@ using internal::Vec;
 void ReadSensor(Section s, SensorConfig& c) {
   c.noise_variance = s.Positive("noise_variance", c.noise_variance);
   c.rate_hz = s.Number("rate_hz", c.rate_hz);
-  Require(c.rate_hz > 0.0 && c.rate_hz <= 100.0, s.P("rate_hz"), c.rate_hz, "must be in (0, 100]");
   s.Done();
+  c.ValidateOrThrow(s.path());
 }
 
 void ReadNavigation(Section s, NavigationConfig& c) {
-  c.initial_sigma_m = s.NonNegative("initial_sigma_m", c.initial_sigma_m);
-  c.drift_fraction = s.NonNegative("drift_fraction", c.drift_fraction);
-  Require(c.drift_fraction <= 0.2, s.P("drift_fraction"), c.drift_fraction, "must be <= 0.2 (20% of distance)");
-  c.random_walk_m2_per_s = s.NonNegative("random_walk_m2_per_s", c.random_walk_m2_per_s);
-  c.depth_sigma_m = s.Positive("depth_sigma_m", c.depth_sigma_m);
-  c.gnss_sigma_m = s.Positive("gnss_sigma_m", c.gnss_sigma_m);
-  c.acoustic_fix_interval_s = s.NonNegative("acoustic_fix_interval_s", c.acoustic_fix_interval_s);
-  c.acoustic_sigma_m = s.Positive("acoustic_sigma_m", c.acoustic_sigma_m);
+  for (auto [key, ref] : {std::pair<const char*, double*>{"initial_sigma_m", &c.initial_sigma_m},
+                          {"drift_fraction", &c.drift_fraction},
+                          {"scale_fraction", &c.scale_fraction},
+                          {"drift_correlation_m", &c.drift_correlation_m},
+                          {"random_walk_m2_per_s", &c.random_walk_m2_per_s},
+                          {"depth_sigma_m", &c.depth_sigma_m},
+                          {"gnss_sigma_m", &c.gnss_sigma_m},
+                          {"gnss_max_depth_m", &c.gnss_max_depth_m},
+                          {"acoustic_fix_interval_s", &c.acoustic_fix_interval_s},
+                          {"acoustic_sigma_m", &c.acoustic_sigma_m}})
+    *ref = s.Number(key, *ref);
   s.Done();
+  c.ValidateOrThrow(s.path());
 }
 
 void ReadGrid(Section s, GridConfig& g) {
@@ -122,6 +126,39 @@ void ReadField(Section s, TrueFieldConfig& f) {
     b.Done();
     f.blobs.push_back(blob);
   }
+  f.diffusivity_m2_s = s.NonNegative("diffusivity_m2_s", f.diffusivity_m2_s);
+  Require(f.diffusivity_m2_s <= 100.0, s.P("diffusivity_m2_s"), f.diffusivity_m2_s, "must be <= 100");
+  f.refine = s.Integer("refine", f.refine);
+  Require(f.refine >= 1 && f.refine <= 8, s.P("refine"), f.refine, "must be in [1, 8]");
+  f.time_step_s = s.Positive("time_step_s", f.time_step_s);
+  Require(f.time_step_s <= 60.0, s.P("time_step_s"), f.time_step_s, "must be <= 60");
+  s.Done();
+}
+
+void ReadTerrain(Section s, TerrainConfig& t) {
+  t.seabed_depth_m = s.NonNegative("seabed_depth_m", t.seabed_depth_m);
+  const auto mounds = s.List("mounds");
+  for (std::size_t i = 0; i < mounds.size(); ++i) {
+    Section m(mounds[i], s.P("mounds") + "[" + std::to_string(i) + "]");
+    Mound mound;
+    const Vector3 c = m.Vec3("center_m", Vector3::Zero());
+    mound.north_m = c[0];
+    mound.east_m = c[1];
+    mound.height_m = m.Number("height_m", mound.height_m);
+    mound.sigma_m = m.Positive("sigma_m", mound.sigma_m);
+    m.Done();
+    t.mounds.push_back(mound);
+  }
+  s.Done();
+}
+
+void ReadSimulator(Section s, SimulatorConfig& c) {
+  c.physics_dt_s = s.Positive("physics_dt_s", c.physics_dt_s);
+  Require(c.physics_dt_s <= 0.1, s.P("physics_dt_s"), c.physics_dt_s, "must be <= 0.1 (the fins' time constants)");
+  c.integrator = s.String("integrator", c.integrator);
+  if (c.integrator != "rk4" && c.integrator != "euler") Fail(s.P("integrator"), c.integrator, "must be rk4 or euler");
+  c.truth_snapshot_interval_s = s.NonNegative("truth_snapshot_interval_s", c.truth_snapshot_interval_s);
+  c.domain_margin_m = s.NonNegative("domain_margin_m", c.domain_margin_m);
   s.Done();
 }
 
@@ -161,9 +198,21 @@ double TrueFieldConfig::Evaluate(const Vector3& p, const Vector3& origin) const 
   return v;
 }
 
+double TerrainConfig::Depth(double north_m, double east_m) const {
+  double d = seabed_depth_m;
+  for (const Mound& m : mounds) {
+    const double dn = (north_m - m.north_m) / m.sigma_m, de = (east_m - m.east_m) / m.sigma_m;
+    d -= m.height_m * std::exp(-0.5 * (dn * dn + de * de));
+  }
+  return d;
+}
+
 void Scenario::ValidateOrThrow() const {
   Require(duration_s > 0.0 && duration_s <= 864000.0, "duration_s", duration_s, "must be in (0, 864000] (10 days)");
   Require(time_step_s > 0.0 && time_step_s <= duration_s, "time_step_s", time_step_s, "must be > 0 and <= duration_s");
+  const double ratio = time_step_s / simulator.physics_dt_s;
+  Require(std::abs(ratio - std::round(ratio)) < 1e-9 * ratio, "simulator.physics_dt_s", simulator.physics_dt_s,
+          "must divide time_step_s (" + FormatNumber(time_step_s) + " s) into whole steps");
   const Grid3 g = grid.ToGrid();
   if (vehicles.empty()) Fail("vehicles", "[]", "must list at least one vehicle");
   Require(vehicles.size() <= 64, "vehicles", static_cast<double>(vehicles.size()), "must list at most 64 vehicles");
@@ -174,6 +223,9 @@ void Scenario::ValidateOrThrow() const {
     if (!ids.insert(v.id).second) Fail(p + ".id", std::to_string(v.id), "must be unique among the vehicles");
     if (!g.Contains(v.start_m))
       Fail(p + ".start_m", Vec(v.start_m), "must lie inside the grid " + Vec(g.origin()) + " .. " + Vec(g.max_corner()));
+    const double bed = terrain.Depth(v.start_m[0], v.start_m[1]);
+    if (terrain.seabed_depth_m > 0.0 && v.start_m[2] >= bed)
+      Fail(p + ".start_m", Vec(v.start_m), "must lie above the seabed (" + FormatNumber(bed) + " m there)");
   }
 }
 
@@ -191,6 +243,9 @@ Scenario ParseScenario(const std::string& text, const std::string& origin) {
   ReadMap(top.Sub("map"), s.map);
   ReadFlow(top.Sub("flow"), s.grid, s.seed, s.flow);
   ReadField(top.Sub("field"), s.field);
+  ReadTerrain(top.Sub("terrain"), s.terrain);
+  ReadSimulator(top.Sub("simulator"), s.simulator);
+  if (s.terrain.seabed_depth_m == 0.0) s.terrain.seabed_depth_m = s.grid.origin_m[2] + s.grid.cells[2] * s.grid.spacing_m[2];
   ReadSensor(top.Sub("sensor"), s.sensor);
   ReadNavigation(top.Sub("navigation"), s.navigation);
   const auto vehicles = top.List("vehicles");

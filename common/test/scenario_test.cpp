@@ -111,7 +111,7 @@ INSTANTIATE_TEST_SUITE_P(
         RuleCase{"name: t", "name: t\nsensor: {rate_hz: 0}", "sensor.rate_hz = 0: must be in (0, 100]"},
         RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 2, start_m: [2, 1, 1], sensor: {noise_variance: -1}}",
                  "vehicles[1].sensor.noise_variance = -1: must be > 0"},
-        RuleCase{"name: t", "name: t\nnavigation: {drift_fraction: -0.1}", "navigation.drift_fraction = -0.1: must be >= 0"},
+        RuleCase{"name: t", "name: t\nnavigation: {drift_fraction: -0.1}", "navigation.drift_fraction = -0.1: must be in [0, 0.2] (20% of distance)"},
         RuleCase{"name: t", "name: t\nnavigation: {depth_sigma_m: 0}", "navigation.depth_sigma_m = 0: must be > 0"},
         RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 1, start_m: [2, 1, 1]}",
                  "vehicles[1].id = 1: must be unique among the vehicles"},

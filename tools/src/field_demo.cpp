@@ -7,6 +7,8 @@
 #include <random>
 
 #include "auvmap/common/field_map.hpp"
+#include "auvmap/common/navigation.hpp"
+#include "auvmap/common/random.hpp"
 
 namespace auvmap::tools {
 namespace {
@@ -40,8 +42,7 @@ int RunFieldDemo(const Scenario& s, const FieldDemoOptions& options, std::ostrea
       flow->IsTimeInvariant() ? std::optional<FlowStep>(FlowStep(flow->OnFaces(grid, 0.0), dt, map.config())) : std::nullopt;
   const double r_ref = s.sensor.noise_variance;
   const double best = static_cast<double>(grid.size()) / r_ref;
-  std::mt19937_64 rng(s.seed);
-  std::normal_distribution<double> n01;
+  Rng rng(StreamSeed(s.seed, 0, 0));
 
   // Survey tracks: one per vehicle, straight north-south lines spread evenly
   // across the grid's width, run back and forth at 1 m/s, each at its
@@ -56,6 +57,10 @@ int RunFieldDemo(const Scenario& s, const FieldDemoOptions& options, std::ostrea
     const double east = lo[1] + (hi[1] - lo[1]) * (static_cast<double>(v) + 0.5) / static_cast<double>(nv);
     tracks.push_back(Track{east, s.vehicles[v].start_m[2], lo[0] + 0.5, 1.0, 0.0});
   }
+  std::vector<NavigationModel> navs;
+  for (std::size_t v = 0; v < nv; ++v)
+    navs.emplace_back(s.vehicles[v].navigation, Vector3(tracks[v].north, tracks[v].east, tracks[v].depth), 0.0,
+                      StreamSeed(s.seed, 1, v));
   out << "field demo: " << s.name << ", " << grid.nx() << " x " << grid.ny() << " x " << grid.nz() << " cells, "
       << flow->Describe() << "\n";
   out << "  " << nv << " straight survey tracks at 1 m/s, sensor noise variance " << r_ref << ", "
@@ -103,19 +108,17 @@ int RunFieldDemo(const Scenario& s, const FieldDemoOptions& options, std::ostrea
         tr.dir = -tr.dir;
         tr.north = std::clamp(tr.north, lo[0] + 0.5, hi[0] - 0.5);
       }
-      const NavigationConfig& nav = s.vehicles[v].navigation;
-      const double sh = std::sqrt(nav.initial_sigma_m * nav.initial_sigma_m +
-                                  std::pow(nav.drift_fraction * tr.travelled, 2) + nav.random_walk_m2_per_s * t);
       const Vector3 truth_p(tr.north, tr.east, tr.depth);
-      const Vector3 err(sh * n01(rng), sh * n01(rng), nav.depth_sigma_m * n01(rng));
+      navs[v].Advance(truth_p, t);
+      const NavFix fix = navs[v].Estimate();
       PointMeasurement m;
       m.origin = static_cast<std::uint16_t>(s.vehicles[v].id);
       m.seq = static_cast<std::uint64_t>(k);
       m.t_s = t;
-      m.p_W = truth_p + err;
-      m.p_cov = Vector3(sh * sh, sh * sh, nav.depth_sigma_m * nav.depth_sigma_m).asDiagonal();
+      m.p_W = fix.p_W;
+      m.p_cov = fix.p_cov;
       const double rv = s.vehicles[v].sensor.noise_variance;
-      m.value = TruthAt(s, *flow, truth_p, t) + std::sqrt(rv) * n01(rng);
+      m.value = TruthAt(s, *flow, truth_p, t) + std::sqrt(rv) * rng.Normal();
       m.noise_variance = rv;
       batch.push_back(m);
     }

@@ -81,6 +81,8 @@ TEST(IdlRoundTrip, ClockNavSampleActuators) {
   s.t_s(7.0);
   s.value(14.2);
   s.noise_variance(0.01);
+  s.p_W({3.0, 4.0, 2.5});
+  s.p_cov({0.3, 0.05, 0.0, 0.2, 0.0, 0.0025});
   EXPECT_EQ(RoundTrip<SensorSamplePubSubType>(s), s);
 
   ActuatorCommand a;

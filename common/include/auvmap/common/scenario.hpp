@@ -22,6 +22,8 @@
 #include "auvmap/common/frames.hpp"
 #include "auvmap/common/grid3.hpp"
 #include "auvmap/common/lid_driven_cavity.hpp"
+#include "auvmap/common/navigation.hpp"
+#include "auvmap/common/sensor.hpp"
 
 namespace auvmap {
 
@@ -47,29 +49,42 @@ struct Blob {
   double amplitude = 1.0;
 };
 
-/// The initial true field: background + gradient . (p - grid origin) + blobs.
+/// The true field (simulation): it starts as background + gradient . (p -
+/// grid origin) + blobs and then evolves in the flow on the simulator's own
+/// grid (the map grid refined `refine` times per axis) and time step.
 struct TrueFieldConfig {
   std::string units = "degC";
   double background = 10.0;
   Vector3 gradient_per_m = Vector3::Zero();
   std::vector<Blob> blobs;
+  double diffusivity_m2_s = 0.0;  ///< the true ocean's mixing
+  int refine = 2;                 ///< truth cells per map cell, per axis
+  double time_step_s = 1.0;       ///< the truth's own step
   double Evaluate(const Vector3& p_W, const Vector3& origin_W) const;
 };
 
-struct SensorConfig {
-  double noise_variance = 0.01;  ///< R, units^2
-  double rate_hz = 1.0;
+/// A Gaussian rise of the seabed.
+struct Mound {
+  double north_m = 0.0, east_m = 0.0;
+  double height_m = 1.0;  ///< above the flat seabed
+  double sigma_m = 5.0;
 };
 
-/// Dead-reckoning (DVL/INS class) error and fixes.
-struct NavigationConfig {
-  double initial_sigma_m = 0.5;          ///< horizontal, at launch
-  double drift_fraction = 0.005;         ///< horizontal sigma growth per metre travelled
-  double random_walk_m2_per_s = 0.001;   ///< horizontal variance growth per second
-  double depth_sigma_m = 0.1;            ///< pressure-sensor depth error
-  double gnss_sigma_m = 3.0;             ///< fix accuracy at the surface
-  double acoustic_fix_interval_s = 0.0;  ///< 0: no USBL/LBL fixes
-  double acoustic_sigma_m = 2.0;
+/// The seabed: a flat bottom at seabed_depth_m with mounds on it. Vehicles
+/// are kept between the surface and the seabed; contact is an event.
+struct TerrainConfig {
+  double seabed_depth_m = 0.0;  ///< 0: the bottom face of the grid
+  std::vector<Mound> mounds;
+  /// Depth of the seabed below (north, east), m.
+  double Depth(double north_m, double east_m) const;
+};
+
+/// How the simulator steps the world.
+struct SimulatorConfig {
+  double physics_dt_s = 0.02;             ///< vehicle dynamics step
+  std::string integrator = "rk4";         ///< rk4 | euler (Fossen's semi-implicit Euler)
+  double truth_snapshot_interval_s = 10;  ///< TruthSnapshot period; 0: none
+  double domain_margin_m = 0.0;           ///< how far outside the grid a vehicle may go before it has left the domain
 };
 
 struct VehicleConfig {
@@ -110,6 +125,8 @@ struct Scenario {
   FieldMapConfig map;
   FlowConfig flow;
   TrueFieldConfig field;
+  TerrainConfig terrain;
+  SimulatorConfig simulator;
   SensorConfig sensor;          ///< defaults for every vehicle
   NavigationConfig navigation;  ///< defaults for every vehicle
   std::vector<VehicleConfig> vehicles;
