@@ -1,0 +1,3 @@
+# The simulator: core (world stepping, truth, sensors; no DDS), dds
+# adapters, app (the auvmap-sim process).
+add_subdirectory(core)
