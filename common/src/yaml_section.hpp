@@ -37,6 +37,15 @@ class Section {
   Section(YAML::Node node, std::string path, std::string what = "scenario")
       : node_(std::move(node)), path_(std::move(path)), what_(std::move(what)) {
     if (node_ && !node_.IsNull() && !node_.IsMap()) throw InputError(Label() + ": must be a mapping");
+    // YAML forbids a key twice in one mapping; yaml-cpp keeps the first
+    // silently, which would hide an edit, so it is an error here.
+    if (node_ && node_.IsMap()) {
+      std::set<std::string> seen;
+      for (const auto& kv : node_) {
+        const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : Text(kv.first);
+        if (!seen.insert(key).second) throw InputError(P(key) + ": duplicate key");
+      }
+    }
   }
   const std::string& path() const { return path_; }
   std::string P(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }

@@ -107,6 +107,15 @@ INSTANTIATE_TEST_SUITE_P(
                  "flow.turbulence_intensity = 2: must be in [0, 1]"},
         RuleCase{"{kind: uniform, velocity_m_s: [0.1, 0, 0]}", "{kind: netcdf}", "flow.file = \"\": must name a NetCDF file"},
         RuleCase{"name: t", "name: t\nfield: {blobs: [{sigma_m: [1, 0, 1]}]}", "field.blobs[0].sigma_m[1] = 0: must be > 0"},
+        RuleCase{"name: t", "name: t\nseed: 1\nseed: 2", "seed: duplicate key"},
+        RuleCase{"name: t", "name: t\nterrain: {mounds: [{sigma_m: 0}]}", "terrain.mounds[0].sigma_m = 0: must be > 0"},
+        RuleCase{"name: t", "name: t\nsimulator: {physics_dt_s: 0.3}",
+                 "simulator.physics_dt_s = 0.3: must be <= 0.1 (the fins' time constants)"},
+        RuleCase{"name: t", "name: t\nsimulator: {physics_dt_s: 0.03}",
+                 "simulator.physics_dt_s = 0.03: must divide time_step_s (1 s) into whole steps"},
+        RuleCase{"name: t", "name: t\nsimulator: {integrator: leapfrog}", "simulator.integrator = leapfrog: must be rk4 or euler"},
+        RuleCase{"name: t", "name: t\nfield: {refine: 0}", "field.refine = 0: must be in [1, 8]"},
+        RuleCase{"name: t", "name: t\nterrain: {seabed_depth_m: 1}", "vehicles[0].start_m = [1, 1, 1]: must lie above the seabed (1 m there)"},
         RuleCase{"name: t", "name: t\nsensor: {noise_variance: -1}", "sensor.noise_variance = -1: must be > 0"},
         RuleCase{"name: t", "name: t\nsensor: {rate_hz: 0}", "sensor.rate_hz = 0: must be in (0, 100]"},
         RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 2, start_m: [2, 1, 1], sensor: {noise_variance: -1}}",
@@ -131,7 +140,7 @@ INSTANTIATE_TEST_SUITE_P(
         RuleCase{"name: t", "name: t\nplanner: {lane_spacing_m: 0}", "planner.lane_spacing_m = 0: must be > 0"},
         RuleCase{"name: t", "name: t\ncomms: {loss_at_range: 1.5}", "comms.loss_at_range = 1.5: must be in [0, 1]"},
         RuleCase{"name: t", "name: t\ncomms: {enabled: maybe}", "comms.enabled = maybe: must be true or false"},
-        RuleCase{"name: t", "name: t\ngrid: 5", "grid: must be a mapping"}),
+        RuleCase{"grid: {cells: [10, 10, 2], spacing_m: [1, 1, 1]}", "grid: 5", "grid: must be a mapping"}),
     // Test names: the case number and the field the message names.
     [](const ::testing::TestParamInfo<RuleCase>& rule) {
       std::string name = std::to_string(rule.index) + "_";

@@ -1,5 +1,7 @@
 add_library(auvmap_simulator_core
   src/true_ocean.cpp
+  src/world.cpp
+  src/command_board.cpp
 )
 add_library(auvmap::simulator_core ALIAS auvmap_simulator_core)
 target_include_directories(auvmap_simulator_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
@@ -10,6 +12,6 @@ target_compile_options(auvmap_simulator_core PRIVATE -ffp-contract=off)
 
 if(AUVMAP_BUILD_TESTS)
   auvmap_add_test(auvmap_simulator_core_test
-    SOURCES test/true_ocean_test.cpp
+    SOURCES test/true_ocean_test.cpp test/world_test.cpp
     LIBS auvmap::simulator_core)
 endif()
