@@ -1,0 +1,189 @@
+#pragma once
+/// \file
+/// Participant: one process's DDS participant with the auvmap topics, their
+/// QoS as the topic table of the README states, and typed readers and
+/// writers.
+///
+/// Transports. `kDefault` leaves Fast DDS's defaults (shared memory plus
+/// UDPv4 with multicast discovery) or whatever the XML profile named by
+/// FASTRTPS_DEFAULT_PROFILES_FILE sets: the choice for vehicles and hosts on
+/// a network. `kLocalhost` keeps every packet on this host: UDPv4 bound to
+/// 127.0.0.1 only, with unicast discovery to the well-known ports of the
+/// first 32 participants of the domain there. Tests and single-host runs
+/// use it.
+///
+/// Lifetime: readers and writers belong to the participant; the destructor
+/// deletes every entity it made before the participant itself (needed for
+/// clean exits, and with DDS Security). Readers never call back into user
+/// code: the owner takes samples from its own loop.
+///
+/// Thread safety: one thread per participant, except Reader::Wait, which may
+/// block while other threads write.
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "auvmapPubSubTypes.h"
+
+namespace auvmap::dds {
+
+enum class TransportProfile { kDefault, kLocalhost };
+
+/// "default" | "localhost". \throws InputError naming the value.
+TransportProfile ParseTransport(const std::string& name);
+
+/// The QoS intent of one topic (README topic table).
+struct TopicQos {
+  bool reliable = true;
+  bool transient_local = false;
+  bool keep_all = false;
+  int depth = 1;  ///< keep-last depth per instance when !keep_all
+};
+
+/// The name and QoS of the topic of each message type.
+template <typename T>
+struct TopicOf;
+
+#define AUVMAP_TOPIC(Type, Name, Reliable, TransientLocal, KeepAll, Depth)    \
+  template <>                                                                 \
+  struct TopicOf<::auvmap::Type> {                                            \
+    using PubSub = ::auvmap::Type##PubSubType;                                \
+    static constexpr const char* kName = Name;                               \
+    static TopicQos Qos() { return TopicQos{Reliable, TransientLocal, KeepAll, Depth}; } \
+  };
+AUVMAP_TOPIC(Clock, "auvmap/clock", true, true, false, 1)
+AUVMAP_TOPIC(NavEstimate, "auvmap/nav", true, false, false, 1)
+AUVMAP_TOPIC(SensorSample, "auvmap/sample", true, false, true, 0)
+AUVMAP_TOPIC(ActuatorCommand, "auvmap/actuators", true, false, false, 1)
+AUVMAP_TOPIC(TruthSnapshot, "auvmap/truth", true, false, false, 1)
+#undef AUVMAP_TOPIC
+
+class Participant;
+
+template <typename T>
+class Writer {
+ public:
+  /// False when the middleware refused the sample (logged by the caller).
+  bool Write(const T& sample) {
+    T copy = sample;
+    return writer_->write(&copy);
+  }
+  /// Readers currently matched.
+  int matched() const;
+  /// Blocks until every matched reliable reader has acknowledged what was
+  /// written, or seconds pass; true if all did. Call before exiting so the
+  /// last samples are not lost with the participant.
+  bool WaitForAcks(double seconds) {
+    const auto sec = static_cast<std::int32_t>(seconds);
+    const auto nsec = static_cast<std::uint32_t>((seconds - sec) * 1e9);
+    return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(sec, nsec)) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
+
+ private:
+  friend class Participant;
+  explicit Writer(eprosima::fastdds::dds::DataWriter* w) : writer_(w) {}
+  eprosima::fastdds::dds::DataWriter* writer_;
+};
+
+template <typename T>
+class Reader {
+ public:
+  /// Appends every sample waiting; returns how many.
+  std::size_t TakeAll(std::vector<T>& out) {
+    std::size_t n = 0;
+    T sample;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader_->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      out.push_back(sample);
+      ++n;
+    }
+    return n;
+  }
+  /// Blocks until a sample is waiting or seconds pass; true if one is.
+  bool Wait(double seconds);
+
+ private:
+  friend class Participant;
+  using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+  explicit Reader(eprosima::fastdds::dds::DataReader* r) : reader_(r) {}
+  eprosima::fastdds::dds::DataReader* reader_;
+};
+
+class Participant {
+ public:
+  /// \throws std::runtime_error when the middleware cannot create it.
+  Participant(int domain_id, const std::string& name, TransportProfile transport);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  template <typename T>
+  Writer<T> MakeWriter() {
+    auto* topic = TopicFor<T>();
+    auto* w = publisher_->create_datawriter(topic, WriterQos(TopicOf<T>::Qos()));
+    if (!w) throw std::runtime_error(std::string("cannot create a writer on ") + TopicOf<T>::kName);
+    return Writer<T>(w);
+  }
+  template <typename T>
+  Reader<T> MakeReader() {
+    auto* topic = TopicFor<T>();
+    auto* r = subscriber_->create_datareader(topic, ReaderQos(TopicOf<T>::Qos()));
+    if (!r) throw std::runtime_error(std::string("cannot create a reader on ") + TopicOf<T>::kName);
+    return Reader<T>(r);
+  }
+
+  int domain_id() const { return domain_id_; }
+
+ private:
+  template <typename T>
+  eprosima::fastdds::dds::Topic* TopicFor() {
+    const std::string name = TopicOf<T>::kName;
+    auto it = topics_.find(name);
+    if (it != topics_.end()) return it->second;
+    eprosima::fastdds::dds::TypeSupport type(new typename TopicOf<T>::PubSub());
+    type.register_type(participant_);
+    auto* topic = participant_->create_topic(name, type.get_type_name(), eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
+    if (!topic) throw std::runtime_error("cannot create topic " + name);
+    topics_[name] = topic;
+    return topic;
+  }
+  static eprosima::fastdds::dds::DataWriterQos WriterQos(const TopicQos& q);
+  static eprosima::fastdds::dds::DataReaderQos ReaderQos(const TopicQos& q);
+
+  int domain_id_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+};
+
+template <typename T>
+int Writer<T>::matched() const {
+  eprosima::fastdds::dds::PublicationMatchedStatus st;
+  writer_->get_publication_matched_status(st);
+  return st.current_count;
+}
+
+template <typename T>
+bool Reader<T>::Wait(double seconds) {
+  if (seconds <= 0.0) return reader_->get_unread_count() > 0;
+  const auto sec = static_cast<std::int32_t>(seconds);
+  const auto nsec = static_cast<std::uint32_t>((seconds - sec) * 1e9);
+  return reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(sec, nsec));
+}
+
+}  // namespace auvmap::dds

@@ -1,0 +1,8 @@
+# Cross-process tests: several OS processes over DDS on a domain of their own.
+add_executable(auvmap-test-commander sim_commander.cpp)
+target_link_libraries(auvmap-test-commander PRIVATE auvmap::dds CLI11::CLI11 auvmap::warnings)
+target_compile_features(auvmap-test-commander PRIVATE cxx_std_17)
+
+add_test(NAME sim.lockstep_determinism_timeout_and_bad_commands
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sim_process_test.sh $<TARGET_FILE:auvmap-sim> $<TARGET_FILE:auvmap-test-commander> ${PROJECT_SOURCE_DIR})
+set_tests_properties(sim.lockstep_determinism_timeout_and_bad_commands PROPERTIES TIMEOUT 240)

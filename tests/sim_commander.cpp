@@ -1,0 +1,133 @@
+// A scripted commander for the simulator's cross-process tests: it follows
+// the Clock and publishes a fixed command pattern for its vehicles, can fall
+// silent for one vehicle from a given step, can add malformed commands, and
+// writes what it received to a file.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "auvmap/dds/participant.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"scripted ActuatorCommand publisher for tests"};
+  int domain = 0;
+  std::vector<int> vehicles;
+  int silent_vehicle = -1;
+  long long silent_from = -1;
+  bool bad = false;
+  std::string log_path;
+  double idle_timeout_s = 60.0;
+  long long last = 0;
+  app.add_option("--domain", domain)->required();
+  app.add_option("--vehicles", vehicles)->required()->delimiter(',');
+  app.add_option("--silent-vehicle", silent_vehicle);
+  app.add_option("--silent-from-step", silent_from);
+  app.add_flag("--bad", bad, "at step 3 also publish malformed commands");
+  app.add_option("--log", log_path, "write received clock steps and samples here");
+  app.add_option("--idle-timeout-s", idle_timeout_s, "give up after this long without a new step");
+  app.add_option("--steps", last, "exit once this step's clock has been seen")->required();
+  CLI11_PARSE(app, argc, argv);
+
+  using auvmap::dds::TransportProfile;
+  int status = 0;
+  {
+    auvmap::dds::Participant p(domain, "auvmap-test-commander", TransportProfile::kLocalhost);
+    auto clock_r = p.MakeReader<auvmap::Clock>();
+    auto sample_r = p.MakeReader<auvmap::SensorSample>();
+    auto nav_r = p.MakeReader<auvmap::NavEstimate>();
+    auto cmd_w = p.MakeWriter<auvmap::ActuatorCommand>();
+    std::FILE* log = log_path.empty() ? nullptr : std::fopen(log_path.c_str(), "w");
+    long long last_step = -1;
+    auto last_seen = std::chrono::steady_clock::now();
+    auto last_sent = last_seen;
+    std::vector<auvmap::Clock> clocks;
+    std::vector<auvmap::SensorSample> samples;
+    std::vector<auvmap::NavEstimate> navs;
+    auto send = [&](int id, unsigned long long step, double rudder, double stern, double rpm) {
+      auvmap::ActuatorCommand c;
+      c.vehicle_id(static_cast<std::uint16_t>(id));
+      c.step(step);
+      c.rudder_rad(rudder);
+      c.stern_rad(stern);
+      c.rpm(rpm);
+      cmd_w.Write(c);
+    };
+    // The commands of the current step again, until the clock moves: a
+    // command written before discovery has matched the simulator's reader
+    // is lost, and this is how an agent covers that.
+    auto send_step = [&](long long k) {
+      const auto step = static_cast<unsigned long long>(k);
+      for (int id : vehicles) {
+        if (id == silent_vehicle && silent_from >= 0 && k >= silent_from) continue;
+        send(id, step, 0.2 * std::sin(0.1 * static_cast<double>(k) + id), 0.02, 1000.0 + 10.0 * id);
+      }
+      last_sent = std::chrono::steady_clock::now();
+    };
+    auto pause = [] { std::this_thread::sleep_for(std::chrono::milliseconds(100)); };
+    while (true) {
+      clock_r.Wait(0.05);
+      clocks.clear();
+      clock_r.TakeAll(clocks);
+      samples.clear();
+      sample_r.TakeAll(samples);
+      navs.clear();
+      nav_r.TakeAll(navs);
+      if (log) {
+        for (const auto& s : samples)
+          std::fprintf(log, "sample %u %llu %llu %a\n", s.vehicle_id(), static_cast<unsigned long long>(s.step()),
+                       static_cast<unsigned long long>(s.seq()), s.value());
+        for (const auto& n : navs)
+          std::fprintf(log, "nav %u %llu %a %a\n", n.vehicle_id(), static_cast<unsigned long long>(n.step()),
+                       n.p_W()[0], n.p_W()[1]);
+      }
+      for (const auto& c : clocks) {
+        const auto k = static_cast<long long>(c.step());
+        if (k <= last_step) continue;
+        last_step = k;
+        last_seen = std::chrono::steady_clock::now();
+        if (log) std::fprintf(log, "clock %lld %a\n", k, c.t_s());
+        const auto step = static_cast<unsigned long long>(k);
+        if (bad && k == 3) {
+          // One at a time (the topic keeps the last command per vehicle),
+          // before the step's good commands so the world is still at 3.
+          send(vehicles[0], step, std::nan(""), 0.0, 1000.0);  // not finite
+          pause();
+          send(999, step, 0.0, 0.0, 1000.0);  // unknown vehicle
+          pause();
+          send(vehicles[0], step - 1, 0.0, 0.0, 1000.0);  // stale
+          pause();
+          send(vehicles[0], step + 5, 0.0, 0.0, 1000.0);  // future
+          pause();
+          send(vehicles[0], step, 3.0, 0.0, 1e6);  // clamped
+          pause();
+        }
+        if (k < last) send_step(k);
+      }
+      if (last_step >= last) {
+        // The final step: its samples may still be on the way.
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));
+        samples.clear();
+        sample_r.TakeAll(samples);
+        if (log)
+          for (const auto& s : samples)
+            std::fprintf(log, "sample %u %llu %llu %a\n", s.vehicle_id(), static_cast<unsigned long long>(s.step()),
+                         static_cast<unsigned long long>(s.seq()), s.value());
+        break;
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (last_step >= 0 && std::chrono::duration<double>(now - last_sent).count() > 0.2) send_step(last_step);
+      if (std::chrono::duration<double>(now - last_seen).count() > idle_timeout_s) {
+        status = 1;  // the simulator never came or stopped early
+        break;
+      }
+    }
+    if (log) std::fclose(log);
+  }
+  return status;
+}
