@@ -2,7 +2,7 @@
 # auvmap-sim with a scripted commander, as separate processes over DDS on
 # domains of their own (localhost transport): step progression, bit-for-bit
 # determinism, the lockstep timeout with a silent vehicle, rejection of bad
-# commands, SIGTERM, and exit status 2 on a bad scenario. Every process is
+# commands, real-time pacing, SIGTERM, and exit status 2 on a bad scenario. Every process is
 # bounded by `timeout` and cleaned up on exit.
 set -u
 SIM=$1
@@ -72,7 +72,17 @@ grep -q 'future: actuators\[vehicle 1, step 8\].step = 8: must not be ahead of t
 grep -q 'not_finite: actuators\[vehicle 1, step 3\].rudder_rad = nan: must be a finite number' e.sim.log || fail "no NaN message"
 grep -q 'unknown_vehicle: actuators\[vehicle 999, step 3\].vehicle_id = 999' e.sim.log || fail "no unknown-id message"
 
-# 4. SIGTERM while waiting for the first commands: a clean, quick exit.
+# 4. Real time x10: 20 simulated seconds take about 2 s of wall time, and
+#    the commands still reach the vehicles.
+run h 88 --mode realtime --realtime-factor 10 --
+[ "$(cat h.sim.rc)" = 0 ] || fail "sim h exited $(cat h.sim.rc)"
+wall=$(sed -n 's/.*finished at step 20 .* in \([0-9.]*\) s wall.*/\1/p' h.sim.log)
+[ -n "$wall" ] && awk "BEGIN{exit !($wall >= 1.9 && $wall < 10)}" || fail "real-time run took '$wall' s"
+grep -q 'real-time mode\|realtime mode' h.sim.log || fail "not in real-time mode"
+x20=$(grep '^v,20,1,' h.rec | cut -d, -f4)
+[ "$x20" != "$(grep '^v,1,1,' h.rec | cut -d, -f4)" ] || fail "vehicle 1 did not move in real time"
+
+# 5. SIGTERM while waiting for the first commands: a clean, quick exit.
 timeout 60 "$SIM" --scenario "$SCN" --domain 86 --transport localhost 2> f.sim.log &
 sim=$!
 sleep 2
@@ -83,7 +93,7 @@ wait $sim; rc=$?
 [ $(( $(date +%s) - t0 )) -le 3 ] || fail "slow exit on SIGTERM"
 grep -q 'stopping on signal 15' f.sim.log || fail "no signal message"
 
-# 5. A bad scenario: status 2 and the rule, before any DDS entity exists.
+# 6. A bad scenario: status 2 and the rule, before any DDS entity exists.
 printf 'name: x\nduration_s: -1\n' > bad.yaml
 "$SIM" --scenario bad.yaml --domain 87 2> g.sim.log; rc=$?
 [ $rc = 2 ] || fail "bad scenario exited $rc"

@@ -15,3 +15,5 @@ if(AUVMAP_BUILD_TESTS)
     SOURCES test/true_ocean_test.cpp test/world_test.cpp
     LIBS auvmap::simulator_core)
 endif()
+
+auvmap_add_benchmark(world_benchmark SOURCES test/world_benchmark.cpp LIBS auvmap::simulator_core)
