@@ -17,7 +17,7 @@ hull:
   drag_coefficient: 0.42      # Cd on the frontal area (Allen et al. 2000)
   wetted_area_fraction: 0.7   # lift/drag area S = 0.7 L D
   oswald_efficiency: 0.7
-  crossflow_drag_2d: 1.198    # Hoerner's 2D cross-flow coefficient at B / 2T = 0.5
+  crossflow_drag_2d: 1.197728834  # Hoerner's 2D cross-flow coefficient at B / 2T = 0.5
 damping:
   surge_time_constant_s: 20
   sway_time_constant_s: 20
@@ -25,7 +25,7 @@ damping:
   roll_damping_ratio: 0.3
   pitch_damping_ratio: 0.8
   yaw_time_constant_s: 5
-  low_speed_decay_s_per_m: 3  # surge, sway and yaw linear damping scale by exp(-3 U_r)
+  low_speed_decay_s_per_m: 3  # surge and sway linear damping scale by exp(-3 U_r)
 rudder:
   lift_coefficient: 0.5
   area_m2: 0.005              # one fin, 0.10 x 0.05 m

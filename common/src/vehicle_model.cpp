@@ -216,13 +216,16 @@ Vector6 VehicleModel::Acceleration(const Vector6& eta, const Vector6& nu, const 
   k_prop *= pr.roll_moment_scale;
 
   Matrix6 c_a = CoriolisOf(m_a_, nu_r);
-  c_a(4, 0) = c_a(4, 3) = c_a(5, 0) = c_a(5, 1) = 0.0;  // Munk moments off, as in the reference model
+  // As in the reference model: the added-mass Coriolis terms that couple
+  // pitch with surge and heave and the Munk moment in yaw are left out (they
+  // destabilise a model without quadratic rotational damping).
+  c_a(4, 0) = c_a(0, 4) = c_a(4, 2) = c_a(2, 4) = 0.0;
+  c_a(5, 0) = c_a(0, 5) = c_a(5, 1) = c_a(1, 5) = 0.0;
   const Matrix6 c = CoriolisOf(m_rb_, nu_r) + c_a;
   Vector6 dl = d_lin_;
   const double fade = std::exp(-p_.low_speed_decay_s_per_m * speed_r);
   dl[0] *= fade;
   dl[1] *= fade;
-  dl[5] *= fade;
 
   // Hull lift and drag (a low-aspect-ratio wing of span D and area S).
   const double ar = p_.diameter_m * p_.diameter_m / area_;
@@ -234,11 +237,12 @@ Vector6 VehicleModel::Acceleration(const Vector6& eta, const Vector6& nu, const 
   tau_hull[0] = -std::cos(alpha) * q_dyn * cd + std::sin(alpha) * q_dyn * cl;
   tau_hull[2] = -std::sin(alpha) * q_dyn * cd - std::cos(alpha) * q_dyn * cl;
 
-  // Cross-flow drag in sway and yaw, by strip theory over 20 strips.
+  // Cross-flow drag in sway and yaw by strip theory: as in the reference
+  // model, 21 stations from stern to bow, each standing for L / 20.
   constexpr int kStrips = 20;
   const double dx = p_.length_m / kStrips, k_cf = 0.5 * rho * p_.diameter_m * p_.crossflow_drag_2d * dx;
-  for (int i = 0; i < kStrips; ++i) {
-    const double x = -p_.length_m / 2 + (i + 0.5) * dx;
+  for (int i = 0; i <= kStrips; ++i) {
+    const double x = -p_.length_m / 2 + i * dx;
     const double vl = v_r + x * nu_r[5];
     tau_hull[1] -= k_cf * std::abs(vl) * vl;
     tau_hull[5] -= k_cf * x * std::abs(vl) * vl;

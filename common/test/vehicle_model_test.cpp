@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -177,11 +178,67 @@ TEST(VehicleModel, SemiImplicitEulerAgreesWithRk4AtTheDefaultStep) {
   EXPECT_LT((a.eta.head<3>() - b.eta.head<3>()).norm(), 0.01 * travelled);
 }
 
-TEST(VehicleFile, RulesNameFieldValueAndRule) {
+// Reads the shipped vehicle file's text.
+std::string RemusText() {
   std::ifstream in(VehiclesDir() + "/remus100.yaml");
   std::stringstream ss;
   ss << in.rdbuf();
-  const std::string base = ss.str();
+  return ss.str();
+}
+
+std::string Replaced(std::string text, const std::string& from, const std::string& to) {
+  for (auto at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+    text.replace(at, from.size(), to);
+  return text;
+}
+
+TEST(VehicleModel, ReproducesTheReferenceModelStepResponse) {
+  // The reference response (common/test/data, computed with the remus100
+  // model of Fossen's Python Vehicle Simulator): 150 s of rudder, stern-plane
+  // and propeller steps from rest, over 300 m of climbing turns. The
+  // reference has no actuator rate limits, so they are lifted here; with the
+  // same semi-implicit Euler at 0.02 s the two models must agree to rounding.
+  std::string text = Replaced(RemusText(), "max_rate_rad_s: 0.5235987756", "max_rate_rad_s: 1000");
+  text = Replaced(text, "max_rate_rpm_s: 1000", "max_rate_rpm_s: 1000000");
+  const VehicleModel m(ParseVehicle(text, "remus100 without rate limits"));
+  const char* src = std::getenv("AUVMAP_SOURCE_DIR");
+  std::ifstream in(std::string(src ? src : ".") + "/common/test/data/remus100_reference_steps.csv");
+  ASSERT_TRUE(in.good());
+  std::vector<std::vector<double>> rows;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#' || line[0] == 't') continue;
+    std::vector<double> row;
+    std::stringstream ls(line);
+    for (std::string cell; std::getline(ls, cell, ',');) row.push_back(std::stod(cell));
+    ASSERT_EQ(row.size(), 13u);
+    rows.push_back(row);
+  }
+  ASSERT_EQ(rows.size(), 151u);
+  const double five = 5.0 * kPi / 180.0;
+  VehicleState s;
+  s.eta[2] = 10.0;
+  double worst_p = 0.0, worst_angle = 0.0, worst_nu = 0.0;
+  for (int k = 0; k <= 7500; ++k) {
+    const double t = 0.02 * k;
+    if (k % 50 == 0) {
+      const std::vector<double>& r = rows[static_cast<std::size_t>(k / 50)];
+      ASSERT_NEAR(r[0], t, 1e-9);
+      for (int i = 0; i < 3; ++i) worst_p = std::max(worst_p, std::abs(s.eta[i] - r[1 + i]));
+      for (int i = 3; i < 6; ++i) worst_angle = std::max(worst_angle, std::abs(s.eta[i] - r[1 + i]));
+      for (int i = 0; i < 6; ++i) worst_nu = std::max(worst_nu, std::abs(s.nu[i] - r[7 + i]));
+    }
+    // Each input row holds from its time on (t = 50 and 100 s switch).
+    const ActuatorState cmd{t < 100.0 - 1e-9 ? five : 0.0, t < 50.0 - 1e-9 ? -five : 0.0, 1525.0};
+    m.Step(s, cmd, Vector3::Zero(), 0.02, Integrator::kSemiImplicitEuler);
+  }
+  // The file carries 10 significant digits: 1e-6 m at 300 m.
+  EXPECT_LT(worst_p, 1e-5);
+  EXPECT_LT(worst_angle, 1e-8);
+  EXPECT_LT(worst_nu, 1e-8);
+}
+
+TEST(VehicleFile, RulesNameFieldValueAndRule) {
+  const std::string base = RemusText();
   // The shipped file with one piece replaced.
   auto error_of = [&](const std::string& from, const std::string& to) {
     std::string text = base;

@@ -14,10 +14,11 @@
 ///
 /// M = M_RB + M_A: rigid body of the displaced prolate spheroid moved to CO
 /// by H(r_bg), added mass from Lamb's k-factors. C = C_RB + C_A from M
-/// (Fossen's m2c), with the Munk-moment entries of C_A zeroed as in the
-/// reference model (only linear rotational damping is modelled). D: linear
-/// damping from time constants and damping ratios, the surge, sway and yaw
-/// terms fading as exp(-k U_r) where quadratic drag takes over. Hull lift
+/// (Fossen's m2c), with the entries of C_A that couple pitch to surge and
+/// heave and the Munk moment in yaw zeroed as in the reference model (only
+/// linear rotational damping is modelled). D: linear damping from time
+/// constants and damping ratios, the surge and sway terms fading as
+/// exp(-k U_r) where quadratic drag takes over. Hull lift
 /// and drag against the angle of attack, cross-flow drag by strip theory
 /// (sway and yaw), restoring forces g(eta) from weight and buoyancy.
 /// Control forces: rudder (sway force, yaw moment) and stern planes (heave
