@@ -2,6 +2,7 @@
 // the Clock and publishes a fixed command pattern for its vehicles, can fall
 // silent for one vehicle from a given step, can add malformed commands, and
 // writes what it received to a file.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -41,6 +42,8 @@ int main(int argc, char** argv) {
     auto clock_r = p.MakeReader<auvmap::Clock>();
     auto sample_r = p.MakeReader<auvmap::SensorSample>();
     auto nav_r = p.MakeReader<auvmap::NavEstimate>();
+    auto truth_r = p.MakeReader<auvmap::TruthSnapshot>();
+    std::vector<auvmap::TruthSnapshot> truths;
     auto cmd_w = p.MakeWriter<auvmap::ActuatorCommand>();
     std::FILE* log = log_path.empty() ? nullptr : std::fopen(log_path.c_str(), "w");
     long long last_step = -1;
@@ -69,23 +72,38 @@ int main(int argc, char** argv) {
       }
       last_sent = std::chrono::steady_clock::now();
     };
+    // Takes what arrived on the data topics and writes it to the log.
+    auto take_and_log = [&] {
+      samples.clear();
+      sample_r.TakeAll(samples);
+      navs.clear();
+      nav_r.TakeAll(navs);
+      truths.clear();
+      truth_r.TakeAll(truths);
+      if (log) {
+        for (const auto& s : samples)
+          std::fprintf(log, "sample %u %llu %llu %a\n", s.vehicle_id(), static_cast<unsigned long long>(s.step()),
+                       static_cast<unsigned long long>(s.seq()), s.value());
+        for (const auto& t : truths) {
+          double lo = 1e300, hi = -1e300;
+          for (float v : t.values()) {
+            lo = std::min(lo, static_cast<double>(v));
+            hi = std::max(hi, static_cast<double>(v));
+          }
+          std::fprintf(log, "truth %llu %u %u %u %zu %.3f %.3f\n", static_cast<unsigned long long>(t.step()), t.nx(),
+                       t.ny(), t.nz(), t.values().size(), lo, hi);
+        }
+        for (const auto& n : navs)
+          std::fprintf(log, "nav %u %llu %a %a\n", n.vehicle_id(), static_cast<unsigned long long>(n.step()),
+                       n.p_W()[0], n.p_W()[1]);
+      }
+    };
     auto pause = [] { std::this_thread::sleep_for(std::chrono::milliseconds(100)); };
     while (true) {
       clock_r.Wait(0.05);
       clocks.clear();
       clock_r.TakeAll(clocks);
-      samples.clear();
-      sample_r.TakeAll(samples);
-      navs.clear();
-      nav_r.TakeAll(navs);
-      if (log) {
-        for (const auto& s : samples)
-          std::fprintf(log, "sample %u %llu %llu %a\n", s.vehicle_id(), static_cast<unsigned long long>(s.step()),
-                       static_cast<unsigned long long>(s.seq()), s.value());
-        for (const auto& n : navs)
-          std::fprintf(log, "nav %u %llu %a %a\n", n.vehicle_id(), static_cast<unsigned long long>(n.step()),
-                       n.p_W()[0], n.p_W()[1]);
-      }
+      take_and_log();
       for (const auto& c : clocks) {
         const auto k = static_cast<long long>(c.step());
         if (k <= last_step) continue;
@@ -112,12 +130,7 @@ int main(int argc, char** argv) {
       if (last_step >= last) {
         // The final step: its samples may still be on the way.
         std::this_thread::sleep_for(std::chrono::milliseconds(300));
-        samples.clear();
-        sample_r.TakeAll(samples);
-        if (log)
-          for (const auto& s : samples)
-            std::fprintf(log, "sample %u %llu %llu %a\n", s.vehicle_id(), static_cast<unsigned long long>(s.step()),
-                         static_cast<unsigned long long>(s.seq()), s.value());
+        take_and_log();
         break;
       }
       const auto now = std::chrono::steady_clock::now();

@@ -45,18 +45,24 @@ grep -q 'finished at step 20 (t = 20 s).*clamped 0, rejected [0-9]* (unknown veh
 cmp -s a.rec b.rec || fail "two runs with the same seed and commands differ"
 # Samples arrive once each, in order per vehicle (keep-all, reliable).
 [ "$(grep -c '^sample ' a.cmd.log)" = "$(grep -c '^s,' a.rec)" ] || fail "samples received $(grep -c '^sample ' a.cmd.log), taken $(grep -c '^s,' a.rec)"
+# Truth snapshots every 10 s (the scenario's default): the map grid, the
+# field's range (10 degC background, a warm and a cold patch).
+[ "$(grep -c '^truth ' a.cmd.log)" = 3 ] || fail "truth snapshots: $(grep -c '^truth ' a.cmd.log)"
+grep '^truth 10 ' a.cmd.log | awk '{exit !($3 == 40 && $4 == 40 && $5 == 2 && $6 == 3200 && $7 > 8 && $7 < 10 && $8 > 10.5 && $8 < 12)}' \
+  || fail "truth snapshot: $(grep '^truth 10 ' a.cmd.log)"
 # Another seed: the same commands give other noise.
 run c 83 --seed 7 --
 cmp -s a.rec c.rec && fail "another seed gave the same record"
 
 # 2. Lockstep timeout: vehicle 2 falls silent at step 5. The world waits
-#    200 ms for it three times, holds its last command, then stops waiting.
+#    200 ms for it three times, holds its last command, then stops waiting
+#    (a lost vehicle misses no more steps).
 start=$(date +%s)
 run d 84 --step-timeout-ms 200 -- --silent-vehicle 2 --silent-from-step 5
 [ "$(cat d.sim.rc)" = 0 ] || fail "sim d exited $(cat d.sim.rc)"
 grep -q 'vehicle 2 sent no command for step 5: holding its last one$' d.sim.log || fail "no miss at step 5"
 grep -q 'vehicle 2 sent no command for step 7: holding its last one; it is lost' d.sim.log || fail "not lost at step 7"
-grep -q 'finished at step 20 .*missed 15' d.sim.log || fail "summary of run d: $(grep finished d.sim.log)"
+grep -q 'finished at step 20 .*missed 3;' d.sim.log || fail "summary of run d: $(grep finished d.sim.log)"
 [ $(( $(date +%s) - start )) -lt 30 ] || fail "the silent vehicle stalled the world"
 # Held command: vehicle 2 kept moving after step 5.
 x5=$(grep '^v,5,2,' d.rec | cut -d, -f4); x20=$(grep '^v,20,2,' d.rec | cut -d, -f4)

@@ -128,8 +128,11 @@ int Run(const Options& o) {
     inbox.clear();
     cmd_r.TakeAll(inbox);
     for (const auto& c : inbox) {
+      const auto i = world.IndexOf(c.vehicle_id());
+      const bool was_live = i && board.live(*i);
       const CommandResult r = board.Offer(simulator::dds::FromIdl(c), world.step());
       if (!r.message.empty()) LogVerdict(r);
+      if (i && !was_live && board.live(*i)) spdlog::info("vehicle {} is back at step {}", c.vehicle_id(), world.step());
     }
   };
   while (g_signal.load() == 0) {
@@ -182,12 +185,13 @@ int Run(const Options& o) {
     if (g_signal.load() != 0) break;
     std::vector<int> missed;
     const std::vector<ActuatorState> cmds = board.Close(k, &missed);
-    if (lockstep)
+    if (lockstep) {
       for (int id : missed) {
         ++missed_total;
         const auto i = world.IndexOf(id);
         spdlog::warn("vehicle {} sent no command for step {}: holding its last one{}", id, k,
                      i && !board.live(*i) ? "; it is lost and no longer waited for" : "");
+      }
       }
     last = world.Step(cmds);
     for (const WorldEvent& e : last.events) {
@@ -199,7 +203,8 @@ int Run(const Options& o) {
   }
   if (record) std::fclose(record);
   // The last step's messages reach the readers before the participant goes.
-  const bool acked = clock_w.WaitForAcks(2.0) && nav_w.WaitForAcks(2.0) && sample_w.WaitForAcks(2.0);
+  const bool acked =
+      clock_w.WaitForAcks(2.0) && nav_w.WaitForAcks(2.0) && sample_w.WaitForAcks(2.0) && truth_w.WaitForAcks(2.0);
   if (!acked) spdlog::warn("some readers did not acknowledge the last messages within 2 s");
   const CommandCounts& c = board.counts();
   const double wall = Seconds(Clock::now() - wall0);

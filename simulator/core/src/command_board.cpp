@@ -88,8 +88,8 @@ std::vector<ActuatorState> CommandBoard::Close(std::uint64_t, std::vector<int>* 
   std::vector<ActuatorState> out;
   out.reserve(slots_.size());
   for (Slot& s : slots_) {
-    if (!s.has_step) {
-      if (s.misses < miss_limit_) ++s.misses;
+    if (!s.has_step && s.misses < miss_limit_) {  // a lost vehicle is not waited for, so it misses nothing
+      ++s.misses;
       if (missed) missed->push_back(s.id);
     }
     s.has_step = false;

@@ -67,7 +67,7 @@ AUVMAP_TOPIC(Clock, "auvmap/clock", true, true, false, 1)
 AUVMAP_TOPIC(NavEstimate, "auvmap/nav", true, false, false, 1)
 AUVMAP_TOPIC(SensorSample, "auvmap/sample", true, false, true, 0)
 AUVMAP_TOPIC(ActuatorCommand, "auvmap/actuators", true, false, false, 1)
-AUVMAP_TOPIC(TruthSnapshot, "auvmap/truth", true, false, false, 1)
+AUVMAP_TOPIC(TruthSnapshot, "auvmap/truth", true, true, false, 1)
 #undef AUVMAP_TOPIC
 
 class Participant;

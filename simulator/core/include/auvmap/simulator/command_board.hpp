@@ -66,7 +66,7 @@ class CommandBoard {
   bool Complete(std::uint64_t current_step) const;
 
   /// Ends step k: the commands to apply (held ones for vehicles without a
-  /// command for k), and the ids that missed it.
+  /// command for k), and the ids of the live vehicles that missed it.
   std::vector<ActuatorState> Close(std::uint64_t step, std::vector<int>* missed = nullptr);
 
   bool live(std::size_t i) const { return slots_[i].misses < miss_limit_; }
