@@ -12,6 +12,8 @@ add_library(auvmap_common
   src/vehicle_model.cpp
   src/navigation.cpp
   src/sensor.cpp
+  src/measurement_log.cpp
+  src/map_history.cpp
 )
 add_library(auvmap::common ALIAS auvmap_common)
 target_include_directories(auvmap_common PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
@@ -34,6 +36,7 @@ if(AUVMAP_BUILD_TESTS)
       test/scenario_test.cpp
       test/vehicle_model_test.cpp
       test/navigation_test.cpp
+      test/map_history_test.cpp
     LIBS auvmap::common)
 endif()
 

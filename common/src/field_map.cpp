@@ -256,16 +256,23 @@ UpdateResult FieldMap::Update(const PointMeasurement& m) {
   return result;
 }
 
+bool CanonicalBefore(const PointMeasurement& x, const PointMeasurement& y) {
+  if (x.t_s != y.t_s) return x.t_s < y.t_s;
+  if (x.origin != y.origin) return x.origin < y.origin;
+  return x.seq < y.seq;
+}
+
+void FieldMap::RestoreState(const State& s) {
+  AUVMAP_DEMAND(s.info.size() == grid_.size() && s.y.size() == grid_.size());
+  info_ = s.info;
+  y_ = s.y;
+}
+
 std::vector<UpdateResult> FieldMap::UpdateBatch(const std::vector<PointMeasurement>& batch) {
   std::vector<std::size_t> order(batch.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    const PointMeasurement& x = batch[a];
-    const PointMeasurement& y = batch[b];
-    if (x.t_s != y.t_s) return x.t_s < y.t_s;
-    if (x.origin != y.origin) return x.origin < y.origin;
-    return x.seq < y.seq;
-  });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return CanonicalBefore(batch[a], batch[b]); });
   std::vector<UpdateResult> results(batch.size());
   for (std::size_t idx : order) results[idx] = Update(batch[idx]);
   return results;

@@ -75,6 +75,9 @@ struct PointMeasurement {
   double noise_variance = 1.0;          ///< R, units^2
 };
 
+/// The canonical order of measurements: time, then origin, then seq.
+bool CanonicalBefore(const PointMeasurement& a, const PointMeasurement& b);
+
 enum class UpdateStatus { kApplied, kRejected };
 
 enum class RejectReason {
@@ -164,6 +167,15 @@ class FieldMap {
   /// The same with a prepared step (no per-call pass over the faces).
   /// \pre step built on grid() with this map's config.
   PredictResult Predict(const FlowStep& step);
+
+  /// The estimate and information of every cell, without the scratch
+  /// buffers: what a checkpoint needs.
+  struct State {
+    std::vector<double> info, y;
+  };
+  State SaveState() const { return State{info_, y_}; }
+  /// \pre the state was saved from a map on the same grid.
+  void RestoreState(const State& s);
 
   /// Region information (eq. 12) as a metric: sum over cells of
   /// min(1/B, 1/r_ref). Best attainable: size() / r_ref.

@@ -1,0 +1,114 @@
+#include "auvmap/common/map_history.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "auvmap/common/demand.hpp"
+
+namespace auvmap {
+
+MapHistory::MapHistory(const Grid3& grid, const FieldMapConfig& config, const FlowField& flow, double dt_s,
+                       MapHistoryConfig history)
+    : config_(config), flow_(flow), dt_(dt_s), hc_(history), map_(grid, config) {
+  AUVMAP_DEMAND(dt_s > 0.0 && std::isfinite(dt_s));
+  AUVMAP_DEMAND(hc_.checkpoint_every >= 1 && hc_.max_checkpoints >= 1);
+  if (flow_.IsTimeInvariant()) steady_.emplace(flow_.OnFaces(grid, 0.0), dt_, map_.config());
+  base_ = map_.SaveState();
+  checkpoints_[0] = base_;
+}
+
+std::uint64_t MapHistory::StepOf(double t) const {
+  if (!(t > 0.0)) return 0;
+  const double k = std::ceil(t / dt_ - 1e-9 / dt_);
+  return static_cast<std::uint64_t>(std::max(0.0, k));
+}
+
+void MapHistory::Predict(std::uint64_t to_step) {
+  if (steady_) {
+    map_.Predict(*steady_);
+  } else {
+    map_.Predict(flow_.OnFaces(map_.grid(), static_cast<double>(to_step - 1) * dt_), dt_);
+  }
+}
+
+void MapHistory::ApplyBatch(std::uint64_t k) {
+  const auto it = steps_.find(k);
+  if (it == steps_.end()) return;
+  for (const PointMeasurement& m : it->second) map_.Update(m);
+}
+
+void MapHistory::SaveCheckpoint() {
+  if (step_ % hc_.checkpoint_every != 0) return;
+  checkpoints_[step_] = base_;
+  while (checkpoints_.size() > hc_.max_checkpoints) {
+    checkpoints_.erase(checkpoints_.begin());
+    // Steps before the oldest checkpoint are baked into it.
+    const std::uint64_t oldest = checkpoints_.begin()->first;
+    steps_.erase(steps_.begin(), steps_.lower_bound(oldest));
+  }
+}
+
+void MapHistory::Rebuild(std::uint64_t from_step) {
+  // The latest checkpoint at or before from_step.
+  auto c = checkpoints_.upper_bound(from_step);
+  AUVMAP_DEMAND(c != checkpoints_.begin());
+  --c;
+  std::uint64_t k = c->first;
+  map_.RestoreState(c->second);
+  base_ = c->second;
+  ApplyBatch(k);
+  while (k < step_) {
+    ++k;
+    Predict(k);
+    base_ = map_.SaveState();
+    if (k % hc_.checkpoint_every == 0 && checkpoints_.count(k)) checkpoints_[k] = base_;
+    ApplyBatch(k);
+  }
+  ++replays_;
+}
+
+HistoryResult MapHistory::Add(const PointMeasurement& m) {
+  HistoryResult r;
+  std::uint64_t k = StepOf(m.t_s);
+  const std::uint64_t oldest = checkpoints_.begin()->first;
+  if (k < oldest) {
+    k = oldest;
+    ++too_old_;
+    r.kind = HistoryAdd::kTooOld;
+  }
+  r.step = k;
+  std::vector<PointMeasurement>& bucket = steps_[k];
+  const auto at = std::upper_bound(bucket.begin(), bucket.end(), m, CanonicalBefore);
+  const bool last = at == bucket.end();
+  bucket.insert(at, m);
+  if (k > step_) {
+    r.kind = HistoryAdd::kPending;
+    return r;
+  }
+  if (k == step_ && last) {
+    map_.Update(m);  // sorts after everything applied this step
+    return r;
+  }
+  if (k == step_) {
+    map_.RestoreState(base_);
+    ApplyBatch(k);
+    return r;
+  }
+  const std::uint64_t before = step_;
+  Rebuild(k);
+  if (r.kind != HistoryAdd::kTooOld) r.kind = HistoryAdd::kReplayed;
+  auto c = checkpoints_.upper_bound(k);
+  --c;
+  r.replayed_steps = before - c->first;
+  return r;
+}
+
+void MapHistory::Advance() {
+  ++step_;
+  Predict(step_);
+  base_ = map_.SaveState();
+  SaveCheckpoint();
+  ApplyBatch(step_);
+}
+
+}  // namespace auvmap

@@ -1,0 +1,104 @@
+#include "auvmap/common/measurement_log.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+namespace auvmap {
+
+bool SameMeasurement(const PointMeasurement& a, const PointMeasurement& b) {
+  auto same = [](double x, double y) { return std::memcmp(&x, &y, sizeof x) == 0; };
+  if (a.origin != b.origin || a.seq != b.seq || !same(a.t_s, b.t_s) || !same(a.value, b.value) ||
+      !same(a.noise_variance, b.noise_variance))
+    return false;
+  for (int i = 0; i < 3; ++i)
+    if (!same(a.p_W[i], b.p_W[i])) return false;
+  for (int i = 0; i < 9; ++i)
+    if (!same(a.p_cov.data()[i], b.p_cov.data()[i])) return false;
+  return true;
+}
+
+LogInsert MeasurementLog::Add(const PointMeasurement& m) {
+  if (m.seq == 0) return LogInsert::kBadSeq;
+  Origin& o = origins_[m.origin];
+  const auto [it, inserted] = o.by_seq.emplace(m.seq, m);
+  if (!inserted) return SameMeasurement(it->second, m) ? LogInsert::kDuplicate : LogInsert::kConflict;
+  ++size_;
+  // Advance the contiguous mark over the run this one may have closed.
+  auto next = o.by_seq.find(o.contiguous + 1);
+  while (next != o.by_seq.end() && next->first == o.contiguous + 1) {
+    ++o.contiguous;
+    ++next;
+  }
+  return LogInsert::kNew;
+}
+
+bool MeasurementLog::Has(std::uint16_t origin, std::uint64_t seq) const { return Find(origin, seq) != nullptr; }
+
+const PointMeasurement* MeasurementLog::Find(std::uint16_t origin, std::uint64_t seq) const {
+  const auto o = origins_.find(origin);
+  if (o == origins_.end()) return nullptr;
+  const auto m = o->second.by_seq.find(seq);
+  return m == o->second.by_seq.end() ? nullptr : &m->second;
+}
+
+std::uint64_t MeasurementLog::Contiguous(std::uint16_t origin) const {
+  const auto o = origins_.find(origin);
+  return o == origins_.end() ? 0 : o->second.contiguous;
+}
+
+std::uint64_t MeasurementLog::Highest(std::uint16_t origin) const {
+  const auto o = origins_.find(origin);
+  return o == origins_.end() || o->second.by_seq.empty() ? 0 : o->second.by_seq.rbegin()->first;
+}
+
+std::vector<OriginSeq> MeasurementLog::Progress() const {
+  std::vector<OriginSeq> out;
+  for (const auto& [origin, o] : origins_) out.push_back({origin, o.contiguous});
+  return out;
+}
+
+std::vector<SeqSpan> MeasurementLog::Missing(const std::vector<OriginSeq>& peer, std::size_t max_ranges,
+                                             std::uint64_t max_count) const {
+  std::vector<SeqSpan> out;
+  std::uint64_t total = 0;
+  for (const OriginSeq& p : peer) {
+    const auto o = origins_.find(p.origin);
+    std::uint64_t from = o == origins_.end() ? 1 : o->second.contiguous + 1;
+    // Walk the gaps of [from, p.seq] in this log.
+    while (from <= p.seq && out.size() < max_ranges && total < max_count) {
+      std::uint64_t to = p.seq;
+      if (o != origins_.end()) {
+        const auto held = o->second.by_seq.lower_bound(from);
+        if (held != o->second.by_seq.end() && held->first == from) {
+          // Skip the run held from here.
+          std::uint64_t s = from;
+          auto it = held;
+          while (it != o->second.by_seq.end() && it->first == s) {
+            ++s;
+            ++it;
+          }
+          from = s;
+          continue;
+        }
+        if (held != o->second.by_seq.end() && held->first <= p.seq) to = held->first - 1;
+      }
+      to = std::min(to, from + (max_count - total) - 1);
+      out.push_back({p.origin, from, to});
+      total += to - from + 1;
+      from = to + 1;
+    }
+  }
+  return out;
+}
+
+std::vector<PointMeasurement> MeasurementLog::Range(const SeqSpan& span, std::size_t max_count) const {
+  std::vector<PointMeasurement> out;
+  const auto o = origins_.find(span.origin);
+  if (o == origins_.end()) return out;
+  for (auto it = o->second.by_seq.lower_bound(span.first);
+       it != o->second.by_seq.end() && it->first <= span.last && out.size() < max_count; ++it)
+    out.push_back(it->second);
+  return out;
+}
+
+}  // namespace auvmap

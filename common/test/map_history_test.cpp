@@ -1,0 +1,187 @@
+// Measurements held once, and a map that depends only on which measurements
+// are held: any arrival order and delay gives the same checksum as the
+// on-time definition; the anti-entropy bookkeeping of the log.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <vector>
+
+#include "auvmap/common/flow_field.hpp"
+#include "auvmap/common/map_history.hpp"
+#include "auvmap/common/measurement_log.hpp"
+
+namespace auvmap {
+namespace {
+
+constexpr std::uint64_t kSeed = 20261214;
+
+Grid3 Basin() { return Grid3({30, 30, 2}, Vector3(1, 1, 1), Vector3(0, 0, 2)); }
+
+FieldMapConfig Config() {
+  FieldMapConfig c;
+  c.prior_mean = 10.0;
+  c.prior_variance = 1.0;
+  c.process_noise = 1e-4;
+  return c;
+}
+
+// Three vehicles' measurements over 60 steps of 1 s, at times inside each
+// step, along wandering tracks, with correlated position covariances.
+std::vector<PointMeasurement> Fleet(int steps) {
+  std::mt19937 rng(kSeed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<PointMeasurement> out;
+  for (std::uint16_t origin = 1; origin <= 3; ++origin) {
+    Vector3 p(5.0 + 7.0 * origin, 8.0, 2.5 + 0.5 * (origin % 2));
+    for (int k = 1; k <= steps; ++k) {
+      p += Vector3(0.6 * std::cos(0.1 * k + origin), 0.6 * std::sin(0.07 * k * origin), 0.0);
+      PointMeasurement m;
+      m.origin = origin;
+      m.seq = static_cast<std::uint64_t>(k);
+      m.t_s = k - 1 + 0.25 * origin;  // inside step k
+      m.p_W = p;
+      m.p_cov << 0.3, 0.1, 0.0, 0.1, 0.2, 0.0, 0.0, 0.0, 0.01;
+      m.value = 10.0 + 0.5 * std::sin(0.2 * p.x()) + 0.1 * (u(rng) - 0.5);
+      m.noise_variance = 0.01;
+      out.push_back(m);
+    }
+  }
+  return out;
+}
+
+// The definition: step by step, each step's batch in canonical order.
+std::uint64_t OnTimeChecksum(const std::vector<PointMeasurement>& all, const FlowField& flow, int steps) {
+  FieldMap map(Basin(), Config());
+  const FlowStep step(flow.OnFaces(Basin(), 0.0), 1.0, map.config());
+  for (int k = 1; k <= steps; ++k) {
+    map.Predict(step);
+    std::vector<PointMeasurement> batch;
+    for (const auto& m : all)
+      if (m.t_s > k - 1 && m.t_s <= k) batch.push_back(m);
+    map.UpdateBatch(batch);
+  }
+  return map.Checksum();
+}
+
+TEST(MapHistory, AnyArrivalOrderAndDelayGivesTheOnTimeMap) {
+  const SolidBodyRotation flow(15.0, 15.0, 0.02);
+  constexpr int kSteps = 60;
+  const std::vector<PointMeasurement> all = Fleet(kSteps);
+  const std::uint64_t expected = OnTimeChecksum(all, flow, kSteps);
+
+  // A: every measurement in the step it was taken.
+  // B: its own (origin 1) on time, the peers' 0 to 25 steps late, shuffled.
+  // C: nothing until the end, then everything in reverse order.
+  MapHistory a(Basin(), Config(), flow, 1.0), b(Basin(), Config(), flow, 1.0), c(Basin(), Config(), flow, 1.0);
+  std::mt19937 rng(kSeed + 1);
+  std::uniform_int_distribution<int> delay(0, 25);
+  std::vector<std::pair<int, PointMeasurement>> b_inbox;
+  for (const auto& m : all) {
+    const int due = static_cast<int>(a.StepOf(m.t_s));
+    b_inbox.push_back({m.origin == 1 ? due : due + delay(rng), m});
+  }
+  std::shuffle(b_inbox.begin(), b_inbox.end(), rng);
+  for (int k = 0; k <= kSteps; ++k) {
+    if (k > 0) {
+      a.Advance();
+      b.Advance();
+      c.Advance();
+    }
+    for (const auto& m : all)
+      if (static_cast<int>(a.StepOf(m.t_s)) == k) a.Add(m);
+    for (const auto& [when, m] : b_inbox)
+      if (when == k || (k == kSteps && when > kSteps)) b.Add(m);
+  }
+  for (auto it = all.rbegin(); it != all.rend(); ++it) c.Add(*it);
+  EXPECT_EQ(a.map().Checksum(), expected);
+  EXPECT_EQ(b.map().Checksum(), expected);
+  EXPECT_EQ(c.map().Checksum(), expected);
+  EXPECT_GT(b.replays(), 10u);
+  EXPECT_EQ(b.too_old(), 0u);
+}
+
+TEST(MapHistory, FutureMeasurementsWaitForTheirStep) {
+  const UniformFlow still(Vector3::Zero());
+  MapHistory h(Basin(), Config(), still, 1.0);
+  PointMeasurement m;
+  m.origin = 1;
+  m.seq = 1;
+  m.t_s = 2.5;
+  m.p_W = Vector3(10.5, 10.5, 2.5);
+  m.p_cov = Matrix3::Identity() * 0.01;
+  m.value = 12.0;
+  m.noise_variance = 0.01;
+  const std::uint64_t prior = h.map().Checksum();
+  EXPECT_EQ(h.Add(m).kind, HistoryAdd::kPending);
+  EXPECT_EQ(h.map().Checksum(), prior);
+  h.Advance();
+  h.Advance();
+  EXPECT_EQ(h.map().Checksum(), prior);  // predictions of a uniform prior in still water
+  h.Advance();                            // step 3 holds t = 2.5
+  EXPECT_NE(h.map().Checksum(), prior);
+  EXPECT_EQ(h.StepOf(0.0), 0u);
+  EXPECT_EQ(h.StepOf(3.0), 3u);
+  EXPECT_EQ(h.StepOf(3.0 + 1e-12), 3u);
+  EXPECT_EQ(h.StepOf(3.01), 4u);
+}
+
+TEST(MapHistory, TooOldForTheWindowIsAppliedAtItsStartAndCounted) {
+  const SolidBodyRotation flow(15.0, 15.0, 0.02);
+  MapHistoryConfig hc;
+  hc.checkpoint_every = 2;
+  hc.max_checkpoints = 3;  // a window of 4 to 6 steps
+  MapHistory h(Basin(), Config(), flow, 1.0, hc);
+  for (int k = 0; k < 20; ++k) h.Advance();
+  PointMeasurement m = Fleet(3)[0];  // taken at t = 0.25
+  const HistoryResult r = h.Add(m);
+  EXPECT_EQ(r.kind, HistoryAdd::kTooOld);
+  EXPECT_EQ(r.step, 16u);
+  EXPECT_EQ(h.too_old(), 1u);
+}
+
+TEST(MeasurementLog, HoldsEachOnceAndTracksContiguousProgress) {
+  MeasurementLog log;
+  const auto all = Fleet(10);
+  for (const auto& m : all) {
+    if (m.seq != 4 || m.origin != 2) {
+      EXPECT_EQ(log.Add(m), LogInsert::kNew);
+    }
+  }
+  EXPECT_EQ(log.Add(all[0]), LogInsert::kDuplicate);
+  PointMeasurement forged = all[0];
+  forged.value += 1.0;
+  EXPECT_EQ(log.Add(forged), LogInsert::kConflict);
+  EXPECT_EQ(log.Find(all[0].origin, all[0].seq)->value, all[0].value);  // the first stays
+  PointMeasurement zero = all[0];
+  zero.seq = 0;
+  EXPECT_EQ(log.Add(zero), LogInsert::kBadSeq);
+  EXPECT_EQ(log.size(), 29u);
+  EXPECT_EQ(log.Contiguous(1), 10u);
+  EXPECT_EQ(log.Contiguous(2), 3u);
+  EXPECT_EQ(log.Highest(2), 10u);
+  EXPECT_EQ(log.Contiguous(9), 0u);
+  EXPECT_EQ(log.Progress(), (std::vector<OriginSeq>{{1, 10}, {2, 3}, {3, 10}}));
+  log.Add(all[10 + 3]);  // origin 2, seq 4 closes the gap
+  EXPECT_EQ(log.Contiguous(2), 10u);
+}
+
+TEST(MeasurementLog, MissingRangesAreTheGapsBoundedInCountAndNumber) {
+  MeasurementLog log;
+  const auto all = Fleet(20);
+  for (const auto& m : all)
+    if (m.origin == 1 && (m.seq <= 5 || (m.seq >= 9 && m.seq <= 12))) log.Add(m);
+  // The peer holds origin 1 to 20 and origin 3 to 4.
+  const std::vector<OriginSeq> peer = {{1, 20}, {3, 4}};
+  EXPECT_EQ(log.Missing(peer, 10, 1000), (std::vector<SeqSpan>{{1, 6, 8}, {1, 13, 20}, {3, 1, 4}}));
+  EXPECT_EQ(log.Missing(peer, 1, 1000), (std::vector<SeqSpan>{{1, 6, 8}}));
+  EXPECT_EQ(log.Missing(peer, 10, 5), (std::vector<SeqSpan>{{1, 6, 8}, {1, 13, 14}}));
+  EXPECT_TRUE(log.Missing({{1, 5}}, 10, 100).empty());
+  const auto got = log.Range({1, 4, 10}, 100);
+  ASSERT_EQ(got.size(), 4u);  // 4, 5, 9, 10
+  EXPECT_EQ(got[2].seq, 9u);
+  EXPECT_EQ(log.Range({1, 1, 20}, 3).size(), 3u);
+}
+
+}  // namespace
+}  // namespace auvmap
