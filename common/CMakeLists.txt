@@ -24,7 +24,14 @@ target_compile_features(auvmap_common PUBLIC cxx_std_17)
 # sides of a select (nothing here reads the floating-point exception flags).
 target_compile_options(auvmap_common PRIVATE -ffp-contract=off -fno-trapping-math)
 
+# The durable measurement journal (SQLite); kept out of the pure core.
+add_library(auvmap_journal src/journal.cpp)
+add_library(auvmap::journal ALIAS auvmap_journal)
+target_link_libraries(auvmap_journal PUBLIC auvmap::common PRIVATE SQLite::SQLite3 auvmap::warnings)
+target_compile_features(auvmap_journal PUBLIC cxx_std_17)
+
 if(AUVMAP_BUILD_TESTS)
+  auvmap_add_test(auvmap_journal_test SOURCES test/journal_test.cpp LIBS auvmap::journal)
   auvmap_add_test(auvmap_common_test
     SOURCES
       test/grid3_test.cpp

@@ -1,0 +1,75 @@
+#pragma once
+/// \file
+/// Journal: the durable record of every measurement a participant holds,
+/// kept in an SQLite database in WAL mode (one file plus its -wal and -shm
+/// companions while open).
+///
+/// Each measurement is one row keyed by (origin, seq); appending a held key
+/// changes nothing (idempotent), so replays and repair answers can be
+/// written blindly. Every row carries a 64-bit FNV-1a check of its fields;
+/// on loading, a row whose check fails (damaged storage, a hand edit) is
+/// skipped and counted, never applied. A write torn by a crash or power loss
+/// is SQLite's to detect: the WAL's frame checksums end recovery at the last
+/// complete transaction, so the journal reopens with every measurement
+/// committed before it.
+///
+/// Durability: `synchronous = NORMAL` (a commit survives a process crash
+/// at once and a power loss from the next checkpoint on) by default, `FULL`
+/// for a commit that survives power loss at once.
+///
+/// Thread safety: none; one journal per process and file.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "auvmap/common/field_map.hpp"
+
+struct sqlite3;
+struct sqlite3_stmt;
+
+namespace auvmap {
+
+struct JournalLoad {
+  std::vector<PointMeasurement> measurements;  ///< in (origin, seq) order
+  std::uint64_t skipped = 0;                   ///< rows whose check failed
+};
+
+class Journal {
+ public:
+  /// Opens or creates the journal. \throws InputError naming the file and
+  /// SQLite's reason when it cannot be opened or is not a journal.
+  explicit Journal(const std::string& path, bool full_sync = false);
+  ~Journal();
+  Journal(const Journal&) = delete;
+  Journal& operator=(const Journal&) = delete;
+
+  /// Appends one measurement; false when (origin, seq) was already held.
+  /// \throws std::runtime_error when the disk write fails.
+  bool Append(const PointMeasurement& m);
+  /// Appends many in one transaction; returns how many were new.
+  std::size_t Append(const std::vector<PointMeasurement>& batch);
+
+  /// Every intact row.
+  JournalLoad Load() const;
+  /// Highest seq stored for an origin (0: none).
+  std::uint64_t HighestSeq(std::uint16_t origin) const;
+  std::uint64_t Count() const;
+
+  /// A free-form value kept beside the measurements (mission, vehicle id).
+  void SetMeta(const std::string& key, const std::string& value);
+  std::string Meta(const std::string& key) const;
+
+  const std::string& path() const { return path_; }
+
+ private:
+  void Exec(const char* sql) const;
+  std::string path_;
+  sqlite3* db_ = nullptr;
+  sqlite3_stmt* insert_ = nullptr;
+};
+
+/// The check a row carries: FNV-1a 64 over the fields' bytes.
+std::uint64_t RowCheck(const PointMeasurement& m);
+
+}  // namespace auvmap

@@ -1,0 +1,182 @@
+#include "auvmap/common/journal.hpp"
+
+#include <sqlite3.h>
+
+#include <cstring>
+#include <stdexcept>
+
+#include "auvmap/common/demand.hpp"
+
+namespace auvmap {
+namespace {
+
+void Fnv(std::uint64_t& h, const void* data, std::size_t n) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= 0x100000001b3ULL;
+  }
+}
+
+// RAII for a prepared statement used once.
+class Statement {
+ public:
+  Statement(sqlite3* db, const char* sql) {
+    if (sqlite3_prepare_v2(db, sql, -1, &s_, nullptr) != SQLITE_OK)
+      throw std::runtime_error(std::string("journal: ") + sqlite3_errmsg(db));
+  }
+  ~Statement() { sqlite3_finalize(s_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+  sqlite3_stmt* get() const { return s_; }
+
+ private:
+  sqlite3_stmt* s_ = nullptr;
+};
+
+constexpr const char* kInsert =
+    "INSERT OR IGNORE INTO measurement (origin, seq, t, px, py, pz, cxx, cxy, cxz, cyy, cyz, czz, value, r, chk) "
+    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)";
+
+}  // namespace
+
+std::uint64_t RowCheck(const PointMeasurement& m) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  Fnv(h, &m.origin, sizeof m.origin);
+  Fnv(h, &m.seq, sizeof m.seq);
+  Fnv(h, &m.t_s, sizeof m.t_s);
+  Fnv(h, m.p_W.data(), 3 * sizeof(double));
+  const double c[6] = {m.p_cov(0, 0), m.p_cov(0, 1), m.p_cov(0, 2), m.p_cov(1, 1), m.p_cov(1, 2), m.p_cov(2, 2)};
+  Fnv(h, c, sizeof c);
+  Fnv(h, &m.value, sizeof m.value);
+  Fnv(h, &m.noise_variance, sizeof m.noise_variance);
+  return h;
+}
+
+Journal::Journal(const std::string& path, bool full_sync) : path_(path) {
+  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
+    const std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
+    throw InputError("journal '" + path + "': cannot be opened: " + why);
+  }
+  sqlite3_busy_timeout(db_, 2000);
+  try {
+    Exec("PRAGMA journal_mode = WAL");
+    Exec(full_sync ? "PRAGMA synchronous = FULL" : "PRAGMA synchronous = NORMAL");
+    Exec("CREATE TABLE IF NOT EXISTS measurement ("
+         " origin INTEGER NOT NULL, seq INTEGER NOT NULL, t REAL NOT NULL,"
+         " px REAL NOT NULL, py REAL NOT NULL, pz REAL NOT NULL,"
+         " cxx REAL NOT NULL, cxy REAL NOT NULL, cxz REAL NOT NULL, cyy REAL NOT NULL, cyz REAL NOT NULL,"
+         " czz REAL NOT NULL, value REAL NOT NULL, r REAL NOT NULL, chk INTEGER NOT NULL,"
+         " PRIMARY KEY (origin, seq)) WITHOUT ROWID");
+    Exec("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)");
+  } catch (const std::runtime_error& e) {
+    sqlite3_close(db_);
+    throw InputError("journal '" + path + "': " + e.what());
+  }
+  if (sqlite3_prepare_v2(db_, kInsert, -1, &insert_, nullptr) != SQLITE_OK) {
+    const std::string why = sqlite3_errmsg(db_);
+    sqlite3_close(db_);
+    throw InputError("journal '" + path + "': not a measurement journal: " + why);
+  }
+}
+
+Journal::~Journal() {
+  sqlite3_finalize(insert_);
+  sqlite3_close(db_);
+}
+
+void Journal::Exec(const char* sql) const {
+  char* err = nullptr;
+  if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
+    const std::string why = err ? err : sqlite3_errmsg(db_);
+    sqlite3_free(err);
+    throw std::runtime_error(why);
+  }
+}
+
+bool Journal::Append(const PointMeasurement& m) {
+  sqlite3_stmt* s = insert_;
+  sqlite3_reset(s);
+  sqlite3_bind_int(s, 1, m.origin);
+  sqlite3_bind_int64(s, 2, static_cast<sqlite3_int64>(m.seq));
+  const double v[12] = {m.t_s,         m.p_W.x(),     m.p_W.y(),     m.p_W.z(),     m.p_cov(0, 0), m.p_cov(0, 1),
+                        m.p_cov(0, 2), m.p_cov(1, 1), m.p_cov(1, 2), m.p_cov(2, 2), m.value,       m.noise_variance};
+  for (int i = 0; i < 12; ++i) sqlite3_bind_double(s, 3 + i, v[i]);
+  sqlite3_bind_int64(s, 15, static_cast<sqlite3_int64>(RowCheck(m)));
+  if (sqlite3_step(s) != SQLITE_DONE) throw std::runtime_error("journal '" + path_ + "': " + sqlite3_errmsg(db_));
+  return sqlite3_changes(db_) == 1;
+}
+
+std::size_t Journal::Append(const std::vector<PointMeasurement>& batch) {
+  Exec("BEGIN");
+  std::size_t n = 0;
+  try {
+    for (const auto& m : batch) n += Append(m) ? 1 : 0;
+    Exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+  return n;
+}
+
+JournalLoad Journal::Load() const {
+  JournalLoad out;
+  Statement q(db_,
+              "SELECT origin, seq, t, px, py, pz, cxx, cxy, cxz, cyy, cyz, czz, value, r, chk FROM measurement "
+              "ORDER BY origin, seq");
+  while (sqlite3_step(q.get()) == SQLITE_ROW) {
+    sqlite3_stmt* s = q.get();
+    PointMeasurement m;
+    const sqlite3_int64 origin = sqlite3_column_int64(s, 0);
+    const sqlite3_int64 seq = sqlite3_column_int64(s, 1);
+    if (origin < 0 || origin > 65535 || seq <= 0) {
+      ++out.skipped;
+      continue;
+    }
+    m.origin = static_cast<std::uint16_t>(origin);
+    m.seq = static_cast<std::uint64_t>(seq);
+    double v[12];
+    for (int i = 0; i < 12; ++i) v[i] = sqlite3_column_double(s, 2 + i);
+    m.t_s = v[0];
+    m.p_W = Vector3(v[1], v[2], v[3]);
+    m.p_cov << v[4], v[5], v[6], v[5], v[7], v[8], v[6], v[8], v[9];
+    m.value = v[10];
+    m.noise_variance = v[11];
+    if (static_cast<std::uint64_t>(sqlite3_column_int64(s, 14)) != RowCheck(m)) {
+      ++out.skipped;
+      continue;
+    }
+    out.measurements.push_back(m);
+  }
+  return out;
+}
+
+std::uint64_t Journal::HighestSeq(std::uint16_t origin) const {
+  Statement q(db_, "SELECT MAX(seq) FROM measurement WHERE origin = ?");
+  sqlite3_bind_int(q.get(), 1, origin);
+  if (sqlite3_step(q.get()) != SQLITE_ROW || sqlite3_column_type(q.get(), 0) == SQLITE_NULL) return 0;
+  return static_cast<std::uint64_t>(sqlite3_column_int64(q.get(), 0));
+}
+
+std::uint64_t Journal::Count() const {
+  Statement q(db_, "SELECT COUNT(*) FROM measurement");
+  return sqlite3_step(q.get()) == SQLITE_ROW ? static_cast<std::uint64_t>(sqlite3_column_int64(q.get(), 0)) : 0;
+}
+
+void Journal::SetMeta(const std::string& key, const std::string& value) {
+  Statement q(db_, "INSERT INTO meta (key, value) VALUES (?, ?) ON CONFLICT(key) DO UPDATE SET value = excluded.value");
+  sqlite3_bind_text(q.get(), 1, key.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_text(q.get(), 2, value.c_str(), -1, SQLITE_TRANSIENT);
+  if (sqlite3_step(q.get()) != SQLITE_DONE) throw std::runtime_error("journal '" + path_ + "': " + sqlite3_errmsg(db_));
+}
+
+std::string Journal::Meta(const std::string& key) const {
+  Statement q(db_, "SELECT value FROM meta WHERE key = ?");
+  sqlite3_bind_text(q.get(), 1, key.c_str(), -1, SQLITE_TRANSIENT);
+  if (sqlite3_step(q.get()) != SQLITE_ROW) return "";
+  return reinterpret_cast<const char*>(sqlite3_column_text(q.get(), 0));
+}
+
+}  // namespace auvmap

@@ -1,0 +1,163 @@
+// The journal on real files: round trips bit for bit, idempotent appends,
+// survival of a killed writer and of a torn WAL frame, damaged rows skipped.
+#include <gtest/gtest.h>
+
+#include <sqlite3.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "auvmap/common/demand.hpp"
+#include "auvmap/common/journal.hpp"
+#include "auvmap/common/measurement_log.hpp"
+
+namespace auvmap {
+namespace {
+
+namespace fs = std::filesystem;
+
+class JournalTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("auvmap-journal-" + std::to_string(::getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+PointMeasurement Sample(std::uint16_t origin, std::uint64_t seq) {
+  PointMeasurement m;
+  m.origin = origin;
+  m.seq = seq;
+  m.t_s = 0.1 * static_cast<double>(seq) + 1.0 / 3.0;
+  m.p_W = Vector3(1.0 / 7.0 + static_cast<double>(seq), -2.5, 3.0 + 1e-17);
+  m.p_cov << 0.3, 0.1, 0.01, 0.1, 0.2, 0.02, 0.01, 0.02, 0.01;
+  m.value = 10.0 + std::sin(static_cast<double>(seq));
+  m.noise_variance = 0.01;
+  return m;
+}
+
+TEST_F(JournalTest, RoundTripsBitForBitAndAppendsOnce) {
+  {
+    Journal j(Path("a.db"));
+    EXPECT_TRUE(j.Append(Sample(3, 1)));
+    EXPECT_FALSE(j.Append(Sample(3, 1)));
+    std::vector<PointMeasurement> batch;
+    for (std::uint64_t s = 2; s <= 50; ++s) batch.push_back(Sample(3, s));
+    batch.push_back(Sample(3, 10));  // already in the batch
+    EXPECT_EQ(j.Append(batch), 49u);
+    j.Append(Sample(1, 7));
+    j.SetMeta("vehicle", "3");
+    EXPECT_EQ(j.HighestSeq(3), 50u);
+    EXPECT_EQ(j.HighestSeq(9), 0u);
+  }
+  Journal j(Path("a.db"));  // reopened
+  const JournalLoad l = j.Load();
+  EXPECT_EQ(l.skipped, 0u);
+  ASSERT_EQ(l.measurements.size(), 51u);
+  EXPECT_EQ(l.measurements[0].origin, 1);  // (origin, seq) order
+  EXPECT_TRUE(SameMeasurement(l.measurements[1], Sample(3, 1)));
+  EXPECT_TRUE(SameMeasurement(l.measurements[50], Sample(3, 50)));
+  EXPECT_EQ(j.Meta("vehicle"), "3");
+  EXPECT_EQ(j.Meta("nothing"), "");
+  EXPECT_EQ(j.Count(), 51u);
+}
+
+TEST_F(JournalTest, DamagedRowIsSkippedAndCounted) {
+  {
+    Journal j(Path("d.db"));
+    for (std::uint64_t s = 1; s <= 5; ++s) j.Append(Sample(2, s));
+  }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(Path("d.db").c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE measurement SET value = 99 WHERE seq = 3", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+  Journal j(Path("d.db"));
+  const JournalLoad l = j.Load();
+  EXPECT_EQ(l.skipped, 1u);
+  ASSERT_EQ(l.measurements.size(), 4u);
+  for (const auto& m : l.measurements) EXPECT_NE(m.seq, 3u);
+}
+
+TEST_F(JournalTest, AKilledWriterLeavesEveryCommittedMeasurement) {
+  const std::string path = Path("k.db");
+  int pipefd[2];
+  ASSERT_EQ(::pipe(pipefd), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::close(pipefd[0]);
+    Journal j(path);
+    for (std::uint64_t s = 1;; ++s) {
+      j.Append(Sample(5, s));
+      if (s == 200) {
+        const char c = 'x';
+        if (::write(pipefd[1], &c, 1) != 1) ::_exit(3);
+      }
+    }
+  }
+  ::close(pipefd[1]);
+  char c = 0;
+  ASSERT_EQ(::read(pipefd[0], &c, 1), 1);  // at least 200 committed
+  ::kill(child, SIGKILL);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  ::close(pipefd[0]);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  Journal j(path);
+  const JournalLoad l = j.Load();
+  EXPECT_EQ(l.skipped, 0u);
+  ASSERT_GE(l.measurements.size(), 200u);
+  for (std::size_t i = 0; i < l.measurements.size(); ++i) {
+    EXPECT_EQ(l.measurements[i].seq, i + 1);  // no gaps, nothing torn
+    EXPECT_TRUE(SameMeasurement(l.measurements[i], Sample(5, i + 1)));
+  }
+  EXPECT_EQ(j.HighestSeq(5), l.measurements.size());  // where a restarted agent continues
+}
+
+TEST_F(JournalTest, ATornWalFrameEndsRecoveryAtTheLastWholeCommit) {
+  const std::string path = Path("t.db");
+  Journal j(path);
+  for (std::uint64_t s = 1; s <= 40; ++s) j.Append(Sample(4, s));
+  // A crash image: the database and its WAL as they are on disk now, with
+  // the WAL's last frame cut in half.
+  const std::string copy = Path("crash.db");
+  fs::copy_file(path, copy);
+  fs::copy_file(path + "-wal", copy + "-wal");
+  const auto wal_size = fs::file_size(copy + "-wal");
+  ASSERT_GT(wal_size, 4096u);
+  fs::resize_file(copy + "-wal", wal_size - 2000);
+  Journal torn(copy);
+  const JournalLoad l = torn.Load();
+  EXPECT_EQ(l.skipped, 0u);
+  EXPECT_GE(l.measurements.size(), 30u);
+  EXPECT_LT(l.measurements.size(), 40u);
+  for (std::size_t i = 0; i < l.measurements.size(); ++i) EXPECT_EQ(l.measurements[i].seq, i + 1);
+  EXPECT_TRUE(torn.Append(Sample(4, 41)));  // and it takes new ones
+}
+
+TEST_F(JournalTest, AFileThatIsNotAJournalIsAnInputError) {
+  {
+    std::ofstream f(Path("bad.db"));
+    f << "this is not a database, just some text that is long enough to be looked at\n";
+  }
+  try {
+    Journal j(Path("bad.db"));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("journal '" + Path("bad.db") + "'"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(Journal(Path("no/such/dir/x.db")), InputError);
+}
+
+}  // namespace
+}  // namespace auvmap
