@@ -175,6 +175,8 @@ void ReadPlanner(Section s, PlannerConfig& p) {
     Require(*ref >= 0.0, s.P(key), *ref, "must be >= 0");
   }
   p.lane_spacing_m = s.Positive("lane_spacing_m", p.lane_spacing_m);
+  p.cruise_speed_m_s = s.Positive("cruise_speed_m_s", p.cruise_speed_m_s);
+  Require(p.cruise_speed_m_s <= 3.0, s.P("cruise_speed_m_s"), p.cruise_speed_m_s, "must be <= 3 m/s");
   s.Done();
 }
 

@@ -106,6 +106,7 @@ struct PlannerConfig {
   double rho = 100.0;         ///< weight of the soft constraints' slack
   double safety_distance_m = 4.0;
   double lane_spacing_m = 4.0;  ///< lawnmower
+  double cruise_speed_m_s = 1.0;  ///< both planners' speed through the water
 };
 
 struct CommsConfig {

@@ -1,0 +1,80 @@
+#pragma once
+/// \file
+/// AgentCore: one vehicle's knowledge. Its own samples become measurements
+/// (origin = the vehicle id, seq from 1 without gaps, continued across
+/// restarts from the journal); every measurement, its own or a peer's,
+/// live or from a repair, is checked, held once in the MeasurementLog and
+/// applied through the MapHistory, so the map depends only on which
+/// measurements are held (see map_history.hpp for the late-arrival rule).
+///
+/// Checks on a measurement (each failure names the field, the value and
+/// the rule): origin >= 1, seq >= 1, time finite and not negative, position
+/// finite and within 100 km, covariance finite, symmetric and positive
+/// definite with variances up to 1e6 m^2, value finite, noise variance
+/// finite and > 0. A held (origin, seq) with other content is a conflict:
+/// the first stays, the second is counted and dropped.
+///
+/// Thread safety: none.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "auvmap/common/flow_field.hpp"
+#include "auvmap/common/map_history.hpp"
+#include "auvmap/common/measurement_log.hpp"
+#include "auvmap/common/scenario.hpp"
+
+namespace auvmap::agent {
+
+/// Why a measurement is not acceptable, or nullopt.
+std::optional<std::string> CheckMeasurement(const PointMeasurement& m);
+
+enum class Accepted { kNew, kDuplicate, kConflict, kRejected };
+
+struct AcceptResult {
+  Accepted kind = Accepted::kNew;
+  std::string message;  ///< why, when rejected or conflicting
+};
+
+struct AgentCounters {
+  std::uint64_t own = 0, peer = 0, duplicates = 0, conflicts = 0, rejected = 0;
+};
+
+class AgentCore {
+ public:
+  /// \pre the flow outlives the core. \throws InputError when the map
+  /// config is invalid.
+  AgentCore(const Scenario& scenario, std::uint16_t id, const FlowField& flow);
+
+  std::uint16_t id() const { return id_; }
+
+  /// Rebuilds from a journal after a restart: every intact measurement is
+  /// held again, and own sequence numbers continue after the highest one.
+  void Restore(const std::vector<PointMeasurement>& journal);
+
+  /// Makes the next own measurement from a sample and its position
+  /// estimate. Nothing is held yet: persist it, then Accept it.
+  PointMeasurement MakeOwn(double t_s, const Vector3& p_W, const Matrix3& p_cov, double value, double noise_variance);
+
+  /// Checks, holds and applies one measurement.
+  AcceptResult Accept(const PointMeasurement& m);
+
+  /// Moves the map to the given step (no-op when already there).
+  void AdvanceTo(std::uint64_t step);
+
+  const FieldMap& map() const { return history_.map(); }
+  const MapHistory& history() const { return history_; }
+  const MeasurementLog& log() const { return log_; }
+  const AgentCounters& counters() const { return counters_; }
+  std::uint64_t next_seq() const { return next_seq_; }
+
+ private:
+  std::uint16_t id_;
+  MeasurementLog log_;
+  MapHistory history_;
+  std::uint64_t next_seq_ = 1;
+  AgentCounters counters_;
+};
+
+}  // namespace auvmap::agent

@@ -1,0 +1,82 @@
+#pragma once
+/// \file
+/// AntiEntropy: the agent's half of the repair protocol, as decisions on
+/// data (the DDS adapter sends what it returns).
+///
+/// Every digest_interval_s a participant publishes a Digest: per origin the
+/// highest seq it holds with no gaps (MeasurementLog::Progress). A
+/// participant that sees in a peer's digest ranges it lacks asks for them
+/// with a RepairRequest addressed to that peer; when a request goes
+/// unanswered for answer_timeout_s, the next one for the same gap is
+/// addressed to anyone. A participant answers requests addressed to it or to
+/// anyone with the measurements it holds, in batches of at most max_batch.
+/// So data crosses multi-hop links (A hears B, B hears C: B's digest lists
+/// C's measurements and B answers A) and heals after a partition.
+///
+/// Traffic bounds: at most max_ranges ranges and max_request_count
+/// measurements per request; at most one request per request_interval_s; an
+/// answer budget of answer_rate_per_s measurements per second (a token
+/// bucket holding one second's worth), beyond which requests are answered
+/// in part (the requester asks again).
+///
+/// Thread safety: none.
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "auvmap/common/measurement_log.hpp"
+
+namespace auvmap::agent {
+
+struct AntiEntropyConfig {
+  double digest_interval_s = 2.0;
+  double request_interval_s = 1.0;
+  double answer_timeout_s = 3.0;
+  std::size_t max_ranges = 64;         ///< the IDL bound of RepairRequest
+  std::uint64_t max_request_count = 2048;
+  std::size_t max_batch = 256;         ///< the IDL bound of MeasurementBatch
+  double answer_rate_per_s = 4096.0;
+};
+
+struct RepairAsk {
+  std::uint16_t target = 0;  ///< 0: anyone
+  std::uint64_t request_id = 0;
+  std::vector<SeqSpan> ranges;
+};
+
+class AntiEntropy {
+ public:
+  AntiEntropy(std::uint16_t self, AntiEntropyConfig config = {});
+
+  /// True (once per interval) when a digest is due at t_s.
+  bool DigestDue(double t_s);
+
+  /// A peer's digest arrived: a request to send, if this log lacks some of
+  /// what it holds and no request went out within request_interval_s.
+  std::optional<RepairAsk> OnDigest(const MeasurementLog& log, std::uint16_t peer,
+                                    const std::vector<OriginSeq>& progress, double t_s);
+
+  /// A request arrived: the batches to answer with (empty when it is not
+  /// for us, we hold none of it, or the budget is spent).
+  std::vector<std::vector<PointMeasurement>> OnRequest(const MeasurementLog& log, std::uint16_t requester,
+                                                       std::uint16_t target, const std::vector<SeqSpan>& ranges,
+                                                       double t_s);
+
+  std::uint64_t requests_sent() const { return requests_sent_; }
+  std::uint64_t measurements_answered() const { return answered_; }
+
+ private:
+  std::uint16_t self_;
+  AntiEntropyConfig c_;
+  double next_digest_ = 0.0;
+  double last_request_ = -1e300;
+  double unanswered_since_ = -1e300;  // when the current gap was first asked for
+  std::uint64_t gap_mark_ = 0;        // total missing when last asked
+  std::uint64_t next_request_id_ = 1;
+  double tokens_ = 0.0;
+  double tokens_t_ = 0.0;
+  std::uint64_t requests_sent_ = 0, answered_ = 0;
+};
+
+}  // namespace auvmap::agent

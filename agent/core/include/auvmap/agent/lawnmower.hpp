@@ -1,0 +1,79 @@
+#pragma once
+/// \file
+/// The lawnmower baseline (the naive search the paper compares against) and
+/// the guidance and autopilots that fly a route.
+///
+/// Lanes. The vehicles that start nearest one grid layer share that layer;
+/// its horizontal extent is cut into equal east-west strips, one per vehicle
+/// in id order, and each strip into north-south lanes planner.lane_spacing_m
+/// apart, flown back and forth (boustrophedon) at the layer's centre depth,
+/// then again from the start. A vehicle cannot U-turn into a lane closer
+/// than its turning circle (about 40 m for a REMUS 100 at 1.5 m/s), so the
+/// lanes are flown in skip order: next the nearest unflown lane at least a
+/// turning diameter away, else the farthest unflown one.
+///
+/// Guidance (Fossen 2021, ch. 12): line-of-sight along the current leg,
+/// chi_d = atan2(leg) - atan(e / lookahead) with e the cross-track error;
+/// the next waypoint is taken within acceptance_m or once passed.
+/// Autopilots: heading PD on the rudder, delta_r = kp (chi_d - psi) - kd r;
+/// depth by a pitch reference theta_d = -sat(kz (z_d - z)) and a pitch PD
+/// on the stern planes, delta_s = kp (theta - theta_d) + kd q (a positive
+/// stern-plane angle pitches the bow down). The propeller runs at the rpm
+/// that gives planner.cruise_speed_m_s in still water, found once by
+/// simulating the vehicle model. Commands are clamped to the vehicle's
+/// limits; the model's rate limits apply when they are flown.
+///
+/// Thread safety: none.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "auvmap/common/scenario.hpp"
+#include "auvmap/common/vehicle_model.hpp"
+
+namespace auvmap::agent {
+
+struct GuidanceConfig {
+  double lookahead_m = 8.0;
+  double acceptance_m = 3.0;
+  double kp_heading = 1.0, kd_heading = 2.0;
+  double kz = 0.2, max_pitch_rad = 0.3;
+  double kp_pitch = 2.0, kd_pitch = 1.0;
+};
+
+/// What a planner decides for one step.
+struct PlanOutput {
+  ActuatorState command;
+  std::vector<Vector3> path;  ///< predicted positions at t + Ts, ..., t + Hp Ts
+  std::string state;          ///< e.g. "lane 3 of 12"
+};
+
+/// The steady speed of a vehicle at max rpm in still water (simulated).
+double SteadySpeedAtMaxRpm(const VehicleModel& model);
+/// The steady turning circle's diameter at full rudder and the given rpm.
+double TurningDiameter(const VehicleModel& model, double rpm);
+
+class Lawnmower {
+ public:
+  /// \throws InputError when the vehicle id is not in the scenario.
+  Lawnmower(const Scenario& s, std::uint16_t id, const VehicleModel& model, GuidanceConfig g = {});
+
+  const std::vector<Vector3>& route() const { return route_; }
+  double cruise_rpm() const { return rpm_; }
+  double turn_diameter_m() const { return turn_diameter_; }
+
+  /// The command for the navigation estimate (position p_W, attitude
+  /// euler, body velocities nu); moves along the route.
+  PlanOutput Step(const Vector3& p_W, const Vector3& euler, const Vector6& nu);
+
+ private:
+  const VehicleModel& model_;
+  GuidanceConfig g_;
+  std::vector<Vector3> route_;
+  std::size_t next_ = 1;  // the waypoint being flown to
+  double rpm_ = 0.0, speed_ = 1.0, ts_ = 1.0, turn_diameter_ = 0.0;
+  int horizon_ = 15;
+};
+
+}  // namespace auvmap::agent

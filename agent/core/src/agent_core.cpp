@@ -1,0 +1,90 @@
+#include "auvmap/agent/agent_core.hpp"
+
+#include <cmath>
+
+#include <Eigen/Cholesky>
+
+#include "auvmap/common/format.hpp"
+
+namespace auvmap::agent {
+
+using internal::FormatNumber;
+
+std::optional<std::string> CheckMeasurement(const PointMeasurement& m) {
+  const std::string who = "measurement[origin " + std::to_string(m.origin) + ", seq " + std::to_string(m.seq) + "]";
+  auto fail = [&](const std::string& field, double v, const std::string& rule) {
+    return who + "." + field + " = " + FormatNumber(v) + ": " + rule;
+  };
+  if (m.origin == 0) return fail("origin", 0, "must be >= 1");
+  if (m.seq == 0) return fail("seq", 0, "must be >= 1");
+  if (!std::isfinite(m.t_s) || m.t_s < 0.0) return fail("t_s", m.t_s, "must be finite and >= 0");
+  const char* axes[3] = {"p_W[0]", "p_W[1]", "p_W[2]"};
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(m.p_W[a]) || std::abs(m.p_W[a]) > 1e5) return fail(axes[a], m.p_W[a], "must be finite and within 100 km");
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const double c = m.p_cov(i, j);
+      const std::string f = "p_cov(" + std::to_string(i) + ", " + std::to_string(j) + ")";
+      if (!std::isfinite(c)) return fail(f, c, "must be finite");
+      if (c != m.p_cov(j, i)) return fail(f, c, "must equal p_cov(" + std::to_string(j) + ", " + std::to_string(i) + ")");
+    }
+  for (int i = 0; i < 3; ++i)
+    if (m.p_cov(i, i) > 1e6) return fail("p_cov(" + std::to_string(i) + ", " + std::to_string(i) + ")", m.p_cov(i, i), "must be <= 1e6 m^2");
+  if (Eigen::LLT<Matrix3>(m.p_cov).info() != Eigen::Success) return fail("p_cov(0, 0)", m.p_cov(0, 0), "the covariance must be positive definite");
+  if (!std::isfinite(m.value)) return fail("value", m.value, "must be finite");
+  if (!std::isfinite(m.noise_variance) || m.noise_variance <= 0.0) return fail("noise_variance", m.noise_variance, "must be finite and > 0");
+  return std::nullopt;
+}
+
+AgentCore::AgentCore(const Scenario& s, std::uint16_t id, const FlowField& flow)
+    : id_(id), history_(s.grid.ToGrid(), s.map, flow, s.time_step_s) {}
+
+void AgentCore::Restore(const std::vector<PointMeasurement>& journal) {
+  for (const PointMeasurement& m : journal) {
+    Accept(m);
+    if (m.origin == id_ && m.seq >= next_seq_) next_seq_ = m.seq + 1;
+  }
+}
+
+PointMeasurement AgentCore::MakeOwn(double t, const Vector3& p, const Matrix3& cov, double value, double r) {
+  PointMeasurement m;
+  m.origin = id_;
+  m.seq = next_seq_++;
+  m.t_s = t;
+  m.p_W = p;
+  m.p_cov = cov;
+  m.value = value;
+  m.noise_variance = r;
+  return m;
+}
+
+AcceptResult AgentCore::Accept(const PointMeasurement& m) {
+  if (auto why = CheckMeasurement(m)) {
+    ++counters_.rejected;
+    return {Accepted::kRejected, *why};
+  }
+  switch (log_.Add(m)) {
+    case LogInsert::kDuplicate:
+      ++counters_.duplicates;
+      return {Accepted::kDuplicate, ""};
+    case LogInsert::kConflict:
+      ++counters_.conflicts;
+      return {Accepted::kConflict, "measurement[origin " + std::to_string(m.origin) + ", seq " + std::to_string(m.seq) +
+                                       "]: differs from the one held under that key; the first is kept"};
+    case LogInsert::kBadSeq:
+      ++counters_.rejected;
+      return {Accepted::kRejected, "seq 0"};
+    case LogInsert::kNew:
+      break;
+  }
+  (m.origin == id_ ? counters_.own : counters_.peer) += 1;
+  if (m.origin == id_ && m.seq >= next_seq_) next_seq_ = m.seq + 1;
+  history_.Add(m);
+  return {};
+}
+
+void AgentCore::AdvanceTo(std::uint64_t step) {
+  while (history_.step() < step) history_.Advance();
+}
+
+}  // namespace auvmap::agent

@@ -1,0 +1,137 @@
+#include "auvmap/agent/lawnmower.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "auvmap/common/demand.hpp"
+
+namespace auvmap::agent {
+namespace {
+
+double Wrap(double a) { return std::remainder(a, 2.0 * M_PI); }
+
+}  // namespace
+
+double TurningDiameter(const VehicleModel& model, double rpm) {
+  VehicleState s;
+  s.eta[2] = 50.0;
+  const ActuatorState turn{model.params().rudder.max_angle_rad, 0.0, rpm};
+  for (int k = 0; k < 6000; ++k) model.Step(s, turn, Vector3::Zero(), 0.02, Integrator::kRk4);
+  const double r = std::abs(s.nu[5]);
+  return r > 1e-6 ? 2.0 * s.nu.head<2>().norm() / r : 1e9;
+}
+
+double SteadySpeedAtMaxRpm(const VehicleModel& model) {
+  VehicleState s;
+  s.eta[2] = 50.0;
+  const ActuatorState full{0.0, 0.0, model.params().propeller.max_rpm};
+  for (int k = 0; k < 4000; ++k) model.Step(s, full, Vector3::Zero(), 0.02, Integrator::kRk4);
+  return s.nu.head<3>().norm();
+}
+
+Lawnmower::Lawnmower(const Scenario& s, std::uint16_t id, const VehicleModel& model, GuidanceConfig g)
+    : model_(model), g_(g), ts_(s.planner.sample_time_s), horizon_(s.planner.horizon_steps) {
+  const Grid3 grid = s.grid.ToGrid();
+  auto layer_of = [&](double z) {
+    return std::clamp(static_cast<int>(std::floor((z - grid.origin().z()) / grid.spacing().z())), 0, grid.nz() - 1);
+  };
+  int my_layer = -1;
+  std::vector<int> mates;  // ids on my layer
+  for (const auto& v : s.vehicles)
+    if (v.id == id) my_layer = layer_of(v.start_m.z());
+  if (my_layer < 0) throw InputError("vehicle id " + std::to_string(id) + ": not a vehicle of the scenario");
+  for (const auto& v : s.vehicles)
+    if (layer_of(v.start_m.z()) == my_layer) mates.push_back(v.id);
+  std::sort(mates.begin(), mates.end());
+  const auto rank = static_cast<double>(std::find(mates.begin(), mates.end(), id) - mates.begin());
+  const double n = static_cast<double>(mates.size());
+  const Vector3 lo = grid.origin(), hi = grid.max_corner();
+  const double spacing = s.planner.lane_spacing_m;
+  const double e0 = lo.y() + (hi.y() - lo.y()) * rank / n, e1 = lo.y() + (hi.y() - lo.y()) * (rank + 1.0) / n;
+  const double n0 = lo.x() + spacing / 2, n1 = hi.x() - spacing / 2;
+  const double depth = grid.origin().z() + (my_layer + 0.5) * grid.spacing().z();
+  speed_ = s.planner.cruise_speed_m_s;
+  rpm_ = std::min(model.params().propeller.max_rpm,
+                  model.params().propeller.max_rpm * speed_ / SteadySpeedAtMaxRpm(model));
+  turn_diameter_ = TurningDiameter(model, rpm_);
+  std::vector<double> lanes;
+  for (double e = e0 + spacing / 2; e < e1; e += spacing) lanes.push_back(e);
+  if (lanes.empty()) lanes.push_back(0.5 * (e0 + e1));
+  // Lane order: the nearest unflown lane at least a turning circle away
+  // (a U-turn into the next lane would overshoot), else the farthest one.
+  std::vector<bool> flown(lanes.size(), false);
+  std::size_t cur = 0;
+  bool north = true;
+  for (std::size_t lane = 0; lane < lanes.size(); ++lane) {
+    flown[cur] = true;
+    route_.push_back(Vector3(north ? n0 : n1, lanes[cur], depth));
+    route_.push_back(Vector3(north ? n1 : n0, lanes[cur], depth));
+    north = !north;
+    std::size_t best = lanes.size(), far = lanes.size();
+    for (std::size_t j = 0; j < lanes.size(); ++j) {
+      if (flown[j]) continue;
+      const double d = std::abs(lanes[j] - lanes[cur]);
+      if (d >= 0.9 * turn_diameter_ && (best == lanes.size() || d < std::abs(lanes[best] - lanes[cur]))) best = j;
+      if (far == lanes.size() || d > std::abs(lanes[far] - lanes[cur])) far = j;
+    }
+    if (best == lanes.size()) best = far;
+    if (best == lanes.size()) break;
+    cur = best;
+  }
+}
+
+PlanOutput Lawnmower::Step(const Vector3& p, const Vector3& euler, const Vector6& nu) {
+  PlanOutput out;
+  // Advance to the next waypoint within acceptance or once passed.
+  for (int guard = 0; guard < 4; ++guard) {
+    const Vector3& a = route_[(next_ + route_.size() - 1) % route_.size()];
+    const Vector3& b = route_[next_];
+    const Eigen::Vector2d leg = (b - a).head<2>(), rel = (p - a).head<2>();
+    const double len = leg.norm();
+    const double along = len > 0 ? rel.dot(leg) / len : 0.0;
+    if ((b - p).head<2>().norm() < g_.acceptance_m || along >= len) {
+      next_ = (next_ + 1) % route_.size();
+      continue;
+    }
+    break;
+  }
+  const Vector3& a = route_[(next_ + route_.size() - 1) % route_.size()];
+  const Vector3& b = route_[next_];
+  const Eigen::Vector2d leg = (b - a).head<2>();
+  const double course = std::atan2(leg.y(), leg.x());
+  const Eigen::Vector2d rel = (p - a).head<2>();
+  const double cross = -std::sin(course) * rel.x() + std::cos(course) * rel.y();  // starboard of the leg
+  const double chi_d = course - std::atan2(cross, g_.lookahead_m);
+  const double psi = euler[2], theta = euler[1];
+  ActuatorState c;
+  c.rudder_rad = g_.kp_heading * Wrap(chi_d - psi) - g_.kd_heading * nu[5];
+  const double theta_d = -std::clamp(g_.kz * (b.z() - p.z()), -g_.max_pitch_rad, g_.max_pitch_rad);
+  c.stern_rad = g_.kp_pitch * (theta - theta_d) + g_.kd_pitch * nu[4];
+  c.rpm = rpm_;
+  out.command = model_.Clamp(c);
+
+  // The route ahead at cruise speed, for the peers.
+  Vector3 q = p;
+  std::size_t w = next_;
+  for (int k = 0; k < horizon_; ++k) {
+    double left = speed_ * ts_;
+    while (left > 1e-9) {
+      const Vector3 d = route_[w] - q;
+      const double dist = d.head<2>().norm();
+      if (dist <= left) {
+        q = route_[w];
+        left -= dist;
+        w = (w + 1) % route_.size();
+        if (dist < 1e-9 && route_.size() < 2) break;
+      } else {
+        q += d * (left / dist);
+        left = 0.0;
+      }
+    }
+    out.path.push_back(q);
+  }
+  out.state = "lane " + std::to_string(next_ / 2 + 1) + " of " + std::to_string((route_.size() + 1) / 2);
+  return out;
+}
+
+}  // namespace auvmap::agent

@@ -1,0 +1,89 @@
+// The lawnmower: lanes split among the vehicles of a layer, and the
+// guidance and autopilots flying them with the REMUS 100 model.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+
+#include "auvmap/agent/lawnmower.hpp"
+#include "auvmap/common/demand.hpp"
+
+namespace auvmap::agent {
+namespace {
+
+VehicleParams Remus() {
+  const char* dir = std::getenv("AUVMAP_SOURCE_DIR");
+  return LoadVehicle(std::string(dir ? dir : ".") + "/vehicles/remus100.yaml");
+}
+
+Scenario Field() {
+  return ParseScenario(R"(
+name: field
+duration_s: 600
+grid: {cells: [40, 20, 2], spacing_m: [5, 5, 5], origin_m: [0, 0, 5]}
+flow: {kind: uniform, velocity_m_s: [0, 0, 0]}
+planner: {kind: lawnmower, lane_spacing_m: 25, cruise_speed_m_s: 1.5}
+vehicles:
+  - {id: 1, start_m: [2, 2, 7]}
+  - {id: 2, start_m: [2, 60, 7]}
+  - {id: 3, start_m: [2, 30, 12]}
+)");
+}
+
+TEST(Lawnmower, LanesSplitTheLayerAmongItsVehicles) {
+  const Scenario s = Field();
+  const VehicleModel m(Remus());
+  const Lawnmower a(s, 1, m), b(s, 2, m), c(s, 3, m);
+  for (const Vector3& w : a.route()) {
+    EXPECT_LT(w.y(), 50.0);
+    EXPECT_DOUBLE_EQ(w.z(), 7.5);  // the upper layer's centre
+  }
+  for (const Vector3& w : b.route()) EXPECT_GT(w.y(), 50.0);
+  for (const Vector3& w : c.route()) EXPECT_DOUBLE_EQ(w.z(), 12.5);  // alone on the lower layer
+  EXPECT_EQ(a.route().size(), 4u);  // lanes at 12.5 and 37.5 m east
+  EXPECT_EQ(c.route().size(), 8u);  // four lanes over the full width
+  EXPECT_THROW(Lawnmower(s, 9, m), InputError);
+}
+
+TEST(Lawnmower, FliesItsLanesInSkipOrderWithinLimits) {
+  // 400 m lanes 25 m apart: closer than the turning circle, so the lanes
+  // come in skip order and each turn overshoots a little; the check is on
+  // the middle of the lanes.
+  Scenario s = Field();
+  s.grid.cells = {80, 20, 2};
+  const VehicleModel m(Remus());
+  Lawnmower plan(s, 3, m);
+  VehicleState st;
+  st.eta << 2, 30, 12, 0, 0, 0;
+  const VehicleParams& p = m.params();
+  double worst_cross = 0.0, worst_depth = 0.0;
+  double speed_sum = 0.0;
+  int speed_n = 0;
+  EXPECT_NEAR(plan.turn_diameter_m(), 40.0, 5.0);
+  EXPECT_EQ(plan.route()[2].y(), 62.5);  // 12.5 -> 62.5: two lanes skipped
+  for (int k = 0; k < 1200; ++k) {  // 1200 s, a command every second
+    const PlanOutput out = plan.Step(st.eta.head<3>(), st.eta.tail<3>(), st.nu);
+    ASSERT_LE(std::abs(out.command.rudder_rad), p.rudder.max_angle_rad);
+    ASSERT_LE(std::abs(out.command.stern_rad), p.stern_plane.max_angle_rad);
+    ASSERT_LE(out.command.rpm, p.propeller.max_rpm);
+    ASSERT_EQ(out.path.size(), 15u);
+    for (int n = 0; n < 50; ++n) m.Step(st, out.command, Vector3::Zero(), 0.02, Integrator::kRk4);
+    // On the straight part of a lane (away from its ends), after settling.
+    const double north = st.eta[0];
+    if (k > 60 && north > 120 && north < 280) {
+      double d = 1e9;
+      for (double lane = 12.5; lane < 100; lane += 25) d = std::min(d, std::abs(st.eta[1] - lane));
+      worst_cross = std::max(worst_cross, d);
+      worst_depth = std::max(worst_depth, std::abs(st.eta[2] - 12.5));
+      speed_sum += st.nu.head<3>().norm();
+      ++speed_n;
+    }
+  }
+  ASSERT_GT(speed_n, 100);
+  EXPECT_LT(worst_cross, 3.0);
+  EXPECT_LT(worst_depth, 0.5);
+  EXPECT_NEAR(speed_sum / speed_n, 1.5, 0.1);
+}
+
+}  // namespace
+}  // namespace auvmap::agent
