@@ -121,6 +121,24 @@ std::size_t Journal::Append(const std::vector<PointMeasurement>& batch) {
   return n;
 }
 
+bool Journal::AppendOwn(const PointMeasurement& m, std::uint64_t sample_seq) {
+  Exec("BEGIN");
+  try {
+    const bool fresh = Append(m);
+    SetMeta("last_sample_seq", std::to_string(sample_seq));
+    Exec("COMMIT");
+    return fresh;
+  } catch (...) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+std::uint64_t Journal::LastSampleSeq() const {
+  const std::string v = Meta("last_sample_seq");
+  return v.empty() ? 0 : std::stoull(v);
+}
+
 JournalLoad Journal::Load() const {
   JournalLoad out;
   Statement q(db_,

@@ -72,6 +72,18 @@ TEST_F(JournalTest, RoundTripsBitForBitAndAppendsOnce) {
   EXPECT_EQ(j.Count(), 51u);
 }
 
+TEST_F(JournalTest, OwnMeasurementsRememberTheirSample) {
+  {
+    Journal j(Path("o.db"));
+    EXPECT_EQ(j.LastSampleSeq(), 0u);
+    j.AppendOwn(Sample(1, 1), 17);
+    j.AppendOwn(Sample(1, 2), 18);
+  }
+  Journal j(Path("o.db"));
+  EXPECT_EQ(j.LastSampleSeq(), 18u);
+  EXPECT_EQ(j.HighestSeq(1), 2u);
+}
+
 TEST_F(JournalTest, DamagedRowIsSkippedAndCounted) {
   {
     Journal j(Path("d.db"));

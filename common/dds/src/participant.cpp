@@ -1,5 +1,7 @@
 #include "auvmap/dds/participant.hpp"
 
+#include <algorithm>
+
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -65,12 +67,18 @@ void Apply(Qos& q, const TopicQos& t) {
     q.history().depth = t.depth;
   }
   q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  const int per_instance = t.keep_all ? kMaxKeepAll : t.depth;
+  q.resource_limits().max_instances = kMaxInstances;
+  q.resource_limits().max_samples_per_instance = per_instance;
+  q.resource_limits().max_samples = per_instance * kMaxInstances;
+  q.resource_limits().allocated_samples = std::min(per_instance, 64);
 }
 }  // namespace
 
 fdds::DataWriterQos Participant::WriterQos(const TopicQos& t) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   Apply(q, t);
+  q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 100000000);
   return q;
 }
 

@@ -49,6 +49,12 @@ class Journal {
   bool Append(const PointMeasurement& m);
   /// Appends many in one transaction; returns how many were new.
   std::size_t Append(const std::vector<PointMeasurement>& batch);
+  /// Appends an own measurement and the seq of the sensor sample it was
+  /// made from, in one transaction, so a restart neither loses nor repeats
+  /// a sample.
+  bool AppendOwn(const PointMeasurement& m, std::uint64_t sample_seq);
+  /// The sample seq of the last AppendOwn (0: none).
+  std::uint64_t LastSampleSeq() const;
 
   /// Every intact row.
   JournalLoad Load() const;

@@ -52,6 +52,14 @@ struct TopicQos {
   int depth = 1;  ///< keep-last depth per instance when !keep_all
 };
 
+/// Resource limits on every reader and writer, so a flood of samples or of
+/// new keys cannot exhaust memory: at most kMaxInstances keys (vehicle,
+/// origin or agent ids; the Digest's bound) and, for keep-all topics,
+/// kMaxKeepAll samples held per key (a reliable writer then waits for the
+/// reader, up to 100 ms). Memory is taken as samples arrive, not up front.
+constexpr int kMaxInstances = 256;
+constexpr int kMaxKeepAll = 4096;
+
 /// The name and QoS of the topic of each message type.
 template <typename T>
 struct TopicOf;
@@ -65,9 +73,21 @@ struct TopicOf;
   };
 AUVMAP_TOPIC(Clock, "auvmap/clock", true, true, false, 1)
 AUVMAP_TOPIC(NavEstimate, "auvmap/nav", true, false, false, 1)
-AUVMAP_TOPIC(SensorSample, "auvmap/sample", true, false, true, 0)
+// Samples: the last 4096 per vehicle stay with the writer (transient
+// local), so an agent that starts late or restarts gets those it missed;
+// it skips the ones it has already turned into measurements by their seq.
+AUVMAP_TOPIC(SensorSample, "auvmap/sample", true, true, false, 4096)
 AUVMAP_TOPIC(ActuatorCommand, "auvmap/actuators", true, false, false, 1)
 AUVMAP_TOPIC(TruthSnapshot, "auvmap/truth", true, true, false, 1)
+// Measurements: a late joiner gets each origin's last 4096 from every
+// writer (transient local); older ones come by repair.
+AUVMAP_TOPIC(Measurement, "auvmap/measurement", true, true, false, 4096)
+AUVMAP_TOPIC(MeasurementBatch, "auvmap/repair", true, false, false, 16)
+AUVMAP_TOPIC(RepairRequest, "auvmap/repair_request", true, false, false, 4)
+AUVMAP_TOPIC(Digest, "auvmap/digest", false, false, false, 1)
+AUVMAP_TOPIC(PlannedPath, "auvmap/plan", true, false, false, 1)
+AUVMAP_TOPIC(MissionWeights, "auvmap/weights", true, true, false, 1)
+AUVMAP_TOPIC(AgentStatus, "auvmap/status", false, false, false, 1)
 #undef AUVMAP_TOPIC
 
 class Participant;

@@ -1,0 +1,302 @@
+// auvmap-agent: one vehicle's agent as a DDS participant.
+//
+// It turns its vehicle's samples into measurements (journal first, then the
+// map, then the fleet), applies the peers' measurements and repair answers,
+// keeps the anti-entropy going, and each control step plans and commands
+// its vehicle. Configuration errors exit with status 2 before any DDS
+// entity exists; SIGINT and SIGTERM stop it cleanly with the journal
+// closed.
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "auvmap/agent/agent_core.hpp"
+#include "auvmap/agent/anti_entropy.hpp"
+#include "auvmap/agent/dds/convert.hpp"
+#include "auvmap/agent/lawnmower.hpp"
+#include "auvmap/common/demand.hpp"
+#include "auvmap/common/journal.hpp"
+#include "auvmap/dds/convert.hpp"
+#include "auvmap/dds/participant.hpp"
+
+namespace {
+
+std::atomic<int> g_signal{0};
+extern "C" void OnSignal(int s) { g_signal.store(s); }
+
+struct Options {
+  std::string scenario, vehicles_dir, journal, planner = "lawnmower", transport = "default", log_level = "info";
+  int id = 0, domain = 0;
+  double linger_s = 5.0, lease_s = 3.0;
+};
+
+using SteadyClock = std::chrono::steady_clock;
+
+// Logs the first rejects of a kind in full, then every hundredth.
+void LogReject(const std::string& what) {
+  static std::uint64_t n = 0;
+  ++n;
+  if (n <= 20 || n % 100 == 0) spdlog::warn("rejected: {}", what);
+}
+
+int Run(const Options& o) {
+  using namespace auvmap;
+  using namespace auvmap::agent;
+  Scenario s = LoadScenario(o.scenario);
+  if (o.id < 1 || o.id > 65535) throw InputError("--id = " + std::to_string(o.id) + ": must be in [1, 65535]");
+  const auto me = std::find_if(s.vehicles.begin(), s.vehicles.end(), [&](const VehicleConfig& v) { return v.id == o.id; });
+  if (me == s.vehicles.end()) throw InputError("--id = " + std::to_string(o.id) + ": not a vehicle of scenario " + s.name);
+  if (o.planner != "lawnmower")
+    throw InputError("--planner = " + o.planner + ": must be lawnmower (the NMPC planner is not in this version)");
+  if (o.domain < 0 || o.domain > 232) throw InputError("--domain = " + std::to_string(o.domain) + ": must be in [0, 232]");
+  const auto transport = auvmap::dds::ParseTransport(o.transport);
+  const std::string vdir = o.vehicles_dir.empty() ? s.source_dir + "/../vehicles" : o.vehicles_dir;
+  const VehicleModel model(FindVehicle(me->model, vdir));
+  const auto id = static_cast<std::uint16_t>(o.id);
+  const std::string journal_path = o.journal.empty() ? "auvmap-agent-" + std::to_string(o.id) + ".db" : o.journal;
+  Journal journal(journal_path);
+  const auto flow = MakeFlow(s);
+  AgentCore core(s, id, *flow);
+  const JournalLoad restored = journal.Load();
+  core.Restore(restored.measurements);
+  if (restored.skipped > 0) spdlog::warn("journal {}: {} damaged rows skipped", journal_path, restored.skipped);
+  if (!restored.measurements.empty())
+    spdlog::info("journal {}: {} measurements restored, own seq continues at {}", journal_path,
+                 restored.measurements.size(), core.next_seq());
+  std::uint64_t last_sample_seq = journal.LastSampleSeq();
+  journal.SetMeta("scenario", s.name);
+  journal.SetMeta("vehicle_id", std::to_string(o.id));
+  Lawnmower planner(s, id, model);
+  AntiEntropy gossip(id);
+  const std::uint64_t last_step = static_cast<std::uint64_t>(std::llround(s.duration_s / s.time_step_s));
+
+  auvmap::dds::Participant participant(o.domain, "auvmap-agent-" + std::to_string(o.id), transport);
+  auto clock_r = participant.MakeReader<::auvmap::Clock>();
+  auto nav_r = participant.MakeReader<::auvmap::NavEstimate>();
+  auto sample_r = participant.MakeReader<::auvmap::SensorSample>();
+  auto meas_r = participant.MakeReader<::auvmap::Measurement>();
+  auto batch_r = participant.MakeReader<::auvmap::MeasurementBatch>();
+  auto request_r = participant.MakeReader<::auvmap::RepairRequest>();
+  auto digest_r = participant.MakeReader<::auvmap::Digest>();
+  auto plan_r = participant.MakeReader<::auvmap::PlannedPath>();
+  auto meas_w = participant.MakeWriter<::auvmap::Measurement>();
+  auto batch_w = participant.MakeWriter<::auvmap::MeasurementBatch>();
+  auto request_w = participant.MakeWriter<::auvmap::RepairRequest>();
+  auto digest_w = participant.MakeWriter<::auvmap::Digest>();
+  auto plan_w = participant.MakeWriter<::auvmap::PlannedPath>();
+  auto status_w = participant.MakeWriter<::auvmap::AgentStatus>();
+  auto cmd_w = participant.MakeWriter<::auvmap::ActuatorCommand>();
+  spdlog::info("auvmap-agent {}: scenario {}, planner {}, domain {}, journal {}", o.id, s.name, o.planner, o.domain,
+               journal_path);
+
+  const auto wall0 = SteadyClock::now();
+  auto wall = [&] { return std::chrono::duration<double>(SteadyClock::now() - wall0).count(); };
+  std::uint64_t rejected = 0, published = 0;
+  long long clock_step = -1;
+  std::optional<::auvmap::NavEstimate> nav;
+  long long commanded_step = -1;
+  ::auvmap::ActuatorCommand last_cmd;
+  double last_cmd_wall = 0.0, next_status = 0.0, finished_at = -1.0;
+  std::map<std::uint16_t, double> peer_seen;  // liveliness by plan arrival (wall time)
+  std::string state = "waiting";
+
+  auto accept = [&](const PointMeasurement& m, bool persist) {
+    const AcceptResult r = core.Accept(m);
+    if (r.kind == Accepted::kNew && persist) journal.Append(m);
+    if (r.kind == Accepted::kRejected || r.kind == Accepted::kConflict) {
+      ++rejected;
+      LogReject(r.message);
+    }
+    return r.kind;
+  };
+
+  std::vector<::auvmap::Clock> clocks;
+  std::vector<::auvmap::NavEstimate> navs;
+  std::vector<::auvmap::SensorSample> samples;
+  std::vector<::auvmap::Measurement> measurements;
+  std::vector<::auvmap::MeasurementBatch> batches;
+  std::vector<::auvmap::RepairRequest> requests;
+  std::vector<::auvmap::Digest> digests;
+  std::vector<::auvmap::PlannedPath> plans;
+  while (g_signal.load() == 0) {
+    clock_r.Wait(0.01);
+    const double now = wall();
+    clocks.clear();
+    clock_r.TakeAll(clocks);
+    for (const auto& c : clocks)
+      if (static_cast<long long>(c.step()) > clock_step) clock_step = static_cast<long long>(c.step());
+    navs.clear();
+    nav_r.TakeAll(navs);
+    for (const auto& n : navs)
+      if (n.vehicle_id() == id && (!nav || n.step() >= nav->step())) nav = n;
+    // Own samples: journal, map, fleet.
+    samples.clear();
+    sample_r.TakeAll(samples);
+    for (const auto& smp : samples) {
+      if (smp.vehicle_id() != id || smp.seq() <= last_sample_seq) continue;  // made into a measurement already
+      last_sample_seq = smp.seq();
+      PointMeasurement m;
+      m.origin = id;
+      m.seq = core.next_seq();
+      m.t_s = smp.t_s();
+      m.p_W = Vector3(smp.p_W()[0], smp.p_W()[1], smp.p_W()[2]);
+      m.p_cov = auvmap::dds::UnpackCovariance(smp.p_cov());
+      m.value = smp.value();
+      m.noise_variance = smp.noise_variance();
+      // Checked before it takes a sequence number: own numbers have no gaps.
+      if (auto why = CheckMeasurement(m)) {
+        ++rejected;
+        LogReject("sample of vehicle " + std::to_string(o.id) + ": " + *why);
+        continue;
+      }
+      m = core.MakeOwn(m.t_s, m.p_W, m.p_cov, m.value, m.noise_variance);
+      journal.AppendOwn(m, smp.seq());
+      accept(m, false);
+      meas_w.Write(auvmap::agent::dds::ToIdl(m));
+      ++published;
+    }
+    measurements.clear();
+    meas_r.TakeAll(measurements);
+    for (const auto& m : measurements) accept(auvmap::agent::dds::FromIdl(m), true);
+    batches.clear();
+    batch_r.TakeAll(batches);
+    for (const auto& b : batches) {
+      const auto parsed = auvmap::agent::dds::FromIdl(b);
+      if (!parsed.value) {
+        ++rejected;
+        LogReject(parsed.error);
+        continue;
+      }
+      for (const auto& m : *parsed.value) accept(m, true);
+    }
+    requests.clear();
+    request_r.TakeAll(requests);
+    for (const auto& q : requests) {
+      const auto parsed = auvmap::agent::dds::FromIdl(q);
+      if (!parsed.value) {
+        ++rejected;
+        LogReject(parsed.error);
+        continue;
+      }
+      for (const auto& batch : gossip.OnRequest(core.log(), q.requester_id(), q.target_id(), *parsed.value, now))
+        batch_w.Write(auvmap::agent::dds::MakeBatch(q.requester_id(), id, batch));
+    }
+    digests.clear();
+    digest_r.TakeAll(digests);
+    for (const auto& d : digests) {
+      if (d.agent_id() == id) continue;
+      const auto parsed = auvmap::agent::dds::FromIdl(d);
+      if (!parsed.value) {
+        ++rejected;
+        LogReject(parsed.error);
+        continue;
+      }
+      if (auto ask = gossip.OnDigest(core.log(), d.agent_id(), *parsed.value, now))
+        request_w.Write(auvmap::agent::dds::MakeRequest(id, *ask));
+    }
+    plans.clear();
+    plan_r.TakeAll(plans);
+    for (const auto& p : plans) {
+      if (p.agent_id() == id) continue;
+      const auto parsed = auvmap::agent::dds::FromIdl(p);
+      if (!parsed.value) {
+        ++rejected;
+        LogReject(parsed.error);
+        continue;
+      }
+      peer_seen[p.agent_id()] = now;
+    }
+
+    // The map follows the clock; the command for step k needs nav of step k.
+    if (clock_step >= 0) core.AdvanceTo(static_cast<std::uint64_t>(clock_step));
+    if (clock_step > commanded_step && nav && static_cast<long long>(nav->step()) == clock_step &&
+        static_cast<std::uint64_t>(clock_step) < last_step) {
+      const Vector3 p(nav->p_W()[0], nav->p_W()[1], nav->p_W()[2]);
+      const Vector3 euler(nav->euler_rad()[0], nav->euler_rad()[1], nav->euler_rad()[2]);
+      Vector6 nu;
+      for (int i = 0; i < 6; ++i) nu[i] = nav->nu_B()[static_cast<std::size_t>(i)];
+      const PlanOutput out = planner.Step(p, euler, nu);
+      last_cmd = auvmap::agent::dds::MakeCommand(id, static_cast<std::uint64_t>(clock_step), out.command);
+      cmd_w.Write(last_cmd);
+      last_cmd_wall = now;
+      commanded_step = clock_step;
+      state = out.state;
+      plan_w.Write(auvmap::agent::dds::MakePlan(id, static_cast<std::uint64_t>(clock_step), nav->t_s() + s.planner.sample_time_s,
+                                                s.planner.sample_time_s, o.planner, out.path));
+    } else if (commanded_step == clock_step && commanded_step >= 0 && now - last_cmd_wall > 0.2) {
+      cmd_w.Write(last_cmd);  // until the clock moves: a write before matching is lost
+      last_cmd_wall = now;
+    }
+    if (gossip.DigestDue(now))
+      digest_w.Write(auvmap::agent::dds::MakeDigest(id, core.history().step(), core.map().Checksum(), core.log().Progress()));
+    if (now >= next_status) {
+      next_status = now + 1.0;
+      int live = 0;
+      for (const auto& [peer, seen] : peer_seen) live += now - seen <= o.lease_s ? 1 : 0;
+      ::auvmap::AgentStatus st;
+      st.agent_id(id);
+      st.step(core.history().step());
+      st.t_s(core.history().t());
+      st.measurements_own(core.counters().own);
+      st.measurements_peer(core.counters().peer);
+      st.rejected(rejected);
+      st.last_solve_ms(0.0);
+      st.state((state + ", " + std::to_string(live) + " peers live").substr(0, 64));
+      status_w.Write(st);
+    }
+    if (clock_step >= 0 && static_cast<std::uint64_t>(clock_step) >= last_step && finished_at < 0) {
+      finished_at = now;
+      spdlog::info("mission end at step {}: gossiping {} s more", clock_step, o.linger_s);
+    }
+    if (finished_at >= 0 && now - finished_at >= o.linger_s) break;
+  }
+  if (g_signal.load() != 0) spdlog::info("stopping on signal {}", g_signal.load());
+  meas_w.WaitForAcks(2.0);
+  batch_w.WaitForAcks(1.0);
+  const auto& c = core.counters();
+  spdlog::info(
+      "agent {} finished: held {} measurements (own {}, peers {}), map checksum {:016x} at step {}; published {}, "
+      "rejected {}, duplicates {}, conflicts {}, repair requests {}, repair answers {}, replays {}",
+      o.id, core.log().size(), c.own, c.peer, core.map().Checksum(), core.history().step(), published, rejected,
+      c.duplicates, c.conflicts, gossip.requests_sent(), gossip.measurements_answered(), core.history().replays());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"auvmap-agent: one vehicle's mapping agent over DDS"};
+  Options o;
+  app.add_option("--scenario", o.scenario, "scenario YAML file")->required();
+  app.add_option("--id", o.id, "this vehicle's id in the scenario")->required();
+  app.add_option("--planner", o.planner, "lawnmower");
+  app.add_option("--journal", o.journal, "journal file (default: auvmap-agent-<id>.db here)");
+  app.add_option("--vehicles-dir", o.vehicles_dir, "directory of the vehicle files (default: <scenario dir>/../vehicles)");
+  app.add_option("--domain", o.domain, "DDS domain id");
+  app.add_option("--transport", o.transport, "default | localhost");
+  app.add_option("--linger-s", o.linger_s, "seconds of gossip after the mission's last step");
+  app.add_option("--lease-s", o.lease_s, "a peer without a plan for this long is not live");
+  app.add_option("--log-level", o.log_level, "trace | debug | info | warn | error");
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_default_logger(spdlog::stderr_color_mt("auvmap-agent"));
+  spdlog::set_level(spdlog::level::from_str(o.log_level));
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  try {
+    return Run(o);
+  } catch (const auvmap::InputError& e) {
+    std::fprintf(stderr, "auvmap-agent: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "auvmap-agent: %s\n", e.what());
+    return 1;
+  }
+}

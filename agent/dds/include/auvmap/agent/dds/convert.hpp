@@ -1,0 +1,56 @@
+#pragma once
+/// \file
+/// Converters between the agent core and the IDL types. FromIdl functions
+/// reject what the IDL cannot rule out (sizes beyond the IDL bounds, which
+/// Fast CDR does not enforce; inverted or empty ranges; non-finite
+/// numbers), with a message naming the field, the value and the rule; the
+/// measurement checks themselves are the core's (CheckMeasurement).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "auvmapPubSubTypes.h"
+#include "auvmap/agent/anti_entropy.hpp"
+#include "auvmap/common/field_map.hpp"
+#include "auvmap/common/measurement_log.hpp"
+#include "auvmap/common/vehicle_model.hpp"
+
+namespace auvmap::agent::dds {
+
+template <typename T>
+struct Parsed {
+  std::optional<T> value;
+  std::string error;  ///< set when value is empty
+};
+
+::auvmap::Measurement ToIdl(const PointMeasurement& m);
+PointMeasurement FromIdl(const ::auvmap::Measurement& m);
+
+::auvmap::Digest MakeDigest(std::uint16_t agent, std::uint64_t step, std::uint64_t checksum,
+                            const std::vector<OriginSeq>& progress);
+Parsed<std::vector<OriginSeq>> FromIdl(const ::auvmap::Digest& d);
+
+::auvmap::RepairRequest MakeRequest(std::uint16_t requester, const RepairAsk& ask);
+Parsed<std::vector<SeqSpan>> FromIdl(const ::auvmap::RepairRequest& r);
+
+::auvmap::MeasurementBatch MakeBatch(std::uint16_t requester, std::uint16_t responder,
+                                     const std::vector<PointMeasurement>& batch);
+/// The batch's measurements (each still to be checked by the core).
+Parsed<std::vector<PointMeasurement>> FromIdl(const ::auvmap::MeasurementBatch& b);
+
+/// A peer's plan: its positions over its horizon.
+struct PeerPlan {
+  std::uint16_t agent = 0;
+  std::uint64_t step = 0;
+  double t0_s = 0.0, ts_s = 1.0;
+  std::vector<Vector3> path;
+};
+::auvmap::PlannedPath MakePlan(std::uint16_t agent, std::uint64_t step, double t0_s, double ts_s,
+                               const std::string& planner, const std::vector<Vector3>& path);
+Parsed<PeerPlan> FromIdl(const ::auvmap::PlannedPath& p);
+
+::auvmap::ActuatorCommand MakeCommand(std::uint16_t vehicle, std::uint64_t step, const ActuatorState& c);
+
+}  // namespace auvmap::agent::dds

@@ -1,0 +1,63 @@
+#!/bin/sh
+# auvmap-sim and three auvmap-agents as separate processes over DDS on a
+# domain of their own (localhost transport). Agent 2 is killed with SIGKILL
+# in mid-mission and restarted on its journal. At the end every agent holds
+# the same measurements, all that any agent took, and the same map
+# (checksum); the restarted agent continued its own sequence numbers and
+# lost none of its vehicle's samples.
+set -u
+SIM=$1
+AGENT=$2
+SRC=$3
+SCN="$SRC/tests/data/fleet3.yaml"
+DIR=$(mktemp -d)
+trap 'kill -9 $(jobs -p) 2>/dev/null; rm -rf "$DIR"' EXIT
+cd "$DIR" || exit 1
+fail() { echo "FAIL: $*"; for f in *.log; do echo "--- $f"; tail -15 "$f"; done; exit 1; }
+D=${AUVMAP_TEST_DOMAIN:-92}
+common="--scenario $SCN --vehicles-dir $SRC/vehicles --domain $D --transport localhost"
+
+# Real time at 20x: the two minutes take about 6 s, so the kill lands in
+# mid-mission.
+# shellcheck disable=SC2086
+timeout 90 "$SIM" $common --mode realtime --realtime-factor 20 2> sim.log &
+sim=$!
+for i in 1 3; do
+  # shellcheck disable=SC2086
+  timeout 90 "$AGENT" $common --id $i --journal a$i.db --linger-s 6 2> agent$i.log &
+  eval "agent$i=\$!"
+done
+# Agent 2 without a wrapper, so the SIGKILL hits the agent itself.
+# shellcheck disable=SC2086
+"$AGENT" $common --id 2 --journal a2.db --linger-s 6 2> agent2.log &
+agent2=$!
+sleep 2
+kill -9 "$agent2"
+wait "$agent2" 2>/dev/null
+grep -q 'finished' agent2.log && fail "agent 2 finished before it was killed"
+sleep 1
+# shellcheck disable=SC2086
+timeout 90 "$AGENT" $common --id 2 --journal a2.db --linger-s 6 2> agent2b.log &
+agent2b=$!
+wait $sim || fail "sim exited $?"
+# shellcheck disable=SC2154
+for p in "$agent1" "$agent3" "$agent2b"; do wait "$p" || fail "an agent exited $?"; done
+
+grep -q 'finished at step 120' sim.log || fail "the mission did not reach its end"
+grep -q 'real-time\|realtime' sim.log || fail "not in real time"
+grep -q 'vehicle 2 is back at step' sim.log || fail "vehicle 2 did not come back"
+grep -q 'measurements restored, own seq continues at' agent2b.log || fail "agent 2 did not restore its journal"
+line() { grep -o 'held [0-9]* measurements.*at step [0-9]*' "$1"; }
+a1=$(line agent1.log); a2=$(line agent2b.log); a3=$(line agent3.log)
+[ -n "$a1" ] && [ -n "$a2" ] && [ -n "$a3" ] || fail "missing final lines"
+held() { echo "$1" | sed 's/held \([0-9]*\) .*/\1/'; }
+sum() { echo "$1" | sed 's/.*checksum \([0-9a-f]*\) .*/\1/'; }
+[ "$(held "$a1")" = "$(held "$a2")" ] && [ "$(held "$a1")" = "$(held "$a3")" ] || fail "held: $a1 / $a2 / $a3"
+[ "$(sum "$a1")" = "$(sum "$a2")" ] && [ "$(sum "$a1")" = "$(sum "$a3")" ] || fail "checksums: $a1 / $a2 / $a3"
+# Every sample of every vehicle, one a second (3 x 121): those vehicle 2
+# took while its agent was down waited with the simulator's writer, and the
+# restarted agent made them into measurements without repeating any.
+[ "$(held "$a1")" = 363 ] || fail "held $(held "$a1") measurements, not 363"
+echo "$a2" | grep -q '(own 121,' || fail "agent 2: $a2"
+echo "$a1" | grep -q 'at step 120' || fail "agent 1 did not reach the last step"
+echo "all agent process checks passed: $a1"
