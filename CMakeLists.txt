@@ -18,6 +18,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(netCDF REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(Ceres REQUIRED)
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 

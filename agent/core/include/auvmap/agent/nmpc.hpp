@@ -1,0 +1,169 @@
+#pragma once
+/// \file
+/// The NMPC planner (PAPER.md eq. 12-17), solved with Ceres.
+///
+/// Prediction model. A reduced model of the same vehicle, identified from
+/// the full 6-DOF model (VehicleModel) when the planner is built: at the
+/// cruise rpm the speed through the water is U, the yaw rate follows the
+/// rudder as a first-order (Nomoto) response r' = (K_r delta_r - r) / T_r,
+/// the vertical speed follows the stern planes as w' = (K_z delta_s - w) /
+/// T_z, and the vehicle moves with the water:
+///
+///     x' = U cos(psi) + u_c(p),  y' = U sin(psi) + v_c(p),  z' = w,
+///
+/// with the scenario's flow at the predicted position (integrated by RK2 at
+/// Ts / 4). K_r, T_r, K_z and T_z come from step responses of the full
+/// model; the tests check the reduced path against the full model's.
+///
+/// Decision variables: rudder and stern-plane angles held over Nc = min(Hp,
+/// 15) blocks of the horizon (move blocking; with Hp = 15 one block per
+/// step), the propeller at the cruise rpm. Bounds are Ceres parameter
+/// bounds: every angle within its hard limit (eq. 9), and the first block,
+/// the command that is applied, also within the rate limit of the last
+/// applied command (eq. 10). Later blocks' rate limits are soft.
+///
+/// Cost (eq. 15), as squared residuals (Ceres' least-squares form):
+/// - information (eq. 12-13): per step sqrt(alpha_info) (1 - g(p_k)), g the
+///   variance reduction B^2 / (B + R) a sample would bring, over that of an
+///   unknown cell, read at the point the water at p_k came from (so the
+///   map moves with the flow) by bicubic interpolation of the map layers.
+///   Cells known to the sensor's accuracy give little; the uncapped sum of
+///   1/B would reward lingering (PAPER.md, Pitfalls);
+/// - diminishing returns: g at p_k is multiplied by 1 - alpha_self
+///   exp(-d^2 / 2 f^2) for each own point three or more steps earlier and
+///   by 1 - alpha_peer exp(...) for each point of the live peers' latest
+///   plans (f: the sensor footprint, a cell and the position sigma), so a
+///   revisit or a peer's cell is worth less;
+/// - repulsion (eq. 14): sqrt(alpha_coll) / d to each peer at the same time,
+///   so the squares sum to alpha_coll / d^2;
+/// - soft constraints (eq. 17c-d): sqrt(rho) times the slack of staying in
+///   the region, above the seabed, below the surface margin, and apart from
+///   the peers by the safety distance;
+/// - control effort: changes between blocks.
+/// When the predicted gain is flat (the mean g of the warm start below
+/// flat_gain) the horizon's end is drawn toward the gain-weighted centre of
+/// the cells that still have gain > 0.3 (the paper's fix for the final
+/// stage, as an attraction rather than a longer horizon).
+///
+/// Solving: Levenberg-Marquardt on the dense Jacobian (automatic
+/// differentiation), warm-started from the previous solution shifted one
+/// step, within time_budget_s; when the time runs out the best solution so
+/// far is used. A failed or non-finite solve falls back to holding course
+/// and depth (zero fins, cruise rpm, within the rate limits), reported in
+/// the result.
+///
+/// Thread safety: none; one planner per agent.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "auvmap/common/field_map.hpp"
+#include "auvmap/common/flow_field.hpp"
+#include "auvmap/common/scenario.hpp"
+#include "auvmap/common/vehicle_model.hpp"
+
+namespace auvmap::agent {
+
+/// The reduced prediction model, identified from the full one.
+struct ReducedModel {
+  double speed_m_s = 1.0;
+  double rpm = 0.0;
+  double yaw_gain = 0.1;      ///< steady yaw rate per rudder angle, 1/s
+  double yaw_tau_s = 1.0;
+  double heave_gain = 1.0;    ///< steady vertical speed per stern angle, m/s per rad (positive down)
+  double heave_tau_s = 1.0;
+  /// \pre cruise_speed_m_s reachable by the vehicle.
+  static ReducedModel Identify(const VehicleModel& model, double cruise_speed_m_s);
+};
+
+struct NmpcConfig {
+  int horizon_steps = 15;      ///< Hp
+  double sample_time_s = 1.0;  ///< Ts
+  double alpha_info = 1.0;
+  double alpha_coll = 10.0;
+  double alpha_self = 0.8;  ///< in [0, 1]: the share of a revisited cell's gain lost
+  double alpha_peer = 0.9;  ///< in [0, 1]: the share of a peer's planned cell's gain lost
+  double alpha_attract = 0.2;
+  double rho = 100.0;
+  double effort = 0.05;
+  double safety_distance_m = 4.0;
+  double min_depth_m = 0.5;        ///< keep this far below the surface
+  double seabed_margin_m = 1.0;    ///< and this far above the seabed
+  double region_margin_m = 1.0;    ///< and this far inside the grid
+  double flat_gain = 0.05;
+  double time_budget_s = 0.05;
+  int max_iterations = 30;
+  /// From the scenario's planner section.
+  static NmpcConfig From(const PlannerConfig& p);
+};
+
+/// A peer's latest plan: where it will be at t0 + k ts.
+struct PeerPath {
+  std::uint16_t id = 0;
+  double t0_s = 0.0, ts_s = 1.0;
+  std::vector<Vector3> points;
+};
+
+struct NmpcInput {
+  double t_s = 0.0;
+  Vector3 p_W = Vector3::Zero();  ///< estimated position
+  double psi = 0.0;                ///< heading, rad
+  double yaw_rate = 0.0;           ///< r, rad/s
+  double heave_rate = 0.0;         ///< vertical speed, m/s, positive down
+  double position_sigma_m = 0.5;   ///< for the footprint
+  ActuatorState last_command;
+  std::vector<PeerPath> peers;     ///< live peers only
+};
+
+struct NmpcResult {
+  ActuatorState command;
+  std::vector<Vector3> path;   ///< predicted positions at t + Ts, ..., t + Hp Ts
+  int iterations = 0;
+  double solve_ms = 0.0;
+  double cost = 0.0;
+  double predicted_gain = 0.0;  ///< mean g along the path, in [0, 1]
+  bool fallback = false;
+  bool attracted = false;       ///< the flat-gain attraction was on
+  std::string status;
+};
+
+class NmpcPlanner {
+ public:
+  /// \pre the flow outlives the planner. \throws InputError for an invalid
+  /// configuration (horizon, weights).
+  NmpcPlanner(const Scenario& s, const VehicleModel& model, const FlowField& flow, NmpcConfig config);
+  ~NmpcPlanner();
+
+  const ReducedModel& reduced() const { return reduced_; }
+  const NmpcConfig& config() const { return c_; }
+
+  /// Plans from the current state over the map; never throws for a bad
+  /// solve (see the file comment).
+  NmpcResult Plan(const NmpcInput& in, const FieldMap& map);
+
+  /// Positions of the reduced model under a block sequence
+  /// [dr_0, ds_0, dr_1, ds_1, ...] (tests, warm starts).
+  std::vector<Vector3> Rollout(const NmpcInput& in, const std::vector<double>& blocks) const;
+
+  /// What a path would bring, with diminishing returns: sequential
+  /// measurement updates (eq. 5) of the map's variances at the path's
+  /// points with a Gaussian footprint, summing the variance removed. (The
+  /// information 1/B gained would reward revisits, PAPER.md, Pitfalls.)
+  static double PathVarianceReduction(const FieldMap& map, const std::vector<Vector3>& path, double noise_variance,
+                                double footprint_sigma_m);
+
+  int blocks() const { return blocks_; }
+
+  struct Impl;  // the map's gain layers and the vehicle's limits (private to nmpc.cpp)
+
+ private:
+  std::unique_ptr<Impl> impl_;
+  NmpcConfig c_;
+  ReducedModel reduced_;
+  int blocks_ = 15;
+  std::vector<double> warm_;  // last solution's blocks
+};
+
+}  // namespace auvmap::agent

@@ -1,0 +1,464 @@
+#include "auvmap/agent/nmpc.hpp"
+
+#include <ceres/ceres.h>
+#include <ceres/cubic_interpolation.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "auvmap/agent/lawnmower.hpp"
+#include "auvmap/common/demand.hpp"
+#include "auvmap/common/format.hpp"
+
+namespace auvmap::agent {
+namespace {
+
+constexpr int kMaxBlocks = 15;
+constexpr int kParams = 2 * kMaxBlocks;
+constexpr int kSubsteps = 4;
+
+// The value of a number or of a Jet (its derivative dropped).
+inline double Scalar(double x) { return x; }
+template <int N>
+double Scalar(const ceres::Jet<double, N>& j) {
+  return j.a;
+}
+
+// The time for a first-order response to reach 63% of its final value.
+double RiseTime(const std::vector<double>& y, double dt) {
+  const double target = 0.632 * y.back();
+  for (std::size_t i = 0; i < y.size(); ++i)
+    if (std::abs(y[i]) >= std::abs(target)) return std::max(dt, dt * static_cast<double>(i));
+  return dt * static_cast<double>(y.size());
+}
+
+}  // namespace
+
+ReducedModel ReducedModel::Identify(const VehicleModel& model, double cruise_speed) {
+  ReducedModel r;
+  const double max_rpm = model.params().propeller.max_rpm;
+  r.rpm = std::min(max_rpm, max_rpm * cruise_speed / SteadySpeedAtMaxRpm(model));
+  constexpr double kDt = 0.02;
+  // Settle at cruise speed, straight and level.
+  VehicleState cruise;
+  cruise.eta[2] = 50.0;
+  const ActuatorState straight{0.0, 0.0, r.rpm};
+  for (int k = 0; k < 3000; ++k) model.Step(cruise, straight, Vector3::Zero(), kDt, Integrator::kRk4);
+  r.speed_m_s = cruise.nu.head<3>().norm();
+  // A small rudder step: yaw rate response.
+  constexpr double kStep = 0.1;
+  VehicleState s = cruise;
+  std::vector<double> yaw;
+  for (int k = 0; k < 1500; ++k) {
+    model.Step(s, ActuatorState{kStep, 0.0, r.rpm}, Vector3::Zero(), kDt, Integrator::kRk4);
+    yaw.push_back(s.nu[5]);
+  }
+  r.yaw_gain = yaw.back() / kStep;
+  r.yaw_tau_s = RiseTime(yaw, kDt);
+  // A small stern-plane step: vertical speed (world frame) response.
+  s = cruise;
+  std::vector<double> heave;
+  for (int k = 0; k < 1500; ++k) {
+    model.Step(s, ActuatorState{0.0, kStep, r.rpm}, Vector3::Zero(), kDt, Integrator::kRk4);
+    heave.push_back((RotationZyx(s.eta[3], s.eta[4], s.eta[5]) * s.nu.head<3>()).z());
+  }
+  r.heave_gain = heave.back() / kStep;
+  r.heave_tau_s = RiseTime(heave, kDt);
+  return r;
+}
+
+NmpcConfig NmpcConfig::From(const PlannerConfig& p) {
+  NmpcConfig c;
+  c.horizon_steps = p.horizon_steps;
+  c.sample_time_s = p.sample_time_s;
+  c.alpha_info = p.alpha_info;
+  c.alpha_coll = p.alpha_coll;
+  c.rho = p.rho;
+  c.safety_distance_m = p.safety_distance_m;
+  return c;
+}
+
+struct NmpcPlanner::Impl {
+  Grid3 grid;
+  TerrainConfig terrain;
+  const FlowField& flow;
+  double noise_variance;
+  double prior_variance;
+  ActuatorState max;       // hard limits
+  ActuatorState max_rate;  // per second
+  std::vector<std::vector<double>> layers;  // normalised gain per layer, row = north index
+  std::vector<std::unique_ptr<ceres::Grid2D<double, 1>>> grids;
+  std::vector<std::unique_ptr<ceres::BiCubicInterpolator<ceres::Grid2D<double, 1>>>> interp;
+
+  Impl(const Scenario& s, const VehicleModel& m, const FlowField& f)
+      : grid(s.grid.ToGrid()), terrain(s.terrain), flow(f), noise_variance(s.sensor.noise_variance),
+        prior_variance(s.map.prior_variance) {
+    const VehicleParams& p = m.params();
+    max = {p.rudder.max_angle_rad, p.stern_plane.max_angle_rad, p.propeller.max_rpm};
+    max_rate = {p.rudder.max_rate_rad_s, p.stern_plane.max_rate_rad_s, p.propeller.max_rate_rpm_s};
+    layers.assign(static_cast<std::size_t>(grid.nz()), std::vector<double>(static_cast<std::size_t>(grid.nx() * grid.ny())));
+  }
+
+  void LoadMap(const FieldMap& map) {
+    const double r = noise_variance, b0 = prior_variance;
+    const double full = b0 * b0 / (b0 + r);
+    grids.clear();
+    interp.clear();
+    for (int k = 0; k < grid.nz(); ++k) {
+      auto& layer = layers[static_cast<std::size_t>(k)];
+      for (int i = 0; i < grid.nx(); ++i)
+        for (int j = 0; j < grid.ny(); ++j) {
+          const double b = map.Variance(grid.Linear({i, j, k}));
+          layer[static_cast<std::size_t>(i * grid.ny() + j)] = std::min(1.0, b * b / (b + r) / full);
+        }
+      grids.push_back(std::make_unique<ceres::Grid2D<double, 1>>(layer.data(), 0, grid.nx(), 0, grid.ny()));
+      interp.push_back(std::make_unique<ceres::BiCubicInterpolator<ceres::Grid2D<double, 1>>>(*grids.back()));
+    }
+  }
+
+  // Normalised gain at a point (bicubic in the layer, linear between layers).
+  template <typename T>
+  T Gain(const T& x, const T& y, const T& z) const {
+    const Vector3 h = grid.spacing(), o = grid.origin();
+    const T row = (x - o.x()) / h.x() - 0.5, col = (y - o.y()) / h.y() - 0.5;
+    const T lz = (z - o.z()) / h.z() - 0.5;
+    const double base = std::floor(Scalar(lz)) ;
+    const int k0 = std::clamp(static_cast<int>(base), 0, grid.nz() - 1);
+    const int k1 = std::clamp(static_cast<int>(base) + 1, 0, grid.nz() - 1);
+    T g0, g1;
+    interp[static_cast<std::size_t>(k0)]->Evaluate(row, col, &g0);
+    interp[static_cast<std::size_t>(k1)]->Evaluate(row, col, &g1);
+    T f = lz - base;
+    if (f < T(0.0)) f = T(0.0);
+    if (f > T(1.0)) f = T(1.0);
+    return g0 + f * (g1 - g0);
+  }
+};
+
+namespace {
+
+template <typename T>
+T Hinge(const T& x) {
+  return x > T(0.0) ? x : T(0.0);
+}
+
+// Every residual of one plan as a function of the block sequence.
+struct PlanCost {
+  const NmpcPlanner::Impl* impl;
+  const NmpcConfig* c;
+  const ReducedModel* m;
+  const NmpcInput* in;
+  int blocks;
+  double footprint;
+  bool attract;
+  Vector3 attractor;
+  // Peers' points: for each own step k, the peers' positions at that time
+  // (for repulsion and separation), and all their points (for discounting).
+  std::vector<std::vector<Vector3>> peers_at;
+  std::vector<Vector3> peer_points;
+
+  int NumResiduals() const {
+    const int hp = c->horizon_steps;
+    int n = hp;                                           // information
+    for (const auto& at : peers_at) n += 2 * static_cast<int>(at.size());  // repulsion, separation
+    n += 6 * hp;                                          // region (4), surface, seabed
+    n += 2 * blocks;                                      // effort
+    n += 2 * std::max(0, blocks - 1);                     // later blocks' rate limits
+    n += attract ? 3 : 0;
+    return n;
+  }
+
+  template <typename T>
+  void Rollout(const T* u, std::vector<std::array<T, 3>>& out) const {
+    const int hp = c->horizon_steps;
+    const double h = c->sample_time_s / kSubsteps;
+    T x(in->p_W.x()), y(in->p_W.y()), z(in->p_W.z()), psi(in->psi), r(in->yaw_rate), w(in->heave_rate);
+    out.clear();
+    for (int k = 0; k < hp; ++k) {
+      const int b = std::min(blocks - 1, k * blocks / hp);
+      const T dr = u[2 * b], ds = u[2 * b + 1];
+      for (int n = 0; n < kSubsteps; ++n) {
+        const double t = in->t_s + (k * kSubsteps + n) * h;
+        const Vector3 cur = impl->flow.Velocity(
+            Vector3(Scalar(x), Scalar(y), Scalar(z)), t);
+        // Midpoint rule.
+        const T r_dot = (m->yaw_gain * dr - r) / m->yaw_tau_s;
+        const T w_dot = (m->heave_gain * ds - w) / m->heave_tau_s;
+        const T psi_m = psi + 0.5 * h * r, r_m = r + 0.5 * h * r_dot, w_m = w + 0.5 * h * w_dot;
+        x += h * (m->speed_m_s * cos(psi_m) + cur.x());
+        y += h * (m->speed_m_s * sin(psi_m) + cur.y());
+        z += h * (w_m + cur.z());
+        psi += h * r_m;
+        r += h * (m->yaw_gain * dr - r_m) / m->yaw_tau_s;
+        w += h * (m->heave_gain * ds - w_m) / m->heave_tau_s;
+      }
+      out.push_back({x, y, z});
+    }
+  }
+
+  template <typename T>
+  bool operator()(const T* const u, T* res) const {
+    std::vector<std::array<T, 3>> p;
+    Rollout(u, p);
+    const int hp = c->horizon_steps;
+    int i = 0;
+    const double two_f2 = 2.0 * footprint * footprint;
+    auto d2 = [](const std::array<T, 3>& a, const Vector3& q) {
+      const T dx = a[0] - q.x(), dy = a[1] - q.y(), dz = a[2] - q.z();
+      return dx * dx + dy * dy + dz * dz;
+    };
+    // Information, read where the water at p_k was at the start, with
+    // diminishing returns: what the own path measured three or more steps
+    // earlier and what the peers' plans will measure is discounted.
+    for (int k = 0; k < hp; ++k) {
+      const Vector3 at(Scalar(p[k][0]), Scalar(p[k][1]), Scalar(p[k][2]));
+      const Vector3 back = impl->flow.Velocity(at, in->t_s) * (c->sample_time_s * (k + 1));
+      T g = impl->Gain(p[k][0] - back.x(), p[k][1] - back.y(), p[k][2] - back.z());
+      for (int l = 0; l + 3 <= k; ++l) {
+        const T dx = p[k][0] - p[l][0], dy = p[k][1] - p[l][1], dz = p[k][2] - p[l][2];
+        g *= 1.0 - c->alpha_self * exp(-(dx * dx + dy * dy + dz * dz) / two_f2);
+      }
+      for (const Vector3& q : peer_points) g *= 1.0 - c->alpha_peer * exp(-d2(p[k], q) / two_f2);
+      res[i++] = std::sqrt(c->alpha_info) * (1.0 - g);
+    }
+    for (int k = 0; k < hp; ++k)
+      for (const Vector3& q : peers_at[static_cast<std::size_t>(k)]) {
+        const T d = sqrt(d2(p[k], q) + 1e-6);
+        res[i++] = std::sqrt(c->alpha_coll) / d;
+        res[i++] = std::sqrt(c->rho) * Hinge(c->safety_distance_m - d);
+      }
+    const Vector3 lo = impl->grid.origin(), hi = impl->grid.max_corner();
+    const double mg = c->region_margin_m;
+    for (int k = 0; k < hp; ++k) {
+      const double bed = impl->terrain.Depth(Scalar(p[k][0]), Scalar(p[k][1]));
+      res[i++] = std::sqrt(c->rho) * Hinge(lo.x() + mg - p[k][0]);
+      res[i++] = std::sqrt(c->rho) * Hinge(p[k][0] - (hi.x() - mg));
+      res[i++] = std::sqrt(c->rho) * Hinge(lo.y() + mg - p[k][1]);
+      res[i++] = std::sqrt(c->rho) * Hinge(p[k][1] - (hi.y() - mg));
+      res[i++] = std::sqrt(c->rho) * Hinge(std::max(c->min_depth_m, lo.z()) - p[k][2]);
+      res[i++] = std::sqrt(c->rho) * Hinge(p[k][2] - std::min(bed - c->seabed_margin_m, hi.z()));
+    }
+    const double steps_per_block = static_cast<double>(hp) / blocks;
+    for (int b = 0; b < blocks; ++b) {
+      const T prev_r = b == 0 ? T(in->last_command.rudder_rad) : u[2 * b - 2];
+      const T prev_s = b == 0 ? T(in->last_command.stern_rad) : u[2 * b - 1];
+      res[i++] = std::sqrt(c->effort) * (u[2 * b] - prev_r);
+      res[i++] = std::sqrt(c->effort) * (u[2 * b + 1] - prev_s);
+      if (b > 0) {
+        const double lr = impl->max_rate.rudder_rad * c->sample_time_s * steps_per_block;
+        const double ls = impl->max_rate.stern_rad * c->sample_time_s * steps_per_block;
+        res[i++] = std::sqrt(c->rho) * Hinge(abs(u[2 * b] - prev_r) - lr);
+        res[i++] = std::sqrt(c->rho) * Hinge(abs(u[2 * b + 1] - prev_s) - ls);
+      }
+    }
+    if (attract) {
+      const double scale = 1.0 / std::max(impl->grid.max_corner().x() - impl->grid.origin().x(), 1.0);
+      for (int a = 0; a < 3; ++a) res[i++] = std::sqrt(c->alpha_attract) * (p[hp - 1][a] - attractor[a]) * scale;
+    }
+    return true;
+  }
+};
+
+}  // namespace
+
+NmpcPlanner::NmpcPlanner(const Scenario& s, const VehicleModel& model, const FlowField& flow, NmpcConfig config)
+    : impl_(std::make_unique<Impl>(s, model, flow)), c_(config) {
+  if (c_.horizon_steps < 1 || c_.horizon_steps > 100)
+    throw InputError("planner.horizon_steps = " + std::to_string(c_.horizon_steps) + ": must be in [1, 100]");
+  if (!(c_.time_budget_s > 0.0)) throw InputError("time budget = " + internal::FormatNumber(c_.time_budget_s) + ": must be > 0");
+  blocks_ = std::min(c_.horizon_steps, kMaxBlocks);
+  reduced_ = ReducedModel::Identify(model, s.planner.cruise_speed_m_s);
+}
+
+NmpcPlanner::~NmpcPlanner() = default;
+
+std::vector<Vector3> NmpcPlanner::Rollout(const NmpcInput& in, const std::vector<double>& blocks) const {
+  PlanCost cost{impl_.get(), &c_, &reduced_, &in, blocks_, 1.0, false, Vector3::Zero(), {}, {}};
+  std::vector<double> u(kParams, 0.0);
+  std::copy(blocks.begin(), blocks.begin() + std::min<std::ptrdiff_t>(kParams, static_cast<std::ptrdiff_t>(blocks.size())), u.begin());
+  std::vector<std::array<double, 3>> p;
+  cost.Rollout(u.data(), p);
+  std::vector<Vector3> out;
+  for (const auto& q : p) out.push_back(Vector3(q[0], q[1], q[2]));
+  return out;
+}
+
+NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
+  const auto t0 = std::chrono::steady_clock::now();
+  NmpcResult out;
+  impl_->LoadMap(map);
+  const int hp = c_.horizon_steps;
+  PlanCost* cost = new PlanCost{impl_.get(), &c_, &reduced_, &in, blocks_, 1.0, false, Vector3::Zero(), {}, {}};
+  const double cell = impl_->grid.spacing().head<2>().maxCoeff();
+  cost->footprint = std::hypot(cell, in.position_sigma_m);
+  cost->peers_at.assign(static_cast<std::size_t>(hp), {});
+  for (const PeerPath& pp : in.peers)
+    for (std::size_t j = 0; j < pp.points.size(); ++j) {
+      cost->peer_points.push_back(pp.points[j]);
+      const double tj = pp.t0_s + pp.ts_s * static_cast<double>(j);
+      const double kf = (tj - in.t_s) / c_.sample_time_s - 1.0;  // own step index at that time
+      const long k = std::lround(kf);
+      if (std::abs(kf - static_cast<double>(k)) < 0.25 && k >= 0 && k < hp)
+        cost->peers_at[static_cast<std::size_t>(k)].push_back(pp.points[j]);
+    }
+
+  // Starts: the last solution shifted one step, straight ahead, and a turn
+  // to either side at half rudder; the cheapest one is refined. A single
+  // start can sit on a saddle (a path straight behind a peer's feels no
+  // sideways pull), so the cost decides between the shapes first.
+  std::vector<std::vector<double>> starts;
+  if (warm_.size() == static_cast<std::size_t>(kParams)) {
+    std::vector<double> w(kParams, 0.0);
+    const int shift = blocks_ == hp ? 1 : 0;
+    for (int b = 0; b < blocks_; ++b) {
+      const int from = std::min(blocks_ - 1, b + shift);
+      w[static_cast<std::size_t>(2 * b)] = warm_[static_cast<std::size_t>(2 * from)];
+      w[static_cast<std::size_t>(2 * b + 1)] = warm_[static_cast<std::size_t>(2 * from + 1)];
+    }
+    starts.push_back(w);
+  }
+  starts.push_back(std::vector<double>(kParams, 0.0));
+  for (double side : {-0.5, 0.5}) {
+    std::vector<double> turn(kParams, 0.0);
+    for (int b = 0; b < blocks_; ++b) turn[static_cast<std::size_t>(2 * b)] = side * impl_->max.rudder_rad;
+    starts.push_back(turn);
+  }
+  std::vector<double> x;
+  // Flat gain: draw the end of the horizon toward the remaining unknown.
+  {
+    const std::vector<Vector3> guess = Rollout(in, starts.front());
+    double mean = 0.0;
+    for (const Vector3& q : guess) mean += impl_->Gain(q.x(), q.y(), q.z());
+    mean /= static_cast<double>(guess.size());
+    if (mean < c_.flat_gain) {
+      Vector3 sum = Vector3::Zero();
+      double wsum = 0.0;
+      const Grid3& g = impl_->grid;
+      for (int k = 0; k < g.nz(); ++k)
+        for (int i = 0; i < g.nx(); ++i)
+          for (int j = 0; j < g.ny(); ++j) {
+            const double w = impl_->layers[static_cast<std::size_t>(k)][static_cast<std::size_t>(i * g.ny() + j)];
+            if (w > 0.3) {
+              sum += w * g.CellCenter(CellIndex{i, j, k});
+              wsum += w;
+            }
+          }
+      if (wsum > 0.0) {
+        cost->attract = true;
+        cost->attractor = sum / wsum;
+      }
+    }
+  }
+  out.attracted = cost->attract;
+  const int residuals = cost->NumResiduals();
+  {
+    double best = std::numeric_limits<double>::infinity();
+    std::vector<double> r(static_cast<std::size_t>(residuals));
+    for (const auto& start : starts) {
+      (*cost)(start.data(), r.data());
+      double sq = 0.0;
+      for (double v : r) sq += v * v;
+      if (sq < best) {
+        best = sq;
+        x = start;
+      }
+    }
+    if (x.empty()) x = starts.front();
+  }
+  ceres::Problem problem;
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PlanCost, ceres::DYNAMIC, kParams>(cost, residuals), nullptr,
+                           x.data());
+  // Hard bounds: every block within the fins' limits; the first (applied)
+  // one also within one step's rate limit of the last command.
+  const ActuatorState& mx = impl_->max;
+  const ActuatorState& rt = impl_->max_rate;
+  for (int b = 0; b < kMaxBlocks; ++b) {
+    double lo_r = -mx.rudder_rad, hi_r = mx.rudder_rad, lo_s = -mx.stern_rad, hi_s = mx.stern_rad;
+    if (b == 0) {
+      lo_r = std::max(lo_r, in.last_command.rudder_rad - rt.rudder_rad * c_.sample_time_s);
+      hi_r = std::min(hi_r, in.last_command.rudder_rad + rt.rudder_rad * c_.sample_time_s);
+      lo_s = std::max(lo_s, in.last_command.stern_rad - rt.stern_rad * c_.sample_time_s);
+      hi_s = std::min(hi_s, in.last_command.stern_rad + rt.stern_rad * c_.sample_time_s);
+    }
+    if (lo_r > hi_r) lo_r = hi_r = std::clamp(in.last_command.rudder_rad, -mx.rudder_rad, mx.rudder_rad);
+    if (lo_s > hi_s) lo_s = hi_s = std::clamp(in.last_command.stern_rad, -mx.stern_rad, mx.stern_rad);
+    x[static_cast<std::size_t>(2 * b)] = std::clamp(x[static_cast<std::size_t>(2 * b)], lo_r, hi_r);
+    x[static_cast<std::size_t>(2 * b + 1)] = std::clamp(x[static_cast<std::size_t>(2 * b + 1)], lo_s, hi_s);
+    problem.SetParameterLowerBound(x.data(), 2 * b, lo_r);
+    problem.SetParameterUpperBound(x.data(), 2 * b, hi_r);
+    problem.SetParameterLowerBound(x.data(), 2 * b + 1, lo_s);
+    problem.SetParameterUpperBound(x.data(), 2 * b + 1, hi_s);
+  }
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = c_.max_iterations;
+  options.max_solver_time_in_seconds = c_.time_budget_s;
+  options.num_threads = 1;
+  options.logging_type = ceres::SILENT;
+  options.function_tolerance = 1e-5;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+
+  bool finite = true;
+  for (double v : x) finite = finite && std::isfinite(v);
+  // The applied rpm: cruise, within one step's rate limit.
+  const double rpm_step = rt.rpm * c_.sample_time_s;
+  const double rpm = std::clamp(reduced_.rpm, in.last_command.rpm - rpm_step, in.last_command.rpm + rpm_step);
+  if (!summary.IsSolutionUsable() || !finite) {
+    out.fallback = true;
+    out.status = "fallback: " + summary.message;
+    const double rs = rt.rudder_rad * c_.sample_time_s, ss = rt.stern_rad * c_.sample_time_s;
+    out.command = {std::clamp(0.0, in.last_command.rudder_rad - rs, in.last_command.rudder_rad + rs),
+                   std::clamp(0.0, in.last_command.stern_rad - ss, in.last_command.stern_rad + ss), rpm};
+    warm_.clear();
+    out.path = Rollout(in, std::vector<double>(kParams, 0.0));
+  } else {
+    out.command = {x[0], x[1], rpm};
+    warm_ = x;
+    out.path = Rollout(in, x);
+    out.status = summary.termination_type == ceres::CONVERGENCE ? "converged" : "best within budget";
+  }
+  out.iterations = static_cast<int>(summary.iterations.size());
+  out.cost = summary.final_cost;
+  double g = 0.0;
+  for (const Vector3& q : out.path) g += impl_->Gain(q.x(), q.y(), q.z());
+  out.predicted_gain = g / static_cast<double>(out.path.size());
+  out.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+double NmpcPlanner::PathVarianceReduction(const FieldMap& map, const std::vector<Vector3>& path, double r, double sigma) {
+  const Grid3& g = map.grid();
+  std::map<std::size_t, double> b;  // the touched cells' variances
+  auto var = [&](std::size_t c) {
+    const auto it = b.find(c);
+    return it == b.end() ? map.Variance(c) : it->second;
+  };
+  double gained = 0.0;
+  const int reach = static_cast<int>(std::ceil(3.0 * sigma / g.spacing().head<2>().minCoeff()));
+  for (const Vector3& p : path) {
+    const auto at = g.CellOf(p);
+    if (!at) continue;
+    std::vector<std::pair<std::size_t, double>> w;
+    double total = 0.0;
+    g.ForEachNeighbour(*at, reach, [&](const CellIndex& n) {
+      if (n.k != at->k) return;
+      const double d2 = (g.CellCenter(n) - p).head<2>().squaredNorm();
+      const double e = std::exp(-d2 / (2.0 * sigma * sigma));
+      w.push_back({g.Linear(n), e});
+      total += e;
+    });
+    for (const auto& [c, e] : w) {
+      const double before = var(c), prob = e / total;
+      const double after = before - prob * before * before / (before + r);
+      gained += before - after;
+      b[c] = after;
+    }
+  }
+  return gained;
+}
+
+}  // namespace auvmap::agent

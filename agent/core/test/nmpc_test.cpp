@@ -1,0 +1,185 @@
+// The NMPC planner: its reduced model against the full one, hard bounds
+// over many seeded solves, more information than a straight run, two
+// agents from one spot going different ways, determinism, the fallback.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <random>
+
+#include "auvmap/agent/nmpc.hpp"
+
+namespace auvmap::agent {
+namespace {
+
+constexpr std::uint64_t kSeed = 1214;
+
+VehicleParams Remus() {
+  const char* dir = std::getenv("AUVMAP_SOURCE_DIR");
+  return LoadVehicle(std::string(dir ? dir : ".") + "/vehicles/remus100.yaml");
+}
+
+Scenario Square() {
+  return ParseScenario(R"(
+name: square
+duration_s: 300
+grid: {cells: [60, 60, 1], spacing_m: [2, 2, 2], origin_m: [0, 0, 2]}
+map: {prior_mean: 10, prior_variance: 1, process_noise: 0}
+flow: {kind: uniform, velocity_m_s: [0.05, 0.0, 0]}
+terrain: {seabed_depth_m: 20}
+sensor: {noise_variance: 0.01}
+planner: {kind: nmpc, cruise_speed_m_s: 1.0, safety_distance_m: 4}
+vehicles:
+  - {id: 1, start_m: [20, 20, 3]}
+  - {id: 2, start_m: [20, 20, 3]}
+)");
+}
+
+struct Fixture {
+  Scenario s = Square();
+  std::unique_ptr<FlowField> flow = MakeFlow(s);
+  VehicleModel model{Remus()};
+  FieldMap map{s.grid.ToGrid(), s.map};
+  NmpcConfig config() const {
+    NmpcConfig c = NmpcConfig::From(s.planner);
+    c.time_budget_s = 10.0;  // the iteration limit ends every solve: deterministic
+    return c;
+  }
+  NmpcInput Start(const Vector3& p, double psi) const {
+    NmpcInput in;
+    in.p_W = p;
+    in.psi = psi;
+    in.last_command = {0.0, 0.0, 0.0};
+    return in;
+  }
+};
+
+TEST(Nmpc, ReducedModelFollowsTheFullModel) {
+  Fixture f;
+  NmpcPlanner planner(f.s, f.model, *f.flow, f.config());
+  const ReducedModel& m = planner.reduced();
+  EXPECT_NEAR(m.speed_m_s, 1.0, 0.05);
+  EXPECT_GT(m.yaw_gain, 0.0);
+  EXPECT_GT(m.heave_gain, 0.0);  // a positive stern angle dives
+  // 15 s of blocks: turn, dive, straight; from cruise.
+  std::vector<double> blocks(30, 0.0);
+  for (int b = 0; b < 15; ++b) {
+    blocks[2 * b] = b < 6 ? 0.15 : (b < 10 ? -0.1 : 0.0);
+    blocks[2 * b + 1] = b < 5 ? 0.05 : -0.02;
+  }
+  NmpcInput in = f.Start(Vector3(40, 40, 10), 0.3);
+  VehicleState s;
+  s.eta << 40, 40, 10, 0, 0, 0.3;
+  s.nu[0] = m.speed_m_s;
+  s.actuators.rpm = m.rpm;
+  // The flow's water moves the hull as in the reduced model.
+  const std::vector<Vector3> predicted = planner.Rollout(in, blocks);
+  double worst = 0.0;
+  for (int k = 0; k < 15; ++k) {
+    const ActuatorState cmd{blocks[2 * k], blocks[2 * k + 1], m.rpm};
+    for (int n = 0; n < 50; ++n) f.model.Step(s, cmd, Vector3(0.05, 0, 0), 0.02, Integrator::kRk4);
+    worst = std::max(worst, (s.eta.head<3>() - predicted[static_cast<std::size_t>(k)]).norm());
+  }
+  // 15 m of travel in turns and a dive: the reduced model stays within
+  // 1.5 m (fin lags and the pitch dynamics it leaves out).
+  EXPECT_LT(worst, 1.5);
+}
+
+TEST(Nmpc, AppliedCommandsRespectHardAndRateBoundsOverManySeededSolves) {
+  Fixture f;
+  NmpcConfig c = f.config();
+  c.max_iterations = 10;
+  NmpcPlanner planner(f.s, f.model, *f.flow, c);
+  std::mt19937 rng(kSeed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const VehicleParams& p = f.model.params();
+  for (int trial = 0; trial < 40; ++trial) {
+    FieldMap map(f.s.grid.ToGrid(), f.s.map);
+    for (int n = 0; n < 300; ++n)
+      map.SetCell(static_cast<std::size_t>(u(rng) * 3599.0), 10.0, 0.01 + u(rng) * 0.5);
+    NmpcInput in = f.Start(Vector3(5 + 110 * u(rng), 5 + 110 * u(rng), 2.5 + u(rng)), 6.28 * u(rng));
+    in.last_command = {(u(rng) - 0.5) * 1.0, (u(rng) - 0.5) * 1.0, 1525.0 * u(rng)};
+    const NmpcResult r = planner.Plan(in, map);
+    ASSERT_LE(std::abs(r.command.rudder_rad), p.rudder.max_angle_rad + 1e-12) << trial;
+    ASSERT_LE(std::abs(r.command.stern_rad), p.stern_plane.max_angle_rad + 1e-12) << trial;
+    ASSERT_LE(std::abs(r.command.rudder_rad - in.last_command.rudder_rad), p.rudder.max_rate_rad_s + 1e-12) << trial;
+    ASSERT_LE(std::abs(r.command.stern_rad - in.last_command.stern_rad), p.stern_plane.max_rate_rad_s + 1e-12) << trial;
+    ASSERT_LE(std::abs(r.command.rpm - in.last_command.rpm), p.propeller.max_rate_rpm_s + 1e-9) << trial;
+    ASSERT_EQ(r.path.size(), 15u);
+  }
+}
+
+TEST(Nmpc, GainsMoreInformationThanAStraightRun) {
+  // The east half is known to the sensor's accuracy; the vehicle starts on
+  // the boundary heading north.
+  Fixture f;
+  const Grid3 g = f.s.grid.ToGrid();
+  for (std::size_t n = 0; n < g.size(); ++n)
+    if (g.CellCenter(n).y() > 60.0) f.map.SetCell(n, 10.0, 0.01);
+  NmpcPlanner planner(f.s, f.model, *f.flow, f.config());
+  const NmpcInput in = f.Start(Vector3(20, 61, 3), 0.0);
+  const NmpcResult r = planner.Plan(in, f.map);
+  const std::vector<Vector3> straight = planner.Rollout(in, std::vector<double>(30, 0.0));
+  const double gain_nmpc = NmpcPlanner::PathVarianceReduction(f.map, r.path, 0.01, 2.0);
+  const double gain_straight = NmpcPlanner::PathVarianceReduction(f.map, straight, 0.01, 2.0);
+  EXPECT_GT(gain_nmpc, 1.3 * gain_straight) << r.status;
+  // It turned into the unknown half: a REMUS 100 at 1 m/s turns on a
+  // circle of about 40 m, so 15 s take it at most about 5 m sideways.
+  EXPECT_LT(r.path.back().y(), 59.0);
+  EXPECT_FALSE(r.fallback);
+}
+
+TEST(Nmpc, TwoAgentsFromOneSpotGoDifferentWays) {
+  Fixture f;
+  NmpcPlanner a(f.s, f.model, *f.flow, f.config()), b(f.s, f.model, *f.flow, f.config());
+  const NmpcInput in_a = f.Start(Vector3(60, 60, 3), 0.0);
+  const NmpcResult ra = a.Plan(in_a, f.map);
+  NmpcInput in_b = in_a;
+  in_b.p_W += Vector3(-1.0, 0.0, 0.0);  // one metre behind, a second later
+  in_b.peers.push_back(PeerPath{1, in_a.t_s + 1.0, 1.0, ra.path});
+  const NmpcResult rb = b.Plan(in_b, f.map);
+  // In 15 s a REMUS 100 can get about 5 m sideways (a 40 m turning
+  // circle); B uses most of it.
+  const double apart = (ra.path.back() - rb.path.back()).norm();
+  EXPECT_GT(apart, 3.0) << "a ends at " << ra.path.back().transpose() << ", b at " << rb.path.back().transpose();
+  // What B's path measures once A's has been measured: more than following
+  // (the first seconds overlap whatever B does; measured: 1.2 times).
+  FieldMap after_a = f.map;
+  for (const Vector3& q : ra.path) {
+    PointMeasurement m;
+    m.p_W = q;
+    m.p_cov = Matrix3::Identity() * 0.25;
+    m.value = 10.0;
+    m.noise_variance = 0.01;
+    after_a.Update(m);
+  }
+  const std::vector<Vector3> follow = b.Rollout(in_b, std::vector<double>(30, 0.0));
+  EXPECT_GT(NmpcPlanner::PathVarianceReduction(after_a, rb.path, 0.01, 2.0),
+            1.1 * NmpcPlanner::PathVarianceReduction(after_a, follow, 0.01, 2.0));
+}
+
+TEST(Nmpc, SameInputsGiveTheSameCommand) {
+  Fixture f;
+  NmpcPlanner a(f.s, f.model, *f.flow, f.config()), b(f.s, f.model, *f.flow, f.config());
+  const NmpcInput in = f.Start(Vector3(30, 80, 3), 1.0);
+  const NmpcResult ra = a.Plan(in, f.map), rb = b.Plan(in, f.map);
+  EXPECT_EQ(ra.command.rudder_rad, rb.command.rudder_rad);
+  EXPECT_EQ(ra.command.stern_rad, rb.command.stern_rad);
+  EXPECT_EQ(ra.path.back(), rb.path.back());
+  EXPECT_EQ(ra.iterations, rb.iterations);
+}
+
+TEST(Nmpc, ANonFiniteStateFallsBackToASafeCommand) {
+  Fixture f;
+  NmpcPlanner planner(f.s, f.model, *f.flow, f.config());
+  NmpcInput in = f.Start(Vector3(30, 30, 3), 0.0);
+  in.p_W.x() = std::nan("");
+  in.last_command = {0.2, -0.1, 1000};
+  const NmpcResult r = planner.Plan(in, f.map);
+  EXPECT_TRUE(r.fallback);
+  EXPECT_TRUE(std::isfinite(r.command.rudder_rad) && std::isfinite(r.command.stern_rad) && std::isfinite(r.command.rpm));
+  EXPECT_NEAR(r.command.rudder_rad, 0.0, 1e-12);  // one step of 30 deg/s takes it back to neutral
+}
+
+}  // namespace
+}  // namespace auvmap::agent
