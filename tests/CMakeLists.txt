@@ -7,6 +7,11 @@ add_test(NAME sim.lockstep_determinism_timeout_and_bad_commands
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sim_process_test.sh $<TARGET_FILE:auvmap-sim> $<TARGET_FILE:auvmap-test-commander> ${PROJECT_SOURCE_DIR})
 set_tests_properties(sim.lockstep_determinism_timeout_and_bad_commands PROPERTIES TIMEOUT 240)
 
-add_test(NAME agents.three_agents_share_everything_through_a_restart
-  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/agents_process_test.sh $<TARGET_FILE:auvmap-sim> $<TARGET_FILE:auvmap-agent> ${PROJECT_SOURCE_DIR})
-set_tests_properties(agents.three_agents_share_everything_through_a_restart PROPERTIES TIMEOUT 240)
+foreach(planner lawnmower nmpc)
+  add_test(NAME agents.three_agents_share_everything_through_a_restart_${planner}
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/agents_process_test.sh $<TARGET_FILE:auvmap-sim> $<TARGET_FILE:auvmap-agent>
+            ${PROJECT_SOURCE_DIR} ${planner})
+  set_tests_properties(agents.three_agents_share_everything_through_a_restart_${planner} PROPERTIES TIMEOUT 240)
+endforeach()
+# The two runs use their own DDS domains.
+set_tests_properties(agents.three_agents_share_everything_through_a_restart_nmpc PROPERTIES ENVIRONMENT "AUVMAP_TEST_DOMAIN=94")

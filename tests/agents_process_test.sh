@@ -9,6 +9,7 @@ set -u
 SIM=$1
 AGENT=$2
 SRC=$3
+PLANNER=${4:-lawnmower}
 SCN="$SRC/tests/data/fleet3.yaml"
 DIR=$(mktemp -d)
 trap 'kill -9 $(jobs -p) 2>/dev/null; rm -rf "$DIR"' EXIT
@@ -16,6 +17,7 @@ cd "$DIR" || exit 1
 fail() { echo "FAIL: $*"; for f in *.log; do echo "--- $f"; tail -15 "$f"; done; exit 1; }
 D=${AUVMAP_TEST_DOMAIN:-92}
 common="--scenario $SCN --vehicles-dir $SRC/vehicles --domain $D --transport localhost"
+agent_args="$common --planner $PLANNER"
 
 # Real time at 20x: the two minutes take about 6 s, so the kill lands in
 # mid-mission.
@@ -24,12 +26,12 @@ timeout 90 "$SIM" $common --mode realtime --realtime-factor 20 2> sim.log &
 sim=$!
 for i in 1 3; do
   # shellcheck disable=SC2086
-  timeout 90 "$AGENT" $common --id $i --journal a$i.db --linger-s 6 2> agent$i.log &
+  timeout 90 "$AGENT" $agent_args --id $i --journal a$i.db --linger-s 6 2> agent$i.log &
   eval "agent$i=\$!"
 done
 # Agent 2 without a wrapper, so the SIGKILL hits the agent itself.
 # shellcheck disable=SC2086
-"$AGENT" $common --id 2 --journal a2.db --linger-s 6 2> agent2.log &
+"$AGENT" $agent_args --id 2 --journal a2.db --linger-s 6 2> agent2.log &
 agent2=$!
 sleep 2
 kill -9 "$agent2"
@@ -37,7 +39,7 @@ wait "$agent2" 2>/dev/null
 grep -q 'finished' agent2.log && fail "agent 2 finished before it was killed"
 sleep 1
 # shellcheck disable=SC2086
-timeout 90 "$AGENT" $common --id 2 --journal a2.db --linger-s 6 2> agent2b.log &
+timeout 90 "$AGENT" $agent_args --id 2 --journal a2.db --linger-s 6 2> agent2b.log &
 agent2b=$!
 wait $sim || fail "sim exited $?"
 # shellcheck disable=SC2154
@@ -60,4 +62,6 @@ sum() { echo "$1" | sed 's/.*checksum \([0-9a-f]*\) .*/\1/'; }
 [ "$(held "$a1")" = 363 ] || fail "held $(held "$a1") measurements, not 363"
 echo "$a2" | grep -q '(own 121,' || fail "agent 2: $a2"
 echo "$a1" | grep -q 'at step 120' || fail "agent 1 did not reach the last step"
-echo "all agent process checks passed: $a1"
+grep -q "planner $PLANNER" agent1.log || fail "agent 1 did not use the $PLANNER planner"
+grep -q 'planner fallbacks 0' agent1.log || fail "agent 1's planner fell back"
+echo "all agent process checks passed ($PLANNER): $a1"

@@ -22,6 +22,7 @@
 #include "auvmap/agent/anti_entropy.hpp"
 #include "auvmap/agent/dds/convert.hpp"
 #include "auvmap/agent/lawnmower.hpp"
+#include "auvmap/agent/nmpc.hpp"
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/journal.hpp"
 #include "auvmap/dds/convert.hpp"
@@ -33,9 +34,9 @@ std::atomic<int> g_signal{0};
 extern "C" void OnSignal(int s) { g_signal.store(s); }
 
 struct Options {
-  std::string scenario, vehicles_dir, journal, planner = "lawnmower", transport = "default", log_level = "info";
+  std::string scenario, vehicles_dir, journal, planner, transport = "default", log_level = "info";
   int id = 0, domain = 0;
-  double linger_s = 5.0, lease_s = 3.0;
+  double linger_s = 5.0, lease_s = 3.0, time_budget_ms = 50.0;
 };
 
 using SteadyClock = std::chrono::steady_clock;
@@ -54,8 +55,11 @@ int Run(const Options& o) {
   if (o.id < 1 || o.id > 65535) throw InputError("--id = " + std::to_string(o.id) + ": must be in [1, 65535]");
   const auto me = std::find_if(s.vehicles.begin(), s.vehicles.end(), [&](const VehicleConfig& v) { return v.id == o.id; });
   if (me == s.vehicles.end()) throw InputError("--id = " + std::to_string(o.id) + ": not a vehicle of scenario " + s.name);
-  if (o.planner != "lawnmower")
-    throw InputError("--planner = " + o.planner + ": must be lawnmower (the NMPC planner is not in this version)");
+  const std::string planner_kind = o.planner.empty() ? s.planner.kind : o.planner;
+  if (planner_kind != "lawnmower" && planner_kind != "nmpc")
+    throw InputError("--planner = " + planner_kind + ": must be nmpc or lawnmower");
+  if (!(o.time_budget_ms > 0.0 && o.time_budget_ms <= 10000.0))
+    throw InputError("--time-budget-ms = " + std::to_string(o.time_budget_ms) + ": must be in (0, 10000]");
   if (o.domain < 0 || o.domain > 232) throw InputError("--domain = " + std::to_string(o.domain) + ": must be in [0, 232]");
   const auto transport = auvmap::dds::ParseTransport(o.transport);
   const std::string vdir = o.vehicles_dir.empty() ? s.source_dir + "/../vehicles" : o.vehicles_dir;
@@ -74,7 +78,19 @@ int Run(const Options& o) {
   std::uint64_t last_sample_seq = journal.LastSampleSeq();
   journal.SetMeta("scenario", s.name);
   journal.SetMeta("vehicle_id", std::to_string(o.id));
-  Lawnmower planner(s, id, model);
+  std::unique_ptr<Lawnmower> lawnmower;
+  std::unique_ptr<NmpcPlanner> nmpc;
+  if (planner_kind == "lawnmower") {
+    lawnmower = std::make_unique<Lawnmower>(s, id, model);
+  } else {
+    NmpcConfig nc = NmpcConfig::From(s.planner);
+    nc.time_budget_s = o.time_budget_ms / 1000.0;
+    nmpc = std::make_unique<NmpcPlanner>(s, model, *flow, nc);
+    const ReducedModel& rm = nmpc->reduced();
+    spdlog::info("nmpc: reduced model U {:.2f} m/s at {:.0f} rpm, yaw {:.3f}/s per rad (tau {:.2f} s), heave {:.2f} m/s per rad (tau {:.2f} s)",
+                 rm.speed_m_s, rm.rpm, rm.yaw_gain, rm.yaw_tau_s, rm.heave_gain, rm.heave_tau_s);
+  }
+  ActuatorState applied;  // the last command sent
   AntiEntropy gossip(id);
   const std::uint64_t last_step = static_cast<std::uint64_t>(std::llround(s.duration_s / s.time_step_s));
 
@@ -94,7 +110,7 @@ int Run(const Options& o) {
   auto plan_w = participant.MakeWriter<::auvmap::PlannedPath>();
   auto status_w = participant.MakeWriter<::auvmap::AgentStatus>();
   auto cmd_w = participant.MakeWriter<::auvmap::ActuatorCommand>();
-  spdlog::info("auvmap-agent {}: scenario {}, planner {}, domain {}, journal {}", o.id, s.name, o.planner, o.domain,
+  spdlog::info("auvmap-agent {}: scenario {}, planner {}, domain {}, journal {}", o.id, s.name, planner_kind, o.domain,
                journal_path);
 
   const auto wall0 = SteadyClock::now();
@@ -106,6 +122,9 @@ int Run(const Options& o) {
   ::auvmap::ActuatorCommand last_cmd;
   double last_cmd_wall = 0.0, next_status = 0.0, finished_at = -1.0;
   std::map<std::uint16_t, double> peer_seen;  // liveliness by plan arrival (wall time)
+  std::map<std::uint16_t, auvmap::agent::dds::PeerPlan> peer_plans;
+  double last_solve_ms = 0.0;
+  std::uint64_t fallbacks = 0;
   std::string state = "waiting";
 
   auto accept = [&](const PointMeasurement& m, bool persist) {
@@ -213,6 +232,7 @@ int Run(const Options& o) {
         continue;
       }
       peer_seen[p.agent_id()] = now;
+      peer_plans[p.agent_id()] = *parsed.value;
     }
 
     // The map follows the clock; the command for step k needs nav of step k.
@@ -223,14 +243,40 @@ int Run(const Options& o) {
       const Vector3 euler(nav->euler_rad()[0], nav->euler_rad()[1], nav->euler_rad()[2]);
       Vector6 nu;
       for (int i = 0; i < 6; ++i) nu[i] = nav->nu_B()[static_cast<std::size_t>(i)];
-      const PlanOutput out = planner.Step(p, euler, nu);
+      PlanOutput out;
+      if (lawnmower) {
+        out = lawnmower->Step(p, euler, nu);
+      } else {
+        NmpcInput in;
+        in.t_s = nav->t_s();
+        in.p_W = p;
+        in.psi = euler[2];
+        in.yaw_rate = nu[5];
+        in.heave_rate = (RotationZyx(euler[0], euler[1], euler[2]) * nu.head<3>()).z();
+        const auto& c6 = nav->p_cov();
+        in.position_sigma_m = std::sqrt(std::max(0.0, 0.5 * (c6[0] + c6[3])));
+        in.last_command = applied;
+        for (const auto& [peer, plan] : peer_plans)
+          if (now - peer_seen[peer] <= o.lease_s)  // a lapsed peer no longer counts
+            in.peers.push_back(PeerPath{peer, plan.t0_s, plan.ts_s, plan.path});
+        const NmpcResult r = nmpc->Plan(in, core.map());
+        last_solve_ms = r.solve_ms;
+        if (r.fallback) {
+          ++fallbacks;
+          spdlog::warn("step {}: planner {}", clock_step, r.status);
+        }
+        out.command = r.command;
+        out.path = r.path;
+        out.state = std::string(r.fallback ? "fallback" : "planning") + (r.attracted ? ", attracted" : "");
+      }
+      applied = out.command;
       last_cmd = auvmap::agent::dds::MakeCommand(id, static_cast<std::uint64_t>(clock_step), out.command);
       cmd_w.Write(last_cmd);
       last_cmd_wall = now;
       commanded_step = clock_step;
       state = out.state;
       plan_w.Write(auvmap::agent::dds::MakePlan(id, static_cast<std::uint64_t>(clock_step), nav->t_s() + s.planner.sample_time_s,
-                                                s.planner.sample_time_s, o.planner, out.path));
+                                                s.planner.sample_time_s, planner_kind, out.path));
     } else if (commanded_step == clock_step && commanded_step >= 0 && now - last_cmd_wall > 0.2) {
       cmd_w.Write(last_cmd);  // until the clock moves: a write before matching is lost
       last_cmd_wall = now;
@@ -248,7 +294,7 @@ int Run(const Options& o) {
       st.measurements_own(core.counters().own);
       st.measurements_peer(core.counters().peer);
       st.rejected(rejected);
-      st.last_solve_ms(0.0);
+      st.last_solve_ms(last_solve_ms);
       st.state((state + ", " + std::to_string(live) + " peers live").substr(0, 64));
       status_w.Write(st);
     }
@@ -264,9 +310,10 @@ int Run(const Options& o) {
   const auto& c = core.counters();
   spdlog::info(
       "agent {} finished: held {} measurements (own {}, peers {}), map checksum {:016x} at step {}; published {}, "
-      "rejected {}, duplicates {}, conflicts {}, repair requests {}, repair answers {}, replays {}",
+      "rejected {}, duplicates {}, conflicts {}, repair requests {}, repair answers {}, replays {}, planner fallbacks {}",
       o.id, core.log().size(), c.own, c.peer, core.map().Checksum(), core.history().step(), published, rejected,
-      c.duplicates, c.conflicts, gossip.requests_sent(), gossip.measurements_answered(), core.history().replays());
+      c.duplicates, c.conflicts, gossip.requests_sent(), gossip.measurements_answered(), core.history().replays(),
+      fallbacks);
   return 0;
 }
 
@@ -277,7 +324,8 @@ int main(int argc, char** argv) {
   Options o;
   app.add_option("--scenario", o.scenario, "scenario YAML file")->required();
   app.add_option("--id", o.id, "this vehicle's id in the scenario")->required();
-  app.add_option("--planner", o.planner, "lawnmower");
+  app.add_option("--planner", o.planner, "nmpc | lawnmower (default: the scenario's planner.kind)");
+  app.add_option("--time-budget-ms", o.time_budget_ms, "nmpc: wall time per solve");
   app.add_option("--journal", o.journal, "journal file (default: auvmap-agent-<id>.db here)");
   app.add_option("--vehicles-dir", o.vehicles_dir, "directory of the vehicle files (default: <scenario dir>/../vehicles)");
   app.add_option("--domain", o.domain, "DDS domain id");

@@ -15,3 +15,5 @@ if(AUVMAP_BUILD_TESTS)
     SOURCES test/agent_core_test.cpp test/lawnmower_test.cpp test/nmpc_test.cpp
     LIBS auvmap::agent_core)
 endif()
+
+auvmap_add_benchmark(nmpc_benchmark SOURCES test/nmpc_benchmark.cpp LIBS auvmap::agent_core)

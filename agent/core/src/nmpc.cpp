@@ -67,6 +67,7 @@ ReducedModel ReducedModel::Identify(const VehicleModel& model, double cruise_spe
   }
   r.heave_gain = heave.back() / kStep;
   r.heave_tau_s = RiseTime(heave, kDt);
+  r.turn_radius_m = 0.5 * TurningDiameter(model, r.rpm);
   return r;
 }
 
@@ -165,6 +166,7 @@ struct PlanCost {
     int n = hp;                                           // information
     for (const auto& at : peers_at) n += 2 * static_cast<int>(at.size());  // repulsion, separation
     n += 6 * hp;                                          // region (4), surface, seabed
+    n += 4;                                               // room to turn at the end
     n += 2 * blocks;                                      // effort
     n += 2 * std::max(0, blocks - 1);                     // later blocks' rate limits
     n += attract ? 3 : 0;
@@ -172,7 +174,7 @@ struct PlanCost {
   }
 
   template <typename T>
-  void Rollout(const T* u, std::vector<std::array<T, 3>>& out) const {
+  void Rollout(const T* u, std::vector<std::array<T, 3>>& out, T* psi_end = nullptr) const {
     const int hp = c->horizon_steps;
     const double h = c->sample_time_s / kSubsteps;
     T x(in->p_W.x()), y(in->p_W.y()), z(in->p_W.z()), psi(in->psi), r(in->yaw_rate), w(in->heave_rate);
@@ -197,12 +199,14 @@ struct PlanCost {
       }
       out.push_back({x, y, z});
     }
+    if (psi_end) *psi_end = psi;
   }
 
   template <typename T>
   bool operator()(const T* const u, T* res) const {
     std::vector<std::array<T, 3>> p;
-    Rollout(u, p);
+    T psi_end;
+    Rollout(u, p, &psi_end);
     const int hp = c->horizon_steps;
     int i = 0;
     const double two_f2 = 2.0 * footprint * footprint;
@@ -240,6 +244,13 @@ struct PlanCost {
       res[i++] = std::sqrt(c->rho) * Hinge(p[k][1] - (hi.y() - mg));
       res[i++] = std::sqrt(c->rho) * Hinge(std::max(c->min_depth_m, lo.z()) - p[k][2]);
       res[i++] = std::sqrt(c->rho) * Hinge(p[k][2] - std::min(bed - c->seabed_margin_m, hi.z()));
+    }
+    {
+      const T ax = p[hp - 1][0] + m->turn_radius_m * cos(psi_end), ay = p[hp - 1][1] + m->turn_radius_m * sin(psi_end);
+      res[i++] = std::sqrt(c->rho) * Hinge(lo.x() + mg - ax);
+      res[i++] = std::sqrt(c->rho) * Hinge(ax - (hi.x() - mg));
+      res[i++] = std::sqrt(c->rho) * Hinge(lo.y() + mg - ay);
+      res[i++] = std::sqrt(c->rho) * Hinge(ay - (hi.y() - mg));
     }
     const double steps_per_block = static_cast<double>(hp) / blocks;
     for (int b = 0; b < blocks; ++b) {

@@ -38,7 +38,10 @@
 ///   so the squares sum to alpha_coll / d^2;
 /// - soft constraints (eq. 17c-d): sqrt(rho) times the slack of staying in
 ///   the region, above the seabed, below the surface margin, and apart from
-///   the peers by the safety distance;
+///   the peers by the safety distance; and a terminal one: the point a
+///   turning radius ahead of the horizon's end must be in the region too,
+///   so the vehicle keeps room to turn (its turning circle is wider than a
+///   horizon's travel near a wall);
 /// - control effort: changes between blocks.
 /// When the predicted gain is flat (the mean g of the warm start below
 /// flat_gain) the horizon's end is drawn toward the gain-weighted centre of
@@ -74,6 +77,7 @@ struct ReducedModel {
   double yaw_tau_s = 1.0;
   double heave_gain = 1.0;    ///< steady vertical speed per stern angle, m/s per rad (positive down)
   double heave_tau_s = 1.0;
+  double turn_radius_m = 20.0;  ///< the full model's steady turn at full rudder
   /// \pre cruise_speed_m_s reachable by the vehicle.
   static ReducedModel Identify(const VehicleModel& model, double cruise_speed_m_s);
 };
