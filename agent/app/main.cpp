@@ -8,6 +8,7 @@
 // closed.
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <map>
@@ -154,8 +155,21 @@ int Run(const Options& o) {
       if (static_cast<long long>(c.step()) > clock_step) clock_step = static_cast<long long>(c.step());
     navs.clear();
     nav_r.TakeAll(navs);
-    for (const auto& n : navs)
-      if (n.vehicle_id() == id && (!nav || n.step() >= nav->step())) nav = n;
+    for (const auto& n : navs) {
+      if (n.vehicle_id() != id || (nav && n.step() < nav->step())) continue;
+      bool finite = std::isfinite(n.t_s());
+      for (double v : n.p_W()) finite = finite && std::isfinite(v);
+      for (double v : n.p_cov()) finite = finite && std::isfinite(v);
+      for (double v : n.euler_rad()) finite = finite && std::isfinite(v);
+      for (double v : n.nu_B()) finite = finite && std::isfinite(v);
+      if (!finite) {
+        ++rejected;
+        LogReject("nav[vehicle " + std::to_string(o.id) + ", step " + std::to_string(n.step()) +
+                  "]: every number must be finite");
+        continue;
+      }
+      nav = n;
+    }
     // Own samples: journal, map, fleet.
     samples.clear();
     sample_r.TakeAll(samples);

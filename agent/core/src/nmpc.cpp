@@ -91,6 +91,8 @@ struct NmpcPlanner::Impl {
   ActuatorState max;       // hard limits
   ActuatorState max_rate;  // per second
   std::vector<std::vector<double>> layers;  // normalised gain per layer, row = north index
+  std::vector<Vector3> currents;            // the flow at the cell centres (steady flows: once)
+  double currents_t = -1.0;
   std::vector<std::unique_ptr<ceres::Grid2D<double, 1>>> grids;
   std::vector<std::unique_ptr<ceres::BiCubicInterpolator<ceres::Grid2D<double, 1>>>> interp;
 
@@ -101,6 +103,36 @@ struct NmpcPlanner::Impl {
     max = {p.rudder.max_angle_rad, p.stern_plane.max_angle_rad, p.propeller.max_rpm};
     max_rate = {p.rudder.max_rate_rad_s, p.stern_plane.max_rate_rad_s, p.propeller.max_rate_rpm_s};
     layers.assign(static_cast<std::size_t>(grid.nz()), std::vector<double>(static_cast<std::size_t>(grid.nx() * grid.ny())));
+  }
+
+  // The flow sampled at the cell centres, read trilinearly: the rollout
+  // asks for it at every sub-step, and a synthetic turbulent flow costs
+  // dozens of sines per call.
+  void LoadFlow(double t) {
+    if (!currents.empty() && (flow.IsTimeInvariant() || currents_t == t)) return;
+    currents.resize(grid.size());
+    for (std::size_t c = 0; c < grid.size(); ++c) currents[c] = flow.Velocity(grid.CellCenter(c), t);
+    currents_t = t;
+  }
+  Vector3 Current(const Vector3& p) const {
+    const Vector3 xi = (p - grid.origin()).cwiseQuotient(grid.spacing()) - Vector3::Constant(0.5);
+    const int n[3] = {grid.nx(), grid.ny(), grid.nz()};
+    int i0[3], i1[3];
+    double f[3];
+    for (int a = 0; a < 3; ++a) {
+      const double b = std::floor(xi[a]);
+      f[a] = std::clamp(xi[a] - b, 0.0, 1.0);
+      i0[a] = std::clamp(static_cast<int>(b), 0, n[a] - 1);
+      i1[a] = std::clamp(static_cast<int>(b) + 1, 0, n[a] - 1);
+      if (xi[a] < 0.0) f[a] = 0.0;
+    }
+    Vector3 v = Vector3::Zero();
+    for (int c = 0; c < 8; ++c) {
+      const double w = (c & 1 ? f[0] : 1 - f[0]) * (c & 2 ? f[1] : 1 - f[1]) * (c & 4 ? f[2] : 1 - f[2]);
+      if (w == 0.0) continue;
+      v += w * currents[grid.Linear({c & 1 ? i1[0] : i0[0], c & 2 ? i1[1] : i0[1], c & 4 ? i1[2] : i0[2]})];
+    }
+    return v;
   }
 
   void LoadMap(const FieldMap& map) {
@@ -184,8 +216,8 @@ struct PlanCost {
       const T dr = u[2 * b], ds = u[2 * b + 1];
       for (int n = 0; n < kSubsteps; ++n) {
         const double t = in->t_s + (k * kSubsteps + n) * h;
-        const Vector3 cur = impl->flow.Velocity(
-            Vector3(Scalar(x), Scalar(y), Scalar(z)), t);
+        (void)t;
+        const Vector3 cur = impl->Current(Vector3(Scalar(x), Scalar(y), Scalar(z)));
         // Midpoint rule.
         const T r_dot = (m->yaw_gain * dr - r) / m->yaw_tau_s;
         const T w_dot = (m->heave_gain * ds - w) / m->heave_tau_s;
@@ -219,7 +251,7 @@ struct PlanCost {
     // earlier and what the peers' plans will measure is discounted.
     for (int k = 0; k < hp; ++k) {
       const Vector3 at(Scalar(p[k][0]), Scalar(p[k][1]), Scalar(p[k][2]));
-      const Vector3 back = impl->flow.Velocity(at, in->t_s) * (c->sample_time_s * (k + 1));
+      const Vector3 back = impl->Current(at) * (c->sample_time_s * (k + 1));
       T g = impl->Gain(p[k][0] - back.x(), p[k][1] - back.y(), p[k][2] - back.z());
       for (int l = 0; l + 3 <= k; ++l) {
         const T dx = p[k][0] - p[l][0], dy = p[k][1] - p[l][1], dz = p[k][2] - p[l][2];
@@ -286,7 +318,8 @@ NmpcPlanner::NmpcPlanner(const Scenario& s, const VehicleModel& model, const Flo
 
 NmpcPlanner::~NmpcPlanner() = default;
 
-std::vector<Vector3> NmpcPlanner::Rollout(const NmpcInput& in, const std::vector<double>& blocks) const {
+std::vector<Vector3> NmpcPlanner::Rollout(const NmpcInput& in, const std::vector<double>& blocks) {
+  impl_->LoadFlow(in.t_s);
   PlanCost cost{impl_.get(), &c_, &reduced_, &in, blocks_, 1.0, false, Vector3::Zero(), {}, {}};
   std::vector<double> u(kParams, 0.0);
   std::copy(blocks.begin(), blocks.begin() + std::min<std::ptrdiff_t>(kParams, static_cast<std::ptrdiff_t>(blocks.size())), u.begin());
@@ -301,6 +334,7 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   const auto t0 = std::chrono::steady_clock::now();
   NmpcResult out;
   impl_->LoadMap(map);
+  impl_->LoadFlow(in.t_s);
   const int hp = c_.horizon_steps;
   PlanCost* cost = new PlanCost{impl_.get(), &c_, &reduced_, &in, blocks_, 1.0, false, Vector3::Zero(), {}, {}};
   const double cell = impl_->grid.spacing().head<2>().maxCoeff();

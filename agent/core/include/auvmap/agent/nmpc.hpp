@@ -11,8 +11,8 @@
 ///
 ///     x' = U cos(psi) + u_c(p),  y' = U sin(psi) + v_c(p),  z' = w,
 ///
-/// with the scenario's flow at the predicted position (integrated by RK2 at
-/// Ts / 4). K_r, T_r, K_z and T_z come from step responses of the full
+/// with the scenario's flow at the predicted position (sampled at the cell
+/// centres, read trilinearly; integrated by the midpoint rule at Ts / 4). K_r, T_r, K_z and T_z come from step responses of the full
 /// model; the tests check the reduced path against the full model's.
 ///
 /// Decision variables: rudder and stern-plane angles held over Nc = min(Hp,
@@ -149,7 +149,7 @@ class NmpcPlanner {
 
   /// Positions of the reduced model under a block sequence
   /// [dr_0, ds_0, dr_1, ds_1, ...] (tests, warm starts).
-  std::vector<Vector3> Rollout(const NmpcInput& in, const std::vector<double>& blocks) const;
+  std::vector<Vector3> Rollout(const NmpcInput& in, const std::vector<double>& blocks);
 
   /// What a path would bring, with diminishing returns: sequential
   /// measurement updates (eq. 5) of the map's variances at the path's
