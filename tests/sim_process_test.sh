@@ -29,8 +29,10 @@ run() {
 }
 
 # 1. Two identical runs: every step once, in order, and the same world.
-run a 81 -- &
-run b 82 -- &
+#    (A long step timeout: a timeout would hold a command and change the
+#    world, and a loaded machine can delay a command by more than 500 ms.)
+run a 81 --step-timeout-ms 10000 -- &
+run b 82 --step-timeout-ms 10000 -- &
 wait
 for r in a b; do
   [ "$(cat $r.sim.rc)" = 0 ] || fail "sim $r exited $(cat $r.sim.rc)"
@@ -46,12 +48,14 @@ cmp -s a.rec b.rec || fail "two runs with the same seed and commands differ"
 # Samples arrive once each, in order per vehicle (keep-all, reliable).
 [ "$(grep -c '^sample ' a.cmd.log)" = "$(grep -c '^s,' a.rec)" ] || fail "samples received $(grep -c '^sample ' a.cmd.log), taken $(grep -c '^s,' a.rec)"
 # Truth snapshots every 10 s (the scenario's default): the map grid, the
-# field's range (10 degC background, a warm and a cold patch).
-[ "$(grep -c '^truth ' a.cmd.log)" = 3 ] || fail "truth snapshots: $(grep -c '^truth ' a.cmd.log)"
+# field's range (10 degC background, a warm and a cold patch). The one at
+# t = 0 may go before the commander's truth reader has matched (keep last
+# 1: a later joiner gets the latest only); those at 10 and 20 s arrive.
+grep -q '^truth 10 ' a.cmd.log && grep -q '^truth 20 ' a.cmd.log || fail "truth snapshots: $(grep '^truth ' a.cmd.log | tr '\n' ' ')"
 grep '^truth 10 ' a.cmd.log | awk '{exit !($3 == 40 && $4 == 40 && $5 == 2 && $6 == 3200 && $7 > 8 && $7 < 10 && $8 > 10.5 && $8 < 12)}' \
   || fail "truth snapshot: $(grep '^truth 10 ' a.cmd.log)"
 # Another seed: the same commands give other noise.
-run c 83 --seed 7 --
+run c 83 --seed 7 --step-timeout-ms 10000 --
 cmp -s a.rec c.rec && fail "another seed gave the same record"
 
 # 2. Lockstep timeout: vehicle 2 falls silent at step 5. The world waits
