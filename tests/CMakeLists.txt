@@ -3,6 +3,10 @@ add_executable(auvmap-test-commander sim_commander.cpp)
 target_link_libraries(auvmap-test-commander PRIVATE auvmap::dds CLI11::CLI11 auvmap::warnings)
 target_compile_features(auvmap-test-commander PRIVATE cxx_std_17)
 
+add_executable(auvmap-test-weights publish_weights.cpp)
+target_link_libraries(auvmap-test-weights PRIVATE auvmap::agent_dds CLI11::CLI11 auvmap::warnings)
+target_compile_features(auvmap-test-weights PRIVATE cxx_std_17)
+
 add_test(NAME sim.lockstep_determinism_timeout_and_bad_commands
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sim_process_test.sh $<TARGET_FILE:auvmap-sim> $<TARGET_FILE:auvmap-test-commander> ${PROJECT_SOURCE_DIR})
 set_tests_properties(sim.lockstep_determinism_timeout_and_bad_commands PROPERTIES TIMEOUT 240)
@@ -10,7 +14,7 @@ set_tests_properties(sim.lockstep_determinism_timeout_and_bad_commands PROPERTIE
 foreach(planner lawnmower nmpc)
   add_test(NAME agents.three_agents_share_everything_through_a_restart_${planner}
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/agents_process_test.sh $<TARGET_FILE:auvmap-sim> $<TARGET_FILE:auvmap-agent>
-            ${PROJECT_SOURCE_DIR} ${planner})
+            ${PROJECT_SOURCE_DIR} ${planner} $<TARGET_FILE:auvmap-test-weights>)
   set_tests_properties(agents.three_agents_share_everything_through_a_restart_${planner} PROPERTIES TIMEOUT 240)
 endforeach()
 # The two runs use their own DDS domains.

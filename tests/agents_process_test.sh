@@ -4,12 +4,14 @@
 # in mid-mission and restarted on its journal. At the end every agent holds
 # the same measurements, all that any agent took, and the same map
 # (checksum); the restarted agent continued its own sequence numbers and
-# lost none of its vehicle's samples.
+# lost none of its vehicle's samples. Weights published in mission time
+# reach every agent.
 set -u
 SIM=$1
 AGENT=$2
 SRC=$3
 PLANNER=${4:-lawnmower}
+WEIGHTS=${5:-}
 SCN="$SRC/tests/data/fleet3.yaml"
 DIR=$(mktemp -d)
 trap 'kill -9 $(jobs -p) 2>/dev/null; rm -rf "$DIR"' EXIT
@@ -29,6 +31,11 @@ for i in 1 3; do
   timeout 90 "$AGENT" $agent_args --id $i --journal a$i.db --linger-s 6 2> agent$i.log &
   eval "agent$i=\$!"
 done
+# The operator changes the weights in mission time: agents 1 and 3 (and
+# the restarted 2, from the transient-local sample) pick them up.
+if [ -n "$WEIGHTS" ]; then
+  timeout 30 "$WEIGHTS" --domain "$D" --revision 7 --alpha-coll 20 --forbidden-box 90 120 0 40 --readers 2 --linger-s 10 &
+fi
 # Agent 2 without a wrapper, so the SIGKILL hits the agent itself.
 # shellcheck disable=SC2086
 "$AGENT" $agent_args --id 2 --journal a2.db --linger-s 6 2> agent2.log &
@@ -63,5 +70,10 @@ sum() { echo "$1" | sed 's/.*checksum \([0-9a-f]*\) .*/\1/'; }
 echo "$a2" | grep -q '(own 121,' || fail "agent 2: $a2"
 echo "$a1" | grep -q 'at step 120' || fail "agent 1 did not reach the last step"
 grep -q "planner $PLANNER" agent1.log || fail "agent 1 did not use the $PLANNER planner"
+if [ -n "$WEIGHTS" ]; then
+  for f in agent1.log agent3.log agent2b.log; do
+    grep -q 'weights revision 7 applied: alpha_info 1, alpha_coll 20, alpha_zone 1, 1 zones' $f || fail "$f: weights not applied"
+  done
+fi
 grep -q 'planner fallbacks 0' agent1.log || fail "agent 1's planner fell back"
 echo "all agent process checks passed ($PLANNER): $a1"

@@ -104,6 +104,7 @@ int Run(const Options& o) {
   auto request_r = participant.MakeReader<::auvmap::RepairRequest>();
   auto digest_r = participant.MakeReader<::auvmap::Digest>();
   auto plan_r = participant.MakeReader<::auvmap::PlannedPath>();
+  auto weights_r = participant.MakeReader<::auvmap::MissionWeights>();
   auto meas_w = participant.MakeWriter<::auvmap::Measurement>();
   auto batch_w = participant.MakeWriter<::auvmap::MeasurementBatch>();
   auto request_w = participant.MakeWriter<::auvmap::RepairRequest>();
@@ -146,6 +147,8 @@ int Run(const Options& o) {
   std::vector<::auvmap::RepairRequest> requests;
   std::vector<::auvmap::Digest> digests;
   std::vector<::auvmap::PlannedPath> plans;
+  std::vector<::auvmap::MissionWeights> weights_in;
+  std::uint64_t weights_revision = 0;
   while (g_signal.load() == 0) {
     clock_r.Wait(0.01);
     const double now = wall();
@@ -247,6 +250,25 @@ int Run(const Options& o) {
       }
       peer_seen[p.agent_id()] = now;
       peer_plans[p.agent_id()] = *parsed.value;
+    }
+
+    // The operator's weights and zones, picked up at the next plan.
+    weights_in.clear();
+    weights_r.TakeAll(weights_in);
+    for (const auto& w : weights_in) {
+      if (w.revision() <= weights_revision) continue;
+      const auto parsed = auvmap::agent::dds::FromIdl(w);
+      std::optional<std::string> why = parsed.value ? CheckWeights(*parsed.value) : parsed.error;
+      if (!why && nmpc) why = nmpc->SetWeights(*parsed.value);
+      if (why) {
+        ++rejected;
+        LogReject(*why);
+        continue;
+      }
+      weights_revision = w.revision();
+      spdlog::info("weights revision {} applied: alpha_info {}, alpha_coll {}, alpha_zone {}, {} zones{}", w.revision(),
+                   w.alpha_info(), w.alpha_coll(), w.alpha_zone(), w.zones().size(),
+                   nmpc ? "" : " (the lawnmower follows its lanes regardless)");
     }
 
     // The map follows the clock; the command for step k needs nav of step k.

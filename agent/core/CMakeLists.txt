@@ -3,6 +3,7 @@ add_library(auvmap_agent_core
   src/anti_entropy.cpp
   src/lawnmower.cpp
   src/nmpc.cpp
+  src/mission_weights.cpp
 )
 add_library(auvmap::agent_core ALIAS auvmap_agent_core)
 target_include_directories(auvmap_agent_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

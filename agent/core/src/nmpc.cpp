@@ -135,18 +135,32 @@ struct NmpcPlanner::Impl {
     return v;
   }
 
-  void LoadMap(const FieldMap& map) {
+  void LoadMap(const FieldMap& map, const MissionWeights& w) {
     const double r = noise_variance, b0 = prior_variance;
     const double full = b0 * b0 / (b0 + r);
     grids.clear();
     interp.clear();
+    double top = 0.0;
     for (int k = 0; k < grid.nz(); ++k) {
       auto& layer = layers[static_cast<std::size_t>(k)];
       for (int i = 0; i < grid.nx(); ++i)
         for (int j = 0; j < grid.ny(); ++j) {
           const double b = map.Variance(grid.Linear({i, j, k}));
-          layer[static_cast<std::size_t>(i * grid.ny() + j)] = std::min(1.0, b * b / (b + r) / full);
+          double g = std::min(1.0, b * b / (b + r) / full);
+          if (!w.zones.empty()) {
+            const Vector3 c = grid.CellCenter(CellIndex{i, j, k});
+            for (const Zone& z : w.zones)
+              if (z.kind == Zone::Kind::kHighInterest && z.Contains(c.x(), c.y(), c.z())) g *= 1.0 + w.alpha_zone * z.weight;
+          }
+          layer[static_cast<std::size_t>(i * grid.ny() + j)] = g;
+          top = std::max(top, g);
         }
+    }
+    if (top > 1.0)
+      for (auto& layer : layers)
+        for (double& g : layer) g /= top;
+    for (int k = 0; k < grid.nz(); ++k) {
+      auto& layer = layers[static_cast<std::size_t>(k)];
       grids.push_back(std::make_unique<ceres::Grid2D<double, 1>>(layer.data(), 0, grid.nx(), 0, grid.ny()));
       interp.push_back(std::make_unique<ceres::BiCubicInterpolator<ceres::Grid2D<double, 1>>>(*grids.back()));
     }
@@ -184,6 +198,7 @@ struct PlanCost {
   const NmpcConfig* c;
   const ReducedModel* m;
   const NmpcInput* in;
+  const MissionWeights* weights;
   int blocks;
   double footprint;
   bool attract;
@@ -192,6 +207,7 @@ struct PlanCost {
   // (for repulsion and separation), and all their points (for discounting).
   std::vector<std::vector<Vector3>> peers_at;
   std::vector<Vector3> peer_points;
+  std::vector<const Zone*> forbidden;
 
   int NumResiduals() const {
     const int hp = c->horizon_steps;
@@ -199,6 +215,7 @@ struct PlanCost {
     for (const auto& at : peers_at) n += 2 * static_cast<int>(at.size());  // repulsion, separation
     n += 6 * hp;                                          // region (4), surface, seabed
     n += 4;                                               // room to turn at the end
+    n += hp * static_cast<int>(forbidden.size());         // forbidden zones
     n += 2 * blocks;                                      // effort
     n += 2 * std::max(0, blocks - 1);                     // later blocks' rate limits
     n += attract ? 3 : 0;
@@ -284,6 +301,21 @@ struct PlanCost {
       res[i++] = std::sqrt(c->rho) * Hinge(lo.y() + mg - ay);
       res[i++] = std::sqrt(c->rho) * Hinge(ay - (hi.y() - mg));
     }
+    // Forbidden zones: how far inside (the boundary distance, by its
+    // gradient toward the nearest edge).
+    for (const Zone* zone : forbidden)
+      for (int k = 0; k < hp; ++k) {
+        const double n0 = Scalar(p[k][0]), e0 = Scalar(p[k][1]);
+        if (!zone->Contains(n0, e0, Scalar(p[k][2]))) {
+          res[i++] = T(0.0);
+          continue;
+        }
+        // Linearise the distance at the point: d(p) ~ d0 + grad . (p - p0).
+        const double d0 = zone->BoundaryDistance(n0, e0), eps = 1e-3;
+        const double gn = (zone->BoundaryDistance(n0 + eps, e0) - d0) / eps;
+        const double ge = (zone->BoundaryDistance(n0, e0 + eps) - d0) / eps;
+        res[i++] = std::sqrt(c->rho) * (d0 + gn * (p[k][0] - n0) + ge * (p[k][1] - e0));
+      }
     const double steps_per_block = static_cast<double>(hp) / blocks;
     for (int b = 0; b < blocks; ++b) {
       const T prev_r = b == 0 ? T(in->last_command.rudder_rad) : u[2 * b - 2];
@@ -313,14 +345,22 @@ NmpcPlanner::NmpcPlanner(const Scenario& s, const VehicleModel& model, const Flo
     throw InputError("planner.horizon_steps = " + std::to_string(c_.horizon_steps) + ": must be in [1, 100]");
   if (!(c_.time_budget_s > 0.0)) throw InputError("time budget = " + internal::FormatNumber(c_.time_budget_s) + ": must be > 0");
   blocks_ = std::min(c_.horizon_steps, kMaxBlocks);
+  weights_.alpha_info = c_.alpha_info;
+  weights_.alpha_coll = c_.alpha_coll;
   reduced_ = ReducedModel::Identify(model, s.planner.cruise_speed_m_s);
 }
 
 NmpcPlanner::~NmpcPlanner() = default;
 
+std::optional<std::string> NmpcPlanner::SetWeights(const MissionWeights& w) {
+  if (auto why = CheckWeights(w)) return why;
+  weights_ = w;
+  return std::nullopt;
+}
+
 std::vector<Vector3> NmpcPlanner::Rollout(const NmpcInput& in, const std::vector<double>& blocks) {
   impl_->LoadFlow(in.t_s);
-  PlanCost cost{impl_.get(), &c_, &reduced_, &in, blocks_, 1.0, false, Vector3::Zero(), {}, {}};
+  PlanCost cost{impl_.get(), &c_, &reduced_, &in, &weights_, blocks_, 1.0, false, Vector3::Zero(), {}, {}, {}};
   std::vector<double> u(kParams, 0.0);
   std::copy(blocks.begin(), blocks.begin() + std::min<std::ptrdiff_t>(kParams, static_cast<std::ptrdiff_t>(blocks.size())), u.begin());
   std::vector<std::array<double, 3>> p;
@@ -333,10 +373,15 @@ std::vector<Vector3> NmpcPlanner::Rollout(const NmpcInput& in, const std::vector
 NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   const auto t0 = std::chrono::steady_clock::now();
   NmpcResult out;
-  impl_->LoadMap(map);
+  impl_->LoadMap(map, weights_);
   impl_->LoadFlow(in.t_s);
   const int hp = c_.horizon_steps;
-  PlanCost* cost = new PlanCost{impl_.get(), &c_, &reduced_, &in, blocks_, 1.0, false, Vector3::Zero(), {}, {}};
+  NmpcConfig used = c_;
+  used.alpha_info = weights_.alpha_info;
+  used.alpha_coll = weights_.alpha_coll;
+  PlanCost* cost = new PlanCost{impl_.get(), &used, &reduced_, &in, &weights_, blocks_, 1.0, false, Vector3::Zero(), {}, {}, {}};
+  for (const Zone& z : weights_.zones)
+    if (z.kind == Zone::Kind::kForbidden) cost->forbidden.push_back(&z);
   const double cell = impl_->grid.spacing().head<2>().maxCoeff();
   cost->footprint = std::hypot(cell, in.position_sigma_m);
   cost->peers_at.assign(static_cast<std::size_t>(hp), {});

@@ -179,6 +179,60 @@ Parsed<PeerPlan> FromIdl(const ::auvmap::PlannedPath& p) {
   return r;
 }
 
+Parsed<MissionWeights> FromIdl(const ::auvmap::MissionWeights& w) {
+  Parsed<MissionWeights> r;
+  const std::string who = "weights[revision " + std::to_string(w.revision()) + "]";
+  if (w.zones().size() > 16) {
+    r.error = who + ".zones: " + std::to_string(w.zones().size()) + " entries: must be at most 16";
+    return r;
+  }
+  MissionWeights out;
+  out.revision = w.revision();
+  out.alpha_info = w.alpha_info();
+  out.alpha_coll = w.alpha_coll();
+  out.alpha_zone = w.alpha_zone();
+  for (std::size_t i = 0; i < w.zones().size(); ++i) {
+    const auto& z = w.zones()[i];
+    if (z.polygon().size() > 32) {
+      r.error = who + ".zones[" + std::to_string(i) + "].polygon: " + std::to_string(z.polygon().size()) +
+                " vertices: must be at most 32";
+      return r;
+    }
+    Zone zone;
+    zone.kind = z.kind() == ::auvmap::FORBIDDEN ? Zone::Kind::kForbidden : Zone::Kind::kHighInterest;
+    zone.weight = z.weight();
+    zone.depth_min_m = z.depth_min_m();
+    zone.depth_max_m = z.depth_max_m();
+    for (const auto& v : z.polygon()) zone.polygon.emplace_back(v.north_m(), v.east_m());
+    out.zones.push_back(zone);
+  }
+  r.value = out;
+  return r;
+}
+
+::auvmap::MissionWeights ToIdl(const MissionWeights& w) {
+  ::auvmap::MissionWeights out;
+  out.revision(w.revision);
+  out.alpha_info(w.alpha_info);
+  out.alpha_coll(w.alpha_coll);
+  out.alpha_zone(w.alpha_zone);
+  for (const Zone& z : w.zones) {
+    ::auvmap::Zone iz;
+    iz.kind(z.kind == Zone::Kind::kForbidden ? ::auvmap::FORBIDDEN : ::auvmap::HIGH_INTEREST);
+    iz.weight(z.weight);
+    iz.depth_min_m(z.depth_min_m);
+    iz.depth_max_m(z.depth_max_m);
+    for (const auto& v : z.polygon) {
+      ::auvmap::PointNE p;
+      p.north_m(v.x());
+      p.east_m(v.y());
+      iz.polygon().push_back(p);
+    }
+    out.zones().push_back(iz);
+  }
+  return out;
+}
+
 ::auvmap::ActuatorCommand MakeCommand(std::uint16_t vehicle, std::uint64_t step, const ActuatorState& c) {
   ::auvmap::ActuatorCommand a;
   a.vehicle_id(vehicle);

@@ -62,6 +62,30 @@ TEST(AgentConvert, OversizeAndInvertedInputsAreRejectedWithMessages) {
   EXPECT_EQ(FromIdl(d).error, "digest[agent 1].progress.origin_id = 0: must be >= 1");
 }
 
+TEST(AgentConvert, WeightsRoundTripWithTheirZones) {
+  MissionWeights w;
+  w.revision = 3;
+  w.alpha_info = 2.0;
+  w.alpha_zone = 0.5;
+  Zone z;
+  z.kind = Zone::Kind::kForbidden;
+  z.weight = 2.0;
+  z.depth_min_m = 1.0;
+  z.depth_max_m = 9.0;
+  z.polygon = {{0, 0}, {10, 0}, {10, 5}};
+  w.zones.push_back(z);
+  const auto back = FromIdl(ToIdl(w));
+  ASSERT_TRUE(back.value);
+  EXPECT_EQ(back.value->revision, 3u);
+  EXPECT_DOUBLE_EQ(back.value->alpha_info, 2.0);
+  ASSERT_EQ(back.value->zones.size(), 1u);
+  EXPECT_EQ(back.value->zones[0].kind, Zone::Kind::kForbidden);
+  EXPECT_EQ(back.value->zones[0].polygon, z.polygon);
+  ::auvmap::MissionWeights big = ToIdl(w);
+  big.zones().resize(17);
+  EXPECT_EQ(FromIdl(big).error, "weights[revision 3].zones: 17 entries: must be at most 16");
+}
+
 TEST(AgentConvert, PlanKeepsItsWaypointsAndTimes) {
   const std::vector<Vector3> path = {Vector3(1, 2, 3), Vector3(2, 3, 3), Vector3(3, 4, 3)};
   const auto p = MakePlan(2, 40, 41.0, 1.0, "lawnmower", path);

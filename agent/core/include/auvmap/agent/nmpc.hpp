@@ -43,6 +43,11 @@
 ///   so the vehicle keeps room to turn (its turning circle is wider than a
 ///   horizon's travel near a wall);
 /// - control effort: changes between blocks.
+/// Operator zones (MissionWeights): an area of high interest multiplies the
+/// gain of its cells by 1 + alpha_zone weight (the layers are then scaled
+/// back to at most 1); a forbidden zone is a soft constraint, sqrt(rho)
+/// times how far a predicted point is inside it. alpha_info and alpha_coll
+/// from the latest weights replace the scenario's.
 /// When the predicted gain is flat (the mean g of the warm start below
 /// flat_gain) the horizon's end is drawn toward the gain-weighted centre of
 /// the cells that still have gain > 0.3 (the paper's fix for the final
@@ -62,6 +67,7 @@
 #include <string>
 #include <vector>
 
+#include "auvmap/agent/mission_weights.hpp"
 #include "auvmap/common/field_map.hpp"
 #include "auvmap/common/flow_field.hpp"
 #include "auvmap/common/scenario.hpp"
@@ -143,6 +149,11 @@ class NmpcPlanner {
   const ReducedModel& reduced() const { return reduced_; }
   const NmpcConfig& config() const { return c_; }
 
+  /// Replaces the weights and zones (checked by CheckWeights; an
+  /// unacceptable set is refused and its reason returned).
+  std::optional<std::string> SetWeights(const MissionWeights& w);
+  const MissionWeights& weights() const { return weights_; }
+
   /// Plans from the current state over the map; never throws for a bad
   /// solve (see the file comment).
   NmpcResult Plan(const NmpcInput& in, const FieldMap& map);
@@ -168,6 +179,7 @@ class NmpcPlanner {
   ReducedModel reduced_;
   int blocks_ = 15;
   std::vector<double> warm_;  // last solution's blocks
+  MissionWeights weights_;
 };
 
 }  // namespace auvmap::agent

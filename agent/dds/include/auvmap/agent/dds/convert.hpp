@@ -13,6 +13,7 @@
 
 #include "auvmapPubSubTypes.h"
 #include "auvmap/agent/anti_entropy.hpp"
+#include "auvmap/agent/mission_weights.hpp"
 #include "auvmap/common/field_map.hpp"
 #include "auvmap/common/measurement_log.hpp"
 #include "auvmap/common/vehicle_model.hpp"
@@ -50,6 +51,11 @@ struct PeerPlan {
 ::auvmap::PlannedPath MakePlan(std::uint16_t agent, std::uint64_t step, double t0_s, double ts_s,
                                const std::string& planner, const std::vector<Vector3>& path);
 Parsed<PeerPlan> FromIdl(const ::auvmap::PlannedPath& p);
+
+/// The operator's weights and zones (checked later by CheckWeights; here
+/// only the IDL bounds).
+Parsed<MissionWeights> FromIdl(const ::auvmap::MissionWeights& w);
+::auvmap::MissionWeights ToIdl(const MissionWeights& w);
 
 ::auvmap::ActuatorCommand MakeCommand(std::uint16_t vehicle, std::uint64_t step, const ActuatorState& c);
 
