@@ -19,3 +19,10 @@ foreach(planner lawnmower nmpc)
 endforeach()
 # The two runs use their own DDS domains.
 set_tests_properties(agents.three_agents_share_everything_through_a_restart_nmpc PROPERTIES ENVIRONMENT "AUVMAP_TEST_DOMAIN=94")
+
+# The vortex mission in one process, to compare planners (./auvmap bench mission).
+if(AUVMAP_BUILD_BENCHMARKS)
+  add_executable(mission_benchmark mission_benchmark.cpp)
+  target_link_libraries(mission_benchmark PRIVATE auvmap::agent_core auvmap::simulator_core auvmap::warnings)
+  target_compile_features(mission_benchmark PRIVATE cxx_std_17)
+endif()

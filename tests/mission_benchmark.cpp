@@ -1,0 +1,146 @@
+// The vortex mission in one process, to compare planner settings: the
+// simulator's world, one AgentCore and one planner per vehicle, and ideal
+// gossip (every measurement reaches every agent at once). Prints, per
+// setting, when the fleet's map has removed 50%, 80% and 90% of the prior
+// variance (mean over cells), the final stage (80% to 90%), and at the end
+// that share and the region information (eq. 12, capped at the sensor
+// accuracy) as a share of the best attainable.
+//
+//   mission_benchmark [--scenario FILE] [--duration S]
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "auvmap/agent/agent_core.hpp"
+#include "auvmap/agent/lawnmower.hpp"
+#include "auvmap/agent/nmpc.hpp"
+#include "auvmap/simulator/world.hpp"
+
+namespace {
+
+using namespace auvmap;
+using namespace auvmap::agent;
+
+struct Outcome {
+  double t50 = -1, t80 = -1, t90 = -1, final_share = 0, final_info = 0;
+  double solve_ms = 0;
+};
+
+Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& planner_kind, double flat_gain) {
+  const auto flow = MakeFlow(s);
+  simulator::World world(s, std::vector<VehicleParams>(s.vehicles.size(), remus), *flow);
+  const VehicleModel model(remus);
+  std::vector<std::unique_ptr<AgentCore>> cores;
+  std::vector<std::unique_ptr<NmpcPlanner>> nmpc;
+  std::vector<std::unique_ptr<Lawnmower>> mow;
+  NmpcConfig c = NmpcConfig::From(s.planner);
+  c.flat_gain = flat_gain;
+  c.time_budget_s = 0.05;
+  for (const auto& v : s.vehicles) {
+    const auto id = static_cast<std::uint16_t>(v.id);
+    cores.push_back(std::make_unique<AgentCore>(s, id, *flow));
+    if (planner_kind == "nmpc")
+      nmpc.push_back(std::make_unique<NmpcPlanner>(s, model, *flow, c));
+    else
+      mow.push_back(std::make_unique<Lawnmower>(s, id, model));
+  }
+  const double r = s.sensor.noise_variance;
+  const double best = static_cast<double>(s.grid.ToGrid().size()) / r;
+  const auto steps = static_cast<int>(std::lround(s.duration_s / s.time_step_s));
+  std::vector<ActuatorState> applied(s.vehicles.size());
+  std::vector<std::vector<Vector3>> plans(s.vehicles.size());
+  Outcome out;
+  double solve_sum = 0;
+  int solves = 0;
+  for (int k = 0; k < steps; ++k) {
+    std::vector<ActuatorState> cmds(s.vehicles.size());
+    std::vector<std::vector<Vector3>> next_plans(s.vehicles.size());
+    for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
+      const NavFix nav = world.Navigation(i);
+      const VehicleState& st = world.truth(i);
+      const Vector3 euler = st.eta.tail<3>();
+      if (!world.launched(i)) {
+        cmds[i] = ActuatorState{};
+        continue;
+      }
+      if (planner_kind == "nmpc") {
+        NmpcInput in;
+        in.t_s = world.t();
+        in.p_W = nav.p_W;
+        in.psi = euler[2];
+        in.yaw_rate = st.nu[5];
+        in.heave_rate = (RotationZyx(euler[0], euler[1], euler[2]) * st.nu.head<3>()).z();
+        in.position_sigma_m = std::sqrt(0.5 * (nav.p_cov(0, 0) + nav.p_cov(1, 1)));
+        in.last_command = applied[i];
+        for (std::size_t j = 0; j < s.vehicles.size(); ++j)
+          if (j != i && !plans[j].empty())
+            in.peers.push_back(PeerPath{static_cast<std::uint16_t>(s.vehicles[j].id), world.t(), s.time_step_s, plans[j]});
+        const NmpcResult res = nmpc[i]->Plan(in, cores[i]->map());
+        cmds[i] = res.command;
+        next_plans[i] = res.path;
+        solve_sum += res.solve_ms;
+        ++solves;
+      } else {
+        const PlanOutput res = mow[i]->Step(nav.p_W, euler, st.nu);
+        cmds[i] = res.command;
+        next_plans[i] = res.path;
+      }
+      applied[i] = cmds[i];
+    }
+    plans = next_plans;
+    const simulator::StepReport rep = world.Step(cmds);
+    for (const auto& smp : rep.samples) {
+      const std::size_t i = *world.IndexOf(smp.vehicle_id);
+      const PointMeasurement m = cores[i]->MakeOwn(smp.t_s, smp.nav.p_W, smp.nav.p_cov, smp.value, smp.noise_variance);
+      for (auto& core : cores) core->Accept(m);
+    }
+    for (auto& core : cores) core->AdvanceTo(rep.step);
+    const double share = 1.0 - cores[0]->map().MeanVariance() / s.map.prior_variance;
+    out.final_info = cores[0]->map().RegionInformation(r) / best;
+    const double t = world.t();
+    if (out.t50 < 0 && share >= 0.5) out.t50 = t;
+    if (out.t80 < 0 && share >= 0.8) out.t80 = t;
+    if (out.t90 < 0 && share >= 0.9) out.t90 = t;
+    out.final_share = share;
+  }
+  out.solve_ms = solves ? solve_sum / solves : 0.0;
+  return out;
+}
+
+std::string T(double t) { return t < 0 ? std::string("not reached") : std::to_string(static_cast<int>(t)) + " s"; }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const char* src = std::getenv("AUVMAP_SOURCE_DIR");
+  const std::string root = src ? src : ".";
+  std::string scenario = root + "/scenarios/vortex.yaml";
+  double duration = 0;
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::strcmp(argv[i], "--scenario") == 0) scenario = argv[i + 1];
+    if (std::strcmp(argv[i], "--duration") == 0) duration = std::atof(argv[i + 1]);
+  }
+  Scenario s = LoadScenario(scenario);
+  if (duration > 0) s.duration_s = duration;
+  const VehicleParams remus = LoadVehicle(root + "/vehicles/remus100.yaml");
+  std::printf("mission %s: %zu vehicles, %.0f s, one process, ideal gossip\n", s.name.c_str(), s.vehicles.size(),
+              s.duration_s);
+  std::printf("%-26s %12s %12s %12s %12s %10s %10s %9s\n", "planner", "50% removed", "80% removed", "90% removed",
+              "final stage", "removed", "info", "solve");
+  const struct {
+    const char* label;
+    const char* kind;
+    double flat;
+  } runs[] = {{"lawnmower", "lawnmower", 0.0}, {"nmpc, fixed horizon", "nmpc", 0.0}, {"nmpc, variable horizon", "nmpc", 0.05}};
+  for (const auto& r : runs) {
+    const Outcome o = Run(s, remus, r.kind, r.flat);
+    const std::string stage = o.t80 >= 0 && o.t90 >= 0 ? std::to_string(static_cast<int>(o.t90 - o.t80)) + " s" : "-";
+    std::printf("%-26s %12s %12s %12s %12s %9.1f%% %9.1f%% %6.1f ms\n", r.label, T(o.t50).c_str(), T(o.t80).c_str(),
+                T(o.t90).c_str(), stage.c_str(), 100.0 * o.final_share, 100.0 * o.final_info, o.solve_ms);
+  }
+  return 0;
+}
