@@ -211,7 +211,11 @@ int Run(const Options& o) {
         LogReject(parsed.error);
         continue;
       }
-      for (const auto& m : *parsed.value) accept(m, true);
+      // A repair batch goes to the journal in one transaction.
+      std::vector<PointMeasurement> fresh;
+      for (const auto& m : *parsed.value)
+        if (accept(m, false) == Accepted::kNew) fresh.push_back(m);
+      if (!fresh.empty()) journal.Append(fresh);
     }
     requests.clear();
     request_r.TakeAll(requests);

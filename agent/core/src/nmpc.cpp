@@ -424,19 +424,45 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
     for (const Vector3& q : guess) mean += impl_->Gain(q.x(), q.y(), q.z());
     mean /= static_cast<double>(guess.size());
     if (mean < c_.flat_gain) {
-      Vector3 sum = Vector3::Zero();
-      double wsum = 0.0;
+      // The nearest cell that still has gain and is nearer to us than to
+      // any peer's planned end, then the gain-weighted centre of the gainy
+      // cells within a turning circle of it (not the centre of all of them,
+      // which can lie in water already measured).
       const Grid3& g = impl_->grid;
+      auto gain_of = [&](int i, int j, int k) {
+        return impl_->layers[static_cast<std::size_t>(k)][static_cast<std::size_t>(i * g.ny() + j)];
+      };
+      double nearest = std::numeric_limits<double>::infinity();
+      Vector3 target = Vector3::Zero();
       for (int k = 0; k < g.nz(); ++k)
         for (int i = 0; i < g.nx(); ++i)
           for (int j = 0; j < g.ny(); ++j) {
-            const double w = impl_->layers[static_cast<std::size_t>(k)][static_cast<std::size_t>(i * g.ny() + j)];
-            if (w > 0.3) {
-              sum += w * g.CellCenter(CellIndex{i, j, k});
-              wsum += w;
+            if (gain_of(i, j, k) <= 0.5) continue;
+            const Vector3 c = g.CellCenter(CellIndex{i, j, k});
+            const double d = (c - in.p_W).norm();
+            if (d >= nearest) continue;
+            bool ours = true;
+            for (const PeerPath& pp : in.peers)
+              if (!pp.points.empty() && (c - pp.points.back()).norm() < d) ours = false;
+            if (ours) {
+              nearest = d;
+              target = c;
             }
           }
-      if (wsum > 0.0) {
+      if (std::isfinite(nearest)) {
+        Vector3 sum = Vector3::Zero();
+        double wsum = 0.0;
+        const double radius = 2.0 * reduced_.turn_radius_m;
+        for (int k = 0; k < g.nz(); ++k)
+          for (int i = 0; i < g.nx(); ++i)
+            for (int j = 0; j < g.ny(); ++j) {
+              const double w = gain_of(i, j, k);
+              const Vector3 c = g.CellCenter(CellIndex{i, j, k});
+              if (w > 0.3 && (c - target).norm() <= radius) {
+                sum += w * c;
+                wsum += w;
+              }
+            }
         cost->attract = true;
         cost->attractor = sum / wsum;
       }

@@ -256,3 +256,27 @@ TEST(NmpcZones, WeightsAreCheckedWithMessages) {
 
 }  // namespace
 }  // namespace auvmap::agent
+
+namespace auvmap::agent {
+namespace {
+
+TEST(Nmpc, AFlatGainDrawsTheHorizonTowardTheRemainingUnknown) {
+  // Everything known except a patch 50 m to the east, out of the horizon's
+  // reach: the gain ahead is flat, so the end of the plan is drawn toward
+  // the patch.
+  Fixture f;
+  const Grid3 g = f.s.grid.ToGrid();
+  for (std::size_t n = 0; n < g.size(); ++n) {
+    const Vector3 c = g.CellCenter(n);
+    if (!(c.y() > 100 && c.x() > 40 && c.x() < 80)) f.map.SetCell(n, 10.0, 0.01);
+  }
+  NmpcPlanner planner(f.s, f.model, *f.flow, f.config());
+  const NmpcInput in = f.Start(Vector3(60, 50, 3), 0.0);  // heading north
+  const NmpcResult r = planner.Plan(in, f.map);
+  EXPECT_TRUE(r.attracted);
+  const std::vector<Vector3> straight = planner.Rollout(in, std::vector<double>(30, 0.0));
+  EXPECT_GT(r.path.back().y(), straight.back().y() + 2.0);  // turned east, toward the patch
+}
+
+}  // namespace
+}  // namespace auvmap::agent

@@ -49,8 +49,10 @@
 /// times how far a predicted point is inside it. alpha_info and alpha_coll
 /// from the latest weights replace the scenario's.
 /// When the predicted gain is flat (the mean g of the warm start below
-/// flat_gain) the horizon's end is drawn toward the gain-weighted centre of
-/// the cells that still have gain > 0.3 (the paper's fix for the final
+/// flat_gain) the horizon's end is drawn toward the remaining unknown: the
+/// nearest cell with g > 0.5 that is nearer to this vehicle than to any
+/// peer's planned end, or rather the gain-weighted centre of the cells with
+/// g > 0.3 within two turning radii of it (the paper's fix for the final
 /// stage, as an attraction rather than a longer horizon).
 ///
 /// Solving: Levenberg-Marquardt on the dense Jacobian (automatic
