@@ -76,4 +76,19 @@ if [ -n "$WEIGHTS" ]; then
   done
 fi
 grep -q 'planner fallbacks 0' agent1.log || fail "agent 1's planner fell back"
+# SIGTERM: an agent alone (no simulator) stops cleanly with its journal.
+# shellcheck disable=SC2086
+timeout 30 "$AGENT" $agent_args --id 1 --journal lone.db 2> lone.log &
+lone=$!
+sleep 1.5
+kill -TERM $lone
+wait $lone || fail "a terminated agent exited $?"
+grep -q 'stopping on signal 15' lone.log || fail "no signal message"
+grep -q 'agent 1 finished: held 0 measurements' lone.log || fail "no summary at SIGTERM"
+[ -s lone.db ] || fail "no journal"
+# A bad configuration: status 2 and the rule, before any DDS entity exists.
+# shellcheck disable=SC2086
+"$AGENT" $agent_args --id 9 2> bad.log; rc=$?
+[ $rc = 2 ] || fail "an unknown vehicle id exited $rc"
+grep -q -- '--id = 9: not a vehicle of scenario fleet3' bad.log || fail "no rule message: $(cat bad.log)"
 echo "all agent process checks passed ($PLANNER): $a1"
