@@ -6,17 +6,14 @@
 // its vehicle. Configuration errors exit with status 2 before any DDS
 // entity exists; SIGINT and SIGTERM stop it cleanly with the journal
 // closed.
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <map>
 #include <memory>
 #include <string>
 
 #include <CLI/CLI.hpp>
-#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "auvmap/agent/agent_core.hpp"
@@ -25,14 +22,13 @@
 #include "auvmap/agent/lawnmower.hpp"
 #include "auvmap/agent/nmpc.hpp"
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/process.hpp"
 #include "auvmap/common/journal.hpp"
 #include "auvmap/dds/convert.hpp"
 #include "auvmap/dds/participant.hpp"
 
 namespace {
 
-std::atomic<int> g_signal{0};
-extern "C" void OnSignal(int s) { g_signal.store(s); }
 
 struct Options {
   std::string scenario, vehicles_dir, journal, planner, transport = "default", log_level = "info";
@@ -149,7 +145,7 @@ int Run(const Options& o) {
   std::vector<::auvmap::PlannedPath> plans;
   std::vector<::auvmap::MissionWeights> weights_in;
   std::uint64_t weights_revision = 0;
-  while (g_signal.load() == 0) {
+  while (!auvmap::process::StopRequested()) {
     clock_r.Wait(0.01);
     const double now = wall();
     clocks.clear();
@@ -344,7 +340,7 @@ int Run(const Options& o) {
     }
     if (finished_at >= 0 && now - finished_at >= o.linger_s) break;
   }
-  if (g_signal.load() != 0) spdlog::info("stopping on signal {}", g_signal.load());
+  if (auvmap::process::StopRequested()) spdlog::info("stopping on signal {}", auvmap::process::StopSignal().load());
   meas_w.WaitForAcks(2.0);
   batch_w.WaitForAcks(1.0);
   const auto& c = core.counters();
@@ -374,17 +370,5 @@ int main(int argc, char** argv) {
   app.add_option("--lease-s", o.lease_s, "a peer without a plan for this long is not live");
   app.add_option("--log-level", o.log_level, "trace | debug | info | warn | error");
   CLI11_PARSE(app, argc, argv);
-  spdlog::set_default_logger(spdlog::stderr_color_mt("auvmap-agent"));
-  spdlog::set_level(spdlog::level::from_str(o.log_level));
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
-  try {
-    return Run(o);
-  } catch (const auvmap::InputError& e) {
-    std::fprintf(stderr, "auvmap-agent: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "auvmap-agent: %s\n", e.what());
-    return 1;
-  }
+  return auvmap::process::Run("auvmap-agent", o.log_level, [&] { return Run(o); });
 }

@@ -6,9 +6,7 @@
 // is in or the step timeout passes; real time: until the wall clock says
 // so); step the world. Configuration errors exit with status 2 before any
 // DDS entity exists; SIGINT and SIGTERM stop it cleanly.
-#include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -16,10 +14,10 @@
 #include <thread>
 
 #include <CLI/CLI.hpp>
-#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/process.hpp"
 #include "auvmap/common/scenario.hpp"
 #include "auvmap/dds/participant.hpp"
 #include "auvmap/simulator/command_board.hpp"
@@ -28,8 +26,6 @@
 
 namespace {
 
-std::atomic<int> g_signal{0};
-extern "C" void OnSignal(int s) { g_signal.store(s); }
 
 struct Options {
   std::string scenario;
@@ -135,7 +131,7 @@ int Run(const Options& o) {
       if (i && !was_live && board.live(*i)) spdlog::info("vehicle {} is back at step {}", c.vehicle_id(), world.step());
     }
   };
-  while (g_signal.load() == 0) {
+  while (!auvmap::process::StopRequested()) {
     const std::uint64_t k = world.step();
     const auto clock_msg = simulator::dds::MakeClock(k, world.t(), world.dt(), lockstep);
     std::vector<::auvmap::NavEstimate> navs;
@@ -163,7 +159,7 @@ int Run(const Options& o) {
       const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(limit));
       drain();
       auto next_announce = Clock::now() + std::chrono::milliseconds(250);
-      while (!board.Complete(k) && g_signal.load() == 0) {
+      while (!board.Complete(k) && !auvmap::process::StopRequested()) {
         const double left = Seconds(deadline - Clock::now());
         if (left <= 0.0) break;
         cmd_r.Wait(std::min(left, 0.05));
@@ -177,12 +173,12 @@ int Run(const Options& o) {
       const auto due = wall0 + std::chrono::duration_cast<Clock::duration>(
                                    std::chrono::duration<double>((world.t() + world.dt()) / o.realtime_factor));
       drain();
-      while (Clock::now() < due && g_signal.load() == 0) {
+      while (Clock::now() < due && !auvmap::process::StopRequested()) {
         cmd_r.Wait(std::min(Seconds(due - Clock::now()), 0.05));
         drain();
       }
     }
-    if (g_signal.load() != 0) break;
+    if (auvmap::process::StopRequested()) break;
     std::vector<int> missed;
     const std::vector<ActuatorState> cmds = board.Close(k, &missed);
     if (lockstep) {
@@ -208,7 +204,7 @@ int Run(const Options& o) {
   if (!acked) spdlog::warn("some readers did not acknowledge the last messages within 2 s");
   const CommandCounts& c = board.counts();
   const double wall = Seconds(Clock::now() - wall0);
-  if (g_signal.load() != 0) spdlog::info("stopping on signal {}", g_signal.load());
+  if (auvmap::process::StopRequested()) spdlog::info("stopping on signal {}", auvmap::process::StopSignal().load());
   spdlog::info(
       "finished at step {} (t = {} s) in {:.2f} s wall: commands accepted {}, clamped {}, rejected {} (unknown vehicle "
       "{}, not finite {}, stale {}, future {}); missed {}; samples {}; events {}",
@@ -236,17 +232,5 @@ int main(int argc, char** argv) {
   app.add_option("--record", o.record, "write the true trajectories and samples (hex floats) to this file");
   app.add_option("--log-level", o.log_level, "trace | debug | info | warn | error");
   CLI11_PARSE(app, argc, argv);
-  spdlog::set_default_logger(spdlog::stderr_color_mt("auvmap-sim"));
-  spdlog::set_level(spdlog::level::from_str(o.log_level));
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
-  try {
-    return Run(o);
-  } catch (const auvmap::InputError& e) {
-    std::fprintf(stderr, "auvmap-sim: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "auvmap-sim: %s\n", e.what());
-    return 1;
-  }
+  return auvmap::process::Run("auvmap-sim", o.log_level, [&] { return Run(o); });
 }

@@ -1,0 +1,47 @@
+#pragma once
+/// \file
+/// What every auvmap process's main() does the same way: a named stderr
+/// logger at the requested level, SIGINT and SIGTERM turned into a stop
+/// request the main loop polls, and exit statuses by kind of failure:
+/// 2 for bad input (InputError: configuration, command line), 1 for any
+/// other error, else the body's own status. Header-only; the processes
+/// link spdlog.
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "auvmap/common/demand.hpp"
+
+namespace auvmap::process {
+
+/// The signal that asked the process to stop, or 0.
+inline std::atomic<int>& StopSignal() {
+  static std::atomic<int> signal{0};
+  return signal;
+}
+inline bool StopRequested() { return StopSignal().load() != 0; }
+
+template <typename Body>
+int Run(const std::string& name, const std::string& log_level, Body&& body) {
+  spdlog::set_default_logger(spdlog::stderr_color_mt(name));
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  std::signal(SIGINT, [](int s) { StopSignal().store(s); });
+  std::signal(SIGTERM, [](int s) { StopSignal().store(s); });
+  try {
+    return body();
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
+    return 1;
+  }
+}
+
+}  // namespace auvmap::process
