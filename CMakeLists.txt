@@ -39,3 +39,8 @@ add_subdirectory(tools)
 if(AUVMAP_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+
+# Scenarios and vehicle files beside each other, as the processes expect
+# (a scenario's vehicles are looked up in <scenario dir>/../vehicles).
+include(GNUInstallDirs)
+install(DIRECTORY scenarios vehicles DESTINATION ${CMAKE_INSTALL_DATADIR}/auvmap)
