@@ -270,11 +270,19 @@ struct PlanCost {
       const Vector3 at(Scalar(p[k][0]), Scalar(p[k][1]), Scalar(p[k][2]));
       const Vector3 back = impl->Current(at) * (c->sample_time_s * (k + 1));
       T g = impl->Gain(p[k][0] - back.x(), p[k][1] - back.y(), p[k][2] - back.z());
+      // Pairs more than 4 footprints apart change g by less than 3e-4 of
+      // it: skipped before any derivative is formed.
+      const double far2 = 16.0 * footprint * footprint;
       for (int l = 0; l + 3 <= k; ++l) {
+        const Vector3 ql(Scalar(p[l][0]), Scalar(p[l][1]), Scalar(p[l][2]));
+        if ((at - ql).squaredNorm() > far2) continue;
         const T dx = p[k][0] - p[l][0], dy = p[k][1] - p[l][1], dz = p[k][2] - p[l][2];
         g *= 1.0 - c->alpha_self * exp(-(dx * dx + dy * dy + dz * dz) / two_f2);
       }
-      for (const Vector3& q : peer_points) g *= 1.0 - c->alpha_peer * exp(-d2(p[k], q) / two_f2);
+      for (const Vector3& q : peer_points) {
+        if ((at - q).squaredNorm() > far2) continue;
+        g *= 1.0 - c->alpha_peer * exp(-d2(p[k], q) / two_f2);
+      }
       res[i++] = std::sqrt(c->alpha_info) * (1.0 - g);
     }
     for (int k = 0; k < hp; ++k)
@@ -348,6 +356,7 @@ NmpcPlanner::NmpcPlanner(const Scenario& s, const VehicleModel& model, const Flo
   weights_.alpha_info = c_.alpha_info;
   weights_.alpha_coll = c_.alpha_coll;
   reduced_ = ReducedModel::Identify(model, s.planner.cruise_speed_m_s);
+  if (flow.IsTimeInvariant()) impl_->LoadFlow(0.0);  // once, not in the first solve's time
 }
 
 NmpcPlanner::~NmpcPlanner() = default;
