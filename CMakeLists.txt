@@ -11,6 +11,7 @@ include(AuvmapWarnings)
 include(AuvmapSanitizers)
 include(AuvmapFastddsgen)
 include(AuvmapTesting)
+include(AuvmapLibrary)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(spdlog REQUIRED)

@@ -57,9 +57,9 @@ int Run(const Options& o) {
     throw InputError("--planner = " + planner_kind + ": must be nmpc or lawnmower");
   if (!(o.time_budget_ms > 0.0 && o.time_budget_ms <= 10000.0))
     throw InputError("--time-budget-ms = " + std::to_string(o.time_budget_ms) + ": must be in (0, 10000]");
-  if (o.domain < 0 || o.domain > 232) throw InputError("--domain = " + std::to_string(o.domain) + ": must be in [0, 232]");
+  auvmap::process::CheckDomain(o.domain);
   const auto transport = auvmap::dds::ParseTransport(o.transport);
-  const std::string vdir = o.vehicles_dir.empty() ? s.source_dir + "/../vehicles" : o.vehicles_dir;
+  const std::string vdir = auvmap::process::VehiclesDir(s, o.vehicles_dir);
   const VehicleModel model(FindVehicle(me->model, vdir));
   const auto id = static_cast<std::uint16_t>(o.id);
   const std::string journal_path = o.journal.empty() ? "auvmap-agent-" + std::to_string(o.id) + ".db" : o.journal;
@@ -119,19 +119,30 @@ int Run(const Options& o) {
   long long commanded_step = -1;
   ::auvmap::ActuatorCommand last_cmd;
   double last_cmd_wall = 0.0, next_status = 0.0, finished_at = -1.0;
-  std::map<std::uint16_t, double> peer_seen;  // liveliness by plan arrival (wall time)
-  std::map<std::uint16_t, auvmap::agent::dds::PeerPlan> peer_plans;
+  // Each peer's latest plan and when it came (wall time): a peer is live
+  // while its plan is younger than the lease.
+  struct Peer {
+    auvmap::agent::dds::PeerPlan plan;
+    double seen = 0.0;
+  };
+  std::map<std::uint16_t, Peer> peers;
   double last_solve_ms = 0.0;
   std::uint64_t fallbacks = 0;
   std::string state = "waiting";
 
+  auto reject = [&](const std::string& why) {
+    ++rejected;
+    LogReject(why);
+  };
+  // A converted message's value, or nullopt with the reject counted.
+  auto parsed_or_reject = [&](auto parsed) {
+    if (!parsed.value) reject(parsed.error);
+    return parsed.value;
+  };
   auto accept = [&](const PointMeasurement& m, bool persist) {
     const AcceptResult r = core.Accept(m);
     if (r.kind == Accepted::kNew && persist) journal.Append(m);
-    if (r.kind == Accepted::kRejected || r.kind == Accepted::kConflict) {
-      ++rejected;
-      LogReject(r.message);
-    }
+    if (r.kind == Accepted::kRejected || r.kind == Accepted::kConflict) reject(r.message);
     return r.kind;
   };
 
@@ -162,8 +173,7 @@ int Run(const Options& o) {
       for (double v : n.euler_rad()) finite = finite && std::isfinite(v);
       for (double v : n.nu_B()) finite = finite && std::isfinite(v);
       if (!finite) {
-        ++rejected;
-        LogReject("nav[vehicle " + std::to_string(o.id) + ", step " + std::to_string(n.step()) +
+        reject("nav[vehicle " + std::to_string(o.id) + ", step " + std::to_string(n.step()) +
                   "]: every number must be finite");
         continue;
       }
@@ -185,8 +195,7 @@ int Run(const Options& o) {
       m.noise_variance = smp.noise_variance();
       // Checked before it takes a sequence number: own numbers have no gaps.
       if (auto why = CheckMeasurement(m)) {
-        ++rejected;
-        LogReject("sample of vehicle " + std::to_string(o.id) + ": " + *why);
+        reject("sample of vehicle " + std::to_string(o.id) + ": " + *why);
         continue;
       }
       m = core.MakeOwn(m.t_s, m.p_W, m.p_cov, m.value, m.noise_variance);
@@ -201,55 +210,36 @@ int Run(const Options& o) {
     batches.clear();
     batch_r.TakeAll(batches);
     for (const auto& b : batches) {
-      const auto parsed = auvmap::agent::dds::FromIdl(b);
-      if (!parsed.value) {
-        ++rejected;
-        LogReject(parsed.error);
-        continue;
-      }
+      const auto batch = parsed_or_reject(auvmap::agent::dds::FromIdl(b));
+      if (!batch) continue;
       // A repair batch goes to the journal in one transaction.
       std::vector<PointMeasurement> fresh;
-      for (const auto& m : *parsed.value)
+      for (const auto& m : *batch)
         if (accept(m, false) == Accepted::kNew) fresh.push_back(m);
       if (!fresh.empty()) journal.Append(fresh);
     }
     requests.clear();
     request_r.TakeAll(requests);
     for (const auto& q : requests) {
-      const auto parsed = auvmap::agent::dds::FromIdl(q);
-      if (!parsed.value) {
-        ++rejected;
-        LogReject(parsed.error);
-        continue;
-      }
-      for (const auto& batch : gossip.OnRequest(core.log(), q.requester_id(), q.target_id(), *parsed.value, now))
+      const auto ranges = parsed_or_reject(auvmap::agent::dds::FromIdl(q));
+      if (!ranges) continue;
+      for (const auto& batch : gossip.OnRequest(core.log(), q.requester_id(), q.target_id(), *ranges, now))
         batch_w.Write(auvmap::agent::dds::MakeBatch(q.requester_id(), id, batch));
     }
     digests.clear();
     digest_r.TakeAll(digests);
     for (const auto& d : digests) {
       if (d.agent_id() == id) continue;
-      const auto parsed = auvmap::agent::dds::FromIdl(d);
-      if (!parsed.value) {
-        ++rejected;
-        LogReject(parsed.error);
-        continue;
-      }
-      if (auto ask = gossip.OnDigest(core.log(), d.agent_id(), *parsed.value, now))
+      const auto progress = parsed_or_reject(auvmap::agent::dds::FromIdl(d));
+      if (!progress) continue;
+      if (auto ask = gossip.OnDigest(core.log(), d.agent_id(), *progress, now))
         request_w.Write(auvmap::agent::dds::MakeRequest(id, *ask));
     }
     plans.clear();
     plan_r.TakeAll(plans);
     for (const auto& p : plans) {
       if (p.agent_id() == id) continue;
-      const auto parsed = auvmap::agent::dds::FromIdl(p);
-      if (!parsed.value) {
-        ++rejected;
-        LogReject(parsed.error);
-        continue;
-      }
-      peer_seen[p.agent_id()] = now;
-      peer_plans[p.agent_id()] = *parsed.value;
+      if (auto plan = parsed_or_reject(auvmap::agent::dds::FromIdl(p))) peers[p.agent_id()] = Peer{*plan, now};
     }
 
     // The operator's weights and zones, picked up at the next plan.
@@ -261,8 +251,7 @@ int Run(const Options& o) {
       std::optional<std::string> why = parsed.value ? CheckWeights(*parsed.value) : parsed.error;
       if (!why && nmpc) why = nmpc->SetWeights(*parsed.value);
       if (why) {
-        ++rejected;
-        LogReject(*why);
+        reject(*why);
         continue;
       }
       weights_revision = w.revision();
@@ -292,9 +281,9 @@ int Run(const Options& o) {
         const auto& c6 = nav->p_cov();
         in.position_sigma_m = std::sqrt(std::max(0.0, 0.5 * (c6[0] + c6[3])));
         in.last_command = applied;
-        for (const auto& [peer, plan] : peer_plans)
-          if (now - peer_seen[peer] <= o.lease_s)  // a lapsed peer no longer counts
-            in.peers.push_back(PeerPath{peer, plan.t0_s, plan.ts_s, plan.path});
+        for (const auto& [peer_id, peer] : peers)
+          if (now - peer.seen <= o.lease_s)  // a lapsed peer no longer counts
+            in.peers.push_back(PeerPath{peer_id, peer.plan.t0_s, peer.plan.ts_s, peer.plan.path});
         const NmpcResult r = nmpc->Plan(in, core.map());
         last_solve_ms = r.solve_ms;
         if (r.fallback) {
@@ -322,7 +311,7 @@ int Run(const Options& o) {
     if (now >= next_status) {
       next_status = now + 1.0;
       int live = 0;
-      for (const auto& [peer, seen] : peer_seen) live += now - seen <= o.lease_s ? 1 : 0;
+      for (const auto& [peer_id, peer] : peers) live += now - peer.seen <= o.lease_s ? 1 : 0;
       ::auvmap::AgentStatus st;
       st.agent_id(id);
       st.step(core.history().step());

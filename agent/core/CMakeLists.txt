@@ -1,14 +1,7 @@
-add_library(auvmap_agent_core
-  src/agent_core.cpp
-  src/anti_entropy.cpp
-  src/lawnmower.cpp
-  src/nmpc.cpp
-  src/mission_weights.cpp
-)
-add_library(auvmap::agent_core ALIAS auvmap_agent_core)
-target_include_directories(auvmap_agent_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(auvmap_agent_core PUBLIC auvmap::common PRIVATE Ceres::ceres auvmap::warnings)
-target_compile_features(auvmap_agent_core PUBLIC cxx_std_17)
+auvmap_library(auvmap_agent_core
+  SOURCES src/agent_core.cpp src/anti_entropy.cpp src/lawnmower.cpp src/nmpc.cpp src/mission_weights.cpp
+  PUBLIC auvmap::common
+  PRIVATE Ceres::ceres)
 target_compile_options(auvmap_agent_core PRIVATE -ffp-contract=off)
 
 if(AUVMAP_BUILD_TESTS)

@@ -108,30 +108,33 @@ bool Journal::Append(const PointMeasurement& m) {
   return sqlite3_changes(db_) == 1;
 }
 
-std::size_t Journal::Append(const std::vector<PointMeasurement>& batch) {
+template <typename Fn>
+auto Journal::InTransaction(Fn&& fn) {
   Exec("BEGIN");
-  std::size_t n = 0;
   try {
-    for (const auto& m : batch) n += Append(m) ? 1 : 0;
+    auto result = fn();
     Exec("COMMIT");
+    return result;
   } catch (...) {
     sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
     throw;
   }
-  return n;
+}
+
+std::size_t Journal::Append(const std::vector<PointMeasurement>& batch) {
+  return InTransaction([&] {
+    std::size_t n = 0;
+    for (const auto& m : batch) n += Append(m) ? 1 : 0;
+    return n;
+  });
 }
 
 bool Journal::AppendOwn(const PointMeasurement& m, std::uint64_t sample_seq) {
-  Exec("BEGIN");
-  try {
+  return InTransaction([&] {
     const bool fresh = Append(m);
     SetMeta("last_sample_seq", std::to_string(sample_seq));
-    Exec("COMMIT");
     return fresh;
-  } catch (...) {
-    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
-    throw;
-  }
+  });
 }
 
 std::uint64_t Journal::LastSampleSeq() const {

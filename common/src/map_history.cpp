@@ -48,7 +48,7 @@ void MapHistory::SaveCheckpoint() {
   }
 }
 
-void MapHistory::Rebuild(std::uint64_t from_step) {
+std::uint64_t MapHistory::Rebuild(std::uint64_t from_step) {
   // The latest checkpoint at or before from_step.
   auto c = checkpoints_.upper_bound(from_step);
   AUVMAP_DEMAND(c != checkpoints_.begin());
@@ -65,6 +65,7 @@ void MapHistory::Rebuild(std::uint64_t from_step) {
     ApplyBatch(k);
   }
   ++replays_;
+  return c->first;
 }
 
 HistoryResult MapHistory::Add(const PointMeasurement& m) {
@@ -94,12 +95,8 @@ HistoryResult MapHistory::Add(const PointMeasurement& m) {
     ApplyBatch(k);
     return r;
   }
-  const std::uint64_t before = step_;
-  Rebuild(k);
+  r.replayed_steps = step_ - Rebuild(k);
   if (r.kind != HistoryAdd::kTooOld) r.kind = HistoryAdd::kReplayed;
-  auto c = checkpoints_.upper_bound(k);
-  --c;
-  r.replayed_steps = before - c->first;
   return r;
 }
 

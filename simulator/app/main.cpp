@@ -77,14 +77,14 @@ int Run(const Options& o) {
   if (o.seed >= 0) s.seed = static_cast<std::uint64_t>(o.seed);
   if (o.duration_s > 0.0) s.duration_s = o.duration_s;
   s.ValidateOrThrow();
-  const std::string vdir = o.vehicles_dir.empty() ? s.source_dir + "/../vehicles" : o.vehicles_dir;
+  const std::string vdir = auvmap::process::VehiclesDir(s, o.vehicles_dir);
   std::vector<VehicleParams> models;
   for (const auto& v : s.vehicles) models.push_back(FindVehicle(v.model, vdir));
   if (o.mode != "lockstep" && o.mode != "realtime") throw InputError("--mode = " + o.mode + ": must be lockstep or realtime");
   if (!(o.realtime_factor > 0.0 && o.realtime_factor <= 10000.0))
     throw InputError("--realtime-factor = " + std::to_string(o.realtime_factor) + ": must be in (0, 10000]");
   if (!(o.step_timeout_ms > 0.0)) throw InputError("--step-timeout-ms = " + std::to_string(o.step_timeout_ms) + ": must be > 0");
-  if (o.domain < 0 || o.domain > 232) throw InputError("--domain = " + std::to_string(o.domain) + ": must be in [0, 232]");
+  auvmap::process::CheckDomain(o.domain);
   const auto transport = auvmap::dds::ParseTransport(o.transport);
   const bool lockstep = o.mode == "lockstep";
   std::FILE* record = nullptr;

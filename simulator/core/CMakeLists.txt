@@ -1,12 +1,6 @@
-add_library(auvmap_simulator_core
-  src/true_ocean.cpp
-  src/world.cpp
-  src/command_board.cpp
-)
-add_library(auvmap::simulator_core ALIAS auvmap_simulator_core)
-target_include_directories(auvmap_simulator_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(auvmap_simulator_core PUBLIC auvmap::common PRIVATE auvmap::warnings)
-target_compile_features(auvmap_simulator_core PUBLIC cxx_std_17)
+auvmap_library(auvmap_simulator_core
+  SOURCES src/true_ocean.cpp src/world.cpp src/command_board.cpp
+  PUBLIC auvmap::common)
 # Bit-identical replays across machines (see common/).
 target_compile_options(auvmap_simulator_core PRIVATE -ffp-contract=off)
 

@@ -40,10 +40,7 @@ AgentCore::AgentCore(const Scenario& s, std::uint16_t id, const FlowField& flow)
     : id_(id), history_(s.grid.ToGrid(), s.map, flow, s.time_step_s) {}
 
 void AgentCore::Restore(const std::vector<PointMeasurement>& journal) {
-  for (const PointMeasurement& m : journal) {
-    Accept(m);
-    if (m.origin == id_ && m.seq >= next_seq_) next_seq_ = m.seq + 1;
-  }
+  for (const PointMeasurement& m : journal) Accept(m);  // an own one moves next_seq_ on
 }
 
 PointMeasurement AgentCore::MakeOwn(double t, const Vector3& p, const Matrix3& cov, double value, double r) {

@@ -29,6 +29,11 @@ double SteadySpeedAtMaxRpm(const VehicleModel& model) {
   return s.nu.head<3>().norm();
 }
 
+double CruiseRpm(const VehicleModel& model, double speed) {
+  const double max_rpm = model.params().propeller.max_rpm;
+  return std::min(max_rpm, max_rpm * speed / SteadySpeedAtMaxRpm(model));
+}
+
 Lawnmower::Lawnmower(const Scenario& s, std::uint16_t id, const VehicleModel& model, GuidanceConfig g)
     : model_(model), g_(g), ts_(s.planner.sample_time_s), horizon_(s.planner.horizon_steps) {
   const Grid3 grid = s.grid.ToGrid();
@@ -51,8 +56,7 @@ Lawnmower::Lawnmower(const Scenario& s, std::uint16_t id, const VehicleModel& mo
   const double n0 = lo.x() + spacing / 2, n1 = hi.x() - spacing / 2;
   const double depth = grid.origin().z() + (my_layer + 0.5) * grid.spacing().z();
   speed_ = s.planner.cruise_speed_m_s;
-  rpm_ = std::min(model.params().propeller.max_rpm,
-                  model.params().propeller.max_rpm * speed_ / SteadySpeedAtMaxRpm(model));
+  rpm_ = CruiseRpm(model, speed_);
   turn_diameter_ = TurningDiameter(model, rpm_);
   std::vector<double> lanes;
   for (double e = e0 + spacing / 2; e < e1; e += spacing) lanes.push_back(e);

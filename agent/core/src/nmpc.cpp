@@ -39,8 +39,7 @@ double RiseTime(const std::vector<double>& y, double dt) {
 
 ReducedModel ReducedModel::Identify(const VehicleModel& model, double cruise_speed) {
   ReducedModel r;
-  const double max_rpm = model.params().propeller.max_rpm;
-  r.rpm = std::min(max_rpm, max_rpm * cruise_speed / SteadySpeedAtMaxRpm(model));
+  r.rpm = CruiseRpm(model, cruise_speed);
   constexpr double kDt = 0.02;
   // Settle at cruise speed, straight and level.
   VehicleState cruise;
@@ -114,26 +113,7 @@ struct NmpcPlanner::Impl {
     for (std::size_t c = 0; c < grid.size(); ++c) currents[c] = flow.Velocity(grid.CellCenter(c), t);
     currents_t = t;
   }
-  Vector3 Current(const Vector3& p) const {
-    const Vector3 xi = (p - grid.origin()).cwiseQuotient(grid.spacing()) - Vector3::Constant(0.5);
-    const int n[3] = {grid.nx(), grid.ny(), grid.nz()};
-    int i0[3], i1[3];
-    double f[3];
-    for (int a = 0; a < 3; ++a) {
-      const double b = std::floor(xi[a]);
-      f[a] = std::clamp(xi[a] - b, 0.0, 1.0);
-      i0[a] = std::clamp(static_cast<int>(b), 0, n[a] - 1);
-      i1[a] = std::clamp(static_cast<int>(b) + 1, 0, n[a] - 1);
-      if (xi[a] < 0.0) f[a] = 0.0;
-    }
-    Vector3 v = Vector3::Zero();
-    for (int c = 0; c < 8; ++c) {
-      const double w = (c & 1 ? f[0] : 1 - f[0]) * (c & 2 ? f[1] : 1 - f[1]) * (c & 4 ? f[2] : 1 - f[2]);
-      if (w == 0.0) continue;
-      v += w * currents[grid.Linear({c & 1 ? i1[0] : i0[0], c & 2 ? i1[1] : i0[1], c & 4 ? i1[2] : i0[2]})];
-    }
-    return v;
-  }
+  Vector3 Current(const Vector3& p) const { return grid.InterpolateCentres(currents, p); }
 
   void LoadMap(const FieldMap& map, const MissionWeights& w) {
     const double r = noise_variance, b0 = prior_variance;
@@ -194,15 +174,17 @@ T Hinge(const T& x) {
 
 // Every residual of one plan as a function of the block sequence.
 struct PlanCost {
+  PlanCost(const NmpcPlanner::Impl* i, const NmpcConfig* config, const ReducedModel* model, const NmpcInput* input,
+           int b)
+      : impl(i), c(config), m(model), in(input), blocks(b) {}
   const NmpcPlanner::Impl* impl;
   const NmpcConfig* c;
   const ReducedModel* m;
   const NmpcInput* in;
-  const MissionWeights* weights;
   int blocks;
-  double footprint;
-  bool attract;
-  Vector3 attractor;
+  double footprint = 1.0;
+  bool attract = false;
+  Vector3 attractor = Vector3::Zero();
   // Peers' points: for each own step k, the peers' positions at that time
   // (for repulsion and separation), and all their points (for discounting).
   std::vector<std::vector<Vector3>> peers_at;
@@ -369,7 +351,7 @@ std::optional<std::string> NmpcPlanner::SetWeights(const MissionWeights& w) {
 
 std::vector<Vector3> NmpcPlanner::Rollout(const NmpcInput& in, const std::vector<double>& blocks) {
   impl_->LoadFlow(in.t_s);
-  PlanCost cost{impl_.get(), &c_, &reduced_, &in, &weights_, blocks_, 1.0, false, Vector3::Zero(), {}, {}, {}};
+  PlanCost cost(impl_.get(), &c_, &reduced_, &in, blocks_);
   std::vector<double> u(kParams, 0.0);
   std::copy(blocks.begin(), blocks.begin() + std::min<std::ptrdiff_t>(kParams, static_cast<std::ptrdiff_t>(blocks.size())), u.begin());
   std::vector<std::array<double, 3>> p;
@@ -388,7 +370,7 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   NmpcConfig used = c_;
   used.alpha_info = weights_.alpha_info;
   used.alpha_coll = weights_.alpha_coll;
-  PlanCost* cost = new PlanCost{impl_.get(), &used, &reduced_, &in, &weights_, blocks_, 1.0, false, Vector3::Zero(), {}, {}, {}};
+  PlanCost* cost = new PlanCost(impl_.get(), &used, &reduced_, &in, blocks_);
   for (const Zone& z : weights_.zones)
     if (z.kind == Zone::Kind::kForbidden) cost->forbidden.push_back(&z);
   const double cell = impl_->grid.spacing().head<2>().maxCoeff();

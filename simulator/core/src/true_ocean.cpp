@@ -158,23 +158,7 @@ void TrueOcean::Advance(double t_end) {
 
 double TrueOcean::Sample(const Vector3& p) const {
   if (!grid_.Contains(p)) return field_.Evaluate(p, map_grid_.origin());
-  const Vector3 xi = (p - grid_.origin()).cwiseQuotient(grid_.spacing()) - Vector3::Constant(0.5);
-  const int cells[3] = {grid_.nx(), grid_.ny(), grid_.nz()};
-  int i0[3], i1[3];
-  double f[3];
-  for (int a = 0; a < 3; ++a) {
-    const double b = std::floor(xi[a]);
-    f[a] = xi[a] - b;
-    i0[a] = std::clamp(static_cast<int>(b), 0, cells[a] - 1);
-    i1[a] = std::clamp(static_cast<int>(b) + 1, 0, cells[a] - 1);
-  }
-  double v = 0.0;
-  for (int c = 0; c < 8; ++c) {
-    const int ii = c & 1 ? i1[0] : i0[0], jj = c & 2 ? i1[1] : i0[1], kk = c & 4 ? i1[2] : i0[2];
-    const double w = (c & 1 ? f[0] : 1.0 - f[0]) * (c & 2 ? f[1] : 1.0 - f[1]) * (c & 4 ? f[2] : 1.0 - f[2]);
-    v += w * q_[grid_.Linear({ii, jj, kk})];
-  }
-  return v;
+  return grid_.InterpolateCentres(q_, p);
 }
 
 std::vector<double> TrueOcean::OnMapGrid() const {

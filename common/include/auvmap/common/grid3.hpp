@@ -7,10 +7,13 @@
 /// i + nx * (j + ny * k), so i is contiguous in memory. Immutable and cheap to
 /// copy; thread safe.
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "auvmap/common/frames.hpp"
 
@@ -54,6 +57,27 @@ class Grid3 {
   /// Centre of a cell in W.
   Vector3 CellCenter(const CellIndex& c) const;
   Vector3 CellCenter(std::size_t index) const { return CellCenter(Unlinear(index)); }
+  /// Trilinear interpolation at p_W of values held at the cell centres (in
+  /// cell order); beyond the outermost centres the edge values hold. T is a
+  /// number or a vector (anything with + and scaling by double).
+  template <typename T>
+  T InterpolateCentres(const std::vector<T>& values, const Vector3& p_W) const {
+    const Vector3 xi = (p_W - origin_).cwiseQuotient(spacing_) - Vector3::Constant(0.5);
+    int i0[3], i1[3];
+    double f[3];
+    for (int a = 0; a < 3; ++a) {
+      const double b = std::floor(xi[a]);
+      f[a] = xi[a] - b;
+      i0[a] = std::clamp(static_cast<int>(b), 0, cells_[static_cast<std::size_t>(a)] - 1);
+      i1[a] = std::clamp(static_cast<int>(b) + 1, 0, cells_[static_cast<std::size_t>(a)] - 1);
+    }
+    T v = (1.0 - f[0]) * (1.0 - f[1]) * (1.0 - f[2]) * values[Linear({i0[0], i0[1], i0[2]})];
+    for (int c = 1; c < 8; ++c) {
+      const double w = (c & 1 ? f[0] : 1.0 - f[0]) * (c & 2 ? f[1] : 1.0 - f[1]) * (c & 4 ? f[2] : 1.0 - f[2]);
+      v += w * values[Linear({c & 1 ? i1[0] : i0[0], c & 2 ? i1[1] : i0[1], c & 4 ? i1[2] : i0[2]})];
+    }
+    return v;
+  }
   /// True when p_W lies inside the grid's box (closed at the far faces).
   bool Contains(const Vector3& p_W) const;
   /// The cell holding p_W, or nullopt outside the grid. Points on the far

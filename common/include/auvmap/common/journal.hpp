@@ -70,6 +70,9 @@ class Journal {
 
  private:
   void Exec(const char* sql) const;
+  // Runs fn between BEGIN and COMMIT; rolls back and rethrows on failure.
+  template <typename Fn>
+  auto InTransaction(Fn&& fn);
   std::string path_;
   sqlite3* db_ = nullptr;
   sqlite3_stmt* insert_ = nullptr;

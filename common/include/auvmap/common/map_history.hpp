@@ -86,7 +86,8 @@ class MapHistory {
  private:
   void Predict(std::uint64_t to_step);
   void ApplyBatch(std::uint64_t k);
-  void Rebuild(std::uint64_t from_step);
+  // Re-runs from the checkpoint at or before from_step; returns its step.
+  std::uint64_t Rebuild(std::uint64_t from_step);
   void SaveCheckpoint();
 
   FieldMapConfig config_;

@@ -17,6 +17,7 @@
 #include <spdlog/spdlog.h>
 
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/scenario.hpp"
 
 namespace auvmap::process {
 
@@ -26,6 +27,17 @@ inline std::atomic<int>& StopSignal() {
   return signal;
 }
 inline bool StopRequested() { return StopSignal().load() != 0; }
+
+/// \throws InputError unless 0 <= domain <= 232 (the DDS port mapping's range).
+inline void CheckDomain(int domain) {
+  if (domain < 0 || domain > 232) throw InputError("--domain = " + std::to_string(domain) + ": must be in [0, 232]");
+}
+
+/// The vehicle files' directory: the option, else vehicles/ beside the
+/// scenario's folder (the layout of the repository and of an install).
+inline std::string VehiclesDir(const Scenario& s, const std::string& option) {
+  return option.empty() ? s.source_dir + "/../vehicles" : option;
+}
 
 template <typename Body>
 int Run(const std::string& name, const std::string& log_level, Body&& body) {

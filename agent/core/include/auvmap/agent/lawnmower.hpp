@@ -51,6 +51,9 @@ struct PlanOutput {
 
 /// The steady speed of a vehicle at max rpm in still water (simulated).
 double SteadySpeedAtMaxRpm(const VehicleModel& model);
+/// The rpm for a speed through the water (speed is close to proportional
+/// to rpm), at most the maximum.
+double CruiseRpm(const VehicleModel& model, double speed_m_s);
 /// The steady turning circle's diameter at full rudder and the given rpm.
 double TurningDiameter(const VehicleModel& model, double rpm);
 

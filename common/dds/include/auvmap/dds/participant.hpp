@@ -92,6 +92,12 @@ AUVMAP_TOPIC(AgentStatus, "auvmap/status", false, false, false, 1)
 
 class Participant;
 
+/// Seconds as the middleware's duration.
+inline eprosima::fastrtps::Duration_t ToDuration(double seconds) {
+  const auto sec = static_cast<std::int32_t>(seconds);
+  return eprosima::fastrtps::Duration_t(sec, static_cast<std::uint32_t>((seconds - sec) * 1e9));
+}
+
 template <typename T>
 class Writer {
  public:
@@ -106,9 +112,7 @@ class Writer {
   /// written, or seconds pass; true if all did. Call before exiting so the
   /// last samples are not lost with the participant.
   bool WaitForAcks(double seconds) {
-    const auto sec = static_cast<std::int32_t>(seconds);
-    const auto nsec = static_cast<std::uint32_t>((seconds - sec) * 1e9);
-    return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(sec, nsec)) ==
+    return writer_->wait_for_acknowledgments(ToDuration(seconds)) ==
            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
   }
 
@@ -201,9 +205,7 @@ int Writer<T>::matched() const {
 template <typename T>
 bool Reader<T>::Wait(double seconds) {
   if (seconds <= 0.0) return reader_->get_unread_count() > 0;
-  const auto sec = static_cast<std::int32_t>(seconds);
-  const auto nsec = static_cast<std::uint32_t>((seconds - sec) * 1e9);
-  return reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(sec, nsec));
+  return reader_->wait_for_unread_message(ToDuration(seconds));
 }
 
 }  // namespace auvmap::dds
