@@ -70,6 +70,7 @@ class Grid3 {
       f[a] = xi[a] - b;
       i0[a] = std::clamp(static_cast<int>(b), 0, cells_[static_cast<std::size_t>(a)] - 1);
       i1[a] = std::clamp(static_cast<int>(b) + 1, 0, cells_[static_cast<std::size_t>(a)] - 1);
+      if (i0[a] == i1[a]) f[a] = 0.0;  // at an edge the edge value holds exactly
     }
     T v = (1.0 - f[0]) * (1.0 - f[1]) * (1.0 - f[2]) * values[Linear({i0[0], i0[1], i0[2]})];
     for (int c = 1; c < 8; ++c) {
