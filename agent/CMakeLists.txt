@@ -1,5 +1,4 @@
-# The agent: core (the agent's knowledge, gossip decisions, planners; no
-# DDS), dds adapters, app (the auvmap-agent process).
+# The agent: core (the planners; no DDS; the knowledge and gossip
+# decisions it shares with the field server live in common/), app.
 add_subdirectory(core)
-add_subdirectory(dds)
 add_subdirectory(app)

@@ -14,6 +14,9 @@ add_library(auvmap_common
   src/sensor.cpp
   src/measurement_log.cpp
   src/map_history.cpp
+  src/knowledge.cpp
+  src/anti_entropy.cpp
+  src/mission_weights.cpp
 )
 add_library(auvmap::common ALIAS auvmap_common)
 target_include_directories(auvmap_common PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
@@ -44,6 +47,7 @@ if(AUVMAP_BUILD_TESTS)
       test/vehicle_model_test.cpp
       test/navigation_test.cpp
       test/map_history_test.cpp
+      test/knowledge_test.cpp
     LIBS auvmap::common)
 endif()
 

@@ -4,7 +4,7 @@ target_link_libraries(auvmap-test-commander PRIVATE auvmap::dds CLI11::CLI11 auv
 target_compile_features(auvmap-test-commander PRIVATE cxx_std_17)
 
 add_executable(auvmap-test-weights publish_weights.cpp)
-target_link_libraries(auvmap-test-weights PRIVATE auvmap::agent_dds CLI11::CLI11 auvmap::warnings)
+target_link_libraries(auvmap-test-weights PRIVATE auvmap::dds CLI11::CLI11 auvmap::warnings)
 target_compile_features(auvmap-test-weights PRIVATE cxx_std_17)
 
 add_test(NAME sim.lockstep_determinism_timeout_and_bad_commands

@@ -1,5 +1,5 @@
 // The vortex mission in one process, to compare planner settings: the
-// simulator's world, one AgentCore and one planner per vehicle, and ideal
+// simulator's world, one Knowledge and one planner per vehicle, and ideal
 // gossip (every measurement reaches every agent at once). Prints, per
 // setting, when the fleet's map has removed 50%, 80% and 90% of the prior
 // variance (mean over cells), the final stage (80% to 90%), and at the end
@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "auvmap/agent/agent_core.hpp"
+#include "auvmap/common/knowledge.hpp"
 #include "auvmap/agent/lawnmower.hpp"
 #include "auvmap/agent/nmpc.hpp"
 #include "auvmap/simulator/world.hpp"
@@ -34,7 +34,7 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
   const auto flow = MakeFlow(s);
   simulator::World world(s, std::vector<VehicleParams>(s.vehicles.size(), remus), *flow);
   const VehicleModel model(remus);
-  std::vector<std::unique_ptr<AgentCore>> cores;
+  std::vector<std::unique_ptr<Knowledge>> cores;
   std::vector<std::unique_ptr<NmpcPlanner>> nmpc;
   std::vector<std::unique_ptr<Lawnmower>> mow;
   NmpcConfig c = NmpcConfig::From(s.planner);
@@ -42,7 +42,7 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
   c.time_budget_s = 0.05;
   for (const auto& v : s.vehicles) {
     const auto id = static_cast<std::uint16_t>(v.id);
-    cores.push_back(std::make_unique<AgentCore>(s, id, *flow));
+    cores.push_back(std::make_unique<Knowledge>(s, id, *flow));
     if (planner_kind == "nmpc")
       nmpc.push_back(std::make_unique<NmpcPlanner>(s, model, *flow, c));
     else

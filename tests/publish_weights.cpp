@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "auvmap/agent/dds/convert.hpp"
+#include "auvmap/dds/convert.hpp"
 #include "auvmap/dds/participant.hpp"
 
 int main(int argc, char** argv) {
@@ -25,21 +25,21 @@ int main(int argc, char** argv) {
   app.add_option("--readers", readers, "wait until this many readers matched");
   app.add_option("--linger-s", linger_s, "stay this long after, so late joiners get the sample (transient local)");
   CLI11_PARSE(app, argc, argv);
-  auvmap::agent::MissionWeights w;
+  auvmap::mission::MissionWeights w;
   w.revision = revision;
   w.alpha_info = alpha_info;
   w.alpha_coll = alpha_coll;
   w.alpha_zone = alpha_zone;
   if (box.size() == 4) {
-    auvmap::agent::Zone z;
-    z.kind = auvmap::agent::Zone::Kind::kForbidden;
+    auvmap::mission::Zone z;
+    z.kind = auvmap::mission::Zone::Kind::kForbidden;
     z.polygon = {{box[0], box[2]}, {box[1], box[2]}, {box[1], box[3]}, {box[0], box[3]}};
     w.zones.push_back(z);
   }
   auvmap::dds::Participant p(domain, "auvmap-test-weights", auvmap::dds::TransportProfile::kLocalhost);
   auto writer = p.MakeWriter<::auvmap::MissionWeights>();
   for (int i = 0; i < 100 && writer.matched() < readers; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  writer.Write(auvmap::agent::dds::ToIdl(w));
+  writer.Write(auvmap::dds::ToIdl(w));
   const bool acked = writer.WaitForAcks(5.0);
   std::this_thread::sleep_for(std::chrono::duration<double>(linger_s));
   return acked ? 0 : 1;

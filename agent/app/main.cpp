@@ -16,9 +16,9 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
-#include "auvmap/agent/agent_core.hpp"
-#include "auvmap/agent/anti_entropy.hpp"
-#include "auvmap/agent/dds/convert.hpp"
+#include "auvmap/common/knowledge.hpp"
+#include "auvmap/common/anti_entropy.hpp"
+#include "auvmap/dds/convert.hpp"
 #include "auvmap/agent/lawnmower.hpp"
 #include "auvmap/agent/nmpc.hpp"
 #include "auvmap/common/demand.hpp"
@@ -65,7 +65,7 @@ int Run(const Options& o) {
   const std::string journal_path = o.journal.empty() ? "auvmap-agent-" + std::to_string(o.id) + ".db" : o.journal;
   Journal journal(journal_path);
   const auto flow = MakeFlow(s);
-  AgentCore core(s, id, *flow);
+  Knowledge core(s, id, *flow);
   const JournalLoad restored = journal.Load();
   core.Restore(restored.measurements);
   if (restored.skipped > 0) spdlog::warn("journal {}: {} damaged rows skipped", journal_path, restored.skipped);
@@ -122,7 +122,7 @@ int Run(const Options& o) {
   // Each peer's latest plan and when it came (wall time): a peer is live
   // while its plan is younger than the lease.
   struct Peer {
-    auvmap::agent::dds::PeerPlan plan;
+    auvmap::dds::PeerPlan plan;
     double seen = 0.0;
   };
   std::map<std::uint16_t, Peer> peers;
@@ -201,16 +201,16 @@ int Run(const Options& o) {
       m = core.MakeOwn(m.t_s, m.p_W, m.p_cov, m.value, m.noise_variance);
       journal.AppendOwn(m, smp.seq());
       accept(m, false);
-      meas_w.Write(auvmap::agent::dds::ToIdl(m));
+      meas_w.Write(auvmap::dds::ToIdl(m));
       ++published;
     }
     measurements.clear();
     meas_r.TakeAll(measurements);
-    for (const auto& m : measurements) accept(auvmap::agent::dds::FromIdl(m), true);
+    for (const auto& m : measurements) accept(auvmap::dds::FromIdl(m), true);
     batches.clear();
     batch_r.TakeAll(batches);
     for (const auto& b : batches) {
-      const auto batch = parsed_or_reject(auvmap::agent::dds::FromIdl(b));
+      const auto batch = parsed_or_reject(auvmap::dds::FromIdl(b));
       if (!batch) continue;
       // A repair batch goes to the journal in one transaction.
       std::vector<PointMeasurement> fresh;
@@ -221,25 +221,25 @@ int Run(const Options& o) {
     requests.clear();
     request_r.TakeAll(requests);
     for (const auto& q : requests) {
-      const auto ranges = parsed_or_reject(auvmap::agent::dds::FromIdl(q));
+      const auto ranges = parsed_or_reject(auvmap::dds::FromIdl(q));
       if (!ranges) continue;
       for (const auto& batch : gossip.OnRequest(core.log(), q.requester_id(), q.target_id(), *ranges, now))
-        batch_w.Write(auvmap::agent::dds::MakeBatch(q.requester_id(), id, batch));
+        batch_w.Write(auvmap::dds::MakeBatch(q.requester_id(), id, batch));
     }
     digests.clear();
     digest_r.TakeAll(digests);
     for (const auto& d : digests) {
       if (d.agent_id() == id) continue;
-      const auto progress = parsed_or_reject(auvmap::agent::dds::FromIdl(d));
+      const auto progress = parsed_or_reject(auvmap::dds::FromIdl(d));
       if (!progress) continue;
       if (auto ask = gossip.OnDigest(core.log(), d.agent_id(), *progress, now))
-        request_w.Write(auvmap::agent::dds::MakeRequest(id, *ask));
+        request_w.Write(auvmap::dds::MakeRequest(id, *ask));
     }
     plans.clear();
     plan_r.TakeAll(plans);
     for (const auto& p : plans) {
       if (p.agent_id() == id) continue;
-      if (auto plan = parsed_or_reject(auvmap::agent::dds::FromIdl(p))) peers[p.agent_id()] = Peer{*plan, now};
+      if (auto plan = parsed_or_reject(auvmap::dds::FromIdl(p))) peers[p.agent_id()] = Peer{*plan, now};
     }
 
     // The operator's weights and zones, picked up at the next plan.
@@ -247,8 +247,8 @@ int Run(const Options& o) {
     weights_r.TakeAll(weights_in);
     for (const auto& w : weights_in) {
       if (w.revision() <= weights_revision) continue;
-      const auto parsed = auvmap::agent::dds::FromIdl(w);
-      std::optional<std::string> why = parsed.value ? CheckWeights(*parsed.value) : parsed.error;
+      const auto parsed = auvmap::dds::FromIdl(w);
+      std::optional<std::string> why = parsed.value ? mission::CheckWeights(*parsed.value) : parsed.error;
       if (!why && nmpc) why = nmpc->SetWeights(*parsed.value);
       if (why) {
         reject(*why);
@@ -295,19 +295,19 @@ int Run(const Options& o) {
         out.state = std::string(r.fallback ? "fallback" : "planning") + (r.attracted ? ", attracted" : "");
       }
       applied = out.command;
-      last_cmd = auvmap::agent::dds::MakeCommand(id, static_cast<std::uint64_t>(clock_step), out.command);
+      last_cmd = auvmap::dds::MakeCommand(id, static_cast<std::uint64_t>(clock_step), out.command);
       cmd_w.Write(last_cmd);
       last_cmd_wall = now;
       commanded_step = clock_step;
       state = out.state;
-      plan_w.Write(auvmap::agent::dds::MakePlan(id, static_cast<std::uint64_t>(clock_step), nav->t_s() + s.planner.sample_time_s,
+      plan_w.Write(auvmap::dds::MakePlan(id, static_cast<std::uint64_t>(clock_step), nav->t_s() + s.planner.sample_time_s,
                                                 s.planner.sample_time_s, planner_kind, out.path));
     } else if (commanded_step == clock_step && commanded_step >= 0 && now - last_cmd_wall > 0.2) {
       cmd_w.Write(last_cmd);  // until the clock moves: a write before matching is lost
       last_cmd_wall = now;
     }
     if (gossip.DigestDue(now))
-      digest_w.Write(auvmap::agent::dds::MakeDigest(id, core.history().step(), core.map().Checksum(), core.log().Progress()));
+      digest_w.Write(auvmap::dds::MakeDigest(id, core.history().step(), core.map().Checksum(), core.log().Progress()));
     if (now >= next_status) {
       next_status = now + 1.0;
       int live = 0;

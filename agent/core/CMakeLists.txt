@@ -1,12 +1,12 @@
 auvmap_library(auvmap_agent_core
-  SOURCES src/agent_core.cpp src/anti_entropy.cpp src/lawnmower.cpp src/nmpc.cpp src/mission_weights.cpp
+  SOURCES src/lawnmower.cpp src/nmpc.cpp
   PUBLIC auvmap::common
   PRIVATE Ceres::ceres)
 target_compile_options(auvmap_agent_core PRIVATE -ffp-contract=off)
 
 if(AUVMAP_BUILD_TESTS)
   auvmap_add_test(auvmap_agent_core_test
-    SOURCES test/agent_core_test.cpp test/lawnmower_test.cpp test/nmpc_test.cpp
+    SOURCES test/lawnmower_test.cpp test/nmpc_test.cpp
     LIBS auvmap::agent_core)
 endif()
 

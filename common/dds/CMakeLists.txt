@@ -3,6 +3,6 @@ auvmap_library(auvmap_dds SOURCES src/participant.cpp src/convert.cpp PUBLIC auv
 
 if(AUVMAP_BUILD_TESTS)
   auvmap_add_test(auvmap_idl_test
-    SOURCES test/idl_roundtrip_test.cpp test/participant_test.cpp
+    SOURCES test/idl_roundtrip_test.cpp test/participant_test.cpp test/convert_test.cpp
     LIBS auvmap::dds)
 endif()

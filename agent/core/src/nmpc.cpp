@@ -115,7 +115,7 @@ struct NmpcPlanner::Impl {
   }
   Vector3 Current(const Vector3& p) const { return grid.InterpolateCentres(currents, p); }
 
-  void LoadMap(const FieldMap& map, const MissionWeights& w) {
+  void LoadMap(const FieldMap& map, const mission::MissionWeights& w) {
     const double r = noise_variance, b0 = prior_variance;
     const double full = b0 * b0 / (b0 + r);
     grids.clear();
@@ -129,8 +129,8 @@ struct NmpcPlanner::Impl {
           double g = std::min(1.0, b * b / (b + r) / full);
           if (!w.zones.empty()) {
             const Vector3 c = grid.CellCenter(CellIndex{i, j, k});
-            for (const Zone& z : w.zones)
-              if (z.kind == Zone::Kind::kHighInterest && z.Contains(c.x(), c.y(), c.z())) g *= 1.0 + w.alpha_zone * z.weight;
+            for (const mission::Zone& z : w.zones)
+              if (z.kind == mission::Zone::Kind::kHighInterest && z.Contains(c.x(), c.y(), c.z())) g *= 1.0 + w.alpha_zone * z.weight;
           }
           layer[static_cast<std::size_t>(i * grid.ny() + j)] = g;
           top = std::max(top, g);
@@ -189,7 +189,7 @@ struct PlanCost {
   // (for repulsion and separation), and all their points (for discounting).
   std::vector<std::vector<Vector3>> peers_at;
   std::vector<Vector3> peer_points;
-  std::vector<const Zone*> forbidden;
+  std::vector<const mission::Zone*> forbidden;
 
   int NumResiduals() const {
     const int hp = c->horizon_steps;
@@ -293,7 +293,7 @@ struct PlanCost {
     }
     // Forbidden zones: how far inside (the boundary distance, by its
     // gradient toward the nearest edge).
-    for (const Zone* zone : forbidden)
+    for (const mission::Zone* zone : forbidden)
       for (int k = 0; k < hp; ++k) {
         const double n0 = Scalar(p[k][0]), e0 = Scalar(p[k][1]);
         if (!zone->Contains(n0, e0, Scalar(p[k][2]))) {
@@ -343,8 +343,8 @@ NmpcPlanner::NmpcPlanner(const Scenario& s, const VehicleModel& model, const Flo
 
 NmpcPlanner::~NmpcPlanner() = default;
 
-std::optional<std::string> NmpcPlanner::SetWeights(const MissionWeights& w) {
-  if (auto why = CheckWeights(w)) return why;
+std::optional<std::string> NmpcPlanner::SetWeights(const mission::MissionWeights& w) {
+  if (auto why = mission::CheckWeights(w)) return why;
   weights_ = w;
   return std::nullopt;
 }
@@ -371,8 +371,8 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   used.alpha_info = weights_.alpha_info;
   used.alpha_coll = weights_.alpha_coll;
   PlanCost* cost = new PlanCost(impl_.get(), &used, &reduced_, &in, blocks_);
-  for (const Zone& z : weights_.zones)
-    if (z.kind == Zone::Kind::kForbidden) cost->forbidden.push_back(&z);
+  for (const mission::Zone& z : weights_.zones)
+    if (z.kind == mission::Zone::Kind::kForbidden) cost->forbidden.push_back(&z);
   const double cell = impl_->grid.spacing().head<2>().maxCoeff();
   cost->footprint = std::hypot(cell, in.position_sigma_m);
   cost->peers_at.assign(static_cast<std::size_t>(hp), {});

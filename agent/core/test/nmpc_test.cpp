@@ -187,8 +187,8 @@ TEST(Nmpc, ANonFiniteStateFallsBackToASafeCommand) {
 namespace auvmap::agent {
 namespace {
 
-Zone Box(Zone::Kind kind, double n0, double n1, double e0, double e1, double weight = 1.0) {
-  Zone z;
+mission::Zone Box(mission::Zone::Kind kind, double n0, double n1, double e0, double e1, double weight = 1.0) {
+  mission::Zone z;
   z.kind = kind;
   z.weight = weight;
   z.polygon = {{n0, e0}, {n1, e0}, {n1, e1}, {n0, e1}};
@@ -199,9 +199,9 @@ TEST(NmpcZones, AForbiddenZoneAheadIsAvoided) {
   Fixture f;
   NmpcPlanner planner(f.s, f.model, *f.flow, f.config());
   const NmpcInput in = f.Start(Vector3(20, 60, 3), 0.0);
-  MissionWeights w;
+  mission::MissionWeights w;
   w.revision = 1;
-  const Zone zone = Box(Zone::Kind::kForbidden, 32, 60, 58, 62);
+  const mission::Zone zone = Box(mission::Zone::Kind::kForbidden, 32, 60, 58, 62);
   w.zones.push_back(zone);
   ASSERT_FALSE(planner.SetWeights(w));
   const NmpcResult r = planner.Plan(in, f.map);
@@ -222,32 +222,32 @@ TEST(NmpcZones, AnAreaOfHighInterestDrawsThePath) {
   for (std::size_t n = 0; n < g.size(); ++n)
     if (g.CellCenter(n).y() < 56.0) f.map.SetCell(n, 10.0, 0.2);
   const NmpcInput in = f.Start(Vector3(20, 60, 3), 0.0);
-  MissionWeights w;
+  mission::MissionWeights w;
   w.revision = 2;
   w.alpha_zone = 1.0;
-  w.zones.push_back(Box(Zone::Kind::kHighInterest, 20, 60, 64, 90, 3.0));
+  w.zones.push_back(Box(mission::Zone::Kind::kHighInterest, 20, 60, 64, 90, 3.0));
   ASSERT_FALSE(drawn.SetWeights(w));
   const NmpcResult a = plain.Plan(in, f.map), b = drawn.Plan(in, f.map);
   EXPECT_GT(b.path.back().y(), a.path.back().y() + 1.0) << a.path.back().transpose() << " / " << b.path.back().transpose();
 }
 
 TEST(NmpcZones, WeightsAreCheckedWithMessages) {
-  MissionWeights w;
+  mission::MissionWeights w;
   w.revision = 5;
   w.alpha_coll = -1;
-  EXPECT_EQ(CheckWeights(w).value_or("ok"), "weights[revision 5].alpha_coll = -1: must be finite and >= 0");
+  EXPECT_EQ(mission::CheckWeights(w).value_or("ok"), "weights[revision 5].alpha_coll = -1: must be finite and >= 0");
   w.alpha_coll = 1;
-  w.zones.push_back(Box(Zone::Kind::kForbidden, 0, 1, 0, 1));
+  w.zones.push_back(Box(mission::Zone::Kind::kForbidden, 0, 1, 0, 1));
   w.zones[0].polygon.resize(2);
-  EXPECT_EQ(CheckWeights(w).value_or("ok"), "weights[revision 5].zones[0].polygon: 2 vertices: must be 3 to 32");
-  w.zones[0] = Box(Zone::Kind::kForbidden, 0, 1, 0, 1);
+  EXPECT_EQ(mission::CheckWeights(w).value_or("ok"), "weights[revision 5].zones[0].polygon: 2 vertices: must be 3 to 32");
+  w.zones[0] = Box(mission::Zone::Kind::kForbidden, 0, 1, 0, 1);
   w.zones[0].depth_min_m = 10;
   w.zones[0].depth_max_m = 5;
-  EXPECT_EQ(CheckWeights(w).value_or("ok"),
+  EXPECT_EQ(mission::CheckWeights(w).value_or("ok"),
             "weights[revision 5].zones[0].depth_min_m = 10: must be finite and <= depth_max_m (5)");
   w.zones[0].depth_min_m = 0;
-  EXPECT_FALSE(CheckWeights(w));
-  const Zone& z = w.zones[0];
+  EXPECT_FALSE(mission::CheckWeights(w));
+  const mission::Zone& z = w.zones[0];
   EXPECT_TRUE(z.Contains(0.5, 0.5, 3));
   EXPECT_FALSE(z.Contains(1.5, 0.5, 3));
   EXPECT_FALSE(z.Contains(0.5, 0.5, 6));

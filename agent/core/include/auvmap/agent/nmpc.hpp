@@ -69,7 +69,7 @@
 #include <string>
 #include <vector>
 
-#include "auvmap/agent/mission_weights.hpp"
+#include "auvmap/common/mission_weights.hpp"
 #include "auvmap/common/field_map.hpp"
 #include "auvmap/common/flow_field.hpp"
 #include "auvmap/common/scenario.hpp"
@@ -153,8 +153,8 @@ class NmpcPlanner {
 
   /// Replaces the weights and zones (checked by CheckWeights; an
   /// unacceptable set is refused and its reason returned).
-  std::optional<std::string> SetWeights(const MissionWeights& w);
-  const MissionWeights& weights() const { return weights_; }
+  std::optional<std::string> SetWeights(const mission::MissionWeights& w);
+  const mission::MissionWeights& weights() const { return weights_; }
 
   /// Plans from the current state over the map; never throws for a bad
   /// solve (see the file comment).
@@ -181,7 +181,7 @@ class NmpcPlanner {
   ReducedModel reduced_;
   int blocks_ = 15;
   std::vector<double> warm_;  // last solution's blocks
-  MissionWeights weights_;
+  mission::MissionWeights weights_;
 };
 
 }  // namespace auvmap::agent

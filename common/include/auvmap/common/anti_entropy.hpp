@@ -27,7 +27,7 @@
 
 #include "auvmap/common/measurement_log.hpp"
 
-namespace auvmap::agent {
+namespace auvmap {
 
 struct AntiEntropyConfig {
   double digest_interval_s = 2.0;
@@ -79,4 +79,4 @@ class AntiEntropy {
   std::uint64_t requests_sent_ = 0, answered_ = 0;
 };
 
-}  // namespace auvmap::agent
+}  // namespace auvmap

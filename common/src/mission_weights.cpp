@@ -1,11 +1,11 @@
-#include "auvmap/agent/mission_weights.hpp"
+#include "auvmap/common/mission_weights.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include "auvmap/common/format.hpp"
 
-namespace auvmap::agent {
+namespace auvmap::mission {
 
 bool Zone::Contains(double n, double e, double d) const {
   if (d < depth_min_m || d > depth_max_m || polygon.size() < 3) return false;
@@ -54,4 +54,4 @@ std::optional<std::string> CheckWeights(const MissionWeights& w) {
   return std::nullopt;
 }
 
-}  // namespace auvmap::agent
+}  // namespace auvmap::mission

@@ -4,9 +4,9 @@
 
 #include <cmath>
 
-#include "auvmap/agent/dds/convert.hpp"
+#include "auvmap/dds/convert.hpp"
 
-namespace auvmap::agent::dds {
+namespace auvmap::dds {
 namespace {
 
 TEST(AgentConvert, MeasurementRoundTripsBitForBit) {
@@ -63,12 +63,12 @@ TEST(AgentConvert, OversizeAndInvertedInputsAreRejectedWithMessages) {
 }
 
 TEST(AgentConvert, WeightsRoundTripWithTheirZones) {
-  MissionWeights w;
+  mission::MissionWeights w;
   w.revision = 3;
   w.alpha_info = 2.0;
   w.alpha_zone = 0.5;
-  Zone z;
-  z.kind = Zone::Kind::kForbidden;
+  mission::Zone z;
+  z.kind = mission::Zone::Kind::kForbidden;
   z.weight = 2.0;
   z.depth_min_m = 1.0;
   z.depth_max_m = 9.0;
@@ -79,7 +79,7 @@ TEST(AgentConvert, WeightsRoundTripWithTheirZones) {
   EXPECT_EQ(back.value->revision, 3u);
   EXPECT_DOUBLE_EQ(back.value->alpha_info, 2.0);
   ASSERT_EQ(back.value->zones.size(), 1u);
-  EXPECT_EQ(back.value->zones[0].kind, Zone::Kind::kForbidden);
+  EXPECT_EQ(back.value->zones[0].kind, mission::Zone::Kind::kForbidden);
   EXPECT_EQ(back.value->zones[0].polygon, z.polygon);
   ::auvmap::MissionWeights big = ToIdl(w);
   big.zones().resize(17);
@@ -98,4 +98,4 @@ TEST(AgentConvert, PlanKeepsItsWaypointsAndTimes) {
 }
 
 }  // namespace
-}  // namespace auvmap::agent::dds
+}  // namespace auvmap::dds

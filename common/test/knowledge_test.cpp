@@ -8,10 +8,10 @@
 #include <map>
 #include <set>
 
-#include "auvmap/agent/agent_core.hpp"
-#include "auvmap/agent/anti_entropy.hpp"
+#include "auvmap/common/knowledge.hpp"
+#include "auvmap/common/anti_entropy.hpp"
 
-namespace auvmap::agent {
+namespace auvmap {
 namespace {
 
 Scenario Small() {
@@ -64,10 +64,10 @@ TEST(CheckMeasurement, EveryRuleNamesFieldValueAndRule) {
             "measurement[origin 2, seq 7].p_cov(1, 1) = 1e+07: must be <= 1e6 m^2");
 }
 
-TEST(AgentCore, HoldsEachMeasurementOnceAndCountsConflicts) {
+TEST(Knowledge, HoldsEachMeasurementOnceAndCountsConflicts) {
   const Scenario s = Small();
   const auto flow = MakeFlow(s);
-  AgentCore a(s, 1, *flow);
+  Knowledge a(s, 1, *flow);
   EXPECT_EQ(a.Accept(Good(2, 1)).kind, Accepted::kNew);
   EXPECT_EQ(a.Accept(Good(2, 1)).kind, Accepted::kDuplicate);
   PointMeasurement altered = Good(2, 1);
@@ -85,10 +85,10 @@ TEST(AgentCore, HoldsEachMeasurementOnceAndCountsConflicts) {
   EXPECT_EQ(a.log().size(), 1u);
 }
 
-TEST(AgentCore, RestartContinuesItsSequenceAndRebuildsTheSameMap) {
+TEST(Knowledge, RestartContinuesItsSequenceAndRebuildsTheSameMap) {
   const Scenario s = Small();
   const auto flow = MakeFlow(s);
-  AgentCore a(s, 1, *flow);
+  Knowledge a(s, 1, *flow);
   std::vector<PointMeasurement> journal;
   for (int k = 1; k <= 12; ++k) {
     a.AdvanceTo(static_cast<std::uint64_t>(k));
@@ -99,7 +99,7 @@ TEST(AgentCore, RestartContinuesItsSequenceAndRebuildsTheSameMap) {
     a.Accept(journal.back());
   }
   EXPECT_EQ(a.next_seq(), 13u);
-  AgentCore b(s, 1, *flow);  // restarted: the journal first, then catch up with the clock
+  Knowledge b(s, 1, *flow);  // restarted: the journal first, then catch up with the clock
   b.Restore(journal);
   b.AdvanceTo(12);
   EXPECT_EQ(b.next_seq(), 13u);
@@ -113,13 +113,13 @@ TEST(AgentCore, RestartContinuesItsSequenceAndRebuildsTheSameMap) {
 struct Net {
   Scenario s = Small();
   std::unique_ptr<FlowField> flow = MakeFlow(s);
-  std::vector<std::unique_ptr<AgentCore>> cores;
+  std::vector<std::unique_ptr<Knowledge>> cores;
   std::vector<AntiEntropy> gossip;
   std::set<std::pair<int, int>> links;  // undirected, as index pairs
   std::uint64_t repair_measurements = 0;
   Net() {
     for (std::uint16_t id = 1; id <= 3; ++id) {
-      cores.push_back(std::make_unique<AgentCore>(s, id, *flow));
+      cores.push_back(std::make_unique<Knowledge>(s, id, *flow));
       gossip.emplace_back(id);
     }
   }
@@ -208,4 +208,4 @@ TEST(AntiEntropy, RequestsAndAnswersAreBounded) {
 }
 
 }  // namespace
-}  // namespace auvmap::agent
+}  // namespace auvmap

@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// AgentCore: one vehicle's knowledge. Its own samples become measurements
+/// Knowledge: one vehicle's knowledge. Its own samples become measurements
 /// (origin = the vehicle id, seq from 1 without gaps, continued across
 /// restarts from the journal); every measurement, its own or a peer's,
 /// live or from a repair, is checked, held once in the MeasurementLog and
@@ -25,7 +25,7 @@
 #include "auvmap/common/measurement_log.hpp"
 #include "auvmap/common/scenario.hpp"
 
-namespace auvmap::agent {
+namespace auvmap {
 
 /// Why a measurement is not acceptable, or nullopt.
 std::optional<std::string> CheckMeasurement(const PointMeasurement& m);
@@ -37,15 +37,15 @@ struct AcceptResult {
   std::string message;  ///< why, when rejected or conflicting
 };
 
-struct AgentCounters {
+struct KnowledgeCounters {
   std::uint64_t own = 0, peer = 0, duplicates = 0, conflicts = 0, rejected = 0;
 };
 
-class AgentCore {
+class Knowledge {
  public:
   /// \pre the flow outlives the core. \throws InputError when the map
   /// config is invalid.
-  AgentCore(const Scenario& scenario, std::uint16_t id, const FlowField& flow);
+  Knowledge(const Scenario& scenario, std::uint16_t id, const FlowField& flow);
 
   std::uint16_t id() const { return id_; }
 
@@ -66,7 +66,7 @@ class AgentCore {
   const FieldMap& map() const { return history_.map(); }
   const MapHistory& history() const { return history_; }
   const MeasurementLog& log() const { return log_; }
-  const AgentCounters& counters() const { return counters_; }
+  const KnowledgeCounters& counters() const { return counters_; }
   std::uint64_t next_seq() const { return next_seq_; }
 
  private:
@@ -74,7 +74,7 @@ class AgentCore {
   MeasurementLog log_;
   MapHistory history_;
   std::uint64_t next_seq_ = 1;
-  AgentCounters counters_;
+  KnowledgeCounters counters_;
 };
 
-}  // namespace auvmap::agent
+}  // namespace auvmap

@@ -1,8 +1,8 @@
-#include "auvmap/agent/anti_entropy.hpp"
+#include "auvmap/common/anti_entropy.hpp"
 
 #include <algorithm>
 
-namespace auvmap::agent {
+namespace auvmap {
 
 AntiEntropy::AntiEntropy(std::uint16_t self, AntiEntropyConfig config)
     : self_(self), c_(config), tokens_(config.answer_rate_per_s) {}
@@ -57,4 +57,4 @@ std::vector<std::vector<PointMeasurement>> AntiEntropy::OnRequest(const Measurem
   return out;
 }
 
-}  // namespace auvmap::agent
+}  // namespace auvmap

@@ -1,4 +1,4 @@
-#include "auvmap/agent/agent_core.hpp"
+#include "auvmap/common/knowledge.hpp"
 
 #include <cmath>
 
@@ -6,7 +6,7 @@
 
 #include "auvmap/common/format.hpp"
 
-namespace auvmap::agent {
+namespace auvmap {
 
 using internal::FormatNumber;
 
@@ -36,14 +36,14 @@ std::optional<std::string> CheckMeasurement(const PointMeasurement& m) {
   return std::nullopt;
 }
 
-AgentCore::AgentCore(const Scenario& s, std::uint16_t id, const FlowField& flow)
+Knowledge::Knowledge(const Scenario& s, std::uint16_t id, const FlowField& flow)
     : id_(id), history_(s.grid.ToGrid(), s.map, flow, s.time_step_s) {}
 
-void AgentCore::Restore(const std::vector<PointMeasurement>& journal) {
+void Knowledge::Restore(const std::vector<PointMeasurement>& journal) {
   for (const PointMeasurement& m : journal) Accept(m);  // an own one moves next_seq_ on
 }
 
-PointMeasurement AgentCore::MakeOwn(double t, const Vector3& p, const Matrix3& cov, double value, double r) {
+PointMeasurement Knowledge::MakeOwn(double t, const Vector3& p, const Matrix3& cov, double value, double r) {
   PointMeasurement m;
   m.origin = id_;
   m.seq = next_seq_++;
@@ -55,7 +55,7 @@ PointMeasurement AgentCore::MakeOwn(double t, const Vector3& p, const Matrix3& c
   return m;
 }
 
-AcceptResult AgentCore::Accept(const PointMeasurement& m) {
+AcceptResult Knowledge::Accept(const PointMeasurement& m) {
   if (auto why = CheckMeasurement(m)) {
     ++counters_.rejected;
     return {Accepted::kRejected, *why};
@@ -80,8 +80,8 @@ AcceptResult AgentCore::Accept(const PointMeasurement& m) {
   return {};
 }
 
-void AgentCore::AdvanceTo(std::uint64_t step) {
+void Knowledge::AdvanceTo(std::uint64_t step) {
   while (history_.step() < step) history_.Advance();
 }
 
-}  // namespace auvmap::agent
+}  // namespace auvmap

@@ -17,7 +17,7 @@
 
 #include <Eigen/Core>
 
-namespace auvmap::agent {
+namespace auvmap::mission {
 
 struct Zone {
   enum class Kind { kHighInterest, kForbidden };
@@ -43,4 +43,4 @@ struct MissionWeights {
 /// nullopt when the weights are acceptable, else why not.
 std::optional<std::string> CheckWeights(const MissionWeights& w);
 
-}  // namespace auvmap::agent
+}  // namespace auvmap::mission

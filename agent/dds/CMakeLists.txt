@@ -1,5 +1,0 @@
-auvmap_library(auvmap_agent_dds SOURCES src/convert.cpp PUBLIC auvmap::agent_core auvmap::dds)
-
-if(AUVMAP_BUILD_TESTS)
-  auvmap_add_test(auvmap_agent_dds_test SOURCES test/convert_test.cpp LIBS auvmap::agent_dds)
-endif()
