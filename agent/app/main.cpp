@@ -24,6 +24,7 @@
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/process.hpp"
 #include "auvmap/common/journal.hpp"
+#include "auvmap/common/percentile.hpp"
 #include "auvmap/dds/convert.hpp"
 #include "auvmap/dds/participant.hpp"
 
@@ -32,8 +33,8 @@ namespace {
 
 struct Options {
   std::string scenario, vehicles_dir, journal, planner, transport = "default", log_level = "info";
-  int id = 0, domain = 0;
-  double linger_s = 5.0, lease_s = 3.0, time_budget_ms = 50.0;
+  int id = 0, domain = 0, vehicles = 0;
+  double duration_s = 0.0, linger_s = 5.0, lease_s = 3.0, time_budget_ms = 50.0;
 };
 
 using SteadyClock = std::chrono::steady_clock;
@@ -49,7 +50,11 @@ int Run(const Options& o) {
   using namespace auvmap;
   using namespace auvmap::agent;
   Scenario s = LoadScenario(o.scenario);
-  if (o.id < 1 || o.id > 65535) throw InputError("--id = " + std::to_string(o.id) + ": must be in [1, 65535]");
+  KeepFirstVehicles(s, o.vehicles);
+  if (o.duration_s > 0.0) s.duration_s = o.duration_s;
+  s.ValidateOrThrow();
+  if (o.id < 1 || o.id >= kFieldServerId)
+    throw InputError("--id = " + std::to_string(o.id) + ": must be in [1, 65534]");
   const auto me = std::find_if(s.vehicles.begin(), s.vehicles.end(), [&](const VehicleConfig& v) { return v.id == o.id; });
   if (me == s.vehicles.end()) throw InputError("--id = " + std::to_string(o.id) + ": not a vehicle of scenario " + s.name);
   const std::string planner_kind = o.planner.empty() ? s.planner.kind : o.planner;
@@ -127,6 +132,7 @@ int Run(const Options& o) {
   };
   std::map<std::uint16_t, Peer> peers;
   double last_solve_ms = 0.0;
+  std::vector<double> solve_ms;  // every solve, for the status's percentiles
   std::uint64_t fallbacks = 0;
   std::string state = "waiting";
 
@@ -156,6 +162,27 @@ int Run(const Options& o) {
   std::vector<::auvmap::PlannedPath> plans;
   std::vector<::auvmap::MissionWeights> weights_in;
   std::uint64_t weights_revision = 0;
+  // The status: every second, and once more at the end.
+  auto publish_status = [&](double now) {
+    int live = 0;
+    for (const auto& [peer_id, peer] : peers) live += now - peer.seen <= o.lease_s ? 1 : 0;
+    ::auvmap::AgentStatus st;
+    st.agent_id(id);
+    st.step(core.history().step());
+    st.t_s(core.history().t());
+    st.measurements_own(core.counters().own);
+    st.measurements_peer(core.counters().peer);
+    st.rejected(rejected);
+    st.last_solve_ms(last_solve_ms);
+    st.solves(solve_ms.size());
+    if (!solve_ms.empty()) {
+      st.solve_ms_median(Percentile(solve_ms, 0.5));
+      st.solve_ms_p99(Percentile(solve_ms, 0.99));
+      st.solve_ms_max(*std::max_element(solve_ms.begin(), solve_ms.end()));
+    }
+    st.state((state + ", " + std::to_string(live) + " peers live").substr(0, 64));
+    status_w.Write(st);
+  };
   while (!auvmap::process::StopRequested()) {
     clock_r.Wait(0.01);
     const double now = wall();
@@ -286,6 +313,7 @@ int Run(const Options& o) {
             in.peers.push_back(PeerPath{peer_id, peer.plan.t0_s, peer.plan.ts_s, peer.plan.path});
         const NmpcResult r = nmpc->Plan(in, core.map());
         last_solve_ms = r.solve_ms;
+        solve_ms.push_back(r.solve_ms);
         if (r.fallback) {
           ++fallbacks;
           spdlog::warn("step {}: planner {}", clock_step, r.status);
@@ -310,18 +338,7 @@ int Run(const Options& o) {
       digest_w.Write(auvmap::dds::MakeDigest(id, core.history().step(), core.map().Checksum(), core.log().Progress()));
     if (now >= next_status) {
       next_status = now + 1.0;
-      int live = 0;
-      for (const auto& [peer_id, peer] : peers) live += now - peer.seen <= o.lease_s ? 1 : 0;
-      ::auvmap::AgentStatus st;
-      st.agent_id(id);
-      st.step(core.history().step());
-      st.t_s(core.history().t());
-      st.measurements_own(core.counters().own);
-      st.measurements_peer(core.counters().peer);
-      st.rejected(rejected);
-      st.last_solve_ms(last_solve_ms);
-      st.state((state + ", " + std::to_string(live) + " peers live").substr(0, 64));
-      status_w.Write(st);
+      publish_status(now);
     }
     if (clock_step >= 0 && static_cast<std::uint64_t>(clock_step) >= last_step && finished_at < 0) {
       finished_at = now;
@@ -330,6 +347,7 @@ int Run(const Options& o) {
     if (finished_at >= 0 && now - finished_at >= o.linger_s) break;
   }
   if (auvmap::process::StopRequested()) spdlog::info("stopping on signal {}", auvmap::process::StopSignal().load());
+  publish_status(wall());
   meas_w.WaitForAcks(2.0);
   batch_w.WaitForAcks(1.0);
   const auto& c = core.counters();
@@ -349,6 +367,8 @@ int main(int argc, char** argv) {
   Options o;
   app.add_option("--scenario", o.scenario, "scenario YAML file")->required();
   app.add_option("--id", o.id, "this vehicle's id in the scenario")->required();
+  app.add_option("--vehicles", o.vehicles, "fly only the scenario's first N vehicles (0: all)");
+  app.add_option("--duration", o.duration_s, "overrides the scenario's duration_s");
   app.add_option("--planner", o.planner, "nmpc | lawnmower (default: the scenario's planner.kind)");
   app.add_option("--time-budget-ms", o.time_budget_ms, "nmpc: wall time per solve");
   app.add_option("--journal", o.journal, "journal file (default: auvmap-agent-<id>.db here)");

@@ -255,7 +255,7 @@ Scenario ParseScenario(const std::string& text, const std::string& origin) {
     Section v(vehicles[i], "vehicles[" + std::to_string(i) + "]");
     VehicleConfig vc;
     vc.id = v.Integer("id", static_cast<int>(i) + 1);
-    Require(vc.id >= 1 && vc.id <= 65535, v.P("id"), vc.id, "must be in [1, 65535]");
+    Require(vc.id >= 1 && vc.id < kFieldServerId, v.P("id"), vc.id, "must be in [1, 65534] (65535 is the field server's)");
     vc.model = v.String("model", vc.model);
     if (vc.model.empty() || vc.model.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_-") != std::string::npos)
       Fail(v.P("model"), vc.model, "must be a vehicle file name (a-z, 0-9, _ and -)");
@@ -293,6 +293,14 @@ std::unique_ptr<FlowField> MakeFlow(const Scenario& s) {
     return LoadNetcdfFlow(path);
   }
   throw InputError("flow.kind = " + f.kind + ": must be one of uniform, lid_driven_cavity, channel, netcdf");
+}
+
+void KeepFirstVehicles(Scenario& s, int n) {
+  const int count = static_cast<int>(s.vehicles.size());
+  if (n < 0 || n > count)
+    throw InputError("--vehicles = " + std::to_string(n) + ": must be in [0, " + std::to_string(count) + "] (scenario " +
+                     s.name + " names " + std::to_string(count) + " vehicles; 0 keeps all)");
+  if (n > 0) s.vehicles.resize(static_cast<std::size_t>(n));
 }
 
 }  // namespace auvmap

@@ -126,7 +126,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "vehicles[1].id = 1: must be unique among the vehicles"},
         RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 2, start_m: [2, 50, 1]}",
                  "vehicles[1].start_m = [2, 50, 1]: must lie inside the grid"},
-        RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 0, start_m: [2, 1, 1]}", "vehicles[1].id = 0: must be in [1, 65535]"},
+        RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 0, start_m: [2, 1, 1]}", "vehicles[1].id = 0: must be in [1, 65534] (65535 is the field server's)"},
         RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 2, start_m: [2, 1, 1], model: 'Big Sub'}",
                  "vehicles[1].model = Big Sub: must be a vehicle file name"},
         RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 2, start_m: [2, 1, 1], start_delay_s: -1}",

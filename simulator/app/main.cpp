@@ -34,7 +34,7 @@ struct Options {
   std::string transport = "default";
   std::string record;
   std::string log_level = "info";
-  int domain = 0;
+  int domain = 0, vehicles = 0;
   long long seed = -1;
   double duration_s = 0.0;
   double realtime_factor = 1.0;
@@ -74,6 +74,7 @@ int Run(const Options& o) {
   using namespace auvmap::simulator;
   // Everything that can be wrong with the input is found before DDS starts.
   Scenario s = LoadScenario(o.scenario);
+  KeepFirstVehicles(s, o.vehicles);
   if (o.seed >= 0) s.seed = static_cast<std::uint64_t>(o.seed);
   if (o.duration_s > 0.0) s.duration_s = o.duration_s;
   s.ValidateOrThrow();
@@ -228,6 +229,7 @@ int main(int argc, char** argv) {
   app.add_option("--start-timeout-s", o.start_timeout_s, "lockstep: longest wait for the first commands");
   app.add_option("--miss-limit", o.miss_limit, "lockstep: missed steps in a row before a vehicle is no longer waited for");
   app.add_option("--seed", o.seed, "overrides the scenario's seed");
+  app.add_option("--vehicles", o.vehicles, "simulate only the scenario's first N vehicles (0: all)");
   app.add_option("--duration", o.duration_s, "overrides the scenario's duration_s");
   app.add_option("--record", o.record, "write the true trajectories and samples (hex floats) to this file");
   app.add_option("--log-level", o.log_level, "trace | debug | info | warn | error");

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "auvmap/agent/nmpc.hpp"
+#include "auvmap/common/percentile.hpp"
 
 namespace auvmap::agent {
 namespace {
@@ -95,14 +96,6 @@ void BM_NmpcSolve(benchmark::State& state) {
   state.counters["iterations"] = iterations;
 }
 BENCHMARK(BM_NmpcSolve)->Unit(benchmark::kMillisecond);
-
-double Percentile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  const double at = q * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(at));
-  const std::size_t hi = std::min(v.size() - 1, lo + 1);
-  return v[lo] + (at - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
 
 int Report(int solves) {
   Scene scene;

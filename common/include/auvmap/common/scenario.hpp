@@ -139,6 +139,15 @@ struct Scenario {
   void ValidateOrThrow() const;
 };
 
+/// The gossip id of the field server (vehicle ids are below it).
+inline constexpr int kFieldServerId = 65535;
+
+/// Keeps the first n vehicles (the `--vehicles` option of the processes,
+/// which must agree on the fleet: the lawnmower splits its lanes among it).
+/// n = 0 keeps all. \throws InputError naming the option when n is out of
+/// range.
+void KeepFirstVehicles(Scenario& s, int n);
+
 /// Parses YAML text. \throws InputError (with `origin` in the message).
 Scenario ParseScenario(const std::string& yaml_text, const std::string& origin = "scenario");
 /// Reads and parses a file. \throws InputError.

@@ -1,0 +1,426 @@
+// auvmap-fieldserver: the fleet's record as a DDS participant.
+//
+// It stores every measurement it hears (live, or from repair answers it
+// asks for like any peer) in its SQLite store, keeps the global map with
+// the same Knowledge and FieldMap code as the agents, answers repair
+// requests, records the agents' plans, statuses and map checksums, and
+// computes the metrics series (against the truth in simulation) into the
+// store, map.nc and, when it stops, metrics.json. A restarted field server
+// continues from its store. Configuration errors exit with status 2 before
+// any DDS entity exists; SIGINT and SIGTERM stop it cleanly, results
+// written.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "auvmap/common/anti_entropy.hpp"
+#include "auvmap/common/journal.hpp"
+#include "auvmap/common/knowledge.hpp"
+#include "auvmap/common/process.hpp"
+#include "auvmap/dds/convert.hpp"
+#include "auvmap/dds/participant.hpp"
+#include "auvmap/fieldserver/map_archive.hpp"
+#include "auvmap/fieldserver/metrics.hpp"
+#include "auvmap/fieldserver/record.hpp"
+
+namespace {
+
+struct Options {
+  std::string scenario, out = ".", store, transport = "default", log_level = "info";
+  int domain = 0, vehicles = 0, lag_steps = 2;
+  double duration_s = 0.0, coverage_factor = 2.0, snapshot_interval_s = 0.0;
+};
+
+using SteadyClock = std::chrono::steady_clock;
+using nlohmann::json;
+
+void LogReject(const std::string& what) {
+  static std::uint64_t n = 0;
+  ++n;
+  if (n <= 20 || n % 100 == 0) spdlog::warn("rejected: {}", what);
+}
+
+std::string Hex(std::uint64_t v) {
+  char b[17];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
+  return b;
+}
+
+std::string UtcNow() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char b[32];
+  std::strftime(b, sizeof b, "%Y-%m-%d %H:%M:%S", &tm);
+  return b;
+}
+
+// Writes text to path through a temporary file and a rename, so a reader
+// never sees half of it.
+void WriteAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::trunc);
+    f << text;
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+json Series(const std::vector<auvmap::fieldserver::MapMetrics>& rows,
+            const std::function<std::optional<double>(const auvmap::fieldserver::MapMetrics&)>& get) {
+  json out = json::array();
+  for (const auto& r : rows)
+    if (auto v = get(r)) out.push_back({r.t_s, *v});
+  return out;
+}
+
+json FinalOf(const std::vector<auvmap::fieldserver::MapMetrics>& rows,
+             const std::function<std::optional<double>(const auvmap::fieldserver::MapMetrics&)>& get) {
+  for (auto it = rows.rbegin(); it != rows.rend(); ++it)
+    if (auto v = get(*it)) return *v;
+  return nullptr;
+}
+
+int Run(const Options& o) {
+  using namespace auvmap;
+  using namespace auvmap::fieldserver;
+  Scenario s = LoadScenario(o.scenario);
+  KeepFirstVehicles(s, o.vehicles);
+  if (o.duration_s > 0.0) s.duration_s = o.duration_s;
+  s.ValidateOrThrow();
+  auvmap::process::CheckDomain(o.domain);
+  const auto transport = auvmap::dds::ParseTransport(o.transport);
+  if (o.lag_steps < 0 || o.lag_steps > 1000)
+    throw InputError("--lag-steps = " + std::to_string(o.lag_steps) + ": must be in [0, 1000]");
+  MetricsConfig mc;
+  mc.r_ref = s.sensor.noise_variance;
+  mc.coverage_factor = o.coverage_factor;
+  mc.ValidateOrThrow();
+  double every_s = o.snapshot_interval_s > 0.0 ? o.snapshot_interval_s : s.simulator.truth_snapshot_interval_s;
+  if (!(every_s > 0.0)) every_s = 10.0;
+  if (!(o.snapshot_interval_s >= 0.0) || std::isinf(o.snapshot_interval_s))
+    throw InputError("--snapshot-interval-s = " + std::to_string(o.snapshot_interval_s) + ": must be finite and >= 0");
+  const auto every = static_cast<std::uint64_t>(std::max(1.0, std::round(every_s / s.time_step_s)));
+  std::error_code ec;
+  std::filesystem::create_directories(o.out, ec);
+  if (!std::filesystem::is_directory(o.out)) throw InputError("--out = " + o.out + ": cannot be made a directory");
+  const std::string store_path = o.store.empty() ? o.out + "/measurements.sqlite" : o.store;
+  const Grid3 grid = s.grid.ToGrid();
+
+  Journal store(store_path);
+  MissionRecord record(store_path);
+  const auto flow = MakeFlow(s);
+  const auto self = static_cast<std::uint16_t>(kFieldServerId);
+  Knowledge core(s, self, *flow);
+  const JournalLoad restored = store.Load();
+  core.Restore(restored.measurements);
+  if (restored.skipped > 0) spdlog::warn("store {}: {} damaged rows skipped", store_path, restored.skipped);
+  std::vector<MapMetrics> series = record.Metrics();
+  std::map<std::uint16_t, AgentRow> agents = record.Agents();
+  if (!restored.measurements.empty() || !series.empty())
+    spdlog::info("store {}: continuing with {} measurements and {} metrics rows", store_path,
+                 restored.measurements.size(), series.size());
+  if (store.Meta("scenario").empty()) {
+    store.SetMeta("scenario", s.name);
+    store.SetMeta("started_utc", UtcNow());
+    store.SetMeta("vehicles", std::to_string(s.vehicles.size()));
+    store.SetMeta("duration_s", std::to_string(s.duration_s));
+    store.SetMeta("time_step_s", std::to_string(s.time_step_s));
+    store.SetMeta("seed", std::to_string(s.seed));
+  } else if (store.Meta("scenario") != s.name) {
+    throw InputError("store " + store_path + ": holds mission '" + store.Meta("scenario") + "', not '" + s.name +
+                     "': use another --out or --store");
+  }
+  ArchiveInfo info;
+  info.title = s.name;
+  info.units = s.field.units;
+  info.variable = s.field.units == "degC" ? "sea water temperature" : "the mapped variable";
+  info.standard_name = StandardNameFor(s.field.units);
+  info.start_utc = store.Meta("started_utc");
+  info.with_truth = s.simulator.truth_snapshot_interval_s > 0.0;
+  MapArchive archive(o.out + "/map.nc", grid, info);
+  AntiEntropy gossip(self);
+
+  auvmap::dds::Participant participant(o.domain, "auvmap-fieldserver", transport);
+  auto clock_r = participant.MakeReader<::auvmap::Clock>();
+  auto meas_r = participant.MakeReader<::auvmap::Measurement>();
+  auto batch_r = participant.MakeReader<::auvmap::MeasurementBatch>();
+  auto request_r = participant.MakeReader<::auvmap::RepairRequest>();
+  auto digest_r = participant.MakeReader<::auvmap::Digest>();
+  auto plan_r = participant.MakeReader<::auvmap::PlannedPath>();
+  auto status_r = participant.MakeReader<::auvmap::AgentStatus>();
+  auto truth_r = participant.MakeReader<::auvmap::TruthSnapshot>();
+  auto batch_w = participant.MakeWriter<::auvmap::MeasurementBatch>();
+  auto request_w = participant.MakeWriter<::auvmap::RepairRequest>();
+  auto digest_w = participant.MakeWriter<::auvmap::Digest>();
+  spdlog::info("auvmap-fieldserver: scenario {}, domain {}, store {}, results in {}, a snapshot every {} steps", s.name,
+               o.domain, store_path, o.out, every);
+
+  const auto wall0 = SteadyClock::now();
+  auto wall = [&] { return std::chrono::duration<double>(SteadyClock::now() - wall0).count(); };
+  std::uint64_t rejected = 0;
+  auto reject = [&](const std::string& why) {
+    ++rejected;
+    LogReject(why);
+  };
+  auto parsed_or_reject = [&](auto parsed) {
+    if (!parsed.value) reject(parsed.error);
+    return parsed.value;
+  };
+  std::vector<PointMeasurement> fresh;
+  auto accept = [&](const PointMeasurement& m) {
+    const AcceptResult r = core.Accept(m);
+    if (r.kind == Accepted::kNew) fresh.push_back(m);
+    if (r.kind == Accepted::kRejected || r.kind == Accepted::kConflict) reject(r.message);
+  };
+  const std::uint64_t last_step = static_cast<std::uint64_t>(std::llround(s.duration_s / s.time_step_s));
+  std::map<std::uint64_t, std::vector<float>> truths;  // pending, by step
+  const std::uint64_t done_through = series.empty() ? 0 : series.back().step;
+  bool step0_done = !series.empty();
+  long long clock_step = -1;
+
+  // Moves the map step by step to `target`, evaluating every snapshot step
+  // on the way (with the truth of that step when it came).
+  auto evaluate = [&](std::uint64_t k) {
+    auto it = truths.find(k);
+    const std::vector<float>* truth = it == truths.end() ? nullptr : &it->second;
+    const MapMetrics m = Evaluate(core.map(), mc, k, core.history().t(), truth);
+    if (!series.empty() && series.back().step == k)
+      series.back() = m;
+    else
+      series.push_back(m);
+    record.PutMetrics(m);
+    archive.Write(m.t_s, core.map(), truth);
+  };
+  auto advance = [&](std::uint64_t target) {
+    if (!step0_done) {
+      core.AdvanceTo(0);
+      evaluate(0);
+      step0_done = true;
+    }
+    while (core.history().step() < target) {
+      const std::uint64_t k = core.history().step() + 1;
+      core.AdvanceTo(k);
+      if (k > done_through && (k % every == 0 || k == last_step)) evaluate(k);
+    }
+    truths.erase(truths.begin(), truths.lower_bound(core.history().step()));
+  };
+
+  std::vector<::auvmap::Clock> clocks;
+  std::vector<::auvmap::Measurement> measurements;
+  std::vector<::auvmap::MeasurementBatch> batches;
+  std::vector<::auvmap::RepairRequest> requests;
+  std::vector<::auvmap::Digest> digests;
+  std::vector<::auvmap::PlannedPath> plans;
+  std::vector<::auvmap::AgentStatus> statuses;
+  std::vector<::auvmap::TruthSnapshot> truth_in;
+  std::vector<PlanRow> plan_rows;
+  double next_progress = 0.0;
+  auto write_progress = [&] {
+    const double share = series.empty() ? 0.0 : series.back().information_share;
+    json p = {{"step", core.history().step()},
+              {"t_s", core.history().t()},
+              {"clock_step", clock_step},
+              {"duration_s", s.duration_s},
+              {"information_share", share},
+              {"measurements", core.log().size()},
+              {"agents", agents.size()}};
+    WriteAtomically(o.out + "/progress.json", p.dump() + "\n");
+  };
+  while (!auvmap::process::StopRequested()) {
+    clock_r.Wait(0.02);
+    const double now = wall();
+    clocks.clear();
+    clock_r.TakeAll(clocks);
+    for (const auto& c : clocks)
+      if (static_cast<long long>(c.step()) > clock_step) clock_step = static_cast<long long>(c.step());
+    fresh.clear();
+    measurements.clear();
+    meas_r.TakeAll(measurements);
+    for (const auto& m : measurements) accept(auvmap::dds::FromIdl(m));
+    batches.clear();
+    batch_r.TakeAll(batches);
+    for (const auto& b : batches)
+      if (const auto batch = parsed_or_reject(auvmap::dds::FromIdl(b)))
+        for (const auto& m : *batch) accept(m);
+    if (!fresh.empty()) store.Append(fresh);  // one transaction
+    requests.clear();
+    request_r.TakeAll(requests);
+    for (const auto& q : requests) {
+      const auto ranges = parsed_or_reject(auvmap::dds::FromIdl(q));
+      if (!ranges) continue;
+      for (const auto& batch : gossip.OnRequest(core.log(), q.requester_id(), q.target_id(), *ranges, now))
+        batch_w.Write(auvmap::dds::MakeBatch(q.requester_id(), self, batch));
+    }
+    digests.clear();
+    digest_r.TakeAll(digests);
+    for (const auto& d : digests) {
+      if (d.agent_id() == self) continue;
+      const auto progress = parsed_or_reject(auvmap::dds::FromIdl(d));
+      if (!progress) continue;
+      AgentRow& a = agents[d.agent_id()];
+      a.agent = d.agent_id();
+      a.has_checksum = true;
+      a.checksum_step = d.step();
+      a.checksum = d.map_checksum();
+      if (auto ask = gossip.OnDigest(core.log(), d.agent_id(), *progress, now))
+        request_w.Write(auvmap::dds::MakeRequest(self, *ask));
+    }
+    plans.clear();
+    plan_r.TakeAll(plans);
+    plan_rows.clear();
+    for (const auto& p : plans)
+      if (auto plan = parsed_or_reject(auvmap::dds::FromIdl(p)))
+        plan_rows.push_back(PlanRow{plan->agent, plan->step, plan->t0_s, plan->ts_s, p.planner().to_string(), plan->path});
+    record.PutPlans(plan_rows);
+    statuses.clear();
+    status_r.TakeAll(statuses);
+    for (const auto& st : statuses) {
+      AgentRow& a = agents[st.agent_id()];
+      a.agent = st.agent_id();
+      a.step = st.step();
+      a.t_s = st.t_s();
+      a.own = st.measurements_own();
+      a.peer = st.measurements_peer();
+      a.rejected = st.rejected();
+      a.solves = st.solves();
+      a.solve_ms_median = st.solve_ms_median();
+      a.solve_ms_p99 = st.solve_ms_p99();
+      a.solve_ms_max = st.solve_ms_max();
+      a.state = st.state().to_string();
+    }
+    truth_in.clear();
+    truth_r.TakeAll(truth_in);
+    for (const auto& t : truth_in) {
+      if (t.nx() != static_cast<std::uint32_t>(grid.nx()) || t.ny() != static_cast<std::uint32_t>(grid.ny()) ||
+          t.nz() != static_cast<std::uint32_t>(grid.nz()) || t.values().size() != grid.size()) {
+        reject("truth[step " + std::to_string(t.step()) + "]: " + std::to_string(t.nx()) + "x" + std::to_string(t.ny()) +
+               "x" + std::to_string(t.nz()) + " with " + std::to_string(t.values().size()) +
+               " values: must match the map grid " + std::to_string(grid.nx()) + "x" + std::to_string(grid.ny()) + "x" +
+               std::to_string(grid.nz()));
+        continue;
+      }
+      truths[t.step()] = t.values();
+    }
+    if (clock_step >= o.lag_steps) advance(static_cast<std::uint64_t>(clock_step - o.lag_steps));
+    if (gossip.DigestDue(now))
+      digest_w.Write(auvmap::dds::MakeDigest(self, core.history().step(), core.map().Checksum(), core.log().Progress()));
+    if (now >= next_progress) {
+      next_progress = now + 0.5;
+      for (const auto& [id, a] : agents) record.PutAgent(a);
+      write_progress();
+    }
+  }
+  spdlog::info("stopping on signal {}", auvmap::process::StopSignal().load());
+  batch_w.WaitForAcks(1.0);
+  // The final rows with everything held: the map at the clock's step, the
+  // last snapshot evaluated again with any late arrivals.
+  if (clock_step >= 0) {
+    advance(static_cast<std::uint64_t>(clock_step));
+    const std::uint64_t k = core.history().step();
+    if (k > done_through || truths.count(k)) evaluate(k);
+  }
+  for (const auto& [id, a] : agents) record.PutAgent(a);
+  write_progress();
+
+  // metrics.json: what the launcher folds into summary.json.
+  json per_taken = json::object(), per_known = json::object(), sums = json::object(), solve = json::object(),
+       rejects = json::object();
+  std::uint64_t taken_total = 0;
+  double solve_median_of_medians = 0.0, solve_p99 = 0.0, solve_max = 0.0;
+  std::vector<double> medians;
+  for (const auto& [id, a] : agents) {
+    const std::string key = std::to_string(id);
+    per_taken[key] = a.own;
+    per_known[key] = a.own + a.peer;
+    taken_total += a.own;
+    rejects[key] = a.rejected;
+    if (a.has_checksum) sums[key] = Hex(a.checksum);
+    if (a.solves > 0) {
+      solve[key] = {{"solves", a.solves}, {"median", a.solve_ms_median}, {"p99", a.solve_ms_p99}, {"max", a.solve_ms_max}};
+      medians.push_back(a.solve_ms_median);
+      solve_p99 = std::max(solve_p99, a.solve_ms_p99);
+      solve_max = std::max(solve_max, a.solve_ms_max);
+    }
+  }
+  if (!medians.empty()) {
+    std::sort(medians.begin(), medians.end());
+    solve_median_of_medians = medians[medians.size() / 2];
+  }
+  sums["fieldserver"] = Hex(core.map().Checksum());
+  json checksum_steps = json::object();
+  for (const auto& [id, a] : agents)
+    if (a.has_checksum) checksum_steps[std::to_string(id)] = a.checksum_step;
+  checksum_steps["fieldserver"] = core.history().step();
+  rejects["fieldserver"] = rejected;
+  const double best = static_cast<double>(grid.size()) / mc.r_ref;
+  const auto time90 = TimeToShare(series, 0.9);
+  json out = {
+      {"scenario", s.name},
+      {"dds_domain", o.domain},
+      {"sim_time_s", core.history().t()},
+      {"information",
+       {{"series", Series(series, [](const MapMetrics& m) { return std::optional<double>(m.information); })},
+        {"final", FinalOf(series, [](const MapMetrics& m) { return std::optional<double>(m.information); })},
+        {"best_attainable", best},
+        {"share_series", Series(series, [](const MapMetrics& m) { return std::optional<double>(m.information_share); })},
+        {"final_share", FinalOf(series, [](const MapMetrics& m) { return std::optional<double>(m.information_share); })}}},
+      {"time_to_90pct_s", time90 ? json(*time90) : json(nullptr)},
+      {"rmse", {{"series", Series(series, [](const MapMetrics& m) { return m.rmse; })},
+                {"final", FinalOf(series, [](const MapMetrics& m) { return m.rmse; })}}},
+      {"consistency", {{"series", Series(series, [](const MapMetrics& m) { return m.consistency; })},
+                       {"final", FinalOf(series, [](const MapMetrics& m) { return m.consistency; })}}},
+      {"mean_variance",
+       {{"series", Series(series, [](const MapMetrics& m) { return std::optional<double>(m.mean_variance); })}}},
+      {"coverage", {{"series", Series(series, [](const MapMetrics& m) { return std::optional<double>(m.coverage); })},
+                    {"factor", mc.coverage_factor}}},
+      {"coverage_final", FinalOf(series, [](const MapMetrics& m) { return std::optional<double>(m.coverage); })},
+      {"measurements",
+       {{"taken_total", taken_total},
+        {"per_agent_taken", per_taken},
+        {"per_agent_known", per_known},
+        {"fieldserver", store.Count()}}},
+      {"map_checksums", sums},
+      {"map_checksum_steps", checksum_steps},
+      {"planner_solve_ms",
+       {{"median", solve_median_of_medians}, {"p99", solve_p99}, {"max", solve_max}, {"per_agent", solve}}},
+      {"rejects", rejects},
+  };
+  WriteAtomically(o.out + "/metrics.json", out.dump(1) + "\n");
+  spdlog::info("fieldserver finished: {} measurements stored, map checksum {:016x} at step {}, information share {:.3f}, "
+               "{} metrics rows, {} rejected",
+               store.Count(), core.map().Checksum(), core.history().step(),
+               series.empty() ? 0.0 : series.back().information_share, series.size(), rejected);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"auvmap-fieldserver: the fleet's store, global map and metrics over DDS"};
+  Options o;
+  app.add_option("--scenario", o.scenario, "scenario YAML file")->required();
+  app.add_option("--vehicles", o.vehicles, "the fleet is the scenario's first N vehicles (0: all)");
+  app.add_option("--duration", o.duration_s, "overrides the scenario's duration_s");
+  app.add_option("--out", o.out, "results directory (map.nc, metrics.json, progress.json)");
+  app.add_option("--store", o.store, "SQLite store (default: <out>/measurements.sqlite)");
+  app.add_option("--domain", o.domain, "DDS domain id");
+  app.add_option("--transport", o.transport, "default | localhost");
+  app.add_option("--coverage-factor", o.coverage_factor, "a cell is covered when its variance <= factor * sensor noise");
+  app.add_option("--snapshot-interval-s", o.snapshot_interval_s,
+                 "metrics and map.nc every this many seconds (default: the truth interval, else 10)");
+  app.add_option("--lag-steps", o.lag_steps, "evaluate step k once the clock is at k + lag (late measurements)");
+  app.add_option("--log-level", o.log_level, "trace | debug | info | warn | error");
+  CLI11_PARSE(app, argc, argv);
+  return auvmap::process::Run("auvmap-fieldserver", o.log_level, [&] { return Run(o); });
+}

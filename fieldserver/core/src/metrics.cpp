@@ -1,0 +1,72 @@
+#include "auvmap/fieldserver/metrics.hpp"
+
+#include <cmath>
+
+#include "auvmap/common/demand.hpp"
+#include "auvmap/common/format.hpp"
+
+namespace auvmap::fieldserver {
+
+void MetricsConfig::ValidateOrThrow() const {
+  auto require = [](bool ok, const char* field, double v, const char* rule) {
+    if (!ok) throw InputError(std::string(field) + " = " + internal::FormatNumber(v) + ": " + rule);
+  };
+  require(std::isfinite(r_ref) && r_ref > 0.0, "metrics.r_ref", r_ref, "must be finite and > 0");
+  require(std::isfinite(coverage_factor) && coverage_factor >= 1.0, "--coverage-factor", coverage_factor,
+          "must be finite and >= 1");
+  require(measured_fraction > 0.0 && measured_fraction < 1.0, "metrics.measured_fraction", measured_fraction,
+          "must be in (0, 1)");
+}
+
+MapMetrics Evaluate(const FieldMap& map, const MetricsConfig& c, std::uint64_t step, double t_s,
+                    const std::vector<float>* truth) {
+  const std::size_t n = map.grid().size();
+  if (truth && truth->size() != n)
+    throw InputError("truth: " + std::to_string(truth->size()) + " values: must be one per map cell (" +
+                     std::to_string(n) + ")");
+  MapMetrics m;
+  m.step = step;
+  m.t_s = t_s;
+  m.information = map.RegionInformation(c.r_ref);
+  m.best_attainable = static_cast<double>(n) / c.r_ref;
+  m.information_share = m.information / m.best_attainable;
+  m.mean_variance = map.MeanVariance();
+  const double covered_b = c.coverage_factor * c.r_ref;
+  const double measured_b = c.measured_fraction * map.config().prior_variance;
+  std::uint64_t covered = 0;
+  double sq = 0.0, nees = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double b = map.Variance(i);
+    if (b <= covered_b) ++covered;
+    if (!truth) {
+      if (b <= measured_b) ++m.measured_cells;
+      continue;
+    }
+    const double e = map.Estimate(i) - static_cast<double>((*truth)[i]);
+    sq += e * e;
+    if (b <= measured_b) {
+      ++m.measured_cells;
+      nees += e * e / b;
+    }
+  }
+  m.coverage = static_cast<double>(covered) / static_cast<double>(n);
+  if (truth) {
+    m.rmse = std::sqrt(sq / static_cast<double>(n));
+    if (m.measured_cells > 0) m.consistency = nees / static_cast<double>(m.measured_cells);
+  }
+  return m;
+}
+
+std::optional<double> TimeToShare(const std::vector<MapMetrics>& series, double share) {
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    if (series[i].information_share < share) continue;
+    if (i == 0) return series[0].t_s;
+    const MapMetrics& a = series[i - 1];
+    const MapMetrics& b = series[i];
+    const double f = (share - a.information_share) / (b.information_share - a.information_share);
+    return a.t_s + f * (b.t_s - a.t_s);
+  }
+  return std::nullopt;
+}
+
+}  // namespace auvmap::fieldserver

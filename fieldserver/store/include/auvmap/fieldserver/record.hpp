@@ -1,0 +1,74 @@
+#pragma once
+/// \file
+/// The field server's durable record beside the measurements: the metrics
+/// series, every planned path received, each agent's latest status and map
+/// checksum. Kept in the same SQLite file as the measurement journal (WAL
+/// mode; this class opens its own connection), so one file holds the whole
+/// mission and a restarted field server continues from it.
+///
+/// Writes are idempotent: a metrics row replaces the row of its step, a plan
+/// is kept once per (agent, step), a status or checksum replaces the
+/// agent's previous one.
+///
+/// Thread safety: none; one record per process and file.
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "auvmap/common/frames.hpp"
+#include "auvmap/fieldserver/metrics.hpp"
+
+struct sqlite3;
+
+namespace auvmap::fieldserver {
+
+struct PlanRow {
+  std::uint16_t agent = 0;
+  std::uint64_t step = 0;
+  double t0_s = 0.0, ts_s = 1.0;
+  std::string planner;
+  std::vector<Vector3> path;
+};
+
+/// What an agent last said about itself.
+struct AgentRow {
+  std::uint16_t agent = 0;
+  std::uint64_t step = 0;
+  double t_s = 0.0;
+  std::uint64_t own = 0, peer = 0, rejected = 0;
+  std::uint64_t solves = 0;
+  double solve_ms_median = 0.0, solve_ms_p99 = 0.0, solve_ms_max = 0.0;
+  std::string state;
+  std::uint64_t checksum_step = 0;  ///< of its latest digest
+  std::uint64_t checksum = 0;
+  bool has_checksum = false;
+};
+
+class MissionRecord {
+ public:
+  /// Opens or creates the tables in the store file. \throws InputError
+  /// naming the file and SQLite's reason.
+  explicit MissionRecord(const std::string& path);
+  ~MissionRecord();
+  MissionRecord(const MissionRecord&) = delete;
+  MissionRecord& operator=(const MissionRecord&) = delete;
+
+  void PutMetrics(const MapMetrics& m);
+  std::vector<MapMetrics> Metrics() const;  ///< in step order
+
+  void PutPlans(const std::vector<PlanRow>& plans);  ///< in one transaction
+  /// Each agent's plans in step order (for the plots).
+  std::vector<PlanRow> Plans() const;
+
+  void PutAgent(const AgentRow& a);
+  std::map<std::uint16_t, AgentRow> Agents() const;
+
+ private:
+  void Exec(const char* sql) const;
+  std::string path_;
+  sqlite3* db_ = nullptr;
+};
+
+}  // namespace auvmap::fieldserver

@@ -1,0 +1,164 @@
+#include "auvmap/fieldserver/map_archive.hpp"
+
+#include <netcdf.h>
+
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "auvmap/common/demand.hpp"
+
+namespace auvmap::fieldserver {
+namespace {
+
+void PutText(int nc, int var, const char* name, const std::string& value) {
+  nc_put_att_text(nc, var, name, value.size(), value.c_str());
+}
+
+}  // namespace
+
+std::string StandardNameFor(const std::string& units) {
+  if (units == "degC" || units == "K" || units == "degree_Celsius") return "sea_water_temperature";
+  if (units == "PSU" || units == "psu" || units == "1e-3") return "sea_water_salinity";
+  return {};
+}
+
+MapArchive::MapArchive(const std::string& path, const Grid3& grid, const ArchiveInfo& info)
+    : path_(path), grid_(grid), buffer_(grid.size()) {
+  int id = -1;
+  const int rc = nc_open(path.c_str(), NC_WRITE, &id);
+  if (rc == NC_NOERR) {
+    nc_ = id;
+    Reopen(info);
+  } else if (std::filesystem::exists(path)) {
+    throw InputError("map archive '" + path + "': exists and cannot be opened as NetCDF: " + nc_strerror(rc) +
+                     " (move it away to start a new one)");
+  } else {
+    Create(info);
+  }
+}
+
+MapArchive::~MapArchive() {
+  if (nc_ >= 0) nc_close(nc_);
+}
+
+void MapArchive::Create(const ArchiveInfo& info) {
+  auto check = [&](int rc, const std::string& what) {
+    if (rc != NC_NOERR) {
+      if (nc_ >= 0) nc_close(nc_);
+      nc_ = -1;
+      throw InputError("map archive '" + path_ + "': " + what + ": " + nc_strerror(rc));
+    }
+  };
+  check(nc_create(path_.c_str(), NC_NETCDF4 | NC_NOCLOBBER, &nc_), "cannot be created");
+  int dt, dz, dy, dx;
+  check(nc_def_dim(nc_, "time", NC_UNLIMITED, &dt), "time dimension");
+  check(nc_def_dim(nc_, "z", static_cast<std::size_t>(grid_.nz()), &dz), "z dimension");
+  check(nc_def_dim(nc_, "y", static_cast<std::size_t>(grid_.ny()), &dy), "y dimension");
+  check(nc_def_dim(nc_, "x", static_cast<std::size_t>(grid_.nx()), &dx), "x dimension");
+  int vx, vy, vz;
+  check(nc_def_var(nc_, "time", NC_DOUBLE, 1, &dt, &time_var_), "time variable");
+  PutText(nc_, time_var_, "standard_name", "time");
+  PutText(nc_, time_var_, "long_name", "time since the mission start");
+  PutText(nc_, time_var_, "units", "seconds since " + info.start_utc);
+  PutText(nc_, time_var_, "axis", "T");
+  check(nc_def_var(nc_, "x", NC_DOUBLE, 1, &dx, &vx), "x variable");
+  PutText(nc_, vx, "standard_name", "projection_y_coordinate");
+  PutText(nc_, vx, "long_name", "north of the mission origin (cell centre)");
+  PutText(nc_, vx, "units", "m");
+  PutText(nc_, vx, "axis", "Y");
+  check(nc_def_var(nc_, "y", NC_DOUBLE, 1, &dy, &vy), "y variable");
+  PutText(nc_, vy, "standard_name", "projection_x_coordinate");
+  PutText(nc_, vy, "long_name", "east of the mission origin (cell centre)");
+  PutText(nc_, vy, "units", "m");
+  PutText(nc_, vy, "axis", "X");
+  check(nc_def_var(nc_, "z", NC_DOUBLE, 1, &dz, &vz), "z variable");
+  PutText(nc_, vz, "standard_name", "depth");
+  PutText(nc_, vz, "long_name", "depth below the surface (cell centre)");
+  PutText(nc_, vz, "units", "m");
+  PutText(nc_, vz, "positive", "down");
+  PutText(nc_, vz, "axis", "Z");
+  const int dims[4] = {dt, dz, dy, dx};
+  const std::size_t chunk[4] = {1, static_cast<std::size_t>(grid_.nz()), static_cast<std::size_t>(grid_.ny()),
+                                static_cast<std::size_t>(grid_.nx())};
+  auto def = [&](const char* name, const std::string& long_name, const std::string& units,
+                 const std::string& standard_name, int* var) {
+    check(nc_def_var(nc_, name, NC_FLOAT, 4, dims, var), std::string(name) + " variable");
+    check(nc_def_var_chunking(nc_, *var, NC_CHUNKED, chunk), std::string(name) + " chunking");
+    check(nc_def_var_deflate(nc_, *var, 1, 1, 1), std::string(name) + " compression");
+    PutText(nc_, *var, "long_name", long_name);
+    PutText(nc_, *var, "units", units);
+    if (!standard_name.empty()) PutText(nc_, *var, "standard_name", standard_name);
+  };
+  def("estimate", "estimate of " + info.variable, info.units, info.standard_name, &estimate_var_);
+  const std::string squared = info.units == "1" ? "1" : "(" + info.units + ")2";
+  def("variance", "variance of the estimate of " + info.variable, squared, "", &variance_var_);
+  if (info.with_truth) def("truth", "true " + info.variable + " (simulation)", info.units, info.standard_name, &truth_var_);
+  PutText(nc_, NC_GLOBAL, "Conventions", "CF-1.8");
+  PutText(nc_, NC_GLOBAL, "title", "auvmap map of " + info.title);
+  PutText(nc_, NC_GLOBAL, "source", "auvmap-fieldserver: the fleet's global grid Kalman filter");
+  PutText(nc_, NC_GLOBAL, "comment",
+          "local NED frame: x north, y east, z down from the mission origin; cell-centre coordinates");
+  check(nc_enddef(nc_), "leaving define mode");
+  std::vector<double> c;
+  for (int i = 0; i < grid_.nx(); ++i) c.push_back(grid_.CellCenter(CellIndex{i, 0, 0}).x());
+  check(nc_put_var_double(nc_, vx, c.data()), "writing x");
+  c.clear();
+  for (int j = 0; j < grid_.ny(); ++j) c.push_back(grid_.CellCenter(CellIndex{0, j, 0}).y());
+  check(nc_put_var_double(nc_, vy, c.data()), "writing y");
+  c.clear();
+  for (int k = 0; k < grid_.nz(); ++k) c.push_back(grid_.CellCenter(CellIndex{0, 0, k}).z());
+  check(nc_put_var_double(nc_, vz, c.data()), "writing z");
+  check(nc_sync(nc_), "sync");
+}
+
+void MapArchive::Reopen(const ArchiveInfo& info) {
+  auto fail = [&](const std::string& why) {
+    nc_close(nc_);
+    nc_ = -1;
+    throw InputError("map archive '" + path_ + "': " + why + " (move it away to start a new one)");
+  };
+  int dt = -1;
+  if (nc_inq_dimid(nc_, "time", &dt) != NC_NOERR || nc_inq_varid(nc_, "time", &time_var_) != NC_NOERR ||
+      nc_inq_varid(nc_, "estimate", &estimate_var_) != NC_NOERR ||
+      nc_inq_varid(nc_, "variance", &variance_var_) != NC_NOERR)
+    fail("not an auvmap map archive");
+  const char* names[3] = {"x", "y", "z"};
+  for (int a = 0; a < 3; ++a) {
+    int d = -1;
+    std::size_t len = 0;
+    if (nc_inq_dimid(nc_, names[a], &d) != NC_NOERR || nc_inq_dimlen(nc_, d, &len) != NC_NOERR ||
+        len != static_cast<std::size_t>(grid_.cells()[static_cast<std::size_t>(a)]))
+      fail(std::string("dimension ") + names[a] + " does not match the scenario's grid");
+  }
+  if (info.with_truth && nc_inq_varid(nc_, "truth", &truth_var_) != NC_NOERR) truth_var_ = -1;
+  nc_inq_dimlen(nc_, dt, &records_);
+  if (records_ > 0) {
+    const std::size_t at = records_ - 1;
+    nc_get_var1_double(nc_, time_var_, &at, &last_t_);
+  }
+}
+
+void MapArchive::Write(double t_s, const FieldMap& map, const std::vector<float>* truth) {
+  std::size_t record = records_;
+  if (records_ > 0 && std::abs(t_s - last_t_) < 1e-9) record = records_ - 1;
+  const std::size_t start[4] = {record, 0, 0, 0};
+  const std::size_t count[4] = {1, static_cast<std::size_t>(grid_.nz()), static_cast<std::size_t>(grid_.ny()),
+                                static_cast<std::size_t>(grid_.nx())};
+  auto check = [&](int rc, const char* what) {
+    if (rc != NC_NOERR) throw std::runtime_error("map archive '" + path_ + "': writing " + what + ": " + nc_strerror(rc));
+  };
+  check(nc_put_var1_double(nc_, time_var_, start, &t_s), "time");
+  const std::size_t n = grid_.size();
+  for (std::size_t i = 0; i < n; ++i) buffer_[i] = static_cast<float>(map.Estimate(i));
+  check(nc_put_vara_float(nc_, estimate_var_, start, count, buffer_.data()), "estimate");
+  for (std::size_t i = 0; i < n; ++i) buffer_[i] = static_cast<float>(map.Variance(i));
+  check(nc_put_vara_float(nc_, variance_var_, start, count, buffer_.data()), "variance");
+  if (truth_var_ >= 0 && truth && truth->size() == n)
+    check(nc_put_vara_float(nc_, truth_var_, start, count, truth->data()), "truth");
+  check(nc_sync(nc_), "sync");
+  if (record == records_) ++records_;
+  last_t_ = t_s;
+}
+
+}  // namespace auvmap::fieldserver
