@@ -20,6 +20,11 @@ endforeach()
 # The two runs use their own DDS domains.
 set_tests_properties(agents.three_agents_share_everything_through_a_restart_nmpc PROPERTIES ENVIRONMENT "AUVMAP_TEST_DOMAIN=94")
 
+add_test(NAME mission.launcher_fieldserver_restart_ctrl_c_and_bad_input
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mission_process_test.sh $<TARGET_FILE:auvmap-tool> $<TARGET_FILE:auvmap-sim>
+          $<TARGET_FILE:auvmap-agent> $<TARGET_FILE:auvmap-fieldserver> ${PROJECT_SOURCE_DIR})
+set_tests_properties(mission.launcher_fieldserver_restart_ctrl_c_and_bad_input PROPERTIES TIMEOUT 300)
+
 # The vortex mission in one process, to compare planners (./auvmap bench mission).
 if(AUVMAP_BUILD_BENCHMARKS)
   add_executable(mission_benchmark mission_benchmark.cpp)

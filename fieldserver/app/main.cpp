@@ -200,7 +200,13 @@ int Run(const Options& o) {
     else
       series.push_back(m);
     record.PutMetrics(m);
-    archive.Write(m.t_s, core.map(), truth);
+    std::array<std::vector<float>, 3> velocity;
+    for (auto& v : velocity) v.resize(grid.size());
+    for (std::size_t i = 0; i < grid.size(); ++i) {
+      const Vector3 u = flow->Velocity(grid.CellCenter(i), m.t_s);
+      for (int a = 0; a < 3; ++a) velocity[static_cast<std::size_t>(a)][i] = static_cast<float>(u[a]);
+    }
+    archive.Write(m.t_s, core.map(), truth, &velocity);
   };
   auto advance = [&](std::uint64_t target) {
     if (!step0_done) {

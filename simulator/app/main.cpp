@@ -33,6 +33,7 @@ struct Options {
   std::string mode = "lockstep";
   std::string transport = "default";
   std::string record;
+  std::string events;
   std::string log_level = "info";
   int domain = 0, vehicles = 0;
   long long seed = -1;
@@ -92,6 +93,11 @@ int Run(const Options& o) {
   if (!o.record.empty()) {
     record = std::fopen(o.record.c_str(), "w");
     if (!record) throw InputError("--record = " + o.record + ": cannot be written");
+  }
+  std::FILE* events = nullptr;  // one JSON object per line
+  if (!o.events.empty()) {
+    events = std::fopen(o.events.c_str(), "a");
+    if (!events) throw InputError("--events = " + o.events + ": cannot be written");
   }
   const auto flow = MakeFlow(s);
   World world(s, models, *flow);
@@ -195,10 +201,16 @@ int Run(const Options& o) {
       ++events_total;
       spdlog::info("event {} vehicle {} at t = {:.2f} s, position [{:.2f}, {:.2f}, {:.2f}]", ToString(e.kind),
                    e.vehicle_id, e.t_s, e.p_W.x(), e.p_W.y(), e.p_W.z());
+      if (events) {
+        std::fprintf(events, "{\"t_s\": %.3f, \"vehicle\": %d, \"kind\": \"%s\", \"p_W\": [%.3f, %.3f, %.3f]}\n",
+                     e.t_s, e.vehicle_id, ToString(e.kind), e.p_W.x(), e.p_W.y(), e.p_W.z());
+        std::fflush(events);
+      }
     }
     Record(record, world, last);
   }
   if (record) std::fclose(record);
+  if (events) std::fclose(events);
   // The last step's messages reach the readers before the participant goes.
   const bool acked =
       clock_w.WaitForAcks(2.0) && nav_w.WaitForAcks(2.0) && sample_w.WaitForAcks(2.0) && truth_w.WaitForAcks(2.0);
@@ -231,6 +243,7 @@ int main(int argc, char** argv) {
   app.add_option("--seed", o.seed, "overrides the scenario's seed");
   app.add_option("--vehicles", o.vehicles, "simulate only the scenario's first N vehicles (0: all)");
   app.add_option("--duration", o.duration_s, "overrides the scenario's duration_s");
+  app.add_option("--events", o.events, "append the world's events (launches, terrain contact, leaving the domain) as JSON lines");
   app.add_option("--record", o.record, "write the true trajectories and samples (hex floats) to this file");
   app.add_option("--log-level", o.log_level, "trace | debug | info | warn | error");
   CLI11_PARSE(app, argc, argv);

@@ -6,7 +6,7 @@ seed: 3
 duration_s: 120
 time_step_s: 1
 grid: {cells: [40, 40, 1], spacing_m: [3, 3, 2], origin_m: [0, 0, 2]}
-map: {prior_mean: 10.0, prior_variance: 1.0, process_noise: 1.0e-5}
+map: {prior_mean: 10.0, prior_variance: 0.25, process_noise: 1.0e-5}
 flow: {kind: uniform, velocity_m_s: [0.05, 0.02, 0]}
 field:
   background: 10.0

@@ -4,10 +4,12 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/scenario.hpp"
 #include "field_demo.hpp"
+#include "launch.hpp"
 #include "sim_vehicle.hpp"
 
 namespace {
@@ -63,6 +65,37 @@ int main(int argc, char** argv) {
   sim_vehicle->add_option("--duration", sim.duration_s, "simulated seconds (default: the last input row's t)");
   sim_vehicle->add_option("--integrator", sim.integrator, "rk4 or euler (semi-implicit)")->capture_default_str();
 
+  auvmap::tools::RunOptions run;
+  auto add_run_options = [&](CLI::App* c) {
+    c->add_option("--agents", run.agents, "agents (the scenario's first N vehicles; default: all)");
+    c->add_option("--out", run.out, "results directory");
+    c->add_option("--realtime", run.realtime, "real-time mode at this speed factor (default: lockstep)");
+    c->add_option("--domain", run.domain, "DDS domain id (default: a free one)");
+    c->add_option("--duration", run.duration_s, "overrides the scenario's duration_s");
+    c->add_option("--transport", run.transport, "localhost (default: every packet stays on this host) | default");
+    c->add_option("--vehicles-dir", run.vehicles_dir, "directory of the vehicle files");
+    c->add_option("--bin-dir", run.bin_dir, "directory of auvmap-sim, auvmap-agent, auvmap-fieldserver");
+    c->add_option("--plot-script", run.plot_script, "draw the plots with this script after the run");
+    c->add_option("--time-budget-ms", run.time_budget_ms, "nmpc: wall time per solve");
+    c->add_flag("--overwrite", run.overwrite, "replace an earlier run's results in --out");
+    c->add_flag("!--no-progress", run.progress, "no progress bar");
+  };
+  auto* run_cmd = app.add_subcommand("run", "one mission: simulator, field server and agents as separate processes");
+  run_cmd->add_option("scenario", run.scenario, "scenario YAML file")->required();
+  run_cmd->add_option("--planner", run.planner, "nmpc | lawnmower (default: the scenario's)");
+  run_cmd->add_option("--seed", run.seed, "overrides the scenario's seed");
+  add_run_options(run_cmd);
+  std::string planners = "nmpc,lawnmower", seeds = "1-5";
+  auto* cmp_cmd = app.add_subcommand("compare", "planners against each other over several seeds");
+  cmp_cmd->add_option("scenario", run.scenario, "scenario YAML file")->required();
+  cmp_cmd->add_option("--planners", planners, "comma-separated")->capture_default_str();
+  cmp_cmd->add_option("--seeds", seeds, "like 1-5 or 1,3,7")->capture_default_str();
+  add_run_options(cmp_cmd);
+
+  std::vector<std::string> table_dirs;
+  auto* table_cmd = app.add_subcommand("table", "the side-by-side table of results directories");
+  table_cmd->add_option("dirs", table_dirs, "results directories (each with summary.json)")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -71,6 +104,30 @@ int main(int argc, char** argv) {
   }
   try {
     if (*sim_vehicle) return auvmap::tools::RunSimVehicle(sim, std::cerr);
+    if (*run_cmd) return auvmap::tools::RunMission(run, std::cerr);
+    if (*table_cmd) {
+      std::vector<nlohmann::json> rows;
+      for (const auto& d : table_dirs) {
+        std::ifstream f(d + "/summary.json");
+        if (!f) throw auvmap::InputError(d + ": no summary.json (not a results directory)");
+        try {
+          rows.push_back(nlohmann::json::parse(f));
+        } catch (const nlohmann::json::exception& e) {
+          throw auvmap::InputError(d + "/summary.json: not JSON: " + e.what());
+        }
+      }
+      std::cout << auvmap::tools::SummaryTable(rows) << "\n";
+      for (const auto& d : table_dirs) std::cout << "results: " << d << "/ (summary.json, map.nc, measurements.sqlite, information.png, map_slices.png)\n";
+      return 0;
+    }
+    if (*cmp_cmd) {
+      auvmap::tools::CompareOptions c;
+      c.base = run;
+      std::stringstream in(planners);
+      for (std::string p; std::getline(in, p, ',');) c.planners.push_back(p);
+      c.seeds = auvmap::tools::ParseSeeds(seeds);
+      return auvmap::tools::RunCompare(c, std::cerr);
+    }
     if (*flow_cmd) return WriteFlowCsv(auvmap::LoadScenario(scenario_path), out_path);
     if (*demo_cmd) {
       if (!(demo_options.report_every_s > 0)) throw auvmap::InputError("--report-every: must be > 0");

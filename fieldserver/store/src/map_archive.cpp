@@ -93,6 +93,9 @@ void MapArchive::Create(const ArchiveInfo& info) {
   def("estimate", "estimate of " + info.variable, info.units, info.standard_name, &estimate_var_);
   const std::string squared = info.units == "1" ? "1" : "(" + info.units + ")2";
   def("variance", "variance of the estimate of " + info.variable, squared, "", &variance_var_);
+  def("u_north", "velocity towards north", "m s-1", "northward_sea_water_velocity", &velocity_vars_[0]);
+  def("v_east", "velocity towards east", "m s-1", "eastward_sea_water_velocity", &velocity_vars_[1]);
+  def("w_up", "velocity upwards", "m s-1", "upward_sea_water_velocity", &velocity_vars_[2]);
   if (info.with_truth) def("truth", "true " + info.variable + " (simulation)", info.units, info.standard_name, &truth_var_);
   PutText(nc_, NC_GLOBAL, "Conventions", "CF-1.8");
   PutText(nc_, NC_GLOBAL, "title", "auvmap map of " + info.title);
@@ -132,6 +135,10 @@ void MapArchive::Reopen(const ArchiveInfo& info) {
       fail(std::string("dimension ") + names[a] + " does not match the scenario's grid");
   }
   if (info.with_truth && nc_inq_varid(nc_, "truth", &truth_var_) != NC_NOERR) truth_var_ = -1;
+  const char* vnames[3] = {"u_north", "v_east", "w_up"};
+  for (int a = 0; a < 3; ++a)
+    if (nc_inq_varid(nc_, vnames[a], &velocity_vars_[static_cast<std::size_t>(a)]) != NC_NOERR)
+      velocity_vars_[static_cast<std::size_t>(a)] = -1;
   nc_inq_dimlen(nc_, dt, &records_);
   if (records_ > 0) {
     const std::size_t at = records_ - 1;
@@ -139,7 +146,8 @@ void MapArchive::Reopen(const ArchiveInfo& info) {
   }
 }
 
-void MapArchive::Write(double t_s, const FieldMap& map, const std::vector<float>* truth) {
+void MapArchive::Write(double t_s, const FieldMap& map, const std::vector<float>* truth,
+                       const std::array<std::vector<float>, 3>* velocity) {
   std::size_t record = records_;
   if (records_ > 0 && std::abs(t_s - last_t_) < 1e-9) record = records_ - 1;
   const std::size_t start[4] = {record, 0, 0, 0};
@@ -156,6 +164,16 @@ void MapArchive::Write(double t_s, const FieldMap& map, const std::vector<float>
   check(nc_put_vara_float(nc_, variance_var_, start, count, buffer_.data()), "variance");
   if (truth_var_ >= 0 && truth && truth->size() == n)
     check(nc_put_vara_float(nc_, truth_var_, start, count, truth->data()), "truth");
+  if (velocity)
+    for (std::size_t a = 0; a < 3; ++a) {
+      if (velocity_vars_[a] < 0 || (*velocity)[a].size() != n) continue;
+      if (a < 2) {
+        check(nc_put_vara_float(nc_, velocity_vars_[a], start, count, (*velocity)[a].data()), "velocity");
+      } else {  // stored upwards, held downwards
+        for (std::size_t i = 0; i < n; ++i) buffer_[i] = -(*velocity)[a][i];
+        check(nc_put_vara_float(nc_, velocity_vars_[a], start, count, buffer_.data()), "velocity");
+      }
+    }
   check(nc_sync(nc_), "sync");
   if (record == records_) ++records_;
   last_t_ = t_s;

@@ -4,8 +4,9 @@
 /// conventions (CF-1.8), readable by ncdump, xarray, Panoply and the other
 /// tools oceanographers use.
 ///
-/// Variables on (time, z, y, x), float32, deflated: `estimate`, `variance`
-/// and, in simulation, `truth`. Coordinates are the cell centres in metres
+/// Variables on (time, z, y, x), float32, deflated: `estimate`, `variance`,
+/// the known flow (`u_north`, `v_east`, `w_up`, m/s, with CF's sea-water
+/// velocity standard names) and, in simulation, `truth`. Coordinates are the cell centres in metres
 /// in the mission's local NED frame: x north (standard name
 /// projection_y_coordinate, CF axis Y), y east (projection_x_coordinate,
 /// axis X), z depth (positive down, axis Z); time in seconds since the
@@ -21,6 +22,7 @@
 ///
 /// Thread safety: none.
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -48,7 +50,9 @@ class MapArchive {
   /// Appends (or replaces the last) snapshot. `truth` is ignored unless the
   /// archive has a truth variable. \throws std::runtime_error on a write
   /// failure.
-  void Write(double t_s, const FieldMap& map, const std::vector<float>* truth);
+  /// `velocity` holds the flow at the cell centres: north, east, down.
+  void Write(double t_s, const FieldMap& map, const std::vector<float>* truth,
+             const std::array<std::vector<float>, 3>* velocity = nullptr);
 
   std::size_t records() const { return records_; }
   const std::string& path() const { return path_; }
@@ -60,6 +64,7 @@ class MapArchive {
   Grid3 grid_;
   int nc_ = -1;
   int time_var_ = -1, estimate_var_ = -1, variance_var_ = -1, truth_var_ = -1;
+  std::array<int, 3> velocity_vars_{-1, -1, -1};
   std::size_t records_ = 0;
   double last_t_ = 0.0;
   std::vector<float> buffer_;

@@ -1,0 +1,147 @@
+#!/bin/sh
+# The whole mission through the launcher (auvmap-tool run): auvmap-sim,
+# auvmap-fieldserver and three auvmap-agents as separate processes on a
+# DDS domain of their own.
+#
+# 1. A short lockstep mission: summary.json has the keys, every measurement
+#    taken is in the field server's store and in every agent's map, all map
+#    checksums agree, map.nc has the variables, the plots are PNG images,
+#    the map is not overconfident: final consistency in [0.1, 2]. (An
+#    honest map sits near 1; this one measures about 0.25, conservative:
+#    see the README's known limits. Below 0.1 or above 2 fails.)
+# 2. The same mission by hand with the field server killed (SIGKILL) in
+#    mid-mission and started again on its store: the store ends equal, row
+#    for row, to what an uninterrupted participant holds.
+# 3. Ctrl-C (SIGINT) to the launcher stops every child; none is left.
+# 4. A bad scenario fails with status 2 before anything starts.
+set -u
+TOOL=$1
+SIM=$2
+AGENT=$3
+FS=$4
+SRC=$5
+PY=/usr/bin/python3
+[ -x "$PY" ] || PY=python3
+SCN="$SRC/tests/data/fleet3.yaml"
+DIR=$(mktemp -d)
+trap 'kill -9 $(jobs -p) 2>/dev/null; rm -rf "$DIR"' EXIT
+cd "$DIR" || exit 1
+D=${AUVMAP_TEST_DOMAIN:-96}
+fail() {
+  echo "FAIL: $*"
+  for f in "$DIR"/*.log "$DIR"/*/logs/*.log; do [ -f "$f" ] && { echo "--- $f"; tail -n 12 "$f"; }; done
+  exit 1
+}
+
+# 1. The launcher.
+timeout 120 "$TOOL" run "$SCN" --planner lawnmower --duration 60 --domain "$D" --out run1 \
+  --vehicles-dir "$SRC/vehicles" --plot-script "$SRC/tools/plot/auvmap_plot.py" --no-progress 2> run1.log ||
+  fail "the run exited $?"
+grep -q "DDS domain $D" run1.log || fail "the domain is not printed"
+"$PY" - run1 <<'EOF' || fail "summary checks"
+import json, sqlite3, sys
+d = sys.argv[1]
+s = json.load(open(d + "/summary.json"))
+need = ["scenario", "planner", "seed", "agents", "sim_time_s", "wall_time_s", "realtime_factor", "information",
+        "time_to_90pct_s", "rmse", "consistency", "coverage_final", "measurements", "map_checksums",
+        "planner_solve_ms", "events", "dds_domain"]
+missing = [k for k in need if k not in s]
+assert not missing, "missing keys %s" % missing
+for k in ["series", "final", "best_attainable"]:
+    assert k in s["information"], "information." + k
+for k in ["series", "final"]:
+    assert k in s["rmse"] and k in s["consistency"], k
+for k in ["median", "p99", "max"]:
+    assert k in s["planner_solve_ms"], k
+m = s["measurements"]
+for k in ["taken_total", "per_agent_taken", "per_agent_known", "fieldserver"]:
+    assert k in m, "measurements." + k
+assert s["agents"] == [1, 2, 3], s["agents"]
+assert isinstance(s["dds_domain"], int)
+taken = m["taken_total"]
+assert taken == sum(m["per_agent_taken"].values()) and taken >= 3 * 60, m
+for a, n in m["per_agent_known"].items():
+    assert n == taken, "agent %s holds %d of %d" % (a, n, taken)
+assert m["fieldserver"] == taken, m
+db = sqlite3.connect(d + "/measurements.sqlite")
+rows = db.execute("SELECT COUNT(*) FROM measurement").fetchone()[0]
+assert rows == taken, "store holds %d of %d" % (rows, taken)
+sums = set(s["map_checksums"].values())
+assert len(s["map_checksums"]) == 4 and len(sums) == 1, s["map_checksums"]
+c = s["consistency"]["final"]
+assert 0.1 <= c <= 2.0, "final consistency %s" % c
+assert s["sim_time_s"] == 60.0, s["sim_time_s"]
+assert len(s["information"]["series"]) == 7, s["information"]["series"]
+for p in ["information.png", "map_slices.png"]:
+    b = open(d + "/" + p, "rb").read()
+    assert b[:8] == b"\x89PNG\r\n\x1a\n" and len(b) > 10000, p
+print("summary ok: %d measurements, checksum %s, consistency %.2f" % (taken, sums.pop(), c))
+EOF
+ncdump -h run1/map.nc > nc.txt || fail "map.nc does not open"
+for v in "float estimate(time, z, y, x)" "float variance(time, z, y, x)" "float truth(time, z, y, x)" \
+  ':Conventions = "CF-1.8"' 'z:positive = "down"'; do
+  grep -qF "$v" nc.txt || fail "map.nc lacks $v"
+done
+
+# 2. The field server killed and restarted in mid-mission (real time at
+# 10x, so the kill lands at about 20 s of the 60). Its store must end with
+# exactly what an uninterrupted participant holds: agent 1's journal (the
+# same table, every measurement of the fleet once).
+D2=$((D + 1))
+common="--scenario $SCN --vehicles-dir $SRC/vehicles --domain $D2 --transport localhost --duration 60"
+mkdir run2
+# shellcheck disable=SC2086
+"$FS" --scenario "$SCN" --domain "$D2" --transport localhost --duration 60 --out run2 2> fs1.log &
+fs1=$!
+for i in 1 2 3; do
+  # shellcheck disable=SC2086
+  timeout 90 "$AGENT" $common --id $i --planner lawnmower --journal a$i.db --linger-s 8 2> agent$i.log &
+done
+# shellcheck disable=SC2086
+timeout 90 "$SIM" $common --mode realtime --realtime-factor 10 --seed 3 2> sim2.log &
+sim=$!
+sleep 3
+kill -9 "$fs1"
+wait "$fs1" 2>/dev/null
+sleep 1
+timeout 90 "$FS" --scenario "$SCN" --domain "$D2" --transport localhost --duration 60 --out run2 2> fs2.log &
+fs2=$!
+wait "$sim" || fail "sim exited $?"
+sleep 9  # the agents linger and gossip
+kill -TERM "$fs2"
+wait "$fs2" || fail "the restarted field server exited $?"
+grep -q "continuing with" fs2.log || fail "the restarted field server did not continue its store"
+dump() { "$PY" -c "import sqlite3,sys; [print(r) for r in sqlite3.connect(sys.argv[1]).execute('SELECT * FROM measurement ORDER BY origin, seq')]" "$1"; }
+dump a1.db > store1.txt
+dump run2/measurements.sqlite > store2.txt
+[ -s store1.txt ] || fail "empty store"
+cmp -s store1.txt store2.txt || fail "the restarted store differs: $(wc -l < store1.txt) rows against $(wc -l < store2.txt)"
+
+# 3. Ctrl-C to the launcher.
+D3=$((D + 2))
+"$TOOL" run "$SCN" --planner lawnmower --domain "$D3" --out run3 --realtime 5 --vehicles-dir "$SRC/vehicles" \
+  --no-progress 2> run3.log &
+launcher=$!
+n=0
+until grep -q '"clock_step": *[1-9]' run3/progress.json 2>/dev/null; do
+  n=$((n + 1))
+  [ $n -gt 300 ] && fail "the mission did not start"
+  sleep 0.1
+done
+kill -INT "$launcher"
+wait "$launcher"
+rc=$?
+[ $rc -eq 130 ] || fail "the launcher exited $rc after SIGINT, not 130"
+sleep 0.5
+left=$(pgrep -f -- "--domain $D3 " | wc -l)
+[ "$left" -eq 0 ] || fail "$left processes left behind: $(pgrep -af -- "--domain $D3 ")"
+grep -q '"interrupted": true' run3/summary.json || fail "the summary does not say it was interrupted"
+
+# 4. A bad scenario: status 2, nothing started, nothing written.
+printf 'grid: {cells: [4, 4, 0]}\n' > bad.yaml
+"$TOOL" run bad.yaml --out run4 --domain "$D3" 2> bad.log
+rc=$?
+[ $rc -eq 2 ] || fail "a bad scenario exited $rc, not 2"
+grep -q 'grid.cells\[2\] (down) = 0' bad.log || fail "the error does not name the field"
+[ -e run4 ] && fail "a bad scenario left a results directory"
+echo "mission process test passed"

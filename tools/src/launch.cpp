@@ -1,0 +1,599 @@
+#include "launch.hpp"
+
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "auvmap/common/demand.hpp"
+#include "auvmap/common/process.hpp"
+#include "auvmap/common/scenario.hpp"
+#include "auvmap/common/vehicle_model.hpp"
+
+namespace auvmap::tools {
+namespace fs = std::filesystem;
+using nlohmann::json;
+using SteadyClock = std::chrono::steady_clock;
+
+namespace {
+
+std::atomic<int> g_stop{0};
+
+void OnSignal(int s) { g_stop.store(s); }
+
+struct Child {
+  std::string name;
+  pid_t pid = -1;
+  bool running = false;
+  int status = 0;  // waitpid status once ended
+  double started = 0.0, ended = 0.0;
+};
+
+std::string Describe(int status) {
+  if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) return std::string("killed by signal ") + std::to_string(WTERMSIG(status)) + " (" +
+                                  strsignal(WTERMSIG(status)) + ")";
+  return "ended";
+}
+
+bool EndedWell(int status) { return WIFEXITED(status) && WEXITSTATUS(status) == 0; }
+
+// Starts argv[0] with stdout and stderr into the log file, in a process
+// group of its own (a terminal's Ctrl-C reaches the launcher, which stops
+// the children in order), and ended by SIGTERM if the launcher dies.
+pid_t Spawn(const std::vector<std::string>& argv, const std::string& log_path) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    setpgid(0, 0);
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(1);
+    signal(SIGINT, SIG_DFL);
+    signal(SIGTERM, SIG_DFL);
+    const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      dup2(fd, 1);
+      dup2(fd, 2);
+      close(fd);
+    }
+    execv(args[0], args.data());
+    std::fprintf(stderr, "cannot start %s: %s\n", args[0], std::strerror(errno));
+    _exit(127);
+  }
+  return pid;
+}
+
+std::string FindBinary(const std::string& name, const std::string& bin_dir) {
+  std::vector<fs::path> dirs;
+  if (!bin_dir.empty()) dirs.emplace_back(bin_dir);
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec).parent_path();
+  dirs.push_back(self);
+  // The build tree: tools/ beside simulator/app, agent/app, fieldserver/app.
+  for (const char* sub : {"simulator/app", "agent/app", "fieldserver/app"}) dirs.push_back(self.parent_path() / sub);
+  for (const auto& d : dirs)
+    if (fs::exists(d / name)) return (d / name).string();
+  throw InputError("cannot find the " + name + " binary (looked beside the launcher and in the build tree)");
+}
+
+std::optional<json> ReadJson(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) return std::nullopt;
+  try {
+    return json::parse(f);
+  } catch (const json::exception&) {
+    return std::nullopt;
+  }
+}
+
+std::string Clock(double s) {
+  if (!std::isfinite(s) || s < 0) return "--:--";
+  const auto t = static_cast<long long>(std::llround(s));
+  char b[32];
+  if (t >= 3600)
+    std::snprintf(b, sizeof b, "%lld:%02lld:%02lld", t / 3600, (t / 60) % 60, t % 60);
+  else
+    std::snprintf(b, sizeof b, "%lld:%02lld", t / 60, t % 60);
+  return b;
+}
+
+// Share of the best attainable information at time t, interpolated in the
+// series [[t, I], ...].
+std::optional<double> ShareAt(const json& summary, double t) {
+  const json& info = summary["information"];
+  if (!info.contains("series") || !info["best_attainable"].is_number()) return std::nullopt;
+  const double best = info["best_attainable"].get<double>();
+  const json& s = info["series"];
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const double ti = s[i][0].get<double>();
+    if (ti < t) continue;
+    if (i == 0 || ti == t) return s[i][1].get<double>() / best;
+    const double t0 = s[i - 1][0].get<double>(), i0 = s[i - 1][1].get<double>(), i1 = s[i][1].get<double>();
+    return (i0 + (t - t0) / (ti - t0) * (i1 - i0)) / best;
+  }
+  return std::nullopt;
+}
+
+std::string Num(const json& v, int digits) {
+  if (!v.is_number()) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f", digits, v.get<double>());
+  return b;
+}
+
+}  // namespace
+
+int FindFreeDomain() {
+  auto bindable = [](int port) {
+    const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+    if (fd < 0) return false;
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<std::uint16_t>(port));
+    a.sin_addr.s_addr = htonl(INADDR_ANY);
+    const bool ok = bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
+    close(fd);
+    return ok;
+  };
+  // Fast DDS's default port mapping: participant p of domain d takes
+  // discovery unicast port 7410 + 250 d + 2 p and user unicast 7411 + ...
+  const int start = 20 + static_cast<int>(getpid() % 200);
+  for (int n = 0; n < 232; ++n) {
+    const int d = 1 + (start + n) % 232;
+    const int base = 7400 + 250 * d;
+    bool free = true;
+    for (int p = 0; p < 4 && free; ++p) free = bindable(base + 10 + 2 * p) && bindable(base + 11 + 2 * p);
+    if (free) return d;
+  }
+  throw std::runtime_error("no free DDS domain on this host (every one of 1..232 has participants)");
+}
+
+std::vector<long long> ParseSeeds(const std::string& text) {
+  std::vector<long long> out;
+  std::stringstream in(text);
+  std::string part;
+  auto bad = [&] { return InputError("--seeds = " + text + ": must be seeds like 1-5 or 1,3,7 (each >= 0)"); };
+  while (std::getline(in, part, ',')) {
+    const auto dash = part.find('-');
+    try {
+      std::size_t used = 0;
+      if (dash == std::string::npos) {
+        const long long s = std::stoll(part, &used);
+        if (used != part.size() || s < 0) throw bad();
+        out.push_back(s);
+      } else {
+        const std::string a = part.substr(0, dash), b = part.substr(dash + 1);
+        std::size_t ua = 0, ub = 0;
+        const long long lo = std::stoll(a, &ua), hi = std::stoll(b, &ub);
+        if (ua != a.size() || ub != b.size() || lo < 0 || hi < lo || hi - lo > 1000) throw bad();
+        for (long long s = lo; s <= hi; ++s) out.push_back(s);
+      }
+    } catch (const std::logic_error&) {
+      throw bad();
+    }
+  }
+  if (out.empty()) throw bad();
+  return out;
+}
+
+int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
+  // Everything that can be wrong with the input is found before anything
+  // starts.
+  Scenario s = LoadScenario(o.scenario);
+  KeepFirstVehicles(s, o.agents);
+  if (o.seed >= 0) s.seed = static_cast<std::uint64_t>(o.seed);
+  if (o.duration_s < 0.0 || !std::isfinite(o.duration_s))
+    throw InputError("--duration = " + std::to_string(o.duration_s) + ": must be finite and >= 0");
+  if (o.duration_s > 0.0) s.duration_s = o.duration_s;
+  s.ValidateOrThrow();
+  const std::string planner = o.planner.empty() ? s.planner.kind : o.planner;
+  if (planner != "nmpc" && planner != "lawnmower") throw InputError("--planner = " + planner + ": must be nmpc or lawnmower");
+  if (!(o.realtime >= 0.0 && o.realtime <= 10000.0))
+    throw InputError("--realtime = " + std::to_string(o.realtime) + ": must be in [0, 10000] (0: lockstep)");
+  if (o.domain != -1) process::CheckDomain(o.domain);
+  if (o.transport != "default" && o.transport != "localhost")
+    throw InputError("--transport = " + o.transport + ": must be default or localhost");
+  const std::string vdir = fs::absolute(o.vehicles_dir.empty() ? process::VehiclesDir(s, "") : o.vehicles_dir).string();
+  for (const auto& v : s.vehicles) FindVehicle(v.model, vdir);  // every vehicle file readable
+  const std::string sim_bin = FindBinary("auvmap-sim", o.bin_dir);
+  const std::string agent_bin = FindBinary("auvmap-agent", o.bin_dir);
+  const std::string fs_bin = FindBinary("auvmap-fieldserver", o.bin_dir);
+  const std::string out =
+      o.out.empty() ? "results/" + s.name + "-" + planner + "-" + std::to_string(s.seed) : o.out;
+  if (fs::exists(out + "/measurements.sqlite") || fs::exists(out + "/summary.json")) {
+    if (!o.overwrite)
+      throw InputError("--out = " + out + ": holds an earlier run's results; choose another directory or pass --overwrite");
+    for (const char* f : {"measurements.sqlite", "measurements.sqlite-wal", "measurements.sqlite-shm", "map.nc",
+                          "metrics.json", "progress.json", "summary.json", "events.jsonl", "information.png",
+                          "map_slices.png"})
+      fs::remove(out + "/" + f);
+    fs::remove_all(out + "/journals");
+    fs::remove_all(out + "/logs");
+  }
+  fs::create_directories(out + "/logs");
+  fs::create_directories(out + "/journals");
+  fs::copy_file(o.scenario, out + "/scenario.yaml", fs::copy_options::overwrite_existing);
+  const int domain = o.domain >= 0 ? o.domain : FindFreeDomain();
+  const std::string scenario_abs = fs::absolute(o.scenario).string();
+
+  std::vector<std::string> common = {"--scenario", scenario_abs, "--domain", std::to_string(domain), "--transport",
+                                     o.transport, "--vehicles", std::to_string(s.vehicles.size())};
+  if (o.duration_s > 0.0) {
+    common.push_back("--duration");
+    common.push_back(std::to_string(o.duration_s));
+  }
+  auto with = [&](std::vector<std::string> head, const std::vector<std::string>& tail) {
+    head.insert(head.end(), common.begin(), common.end());
+    head.insert(head.end(), tail.begin(), tail.end());
+    return head;
+  };
+
+  std::vector<int> ids;
+  for (const auto& v : s.vehicles) ids.push_back(v.id);
+  log << "auvmap run: " << s.name << ", " << ids.size() << " agents (" << planner << "), seed " << s.seed << ", "
+      << (o.realtime > 0 ? "real time x" + std::to_string(o.realtime) : std::string("lockstep")) << ", DDS domain "
+      << domain << ", results in " << out << "\n";
+
+  g_stop.store(0);
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  struct sigaction old_int {}, old_term {};
+  sigaction(SIGINT, &sa, &old_int);
+  sigaction(SIGTERM, &sa, &old_term);
+
+  const auto t0 = SteadyClock::now();
+  auto wall = [&] { return std::chrono::duration<double>(SteadyClock::now() - t0).count(); };
+  std::vector<Child> children;
+  auto start = [&](const std::string& name, const std::vector<std::string>& argv) {
+    Child c;
+    c.name = name;
+    c.pid = Spawn(argv, out + "/logs/" + name + ".log");
+    c.running = true;
+    c.started = wall();
+    children.push_back(c);
+  };
+  start("auvmap-fieldserver", with({fs_bin}, {"--out", out}));
+  for (int id : ids) {
+    std::vector<std::string> extra = {"--id", std::to_string(id), "--planner", planner, "--journal",
+                                      out + "/journals/agent-" + std::to_string(id) + ".db", "--vehicles-dir", vdir};
+    if (o.time_budget_ms > 0.0) {
+      extra.push_back("--time-budget-ms");
+      extra.push_back(std::to_string(o.time_budget_ms));
+    }
+    start("auvmap-agent-" + std::to_string(id), with({agent_bin}, extra));
+  }
+  std::vector<std::string> sim_extra = {"--vehicles-dir", vdir, "--seed", std::to_string(s.seed), "--events",
+                                        out + "/events.jsonl"};
+  if (o.realtime > 0.0) {
+    sim_extra.insert(sim_extra.end(), {"--mode", "realtime", "--realtime-factor", std::to_string(o.realtime)});
+  } else {
+    sim_extra.insert(sim_extra.end(), {"--mode", "lockstep"});
+  }
+  start("auvmap-sim", with({sim_bin}, sim_extra));
+  Child* sim = &children.back();
+
+  std::vector<json> crashes;
+  auto reap = [&] {
+    for (auto& c : children) {
+      if (!c.running) continue;
+      int st = 0;
+      if (waitpid(c.pid, &st, WNOHANG) == c.pid) {
+        c.running = false;
+        c.status = st;
+        c.ended = wall();
+        if (!EndedWell(st)) {
+          log << (o.progress ? "\n" : "") << "auvmap run: " << c.name << " " << Describe(st) << " (log: " << out
+              << "/logs/" << c.name << ".log)\n";
+          crashes.push_back({{"kind", "crash"}, {"process", c.name}, {"t_wall_s", c.ended}, {"status", Describe(st)}});
+        }
+      }
+    }
+  };
+  auto stop = [&](const std::string& prefix, double grace_s) {
+    for (auto& c : children)
+      if (c.running && c.name.rfind(prefix, 0) == 0) kill(c.pid, SIGTERM);
+    const double until = wall() + grace_s;
+    auto any = [&] {
+      for (auto& c : children)
+        if (c.running && c.name.rfind(prefix, 0) == 0) return true;
+      return false;
+    };
+    while (any() && wall() < until) {
+      reap();
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    for (auto& c : children)
+      if (c.running && c.name.rfind(prefix, 0) == 0) {
+        log << "auvmap run: " << c.name << " did not stop within " << grace_s << " s: killing it\n";
+        kill(c.pid, SIGKILL);
+        waitpid(c.pid, &c.status, 0);
+        c.running = false;
+        c.ended = wall();
+      }
+  };
+
+  const bool tty = o.progress && isatty(2);
+  double next_line = 0.0, last_share = 0.0, last_t = 0.0;
+  auto show = [&](bool final_line) {
+    if (!o.progress) return;
+    if (auto p = ReadJson(out + "/progress.json")) {
+      last_t = std::max(last_t, (*p)["clock_step"].get<double>() * s.time_step_s);
+      last_share = (*p)["information_share"].get<double>();
+    }
+    const double frac = std::clamp(last_t / s.duration_s, 0.0, 1.0);
+    const double eta = frac > 0.0 ? wall() * (1.0 - frac) / frac : NAN;
+    const int width = 30, filled = static_cast<int>(std::lround(frac * width));
+    char line[256];
+    std::snprintf(line, sizeof line, "[%s%s] %s / %s sim  information %5.1f%%  left %s", std::string(filled, '#').c_str(),
+                  std::string(width - filled, '.').c_str(), Clock(last_t).c_str(), Clock(s.duration_s).c_str(),
+                  100.0 * last_share, Clock(eta).c_str());
+    if (tty) {
+      log << "\r" << line << (final_line ? "\n" : "") << std::flush;
+    } else if (final_line || wall() >= next_line) {
+      next_line = wall() + 10.0;
+      log << "auvmap run: " << line << "\n";
+    }
+  };
+
+  // The mission: until the simulator ends (or Ctrl-C).
+  bool interrupted = false;
+  while (sim->running) {
+    if (g_stop.load() != 0) {
+      interrupted = true;
+      break;
+    }
+    reap();
+    show(false);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  const double sim_wall = (sim->running ? wall() : sim->ended) - sim->started;
+  if (interrupted) {
+    log << (tty ? "\n" : "") << "auvmap run: stopping on signal " << g_stop.load() << "\n";
+    stop("auvmap-sim", 10.0);
+    stop("auvmap-agent", 10.0);
+  } else {
+    // The agents gossip a few seconds more, then end by themselves.
+    const double until = wall() + 60.0;
+    auto agents_running = [&] {
+      for (auto& c : children)
+        if (c.running && c.name.rfind("auvmap-agent", 0) == 0) return true;
+      return false;
+    };
+    while (agents_running() && wall() < until && g_stop.load() == 0) {
+      reap();
+      show(false);
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    interrupted = g_stop.load() != 0;
+    stop("auvmap-agent", 10.0);
+  }
+  stop("auvmap-fieldserver", 30.0);
+  reap();
+  show(true);
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+
+  // summary.json: the launcher's view plus the field server's metrics.
+  json summary = {{"scenario", s.name},
+                  {"scenario_file", fs::absolute(o.scenario).string()},
+                  {"planner", planner},
+                  {"seed", s.seed},
+                  {"agents", ids},
+                  {"dds_domain", domain},
+                  {"mode", o.realtime > 0 ? "realtime" : "lockstep"},
+                  {"duration_s", s.duration_s},
+                  {"wall_time_s", wall()},
+                  {"interrupted", interrupted}};
+  const auto metrics = ReadJson(out + "/metrics.json");
+  if (metrics) {
+    for (const auto& [k, v] : metrics->items())
+      if (k != "scenario" && k != "dds_domain") summary[k] = v;
+  } else {
+    log << "auvmap run: the field server left no metrics.json; the summary has the launcher's part only\n";
+  }
+  const double sim_t = summary.contains("sim_time_s") ? summary["sim_time_s"].get<double>() : 0.0;
+  summary["sim_wall_time_s"] = sim_wall;
+  summary["realtime_factor"] = sim_wall > 0 ? sim_t / sim_wall : 0.0;
+  json events = crashes;
+  if (std::ifstream ev(out + "/events.jsonl"); ev) {
+    std::string line;
+    while (std::getline(ev, line))
+      if (!line.empty()) {
+        try {
+          events.push_back(json::parse(line));
+        } catch (const json::exception&) {
+        }
+      }
+  }
+  if (metrics && metrics->contains("rejects"))
+    for (const auto& [who, n] : (*metrics)["rejects"].items())
+      if (n.get<std::uint64_t>() > 0) events.push_back({{"kind", "rejects"}, {"process", who}, {"count", n}});
+  summary["events"] = events;
+  json procs = json::array();
+  for (const auto& c : children)
+    procs.push_back({{"name", c.name}, {"status", Describe(c.status)}, {"ok", EndedWell(c.status)}});
+  summary["processes"] = procs;
+  {
+    std::ofstream f(out + "/summary.json");
+    f << summary.dump(1) << "\n";
+  }
+  if (!o.plot_script.empty() && metrics) {
+    const std::string cmd = std::string(fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3") + " '" + o.plot_script + "' '" + out + "' > '" + out + "/logs/plot.log' 2>&1";
+    if (std::system(cmd.c_str()) != 0) log << "auvmap run: plotting failed (see " << out << "/logs/plot.log)\n";
+  }
+  log << "auvmap run: " << (interrupted ? "stopped" : "done") << " in " << Clock(wall()) << " wall, "
+      << Num(summary["realtime_factor"], 1) << "x real time; information "
+      << (summary.contains("information") ? Num(summary["information"]["final_share"].is_number()
+                                                     ? json(100.0 * summary["information"]["final_share"].get<double>())
+                                                     : json(nullptr),
+                                                 1)
+                                          : "-")
+      << "% of the best attainable, RMSE " << (summary.contains("rmse") ? Num(summary["rmse"]["final"], 4) : "-")
+      << "; " << out << "/summary.json\n";
+  if (summary_out) *summary_out = summary;
+  if (interrupted) return 130;
+  for (const auto& c : children)
+    if (!EndedWell(c.status)) return 1;
+  return metrics ? 0 : 1;
+}
+
+std::string SummaryTable(const std::vector<json>& rows) {
+  std::ostringstream t;
+  t << "| |";
+  for (const auto& r : rows) t << " " << r["planner"].get<std::string>() << " (seed " << r["seed"] << ") |";
+  t << "\n|---|";
+  for (std::size_t i = 0; i < rows.size(); ++i) t << "---:|";
+  t << "\n";
+  auto row = [&](const std::string& name, const std::function<std::string(const json&)>& cell) {
+    t << "| " << name << " |";
+    for (const auto& r : rows) t << " " << cell(r) << " |";
+    t << "\n";
+  };
+  auto get = [](const json& r, const char* a, const char* b = nullptr) -> json {
+    if (!r.contains(a)) return nullptr;
+    if (!b) return r[a];
+    return r[a].contains(b) ? r[a][b] : json(nullptr);
+  };
+  row("time to 90% information, s", [&](const json& r) { return Num(get(r, "time_to_90pct_s"), 0); });
+  for (double t60 : {60.0, 120.0, 300.0})
+    row("information at " + std::to_string(static_cast<int>(t60)) + " s, %", [&](const json& r) {
+      const auto v = ShareAt(r, t60);
+      return v ? Num(json(100.0 * *v), 1) : std::string("-");
+    });
+  row("final information, %", [&](const json& r) {
+    const json v = get(r, "information", "final_share");
+    return v.is_number() ? Num(json(100.0 * v.get<double>()), 1) : std::string("-");
+  });
+  row("final RMSE", [&](const json& r) { return Num(get(r, "rmse", "final"), 4); });
+  row("final consistency", [&](const json& r) { return Num(get(r, "consistency", "final"), 2); });
+  row("coverage, %", [&](const json& r) {
+    const json v = get(r, "coverage_final");
+    return v.is_number() ? Num(json(100.0 * v.get<double>()), 1) : std::string("-");
+  });
+  row("mission time, s", [&](const json& r) { return Num(get(r, "sim_time_s"), 0); });
+  row("wall time, s", [&](const json& r) { return Num(get(r, "wall_time_s"), 1); });
+  row("real-time factor", [&](const json& r) { return Num(get(r, "realtime_factor"), 1); });
+  row("measurements taken", [&](const json& r) { return Num(get(r, "measurements", "taken_total"), 0); });
+  row("planner solve median / p99, ms", [&](const json& r) {
+    return Num(get(r, "planner_solve_ms", "median"), 1) + " / " + Num(get(r, "planner_solve_ms", "p99"), 1);
+  });
+  return t.str();
+}
+
+int RunCompare(const CompareOptions& o, std::ostream& log) {
+  if (o.planners.empty()) throw InputError("--planners: must name at least one of nmpc, lawnmower");
+  for (const auto& p : o.planners)
+    if (p != "nmpc" && p != "lawnmower") throw InputError("--planners: " + p + ": must be nmpc or lawnmower");
+  const Scenario s = LoadScenario(o.base.scenario);  // fails before any run
+  const std::string out = o.base.out.empty() ? "results/compare-" + s.name : o.base.out;
+  fs::create_directories(out);
+  std::map<std::string, std::vector<json>> by_planner;
+  int worst = 0;
+  for (const auto& planner : o.planners)
+    for (long long seed : o.seeds) {
+      RunOptions r = o.base;
+      r.planner = planner;
+      r.seed = seed;
+      r.out = out + "/" + s.name + "-" + planner + "-" + std::to_string(seed);
+      r.overwrite = true;
+      json summary;
+      const int rc = RunMission(r, log, &summary);
+      if (rc == 130) return rc;
+      worst = std::max(worst, rc);
+      by_planner[planner].push_back(summary);
+    }
+  // Mean and standard deviation over the seeds (sample sd, n - 1).
+  auto stats = [](const std::vector<double>& v) -> json {
+    if (v.empty()) return {{"mean", nullptr}, {"sd", nullptr}, {"n", 0}};
+    double m = 0;
+    for (double x : v) m += x;
+    m /= static_cast<double>(v.size());
+    double q = 0;
+    for (double x : v) q += (x - m) * (x - m);
+    const double sd = v.size() > 1 ? std::sqrt(q / static_cast<double>(v.size() - 1)) : 0.0;
+    return {{"mean", m}, {"sd", sd}, {"n", v.size()}};
+  };
+  std::vector<double> times = o.fixed_times_s;
+  if (times.empty()) times = {60.0, 120.0, 300.0};
+  json table = json::object();
+  std::ostringstream md;
+  md << "| metric (mean +- sd over seeds " << o.seeds.front() << ".." << o.seeds.back() << ") |";
+  for (const auto& p : o.planners) md << " " << p << " |";
+  md << "\n|---|";
+  for (std::size_t i = 0; i < o.planners.size(); ++i) md << "---:|";
+  md << "\n";
+  std::vector<std::pair<std::string, std::function<std::optional<double>(const json&)>>> metrics = {
+      {"time to 90% information, s",
+       [](const json& r) -> std::optional<double> {
+         if (r.contains("time_to_90pct_s") && r["time_to_90pct_s"].is_number()) return r["time_to_90pct_s"].get<double>();
+         return std::nullopt;
+       }},
+  };
+  for (double t : times)
+    metrics.push_back({"information at " + std::to_string(static_cast<int>(t)) + " s, %",
+                       [t](const json& r) -> std::optional<double> {
+                         const auto v = ShareAt(r, t);
+                         if (!v) return std::nullopt;
+                         return 100.0 * *v;
+                       }});
+  auto field = [](const char* a, const char* b, double scale) {
+    return [a, b, scale](const json& r) -> std::optional<double> {
+      if (!r.contains(a)) return std::nullopt;
+      const json& v = b ? (r[a].contains(b) ? r[a][b] : json(nullptr)) : r[a];
+      if (!v.is_number()) return std::nullopt;
+      return scale * v.get<double>();
+    };
+  };
+  metrics.push_back({"final information, %", field("information", "final_share", 100.0)});
+  metrics.push_back({"final RMSE", field("rmse", "final", 1.0)});
+  metrics.push_back({"final consistency", field("consistency", "final", 1.0)});
+  metrics.push_back({"coverage, %", field("coverage_final", nullptr, 100.0)});
+  metrics.push_back({"mission time, s", field("sim_time_s", nullptr, 1.0)});
+  metrics.push_back({"real-time factor", field("realtime_factor", nullptr, 1.0)});
+  for (const auto& [name, get] : metrics) {
+    md << "| " << name << " |";
+    for (const auto& p : o.planners) {
+      std::vector<double> v;
+      for (const auto& r : by_planner[p])
+        if (auto x = get(r)) v.push_back(*x);
+      const json st = stats(v);
+      table[p][name] = st;
+      if (st["n"].get<std::size_t>() == 0) {
+        md << " never |";
+        continue;
+      }
+      char b[96];
+      std::snprintf(b, sizeof b, " %.3g +- %.2g", st["mean"].get<double>(), st["sd"].get<double>());
+      md << b;
+      if (st["n"].get<std::size_t>() < o.seeds.size()) md << " (" << st["n"].get<std::size_t>() << " of " << o.seeds.size() << ")";
+      md << " |";
+    }
+    md << "\n";
+  }
+  json doc = {{"scenario", s.name}, {"planners", o.planners}, {"seeds", o.seeds}, {"metrics", table}};
+  std::ofstream(out + "/compare.json") << doc.dump(1) << "\n";
+  std::ofstream(out + "/compare.md") << md.str();
+  log << "\n" << md.str() << "\nauvmap compare: " << out << "/compare.md, " << out << "/compare.json\n";
+  return worst;
+}
+
+}  // namespace auvmap::tools

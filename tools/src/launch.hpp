@@ -1,0 +1,65 @@
+#pragma once
+/// \file
+/// The mission launcher behind `./auvmap run` and `./auvmap compare`: starts
+/// auvmap-fieldserver, N auvmap-agents and auvmap-sim as separate OS
+/// processes (each its own DDS participant) on one DDS domain, shows
+/// progress, supervises the children, stops them cleanly on Ctrl-C, and
+/// folds the field server's metrics into summary.json.
+
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace auvmap::tools {
+
+struct RunOptions {
+  std::string scenario;
+  std::string planner;       ///< empty: the scenario's
+  int agents = 0;            ///< 0: every vehicle of the scenario
+  long long seed = -1;       ///< -1: the scenario's
+  std::string out;           ///< empty: results/<scenario>-<planner>-<seed>
+  double realtime = 0.0;     ///< 0: lockstep, else simulated seconds per wall second
+  int domain = -1;           ///< -1: a free one
+  double duration_s = 0.0;   ///< 0: the scenario's
+  std::string transport = "localhost";
+  std::string vehicles_dir;  ///< empty: beside the scenario
+  std::string bin_dir;       ///< where the process binaries are (empty: found beside this one)
+  std::string plot_script;   ///< empty: no plots
+  bool overwrite = false;    ///< replace an earlier run's results in `out`
+  bool progress = true;
+  double time_budget_ms = 0.0;  ///< 0: the agents' default
+};
+
+/// Runs one mission; returns the process status (0 when every child ended
+/// well, 1 when one crashed or the mission was cut short, 2 for bad input,
+/// 130 after Ctrl-C). The summary is written to <out>/summary.json and
+/// returned through `summary` when given.
+int RunMission(const RunOptions& o, std::ostream& log, nlohmann::json* summary = nullptr);
+
+struct CompareOptions {
+  RunOptions base;
+  std::vector<std::string> planners;
+  std::vector<long long> seeds;
+  std::vector<double> fixed_times_s;  ///< information reported at these times
+};
+
+/// Runs every planner over every seed, then prints and writes
+/// <out>/compare.json and compare.md: each metric as mean and standard
+/// deviation over the seeds.
+int RunCompare(const CompareOptions& o, std::ostream& log);
+
+/// Parses "1-5" or "1,3,7" (or a mix). \throws InputError naming the option.
+std::vector<long long> ParseSeeds(const std::string& text);
+
+/// A DDS domain that looks unused on this host: its participants' unicast
+/// discovery ports can still be bound. Starts at a point that depends on
+/// the process id so that concurrent launchers rarely collide.
+int FindFreeDomain();
+
+/// The side-by-side table of several summaries (the columns), in Markdown.
+std::string SummaryTable(const std::vector<nlohmann::json>& summaries);
+
+}  // namespace auvmap::tools
