@@ -7,6 +7,8 @@ add_executable(auvmap-test-weights publish_weights.cpp)
 target_link_libraries(auvmap-test-weights PRIVATE auvmap::dds CLI11::CLI11 auvmap::warnings)
 target_compile_features(auvmap-test-weights PRIVATE cxx_std_17)
 
+add_subdirectory(interop)
+
 add_test(NAME sim.lockstep_determinism_timeout_and_bad_commands
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sim_process_test.sh $<TARGET_FILE:auvmap-sim> $<TARGET_FILE:auvmap-test-commander> ${PROJECT_SOURCE_DIR})
 set_tests_properties(sim.lockstep_determinism_timeout_and_bad_commands PROPERTIES TIMEOUT 240)
@@ -24,6 +26,11 @@ add_test(NAME mission.launcher_fieldserver_restart_ctrl_c_and_bad_input
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mission_process_test.sh $<TARGET_FILE:auvmap-tool> $<TARGET_FILE:auvmap-sim>
           $<TARGET_FILE:auvmap-agent> $<TARGET_FILE:auvmap-fieldserver> ${PROJECT_SOURCE_DIR})
 set_tests_properties(mission.launcher_fieldserver_restart_ctrl_c_and_bad_input PROPERTIES TIMEOUT 300)
+
+add_test(NAME interop.cyclone_dds_reads_measurements_and_plans
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/interop_process_test.sh $<TARGET_FILE:auvmap-tool>
+          $<TARGET_FILE:auvmap-test-cyclone-reader> ${PROJECT_SOURCE_DIR})
+set_tests_properties(interop.cyclone_dds_reads_measurements_and_plans PROPERTIES TIMEOUT 180)
 
 # The vortex mission in one process, to compare planners (./auvmap bench mission).
 if(AUVMAP_BUILD_BENCHMARKS)
