@@ -16,7 +16,7 @@ grid:
   origin_m: [0, 0, 2]
 map:
   prior_mean: 12.0
-  prior_variance: 1.0
+  prior_variance: 0.3         # the true field differs from the prior mean by 0.53 RMS
   process_noise: 1.0e-5
   diffusivity_m2_s: 0.05      # unresolved turbulent mixing
 flow:

@@ -12,6 +12,8 @@
 # 2. The same mission by hand with the field server killed (SIGKILL) in
 #    mid-mission and started again on its store: the store ends equal, row
 #    for row, to what an uninterrupted participant holds.
+#    An agent that joins late with an empty journal, when nobody but the
+#    field server is left, catches up from it.
 # 3. Ctrl-C (SIGINT) to the launcher stops every child; none is left.
 # 4. A bad scenario fails with status 2 before anything starts.
 set -u
@@ -108,6 +110,20 @@ timeout 90 "$FS" --scenario "$SCN" --domain "$D2" --transport localhost --durati
 fs2=$!
 wait "$sim" || fail "sim exited $?"
 sleep 9  # the agents linger and gossip
+# A late joiner with an empty journal, when only the field server is left,
+# catches up from it alone (digest, repair request, repair answers).
+"$AGENT" $common --id 1 --planner lawnmower --journal late.db 2> late.log &
+late=$!
+total=$("$PY" -c "import sqlite3,sys; print(sqlite3.connect(sys.argv[1]).execute('SELECT COUNT(*) FROM measurement').fetchone()[0])" run2/measurements.sqlite)
+n=0
+until [ "$("$PY" -c "import sqlite3,sys; print(sqlite3.connect(sys.argv[1]).execute('SELECT COUNT(*) FROM measurement').fetchone()[0])" late.db 2>/dev/null)" = "$total" ]; do
+  n=$((n + 1))
+  [ $n -gt 150 ] && fail "the late joiner did not catch up from the field server"
+  sleep 0.1
+done
+kill -TERM "$late"
+wait "$late" || fail "the late joiner exited $?"
+grep -q "held $total measurements" late.log || fail "the late joiner does not hold all $total measurements"
 kill -TERM "$fs2"
 wait "$fs2" || fail "the restarted field server exited $?"
 grep -q "continuing with" fs2.log || fail "the restarted field server did not continue its store"

@@ -16,16 +16,15 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
-#include "auvmap/common/knowledge.hpp"
-#include "auvmap/common/anti_entropy.hpp"
-#include "auvmap/dds/convert.hpp"
 #include "auvmap/agent/lawnmower.hpp"
 #include "auvmap/agent/nmpc.hpp"
 #include "auvmap/common/demand.hpp"
-#include "auvmap/common/process.hpp"
 #include "auvmap/common/journal.hpp"
+#include "auvmap/common/knowledge.hpp"
 #include "auvmap/common/percentile.hpp"
+#include "auvmap/common/process.hpp"
 #include "auvmap/dds/convert.hpp"
+#include "auvmap/dds/gossip.hpp"
 #include "auvmap/dds/participant.hpp"
 
 namespace {
@@ -93,23 +92,15 @@ int Run(const Options& o) {
                  rm.speed_m_s, rm.rpm, rm.yaw_gain, rm.yaw_tau_s, rm.heave_gain, rm.heave_tau_s);
   }
   ActuatorState applied;  // the last command sent
-  AntiEntropy gossip(id);
   const std::uint64_t last_step = static_cast<std::uint64_t>(std::llround(s.duration_s / s.time_step_s));
 
   auvmap::dds::Participant participant(o.domain, "auvmap-agent-" + std::to_string(o.id), transport);
   auto clock_r = participant.MakeReader<::auvmap::Clock>();
   auto nav_r = participant.MakeReader<::auvmap::NavEstimate>();
   auto sample_r = participant.MakeReader<::auvmap::SensorSample>();
-  auto meas_r = participant.MakeReader<::auvmap::Measurement>();
-  auto batch_r = participant.MakeReader<::auvmap::MeasurementBatch>();
-  auto request_r = participant.MakeReader<::auvmap::RepairRequest>();
-  auto digest_r = participant.MakeReader<::auvmap::Digest>();
   auto plan_r = participant.MakeReader<::auvmap::PlannedPath>();
   auto weights_r = participant.MakeReader<::auvmap::MissionWeights>();
-  auto meas_w = participant.MakeWriter<::auvmap::Measurement>();
-  auto batch_w = participant.MakeWriter<::auvmap::MeasurementBatch>();
-  auto request_w = participant.MakeWriter<::auvmap::RepairRequest>();
-  auto digest_w = participant.MakeWriter<::auvmap::Digest>();
+  auvmap::dds::GossipPort gossip(participant, id);
   auto plan_w = participant.MakeWriter<::auvmap::PlannedPath>();
   auto status_w = participant.MakeWriter<::auvmap::AgentStatus>();
   auto cmd_w = participant.MakeWriter<::auvmap::ActuatorCommand>();
@@ -155,10 +146,6 @@ int Run(const Options& o) {
   std::vector<::auvmap::Clock> clocks;
   std::vector<::auvmap::NavEstimate> navs;
   std::vector<::auvmap::SensorSample> samples;
-  std::vector<::auvmap::Measurement> measurements;
-  std::vector<::auvmap::MeasurementBatch> batches;
-  std::vector<::auvmap::RepairRequest> requests;
-  std::vector<::auvmap::Digest> digests;
   std::vector<::auvmap::PlannedPath> plans;
   std::vector<::auvmap::MissionWeights> weights_in;
   std::uint64_t weights_revision = 0;
@@ -228,40 +215,20 @@ int Run(const Options& o) {
       m = core.MakeOwn(m.t_s, m.p_W, m.p_cov, m.value, m.noise_variance);
       journal.AppendOwn(m, smp.seq());
       accept(m, false);
-      meas_w.Write(auvmap::dds::ToIdl(m));
+      gossip.Publish(m);
       ++published;
     }
-    measurements.clear();
-    meas_r.TakeAll(measurements);
-    for (const auto& m : measurements) accept(auvmap::dds::FromIdl(m), true);
-    batches.clear();
-    batch_r.TakeAll(batches);
-    for (const auto& b : batches) {
-      const auto batch = parsed_or_reject(auvmap::dds::FromIdl(b));
-      if (!batch) continue;
+    auvmap::dds::GossipArrivals arrived = gossip.Take();
+    for (const auto& m : arrived.live) accept(m, true);
+    for (const auto& batch : arrived.batches) {
       // A repair batch goes to the journal in one transaction.
       std::vector<PointMeasurement> fresh;
-      for (const auto& m : *batch)
+      for (const auto& m : batch)
         if (accept(m, false) == Accepted::kNew) fresh.push_back(m);
       if (!fresh.empty()) journal.Append(fresh);
     }
-    requests.clear();
-    request_r.TakeAll(requests);
-    for (const auto& q : requests) {
-      const auto ranges = parsed_or_reject(auvmap::dds::FromIdl(q));
-      if (!ranges) continue;
-      for (const auto& batch : gossip.OnRequest(core.log(), q.requester_id(), q.target_id(), *ranges, now))
-        batch_w.Write(auvmap::dds::MakeBatch(q.requester_id(), id, batch));
-    }
-    digests.clear();
-    digest_r.TakeAll(digests);
-    for (const auto& d : digests) {
-      if (d.agent_id() == id) continue;
-      const auto progress = parsed_or_reject(auvmap::dds::FromIdl(d));
-      if (!progress) continue;
-      if (auto ask = gossip.OnDigest(core.log(), d.agent_id(), *progress, now))
-        request_w.Write(auvmap::dds::MakeRequest(id, *ask));
-    }
+    gossip.Answer(core.log(), now, arrived.rejects);
+    for (const auto& why : arrived.rejects) reject(why);
     plans.clear();
     plan_r.TakeAll(plans);
     for (const auto& p : plans) {
@@ -334,8 +301,7 @@ int Run(const Options& o) {
       cmd_w.Write(last_cmd);  // until the clock moves: a write before matching is lost
       last_cmd_wall = now;
     }
-    if (gossip.DigestDue(now))
-      digest_w.Write(auvmap::dds::MakeDigest(id, core.history().step(), core.map().Checksum(), core.log().Progress()));
+    gossip.DigestIfDue(now, core.history().step(), core.map().Checksum(), core.log());
     if (now >= next_status) {
       next_status = now + 1.0;
       publish_status(now);
@@ -348,14 +314,13 @@ int Run(const Options& o) {
   }
   if (auvmap::process::StopRequested()) spdlog::info("stopping on signal {}", auvmap::process::StopSignal().load());
   publish_status(wall());
-  meas_w.WaitForAcks(2.0);
-  batch_w.WaitForAcks(1.0);
+  gossip.Flush(2.0);
   const auto& c = core.counters();
   spdlog::info(
       "agent {} finished: held {} measurements (own {}, peers {}), map checksum {:016x} at step {}; published {}, "
       "rejected {}, duplicates {}, conflicts {}, repair requests {}, repair answers {}, replays {}, planner fallbacks {}",
       o.id, core.log().size(), c.own, c.peer, core.map().Checksum(), core.history().step(), published, rejected,
-      c.duplicates, c.conflicts, gossip.requests_sent(), gossip.measurements_answered(), core.history().replays(),
+      c.duplicates, c.conflicts, gossip.anti_entropy().requests_sent(), gossip.anti_entropy().measurements_answered(), core.history().replays(),
       fallbacks);
   return 0;
 }

@@ -22,11 +22,11 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
-#include "auvmap/common/anti_entropy.hpp"
 #include "auvmap/common/journal.hpp"
 #include "auvmap/common/knowledge.hpp"
 #include "auvmap/common/process.hpp"
 #include "auvmap/dds/convert.hpp"
+#include "auvmap/dds/gossip.hpp"
 #include "auvmap/dds/participant.hpp"
 #include "auvmap/fieldserver/map_archive.hpp"
 #include "auvmap/fieldserver/metrics.hpp"
@@ -149,20 +149,13 @@ int Run(const Options& o) {
   info.start_utc = store.Meta("started_utc");
   info.with_truth = s.simulator.truth_snapshot_interval_s > 0.0;
   MapArchive archive(o.out + "/map.nc", grid, info);
-  AntiEntropy gossip(self);
 
   auvmap::dds::Participant participant(o.domain, "auvmap-fieldserver", transport);
   auto clock_r = participant.MakeReader<::auvmap::Clock>();
-  auto meas_r = participant.MakeReader<::auvmap::Measurement>();
-  auto batch_r = participant.MakeReader<::auvmap::MeasurementBatch>();
-  auto request_r = participant.MakeReader<::auvmap::RepairRequest>();
-  auto digest_r = participant.MakeReader<::auvmap::Digest>();
   auto plan_r = participant.MakeReader<::auvmap::PlannedPath>();
   auto status_r = participant.MakeReader<::auvmap::AgentStatus>();
   auto truth_r = participant.MakeReader<::auvmap::TruthSnapshot>();
-  auto batch_w = participant.MakeWriter<::auvmap::MeasurementBatch>();
-  auto request_w = participant.MakeWriter<::auvmap::RepairRequest>();
-  auto digest_w = participant.MakeWriter<::auvmap::Digest>();
+  auvmap::dds::GossipPort gossip(participant, self);
   spdlog::info("auvmap-fieldserver: scenario {}, domain {}, store {}, results in {}, a snapshot every {} steps", s.name,
                o.domain, store_path, o.out, every);
 
@@ -223,10 +216,6 @@ int Run(const Options& o) {
   };
 
   std::vector<::auvmap::Clock> clocks;
-  std::vector<::auvmap::Measurement> measurements;
-  std::vector<::auvmap::MeasurementBatch> batches;
-  std::vector<::auvmap::RepairRequest> requests;
-  std::vector<::auvmap::Digest> digests;
   std::vector<::auvmap::PlannedPath> plans;
   std::vector<::auvmap::AgentStatus> statuses;
   std::vector<::auvmap::TruthSnapshot> truth_in;
@@ -251,37 +240,19 @@ int Run(const Options& o) {
     for (const auto& c : clocks)
       if (static_cast<long long>(c.step()) > clock_step) clock_step = static_cast<long long>(c.step());
     fresh.clear();
-    measurements.clear();
-    meas_r.TakeAll(measurements);
-    for (const auto& m : measurements) accept(auvmap::dds::FromIdl(m));
-    batches.clear();
-    batch_r.TakeAll(batches);
-    for (const auto& b : batches)
-      if (const auto batch = parsed_or_reject(auvmap::dds::FromIdl(b)))
-        for (const auto& m : *batch) accept(m);
+    auvmap::dds::GossipArrivals in = gossip.Take();
+    for (const auto& m : in.live) accept(m);
+    for (const auto& batch : in.batches)
+      for (const auto& m : batch) accept(m);
     if (!fresh.empty()) store.Append(fresh);  // one transaction
-    requests.clear();
-    request_r.TakeAll(requests);
-    for (const auto& q : requests) {
-      const auto ranges = parsed_or_reject(auvmap::dds::FromIdl(q));
-      if (!ranges) continue;
-      for (const auto& batch : gossip.OnRequest(core.log(), q.requester_id(), q.target_id(), *ranges, now))
-        batch_w.Write(auvmap::dds::MakeBatch(q.requester_id(), self, batch));
-    }
-    digests.clear();
-    digest_r.TakeAll(digests);
-    for (const auto& d : digests) {
-      if (d.agent_id() == self) continue;
-      const auto progress = parsed_or_reject(auvmap::dds::FromIdl(d));
-      if (!progress) continue;
-      AgentRow& a = agents[d.agent_id()];
-      a.agent = d.agent_id();
+    for (const auto& d : gossip.Answer(core.log(), now, in.rejects)) {
+      AgentRow& a = agents[d.agent];
+      a.agent = d.agent;
       a.has_checksum = true;
-      a.checksum_step = d.step();
-      a.checksum = d.map_checksum();
-      if (auto ask = gossip.OnDigest(core.log(), d.agent_id(), *progress, now))
-        request_w.Write(auvmap::dds::MakeRequest(self, *ask));
+      a.checksum_step = d.step;
+      a.checksum = d.checksum;
     }
+    for (const auto& why : in.rejects) reject(why);
     plans.clear();
     plan_r.TakeAll(plans);
     plan_rows.clear();
@@ -319,8 +290,7 @@ int Run(const Options& o) {
       truths[t.step()] = t.values();
     }
     if (clock_step >= o.lag_steps) advance(static_cast<std::uint64_t>(clock_step - o.lag_steps));
-    if (gossip.DigestDue(now))
-      digest_w.Write(auvmap::dds::MakeDigest(self, core.history().step(), core.map().Checksum(), core.log().Progress()));
+    gossip.DigestIfDue(now, core.history().step(), core.map().Checksum(), core.log());
     if (now >= next_progress) {
       next_progress = now + 0.5;
       for (const auto& [id, a] : agents) record.PutAgent(a);
@@ -328,7 +298,7 @@ int Run(const Options& o) {
     }
   }
   spdlog::info("stopping on signal {}", auvmap::process::StopSignal().load());
-  batch_w.WaitForAcks(1.0);
+  gossip.Flush(1.0);
   // The final rows with everything held: the map at the clock's step, the
   // last snapshot evaluated again with any late arrivals.
   if (clock_step >= 0) {

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <initializer_list>
+#include <utility>
 #include <stdexcept>
 
 #include "auvmap/common/demand.hpp"
@@ -56,28 +58,23 @@ void MapArchive::Create(const ArchiveInfo& info) {
   check(nc_def_dim(nc_, "z", static_cast<std::size_t>(grid_.nz()), &dz), "z dimension");
   check(nc_def_dim(nc_, "y", static_cast<std::size_t>(grid_.ny()), &dy), "y dimension");
   check(nc_def_dim(nc_, "x", static_cast<std::size_t>(grid_.nx()), &dx), "x dimension");
-  int vx, vy, vz;
-  check(nc_def_var(nc_, "time", NC_DOUBLE, 1, &dt, &time_var_), "time variable");
-  PutText(nc_, time_var_, "standard_name", "time");
-  PutText(nc_, time_var_, "long_name", "time since the mission start");
-  PutText(nc_, time_var_, "units", "seconds since " + info.start_utc);
-  PutText(nc_, time_var_, "axis", "T");
-  check(nc_def_var(nc_, "x", NC_DOUBLE, 1, &dx, &vx), "x variable");
-  PutText(nc_, vx, "standard_name", "projection_y_coordinate");
-  PutText(nc_, vx, "long_name", "north of the mission origin (cell centre)");
-  PutText(nc_, vx, "units", "m");
-  PutText(nc_, vx, "axis", "Y");
-  check(nc_def_var(nc_, "y", NC_DOUBLE, 1, &dy, &vy), "y variable");
-  PutText(nc_, vy, "standard_name", "projection_x_coordinate");
-  PutText(nc_, vy, "long_name", "east of the mission origin (cell centre)");
-  PutText(nc_, vy, "units", "m");
-  PutText(nc_, vy, "axis", "X");
-  check(nc_def_var(nc_, "z", NC_DOUBLE, 1, &dz, &vz), "z variable");
-  PutText(nc_, vz, "standard_name", "depth");
-  PutText(nc_, vz, "long_name", "depth below the surface (cell centre)");
-  PutText(nc_, vz, "units", "m");
-  PutText(nc_, vz, "positive", "down");
-  PutText(nc_, vz, "axis", "Z");
+  // One coordinate variable per axis: its attributes (name, value pairs).
+  auto coordinate = [&](const char* name, int dim, std::initializer_list<std::pair<const char*, std::string>> atts) {
+    int var = -1;
+    check(nc_def_var(nc_, name, NC_DOUBLE, 1, &dim, &var), std::string(name) + " variable");
+    for (const auto& [att, value] : atts) PutText(nc_, var, att, value);
+    return var;
+  };
+  time_var_ = coordinate("time", dt, {{"standard_name", "time"}, {"long_name", "time since the mission start"},
+                                      {"units", "seconds since " + info.start_utc}, {"axis", "T"}});
+  const int vx = coordinate("x", dx, {{"standard_name", "projection_y_coordinate"},
+                                      {"long_name", "north of the mission origin (cell centre)"}, {"units", "m"},
+                                      {"axis", "Y"}});
+  const int vy = coordinate("y", dy, {{"standard_name", "projection_x_coordinate"},
+                                      {"long_name", "east of the mission origin (cell centre)"}, {"units", "m"},
+                                      {"axis", "X"}});
+  const int vz = coordinate("z", dz, {{"standard_name", "depth"}, {"long_name", "depth below the surface (cell centre)"},
+                                      {"units", "m"}, {"positive", "down"}, {"axis", "Z"}});
   const int dims[4] = {dt, dz, dy, dx};
   const std::size_t chunk[4] = {1, static_cast<std::size_t>(grid_.nz()), static_cast<std::size_t>(grid_.ny()),
                                 static_cast<std::size_t>(grid_.nx())};
@@ -103,15 +100,15 @@ void MapArchive::Create(const ArchiveInfo& info) {
   PutText(nc_, NC_GLOBAL, "comment",
           "local NED frame: x north, y east, z down from the mission origin; cell-centre coordinates");
   check(nc_enddef(nc_), "leaving define mode");
-  std::vector<double> c;
-  for (int i = 0; i < grid_.nx(); ++i) c.push_back(grid_.CellCenter(CellIndex{i, 0, 0}).x());
-  check(nc_put_var_double(nc_, vx, c.data()), "writing x");
-  c.clear();
-  for (int j = 0; j < grid_.ny(); ++j) c.push_back(grid_.CellCenter(CellIndex{0, j, 0}).y());
-  check(nc_put_var_double(nc_, vy, c.data()), "writing y");
-  c.clear();
-  for (int k = 0; k < grid_.nz(); ++k) c.push_back(grid_.CellCenter(CellIndex{0, 0, k}).z());
-  check(nc_put_var_double(nc_, vz, c.data()), "writing z");
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<double> c;
+    for (int n = 0; n < grid_.cells()[static_cast<std::size_t>(axis)]; ++n) {
+      CellIndex at{0, 0, 0};
+      (axis == 0 ? at.i : axis == 1 ? at.j : at.k) = n;
+      c.push_back(grid_.CellCenter(at)[axis]);
+    }
+    check(nc_put_var_double(nc_, axis == 0 ? vx : axis == 1 ? vy : vz, c.data()), "writing a coordinate");
+  }
   check(nc_sync(nc_), "sync");
 }
 

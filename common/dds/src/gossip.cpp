@@ -1,0 +1,75 @@
+#include "auvmap/dds/gossip.hpp"
+
+#include "auvmap/dds/convert.hpp"
+
+namespace auvmap::dds {
+
+GossipPort::GossipPort(Participant& p, std::uint16_t self, AntiEntropyConfig config)
+    : self_(self),
+      gossip_(self, config),
+      meas_r_(p.MakeReader<::auvmap::Measurement>()),
+      batch_r_(p.MakeReader<::auvmap::MeasurementBatch>()),
+      request_r_(p.MakeReader<::auvmap::RepairRequest>()),
+      digest_r_(p.MakeReader<::auvmap::Digest>()),
+      meas_w_(p.MakeWriter<::auvmap::Measurement>()),
+      batch_w_(p.MakeWriter<::auvmap::MeasurementBatch>()),
+      request_w_(p.MakeWriter<::auvmap::RepairRequest>()),
+      digest_w_(p.MakeWriter<::auvmap::Digest>()) {}
+
+GossipArrivals GossipPort::Take() {
+  GossipArrivals a;
+  measurements_.clear();
+  meas_r_.TakeAll(measurements_);
+  for (const auto& m : measurements_) a.live.push_back(FromIdl(m));
+  batches_.clear();
+  batch_r_.TakeAll(batches_);
+  for (const auto& b : batches_) {
+    auto parsed = FromIdl(b);
+    if (parsed.value)
+      a.batches.push_back(std::move(*parsed.value));
+    else
+      a.rejects.push_back(parsed.error);
+  }
+  return a;
+}
+
+std::vector<PeerDigest> GossipPort::Answer(const MeasurementLog& log, double now, std::vector<std::string>& rejects) {
+  requests_.clear();
+  request_r_.TakeAll(requests_);
+  for (const auto& q : requests_) {
+    const auto ranges = FromIdl(q);
+    if (!ranges.value) {
+      rejects.push_back(ranges.error);
+      continue;
+    }
+    for (const auto& batch : gossip_.OnRequest(log, q.requester_id(), q.target_id(), *ranges.value, now))
+      batch_w_.Write(MakeBatch(q.requester_id(), self_, batch));
+  }
+  std::vector<PeerDigest> out;
+  digests_.clear();
+  digest_r_.TakeAll(digests_);
+  for (const auto& d : digests_) {
+    if (d.agent_id() == self_) continue;
+    const auto progress = FromIdl(d);
+    if (!progress.value) {
+      rejects.push_back(progress.error);
+      continue;
+    }
+    out.push_back(PeerDigest{d.agent_id(), d.step(), d.map_checksum()});
+    if (auto ask = gossip_.OnDigest(log, d.agent_id(), *progress.value, now)) request_w_.Write(MakeRequest(self_, *ask));
+  }
+  return out;
+}
+
+void GossipPort::Publish(const PointMeasurement& own) { meas_w_.Write(ToIdl(own)); }
+
+void GossipPort::DigestIfDue(double now, std::uint64_t step, std::uint64_t checksum, const MeasurementLog& log) {
+  if (gossip_.DigestDue(now)) digest_w_.Write(MakeDigest(self_, step, checksum, log.Progress()));
+}
+
+void GossipPort::Flush(double seconds) {
+  meas_w_.WaitForAcks(seconds);
+  batch_w_.WaitForAcks(seconds);
+}
+
+}  // namespace auvmap::dds
