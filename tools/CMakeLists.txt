@@ -17,3 +17,6 @@ if(AUVMAP_BUILD_TESTS)
     COMMAND sh -c "printf 't,rudder_rad,stern_rad,rpm\\n0,0,x,1525\\n' > bad.csv; $<TARGET_FILE:auvmap-tool> sim vehicle --vehicles-dir ${PROJECT_SOURCE_DIR}/vehicles --inputs bad.csv --out o.csv 2> err.txt; rc=$?; grep -q \"bad.csv:2: stern_rad = 'x': must be a finite number\" err.txt && test $rc -eq 2")
   set_tests_properties(tool.field_demo_runs PROPERTIES PASS_REGULAR_EXPRESSION "final RMSE")
 endif()
+
+# The plotting script, for `auvmap-tool run` from an install.
+install(PROGRAMS plot/auvmap_plot.py DESTINATION share/auvmap)

@@ -436,8 +436,15 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     std::ofstream f(out + "/summary.json");
     f << summary.dump(1) << "\n";
   }
-  if (!o.plot_script.empty() && metrics) {
-    const std::string cmd = std::string(fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3") + " '" + o.plot_script + "' '" + out + "' > '" + out + "/logs/plot.log' 2>&1";
+  std::string plot_script = o.plot_script;
+  if (plot_script.empty()) {  // an install keeps it in share/auvmap
+    std::error_code ec;
+    const fs::path installed = fs::read_symlink("/proc/self/exe", ec).parent_path().parent_path() / "share/auvmap/auvmap_plot.py";
+    if (fs::exists(installed)) plot_script = installed.string();
+  }
+  if (!plot_script.empty() && metrics) {
+    const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    const std::string cmd = python + " '" + plot_script + "' '" + out + "' > '" + out + "/logs/plot.log' 2>&1";
     if (std::system(cmd.c_str()) != 0) log << "auvmap run: plotting failed (see " << out << "/logs/plot.log)\n";
   }
   log << "auvmap run: " << (interrupted ? "stopped" : "done") << " in " << Clock(wall()) << " wall, "

@@ -27,7 +27,7 @@ struct RunOptions {
   std::string transport = "localhost";
   std::string vehicles_dir;  ///< empty: beside the scenario
   std::string bin_dir;       ///< where the process binaries are (empty: found beside this one)
-  std::string plot_script;   ///< empty: no plots
+  std::string plot_script;   ///< empty: share/auvmap/auvmap_plot.py of an install, else no plots
   bool overwrite = false;    ///< replace an earlier run's results in `out`
   bool progress = true;
   double time_budget_ms = 0.0;  ///< 0: the agents' default
