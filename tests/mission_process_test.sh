@@ -14,7 +14,9 @@
 #    for row, to what an uninterrupted participant holds.
 #    An agent that joins late with an empty journal, when nobody but the
 #    field server is left, catches up from it.
-# 3. Ctrl-C (SIGINT) to the launcher stops every child; none is left.
+# 3. A child killed during a launcher run is reported by name and status
+#    while the run goes on; then Ctrl-C (SIGINT) to the launcher stops
+#    every child, and none is left.
 # 4. A bad scenario fails with status 2 before anything starts.
 set -u
 TOOL=$1
@@ -144,6 +146,17 @@ until grep -q '"clock_step": *[1-9]' run3/progress.json 2>/dev/null; do
   [ $n -gt 300 ] && fail "the mission did not start"
   sleep 0.1
 done
+# A child that crashes is reported with its name and status; the run goes on.
+victim=$(pgrep -f -- "--domain $D3 .*--id 2 " | head -n 1)
+[ -n "$victim" ] || fail "agent 2 of the launcher's run not found"
+kill -9 "$victim"
+n=0
+until grep -q "auvmap-agent-2 killed by signal 9" run3.log; do
+  n=$((n + 1))
+  [ $n -gt 50 ] && fail "the launcher did not report the crashed agent"
+  sleep 0.1
+done
+kill -0 "$launcher" 2>/dev/null || fail "the launcher stopped when an agent crashed"
 kill -INT "$launcher"
 wait "$launcher"
 rc=$?
@@ -152,6 +165,7 @@ sleep 0.5
 left=$(pgrep -f -- "--domain $D3 " | wc -l)
 [ "$left" -eq 0 ] || fail "$left processes left behind: $(pgrep -af -- "--domain $D3 ")"
 grep -q '"interrupted": true' run3/summary.json || fail "the summary does not say it was interrupted"
+"$PY" -c "import json,sys; e=json.load(open(sys.argv[1]))['events']; assert any(x.get('kind') == 'crash' and x.get('process') == 'auvmap-agent-2' for x in e), e" run3/summary.json || fail "the crash is not among the summary's events"
 
 # 4. A bad scenario: status 2, nothing started, nothing written.
 printf 'grid: {cells: [4, 4, 0]}\n' > bad.yaml

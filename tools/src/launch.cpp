@@ -371,8 +371,9 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     stop("auvmap-sim", 10.0);
     stop("auvmap-agent", 10.0);
   } else {
-    // The agents gossip a few seconds more, then end by themselves.
-    const double until = wall() + 60.0;
+    // The agents gossip a few seconds more, then end by themselves (at
+    // once when the simulator failed: no clock will come).
+    const double until = wall() + (EndedWell(sim->status) ? 60.0 : 0.0);
     auto agents_running = [&] {
       for (auto& c : children)
         if (c.running && c.name.rfind("auvmap-agent", 0) == 0) return true;
