@@ -20,6 +20,10 @@ TransportProfile ParseTransport(const std::string& name) {
 
 Participant::Participant(int domain_id, const std::string& name, TransportProfile transport) : domain_id_(domain_id) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
+  // The XML profiles (FASTRTPS_DEFAULT_PROFILES_FILE, or
+  // DEFAULT_FASTRTPS_PROFILES.xml here) before the default QoS is read, so
+  // the default transport takes a deployment's profile.
+  factory->load_profiles();
   fdds::DomainParticipantQos qos;
   factory->get_default_participant_qos(qos);
   qos.name(name);
