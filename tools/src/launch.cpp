@@ -218,7 +218,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   const std::string fs_bin = FindBinary("auvmap-fieldserver", o.bin_dir);
   const std::string out =
       o.out.empty() ? "results/" + s.name + "-" + planner + "-" + std::to_string(s.seed) : o.out;
-  if (fs::exists(out + "/measurements.sqlite") || fs::exists(out + "/summary.json")) {
+  if (!o.dry_run && (fs::exists(out + "/measurements.sqlite") || fs::exists(out + "/summary.json"))) {
     if (!o.overwrite)
       throw InputError("--out = " + out + ": holds an earlier run's results; choose another directory or pass --overwrite");
     for (const char* f : {"measurements.sqlite", "measurements.sqlite-wal", "measurements.sqlite-shm", "map.nc",
@@ -228,9 +228,11 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     fs::remove_all(out + "/journals");
     fs::remove_all(out + "/logs");
   }
-  fs::create_directories(out + "/logs");
-  fs::create_directories(out + "/journals");
-  fs::copy_file(o.scenario, out + "/scenario.yaml", fs::copy_options::overwrite_existing);
+  if (!o.dry_run) {
+    fs::create_directories(out + "/logs");
+    fs::create_directories(out + "/journals");
+    fs::copy_file(o.scenario, out + "/scenario.yaml", fs::copy_options::overwrite_existing);
+  }
   const int domain = o.domain >= 0 ? o.domain : FindFreeDomain();
   const std::string scenario_abs = fs::absolute(o.scenario).string();
 
@@ -248,7 +250,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
 
   std::vector<int> ids;
   for (const auto& v : s.vehicles) ids.push_back(v.id);
-  log << "auvmap run: " << s.name << ", " << ids.size() << " agents (" << planner << "), seed " << s.seed << ", "
+  log << o.title << ": " << s.name << ", " << ids.size() << " agents (" << planner << "), seed " << s.seed << ", "
       << (o.realtime > 0 ? "real time x" + std::to_string(o.realtime) : std::string("lockstep")) << ", DDS domain "
       << domain << ", results in " << out << "\n";
 
@@ -263,7 +265,24 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   const auto t0 = SteadyClock::now();
   auto wall = [&] { return std::chrono::duration<double>(SteadyClock::now() - t0).count(); };
   std::vector<Child> children;
-  auto start = [&](const std::string& name, const std::vector<std::string>& argv) {
+  auto start = [&](const std::string& name, const std::vector<std::string>& here) {
+    const std::vector<std::string> argv = o.place ? o.place(name, here) : here;
+    if (o.dry_run) {
+      std::string line;
+      for (const auto& a : argv) {
+        std::string shown = a;
+        if (a.find('\'') != std::string::npos) {
+          shown = "\"";
+          for (char ch : a) shown += (ch == '"' || ch == '$' || ch == '\\' || ch == '`') ? std::string("\\") + ch : std::string(1, ch);
+          shown += "\"";
+        } else if (a.find_first_of(" \"<>;&|*?") != std::string::npos) {
+          shown = "'" + a + "'";
+        }
+        line += (line.empty() ? "" : " ") + shown;
+      }
+      log << name << ": " << line << "\n";
+      return;
+    }
     Child c;
     c.name = name;
     c.pid = Spawn(argv, out + "/logs/" + name + ".log");
@@ -289,6 +308,11 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     sim_extra.insert(sim_extra.end(), {"--mode", "lockstep"});
   }
   start("auvmap-sim", with({sim_bin}, sim_extra));
+  if (o.dry_run) {
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+    return 0;
+  }
   Child* sim = &children.back();
 
   std::vector<json> crashes;
@@ -301,7 +325,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
         c.status = st;
         c.ended = wall();
         if (!EndedWell(st)) {
-          log << (o.progress ? "\n" : "") << "auvmap run: " << c.name << " " << Describe(st) << " (log: " << out
+          log << (o.progress ? "\n" : "") << o.title << ": " << c.name << " " << Describe(st) << " (log: " << out
               << "/logs/" << c.name << ".log)\n";
           crashes.push_back({{"kind", "crash"}, {"process", c.name}, {"t_wall_s", c.ended}, {"status", Describe(st)}});
         }
@@ -323,7 +347,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     }
     for (auto& c : children)
       if (c.running && c.name.rfind(prefix, 0) == 0) {
-        log << "auvmap run: " << c.name << " did not stop within " << grace_s << " s: killing it\n";
+        log << o.title << ": " << c.name << " did not stop within " << grace_s << " s: killing it\n";
         kill(c.pid, SIGKILL);
         waitpid(c.pid, &c.status, 0);
         c.running = false;
@@ -350,7 +374,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
       log << "\r" << line << (final_line ? "\n" : "") << std::flush;
     } else if (final_line || wall() >= next_line) {
       next_line = wall() + 10.0;
-      log << "auvmap run: " << line << "\n";
+      log << o.title << ": " << line << "\n";
     }
   };
 
@@ -409,7 +433,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     for (const auto& [k, v] : metrics->items())
       if (k != "scenario" && k != "dds_domain") summary[k] = v;
   } else {
-    log << "auvmap run: the field server left no metrics.json; the summary has the launcher's part only\n";
+    log << o.title << ": the field server left no metrics.json; the summary has the launcher's part only\n";
   }
   const double sim_t = summary.contains("sim_time_s") ? summary["sim_time_s"].get<double>() : 0.0;
   summary["sim_wall_time_s"] = sim_wall;
@@ -446,9 +470,9 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   if (!plot_script.empty() && metrics) {
     const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
     const std::string cmd = python + " '" + plot_script + "' '" + out + "' > '" + out + "/logs/plot.log' 2>&1";
-    if (std::system(cmd.c_str()) != 0) log << "auvmap run: plotting failed (see " << out << "/logs/plot.log)\n";
+    if (std::system(cmd.c_str()) != 0) log << o.title << ": plotting failed (see " << out << "/logs/plot.log)\n";
   }
-  log << "auvmap run: " << (interrupted ? "stopped" : "done") << " in " << Clock(wall()) << " wall, "
+  log << o.title << ": " << (interrupted ? "stopped" : "done") << " in " << Clock(wall()) << " wall, "
       << Num(summary["realtime_factor"], 1) << "x real time; information "
       << (summary.contains("information") ? Num(summary["information"]["final_share"].is_number()
                                                      ? json(100.0 * summary["information"]["final_share"].get<double>())

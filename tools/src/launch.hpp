@@ -6,6 +6,7 @@
 /// progress, supervises the children, stops them cleanly on Ctrl-C, and
 /// folds the field server's metrics into summary.json.
 
+#include <functional>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -31,6 +32,13 @@ struct RunOptions {
   bool overwrite = false;    ///< replace an earlier run's results in `out`
   bool progress = true;
   double time_budget_ms = 0.0;  ///< 0: the agents' default
+  /// Where a process runs: given its name (auvmap-sim, auvmap-fieldserver,
+  /// auvmap-agent-<id>) and its command line here, the command line to
+  /// start (a network namespace's `ip netns exec`, an ssh command). Empty:
+  /// every process on this host as it is.
+  std::function<std::vector<std::string>(const std::string& name, const std::vector<std::string>& argv)> place;
+  bool dry_run = false;  ///< print the command lines, start nothing
+  std::string title = "auvmap run";
 };
 
 /// Runs one mission; returns the process status (0 when every child ended

@@ -9,6 +9,7 @@
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/scenario.hpp"
 #include "field_demo.hpp"
+#include "fleet.hpp"
 #include "launch.hpp"
 #include "sim_vehicle.hpp"
 
@@ -92,6 +93,15 @@ int main(int argc, char** argv) {
   cmp_cmd->add_option("--seeds", seeds, "like 1-5 or 1,3,7")->capture_default_str();
   add_run_options(cmp_cmd);
 
+  auvmap::tools::FleetOptions fleet;
+  auto* fleet_cmd = app.add_subcommand("fleet", "one mission with its processes on the hosts a fleet file names");
+  fleet_cmd->add_option("fleet", fleet.fleet, "fleet YAML file")->required();
+  fleet_cmd->add_option("--planner", run.planner, "nmpc | lawnmower (default: the scenario's)");
+  fleet_cmd->add_option("--seed", run.seed, "overrides the scenario's seed");
+  fleet_cmd->add_option("--deploy-dir", fleet.deploy_dir, "directory of the DDS profiles (dds-multicast.xml, dds-unicast.xml)");
+  fleet_cmd->add_flag("--dry-run", run.dry_run, "print the command lines, start nothing");
+  add_run_options(fleet_cmd);
+
   std::vector<std::string> table_dirs;
   auto* table_cmd = app.add_subcommand("table", "the side-by-side table of results directories");
   table_cmd->add_option("dirs", table_dirs, "results directories (each with summary.json)")->required();
@@ -105,6 +115,10 @@ int main(int argc, char** argv) {
   try {
     if (*sim_vehicle) return auvmap::tools::RunSimVehicle(sim, std::cerr);
     if (*run_cmd) return auvmap::tools::RunMission(run, std::cerr);
+    if (*fleet_cmd) {
+      fleet.run = run;
+      return auvmap::tools::RunFleet(fleet, std::cerr);
+    }
     if (*table_cmd) {
       std::vector<nlohmann::json> rows;
       for (const auto& d : table_dirs) {

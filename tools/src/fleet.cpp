@@ -1,0 +1,321 @@
+#include "fleet.hpp"
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "auvmap/common/demand.hpp"
+#include "auvmap/common/scenario.hpp"
+
+namespace auvmap::tools {
+namespace fs = std::filesystem;
+
+namespace {
+
+[[noreturn]] void Fail(const std::string& field, const std::string& value, const std::string& rule) {
+  throw InputError(field + " = " + value + ": " + rule);
+}
+
+std::string Text(const YAML::Node& n) {
+  std::ostringstream o;
+  o << n;
+  return o.str();
+}
+
+void OnlyKeys(const YAML::Node& map, const std::string& where, const std::set<std::string>& keys) {
+  for (const auto& kv : map) {
+    const std::string k = kv.first.as<std::string>();
+    if (!keys.count(k)) {
+      std::string known;
+      for (const auto& x : keys) known += (known.empty() ? "" : ", ") + x;
+      Fail(where + k, "(a key)", "unknown; known keys: " + known);
+    }
+  }
+}
+
+std::string String(const YAML::Node& map, const std::string& key, const std::string& where, const std::string& def,
+                   bool required = false) {
+  const YAML::Node n = map[key];
+  if (!n) {
+    if (required) Fail(where + key, "(missing)", "is required");
+    return def;
+  }
+  if (!n.IsScalar()) Fail(where + key, Text(n), "must be a string");
+  return n.as<std::string>();
+}
+
+bool IsIpv4(const std::string& a) {
+  std::istringstream in(a);
+  std::string part;
+  int n = 0;
+  while (std::getline(in, part, '.')) {
+    if (part.empty() || part.size() > 3 || part.find_first_not_of("0123456789") != std::string::npos) return false;
+    if (std::stoi(part) > 255) return false;
+    ++n;
+  }
+  return n == 4 && a.back() != '.';
+}
+
+// Network namespaces joined by veth pairs to a bridge that lives in a
+// namespace of its own; everything is removed by the destructor.
+class NetnsLab {
+ public:
+  NetnsLab(const std::vector<const FleetHost*>& hosts, bool block_multicast, std::ostream& log) : log_(log) {
+    token_ = "am" + std::to_string(getpid() % 100000);
+    sw_ = token_ + "-sw";
+    Ip({"netns", "add", sw_});
+    made_.push_back(sw_);
+    InNs(sw_, {"link", "set", "lo", "up"});
+    InNs(sw_, {"link", "add", "br0", "type", "bridge"});
+    InNs(sw_, {"link", "set", "br0", "up"});
+    int i = 0;
+    for (const FleetHost* h : hosts) {
+      const std::string ns = Name(*h);
+      const std::string a = token_ + "a" + std::to_string(i), b = token_ + "b" + std::to_string(i);
+      ++i;
+      Ip({"netns", "add", ns});
+      made_.push_back(ns);
+      Ip({"link", "add", a, "type", "veth", "peer", "name", b});
+      Ip({"link", "set", a, "netns", ns});
+      Ip({"link", "set", b, "netns", sw_});
+      InNs(sw_, {"link", "set", b, "master", "br0"});
+      InNs(sw_, {"link", "set", b, "up"});
+      InNs(ns, {"link", "set", "lo", "up"});
+      InNs(ns, {"link", "set", a, "name", "eth0"});
+      InNs(ns, {"addr", "add", h->address + "/24", "dev", "eth0"});
+      InNs(ns, {"link", "set", "eth0", "up"});
+      InNs(ns, {"route", "add", "224.0.0.0/4", "dev", "eth0"});
+      if (block_multicast) {
+        Run({"ip", "netns", "exec", ns, "nft", "add", "table", "inet", "auvmap"});
+        Run({"ip", "netns", "exec", ns, "nft", "add", "chain", "inet", "auvmap", "out",
+             "{ type filter hook output priority 0; }"});
+        Run({"ip", "netns", "exec", ns, "nft", "add", "rule", "inet", "auvmap", "out", "ip", "daddr", "224.0.0.0/4",
+             "drop"});
+      }
+    }
+  }
+  ~NetnsLab() {
+    for (auto it = made_.rbegin(); it != made_.rend(); ++it) {
+      const std::string cmd = "ip netns del '" + *it + "' 2>/dev/null";
+      if (std::system(cmd.c_str()) != 0) log_ << "auvmap fleet: could not remove network namespace " << *it << "\n";
+    }
+  }
+  NetnsLab(const NetnsLab&) = delete;
+  NetnsLab& operator=(const NetnsLab&) = delete;
+
+  std::string Name(const FleetHost& h) const { return token_ + "-" + h.name; }
+
+ private:
+  void Run(const std::vector<std::string>& argv) {
+    std::string cmd;
+    for (const auto& a : argv) cmd += "'" + a + "' ";
+    cmd += "2>&1";
+    if (std::system(cmd.c_str()) != 0)
+      throw std::runtime_error("auvmap fleet: setting up the test network failed: " + cmd +
+                               " (network namespaces need root: run as root or with CAP_NET_ADMIN)");
+  }
+  void Ip(std::vector<std::string> args) {
+    args.insert(args.begin(), "ip");
+    Run(args);
+  }
+  void InNs(const std::string& ns, std::vector<std::string> args) {
+    args.insert(args.begin(), {"ip", "-n", ns});
+    Run(args);
+  }
+  std::ostream& log_;
+  std::string token_, sw_;
+  std::vector<std::string> made_;
+};
+
+std::string FindDeploy(const std::string& option) {
+  if (!option.empty()) return option;
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec).parent_path();
+  for (const fs::path& d : {self.parent_path() / "share/auvmap/deploy", self.parent_path().parent_path().parent_path() / "deploy"})
+    if (fs::exists(d / "dds-multicast.xml")) return d.string();
+  throw InputError("cannot find deploy/dds-multicast.xml (pass --deploy-dir)");
+}
+
+std::string UnicastProfile(const std::string& template_path, const std::vector<std::string>& addresses) {
+  std::ifstream in(template_path);
+  if (!in) throw InputError("cannot read " + template_path);
+  std::stringstream buf;
+  buf << in.rdbuf();
+  std::string xml = buf.str();
+  const std::string open = "<initialPeersList>", close = "</initialPeersList>";
+  const auto a = xml.find(open), b = xml.find(close);
+  if (a == std::string::npos || b == std::string::npos) throw InputError(template_path + ": no initialPeersList to fill");
+  std::string peers = open + "\n";
+  for (const auto& addr : addresses)
+    peers += "            <locator><udpv4><address>" + addr + "</address></udpv4></locator>\n";
+  peers += "          ";
+  return xml.substr(0, a) + peers + xml.substr(b);
+}
+
+}  // namespace
+
+Fleet LoadFleet(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError("fleet file '" + path + "': cannot be read");
+  } catch (const YAML::Exception& e) {
+    throw InputError("fleet file '" + path + "': not YAML: " + e.what());
+  }
+  if (!root.IsMap()) Fail("fleet", path, "must be a mapping");
+  OnlyKeys(root, "", {"scenario", "discovery", "netns", "hosts"});
+  Fleet f;
+  f.path = path;
+  const std::string scenario = String(root, "scenario", "", "", true);
+  f.scenario = (fs::path(path).parent_path() / scenario).lexically_normal().string();
+  f.discovery = String(root, "discovery", "", f.discovery);
+  if (f.discovery != "multicast" && f.discovery != "unicast") Fail("discovery", f.discovery, "must be multicast or unicast");
+  if (const YAML::Node n = root["netns"]) {
+    if (!n.IsMap()) Fail("netns", Text(n), "must be a mapping");
+    OnlyKeys(n, "netns.", {"subnet", "block_multicast"});
+    f.subnet = String(n, "subnet", "netns.", f.subnet);
+    if (!IsIpv4(f.subnet + ".1")) Fail("netns.subnet", f.subnet, "must be the first three numbers of an IPv4 address");
+    if (const YAML::Node b = n["block_multicast"]) {
+      const std::string v = b.as<std::string>();
+      if (v != "true" && v != "false") Fail("netns.block_multicast", v, "must be true or false");
+      f.block_multicast = v == "true";
+    }
+  }
+  const YAML::Node hosts = root["hosts"];
+  if (!hosts || !hosts.IsSequence() || hosts.size() == 0 || hosts.size() > 64)
+    Fail("hosts", hosts ? Text(hosts) : "(missing)", "must be a list of 1 to 64 hosts");
+  std::set<std::string> names, addresses;
+  for (std::size_t i = 0; i < hosts.size(); ++i) {
+    const std::string where = "hosts[" + std::to_string(i) + "].";
+    const YAML::Node h = hosts[i];
+    if (!h.IsMap()) Fail("hosts[" + std::to_string(i) + "]", Text(h), "must be a mapping");
+    OnlyKeys(h, where, {"name", "kind", "address", "ssh", "prefix", "runs"});
+    FleetHost host;
+    host.name = String(h, "name", where, "", true);
+    if (host.name.empty() || host.name.size() > 12 ||
+        host.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789-") != std::string::npos)
+      Fail(where + "name", host.name, "must be 1 to 12 characters of a-z, 0-9 and -");
+    if (!names.insert(host.name).second) Fail(where + "name", host.name, "must be unique");
+    host.kind = String(h, "kind", where, "netns");
+    if (host.kind != "netns" && host.kind != "ssh") Fail(where + "kind", host.kind, "must be netns or ssh");
+    host.address = String(h, "address", where, host.kind == "netns" ? f.subnet + "." + std::to_string(10 + i) : "",
+                          host.kind == "ssh");
+    if (!IsIpv4(host.address)) Fail(where + "address", host.address, "must be an IPv4 address");
+    if (!addresses.insert(host.address).second) Fail(where + "address", host.address, "must be unique");
+    if (host.kind == "netns" && host.address.rfind(f.subnet + ".", 0) != 0)
+      Fail(where + "address", host.address, "must lie in the netns subnet " + f.subnet + ".0/24");
+    host.ssh = String(h, "ssh", where, "", host.kind == "ssh");
+    host.prefix = String(h, "prefix", where, host.prefix);
+    const YAML::Node runs = h["runs"];
+    if (!runs || !runs.IsSequence() || runs.size() == 0) Fail(where + "runs", runs ? Text(runs) : "(missing)", "must list what runs there");
+    for (std::size_t r = 0; r < runs.size(); ++r) {
+      const std::string v = runs[r].as<std::string>();
+      const bool agent = v.rfind("agent:", 0) == 0 && v.size() > 6 &&
+                         v.find_first_not_of("0123456789", 6) == std::string::npos && v.size() <= 11;
+      if (v != "sim" && v != "fieldserver" && !agent)
+        Fail(where + "runs[" + std::to_string(r) + "]", v, "must be sim, fieldserver or agent:<vehicle id>");
+      host.runs.push_back(v);
+    }
+    f.hosts.push_back(host);
+  }
+  return f;
+}
+
+int RunFleet(const FleetOptions& o, std::ostream& log) {
+  const Fleet f = LoadFleet(o.fleet);
+  Scenario s = LoadScenario(f.scenario);
+  KeepFirstVehicles(s, o.run.agents);
+  // Every process placed once; every vehicle of the fleet has its agent.
+  std::map<std::string, const FleetHost*> where;  // process name -> host
+  for (const auto& h : f.hosts)
+    for (const auto& r : h.runs) {
+      const std::string name = r == "sim" ? "auvmap-sim" : r == "fieldserver" ? "auvmap-fieldserver" : "auvmap-agent-" + r.substr(6);
+      if (where.count(name)) Fail("hosts[].runs", r, "runs on " + where[name]->name + " already: each process runs once");
+      where[name] = &h;
+    }
+  for (const auto& v : s.vehicles)
+    if (!where.count("auvmap-agent-" + std::to_string(v.id)))
+      Fail("hosts[].runs", "agent:" + std::to_string(v.id), "missing: vehicle " + std::to_string(v.id) + " of the fleet needs an agent");
+  for (const auto& [name, h] : where)
+    if (name.rfind("auvmap-agent-", 0) == 0) {
+      const int id = std::stoi(name.substr(13));
+      bool known = false;
+      for (const auto& v : s.vehicles) known = known || v.id == id;
+      if (!known) Fail("hosts[].runs", "agent:" + std::to_string(id), "not a vehicle of the fleet (scenario " + s.name + ")");
+    }
+  if (!where.count("auvmap-sim") || !where.count("auvmap-fieldserver"))
+    Fail("hosts[].runs", "(none)", "this version needs one sim and one fieldserver placed");
+
+  RunOptions run = o.run;
+  run.scenario = f.scenario;
+  run.transport = "default";
+  run.title = "auvmap fleet";
+  const std::string deploy = FindDeploy(o.deploy_dir);
+  const std::string out = run.out.empty() ? "results/" + s.name + "-fleet" : run.out;
+  run.out = out;
+  std::string profile = deploy + "/dds-multicast.xml";
+  if (f.discovery == "unicast") {
+    std::vector<std::string> addrs;
+    for (const auto& h : f.hosts) addrs.push_back(h.address);
+    const std::string xml = UnicastProfile(deploy + "/dds-unicast.xml", addrs);
+    if (!run.dry_run) {
+      fs::create_directories(out);
+      std::ofstream(out + "/dds-unicast.xml") << xml;
+    }
+    profile = fs::absolute(out + "/dds-unicast.xml").string();
+  }
+  profile = fs::absolute(profile).string();
+  setenv("FASTRTPS_DEFAULT_PROFILES_FILE", profile.c_str(), 1);
+
+  std::vector<const FleetHost*> netns;
+  for (const auto& h : f.hosts)
+    if (h.kind == "netns") netns.push_back(&h);
+  std::unique_ptr<NetnsLab> lab;
+  if (!netns.empty() && !run.dry_run) lab = std::make_unique<NetnsLab>(netns, f.block_multicast, log);
+  const std::string token = "am" + std::to_string(getpid() % 100000);
+  std::map<std::string, std::string> ns_of;
+  for (const FleetHost* h : netns) ns_of[h->name] = token + "-" + h->name;
+  const std::string local_prefix = fs::absolute(out).string();
+
+  run.place = [&](const std::string& name, const std::vector<std::string>& argv) {
+    const FleetHost& h = *where.at(name);
+    if (h.kind == "netns") {
+      std::vector<std::string> a = {"/usr/sbin/ip", "netns", "exec", ns_of.at(h.name)};
+      if (!fs::exists(a[0])) a[0] = "/sbin/ip";
+      a.insert(a.end(), argv.begin(), argv.end());
+      return a;
+    }
+    // ssh: the installed binaries, scenarios and vehicle files under the
+    // host's prefix; results and journals under /var/lib/auvmap.
+    std::vector<std::string> remote = argv;
+    remote[0] = h.prefix + "/bin/" + fs::path(argv[0]).filename().string();
+    for (std::size_t i = 1; i + 1 < remote.size(); ++i) {
+      const std::string& k = remote[i];
+      std::string& v = remote[i + 1];
+      if (k == "--scenario") v = h.prefix + "/share/auvmap/scenarios/" + fs::path(v).filename().string();
+      if (k == "--vehicles-dir") v = h.prefix + "/share/auvmap/vehicles";
+      if (k == "--journal" || k == "--events" || k == "--out")
+        v = "/var/lib/auvmap/" + (v.rfind(local_prefix, 0) == 0 ? v.substr(local_prefix.size() + 1) : fs::path(v).filename().string());
+    }
+    std::string cmd = "FASTRTPS_DEFAULT_PROFILES_FILE=" + h.prefix + "/share/auvmap/deploy/dds-" + f.discovery + ".xml";
+    for (const auto& a : remote) cmd += " '" + a + "'";
+    return std::vector<std::string>{"ssh", "-tt", "-o", "BatchMode=yes", h.ssh, cmd};
+  };
+  if (run.dry_run) {
+    log << "auvmap fleet: " << f.hosts.size() << " hosts, discovery " << f.discovery << ", DDS profile " << profile << "\n";
+    for (const auto& h : f.hosts)
+      if (h.kind == "ssh" && f.discovery == "unicast")
+        log << "auvmap fleet: copy " << profile << " to " << h.ssh << ":" << h.prefix << "/share/auvmap/deploy/dds-unicast.xml\n";
+  }
+  return RunMission(run, log);
+}
+
+}  // namespace auvmap::tools

@@ -1,0 +1,68 @@
+#pragma once
+/// \file
+/// `auvmap fleet FLEET.yaml`: the processes of one mission placed on named
+/// hosts. Two kinds of host:
+///
+/// - netns: a test host on this machine, a network namespace the command
+///   creates, with its own address on a bridge (in a namespace of its own,
+///   so the machine's own network is untouched); removed at the end, also
+///   after Ctrl-C or a failure.
+/// - ssh: a real computer (a vehicle's, the shore station's), reached with
+///   ssh, with auvmap installed under its prefix; the command prints and
+///   runs the command lines there (`--dry-run` only prints).
+///
+/// The fleet file:
+///
+///     scenario: ../scenarios/vortex.yaml   # relative to the fleet file
+///     discovery: multicast                 # or unicast (initial peers)
+///     netns: {subnet: 10.231.0, block_multicast: false}
+///     hosts:
+///       - {name: sim, kind: netns, runs: [sim]}
+///       - {name: auv1, kind: netns, address: 10.231.0.11, runs: ["agent:1"]}
+///       - {name: shore, kind: ssh, ssh: ops@10.0.0.5, address: 10.0.0.5,
+///          prefix: /opt/auvmap, runs: [fieldserver]}
+///
+/// Every vehicle of the fleet (the scenario's first --agents N) has exactly
+/// one agent; at most one simulator (none: the vehicles' own navigation and
+/// sensors publish) and one field server. The DDS profile is deploy/'s
+/// dds-multicast.xml, or for unicast a copy of dds-unicast.xml with every
+/// host's address as an initial peer, written to the results directory.
+
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "launch.hpp"
+
+namespace auvmap::tools {
+
+struct FleetHost {
+  std::string name;
+  std::string kind;     ///< netns | ssh
+  std::string address;  ///< IPv4
+  std::string ssh;      ///< ssh destination (ssh hosts)
+  std::string prefix = "/opt/auvmap";  ///< ssh hosts: where auvmap is installed
+  std::vector<std::string> runs;       ///< sim, fieldserver, agent:<id>
+};
+
+struct Fleet {
+  std::string path;      ///< of the fleet file
+  std::string scenario;  ///< resolved against the fleet file's folder
+  std::string discovery = "multicast";
+  std::string subnet = "10.231.0";  ///< netns hosts without an address get subnet.(10 + index)
+  bool block_multicast = false;     ///< netns: drop multicast (to prove unicast discovery)
+  std::vector<FleetHost> hosts;
+};
+
+/// \throws InputError naming the field, the value and the rule.
+Fleet LoadFleet(const std::string& path);
+
+struct FleetOptions {
+  std::string fleet;
+  std::string deploy_dir;  ///< the DDS profiles (default: beside the launcher or the source tree)
+  RunOptions run;          ///< scenario, transport, placement and dry_run are set from the fleet
+};
+
+int RunFleet(const FleetOptions& o, std::ostream& log);
+
+}  // namespace auvmap::tools
