@@ -38,20 +38,10 @@ struct Options {
 
 using SteadyClock = std::chrono::steady_clock;
 
-// Logs the first rejects of a kind in full, then every hundredth.
-void LogReject(const std::string& what) {
-  static std::uint64_t n = 0;
-  ++n;
-  if (n <= 20 || n % 100 == 0) spdlog::warn("rejected: {}", what);
-}
-
 int Run(const Options& o) {
   using namespace auvmap;
   using namespace auvmap::agent;
-  Scenario s = LoadScenario(o.scenario);
-  KeepFirstVehicles(s, o.vehicles);
-  if (o.duration_s > 0.0) s.duration_s = o.duration_s;
-  s.ValidateOrThrow();
+  const Scenario s = auvmap::process::LoadMissionScenario(o.scenario, o.vehicles, o.duration_s);
   if (o.id < 1 || o.id >= kFieldServerId)
     throw InputError("--id = " + std::to_string(o.id) + ": must be in [1, 65534]");
   const auto me = std::find_if(s.vehicles.begin(), s.vehicles.end(), [&](const VehicleConfig& v) { return v.id == o.id; });
@@ -129,7 +119,7 @@ int Run(const Options& o) {
 
   auto reject = [&](const std::string& why) {
     ++rejected;
-    LogReject(why);
+    auvmap::process::LogReject(why);
   };
   // A converted message's value, or nullopt with the reject counted.
   auto parsed_or_reject = [&](auto parsed) {

@@ -43,12 +43,6 @@ struct Options {
 using SteadyClock = std::chrono::steady_clock;
 using nlohmann::json;
 
-void LogReject(const std::string& what) {
-  static std::uint64_t n = 0;
-  ++n;
-  if (n <= 20 || n % 100 == 0) spdlog::warn("rejected: {}", what);
-}
-
 std::string Hex(std::uint64_t v) {
   char b[17];
   std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
@@ -94,10 +88,7 @@ json FinalOf(const std::vector<auvmap::fieldserver::MapMetrics>& rows,
 int Run(const Options& o) {
   using namespace auvmap;
   using namespace auvmap::fieldserver;
-  Scenario s = LoadScenario(o.scenario);
-  KeepFirstVehicles(s, o.vehicles);
-  if (o.duration_s > 0.0) s.duration_s = o.duration_s;
-  s.ValidateOrThrow();
+  const Scenario s = auvmap::process::LoadMissionScenario(o.scenario, o.vehicles, o.duration_s);
   auvmap::process::CheckDomain(o.domain);
   const auto transport = auvmap::dds::ParseTransport(o.transport);
   if (o.lag_steps < 0 || o.lag_steps > 1000)
@@ -164,7 +155,7 @@ int Run(const Options& o) {
   std::uint64_t rejected = 0;
   auto reject = [&](const std::string& why) {
     ++rejected;
-    LogReject(why);
+    auvmap::process::LogReject(why);
   };
   auto parsed_or_reject = [&](auto parsed) {
     if (!parsed.value) reject(parsed.error);

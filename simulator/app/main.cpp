@@ -74,11 +74,8 @@ int Run(const Options& o) {
   using namespace auvmap;
   using namespace auvmap::simulator;
   // Everything that can be wrong with the input is found before DDS starts.
-  Scenario s = LoadScenario(o.scenario);
-  KeepFirstVehicles(s, o.vehicles);
+  Scenario s = auvmap::process::LoadMissionScenario(o.scenario, o.vehicles, o.duration_s);
   if (o.seed >= 0) s.seed = static_cast<std::uint64_t>(o.seed);
-  if (o.duration_s > 0.0) s.duration_s = o.duration_s;
-  s.ValidateOrThrow();
   const std::string vdir = auvmap::process::VehiclesDir(s, o.vehicles_dir);
   std::vector<VehicleParams> models;
   for (const auto& v : s.vehicles) models.push_back(FindVehicle(v.model, vdir));

@@ -39,6 +39,25 @@ inline std::string VehiclesDir(const Scenario& s, const std::string& option) {
   return option.empty() ? s.source_dir + "/../vehicles" : option;
 }
 
+/// The scenario as every process of one mission must see it: the file,
+/// the first `vehicles` of its fleet (0: all), the duration overridden when
+/// duration_s > 0. \throws InputError.
+inline Scenario LoadMissionScenario(const std::string& path, int vehicles, double duration_s) {
+  Scenario s = LoadScenario(path);
+  KeepFirstVehicles(s, vehicles);
+  if (duration_s > 0.0) s.duration_s = duration_s;
+  s.ValidateOrThrow();
+  return s;
+}
+
+/// Logs a rejected input: the first 20 in full, then every hundredth (a
+/// flood of bad messages must not drown the log). The caller counts them.
+inline void LogReject(const std::string& what) {
+  static std::uint64_t n = 0;
+  ++n;
+  if (n <= 20 || n % 100 == 0) spdlog::warn("rejected: {}", what);
+}
+
 template <typename Body>
 int Run(const std::string& name, const std::string& log_level, Body&& body) {
   spdlog::set_default_logger(spdlog::stderr_color_mt(name));
