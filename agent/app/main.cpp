@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
@@ -303,7 +304,13 @@ int Run(const Options& o) {
     if (finished_at >= 0 && now - finished_at >= o.linger_s) break;
   }
   if (auvmap::process::StopRequested()) spdlog::info("stopping on signal {}", auvmap::process::StopSignal().load());
-  publish_status(wall());
+  // The last word: status and digest (best effort, so a few times), then
+  // the reliable writers' acknowledgements.
+  for (int i = 0; i < 5; ++i) {
+    publish_status(wall());
+    gossip.DigestNow(core.history().step(), core.map().Checksum(), core.log());
+    std::this_thread::sleep_for(std::chrono::milliseconds(40));
+  }
   gossip.Flush(2.0);
   const auto& c = core.counters();
   spdlog::info(

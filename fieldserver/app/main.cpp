@@ -212,15 +212,28 @@ int Run(const Options& o) {
   std::vector<::auvmap::TruthSnapshot> truth_in;
   std::vector<PlanRow> plan_rows;
   double next_progress = 0.0;
+  // Each agent's latest digest progress and when it came: the fleet's
+  // agreement counts the agents heard from within the last 10 s.
+  struct Heard {
+    std::vector<OriginSeq> progress;
+    double wall = 0.0;
+  };
+  std::map<std::uint16_t, Heard> progress_of;
   auto write_progress = [&] {
     const double share = series.empty() ? 0.0 : series.back().information_share;
+    std::vector<std::vector<OriginSeq>> participants;
+    for (const auto& [id, h] : progress_of)
+      if (wall() - h.wall <= 10.0) participants.push_back(h.progress);
+    const double t_now = clock_step >= 0 ? static_cast<double>(clock_step) * s.time_step_s : 0.0;
     json p = {{"step", core.history().step()},
               {"t_s", core.history().t()},
               {"clock_step", clock_step},
               {"duration_s", s.duration_s},
               {"information_share", share},
               {"measurements", core.log().size()},
-              {"agents", agents.size()}};
+              {"agents", agents.size()},
+              {"agents_heard", participants.size()},
+              {"agreed_through_s", AgreedThrough(core.log(), participants, t_now)}};
     WriteAtomically(o.out + "/progress.json", p.dump() + "\n");
   };
   while (!auvmap::process::StopRequested()) {
@@ -237,6 +250,7 @@ int Run(const Options& o) {
       for (const auto& m : batch) accept(m);
     if (!fresh.empty()) store.Append(fresh);  // one transaction
     for (const auto& d : gossip.Answer(core.log(), now, in.rejects)) {
+      progress_of[d.agent] = {d.progress, now};
       AgentRow& a = agents[d.agent];
       a.agent = d.agent;
       a.has_checksum = true;

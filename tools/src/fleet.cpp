@@ -2,9 +2,12 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <chrono>
 #include <map>
 #include <set>
 #include <sstream>
@@ -67,7 +70,8 @@ bool IsIpv4(const std::string& a) {
 // namespace of its own; everything is removed by the destructor.
 class NetnsLab {
  public:
-  NetnsLab(const std::vector<const FleetHost*>& hosts, bool block_multicast, std::ostream& log) : log_(log) {
+  NetnsLab(const std::vector<const FleetHost*>& hosts, bool block_multicast, bool with_faults, std::ostream& log)
+      : log_(log), with_faults_(with_faults) {
     token_ = "am" + std::to_string(getpid() % 100000);
     sw_ = token_ + "-sw";
     Ip({"netns", "add", sw_});
@@ -92,12 +96,31 @@ class NetnsLab {
       InNs(ns, {"addr", "add", h->address + "/24", "dev", "eth0"});
       InNs(ns, {"link", "set", "eth0", "up"});
       InNs(ns, {"route", "add", "224.0.0.0/4", "dev", "eth0"});
-      if (block_multicast) {
+      if (block_multicast || with_faults) {
         Run({"ip", "netns", "exec", ns, "nft", "add", "table", "inet", "auvmap"});
         Run({"ip", "netns", "exec", ns, "nft", "add", "chain", "inet", "auvmap", "out",
              "{ type filter hook output priority 0; }"});
-        Run({"ip", "netns", "exec", ns, "nft", "add", "rule", "inet", "auvmap", "out", "ip", "daddr", "224.0.0.0/4",
-             "drop"});
+      }
+    }
+    block_multicast_ = block_multicast;
+    for (const FleetHost* h : hosts) SetRules(*h, {});
+  }
+
+  /// Replaces the host's outgoing drop rules: (destination address, share
+  /// dropped) pairs, plus the multicast block when the lab has it.
+  void SetRules(const FleetHost& h, const std::vector<std::pair<std::string, double>>& drops) {
+    if (!block_multicast_ && !with_faults_) return;
+    const std::string ns = Name(h);
+    Run({"ip", "netns", "exec", ns, "nft", "flush", "chain", "inet", "auvmap", "out"});
+    if (block_multicast_)
+      Run({"ip", "netns", "exec", ns, "nft", "add", "rule", "inet", "auvmap", "out", "ip", "daddr", "224.0.0.0/4", "drop"});
+    for (const auto& [addr, share] : drops) {
+      if (share >= 1.0) {
+        Run({"ip", "netns", "exec", ns, "nft", "add", "rule", "inet", "auvmap", "out", "ip", "daddr", addr, "drop"});
+      } else {
+        const int per_mille = static_cast<int>(std::lround(share * 1000.0));
+        Run({"ip", "netns", "exec", ns, "nft", "add", "rule", "inet", "auvmap", "out", "ip", "daddr", addr, "numgen",
+             "random", "mod", "1000", "<", std::to_string(per_mille), "drop"});
       }
     }
   }
@@ -130,6 +153,7 @@ class NetnsLab {
     Run(args);
   }
   std::ostream& log_;
+  bool with_faults_ = false, block_multicast_ = false;
   std::string token_, sw_;
   std::vector<std::string> made_;
 };
@@ -171,7 +195,7 @@ Fleet LoadFleet(const std::string& path) {
     throw InputError("fleet file '" + path + "': not YAML: " + e.what());
   }
   if (!root.IsMap()) Fail("fleet", path, "must be a mapping");
-  OnlyKeys(root, "", {"scenario", "discovery", "netns", "hosts"});
+  OnlyKeys(root, "", {"scenario", "discovery", "netns", "hosts", "faults"});
   Fleet f;
   f.path = path;
   const std::string scenario = String(root, "scenario", "", "", true);
@@ -226,6 +250,50 @@ Fleet LoadFleet(const std::string& path) {
     }
     f.hosts.push_back(host);
   }
+  if (const YAML::Node faults = root["faults"]) {
+    if (!faults.IsSequence() || faults.size() > 256) Fail("faults", Text(faults), "must be a list of at most 256 faults");
+    for (std::size_t i = 0; i < faults.size(); ++i) {
+      const std::string where = "faults[" + std::to_string(i) + "].";
+      const YAML::Node n = faults[i];
+      if (!n.IsMap()) Fail("faults[" + std::to_string(i) + "]", Text(n), "must be a mapping");
+      OnlyKeys(n, where, {"kind", "between", "share", "from_s", "until_s"});
+      FleetFault x;
+      x.kind = String(n, "kind", where, "", true);
+      if (x.kind != "loss" && x.kind != "cut") Fail(where + "kind", x.kind, "must be loss or cut");
+      const YAML::Node b = n["between"];
+      if (!b || !b.IsSequence() || b.size() != 2) Fail(where + "between", b ? Text(b) : "(missing)", "must name two hosts");
+      x.a = b[0].as<std::string>();
+      x.b = b[1].as<std::string>();
+      auto netns_host = [&](const std::string& name, bool star) {
+        if (star && name == "*") return;
+        const auto it = std::find_if(f.hosts.begin(), f.hosts.end(), [&](const FleetHost& h) { return h.name == name; });
+        if (it == f.hosts.end()) Fail(where + "between", name, "must be a host of the fleet");
+        if (it->kind != "netns") Fail(where + "between", name, "must be a netns host (faults are injected there)");
+        if (std::find(it->runs.begin(), it->runs.end(), "sim") != it->runs.end())
+          Fail(where + "between", name, "runs the simulator, whose links stay lossless");
+      };
+      netns_host(x.a, false);
+      netns_host(x.b, true);
+      if (x.a == x.b) Fail(where + "between", x.a, "must name two different hosts");
+      auto number = [&](const char* key, double def) {
+        const YAML::Node v = n[key];
+        if (!v) return def;
+        try {
+          return v.as<double>();
+        } catch (const YAML::Exception&) {
+          Fail(where + key, Text(v), "must be a number");
+        }
+      };
+      x.share = number("share", x.kind == "cut" ? 1.0 : -1.0);
+      if (x.kind == "cut" && x.share != 1.0) Fail(where + "share", std::to_string(x.share), "a cut drops everything (1)");
+      if (!(x.share > 0.0 && x.share <= 1.0)) Fail(where + "share", n["share"] ? Text(n["share"]) : "(missing)", "must be in (0, 1]");
+      x.from_s = number("from_s", 0.0);
+      x.until_s = number("until_s", 1e300);
+      if (!(x.from_s >= 0.0 && x.until_s > x.from_s))
+        Fail(where + "until_s", Text(n["until_s"]), "must be after from_s (" + std::to_string(x.from_s) + ")");
+      f.faults.push_back(x);
+    }
+  }
   return f;
 }
 
@@ -279,7 +347,7 @@ int RunFleet(const FleetOptions& o, std::ostream& log) {
   for (const auto& h : f.hosts)
     if (h.kind == "netns") netns.push_back(&h);
   std::unique_ptr<NetnsLab> lab;
-  if (!netns.empty() && !run.dry_run) lab = std::make_unique<NetnsLab>(netns, f.block_multicast, log);
+  if (!netns.empty() && !run.dry_run) lab = std::make_unique<NetnsLab>(netns, f.block_multicast, !f.faults.empty(), log);
   const std::string token = "am" + std::to_string(getpid() % 100000);
   std::map<std::string, std::string> ns_of;
   for (const FleetHost* h : netns) ns_of[h->name] = token + "-" + h->name;
@@ -309,6 +377,75 @@ int RunFleet(const FleetOptions& o, std::ostream& log) {
     for (const auto& a : remote) cmd += " '" + a + "'";
     return std::vector<std::string>{"ssh", "-tt", "-o", "BatchMode=yes", h.ssh, cmd};
   };
+  // The fault schedule: the rules follow the simulated time; each heal
+  // (a fault's end) is timed until the fleet agrees again on everything
+  // taken before it.
+  struct FaultState {
+    bool active = false;
+    double heal_wall = -1.0, agreed_wall = -1.0, heal_sim = 0.0;
+  };
+  std::vector<FaultState> state(f.faults.size());
+  const auto t0 = std::chrono::steady_clock::now();
+  auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto host = [&](const std::string& name) -> const FleetHost& {
+    return *std::find_if(f.hosts.begin(), f.hosts.end(), [&](const FleetHost& h) { return h.name == name; });
+  };
+  if (lab && !f.faults.empty()) {
+    run.on_tick = [&](const nlohmann::json& progress) {
+      const double t =
+          progress.is_object() ? std::max(0.0, progress.value("clock_step", 0.0)) * s.time_step_s : 0.0;
+      bool changed = false;
+      for (std::size_t i = 0; i < f.faults.size(); ++i) {
+        const bool now = t >= f.faults[i].from_s && t < f.faults[i].until_s;
+        if (now != state[i].active) {
+          changed = true;
+          state[i].active = now;
+          if (!now) {
+            state[i].heal_wall = wall();
+            state[i].heal_sim = t;
+          }
+          log << "auvmap fleet: t = " << t << " s: " << f.faults[i].kind << " between " << f.faults[i].a << " and "
+              << f.faults[i].b << (now ? " begins" : " ends") << "\n";
+        }
+        // Agreement counts once the field server hears every agent again.
+        if (state[i].heal_wall >= 0.0 && state[i].agreed_wall < 0.0 && progress.is_object() &&
+            progress.value("agents_heard", 0) >= static_cast<int>(s.vehicles.size()) &&
+            progress.value("agreed_through_s", 0.0) >= state[i].heal_sim)
+          state[i].agreed_wall = wall();
+      }
+      if (!changed) return;
+      std::map<std::string, std::vector<std::pair<std::string, double>>> drops;
+      for (std::size_t i = 0; i < f.faults.size(); ++i) {
+        if (!state[i].active) continue;
+        const FleetFault& x = f.faults[i];
+        std::vector<std::string> others = {x.b};
+        if (x.b == "*") {
+          others.clear();
+          for (const auto& h : f.hosts)
+            if (h.name != x.a && h.kind == "netns" && std::find(h.runs.begin(), h.runs.end(), "sim") == h.runs.end())
+              others.push_back(h.name);
+        }
+        for (const auto& o2 : others) {
+          drops[x.a].push_back({host(o2).address, x.share});
+          drops[o2].push_back({host(x.a).address, x.share});
+        }
+      }
+      for (const FleetHost* h : netns) lab->SetRules(*h, drops[h->name]);
+    };
+    run.annotate = [&](nlohmann::json& summary) {
+      nlohmann::json list = nlohmann::json::array();
+      for (std::size_t i = 0; i < f.faults.size(); ++i) {
+        const FleetFault& x = f.faults[i];
+        nlohmann::json j = {{"kind", x.kind}, {"between", {x.a, x.b}}, {"share", x.share}, {"from_s", x.from_s}};
+        if (x.until_s < 1e299) j["until_s"] = x.until_s;
+        if (state[i].heal_wall >= 0.0)
+          j["heal_to_agreement_wall_s"] =
+              state[i].agreed_wall >= 0.0 ? nlohmann::json(state[i].agreed_wall - state[i].heal_wall) : nlohmann::json(nullptr);
+        list.push_back(j);
+      }
+      summary["faults"] = list;
+    };
+  }
   if (run.dry_run) {
     log << "auvmap fleet: " << f.hosts.size() << " hosts, discovery " << f.discovery << ", DDS profile " << profile << "\n";
     for (const auto& h : f.hosts)

@@ -21,6 +21,9 @@
 ///       - {name: auv1, kind: netns, address: 10.231.0.11, runs: ["agent:1"]}
 ///       - {name: shore, kind: ssh, ssh: ops@10.0.0.5, address: 10.0.0.5,
 ///          prefix: /opt/auvmap, runs: [fieldserver]}
+///     faults:                               # netns hosts only
+///       - {kind: loss, between: [auv1, auv2], share: 0.3}
+///       - {kind: cut, between: [auv1, "*"], from_s: 20, until_s: 80}
 ///
 /// Every vehicle of the fleet (the scenario's first --agents N) has exactly
 /// one agent; at most one simulator (none: the vehicles' own navigation and
@@ -45,6 +48,19 @@ struct FleetHost {
   std::vector<std::string> runs;       ///< sim, fieldserver, agent:<id>
 };
 
+/// A fault on the links between two netns hosts, both directions, over a
+/// window of simulated time: `loss` drops a share of the packets at random
+/// (nftables numgen), `cut` drops them all (a partition). `b` = "*" is every
+/// host but `a` and the simulator's (a vehicle cut off from the fleet). The
+/// simulator's links stay lossless: it stands in for each vehicle's own
+/// navigation and sensors.
+struct FleetFault {
+  std::string kind;  ///< loss | cut
+  std::string a, b;
+  double share = 1.0;
+  double from_s = 0.0, until_s = 1e300;
+};
+
 struct Fleet {
   std::string path;      ///< of the fleet file
   std::string scenario;  ///< resolved against the fleet file's folder
@@ -52,6 +68,7 @@ struct Fleet {
   std::string subnet = "10.231.0";  ///< netns hosts without an address get subnet.(10 + index)
   bool block_multicast = false;     ///< netns: drop multicast (to prove unicast discovery)
   std::vector<FleetHost> hosts;
+  std::vector<FleetFault> faults;
 };
 
 /// \throws InputError naming the field, the value and the rule.

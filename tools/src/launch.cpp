@@ -380,6 +380,11 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
 
   // The mission: until the simulator ends (or Ctrl-C).
   bool interrupted = false;
+  auto tick = [&] {
+    if (!o.on_tick) return;
+    const auto p = ReadJson(out + "/progress.json");
+    o.on_tick(p ? *p : json(nullptr));
+  };
   while (sim->running) {
     if (g_stop.load() != 0) {
       interrupted = true;
@@ -387,6 +392,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     }
     reap();
     show(false);
+    tick();
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
   const double sim_wall = (sim->running ? wall() : sim->ended) - sim->started;
@@ -406,6 +412,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     while (agents_running() && wall() < until && g_stop.load() == 0) {
       reap();
       show(false);
+      tick();
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
     interrupted = g_stop.load() != 0;
@@ -457,6 +464,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   for (const auto& c : children)
     procs.push_back({{"name", c.name}, {"status", Describe(c.status)}, {"ok", EndedWell(c.status)}});
   summary["processes"] = procs;
+  if (o.annotate) o.annotate(summary);
   {
     std::ofstream f(out + "/summary.json");
     f << summary.dump(1) << "\n";

@@ -38,6 +38,11 @@ struct RunOptions {
   /// every process on this host as it is.
   std::function<std::vector<std::string>(const std::string& name, const std::vector<std::string>& argv)> place;
   bool dry_run = false;  ///< print the command lines, start nothing
+  /// Called about five times a second while the mission runs, with the
+  /// field server's progress.json (or null before it has one).
+  std::function<void(const nlohmann::json& progress)> on_tick;
+  /// Adds to the summary before it is written.
+  std::function<void(nlohmann::json& summary)> annotate;
   std::string title = "auvmap run";
 };
 

@@ -55,7 +55,7 @@ std::vector<PeerDigest> GossipPort::Answer(const MeasurementLog& log, double now
       rejects.push_back(progress.error);
       continue;
     }
-    out.push_back(PeerDigest{d.agent_id(), d.step(), d.map_checksum()});
+    out.push_back(PeerDigest{d.agent_id(), d.step(), d.map_checksum(), *progress.value});
     if (auto ask = gossip_.OnDigest(log, d.agent_id(), *progress.value, now)) request_w_.Write(MakeRequest(self_, *ask));
   }
   return out;
@@ -65,6 +65,10 @@ void GossipPort::Publish(const PointMeasurement& own) { meas_w_.Write(ToIdl(own)
 
 void GossipPort::DigestIfDue(double now, std::uint64_t step, std::uint64_t checksum, const MeasurementLog& log) {
   if (gossip_.DigestDue(now)) digest_w_.Write(MakeDigest(self_, step, checksum, log.Progress()));
+}
+
+void GossipPort::DigestNow(std::uint64_t step, std::uint64_t checksum, const MeasurementLog& log) {
+  digest_w_.Write(MakeDigest(self_, step, checksum, log.Progress()));
 }
 
 void GossipPort::Flush(double seconds) {

@@ -83,6 +83,11 @@ fdds::DataWriterQos Participant::WriterQos(const TopicQos& t) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   Apply(q, t);
   q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 100000000);
+  // A lost packet is resent after the reader's NACK, which answers the
+  // writer's heartbeat: Fast DDS's default heartbeat of 3 s makes every
+  // loss cost seconds on a lossy link. 250 ms keeps repair in step with the
+  // mission at little cost (one small message per matched reader).
+  q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 250000000);
   return q;
 }
 

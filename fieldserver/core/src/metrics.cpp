@@ -1,6 +1,8 @@
 #include "auvmap/fieldserver/metrics.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/format.hpp"
@@ -67,6 +69,34 @@ std::optional<double> TimeToShare(const std::vector<MapMetrics>& series, double 
     return a.t_s + f * (b.t_s - a.t_s);
   }
   return std::nullopt;
+}
+
+double AgreedThrough(const MeasurementLog& log, const std::vector<std::vector<OriginSeq>>& participants, double now_t) {
+  // Every origin anyone has heard of, and how far the best-informed holds it.
+  std::map<std::uint16_t, std::uint64_t> best;
+  for (const OriginSeq& own : log.Progress()) best[own.origin] = std::max(best[own.origin], own.seq);
+  for (const auto& p : participants)
+    for (const OriginSeq& q : p) best[q.origin] = std::max(best[q.origin], q.seq);
+  double t = now_t;
+  for (const auto& [origin, most] : best) {
+    std::uint64_t all = log.Contiguous(origin);
+    for (const auto& p : participants) {
+      std::uint64_t held = 0;
+      for (const OriginSeq& q : p)
+        if (q.origin == origin) held = q.seq;
+      all = std::min(all, held);
+    }
+    if (all >= most) continue;  // everyone holds all that anyone holds
+    // The first one someone lacks bounds the agreement; when this log
+    // lacks it too, its time is unknown: the last one all hold bounds it.
+    if (const PointMeasurement* first_missing = log.Find(origin, all + 1))
+      t = std::min(t, first_missing->t_s);
+    else if (const PointMeasurement* last_held = log.Find(origin, all))
+      t = std::min(t, last_held->t_s);
+    else
+      t = 0.0;
+  }
+  return t;
 }
 
 }  // namespace auvmap::fieldserver

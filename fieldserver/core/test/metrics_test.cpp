@@ -100,5 +100,29 @@ TEST(Metrics, TimeToShareInterpolatesBetweenRows) {
   EXPECT_FALSE(TimeToShare(rows, 1.01));
 }
 
+TEST(Metrics, AgreedThroughIsTheFirstMeasurementSomeoneLacks) {
+  MeasurementLog log;
+  for (std::uint16_t origin : {std::uint16_t{1}, std::uint16_t{2}})
+    for (std::uint64_t seq = 1; seq <= 10; ++seq) {
+      PointMeasurement m;
+      m.origin = origin;
+      m.seq = seq;
+      m.t_s = static_cast<double>(seq) + 0.1 * static_cast<double>(origin);
+      m.noise_variance = 0.01;
+      log.Add(m);
+    }
+  // Everyone holds everything: agreed through now.
+  EXPECT_DOUBLE_EQ(AgreedThrough(log, {{{1, 10}, {2, 10}}, {{1, 10}, {2, 10}}}, 30.0), 30.0);
+  // One participant lacks origin 2 from seq 4 (taken at 4.2 s).
+  EXPECT_DOUBLE_EQ(AgreedThrough(log, {{{1, 10}, {2, 10}}, {{1, 10}, {2, 3}}}, 30.0), 4.2);
+  // Another has not heard of origin 1 at all: its first measurement bounds it.
+  EXPECT_DOUBLE_EQ(AgreedThrough(log, {{{2, 10}}, {{1, 10}, {2, 3}}}, 30.0), 1.1);
+  // A participant holds more of origin 1 than this log (seq 11 and on,
+  // times unknown here): the last measurement all hold bounds it.
+  EXPECT_DOUBLE_EQ(AgreedThrough(log, {{{1, 14}, {2, 10}}, {{1, 10}, {2, 10}}}, 30.0), 10.1);
+  // An origin only a participant knows: nothing is agreed.
+  EXPECT_DOUBLE_EQ(AgreedThrough(log, {{{1, 10}, {2, 10}, {3, 5}}}, 30.0), 0.0);
+}
+
 }  // namespace
 }  // namespace auvmap::fieldserver

@@ -36,6 +36,7 @@ struct PeerDigest {
   std::uint16_t agent = 0;
   std::uint64_t step = 0;
   std::uint64_t checksum = 0;
+  std::vector<OriginSeq> progress;  ///< per origin, the highest seq held without gaps
 };
 
 class GossipPort {
@@ -48,6 +49,9 @@ class GossipPort {
   void Publish(const PointMeasurement& own);
   /// Publishes this participant's digest when one is due at now_s.
   void DigestIfDue(double now_s, std::uint64_t step, std::uint64_t checksum, const MeasurementLog& log);
+  /// Publishes it now (the last one before leaving: digests are best
+  /// effort, so send it a few times).
+  void DigestNow(std::uint64_t step, std::uint64_t checksum, const MeasurementLog& log);
   /// Waits (at most `seconds` each) for the readers to acknowledge the last
   /// measurements and answers.
   void Flush(double seconds);

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "auvmap/common/field_map.hpp"
+#include "auvmap/common/measurement_log.hpp"
 
 namespace auvmap::fieldserver {
 
@@ -58,5 +59,13 @@ MapMetrics Evaluate(const FieldMap& map, const MetricsConfig& config, std::uint6
 /// The first time the share reaches `share`, interpolated linearly between
 /// the rows that bracket it; nullopt when it never does. Rows in time order.
 std::optional<double> TimeToShare(const std::vector<MapMetrics>& series, double share);
+
+/// How far the whole fleet agrees: the time t such that every measurement
+/// taken before t (of every origin in `log`) is held by every participant,
+/// given each participant's contiguous progress per origin (its digest; the
+/// field server's own log counts as one). The first measurement some
+/// participant lacks bounds t (when this log lacks it too, the last one all
+/// hold does); with none missing, t = now_t.
+double AgreedThrough(const MeasurementLog& log, const std::vector<std::vector<OriginSeq>>& participants, double now_t);
 
 }  // namespace auvmap::fieldserver

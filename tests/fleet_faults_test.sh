@@ -1,0 +1,77 @@
+#!/bin/sh
+# Dropped links: `auvmap-tool fleet` on five network namespaces, in real
+# time at 4x, with nftables dropping 30% of the packets at random on every
+# link between vehicles and between vehicles and shore, and vehicle 1 cut
+# off from the fleet (not from its simulator) from 10 s to 30 s. After the
+# heal: every measurement any agent took is in every agent's map and in the
+# field server's store exactly once, the final map checksums agree, the
+# summary times the heal to agreement, and the final information is within
+# 5% of the same mission over perfect links. Needs root; skipped (77)
+# without.
+set -u
+TOOL=$1
+SRC=$2
+PY=/usr/bin/python3
+[ -x "$PY" ] || PY=python3
+if ! ip netns add "amprobe$$" 2>/dev/null; then
+  echo "network namespaces unavailable (not root?): skipped"
+  exit 77
+fi
+ip netns del "amprobe$$"
+DIR=$(mktemp -d)
+trap 'kill -9 $(jobs -p) 2>/dev/null; rm -rf "$DIR"' EXIT
+cd "$DIR" || exit 1
+D=${AUVMAP_TEST_DOMAIN:-64}
+fail() {
+  echo "FAIL: $*"
+  for f in "$DIR"/*.log "$DIR"/*/logs/*.log; do [ -f "$f" ] && { echo "--- $f"; tail -n 8 "$f"; }; done
+  exit 1
+}
+hosts='hosts:
+  - {name: sim, kind: netns, runs: [sim]}
+  - {name: auv1, kind: netns, runs: ["agent:1"]}
+  - {name: auv2, kind: netns, runs: ["agent:2"]}
+  - {name: auv3, kind: netns, runs: ["agent:3"]}
+  - {name: shore, kind: netns, runs: [fieldserver]}'
+printf 'scenario: %s\n%s\n' "$SRC/tests/data/fleet3.yaml" "$hosts" > clean.yaml
+printf 'scenario: %s\n%s\nfaults:\n' "$SRC/tests/data/fleet3.yaml" "$hosts" > faults.yaml
+for pair in "auv1, auv2" "auv1, auv3" "auv2, auv3" "auv1, shore" "auv2, shore" "auv3, shore"; do
+  printf '  - {kind: loss, between: [%s], share: 0.3}\n' "$pair" >> faults.yaml
+done
+printf '  - {kind: cut, between: [auv1, "*"], from_s: 10, until_s: 30}\n' >> faults.yaml
+for kind in clean faults; do
+  timeout 150 "$TOOL" fleet "$kind.yaml" --planner lawnmower --duration 60 --realtime 4 --domain "$D" --out "$kind" \
+    --vehicles-dir "$SRC/vehicles" --deploy-dir "$SRC/deploy" --no-progress 2> "$kind.log" || fail "the $kind fleet exited $?"
+  D=$((D + 1))
+done
+grep -q "cut between auv1 and \* begins" faults.log || fail "the cut did not begin"
+grep -q "cut between auv1 and \* ends" faults.log || fail "the cut did not end"
+"$PY" - <<'PYEOF' || fail "after the heal"
+import json, re, sqlite3
+s = json.load(open("faults/summary.json"))
+c = json.load(open("clean/summary.json"))
+m = s["measurements"]
+taken = m["taken_total"]
+assert taken >= 3 * 60, m
+for a, n in m["per_agent_known"].items():
+    assert n == taken, "agent %s holds %d of %d" % (a, n, taken)
+db = sqlite3.connect("faults/measurements.sqlite")
+assert db.execute("SELECT COUNT(*) FROM measurement").fetchone()[0] == taken
+assert db.execute("SELECT COUNT(*) FROM (SELECT DISTINCT origin, seq FROM measurement)").fetchone()[0] == taken
+# Each agent's own last word on its map, and the field server's.
+sums = set()
+for i in (1, 2, 3):
+    line = [l for l in open("faults/logs/auvmap-agent-%d.log" % i) if "finished: held" in l][-1]
+    assert "held %d measurements" % taken in line, line
+    sums.add(re.search(r"map checksum ([0-9a-f]+)", line).group(1))
+sums.add(s["map_checksums"]["fieldserver"])
+assert len(sums) == 1, sums
+cut = [f for f in s["faults"] if f["kind"] == "cut"][0]
+heal = cut["heal_to_agreement_wall_s"]
+assert isinstance(heal, (int, float)) and heal >= 0, cut
+fi, ci = s["information"]["final"], c["information"]["final"]
+assert abs(fi - ci) <= 0.05 * ci, "information with faults %.1f, without %.1f" % (fi, ci)
+print("faults: %d measurements everywhere once, checksum %s, heal to agreement %.1f s wall, information %.1f against %.1f" %
+      (taken, sums.pop(), heal, fi, ci))
+PYEOF
+echo "fleet faults test passed"
