@@ -12,7 +12,8 @@
 # 4. A fleet with ssh hosts, --dry-run: the remote command lines use the
 #    host's install prefix and profile; nothing starts, nothing is written.
 # 5. A bad fleet file fails with status 2, naming the field.
-# Needs root (network namespaces); skipped (77) without.
+# Needs root (network namespaces); skipped (77) without. Runs alone among
+# the namespace tests (RESOURCE_LOCK netns): it counts the namespaces.
 set -u
 TOOL=$1
 SRC=$2
