@@ -4,6 +4,7 @@
 #include <netinet/in.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -40,6 +41,7 @@ struct Child {
   pid_t pid = -1;
   bool running = false;
   int status = 0;  // waitpid status once ended
+  long peak_rss_kb = 0;  // its resident memory at most, from wait4
   double started = 0.0, ended = 0.0;
 };
 
@@ -320,7 +322,9 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     for (auto& c : children) {
       if (!c.running) continue;
       int st = 0;
-      if (waitpid(c.pid, &st, WNOHANG) == c.pid) {
+      struct rusage ru {};
+      if (wait4(c.pid, &st, WNOHANG, &ru) == c.pid) {
+        c.peak_rss_kb = ru.ru_maxrss;
         c.running = false;
         c.status = st;
         c.ended = wall();
@@ -349,7 +353,9 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
       if (c.running && c.name.rfind(prefix, 0) == 0) {
         log << o.title << ": " << c.name << " did not stop within " << grace_s << " s: killing it\n";
         kill(c.pid, SIGKILL);
-        waitpid(c.pid, &c.status, 0);
+        struct rusage ru {};
+        wait4(c.pid, &c.status, 0, &ru);
+        c.peak_rss_kb = ru.ru_maxrss;
         c.running = false;
         c.ended = wall();
       }
@@ -462,7 +468,8 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   summary["events"] = events;
   json procs = json::array();
   for (const auto& c : children)
-    procs.push_back({{"name", c.name}, {"status", Describe(c.status)}, {"ok", EndedWell(c.status)}});
+    procs.push_back({{"name", c.name}, {"status", Describe(c.status)}, {"ok", EndedWell(c.status)},
+                     {"peak_rss_mb", static_cast<double>(c.peak_rss_kb) / 1024.0}});
   summary["processes"] = procs;
   if (o.annotate) o.annotate(summary);
   {
