@@ -6,8 +6,11 @@
 # heal: every measurement any agent took is in every agent's map and in the
 # field server's store exactly once, the final map checksums agree, the
 # summary times the heal to agreement, and the final information is within
-# 5% of the same mission over perfect links. Needs root; skipped (77)
-# without.
+# 5% of the same mission over perfect links.
+# Then a partition that never heals and is not transitive: vehicle 1 never
+# hears vehicle 3 nor the shore; both hear vehicle 2. Vehicle 1's
+# measurements reach them, and theirs reach it, only through vehicle 2's
+# repair answers. Needs root; skipped (77) without.
 set -u
 TOOL=$1
 SRC=$2
@@ -73,5 +76,26 @@ fi, ci = s["information"]["final"], c["information"]["final"]
 assert abs(fi - ci) <= 0.05 * ci, "information with faults %.1f, without %.1f" % (fi, ci)
 print("faults: %d measurements everywhere once, checksum %s, heal to agreement %.1f s wall, information %.1f against %.1f" %
       (taken, sums.pop(), heal, fi, ci))
+PYEOF
+# The non-transitive partition, in lockstep.
+printf 'scenario: %s\n%s\nfaults:\n  - {kind: cut, between: [auv1, auv3]}\n  - {kind: cut, between: [auv1, shore]}\n' \
+  "$SRC/tests/data/fleet3.yaml" "$hosts" > hops.yaml
+timeout 150 "$TOOL" fleet hops.yaml --planner lawnmower --duration 60 --domain "$D" --out hops \
+  --vehicles-dir "$SRC/vehicles" --deploy-dir "$SRC/deploy" --no-progress 2> hops.log || fail "the multi-hop fleet exited $?"
+"$PY" - <<'PYEOF' || fail "multi-hop"
+import json, re
+s = json.load(open("hops/summary.json"))
+m = s["measurements"]
+# The field server never hears vehicle 1's status: count what each agent
+# says it took.
+lines = [[l for l in open("hops/logs/auvmap-agent-%d.log" % i) if "finished: held" in l][-1] for i in (1, 2, 3)]
+taken = sum(int(re.search(r"own (\d+)", l).group(1)) for l in lines)
+assert taken >= 3 * 60 and m["fieldserver"] == taken, (taken, m)
+for line in lines:
+    assert "held %d measurements" % taken in line, line
+answers = [int(re.search(r"repair answers (\d+)", [l for l in open("hops/logs/auvmap-agent-%d.log" % i)
+                                                   if "finished: held" in l][-1]).group(1)) for i in (1, 2, 3)]
+assert answers[1] > 0, "vehicle 2 relayed nothing: %s" % answers
+print("multi-hop: %d measurements everywhere; repair answers by agent %s" % (taken, answers))
 PYEOF
 echo "fleet faults test passed"
