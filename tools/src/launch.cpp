@@ -520,7 +520,10 @@ std::string SummaryTable(const std::vector<json>& rows) {
     if (!b) return r[a];
     return r[a].contains(b) ? r[a][b] : json(nullptr);
   };
-  row("time to 90% information, s", [&](const json& r) { return Num(get(r, "time_to_90pct_s"), 0); });
+  row("time to 90% information, s", [&](const json& r) {
+    const json v = get(r, "time_to_90pct_s");
+    return v.is_number() ? Num(v, 0) : std::string("never");
+  });
   for (double t60 : {60.0, 120.0, 300.0})
     row("information at " + std::to_string(static_cast<int>(t60)) + " s, %", [&](const json& r) {
       const auto v = ShareAt(r, t60);
@@ -541,6 +544,8 @@ std::string SummaryTable(const std::vector<json>& rows) {
   row("real-time factor", [&](const json& r) { return Num(get(r, "realtime_factor"), 1); });
   row("measurements taken", [&](const json& r) { return Num(get(r, "measurements", "taken_total"), 0); });
   row("planner solve median / p99, ms", [&](const json& r) {
+    const json per = get(r, "planner_solve_ms", "per_agent");
+    if (!per.is_object() || per.empty()) return std::string("-");  // no solver (the lawnmower)
     return Num(get(r, "planner_solve_ms", "median"), 1) + " / " + Num(get(r, "planner_solve_ms", "p99"), 1);
   });
   return t.str();
