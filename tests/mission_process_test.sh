@@ -18,6 +18,8 @@
 #    while the run goes on; then Ctrl-C (SIGINT) to the launcher stops
 #    every child, and none is left.
 # 4. A bad scenario fails with status 2 before anything starts.
+# 5. An agent paused (SIGSTOP) past the liveliness lease and resumed
+#    catches up: every agent ends with every measurement.
 set -u
 TOOL=$1
 SIM=$2
@@ -166,6 +168,42 @@ left=$(pgrep -f -- "--domain $D3 " | wc -l)
 [ "$left" -eq 0 ] || fail "$left processes left behind: $(pgrep -af -- "--domain $D3 ")"
 grep -q '"interrupted": true' run3/summary.json || fail "the summary does not say it was interrupted"
 "$PY" -c "import json,sys; e=json.load(open(sys.argv[1]))['events']; assert any(x.get('kind') == 'crash' and x.get('process') == 'auvmap-agent-2' for x in e), e" run3/summary.json || fail "the crash is not among the summary's events"
+
+# 5. A paused agent (SIGSTOP past the 3 s liveliness lease, in real time
+#    at 4x), resumed: it works through the samples its vehicle took
+#    meanwhile, and at the end every agent holds every measurement.
+D4=$((D + 3))
+"$TOOL" run "$SCN" --planner lawnmower --domain "$D4" --out run5 --realtime 4 --duration 60 --vehicles-dir "$SRC/vehicles" \
+  --no-progress 2> run5.log &
+launcher=$!
+n=0
+until grep -q '"clock_step": *[1-9][0-9]' run5/progress.json 2>/dev/null; do
+  n=$((n + 1))
+  [ $n -gt 300 ] && fail "the mission did not start"
+  sleep 0.1
+done
+paused=$(pgrep -f -- "--domain $D4 .*--id 3 " | head -n 1)
+[ -n "$paused" ] || fail "agent 3 of the launcher's run not found"
+kill -STOP "$paused"
+sleep 5
+kill -CONT "$paused"
+wait "$launcher" || fail "the run with a paused agent exited $?"
+"$PY" - run5 <<'PYEOF' || fail "after the pause"
+import json, re, sys
+d = sys.argv[1]
+s = json.load(open(d + "/summary.json"))
+taken = s["measurements"]["taken_total"]
+assert taken == 3 * 61, s["measurements"]
+sums = set()
+for i in (1, 2, 3):
+    line = [l for l in open("%s/logs/auvmap-agent-%d.log" % (d, i)) if "finished: held" in l][-1]
+    assert "held %d measurements" % taken in line, line
+    sums.add(re.search(r"map checksum ([0-9a-f]+)", line).group(1))
+assert s["measurements"]["fieldserver"] == taken
+sums.add(s["map_checksums"]["fieldserver"])
+assert len(sums) == 1, sums
+print("pause: %d measurements everywhere, checksum %s" % (taken, sums.pop()))
+PYEOF
 
 # 4. A bad scenario: status 2, nothing started, nothing written.
 printf 'grid: {cells: [4, 4, 0]}\n' > bad.yaml
