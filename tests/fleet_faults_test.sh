@@ -14,28 +14,10 @@
 set -u
 TOOL=$1
 SRC=$2
-PY=/usr/bin/python3
-[ -x "$PY" ] || PY=python3
-if ! ip netns add "amprobe$$" 2>/dev/null; then
-  echo "network namespaces unavailable (not root?): skipped"
-  exit 77
-fi
-ip netns del "amprobe$$"
-DIR=$(mktemp -d)
-trap 'kill -9 $(jobs -p) 2>/dev/null; rm -rf "$DIR"' EXIT
-cd "$DIR" || exit 1
+. "$SRC/tests/lib.sh"
+need_netns
 D=${AUVMAP_TEST_DOMAIN:-64}
-fail() {
-  echo "FAIL: $*"
-  for f in "$DIR"/*.log "$DIR"/*/logs/*.log; do [ -f "$f" ] && { echo "--- $f"; tail -n 8 "$f"; }; done
-  exit 1
-}
-hosts='hosts:
-  - {name: sim, kind: netns, runs: [sim]}
-  - {name: auv1, kind: netns, runs: ["agent:1"]}
-  - {name: auv2, kind: netns, runs: ["agent:2"]}
-  - {name: auv3, kind: netns, runs: ["agent:3"]}
-  - {name: shore, kind: netns, runs: [fieldserver]}'
+hosts=$(fleet_hosts)
 printf 'scenario: %s\n%s\n' "$SRC/tests/data/fleet3.yaml" "$hosts" > clean.yaml
 printf 'scenario: %s\n%s\nfaults:\n' "$SRC/tests/data/fleet3.yaml" "$hosts" > faults.yaml
 for pair in "auv1, auv2" "auv1, auv3" "auv2, auv3" "auv1, shore" "auv2, shore" "auv3, shore"; do

@@ -17,29 +17,11 @@
 set -u
 TOOL=$1
 SRC=$2
-PY=/usr/bin/python3
-[ -x "$PY" ] || PY=python3
-if ! ip netns add "amprobe$$" 2>/dev/null; then
-  echo "network namespaces unavailable (not root?): skipped"
-  exit 77
-fi
-ip netns del "amprobe$$"
-DIR=$(mktemp -d)
-trap 'kill -9 $(jobs -p) 2>/dev/null; rm -rf "$DIR"' EXIT
-cd "$DIR" || exit 1
+. "$SRC/tests/lib.sh"
+need_netns
 D=${AUVMAP_TEST_DOMAIN:-60}
-fail() {
-  echo "FAIL: $*"
-  for f in "$DIR"/*.log "$DIR"/*/logs/*.log; do [ -f "$f" ] && { echo "--- $f"; tail -n 8 "$f"; }; done
-  exit 1
-}
 before=$(ip netns list | wc -l)
-hosts='hosts:
-  - {name: sim, kind: netns, runs: [sim]}
-  - {name: auv1, kind: netns, runs: ["agent:1"]}
-  - {name: auv2, kind: netns, address: 10.231.0.22, runs: ["agent:2"]}
-  - {name: auv3, kind: netns, runs: ["agent:3"]}
-  - {name: shore, kind: netns, runs: [fieldserver]}'
+hosts=$(fleet_hosts 10.231.0.22)
 printf 'scenario: %s\ndiscovery: multicast\n%s\n' "$SRC/tests/data/fleet3.yaml" "$hosts" > multicast.yaml
 printf 'scenario: %s\ndiscovery: unicast\nnetns: {block_multicast: true}\n%s\n' "$SRC/tests/data/fleet3.yaml" "$hosts" > unicast.yaml
 check() {

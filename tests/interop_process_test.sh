@@ -8,13 +8,8 @@ set -u
 TOOL=$1
 READER=$2
 SRC=$3
-PY=/usr/bin/python3
-[ -x "$PY" ] || PY=python3
-DIR=$(mktemp -d)
-trap 'kill -9 $(jobs -p) 2>/dev/null; rm -rf "$DIR"' EXIT
-cd "$DIR" || exit 1
+. "$SRC/tests/lib.sh"
 D=${AUVMAP_TEST_DOMAIN:-99}
-fail() { echo "FAIL: $*"; cat reader.log run.log 2>/dev/null; exit 1; }
 # Cyclone on the loopback interface with unicast discovery, as the
 # launcher's localhost transport does for Fast DDS.
 CYCLONEDDS_URI='<CycloneDDS><Domain id="any"><General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>32</MaxAutoParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>'

@@ -19,6 +19,7 @@
 #include "auvmap/agent/lawnmower.hpp"
 #include "auvmap/agent/nmpc.hpp"
 #include "auvmap/simulator/world.hpp"
+#include "auvmap/common/source_dir.hpp"
 
 namespace {
 
@@ -116,9 +117,7 @@ std::string T(double t) { return t < 0 ? std::string("not reached") : std::to_st
 }  // namespace
 
 int main(int argc, char** argv) {
-  const char* src = std::getenv("AUVMAP_SOURCE_DIR");
-  const std::string root = src ? src : ".";
-  std::string scenario = root + "/scenarios/vortex.yaml";
+  std::string scenario = SourceDir() + "/scenarios/vortex.yaml";
   double duration = 0;
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::strcmp(argv[i], "--scenario") == 0) scenario = argv[i + 1];
@@ -126,7 +125,7 @@ int main(int argc, char** argv) {
   }
   Scenario s = LoadScenario(scenario);
   if (duration > 0) s.duration_s = duration;
-  const VehicleParams remus = LoadVehicle(root + "/vehicles/remus100.yaml");
+  const VehicleParams remus = ReferenceVehicle();
   std::printf("mission %s: %zu vehicles, %.0f s, one process, ideal gossip\n", s.name.c_str(), s.vehicles.size(),
               s.duration_s);
   std::printf("%-26s %12s %12s %12s %12s %10s %10s %9s\n", "planner", "50% removed", "80% removed", "90% removed",

@@ -26,18 +26,9 @@ SIM=$2
 AGENT=$3
 FS=$4
 SRC=$5
-PY=/usr/bin/python3
-[ -x "$PY" ] || PY=python3
 SCN="$SRC/tests/data/fleet3.yaml"
-DIR=$(mktemp -d)
-trap 'kill -9 $(jobs -p) 2>/dev/null; rm -rf "$DIR"' EXIT
-cd "$DIR" || exit 1
+. "$SRC/tests/lib.sh"
 D=${AUVMAP_TEST_DOMAIN:-96}
-fail() {
-  echo "FAIL: $*"
-  for f in "$DIR"/*.log "$DIR"/*/logs/*.log; do [ -f "$f" ] && { echo "--- $f"; tail -n 12 "$f"; }; done
-  exit 1
-}
 
 # 1. The launcher.
 timeout 120 "$TOOL" run "$SCN" --planner lawnmower --duration 60 --domain "$D" --out run1 \
@@ -118,13 +109,9 @@ sleep 9  # the agents linger and gossip
 # catches up from it alone (digest, repair request, repair answers).
 "$AGENT" $common --id 1 --planner lawnmower --journal late.db 2> late.log &
 late=$!
-total=$("$PY" -c "import sqlite3,sys; print(sqlite3.connect(sys.argv[1]).execute('SELECT COUNT(*) FROM measurement').fetchone()[0])" run2/measurements.sqlite)
-n=0
-until [ "$("$PY" -c "import sqlite3,sys; print(sqlite3.connect(sys.argv[1]).execute('SELECT COUNT(*) FROM measurement').fetchone()[0])" late.db 2>/dev/null)" = "$total" ]; do
-  n=$((n + 1))
-  [ $n -gt 150 ] && fail "the late joiner did not catch up from the field server"
-  sleep 0.1
-done
+total=$(rows run2/measurements.sqlite)
+caught_up() { [ "$(rows late.db)" = "$total" ]; }
+wait_for 150 "the late joiner did not catch up from the field server" caught_up
 kill -TERM "$late"
 wait "$late" || fail "the late joiner exited $?"
 grep -q "held $total measurements" late.log || fail "the late joiner does not hold all $total measurements"
@@ -142,22 +129,12 @@ D3=$((D + 2))
 "$TOOL" run "$SCN" --planner lawnmower --domain "$D3" --out run3 --realtime 5 --vehicles-dir "$SRC/vehicles" \
   --no-progress 2> run3.log &
 launcher=$!
-n=0
-until grep -q '"clock_step": *[1-9]' run3/progress.json 2>/dev/null; do
-  n=$((n + 1))
-  [ $n -gt 300 ] && fail "the mission did not start"
-  sleep 0.1
-done
+wait_for 300 "the mission did not start" grep -q '"clock_step": *[1-9]' run3/progress.json
 # A child that crashes is reported with its name and status; the run goes on.
-victim=$(pgrep -f -- "--domain $D3 .*--id 2 " | head -n 1)
+victim=$(pid_of "$D3" 2)
 [ -n "$victim" ] || fail "agent 2 of the launcher's run not found"
 kill -9 "$victim"
-n=0
-until grep -q "auvmap-agent-2 killed by signal 9" run3.log; do
-  n=$((n + 1))
-  [ $n -gt 50 ] && fail "the launcher did not report the crashed agent"
-  sleep 0.1
-done
+wait_for 50 "the launcher did not report the crashed agent" grep -q "auvmap-agent-2 killed by signal 9" run3.log
 kill -0 "$launcher" 2>/dev/null || fail "the launcher stopped when an agent crashed"
 kill -INT "$launcher"
 wait "$launcher"
@@ -176,13 +153,8 @@ D4=$((D + 3))
 "$TOOL" run "$SCN" --planner lawnmower --domain "$D4" --out run5 --realtime 4 --duration 60 --vehicles-dir "$SRC/vehicles" \
   --no-progress 2> run5.log &
 launcher=$!
-n=0
-until grep -q '"clock_step": *[1-9][0-9]' run5/progress.json 2>/dev/null; do
-  n=$((n + 1))
-  [ $n -gt 300 ] && fail "the mission did not start"
-  sleep 0.1
-done
-paused=$(pgrep -f -- "--domain $D4 .*--id 3 " | head -n 1)
+wait_for 300 "the mission did not start" grep -q '"clock_step": *[1-9][0-9]' run5/progress.json
+paused=$(pid_of "$D4" 3)
 [ -n "$paused" ] || fail "agent 3 of the launcher's run not found"
 kill -STOP "$paused"
 sleep 5

@@ -31,10 +31,10 @@
 namespace {
 
 
-struct Options {
-  std::string scenario, vehicles_dir, journal, planner, transport = "default", log_level = "info";
-  int id = 0, domain = 0, vehicles = 0;
-  double duration_s = 0.0, linger_s = 5.0, lease_s = 3.0, time_budget_ms = 50.0;
+struct Options : auvmap::process::MissionOptions {
+  std::string vehicles_dir, journal, planner;
+  int id = 0;
+  double linger_s = 5.0, lease_s = 3.0, time_budget_ms = 50.0;
 };
 
 using SteadyClock = std::chrono::steady_clock;
@@ -42,7 +42,7 @@ using SteadyClock = std::chrono::steady_clock;
 int Run(const Options& o) {
   using namespace auvmap;
   using namespace auvmap::agent;
-  const Scenario s = auvmap::process::LoadMissionScenario(o.scenario, o.vehicles, o.duration_s);
+  const Scenario s = o.LoadScenario();
   if (o.id < 1 || o.id >= kFieldServerId)
     throw InputError("--id = " + std::to_string(o.id) + ": must be in [1, 65534]");
   const auto me = std::find_if(s.vehicles.begin(), s.vehicles.end(), [&](const VehicleConfig& v) { return v.id == o.id; });
@@ -327,19 +327,14 @@ int Run(const Options& o) {
 int main(int argc, char** argv) {
   CLI::App app{"auvmap-agent: one vehicle's mapping agent over DDS"};
   Options o;
-  app.add_option("--scenario", o.scenario, "scenario YAML file")->required();
+  auvmap::process::AddMissionOptions(app, o);
   app.add_option("--id", o.id, "this vehicle's id in the scenario")->required();
-  app.add_option("--vehicles", o.vehicles, "fly only the scenario's first N vehicles (0: all)");
-  app.add_option("--duration", o.duration_s, "overrides the scenario's duration_s");
   app.add_option("--planner", o.planner, "nmpc | lawnmower (default: the scenario's planner.kind)");
   app.add_option("--time-budget-ms", o.time_budget_ms, "nmpc: wall time per solve");
   app.add_option("--journal", o.journal, "journal file (default: auvmap-agent-<id>.db here)");
   app.add_option("--vehicles-dir", o.vehicles_dir, "directory of the vehicle files (default: <scenario dir>/../vehicles)");
-  app.add_option("--domain", o.domain, "DDS domain id");
-  app.add_option("--transport", o.transport, "default | localhost");
   app.add_option("--linger-s", o.linger_s, "seconds of gossip after the mission's last step");
   app.add_option("--lease-s", o.lease_s, "a peer without a plan for this long is not live");
-  app.add_option("--log-level", o.log_level, "trace | debug | info | warn | error");
   CLI11_PARSE(app, argc, argv);
   return auvmap::process::Run("auvmap-agent", o.log_level, [&] { return Run(o); });
 }

@@ -7,16 +7,12 @@
 #include <gtest/gtest.h>
 
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/source_dir.hpp"
 
 namespace auvmap {
 namespace {
 
 using ::testing::HasSubstr;
-
-std::string SourceDir() {
-  const char* d = std::getenv("AUVMAP_SOURCE_DIR");
-  return d ? d : ".";
-}
 
 const char* kMinimal = R"(
 name: t

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/source_dir.hpp"
 
 namespace auvmap {
 namespace {
@@ -20,12 +21,6 @@ using ::testing::HasSubstr;
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::string VehiclesDir() {
-  const char* src = std::getenv("AUVMAP_SOURCE_DIR");
-  return std::string(src ? src : ".") + "/vehicles";
-}
-
-VehicleParams Remus() { return FindVehicle("remus100", VehiclesDir()); }
 
 // Runs with a held command; returns the final state.
 VehicleState Simulate(const VehicleModel& m, ActuatorState cmd, double seconds, Vector3 current = Vector3::Zero(),
@@ -36,7 +31,7 @@ VehicleState Simulate(const VehicleModel& m, ActuatorState cmd, double seconds, 
 }
 
 TEST(VehicleModel, MassIsTheDisplacedSpheroid) {
-  const VehicleModel m(Remus());
+  const VehicleModel m(ReferenceVehicle());
   EXPECT_NEAR(m.mass_kg(), 4.0 / 3.0 * kPi * 1026 * 0.8 * 0.095 * 0.095, 1e-9);
   // M is symmetric positive definite; added mass is positive on the diagonal.
   EXPECT_LT((m.mass_matrix() - m.mass_matrix().transpose()).norm(), 1e-12);
@@ -45,7 +40,7 @@ TEST(VehicleModel, MassIsTheDisplacedSpheroid) {
 }
 
 TEST(VehicleModel, ZeroInputStaysAtRestWhenNeutralAndTrimmed) {
-  const VehicleModel m(Remus());
+  const VehicleModel m(ReferenceVehicle());
   VehicleState s0;
   s0.eta[2] = 10.0;
   const VehicleState s = Simulate(m, {}, 120.0, Vector3::Zero(), Integrator::kRk4, s0);
@@ -57,7 +52,7 @@ TEST(VehicleModel, SteadySpeedMatchesThePublishedFigureAndScalesWithRpm) {
   // Published: 2.5 m/s at 1525 rpm in still water. The model's thrust and
   // drag are both quadratic at speed, so the speed is close to proportional
   // to rpm; the linear low-speed damping makes it a little less at low rpm.
-  const VehicleModel m(Remus());
+  const VehicleModel m(ReferenceVehicle());
   const double full = Simulate(m, {0, 0, 1525}, 90.0).nu.head<3>().norm();
   const double half = Simulate(m, {0, 0, 762.5}, 120.0).nu.head<3>().norm();
   EXPECT_NEAR(full, 2.5, 0.125);  // 5%: the published figure is rounded to 0.1 m/s
@@ -68,7 +63,7 @@ TEST(VehicleModel, SteadySpeedMatchesThePublishedFigureAndScalesWithRpm) {
 }
 
 TEST(VehicleModel, CurrentDriftsAPassiveVehicleWithTheWater) {
-  const VehicleModel m(Remus());
+  const VehicleModel m(ReferenceVehicle());
   VehicleState s0;
   s0.eta[2] = 10.0;
   const Vector3 current(0.0, 0.5, 0.0);  // 0.5 m/s toward east
@@ -80,7 +75,7 @@ TEST(VehicleModel, CurrentDriftsAPassiveVehicleWithTheWater) {
 }
 
 TEST(VehicleModel, RudderTurnsAreMirrorImages) {
-  VehicleParams p = Remus();
+  VehicleParams p = ReferenceVehicle();
   p.propeller.roll_moment_scale = 0.0;  // the propeller torque breaks the mirror
   const VehicleModel m(p);
   const VehicleState a = Simulate(m, {0.1, 0, 1200}, 60.0), b = Simulate(m, {-0.1, 0, 1200}, 60.0);
@@ -97,7 +92,7 @@ TEST(VehicleModel, TurningCircleIsSteadyAndClosed) {
   // circle (its points keep one distance from the centre). This model turns
   // on a diameter of about 53 m (33 lengths) at 15 deg: the published fins
   // are small (0.005 m^2 of rudder) against the hull's cross-flow drag.
-  const VehicleModel m(Remus());
+  const VehicleModel m(ReferenceVehicle());
   VehicleState s = Simulate(m, {15 * kPi / 180, 0, 1525}, 60.0);
   const double r0 = s.nu[5];
   const double speed = s.nu.head<2>().norm();
@@ -121,7 +116,7 @@ TEST(VehicleModel, SternPlaneStepPitchesAndSettles) {
   // A negative stern-plane angle pushes the tail down: the bow rises, the
   // vehicle climbs, and the pitch settles where fin, hull lift and the
   // metacentric restoring moment balance.
-  const VehicleModel m(Remus());
+  const VehicleModel m(ReferenceVehicle());
   VehicleState s0;
   s0.eta[2] = 20.0;
   VehicleState s = Simulate(m, {0, 0, 1525}, 30.0, Vector3::Zero(), Integrator::kRk4, s0);
@@ -136,7 +131,7 @@ TEST(VehicleModel, SternPlaneStepPitchesAndSettles) {
 }
 
 TEST(VehicleModel, KineticEnergyDecaysWithoutThrust) {
-  const VehicleModel m(Remus());
+  const VehicleModel m(ReferenceVehicle());
   VehicleState s;
   s.eta[2] = 10.0;
   s.nu << 2.0, 0.1, -0.1, 0.0, 0.02, 0.05;
@@ -154,7 +149,7 @@ TEST(VehicleModel, KineticEnergyDecaysWithoutThrust) {
 }
 
 TEST(VehicleModel, ActuatorsObeyHardAndRateLimits) {
-  const VehicleModel m(Remus());
+  const VehicleModel m(ReferenceVehicle());
   VehicleState s;
   s.eta[2] = 10.0;
   s = Simulate(m, {1.0, -1.0, 5000}, 0.5, Vector3::Zero(), Integrator::kSemiImplicitEuler, s);
@@ -168,7 +163,7 @@ TEST(VehicleModel, ActuatorsObeyHardAndRateLimits) {
 }
 
 TEST(VehicleModel, SemiImplicitEulerAgreesWithRk4AtTheDefaultStep) {
-  const VehicleModel m(Remus());
+  const VehicleModel m(ReferenceVehicle());
   VehicleState s0;
   s0.eta[2] = 10.0;
   const ActuatorState cmd{0.1, -0.05, 1200};
@@ -180,7 +175,7 @@ TEST(VehicleModel, SemiImplicitEulerAgreesWithRk4AtTheDefaultStep) {
 
 // Reads the shipped vehicle file's text.
 std::string RemusText() {
-  std::ifstream in(VehiclesDir() + "/remus100.yaml");
+  std::ifstream in(SourceDir() + "/vehicles/remus100.yaml");
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
@@ -201,8 +196,7 @@ TEST(VehicleModel, ReproducesTheReferenceModelStepResponse) {
   std::string text = Replaced(RemusText(), "max_rate_rad_s: 0.5235987756", "max_rate_rad_s: 1000");
   text = Replaced(text, "max_rate_rpm_s: 1000", "max_rate_rpm_s: 1000000");
   const VehicleModel m(ParseVehicle(text, "remus100 without rate limits"));
-  const char* src = std::getenv("AUVMAP_SOURCE_DIR");
-  std::ifstream in(std::string(src ? src : ".") + "/common/test/data/remus100_reference_steps.csv");
+  std::ifstream in(SourceDir() + "/common/test/data/remus100_reference_steps.csv");
   ASSERT_TRUE(in.good());
   std::vector<std::vector<double>> rows;
   for (std::string line; std::getline(in, line);) {

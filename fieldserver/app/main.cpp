@@ -34,10 +34,10 @@
 
 namespace {
 
-struct Options {
-  std::string scenario, out = ".", store, transport = "default", log_level = "info";
-  int domain = 0, vehicles = 0, lag_steps = 2;
-  double duration_s = 0.0, coverage_factor = 2.0, snapshot_interval_s = 0.0;
+struct Options : auvmap::process::MissionOptions {
+  std::string out = ".", store;
+  int lag_steps = 2;
+  double coverage_factor = 2.0, snapshot_interval_s = 0.0;
 };
 
 using SteadyClock = std::chrono::steady_clock;
@@ -70,25 +70,27 @@ void WriteAtomically(const std::string& path, const std::string& text) {
   std::filesystem::rename(tmp, path);
 }
 
-json Series(const std::vector<auvmap::fieldserver::MapMetrics>& rows,
-            const std::function<std::optional<double>(const auvmap::fieldserver::MapMetrics&)>& get) {
+// A column of the metrics series ([[t, value], ...], rows without a value
+// left out) and its last value; `field` is a double or an optional one.
+template <typename Field>
+json Series(const std::vector<auvmap::fieldserver::MapMetrics>& rows, Field auvmap::fieldserver::MapMetrics::*field) {
   json out = json::array();
   for (const auto& r : rows)
-    if (auto v = get(r)) out.push_back({r.t_s, *v});
+    if (const std::optional<double> v = r.*field) out.push_back({r.t_s, *v});
   return out;
 }
 
-json FinalOf(const std::vector<auvmap::fieldserver::MapMetrics>& rows,
-             const std::function<std::optional<double>(const auvmap::fieldserver::MapMetrics&)>& get) {
+template <typename Field>
+json FinalOf(const std::vector<auvmap::fieldserver::MapMetrics>& rows, Field auvmap::fieldserver::MapMetrics::*field) {
   for (auto it = rows.rbegin(); it != rows.rend(); ++it)
-    if (auto v = get(*it)) return *v;
+    if (const std::optional<double> v = (*it).*field) return *v;
   return nullptr;
 }
 
 int Run(const Options& o) {
   using namespace auvmap;
   using namespace auvmap::fieldserver;
-  const Scenario s = auvmap::process::LoadMissionScenario(o.scenario, o.vehicles, o.duration_s);
+  const Scenario s = o.LoadScenario();
   auvmap::process::CheckDomain(o.domain);
   const auto transport = auvmap::dds::ParseTransport(o.transport);
   if (o.lag_steps < 0 || o.lag_steps > 1000)
@@ -173,6 +175,7 @@ int Run(const Options& o) {
   bool step0_done = !series.empty();
   long long clock_step = -1;
 
+  std::array<std::vector<float>, 3> velocity;  // the flow at the cell centres, for map.nc
   // Moves the map step by step to `target`, evaluating every snapshot step
   // on the way (with the truth of that step when it came).
   auto evaluate = [&](std::uint64_t k) {
@@ -184,11 +187,12 @@ int Run(const Options& o) {
     else
       series.push_back(m);
     record.PutMetrics(m);
-    std::array<std::vector<float>, 3> velocity;
-    for (auto& v : velocity) v.resize(grid.size());
-    for (std::size_t i = 0; i < grid.size(); ++i) {
-      const Vector3 u = flow->Velocity(grid.CellCenter(i), m.t_s);
-      for (int a = 0; a < 3; ++a) velocity[static_cast<std::size_t>(a)][i] = static_cast<float>(u[a]);
+    if (velocity[0].empty() || !flow->IsTimeInvariant()) {  // a steady flow is sampled once
+      for (auto& v : velocity) v.resize(grid.size());
+      for (std::size_t i = 0; i < grid.size(); ++i) {
+        const Vector3 u = flow->Velocity(grid.CellCenter(i), m.t_s);
+        for (int a = 0; a < 3; ++a) velocity[static_cast<std::size_t>(a)][i] = static_cast<float>(u[a]);
+      }
     }
     archive.Write(m.t_s, core.map(), truth, &velocity);
   };
@@ -351,21 +355,21 @@ int Run(const Options& o) {
       {"dds_domain", o.domain},
       {"sim_time_s", core.history().t()},
       {"information",
-       {{"series", Series(series, [](const MapMetrics& m) { return std::optional<double>(m.information); })},
-        {"final", FinalOf(series, [](const MapMetrics& m) { return std::optional<double>(m.information); })},
+       {{"series", Series(series, &MapMetrics::information)},
+        {"final", FinalOf(series, &MapMetrics::information)},
         {"best_attainable", best},
-        {"share_series", Series(series, [](const MapMetrics& m) { return std::optional<double>(m.information_share); })},
-        {"final_share", FinalOf(series, [](const MapMetrics& m) { return std::optional<double>(m.information_share); })}}},
+        {"share_series", Series(series, &MapMetrics::information_share)},
+        {"final_share", FinalOf(series, &MapMetrics::information_share)}}},
       {"time_to_90pct_s", time90 ? json(*time90) : json(nullptr)},
-      {"rmse", {{"series", Series(series, [](const MapMetrics& m) { return m.rmse; })},
-                {"final", FinalOf(series, [](const MapMetrics& m) { return m.rmse; })}}},
-      {"consistency", {{"series", Series(series, [](const MapMetrics& m) { return m.consistency; })},
-                       {"final", FinalOf(series, [](const MapMetrics& m) { return m.consistency; })}}},
+      {"rmse", {{"series", Series(series, &MapMetrics::rmse)},
+                {"final", FinalOf(series, &MapMetrics::rmse)}}},
+      {"consistency", {{"series", Series(series, &MapMetrics::consistency)},
+                       {"final", FinalOf(series, &MapMetrics::consistency)}}},
       {"mean_variance",
-       {{"series", Series(series, [](const MapMetrics& m) { return std::optional<double>(m.mean_variance); })}}},
-      {"coverage", {{"series", Series(series, [](const MapMetrics& m) { return std::optional<double>(m.coverage); })},
+       {{"series", Series(series, &MapMetrics::mean_variance)}}},
+      {"coverage", {{"series", Series(series, &MapMetrics::coverage)},
                     {"factor", mc.coverage_factor}}},
-      {"coverage_final", FinalOf(series, [](const MapMetrics& m) { return std::optional<double>(m.coverage); })},
+      {"coverage_final", FinalOf(series, &MapMetrics::coverage)},
       {"measurements",
        {{"taken_total", taken_total},
         {"per_agent_taken", per_taken},
@@ -390,18 +394,13 @@ int Run(const Options& o) {
 int main(int argc, char** argv) {
   CLI::App app{"auvmap-fieldserver: the fleet's store, global map and metrics over DDS"};
   Options o;
-  app.add_option("--scenario", o.scenario, "scenario YAML file")->required();
-  app.add_option("--vehicles", o.vehicles, "the fleet is the scenario's first N vehicles (0: all)");
-  app.add_option("--duration", o.duration_s, "overrides the scenario's duration_s");
+  auvmap::process::AddMissionOptions(app, o);
   app.add_option("--out", o.out, "results directory (map.nc, metrics.json, progress.json)");
   app.add_option("--store", o.store, "SQLite store (default: <out>/measurements.sqlite)");
-  app.add_option("--domain", o.domain, "DDS domain id");
-  app.add_option("--transport", o.transport, "default | localhost");
   app.add_option("--coverage-factor", o.coverage_factor, "a cell is covered when its variance <= factor * sensor noise");
   app.add_option("--snapshot-interval-s", o.snapshot_interval_s,
                  "metrics and map.nc every this many seconds (default: the truth interval, else 10)");
   app.add_option("--lag-steps", o.lag_steps, "evaluate step k once the clock is at k + lag (late measurements)");
-  app.add_option("--log-level", o.log_level, "trace | debug | info | warn | error");
   CLI11_PARSE(app, argc, argv);
   return auvmap::process::Run("auvmap-fieldserver", o.log_level, [&] { return Run(o); });
 }

@@ -27,17 +27,12 @@
 namespace {
 
 
-struct Options {
-  std::string scenario;
+struct Options : auvmap::process::MissionOptions {
   std::string vehicles_dir;
   std::string mode = "lockstep";
-  std::string transport = "default";
   std::string record;
   std::string events;
-  std::string log_level = "info";
-  int domain = 0, vehicles = 0;
   long long seed = -1;
-  double duration_s = 0.0;
   double realtime_factor = 1.0;
   double step_timeout_ms = 500.0;
   double start_timeout_s = 30.0;
@@ -74,7 +69,7 @@ int Run(const Options& o) {
   using namespace auvmap;
   using namespace auvmap::simulator;
   // Everything that can be wrong with the input is found before DDS starts.
-  Scenario s = auvmap::process::LoadMissionScenario(o.scenario, o.vehicles, o.duration_s);
+  Scenario s = o.LoadScenario();
   if (o.seed >= 0) s.seed = static_cast<std::uint64_t>(o.seed);
   const std::string vdir = auvmap::process::VehiclesDir(s, o.vehicles_dir);
   std::vector<VehicleParams> models;
@@ -228,21 +223,16 @@ int Run(const Options& o) {
 int main(int argc, char** argv) {
   CLI::App app{"auvmap-sim: the simulated ocean and vehicles, over DDS"};
   Options o;
-  app.add_option("--scenario", o.scenario, "scenario YAML file")->required();
+  auvmap::process::AddMissionOptions(app, o);
   app.add_option("--vehicles-dir", o.vehicles_dir, "directory of the vehicle files (default: <scenario dir>/../vehicles)");
-  app.add_option("--domain", o.domain, "DDS domain id");
-  app.add_option("--transport", o.transport, "default | localhost (every packet stays on this host)");
   app.add_option("--mode", o.mode, "lockstep | realtime");
   app.add_option("--realtime-factor", o.realtime_factor, "real-time mode: simulated seconds per wall second");
   app.add_option("--step-timeout-ms", o.step_timeout_ms, "lockstep: longest wait for a step's commands");
   app.add_option("--start-timeout-s", o.start_timeout_s, "lockstep: longest wait for the first commands");
   app.add_option("--miss-limit", o.miss_limit, "lockstep: missed steps in a row before a vehicle is no longer waited for");
   app.add_option("--seed", o.seed, "overrides the scenario's seed");
-  app.add_option("--vehicles", o.vehicles, "simulate only the scenario's first N vehicles (0: all)");
-  app.add_option("--duration", o.duration_s, "overrides the scenario's duration_s");
   app.add_option("--events", o.events, "append the world's events (launches, terrain contact, leaving the domain) as JSON lines");
   app.add_option("--record", o.record, "write the true trajectories and samples (hex floats) to this file");
-  app.add_option("--log-level", o.log_level, "trace | debug | info | warn | error");
   CLI11_PARSE(app, argc, argv);
   return auvmap::process::Run("auvmap-sim", o.log_level, [&] { return Run(o); });
 }

@@ -66,13 +66,18 @@ bool IsIpv4(const std::string& a) {
   return n == 4 && a.back() != '.';
 }
 
+// This run's prefix of every name it gives the kernel (namespaces, veths),
+// so concurrent runs never meet.
+std::string LabToken() { return "am" + std::to_string(getpid() % 100000); }
+std::string NetnsName(const FleetHost& h) { return LabToken() + "-" + h.name; }
+
 // Network namespaces joined by veth pairs to a bridge that lives in a
 // namespace of its own; everything is removed by the destructor.
 class NetnsLab {
  public:
   NetnsLab(const std::vector<const FleetHost*>& hosts, bool block_multicast, bool with_faults, std::ostream& log)
       : log_(log), with_faults_(with_faults) {
-    token_ = "am" + std::to_string(getpid() % 100000);
+    token_ = LabToken();
     sw_ = token_ + "-sw";
     Ip({"netns", "add", sw_});
     made_.push_back(sw_);
@@ -81,7 +86,7 @@ class NetnsLab {
     InNs(sw_, {"link", "set", "br0", "up"});
     int i = 0;
     for (const FleetHost* h : hosts) {
-      const std::string ns = Name(*h);
+      const std::string ns = NetnsName(*h);
       const std::string a = token_ + "a" + std::to_string(i), b = token_ + "b" + std::to_string(i);
       ++i;
       Ip({"netns", "add", ns});
@@ -97,9 +102,8 @@ class NetnsLab {
       InNs(ns, {"link", "set", "eth0", "up"});
       InNs(ns, {"route", "add", "224.0.0.0/4", "dev", "eth0"});
       if (block_multicast || with_faults) {
-        Run({"ip", "netns", "exec", ns, "nft", "add", "table", "inet", "auvmap"});
-        Run({"ip", "netns", "exec", ns, "nft", "add", "chain", "inet", "auvmap", "out",
-             "{ type filter hook output priority 0; }"});
+        Nft(ns, {"add", "table", "inet", "auvmap"});
+        Nft(ns, {"add", "chain", "inet", "auvmap", "out", "{ type filter hook output priority 0; }"});
       }
     }
     block_multicast_ = block_multicast;
@@ -110,18 +114,15 @@ class NetnsLab {
   /// dropped) pairs, plus the multicast block when the lab has it.
   void SetRules(const FleetHost& h, const std::vector<std::pair<std::string, double>>& drops) {
     if (!block_multicast_ && !with_faults_) return;
-    const std::string ns = Name(h);
-    Run({"ip", "netns", "exec", ns, "nft", "flush", "chain", "inet", "auvmap", "out"});
-    if (block_multicast_)
-      Run({"ip", "netns", "exec", ns, "nft", "add", "rule", "inet", "auvmap", "out", "ip", "daddr", "224.0.0.0/4", "drop"});
+    const std::string ns = NetnsName(h);
+    Nft(ns, {"flush", "chain", "inet", "auvmap", "out"});
+    if (block_multicast_) Nft(ns, {"add", "rule", "inet", "auvmap", "out", "ip", "daddr", "224.0.0.0/4", "drop"});
     for (const auto& [addr, share] : drops) {
-      if (share >= 1.0) {
-        Run({"ip", "netns", "exec", ns, "nft", "add", "rule", "inet", "auvmap", "out", "ip", "daddr", addr, "drop"});
-      } else {
-        const int per_mille = static_cast<int>(std::lround(share * 1000.0));
-        Run({"ip", "netns", "exec", ns, "nft", "add", "rule", "inet", "auvmap", "out", "ip", "daddr", addr, "numgen",
-             "random", "mod", "1000", "<", std::to_string(per_mille), "drop"});
-      }
+      std::vector<std::string> rule = {"add", "rule", "inet", "auvmap", "out", "ip", "daddr", addr};
+      if (share < 1.0)  // a share at random, in thousandths
+        rule.insert(rule.end(), {"numgen", "random", "mod", "1000", "<", std::to_string(std::lround(share * 1000.0))});
+      rule.push_back("drop");
+      Nft(ns, rule);
     }
   }
   ~NetnsLab() {
@@ -133,7 +134,6 @@ class NetnsLab {
   NetnsLab(const NetnsLab&) = delete;
   NetnsLab& operator=(const NetnsLab&) = delete;
 
-  std::string Name(const FleetHost& h) const { return token_ + "-" + h.name; }
 
  private:
   void Run(const std::vector<std::string>& argv) {
@@ -146,6 +146,10 @@ class NetnsLab {
   }
   void Ip(std::vector<std::string> args) {
     args.insert(args.begin(), "ip");
+    Run(args);
+  }
+  void Nft(const std::string& ns, std::vector<std::string> args) {
+    args.insert(args.begin(), {"ip", "netns", "exec", ns, "nft"});
     Run(args);
   }
   void InNs(const std::string& ns, std::vector<std::string> args) {
@@ -348,15 +352,12 @@ int RunFleet(const FleetOptions& o, std::ostream& log) {
     if (h.kind == "netns") netns.push_back(&h);
   std::unique_ptr<NetnsLab> lab;
   if (!netns.empty() && !run.dry_run) lab = std::make_unique<NetnsLab>(netns, f.block_multicast, !f.faults.empty(), log);
-  const std::string token = "am" + std::to_string(getpid() % 100000);
-  std::map<std::string, std::string> ns_of;
-  for (const FleetHost* h : netns) ns_of[h->name] = token + "-" + h->name;
   const std::string local_prefix = fs::absolute(out).string();
 
   run.place = [&](const std::string& name, const std::vector<std::string>& argv) {
     const FleetHost& h = *where.at(name);
     if (h.kind == "netns") {
-      std::vector<std::string> a = {"/usr/sbin/ip", "netns", "exec", ns_of.at(h.name)};
+      std::vector<std::string> a = {"/usr/sbin/ip", "netns", "exec", NetnsName(h)};
       if (!fs::exists(a[0])) a[0] = "/sbin/ip";
       a.insert(a.end(), argv.begin(), argv.end());
       return a;

@@ -141,6 +141,50 @@ std::string Num(const json& v, int digits) {
   return b;
 }
 
+std::string Cell(const std::optional<double>& v, int digits, const std::string& missing = "-") {
+  return v ? Num(json(*v), digits) : missing;
+}
+
+// One metric of a mission's summary as a number; nullopt when it was not
+// reached or not measured. The side-by-side table and the comparison over
+// seeds show the same list.
+struct SummaryMetric {
+  std::string name;
+  int digits;
+  std::function<std::optional<double>(const json&)> get;
+  std::string missing = "-";
+};
+
+// summary[a] (or summary[a][b]) times scale, when it is a number.
+std::function<std::optional<double>(const json&)> Field(const char* a, const char* b, double scale = 1.0) {
+  return [a, b, scale](const json& r) -> std::optional<double> {
+    if (!r.contains(a)) return std::nullopt;
+    const json& v = b ? (r[a].contains(b) ? r[a][b] : json(nullptr)) : r[a];
+    if (!v.is_number()) return std::nullopt;
+    return scale * v.get<double>();
+  };
+}
+
+std::vector<SummaryMetric> SummaryMetrics(const std::vector<double>& times) {
+  std::vector<SummaryMetric> m = {{"time to 90% information, s", 0, Field("time_to_90pct_s", nullptr), "never"}};
+  for (double t : times)
+    m.push_back({"information at " + std::to_string(static_cast<int>(t)) + " s, %", 1,
+                 [t](const json& r) -> std::optional<double> {
+                   const auto v = ShareAt(r, t);
+                   if (!v) return std::nullopt;
+                   return 100.0 * *v;
+                 }});
+  m.push_back({"final information, %", 1, Field("information", "final_share", 100.0)});
+  m.push_back({"final RMSE", 4, Field("rmse", "final")});
+  m.push_back({"final consistency", 2, Field("consistency", "final")});
+  m.push_back({"coverage, %", 1, Field("coverage_final", nullptr, 100.0)});
+  m.push_back({"mission time, s", 0, Field("sim_time_s", nullptr)});
+  m.push_back({"real-time factor", 1, Field("realtime_factor", nullptr)});
+  return m;
+}
+
+const std::vector<double> kReportTimes = {60.0, 120.0, 300.0};
+
 }  // namespace
 
 int FindFreeDomain() {
@@ -318,34 +362,33 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   Child* sim = &children.back();
 
   std::vector<json> crashes;
+  // Collects a child that ended (blocking: waits for it); false if it runs on.
+  auto collect = [&](Child& c, bool blocking) {
+    struct rusage ru {};
+    if (wait4(c.pid, &c.status, blocking ? 0 : WNOHANG, &ru) != c.pid) return false;
+    c.peak_rss_kb = ru.ru_maxrss;
+    c.running = false;
+    c.ended = wall();
+    return true;
+  };
+  auto running = [&](const std::string& prefix) {
+    for (const auto& c : children)
+      if (c.running && c.name.rfind(prefix, 0) == 0) return true;
+    return false;
+  };
   auto reap = [&] {
     for (auto& c : children) {
-      if (!c.running) continue;
-      int st = 0;
-      struct rusage ru {};
-      if (wait4(c.pid, &st, WNOHANG, &ru) == c.pid) {
-        c.peak_rss_kb = ru.ru_maxrss;
-        c.running = false;
-        c.status = st;
-        c.ended = wall();
-        if (!EndedWell(st)) {
-          log << (o.progress ? "\n" : "") << o.title << ": " << c.name << " " << Describe(st) << " (log: " << out
-              << "/logs/" << c.name << ".log)\n";
-          crashes.push_back({{"kind", "crash"}, {"process", c.name}, {"t_wall_s", c.ended}, {"status", Describe(st)}});
-        }
-      }
+      if (!c.running || !collect(c, false) || EndedWell(c.status)) continue;
+      log << (o.progress ? "\n" : "") << o.title << ": " << c.name << " " << Describe(c.status) << " (log: " << out
+          << "/logs/" << c.name << ".log)\n";
+      crashes.push_back({{"kind", "crash"}, {"process", c.name}, {"t_wall_s", c.ended}, {"status", Describe(c.status)}});
     }
   };
   auto stop = [&](const std::string& prefix, double grace_s) {
     for (auto& c : children)
       if (c.running && c.name.rfind(prefix, 0) == 0) kill(c.pid, SIGTERM);
     const double until = wall() + grace_s;
-    auto any = [&] {
-      for (auto& c : children)
-        if (c.running && c.name.rfind(prefix, 0) == 0) return true;
-      return false;
-    };
-    while (any() && wall() < until) {
+    while (running(prefix) && wall() < until) {
       reap();
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
@@ -353,19 +396,15 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
       if (c.running && c.name.rfind(prefix, 0) == 0) {
         log << o.title << ": " << c.name << " did not stop within " << grace_s << " s: killing it\n";
         kill(c.pid, SIGKILL);
-        struct rusage ru {};
-        wait4(c.pid, &c.status, 0, &ru);
-        c.peak_rss_kb = ru.ru_maxrss;
-        c.running = false;
-        c.ended = wall();
+        collect(c, true);
       }
   };
 
   const bool tty = o.progress && isatty(2);
   double next_line = 0.0, last_share = 0.0, last_t = 0.0;
-  auto show = [&](bool final_line) {
+  auto show = [&](const std::optional<json>& p, bool final_line) {
     if (!o.progress) return;
-    if (auto p = ReadJson(out + "/progress.json")) {
+    if (p) {
       last_t = std::max(last_t, (*p)["clock_step"].get<double>() * s.time_step_s);
       last_share = (*p)["information_share"].get<double>();
     }
@@ -386,10 +425,13 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
 
   // The mission: until the simulator ends (or Ctrl-C).
   bool interrupted = false;
-  auto tick = [&] {
-    if (!o.on_tick) return;
+  // The field server's progress, read once a round for the bar and the
+  // caller's tick.
+  auto poll = [&] {
+    if (!o.progress && !o.on_tick) return;
     const auto p = ReadJson(out + "/progress.json");
-    o.on_tick(p ? *p : json(nullptr));
+    show(p, false);
+    if (o.on_tick) o.on_tick(p ? *p : json(nullptr));
   };
   while (sim->running) {
     if (g_stop.load() != 0) {
@@ -397,28 +439,21 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
       break;
     }
     reap();
-    show(false);
-    tick();
+    poll();
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
   const double sim_wall = (sim->running ? wall() : sim->ended) - sim->started;
   if (interrupted) {
-    log << (tty ? "\n" : "") << "auvmap run: stopping on signal " << g_stop.load() << "\n";
+    log << (tty ? "\n" : "") << o.title << ": stopping on signal " << g_stop.load() << "\n";
     stop("auvmap-sim", 10.0);
     stop("auvmap-agent", 10.0);
   } else {
     // The agents gossip a few seconds more, then end by themselves (at
     // once when the simulator failed: no clock will come).
     const double until = wall() + (EndedWell(sim->status) ? 60.0 : 0.0);
-    auto agents_running = [&] {
-      for (auto& c : children)
-        if (c.running && c.name.rfind("auvmap-agent", 0) == 0) return true;
-      return false;
-    };
-    while (agents_running() && wall() < until && g_stop.load() == 0) {
+    while (running("auvmap-agent") && wall() < until && g_stop.load() == 0) {
       reap();
-      show(false);
-      tick();
+      poll();
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
     interrupted = g_stop.load() != 0;
@@ -426,7 +461,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   }
   stop("auvmap-fieldserver", 30.0);
   reap();
-  show(true);
+  show(ReadJson(out + "/progress.json"), true);
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);
 
@@ -515,38 +550,14 @@ std::string SummaryTable(const std::vector<json>& rows) {
     for (const auto& r : rows) t << " " << cell(r) << " |";
     t << "\n";
   };
-  auto get = [](const json& r, const char* a, const char* b = nullptr) -> json {
-    if (!r.contains(a)) return nullptr;
-    if (!b) return r[a];
-    return r[a].contains(b) ? r[a][b] : json(nullptr);
-  };
-  row("time to 90% information, s", [&](const json& r) {
-    const json v = get(r, "time_to_90pct_s");
-    return v.is_number() ? Num(v, 0) : std::string("never");
-  });
-  for (double t60 : {60.0, 120.0, 300.0})
-    row("information at " + std::to_string(static_cast<int>(t60)) + " s, %", [&](const json& r) {
-      const auto v = ShareAt(r, t60);
-      return v ? Num(json(100.0 * *v), 1) : std::string("-");
-    });
-  row("final information, %", [&](const json& r) {
-    const json v = get(r, "information", "final_share");
-    return v.is_number() ? Num(json(100.0 * v.get<double>()), 1) : std::string("-");
-  });
-  row("final RMSE", [&](const json& r) { return Num(get(r, "rmse", "final"), 4); });
-  row("final consistency", [&](const json& r) { return Num(get(r, "consistency", "final"), 2); });
-  row("coverage, %", [&](const json& r) {
-    const json v = get(r, "coverage_final");
-    return v.is_number() ? Num(json(100.0 * v.get<double>()), 1) : std::string("-");
-  });
-  row("mission time, s", [&](const json& r) { return Num(get(r, "sim_time_s"), 0); });
-  row("wall time, s", [&](const json& r) { return Num(get(r, "wall_time_s"), 1); });
-  row("real-time factor", [&](const json& r) { return Num(get(r, "realtime_factor"), 1); });
-  row("measurements taken", [&](const json& r) { return Num(get(r, "measurements", "taken_total"), 0); });
+  for (const SummaryMetric& m : SummaryMetrics(kReportTimes))
+    row(m.name, [&](const json& r) { return Cell(m.get(r), m.digits, m.missing); });
+  row("wall time, s", [&](const json& r) { return Cell(Field("wall_time_s", nullptr)(r), 1); });
+  row("measurements taken", [&](const json& r) { return Cell(Field("measurements", "taken_total")(r), 0); });
   row("planner solve median / p99, ms", [&](const json& r) {
-    const json per = get(r, "planner_solve_ms", "per_agent");
-    if (!per.is_object() || per.empty()) return std::string("-");  // no solver (the lawnmower)
-    return Num(get(r, "planner_solve_ms", "median"), 1) + " / " + Num(get(r, "planner_solve_ms", "p99"), 1);
+    if (!r.contains("planner_solve_ms") || r["planner_solve_ms"].value("per_agent", json::object()).empty())
+      return std::string("-");  // no solver (the lawnmower)
+    return Num(r["planner_solve_ms"]["median"], 1) + " / " + Num(r["planner_solve_ms"]["p99"], 1);
   });
   return t.str();
 }
@@ -584,8 +595,6 @@ int RunCompare(const CompareOptions& o, std::ostream& log) {
     const double sd = v.size() > 1 ? std::sqrt(q / static_cast<double>(v.size() - 1)) : 0.0;
     return {{"mean", m}, {"sd", sd}, {"n", v.size()}};
   };
-  std::vector<double> times = o.fixed_times_s;
-  if (times.empty()) times = {60.0, 120.0, 300.0};
   json table = json::object();
   std::ostringstream md;
   md << "| metric (mean +- sd over seeds " << o.seeds.front() << ".." << o.seeds.back() << ") |";
@@ -593,42 +602,14 @@ int RunCompare(const CompareOptions& o, std::ostream& log) {
   md << "\n|---|";
   for (std::size_t i = 0; i < o.planners.size(); ++i) md << "---:|";
   md << "\n";
-  std::vector<std::pair<std::string, std::function<std::optional<double>(const json&)>>> metrics = {
-      {"time to 90% information, s",
-       [](const json& r) -> std::optional<double> {
-         if (r.contains("time_to_90pct_s") && r["time_to_90pct_s"].is_number()) return r["time_to_90pct_s"].get<double>();
-         return std::nullopt;
-       }},
-  };
-  for (double t : times)
-    metrics.push_back({"information at " + std::to_string(static_cast<int>(t)) + " s, %",
-                       [t](const json& r) -> std::optional<double> {
-                         const auto v = ShareAt(r, t);
-                         if (!v) return std::nullopt;
-                         return 100.0 * *v;
-                       }});
-  auto field = [](const char* a, const char* b, double scale) {
-    return [a, b, scale](const json& r) -> std::optional<double> {
-      if (!r.contains(a)) return std::nullopt;
-      const json& v = b ? (r[a].contains(b) ? r[a][b] : json(nullptr)) : r[a];
-      if (!v.is_number()) return std::nullopt;
-      return scale * v.get<double>();
-    };
-  };
-  metrics.push_back({"final information, %", field("information", "final_share", 100.0)});
-  metrics.push_back({"final RMSE", field("rmse", "final", 1.0)});
-  metrics.push_back({"final consistency", field("consistency", "final", 1.0)});
-  metrics.push_back({"coverage, %", field("coverage_final", nullptr, 100.0)});
-  metrics.push_back({"mission time, s", field("sim_time_s", nullptr, 1.0)});
-  metrics.push_back({"real-time factor", field("realtime_factor", nullptr, 1.0)});
-  for (const auto& [name, get] : metrics) {
-    md << "| " << name << " |";
+  for (const SummaryMetric& metric : SummaryMetrics(o.fixed_times_s.empty() ? kReportTimes : o.fixed_times_s)) {
+    md << "| " << metric.name << " |";
     for (const auto& p : o.planners) {
       std::vector<double> v;
       for (const auto& r : by_planner[p])
-        if (auto x = get(r)) v.push_back(*x);
+        if (auto x = metric.get(r)) v.push_back(*x);
       const json st = stats(v);
-      table[p][name] = st;
+      table[p][metric.name] = st;
       if (st["n"].get<std::size_t>() == 0) {
         md << " never |";
         continue;

@@ -7,14 +7,10 @@
 
 #include "auvmap/agent/lawnmower.hpp"
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/source_dir.hpp"
 
 namespace auvmap::agent {
 namespace {
-
-VehicleParams Remus() {
-  const char* dir = std::getenv("AUVMAP_SOURCE_DIR");
-  return LoadVehicle(std::string(dir ? dir : ".") + "/vehicles/remus100.yaml");
-}
 
 Scenario Field() {
   return ParseScenario(R"(
@@ -32,7 +28,7 @@ vehicles:
 
 TEST(Lawnmower, LanesSplitTheLayerAmongItsVehicles) {
   const Scenario s = Field();
-  const VehicleModel m(Remus());
+  const VehicleModel m(ReferenceVehicle());
   const Lawnmower a(s, 1, m), b(s, 2, m), c(s, 3, m);
   for (const Vector3& w : a.route()) {
     EXPECT_LT(w.y(), 50.0);
@@ -51,7 +47,7 @@ TEST(Lawnmower, FliesItsLanesInSkipOrderWithinLimits) {
   // the middle of the lanes.
   Scenario s = Field();
   s.grid.cells = {80, 20, 2};
-  const VehicleModel m(Remus());
+  const VehicleModel m(ReferenceVehicle());
   Lawnmower plan(s, 3, m);
   VehicleState st;
   st.eta << 2, 30, 12, 0, 0, 0;

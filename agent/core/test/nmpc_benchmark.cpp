@@ -22,19 +22,15 @@
 
 #include "auvmap/agent/nmpc.hpp"
 #include "auvmap/common/percentile.hpp"
+#include "auvmap/common/source_dir.hpp"
 
 namespace auvmap::agent {
 namespace {
 
-std::string SourceDir() {
-  const char* d = std::getenv("AUVMAP_SOURCE_DIR");
-  return d ? d : ".";
-}
-
 struct Scene {
   Scenario s = LoadScenario(SourceDir() + "/scenarios/paper65.yaml");
   std::unique_ptr<FlowField> flow = MakeFlow(s);
-  VehicleModel model{LoadVehicle(SourceDir() + "/vehicles/remus100.yaml")};
+  VehicleModel model{ReferenceVehicle()};
   FieldMap map{s.grid.ToGrid(), s.map};
   std::mt19937 rng{65};
 

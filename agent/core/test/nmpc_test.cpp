@@ -8,16 +8,12 @@
 #include <random>
 
 #include "auvmap/agent/nmpc.hpp"
+#include "auvmap/common/source_dir.hpp"
 
 namespace auvmap::agent {
 namespace {
 
 constexpr std::uint64_t kSeed = 1214;
-
-VehicleParams Remus() {
-  const char* dir = std::getenv("AUVMAP_SOURCE_DIR");
-  return LoadVehicle(std::string(dir ? dir : ".") + "/vehicles/remus100.yaml");
-}
 
 Scenario Square() {
   return ParseScenario(R"(
@@ -38,7 +34,7 @@ vehicles:
 struct Fixture {
   Scenario s = Square();
   std::unique_ptr<FlowField> flow = MakeFlow(s);
-  VehicleModel model{Remus()};
+  VehicleModel model{ReferenceVehicle()};
   FieldMap map{s.grid.ToGrid(), s.map};
   NmpcConfig config() const {
     NmpcConfig c = NmpcConfig::From(s.planner);

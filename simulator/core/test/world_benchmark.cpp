@@ -10,14 +10,10 @@
 
 #include "auvmap/common/scenario.hpp"
 #include "auvmap/simulator/world.hpp"
+#include "auvmap/common/source_dir.hpp"
 
 namespace auvmap::simulator {
 namespace {
-
-std::string SourceDir() {
-  const char* d = std::getenv("AUVMAP_SOURCE_DIR");
-  return d ? d : ".";
-}
 
 // range(0): vehicles; range(1): 1 = the truth evolves, 0 = it is frozen
 // (shows the vehicles' share).
@@ -38,7 +34,7 @@ void BM_WorldStep(benchmark::State& state) {
     s.vehicles.push_back(v);
   }
   const auto flow = MakeFlow(s);
-  const VehicleParams remus = LoadVehicle(SourceDir() + "/vehicles/remus100.yaml");
+  const VehicleParams remus = ReferenceVehicle();
   World world(s, std::vector<VehicleParams>(n, remus), *flow);
   const std::vector<ActuatorState> cmds(n, ActuatorState{0.15, 0.0, 1200});
   std::size_t samples = 0;

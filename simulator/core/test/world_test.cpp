@@ -10,14 +10,10 @@
 #include "auvmap/common/scenario.hpp"
 #include "auvmap/simulator/command_board.hpp"
 #include "auvmap/simulator/world.hpp"
+#include "auvmap/common/source_dir.hpp"
 
 namespace auvmap::simulator {
 namespace {
-
-VehicleParams Remus() {
-  const char* dir = std::getenv("AUVMAP_SOURCE_DIR");
-  return LoadVehicle(std::string(dir ? dir : ".") + "/vehicles/remus100.yaml");
-}
 
 Scenario Basin(const std::string& extra = "", std::uint64_t seed = 1) {
   return ParseScenario(R"(
@@ -43,7 +39,7 @@ struct Trace {
 
 Trace Simulate(const Scenario& s, int steps, const ActuatorState& cmd) {
   const auto flow = MakeFlow(s);
-  World w(s, std::vector<VehicleParams>(s.vehicles.size(), Remus()), *flow);
+  World w(s, std::vector<VehicleParams>(s.vehicles.size(), ReferenceVehicle()), *flow);
   Trace r;
   for (int k = 0; k < steps; ++k) {
     StepReport rep = w.Step(std::vector<ActuatorState>(w.size(), cmd));
@@ -101,7 +97,7 @@ TEST(World, SeaSurfaceHoldsAClimbingVehicleAndGivesGnss) {
   s.vehicles.resize(1);
   s.vehicles[0].start_m = Vector3(5, 5, 1.5);
   const auto flow = MakeFlow(s);
-  World w(s, {Remus()}, *flow);
+  World w(s, {ReferenceVehicle()}, *flow);
   double min_z = 1e9;
   bool surfaced = false;
   for (int k = 0; k < 30; ++k) {
@@ -117,7 +113,7 @@ TEST(World, SeabedStopsADivingVehicleAndReportsTheContactOnce) {
   Scenario s = Basin();
   s.vehicles.resize(1);
   const auto flow = MakeFlow(s);
-  World w(s, {Remus()}, *flow);
+  World w(s, {ReferenceVehicle()}, *flow);
   double max_z = 0.0;
   int contacts = 0;
   for (int k = 0; k < 40; ++k) {
@@ -167,7 +163,7 @@ vehicles: [{id: 1, start_m: [5, 5, 3]}]
 
 class Board : public ::testing::Test {
  protected:
-  VehicleModel model{Remus()};
+  VehicleModel model{ReferenceVehicle()};
   CommandBoard board{{1, 7}, {&model, &model}, true, 2};
 };
 

@@ -39,15 +39,34 @@ inline std::string VehiclesDir(const Scenario& s, const std::string& option) {
   return option.empty() ? s.source_dir + "/../vehicles" : option;
 }
 
-/// The scenario as every process of one mission must see it: the file,
-/// the first `vehicles` of its fleet (0: all), the duration overridden when
-/// duration_s > 0. \throws InputError.
-inline Scenario LoadMissionScenario(const std::string& path, int vehicles, double duration_s) {
-  Scenario s = LoadScenario(path);
-  KeepFirstVehicles(s, vehicles);
-  if (duration_s > 0.0) s.duration_s = duration_s;
-  s.ValidateOrThrow();
-  return s;
+/// The command-line options every process of a mission takes alike.
+struct MissionOptions {
+  std::string scenario, transport = "default", log_level = "info";
+  int domain = 0;
+  int vehicles = 0;         ///< the scenario's first N vehicles (0: all)
+  double duration_s = 0.0;  ///< overrides the scenario's when > 0
+
+  /// The scenario as every process of the mission must see it: the file,
+  /// its first `vehicles`, the duration overridden. \throws InputError.
+  Scenario LoadScenario() const {
+    Scenario s = auvmap::LoadScenario(scenario);
+    KeepFirstVehicles(s, vehicles);
+    if (duration_s > 0.0) s.duration_s = duration_s;
+    s.ValidateOrThrow();
+    return s;
+  }
+};
+
+/// Declares the MissionOptions on a CLI11 app (a template, so this header
+/// does not need CLI11 itself).
+template <typename App>
+void AddMissionOptions(App& app, MissionOptions& o) {
+  app.add_option("--scenario", o.scenario, "scenario YAML file")->required();
+  app.add_option("--vehicles", o.vehicles, "the fleet is the scenario's first N vehicles (0: all)");
+  app.add_option("--duration", o.duration_s, "overrides the scenario's duration_s");
+  app.add_option("--domain", o.domain, "DDS domain id");
+  app.add_option("--transport", o.transport, "default | localhost (every packet stays on this host)");
+  app.add_option("--log-level", o.log_level, "trace | debug | info | warn | error");
 }
 
 /// Logs a rejected input: the first 20 in full, then every hundredth (a
