@@ -31,33 +31,13 @@ for kind in clean faults; do
 done
 grep -q "cut between auv1 and \* begins" faults.log || fail "the cut did not begin"
 grep -q "cut between auv1 and \* ends" faults.log || fail "the cut did not end"
-"$PY" - <<'PYEOF' || fail "after the heal"
-import json, re, sqlite3
-s = json.load(open("faults/summary.json"))
-c = json.load(open("clean/summary.json"))
-m = s["measurements"]
-taken = m["taken_total"]
-assert taken >= 3 * 60, m
-for a, n in m["per_agent_known"].items():
-    assert n == taken, "agent %s holds %d of %d" % (a, n, taken)
-db = sqlite3.connect("faults/measurements.sqlite")
-assert db.execute("SELECT COUNT(*) FROM measurement").fetchone()[0] == taken
-assert db.execute("SELECT COUNT(*) FROM (SELECT DISTINCT origin, seq FROM measurement)").fetchone()[0] == taken
-# Each agent's own last word on its map, and the field server's.
-sums = set()
-for i in (1, 2, 3):
-    line = [l for l in open("faults/logs/auvmap-agent-%d.log" % i) if "finished: held" in l][-1]
-    assert "held %d measurements" % taken in line, line
-    sums.add(re.search(r"map checksum ([0-9a-f]+)", line).group(1))
-sums.add(s["map_checksums"]["fieldserver"])
-assert len(sums) == 1, sums
-cut = [f for f in s["faults"] if f["kind"] == "cut"][0]
+"$PY" "$SRC/tests/check_mission.py" faults --clean clean --min-taken 180 || fail "after the heal"
+"$PY" - <<'PYEOF' || fail "the heal was not timed"
+import json
+cut = [f for f in json.load(open("faults/summary.json"))["faults"] if f["kind"] == "cut"][0]
 heal = cut["heal_to_agreement_wall_s"]
 assert isinstance(heal, (int, float)) and heal >= 0, cut
-fi, ci = s["information"]["final"], c["information"]["final"]
-assert abs(fi - ci) <= 0.05 * ci, "information with faults %.1f, without %.1f" % (fi, ci)
-print("faults: %d measurements everywhere once, checksum %s, heal to agreement %.1f s wall, information %.1f against %.1f" %
-      (taken, sums.pop(), heal, fi, ci))
+print("heal to agreement %.1f s wall" % heal)
 PYEOF
 # The non-transitive partition, in lockstep.
 printf 'scenario: %s\n%s\nfaults:\n  - {kind: cut, between: [auv1, auv3]}\n  - {kind: cut, between: [auv1, shore]}\n' \

@@ -32,6 +32,7 @@ namespace {
 
 
 struct Options : auvmap::process::MissionOptions {
+  double link_loss = 0.0;
   std::string vehicles_dir, journal, planner;
   int id = 0;
   double linger_s = 5.0, lease_s = 3.0, time_budget_ms = 50.0;
@@ -85,7 +86,8 @@ int Run(const Options& o) {
   ActuatorState applied;  // the last command sent
   const std::uint64_t last_step = static_cast<std::uint64_t>(std::llround(s.duration_s / s.time_step_s));
 
-  auvmap::dds::Participant participant(o.domain, "auvmap-agent-" + std::to_string(o.id), transport);
+  auvmap::dds::Participant participant(o.domain, "auvmap-agent-" + std::to_string(o.id), transport, o.link_loss,
+                                       s.seed * 65536u + static_cast<std::uint64_t>(o.id));
   auto clock_r = participant.MakeReader<::auvmap::Clock>();
   auto nav_r = participant.MakeReader<::auvmap::NavEstimate>();
   auto sample_r = participant.MakeReader<::auvmap::SensorSample>();
@@ -313,6 +315,9 @@ int Run(const Options& o) {
   }
   gossip.Flush(2.0);
   const auto& c = core.counters();
+  if (o.link_loss > 0.0)
+    spdlog::info("link loss {}: dropped {} of {} gossip datagrams sent", o.link_loss, participant.link_datagrams_dropped(),
+                 participant.link_datagrams_dropped() + participant.link_datagrams_sent());
   spdlog::info(
       "agent {} finished: held {} measurements (own {}, peers {}), map checksum {:016x} at step {}; published {}, "
       "rejected {}, duplicates {}, conflicts {}, repair requests {}, repair answers {}, replays {}, planner fallbacks {}",
@@ -328,6 +333,7 @@ int main(int argc, char** argv) {
   CLI::App app{"auvmap-agent: one vehicle's mapping agent over DDS"};
   Options o;
   auvmap::process::AddMissionOptions(app, o);
+  auvmap::process::AddLinkLossOption(app, o.link_loss);
   app.add_option("--id", o.id, "this vehicle's id in the scenario")->required();
   app.add_option("--planner", o.planner, "nmpc | lawnmower (default: the scenario's planner.kind)");
   app.add_option("--time-budget-ms", o.time_budget_ms, "nmpc: wall time per solve");

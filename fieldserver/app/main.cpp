@@ -35,6 +35,7 @@
 namespace {
 
 struct Options : auvmap::process::MissionOptions {
+  double link_loss = 0.0;
   std::string out = ".", store;
   int lag_steps = 2;
   double coverage_factor = 2.0, snapshot_interval_s = 0.0;
@@ -143,7 +144,7 @@ int Run(const Options& o) {
   info.with_truth = s.simulator.truth_snapshot_interval_s > 0.0;
   MapArchive archive(o.out + "/map.nc", grid, info);
 
-  auvmap::dds::Participant participant(o.domain, "auvmap-fieldserver", transport);
+  auvmap::dds::Participant participant(o.domain, "auvmap-fieldserver", transport, o.link_loss, s.seed * 65536u + 65535u);
   auto clock_r = participant.MakeReader<::auvmap::Clock>();
   auto plan_r = participant.MakeReader<::auvmap::PlannedPath>();
   auto status_r = participant.MakeReader<::auvmap::AgentStatus>();
@@ -382,6 +383,9 @@ int Run(const Options& o) {
       {"rejects", rejects},
   };
   WriteAtomically(o.out + "/metrics.json", out.dump(1) + "\n");
+  if (o.link_loss > 0.0)
+    spdlog::info("link loss {}: dropped {} of {} gossip datagrams sent", o.link_loss, participant.link_datagrams_dropped(),
+                 participant.link_datagrams_dropped() + participant.link_datagrams_sent());
   spdlog::info("fieldserver finished: {} measurements stored, map checksum {:016x} at step {}, information share {:.3f}, "
                "{} metrics rows, {} rejected",
                store.Count(), core.map().Checksum(), core.history().step(),
@@ -395,6 +399,7 @@ int main(int argc, char** argv) {
   CLI::App app{"auvmap-fieldserver: the fleet's store, global map and metrics over DDS"};
   Options o;
   auvmap::process::AddMissionOptions(app, o);
+  auvmap::process::AddLinkLossOption(app, o.link_loss);
   app.add_option("--out", o.out, "results directory (map.nc, metrics.json, progress.json)");
   app.add_option("--store", o.store, "SQLite store (default: <out>/measurements.sqlite)");
   app.add_option("--coverage-factor", o.coverage_factor, "a cell is covered when its variance <= factor * sensor noise");

@@ -257,6 +257,11 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   if (o.domain != -1) process::CheckDomain(o.domain);
   if (o.transport != "default" && o.transport != "localhost")
     throw InputError("--transport = " + o.transport + ": must be default or localhost");
+  if (!(o.link_loss >= 0.0 && o.link_loss < 1.0))
+    throw InputError("--link-loss = " + std::to_string(o.link_loss) + ": must be in [0, 1)");
+  if (o.link_loss > 0.0 && o.transport != "localhost")
+    throw InputError("--link-loss = " + std::to_string(o.link_loss) +
+                     ": needs --transport localhost (on several hosts, a fleet file's faults inject loss)");
   const std::string vdir = fs::absolute(o.vehicles_dir.empty() ? process::VehiclesDir(s, "") : o.vehicles_dir).string();
   for (const auto& v : s.vehicles) FindVehicle(v.model, vdir);  // every vehicle file readable
   const std::string sim_bin = FindBinary("auvmap-sim", o.bin_dir);
@@ -336,10 +341,15 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     c.started = wall();
     children.push_back(c);
   };
-  start("auvmap-fieldserver", with({fs_bin}, {"--out", out}));
+  std::vector<std::string> lossy;  // the links between vehicles and to shore
+  if (o.link_loss > 0.0) lossy = {"--link-loss", std::to_string(o.link_loss)};
+  std::vector<std::string> fs_extra = {"--out", out};
+  fs_extra.insert(fs_extra.end(), lossy.begin(), lossy.end());
+  start("auvmap-fieldserver", with({fs_bin}, fs_extra));
   for (int id : ids) {
     std::vector<std::string> extra = {"--id", std::to_string(id), "--planner", planner, "--journal",
                                       out + "/journals/agent-" + std::to_string(id) + ".db", "--vehicles-dir", vdir};
+    extra.insert(extra.end(), lossy.begin(), lossy.end());
     if (o.time_budget_ms > 0.0) {
       extra.push_back("--time-budget-ms");
       extra.push_back(std::to_string(o.time_budget_ms));
@@ -474,6 +484,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
                   {"dds_domain", domain},
                   {"mode", o.realtime > 0 ? "realtime" : "lockstep"},
                   {"duration_s", s.duration_s},
+                  {"link_loss", o.link_loss},
                   {"wall_time_s", wall()},
                   {"interrupted", interrupted}};
   const auto metrics = ReadJson(out + "/metrics.json");

@@ -32,6 +32,9 @@ struct RunOptions {
   bool overwrite = false;    ///< replace an earlier run's results in `out`
   bool progress = true;
   double time_budget_ms = 0.0;  ///< 0: the agents' default
+  /// > 0: agents and field server drop this share of their gossip
+  /// datagrams (Fast DDS's test transport; localhost transport only).
+  double link_loss = 0.0;
   /// Where a process runs: given its name (auvmap-sim, auvmap-fieldserver,
   /// auvmap-agent-<id>) and its command line here, the command line to
   /// start (a network namespace's `ip netns exec`, an ssh command). Empty:

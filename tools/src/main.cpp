@@ -78,6 +78,8 @@ int main(int argc, char** argv) {
     c->add_option("--bin-dir", run.bin_dir, "directory of auvmap-sim, auvmap-agent, auvmap-fieldserver");
     c->add_option("--plot-script", run.plot_script, "draw the plots with this script after the run");
     c->add_option("--time-budget-ms", run.time_budget_ms, "nmpc: wall time per solve");
+    c->add_option("--link-loss", run.link_loss,
+                  "drop this share [0, 1) of the gossip datagrams agents and field server send (Fast DDS test transport)");
     c->add_flag("--overwrite", run.overwrite, "replace an earlier run's results in --out");
     c->add_flag("!--no-progress", run.progress, "no progress bar");
   };

@@ -1,9 +1,14 @@
 #include "auvmap/dds/participant.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <mutex>
+#include <random>
+#include <set>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/test_UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
 #include "auvmap/common/demand.hpp"
@@ -18,7 +23,76 @@ TransportProfile ParseTransport(const std::string& name) {
   throw InputError("--transport = " + name + ": must be default or localhost");
 }
 
-Participant::Participant(int domain_id, const std::string& name, TransportProfile transport) : domain_id_(domain_id) {
+namespace {
+std::uint32_t EntityKey(const std::uint8_t* p) {
+  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]};
+}
+}  // namespace
+
+/// Decides, per datagram this participant sends, whether the simulated link
+/// loses it: only datagrams with a submessage sent by one of the marked
+/// (vehicle-link) endpoints, each with probability `share`. Called from
+/// the middleware's sending threads, hence the lock.
+class LinkLossGate {
+ public:
+  LinkLossGate(double share, std::uint64_t seed) : share_(share), rng_(seed) {}
+
+  void Mark(const eprosima::fastrtps::rtps::EntityId_t& id) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    lossy_.insert(EntityKey(id.value));
+  }
+
+  /// The RTPS message: a 20-byte header, then submessages of a 4-byte
+  /// header (id, flags with the byte order in bit 0, length) and a body.
+  /// Writers send DATA (0x15), DATA_FRAG (0x16), HEARTBEAT (0x07), GAP
+  /// (0x08) and HEARTBEAT_FRAG (0x13), naming themselves as writerId;
+  /// readers send ACKNACK (0x06) and NACK_FRAG (0x12) as readerId.
+  bool Drop(const std::uint8_t* buf, std::uint32_t len) {
+    if (len < 20 || buf[0] != 'R' || buf[1] != 'T' || buf[2] != 'P' || buf[3] != 'S') return false;
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::uint32_t pos = 20;
+    bool on_link = false;
+    while (!on_link && pos + 4 <= len) {
+      const std::uint8_t id = buf[pos];
+      const bool little = (buf[pos + 1] & 1u) != 0;
+      const std::uint32_t sub_len = little ? (buf[pos + 2] | (buf[pos + 3] << 8)) : ((buf[pos + 2] << 8) | buf[pos + 3]);
+      const std::uint32_t body = pos + 4;
+      int sender_at = -1;  // offset of the sending endpoint's entity id in the body
+      switch (id) {
+        case 0x15: case 0x16: sender_at = 8; break;
+        case 0x07: case 0x08: case 0x13: sender_at = 4; break;
+        case 0x06: case 0x12: sender_at = 0; break;
+        default: break;
+      }
+      if (sender_at >= 0 && body + static_cast<std::uint32_t>(sender_at) + 4 <= len)
+        on_link = lossy_.count(EntityKey(buf + body + sender_at)) > 0;
+      if (sub_len == 0) break;  // the last submessage runs to the end
+      pos = body + sub_len;
+    }
+    if (!on_link) return false;
+    const bool drop = std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < share_;
+    (drop ? dropped_ : sent_).fetch_add(1);
+    return drop;
+  }
+
+  std::atomic<std::uint64_t> dropped_{0}, sent_{0};
+
+ private:
+  double share_;
+  std::mutex mutex_;
+  std::mt19937_64 rng_;
+  std::set<std::uint32_t> lossy_;
+};
+
+Participant::Participant(int domain_id, const std::string& name, TransportProfile transport, double link_loss,
+                         std::uint64_t loss_seed)
+    : domain_id_(domain_id) {
+  if (!(link_loss >= 0.0 && link_loss < 1.0))
+    throw InputError("--link-loss = " + std::to_string(link_loss) + ": must be in [0, 1)");
+  if (link_loss > 0.0 && transport != TransportProfile::kLocalhost)
+    throw InputError("--link-loss = " + std::to_string(link_loss) +
+                     ": needs --transport localhost (Fast DDS's test transport is UDP on this host; on a network, "
+                     "inject loss with nftables)");
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   // The XML profiles (FASTRTPS_DEFAULT_PROFILES_FILE, or
   // DEFAULT_FASTRTPS_PROFILES.xml here) before the default QoS is read, so
@@ -29,10 +103,22 @@ Participant::Participant(int domain_id, const std::string& name, TransportProfil
   qos.name(name);
   if (transport == TransportProfile::kLocalhost) {
     qos.transport().use_builtin_transports = false;
-    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-    udp->interfaceWhiteList.push_back("127.0.0.1");
-    udp->maxInitialPeersRange = 32;
-    qos.transport().user_transports.push_back(udp);
+    if (link_loss > 0.0) {
+      gate_ = std::make_shared<LinkLossGate>(link_loss, loss_seed);
+      auto udp = std::make_shared<eprosima::fastdds::rtps::test_UDPv4TransportDescriptor>();
+      udp->interfaceWhiteList.push_back("127.0.0.1");
+      udp->maxInitialPeersRange = 32;
+      std::shared_ptr<LinkLossGate> gate = gate_;
+      udp->messages_filter_ = [gate](eprosima::fastrtps::rtps::CDRMessage_t& msg) {
+        return gate->Drop(msg.buffer, msg.length);
+      };
+      qos.transport().user_transports.push_back(udp);
+    } else {
+      auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+      udp->interfaceWhiteList.push_back("127.0.0.1");
+      udp->maxInitialPeersRange = 32;
+      qos.transport().user_transports.push_back(udp);
+    }
     eprosima::fastrtps::rtps::Locator_t peer;
     peer.kind = LOCATOR_KIND_UDPv4;
     eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
@@ -58,6 +144,13 @@ Participant::~Participant() {
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
+
+void Participant::MarkLossy(const eprosima::fastrtps::rtps::GUID_t& guid) {
+  if (gate_) gate_->Mark(guid.entityId);
+}
+
+std::uint64_t Participant::link_datagrams_dropped() const { return gate_ ? gate_->dropped_.load() : 0; }
+std::uint64_t Participant::link_datagrams_sent() const { return gate_ ? gate_->sent_.load() : 0; }
 
 namespace {
 template <typename Qos>

@@ -69,6 +69,15 @@ void AddMissionOptions(App& app, MissionOptions& o) {
   app.add_option("--log-level", o.log_level, "trace | debug | info | warn | error");
 }
 
+/// `--link-loss SHARE` of the processes on the links between vehicles and
+/// to shore (agents, field server): Fast DDS's test transport drops that
+/// share of their gossip datagrams (with --transport localhost).
+template <typename App>
+void AddLinkLossOption(App& app, double& share) {
+  app.add_option("--link-loss", share,
+                 "drop this share [0, 1) of the gossip datagrams sent (needs --transport localhost)");
+}
+
 /// Logs a rejected input: the first 20 in full, then every hundredth (a
 /// flood of bad messages must not drown the log). The caller counts them.
 inline void LogReject(const std::string& what) {

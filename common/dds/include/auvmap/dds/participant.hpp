@@ -12,6 +12,17 @@
 /// first 32 participants of the domain there. Tests and single-host runs
 /// use it.
 ///
+/// Lossy links without namespaces. With `link_loss` > 0 (localhost only)
+/// the UDP transport is Fast DDS's test transport, and the participant drops
+/// that share of the datagrams it sends on the topics that cross the links
+/// between vehicles and to shore (TopicQos::vehicle_link), chosen at random
+/// per datagram: data, heartbeats, gaps and acknowledgements alike, so the
+/// reliable protocol and the anti-entropy have to repair the losses as on a
+/// real link. A datagram is recognised by the sending endpoint of each of
+/// its submessages. The links to the simulator (navigation, samples, clock,
+/// commands, truth) and discovery stay lossless, as the vehicle's internal
+/// network would be.
+///
 /// Lifetime: readers and writers belong to the participant; the destructor
 /// deletes every entity it made before the participant itself (needed for
 /// clean exits, and with DDS Security). Readers never call back into user
@@ -50,6 +61,9 @@ struct TopicQos {
   bool transient_local = false;
   bool keep_all = false;
   int depth = 1;  ///< keep-last depth per instance when !keep_all
+  /// Crosses the links between vehicles and to shore (not the vehicle's
+  /// own network to its navigation and sensors).
+  bool vehicle_link = false;
 };
 
 /// Resource limits on every reader and writer, so a flood of samples or of
@@ -64,33 +78,34 @@ constexpr int kMaxKeepAll = 4096;
 template <typename T>
 struct TopicOf;
 
-#define AUVMAP_TOPIC(Type, Name, Reliable, TransientLocal, KeepAll, Depth)    \
-  template <>                                                                 \
-  struct TopicOf<::auvmap::Type> {                                            \
-    using PubSub = ::auvmap::Type##PubSubType;                                \
-    static constexpr const char* kName = Name;                               \
-    static TopicQos Qos() { return TopicQos{Reliable, TransientLocal, KeepAll, Depth}; } \
+#define AUVMAP_TOPIC(Type, Name, Reliable, TransientLocal, KeepAll, Depth, VehicleLink)         \
+  template <>                                                                                \
+  struct TopicOf<::auvmap::Type> {                                                           \
+    using PubSub = ::auvmap::Type##PubSubType;                                               \
+    static constexpr const char* kName = Name;                                              \
+    static TopicQos Qos() { return TopicQos{Reliable, TransientLocal, KeepAll, Depth, VehicleLink}; } \
   };
-AUVMAP_TOPIC(Clock, "auvmap/clock", true, true, false, 1)
-AUVMAP_TOPIC(NavEstimate, "auvmap/nav", true, false, false, 1)
+AUVMAP_TOPIC(Clock, "auvmap/clock", true, true, false, 1, false)
+AUVMAP_TOPIC(NavEstimate, "auvmap/nav", true, false, false, 1, false)
 // Samples: the last 4096 per vehicle stay with the writer (transient
 // local), so an agent that starts late or restarts gets those it missed;
 // it skips the ones it has already turned into measurements by their seq.
-AUVMAP_TOPIC(SensorSample, "auvmap/sample", true, true, false, 4096)
-AUVMAP_TOPIC(ActuatorCommand, "auvmap/actuators", true, false, false, 1)
-AUVMAP_TOPIC(TruthSnapshot, "auvmap/truth", true, true, false, 1)
+AUVMAP_TOPIC(SensorSample, "auvmap/sample", true, true, false, 4096, false)
+AUVMAP_TOPIC(ActuatorCommand, "auvmap/actuators", true, false, false, 1, false)
+AUVMAP_TOPIC(TruthSnapshot, "auvmap/truth", true, true, false, 1, false)
 // Measurements: a late joiner gets each origin's last 4096 from every
 // writer (transient local); older ones come by repair.
-AUVMAP_TOPIC(Measurement, "auvmap/measurement", true, true, false, 4096)
-AUVMAP_TOPIC(MeasurementBatch, "auvmap/repair", true, false, false, 16)
-AUVMAP_TOPIC(RepairRequest, "auvmap/repair_request", true, false, false, 4)
-AUVMAP_TOPIC(Digest, "auvmap/digest", false, false, false, 1)
-AUVMAP_TOPIC(PlannedPath, "auvmap/plan", true, false, false, 1)
-AUVMAP_TOPIC(MissionWeights, "auvmap/weights", true, true, false, 1)
-AUVMAP_TOPIC(AgentStatus, "auvmap/status", false, false, false, 1)
+AUVMAP_TOPIC(Measurement, "auvmap/measurement", true, true, false, 4096, true)
+AUVMAP_TOPIC(MeasurementBatch, "auvmap/repair", true, false, false, 16, true)
+AUVMAP_TOPIC(RepairRequest, "auvmap/repair_request", true, false, false, 4, true)
+AUVMAP_TOPIC(Digest, "auvmap/digest", false, false, false, 1, true)
+AUVMAP_TOPIC(PlannedPath, "auvmap/plan", true, false, false, 1, true)
+AUVMAP_TOPIC(MissionWeights, "auvmap/weights", true, true, false, 1, true)
+AUVMAP_TOPIC(AgentStatus, "auvmap/status", false, false, false, 1, true)
 #undef AUVMAP_TOPIC
 
 class Participant;
+class LinkLossGate;
 
 /// Seconds as the middleware's duration.
 inline eprosima::fastrtps::Duration_t ToDuration(double seconds) {
@@ -149,8 +164,10 @@ class Reader {
 
 class Participant {
  public:
-  /// \throws std::runtime_error when the middleware cannot create it.
-  Participant(int domain_id, const std::string& name, TransportProfile transport);
+  /// \throws std::runtime_error when the middleware cannot create it;
+  /// InputError when link_loss is not in [0, 1), or > 0 without kLocalhost.
+  Participant(int domain_id, const std::string& name, TransportProfile transport, double link_loss = 0.0,
+              std::uint64_t loss_seed = 0);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -160,6 +177,7 @@ class Participant {
     auto* topic = TopicFor<T>();
     auto* w = publisher_->create_datawriter(topic, WriterQos(TopicOf<T>::Qos()));
     if (!w) throw std::runtime_error(std::string("cannot create a writer on ") + TopicOf<T>::kName);
+    if (TopicOf<T>::Qos().vehicle_link) MarkLossy(w->guid());
     return Writer<T>(w);
   }
   template <typename T>
@@ -167,12 +185,17 @@ class Participant {
     auto* topic = TopicFor<T>();
     auto* r = subscriber_->create_datareader(topic, ReaderQos(TopicOf<T>::Qos()));
     if (!r) throw std::runtime_error(std::string("cannot create a reader on ") + TopicOf<T>::kName);
+    if (TopicOf<T>::Qos().vehicle_link) MarkLossy(r->guid());
     return Reader<T>(r);
   }
 
   int domain_id() const { return domain_id_; }
+  /// Datagrams the link-loss gate dropped and let through (0 without one).
+  std::uint64_t link_datagrams_dropped() const;
+  std::uint64_t link_datagrams_sent() const;
 
  private:
+  void MarkLossy(const eprosima::fastrtps::rtps::GUID_t& guid);
   template <typename T>
   eprosima::fastdds::dds::Topic* TopicFor() {
     const std::string name = TopicOf<T>::kName;
@@ -189,6 +212,7 @@ class Participant {
   static eprosima::fastdds::dds::DataReaderQos ReaderQos(const TopicQos& q);
 
   int domain_id_;
+  std::shared_ptr<LinkLossGate> gate_;  // shared with the transport's filter
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
