@@ -40,6 +40,10 @@ add_test(NAME fleet.loss_and_partition_heal_with_nothing_lost
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/fleet_faults_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
 set_tests_properties(fleet.loss_and_partition_heal_with_nothing_lost PROPERTIES TIMEOUT 400 SKIP_RETURN_CODE 77 RESOURCE_LOCK netns)
 
+add_test(NAME fleet.process_faults_kill_restart_pause_and_stop
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/fleet_process_faults_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
+set_tests_properties(fleet.process_faults_kill_restart_pause_and_stop PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 RESOURCE_LOCK netns)
+
 add_test(NAME faults.test_transport_loss_loses_nothing
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/loss_process_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
 set_tests_properties(faults.test_transport_loss_loses_nothing PROPERTIES TIMEOUT 300)

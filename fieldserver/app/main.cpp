@@ -216,7 +216,8 @@ int Run(const Options& o) {
   std::vector<::auvmap::AgentStatus> statuses;
   std::vector<::auvmap::TruthSnapshot> truth_in;
   std::vector<PlanRow> plan_rows;
-  double next_progress = 0.0;
+  double next_progress = 0.0, last_progress = 0.0;
+  long long progress_step = -1;
   // Each agent's latest digest progress and when it came: the fleet's
   // agreement counts the agents heard from within the last 10 s.
   struct Heard {
@@ -301,9 +302,15 @@ int Run(const Options& o) {
     }
     if (clock_step >= o.lag_steps) advance(static_cast<std::uint64_t>(clock_step - o.lag_steps));
     gossip.DigestIfDue(now, core.history().step(), core.map().Checksum(), core.log());
-    if (now >= next_progress) {
-      next_progress = now + 0.5;
-      for (const auto& [id, a] : agents) record.PutAgent(a);
+    // progress.json follows the clock (at most ten times a second): the
+    // launcher times its process faults by it.
+    if (now >= next_progress || (clock_step != progress_step && now >= last_progress + 0.1)) {
+      if (now >= next_progress) {
+        next_progress = now + 0.5;
+        for (const auto& [id, a] : agents) record.PutAgent(a);
+      }
+      last_progress = now;
+      progress_step = clock_step;
       write_progress();
     }
   }

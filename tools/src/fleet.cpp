@@ -260,10 +260,45 @@ Fleet LoadFleet(const std::string& path) {
       const std::string where = "faults[" + std::to_string(i) + "].";
       const YAML::Node n = faults[i];
       if (!n.IsMap()) Fail("faults[" + std::to_string(i) + "]", Text(n), "must be a mapping");
+      auto number = [&](const char* key, double def) {
+        const YAML::Node v = n[key];
+        if (!v) return def;
+        try {
+          return v.as<double>();
+        } catch (const YAML::Exception&) {
+          Fail(where + key, Text(v), "must be a number");
+        }
+      };
+      const std::string kind = String(n, "kind", where, "", true);
+      if (kind == "kill" || kind == "stop" || kind == "pause") {
+        const char* after = kind == "kill" ? "restart_after_wall_s" : "resume_after_wall_s";
+        if (kind == "stop") OnlyKeys(n, where, {"kind", "process", "at_s"});
+        else OnlyKeys(n, where, {"kind", "process", "at_s", after});
+        ProcessFault p;
+        p.kind = kind;
+        const std::string runs = String(n, "process", where, "", true);
+        const auto it = std::find_if(f.hosts.begin(), f.hosts.end(), [&](const FleetHost& h) {
+          return std::find(h.runs.begin(), h.runs.end(), runs) != h.runs.end();
+        });
+        if (runs == "sim") Fail(where + "process", runs, "the simulator stands in for the vehicles: fault an agent or the field server");
+        if (it == f.hosts.end()) Fail(where + "process", runs, "must be run by a host of the fleet (agent:<id> or fieldserver)");
+        if (it->kind != "netns") Fail(where + "process", runs, "must run on a netns host (faults are injected there)");
+        p.process = runs == "fieldserver" ? "auvmap-fieldserver" : "auvmap-agent-" + runs.substr(6);
+        p.at_s = number("at_s", -1.0);
+        if (!(p.at_s >= 0.0 && std::isfinite(p.at_s)))
+          Fail(where + "at_s", n["at_s"] ? Text(n["at_s"]) : "(missing)", "must be a simulated time >= 0");
+        p.after_wall_s = number(after, -1.0);
+        if (kind == "pause" && !(p.after_wall_s > 0.0 && std::isfinite(p.after_wall_s)))
+          Fail(where + after, n[after] ? Text(n[after]) : "(missing)", "must be > 0 wall seconds");
+        if (kind == "kill" && n[after] && !(p.after_wall_s >= 0.0 && std::isfinite(p.after_wall_s)))
+          Fail(where + after, Text(n[after]), "must be >= 0 wall seconds (leave it out: never restarted)");
+        f.process_faults.push_back(p);
+        continue;
+      }
       OnlyKeys(n, where, {"kind", "between", "share", "from_s", "until_s"});
       FleetFault x;
-      x.kind = String(n, "kind", where, "", true);
-      if (x.kind != "loss" && x.kind != "cut") Fail(where + "kind", x.kind, "must be loss or cut");
+      x.kind = kind;
+      if (x.kind != "loss" && x.kind != "cut") Fail(where + "kind", x.kind, "must be loss, cut, kill, stop or pause");
       const YAML::Node b = n["between"];
       if (!b || !b.IsSequence() || b.size() != 2) Fail(where + "between", b ? Text(b) : "(missing)", "must name two hosts");
       x.a = b[0].as<std::string>();
@@ -279,15 +314,6 @@ Fleet LoadFleet(const std::string& path) {
       netns_host(x.a, false);
       netns_host(x.b, true);
       if (x.a == x.b) Fail(where + "between", x.a, "must name two different hosts");
-      auto number = [&](const char* key, double def) {
-        const YAML::Node v = n[key];
-        if (!v) return def;
-        try {
-          return v.as<double>();
-        } catch (const YAML::Exception&) {
-          Fail(where + key, Text(v), "must be a number");
-        }
-      };
       x.share = number("share", x.kind == "cut" ? 1.0 : -1.0);
       if (x.kind == "cut" && x.share != 1.0) Fail(where + "share", std::to_string(x.share), "a cut drops everything (1)");
       if (!(x.share > 0.0 && x.share <= 1.0)) Fail(where + "share", n["share"] ? Text(n["share"]) : "(missing)", "must be in (0, 1]");
@@ -330,6 +356,7 @@ int RunFleet(const FleetOptions& o, std::ostream& log) {
   run.scenario = f.scenario;
   run.transport = "default";
   run.title = "auvmap fleet";
+  run.process_faults.insert(run.process_faults.end(), f.process_faults.begin(), f.process_faults.end());
   const std::string deploy = FindDeploy(o.deploy_dir);
   const std::string out = run.out.empty() ? "results/" + s.name + "-fleet" : run.out;
   run.out = out;

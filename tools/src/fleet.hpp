@@ -24,6 +24,10 @@
 ///     faults:                               # netns hosts only
 ///       - {kind: loss, between: [auv1, auv2], share: 0.3}
 ///       - {kind: cut, between: [auv1, "*"], from_s: 20, until_s: 80}
+///       - {kind: kill, process: "agent:2", at_s: 30, restart_after_wall_s: 2}
+///       - {kind: kill, process: fieldserver, at_s: 40, restart_after_wall_s: 2}
+///       - {kind: pause, process: "agent:1", at_s: 50, resume_after_wall_s: 6}
+///       - {kind: stop, process: "agent:3", at_s: 60}
 ///
 /// Every vehicle of the fleet (the scenario's first --agents N) has exactly
 /// one agent; at most one simulator (none: the vehicles' own navigation and
@@ -61,6 +65,9 @@ struct FleetFault {
   double from_s = 0.0, until_s = 1e300;
 };
 
+// Process faults (kill, stop, pause) are the launcher's ProcessFault, on
+// processes of netns hosts: see launch.hpp.
+
 struct Fleet {
   std::string path;      ///< of the fleet file
   std::string scenario;  ///< resolved against the fleet file's folder
@@ -69,6 +76,7 @@ struct Fleet {
   bool block_multicast = false;     ///< netns: drop multicast (to prove unicast discovery)
   std::vector<FleetHost> hosts;
   std::vector<FleetFault> faults;
+  std::vector<ProcessFault> process_faults;  ///< process names as the launcher's (auvmap-agent-<id>)
 };
 
 /// \throws InputError naming the field, the value and the rule.

@@ -38,12 +38,25 @@ void OnSignal(int s) { g_stop.store(s); }
 
 struct Child {
   std::string name;
+  std::vector<std::string> argv;  // as started (again after a kill fault)
   pid_t pid = -1;
   bool running = false;
+  bool faulted = false;  // ended by a fault: not a crash
+  int restarts = 0;
   int status = 0;  // waitpid status once ended
-  long peak_rss_kb = 0;  // its resident memory at most, from wait4
+  long peak_rss_kb = 0;  // its resident memory at most, over every start, from wait4
   double started = 0.0, ended = 0.0;
+  std::vector<std::pair<double, double>> rss_mb;  // [sim s, MB]
 };
+
+// VmRSS of a running process, in kB (0 when it cannot be read).
+long ResidentKb(pid_t pid) {
+  std::ifstream f("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
+  return 0;
+}
 
 std::string Describe(int status) {
   if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
@@ -57,7 +70,7 @@ bool EndedWell(int status) { return WIFEXITED(status) && WEXITSTATUS(status) == 
 // Starts argv[0] with stdout and stderr into the log file, in a process
 // group of its own (a terminal's Ctrl-C reaches the launcher, which stops
 // the children in order), and ended by SIGTERM if the launcher dies.
-pid_t Spawn(const std::vector<std::string>& argv, const std::string& log_path) {
+pid_t Spawn(const std::vector<std::string>& argv, const std::string& log_path, bool append = false) {
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
@@ -70,7 +83,7 @@ pid_t Spawn(const std::vector<std::string>& argv, const std::string& log_path) {
     if (getppid() != parent) _exit(1);
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
-    const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | (append ? O_APPEND : O_TRUNC), 0644);
     if (fd >= 0) {
       dup2(fd, 1);
       dup2(fd, 2);
@@ -262,6 +275,20 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   if (o.link_loss > 0.0 && o.transport != "localhost")
     throw InputError("--link-loss = " + std::to_string(o.link_loss) +
                      ": needs --transport localhost (on several hosts, a fleet file's faults inject loss)");
+  for (std::size_t i = 0; i < o.process_faults.size(); ++i) {
+    const ProcessFault& f = o.process_faults[i];
+    const std::string where = "process fault " + std::to_string(i + 1) + ": ";
+    if (f.kind != "kill" && f.kind != "stop" && f.kind != "pause")
+      throw InputError(where + "kind = " + f.kind + ": must be kill, stop or pause");
+    bool known = f.process == "auvmap-fieldserver";
+    for (const auto& v : s.vehicles) known = known || f.process == "auvmap-agent-" + std::to_string(v.id);
+    if (!known)
+      throw InputError(where + "process = " + f.process + ": must be the field server or an agent of the fleet");
+    if (!(std::isfinite(f.at_s) && f.at_s >= 0.0))
+      throw InputError(where + "at_s = " + std::to_string(f.at_s) + ": must be finite and >= 0");
+    if (f.kind == "pause" && !(std::isfinite(f.after_wall_s) && f.after_wall_s > 0.0))
+      throw InputError(where + "resume after " + std::to_string(f.after_wall_s) + " s: a pause must end (> 0 s)");
+  }
   const std::string vdir = fs::absolute(o.vehicles_dir.empty() ? process::VehiclesDir(s, "") : o.vehicles_dir).string();
   for (const auto& v : s.vehicles) FindVehicle(v.model, vdir);  // every vehicle file readable
   const std::string sim_bin = FindBinary("auvmap-sim", o.bin_dir);
@@ -336,6 +363,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     }
     Child c;
     c.name = name;
+    c.argv = argv;
     c.pid = Spawn(argv, out + "/logs/" + name + ".log");
     c.running = true;
     c.started = wall();
@@ -369,14 +397,15 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     sigaction(SIGTERM, &old_term, nullptr);
     return 0;
   }
-  Child* sim = &children.back();
+  const std::size_t sim_index = children.size() - 1;
+  auto sim_child = [&]() -> Child& { return children[sim_index]; };
 
   std::vector<json> crashes;
   // Collects a child that ended (blocking: waits for it); false if it runs on.
   auto collect = [&](Child& c, bool blocking) {
     struct rusage ru {};
     if (wait4(c.pid, &c.status, blocking ? 0 : WNOHANG, &ru) != c.pid) return false;
-    c.peak_rss_kb = ru.ru_maxrss;
+    c.peak_rss_kb = std::max(c.peak_rss_kb, ru.ru_maxrss);
     c.running = false;
     c.ended = wall();
     return true;
@@ -388,7 +417,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   };
   auto reap = [&] {
     for (auto& c : children) {
-      if (!c.running || !collect(c, false) || EndedWell(c.status)) continue;
+      if (!c.running || !collect(c, false) || EndedWell(c.status) || c.faulted) continue;
       log << (o.progress ? "\n" : "") << o.title << ": " << c.name << " " << Describe(c.status) << " (log: " << out
           << "/logs/" << c.name << ".log)\n";
       crashes.push_back({{"kind", "crash"}, {"process", c.name}, {"t_wall_s", c.ended}, {"status", Describe(c.status)}});
@@ -396,7 +425,10 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   };
   auto stop = [&](const std::string& prefix, double grace_s) {
     for (auto& c : children)
-      if (c.running && c.name.rfind(prefix, 0) == 0) kill(c.pid, SIGTERM);
+      if (c.running && c.name.rfind(prefix, 0) == 0) {
+        kill(c.pid, SIGTERM);
+        kill(c.pid, SIGCONT);  // a paused one too
+      }
     const double until = wall() + grace_s;
     while (running(prefix) && wall() < until) {
       reap();
@@ -437,13 +469,78 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   bool interrupted = false;
   // The field server's progress, read once a round for the bar and the
   // caller's tick.
+  // Process faults, on the simulated clock of the field server's progress.
+  struct FaultRun {
+    bool fired = false, done = false;
+    double due_wall = -1.0;
+    std::size_t entry = 0;  // in fault_log
+  };
+  std::vector<FaultRun> fault_runs(o.process_faults.size());
+  json fault_log = json::array();
+  auto child_named = [&](const std::string& name) -> Child* {
+    for (auto& c : children)
+      if (c.name == name) return &c;
+    return nullptr;
+  };
+  auto apply_faults = [&](double t) {
+    for (std::size_t i = 0; i < o.process_faults.size(); ++i) {
+      const ProcessFault& f = o.process_faults[i];
+      FaultRun& r = fault_runs[i];
+      Child* c = child_named(f.process);
+      if (c == nullptr || r.done) continue;
+      if (!r.fired && t >= f.at_s) {
+        r.fired = true;
+        r.entry = fault_log.size();
+        fault_log.push_back({{"kind", f.kind}, {"process", f.process}, {"at_s", t}, {"at_wall_s", wall()}});
+        log << (tty ? "\n" : "") << o.title << ": t = " << t << " s: " << f.kind << " " << f.process << "\n";
+        if (!c->running) {
+          fault_log[r.entry]["note"] = "was not running";
+          r.done = true;
+          continue;
+        }
+        if (f.kind == "kill") {
+          c->faulted = true;
+          kill(c->pid, SIGKILL);
+          collect(*c, true);
+        } else if (f.kind == "stop") {
+          c->faulted = true;
+          kill(c->pid, SIGTERM);
+        } else {
+          kill(c->pid, SIGSTOP);
+        }
+        r.due_wall = f.kind != "stop" && f.after_wall_s >= 0.0 ? wall() + f.after_wall_s : -1.0;
+        r.done = r.due_wall < 0.0;
+      } else if (r.fired && wall() >= r.due_wall) {
+        r.done = true;
+        if (f.kind == "kill") {
+          c->pid = Spawn(c->argv, out + "/logs/" + c->name + ".log", true);
+          c->running = true;
+          c->faulted = false;
+          ++c->restarts;
+          fault_log[r.entry]["restarted_wall_s"] = wall();
+          log << (tty ? "\n" : "") << o.title << ": " << c->name << " started again\n";
+        } else {
+          kill(c->pid, SIGCONT);
+          fault_log[r.entry]["resumed_wall_s"] = wall();
+          log << (tty ? "\n" : "") << o.title << ": " << c->name << " resumed\n";
+        }
+      }
+    }
+  };
+  double clock_s = 0.0, next_rss = 0.0;
   auto poll = [&] {
-    if (!o.progress && !o.on_tick) return;
     const auto p = ReadJson(out + "/progress.json");
+    if (p && p->is_object()) clock_s = std::max(clock_s, p->value("clock_step", 0.0) * s.time_step_s);
+    apply_faults(clock_s);
+    if (o.rss_every_wall_s > 0.0 && wall() >= next_rss) {
+      next_rss = wall() + o.rss_every_wall_s;
+      for (auto& c : children)
+        if (c.running) c.rss_mb.emplace_back(clock_s, static_cast<double>(ResidentKb(c.pid)) / 1024.0);
+    }
     show(p, false);
     if (o.on_tick) o.on_tick(p ? *p : json(nullptr));
   };
-  while (sim->running) {
+  while (sim_child().running) {
     if (g_stop.load() != 0) {
       interrupted = true;
       break;
@@ -452,7 +549,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     poll();
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
-  const double sim_wall = (sim->running ? wall() : sim->ended) - sim->started;
+  const double sim_wall = (sim_child().running ? wall() : sim_child().ended) - sim_child().started;
   if (interrupted) {
     log << (tty ? "\n" : "") << o.title << ": stopping on signal " << g_stop.load() << "\n";
     stop("auvmap-sim", 10.0);
@@ -460,7 +557,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   } else {
     // The agents gossip a few seconds more, then end by themselves (at
     // once when the simulator failed: no clock will come).
-    const double until = wall() + (EndedWell(sim->status) ? 60.0 : 0.0);
+    const double until = wall() + (EndedWell(sim_child().status) ? 60.0 : 0.0);
     while (running("auvmap-agent") && wall() < until && g_stop.load() == 0) {
       reap();
       poll();
@@ -515,8 +612,10 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   json procs = json::array();
   for (const auto& c : children)
     procs.push_back({{"name", c.name}, {"status", Describe(c.status)}, {"ok", EndedWell(c.status)},
-                     {"peak_rss_mb", static_cast<double>(c.peak_rss_kb) / 1024.0}});
+                     {"restarts", c.restarts}, {"peak_rss_mb", static_cast<double>(c.peak_rss_kb) / 1024.0},
+                     {"rss_mb", c.rss_mb}});
   summary["processes"] = procs;
+  if (!o.process_faults.empty()) summary["process_faults"] = fault_log;
   if (o.annotate) o.annotate(summary);
   {
     std::ofstream f(out + "/summary.json");

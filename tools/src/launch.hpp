@@ -16,6 +16,19 @@
 
 namespace auvmap::tools {
 
+/// A fault of one process, at a time of the simulated clock (as the field
+/// server's progress shows it):
+/// - kill: SIGKILL (a crash, a power loss); started again with the same
+///   command line after `after_wall_s` wall seconds, never when < 0;
+/// - stop: SIGTERM, never started again (a vehicle leaves the mission);
+/// - pause: SIGSTOP, SIGCONT after `after_wall_s` wall seconds.
+struct ProcessFault {
+  std::string kind;     ///< kill | stop | pause
+  std::string process;  ///< auvmap-agent-<id> | auvmap-fieldserver
+  double at_s = 0.0;
+  double after_wall_s = -1.0;
+};
+
 struct RunOptions {
   std::string scenario;
   std::string planner;       ///< empty: the scenario's
@@ -46,6 +59,10 @@ struct RunOptions {
   std::function<void(const nlohmann::json& progress)> on_tick;
   /// Adds to the summary before it is written.
   std::function<void(nlohmann::json& summary)> annotate;
+  std::vector<ProcessFault> process_faults;
+  /// Every this many wall seconds, each process's resident memory is
+  /// sampled into summary.json (processes[].rss_mb: [[sim s, MB], ...]).
+  double rss_every_wall_s = 5.0;
   std::string title = "auvmap run";
 };
 
