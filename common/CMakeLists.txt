@@ -17,6 +17,7 @@ add_library(auvmap_common
   src/knowledge.cpp
   src/anti_entropy.cpp
   src/mission_weights.cpp
+  src/comms.cpp
 )
 add_library(auvmap::common ALIAS auvmap_common)
 target_include_directories(auvmap_common PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
@@ -48,6 +49,7 @@ if(AUVMAP_BUILD_TESTS)
       test/navigation_test.cpp
       test/map_history_test.cpp
       test/knowledge_test.cpp
+      test/comms_test.cpp
     LIBS auvmap::common)
 endif()
 

@@ -186,6 +186,8 @@ void ReadComms(Section s, CommsConfig& c) {
   c.loss_at_range = s.Number("loss_at_range", c.loss_at_range);
   Require(c.loss_at_range >= 0.0 && c.loss_at_range <= 1.0, s.P("loss_at_range"), c.loss_at_range, "must be in [0, 1]");
   c.bandwidth_bytes_s = s.NonNegative("bandwidth_bytes_s", c.bandwidth_bytes_s);
+  c.has_shore = s.Has("shore_m");
+  c.shore_m = s.Vec3("shore_m", c.shore_m);
   s.Done();
 }
 

@@ -136,6 +136,7 @@ INSTANTIATE_TEST_SUITE_P(
         RuleCase{"name: t", "name: t\nplanner: {lane_spacing_m: 0}", "planner.lane_spacing_m = 0: must be > 0"},
         RuleCase{"name: t", "name: t\ncomms: {loss_at_range: 1.5}", "comms.loss_at_range = 1.5: must be in [0, 1]"},
         RuleCase{"name: t", "name: t\ncomms: {enabled: maybe}", "comms.enabled = maybe: must be true or false"},
+        RuleCase{"name: t", "name: t\ncomms: {shore_m: [1, 2]}", "comms.shore_m = [1, 2]: must be a list of 3 numbers"},
         RuleCase{"grid: {cells: [10, 10, 2], spacing_m: [1, 1, 1]}", "grid: 5", "grid: must be a mapping"}),
     // Test names: the case number and the field the message names.
     [](const ::testing::TestParamInfo<RuleCase>& rule) {

@@ -109,11 +109,17 @@ struct PlannerConfig {
   double cruise_speed_m_s = 1.0;  ///< both planners' speed through the water
 };
 
+/// The comms model of the simulator (see comms.hpp): links between
+/// vehicles, and to the shore station when its position is given, limited
+/// by range, with loss growing with distance, and a sending budget per
+/// vehicle. Off by default.
 struct CommsConfig {
   bool enabled = false;
   double range_m = 2000.0;
   double loss_at_range = 0.5;     ///< packet loss share at range_m, growing with distance
   double bandwidth_bytes_s = 0.0; ///< per vehicle; 0: unlimited
+  bool has_shore = false;          ///< shore_m given: the field server's link is range-limited too
+  Vector3 shore_m = Vector3::Zero();  ///< the shore station's (gateway's) position, NED
 };
 
 struct Scenario {
