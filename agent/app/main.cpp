@@ -33,6 +33,7 @@ namespace {
 
 struct Options : auvmap::process::MissionOptions {
   double link_loss = 0.0;
+  std::string comms_gate = "on";
   std::string vehicles_dir, journal, planner;
   int id = 0;
   double linger_s = 5.0, lease_s = 3.0, time_budget_ms = 50.0;
@@ -94,6 +95,7 @@ int Run(const Options& o) {
   auto plan_r = participant.MakeReader<::auvmap::PlannedPath>();
   auto weights_r = participant.MakeReader<::auvmap::MissionWeights>();
   auvmap::dds::GossipPort gossip(participant, id);
+  auvmap::dds::CommsGatePort comms(participant, s, id, o.comms_gate == "on");
   auto plan_w = participant.MakeWriter<::auvmap::PlannedPath>();
   auto status_w = participant.MakeWriter<::auvmap::AgentStatus>();
   auto cmd_w = participant.MakeWriter<::auvmap::ActuatorCommand>();
@@ -211,6 +213,9 @@ int Run(const Options& o) {
       gossip.Publish(m);
       ++published;
     }
+    std::vector<std::string> link_rejects;
+    comms.Update(gossip, clock_step >= 0 ? static_cast<double>(clock_step) * s.time_step_s : 0.0, link_rejects);
+    for (const auto& why : link_rejects) reject(why);
     auvmap::dds::GossipArrivals arrived = gossip.Take();
     for (const auto& m : arrived.live) accept(m, true);
     for (const auto& batch : arrived.batches) {
@@ -225,7 +230,7 @@ int Run(const Options& o) {
     plans.clear();
     plan_r.TakeAll(plans);
     for (const auto& p : plans) {
-      if (p.agent_id() == id) continue;
+      if (p.agent_id() == id || !gossip.Admit(p.agent_id(), p)) continue;
       if (auto plan = parsed_or_reject(auvmap::dds::FromIdl(p))) peers[p.agent_id()] = Peer{*plan, now};
     }
 
@@ -315,6 +320,7 @@ int Run(const Options& o) {
   }
   gossip.Flush(2.0);
   const auto& c = core.counters();
+  if (comms.on()) spdlog::info("comms model: {}", comms.Summary());
   if (o.link_loss > 0.0)
     spdlog::info("link loss {}: dropped {} of {} gossip datagrams sent", o.link_loss, participant.link_datagrams_dropped(),
                  participant.link_datagrams_dropped() + participant.link_datagrams_sent());
@@ -334,6 +340,7 @@ int main(int argc, char** argv) {
   Options o;
   auvmap::process::AddMissionOptions(app, o);
   auvmap::process::AddLinkLossOption(app, o.link_loss);
+  auvmap::process::AddCommsGateOption(app, o.comms_gate);
   app.add_option("--id", o.id, "this vehicle's id in the scenario")->required();
   app.add_option("--planner", o.planner, "nmpc | lawnmower (default: the scenario's planner.kind)");
   app.add_option("--time-budget-ms", o.time_budget_ms, "nmpc: wall time per solve");

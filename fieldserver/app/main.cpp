@@ -36,6 +36,7 @@ namespace {
 
 struct Options : auvmap::process::MissionOptions {
   double link_loss = 0.0;
+  std::string comms_gate = "on";
   std::string out = ".", store;
   int lag_steps = 2;
   double coverage_factor = 2.0, snapshot_interval_s = 0.0;
@@ -150,6 +151,7 @@ int Run(const Options& o) {
   auto status_r = participant.MakeReader<::auvmap::AgentStatus>();
   auto truth_r = participant.MakeReader<::auvmap::TruthSnapshot>();
   auvmap::dds::GossipPort gossip(participant, self);
+  auvmap::dds::CommsGatePort comms(participant, s, self, o.comms_gate == "on");
   spdlog::info("auvmap-fieldserver: scenario {}, domain {}, store {}, results in {}, a snapshot every {} steps", s.name,
                o.domain, store_path, o.out, every);
 
@@ -250,6 +252,9 @@ int Run(const Options& o) {
     for (const auto& c : clocks)
       if (static_cast<long long>(c.step()) > clock_step) clock_step = static_cast<long long>(c.step());
     fresh.clear();
+    std::vector<std::string> link_rejects;
+    comms.Update(gossip, clock_step >= 0 ? static_cast<double>(clock_step) * s.time_step_s : 0.0, link_rejects);
+    for (const auto& why : link_rejects) reject(why);
     auvmap::dds::GossipArrivals in = gossip.Take();
     for (const auto& m : in.live) accept(m);
     for (const auto& batch : in.batches)
@@ -267,13 +272,16 @@ int Run(const Options& o) {
     plans.clear();
     plan_r.TakeAll(plans);
     plan_rows.clear();
-    for (const auto& p : plans)
+    for (const auto& p : plans) {
+      if (!gossip.Admit(p.agent_id(), p)) continue;
       if (auto plan = parsed_or_reject(auvmap::dds::FromIdl(p)))
         plan_rows.push_back(PlanRow{plan->agent, plan->step, plan->t0_s, plan->ts_s, p.planner().to_string(), plan->path});
+    }
     record.PutPlans(plan_rows);
     statuses.clear();
     status_r.TakeAll(statuses);
     for (const auto& st : statuses) {
+      if (!gossip.Admit(st.agent_id(), st)) continue;
       AgentRow& a = agents[st.agent_id()];
       a.agent = st.agent_id();
       a.step = st.step();
@@ -390,6 +398,7 @@ int Run(const Options& o) {
       {"rejects", rejects},
   };
   WriteAtomically(o.out + "/metrics.json", out.dump(1) + "\n");
+  if (comms.on()) spdlog::info("comms model: {}", comms.Summary());
   if (o.link_loss > 0.0)
     spdlog::info("link loss {}: dropped {} of {} gossip datagrams sent", o.link_loss, participant.link_datagrams_dropped(),
                  participant.link_datagrams_dropped() + participant.link_datagrams_sent());
@@ -407,6 +416,7 @@ int main(int argc, char** argv) {
   Options o;
   auvmap::process::AddMissionOptions(app, o);
   auvmap::process::AddLinkLossOption(app, o.link_loss);
+  auvmap::process::AddCommsGateOption(app, o.comms_gate);
   app.add_option("--out", o.out, "results directory (map.nc, metrics.json, progress.json)");
   app.add_option("--store", o.store, "SQLite store (default: <out>/measurements.sqlite)");
   app.add_option("--coverage-factor", o.coverage_factor, "a cell is covered when its variance <= factor * sensor noise");

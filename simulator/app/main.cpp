@@ -10,15 +10,18 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "auvmap/common/comms.hpp"
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/process.hpp"
 #include "auvmap/common/scenario.hpp"
+#include "auvmap/dds/convert.hpp"
 #include "auvmap/dds/participant.hpp"
 #include "auvmap/simulator/command_board.hpp"
 #include "auvmap/simulator/dds/convert.hpp"
@@ -32,6 +35,7 @@ struct Options : auvmap::process::MissionOptions {
   std::string mode = "lockstep";
   std::string record;
   std::string events;
+  std::string links;  // the comms model's table, as JSON, for a launcher
   long long seed = -1;
   double realtime_factor = 1.0;
   double step_timeout_ms = 500.0;
@@ -109,6 +113,34 @@ int Run(const Options& o) {
   auto nav_w = participant.MakeWriter<::auvmap::NavEstimate>();
   auto sample_w = participant.MakeWriter<::auvmap::SensorSample>();
   auto truth_w = participant.MakeWriter<::auvmap::TruthSnapshot>();
+  std::optional<auvmap::dds::Writer<::auvmap::CommsLinks>> links_w;
+  if (s.comms.enabled) links_w.emplace(participant.MakeWriter<::auvmap::CommsLinks>());
+  // The comms model, from the true positions: published every step, and
+  // written to --links for a launcher that sets it as network rules.
+  auto publish_links = [&](std::uint64_t k) {
+    if (!links_w) return;
+    std::vector<std::pair<std::uint16_t, auvmap::Vector3>> at;
+    for (std::size_t i = 0; i < world.size(); ++i)
+      at.emplace_back(static_cast<std::uint16_t>(world.id(i)), world.truth(i).eta.head<3>());
+    const auvmap::LinkTable table = auvmap::LinkTable::Compute(at, s.comms, k, world.t());
+    links_w->Write(auvmap::dds::ToIdl(table));
+    if (o.links.empty()) return;
+    std::string j = "{\"step\": " + std::to_string(k) + ", \"t_s\": " + std::to_string(world.t()) +
+                    ", \"bandwidth_bytes_s\": " + std::to_string(table.bandwidth_bytes_s) + ", \"links\": [";
+    bool first = true;
+    for (const auto& [pair, share] : table.loss) {
+      j += (first ? "" : ", ") + std::string("[") + std::to_string(pair.first) + ", " + std::to_string(pair.second) +
+           ", " + std::to_string(share) + "]";
+      first = false;
+    }
+    j += "]}\n";
+    const std::string tmp = o.links + ".tmp";
+    if (std::FILE* f = std::fopen(tmp.c_str(), "w")) {
+      std::fputs(j.c_str(), f);
+      std::fclose(f);
+      std::rename(tmp.c_str(), o.links.c_str());
+    }
+  };
   auto cmd_r = participant.MakeReader<::auvmap::ActuatorCommand>();
   spdlog::info("auvmap-sim: scenario {} ({} vehicles, {} s, step {} s), seed {}, domain {}, {} mode", s.name,
                world.size(), s.duration_s, s.time_step_s, s.seed, o.domain, o.mode);
@@ -145,6 +177,7 @@ int Run(const Options& o) {
       for (const auto& n : navs) nav_w.Write(n);
     };
     announce();
+    publish_links(k);
     for (const SampleRecord& r : last.samples) sample_w.Write(simulator::dds::ToIdl(r, k));
     samples_total += last.samples.size();
     if (truth_fits && truth_every > 0.0 && world.t() + 1e-9 >= next_truth) {
@@ -231,6 +264,7 @@ int main(int argc, char** argv) {
   app.add_option("--start-timeout-s", o.start_timeout_s, "lockstep: longest wait for the first commands");
   app.add_option("--miss-limit", o.miss_limit, "lockstep: missed steps in a row before a vehicle is no longer waited for");
   app.add_option("--seed", o.seed, "overrides the scenario's seed");
+  app.add_option("--links", o.links, "with the scenario's comms model on: write its link table here every step (JSON)");
   app.add_option("--events", o.events, "append the world's events (launches, terrain contact, leaving the domain) as JSON lines");
   app.add_option("--record", o.record, "write the true trajectories and samples (hex floats) to this file");
   CLI11_PARSE(app, argc, argv);

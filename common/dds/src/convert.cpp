@@ -185,6 +185,44 @@ Parsed<PeerPlan> FromIdl(const ::auvmap::PlannedPath& p) {
   return r;
 }
 
+::auvmap::CommsLinks ToIdl(const LinkTable& t) {
+  ::auvmap::CommsLinks l;
+  l.step(t.step);
+  l.t_s(t.t_s);
+  l.bandwidth_bytes_s(t.bandwidth_bytes_s);
+  for (const auto& [pair, share] : t.loss) {
+    ::auvmap::LinkShare x;
+    x.from_id(pair.first);
+    x.to_id(pair.second);
+    x.loss(static_cast<float>(share));
+    l.links().push_back(x);
+  }
+  return l;
+}
+
+Parsed<LinkTable> FromIdl(const ::auvmap::CommsLinks& l) {
+  Parsed<LinkTable> r;
+  const std::string who = "links[step " + std::to_string(l.step()) + "]";
+  if (!(std::isfinite(l.bandwidth_bytes_s()) && l.bandwidth_bytes_s() >= 0.0)) {
+    r.error = who + ".bandwidth_bytes_s = " + std::to_string(l.bandwidth_bytes_s()) + ": must be finite and >= 0";
+    return r;
+  }
+  LinkTable t;
+  t.step = l.step();
+  t.t_s = l.t_s();
+  t.bandwidth_bytes_s = l.bandwidth_bytes_s();
+  for (std::size_t i = 0; i < l.links().size(); ++i) {
+    const auto& x = l.links()[i];
+    if (!(x.loss() >= 0.0f && x.loss() <= 1.0f)) {
+      r.error = who + ".links[" + std::to_string(i) + "].loss = " + std::to_string(x.loss()) + ": must be in [0, 1]";
+      return r;
+    }
+    t.loss[{x.from_id(), x.to_id()}] = x.loss();
+  }
+  r.value = std::move(t);
+  return r;
+}
+
 Parsed<mission::MissionWeights> FromIdl(const ::auvmap::MissionWeights& w) {
   Parsed<mission::MissionWeights> r;
   const std::string who = "weights[revision " + std::to_string(w.revision()) + "]";

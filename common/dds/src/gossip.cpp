@@ -20,10 +20,12 @@ GossipArrivals GossipPort::Take() {
   GossipArrivals a;
   measurements_.clear();
   meas_r_.TakeAll(measurements_);
-  for (const auto& m : measurements_) a.live.push_back(FromIdl(m));
+  for (const auto& m : measurements_)
+    if (Admit(m.origin_id(), m)) a.live.push_back(FromIdl(m));
   batches_.clear();
   batch_r_.TakeAll(batches_);
   for (const auto& b : batches_) {
+    if (!Admit(b.responder_id(), b)) continue;
     auto parsed = FromIdl(b);
     if (parsed.value)
       a.batches.push_back(std::move(*parsed.value));
@@ -37,6 +39,7 @@ std::vector<PeerDigest> GossipPort::Answer(const MeasurementLog& log, double now
   requests_.clear();
   request_r_.TakeAll(requests_);
   for (const auto& q : requests_) {
+    if (!Admit(q.requester_id(), q)) continue;
     const auto ranges = FromIdl(q);
     if (!ranges.value) {
       rejects.push_back(ranges.error);
@@ -49,7 +52,7 @@ std::vector<PeerDigest> GossipPort::Answer(const MeasurementLog& log, double now
   digests_.clear();
   digest_r_.TakeAll(digests_);
   for (const auto& d : digests_) {
-    if (d.agent_id() == self_) continue;
+    if (d.agent_id() == self_ || !Admit(d.agent_id(), d)) continue;
     const auto progress = FromIdl(d);
     if (!progress.value) {
       rejects.push_back(progress.error);
@@ -74,6 +77,31 @@ void GossipPort::DigestNow(std::uint64_t step, std::uint64_t checksum, const Mea
 void GossipPort::Flush(double seconds) {
   meas_w_.WaitForAcks(seconds);
   batch_w_.WaitForAcks(seconds);
+}
+
+CommsGatePort::CommsGatePort(Participant& p, const Scenario& s, std::uint16_t self, bool wanted)
+    : gate_(self, s.seed * 65536u + self + 1u) {
+  if (s.comms.enabled && wanted) reader_.emplace(p.MakeReader<::auvmap::CommsLinks>());
+}
+
+void CommsGatePort::Update(GossipPort& gossip, double t_s, std::vector<std::string>& rejects) {
+  if (!reader_) return;
+  in_.clear();
+  reader_->TakeAll(in_);
+  for (const auto& l : in_) {
+    auto parsed = FromIdl(l);
+    if (!parsed.value) {
+      rejects.push_back(parsed.error);
+      continue;
+    }
+    if (parsed.value->step >= gate_.links().step) gate_.SetLinks(std::move(*parsed.value));
+  }
+  gossip.SetGate(&gate_, t_s);
+}
+
+std::string CommsGatePort::Summary() const {
+  return "admitted " + std::to_string(gate_.admitted()) + ", lost to range " + std::to_string(gate_.lost_to_range()) +
+         ", lost to bandwidth " + std::to_string(gate_.lost_to_bandwidth());
 }
 
 }  // namespace auvmap::dds

@@ -78,6 +78,15 @@ void AddLinkLossOption(App& app, double& share) {
                  "drop this share [0, 1) of the gossip datagrams sent (needs --transport localhost)");
 }
 
+/// `--comms-gate on|off`: whether the scenario's comms model gates what
+/// this process takes (on, single-host runs) or the network applies it.
+template <typename App>
+void AddCommsGateOption(App& app, std::string& gate) {
+  app.add_option("--comms-gate", gate,
+                 "on: the scenario's comms model loses what this process receives (single host); off: the network does")
+      ->check([](const std::string& v) { return v == "on" || v == "off" ? std::string() : "must be on or off"; });
+}
+
 /// Logs a rejected input: the first 20 in full, then every hundredth (a
 /// flood of bad messages must not drown the log). The caller counts them.
 inline void LogReject(const std::string& what) {

@@ -15,6 +15,7 @@
 
 #include "auvmapPubSubTypes.h"
 #include "auvmap/common/anti_entropy.hpp"
+#include "auvmap/common/comms.hpp"
 #include "auvmap/common/field_map.hpp"
 #include "auvmap/common/frames.hpp"
 #include "auvmap/common/measurement_log.hpp"
@@ -65,6 +66,10 @@ Parsed<PeerPlan> FromIdl(const ::auvmap::PlannedPath& p);
 /// only the IDL bounds).
 Parsed<mission::MissionWeights> FromIdl(const ::auvmap::MissionWeights& w);
 ::auvmap::MissionWeights ToIdl(const mission::MissionWeights& w);
+
+/// The comms model's link table (loss shares in [0, 1], a budget >= 0).
+::auvmap::CommsLinks ToIdl(const LinkTable& t);
+Parsed<LinkTable> FromIdl(const ::auvmap::CommsLinks& l);
 
 ::auvmap::ActuatorCommand MakeCommand(std::uint16_t vehicle, std::uint64_t step, const ActuatorState& c);
 

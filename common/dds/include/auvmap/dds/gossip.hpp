@@ -15,12 +15,15 @@
 /// Thread safety: none; one port per participant and thread.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "auvmap/common/anti_entropy.hpp"
+#include "auvmap/common/comms.hpp"
 #include "auvmap/common/field_map.hpp"
 #include "auvmap/common/measurement_log.hpp"
+#include "auvmap/common/scenario.hpp"
 #include "auvmap/dds/participant.hpp"
 
 namespace auvmap::dds {
@@ -43,6 +46,19 @@ class GossipPort {
  public:
   GossipPort(Participant& participant, std::uint16_t self, AntiEntropyConfig config = {});
 
+  /// The comms model's receive gate (single-host runs): what the gate
+  /// loses at simulated time sim_t_s is dropped here, before anything
+  /// sees it, and counted by the gate. Null: everything passes.
+  void SetGate(ReceiveGate* gate, double sim_t_s) {
+    gate_ = gate;
+    gate_t_ = sim_t_s;
+  }
+  /// Whether the gate (if any) lets this sample of `from` through.
+  template <typename T>
+  bool Admit(std::uint16_t from, const T& sample) {
+    return gate_ == nullptr || !gate_->active() || gate_->Admit(from, WireBytes(sample), gate_t_);
+  }
+
   GossipArrivals Take();
   /// Answers requests and digests; appends malformed ones to `rejects`.
   std::vector<PeerDigest> Answer(const MeasurementLog& log, double now_s, std::vector<std::string>& rejects);
@@ -60,6 +76,8 @@ class GossipPort {
 
  private:
   std::uint16_t self_;
+  ReceiveGate* gate_ = nullptr;
+  double gate_t_ = 0.0;
   AntiEntropy gossip_;
   Reader<::auvmap::Measurement> meas_r_;
   Reader<::auvmap::MeasurementBatch> batch_r_;
@@ -73,6 +91,27 @@ class GossipPort {
   std::vector<::auvmap::MeasurementBatch> batches_;
   std::vector<::auvmap::RepairRequest> requests_;
   std::vector<::auvmap::Digest> digests_;
+};
+
+/// The receiving end of the simulator's comms model for one participant:
+/// it follows auvmap/links and gates a GossipPort by it. Off (nothing
+/// subscribed, nothing lost) unless the scenario's comms model is on and
+/// the gate is wanted (single-host runs; on netns hosts the network rules
+/// apply the same table instead).
+class CommsGatePort {
+ public:
+  CommsGatePort(Participant& participant, const Scenario& s, std::uint16_t self, bool wanted);
+  /// Takes the latest table and gates `gossip` at simulated time t_s;
+  /// appends malformed tables to `rejects`.
+  void Update(GossipPort& gossip, double t_s, std::vector<std::string>& rejects);
+  bool on() const { return reader_.has_value(); }
+  /// "admitted N, lost to range M, lost to bandwidth K".
+  std::string Summary() const;
+
+ private:
+  ReceiveGate gate_;
+  std::optional<Reader<::auvmap::CommsLinks>> reader_;
+  std::vector<::auvmap::CommsLinks> in_;
 };
 
 }  // namespace auvmap::dds

@@ -102,10 +102,18 @@ AUVMAP_TOPIC(Digest, "auvmap/digest", false, false, false, 1, true)
 AUVMAP_TOPIC(PlannedPath, "auvmap/plan", true, false, false, 1, true)
 AUVMAP_TOPIC(MissionWeights, "auvmap/weights", true, true, false, 1, true)
 AUVMAP_TOPIC(AgentStatus, "auvmap/status", false, false, false, 1, true)
+AUVMAP_TOPIC(CommsLinks, "auvmap/links", true, true, false, 1, false)
 #undef AUVMAP_TOPIC
 
 class Participant;
 class LinkLossGate;
+
+/// The bytes a sample takes on the wire (its CDR serialization).
+template <typename T>
+std::size_t WireBytes(const T& sample) {
+  static typename TopicOf<T>::PubSub type;
+  return type.getSerializedSizeProvider(const_cast<T*>(&sample))();
+}
 
 /// Seconds as the middleware's duration.
 inline eprosima::fastrtps::Duration_t ToDuration(double seconds) {
