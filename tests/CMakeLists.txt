@@ -48,6 +48,10 @@ add_test(NAME faults.test_transport_loss_loses_nothing
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/loss_process_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
 set_tests_properties(faults.test_transport_loss_loses_nothing PROPERTIES TIMEOUT 300)
 
+add_test(NAME faults.comms_model_range_budget_and_relay
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/comms_process_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
+set_tests_properties(faults.comms_model_range_budget_and_relay PROPERTIES TIMEOUT 300)
+
 # The vortex mission in one process, to compare planners (./auvmap bench mission).
 if(AUVMAP_BUILD_BENCHMARKS)
   add_executable(mission_benchmark mission_benchmark.cpp)

@@ -94,7 +94,7 @@ int Run(const Options& o) {
   auto sample_r = participant.MakeReader<::auvmap::SensorSample>();
   auto plan_r = participant.MakeReader<::auvmap::PlannedPath>();
   auto weights_r = participant.MakeReader<::auvmap::MissionWeights>();
-  auvmap::dds::GossipPort gossip(participant, id);
+  auvmap::dds::GossipPort gossip(participant, id, auvmap::dds::AntiEntropyFor(s));
   auvmap::dds::CommsGatePort comms(participant, s, id, o.comms_gate == "on");
   auto plan_w = participant.MakeWriter<::auvmap::PlannedPath>();
   auto status_w = participant.MakeWriter<::auvmap::AgentStatus>();

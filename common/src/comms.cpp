@@ -51,12 +51,14 @@ bool ReceiveGate::Admit(std::uint16_t from, std::size_t bytes, double t_s) {
       b.tokens = std::min(rate, b.tokens + rate * (t_s - b.t_s));
       b.t_s = t_s;
     }
-    const double need = static_cast<double>(bytes);
-    if (b.tokens < need) {
+    // A message is heard while the budget is not spent; a long one may
+    // overdraw it (it takes its time on the channel), which keeps the
+    // sender silent until the budget has refilled.
+    if (b.tokens <= 0.0) {
       ++lost_bandwidth_;
       return false;
     }
-    b.tokens -= need;
+    b.tokens -= static_cast<double>(bytes);
   }
   ++admitted_;
   return true;

@@ -150,7 +150,7 @@ int Run(const Options& o) {
   auto plan_r = participant.MakeReader<::auvmap::PlannedPath>();
   auto status_r = participant.MakeReader<::auvmap::AgentStatus>();
   auto truth_r = participant.MakeReader<::auvmap::TruthSnapshot>();
-  auvmap::dds::GossipPort gossip(participant, self);
+  auvmap::dds::GossipPort gossip(participant, self, auvmap::dds::AntiEntropyFor(s));
   auvmap::dds::CommsGatePort comms(participant, s, self, o.comms_gate == "on");
   spdlog::info("auvmap-fieldserver: scenario {}, domain {}, store {}, results in {}, a snapshot every {} steps", s.name,
                o.domain, store_path, o.out, every);

@@ -1,8 +1,20 @@
 #include "auvmap/dds/gossip.hpp"
 
+#include <algorithm>
+
 #include "auvmap/dds/convert.hpp"
 
 namespace auvmap::dds {
+
+AntiEntropyConfig AntiEntropyFor(const Scenario& s) {
+  AntiEntropyConfig c;
+  if (s.comms.enabled && s.comms.bandwidth_bytes_s > 0.0) {
+    PointMeasurement probe;
+    const double bytes = static_cast<double>(WireBytes(MakeBatch(1, 2, {probe, probe}))) / 2.0;
+    c.max_batch = static_cast<std::size_t>(std::clamp(s.comms.bandwidth_bytes_s / (4.0 * bytes), 1.0, 256.0));
+  }
+  return c;
+}
 
 GossipPort::GossipPort(Participant& p, std::uint16_t self, AntiEntropyConfig config)
     : self_(self),

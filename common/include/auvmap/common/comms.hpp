@@ -13,7 +13,9 @@
 /// - Bandwidth: each vehicle may send bandwidth_bytes_s per simulated
 ///   second, with one second's worth of burst; what a receiver hears beyond
 ///   that budget is lost (the channel is shared, so every receiver sees the
-///   same budget of the sender).
+///   same budget of the sender). A message longer than the budget left
+///   still goes through, overdrawing it: it takes its time on the channel
+///   and the sender is silent until the budget has refilled.
 ///
 /// The simulator computes the link table from the true positions every step
 /// (LinkTable::Compute) and publishes it; in a single-host run each

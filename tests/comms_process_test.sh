@@ -1,0 +1,41 @@
+#!/bin/sh
+# The comms model on one host (receive gates): fleet3 with 60 m range, loss
+# growing with distance and a shore gateway, two minutes at 3x real time (the anti-entropy keeps wall-clock
+# intervals: a faster run leaves it fewer rounds in each window of contact)
+# (the sending budget is tested in the comms unit test). Vehicles 1 and 3 fly lanes 60 m or more
+# apart, so they never hear each other: what each took reaches the other
+# only through vehicle 2's repair answers. Checked: every gate lost
+# messages to range, agents 1 and 3 end holding at least half of each
+# other's measurements (none could come directly; the rest may still be
+# on the way when the mission ends),
+# no store or journal holds a measurement twice, and the field server,
+# often out of range, holds a part (at least a tenth) of what was taken.
+set -u
+TOOL=$1
+SRC=$2
+. "$SRC/tests/lib.sh"
+D=${AUVMAP_TEST_DOMAIN:-76}
+timeout 200 "$TOOL" run "$SRC/tests/data/fleet3-comms.yaml" --duration 120 --realtime 3 --domain "$D" --out comms \
+  --vehicles-dir "$SRC/vehicles" --no-progress 2> comms.log || fail "the run exited $?"
+"$PY" - <<'PYEOF' || fail "the comms model"
+import re, sqlite3
+for f in ["auvmap-agent-1", "auvmap-agent-2", "auvmap-agent-3", "auvmap-fieldserver"]:
+    m = re.search(r"comms model: admitted (\d+), lost to range (\d+), lost to bandwidth (\d+)",
+                  open("comms/logs/%s.log" % f).read())
+    assert m and int(m.group(2)) > 0, "%s: %s" % (f, m and m.group(0))
+    print("%s: %s" % (f, m.group(0)))
+def held(path):
+    db = sqlite3.connect(path)
+    n, distinct = db.execute("SELECT COUNT(*), COUNT(DISTINCT origin * 4294967296 + seq) FROM measurement").fetchone()
+    assert n == distinct, "%s holds duplicates" % path
+    return dict(db.execute("SELECT origin, COUNT(*) FROM measurement GROUP BY origin").fetchall())
+j = {a: held("comms/journals/agent-%d.db" % a) for a in (1, 2, 3)}
+own = {a: j[a][a] for a in (1, 2, 3)}
+assert 2 * j[1].get(3, 0) >= own[3] and 2 * j[3].get(1, 0) >= own[1], "relay through vehicle 2: %s" % j
+store = held("comms/measurements.sqlite")
+total = sum(own.values())
+assert total // 10 <= sum(store.values()) < total, (store, own)
+print("agents 1 and 3 hold %d and %d of each other's %d and %d; the field server %d of %d" %
+      (j[1].get(3, 0), j[3].get(1, 0), own[3], own[1], sum(store.values()), total))
+PYEOF
+echo "comms test passed"
