@@ -10,7 +10,8 @@
 # Then a partition that never heals and is not transitive: vehicle 1 never
 # hears vehicle 3 nor the shore; both hear vehicle 2. Vehicle 1's
 # measurements reach them, and theirs reach it, only through vehicle 2's
-# repair answers. Needs root; skipped (77) without.
+# repair answers. Last, the scenario's comms model applied as network rules.
+# Needs root; skipped (77) without.
 set -u
 TOOL=$1
 SRC=$2
@@ -59,5 +60,29 @@ answers = [int(re.search(r"repair answers (\d+)", [l for l in open("hops/logs/au
                                                    if "finished: held" in l][-1]).group(1)) for i in (1, 2, 3)]
 assert answers[1] > 0, "vehicle 2 relayed nothing: %s" % answers
 print("multi-hop: %d measurements everywhere; repair answers by agent %s" % (taken, answers))
+PYEOF
+# The comms model applied by the network: fleet3-comms on the same hosts,
+# its link table (written by the simulator) turned into nftables rules as
+# the vehicles move. Vehicles 1 and 3 are never in range of each other;
+# the shore gateway hears each vehicle only near it.
+D=$((D + 1))
+printf 'scenario: %s\n%s\n' "$SRC/tests/data/fleet3-comms.yaml" "$hosts" > comms.yaml
+timeout 200 "$TOOL" fleet comms.yaml --planner lawnmower --duration 120 --realtime 3 --domain "$D" --out comms \
+  --vehicles-dir "$SRC/vehicles" --deploy-dir "$SRC/deploy" --no-progress 2> comms.log || fail "the comms fleet exited $?"
+grep -q "comms model" comms/logs/auvmap-agent-1.log && fail "agents gated what the network already drops"
+"$PY" - <<'PYEOF' || fail "comms model in the network"
+import json, sqlite3
+links = json.load(open("comms/links.json"))
+loss = {(a, b): x for a, b, x in links["links"]}
+assert loss[(1, 3)] == 1.0 and 0.0 < loss[(1, 2)] < 1.0, loss
+def held(path):
+    return dict(sqlite3.connect(path).execute("SELECT origin, COUNT(*) FROM measurement GROUP BY origin").fetchall())
+j = {a: held("comms/journals/agent-%d.db" % a) for a in (1, 2, 3)}
+own = {a: j[a][a] for a in (1, 2, 3)}
+assert 5 * j[1].get(3, 0) >= own[3] and 5 * j[3].get(1, 0) >= own[1], "relay through vehicle 2: %s" % j
+store = sum(held("comms/measurements.sqlite").values())
+assert sum(own.values()) // 10 <= store < sum(own.values()), (store, own)
+print("comms in the network: agents 1 and 3 hold %d and %d of each other's %d and %d; the field server %d of %d" %
+      (j[1].get(3, 0), j[3].get(1, 0), own[3], own[1], store, sum(own.values())))
 PYEOF
 echo "fleet faults test passed"

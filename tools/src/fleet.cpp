@@ -112,18 +112,29 @@ class NetnsLab {
 
   /// Replaces the host's outgoing drop rules: (destination address, share
   /// dropped) pairs, plus the multicast block when the lab has it.
-  void SetRules(const FleetHost& h, const std::vector<std::pair<std::string, double>>& drops) {
+  /// With `budget` (bytes/s > 0), what the host sends to the `limited`
+  /// addresses beyond that rate is dropped too. One nft transaction.
+  void SetRules(const FleetHost& h, const std::vector<std::pair<std::string, double>>& drops,
+                double budget = 0.0, const std::vector<std::string>& limited = {}) {
     if (!block_multicast_ && !with_faults_) return;
-    const std::string ns = NetnsName(h);
-    Nft(ns, {"flush", "chain", "inet", "auvmap", "out"});
-    if (block_multicast_) Nft(ns, {"add", "rule", "inet", "auvmap", "out", "ip", "daddr", "224.0.0.0/4", "drop"});
+    std::string script = "flush chain inet auvmap out\n";
+    if (block_multicast_) script += "add rule inet auvmap out ip daddr 224.0.0.0/4 drop\n";
     for (const auto& [addr, share] : drops) {
-      std::vector<std::string> rule = {"add", "rule", "inet", "auvmap", "out", "ip", "daddr", addr};
+      script += "add rule inet auvmap out ip daddr " + addr;
       if (share < 1.0)  // a share at random, in thousandths
-        rule.insert(rule.end(), {"numgen", "random", "mod", "1000", "<", std::to_string(std::lround(share * 1000.0))});
-      rule.push_back("drop");
-      Nft(ns, rule);
+        script += " numgen random mod 1000 < " + std::to_string(std::lround(share * 1000.0));
+      script += " drop\n";
     }
+    if (budget > 0.0 && !limited.empty()) {
+      std::string set;
+      for (const auto& a : limited) set += (set.empty() ? "" : ", ") + a;
+      script += "add rule inet auvmap out ip daddr { " + set + " } limit rate over " +
+                std::to_string(std::max<long>(1, std::lround(budget))) + " bytes/second drop\n";
+    }
+    const std::string file = "/tmp/" + NetnsName(h) + ".nft";
+    std::ofstream(file) << script;
+    Run({"ip", "netns", "exec", NetnsName(h), "nft", "-f", file});
+    std::remove(file.c_str());
   }
   ~NetnsLab() {
     for (auto it = made_.rbegin(); it != made_.rend(); ++it) {
@@ -378,7 +389,10 @@ int RunFleet(const FleetOptions& o, std::ostream& log) {
   for (const auto& h : f.hosts)
     if (h.kind == "netns") netns.push_back(&h);
   std::unique_ptr<NetnsLab> lab;
-  if (!netns.empty() && !run.dry_run) lab = std::make_unique<NetnsLab>(netns, f.block_multicast, !f.faults.empty(), log);
+  const bool comms = s.comms.enabled;
+  run.comms_in_network = comms && !netns.empty();
+  if (!netns.empty() && !run.dry_run)
+    lab = std::make_unique<NetnsLab>(netns, f.block_multicast, !f.faults.empty() || comms, log);
   const std::string local_prefix = fs::absolute(out).string();
 
   run.place = [&](const std::string& name, const std::vector<std::string>& argv) {
@@ -418,7 +432,29 @@ int RunFleet(const FleetOptions& o, std::ostream& log) {
   auto host = [&](const std::string& name) -> const FleetHost& {
     return *std::find_if(f.hosts.begin(), f.hosts.end(), [&](const FleetHost& h) { return h.name == name; });
   };
-  if (lab && !f.faults.empty()) {
+  // The comms model's table as the simulator last wrote it: (from, to) ->
+  // share, per process id (65535: the field server); and what was last set.
+  std::map<std::pair<int, int>, double> comms_loss;
+  double comms_budget = 0.0;
+  std::map<std::string, long> applied;  // host|address -> share in 2% steps (the last rules set)
+  bool rules_set = false;
+  auto id_of = [](const std::string& runs) { return runs == "fieldserver" ? 65535 : std::stoi(runs.substr(6)); };
+  auto read_links = [&] {
+    std::ifstream in(out + "/links.json");
+    if (!in) return false;
+    try {
+      const nlohmann::json j = nlohmann::json::parse(in);
+      std::map<std::pair<int, int>, double> next;
+      for (const auto& l : j.at("links")) next[{l.at(0).get<int>(), l.at(1).get<int>()}] = l.at(2).get<double>();
+      comms_budget = j.value("bandwidth_bytes_s", 0.0);
+      const bool changed = next != comms_loss;
+      comms_loss = std::move(next);
+      return changed;
+    } catch (const nlohmann::json::exception&) {
+      return false;  // being replaced: the next tick reads it
+    }
+  };
+  if (lab && (!f.faults.empty() || comms)) {
     run.on_tick = [&](const nlohmann::json& progress) {
       const double t =
           progress.is_object() ? std::max(0.0, progress.value("clock_step", 0.0)) * s.time_step_s : 0.0;
@@ -441,8 +477,15 @@ int RunFleet(const FleetOptions& o, std::ostream& log) {
             progress.value("agreed_through_s", 0.0) >= state[i].heal_sim)
           state[i].agreed_wall = wall();
       }
-      if (!changed) return;
-      std::map<std::string, std::vector<std::pair<std::string, double>>> drops;
+      if (comms) changed = read_links() || changed;
+      if (!changed && rules_set) return;
+      // Per host and destination, the share dropped: the faults and the
+      // comms model's loss combined as independent losses.
+      std::map<std::string, std::map<std::string, double>> keep;  // host -> address -> share kept
+      auto lose = [&](const std::string& from, const std::string& to_addr, double share) {
+        auto [it, fresh] = keep[from].try_emplace(to_addr, 1.0);
+        it->second *= 1.0 - share;
+      };
       for (std::size_t i = 0; i < f.faults.size(); ++i) {
         if (!state[i].active) continue;
         const FleetFault& x = f.faults[i];
@@ -454,11 +497,42 @@ int RunFleet(const FleetOptions& o, std::ostream& log) {
               others.push_back(h.name);
         }
         for (const auto& o2 : others) {
-          drops[x.a].push_back({host(o2).address, x.share});
-          drops[o2].push_back({host(x.a).address, x.share});
+          lose(x.a, host(o2).address, x.share);
+          lose(o2, host(x.a).address, x.share);
         }
       }
-      for (const FleetHost* h : netns) lab->SetRules(*h, drops[h->name]);
+      // The comms model: between hosts, the worst link of the processes
+      // they run (the simulator's host keeps its links).
+      std::map<std::string, std::vector<std::string>> limited;  // host -> the vehicle-link addresses
+      for (const FleetHost* a : netns)
+        for (const FleetHost* b : netns) {
+          if (a == b || !comms) continue;
+          auto runs_sim = [](const FleetHost* h) { return std::find(h->runs.begin(), h->runs.end(), "sim") != h->runs.end(); };
+          if (runs_sim(a) || runs_sim(b)) continue;
+          limited[a->name].push_back(b->address);
+          double worst = 0.0;
+          for (const auto& ra : a->runs)
+            for (const auto& rb : b->runs) {
+              const auto it = comms_loss.find({id_of(ra), id_of(rb)});
+              if (it != comms_loss.end()) worst = std::max(worst, it->second);
+            }
+          if (worst > 0.0) lose(a->name, b->address, worst);
+        }
+      // Shares in steps of 2%, so rules change as the vehicles move, not
+      // at every step.
+      auto step_of = [](double kept) { return std::lround((1.0 - kept) * 50.0); };
+      std::map<std::string, long> now_set;
+      for (const auto& [h, m] : keep)
+        for (const auto& [addr, kept] : m) now_set[h + "|" + addr] = step_of(kept);
+      if (rules_set && now_set == applied) return;
+      rules_set = true;
+      applied = now_set;
+      for (const FleetHost* h : netns) {
+        std::vector<std::pair<std::string, double>> drops;
+        for (const auto& [addr, kept] : keep[h->name])
+          if (step_of(kept) > 0) drops.emplace_back(addr, static_cast<double>(step_of(kept)) / 50.0);
+        lab->SetRules(*h, drops, comms ? comms_budget : 0.0, limited[h->name]);
+      }
     };
     run.annotate = [&](nlohmann::json& summary) {
       nlohmann::json list = nlohmann::json::array();

@@ -299,7 +299,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   if (!o.dry_run && (fs::exists(out + "/measurements.sqlite") || fs::exists(out + "/summary.json"))) {
     if (!o.overwrite)
       throw InputError("--out = " + out + ": holds an earlier run's results; choose another directory or pass --overwrite");
-    for (const char* f : {"measurements.sqlite", "measurements.sqlite-wal", "measurements.sqlite-shm", "map.nc",
+    for (const char* f : {"measurements.sqlite", "measurements.sqlite-wal", "measurements.sqlite-shm", "map.nc", "links.json",
                           "metrics.json", "progress.json", "summary.json", "events.jsonl", "information.png",
                           "map_slices.png"})
       fs::remove(out + "/" + f);
@@ -371,6 +371,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   };
   std::vector<std::string> lossy;  // the links between vehicles and to shore
   if (o.link_loss > 0.0) lossy = {"--link-loss", std::to_string(o.link_loss)};
+  if (o.comms_in_network) lossy.insert(lossy.end(), {"--comms-gate", "off"});
   std::vector<std::string> fs_extra = {"--out", out};
   fs_extra.insert(fs_extra.end(), lossy.begin(), lossy.end());
   start("auvmap-fieldserver", with({fs_bin}, fs_extra));
@@ -386,6 +387,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   }
   std::vector<std::string> sim_extra = {"--vehicles-dir", vdir, "--seed", std::to_string(s.seed), "--events",
                                         out + "/events.jsonl"};
+  if (o.comms_in_network) sim_extra.insert(sim_extra.end(), {"--links", out + "/links.json"});
   if (o.realtime > 0.0) {
     sim_extra.insert(sim_extra.end(), {"--mode", "realtime", "--realtime-factor", std::to_string(o.realtime)});
   } else {

@@ -60,6 +60,10 @@ struct RunOptions {
   /// Adds to the summary before it is written.
   std::function<void(nlohmann::json& summary)> annotate;
   std::vector<ProcessFault> process_faults;
+  /// The scenario's comms model applied by the network (netns hosts): the
+  /// simulator writes its link table to <out>/links.json and the agents and
+  /// field server do not gate what they receive.
+  bool comms_in_network = false;
   /// Every this many wall seconds, each process's resident memory is
   /// sampled into summary.json (processes[].rss_mb: [[sim s, MB], ...]).
   double rss_every_wall_s = 5.0;
