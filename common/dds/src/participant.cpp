@@ -103,21 +103,21 @@ Participant::Participant(int domain_id, const std::string& name, TransportProfil
   qos.name(name);
   if (transport == TransportProfile::kLocalhost) {
     qos.transport().use_builtin_transports = false;
+    auto local = [&](auto udp) {
+      udp->interfaceWhiteList.push_back("127.0.0.1");
+      udp->maxInitialPeersRange = 32;
+      qos.transport().user_transports.push_back(udp);
+    };
     if (link_loss > 0.0) {
       gate_ = std::make_shared<LinkLossGate>(link_loss, loss_seed);
       auto udp = std::make_shared<eprosima::fastdds::rtps::test_UDPv4TransportDescriptor>();
-      udp->interfaceWhiteList.push_back("127.0.0.1");
-      udp->maxInitialPeersRange = 32;
       std::shared_ptr<LinkLossGate> gate = gate_;
       udp->messages_filter_ = [gate](eprosima::fastrtps::rtps::CDRMessage_t& msg) {
         return gate->Drop(msg.buffer, msg.length);
       };
-      qos.transport().user_transports.push_back(udp);
+      local(udp);
     } else {
-      auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-      udp->interfaceWhiteList.push_back("127.0.0.1");
-      udp->maxInitialPeersRange = 32;
-      qos.transport().user_transports.push_back(udp);
+      local(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
     }
     eprosima::fastrtps::rtps::Locator_t peer;
     peer.kind = LOCATOR_KIND_UDPv4;
