@@ -31,8 +31,8 @@ def held(path):
 j = {a: held("comms/journals/agent-%d.db" % a) for a in (1, 2, 3)}
 own = {a: j[a][a] for a in (1, 2, 3)}
 # Neither can hear the other, so whatever it holds of the other's came
-# through vehicle 2. Completeness by the end is not asserted: one direction
-# has been seen to stall (4 of 121 in one run of about ten; see the README).
+# through vehicle 2. Completeness by the end is not asserted: the second
+# hop lags, and once it stalled (see the README's limits).
 relayed = (j[1].get(3, 0), j[3].get(1, 0))
 assert min(relayed) > 0 and 5 * max(relayed) >= min(own[1], own[3]), "relay through vehicle 2: %s" % j
 store = held("comms/measurements.sqlite")
