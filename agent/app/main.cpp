@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <set>
 #include <memory>
 #include <string>
 #include <thread>
@@ -36,7 +37,7 @@ struct Options : auvmap::process::MissionOptions {
   std::string comms_gate = "on";
   std::string vehicles_dir, journal, planner;
   int id = 0;
-  double linger_s = 5.0, lease_s = 3.0, time_budget_ms = 50.0;
+  double linger_s = 5.0, lease_s = 3.0, time_budget_ms = 50.0, gone_s = 60.0;
 };
 
 using SteadyClock = std::chrono::steady_clock;
@@ -98,6 +99,7 @@ int Run(const Options& o) {
   auvmap::dds::CommsGatePort comms(participant, s, id, o.comms_gate == "on");
   auto plan_w = participant.MakeWriter<::auvmap::PlannedPath>();
   auto status_w = participant.MakeWriter<::auvmap::AgentStatus>();
+  auto status_r = participant.MakeReader<::auvmap::AgentStatus>();
   auto cmd_w = participant.MakeWriter<::auvmap::ActuatorCommand>();
   spdlog::info("auvmap-agent {}: scenario {}, planner {}, domain {}, journal {}", o.id, s.name, planner_kind, o.domain,
                journal_path);
@@ -117,6 +119,10 @@ int Run(const Options& o) {
     double seen = 0.0;
   };
   std::map<std::uint16_t, Peer> peers;
+  // Peers that said they left the mission (their last status), until they
+  // are heard again: the lawnmower re-splits their lanes.
+  std::set<int> left;
+  std::vector<::auvmap::AgentStatus> statuses;
   double last_solve_ms = 0.0;
   std::vector<double> solve_ms;  // every solve, for the status's percentiles
   std::uint64_t fallbacks = 0;
@@ -234,6 +240,17 @@ int Run(const Options& o) {
       if (auto plan = parsed_or_reject(auvmap::dds::FromIdl(p))) peers[p.agent_id()] = Peer{*plan, now};
     }
 
+    statuses.clear();
+    status_r.TakeAll(statuses);
+    for (const auto& st : statuses) {
+      if (st.agent_id() == id || !gossip.Admit(st.agent_id(), st)) continue;
+      if (st.state().to_string().rfind("left", 0) == 0) {
+        if (left.insert(st.agent_id()).second) spdlog::info("vehicle {} left the mission", st.agent_id());
+      } else {
+        left.erase(st.agent_id());
+      }
+    }
+
     // The operator's weights and zones, picked up at the next plan.
     weights_in.clear();
     weights_r.TakeAll(weights_in);
@@ -262,6 +279,16 @@ int Run(const Options& o) {
       for (int i = 0; i < 6; ++i) nu[i] = nav->nu_B()[static_cast<std::size_t>(i)];
       PlanOutput out;
       if (lawnmower) {
+        // The layer's vehicles gone: those that left, and those not heard
+        // for gone_s after they had been.
+        std::vector<int> gone(left.begin(), left.end());
+        for (const auto& [peer_id, peer] : peers)
+          if (now - peer.seen > o.gone_s && !left.count(peer_id)) gone.push_back(peer_id);
+        if (lawnmower->SetLive(gone, p)) {
+          std::string who;
+          for (int v : lawnmower->live()) who += (who.empty() ? "" : ", ") + std::to_string(v);
+          spdlog::info("lanes re-split among vehicles {} at t = {:.0f} s", who, nav->t_s());
+        }
         out = lawnmower->Step(p, euler, nu);
       } else {
         NmpcInput in;
@@ -310,7 +337,10 @@ int Run(const Options& o) {
     }
     if (finished_at >= 0 && now - finished_at >= o.linger_s) break;
   }
-  if (auvmap::process::StopRequested()) spdlog::info("stopping on signal {}", auvmap::process::StopSignal().load());
+  if (auvmap::process::StopRequested()) {
+    spdlog::info("stopping on signal {}", auvmap::process::StopSignal().load());
+    if (finished_at < 0) state = "left";  // before the mission's end: the others take over
+  }
   // The last word: status and digest (best effort, so a few times), then
   // the reliable writers' acknowledgements.
   for (int i = 0; i < 5; ++i) {
@@ -348,6 +378,7 @@ int main(int argc, char** argv) {
   app.add_option("--vehicles-dir", o.vehicles_dir, "directory of the vehicle files (default: <scenario dir>/../vehicles)");
   app.add_option("--linger-s", o.linger_s, "seconds of gossip after the mission's last step");
   app.add_option("--lease-s", o.lease_s, "a peer without a plan for this long is not live");
+  app.add_option("--gone-s", o.gone_s, "lawnmower: a peer not heard for this long (wall s) has its lanes taken over");
   CLI11_PARSE(app, argc, argv);
   return auvmap::process::Run("auvmap-agent", o.log_level, [&] { return Run(o); });
 }

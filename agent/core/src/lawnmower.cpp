@@ -35,41 +35,54 @@ double CruiseRpm(const VehicleModel& model, double speed) {
 }
 
 Lawnmower::Lawnmower(const Scenario& s, std::uint16_t id, const VehicleModel& model, GuidanceConfig g)
-    : model_(model), g_(g), ts_(s.planner.sample_time_s), horizon_(s.planner.horizon_steps) {
+    : model_(model), g_(g), id_(id), ts_(s.planner.sample_time_s), horizon_(s.planner.horizon_steps) {
   const Grid3 grid = s.grid.ToGrid();
   auto layer_of = [&](double z) {
     return std::clamp(static_cast<int>(std::floor((z - grid.origin().z()) / grid.spacing().z())), 0, grid.nz() - 1);
   };
   int my_layer = -1;
-  std::vector<int> mates;  // ids on my layer
   for (const auto& v : s.vehicles)
     if (v.id == id) my_layer = layer_of(v.start_m.z());
   if (my_layer < 0) throw InputError("vehicle id " + std::to_string(id) + ": not a vehicle of the scenario");
   for (const auto& v : s.vehicles)
-    if (layer_of(v.start_m.z()) == my_layer) mates.push_back(v.id);
-  std::sort(mates.begin(), mates.end());
-  const auto rank = static_cast<double>(std::find(mates.begin(), mates.end(), id) - mates.begin());
-  const double n = static_cast<double>(mates.size());
-  const Vector3 lo = grid.origin(), hi = grid.max_corner();
-  const double spacing = s.planner.lane_spacing_m;
-  const double e0 = lo.y() + (hi.y() - lo.y()) * rank / n, e1 = lo.y() + (hi.y() - lo.y()) * (rank + 1.0) / n;
-  const double n0 = lo.x() + spacing / 2, n1 = hi.x() - spacing / 2;
-  const double depth = grid.origin().z() + (my_layer + 0.5) * grid.spacing().z();
+    if (layer_of(v.start_m.z()) == my_layer) mates_.push_back(v.id);
+  std::sort(mates_.begin(), mates_.end());
+  lo_ = grid.origin();
+  hi_ = grid.max_corner();
+  spacing_ = s.planner.lane_spacing_m;
+  depth_ = grid.origin().z() + (my_layer + 0.5) * grid.spacing().z();
   speed_ = s.planner.cruise_speed_m_s;
   rpm_ = CruiseRpm(model, speed_);
   turn_diameter_ = TurningDiameter(model, rpm_);
+  Build(mates_, nullptr);
+}
+
+void Lawnmower::Build(const std::vector<int>& live, const Vector3* from) {
+  live_ = live;
+  const auto rank = static_cast<double>(std::find(live.begin(), live.end(), id_) - live.begin());
+  const double n = static_cast<double>(live.size());
+  const double e0 = lo_.y() + (hi_.y() - lo_.y()) * rank / n, e1 = lo_.y() + (hi_.y() - lo_.y()) * (rank + 1.0) / n;
+  const double n0 = lo_.x() + spacing_ / 2, n1 = hi_.x() - spacing_ / 2;
   std::vector<double> lanes;
-  for (double e = e0 + spacing / 2; e < e1; e += spacing) lanes.push_back(e);
+  for (double e = e0 + spacing_ / 2; e < e1; e += spacing_) lanes.push_back(e);
   if (lanes.empty()) lanes.push_back(0.5 * (e0 + e1));
-  // Lane order: the nearest unflown lane at least a turning circle away
-  // (a U-turn into the next lane would overshoot), else the farthest one.
-  std::vector<bool> flown(lanes.size(), false);
+  // From a position (a re-split in mid-mission): the nearest lane first,
+  // flown from its nearer end. Else the strip's first lane, northward.
   std::size_t cur = 0;
   bool north = true;
+  if (from != nullptr) {
+    for (std::size_t j = 1; j < lanes.size(); ++j)
+      if (std::abs(lanes[j] - from->y()) < std::abs(lanes[cur] - from->y())) cur = j;
+    north = std::abs(from->x() - n0) <= std::abs(from->x() - n1);
+  }
+  // Lane order: the nearest unflown lane at least a turning circle away
+  // (a U-turn into the next lane would overshoot), else the farthest one.
+  route_.clear();
+  std::vector<bool> flown(lanes.size(), false);
   for (std::size_t lane = 0; lane < lanes.size(); ++lane) {
     flown[cur] = true;
-    route_.push_back(Vector3(north ? n0 : n1, lanes[cur], depth));
-    route_.push_back(Vector3(north ? n1 : n0, lanes[cur], depth));
+    route_.push_back(Vector3(north ? n0 : n1, lanes[cur], depth_));
+    route_.push_back(Vector3(north ? n1 : n0, lanes[cur], depth_));
     north = !north;
     std::size_t best = lanes.size(), far = lanes.size();
     for (std::size_t j = 0; j < lanes.size(); ++j) {
@@ -82,6 +95,16 @@ Lawnmower::Lawnmower(const Scenario& s, std::uint16_t id, const VehicleModel& mo
     if (best == lanes.size()) break;
     cur = best;
   }
+  next_ = from != nullptr ? 0 : 1;
+}
+
+bool Lawnmower::SetLive(const std::vector<int>& gone, const Vector3& p_W) {
+  std::vector<int> live;
+  for (int m : mates_)
+    if (m == id_ || std::find(gone.begin(), gone.end(), m) == gone.end()) live.push_back(m);
+  if (live == live_) return false;
+  Build(live, &p_W);
+  return true;
 }
 
 PlanOutput Lawnmower::Step(const Vector3& p, const Vector3& euler, const Vector6& nu) {

@@ -41,6 +41,29 @@ TEST(Lawnmower, LanesSplitTheLayerAmongItsVehicles) {
   EXPECT_THROW(Lawnmower(s, 9, m), InputError);
 }
 
+TEST(Lawnmower, TheVehiclesLeftTakeOverTheLanesOfOneThatLeaves) {
+  const Scenario s = Field();  // vehicles 1 and 2 share the upper layer, 100 m wide
+  const VehicleModel m(ReferenceVehicle());
+  Lawnmower a(s, 1, m);
+  EXPECT_FALSE(a.SetLive({}, Vector3(100, 30, 7)));  // nobody gone: unchanged
+  EXPECT_FALSE(a.SetLive({3}, Vector3(100, 30, 7)));  // 3 is on the other layer
+  // Vehicle 2 leaves while vehicle 1 is near the north end of its lane at
+  // 37.5 m east: it takes the whole layer, from the lane nearest to it
+  // (37.5 m), flown southward from its nearer end.
+  EXPECT_TRUE(a.SetLive({2}, Vector3(180, 36, 7)));
+  EXPECT_EQ(a.live(), std::vector<int>({1}));
+  double east_max = 0.0;
+  for (const Vector3& w : a.route()) east_max = std::max(east_max, w.y());
+  EXPECT_DOUBLE_EQ(east_max, 87.5);  // vehicle 2's lanes (62.5, 87.5) are now its own
+  EXPECT_EQ(a.route().size(), 8u);
+  EXPECT_DOUBLE_EQ(a.route()[0].y(), 37.5);
+  EXPECT_GT(a.route()[0].x(), a.route()[1].x());  // southward first
+  EXPECT_FALSE(a.SetLive({2}, Vector3(100, 30, 7)));
+  // Vehicle 2 comes back: the west half again.
+  EXPECT_TRUE(a.SetLive({}, Vector3(100, 80, 7)));
+  for (const Vector3& w : a.route()) EXPECT_LT(w.y(), 50.0);
+}
+
 TEST(Lawnmower, FliesItsLanesInSkipOrderWithinLimits) {
   // 400 m lanes 25 m apart: closer than the turning circle, so the lanes
   // come in skip order and each turn overshoots a little; the check is on

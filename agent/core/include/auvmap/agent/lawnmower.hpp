@@ -7,7 +7,11 @@
 /// its horizontal extent is cut into equal east-west strips, one per vehicle
 /// in id order, and each strip into north-south lanes planner.lane_spacing_m
 /// apart, flown back and forth (boustrophedon) at the layer's centre depth,
-/// then again from the start. A vehicle cannot U-turn into a lane closer
+/// then again from the start. When a vehicle of the layer leaves the
+/// mission (SetLive), the vehicles left re-split the layer among themselves
+/// and each flies its new strip from the lane nearest to it, so the lost
+/// vehicle's area is covered (and the area of one that comes back is given
+/// back the same way). A vehicle cannot U-turn into a lane closer
 /// than its turning circle (about 40 m for a REMUS 100 at 1.5 m/s), so the
 /// lanes are flown in skip order: next the nearest unflown lane at least a
 /// turning diameter away, else the farthest unflown one.
@@ -66,13 +70,26 @@ class Lawnmower {
   double cruise_rpm() const { return rpm_; }
   double turn_diameter_m() const { return turn_diameter_; }
 
+  /// The layer's vehicles that are gone (left the mission, or silent for
+  /// long): when the set of the others changes, the lanes are cut again
+  /// among those left, starting from p_W. True when the route changed.
+  bool SetLive(const std::vector<int>& gone, const Vector3& p_W);
+  /// The vehicles the layer is currently split among (ids, sorted).
+  const std::vector<int>& live() const { return live_; }
+
   /// The command for the navigation estimate (position p_W, attitude
   /// euler, body velocities nu); moves along the route.
   PlanOutput Step(const Vector3& p_W, const Vector3& euler, const Vector6& nu);
 
  private:
+  void Build(const std::vector<int>& live, const Vector3* from);
+
   const VehicleModel& model_;
   GuidanceConfig g_;
+  int id_ = 0;
+  std::vector<int> mates_, live_;  // the layer's vehicles, and those its lanes are split among
+  Vector3 lo_ = Vector3::Zero(), hi_ = Vector3::Zero();
+  double spacing_ = 1.0, depth_ = 0.0;
   std::vector<Vector3> route_;
   std::size_t next_ = 1;  // the waypoint being flown to
   double rpm_ = 0.0, speed_ = 1.0, ts_ = 1.0, turn_diameter_ = 0.0;
