@@ -2,7 +2,8 @@
 # Dropped links: `auvmap-tool fleet` on five network namespaces, in real
 # time at 4x, with nftables dropping 30% of the packets at random on every
 # link between vehicles and between vehicles and shore, and vehicle 1 cut
-# off from the fleet (not from its simulator) from 10 s to 30 s. After the
+# off from the fleet (not from its simulator) for a minute, from 10 s to
+# 70 s of the 90 s mission. After the
 # heal: every measurement any agent took is in every agent's map and in the
 # field server's store exactly once, the final map checksums agree, the
 # summary times the heal to agreement, and the final information is within
@@ -24,15 +25,15 @@ printf 'scenario: %s\n%s\nfaults:\n' "$SRC/tests/data/fleet3.yaml" "$hosts" > fa
 for pair in "auv1, auv2" "auv1, auv3" "auv2, auv3" "auv1, shore" "auv2, shore" "auv3, shore"; do
   printf '  - {kind: loss, between: [%s], share: 0.3}\n' "$pair" >> faults.yaml
 done
-printf '  - {kind: cut, between: [auv1, "*"], from_s: 10, until_s: 30}\n' >> faults.yaml
+printf '  - {kind: cut, between: [auv1, "*"], from_s: 10, until_s: 70}\n' >> faults.yaml
 for kind in clean faults; do
-  timeout 150 "$TOOL" fleet "$kind.yaml" --planner lawnmower --duration 60 --realtime 4 --domain "$D" --out "$kind" \
+  timeout 150 "$TOOL" fleet "$kind.yaml" --planner lawnmower --duration 90 --realtime 4 --domain "$D" --out "$kind" \
     --vehicles-dir "$SRC/vehicles" --deploy-dir "$SRC/deploy" --no-progress 2> "$kind.log" || fail "the $kind fleet exited $?"
   D=$((D + 1))
 done
 grep -q "cut between auv1 and \* begins" faults.log || fail "the cut did not begin"
 grep -q "cut between auv1 and \* ends" faults.log || fail "the cut did not end"
-"$PY" "$SRC/tests/check_mission.py" faults --clean clean --min-taken 180 || fail "after the heal"
+"$PY" "$SRC/tests/check_mission.py" faults --clean clean --min-taken 270 || fail "after the heal"
 "$PY" - <<'PYEOF' || fail "the heal was not timed"
 import json
 cut = [f for f in json.load(open("faults/summary.json"))["faults"] if f["kind"] == "cut"][0]
