@@ -5,8 +5,8 @@
 # (the sending budget is tested in the comms unit test). Vehicles 1 and 3 fly lanes 60 m or more
 # apart, so they never hear each other: what each took reaches the other
 # only through vehicle 2's repair answers. Checked: every gate lost
-# messages to range, agents 1 and 3 end holding some of each other's
-# measurements, one of them at least a fifth (none could come directly),
+# messages to range, agents 1 and 3 end holding at least half of each
+# other's measurements (none could come directly),
 # no store or journal holds a measurement twice, and the field server,
 # often out of range, holds a part (at least a tenth) of what was taken.
 set -u
@@ -31,10 +31,10 @@ def held(path):
 j = {a: held("comms/journals/agent-%d.db" % a) for a in (1, 2, 3)}
 own = {a: j[a][a] for a in (1, 2, 3)}
 # Neither can hear the other, so whatever it holds of the other's came
-# through vehicle 2. Completeness by the end is not asserted: the second
-# hop lags, and once it stalled (see the README's limits).
+# through vehicle 2. Completeness by the end is not asserted: the last
+# ones may still be on their way over the lossy first hop.
 relayed = (j[1].get(3, 0), j[3].get(1, 0))
-assert min(relayed) > 0 and 5 * max(relayed) >= min(own[1], own[3]), "relay through vehicle 2: %s" % j
+assert 2 * min(relayed) >= min(own[1], own[3]), "relay through vehicle 2: %s" % j
 store = held("comms/measurements.sqlite")
 total = sum(own.values())
 assert total // 10 <= sum(store.values()) < total, (store, own)

@@ -81,10 +81,10 @@ def held(path):
 j = {a: held("comms/journals/agent-%d.db" % a) for a in (1, 2, 3)}
 own = {a: j[a][a] for a in (1, 2, 3)}
 # Neither can hear the other, so whatever it holds of the other's came
-# through vehicle 2. Completeness by the end is not asserted: the second
-# hop lags, and once it stalled (see the README's limits).
+# through vehicle 2. Completeness by the end is not asserted: the last
+# ones may still be on their way over the lossy first hop.
 relayed = (j[1].get(3, 0), j[3].get(1, 0))
-assert min(relayed) > 0 and 5 * max(relayed) >= min(own[1], own[3]), "relay through vehicle 2: %s" % j
+assert 2 * min(relayed) >= min(own[1], own[3]), "relay through vehicle 2: %s" % j
 store = sum(held("comms/measurements.sqlite").values())
 assert sum(own.values()) // 10 <= store < sum(own.values()), (store, own)
 print("comms in the network: agents 1 and 3 hold %d and %d of each other's %d and %d; the field server %d of %d" %

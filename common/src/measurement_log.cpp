@@ -53,7 +53,8 @@ std::uint64_t MeasurementLog::Highest(std::uint16_t origin) const {
 
 std::vector<OriginSeq> MeasurementLog::Progress() const {
   std::vector<OriginSeq> out;
-  for (const auto& [origin, o] : origins_) out.push_back({origin, o.contiguous});
+  for (const auto& [origin, o] : origins_)
+    out.push_back({origin, o.contiguous, o.by_seq.empty() ? o.contiguous : std::max(o.contiguous, o.by_seq.rbegin()->first)});
   return out;
 }
 
@@ -64,9 +65,12 @@ std::vector<SeqSpan> MeasurementLog::Missing(const std::vector<OriginSeq>& peer,
   for (const OriginSeq& p : peer) {
     const auto o = origins_.find(p.origin);
     std::uint64_t from = o == origins_.end() ? 1 : o->second.contiguous + 1;
-    // Walk the gaps of [from, p.seq] in this log.
-    while (from <= p.seq && out.size() < max_ranges && total < max_count) {
-      std::uint64_t to = p.seq;
+    // Walk the gaps of [from, last] in this log: up to the highest seq the
+    // peer holds, past its own gaps, so a relay need not wait until it has
+    // filled them (it answers with what it holds).
+    const std::uint64_t last = std::max(p.seq, p.highest);
+    while (from <= last && out.size() < max_ranges && total < max_count) {
+      std::uint64_t to = last;
       if (o != origins_.end()) {
         const auto held = o->second.by_seq.lower_bound(from);
         if (held != o->second.by_seq.end() && held->first == from) {
@@ -80,7 +84,7 @@ std::vector<SeqSpan> MeasurementLog::Missing(const std::vector<OriginSeq>& peer,
           from = s;
           continue;
         }
-        if (held != o->second.by_seq.end() && held->first <= p.seq) to = held->first - 1;
+        if (held != o->second.by_seq.end() && held->first <= last) to = held->first - 1;
       }
       to = std::min(to, from + (max_count - total) - 1);
       out.push_back({p.origin, from, to});

@@ -161,9 +161,28 @@ TEST(MeasurementLog, HoldsEachOnceAndTracksContiguousProgress) {
   EXPECT_EQ(log.Contiguous(2), 3u);
   EXPECT_EQ(log.Highest(2), 10u);
   EXPECT_EQ(log.Contiguous(9), 0u);
-  EXPECT_EQ(log.Progress(), (std::vector<OriginSeq>{{1, 10}, {2, 3}, {3, 10}}));
+  EXPECT_EQ(log.Progress(), (std::vector<OriginSeq>{{1, 10, 10}, {2, 3, 10}, {3, 10, 10}}));
   log.Add(all[10 + 3]);  // origin 2, seq 4 closes the gap
   EXPECT_EQ(log.Contiguous(2), 10u);
+}
+
+TEST(MeasurementLog, MissingRangesReachPastAPeersGapsToWhatItHolds) {
+  // A relay holding 1-3 and 6-10 of origin 1 (its digest: contiguous 3,
+  // highest 10): a log with 1-2 asks for 3-10, and the relay's answer is
+  // what it holds of that.
+  MeasurementLog relay, log;
+  const auto all = Fleet(10);
+  for (const auto& m : all)
+    if (m.origin == 1 && m.seq != 4 && m.seq != 5) relay.Add(m);
+  for (const auto& m : all)
+    if (m.origin == 1 && m.seq <= 2) log.Add(m);
+  const auto progress = relay.Progress();
+  ASSERT_EQ(progress, (std::vector<OriginSeq>{{1, 3, 10}}));
+  const auto ask = log.Missing(progress, 64, 2048);
+  ASSERT_EQ(ask, (std::vector<SeqSpan>{{1, 3, 10}}));
+  EXPECT_EQ(relay.Range(ask[0], 100).size(), 6u);  // 3 and 6-10
+  // Without the highest seq (an older digest), only up to the prefix.
+  EXPECT_EQ(log.Missing({{1, 3}}, 64, 2048), (std::vector<SeqSpan>{{1, 3, 3}}));
 }
 
 TEST(MeasurementLog, MissingRangesAreTheGapsBoundedInCountAndNumber) {

@@ -1,5 +1,6 @@
 #include "auvmap/dds/convert.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "auvmap/common/format.hpp"
@@ -51,6 +52,7 @@ PointMeasurement FromIdl(const ::auvmap::Measurement& m) {
     ::auvmap::OriginProgress o;
     o.origin_id(p.origin);
     o.contiguous_seq(p.seq);
+    o.highest_seq(std::max(p.seq, p.highest));
     d.progress().push_back(o);
   }
   return d;
@@ -69,7 +71,12 @@ Parsed<std::vector<OriginSeq>> FromIdl(const ::auvmap::Digest& d) {
       r.error = who + ".progress.origin_id = 0: must be >= 1";
       return r;
     }
-    out.push_back({p.origin_id(), p.contiguous_seq()});
+    if (p.highest_seq() < p.contiguous_seq()) {
+      r.error = who + ".progress[origin " + std::to_string(p.origin_id()) + "].highest_seq = " +
+                std::to_string(p.highest_seq()) + ": must be >= contiguous_seq (" + std::to_string(p.contiguous_seq()) + ")";
+      return r;
+    }
+    out.push_back({p.origin_id(), p.contiguous_seq(), p.highest_seq()});
   }
   r.value = out;
   return r;

@@ -22,10 +22,15 @@ TEST(AgentConvert, MeasurementRoundTripsBitForBit) {
 }
 
 TEST(AgentConvert, DigestAndRequestCarryProgressAndRanges) {
-  const std::vector<OriginSeq> progress = {{1, 10}, {2, 0}, {5, 99}};
+  const std::vector<OriginSeq> progress = {{1, 10, 10}, {2, 0, 4}, {5, 99, 120}};
   const auto d = FromIdl(MakeDigest(3, 12, 0xabcdef, progress));
   ASSERT_TRUE(d.value);
   EXPECT_EQ(*d.value, progress);
+  auto bad = MakeDigest(3, 12, 0, {{1, 10, 10}});
+  bad.progress()[0].highest_seq(9);
+  const auto rejected = FromIdl(bad);
+  ASSERT_FALSE(rejected.value);
+  EXPECT_EQ(rejected.error, "digest[agent 3].progress[origin 1].highest_seq = 9: must be >= contiguous_seq (10)");
   RepairAsk ask;
   ask.target = 2;
   ask.request_id = 9;

@@ -22,8 +22,9 @@ namespace auvmap {
 /// Origin and the highest seq held contiguously from 1.
 struct OriginSeq {
   std::uint16_t origin = 0;
-  std::uint64_t seq = 0;
-  bool operator==(const OriginSeq& o) const { return origin == o.origin && seq == o.seq; }
+  std::uint64_t seq = 0;      ///< the highest seq held with no gaps below it
+  std::uint64_t highest = 0;  ///< the highest seq held at all (0: not known, take seq)
+  bool operator==(const OriginSeq& o) const { return origin == o.origin && seq == o.seq && highest == o.highest; }
 };
 
 /// An inclusive range of one origin's sequence numbers.
