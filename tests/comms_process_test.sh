@@ -1,12 +1,13 @@
 #!/bin/sh
 # The comms model on one host (receive gates): fleet3 with 60 m range, loss
-# growing with distance and a shore gateway, two minutes at 3x real time (the anti-entropy keeps wall-clock
-# intervals: a faster run leaves it fewer rounds in each window of contact)
-# (the sending budget is tested in the comms unit test). Vehicles 1 and 3 fly lanes 60 m or more
-# apart, so they never hear each other: what each took reaches the other
-# only through vehicle 2's repair answers. Checked: every gate lost
-# messages to range, agents 1 and 3 end holding at least half of each
-# other's measurements (none could come directly),
+# growing with distance, a shore gateway and a 3 kB/s sending budget per
+# vehicle (the agents pace themselves to it), two minutes at 3x real time
+# (the anti-entropy keeps wall-clock intervals: a faster run leaves it
+# fewer rounds in each window of contact). Vehicles 1 and 3 fly lanes 60 m
+# or more apart, so they never hear each other: what each took reaches the
+# other only through vehicle 2's repair answers. Checked: every gate lost
+# messages to range, every process paced itself, agents 1 and 3 end holding
+# at least half of each other's measurements (none could come directly),
 # no store or journal holds a measurement twice, and the field server,
 # often out of range, holds a part (at least a tenth) of what was taken.
 set -u
@@ -14,15 +15,20 @@ TOOL=$1
 SRC=$2
 . "$SRC/tests/lib.sh"
 D=${AUVMAP_TEST_DOMAIN:-76}
-timeout 200 "$TOOL" run "$SRC/tests/data/fleet3-comms.yaml" --duration 120 --realtime 3 --domain "$D" --out comms \
-  --vehicles-dir "$SRC/vehicles" --no-progress 2> comms.log || fail "the run exited $?"
+# With a sending budget of 3 kB/s per vehicle on top.
+sed 's/shore_m: \[0, 60, 0\]}/shore_m: [0, 60, 0], bandwidth_bytes_s: 3000}/' "$SRC/tests/data/fleet3-comms.yaml" > comms.yaml
+grep -q "bandwidth_bytes_s: 3000" comms.yaml || fail "could not set the budget"
+timeout 200 "$TOOL" run comms.yaml --vehicles-dir "$SRC/vehicles" --duration 120 --realtime 3 --domain "$D" --out comms \
+  --no-progress 2> comms.log || fail "the run exited $?"
 "$PY" - <<'PYEOF' || fail "the comms model"
 import re, sqlite3
 for f in ["auvmap-agent-1", "auvmap-agent-2", "auvmap-agent-3", "auvmap-fieldserver"]:
     m = re.search(r"comms model: admitted (\d+), lost to range (\d+), lost to bandwidth (\d+)",
                   open("comms/logs/%s.log" % f).read())
     assert m and int(m.group(2)) > 0, "%s: %s" % (f, m and m.group(0))
-    print("%s: %s" % (f, m.group(0)))
+    b = re.search(r"sending budget 3000 bytes/s: (\d+)", open("comms/logs/%s.log" % f).read())
+    assert b, "%s: no sending budget line" % f
+    print("%s: %s; %s skipped for the budget" % (f, m.group(0), b.group(1)))
 def held(path):
     db = sqlite3.connect(path)
     n, distinct = db.execute("SELECT COUNT(*), COUNT(DISTINCT origin * 4294967296 + seq) FROM measurement").fetchone()

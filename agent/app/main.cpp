@@ -150,8 +150,9 @@ int Run(const Options& o) {
   std::vector<::auvmap::PlannedPath> plans;
   std::vector<::auvmap::MissionWeights> weights_in;
   std::uint64_t weights_revision = 0;
-  // The status: every second, and once more at the end.
-  auto publish_status = [&](double now) {
+  // The status: every second within the sending budget, and a few times
+  // more at the end whatever the budget (the last word).
+  auto publish_status = [&](double now, bool last_word) {
     int live = 0;
     for (const auto& [peer_id, peer] : peers) live += now - peer.seen <= o.lease_s ? 1 : 0;
     ::auvmap::AgentStatus st;
@@ -169,7 +170,7 @@ int Run(const Options& o) {
       st.solve_ms_max(*std::max_element(solve_ms.begin(), solve_ms.end()));
     }
     st.state((state + ", " + std::to_string(live) + " peers live").substr(0, 64));
-    status_w.Write(st);
+    if (last_word || gossip.SpendOn(st)) status_w.Write(st);
   };
   while (!auvmap::process::StopRequested()) {
     clock_r.Wait(0.01);
@@ -320,8 +321,9 @@ int Run(const Options& o) {
       last_cmd_wall = now;
       commanded_step = clock_step;
       state = out.state;
-      plan_w.Write(auvmap::dds::MakePlan(id, static_cast<std::uint64_t>(clock_step), nav->t_s() + s.planner.sample_time_s,
-                                                s.planner.sample_time_s, planner_kind, out.path));
+      const auto plan = auvmap::dds::MakePlan(id, static_cast<std::uint64_t>(clock_step), nav->t_s() + s.planner.sample_time_s,
+                                              s.planner.sample_time_s, planner_kind, out.path);
+      if (gossip.SpendOn(plan)) plan_w.Write(plan);  // else the next plan goes
     } else if (commanded_step == clock_step && commanded_step >= 0 && now - last_cmd_wall > 0.2) {
       cmd_w.Write(last_cmd);  // until the clock moves: a write before matching is lost
       last_cmd_wall = now;
@@ -329,7 +331,7 @@ int Run(const Options& o) {
     gossip.DigestIfDue(now, core.history().step(), core.map().Checksum(), core.log());
     if (now >= next_status) {
       next_status = now + 1.0;
-      publish_status(now);
+      publish_status(now, false);
     }
     if (clock_step >= 0 && static_cast<std::uint64_t>(clock_step) >= last_step && finished_at < 0) {
       finished_at = now;
@@ -344,13 +346,16 @@ int Run(const Options& o) {
   // The last word: status and digest (best effort, so a few times), then
   // the reliable writers' acknowledgements.
   for (int i = 0; i < 5; ++i) {
-    publish_status(wall());
+    publish_status(wall(), true);
     gossip.DigestNow(core.history().step(), core.map().Checksum(), core.log());
     std::this_thread::sleep_for(std::chrono::milliseconds(40));
   }
   gossip.Flush(2.0);
   const auto& c = core.counters();
   if (comms.on()) spdlog::info("comms model: {}", comms.Summary());
+  if (s.comms.enabled && s.comms.bandwidth_bytes_s > 0.0)
+    spdlog::info("sending budget {} bytes/s: {} digests, plans, statuses or repair answers skipped", s.comms.bandwidth_bytes_s,
+                 gossip.skipped_for_budget());
   if (o.link_loss > 0.0)
     spdlog::info("link loss {}: dropped {} of {} gossip datagrams sent", o.link_loss, participant.link_datagrams_dropped(),
                  participant.link_datagrams_dropped() + participant.link_datagrams_sent());

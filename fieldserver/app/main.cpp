@@ -399,6 +399,9 @@ int Run(const Options& o) {
   };
   WriteAtomically(o.out + "/metrics.json", out.dump(1) + "\n");
   if (comms.on()) spdlog::info("comms model: {}", comms.Summary());
+  if (s.comms.enabled && s.comms.bandwidth_bytes_s > 0.0)
+    spdlog::info("sending budget {} bytes/s: {} digests or repair answers skipped", s.comms.bandwidth_bytes_s,
+                 gossip.skipped_for_budget());
   if (o.link_loss > 0.0)
     spdlog::info("link loss {}: dropped {} of {} gossip datagrams sent", o.link_loss, participant.link_datagrams_dropped(),
                  participant.link_datagrams_dropped() + participant.link_datagrams_sent());

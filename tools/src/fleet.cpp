@@ -391,6 +391,9 @@ int RunFleet(const FleetOptions& o, std::ostream& log) {
   std::unique_ptr<NetnsLab> lab;
   const bool comms = s.comms.enabled;
   run.comms_in_network = comms && !netns.empty();
+  if (run.comms_in_network && s.comms.bandwidth_bytes_s > 0.0 && run.realtime <= 0.0)
+    log << "auvmap fleet: lockstep: the network does not apply the sending budget (no fixed wall-clock rate); "
+           "the agents pace themselves to it\n";
   if (!netns.empty() && !run.dry_run)
     lab = std::make_unique<NetnsLab>(netns, f.block_multicast, !f.faults.empty() || comms, log);
   const std::string local_prefix = fs::absolute(out).string();
@@ -531,7 +534,10 @@ int RunFleet(const FleetOptions& o, std::ostream& log) {
         std::vector<std::pair<std::string, double>> drops;
         for (const auto& [addr, kept] : keep[h->name])
           if (step_of(kept) > 0) drops.emplace_back(addr, static_cast<double>(step_of(kept)) / 50.0);
-        lab->SetRules(*h, drops, comms ? comms_budget : 0.0, limited[h->name]);
+        // The budget is per simulated second; nftables counts wall seconds.
+        // In lockstep there is no fixed ratio, so only the agents' own
+        // pacing holds it then.
+        lab->SetRules(*h, drops, comms && run.realtime > 0.0 ? comms_budget * run.realtime : 0.0, limited[h->name]);
       }
     };
     run.annotate = [&](nlohmann::json& summary) {

@@ -28,6 +28,26 @@ GossipPort::GossipPort(Participant& p, std::uint16_t self, AntiEntropyConfig con
       request_w_(p.MakeWriter<::auvmap::RepairRequest>()),
       digest_w_(p.MakeWriter<::auvmap::Digest>()) {}
 
+void GossipPort::Refill() {
+  if (tokens_t_ < 0.0) {
+    tokens_ = budget_;  // one second's burst to begin with
+  } else if (gate_t_ > tokens_t_) {
+    tokens_ = std::min(budget_, tokens_ + budget_ * (gate_t_ - tokens_t_));
+  }
+  tokens_t_ = std::max(tokens_t_, gate_t_);
+}
+
+bool GossipPort::Spend(std::size_t bytes) {
+  if (budget_ <= 0.0) return true;
+  Refill();
+  if (tokens_ <= 0.0) {
+    ++skipped_;
+    return false;
+  }
+  tokens_ -= static_cast<double>(bytes);
+  return true;
+}
+
 GossipArrivals GossipPort::Take() {
   GossipArrivals a;
   measurements_.clear();
@@ -57,8 +77,11 @@ std::vector<PeerDigest> GossipPort::Answer(const MeasurementLog& log, double now
       rejects.push_back(ranges.error);
       continue;
     }
-    for (const auto& batch : gossip_.OnRequest(log, q.requester_id(), q.target_id(), *ranges.value, now))
-      batch_w_.Write(MakeBatch(q.requester_id(), self_, batch));
+    for (const auto& batch : gossip_.OnRequest(log, q.requester_id(), q.target_id(), *ranges.value, now)) {
+      const auto answer = MakeBatch(q.requester_id(), self_, batch);
+      if (!SpendOn(answer)) break;  // the rest when asked again
+      batch_w_.Write(answer);
+    }
   }
   std::vector<PeerDigest> out;
   digests_.clear();
@@ -76,10 +99,19 @@ std::vector<PeerDigest> GossipPort::Answer(const MeasurementLog& log, double now
   return out;
 }
 
-void GossipPort::Publish(const PointMeasurement& own) { meas_w_.Write(ToIdl(own)); }
+void GossipPort::Publish(const PointMeasurement& own) {
+  const auto m = ToIdl(own);
+  if (budget_ > 0.0) {  // always sent, overdrawing the budget if need be
+    Refill();
+    tokens_ -= static_cast<double>(WireBytes(m));
+  }
+  meas_w_.Write(m);
+}
 
 void GossipPort::DigestIfDue(double now, std::uint64_t step, std::uint64_t checksum, const MeasurementLog& log) {
-  if (gossip_.DigestDue(now)) digest_w_.Write(MakeDigest(self_, step, checksum, log.Progress()));
+  if (!gossip_.DigestDue(now)) return;
+  const auto d = MakeDigest(self_, step, checksum, log.Progress());
+  if (SpendOn(d)) digest_w_.Write(d);
 }
 
 void GossipPort::DigestNow(std::uint64_t step, std::uint64_t checksum, const MeasurementLog& log) {
@@ -92,11 +124,14 @@ void GossipPort::Flush(double seconds) {
 }
 
 CommsGatePort::CommsGatePort(Participant& p, const Scenario& s, std::uint16_t self, bool wanted)
-    : gate_(self, s.seed * 65536u + self + 1u) {
+    : gate_(self, s.seed * 65536u + self + 1u), budget_(s.comms.enabled ? s.comms.bandwidth_bytes_s : 0.0) {
   if (s.comms.enabled && wanted) reader_.emplace(p.MakeReader<::auvmap::CommsLinks>());
 }
 
 void CommsGatePort::Update(GossipPort& gossip, double t_s, std::vector<std::string>& rejects) {
+  // The sending budget holds whoever applies the losses (gate or network).
+  gossip.SetBudget(budget_);
+  gossip.SetGate(reader_ ? &gate_ : nullptr, t_s);
   if (!reader_) return;
   in_.clear();
   reader_->TakeAll(in_);
@@ -108,7 +143,6 @@ void CommsGatePort::Update(GossipPort& gossip, double t_s, std::vector<std::stri
     }
     if (parsed.value->step >= gate_.links().step) gate_.SetLinks(std::move(*parsed.value));
   }
-  gossip.SetGate(&gate_, t_s);
 }
 
 std::string CommsGatePort::Summary() const {

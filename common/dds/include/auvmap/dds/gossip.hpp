@@ -65,6 +65,22 @@ class GossipPort {
     return gate_ == nullptr || !gate_->active() || gate_->Admit(from, WireBytes(sample), gate_t_);
   }
 
+  /// This participant's sending budget (the comms model's bandwidth, bytes
+  /// per simulated second; 0: none), paced by the simulated time of
+  /// SetGate. Own measurements always go (they overdraw the budget: the
+  /// fleet must not lose them); digests, repair answers and what the owner
+  /// sends through Spend go only while the budget is not spent, and are
+  /// skipped otherwise (a later digest, plan or status replaces them; a
+  /// requester asks again).
+  void SetBudget(double bytes_s) { budget_ = bytes_s; }
+  /// False (and nothing spent) when the budget is spent; else spends.
+  bool Spend(std::size_t bytes);
+  template <typename T>
+  bool SpendOn(const T& sample) {
+    return budget_ <= 0.0 || Spend(WireBytes(sample));
+  }
+  std::uint64_t skipped_for_budget() const { return skipped_; }
+
   GossipArrivals Take();
   /// Answers requests and digests; appends malformed ones to `rejects`.
   std::vector<PeerDigest> Answer(const MeasurementLog& log, double now_s, std::vector<std::string>& rejects);
@@ -84,6 +100,9 @@ class GossipPort {
   std::uint16_t self_;
   ReceiveGate* gate_ = nullptr;
   double gate_t_ = 0.0;
+  void Refill();
+  double budget_ = 0.0, tokens_ = 0.0, tokens_t_ = -1.0;
+  std::uint64_t skipped_ = 0;
   AntiEntropy gossip_;
   Reader<::auvmap::Measurement> meas_r_;
   Reader<::auvmap::MeasurementBatch> batch_r_;
@@ -116,6 +135,7 @@ class CommsGatePort {
 
  private:
   ReceiveGate gate_;
+  double budget_ = 0.0;
   std::optional<Reader<::auvmap::CommsLinks>> reader_;
   std::vector<::auvmap::CommsLinks> in_;
 };
