@@ -10,8 +10,8 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <set>
 #include <memory>
+#include <set>
 #include <string>
 #include <thread>
 
@@ -32,9 +32,7 @@
 namespace {
 
 
-struct Options : auvmap::process::MissionOptions {
-  double link_loss = 0.0;
-  std::string comms_gate = "on";
+struct Options : auvmap::process::MissionOptions, auvmap::process::LinkOptions {
   std::string vehicles_dir, journal, planner;
   int id = 0;
   double linger_s = 5.0, lease_s = 3.0, time_budget_ms = 50.0, gone_s = 60.0;
@@ -96,7 +94,7 @@ int Run(const Options& o) {
   auto plan_r = participant.MakeReader<::auvmap::PlannedPath>();
   auto weights_r = participant.MakeReader<::auvmap::MissionWeights>();
   auvmap::dds::GossipPort gossip(participant, id, auvmap::dds::AntiEntropyFor(s));
-  auvmap::dds::CommsGatePort comms(participant, s, id, o.comms_gate == "on");
+  auvmap::dds::CommsGatePort comms(participant, s, id, o.comms_gate == "on", gossip);
   auto plan_w = participant.MakeWriter<::auvmap::PlannedPath>();
   auto status_w = participant.MakeWriter<::auvmap::AgentStatus>();
   auto status_r = participant.MakeReader<::auvmap::AgentStatus>();
@@ -221,7 +219,7 @@ int Run(const Options& o) {
       ++published;
     }
     std::vector<std::string> link_rejects;
-    comms.Update(gossip, clock_step >= 0 ? static_cast<double>(clock_step) * s.time_step_s : 0.0, link_rejects);
+    comms.Update(clock_step >= 0 ? static_cast<double>(clock_step) * s.time_step_s : 0.0, link_rejects);
     for (const auto& why : link_rejects) reject(why);
     auvmap::dds::GossipArrivals arrived = gossip.Take();
     for (const auto& m : arrived.live) accept(m, true);
@@ -352,13 +350,7 @@ int Run(const Options& o) {
   }
   gossip.Flush(2.0);
   const auto& c = core.counters();
-  if (comms.on()) spdlog::info("comms model: {}", comms.Summary());
-  if (s.comms.enabled && s.comms.bandwidth_bytes_s > 0.0)
-    spdlog::info("sending budget {} bytes/s: {} digests, plans, statuses or repair answers skipped", s.comms.bandwidth_bytes_s,
-                 gossip.skipped_for_budget());
-  if (o.link_loss > 0.0)
-    spdlog::info("link loss {}: dropped {} of {} gossip datagrams sent", o.link_loss, participant.link_datagrams_dropped(),
-                 participant.link_datagrams_dropped() + participant.link_datagrams_sent());
+  for (const auto& line : auvmap::dds::LinkFigures(participant, gossip, comms)) spdlog::info("{}", line);
   spdlog::info(
       "agent {} finished: held {} measurements (own {}, peers {}), map checksum {:016x} at step {}; published {}, "
       "rejected {}, duplicates {}, conflicts {}, repair requests {}, repair answers {}, replays {}, planner fallbacks {}",
@@ -374,8 +366,7 @@ int main(int argc, char** argv) {
   CLI::App app{"auvmap-agent: one vehicle's mapping agent over DDS"};
   Options o;
   auvmap::process::AddMissionOptions(app, o);
-  auvmap::process::AddLinkLossOption(app, o.link_loss);
-  auvmap::process::AddCommsGateOption(app, o.comms_gate);
+  auvmap::process::AddLinkOptions(app, o);
   app.add_option("--id", o.id, "this vehicle's id in the scenario")->required();
   app.add_option("--planner", o.planner, "nmpc | lawnmower (default: the scenario's planner.kind)");
   app.add_option("--time-budget-ms", o.time_budget_ms, "nmpc: wall time per solve");

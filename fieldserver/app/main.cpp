@@ -34,9 +34,7 @@
 
 namespace {
 
-struct Options : auvmap::process::MissionOptions {
-  double link_loss = 0.0;
-  std::string comms_gate = "on";
+struct Options : auvmap::process::MissionOptions, auvmap::process::LinkOptions {
   std::string out = ".", store;
   int lag_steps = 2;
   double coverage_factor = 2.0, snapshot_interval_s = 0.0;
@@ -151,7 +149,7 @@ int Run(const Options& o) {
   auto status_r = participant.MakeReader<::auvmap::AgentStatus>();
   auto truth_r = participant.MakeReader<::auvmap::TruthSnapshot>();
   auvmap::dds::GossipPort gossip(participant, self, auvmap::dds::AntiEntropyFor(s));
-  auvmap::dds::CommsGatePort comms(participant, s, self, o.comms_gate == "on");
+  auvmap::dds::CommsGatePort comms(participant, s, self, o.comms_gate == "on", gossip);
   spdlog::info("auvmap-fieldserver: scenario {}, domain {}, store {}, results in {}, a snapshot every {} steps", s.name,
                o.domain, store_path, o.out, every);
 
@@ -253,7 +251,7 @@ int Run(const Options& o) {
       if (static_cast<long long>(c.step()) > clock_step) clock_step = static_cast<long long>(c.step());
     fresh.clear();
     std::vector<std::string> link_rejects;
-    comms.Update(gossip, clock_step >= 0 ? static_cast<double>(clock_step) * s.time_step_s : 0.0, link_rejects);
+    comms.Update(clock_step >= 0 ? static_cast<double>(clock_step) * s.time_step_s : 0.0, link_rejects);
     for (const auto& why : link_rejects) reject(why);
     auvmap::dds::GossipArrivals in = gossip.Take();
     for (const auto& m : in.live) accept(m);
@@ -398,13 +396,7 @@ int Run(const Options& o) {
       {"rejects", rejects},
   };
   WriteAtomically(o.out + "/metrics.json", out.dump(1) + "\n");
-  if (comms.on()) spdlog::info("comms model: {}", comms.Summary());
-  if (s.comms.enabled && s.comms.bandwidth_bytes_s > 0.0)
-    spdlog::info("sending budget {} bytes/s: {} digests or repair answers skipped", s.comms.bandwidth_bytes_s,
-                 gossip.skipped_for_budget());
-  if (o.link_loss > 0.0)
-    spdlog::info("link loss {}: dropped {} of {} gossip datagrams sent", o.link_loss, participant.link_datagrams_dropped(),
-                 participant.link_datagrams_dropped() + participant.link_datagrams_sent());
+  for (const auto& line : auvmap::dds::LinkFigures(participant, gossip, comms)) spdlog::info("{}", line);
   spdlog::info("fieldserver finished: {} measurements stored, map checksum {:016x} at step {}, information share {:.3f}, "
                "{} metrics rows, {} rejected",
                store.Count(), core.map().Checksum(), core.history().step(),
@@ -418,8 +410,7 @@ int main(int argc, char** argv) {
   CLI::App app{"auvmap-fieldserver: the fleet's store, global map and metrics over DDS"};
   Options o;
   auvmap::process::AddMissionOptions(app, o);
-  auvmap::process::AddLinkLossOption(app, o.link_loss);
-  auvmap::process::AddCommsGateOption(app, o.comms_gate);
+  auvmap::process::AddLinkOptions(app, o);
   app.add_option("--out", o.out, "results directory (map.nc, metrics.json, progress.json)");
   app.add_option("--store", o.store, "SQLite store (default: <out>/measurements.sqlite)");
   app.add_option("--coverage-factor", o.coverage_factor, "a cell is covered when its variance <= factor * sensor noise");

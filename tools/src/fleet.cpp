@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <algorithm>
 #include <filesystem>
@@ -70,6 +71,7 @@ bool IsIpv4(const std::string& a) {
 // so concurrent runs never meet.
 std::string LabToken() { return "am" + std::to_string(getpid() % 100000); }
 std::string NetnsName(const FleetHost& h) { return LabToken() + "-" + h.name; }
+bool RunsSim(const FleetHost& h) { return std::find(h.runs.begin(), h.runs.end(), "sim") != h.runs.end(); }
 
 // Network namespaces joined by veth pairs to a bridge that lives in a
 // namespace of its own; everything is removed by the destructor.
@@ -131,10 +133,10 @@ class NetnsLab {
       script += "add rule inet auvmap out ip daddr { " + set + " } limit rate over " +
                 std::to_string(std::max<long>(1, std::lround(budget))) + " bytes/second drop\n";
     }
-    const std::string file = "/tmp/" + NetnsName(h) + ".nft";
-    std::ofstream(file) << script;
-    Run({"ip", "netns", "exec", NetnsName(h), "nft", "-f", file});
-    std::remove(file.c_str());
+    const std::string cmd = "ip netns exec '" + NetnsName(h) + "' nft -f - 2>&1";
+    std::FILE* nft = popen(cmd.c_str(), "w");
+    if (nft == nullptr || std::fputs(script.c_str(), nft) < 0 || pclose(nft) != 0)
+      throw std::runtime_error("auvmap fleet: setting the nftables rules failed: " + cmd + " with\n" + script);
   }
   ~NetnsLab() {
     for (auto it = made_.rbegin(); it != made_.rend(); ++it) {
@@ -296,11 +298,11 @@ Fleet LoadFleet(const std::string& path) {
         if (it->kind != "netns") Fail(where + "process", runs, "must run on a netns host (faults are injected there)");
         p.process = runs == "fieldserver" ? "auvmap-fieldserver" : "auvmap-agent-" + runs.substr(6);
         p.at_s = number("at_s", -1.0);
-        if (!(p.at_s >= 0.0 && std::isfinite(p.at_s)))
-          Fail(where + "at_s", n["at_s"] ? Text(n["at_s"]) : "(missing)", "must be a simulated time >= 0");
         p.after_wall_s = number(after, -1.0);
-        if (kind == "pause" && !(p.after_wall_s > 0.0 && std::isfinite(p.after_wall_s)))
-          Fail(where + after, n[after] ? Text(n[after]) : "(missing)", "must be > 0 wall seconds");
+        if (const auto bad = CheckProcessFault(p)) {
+          const std::string key = bad->field == "after_wall_s" ? std::string(after) : bad->field;
+          Fail(where + key, n[key] ? Text(n[key]) : "(missing)", bad->rule);
+        }
         if (kind == "kill" && n[after] && !(p.after_wall_s >= 0.0 && std::isfinite(p.after_wall_s)))
           Fail(where + after, Text(n[after]), "must be >= 0 wall seconds (leave it out: never restarted)");
         f.process_faults.push_back(p);
@@ -319,7 +321,7 @@ Fleet LoadFleet(const std::string& path) {
         const auto it = std::find_if(f.hosts.begin(), f.hosts.end(), [&](const FleetHost& h) { return h.name == name; });
         if (it == f.hosts.end()) Fail(where + "between", name, "must be a host of the fleet");
         if (it->kind != "netns") Fail(where + "between", name, "must be a netns host (faults are injected there)");
-        if (std::find(it->runs.begin(), it->runs.end(), "sim") != it->runs.end())
+        if (RunsSim(*it))
           Fail(where + "between", name, "runs the simulator, whose links stay lossless");
       };
       netns_host(x.a, false);
@@ -496,7 +498,7 @@ int RunFleet(const FleetOptions& o, std::ostream& log) {
         if (x.b == "*") {
           others.clear();
           for (const auto& h : f.hosts)
-            if (h.name != x.a && h.kind == "netns" && std::find(h.runs.begin(), h.runs.end(), "sim") == h.runs.end())
+            if (h.name != x.a && h.kind == "netns" && !RunsSim(h))
               others.push_back(h.name);
         }
         for (const auto& o2 : others) {
@@ -509,9 +511,7 @@ int RunFleet(const FleetOptions& o, std::ostream& log) {
       std::map<std::string, std::vector<std::string>> limited;  // host -> the vehicle-link addresses
       for (const FleetHost* a : netns)
         for (const FleetHost* b : netns) {
-          if (a == b || !comms) continue;
-          auto runs_sim = [](const FleetHost* h) { return std::find(h->runs.begin(), h->runs.end(), "sim") != h->runs.end(); };
-          if (runs_sim(a) || runs_sim(b)) continue;
+          if (!comms || a == b || RunsSim(*a) || RunsSim(*b)) continue;
           limited[a->name].push_back(b->address);
           double worst = 0.0;
           for (const auto& ra : a->runs)

@@ -253,6 +253,14 @@ std::vector<long long> ParseSeeds(const std::string& text) {
   return out;
 }
 
+std::optional<FaultProblem> CheckProcessFault(const ProcessFault& f) {
+  if (f.kind != "kill" && f.kind != "stop" && f.kind != "pause") return FaultProblem{"kind", "must be kill, stop or pause"};
+  if (!(std::isfinite(f.at_s) && f.at_s >= 0.0)) return FaultProblem{"at_s", "must be a simulated time >= 0"};
+  if (f.kind == "pause" && !(std::isfinite(f.after_wall_s) && f.after_wall_s > 0.0))
+    return FaultProblem{"after_wall_s", "a pause must end: must be > 0 wall seconds"};
+  return std::nullopt;
+}
+
 int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   // Everything that can be wrong with the input is found before anything
   // starts.
@@ -278,16 +286,14 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   for (std::size_t i = 0; i < o.process_faults.size(); ++i) {
     const ProcessFault& f = o.process_faults[i];
     const std::string where = "process fault " + std::to_string(i + 1) + ": ";
-    if (f.kind != "kill" && f.kind != "stop" && f.kind != "pause")
-      throw InputError(where + "kind = " + f.kind + ": must be kill, stop or pause");
+    if (const auto bad = CheckProcessFault(f)) {
+      const std::string value = bad->field == "kind" ? f.kind : std::to_string(bad->field == "at_s" ? f.at_s : f.after_wall_s);
+      throw InputError(where + bad->field + " = " + value + ": " + bad->rule);
+    }
     bool known = f.process == "auvmap-fieldserver";
     for (const auto& v : s.vehicles) known = known || f.process == "auvmap-agent-" + std::to_string(v.id);
     if (!known)
       throw InputError(where + "process = " + f.process + ": must be the field server or an agent of the fleet");
-    if (!(std::isfinite(f.at_s) && f.at_s >= 0.0))
-      throw InputError(where + "at_s = " + std::to_string(f.at_s) + ": must be finite and >= 0");
-    if (f.kind == "pause" && !(std::isfinite(f.after_wall_s) && f.after_wall_s > 0.0))
-      throw InputError(where + "resume after " + std::to_string(f.after_wall_s) + " s: a pause must end (> 0 s)");
   }
   const std::string vdir = fs::absolute(o.vehicles_dir.empty() ? process::VehiclesDir(s, "") : o.vehicles_dir).string();
   for (const auto& v : s.vehicles) FindVehicle(v.model, vdir);  // every vehicle file readable
@@ -369,16 +375,18 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     c.started = wall();
     children.push_back(c);
   };
-  std::vector<std::string> lossy;  // the links between vehicles and to shore
-  if (o.link_loss > 0.0) lossy = {"--link-loss", std::to_string(o.link_loss)};
-  if (o.comms_in_network) lossy.insert(lossy.end(), {"--comms-gate", "off"});
+  // How agents and field server treat the links between vehicles and to
+  // shore.
+  std::vector<std::string> links;
+  if (o.link_loss > 0.0) links = {"--link-loss", std::to_string(o.link_loss)};
+  if (o.comms_in_network) links.insert(links.end(), {"--comms-gate", "off"});
   std::vector<std::string> fs_extra = {"--out", out};
-  fs_extra.insert(fs_extra.end(), lossy.begin(), lossy.end());
+  fs_extra.insert(fs_extra.end(), links.begin(), links.end());
   start("auvmap-fieldserver", with({fs_bin}, fs_extra));
   for (int id : ids) {
     std::vector<std::string> extra = {"--id", std::to_string(id), "--planner", planner, "--journal",
                                       out + "/journals/agent-" + std::to_string(id) + ".db", "--vehicles-dir", vdir};
-    extra.insert(extra.end(), lossy.begin(), lossy.end());
+    extra.insert(extra.end(), links.begin(), links.end());
     if (o.time_budget_ms > 0.0) {
       extra.push_back("--time-budget-ms");
       extra.push_back(std::to_string(o.time_budget_ms));
@@ -445,19 +453,22 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   };
 
   const bool tty = o.progress && isatty(2);
-  double next_line = 0.0, last_share = 0.0, last_t = 0.0;
-  auto show = [&](const std::optional<json>& p, bool final_line) {
+  // The field server's clock and information share as last read from its
+  // progress.json: the progress bar and the process faults follow them.
+  double next_line = 0.0, last_share = 0.0, clock_s = 0.0;
+  auto track = [&](const std::optional<json>& p) {
+    if (!p || !p->is_object()) return;
+    clock_s = std::max(clock_s, p->value("clock_step", 0.0) * s.time_step_s);
+    last_share = p->value("information_share", last_share);
+  };
+  auto show = [&](bool final_line) {
     if (!o.progress) return;
-    if (p) {
-      last_t = std::max(last_t, (*p)["clock_step"].get<double>() * s.time_step_s);
-      last_share = (*p)["information_share"].get<double>();
-    }
-    const double frac = std::clamp(last_t / s.duration_s, 0.0, 1.0);
+    const double frac = std::clamp(clock_s / s.duration_s, 0.0, 1.0);
     const double eta = frac > 0.0 ? wall() * (1.0 - frac) / frac : NAN;
     const int width = 30, filled = static_cast<int>(std::lround(frac * width));
     char line[256];
     std::snprintf(line, sizeof line, "[%s%s] %s / %s sim  information %5.1f%%  left %s", std::string(filled, '#').c_str(),
-                  std::string(width - filled, '.').c_str(), Clock(last_t).c_str(), Clock(s.duration_s).c_str(),
+                  std::string(width - filled, '.').c_str(), Clock(clock_s).c_str(), Clock(s.duration_s).c_str(),
                   100.0 * last_share, Clock(eta).c_str());
     if (tty) {
       log << "\r" << line << (final_line ? "\n" : "") << std::flush;
@@ -469,8 +480,6 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
 
   // The mission: until the simulator ends (or Ctrl-C).
   bool interrupted = false;
-  // The field server's progress, read once a round for the bar and the
-  // caller's tick.
   // Process faults, on the simulated clock of the field server's progress.
   struct FaultRun {
     bool fired = false, done = false;
@@ -529,17 +538,19 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
       }
     }
   };
-  double clock_s = 0.0, next_rss = 0.0;
+  double next_rss = 0.0;
+  // The field server's progress, read once a round for the bar, the
+  // faults, the memory samples and the caller's tick.
   auto poll = [&] {
     const auto p = ReadJson(out + "/progress.json");
-    if (p && p->is_object()) clock_s = std::max(clock_s, p->value("clock_step", 0.0) * s.time_step_s);
+    track(p);
     apply_faults(clock_s);
     if (o.rss_every_wall_s > 0.0 && wall() >= next_rss) {
       next_rss = wall() + o.rss_every_wall_s;
       for (auto& c : children)
         if (c.running) c.rss_mb.emplace_back(clock_s, static_cast<double>(ResidentKb(c.pid)) / 1024.0);
     }
-    show(p, false);
+    show(false);
     if (o.on_tick) o.on_tick(p ? *p : json(nullptr));
   };
   while (sim_child().running) {
@@ -570,7 +581,8 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   }
   stop("auvmap-fieldserver", 30.0);
   reap();
-  show(ReadJson(out + "/progress.json"), true);
+  track(ReadJson(out + "/progress.json"));
+  show(true);
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);
 

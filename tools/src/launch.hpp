@@ -29,6 +29,14 @@ struct ProcessFault {
   double after_wall_s = -1.0;
 };
 
+/// The first rule of its own a process fault breaks: the field (kind, at_s
+/// or after_wall_s) and the rule; nothing when it is well formed. Whether
+/// the process is one of the mission's is the launcher's to check.
+struct FaultProblem {
+  std::string field, rule;
+};
+std::optional<FaultProblem> CheckProcessFault(const ProcessFault& f);
+
 struct RunOptions {
   std::string scenario;
   std::string planner;       ///< empty: the scenario's

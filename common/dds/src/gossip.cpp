@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "auvmap/common/format.hpp"
 #include "auvmap/dds/convert.hpp"
 
 namespace auvmap::dds {
@@ -37,10 +38,10 @@ void GossipPort::Refill() {
   tokens_t_ = std::max(tokens_t_, gate_t_);
 }
 
-bool GossipPort::Spend(std::size_t bytes) {
+bool GossipPort::Spend(std::size_t bytes, bool always) {
   if (budget_ <= 0.0) return true;
   Refill();
-  if (tokens_ <= 0.0) {
+  if (tokens_ <= 0.0 && !always) {
     ++skipped_;
     return false;
   }
@@ -101,10 +102,7 @@ std::vector<PeerDigest> GossipPort::Answer(const MeasurementLog& log, double now
 
 void GossipPort::Publish(const PointMeasurement& own) {
   const auto m = ToIdl(own);
-  if (budget_ > 0.0) {  // always sent, overdrawing the budget if need be
-    Refill();
-    tokens_ -= static_cast<double>(WireBytes(m));
-  }
+  if (budget_ > 0.0) Spend(WireBytes(m), true);  // always sent, overdrawing the budget if need be
   meas_w_.Write(m);
 }
 
@@ -123,15 +121,15 @@ void GossipPort::Flush(double seconds) {
   batch_w_.WaitForAcks(seconds);
 }
 
-CommsGatePort::CommsGatePort(Participant& p, const Scenario& s, std::uint16_t self, bool wanted)
-    : gate_(self, s.seed * 65536u + self + 1u), budget_(s.comms.enabled ? s.comms.bandwidth_bytes_s : 0.0) {
+CommsGatePort::CommsGatePort(Participant& p, const Scenario& s, std::uint16_t self, bool wanted, GossipPort& gossip)
+    : gossip_(gossip), gate_(self, s.seed * 65536u + self + 1u) {
+  // The sending budget holds whoever applies the losses (gate or network).
+  gossip_.SetBudget(s.comms.enabled ? s.comms.bandwidth_bytes_s : 0.0);
   if (s.comms.enabled && wanted) reader_.emplace(p.MakeReader<::auvmap::CommsLinks>());
 }
 
-void CommsGatePort::Update(GossipPort& gossip, double t_s, std::vector<std::string>& rejects) {
-  // The sending budget holds whoever applies the losses (gate or network).
-  gossip.SetBudget(budget_);
-  gossip.SetGate(reader_ ? &gate_ : nullptr, t_s);
+void CommsGatePort::Update(double t_s, std::vector<std::string>& rejects) {
+  gossip_.SetGate(reader_ ? &gate_ : nullptr, t_s);
   if (!reader_) return;
   in_.clear();
   reader_->TakeAll(in_);
@@ -148,6 +146,21 @@ void CommsGatePort::Update(GossipPort& gossip, double t_s, std::vector<std::stri
 std::string CommsGatePort::Summary() const {
   return "admitted " + std::to_string(gate_.admitted()) + ", lost to range " + std::to_string(gate_.lost_to_range()) +
          ", lost to bandwidth " + std::to_string(gate_.lost_to_bandwidth());
+}
+
+std::vector<std::string> LinkFigures(const Participant& participant, const GossipPort& gossip,
+                                     const CommsGatePort& comms) {
+  std::vector<std::string> out;
+  if (comms.on()) out.push_back("comms model: " + comms.Summary());
+  if (gossip.budget() > 0.0)
+    out.push_back("sending budget " + internal::FormatNumber(gossip.budget()) + " bytes/s: " +
+                  std::to_string(gossip.skipped_for_budget()) + " digests, plans, statuses or repair answers skipped");
+  if (participant.link_loss() > 0.0) {
+    const auto dropped = participant.link_datagrams_dropped();
+    out.push_back("link loss " + internal::FormatNumber(participant.link_loss()) + ": dropped " + std::to_string(dropped) + " of " +
+                  std::to_string(dropped + participant.link_datagrams_sent()) + " gossip datagrams sent");
+  }
+  return out;
 }
 
 }  // namespace auvmap::dds

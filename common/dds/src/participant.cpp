@@ -86,7 +86,7 @@ class LinkLossGate {
 
 Participant::Participant(int domain_id, const std::string& name, TransportProfile transport, double link_loss,
                          std::uint64_t loss_seed)
-    : domain_id_(domain_id) {
+    : domain_id_(domain_id), link_loss_(link_loss) {
   if (!(link_loss >= 0.0 && link_loss < 1.0))
     throw InputError("--link-loss = " + std::to_string(link_loss) + ": must be in [0, 1)");
   if (link_loss > 0.0 && transport != TransportProfile::kLocalhost)

@@ -69,20 +69,22 @@ void AddMissionOptions(App& app, MissionOptions& o) {
   app.add_option("--log-level", o.log_level, "trace | debug | info | warn | error");
 }
 
-/// `--link-loss SHARE` of the processes on the links between vehicles and
-/// to shore (agents, field server): Fast DDS's test transport drops that
-/// share of their gossip datagrams (with --transport localhost).
-template <typename App>
-void AddLinkLossOption(App& app, double& share) {
-  app.add_option("--link-loss", share,
-                 "drop this share [0, 1) of the gossip datagrams sent (needs --transport localhost)");
-}
+/// How a process on the links between vehicles and to shore (an agent,
+/// the field server) treats them in a test:
+/// - `--link-loss SHARE`: Fast DDS's test transport drops that share of
+///   its gossip datagrams (with --transport localhost);
+/// - `--comms-gate on|off`: whether the scenario's comms model gates what
+///   it takes (on, single-host runs) or the network applies it (off).
+struct LinkOptions {
+  double link_loss = 0.0;
+  std::string comms_gate = "on";
+};
 
-/// `--comms-gate on|off`: whether the scenario's comms model gates what
-/// this process takes (on, single-host runs) or the network applies it.
 template <typename App>
-void AddCommsGateOption(App& app, std::string& gate) {
-  app.add_option("--comms-gate", gate,
+void AddLinkOptions(App& app, LinkOptions& o) {
+  app.add_option("--link-loss", o.link_loss,
+                 "drop this share [0, 1) of the gossip datagrams sent (needs --transport localhost)");
+  app.add_option("--comms-gate", o.comms_gate,
                  "on: the scenario's comms model loses what this process receives (single host); off: the network does")
       ->check([](const std::string& v) { return v == "on" || v == "off" ? std::string() : "must be on or off"; });
 }

@@ -69,12 +69,14 @@ class GossipPort {
   /// per simulated second; 0: none), paced by the simulated time of
   /// SetGate. Own measurements always go (they overdraw the budget: the
   /// fleet must not lose them); digests, repair answers and what the owner
-  /// sends through Spend go only while the budget is not spent, and are
+  /// sends through SpendOn go only while the budget is not spent, and are
   /// skipped otherwise (a later digest, plan or status replaces them; a
   /// requester asks again).
   void SetBudget(double bytes_s) { budget_ = bytes_s; }
-  /// False (and nothing spent) when the budget is spent; else spends.
-  bool Spend(std::size_t bytes);
+  double budget() const { return budget_; }
+  /// False (and nothing spent) when the budget is spent, unless `always`;
+  /// else spends.
+  bool Spend(std::size_t bytes, bool always = false);
   template <typename T>
   bool SpendOn(const T& sample) {
     return budget_ <= 0.0 || Spend(WireBytes(sample));
@@ -118,26 +120,33 @@ class GossipPort {
   std::vector<::auvmap::Digest> digests_;
 };
 
-/// The receiving end of the simulator's comms model for one participant:
-/// it follows auvmap/links and gates a GossipPort by it. Off (nothing
-/// subscribed, nothing lost) unless the scenario's comms model is on and
-/// the gate is wanted (single-host runs; on netns hosts the network rules
-/// apply the same table instead).
+/// The comms model for one participant: its sending budget on `gossip`
+/// (set once), and the receiving end, which follows auvmap/links and gates
+/// `gossip` by it. The gate is off (nothing subscribed, nothing lost)
+/// unless the scenario's comms model is on and the gate is wanted
+/// (single-host runs; on netns hosts the network rules apply the same
+/// table instead).
 class CommsGatePort {
  public:
-  CommsGatePort(Participant& participant, const Scenario& s, std::uint16_t self, bool wanted);
-  /// Takes the latest table and gates `gossip` at simulated time t_s;
-  /// appends malformed tables to `rejects`.
-  void Update(GossipPort& gossip, double t_s, std::vector<std::string>& rejects);
+  CommsGatePort(Participant& participant, const Scenario& s, std::uint16_t self, bool wanted, GossipPort& gossip);
+  /// Takes the latest table and gates the port at simulated time t_s (the
+  /// budget's clock too); appends malformed tables to `rejects`.
+  void Update(double t_s, std::vector<std::string>& rejects);
   bool on() const { return reader_.has_value(); }
   /// "admitted N, lost to range M, lost to bandwidth K".
   std::string Summary() const;
 
  private:
+  GossipPort& gossip_;
   ReceiveGate gate_;
-  double budget_ = 0.0;
   std::optional<Reader<::auvmap::CommsLinks>> reader_;
   std::vector<::auvmap::CommsLinks> in_;
 };
+
+/// The lines a process logs at its end about its links: what the comms
+/// model's gate lost, what the budget made it skip, what the test transport
+/// dropped (only those that apply).
+std::vector<std::string> LinkFigures(const Participant& participant, const GossipPort& gossip,
+                                     const CommsGatePort& comms);
 
 }  // namespace auvmap::dds

@@ -198,6 +198,7 @@ class Participant {
   }
 
   int domain_id() const { return domain_id_; }
+  double link_loss() const { return link_loss_; }
   /// Datagrams the link-loss gate dropped and let through (0 without one).
   std::uint64_t link_datagrams_dropped() const;
   std::uint64_t link_datagrams_sent() const;
@@ -220,6 +221,7 @@ class Participant {
   static eprosima::fastdds::dds::DataReaderQos ReaderQos(const TopicQos& q);
 
   int domain_id_;
+  double link_loss_ = 0.0;
   std::shared_ptr<LinkLossGate> gate_;  // shared with the transport's filter
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
