@@ -48,6 +48,10 @@ add_test(NAME faults.test_transport_loss_loses_nothing
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/loss_process_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
 set_tests_properties(faults.test_transport_loss_loses_nothing PROPERTIES TIMEOUT 300)
 
+add_test(NAME faults.stopped_vehicle_area_taken_over_by_both_planners
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/takeover_process_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
+set_tests_properties(faults.stopped_vehicle_area_taken_over_by_both_planners PROPERTIES TIMEOUT 300)
+
 add_test(NAME faults.comms_model_range_budget_and_relay
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/comms_process_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
 set_tests_properties(faults.comms_model_range_budget_and_relay PROPERTIES TIMEOUT 300)

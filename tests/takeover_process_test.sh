@@ -1,0 +1,49 @@
+#!/bin/sh
+# A vehicle stopped for good, both planners (runs unprivileged): the basin3
+# mission on this host; agent 3 gets SIGTERM 40 s into the mission, before
+# it has mapped much of its third of the basin (the cells nearer its start
+# than the others' starts, y > 40 m). Then:
+# - nothing is lost: its measurements are in the store and in agents 1
+#   and 2, whose checksums agree with the field server's;
+# - agents 1 and 2 heard that it left;
+# - they cover its area as they cover their own: after the stop they
+#   measure at least a fifth of the third's cells, and at least half as many
+#   as in each of the other two thirds on average (a fleet that left the
+#   third to vehicle 3, as fixed lanes would, measures none of them).
+set -u
+TOOL=$1
+SRC=$2
+. "$SRC/tests/lib.sh"
+D=${AUVMAP_TEST_DOMAIN:-82}
+# The field server's clock (s), from its progress file; past T: it is at T or later.
+clock() { "$PY" -c "import json,sys; print(int(json.load(open(sys.argv[1])).get('clock_step', 0)))" "$out/progress.json" 2>/dev/null || echo 0; }
+past() { [ "$(clock)" -ge "$1" ]; }
+for planner in nmpc lawnmower; do
+  out="stop-$planner"
+  timeout 120 "$TOOL" run "$SRC/tests/data/basin3.yaml" --planner "$planner" --domain "$D" --out "$out" \
+    --vehicles-dir "$SRC/vehicles" --no-progress 2> "$out.log" &
+  run=$!
+  wait_for 600 "$planner: the mission did not reach 40 s" past 40
+  stopped_at=$(clock)
+  kill -TERM "$(pid_of "$D" 3)" || fail "$planner: no agent 3 to stop"
+  wait $run || fail "$planner: the run exited $?"
+  "$PY" "$SRC/tests/check_mission.py" "$out" --live 1,2 --min-taken 1000 || fail "$planner: nothing lost"
+  for a in 1 2; do
+    grep -q "vehicle 3 left the mission" "$out/logs/auvmap-agent-$a.log" || fail "$planner: agent $a did not hear vehicle 3 leave"
+  done
+  "$PY" - "$out" "$stopped_at" <<'PYEOF' || fail "$planner: the others did not cover vehicle 3's area"
+import sqlite3, sys
+run, stop = sys.argv[1], float(sys.argv[2])
+db = sqlite3.connect(run + "/measurements.sqlite")
+cells = lambda where, *args: {(int(x // 2), int(y // 2)) for (x, y) in db.execute("SELECT px, py FROM measurement WHERE " + where, args)}
+after = cells("origin != 3 AND t > ?", stop)
+third = lambda n: {(i, j) for i in range(30) for j in range(10 * n, 10 * n + 10)}  # 20 m bands across the lanes
+own = [len(after & third(n)) for n in (0, 1)]
+took = len(after & third(2))
+print("vehicle 3 stopped at %.0f s after measuring %d of the 300 cells of its third; after that vehicles 1 and 2 measured "
+      "%d of them, and %d and %d of the two other thirds" % (stop, len(cells("origin = 3") & third(2)), took, *own))
+assert took >= 60 and took >= 0.5 * sum(own) / 2
+PYEOF
+  D=$((D + 1))
+done
+echo "take-over test passed"
