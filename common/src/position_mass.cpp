@@ -14,8 +14,55 @@ namespace {
 constexpr double kInvSqrt2 = 0.70710678118654752440;
 constexpr double kInvSqrt2Pi = 0.39894228040143267794;
 
-double StdNormalCdf(double t) { return 0.5 * std::erfc(-t * kInvSqrt2); }
 double StdNormalPdf(double t) { return kInvSqrt2Pi * std::exp(-0.5 * t * t); }
+
+// The standard normal CDF from a table: Phi and phi = Phi' at every 1/128
+// on [-8, 8] (from erfc and exp, once), joined by cubic Hermite pieces.
+// The interpolation error is below h^4 / 384 times the largest fourth
+// derivative of Phi (0.55), 6e-12 (the tests compare it with erfc);
+// outside the table Phi is within 7e-16 of 0 or 1. A few multiplications
+// where erfc takes tens of nanoseconds; an update evaluates it a few
+// hundred times.
+class NormalCdfTable {
+ public:
+  static constexpr double kEnd = 8.0;
+  static constexpr int kPerUnit = 128;
+  static constexpr int kKnots = static_cast<int>(2 * kEnd) * kPerUnit + 1;
+
+  NormalCdfTable() {
+    for (int n = 0; n < kKnots; ++n) {
+      const double t = -kEnd + static_cast<double>(n) / kPerUnit;
+      knot_[n] = {0.5 * std::erfc(-t * kInvSqrt2), StdNormalPdf(t) / kPerUnit};
+    }
+  }
+
+  double operator()(double t) const {
+    if (!(t > -kEnd)) return 0.0;  // NaN too: callers have checked finiteness
+    if (t >= kEnd) return 1.0;
+    const double x = (t + kEnd) * kPerUnit;
+    const int n = std::min(static_cast<int>(x), kKnots - 2);
+    const double u = x - n;
+    const Knot& a = knot_[n];
+    const Knot& b = knot_[n + 1];
+    // p(u) = a.f + a.d u + c2 u^2 + c3 u^3 with p(1) = b.f, p'(1) = b.d.
+    const double df = b.f - a.f;
+    const double c2 = 3.0 * df - 2.0 * a.d - b.d;
+    const double c3 = a.d + b.d - 2.0 * df;
+    return a.f + u * (a.d + u * (c2 + u * c3));
+  }
+
+ private:
+  struct Knot {
+    double f;  // Phi
+    double d;  // phi h
+  };
+  Knot knot_[kKnots];
+};
+
+double StdNormalCdf(double t) {
+  static const NormalCdfTable table;
+  return table(t);
+}
 
 // One axis of the chain rule: a 1D Gaussian N(mean, sd^2) cut into pieces by
 // the cell edges of one grid axis, each cell split into `strata` equal pieces,

@@ -31,21 +31,28 @@ TEST(PositionMass, SumsToOneInsideTheGrid) {
   }
 }
 
+// Exact for a diagonal covariance, up to the normal CDF's table (within
+// 6e-12 of erfc, so within 3e-11 per cell after three axes and the
+// renormalisation); many means and widths sweep the table's pieces.
 TEST(PositionMass, DiagonalCovarianceMatchesTheErfProduct) {
   const Grid3 g({30, 30, 6}, Vector3(1, 1, 1), Vector3::Zero());
   PositionMass pm(PositionMassOptions{8.0, 3, 0.0});
   std::vector<CellMass> out;
-  const Vector3 mean(15.3, 14.8, 3.1);
-  const Vector3 sd(1.2, 0.7, 0.4);
-  ASSERT_EQ(pm.Compute(g, mean, sd.cwiseProduct(sd).asDiagonal().toDenseMatrix(), out), PositionMassStatus::kOk);
   auto axis = [](double lo, double m, double s) {
     return 0.5 * (std::erf((lo + 1.0 - m) / (s * std::sqrt(2.0))) - std::erf((lo - m) / (s * std::sqrt(2.0))));
   };
-  for (const auto& c : out) {
-    const CellIndex ci = g.Unlinear(c.cell);
-    const double expect = axis(ci.i, mean[0], sd[0]) * axis(ci.j, mean[1], sd[1]) * axis(ci.k, mean[2], sd[2]);
-    EXPECT_NEAR(c.mass, expect, 1e-12);
+  double worst = 0.0;
+  for (int n = 0; n < 200; ++n) {
+    const Vector3 mean(15.3 + 0.0137 * n, 14.8 - 0.0091 * n, 3.1 + 0.0043 * n);
+    const Vector3 sd(1.2 - 0.004 * n, 0.7 + 0.003 * n, 0.4 - 0.0015 * n);
+    ASSERT_EQ(pm.Compute(g, mean, sd.cwiseProduct(sd).asDiagonal().toDenseMatrix(), out), PositionMassStatus::kOk);
+    for (const auto& c : out) {
+      const CellIndex ci = g.Unlinear(c.cell);
+      const double expect = axis(ci.i, mean[0], sd[0]) * axis(ci.j, mean[1], sd[1]) * axis(ci.k, mean[2], sd[2]);
+      worst = std::max(worst, std::abs(c.mass - expect));
+    }
   }
+  EXPECT_LT(worst, 3e-11);
 }
 
 TEST(PositionMass, CorrelatedCovarianceMatchesMonteCarlo) {

@@ -5,7 +5,8 @@
 ///
 /// The mass of the full 3D Gaussian over every cell box is computed by the
 /// chain rule p(x) p(y | x) p(z | x, y): the marginal of x and each
-/// conditional are integrated exactly per cell with the error function; where
+/// conditional are integrated exactly per cell with the normal CDF (tabulated
+/// from erfc, interpolated to within 6e-12); where
 /// a later axis depends on an earlier one (a correlated covariance) the
 /// earlier axis is split into `strata` sub-intervals per cell, and the
 /// conditional is taken at the truncated-Gaussian mean of each sub-interval.
