@@ -6,7 +6,11 @@
 // that share and the region information (eq. 12, capped at the sensor
 // accuracy) as a share of the best attainable.
 //
-//   mission_benchmark [--scenario FILE] [--duration S]
+//   mission_benchmark [--scenario FILE] [--duration S] [--only LABEL]
+//                     [--alpha-attract W] [--flat-gain G]
+//
+// --only runs one setting (its label as printed); --alpha-attract and
+// --flat-gain set the variable horizon's attraction weight and threshold.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -31,6 +35,9 @@ struct Outcome {
   double solve_ms = 0;
 };
 
+double g_alpha_attract = -1.0;
+double g_flat_gain = 0.05;  // --flat-gain: the variable horizon's threshold  // --alpha-attract: the attraction's weight (default: the planner's)
+
 Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& planner_kind, double flat_gain) {
   const auto flow = MakeFlow(s);
   simulator::World world(s, std::vector<VehicleParams>(s.vehicles.size(), remus), *flow);
@@ -40,6 +47,7 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
   std::vector<std::unique_ptr<Lawnmower>> mow;
   NmpcConfig c = NmpcConfig::From(s.planner);
   c.flat_gain = flat_gain;
+  if (g_alpha_attract >= 0.0) c.alpha_attract = g_alpha_attract;
   c.time_budget_s = 0.05;
   for (const auto& v : s.vehicles) {
     const auto id = static_cast<std::uint16_t>(v.id);
@@ -119,9 +127,13 @@ std::string T(double t) { return t < 0 ? std::string("not reached") : std::to_st
 int main(int argc, char** argv) {
   std::string scenario = SourceDir() + "/scenarios/vortex.yaml";
   double duration = 0;
+  std::string only;  // --only LABEL: that setting alone
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::strcmp(argv[i], "--scenario") == 0) scenario = argv[i + 1];
     if (std::strcmp(argv[i], "--duration") == 0) duration = std::atof(argv[i + 1]);
+    if (std::strcmp(argv[i], "--only") == 0) only = argv[i + 1];
+    if (std::strcmp(argv[i], "--alpha-attract") == 0) g_alpha_attract = std::atof(argv[i + 1]);
+    if (std::strcmp(argv[i], "--flat-gain") == 0) g_flat_gain = std::atof(argv[i + 1]);
   }
   Scenario s = LoadScenario(scenario);
   if (duration > 0) s.duration_s = duration;
@@ -134,8 +146,9 @@ int main(int argc, char** argv) {
     const char* label;
     const char* kind;
     double flat;
-  } runs[] = {{"lawnmower", "lawnmower", 0.0}, {"nmpc, fixed horizon", "nmpc", 0.0}, {"nmpc, variable horizon", "nmpc", 0.05}};
+  } runs[] = {{"lawnmower", "lawnmower", 0.0}, {"nmpc, fixed horizon", "nmpc", 0.0}, {"nmpc, variable horizon", "nmpc", g_flat_gain}};
   for (const auto& r : runs) {
+    if (!only.empty() && only != r.label) continue;
     const Outcome o = Run(s, remus, r.kind, r.flat);
     const std::string stage = o.t80 >= 0 && o.t90 >= 0 ? std::to_string(static_cast<int>(o.t90 - o.t80)) + " s" : "-";
     std::printf("%-26s %12s %12s %12s %12s %9.1f%% %9.1f%% %6.1f ms\n", r.label, T(o.t50).c_str(), T(o.t80).c_str(),
