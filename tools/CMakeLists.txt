@@ -1,5 +1,5 @@
 # auvmap-tool: the launcher's native half (the ./auvmap script calls it).
-add_executable(auvmap-tool src/main.cpp src/field_demo.cpp src/sim_vehicle.cpp src/launch.cpp src/fleet.cpp)
+add_executable(auvmap-tool src/main.cpp src/field_demo.cpp src/sim_vehicle.cpp src/launch.cpp src/fleet.cpp src/certs.cpp)
 target_link_libraries(auvmap-tool PRIVATE auvmap::common yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11 spdlog::spdlog auvmap::warnings)
 target_compile_features(auvmap-tool PRIVATE cxx_std_17)
 install(TARGETS auvmap-tool RUNTIME DESTINATION bin)

@@ -8,6 +8,7 @@
 
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/scenario.hpp"
+#include "certs.hpp"
 #include "field_demo.hpp"
 #include "fleet.hpp"
 #include "launch.hpp"
@@ -104,6 +105,13 @@ int main(int argc, char** argv) {
   fleet_cmd->add_flag("--dry-run", run.dry_run, "print the command lines, start nothing");
   add_run_options(fleet_cmd);
 
+  auvmap::tools::CertsOptions certs;
+  auto* certs_cmd = app.add_subcommand("certs", "DDS Security files for a fleet: CA, identities, signed governance and permissions");
+  certs_cmd->add_option("fleet", certs.fleet, "fleet YAML file")->required();
+  certs_cmd->add_option("--out", certs.out, "directory to write")->required();
+  certs_cmd->add_option("--valid-days", certs.valid_days, "validity of the certificates and permissions");
+  certs_cmd->add_flag("--overwrite", certs.overwrite, "replace the files of an earlier run");
+
   std::vector<std::string> table_dirs;
   auto* table_cmd = app.add_subcommand("table", "the side-by-side table of results directories");
   table_cmd->add_option("dirs", table_dirs, "results directories (each with summary.json)")->required();
@@ -117,6 +125,7 @@ int main(int argc, char** argv) {
   try {
     if (*sim_vehicle) return auvmap::tools::RunSimVehicle(sim, std::cerr);
     if (*run_cmd) return auvmap::tools::RunMission(run, std::cerr);
+    if (*certs_cmd) return auvmap::tools::RunCerts(certs, std::cerr);
     if (*fleet_cmd) {
       fleet.run = run;
       return auvmap::tools::RunFleet(fleet, std::cerr);

@@ -1,5 +1,7 @@
 #include "auvmap/dds/participant.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <mutex>
@@ -84,9 +86,24 @@ class LinkLossGate {
   std::set<std::uint32_t> lossy_;
 };
 
+void Security::Check() const {
+  if (!on()) return;
+  if (identity.empty()) throw InputError("security identity: must name the participant (sim, fieldserver, operator, agent-<id>)");
+  for (const std::string& f : std::vector<std::string>{"ca.pem", "governance.p7s", identity + ".pem", identity + ".key",
+                                                          identity + ".permissions.p7s"}) {
+    const std::string path = dir + "/" + f;
+    if (::access(path.c_str(), R_OK) != 0)
+      throw InputError("--security = " + dir + ": " + f + " is missing or unreadable (make the files with `auvmap certs`)");
+  }
+}
+
 Participant::Participant(int domain_id, const std::string& name, TransportProfile transport, double link_loss,
-                         std::uint64_t loss_seed)
-    : domain_id_(domain_id), link_loss_(link_loss) {
+                         std::uint64_t loss_seed, const Security& security)
+    : domain_id_(domain_id), secure_(security.on()), link_loss_(link_loss) {
+  security.Check();
+  if (security.on() && link_loss > 0.0)
+    throw InputError("--link-loss = " + std::to_string(link_loss) +
+                     ": needs security off (the loss gate reads the RTPS submessages, which security encrypts)");
   if (!(link_loss >= 0.0 && link_loss < 1.0))
     throw InputError("--link-loss = " + std::to_string(link_loss) + ": must be in [0, 1)");
   if (link_loss > 0.0 && transport != TransportProfile::kLocalhost)
@@ -129,8 +146,25 @@ Participant::Participant(int domain_id, const std::string& name, TransportProfil
     disc.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(0, 250000000);
     disc.initial_announcements.count = 10;
   }
+  if (security.on()) {
+    auto& props = qos.properties().properties();
+    const std::string file = "file://" + security.dir + "/";
+    props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", file + "ca.pem");
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", file + security.identity + ".pem");
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", file + security.identity + ".key");
+    props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", file + "ca.pem");
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", file + "governance.p7s");
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", file + security.identity + ".permissions.p7s");
+    props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  }
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos);
-  if (!participant_) throw std::runtime_error("cannot create the DDS participant on domain " + std::to_string(domain_id));
+  if (!participant_)
+    throw std::runtime_error("cannot create the DDS participant on domain " + std::to_string(domain_id) +
+                             (security.on() ? " (security: the files in " + security.dir + " for " + security.identity +
+                                                  " were not accepted; see the middleware's log)"
+                                            : std::string()));
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) {

@@ -52,6 +52,20 @@ namespace auvmap::dds {
 
 enum class TransportProfile { kDefault, kLocalhost };
 
+/// DDS Security with Fast DDS's built-in plugins (PKI-DH authentication,
+/// Access-Permissions, AES-GCM-GMAC encryption) for one participant, from
+/// the files `auvmap certs` writes into `dir`: ca.pem, governance.p7s and
+/// the identity's <identity>.pem, .key and .permissions.p7s. The identity
+/// is the participant's role: sim, fieldserver, operator or agent-<id>.
+/// An empty dir: security off.
+struct Security {
+  std::string dir;
+  std::string identity;
+  bool on() const { return !dir.empty(); }
+  /// \throws InputError naming the first file missing.
+  void Check() const;
+};
+
 /// "default" | "localhost". \throws InputError naming the value.
 TransportProfile ParseTransport(const std::string& name);
 
@@ -172,10 +186,13 @@ class Reader {
 
 class Participant {
  public:
-  /// \throws std::runtime_error when the middleware cannot create it;
-  /// InputError when link_loss is not in [0, 1), or > 0 without kLocalhost.
+  /// \throws std::runtime_error when the middleware cannot create it (with
+  /// security: also when the files are not accepted); InputError when
+  /// link_loss is not in [0, 1), or > 0 without kLocalhost or with
+  /// security (the gate reads the submessages the plugins encrypt), or when
+  /// a security file is missing.
   Participant(int domain_id, const std::string& name, TransportProfile transport, double link_loss = 0.0,
-              std::uint64_t loss_seed = 0);
+              std::uint64_t loss_seed = 0, const Security& security = {});
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -198,6 +215,7 @@ class Participant {
   }
 
   int domain_id() const { return domain_id_; }
+  bool secure() const { return secure_; }
   double link_loss() const { return link_loss_; }
   /// Datagrams the link-loss gate dropped and let through (0 without one).
   std::uint64_t link_datagrams_dropped() const;
@@ -221,6 +239,7 @@ class Participant {
   static eprosima::fastdds::dds::DataReaderQos ReaderQos(const TopicQos& q);
 
   int domain_id_;
+  bool secure_ = false;
   double link_loss_ = 0.0;
   std::shared_ptr<LinkLossGate> gate_;  // shared with the transport's filter
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;

@@ -1,0 +1,141 @@
+// DDS Security with the files `auvmap certs` made (the directory is the
+// first argument): on one domain, over this host's loopback,
+//
+// - agent-1 (secure) publishes measurements, the field server (secure)
+//   receives them all;
+// - a rogue participant without credentials on the same domain receives
+//   none of them, and the measurements it publishes on the same topic
+//   reach nobody;
+// - access control holds: the simulator's identity may not write
+//   measurements (the writer is refused), the operator's may write
+//   weights;
+// - a participant whose permissions were signed by another authority
+//   (the second argument: another fleet's files) is refused;
+// - every secure participant deletes its entities explicitly and the
+//   process exits cleanly with the rogue still present (Fast DDS 2.9.1 can
+//   crash at exit otherwise).
+//
+//   auvmap-test-security CERTS_DIR OTHER_FLEET_CERTS_DIR DOMAIN
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "auvmap/dds/participant.hpp"
+
+namespace {
+
+using auvmap::dds::Participant;
+using auvmap::dds::Security;
+using auvmap::dds::TransportProfile;
+
+int failures = 0;
+
+void Check(bool ok, const std::string& what) {
+  std::printf("%s: %s\n", ok ? "ok" : "FAIL", what.c_str());
+  if (!ok) ++failures;
+}
+
+::auvmap::Measurement Sample(std::uint16_t origin, std::uint64_t seq) {
+  ::auvmap::Measurement m;
+  m.origin_id(origin);
+  m.seq(seq);
+  m.t_s(static_cast<double>(seq));
+  m.p_W({1.0, 2.0, 3.0});
+  m.p_cov({0.25, 0.0, 0.0, 0.25, 0.0, 0.01});
+  m.value(10.0 + 0.01 * static_cast<double>(seq));
+  m.noise_variance(0.01);
+  return m;
+}
+
+template <typename T>
+std::size_t Drain(auvmap::dds::Reader<T>& r, double seconds, std::vector<T>& got) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    r.Wait(0.1);
+    r.TakeAll(got);
+  }
+  return got.size();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 4) {
+    std::fprintf(stderr, "usage: %s CERTS_DIR OTHER_FLEET_CERTS_DIR DOMAIN\n", argv[0]);
+    return 2;
+  }
+  const std::string dir = argv[1], other = argv[2];
+  const int domain = std::atoi(argv[3]);
+  const auto local = TransportProfile::kLocalhost;
+  {
+    Participant rogue(domain, "rogue", local);
+    auto rogue_reader = rogue.MakeReader<::auvmap::Measurement>();
+    auto rogue_writer = rogue.MakeWriter<::auvmap::Measurement>();
+
+    Participant agent(domain, "agent-1", local, 0.0, 0, Security{dir, "agent-1"});
+    Participant shore(domain, "fieldserver", local, 0.0, 0, Security{dir, "fieldserver"});
+    Check(agent.secure() && shore.secure(), "the fleet's files are accepted (agent-1, fieldserver)");
+    auto writer = agent.MakeWriter<::auvmap::Measurement>();
+    auto reader = shore.MakeReader<::auvmap::Measurement>();
+    for (int i = 0; i < 100 && writer.matched() < 1; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    Check(writer.matched() == 1, "agent-1's writer matches the field server's reader and only it (" +
+                                     std::to_string(writer.matched()) + " matched)");
+    Check(rogue_writer.matched() == 1, "the rogue's writer matches its own reader only (" +
+                                           std::to_string(rogue_writer.matched()) + " matched)");
+    for (std::uint64_t s = 1; s <= 20; ++s) {
+      writer.Write(Sample(1, s));
+      rogue_writer.Write(Sample(1, 1000 + s));  // a forgery on the same key
+    }
+    writer.WaitForAcks(5.0);
+    std::vector<::auvmap::Measurement> got, stolen;
+    Drain(reader, 1.0, got);
+    std::vector<::auvmap::Measurement> heard;
+    Drain(rogue_reader, 0.5, heard);
+    for (const auto& m : heard)
+      if (m.seq() <= 20) stolen.push_back(m);  // not its own forgeries
+    bool only_ours = got.size() == 20;
+    for (const auto& m : got) only_ours = only_ours && m.seq() <= 20;
+    Check(only_ours, "the field server got agent-1's 20 measurements and no forged one (" + std::to_string(got.size()) +
+                         " received)");
+    Check(stolen.empty(), "the rogue read none of them (" + std::to_string(stolen.size()) + ")");
+
+    Participant sim(domain, "sim", local, 0.0, 0, Security{dir, "sim"});
+    bool refused = false;
+    try {
+      sim.MakeWriter<::auvmap::Measurement>();
+    } catch (const std::runtime_error&) {
+      refused = true;
+    }
+    Check(refused, "the simulator's identity may not write measurements");
+    Participant op(domain, "operator", local, 0.0, 0, Security{dir, "operator"});
+    bool allowed = true;
+    try {
+      op.MakeWriter<::auvmap::MissionWeights>();
+    } catch (const std::runtime_error&) {
+      allowed = false;
+    }
+    Check(allowed, "the operator's identity may write mission weights");
+
+    // Another fleet's CA signed these permissions: not accepted here.
+    bool foreign_refused = false;
+    try {
+      // Credentials of the same name from another fleet (its own CA): the
+      // handshake with this fleet's participants fails.
+      Participant foreign(domain, "foreign", local, 0.0, 0, Security{other, "agent-1"});
+      auto w = foreign.MakeWriter<::auvmap::Measurement>();
+      std::this_thread::sleep_for(std::chrono::seconds(2));
+      foreign_refused = w.matched() == 0;
+    } catch (const std::runtime_error&) {
+      foreign_refused = true;
+    }
+    Check(foreign_refused, "a participant with another fleet's credentials matches no reader of this fleet");
+    // Leaving the scope deletes every participant's entities explicitly,
+    // the secure ones while the rogue is still on the domain.
+  }
+  std::printf("%d failures\n", failures);
+  return failures == 0 ? 0 : 1;
+}

@@ -1,0 +1,263 @@
+#include "certs.hpp"
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "auvmap/common/demand.hpp"
+#include "fleet.hpp"
+
+namespace auvmap::tools {
+namespace {
+
+// The topics of participant.hpp's table, by name.
+const char* const kSimPublishes[] = {"auvmap/clock", "auvmap/nav", "auvmap/sample", "auvmap/truth", "auvmap/links"};
+const char* const kGossip[] = {"auvmap/measurement", "auvmap/repair", "auvmap/repair_request", "auvmap/digest"};
+const char* const kAllTopics[] = {"auvmap/clock",  "auvmap/nav",           "auvmap/sample", "auvmap/actuators",
+                                  "auvmap/truth",  "auvmap/measurement",   "auvmap/repair", "auvmap/repair_request",
+                                  "auvmap/digest", "auvmap/plan",          "auvmap/weights", "auvmap/status",
+                                  "auvmap/links"};
+
+template <std::size_t N>
+void Add(std::vector<std::string>& to, const char* const (&names)[N]) {
+  for (const char* n : names) to.emplace_back(n);
+}
+
+// Runs argv (no shell); returns its standard output. \throws InputError
+// with openssl's own message when it fails.
+std::string Run(const std::vector<std::string>& argv) {
+  int out[2], err[2];
+  if (pipe(out) != 0 || pipe(err) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    dup2(out[1], 1);
+    dup2(err[1], 2);
+    close(out[0]);
+    close(err[0]);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execvp(args[0], args.data());
+    std::fprintf(stderr, "cannot run %s: %s\n", args[0], std::strerror(errno));
+    _exit(127);
+  }
+  close(out[1]);
+  close(err[1]);
+  auto drain = [](int fd) {
+    std::string s;
+    char buf[4096];
+    for (ssize_t n; (n = read(fd, buf, sizeof buf)) > 0;) s.append(buf, static_cast<std::size_t>(n));
+    close(fd);
+    return s;
+  };
+  const std::string text = drain(out[0]);  // openssl's output here is small: no deadlock on stderr
+  const std::string errors = drain(err[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::string cmd;
+    for (const auto& a : argv) cmd += (cmd.empty() ? "" : " ") + a;
+    throw InputError("`" + cmd + "` failed: " + errors);
+  }
+  return text;
+}
+
+void Write(const std::string& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+  if (!f) throw InputError(path + ": cannot be written");
+}
+
+std::string Escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '&') o += "&amp;";
+    else if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else o += c;
+  }
+  return o;
+}
+
+std::string Utc(std::time_t t) {
+  char buf[32];
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
+  return buf;
+}
+
+std::string Governance() {
+  return R"(<?xml version="1.0" encoding="UTF-8"?>
+<!-- auvmap: one fleet's DDS Security governance (signed as governance.p7s). -->
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
+  <domain_access_rules>
+    <domain_rule>
+      <domains><id_range><min>0</min><max>232</max></id_range></domains>
+      <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
+      <enable_join_access_control>true</enable_join_access_control>
+      <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
+      <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
+      <rtps_protection_kind>NONE</rtps_protection_kind>
+      <topic_access_rules>
+        <topic_rule>
+          <topic_expression>*</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>true</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
+          <data_protection_kind>ENCRYPT</data_protection_kind>
+        </topic_rule>
+      </topic_access_rules>
+    </domain_rule>
+  </domain_access_rules>
+</dds>
+)";
+}
+
+std::string PermissionsXml(const std::string& name, const std::string& subject, std::time_t from, std::time_t until) {
+  const Permissions p = PermissionsFor(name);
+  std::ostringstream x;
+  x << R"(<?xml version="1.0" encoding="UTF-8"?>
+<!-- auvmap: the DDS Security permissions of )"
+    << name << R"( (signed as )" << name << R"(.permissions.p7s). -->
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_permissions.xsd">
+  <permissions>
+    <grant name=")"
+    << name << R"(">
+      <subject_name>)"
+    << Escape(subject) << R"(</subject_name>
+      <validity><not_before>)"
+    << Utc(from) << "</not_before><not_after>" << Utc(until) << R"(</not_after></validity>
+      <allow_rule>
+        <domains><id_range><min>0</min><max>232</max></id_range></domains>
+)";
+  auto list = [&](const char* what, const std::vector<std::string>& topics) {
+    if (topics.empty()) return;
+    x << "        <" << what << ">\n          <topics>\n";
+    for (const auto& t : topics) x << "            <topic>" << t << "</topic>\n";
+    x << "          </topics>\n        </" << what << ">\n";
+  };
+  list("publish", p.publish);
+  list("subscribe", p.subscribe);
+  x << R"(      </allow_rule>
+      <default>DENY</default>
+    </grant>
+  </permissions>
+</dds>
+)";
+  return x.str();
+}
+
+bool Exists(const std::string& path) {
+  struct stat st {};
+  return stat(path.c_str(), &st) == 0;
+}
+
+}  // namespace
+
+Permissions PermissionsFor(const std::string& participant) {
+  Permissions p;
+  if (participant == "sim") {
+    Add(p.publish, kSimPublishes);
+    p.subscribe = {"auvmap/actuators"};
+  } else if (participant == "fieldserver") {
+    Add(p.publish, kGossip);  // it answers repair requests like any peer
+    Add(p.subscribe, kAllTopics);
+  } else if (participant == "operator") {
+    p.publish = {"auvmap/weights"};
+    Add(p.subscribe, kAllTopics);
+  } else if (participant.rfind("agent-", 0) == 0 && participant.size() > 6 &&
+             participant.find_first_not_of("0123456789", 6) == std::string::npos) {
+    p.publish = {"auvmap/actuators", "auvmap/status", "auvmap/plan"};
+    Add(p.publish, kGossip);
+    p.subscribe = {"auvmap/clock", "auvmap/nav", "auvmap/sample", "auvmap/status", "auvmap/plan", "auvmap/weights",
+                   "auvmap/links"};
+    Add(p.subscribe, kGossip);
+  } else {
+    throw InputError("participant = " + participant + ": must be sim, fieldserver, operator or agent-<id>");
+  }
+  return p;
+}
+
+std::vector<std::string> FleetParticipants(const std::string& fleet_file) {
+  const Fleet fleet = LoadFleet(fleet_file);
+  std::vector<std::string> names = {"sim", "fieldserver"};
+  std::set<int> agents;
+  for (const auto& h : fleet.hosts)
+    for (const auto& r : h.runs)
+      if (r.rfind("agent:", 0) == 0) agents.insert(std::stoi(r.substr(6)));
+  for (int id : agents) names.push_back("agent-" + std::to_string(id));
+  names.push_back("operator");
+  return names;
+}
+
+int RunCerts(const CertsOptions& o, std::ostream& log) {
+  if (o.out.empty()) throw InputError("--out: must name a directory");
+  if (o.valid_days < 1 || o.valid_days > 36500)
+    throw InputError("--valid-days = " + std::to_string(o.valid_days) + ": must be in [1, 36500]");
+  const Fleet fleet = LoadFleet(o.fleet);
+  const std::vector<std::string> names = FleetParticipants(o.fleet);
+  std::string fleet_name = o.fleet.substr(o.fleet.find_last_of('/') + 1);
+  fleet_name = fleet_name.substr(0, fleet_name.find_last_of('.'));
+  const std::string org = "auvmap " + fleet_name;
+  if (mkdir(o.out.c_str(), 0755) != 0 && errno != EEXIST)
+    throw InputError("--out = " + o.out + ": cannot be created: " + std::strerror(errno));
+  const std::string dir = o.out + "/";
+  if (!o.overwrite && Exists(dir + "ca.pem"))
+    throw InputError("--out = " + o.out + ": already holds a fleet's certificates (ca.pem); pass --overwrite to replace them");
+  const mode_t old_mask = umask(077);  // keys: owner only
+  const std::string days = std::to_string(o.valid_days);
+  auto key = [&](const std::string& path) {
+    Run({"openssl", "genpkey", "-algorithm", "EC", "-pkeyopt", "ec_paramgen_curve:P-256", "-out", path});
+  };
+  try {
+    key(dir + "ca.key");
+    umask(022);
+    Run({"openssl", "req", "-x509", "-new", "-key", dir + "ca.key", "-sha256", "-days", days, "-subj",
+         "/O=" + org + "/CN=auvmap CA", "-out", dir + "ca.pem"});
+    const std::time_t now = std::time(nullptr);
+    const std::time_t until = now + static_cast<std::time_t>(o.valid_days) * 86400;
+    Write(dir + "governance.xml", Governance());
+    Run({"openssl", "smime", "-sign", "-in", dir + "governance.xml", "-text", "-out", dir + "governance.p7s", "-signer",
+         dir + "ca.pem", "-inkey", dir + "ca.key"});
+    int serial = 1;
+    for (const auto& name : names) {
+      umask(077);
+      key(dir + name + ".key");
+      umask(022);
+      Run({"openssl", "req", "-new", "-key", dir + name + ".key", "-subj", "/O=" + org + "/CN=" + name, "-out",
+           dir + name + ".csr"});
+      Run({"openssl", "x509", "-req", "-in", dir + name + ".csr", "-CA", dir + "ca.pem", "-CAkey", dir + "ca.key",
+           "-set_serial", std::to_string(++serial), "-days", days, "-sha256", "-out", dir + name + ".pem"});
+      std::remove((dir + name + ".csr").c_str());
+      std::string subject = Run({"openssl", "x509", "-in", dir + name + ".pem", "-noout", "-subject", "-nameopt", "RFC2253"});
+      subject = subject.substr(subject.find('=') + 1);  // "subject=CN=...,O=..."
+      while (!subject.empty() && (subject.back() == '\n' || subject.back() == '\r')) subject.pop_back();
+      Write(dir + name + ".permissions.xml", PermissionsXml(name, subject, now - 3600, until));
+      Run({"openssl", "smime", "-sign", "-in", dir + name + ".permissions.xml", "-text", "-out",
+           dir + name + ".permissions.p7s", "-signer", dir + "ca.pem", "-inkey", dir + "ca.key"});
+    }
+  } catch (...) {
+    umask(old_mask);
+    throw;
+  }
+  umask(old_mask);
+  log << "auvmap certs: " << fleet.hosts.size() << " hosts, " << names.size() << " identities (";
+  for (std::size_t i = 0; i < names.size(); ++i) log << (i ? ", " : "") << names[i];
+  log << ") valid " << o.valid_days << " days, in " << o.out << "\n";
+  return 0;
+}
+
+}  // namespace auvmap::tools
