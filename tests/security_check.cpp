@@ -16,6 +16,12 @@
 //   crash at exit otherwise).
 //
 //   auvmap-test-security CERTS_DIR OTHER_FLEET_CERTS_DIR DOMAIN
+//   auvmap-test-security --rogue DOMAIN SECONDS
+//
+// --rogue: an unauthenticated participant during a secure mission: it
+// listens on the measurement, plan, status and clock topics and publishes
+// forged measurements of vehicle 1 (seq from 1000000, value 99) for
+// SECONDS, then prints what it heard ("rogue heard N samples").
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -63,7 +69,39 @@ std::size_t Drain(auvmap::dds::Reader<T>& r, double seconds, std::vector<T>& got
 
 }  // namespace
 
+int Rogue(int domain, double seconds) {
+  Participant rogue(domain, "rogue", TransportProfile::kLocalhost);
+  auto m_r = rogue.MakeReader<::auvmap::Measurement>();
+  auto p_r = rogue.MakeReader<::auvmap::PlannedPath>();
+  auto s_r = rogue.MakeReader<::auvmap::AgentStatus>();
+  auto c_r = rogue.MakeReader<::auvmap::Clock>();
+  auto m_w = rogue.MakeWriter<::auvmap::Measurement>();
+  std::vector<::auvmap::Measurement> m;
+  std::vector<::auvmap::PlannedPath> p;
+  std::vector<::auvmap::AgentStatus> st;
+  std::vector<::auvmap::Clock> c;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  std::uint64_t seq = 1000000;
+  while (std::chrono::steady_clock::now() < end) {
+    auto forged = Sample(1, seq++);
+    forged.value(99.0);
+    m_w.Write(forged);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    m_r.TakeAll(m);
+    p_r.TakeAll(p);
+    s_r.TakeAll(st);
+    c_r.TakeAll(c);
+  }
+  std::size_t heard = 0;  // of the mission's measurements, not its own forgeries
+  for (const auto& x : m) heard += x.seq() < 1000000 ? 1 : 0;
+  std::printf("rogue heard %zu samples (measurements %zu, plans %zu, statuses %zu, clock %zu); sent %llu forged\n",
+              heard + p.size() + st.size() + c.size(), heard, p.size(), st.size(), c.size(),
+              static_cast<unsigned long long>(seq - 1000000));
+  return 0;
+}
+
 int main(int argc, char** argv) {
+  if (argc == 4 && std::string(argv[1]) == "--rogue") return Rogue(std::atoi(argv[2]), std::atof(argv[3]));
   if (argc != 4) {
     std::fprintf(stderr, "usage: %s CERTS_DIR OTHER_FLEET_CERTS_DIR DOMAIN\n", argv[0]);
     return 2;

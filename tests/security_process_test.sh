@@ -36,4 +36,20 @@ timeout 60 "$CHECK" certs other "$D" > check.log 2>&1
 rc=$?
 cat check.log | grep -v "^\[" || true
 [ $rc -eq 0 ] || fail "security checks (exit $rc)"
+# A secure mission (fleet3, 60 s lockstep, the scenario's identities) with
+# a rogue participant on its domain throughout: nothing lost, the rogue
+# heard nothing and none of its forgeries reached the store.
+D=$((D + 1))
+"$TOOL" certs "$SRC/tests/data/fleet3.yaml" --out certs3 2> /dev/null || fail "certs for the scenario"
+"$CHECK" --rogue "$D" 40 > rogue.log 2>&1 &
+rogue=$!
+timeout 120 "$TOOL" run "$SRC/tests/data/fleet3.yaml" --duration 60 --domain "$D" --out secure --security certs3 \
+  --vehicles-dir "$SRC/vehicles" --no-progress 2> secure.log || fail "the secure mission exited $?"
+wait $rogue
+grep "rogue heard" rogue.log
+grep -q "rogue heard 0 samples" rogue.log || fail "the rogue heard the secure mission"
+"$PY" "$SRC/tests/check_mission.py" secure --min-taken 180 || fail "the secure mission lost measurements"
+forged=$("$PY" -c "import sqlite3; print(sqlite3.connect('secure/measurements.sqlite').execute('SELECT COUNT(*) FROM measurement WHERE seq >= 1000000 OR value = 99').fetchone()[0])")
+[ "$forged" = 0 ] || fail "$forged forged measurements in the store"
+grep -q '"security": true' secure/summary.json || fail "the summary does not say security was on"
 echo "security test passed"

@@ -87,7 +87,8 @@ int Run(const Options& o) {
   const std::uint64_t last_step = static_cast<std::uint64_t>(std::llround(s.duration_s / s.time_step_s));
 
   auvmap::dds::Participant participant(o.domain, "auvmap-agent-" + std::to_string(o.id), transport, o.link_loss,
-                                       s.seed * 65536u + static_cast<std::uint64_t>(o.id));
+                                       s.seed * 65536u + static_cast<std::uint64_t>(o.id),
+                                       auvmap::dds::Security{o.security, "agent-" + std::to_string(o.id)});
   auto clock_r = participant.MakeReader<::auvmap::Clock>();
   auto nav_r = participant.MakeReader<::auvmap::NavEstimate>();
   auto sample_r = participant.MakeReader<::auvmap::SensorSample>();

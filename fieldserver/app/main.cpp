@@ -143,7 +143,8 @@ int Run(const Options& o) {
   info.with_truth = s.simulator.truth_snapshot_interval_s > 0.0;
   MapArchive archive(o.out + "/map.nc", grid, info);
 
-  auvmap::dds::Participant participant(o.domain, "auvmap-fieldserver", transport, o.link_loss, s.seed * 65536u + 65535u);
+  auvmap::dds::Participant participant(o.domain, "auvmap-fieldserver", transport, o.link_loss, s.seed * 65536u + 65535u,
+                                       auvmap::dds::Security{o.security, "fieldserver"});
   auto clock_r = participant.MakeReader<::auvmap::Clock>();
   auto plan_r = participant.MakeReader<::auvmap::PlannedPath>();
   auto status_r = participant.MakeReader<::auvmap::AgentStatus>();

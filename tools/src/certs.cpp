@@ -11,7 +11,10 @@
 #include <set>
 #include <sstream>
 
+#include <yaml-cpp/yaml.h>
+
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/scenario.hpp"
 #include "fleet.hpp"
 
 namespace auvmap::tools {
@@ -191,13 +194,25 @@ Permissions PermissionsFor(const std::string& participant) {
   return p;
 }
 
+bool IsScenario(const std::string& file) {
+  try {
+    const YAML::Node root = YAML::LoadFile(file);
+    return root.IsMap() && !root["hosts"] && root["vehicles"];
+  } catch (const YAML::Exception&) {
+    return false;  // the fleet loader says what is wrong
+  }
+}
+
 std::vector<std::string> FleetParticipants(const std::string& fleet_file) {
-  const Fleet fleet = LoadFleet(fleet_file);
   std::vector<std::string> names = {"sim", "fieldserver"};
   std::set<int> agents;
-  for (const auto& h : fleet.hosts)
-    for (const auto& r : h.runs)
-      if (r.rfind("agent:", 0) == 0) agents.insert(std::stoi(r.substr(6)));
+  if (IsScenario(fleet_file)) {
+    for (const auto& v : LoadScenario(fleet_file).vehicles) agents.insert(v.id);
+  } else {
+    for (const auto& h : LoadFleet(fleet_file).hosts)
+      for (const auto& r : h.runs)
+        if (r.rfind("agent:", 0) == 0) agents.insert(std::stoi(r.substr(6)));
+  }
   for (int id : agents) names.push_back("agent-" + std::to_string(id));
   names.push_back("operator");
   return names;
@@ -207,7 +222,6 @@ int RunCerts(const CertsOptions& o, std::ostream& log) {
   if (o.out.empty()) throw InputError("--out: must name a directory");
   if (o.valid_days < 1 || o.valid_days > 36500)
     throw InputError("--valid-days = " + std::to_string(o.valid_days) + ": must be in [1, 36500]");
-  const Fleet fleet = LoadFleet(o.fleet);
   const std::vector<std::string> names = FleetParticipants(o.fleet);
   std::string fleet_name = o.fleet.substr(o.fleet.find_last_of('/') + 1);
   fleet_name = fleet_name.substr(0, fleet_name.find_last_of('.'));
@@ -254,7 +268,7 @@ int RunCerts(const CertsOptions& o, std::ostream& log) {
     throw;
   }
   umask(old_mask);
-  log << "auvmap certs: " << fleet.hosts.size() << " hosts, " << names.size() << " identities (";
+  log << "auvmap certs: " << names.size() << " identities (";
   for (std::size_t i = 0; i < names.size(); ++i) log << (i ? ", " : "") << names[i];
   log << ") valid " << o.valid_days << " days, in " << o.out << "\n";
   return 0;

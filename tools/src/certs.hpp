@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// `auvmap certs FLEET.yaml --out DIR`: the files DDS Security needs for one
-/// fleet (Fast DDS's built-in plugins: PKI-DH authentication,
+/// fleet (a fleet file, or a scenario for the single-host `auvmap run`) (Fast DDS's built-in plugins: PKI-DH authentication,
 /// Access-Permissions, AES-GCM-GMAC), made and signed with the openssl
 /// command:
 ///
@@ -46,7 +46,8 @@ struct CertsOptions {
 /// failing openssl (with its message).
 int RunCerts(const CertsOptions& o, std::ostream& log);
 
-/// The participant names of a fleet file, in the order above.
+/// The participant names of a fleet file (its hosts' agents) or of a
+/// scenario (its vehicles), in the order above.
 std::vector<std::string> FleetParticipants(const std::string& fleet_file);
 
 }  // namespace auvmap::tools

@@ -212,12 +212,17 @@ Fleet LoadFleet(const std::string& path) {
     throw InputError("fleet file '" + path + "': not YAML: " + e.what());
   }
   if (!root.IsMap()) Fail("fleet", path, "must be a mapping");
-  OnlyKeys(root, "", {"scenario", "discovery", "netns", "hosts", "faults"});
+  OnlyKeys(root, "", {"scenario", "discovery", "security", "netns", "hosts", "faults"});
   Fleet f;
   f.path = path;
   const std::string scenario = String(root, "scenario", "", "", true);
   f.scenario = (fs::path(path).parent_path() / scenario).lexically_normal().string();
   f.discovery = String(root, "discovery", "", f.discovery);
+  if (root["security"]) {
+    const std::string dir = String(root, "security", "", "");
+    if (dir.empty()) Fail("security", dir, "must name the directory `auvmap certs` wrote");
+    f.security = (fs::path(path).parent_path() / dir).lexically_normal().string();
+  }
   if (f.discovery != "multicast" && f.discovery != "unicast") Fail("discovery", f.discovery, "must be multicast or unicast");
   if (const YAML::Node n = root["netns"]) {
     if (!n.IsMap()) Fail("netns", Text(n), "must be a mapping");
@@ -367,6 +372,7 @@ int RunFleet(const FleetOptions& o, std::ostream& log) {
 
   RunOptions run = o.run;
   run.scenario = f.scenario;
+  if (!f.security.empty()) run.security = f.security;
   run.transport = "default";
   run.title = "auvmap fleet";
   run.process_faults.insert(run.process_faults.end(), f.process_faults.begin(), f.process_faults.end());
@@ -417,6 +423,7 @@ int RunFleet(const FleetOptions& o, std::ostream& log) {
       std::string& v = remote[i + 1];
       if (k == "--scenario") v = h.prefix + "/share/auvmap/scenarios/" + fs::path(v).filename().string();
       if (k == "--vehicles-dir") v = h.prefix + "/share/auvmap/vehicles";
+      if (k == "--security") v = "/etc/auvmap/certs";
       if (k == "--journal" || k == "--events" || k == "--out")
         v = "/var/lib/auvmap/" + (v.rfind(local_prefix, 0) == 0 ? v.substr(local_prefix.size() + 1) : fs::path(v).filename().string());
     }

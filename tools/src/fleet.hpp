@@ -15,6 +15,7 @@
 ///
 ///     scenario: ../scenarios/vortex.yaml   # relative to the fleet file
 ///     discovery: multicast                 # or unicast (initial peers)
+///     security: certs                      # DDS Security on (`auvmap certs` wrote it)
 ///     netns: {subnet: 10.231.0, block_multicast: false}
 ///     hosts:
 ///       - {name: sim, kind: netns, runs: [sim]}
@@ -72,6 +73,9 @@ struct Fleet {
   std::string path;      ///< of the fleet file
   std::string scenario;  ///< resolved against the fleet file's folder
   std::string discovery = "multicast";
+  /// DDS Security on: the directory of `auvmap certs` (resolved against the
+  /// fleet file's folder; ssh hosts read their copy in /etc/auvmap/certs).
+  std::string security;
   std::string subnet = "10.231.0";  ///< netns hosts without an address get subnet.(10 + index)
   bool block_multicast = false;     ///< netns: drop multicast (to prove unicast discovery)
   std::vector<FleetHost> hosts;

@@ -283,6 +283,20 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   if (o.link_loss > 0.0 && o.transport != "localhost")
     throw InputError("--link-loss = " + std::to_string(o.link_loss) +
                      ": needs --transport localhost (on several hosts, a fleet file's faults inject loss)");
+  if (!o.security.empty()) {
+    if (o.link_loss > 0.0)
+      throw InputError("--link-loss = " + std::to_string(o.link_loss) +
+                       ": needs security off (the loss gate reads the RTPS submessages, which security encrypts)");
+    std::vector<std::string> files = {"ca.pem", "governance.p7s"};
+    std::vector<std::string> who = {"sim", "fieldserver"};
+    for (const auto& v : s.vehicles) who.push_back("agent-" + std::to_string(v.id));
+    for (const auto& w : who)
+      for (const char* ext : {".pem", ".key", ".permissions.p7s"}) files.push_back(w + ext);
+    for (const auto& f : files)
+      if (!fs::exists(fs::path(o.security) / f))
+        throw InputError("--security = " + o.security + ": " + f +
+                         " is missing (make the fleet's files with `auvmap certs`; every vehicle needs its identity)");
+  }
   for (std::size_t i = 0; i < o.process_faults.size(); ++i) {
     const ProcessFault& f = o.process_faults[i];
     const std::string where = "process fault " + std::to_string(i + 1) + ": ";
@@ -326,6 +340,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     common.push_back("--duration");
     common.push_back(std::to_string(o.duration_s));
   }
+  if (!o.security.empty()) common.insert(common.end(), {"--security", fs::absolute(o.security).string()});
   auto with = [&](std::vector<std::string> head, const std::vector<std::string>& tail) {
     head.insert(head.end(), common.begin(), common.end());
     head.insert(head.end(), tail.begin(), tail.end());
@@ -596,6 +611,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
                   {"mode", o.realtime > 0 ? "realtime" : "lockstep"},
                   {"duration_s", s.duration_s},
                   {"link_loss", o.link_loss},
+                  {"security", !o.security.empty()},
                   {"wall_time_s", wall()},
                   {"interrupted", interrupted}};
   const auto metrics = ReadJson(out + "/metrics.json");

@@ -56,6 +56,10 @@ struct RunOptions {
   /// > 0: agents and field server drop this share of their gossip
   /// datagrams (Fast DDS's test transport; localhost transport only).
   double link_loss = 0.0;
+  /// DDS Security on, with the files `auvmap certs` wrote in this directory
+  /// (each process its own identity: sim, fieldserver, agent-<id>); empty:
+  /// off.
+  std::string security;
   /// Where a process runs: given its name (auvmap-sim, auvmap-fieldserver,
   /// auvmap-agent-<id>) and its command line here, the command line to
   /// start (a network namespace's `ip netns exec`, an ssh command). Empty:

@@ -81,6 +81,8 @@ int main(int argc, char** argv) {
     c->add_option("--time-budget-ms", run.time_budget_ms, "nmpc: wall time per solve");
     c->add_option("--link-loss", run.link_loss,
                   "drop this share [0, 1) of the gossip datagrams agents and field server send (Fast DDS test transport)");
+    c->add_option("--security", run.security,
+                  "DDS Security on, with the files `auvmap certs` wrote in this directory (a fleet file: its security key)");
     c->add_flag("--overwrite", run.overwrite, "replace an earlier run's results in --out");
     c->add_flag("!--no-progress", run.progress, "no progress bar");
   };

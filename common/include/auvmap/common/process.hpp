@@ -45,6 +45,7 @@ struct MissionOptions {
   int domain = 0;
   int vehicles = 0;         ///< the scenario's first N vehicles (0: all)
   double duration_s = 0.0;  ///< overrides the scenario's when > 0
+  std::string security;     ///< DDS Security: the directory `auvmap certs` wrote (empty: off)
 
   /// The scenario as every process of the mission must see it: the file,
   /// its first `vehicles`, the duration overridden. \throws InputError.
@@ -67,6 +68,7 @@ void AddMissionOptions(App& app, MissionOptions& o) {
   app.add_option("--domain", o.domain, "DDS domain id");
   app.add_option("--transport", o.transport, "default | localhost (every packet stays on this host)");
   app.add_option("--log-level", o.log_level, "trace | debug | info | warn | error");
+  app.add_option("--security", o.security, "DDS Security on, with the files `auvmap certs` wrote in this directory");
 }
 
 /// How a process on the links between vehicles and to shore (an agent,
