@@ -34,7 +34,15 @@ add_library(auvmap::journal ALIAS auvmap_journal)
 target_link_libraries(auvmap_journal PUBLIC auvmap::common PRIVATE SQLite::SQLite3 auvmap::warnings)
 target_compile_features(auvmap_journal PUBLIC cxx_std_17)
 
+# Ed25519 signatures of measurements (OpenSSL); kept out of the pure core.
+find_package(OpenSSL REQUIRED)
+add_library(auvmap_signing src/signing.cpp)
+add_library(auvmap::signing ALIAS auvmap_signing)
+target_link_libraries(auvmap_signing PUBLIC auvmap::common PRIVATE OpenSSL::Crypto auvmap::warnings)
+target_compile_features(auvmap_signing PUBLIC cxx_std_17)
+
 if(AUVMAP_BUILD_TESTS)
+  auvmap_add_test(auvmap_signing_test SOURCES test/signing_test.cpp LIBS auvmap::signing)
   auvmap_add_test(auvmap_journal_test SOURCES test/journal_test.cpp LIBS auvmap::journal)
   auvmap_add_test(auvmap_common_test
     SOURCES

@@ -22,6 +22,15 @@
 // listens on the measurement, plan, status and clock topics and publishes
 // forged measurements of vehicle 1 (seq from 1000000, value 99) for
 // SECONDS, then prints what it heard ("rogue heard N samples").
+//
+//   auvmap-test-security --expired EXPIRED_CERTS_DIR CERTS_DIR DOMAIN
+//   auvmap-test-security --relay-forger CERTS_DIR DOMAIN SECONDS
+//
+// --relay-forger: a fleet member gone bad, with agent-2's valid DDS
+// identity: for each measurement of vehicle 1 it hears it relays, as a
+// repair answer, a forgery of the seq after next (value 99, vehicle 1's
+// signature of the real one kept), so an unverifying receiver would take
+// the forgery before the real measurement comes. Prints how many it sent.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -100,7 +109,58 @@ int Rogue(int domain, double seconds) {
   return 0;
 }
 
+int RelayForger(const std::string& dir, int domain, double seconds) {
+  Participant bad(domain, "relay-forger", TransportProfile::kLocalhost, 0.0, 0, Security{dir, "agent-2"});
+  auto m_r = bad.MakeReader<::auvmap::Measurement>();
+  auto b_w = bad.MakeWriter<::auvmap::MeasurementBatch>();
+  std::vector<::auvmap::Measurement> heard;
+  std::uint64_t sent = 0;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    m_r.Wait(0.1);
+    heard.clear();
+    m_r.TakeAll(heard);
+    for (auto m : heard) {
+      if (m.origin_id() != 1) continue;
+      m.seq(m.seq() + 2);
+      m.value(99.0);
+      ::auvmap::MeasurementBatch b;
+      b.requester_id(0);
+      b.responder_id(2);
+      b.measurements().push_back(m);
+      b_w.Write(b);
+      ++sent;
+    }
+  }
+  std::printf("relay forger sent %llu forgeries\n", static_cast<unsigned long long>(sent));
+  return 0;
+}
+
+// --expired DIR GOOD_DIR DOMAIN: agent-1's certificate in DIR expired;
+// the participant must not be created, or must match nobody of the fleet.
+int Expired(const std::string& dir, const std::string& good, int domain) {
+  Participant shore(domain, "fieldserver", TransportProfile::kLocalhost, 0.0, 0, Security{good, "fieldserver"});
+  auto reader = shore.MakeReader<::auvmap::Measurement>();
+  bool refused = false;
+  try {
+    Participant late(domain, "expired", TransportProfile::kLocalhost, 0.0, 0, Security{dir, "agent-1"});
+    auto w = late.MakeWriter<::auvmap::Measurement>();
+    std::this_thread::sleep_for(std::chrono::seconds(3));
+    refused = w.matched() == 0;
+  } catch (const std::runtime_error& e) {
+    refused = true;
+    std::printf("expired identity refused at creation: %s\n", e.what());
+  }
+  std::vector<::auvmap::Measurement> got;
+  reader.TakeAll(got);
+  Check(refused && got.empty(), "a participant with an expired certificate is refused");
+  return failures == 0 ? 0 : 1;
+}
+
 int main(int argc, char** argv) {
+  if (argc == 5 && std::string(argv[1]) == "--expired") return Expired(argv[2], argv[3], std::atoi(argv[4]));
+  if (argc == 5 && std::string(argv[1]) == "--relay-forger")
+    return RelayForger(argv[2], std::atoi(argv[3]), std::atof(argv[4]));
   if (argc == 4 && std::string(argv[1]) == "--rogue") return Rogue(std::atoi(argv[2]), std::atof(argv[3]));
   if (argc != 4) {
     std::fprintf(stderr, "usage: %s CERTS_DIR OTHER_FLEET_CERTS_DIR DOMAIN\n", argv[0]);

@@ -8,6 +8,7 @@ set -u
 TOOL=$1
 SRC=$2
 CHECK=$3
+CYCLONE=$4
 . "$SRC/tests/lib.sh"
 D=${AUVMAP_TEST_DOMAIN:-92}
 printf 'scenario: %s/tests/data/fleet3.yaml\n' "$SRC" > fleet.yaml
@@ -36,20 +37,68 @@ timeout 60 "$CHECK" certs other "$D" > check.log 2>&1
 rc=$?
 cat check.log | grep -v "^\[" || true
 [ $rc -eq 0 ] || fail "security checks (exit $rc)"
-# A secure mission (fleet3, 60 s lockstep, the scenario's identities) with
-# a rogue participant on its domain throughout: nothing lost, the rogue
-# heard nothing and none of its forgeries reached the store.
+# An expired certificate: agent-1's identity issued by the fleet's CA for
+# a day in 2020 (openssl ca can set the dates), everything else valid.
+mkdir -p expired ca-db && cp certs/* expired/ && : > ca-db/index.txt && echo 1000 > ca-db/serial
+printf '[ca]\ndefault_ca = d\n[d]\ndatabase = ca-db/index.txt\nserial = ca-db/serial\nnew_certs_dir = ca-db\ndefault_md = sha256\npolicy = p\n[p]\norganizationName = supplied\ncommonName = supplied\n' > ca.cnf
+openssl req -new -key certs/agent-1.key -subj "/O=auvmap fleet/CN=agent-1" -out expired.csr 2> /dev/null &&
+  openssl ca -batch -config ca.cnf -cert certs/ca.pem -keyfile certs/ca.key -in expired.csr -out expired/agent-1.pem \
+    -startdate 20200101000000Z -enddate 20200102000000Z -notext > /dev/null 2>&1 || fail "could not make an expired certificate"
+openssl x509 -in expired/agent-1.pem -noout -checkend 0 > /dev/null && fail "the certificate made to be expired is not"
+D=$((D + 1))
+timeout 30 "$CHECK" --expired expired certs "$D" > expired.log 2>&1 || { cat expired.log; fail "the expired certificate was accepted"; }
+grep -E "^(ok|FAIL)|refused at creation" expired.log | cut -c1-160
+
+# A secure mission (fleet3, 60 s at 5x, the scenario's identities) with a
+# rogue participant on its domain throughout, and a fleet member gone bad
+# (agent-2's DDS identity) relaying forgeries of vehicle 1's next
+# measurements: nothing lost, the rogue heard nothing and none of its
+# forgeries reached the store, every receiver dropped the relayed ones and
+# vehicle 1's stored measurements are exactly its own.
 D=$((D + 1))
 "$TOOL" certs "$SRC/tests/data/fleet3.yaml" --out certs3 2> /dev/null || fail "certs for the scenario"
 "$CHECK" --rogue "$D" 40 > rogue.log 2>&1 &
 rogue=$!
-timeout 120 "$TOOL" run "$SRC/tests/data/fleet3.yaml" --duration 60 --domain "$D" --out secure --security certs3 \
+"$CHECK" --relay-forger certs3 "$D" 40 > forger.log 2>&1 &
+forger=$!
+# A second implementation without credentials: Cyclone DDS on the loopback
+# with unicast discovery (as in the interop test), reading and forging.
+CYCLONEDDS_URI='<CycloneDDS><Domain id="any"><General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>32</MaxAutoParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>' \
+  timeout 60 "$CYCLONE" "$D" cyclone.txt 25 0 forge > cyclone.log 2>&1 &
+cyclone=$!
+timeout 120 "$TOOL" run "$SRC/tests/data/fleet3.yaml" --duration 60 --realtime 5 --domain "$D" --out secure --security certs3 \
   --vehicles-dir "$SRC/vehicles" --no-progress 2> secure.log || fail "the secure mission exited $?"
 wait $rogue
+wait $forger
+wait $cyclone
+grep "cyclone reader" cyclone.log
+grep -q "forged sent [1-9]\|; [1-9][0-9]* forged sent" cyclone.log || fail "the Cyclone rogue could not forge"
+# What Cyclone read of the mission (the other rogue's forgeries, seq from
+# 1000000, are between rogues).
+leaked=$(awk '($1 == "m" && $3 < 1000000) || $1 == "p"' cyclone.txt | wc -l)
+[ "$leaked" -eq 0 ] || fail "the Cyclone rogue read $leaked samples of the secure mission"
 grep "rogue heard" rogue.log
+grep "relay forger" forger.log
+grep -q "relay forger sent [1-9]" forger.log || fail "the relay forger sent nothing"
 grep -q "rogue heard 0 samples" rogue.log || fail "the rogue heard the secure mission"
 "$PY" "$SRC/tests/check_mission.py" secure --min-taken 180 || fail "the secure mission lost measurements"
-forged=$("$PY" -c "import sqlite3; print(sqlite3.connect('secure/measurements.sqlite').execute('SELECT COUNT(*) FROM measurement WHERE seq >= 1000000 OR value = 99').fetchone()[0])")
+forged=$("$PY" -c "import sqlite3; print(sqlite3.connect('secure/measurements.sqlite').execute('SELECT COUNT(*) FROM measurement WHERE seq >= 1000000 OR value = 99 OR value = 77').fetchone()[0])")
 [ "$forged" = 0 ] || fail "$forged forged measurements in the store"
 grep -q '"security": true' secure/summary.json || fail "the summary does not say security was on"
+# Vehicle 1's measurements in the store are exactly those of its own
+# journal; every receiver dropped forgeries.
+"$PY" - <<'PYEOF' || fail "a forged relay reached the store"
+import sqlite3
+cols = "seq, t, px, py, pz, value, r, sig"
+own = sqlite3.connect("secure/journals/agent-1.db").execute("SELECT %s FROM measurement WHERE origin = 1 ORDER BY seq" % cols).fetchall()
+stored = sqlite3.connect("secure/measurements.sqlite").execute("SELECT %s FROM measurement WHERE origin = 1 ORDER BY seq" % cols).fetchall()
+assert own == stored and len(own) >= 60, "vehicle 1: %d in its journal, %d stored, equal: %s" % (len(own), len(stored), own == stored)
+assert all(r[7] is not None and len(r[7]) == 64 for r in stored), "unsigned rows in the store"
+print("vehicle 1: the %d stored measurements are its own, each with its signature" % len(stored))
+PYEOF
+for p in auvmap-fieldserver auvmap-agent-1 auvmap-agent-3; do
+  n=$(sed -n 's/.*security on: \([0-9]*\) measurements dropped.*/\1/p' "secure/logs/$p.log" | tail -n 1)
+  echo "$p dropped ${n:-none} forged measurements"
+  [ "${n:-0}" -gt 0 ] || fail "$p did not drop the forgeries"
+done
 echo "security test passed"

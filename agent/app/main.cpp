@@ -22,6 +22,7 @@
 #include "auvmap/agent/nmpc.hpp"
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/journal.hpp"
+#include "auvmap/common/signing.hpp"
 #include "auvmap/common/knowledge.hpp"
 #include "auvmap/common/percentile.hpp"
 #include "auvmap/common/process.hpp"
@@ -95,6 +96,15 @@ int Run(const Options& o) {
   auto plan_r = participant.MakeReader<::auvmap::PlannedPath>();
   auto weights_r = participant.MakeReader<::auvmap::MissionWeights>();
   auvmap::dds::GossipPort gossip(participant, id, auvmap::dds::AntiEntropyFor(s));
+  // Security on: this vehicle signs its measurements; every measurement
+  // taken from the fleet must carry its origin's signature.
+  std::unique_ptr<auvmap::MeasurementSigner> signer;
+  std::unique_ptr<auvmap::MeasurementVerifier> verifier;
+  if (!o.security.empty()) {
+    signer = std::make_unique<auvmap::MeasurementSigner>(id, o.security + "/agent-" + std::to_string(o.id) + ".sign.key");
+    verifier = std::make_unique<auvmap::MeasurementVerifier>(o.security);
+    gossip.SetVerifier(verifier.get());
+  }
   auvmap::dds::CommsGatePort comms(participant, s, id, o.comms_gate == "on", gossip);
   auto plan_w = participant.MakeWriter<::auvmap::PlannedPath>();
   auto status_w = participant.MakeWriter<::auvmap::AgentStatus>();
@@ -214,6 +224,7 @@ int Run(const Options& o) {
         continue;
       }
       m = core.MakeOwn(m.t_s, m.p_W, m.p_cov, m.value, m.noise_variance);
+      if (signer) signer->Sign(m);
       journal.AppendOwn(m, smp.seq());
       accept(m, false);
       gossip.Publish(m);

@@ -35,8 +35,14 @@ class Statement {
 };
 
 constexpr const char* kInsert =
-    "INSERT OR IGNORE INTO measurement (origin, seq, t, px, py, pz, cxx, cxy, cxz, cyy, cyz, czz, value, r, chk) "
-    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)";
+    "INSERT OR IGNORE INTO measurement (origin, seq, t, px, py, pz, cxx, cxy, cxz, cyy, cyz, czz, value, r, chk, sig) "
+    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)";
+
+bool Signed(const PointMeasurement& m) {
+  for (std::uint8_t b : m.signature)
+    if (b != 0) return true;
+  return false;
+}
 
 }  // namespace
 
@@ -50,6 +56,7 @@ std::uint64_t RowCheck(const PointMeasurement& m) {
   Fnv(h, c, sizeof c);
   Fnv(h, &m.value, sizeof m.value);
   Fnv(h, &m.noise_variance, sizeof m.noise_variance);
+  if (Signed(m)) Fnv(h, m.signature.data(), m.signature.size());  // unsigned rows keep their earlier check
   return h;
 }
 
@@ -67,8 +74,16 @@ Journal::Journal(const std::string& path, bool full_sync) : path_(path) {
          " origin INTEGER NOT NULL, seq INTEGER NOT NULL, t REAL NOT NULL,"
          " px REAL NOT NULL, py REAL NOT NULL, pz REAL NOT NULL,"
          " cxx REAL NOT NULL, cxy REAL NOT NULL, cxz REAL NOT NULL, cyy REAL NOT NULL, cyz REAL NOT NULL,"
-         " czz REAL NOT NULL, value REAL NOT NULL, r REAL NOT NULL, chk INTEGER NOT NULL,"
+         " czz REAL NOT NULL, value REAL NOT NULL, r REAL NOT NULL, chk INTEGER NOT NULL, sig BLOB,"
          " PRIMARY KEY (origin, seq)) WITHOUT ROWID");
+    // A journal or store from before signatures: add the column (NULL: unsigned).
+    bool has_sig = false;
+    {
+      Statement cols(db_, "PRAGMA table_info(measurement)");
+      while (sqlite3_step(cols.get()) == SQLITE_ROW)
+        has_sig = has_sig || std::string(reinterpret_cast<const char*>(sqlite3_column_text(cols.get(), 1))) == "sig";
+    }
+    if (!has_sig) Exec("ALTER TABLE measurement ADD COLUMN sig BLOB");
     Exec("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)");
   } catch (const std::runtime_error& e) {
     sqlite3_close(db_);
@@ -104,6 +119,10 @@ bool Journal::Append(const PointMeasurement& m) {
                         m.p_cov(0, 2), m.p_cov(1, 1), m.p_cov(1, 2), m.p_cov(2, 2), m.value,       m.noise_variance};
   for (int i = 0; i < 12; ++i) sqlite3_bind_double(s, 3 + i, v[i]);
   sqlite3_bind_int64(s, 15, static_cast<sqlite3_int64>(RowCheck(m)));
+  if (Signed(m))
+    sqlite3_bind_blob(s, 16, m.signature.data(), static_cast<int>(m.signature.size()), SQLITE_STATIC);
+  else
+    sqlite3_bind_null(s, 16);
   if (sqlite3_step(s) != SQLITE_DONE) throw std::runtime_error("journal '" + path_ + "': " + sqlite3_errmsg(db_));
   return sqlite3_changes(db_) == 1;
 }
@@ -145,7 +164,7 @@ std::uint64_t Journal::LastSampleSeq() const {
 JournalLoad Journal::Load() const {
   JournalLoad out;
   Statement q(db_,
-              "SELECT origin, seq, t, px, py, pz, cxx, cxy, cxz, cyy, cyz, czz, value, r, chk FROM measurement "
+              "SELECT origin, seq, t, px, py, pz, cxx, cxy, cxz, cyy, cyz, czz, value, r, chk, sig FROM measurement "
               "ORDER BY origin, seq");
   while (sqlite3_step(q.get()) == SQLITE_ROW) {
     sqlite3_stmt* s = q.get();
@@ -165,6 +184,13 @@ JournalLoad Journal::Load() const {
     m.p_cov << v[4], v[5], v[6], v[5], v[7], v[8], v[6], v[8], v[9];
     m.value = v[10];
     m.noise_variance = v[11];
+    if (sqlite3_column_type(s, 15) == SQLITE_BLOB) {
+      if (sqlite3_column_bytes(s, 15) != static_cast<int>(m.signature.size())) {
+        ++out.skipped;
+        continue;
+      }
+      std::memcpy(m.signature.data(), sqlite3_column_blob(s, 15), m.signature.size());
+    }
     if (static_cast<std::uint64_t>(sqlite3_column_int64(s, 14)) != RowCheck(m)) {
       ++out.skipped;
       continue;

@@ -72,6 +72,49 @@ TEST_F(JournalTest, RoundTripsBitForBitAndAppendsOnce) {
   EXPECT_EQ(j.Count(), 51u);
 }
 
+TEST_F(JournalTest, SignaturesArePassedOnUnchanged) {
+  PointMeasurement signed_m = Sample(2, 1);
+  for (std::size_t i = 0; i < signed_m.signature.size(); ++i) signed_m.signature[i] = static_cast<std::uint8_t>(3 * i + 1);
+  {
+    Journal j(Path("s.db"));
+    j.Append(signed_m);
+    j.Append(Sample(2, 2));  // unsigned
+  }
+  const JournalLoad l = Journal(Path("s.db")).Load();
+  ASSERT_EQ(l.measurements.size(), 2u);
+  EXPECT_EQ(l.measurements[0].signature, signed_m.signature);
+  EXPECT_EQ(l.measurements[1].signature, PointMeasurement{}.signature);
+  // A changed signature fails the row's check like any other damage.
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(Path("s.db").c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE measurement SET sig = zeroblob(64) WHERE seq = 1", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+  EXPECT_EQ(Journal(Path("s.db")).Load().skipped, 1u);
+}
+
+TEST_F(JournalTest, AJournalFromBeforeSignaturesIsOpenedAndKept) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(Path("old.db").c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db,
+                         "CREATE TABLE measurement (origin INTEGER NOT NULL, seq INTEGER NOT NULL, t REAL NOT NULL,"
+                         " px REAL NOT NULL, py REAL NOT NULL, pz REAL NOT NULL, cxx REAL NOT NULL, cxy REAL NOT NULL,"
+                         " cxz REAL NOT NULL, cyy REAL NOT NULL, cyz REAL NOT NULL, czz REAL NOT NULL, value REAL NOT NULL,"
+                         " r REAL NOT NULL, chk INTEGER NOT NULL, PRIMARY KEY (origin, seq)) WITHOUT ROWID",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  const PointMeasurement m = Sample(4, 1);
+  const std::string insert = "INSERT INTO measurement VALUES (4, 1, " + std::to_string(m.t_s) + ", 0, 0, 0, 1, 0, 0, 1, 0, 1, 10, 0.01, 0)";
+  ASSERT_EQ(sqlite3_exec(db, insert.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+  Journal j(Path("old.db"));  // adds the column
+  EXPECT_EQ(j.Count(), 1u);
+  EXPECT_TRUE(j.Append(Sample(4, 2)));
+  const JournalLoad l = j.Load();
+  EXPECT_EQ(l.skipped, 1u);  // the hand-made row's check is 0, not its checksum
+  ASSERT_EQ(l.measurements.size(), 1u);
+  EXPECT_TRUE(SameMeasurement(l.measurements[0], Sample(4, 2)));
+}
+
 TEST_F(JournalTest, OwnMeasurementsRememberTheirSample) {
   {
     Journal j(Path("o.db"));

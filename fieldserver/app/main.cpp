@@ -23,6 +23,7 @@
 #include <spdlog/spdlog.h>
 
 #include "auvmap/common/journal.hpp"
+#include "auvmap/common/signing.hpp"
 #include "auvmap/common/knowledge.hpp"
 #include "auvmap/common/process.hpp"
 #include "auvmap/dds/convert.hpp"
@@ -150,6 +151,12 @@ int Run(const Options& o) {
   auto status_r = participant.MakeReader<::auvmap::AgentStatus>();
   auto truth_r = participant.MakeReader<::auvmap::TruthSnapshot>();
   auvmap::dds::GossipPort gossip(participant, self, auvmap::dds::AntiEntropyFor(s));
+  // Security on: only measurements with their origin's signature are stored.
+  std::unique_ptr<auvmap::MeasurementVerifier> verifier;
+  if (!o.security.empty()) {
+    verifier = std::make_unique<auvmap::MeasurementVerifier>(o.security);
+    gossip.SetVerifier(verifier.get());
+  }
   auvmap::dds::CommsGatePort comms(participant, s, self, o.comms_gate == "on", gossip);
   spdlog::info("auvmap-fieldserver: scenario {}, domain {}, store {}, results in {}, a snapshot every {} steps", s.name,
                o.domain, store_path, o.out, every);

@@ -8,9 +8,12 @@
  *   m ORIGIN SEQ T PX PY PZ CXX CXY CXZ CYY CYZ CZZ VALUE R
  *   p AGENT STEP T0 TS PLANNER NWAYPOINTS
  *
- * usage: auvmap-test-cyclone-reader DOMAIN OUT_FILE SECONDS MIN_MEASUREMENTS
+ * usage: auvmap-test-cyclone-reader DOMAIN OUT_FILE SECONDS MIN_MEASUREMENTS [forge]
  * Exits 0 when it read at least MIN_MEASUREMENTS measurements and one plan,
- * all valid; 1 otherwise. Bounded by SECONDS. */
+ * all valid; 1 otherwise. Bounded by SECONDS. With "forge" (a rogue
+ * against a secure fleet) it also publishes a forged measurement of
+ * vehicle 1 every 50 ms (seq from 2000000, value 77) and runs the whole
+ * SECONDS. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -35,14 +38,15 @@ static int finite_all(const double* v, int n) {
 }
 
 int main(int argc, char** argv) {
-  if (argc != 5) {
-    fprintf(stderr, "usage: %s DOMAIN OUT_FILE SECONDS MIN_MEASUREMENTS\n", argv[0]);
+  if (argc != 5 && !(argc == 6 && strcmp(argv[5], "forge") == 0)) {
+    fprintf(stderr, "usage: %s DOMAIN OUT_FILE SECONDS MIN_MEASUREMENTS [forge]\n", argv[0]);
     return 2;
   }
   const dds_domainid_t domain = (dds_domainid_t)atoi(argv[1]);
   FILE* out = fopen(argv[2], "w");
   const double seconds = atof(argv[3]);
   const long min_measurements = atol(argv[4]);
+  const int forge = argc == 6;
   if (!out) {
     fprintf(stderr, "cannot write %s\n", argv[2]);
     return 2;
@@ -70,15 +74,45 @@ int main(int argc, char** argv) {
     fprintf(stderr, "dds_create_reader: %s\n", dds_strretcode(-(r_meas < 0 ? r_meas : r_plan)));
     return 1;
   }
+  dds_entity_t w_meas = 0;
+  if (forge) {
+    dds_qos_t* wq = dds_create_qos();
+    dds_qset_reliability(wq, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    w_meas = dds_create_writer(participant, t_meas, wq, NULL);
+    dds_delete_qos(wq);
+    if (w_meas < 0) {
+      fprintf(stderr, "dds_create_writer: %s\n", dds_strretcode(-w_meas));
+      return 1;
+    }
+  }
+  unsigned long long forged = 0;
+  double next_forgery = 0.0;
   void* samples[MAX_SAMPLES] = {NULL};
   dds_sample_info_t infos[MAX_SAMPLES];
   long measurements = 0, plans = 0, invalid = 0;
   const double until = now_s() + seconds;
-  while (now_s() < until && !(measurements >= min_measurements && plans > 0)) {
+  while (now_s() < until && (forge || !(measurements >= min_measurements && plans > 0))) {
+    if (forge && now_s() >= next_forgery) {
+      auvmap_Measurement f;
+      memset(&f, 0, sizeof f);
+      f.origin_id = 1;
+      f.seq = 2000000ULL + forged;
+      f.t_s = 1.0;
+      f.p_W[0] = 10.0;
+      f.p_W[1] = 10.0;
+      f.p_W[2] = 3.0;
+      f.p_cov[0] = f.p_cov[3] = 0.25;
+      f.p_cov[5] = 0.01;
+      f.value = 77.0;
+      f.noise_variance = 0.01;
+      if (dds_write(w_meas, &f) == DDS_RETCODE_OK) ++forged;
+      next_forgery = now_s() + 0.05;
+    }
     int n = dds_take(r_meas, samples, infos, MAX_SAMPLES, MAX_SAMPLES);
     for (int i = 0; i < n; ++i) {
       if (!infos[i].valid_data) continue;
       const auvmap_Measurement* m = (const auvmap_Measurement*)samples[i];
+      if (forge && m->seq >= 2000000ULL) continue; /* its own forgeries */
       if (m->origin_id == 0 || m->seq == 0 || !isfinite(m->t_s) || !finite_all(m->p_W, 3) || !finite_all(m->p_cov, 6) ||
           !isfinite(m->value) || !(m->noise_variance > 0.0) || !(m->p_cov[0] > 0.0 && m->p_cov[3] > 0.0 && m->p_cov[5] > 0.0)) {
         ++invalid;
@@ -110,6 +144,7 @@ int main(int argc, char** argv) {
   }
   fclose(out);
   dds_delete(participant);
-  printf("cyclone reader: %ld measurements, %ld plans, %ld invalid\n", measurements, plans, invalid);
+  printf("cyclone reader: %ld measurements, %ld plans, %ld invalid; %llu forged sent\n", measurements, plans, invalid,
+         forged);
   return measurements >= min_measurements && plans > 0 && invalid == 0 ? 0 : 1;
 }

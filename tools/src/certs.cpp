@@ -262,6 +262,12 @@ int RunCerts(const CertsOptions& o, std::ostream& log) {
       Write(dir + name + ".permissions.xml", PermissionsXml(name, subject, now - 3600, until));
       Run({"openssl", "smime", "-sign", "-in", dir + name + ".permissions.xml", "-text", "-out",
            dir + name + ".permissions.p7s", "-signer", dir + "ca.pem", "-inkey", dir + "ca.key"});
+      if (name.rfind("agent-", 0) == 0) {  // the key its measurements are signed with
+        umask(077);
+        Run({"openssl", "genpkey", "-algorithm", "ed25519", "-out", dir + name + ".sign.key"});
+        umask(022);
+        Run({"openssl", "pkey", "-in", dir + name + ".sign.key", "-pubout", "-out", dir + name + ".sign.pub"});
+      }
     }
   } catch (...) {
     umask(old_mask);

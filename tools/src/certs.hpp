@@ -13,6 +13,8 @@
 /// - `governance.xml` and its signed `governance.p7s` (S/MIME): no
 ///   unauthenticated participant joins; discovery, liveliness and every
 ///   topic's data and metadata encrypted; read and write access checked;
+/// - per vehicle `agent-<id>.sign.key` and `.sign.pub`: the Ed25519 key
+///   pair its measurements are signed with, end to end (signing.hpp);
 /// - per participant `<name>.permissions.xml` and `.p7s`: its grant, the
 ///   topics its role may publish and subscribe (PermissionsFor), anything
 ///   else denied. The subject name is the certificate's own, as openssl

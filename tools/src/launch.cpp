@@ -292,6 +292,8 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     for (const auto& v : s.vehicles) who.push_back("agent-" + std::to_string(v.id));
     for (const auto& w : who)
       for (const char* ext : {".pem", ".key", ".permissions.p7s"}) files.push_back(w + ext);
+    for (const auto& v : s.vehicles)
+      for (const char* ext : {".sign.key", ".sign.pub"}) files.push_back("agent-" + std::to_string(v.id) + ext);
     for (const auto& f : files)
       if (!fs::exists(fs::path(o.security) / f))
         throw InputError("--security = " + o.security + ": " + f +

@@ -26,6 +26,7 @@ Matrix3 UnpackCovariance(const std::array<double, 6>& u) {
   out.p_cov(PackCovariance(m.p_cov));
   out.value(m.value);
   out.noise_variance(m.noise_variance);
+  std::copy(m.signature.begin(), m.signature.end(), out.signature().begin());
   return out;
 }
 
@@ -38,6 +39,7 @@ PointMeasurement FromIdl(const ::auvmap::Measurement& m) {
   out.p_cov = UnpackCovariance(m.p_cov());
   out.value = m.value();
   out.noise_variance = m.noise_variance();
+  std::copy(m.signature().begin(), m.signature().end(), out.signature.begin());
   return out;
 }
 

@@ -49,21 +49,38 @@ bool GossipPort::Spend(std::size_t bytes, bool always) {
   return true;
 }
 
+bool GossipPort::Authentic(const PointMeasurement& m, std::uint16_t from, std::vector<std::string>& rejects) {
+  if (verifier_ == nullptr) return true;
+  const SignatureCheck c = verifier_->Verify(m);
+  if (c == SignatureCheck::kValid) return true;
+  ++forged_;
+  rejects.push_back("measurement origin " + std::to_string(m.origin) + " seq " + std::to_string(m.seq) + " from " +
+                    std::to_string(from) + ": " + ToString(c) + " (dropped: only its origin's signature is accepted)");
+  return false;
+}
+
 GossipArrivals GossipPort::Take() {
   GossipArrivals a;
   measurements_.clear();
   meas_r_.TakeAll(measurements_);
-  for (const auto& m : measurements_)
-    if (Admit(m.origin_id(), m)) a.live.push_back(FromIdl(m));
+  for (const auto& m : measurements_) {
+    if (!Admit(m.origin_id(), m)) continue;
+    PointMeasurement pm = FromIdl(m);
+    if (Authentic(pm, m.origin_id(), a.rejects)) a.live.push_back(std::move(pm));
+  }
   batches_.clear();
   batch_r_.TakeAll(batches_);
   for (const auto& b : batches_) {
     if (!Admit(b.responder_id(), b)) continue;
     auto parsed = FromIdl(b);
-    if (parsed.value)
-      a.batches.push_back(std::move(*parsed.value));
-    else
+    if (!parsed.value) {
       a.rejects.push_back(parsed.error);
+      continue;
+    }
+    std::vector<PointMeasurement> kept;
+    for (auto& m : *parsed.value)
+      if (Authentic(m, b.responder_id(), a.rejects)) kept.push_back(std::move(m));
+    if (!kept.empty()) a.batches.push_back(std::move(kept));
   }
   return a;
 }
@@ -155,6 +172,9 @@ std::vector<std::string> LinkFigures(const Participant& participant, const Gossi
   if (gossip.budget() > 0.0)
     out.push_back("sending budget " + internal::FormatNumber(gossip.budget()) + " bytes/s: " +
                   std::to_string(gossip.skipped_for_budget()) + " digests, plans, statuses or repair answers skipped");
+  if (participant.secure())
+    out.push_back("security on: " + std::to_string(gossip.forged()) +
+                  " measurements dropped for a missing or invalid origin signature");
   if (participant.link_loss() > 0.0) {
     const auto dropped = participant.link_datagrams_dropped();
     out.push_back("link loss " + internal::FormatNumber(participant.link_loss()) + ": dropped " + std::to_string(dropped) + " of " +

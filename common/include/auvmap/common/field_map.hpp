@@ -39,6 +39,7 @@
 ///
 /// Thread safety: none; one map per thread.
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -73,6 +74,9 @@ struct PointMeasurement {
   Matrix3 p_cov = Matrix3::Identity();  ///< its covariance, m^2
   double value = 0.0;                   ///< z, field units
   double noise_variance = 1.0;          ///< R, units^2
+  /// The origin's Ed25519 signature (signing.hpp), passed on unchanged by
+  /// relays; all zero when unsigned. The map does not read it.
+  std::array<std::uint8_t, 64> signature{};
 };
 
 /// The canonical order of measurements: time, then origin, then seq.

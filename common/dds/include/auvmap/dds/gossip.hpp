@@ -24,6 +24,7 @@
 #include "auvmap/common/field_map.hpp"
 #include "auvmap/common/measurement_log.hpp"
 #include "auvmap/common/scenario.hpp"
+#include "auvmap/common/signing.hpp"
 #include "auvmap/dds/participant.hpp"
 
 namespace auvmap::dds {
@@ -83,6 +84,14 @@ class GossipPort {
   }
   std::uint64_t skipped_for_budget() const { return skipped_; }
 
+  /// With a verifier (security on), every measurement taken, live or in a
+  /// repair batch, must carry its origin's valid signature; any other is
+  /// dropped here, before a map, a journal or the store sees it, counted
+  /// and reported in the arrivals' rejects. \pre the verifier outlives
+  /// the port.
+  void SetVerifier(const MeasurementVerifier* v) { verifier_ = v; }
+  std::uint64_t forged() const { return forged_; }
+
   GossipArrivals Take();
   /// Answers requests and digests; appends malformed ones to `rejects`.
   std::vector<PeerDigest> Answer(const MeasurementLog& log, double now_s, std::vector<std::string>& rejects);
@@ -101,6 +110,11 @@ class GossipPort {
  private:
   std::uint16_t self_;
   ReceiveGate* gate_ = nullptr;
+  const MeasurementVerifier* verifier_ = nullptr;
+  std::uint64_t forged_ = 0;
+  /// False (counted, the reason in rejects) for a measurement that fails
+  /// the verifier.
+  bool Authentic(const PointMeasurement& m, std::uint16_t from, std::vector<std::string>& rejects);
   double gate_t_ = 0.0;
   void Refill();
   double budget_ = 0.0, tokens_ = 0.0, tokens_t_ = -1.0;

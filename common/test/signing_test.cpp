@@ -1,0 +1,111 @@
+#include "auvmap/common/signing.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "auvmap/common/demand.hpp"
+
+namespace auvmap {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A directory with Ed25519 keys for vehicles 1 and 2, made by the openssl
+// command as `auvmap certs` makes them.
+class Signing : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("auvmap-signing-" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    for (int id : {1, 2}) {
+      const std::string base = (dir_ / ("agent-" + std::to_string(id))).string();
+      ASSERT_EQ(std::system(("openssl genpkey -algorithm ed25519 -out " + base + ".sign.key 2>/dev/null").c_str()), 0);
+      ASSERT_EQ(std::system(("openssl pkey -in " + base + ".sign.key -pubout -out " + base + ".sign.pub").c_str()), 0);
+    }
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static std::string Key(int id) { return (dir_ / ("agent-" + std::to_string(id) + ".sign.key")).string(); }
+  static PointMeasurement Sample(std::uint16_t origin) {
+    PointMeasurement m;
+    m.origin = origin;
+    m.seq = 42;
+    m.t_s = 17.0;
+    m.p_W = Vector3(10.5, 20.25, 3.0);
+    m.p_cov << 0.5, 0.1, 0.0, 0.1, 0.4, 0.0, 0.0, 0.0, 0.01;
+    m.value = 10.375;
+    m.noise_variance = 0.01;
+    return m;
+  }
+  static fs::path dir_;
+};
+fs::path Signing::dir_;
+
+TEST_F(Signing, ASignedMeasurementVerifies) {
+  MeasurementSigner signer(1, Key(1));
+  MeasurementVerifier verifier(dir_.string());
+  EXPECT_EQ(verifier.origins(), 2u);
+  PointMeasurement m = Sample(1);
+  signer.Sign(m);
+  EXPECT_EQ(verifier.Verify(m), SignatureCheck::kValid);
+}
+
+TEST_F(Signing, EveryAlteredFieldIsCaught) {
+  MeasurementSigner signer(1, Key(1));
+  MeasurementVerifier verifier(dir_.string());
+  PointMeasurement m = Sample(1);
+  signer.Sign(m);
+  const auto altered = [&](auto change) {
+    PointMeasurement x = m;
+    change(x);
+    return verifier.Verify(x);
+  };
+  EXPECT_EQ(altered([](PointMeasurement& x) { x.seq += 1; }), SignatureCheck::kInvalid);
+  EXPECT_EQ(altered([](PointMeasurement& x) { x.t_s += 1e-9; }), SignatureCheck::kInvalid);
+  EXPECT_EQ(altered([](PointMeasurement& x) { x.p_W.y() += 0.01; }), SignatureCheck::kInvalid);
+  EXPECT_EQ(altered([](PointMeasurement& x) { x.p_cov(1, 2) = x.p_cov(2, 1) = 0.001; }), SignatureCheck::kInvalid);
+  EXPECT_EQ(altered([](PointMeasurement& x) { x.value = 99.0; }), SignatureCheck::kInvalid);
+  EXPECT_EQ(altered([](PointMeasurement& x) { x.noise_variance = 1e-6; }), SignatureCheck::kInvalid);
+  EXPECT_EQ(altered([](PointMeasurement& x) { x.signature[10] ^= 1; }), SignatureCheck::kInvalid);
+  // Claimed for another origin: vehicle 2's key does not verify vehicle 1's signature.
+  EXPECT_EQ(altered([](PointMeasurement& x) { x.origin = 2; }), SignatureCheck::kInvalid);
+  EXPECT_EQ(altered([](PointMeasurement& x) { x.origin = 7; }), SignatureCheck::kUnknownOrigin);
+  EXPECT_EQ(altered([](PointMeasurement& x) { x.signature.fill(0); }), SignatureCheck::kUnsigned);
+}
+
+TEST_F(Signing, AnotherVehiclesKeyIsNotTheOrigins) {
+  MeasurementSigner impostor(2, Key(2));
+  MeasurementVerifier verifier(dir_.string());
+  PointMeasurement m = Sample(2);
+  impostor.Sign(m);
+  m.origin = 1;  // vehicle 2 passing off its own measurement as vehicle 1's
+  EXPECT_EQ(verifier.Verify(m), SignatureCheck::kInvalid);
+}
+
+TEST_F(Signing, TheSignedBytesAreFixed) {
+  // origin, seq, t, p, the upper triangle of the covariance, value, R:
+  // the tag (22 bytes with its zero), 2 + 8 and 12 doubles.
+  EXPECT_EQ(SignedBytes(Sample(1)).size(), 22u + 2u + 8u + 12u * 8u);
+  PointMeasurement a = Sample(1), b = Sample(1);
+  b.p_cov(1, 0) = 0.3;  // the lower triangle is not signed (the covariance is symmetric)
+  EXPECT_EQ(SignedBytes(a), SignedBytes(b));
+}
+
+TEST_F(Signing, BadKeysAreRefusedWithTheFile) {
+  EXPECT_THROW(MeasurementSigner(1, (dir_ / "missing.key").string()), InputError);
+  const std::string pub = (dir_ / "agent-1.sign.pub").string();
+  try {
+    MeasurementSigner s(1, pub);  // a public key is not a private one
+    FAIL() << "accepted a public key";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("agent-1.sign.pub: must be an Ed25519 private key"), std::string::npos) << e.what();
+  }
+  const fs::path empty = dir_ / "empty";
+  fs::create_directories(empty);
+  EXPECT_THROW(MeasurementVerifier v(empty.string()), InputError);
+}
+
+}  // namespace
+}  // namespace auvmap
