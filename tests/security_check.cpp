@@ -24,6 +24,11 @@
 // SECONDS, then prints what it heard ("rogue heard N samples").
 //
 //   auvmap-test-security --expired EXPIRED_CERTS_DIR CERTS_DIR DOMAIN
+//   auvmap-test-security --latency CERTS_DIR DOMAIN N
+//
+// --latency: the one-way latency of a measurement from agent-1 to the
+// field server over this host's loopback, one at a time, N each without
+// and with security, printed side by side (`./auvmap bench security`).
 //   auvmap-test-security --relay-forger CERTS_DIR DOMAIN SECONDS
 //
 // --relay-forger: a fleet member gone bad, with agent-2's valid DDS
@@ -31,6 +36,7 @@
 // repair answer, a forgery of the seq after next (value 99, vehicle 1's
 // signature of the real one kept), so an unverifying receiver would take
 // the forgery before the real measurement comes. Prints how many it sent.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -157,7 +163,49 @@ int Expired(const std::string& dir, const std::string& good, int domain) {
   return failures == 0 ? 0 : 1;
 }
 
+int Latency(const std::string& dir, int domain, int n) {
+  std::printf("%-10s %10s %10s %10s %8s\n", "security", "median", "p99", "max", "samples");
+  for (const bool secure : {false, true}) {
+    const Security none{}, a_sec{dir, "agent-1"}, b_sec{dir, "fieldserver"};
+    Participant a(domain, "latency-a", TransportProfile::kLocalhost, 0.0, 0, secure ? a_sec : none);
+    Participant b(domain, "latency-b", TransportProfile::kLocalhost, 0.0, 0, secure ? b_sec : none);
+    auto w = a.MakeWriter<::auvmap::Measurement>();
+    auto r = b.MakeReader<::auvmap::Measurement>();
+    for (int i = 0; i < 200 && w.matched() < 1; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (w.matched() < 1) {
+      std::fprintf(stderr, "latency: no match (security %s)\n", secure ? "on" : "off");
+      return 1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    std::vector<double> us;
+    std::vector<::auvmap::Measurement> got;
+    const auto clock_s = [] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    };
+    for (int k = 0; k < n; ++k) {
+      auto m = Sample(1, static_cast<std::uint64_t>(k + 1));
+      m.t_s(clock_s());
+      w.Write(m);
+      got.clear();
+      const double deadline = clock_s() + 1.0;
+      while (got.empty() && clock_s() < deadline) {
+        r.Wait(0.05);
+        r.TakeAll(got);
+      }
+      if (!got.empty()) us.push_back(1e6 * (clock_s() - got.front().t_s()));
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    std::sort(us.begin(), us.end());
+    if (us.empty()) return 1;
+    auto at = [&](double q) { return us[static_cast<std::size_t>(q * static_cast<double>(us.size() - 1))]; };
+    std::printf("%-10s %8.0f us %7.0f us %7.0f us %8zu\n", secure ? "on" : "off", at(0.5), at(0.99), us.back(), us.size());
+    ++domain;  // a fresh domain: no participant of the other setting left in discovery
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
+  if (argc == 5 && std::string(argv[1]) == "--latency") return Latency(argv[2], std::atoi(argv[3]), std::atoi(argv[4]));
   if (argc == 5 && std::string(argv[1]) == "--expired") return Expired(argv[2], argv[3], std::atoi(argv[4]));
   if (argc == 5 && std::string(argv[1]) == "--relay-forger")
     return RelayForger(argv[2], std::atoi(argv[3]), std::atof(argv[4]));
