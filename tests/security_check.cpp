@@ -24,6 +24,15 @@
 // SECONDS, then prints what it heard ("rogue heard N samples").
 //
 //   auvmap-test-security --expired EXPIRED_CERTS_DIR CERTS_DIR DOMAIN
+//   auvmap-test-security --flood DOMAIN SECONDS [CERTS_DIR]
+//
+// --flood: a participant publishing measurements as fast as it can during
+// a mission (with CERTS_DIR: a fleet member gone bad, agent-2's valid DDS
+// identity, in a secure mission): replays of what it hears (valid, already
+// held), a made-up vehicle, seqs beyond any sensor rate, times outside the
+// mission, non-finite values, positions outside the grid and made-up
+// values under vehicle 1's name, and repair batches of them. Prints how
+// many it sent.
 //   auvmap-test-security --latency CERTS_DIR DOMAIN N
 //
 // --latency: the one-way latency of a measurement from agent-1 to the
@@ -38,6 +47,7 @@
 // the forgery before the real measurement comes. Prints how many it sent.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -204,7 +214,46 @@ int Latency(const std::string& dir, int domain, int n) {
   return 0;
 }
 
+int Flood(int domain, double seconds, const std::string& dir) {
+  Participant p(domain, "flood", TransportProfile::kLocalhost, 0.0, 0, dir.empty() ? Security{} : Security{dir, "agent-2"});
+  auto heard_r = p.MakeReader<::auvmap::Measurement>();
+  auto m_w = p.MakeWriter<::auvmap::Measurement>();
+  auto b_w = p.MakeWriter<::auvmap::MeasurementBatch>();
+  std::vector<::auvmap::Measurement> heard;
+  std::uint64_t sent = 0, n = 0;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    heard.clear();
+    heard_r.TakeAll(heard);
+    for (const auto& m : heard) {
+      m_w.Write(m);  // a replay: valid, held already
+      ++sent;
+    }
+    ::auvmap::MeasurementBatch batch;
+    batch.requester_id(0);
+    batch.responder_id(1);
+    for (int k = 0; k < 6; ++k, ++n) {
+      auto m = Sample(1, 2 + n % 50);
+      switch (k) {
+        case 0: m.origin_id(99); break;                          // not a vehicle of the fleet
+        case 1: m.seq(1000000000ULL + n); break;                 // beyond the sensor's rate
+        case 2: m.t_s(1.0e6); m.seq(3000000000ULL + n); break;  // after the mission
+        case 3: m.value(std::nan("")); break;                    // not finite
+        case 4: m.p_W({-500.0, 20.0, 3.0}); break;               // outside the grid
+        default: m.noise_variance(-1.0); break;                  // not a variance
+      }
+      if (m_w.Write(m)) ++sent;
+      batch.measurements().push_back(m);
+    }
+    if (b_w.Write(batch)) sent += batch.measurements().size();
+  }
+  std::printf("flood sent %llu measurements\n", static_cast<unsigned long long>(sent));
+  return 0;
+}
+
 int main(int argc, char** argv) {
+  if ((argc == 4 || argc == 5) && std::string(argv[1]) == "--flood")
+    return Flood(std::atoi(argv[2]), std::atof(argv[3]), argc == 5 ? argv[4] : "");
   if (argc == 5 && std::string(argv[1]) == "--latency") return Latency(argv[2], std::atoi(argv[3]), std::atoi(argv[4]));
   if (argc == 5 && std::string(argv[1]) == "--expired") return Expired(argv[2], argv[3], std::atoi(argv[4]));
   if (argc == 5 && std::string(argv[1]) == "--relay-forger")

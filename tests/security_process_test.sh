@@ -10,7 +10,7 @@ SRC=$2
 CHECK=$3
 CYCLONE=$4
 . "$SRC/tests/lib.sh"
-D=${AUVMAP_TEST_DOMAIN:-92}
+D=${AUVMAP_TEST_DOMAIN:-110}
 printf 'scenario: %s/tests/data/fleet3.yaml\n' "$SRC" > fleet.yaml
 fleet_hosts >> fleet.yaml
 "$TOOL" certs fleet.yaml --out certs 2> certs.log || fail "certs exited $?"

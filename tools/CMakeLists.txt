@@ -1,7 +1,13 @@
 # auvmap-tool: the launcher's native half (the ./auvmap script calls it).
-add_executable(auvmap-tool src/main.cpp src/field_demo.cpp src/sim_vehicle.cpp src/launch.cpp src/fleet.cpp src/certs.cpp)
-target_link_libraries(auvmap-tool PRIVATE auvmap::common yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11 spdlog::spdlog auvmap::warnings)
-target_compile_features(auvmap-tool PRIVATE cxx_std_17)
+add_library(auvmap_tools STATIC src/field_demo.cpp src/sim_vehicle.cpp src/launch.cpp src/fleet.cpp src/certs.cpp)
+target_link_libraries(auvmap_tools PUBLIC auvmap::common yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog
+                      PRIVATE auvmap::warnings)
+target_compile_features(auvmap_tools PUBLIC cxx_std_17)
+if(AUVMAP_FUZZ)
+  return()  # the fuzz build needs only the library
+endif()
+add_executable(auvmap-tool src/main.cpp)
+target_link_libraries(auvmap-tool PRIVATE auvmap_tools CLI11::CLI11 auvmap::warnings)
 install(TARGETS auvmap-tool RUNTIME DESTINATION bin)
 
 if(AUVMAP_BUILD_TESTS)

@@ -2,6 +2,8 @@
 
 #include <sqlite3.h>
 
+#include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
@@ -158,7 +160,13 @@ bool Journal::AppendOwn(const PointMeasurement& m, std::uint64_t sample_seq) {
 
 std::uint64_t Journal::LastSampleSeq() const {
   const std::string v = Meta("last_sample_seq");
-  return v.empty() ? 0 : std::stoull(v);
+  if (v.empty()) return 0;
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long long n = std::strtoull(v.c_str(), &end, 10);
+  if (errno != 0 || end == v.c_str() || *end != '\0' || v[0] == '-')
+    throw InputError("journal '" + path_ + "': meta last_sample_seq = '" + v + "': must be a whole number");
+  return n;
 }
 
 JournalLoad Journal::Load() const {

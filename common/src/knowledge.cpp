@@ -1,5 +1,6 @@
 #include "auvmap/common/knowledge.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Cholesky>
@@ -37,7 +38,23 @@ std::optional<std::string> CheckMeasurement(const PointMeasurement& m) {
 }
 
 Knowledge::Knowledge(const Scenario& s, std::uint16_t id, const FlowField& flow)
-    : id_(id), history_(s.grid.ToGrid(), s.map, flow, s.time_step_s) {}
+    : id_(id), history_(s.grid.ToGrid(), s.map, flow, s.time_step_s), last_t_s_(s.duration_s + s.time_step_s) {
+  for (const auto& v : s.vehicles) rate_hz_[static_cast<std::uint16_t>(v.id)] = v.sensor.rate_hz;
+}
+
+std::optional<std::string> Knowledge::Implausible(const PointMeasurement& m) const {
+  const std::string who = "measurement[origin " + std::to_string(m.origin) + ", seq " + std::to_string(m.seq) + "]";
+  const auto rate = rate_hz_.find(m.origin);
+  if (rate == rate_hz_.end()) return who + ".origin = " + std::to_string(m.origin) + ": must be a vehicle of the fleet";
+  if (m.t_s < 0.0 || m.t_s > last_t_s_)
+    return who + ".t_s = " + FormatNumber(m.t_s) + ": must be within the mission, [0, " + FormatNumber(last_t_s_) + "] s";
+  // A vehicle takes at most rate_hz samples a second, one seq each.
+  const double most = std::floor(std::max(m.t_s, 0.0) * rate->second) + 2.0;
+  if (static_cast<double>(m.seq) > most)
+    return who + ".seq = " + std::to_string(m.seq) + ": must be at most " + FormatNumber(most) + " at t = " +
+           FormatNumber(m.t_s) + " s (the sensor takes " + FormatNumber(rate->second) + " samples a second)";
+  return std::nullopt;
+}
 
 void Knowledge::Restore(const std::vector<PointMeasurement>& journal) {
   for (const PointMeasurement& m : journal) Accept(m);  // an own one moves next_seq_ on
@@ -56,7 +73,9 @@ PointMeasurement Knowledge::MakeOwn(double t, const Vector3& p, const Matrix3& c
 }
 
 AcceptResult Knowledge::Accept(const PointMeasurement& m) {
-  if (auto why = CheckMeasurement(m)) {
+  auto why = CheckMeasurement(m);
+  if (!why) why = Implausible(m);
+  if (why) {
     ++counters_.rejected;
     return {Accepted::kRejected, *why};
   }

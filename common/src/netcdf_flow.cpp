@@ -4,16 +4,102 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <iterator>
 #include <sstream>
+#include <vector>
 
 #include "auvmap/common/demand.hpp"
 
 namespace auvmap {
 namespace {
 
+// The header of a classic NetCDF file (CDF-1, CDF-2 and CDF-5), walked
+// before the library opens it: every count must fit in the bytes left, so
+// a damaged or hostile header cannot make the library allocate gigabytes
+// for elements the file cannot hold (it would, for a count of 2^30
+// dimension ids). The empty string: plausible (or not classic: HDF5-based
+// files are left to the library); else what is wrong.
+std::string ClassicHeaderProblem(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return "";  // nc_open says why
+  std::vector<unsigned char> b((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  if (b.size() < 4 || b[0] != 'C' || b[1] != 'D' || b[2] != 'F' || (b[3] != 1 && b[3] != 2 && b[3] != 5)) return "";
+  const bool cdf5 = b[3] == 5;
+  std::size_t pos = 4;
+  bool bad = false;
+  auto get = [&](int bytes) -> std::uint64_t {
+    if (bad || pos + static_cast<std::size_t>(bytes) > b.size()) {
+      bad = true;
+      return 0;
+    }
+    std::uint64_t v = 0;
+    for (int i = 0; i < bytes; ++i) v = (v << 8) | b[pos++];
+    return v;
+  };
+  const int count_bytes = cdf5 ? 8 : 4;
+  auto count = [&](std::uint64_t min_bytes_each) -> std::uint64_t {
+    const std::uint64_t n = get(count_bytes);
+    if (!bad && min_bytes_each > 0 && n > (b.size() - pos) / min_bytes_each) bad = true;
+    return bad ? 0 : n;
+  };
+  auto skip = [&](std::uint64_t bytes) {
+    const std::uint64_t padded = (bytes + 3) / 4 * 4;
+    if (bad || padded > b.size() - pos) bad = true;
+    else pos += static_cast<std::size_t>(padded);
+  };
+  auto name = [&] { skip(count(1)); };
+  auto type_size = [](std::uint64_t t) -> std::uint64_t {
+    switch (t) {
+      case 1: case 2: case 7: return 1;
+      case 3: case 8: return 2;
+      case 4: case 5: case 9: return 4;
+      case 6: case 10: case 11: return 8;
+      default: return 0;
+    }
+  };
+  auto attributes = [&] {
+    const std::uint64_t tag = get(4);
+    const std::uint64_t n = count(12);  // a name, a type and a count at least
+    if (tag != 0 && tag != 0x0C) bad = true;
+    for (std::uint64_t i = 0; i < n && !bad; ++i) {
+      name();
+      const std::uint64_t size = type_size(get(4));
+      if (size == 0) bad = true;
+      skip(count(size) * size);
+    }
+  };
+  get(count_bytes);  // numrecs
+  const std::uint64_t dim_tag = get(4);
+  if (dim_tag != 0 && dim_tag != 0x0A) bad = true;
+  const std::uint64_t dims = count(8);
+  for (std::uint64_t i = 0; i < dims && !bad; ++i) {
+    name();
+    get(count_bytes);
+  }
+  attributes();
+  const std::uint64_t var_tag = get(4);
+  if (var_tag != 0 && var_tag != 0x0B) bad = true;
+  const std::uint64_t vars = count(16);
+  for (std::uint64_t i = 0; i < vars && !bad; ++i) {
+    name();
+    const std::uint64_t ndims = count(static_cast<std::uint64_t>(count_bytes));
+    for (std::uint64_t d = 0; d < ndims && !bad; ++d)
+      if (get(count_bytes) >= dims) bad = true;
+    attributes();
+    if (type_size(get(4)) == 0) bad = true;
+    get(count_bytes);              // vsize
+    get(b[3] == 1 ? 4 : 8);        // begin
+  }
+  return bad ? "its NetCDF header is damaged (a count or a name runs past the end of the file)" : "";
+}
+
 class NcFile {
  public:
   explicit NcFile(const std::string& path) : path_(path) {
+    if (const std::string why = ClassicHeaderProblem(path); !why.empty())
+      throw InputError("flow file '" + path + "': " + why);
     const int rc = nc_open(path.c_str(), NC_NOWRITE, &id_);
     if (rc != NC_NOERR) throw InputError("flow file '" + path + "': cannot open: " + nc_strerror(rc));
   }

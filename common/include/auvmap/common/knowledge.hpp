@@ -17,6 +17,7 @@
 /// Thread safety: none.
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -57,8 +58,16 @@ class Knowledge {
   /// estimate. Nothing is held yet: persist it, then Accept it.
   PointMeasurement MakeOwn(double t_s, const Vector3& p_W, const Matrix3& p_cov, double value, double noise_variance);
 
-  /// Checks, holds and applies one measurement.
+  /// Checks, holds and applies one measurement. Besides CheckMeasurement,
+  /// it must be plausible for the fleet (Implausible), which bounds what a
+  /// flood of made-up measurements can make a process hold.
   AcceptResult Accept(const PointMeasurement& m);
+
+  /// Why a well-formed measurement cannot be one of this fleet's, or
+  /// nullopt: its origin is not a vehicle of the scenario, its time is
+  /// outside the mission, or its seq is beyond what the vehicle's sensor
+  /// rate allows by then.
+  std::optional<std::string> Implausible(const PointMeasurement& m) const;
 
   /// Moves the map to the given step (no-op when already there).
   void AdvanceTo(std::uint64_t step);
@@ -75,6 +84,8 @@ class Knowledge {
   MapHistory history_;
   std::uint64_t next_seq_ = 1;
   KnowledgeCounters counters_;
+  std::map<std::uint16_t, double> rate_hz_;  // per vehicle of the fleet
+  double last_t_s_;
 };
 
 }  // namespace auvmap
