@@ -149,6 +149,15 @@ GriddedFlow::Axis ReadAxis(const NcFile& f, int dim, const std::string& role, in
   if (nc_inq_varid(f.id(), name, &var) != NC_NOERR)
     f.Fail("dimension '" + std::string(name) + "' (" + role + "): no coordinate variable of that name");
   if (var_out) *var_out = var;
+  // The coordinate variable must be 1-D over this very dimension: the read
+  // below fills exactly len values (a variable of another shape under the
+  // dimension's name would overrun them).
+  int var_ndims = 0;
+  int var_dims[NC_MAX_VAR_DIMS];
+  f.Check(nc_inq_var(f.id(), var, nullptr, nullptr, &var_ndims, var_dims, nullptr), "coordinate of " + role);
+  if (var_ndims != 1 || var_dims[0] != dim)
+    f.Fail("coordinate variable '" + std::string(name) + "' (" + role + "): must be one-dimensional over dimension '" +
+           std::string(name) + "'");
   std::vector<double> v(len);
   f.Check(nc_get_var_double(f.id(), var, v.data()), "reading coordinate '" + std::string(name) + "'");
   GriddedFlow::Axis a;

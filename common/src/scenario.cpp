@@ -233,7 +233,7 @@ void Scenario::ValidateOrThrow() const {
   }
 }
 
-Scenario ParseScenario(const std::string& text, const std::string& origin) {
+Scenario ParseScenario(const std::string& text, const std::string& origin) try {
   const YAML::Node root = internal::LoadYaml(text, origin);
   if (!root.IsMap()) throw InputError(origin + ": must be a YAML mapping of scenario sections");
   Scenario s;
@@ -276,6 +276,8 @@ Scenario ParseScenario(const std::string& text, const std::string& origin) {
   top.Done();
   s.ValidateOrThrow();
   return s;
+} catch (const YAML::Exception& e) {  // a node of the wrong kind where a value was read
+  throw InputError(origin + ": " + e.what());
 }
 
 Scenario LoadScenario(const std::string& path) {

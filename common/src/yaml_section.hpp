@@ -123,6 +123,7 @@ class Section {
   void Done() const {
     if (!node_ || !node_.IsMap()) return;
     for (const auto& kv : node_) {
+      if (!kv.first.IsScalar()) throw InputError(what_ + ": " + Text(kv.first) + ": a key must be a name");
       const std::string key = kv.first.as<std::string>();
       if (known_.count(key)) continue;
       std::string list;

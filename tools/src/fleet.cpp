@@ -202,7 +202,7 @@ std::string UnicastProfile(const std::string& template_path, const std::vector<s
 
 }  // namespace
 
-Fleet LoadFleet(const std::string& path) {
+Fleet LoadFleet(const std::string& path) try {
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
@@ -263,6 +263,7 @@ Fleet LoadFleet(const std::string& path) {
     const YAML::Node runs = h["runs"];
     if (!runs || !runs.IsSequence() || runs.size() == 0) Fail(where + "runs", runs ? Text(runs) : "(missing)", "must list what runs there");
     for (std::size_t r = 0; r < runs.size(); ++r) {
+      if (!runs[r].IsScalar()) Fail(where + "runs[" + std::to_string(r) + "]", Text(runs[r]), "must be sim, fieldserver or agent:<vehicle id>");
       const std::string v = runs[r].as<std::string>();
       const bool agent = v.rfind("agent:", 0) == 0 && v.size() > 6 &&
                          v.find_first_not_of("0123456789", 6) == std::string::npos && v.size() <= 11;
@@ -343,6 +344,8 @@ Fleet LoadFleet(const std::string& path) {
     }
   }
   return f;
+} catch (const YAML::Exception& e) {  // a node of the wrong kind where a value was read
+  throw InputError("fleet file '" + path + "': " + e.what());
 }
 
 int RunFleet(const FleetOptions& o, std::ostream& log) {
