@@ -140,11 +140,22 @@ class NcFile {
   int id_ = -1;
 };
 
+// Limits on what a flow file may declare: points per axis, and values per
+// velocity component over all axes (8 bytes each).
+constexpr std::size_t kMaxAxis = 100000;
+constexpr std::size_t kMaxValues = 16u * 1024u * 1024u;
+
 // Reads the coordinate variable of a dimension; `var_out` receives its id.
 GriddedFlow::Axis ReadAxis(const NcFile& f, int dim, const std::string& role, int* var_out = nullptr) {
   char name[NC_MAX_NAME + 1] = {0};
   std::size_t len = 0;
   f.Check(nc_inq_dim(f.id(), dim, name, &len), "dimension of " + role);
+  // A flow grid's axis has at most kMaxAxis points; a damaged header can
+  // declare billions, which the library would read as fill values for
+  // minutes.
+  if (len > kMaxAxis)
+    f.Fail("dimension '" + std::string(name) + "' (" + role + ") = " + std::to_string(len) + ": must be at most " +
+           std::to_string(kMaxAxis) + " points");
   int var = -1;
   if (nc_inq_varid(f.id(), name, &var) != NC_NOERR)
     f.Fail("dimension '" + std::string(name) + "' (" + role + "): no coordinate variable of that name");
@@ -262,6 +273,11 @@ std::unique_ptr<GriddedFlow> LoadNetcdfFlow(const std::string& path) {
 
   const std::size_t nx = static_cast<std::size_t>(x.count), ny = static_cast<std::size_t>(y.count),
                     nz = static_cast<std::size_t>(z.count), nt = static_cast<std::size_t>(t.count);
+  // Each axis is at most kMaxAxis, so checking the products in turn keeps
+  // every one below 2^64.
+  if (nx * ny > kMaxValues || nx * ny * nz > kMaxValues || nx * ny * nz * nt > kMaxValues)
+    f.Fail("the grid of " + std::to_string(nx) + " x " + std::to_string(ny) + " x " + std::to_string(nz) + " x " +
+           std::to_string(nt) + " points: must hold at most " + std::to_string(kMaxValues) + " values per component");
   const std::size_t n = nx * ny * nz * nt;
   std::vector<Vector3> u(n, Vector3::Zero());
   for (int c = 0; c < 3; ++c) {
