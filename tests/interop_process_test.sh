@@ -10,9 +10,7 @@ READER=$2
 SRC=$3
 . "$SRC/tests/lib.sh"
 D=${AUVMAP_TEST_DOMAIN:-99}
-# Cyclone on the loopback interface with unicast discovery, as the
-# launcher's localhost transport does for Fast DDS.
-CYCLONEDDS_URI='<CycloneDDS><Domain id="any"><General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>32</MaxAutoParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>'
+CYCLONEDDS_URI=$CYCLONE_LOOPBACK
 export CYCLONEDDS_URI
 timeout 60 "$READER" "$D" cyclone.txt 45 100 > reader.log 2>&1 &
 reader=$!

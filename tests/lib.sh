@@ -57,3 +57,7 @@ fleet_hosts() {
   printf '  - {name: auv3, kind: netns, runs: ["agent:3"]}\n'
   printf '  - {name: shore, kind: netns, runs: [fieldserver]}\n'
 }
+
+# Cyclone DDS on the loopback interface with unicast discovery, as the
+# launcher's localhost transport does for Fast DDS.
+CYCLONE_LOOPBACK='<CycloneDDS><Domain id="any"><General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>32</MaxAutoParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>'

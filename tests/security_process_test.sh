@@ -63,7 +63,7 @@ rogue=$!
 forger=$!
 # A second implementation without credentials: Cyclone DDS on the loopback
 # with unicast discovery (as in the interop test), reading and forging.
-CYCLONEDDS_URI='<CycloneDDS><Domain id="any"><General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>32</MaxAutoParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>' \
+CYCLONEDDS_URI=$CYCLONE_LOOPBACK \
   timeout 60 "$CYCLONE" "$D" cyclone.txt 25 0 forge > cyclone.log 2>&1 &
 cyclone=$!
 timeout 120 "$TOOL" run "$SRC/tests/data/fleet3.yaml" --duration 60 --realtime 5 --domain "$D" --out secure --security certs3 \

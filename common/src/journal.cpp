@@ -40,12 +40,6 @@ constexpr const char* kInsert =
     "INSERT OR IGNORE INTO measurement (origin, seq, t, px, py, pz, cxx, cxy, cxz, cyy, cyz, czz, value, r, chk, sig) "
     "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)";
 
-bool Signed(const PointMeasurement& m) {
-  for (std::uint8_t b : m.signature)
-    if (b != 0) return true;
-  return false;
-}
-
 }  // namespace
 
 std::uint64_t RowCheck(const PointMeasurement& m) {
@@ -58,7 +52,7 @@ std::uint64_t RowCheck(const PointMeasurement& m) {
   Fnv(h, c, sizeof c);
   Fnv(h, &m.value, sizeof m.value);
   Fnv(h, &m.noise_variance, sizeof m.noise_variance);
-  if (Signed(m)) Fnv(h, m.signature.data(), m.signature.size());  // unsigned rows keep their earlier check
+  if (IsSigned(m)) Fnv(h, m.signature.data(), m.signature.size());  // unsigned rows keep their earlier check
   return h;
 }
 
@@ -121,7 +115,7 @@ bool Journal::Append(const PointMeasurement& m) {
                         m.p_cov(0, 2), m.p_cov(1, 1), m.p_cov(1, 2), m.p_cov(2, 2), m.value,       m.noise_variance};
   for (int i = 0; i < 12; ++i) sqlite3_bind_double(s, 3 + i, v[i]);
   sqlite3_bind_int64(s, 15, static_cast<sqlite3_int64>(RowCheck(m)));
-  if (Signed(m))
+  if (IsSigned(m))
     sqlite3_bind_blob(s, 16, m.signature.data(), static_cast<int>(m.signature.size()), SQLITE_STATIC);
   else
     sqlite3_bind_null(s, 16);

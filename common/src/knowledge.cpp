@@ -43,15 +43,15 @@ Knowledge::Knowledge(const Scenario& s, std::uint16_t id, const FlowField& flow)
 }
 
 std::optional<std::string> Knowledge::Implausible(const PointMeasurement& m) const {
-  const std::string who = "measurement[origin " + std::to_string(m.origin) + ", seq " + std::to_string(m.seq) + "]";
+  auto who = [&] { return "measurement[origin " + std::to_string(m.origin) + ", seq " + std::to_string(m.seq) + "]"; };
   const auto rate = rate_hz_.find(m.origin);
-  if (rate == rate_hz_.end()) return who + ".origin = " + std::to_string(m.origin) + ": must be a vehicle of the fleet";
+  if (rate == rate_hz_.end()) return who() + ".origin = " + std::to_string(m.origin) + ": must be a vehicle of the fleet";
   if (m.t_s < 0.0 || m.t_s > last_t_s_)
-    return who + ".t_s = " + FormatNumber(m.t_s) + ": must be within the mission, [0, " + FormatNumber(last_t_s_) + "] s";
+    return who() + ".t_s = " + FormatNumber(m.t_s) + ": must be within the mission, [0, " + FormatNumber(last_t_s_) + "] s";
   // A vehicle takes at most rate_hz samples a second, one seq each.
   const double most = std::floor(std::max(m.t_s, 0.0) * rate->second) + 2.0;
   if (static_cast<double>(m.seq) > most)
-    return who + ".seq = " + std::to_string(m.seq) + ": must be at most " + FormatNumber(most) + " at t = " +
+    return who() + ".seq = " + std::to_string(m.seq) + ": must be at most " + FormatNumber(most) + " at t = " +
            FormatNumber(m.t_s) + " s (the sensor takes " + FormatNumber(rate->second) + " samples a second)";
   return std::nullopt;
 }

@@ -112,9 +112,7 @@ MeasurementVerifier::MeasurementVerifier(const std::string& dir) {
 MeasurementVerifier::~MeasurementVerifier() = default;
 
 SignatureCheck MeasurementVerifier::Verify(const PointMeasurement& m) const {
-  bool any = false;
-  for (std::uint8_t b : m.signature) any = any || b != 0;
-  if (!any) return SignatureCheck::kUnsigned;
+  if (!IsSigned(m)) return SignatureCheck::kUnsigned;
   const auto it = keys_.find(m.origin);
   if (it == keys_.end()) return SignatureCheck::kUnknownOrigin;
   const std::vector<std::uint8_t> msg = SignedBytes(m);

@@ -231,14 +231,19 @@ int RunCerts(const CertsOptions& o, std::ostream& log) {
   const std::string dir = o.out + "/";
   if (!o.overwrite && Exists(dir + "ca.pem"))
     throw InputError("--out = " + o.out + ": already holds a fleet's certificates (ca.pem); pass --overwrite to replace them");
-  const mode_t old_mask = umask(077);  // keys: owner only
+  const mode_t old_mask = umask(022);
   const std::string days = std::to_string(o.valid_days);
-  auto key = [&](const std::string& path) {
-    Run({"openssl", "genpkey", "-algorithm", "EC", "-pkeyopt", "ec_paramgen_curve:P-256", "-out", path});
+  // A private key, readable by its owner only.
+  auto key = [&](const std::string& path, const char* algorithm) {
+    umask(077);
+    if (std::string(algorithm) == "ed25519")
+      Run({"openssl", "genpkey", "-algorithm", "ed25519", "-out", path});
+    else
+      Run({"openssl", "genpkey", "-algorithm", "EC", "-pkeyopt", "ec_paramgen_curve:P-256", "-out", path});
+    umask(022);
   };
   try {
-    key(dir + "ca.key");
-    umask(022);
+    key(dir + "ca.key", "P-256");
     Run({"openssl", "req", "-x509", "-new", "-key", dir + "ca.key", "-sha256", "-days", days, "-subj",
          "/O=" + org + "/CN=auvmap CA", "-out", dir + "ca.pem"});
     const std::time_t now = std::time(nullptr);
@@ -248,9 +253,7 @@ int RunCerts(const CertsOptions& o, std::ostream& log) {
          dir + "ca.pem", "-inkey", dir + "ca.key"});
     int serial = 1;
     for (const auto& name : names) {
-      umask(077);
-      key(dir + name + ".key");
-      umask(022);
+      key(dir + name + ".key", "P-256");
       Run({"openssl", "req", "-new", "-key", dir + name + ".key", "-subj", "/O=" + org + "/CN=" + name, "-out",
            dir + name + ".csr"});
       Run({"openssl", "x509", "-req", "-in", dir + name + ".csr", "-CA", dir + "ca.pem", "-CAkey", dir + "ca.key",
@@ -263,9 +266,7 @@ int RunCerts(const CertsOptions& o, std::ostream& log) {
       Run({"openssl", "smime", "-sign", "-in", dir + name + ".permissions.xml", "-text", "-out",
            dir + name + ".permissions.p7s", "-signer", dir + "ca.pem", "-inkey", dir + "ca.key"});
       if (name.rfind("agent-", 0) == 0) {  // the key its measurements are signed with
-        umask(077);
-        Run({"openssl", "genpkey", "-algorithm", "ed25519", "-out", dir + name + ".sign.key"});
-        umask(022);
+        key(dir + name + ".sign.key", "ed25519");
         Run({"openssl", "pkey", "-in", dir + name + ".sign.key", "-pubout", "-out", dir + name + ".sign.pub"});
       }
     }

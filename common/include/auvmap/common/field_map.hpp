@@ -79,6 +79,13 @@ struct PointMeasurement {
   std::array<std::uint8_t, 64> signature{};
 };
 
+/// Whether m carries a signature (any byte not zero).
+inline bool IsSigned(const PointMeasurement& m) {
+  for (std::uint8_t b : m.signature)
+    if (b != 0) return true;
+  return false;
+}
+
 /// The canonical order of measurements: time, then origin, then seq.
 bool CanonicalBefore(const PointMeasurement& a, const PointMeasurement& b);
 
