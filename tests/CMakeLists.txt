@@ -14,7 +14,8 @@ set_tests_properties(security.certs_authenticate_encrypt_and_control_access PROP
 add_test(NAME security.flood_of_bad_measurements_bounded_and_rejected
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/flood_process_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR}
           $<TARGET_FILE:auvmap-test-security>)
-set_tests_properties(security.flood_of_bad_measurements_bounded_and_rejected PROPERTIES TIMEOUT 180)
+# A load test: it has both cores to itself (the mission must keep its speed under the flood).
+set_tests_properties(security.flood_of_bad_measurements_bounded_and_rejected PROPERTIES TIMEOUT 180 PROCESSORS 2)
 
 add_executable(auvmap-test-weights publish_weights.cpp)
 target_link_libraries(auvmap-test-weights PRIVATE auvmap::dds CLI11::CLI11 auvmap::warnings)

@@ -1,6 +1,6 @@
 #!/bin/sh
 # A flood (runs unprivileged): a fleet member gone bad (agent-2's valid DDS
-# identity) publishes measurements as fast as it can during a secure fleet3
+# identity) publishes 1,000 measurements a second during a secure fleet3
 # mission (60 s at 4x): replays of what it hears, a made-up vehicle, seqs
 # beyond any sensor rate, times outside the mission, non-finite values,
 # positions outside the grid, made-up values under vehicle 1's name, and

@@ -184,4 +184,9 @@ rc=$?
 [ $rc -eq 2 ] || fail "a bad scenario exited $rc, not 2"
 grep -q 'grid.cells\[2\] (down) = 0' bad.log || fail "the error does not name the field"
 [ -e run4 ] && fail "a bad scenario left a results directory"
+"$TOOL" run "$SCN" --pace 4 --realtime 4 --out run4 --domain "$D3" 2> pace.log
+rc=$?
+[ $rc -eq 2 ] || fail "--pace with --realtime exited $rc, not 2"
+grep -q -- '--pace = 4.000000: paces a lockstep run; it cannot go with --realtime' pace.log || fail "no --pace rule message"
+[ -e run4 ] && fail "a refused run left a results directory"
 echo "mission process test passed"

@@ -26,9 +26,11 @@
 //   auvmap-test-security --expired EXPIRED_CERTS_DIR CERTS_DIR DOMAIN
 //   auvmap-test-security --flood DOMAIN SECONDS [CERTS_DIR]
 //
-// --flood: a participant publishing measurements as fast as it can during
-// a mission (with CERTS_DIR: a fleet member gone bad, agent-2's valid DDS
-// identity, in a secure mission): replays of what it hears (valid, already
+// --flood: a participant publishing 1,000 measurements a second (about 80
+// times the fleet's own rate at 4x; a flooder with a computer of its own,
+// not one taking the fleet's CPU on this host) during a mission (with
+// CERTS_DIR: a fleet member gone bad, agent-2's valid DDS identity, in a
+// secure mission): replays of what it hears (valid, already
 // held), a made-up vehicle, seqs beyond any sensor rate, times outside the
 // mission, non-finite values, positions outside the grid and made-up
 // values under vehicle 1's name, and repair batches of them. Prints how
@@ -221,8 +223,11 @@ int Flood(int domain, double seconds, const std::string& dir) {
   auto b_w = p.MakeWriter<::auvmap::MeasurementBatch>();
   std::vector<::auvmap::Measurement> heard;
   std::uint64_t sent = 0, n = 0;
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  constexpr double kRate = 1000.0;  // measurements per second
+  const auto start = std::chrono::steady_clock::now();
+  const auto end = start + std::chrono::duration<double>(seconds);
   while (std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_until(start + std::chrono::duration<double>(static_cast<double>(sent) / kRate));
     heard.clear();
     heard_r.TakeAll(heard);
     for (const auto& m : heard) {

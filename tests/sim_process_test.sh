@@ -92,6 +92,17 @@ grep -q 'real-time mode\|realtime mode' h.sim.log || fail "not in real-time mode
 x20=$(grep '^v,20,1,' h.rec | cut -d, -f4)
 [ "$x20" != "$(grep '^v,1,1,' h.rec | cut -d, -f4)" ] || fail "vehicle 1 did not move in real time"
 
+# 4b. Lockstep paced at 10x: 20 simulated seconds take about 2 s, and the
+#     world is the unpaced one's (pacing only waits).
+run p 89 --step-timeout-ms 10000 --pace 10 --
+[ "$(cat p.sim.rc)" = 0 ] || fail "paced sim exited $(cat p.sim.rc)"
+wall=$(sed -n 's/.*finished at step 20 .* in \([0-9.]*\) s wall.*/\1/p' p.sim.log)
+[ -n "$wall" ] && awk "BEGIN{exit !($wall >= 1.9 && $wall < 10)}" || fail "paced run took '$wall' s"
+cmp -s a.rec p.rec || fail "pacing changed the world"
+"$SIM" --scenario "$SCN" --domain 89 --mode realtime --pace 5 2> pbad.sim.log; rc=$?
+[ $rc = 2 ] || fail "--pace in real-time mode exited $rc"
+grep -q -- '--pace = 5.000000: only in lockstep mode' pbad.sim.log || fail "no --pace rule message"
+
 # 5. SIGTERM while waiting for the first commands: a clean, quick exit.
 timeout 60 "$SIM" --scenario "$SCN" --domain 86 --transport localhost 2> f.sim.log &
 sim=$!

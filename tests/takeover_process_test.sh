@@ -1,6 +1,8 @@
 #!/bin/sh
 # A vehicle stopped for good, both planners (runs unprivileged): the basin3
-# mission on this host; agent 3 gets SIGTERM 40 s into the mission, before
+# mission on this host, lockstep paced at 20x real time so the stop lands
+# within a few simulated seconds of its time whatever the machine's load;
+# agent 3 gets SIGTERM 40 s into the mission, before
 # it has mapped much of its third of the basin (the cells nearer its start
 # than the others' starts, y > 40 m). Then:
 # - nothing is lost: its measurements are in the store and in agents 1
@@ -20,7 +22,7 @@ clock() { "$PY" -c "import json,sys; print(int(json.load(open(sys.argv[1])).get(
 past() { [ "$(clock)" -ge "$1" ]; }
 for planner in nmpc lawnmower; do
   out="stop-$planner"
-  timeout 120 "$TOOL" run "$SRC/tests/data/basin3.yaml" --planner "$planner" --domain "$D" --out "$out" \
+  timeout 120 "$TOOL" run "$SRC/tests/data/basin3.yaml" --planner "$planner" --pace 20 --domain "$D" --out "$out" \
     --vehicles-dir "$SRC/vehicles" --no-progress 2> "$out.log" &
   run=$!
   wait_for 600 "$planner: the mission did not reach 40 s" past 40

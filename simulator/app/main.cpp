@@ -38,6 +38,7 @@ struct Options : auvmap::process::MissionOptions {
   std::string links;  // the comms model's table, as JSON, for a launcher
   long long seed = -1;
   double realtime_factor = 1.0;
+  double pace = 0.0;  // lockstep: at most this many simulated seconds per wall second; 0: no limit
   double step_timeout_ms = 500.0;
   double start_timeout_s = 30.0;
   int miss_limit = 3;
@@ -79,6 +80,10 @@ int Run(const Options& o) {
   std::vector<VehicleParams> models;
   for (const auto& v : s.vehicles) models.push_back(FindVehicle(v.model, vdir));
   if (o.mode != "lockstep" && o.mode != "realtime") throw InputError("--mode = " + o.mode + ": must be lockstep or realtime");
+  if (!(o.pace >= 0.0 && o.pace <= 10000.0))
+    throw InputError("--pace = " + std::to_string(o.pace) + ": must be in [0, 10000] (0: as fast as the agents)");
+  if (o.pace > 0.0 && o.mode != "lockstep")
+    throw InputError("--pace = " + std::to_string(o.pace) + ": only in lockstep mode (real-time mode has --realtime-factor)");
   if (!(o.realtime_factor > 0.0 && o.realtime_factor <= 10000.0))
     throw InputError("--realtime-factor = " + std::to_string(o.realtime_factor) + ": must be in (0, 10000]");
   if (!(o.step_timeout_ms > 0.0)) throw InputError("--step-timeout-ms = " + std::to_string(o.step_timeout_ms) + ": must be > 0");
@@ -201,6 +206,15 @@ int Run(const Options& o) {
           next_announce += std::chrono::milliseconds(250);
         }
       }
+      // Paced: the step ends no sooner than its wall time at the pace.
+      if (o.pace > 0.0) {
+        const auto due = wall0 + std::chrono::duration_cast<Clock::duration>(
+                                     std::chrono::duration<double>((world.t() + world.dt()) / o.pace));
+        while (Clock::now() < due && !auvmap::process::StopRequested()) {
+          cmd_r.Wait(std::min(Seconds(due - Clock::now()), 0.05));
+          drain();
+        }
+      }
     } else {
       const auto due = wall0 + std::chrono::duration_cast<Clock::duration>(
                                    std::chrono::duration<double>((world.t() + world.dt()) / o.realtime_factor));
@@ -236,10 +250,16 @@ int Run(const Options& o) {
   }
   if (record) std::fclose(record);
   if (events) std::fclose(events);
-  // The last step's messages reach the readers before the participant goes.
-  const bool acked =
-      clock_w.WaitForAcks(2.0) && nav_w.WaitForAcks(2.0) && sample_w.WaitForAcks(2.0) && truth_w.WaitForAcks(2.0);
-  if (!acked) spdlog::warn("some readers did not acknowledge the last messages within 2 s");
+  // The last step's messages reach the readers before the participant goes:
+  // 8 s in all, shared by the writers, so a reader still repairing a loss
+  // (a flooded socket) gets the time the others did not need.
+  const auto ack_deadline = Clock::now() + std::chrono::seconds(8);
+  auto ack_left = [&] { return std::max(0.0, Seconds(ack_deadline - Clock::now())); };
+  bool acked = clock_w.WaitForAcks(ack_left());
+  acked = nav_w.WaitForAcks(ack_left()) && acked;
+  acked = sample_w.WaitForAcks(ack_left()) && acked;
+  acked = truth_w.WaitForAcks(ack_left()) && acked;
+  if (!acked) spdlog::warn("some readers did not acknowledge the last messages within 8 s");
   const CommandCounts& c = board.counts();
   const double wall = Seconds(Clock::now() - wall0);
   if (auvmap::process::StopRequested()) spdlog::info("stopping on signal {}", auvmap::process::StopSignal().load());
@@ -260,6 +280,7 @@ int main(int argc, char** argv) {
   app.add_option("--vehicles-dir", o.vehicles_dir, "directory of the vehicle files (default: <scenario dir>/../vehicles)");
   app.add_option("--mode", o.mode, "lockstep | realtime");
   app.add_option("--realtime-factor", o.realtime_factor, "real-time mode: simulated seconds per wall second");
+  app.add_option("--pace", o.pace, "lockstep: at most this many simulated seconds per wall second (0: no limit)");
   app.add_option("--step-timeout-ms", o.step_timeout_ms, "lockstep: longest wait for a step's commands");
   app.add_option("--start-timeout-s", o.start_timeout_s, "lockstep: longest wait for the first commands");
   app.add_option("--miss-limit", o.miss_limit, "lockstep: missed steps in a row before a vehicle is no longer waited for");

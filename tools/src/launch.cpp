@@ -275,6 +275,10 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   if (planner != "nmpc" && planner != "lawnmower") throw InputError("--planner = " + planner + ": must be nmpc or lawnmower");
   if (!(o.realtime >= 0.0 && o.realtime <= 10000.0))
     throw InputError("--realtime = " + std::to_string(o.realtime) + ": must be in [0, 10000] (0: lockstep)");
+  if (!(o.pace >= 0.0 && o.pace <= 10000.0))
+    throw InputError("--pace = " + std::to_string(o.pace) + ": must be in [0, 10000] (0: as fast as the agents)");
+  if (o.pace > 0.0 && o.realtime > 0.0)
+    throw InputError("--pace = " + std::to_string(o.pace) + ": paces a lockstep run; it cannot go with --realtime");
   if (o.domain != -1) process::CheckDomain(o.domain);
   if (o.transport != "default" && o.transport != "localhost")
     throw InputError("--transport = " + o.transport + ": must be default or localhost");
@@ -352,7 +356,10 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   std::vector<int> ids;
   for (const auto& v : s.vehicles) ids.push_back(v.id);
   log << o.title << ": " << s.name << ", " << ids.size() << " agents (" << planner << "), seed " << s.seed << ", "
-      << (o.realtime > 0 ? "real time x" + std::to_string(o.realtime) : std::string("lockstep")) << ", DDS domain "
+      << (o.realtime > 0  ? "real time x" + Num(o.realtime, 1)
+          : o.pace > 0    ? "lockstep at most x" + Num(o.pace, 1)
+                          : std::string("lockstep"))
+      << ", DDS domain "
       << domain << ", results in " << out << "\n";
 
   g_stop.store(0);
@@ -417,6 +424,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     sim_extra.insert(sim_extra.end(), {"--mode", "realtime", "--realtime-factor", std::to_string(o.realtime)});
   } else {
     sim_extra.insert(sim_extra.end(), {"--mode", "lockstep"});
+    if (o.pace > 0.0) sim_extra.insert(sim_extra.end(), {"--pace", std::to_string(o.pace)});
   }
   start("auvmap-sim", with({sim_bin}, sim_extra));
   if (o.dry_run) {
@@ -611,6 +619,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
                   {"agents", ids},
                   {"dds_domain", domain},
                   {"mode", o.realtime > 0 ? "realtime" : "lockstep"},
+                  {"pace", o.pace},
                   {"duration_s", s.duration_s},
                   {"link_loss", o.link_loss},
                   {"security", !o.security.empty()},

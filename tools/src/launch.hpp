@@ -44,6 +44,7 @@ struct RunOptions {
   long long seed = -1;       ///< -1: the scenario's
   std::string out;           ///< empty: results/<scenario>-<planner>-<seed>
   double realtime = 0.0;     ///< 0: lockstep, else simulated seconds per wall second
+  double pace = 0.0;         ///< lockstep no faster than this (simulated s per wall s); 0: no limit
   int domain = -1;           ///< -1: a free one
   double duration_s = 0.0;   ///< 0: the scenario's
   std::string transport = "localhost";

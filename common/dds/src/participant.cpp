@@ -118,9 +118,17 @@ Participant::Participant(int domain_id, const std::string& name, TransportProfil
   fdds::DomainParticipantQos qos;
   factory->get_default_participant_qos(qos);
   qos.name(name);
+  // Receive buffers of 4 MiB (the kernel caps them at net.core.rmem_max):
+  // with the default 208 KiB a burst from one peer, a flood or a repair
+  // batch overflows the socket and drops the other writers' packets too,
+  // which reliable delivery then has to repair. A deployment's XML profile
+  // that sets its own size keeps it.
+  constexpr std::uint32_t kSocketBuffer = 4u << 20;
+  if (qos.transport().listen_socket_buffer_size == 0) qos.transport().listen_socket_buffer_size = kSocketBuffer;
   if (transport == TransportProfile::kLocalhost) {
     qos.transport().use_builtin_transports = false;
     auto local = [&](auto udp) {
+      udp->receiveBufferSize = kSocketBuffer;
       udp->interfaceWhiteList.push_back("127.0.0.1");
       udp->maxInitialPeersRange = 32;
       qos.transport().user_transports.push_back(udp);
