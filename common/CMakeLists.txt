@@ -18,6 +18,7 @@ add_library(auvmap_common
   src/anti_entropy.cpp
   src/mission_weights.cpp
   src/comms.cpp
+  src/http_options.cpp
 )
 add_library(auvmap::common ALIAS auvmap_common)
 target_include_directories(auvmap_common PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

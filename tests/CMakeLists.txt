@@ -20,6 +20,9 @@ set_tests_properties(security.flood_of_bad_measurements_bounded_and_rejected PRO
 add_executable(auvmap-test-weights publish_weights.cpp)
 target_link_libraries(auvmap-test-weights PRIVATE auvmap::dds CLI11::CLI11 auvmap::warnings)
 target_compile_features(auvmap-test-weights PRIVATE cxx_std_17)
+add_executable(auvmap-test-weights-listener weights_listener.cpp)
+target_link_libraries(auvmap-test-weights-listener PRIVATE auvmap::dds CLI11::CLI11 nlohmann_json::nlohmann_json auvmap::warnings)
+target_compile_features(auvmap-test-weights-listener PRIVATE cxx_std_17)
 
 add_subdirectory(interop)
 
@@ -76,3 +79,8 @@ if(AUVMAP_BUILD_BENCHMARKS)
   target_link_libraries(mission_benchmark PRIVATE auvmap::agent_core auvmap::simulator_core auvmap::warnings)
   target_compile_features(mission_benchmark PRIVATE cxx_std_17)
 endif()
+
+add_test(NAME web.live_view_in_chromium_draws_and_steers_the_agents
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/web_view_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR}
+          $<TARGET_FILE:auvmap-test-weights-listener> ${CMAKE_BINARY_DIR}/web-tests)
+set_tests_properties(web.live_view_in_chromium_draws_and_steers_the_agents PROPERTIES TIMEOUT 400)

@@ -6,9 +6,10 @@
 // requests, records the agents' plans, statuses and map checksums, and
 // computes the metrics series (against the truth in simulation) into the
 // store, map.nc and, when it stops, metrics.json. A restarted field server
-// continues from its store. Configuration errors exit with status 2 before
-// any DDS entity exists; SIGINT and SIGTERM stop it cleanly, results
-// written.
+// continues from its store. It serves the live web view (live_view.hpp)
+// and publishes the operator's weights and areas drawn there as
+// MissionWeights. Configuration errors exit with status 2 before any DDS
+// entity exists; SIGINT and SIGTERM stop it cleanly, results written.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -29,6 +30,7 @@
 #include "auvmap/dds/convert.hpp"
 #include "auvmap/dds/gossip.hpp"
 #include "auvmap/dds/participant.hpp"
+#include "auvmap/fieldserver/live_view.hpp"
 #include "auvmap/fieldserver/map_archive.hpp"
 #include "auvmap/fieldserver/metrics.hpp"
 #include "auvmap/fieldserver/record.hpp"
@@ -37,6 +39,7 @@ namespace {
 
 struct Options : auvmap::process::MissionOptions, auvmap::process::LinkOptions {
   std::string out = ".", store;
+  std::string http = "127.0.0.1:0", http_token_file;
   int lag_steps = 2;
   double coverage_factor = 2.0, snapshot_interval_s = 0.0;
 };
@@ -110,6 +113,7 @@ int Run(const Options& o) {
   if (!std::filesystem::is_directory(o.out)) throw InputError("--out = " + o.out + ": cannot be made a directory");
   const std::string store_path = o.store.empty() ? o.out + "/measurements.sqlite" : o.store;
   const Grid3 grid = s.grid.ToGrid();
+  const std::optional<HttpOptions> http = ParseHttp(o.http, o.http_token_file);
 
   Journal store(store_path);
   MissionRecord record(store_path);
@@ -144,6 +148,22 @@ int Run(const Options& o) {
   info.with_truth = s.simulator.truth_snapshot_interval_s > 0.0;
   MapArchive archive(o.out + "/map.nc", grid, info);
 
+  // The operator's weights: the scenario's, or the last ones published
+  // (kept in the store's metadata, so a restarted field server numbers on).
+  mission::MissionWeights weights;
+  weights.alpha_info = s.planner.alpha_info;
+  weights.alpha_coll = s.planner.alpha_coll;
+  if (const std::string kept = store.Meta("weights"); !kept.empty()) {
+    const json j = json::parse(kept, nullptr, false);
+    mission::MissionWeights base = weights;
+    base.revision = j.is_object() ? j.value("revision", std::uint64_t{1}) - 1 : 0;
+    const WeightsParse p = WeightsFromJson(j.is_object() ? j : json::object(), base);
+    if (p.weights) weights = *p.weights;
+    else spdlog::warn("store {}: the kept weights are not usable ({}): the scenario's apply", store_path, p.error);
+  }
+  ViewModel view_model(s, mc.r_ref);
+  for (const auto& m : restored.measurements) view_model.OnMeasurement(m, -1.0);
+
   auvmap::dds::Participant participant(o.domain, "auvmap-fieldserver", transport, o.link_loss, s.seed * 65536u + 65535u,
                                        auvmap::dds::Security{o.security, "fieldserver"});
   auto clock_r = participant.MakeReader<::auvmap::Clock>();
@@ -158,6 +178,14 @@ int Run(const Options& o) {
     gossip.SetVerifier(verifier.get());
   }
   auvmap::dds::CommsGatePort comms(participant, s, self, o.comms_gate == "on", gossip);
+  auto weights_w = participant.MakeWriter<::auvmap::MissionWeights>();
+  auto weights_r = participant.MakeReader<::auvmap::MissionWeights>();
+  if (weights.revision > 0) weights_w.Write(auvmap::dds::ToIdl(weights));  // for agents that join late
+  std::unique_ptr<LiveView> live;
+  if (http) {
+    live = std::make_unique<LiveView>(*http, view_model.Config(), weights);
+    spdlog::info("live view: {}", live->url());
+  }
   spdlog::info("auvmap-fieldserver: scenario {}, domain {}, store {}, results in {}, a snapshot every {} steps", s.name,
                o.domain, store_path, o.out, every);
 
@@ -175,7 +203,10 @@ int Run(const Options& o) {
   std::vector<PointMeasurement> fresh;
   auto accept = [&](const PointMeasurement& m) {
     const AcceptResult r = core.Accept(m);
-    if (r.kind == Accepted::kNew) fresh.push_back(m);
+    if (r.kind == Accepted::kNew) {
+      fresh.push_back(m);
+      view_model.OnMeasurement(m, wall());
+    }
     if (r.kind == Accepted::kRejected || r.kind == Accepted::kConflict) reject(r.message);
   };
   const std::uint64_t last_step = static_cast<std::uint64_t>(std::llround(s.duration_s / s.time_step_s));
@@ -224,6 +255,11 @@ int Run(const Options& o) {
   std::vector<::auvmap::AgentStatus> statuses;
   std::vector<::auvmap::TruthSnapshot> truth_in;
   std::vector<PlanRow> plan_rows;
+  std::vector<::auvmap::MissionWeights> weights_in;
+  std::vector<float> latest_truth;
+  std::uint64_t latest_truth_step = 0, frame_seq = 0, layers_version = 0;
+  std::shared_ptr<const MapLayers> layers;
+  double next_frame = 0.0, next_layers = 0.0;
   double next_progress = 0.0, last_progress = 0.0;
   long long progress_step = -1;
   // Each agent's latest digest progress and when it came: the fleet's
@@ -247,7 +283,8 @@ int Run(const Options& o) {
               {"measurements", core.log().size()},
               {"agents", agents.size()},
               {"agents_heard", participants.size()},
-              {"agreed_through_s", AgreedThrough(core.log(), participants, t_now)}};
+              {"agreed_through_s", AgreedThrough(core.log(), participants, t_now)},
+              {"http_url", live ? json(live->url()) : json(nullptr)}};
     WriteAtomically(o.out + "/progress.json", p.dump() + "\n");
   };
   while (!auvmap::process::StopRequested()) {
@@ -280,8 +317,10 @@ int Run(const Options& o) {
     plan_rows.clear();
     for (const auto& p : plans) {
       if (!gossip.Admit(p.agent_id(), p)) continue;
-      if (auto plan = parsed_or_reject(auvmap::dds::FromIdl(p)))
+      if (auto plan = parsed_or_reject(auvmap::dds::FromIdl(p))) {
         plan_rows.push_back(PlanRow{plan->agent, plan->step, plan->t0_s, plan->ts_s, p.planner().to_string(), plan->path});
+        view_model.OnPlan(plan_rows.back(), now);
+      }
     }
     record.PutPlans(plan_rows);
     statuses.clear();
@@ -300,6 +339,7 @@ int Run(const Options& o) {
       a.solve_ms_p99 = st.solve_ms_p99();
       a.solve_ms_max = st.solve_ms_max();
       a.state = st.state().to_string();
+      view_model.OnStatus(a, now);
     }
     truth_in.clear();
     truth_r.TakeAll(truth_in);
@@ -313,8 +353,57 @@ int Run(const Options& o) {
         continue;
       }
       truths[t.step()] = t.values();
+      if (t.step() >= latest_truth_step || latest_truth.empty()) {
+        latest_truth = t.values();
+        latest_truth_step = t.step();
+      }
+    }
+    // Weights: the live view's operator, and any other console's.
+    weights_in.clear();
+    weights_r.TakeAll(weights_in);
+    for (const auto& w : weights_in) {
+      if (w.revision() <= weights.revision) continue;
+      if (auto parsed = parsed_or_reject(auvmap::dds::FromIdl(w))) {
+        if (auto why = mission::CheckWeights(*parsed)) {
+          reject(*why);
+          continue;
+        }
+        weights = *parsed;
+        if (live) live->SetWeights(weights);
+        store.SetMeta("weights", WeightsToJson(weights).dump());
+      }
+    }
+    if (live) {
+      for (const auto& w : live->TakeWeights()) {
+        weights_w.Write(auvmap::dds::ToIdl(w));
+        weights = w;
+        store.SetMeta("weights", WeightsToJson(w).dump());
+        spdlog::info("operator weights revision {} published: alpha_info {}, alpha_coll {}, alpha_zone {}, {} zones",
+                     w.revision, w.alpha_info, w.alpha_coll, w.alpha_zone, w.zones.size());
+      }
     }
     if (clock_step >= o.lag_steps) advance(static_cast<std::uint64_t>(clock_step - o.lag_steps));
+    // The live view: a frame four times a second, a copy of the map's
+    // layers when the map moved (at most twice a second).
+    if (live && now >= next_frame) {
+      next_frame = now + 0.25;
+      const std::uint64_t step = core.history().step();
+      if ((!layers || layers->step != step || layers_version == 0) && now >= next_layers) {
+        next_layers = now + 0.5;
+        layers = std::make_shared<const MapLayers>(CopyLayers(core.map(), step, core.history().t(),
+                                                              latest_truth.empty() ? nullptr : &latest_truth, *flow,
+                                                              ++layers_version));
+        live->PublishLayers(layers);
+      }
+      ViewModel::Counts counts;
+      counts.step = step;
+      counts.clock_step = clock_step;
+      counts.t_s = core.history().t();
+      counts.measurements = core.log().size();
+      counts.rejected = rejected;
+      counts.layers_version = layers_version;
+      live->PublishFrame(view_model.Frame(++frame_seq, now, counts, series, weights));
+    }
     gossip.DigestIfDue(now, core.history().step(), core.map().Checksum(), core.log());
     // progress.json follows the clock (at most ten times a second): the
     // launcher times its process faults by it.
@@ -424,6 +513,10 @@ int main(int argc, char** argv) {
   app.add_option("--coverage-factor", o.coverage_factor, "a cell is covered when its variance <= factor * sensor noise");
   app.add_option("--snapshot-interval-s", o.snapshot_interval_s,
                  "metrics and map.nc every this many seconds (default: the truth interval, else 10)");
+  app.add_option("--http", o.http,
+                 "live web view: HOST:PORT, PORT (on 127.0.0.1) or off; port 0 picks a free one (default 127.0.0.1:0)");
+  app.add_option("--http-token-file", o.http_token_file,
+                 "access token of the live view (its first line, 16 characters or more); needed beyond localhost");
   app.add_option("--lag-steps", o.lag_steps, "evaluate step k once the clock is at k + lag (late measurements)");
   CLI11_PARSE(app, argc, argv);
   return auvmap::process::Run("auvmap-fieldserver", o.log_level, [&] { return Run(o); });

@@ -177,6 +177,7 @@ Permissions PermissionsFor(const std::string& participant) {
     p.subscribe = {"auvmap/actuators"};
   } else if (participant == "fieldserver") {
     Add(p.publish, kGossip);  // it answers repair requests like any peer
+    p.publish.push_back("auvmap/weights");  // the operator's console is its live view
     Add(p.subscribe, kAllTopics);
   } else if (participant == "operator") {
     p.publish = {"auvmap/weights"};

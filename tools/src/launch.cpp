@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/http_options.hpp"
 #include "auvmap/common/process.hpp"
 #include "auvmap/common/scenario.hpp"
 #include "auvmap/common/vehicle_model.hpp"
@@ -279,6 +280,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     throw InputError("--pace = " + std::to_string(o.pace) + ": must be in [0, 10000] (0: as fast as the agents)");
   if (o.pace > 0.0 && o.realtime > 0.0)
     throw InputError("--pace = " + std::to_string(o.pace) + ": paces a lockstep run; it cannot go with --realtime");
+  const std::optional<HttpOptions> http = ParseHttp(o.http, o.http_token_file);
   if (o.domain != -1) process::CheckDomain(o.domain);
   if (o.transport != "default" && o.transport != "localhost")
     throw InputError("--transport = " + o.transport + ": must be default or localhost");
@@ -404,7 +406,9 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   std::vector<std::string> links;
   if (o.link_loss > 0.0) links = {"--link-loss", std::to_string(o.link_loss)};
   if (o.comms_in_network) links.insert(links.end(), {"--comms-gate", "off"});
-  std::vector<std::string> fs_extra = {"--out", out};
+  std::vector<std::string> fs_extra = {"--out", out, "--http", o.http};
+  if (!o.http_token_file.empty())
+    fs_extra.insert(fs_extra.end(), {"--http-token-file", fs::absolute(o.http_token_file).string()});
   fs_extra.insert(fs_extra.end(), links.begin(), links.end());
   start("auvmap-fieldserver", with({fs_bin}, fs_extra));
   for (int id : ids) {
@@ -481,9 +485,14 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   // The field server's clock and information share as last read from its
   // progress.json: the progress bar and the process faults follow them.
   double next_line = 0.0, last_share = 0.0, clock_s = 0.0;
+  std::string http_url;  // the live view's address, printed once the field server has it
   auto track = [&](const std::optional<json>& p) {
     if (!p || !p->is_object()) return;
     clock_s = std::max(clock_s, p->value("clock_step", 0.0) * s.time_step_s);
+    if (http_url.empty() && p->contains("http_url") && (*p)["http_url"].is_string()) {
+      http_url = (*p)["http_url"].get<std::string>();
+      log << (tty ? "\n" : "") << o.title << ": live view " << http_url << "\n";
+    }
     last_share = p->value("information_share", last_share);
   };
   auto show = [&](bool final_line) {
@@ -620,6 +629,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
                   {"dds_domain", domain},
                   {"mode", o.realtime > 0 ? "realtime" : "lockstep"},
                   {"pace", o.pace},
+                  {"http", http ? json(o.http) : json("off")},
                   {"duration_s", s.duration_s},
                   {"link_loss", o.link_loss},
                   {"security", !o.security.empty()},

@@ -45,6 +45,8 @@ struct RunOptions {
   std::string out;           ///< empty: results/<scenario>-<planner>-<seed>
   double realtime = 0.0;     ///< 0: lockstep, else simulated seconds per wall second
   double pace = 0.0;         ///< lockstep no faster than this (simulated s per wall s); 0: no limit
+  std::string http = "127.0.0.1:0";  ///< the field server's live view (--http); "off": none
+  std::string http_token_file;       ///< its access token, needed beyond localhost
   int domain = -1;           ///< -1: a free one
   double duration_s = 0.0;   ///< 0: the scenario's
   std::string transport = "localhost";

@@ -73,6 +73,8 @@ int main(int argc, char** argv) {
     c->add_option("--out", run.out, "results directory");
     c->add_option("--realtime", run.realtime, "real-time mode at this speed factor (default: lockstep)");
     c->add_option("--pace", run.pace, "lockstep, but no faster than this speed factor (default: as fast as the agents)");
+    c->add_option("--http", run.http, "the field server's live web view: HOST:PORT, PORT or off (default 127.0.0.1:0, a free port)");
+    c->add_option("--http-token-file", run.http_token_file, "the live view's access token (needed beyond localhost)");
     c->add_option("--domain", run.domain, "DDS domain id (default: a free one)");
     c->add_option("--duration", run.duration_s, "overrides the scenario's duration_s");
     c->add_option("--transport", run.transport, "localhost (default: every packet stays on this host) | default");

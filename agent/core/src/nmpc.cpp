@@ -90,6 +90,7 @@ struct NmpcPlanner::Impl {
   ActuatorState max;       // hard limits
   ActuatorState max_rate;  // per second
   std::vector<std::vector<double>> layers;  // normalised gain per layer, row = north index
+  double layer_scale = 1.0;                  // what the layers were divided by (areas of high interest)
   std::vector<Vector3> currents;            // the flow at the cell centres (steady flows: once)
   double currents_t = -1.0;
   std::vector<std::unique_ptr<ceres::Grid2D<double, 1>>> grids;
@@ -136,6 +137,7 @@ struct NmpcPlanner::Impl {
           top = std::max(top, g);
         }
     }
+    layer_scale = std::max(top, 1.0);
     if (top > 1.0)
       for (auto& layer : layers)
         for (double& g : layer) g /= top;
@@ -185,6 +187,8 @@ struct PlanCost {
   double footprint = 1.0;
   bool attract = false;
   Vector3 attractor = Vector3::Zero();
+  double attract_weight = 0.0;
+  double attract_scale = 1.0;  // per metre of the end's distance from the attractor
   // Peers' points: for each own step k, the peers' positions at that time
   // (for repulsion and separation), and all their points (for discounting).
   std::vector<std::vector<Vector3>> peers_at;
@@ -319,10 +323,8 @@ struct PlanCost {
         res[i++] = std::sqrt(c->rho) * Hinge(abs(u[2 * b + 1] - prev_s) - ls);
       }
     }
-    if (attract) {
-      const double scale = 1.0 / std::max(impl->grid.max_corner().x() - impl->grid.origin().x(), 1.0);
-      for (int a = 0; a < 3; ++a) res[i++] = std::sqrt(c->alpha_attract) * (p[hp - 1][a] - attractor[a]) * scale;
-    }
+    if (attract)
+      for (int a = 0; a < 3; ++a) res[i++] = std::sqrt(attract_weight) * (p[hp - 1][a] - attractor[a]) * attract_scale;
     return true;
   }
 };
@@ -408,8 +410,55 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
     starts.push_back(turn);
   }
   std::vector<double> x;
-  // Flat gain: draw the end of the horizon toward the remaining unknown.
+  // Areas of high interest: the gain's gradient reaches only a footprint
+  // from the path, so an area a few metres off would go unseen. The
+  // nearest area that still holds gain (cells whose own gain, before the
+  // area's factor, is above 0.3) and is nearer to this vehicle than to any
+  // peer draws the horizon's end to the gain-weighted centre
+  // of those cells, with its factor, unless the first start already
+  // passes through the area.
   {
+    const Grid3& g = impl_->grid;
+    const std::vector<Vector3> guess = Rollout(in, starts.front());
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const mission::Zone& z : weights_.zones) {
+      if (z.kind != mission::Zone::Kind::kHighInterest) continue;
+      const double factor = 1.0 + weights_.alpha_zone * z.weight;
+      Vector3 sum = Vector3::Zero();
+      double wsum = 0.0;
+      for (int k = 0; k < g.nz(); ++k)
+        for (int i = 0; i < g.nx(); ++i)
+          for (int j = 0; j < g.ny(); ++j) {
+            const Vector3 c = g.CellCenter(CellIndex{i, j, k});
+            if (!z.Contains(c.x(), c.y(), c.z())) continue;
+            const double own = impl_->layers[static_cast<std::size_t>(k)][static_cast<std::size_t>(i * g.ny() + j)] *
+                               impl_->layer_scale / factor;
+            if (own <= 0.3) continue;
+            sum += own * c;
+            wsum += own;
+          }
+      if (wsum <= 0.0) continue;
+      const Vector3 centre = sum / wsum;
+      const double d = (centre - in.p_W).norm();
+      // Like with like, so exactly one vehicle takes it: where the peers
+      // are now (their plans' first points) against where this one is.
+      bool ours = d < nearest;
+      for (const PeerPath& pp : in.peers)
+        if (!pp.points.empty() && (centre - pp.points.front()).norm() < d) ours = false;
+      bool passes = false;
+      for (const Vector3& q : guess) passes = passes || z.Contains(q.x(), q.y(), q.z());
+      if (!ours || passes) continue;
+      nearest = d;
+      cost->attract = true;
+      cost->attractor = centre;
+      cost->attract_weight = c_.alpha_attract * factor;
+      // Per horizon's travel: an area within reach pulls as hard as the
+      // gain along the path.
+      cost->attract_scale = 1.0 / std::max(reduced_.speed_m_s * c_.sample_time_s * hp, 1.0);
+    }
+  }
+  // Flat gain: draw the end of the horizon toward the remaining unknown.
+  if (!cost->attract) {
     const std::vector<Vector3> guess = Rollout(in, starts.front());
     double mean = 0.0;
     for (const Vector3& q : guess) mean += impl_->Gain(q.x(), q.y(), q.z());
@@ -456,6 +505,8 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
             }
         cost->attract = true;
         cost->attractor = sum / wsum;
+        cost->attract_weight = c_.alpha_attract;
+        cost->attract_scale = 1.0 / std::max(impl_->grid.max_corner().x() - impl_->grid.origin().x(), 1.0);
       }
     }
   }

@@ -227,6 +227,37 @@ TEST(NmpcZones, AnAreaOfHighInterestDrawsThePath) {
   EXPECT_GT(b.path.back().y(), a.path.back().y() + 1.0) << a.path.back().transpose() << " / " << b.path.back().transpose();
 }
 
+TEST(NmpcZones, AnAreaBesideThePathOutOfTheGainsReachDrawsItIn) {
+  // Everything unknown, heading north; an area 8 m to the east of the
+  // straight path: the gain's gradient does not reach it, the area's
+  // attraction does, and only for the vehicle nearest to it.
+  Fixture f;
+  NmpcPlanner plain(f.s, f.model, *f.flow, f.config()), drawn(f.s, f.model, *f.flow, f.config());
+  const NmpcInput in = f.Start(Vector3(20, 60, 3), 0.0);
+  mission::MissionWeights w;
+  w.revision = 3;
+  const mission::Zone zone = Box(mission::Zone::Kind::kHighInterest, 26, 34, 64, 72, 4.0);
+  w.zones.push_back(zone);
+  ASSERT_FALSE(drawn.SetWeights(w));
+  const std::vector<Vector3> straight = drawn.Rollout(in, std::vector<double>(30, 0.0));
+  auto inside = [&](const std::vector<Vector3>& path) {
+    int n = 0;
+    for (const Vector3& q : path) n += zone.Contains(q.x(), q.y(), q.z()) ? 1 : 0;
+    return n;
+  };
+  ASSERT_EQ(inside(straight), 0);
+  const NmpcResult a = plain.Plan(in, f.map), b = drawn.Plan(in, f.map);
+  EXPECT_EQ(inside(a.path), 0) << a.path.back().transpose();
+  EXPECT_GE(inside(b.path), 2) << b.path.back().transpose() << " plain " << a.path.back().transpose();
+  EXPECT_TRUE(b.attracted);
+  // A peer nearer to the area takes it: this vehicle goes on.
+  NmpcInput crowded = in;
+  crowded.peers.push_back(PeerPath{2, 0.0, 1.0, {Vector3(29, 67, 3), Vector3(60, 67, 3)}});
+  NmpcPlanner other(f.s, f.model, *f.flow, f.config());
+  ASSERT_FALSE(other.SetWeights(w));
+  EXPECT_FALSE(other.Plan(crowded, f.map).attracted);
+}
+
 TEST(NmpcZones, WeightsAreCheckedWithMessages) {
   mission::MissionWeights w;
   w.revision = 5;

@@ -45,7 +45,10 @@
 /// - control effort: changes between blocks.
 /// Operator zones (MissionWeights): an area of high interest multiplies the
 /// gain of its cells by 1 + alpha_zone weight (the layers are then scaled
-/// back to at most 1); a forbidden zone is a soft constraint, sqrt(rho)
+/// back to at most 1), and while it still holds gain the vehicle nearest to
+/// it draws its horizon's end to it (the gain's gradient reaches only a
+/// footprint from the path, so an area a few metres off would go unseen);
+/// a forbidden zone is a soft constraint, sqrt(rho)
 /// times how far a predicted point is inside it. alpha_info and alpha_coll
 /// from the latest weights replace the scenario's.
 /// When the predicted gain is flat (the mean g of the warm start below

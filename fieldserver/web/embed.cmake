@@ -1,0 +1,15 @@
+# cmake -DOUT=file.cpp -DNAMES="kA;kB" -DFILES="a;b" -P embed.cmake: each
+# file as a NUL-terminated char array in namespace auvmap::fieldserver.
+set(text "// Generated from fieldserver/web/static by embed.cmake; do not edit.\nnamespace auvmap::fieldserver {\n")
+list(LENGTH NAMES n)
+math(EXPR last "${n} - 1")
+foreach(i RANGE ${last})
+  list(GET NAMES ${i} name)
+  list(GET FILES ${i} file)
+  file(READ "${file}" hex HEX)
+  string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," bytes "${hex}")
+  string(APPEND text "extern const char ${name}[];\nconst char ${name}[] = {${bytes}0x00};\n")
+endforeach()
+string(APPEND text "}  // namespace auvmap::fieldserver\n")
+file(WRITE "${OUT}.tmp" "${text}")
+file(COPY_FILE "${OUT}.tmp" "${OUT}" ONLY_IF_DIFFERENT)

@@ -1,0 +1,158 @@
+// The live view's HTTP server on this host's loopback, through
+// cpp-httplib's client: the page, the API, the event stream (the latest
+// frame only, a stuck reader does not hold up the publisher), the
+// operator's weights, and the access token.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstring>
+#include <fstream>
+#include <thread>
+
+// Eigen (through live_view.hpp) before httplib.h: glibc's resolv.h, which
+// httplib.h includes, defines a macro _res that Eigen uses as a name.
+#include "auvmap/common/demand.hpp"
+#include "auvmap/fieldserver/live_view.hpp"
+
+#include <httplib.h>
+
+namespace auvmap::fieldserver {
+namespace {
+
+using nlohmann::json;
+
+json Config() { return {{"scenario", "t"}, {"grid", {{"cells", {2, 2, 1}}}}}; }
+
+MapLayers Layers() {
+  MapLayers l;
+  l.version = 3;
+  l.nx = 2;
+  l.ny = 2;
+  l.nz = 1;
+  l.estimate = {1, 2, 3, 4};
+  l.variance = {0.5f, 0.5f, 0.5f, 0.5f};
+  l.flow_north = l.flow_east = {0, 0, 0, 0};
+  return l;
+}
+
+TEST(LiveView, ServesThePageConfigStateLayersAndTakesWeights) {
+  LiveView view(HttpOptions{}, Config(), mission::MissionWeights{});
+  ASSERT_GT(view.port(), 0);
+  EXPECT_EQ(view.url(), "http://127.0.0.1:" + std::to_string(view.port()) + "/");
+  httplib::Client c("127.0.0.1", view.port());
+  auto page = c.Get("/");
+  ASSERT_TRUE(page);
+  EXPECT_EQ(page->status, 200);
+  EXPECT_NE(page->body.find("<canvas id=\"map\""), std::string::npos);
+  auto js = c.Get("/view.js");
+  ASSERT_TRUE(js);
+  EXPECT_NE(js->body.find("EventSource"), std::string::npos);
+  EXPECT_EQ(json::parse(c.Get("/api/config")->body)["scenario"], "t");
+  EXPECT_EQ(c.Get("/api/state")->status, 503);  // nothing published yet
+  view.PublishFrame({{"seq", 1}});
+  EXPECT_EQ(json::parse(c.Get("/api/state")->body)["seq"], 1);
+  view.PublishLayers(std::make_shared<const MapLayers>(Layers()));
+  auto layer = c.Get("/api/layer?name=estimate&k=0");
+  ASSERT_TRUE(layer);
+  ASSERT_EQ(layer->status, 200);
+  ASSERT_EQ(layer->body.size(), 16u);
+  float v[4];
+  std::memcpy(v, layer->body.data(), sizeof v);
+  EXPECT_FLOAT_EQ(v[3], 4.0f);
+  EXPECT_EQ(layer->get_header_value("X-Layers-Version"), "3");
+  EXPECT_EQ(c.Get("/api/layer?name=truth&k=0")->status, 404);
+  auto bad = c.Get("/api/layer?name=estimate&k=x");
+  EXPECT_EQ(bad->status, 400);
+  EXPECT_EQ(json::parse(bad->body)["error"], "k = x: must be a depth layer index");
+
+  auto ok = c.Post("/api/weights", R"({"alpha_zone": 2, "zones": [{"polygon": [[0,0],[0,4],[4,4]]}]})", "application/json");
+  ASSERT_TRUE(ok);
+  ASSERT_EQ(ok->status, 200) << ok->body;
+  EXPECT_EQ(json::parse(ok->body)["accepted"]["revision"], 1);
+  auto refused = c.Post("/api/weights", R"({"alpha_zone": -2})", "application/json");
+  EXPECT_EQ(refused->status, 400);
+  EXPECT_EQ(json::parse(refused->body)["error"], "weights[revision 2].alpha_zone = -2: must be finite and >= 0");
+  EXPECT_EQ(c.Post("/api/weights", "{not json", "application/json")->status, 400);
+  auto next = c.Post("/api/weights", R"({"alpha_info": 3})", "application/json");
+  ASSERT_EQ(next->status, 200);
+  const auto taken = view.TakeWeights();
+  ASSERT_EQ(taken.size(), 2u);
+  EXPECT_EQ(taken[0].revision, 1u);
+  EXPECT_EQ(taken[1].revision, 2u);
+  EXPECT_EQ(taken[1].zones.size(), 1u);  // the second builds on the first
+  EXPECT_DOUBLE_EQ(taken[1].alpha_info, 3.0);
+  EXPECT_TRUE(view.TakeWeights().empty());
+  mission::MissionWeights elsewhere;
+  elsewhere.revision = 9;
+  view.SetWeights(elsewhere);
+  EXPECT_EQ(json::parse(c.Post("/api/weights", "{}", "application/json")->body)["accepted"]["revision"], 10);
+}
+
+TEST(LiveView, EventsCarryTheLatestFrameAndAStuckReaderHoldsNothingUp) {
+  LiveView view(HttpOptions{}, Config(), mission::MissionWeights{});
+  // A reader that asks for the stream and never reads a byte.
+  httplib::Client stuck_client("127.0.0.1", view.port());
+  std::thread stuck([&] {
+    stuck_client.set_read_timeout(3, 0);
+    stuck_client.Get("/api/events", [](const char*, std::size_t) {
+      std::this_thread::sleep_for(std::chrono::seconds(3));
+      return false;
+    });
+  });
+  std::string got;
+  httplib::Client c("127.0.0.1", view.port());
+  std::thread reader([&] {
+    c.Get("/api/events", [&](const char* data, std::size_t n) {
+      got.append(data, n);
+      return got.find("\"seq\":500") == std::string::npos;
+    });
+  });
+  // Big frames, fast: the publisher never waits for either reader.
+  const std::string pad(20000, 'x');
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 1; i <= 500; ++i) {
+    view.PublishFrame({{"seq", i}, {"pad", pad}});
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  const double publish_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  reader.join();
+  stuck.join();
+  EXPECT_LT(publish_s, 10.0);  // a bound far above 500 x 2 ms: a blocked publisher would hang here
+  EXPECT_EQ(got.rfind("data: ", 0), 0u);
+  EXPECT_NE(got.find("\"seq\":500"), std::string::npos);
+  EXPECT_GE(view.frames_served(), 1u);
+}
+
+TEST(LiveView, BeyondLocalhostEveryApiRequestNeedsTheToken) {
+  EXPECT_THROW(ParseHttp("0.0.0.0:8080", ""), InputError);
+  try {
+    ParseHttp("0.0.0.0:8080", "");
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "--http = 0.0.0.0:8080: beyond localhost the view needs an access token (--http-token-file)");
+  }
+  EXPECT_FALSE(ParseHttp("off", ""));
+  EXPECT_EQ(ParseHttp("8081", "")->port, 8081);
+  EXPECT_EQ(ParseHttp("[::1]:0", "")->host, "::1");
+  EXPECT_THROW(ParseHttp("127.0.0.1:70000", ""), InputError);
+  EXPECT_THROW(ParseHttp("127.0.0.1:", ""), InputError);
+  const std::string file = testing::TempDir() + "/token";
+  std::ofstream(file) << "short\n";
+  EXPECT_THROW(ParseHttp("127.0.0.1:0", file), InputError);
+  std::ofstream(file) << "0123456789abcdef-token\n";
+  const auto o = ParseHttp("127.0.0.1:0", file);
+  ASSERT_TRUE(o);
+  EXPECT_EQ(o->token, "0123456789abcdef-token");
+  LiveView view(*o, Config(), mission::MissionWeights{});
+  EXPECT_EQ(view.url(), "http://127.0.0.1:" + std::to_string(view.port()) + "/?token=0123456789abcdef-token");
+  httplib::Client c("127.0.0.1", view.port());
+  EXPECT_EQ(c.Get("/")->status, 200);  // the page holds no data
+  EXPECT_EQ(c.Get("/api/config")->status, 401);
+  EXPECT_EQ(c.Get("/api/config?token=wrong-token-0123456")->status, 401);
+  EXPECT_EQ(c.Get("/api/config?token=0123456789abcdef-token")->status, 200);
+  EXPECT_EQ(c.Get("/api/config", {{"Authorization", "Bearer 0123456789abcdef-token"}})->status, 200);
+  EXPECT_EQ(c.Post("/api/weights", "{}", "application/json")->status, 401);
+  EXPECT_TRUE(view.TakeWeights().empty());
+}
+
+}  // namespace
+}  // namespace auvmap::fieldserver

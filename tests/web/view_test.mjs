@@ -1,0 +1,178 @@
+// The live view in a real browser (Debian's chromium, headless, driven by
+// playwright-core) during a mission:
+//   node view_test.mjs URL OUT_DIR
+// 1. the page loads and goes live; frames come at 2 Hz or more;
+// 2. the layers draw: the map canvas is not empty, the depth slider spans
+//    the grid's layers and moving it fetches the other layer;
+// 3. each vehicle's marker is where the field server says it is (the
+//    pixel at its position has its colour, for a frame the page drew);
+// 4. an area of high interest drawn with the mouse beside a vehicle is
+//    accepted (the reply, the next frame's weights);
+// 5. the next plans move into it (an area off the vehicle's plan, beside
+//    it, which the gain alone would not draw it to).
+// Prints one JSON line of what it saw (the zone drawn, for the DDS check
+// of the shell script) and exits 0, or prints the failure and exits 1.
+import { chromium } from 'playwright-core';
+import fs from 'node:fs';
+import path from 'node:path';
+
+const [url, outDir] = process.argv.slice(2);
+const fail = (why) => { console.error('FAIL: ' + why); process.exitCode = 1; throw new Error(why); };
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+const browser = await chromium.launch({
+  executablePath: process.env.AUVMAP_CHROMIUM || '/usr/bin/chromium',
+  headless: true,
+  args: ['--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage'],
+});
+const result = {};
+try {
+  const page = await browser.newPage({ viewport: { width: 1400, height: 950 } });
+  const pageErrors = [];
+  page.on('pageerror', (e) => pageErrors.push(String(e)));
+  await page.goto(url);
+
+  // 1. Live, and the frame rate.
+  await page.waitForFunction(() => window.auvmapView && window.auvmapView.frames >= 2, null, { timeout: 30000 });
+  if ((await page.textContent('#conn')) !== 'live') fail('the page is not live: ' + (await page.textContent('#conn')));
+  const f0 = await page.evaluate(() => window.auvmapView.frames);
+  await sleep(5000);
+  const f1 = await page.evaluate(() => window.auvmapView.frames);
+  result.frames_per_s = (f1 - f0) / 5;
+  if (result.frames_per_s < 2) fail('frames came at ' + result.frames_per_s + ' Hz, not 2 Hz or more');
+
+  // 2. The layers draw; the depth slider spans the layers.
+  await page.waitForFunction(() => window.auvmapView.layer !== null, null, { timeout: 20000 });
+  const colours = await page.evaluate(() => {
+    const c = document.getElementById('map');
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    const seen = new Set();
+    for (let o = 0; o < d.length; o += 4 * 7) seen.add((d[o] << 16) | (d[o + 1] << 8) | d[o + 2]);
+    return seen.size;
+  });
+  result.map_colours = colours;
+  if (colours < 20) fail('the map canvas has only ' + colours + ' colours: nothing drawn');
+  const cfg = await page.evaluate(() => window.auvmapView.config);
+  const nz = cfg.grid.cells[2];
+  if (Number(await page.getAttribute('#depth', 'max')) !== nz - 1) fail('the depth slider does not span ' + nz + ' layers');
+  if (nz > 1) {
+    await page.fill('#depth', String(nz - 1));
+    await page.dispatchEvent('#depth', 'input');
+    await page.waitForFunction((k) => window.auvmapView.layer && window.auvmapView.layer.k === k, nz - 1, { timeout: 10000 });
+    await page.fill('#depth', '0');
+    await page.dispatchEvent('#depth', 'input');
+    await page.waitForFunction(() => window.auvmapView.layer && window.auvmapView.layer.k === 0, null, { timeout: 10000 });
+  }
+
+  // 3. Markers where the field server says the vehicles are: the server's
+  // own state (fetched by the page), checked against the canvas for the
+  // frame the page drew last when it is that same frame.
+  let markers = null;
+  for (let attempt = 0; attempt < 100 && !markers; ++attempt) {
+    markers = await page.evaluate(async () => {
+      const v = window.auvmapView;
+      const token = new URLSearchParams(location.search).get('token');
+      const s = await (await fetch('/api/state' + (token ? '?token=' + token : ''))).json();
+      if (!v.frame || v.frame.seq !== s.seq) return null;
+      const ctx = document.getElementById('map').getContext('2d');
+      const out = [];
+      for (const veh of s.vehicles) {
+        if (!veh.position) continue;
+        const [x, y] = v.toCanvas(veh.position[0], veh.position[1]);
+        const px = ctx.getImageData(Math.round(x), Math.round(y), 1, 1).data;
+        const hex = v.colourOf(veh.id);
+        const want = [1, 3, 5].map((i) => parseInt(hex.slice(i, i + 2), 16));
+        out.push({ id: veh.id, at: [Math.round(x), Math.round(y)], pixel: [px[0], px[1], px[2]], want });
+      }
+      return out;
+    });
+    if (!markers) await sleep(50);
+  }
+  if (!markers) fail('the page never showed the frame the field server had');
+  if (markers.length !== cfg.vehicles.length) fail('markers for ' + markers.length + ' of ' + cfg.vehicles.length + ' vehicles');
+  for (const m of markers)
+    if (m.pixel.some((c, i) => Math.abs(c - m.want[i]) > 40))
+      fail('vehicle ' + m.id + ': the pixel at ' + m.at + ' is ' + m.pixel + ', not its colour ' + m.want);
+  result.markers = markers.length;
+
+  // 4. An area of high interest ahead of a vehicle and to one side, off its
+  // current plan, drawn with the mouse.
+  const choice = await page.evaluate(() => {
+    const v = window.auvmapView, g = v.config.grid;
+    const lo = [g.origin_m[0], g.origin_m[1]];
+    const hi = [lo[0] + g.cells[0] * g.spacing_m[0], lo[1] + g.cells[1] * g.spacing_m[1]];
+    const half = 4, ahead = 7, aside = 8;  // within the horizon's reach, off the straight-ahead plan
+    for (const veh of v.frame.vehicles) {
+      if (!veh.position || veh.plan.length < 2) continue;
+      const a = veh.plan[0], b = veh.plan[veh.plan.length - 1];
+      let dn = b[0] - a[0], de = b[1] - a[1];
+      const len = Math.hypot(dn, de) || 1;
+      dn /= len; de /= len;
+      for (const side of [1, -1]) {
+        const c = [veh.position[0] + ahead * dn - side * aside * de, veh.position[1] + ahead * de + side * aside * dn];
+        if (c[0] - half < lo[0] + 2 || c[0] + half > hi[0] - 2 || c[1] - half < lo[1] + 2 || c[1] + half > hi[1] - 2) continue;
+        const inside = (p) => Math.abs(p[0] - c[0]) <= half && Math.abs(p[1] - c[1]) <= half;
+        if (veh.plan.some(inside)) continue;
+        const corners = [[c[0] - half, c[1] - half], [c[0] - half, c[1] + half], [c[0] + half, c[1] + half], [c[0] + half, c[1] - half]];
+        return { vehicle: veh.id, centre: c, half, corners, screen: corners.map((p) => v.toCanvas(p[0], p[1])), step: v.frame.step };
+      }
+    }
+    return null;
+  });
+  if (!choice) fail('no vehicle with a plan and room beside it for an area');
+  const box = await page.locator('#map').boundingBox();
+  const size = await page.evaluate(() => [document.getElementById('map').width, document.getElementById('map').height]);
+  await page.selectOption('#zone-kind', 'high_interest');
+  await page.fill('#zone-weight', '4');
+  await page.click('#draw-zone');
+  for (const [x, y] of choice.screen)
+    await page.click('#map', { position: { x: x * box.width / size[0], y: y * box.height / size[1] }, timeout: 5000 });
+  result.corners_clicked = await page.evaluate(() => (window.auvmapView.drawing || []).length);
+  await page.click('#finish-zone');
+  try {
+    await page.waitForFunction(() => /accepted/.test(document.getElementById('message').textContent), null, { timeout: 10000 });
+  } catch (e) {
+    fail('the area was not accepted (' + result.corners_clicked + ' corners clicked): the page says "' +
+         (await page.textContent('#message')) + '"');
+  }
+  const drawn = await page.evaluate(() => window.auvmapView.frame.weights);
+  const zone = drawn.zones[drawn.zones.length - 1];
+  if (!zone || zone.kind !== 'high_interest' || zone.polygon.length !== 4) fail('the accepted weights lack the area: ' + JSON.stringify(drawn));
+  zone.polygon.forEach((p, i) => {
+    if (Math.hypot(p[0] - choice.corners[i][0], p[1] - choice.corners[i][1]) > 0.5)
+      fail('corner ' + i + ' landed at ' + p + ', not ' + choice.corners[i]);
+  });
+  result.revision = drawn.revision;
+  result.zone = zone;
+  result.vehicle = choice.vehicle;
+  result.drawn_at_step = choice.step;
+  await page.waitForFunction((r) => window.auvmapView.frame.weights.revision >= r, drawn.revision, { timeout: 10000 });
+  await page.screenshot({ path: path.join(outDir, 'view.png') });
+
+  // 5. The fleet's next plans move into the area (within 25 simulated s):
+  // the vehicle nearest to it goes (it was drawn beside this one, but a
+  // peer whose plan ends nearer takes it).
+  const entered = await page.waitForFunction(({ c, half, step }) => {
+    const f = window.auvmapView.frame;
+    for (const v of f.vehicles) {
+      if (v.plan_step === null || v.plan_step <= step) continue;
+      if (v.plan.some((p) => Math.abs(p[0] - c[0]) <= half && Math.abs(p[1] - c[1]) <= half))
+        return { vehicle: v.id, plan_step: v.plan_step };
+    }
+    if (f.step <= step + 25) return false;
+    return { late: f.step, plans: f.vehicles.map((v) => [v.id, v.plan_step, v.plan[0], v.plan[v.plan.length - 1]]) };
+  }, { c: choice.centre, half: choice.half, step: choice.step }, { timeout: 60000, polling: 100 });
+  const e = await entered.jsonValue();
+  if (e.late)
+    fail('the plans stayed out of the area ' + JSON.stringify(choice.corners) + ' drawn at step ' + choice.step +
+         ' until step ' + e.late + ': ' + JSON.stringify(e.plans));
+  result.entered_by = e.vehicle;
+  result.entered_at_plan_step = e.plan_step;
+  if (pageErrors.length) fail('the page threw: ' + pageErrors.join('; '));
+  fs.writeFileSync(path.join(outDir, 'view.json'), JSON.stringify(result) + '\n');
+  console.log(JSON.stringify(result));
+} catch (e) {
+  if (!process.exitCode) { console.error('FAIL: ' + (e.stack || e)); process.exitCode = 1; }
+} finally {
+  await browser.close();
+}
