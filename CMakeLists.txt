@@ -58,4 +58,6 @@ endif()
 # Scenarios and vehicle files beside each other, as the processes expect
 # (a scenario's vehicles are looked up in <scenario dir>/../vehicles).
 include(GNUInstallDirs)
-install(DIRECTORY scenarios vehicles deploy DESTINATION ${CMAKE_INSTALL_DATADIR}/auvmap)
+install(DIRECTORY scenarios vehicles deploy DESTINATION ${CMAKE_INSTALL_DATADIR}/auvmap COMPONENT common
+        REGEX "deploy/(systemd|etc)" EXCLUDE)
+include(AuvmapPackaging)

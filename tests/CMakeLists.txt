@@ -84,3 +84,7 @@ add_test(NAME web.live_view_in_chromium_draws_and_steers_the_agents
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/web_view_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR}
           $<TARGET_FILE:auvmap-test-weights-listener> ${CMAKE_BINARY_DIR}/web-tests)
 set_tests_properties(web.live_view_in_chromium_draws_and_steers_the_agents PROPERTIES TIMEOUT 400)
+
+add_test(NAME package.debs_pass_lintian_install_and_run_a_mission
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(package.debs_pass_lintian_install_and_run_a_mission PROPERTIES TIMEOUT 400)

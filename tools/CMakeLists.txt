@@ -8,7 +8,10 @@ if(AUVMAP_FUZZ)
 endif()
 add_executable(auvmap-tool src/main.cpp)
 target_link_libraries(auvmap-tool PRIVATE auvmap_tools CLI11::CLI11 auvmap::warnings)
-install(TARGETS auvmap-tool RUNTIME DESTINATION bin)
+install(TARGETS auvmap-tool RUNTIME DESTINATION bin COMPONENT shore)
+# `auvmap` on an installed system: the tool under the name the docs use.
+file(CREATE_LINK auvmap-tool ${CMAKE_CURRENT_BINARY_DIR}/auvmap SYMBOLIC)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/auvmap DESTINATION bin COMPONENT shore)
 
 if(AUVMAP_BUILD_TESTS)
   add_test(NAME tool.flow_csv_has_the_grid
@@ -25,4 +28,4 @@ if(AUVMAP_BUILD_TESTS)
 endif()
 
 # The plotting script, for `auvmap-tool run` from an install.
-install(PROGRAMS plot/auvmap_plot.py DESTINATION share/auvmap)
+install(PROGRAMS plot/auvmap_plot.py DESTINATION share/auvmap COMPONENT shore)
