@@ -57,4 +57,4 @@ assert src not in text and build not in text, "the run used files of the source 
 print("installed run: %d measurements everywhere, checksum %s" % (s["measurements"]["taken_total"], s["map_checksums"]["fieldserver"]))
 PYEOF
 [ -f run/information.png ] || fail "the installed plot script did not plot"
-X
+echo "install test passed: $(cd pkgs && ls ./*.deb | tr '\n' ' ')"
