@@ -88,3 +88,7 @@ set_tests_properties(web.live_view_in_chromium_draws_and_steers_the_agents PROPE
 add_test(NAME package.debs_pass_lintian_install_and_run_a_mission
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(package.debs_pass_lintian_install_and_run_a_mission PROPERTIES TIMEOUT 400)
+
+add_test(NAME fleet.discovery_server_profile_meets_only_through_the_server
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/discovery_server_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
+set_tests_properties(fleet.discovery_server_profile_meets_only_through_the_server PROPERTIES TIMEOUT 300)
