@@ -26,6 +26,40 @@ install(FILES ${PROJECT_SOURCE_DIR}/deploy/systemd/auvmap-agent@.service DESTINA
 install(FILES ${PROJECT_SOURCE_DIR}/deploy/systemd/auvmap-fieldserver.service DESTINATION ${unit_dir} COMPONENT shore)
 install(FILES ${PROJECT_SOURCE_DIR}/deploy/systemd/auvmap-sim.service DESTINATION ${unit_dir} COMPONENT sim)
 
+# Manual pages from each binary's --help and --version (help2man), built
+# with the binaries.
+find_program(HELP2MAN_EXECUTABLE help2man)
+if(HELP2MAN_EXECUTABLE)
+  set(man_dir ${CMAKE_BINARY_DIR}/man)
+  file(MAKE_DIRECTORY ${man_dir})
+  set(man_pages)
+  foreach(entry
+      "auvmap-agent|agent|one vehicle's mapping agent: map, NMPC planner, gossip over DDS"
+      "auvmap-fieldserver|shore|the fleet's store, global map, metrics and live web view"
+      "auvmap-sim|sim|the simulated ocean and vehicles over DDS"
+      "auvmap-tool|shore|missions, fleets, certificates and the tools around them")
+    string(REPLACE "|" ";" parts "${entry}")
+    list(GET parts 0 bin)
+    list(GET parts 1 component)
+    list(GET parts 2 what)
+    add_custom_command(
+      OUTPUT ${man_dir}/${bin}.1.gz
+      COMMAND ${HELP2MAN_EXECUTABLE} --no-info --no-discard-stderr --name=${what} --output=${man_dir}/${bin}.1 $<TARGET_FILE:${bin}>
+      COMMAND ${GZIP_EXECUTABLE} -9nf ${man_dir}/${bin}.1
+      DEPENDS ${bin}
+      COMMENT "Manual page of ${bin}"
+      VERBATIM)
+    list(APPEND man_pages ${man_dir}/${bin}.1.gz)
+    install(FILES ${man_dir}/${bin}.1.gz DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT ${component})
+  endforeach()
+  # `auvmap` is auvmap-tool under the name the docs use: the same page.
+  file(CREATE_LINK auvmap-tool.1.gz ${man_dir}/auvmap.1.gz SYMBOLIC)
+  install(FILES ${man_dir}/auvmap.1.gz DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT shore)
+  add_custom_target(auvmap_man_pages ALL DEPENDS ${man_pages})
+else()
+  message(WARNING "help2man not found: the packages will have no manual pages")
+endif()
+
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME auvmap)
 set(CPACK_PACKAGE_VENDOR "the auvmap authors")

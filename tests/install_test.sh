@@ -1,7 +1,6 @@
 #!/bin/sh
 # The Debian packages: built by CPack from this build tree, checked by
-# lintian (no error; the one warning left, no-manual-page, is explained in
-# the README), unpacked into an empty root, their systemd units checked by
+# lintian (no error, no warning), unpacked into an empty root, their systemd units checked by
 # systemd-analyze verify against that root, and a short mission run from
 # the installed files only (the launcher finds the processes, the
 # scenario its vehicle files and the plot script where the packages put
@@ -17,17 +16,16 @@ for p in common agent shore sim; do
 done
 dpkg-deb -f pkgs/auvmap-agent_*.deb Depends | grep -q 'auvmap-common (= ' || fail "the agent does not depend on auvmap-common"
 dpkg-deb -f pkgs/auvmap-agent_*.deb Depends | grep -q 'libfastrtps2.9' || fail "the agent does not depend on Fast DDS's runtime"
-# lintian as root warns that it runs as root; everything else counts.
+# lintian as root warns that it runs as root; any error or warning counts.
 lintian --tag-display-limit 0 pkgs/*.deb > lintian.log 2>&1
-grep -v 'running with root privileges is not recommended' lintian.log | grep -v ': no-manual-page ' | grep -E '^[EWX]:' \
-  && fail "lintian: $(grep -E '^[EWX]:' lintian.log | grep -v no-manual-page | head -n 5)"
-grep -E '^[EW]:' lintian.log | sed 's/^/  lintian /'
+grep -E '^[EWX]:' lintian.log && fail "lintian: $(grep -E '^[EWX]:' lintian.log | head -n 5)"
 
 mkdir root
 for f in pkgs/*.deb; do dpkg-deb -x "$f" root || fail "dpkg-deb -x $f"; done
 for f in usr/bin/auvmap-agent usr/bin/auvmap-fieldserver usr/bin/auvmap-sim usr/bin/auvmap-tool usr/bin/auvmap \
          usr/share/auvmap/scenarios/vortex.yaml usr/share/auvmap/vehicles/remus100.yaml usr/share/auvmap/deploy/dds-unicast.xml \
          usr/share/auvmap/examples/auvmap.env usr/lib/sysusers.d/auvmap.conf usr/share/auvmap/auvmap_plot.py \
+         usr/share/man/man1/auvmap-agent.1.gz usr/share/man/man1/auvmap.1.gz \
          usr/lib/systemd/system/auvmap-agent@.service usr/lib/systemd/system/auvmap-fieldserver.service \
          usr/lib/systemd/system/auvmap-sim.service; do
   [ -e "root/$f" ] || fail "the packages do not install $f"

@@ -29,3 +29,4 @@ endif()
 
 # The plotting script, for `auvmap-tool run` from an install.
 install(PROGRAMS plot/auvmap_plot.py DESTINATION share/auvmap COMPONENT shore)
+target_compile_definitions(auvmap-tool PRIVATE AUVMAP_VERSION="${PROJECT_VERSION}")

@@ -3,3 +3,4 @@ target_link_libraries(auvmap-fieldserver PRIVATE auvmap::fieldserver_web auvmap:
   nlohmann_json::nlohmann_json CLI11::CLI11 spdlog::spdlog auvmap::warnings)
 target_compile_features(auvmap-fieldserver PRIVATE cxx_std_17)
 install(TARGETS auvmap-fieldserver RUNTIME DESTINATION bin COMPONENT shore)
+target_compile_definitions(auvmap-fieldserver PRIVATE AUVMAP_VERSION="${PROJECT_VERSION}")

@@ -505,6 +505,7 @@ int Run(const Options& o) {
 
 int main(int argc, char** argv) {
   CLI::App app{"auvmap-fieldserver: the fleet's store, global map and metrics over DDS"};
+  app.set_version_flag("--version", std::string(AUVMAP_VERSION));
   Options o;
   auvmap::process::AddMissionOptions(app, o);
   auvmap::process::AddLinkOptions(app, o);

@@ -275,6 +275,7 @@ int Run(const Options& o) {
 
 int main(int argc, char** argv) {
   CLI::App app{"auvmap-sim: the simulated ocean and vehicles, over DDS"};
+  app.set_version_flag("--version", std::string(AUVMAP_VERSION));
   Options o;
   auvmap::process::AddMissionOptions(app, o);
   app.add_option("--vehicles-dir", o.vehicles_dir, "directory of the vehicle files (default: <scenario dir>/../vehicles)");

@@ -38,7 +38,8 @@ int WriteFlowCsv(const auvmap::Scenario& s, const std::string& path) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"auvmap tools"};
+  CLI::App app{"auvmap: missions, fleets, certificates and the tools around them"};
+  app.set_version_flag("--version", std::string(AUVMAP_VERSION));
   app.require_subcommand(1);
 
   std::string scenario_path, out_path;
