@@ -3,7 +3,9 @@
 # the checks of security_check.cpp with those files (a fleet's secure
 # participants talk, a rogue one on the domain learns and injects nothing,
 # access control per role, another fleet's credentials refused, a clean
-# exit with the rogue present); and the command's bad input.
+# exit with the rogue present); a secure mission with rogues, a relay
+# forger and a Cyclone DDS rogue present, where the operator's weights set
+# in the live view still reach every agent; and the command's bad input.
 set -u
 TOOL=$1
 SRC=$2
@@ -67,7 +69,23 @@ CYCLONEDDS_URI=$CYCLONE_LOOPBACK \
   timeout 60 "$CYCLONE" "$D" cyclone.txt 25 0 forge > cyclone.log 2>&1 &
 cyclone=$!
 timeout 120 "$TOOL" run "$SRC/tests/data/fleet3.yaml" --duration 60 --realtime 5 --domain "$D" --out secure --security certs3 \
-  --vehicles-dir "$SRC/vehicles" --no-progress 2> secure.log || fail "the secure mission exited $?"
+  --vehicles-dir "$SRC/vehicles" --no-progress 2> secure.log &
+secure=$!
+# The operator's weights through the live view reach the agents with the
+# field server's identity (its permissions let it publish them).
+has_url() { grep -q '"http_url":"http' secure/progress.json 2>/dev/null; }
+wait_for 300 "the secure field server has no live view" has_url
+"$PY" - <<'PYEOF' || fail "the live view refused the weights"
+import json, urllib.request
+url = json.load(open("secure/progress.json"))["http_url"]
+body = json.dumps({"alpha_zone": 2, "zones": [{"kind": "forbidden", "polygon": [[90, 90], [90, 110], [110, 110], [110, 90]]}]})
+reply = json.load(urllib.request.urlopen(urllib.request.Request(url + "api/weights", body.encode(), {"Content-Type": "application/json"})))
+assert reply["accepted"]["revision"] == 1, reply
+PYEOF
+wait $secure || fail "the secure mission exited $?"
+for a in 1 2 3; do
+  grep -q "weights revision 1 applied" "secure/logs/auvmap-agent-$a.log" || fail "agent $a did not apply the operator's weights"
+done
 wait $rogue
 wait $forger
 wait $cyclone
