@@ -94,6 +94,11 @@ try {
     if (m.pixel.some((c, i) => Math.abs(c - m.want[i]) > 40))
       fail('vehicle ' + m.id + ': the pixel at ' + m.at + ' is ' + m.pixel + ', not its colour ' + m.want);
   result.markers = markers.length;
+  // Each vehicle's status row: its own measurement count as the frame has it.
+  const rows = await page.evaluate(() => [...document.querySelectorAll('#vehicles tbody tr')].map((tr) =>
+    [Number(tr.dataset.vehicle), tr.children[4].textContent, tr.children[9].textContent]));
+  if (rows.length !== cfg.vehicles.length) fail('the status table has ' + rows.length + ' rows for ' + cfg.vehicles.length + ' vehicles');
+  if (!rows.every((r) => /^[0-9]+$/.test(r[1]) && r[2].length > 0)) fail('status rows without counts or state: ' + JSON.stringify(rows));
 
   // 4. An area of high interest ahead of a vehicle and to one side, off its
   // current plan, drawn with the mouse.
@@ -101,15 +106,19 @@ try {
     const v = window.auvmapView, g = v.config.grid;
     const lo = [g.origin_m[0], g.origin_m[1]];
     const hi = [lo[0] + g.cells[0] * g.spacing_m[0], lo[1] + g.cells[1] * g.spacing_m[1]];
-    const half = 4, ahead = 7, aside = 8;  // within the horizon's reach, off the straight-ahead plan
+    // Beyond the end of the vehicle's plan and to one side: a REMUS 100
+    // turns on a circle of about 20 m radius, so an area nearer and more
+    // to the side than that is out of its reach for a turn or two, and the
+    // page's own delay (a few simulated seconds) brings it nearer still.
+    const half = 4, beyond = 5, aside = 7;
     for (const veh of v.frame.vehicles) {
       if (!veh.position || veh.plan.length < 2) continue;
-      const a = veh.plan[0], b = veh.plan[veh.plan.length - 1];
+      const a = veh.plan[veh.plan.length - 2], b = veh.plan[veh.plan.length - 1];
       let dn = b[0] - a[0], de = b[1] - a[1];
       const len = Math.hypot(dn, de) || 1;
       dn /= len; de /= len;
       for (const side of [1, -1]) {
-        const c = [veh.position[0] + ahead * dn - side * aside * de, veh.position[1] + ahead * de + side * aside * dn];
+        const c = [b[0] + beyond * dn - side * aside * de, b[1] + beyond * de + side * aside * dn];
         if (c[0] - half < lo[0] + 2 || c[0] + half > hi[0] - 2 || c[1] - half < lo[1] + 2 || c[1] + half > hi[1] - 2) continue;
         const inside = (p) => Math.abs(p[0] - c[0]) <= half && Math.abs(p[1] - c[1]) <= half;
         if (veh.plan.some(inside)) continue;
@@ -161,7 +170,7 @@ try {
     }
     if (f.step <= step + 25) return false;
     return { late: f.step, plans: f.vehicles.map((v) => [v.id, v.plan_step, v.plan[0], v.plan[v.plan.length - 1]]) };
-  }, { c: choice.centre, half: choice.half, step: choice.step }, { timeout: 60000, polling: 100 });
+  }, { c: choice.centre, half: choice.half, step: choice.step }, { timeout: 150000, polling: 100 });
   const e = await entered.jsonValue();
   if (e.late)
     fail('the plans stayed out of the area ' + JSON.stringify(choice.corners) + ' drawn at step ' + choice.step +

@@ -264,11 +264,17 @@
       const tr = document.createElement('tr');
       tr.dataset.vehicle = String(v.id);
       const p = v.position || [null, null, null];
+      // Text only: a status string comes from a DDS peer and is never markup.
+      const first = document.createElement('td');
+      const swatch = document.createElement('span');
+      swatch.className = 'swatch';
+      swatch.style.background = colourOf(v.id);
+      first.append(swatch, ' ' + v.id);
+      tr.appendChild(first);
       const cells = [
-        '<span class="swatch" style="background:' + colourOf(v.id) + '"></span> ' + v.id,
         fmt(p[0], 1), fmt(p[1], 1), fmt(p[2], 1), v.own ?? '-', v.peer ?? '-', v.rejected ?? '-',
         fmt(v.solve_ms_median, 1), v.last_seen_s === null ? 'never' : fmt(v.last_seen_s, 1) + ' s ago', v.state ?? '-'];
-      for (const c of cells) { const td = document.createElement('td'); td.innerHTML = String(c); tr.appendChild(td); }
+      for (const c of cells) { const td = document.createElement('td'); td.textContent = String(c); tr.appendChild(td); }
       body.appendChild(tr);
     }
   }
