@@ -1,8 +1,9 @@
 #!/bin/sh
 # The live web view in a real browser (Debian's chromium, headless, driven
 # by playwright-core from npm) during a short NMPC mission on view3 (a 3D
-# grid with an eddy), paced at 2x real time, with a stuck browser (an event
-# stream nobody reads) connected all along:
+# grid with an eddy), paced at 2x real time, its API behind an access
+# token (refused without it), with a stuck browser (an event stream nobody
+# reads) connected all along:
 # - tests/web/view_test.mjs: the page goes live at 2 Hz or more, the layers
 #   draw, the depth slider spans the layers, every vehicle's marker is
 #   where the field server says it is, an area of high interest drawn with
@@ -30,8 +31,11 @@ cp "$SRC/tests/web/view_test.mjs" "$WEB/"
 
 # Solves end by their iteration limit, not the clock (a generous time
 # budget): a loaded machine slows the lockstep mission, not the plans.
+# With an access token (allowed on loopback too): the page must carry it
+# on every request it makes.
+printf 'view-test-token-%s\n' "$$" > token
 timeout 300 "$TOOL" run "$SRC/tests/data/view3.yaml" --pace 2 --time-budget-ms 2000 --duration 150 --domain "$D" --out run \
-  --vehicles-dir "$SRC/vehicles" --no-progress 2> run.log &
+  --http 127.0.0.1:0 --http-token-file token --vehicles-dir "$SRC/vehicles" --no-progress 2> run.log &
 run=$!
 "$LISTENER" --domain "$D" --seconds 280 --until-revision 1 > weights.out 2> listener.log &
 listener=$!
@@ -39,13 +43,23 @@ url() { "$PY" -c "import json,sys; print(json.load(open(sys.argv[1]))['http_url'
 has_url() { [ -n "$(url)" ]; }
 wait_for 300 "the field server did not say where its live view is" has_url
 URL=$(url)
+case "$URL" in *"?token=view-test-token-"*) ;; *) fail "the live view's address $URL lacks its token" ;; esac
+"$PY" - "$URL" <<'PYEOF' || fail "the live view served its API without the token"
+import sys, urllib.error, urllib.request
+base = sys.argv[1].split("?")[0]
+try:
+    urllib.request.urlopen(base + "api/config")
+    sys.exit(1)
+except urllib.error.HTTPError as e:
+    assert e.code == 401, e.code
+PYEOF
 # A stuck browser: asks for the event stream and never reads it.
 "$PY" - "$URL" > stuck.log 2>&1 <<'PYEOF' &
 import socket, sys, time, urllib.parse
 u = urllib.parse.urlparse(sys.argv[1])
 s = socket.create_connection((u.hostname, u.port))
 s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
-s.sendall(b"GET /api/events HTTP/1.1\r\nHost: x\r\n\r\n")
+s.sendall(("GET /api/events?%s HTTP/1.1\r\nHost: x\r\n\r\n" % u.query).encode())
 time.sleep(120)
 PYEOF
 (cd "$WEB" && timeout 260 node view_test.mjs "$URL" "$DIR") > view.log 2>&1 || fail "the browser test: $(tail -n 5 view.log)"
