@@ -42,9 +42,9 @@ done
 # A mission from the installed files only.
 timeout 120 root/usr/bin/auvmap run root/usr/share/auvmap/scenarios/vortex.yaml --planner lawnmower --agents 2 \
   --duration 20 --domain "$D" --out run --no-progress 2> run.log || fail "the installed run exited $?"
-"$PY" - "$DIR/root" "$SRC" "$BUILD" <<'PYEOF' || fail "the installed run"
+"$PY" - "$SRC" "$BUILD" <<'PYEOF' || fail "the installed run"
 import json, sys
-root, src, build = sys.argv[1:4]
+src, build = sys.argv[1:3]
 s = json.load(open("run/summary.json"))
 assert s["measurements"]["fieldserver"] == s["measurements"]["taken_total"] > 0, s["measurements"]
 assert len(set(s["map_checksums"].values())) == 1, s["map_checksums"]

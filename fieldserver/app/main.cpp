@@ -215,7 +215,17 @@ int Run(const Options& o) {
   bool step0_done = !series.empty();
   long long clock_step = -1;
 
-  std::array<std::vector<float>, 3> velocity;  // the flow at the cell centres, for map.nc
+  // The flow at the cell centres at t, for map.nc and the live view (a
+  // steady flow is sampled once).
+  std::array<std::vector<float>, 3> velocity;
+  auto sample_flow = [&](double t) {
+    if (!velocity[0].empty() && flow->IsTimeInvariant()) return;
+    for (auto& v : velocity) v.resize(grid.size());
+    for (std::size_t i = 0; i < grid.size(); ++i) {
+      const Vector3 u = flow->Velocity(grid.CellCenter(i), t);
+      for (int a = 0; a < 3; ++a) velocity[static_cast<std::size_t>(a)][i] = static_cast<float>(u[a]);
+    }
+  };
   // Moves the map step by step to `target`, evaluating every snapshot step
   // on the way (with the truth of that step when it came).
   auto evaluate = [&](std::uint64_t k) {
@@ -227,13 +237,7 @@ int Run(const Options& o) {
     else
       series.push_back(m);
     record.PutMetrics(m);
-    if (velocity[0].empty() || !flow->IsTimeInvariant()) {  // a steady flow is sampled once
-      for (auto& v : velocity) v.resize(grid.size());
-      for (std::size_t i = 0; i < grid.size(); ++i) {
-        const Vector3 u = flow->Velocity(grid.CellCenter(i), m.t_s);
-        for (int a = 0; a < 3; ++a) velocity[static_cast<std::size_t>(a)][i] = static_cast<float>(u[a]);
-      }
-    }
+    sample_flow(m.t_s);
     archive.Write(m.t_s, core.map(), truth, &velocity);
   };
   auto advance = [&](std::uint64_t target) {
@@ -256,6 +260,11 @@ int Run(const Options& o) {
   std::vector<::auvmap::TruthSnapshot> truth_in;
   std::vector<PlanRow> plan_rows;
   std::vector<::auvmap::MissionWeights> weights_in;
+  // The weights now in force, kept in the store for a restart.
+  auto adopt = [&](const mission::MissionWeights& w) {
+    weights = w;
+    store.SetMeta("weights", WeightsToJson(w).dump());
+  };
   std::vector<float> latest_truth;
   std::uint64_t latest_truth_step = 0, frame_seq = 0, layers_version = 0;
   std::shared_ptr<const MapLayers> layers;
@@ -368,16 +377,14 @@ int Run(const Options& o) {
           reject(*why);
           continue;
         }
-        weights = *parsed;
+        adopt(*parsed);
         if (live) live->SetWeights(weights);
-        store.SetMeta("weights", WeightsToJson(weights).dump());
       }
     }
     if (live) {
       for (const auto& w : live->TakeWeights()) {
         weights_w.Write(auvmap::dds::ToIdl(w));
-        weights = w;
-        store.SetMeta("weights", WeightsToJson(w).dump());
+        adopt(w);
         spdlog::info("operator weights revision {} published: alpha_info {}, alpha_coll {}, alpha_zone {}, {} zones",
                      w.revision, w.alpha_info, w.alpha_coll, w.alpha_zone, w.zones.size());
       }
@@ -388,11 +395,12 @@ int Run(const Options& o) {
     if (live && now >= next_frame) {
       next_frame = now + 0.25;
       const std::uint64_t step = core.history().step();
-      if ((!layers || layers->step != step || layers_version == 0) && now >= next_layers) {
+      if ((!layers || layers->step != step) && now >= next_layers) {
         next_layers = now + 0.5;
+        if (velocity[0].empty()) sample_flow(core.history().t());  // else the last snapshot's flow
         layers = std::make_shared<const MapLayers>(CopyLayers(core.map(), step, core.history().t(),
-                                                              latest_truth.empty() ? nullptr : &latest_truth, *flow,
-                                                              ++layers_version));
+                                                              latest_truth.empty() ? nullptr : &latest_truth,
+                                                              velocity[0], velocity[1], ++layers_version));
         live->PublishLayers(layers);
       }
       ViewModel::Counts counts;

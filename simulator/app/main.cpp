@@ -167,6 +167,16 @@ int Run(const Options& o) {
       if (i && !was_live && board.live(*i)) spdlog::info("vehicle {} is back at step {}", c.vehicle_id(), world.step());
     }
   };
+  // Takes commands until the end of this step on the wall clock at `speed`
+  // simulated seconds per wall second.
+  auto wait_for_wall_time = [&](double speed) {
+    const auto due = wall0 + std::chrono::duration_cast<Clock::duration>(
+                                 std::chrono::duration<double>((world.t() + world.dt()) / speed));
+    while (Clock::now() < due && !auvmap::process::StopRequested()) {
+      cmd_r.Wait(std::min(Seconds(due - Clock::now()), 0.05));
+      drain();
+    }
+  };
   while (!auvmap::process::StopRequested()) {
     const std::uint64_t k = world.step();
     const auto clock_msg = simulator::dds::MakeClock(k, world.t(), world.dt(), lockstep);
@@ -207,22 +217,10 @@ int Run(const Options& o) {
         }
       }
       // Paced: the step ends no sooner than its wall time at the pace.
-      if (o.pace > 0.0) {
-        const auto due = wall0 + std::chrono::duration_cast<Clock::duration>(
-                                     std::chrono::duration<double>((world.t() + world.dt()) / o.pace));
-        while (Clock::now() < due && !auvmap::process::StopRequested()) {
-          cmd_r.Wait(std::min(Seconds(due - Clock::now()), 0.05));
-          drain();
-        }
-      }
+      if (o.pace > 0.0) wait_for_wall_time(o.pace);
     } else {
-      const auto due = wall0 + std::chrono::duration_cast<Clock::duration>(
-                                   std::chrono::duration<double>((world.t() + world.dt()) / o.realtime_factor));
       drain();
-      while (Clock::now() < due && !auvmap::process::StopRequested()) {
-        cmd_r.Wait(std::min(Seconds(due - Clock::now()), 0.05));
-        drain();
-      }
+      wait_for_wall_time(o.realtime_factor);
     }
     if (auvmap::process::StopRequested()) break;
     std::vector<int> missed;

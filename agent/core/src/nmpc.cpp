@@ -410,6 +410,8 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
     starts.push_back(turn);
   }
   std::vector<double> x;
+  // The first start's path, which both attractions below look at.
+  const std::vector<Vector3> guess = Rollout(in, starts.front());
   // Areas of high interest: the gain's gradient reaches only a footprint
   // from the path, so an area a few metres off would go unseen. The
   // nearest area that still holds gain (cells whose own gain, before the
@@ -419,7 +421,6 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   // passes through the area.
   {
     const Grid3& g = impl_->grid;
-    const std::vector<Vector3> guess = Rollout(in, starts.front());
     double nearest = std::numeric_limits<double>::infinity();
     for (const mission::Zone& z : weights_.zones) {
       if (z.kind != mission::Zone::Kind::kHighInterest) continue;
@@ -459,7 +460,6 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   }
   // Flat gain: draw the end of the horizon toward the remaining unknown.
   if (!cost->attract) {
-    const std::vector<Vector3> guess = Rollout(in, starts.front());
     double mean = 0.0;
     for (const Vector3& q : guess) mean += impl_->Gain(q.x(), q.y(), q.z());
     mean /= static_cast<double>(guess.size());

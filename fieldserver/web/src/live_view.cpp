@@ -79,7 +79,7 @@ LiveView::LiveView(const HttpOptions& options, nlohmann::json config, const miss
     const long k = std::strtol(k_text.c_str(), &end, 10);
     if (k_text.empty() || *end != '\0') return JsonError(res, 400, "k = " + k_text + ": must be a depth layer index");
     const SliceResult s = Slice(*l, req.get_param_value("name"), static_cast<int>(k));
-    if (!s.error.empty()) return JsonError(res, s.error.rfind("name = truth", 0) == 0 ? 404 : 400, s.error);
+    if (!s.error.empty()) return JsonError(res, s.missing ? 404 : 400, s.error);
     res.set_header("X-Layers-Version", std::to_string(l->version));
     res.set_header("X-Step", std::to_string(l->step));
     res.set_header("Cache-Control", "no-store");

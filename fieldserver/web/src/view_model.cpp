@@ -30,7 +30,7 @@ json Curve(const std::vector<MapMetrics>& rows, Field MapMetrics::*field, std::s
 }  // namespace
 
 MapLayers CopyLayers(const FieldMap& map, std::uint64_t step, double t_s, const std::vector<float>* truth,
-                     const FlowField& flow, std::uint64_t version) {
+                     const std::vector<float>& flow_north, const std::vector<float>& flow_east, std::uint64_t version) {
   const Grid3& g = map.grid();
   MapLayers l;
   l.version = version;
@@ -42,15 +42,12 @@ MapLayers CopyLayers(const FieldMap& map, std::uint64_t step, double t_s, const 
   const std::size_t n = g.size();
   l.estimate.resize(n);
   l.variance.resize(n);
-  l.flow_north.resize(n);
-  l.flow_east.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     l.estimate[i] = static_cast<float>(map.Estimate(i));
     l.variance[i] = static_cast<float>(map.Variance(i));
-    const Vector3 u = flow.Velocity(g.CellCenter(i), t_s);
-    l.flow_north[i] = static_cast<float>(u.x());
-    l.flow_east[i] = static_cast<float>(u.y());
   }
+  l.flow_north = flow_north;
+  l.flow_east = flow_east;
   if (truth && truth->size() == n) l.truth = *truth;
   return l;
 }
@@ -69,6 +66,7 @@ SliceResult Slice(const MapLayers& l, const std::string& name, int k) {
   } else if (name == "truth") {
     if (l.truth.empty()) {
       r.error = "name = truth: no truth has come (simulation only, with truth snapshots on)";
+      r.missing = true;
       return r;
     }
     sources = {&l.truth};
@@ -94,9 +92,6 @@ ViewModel::ViewModel(const Scenario& s, double r_ref, std::size_t trail) : trail
     vehicles_[static_cast<std::uint16_t>(v.id)];
     ids.push_back(v.id);
   }
-  mission::MissionWeights w;
-  w.alpha_info = s.planner.alpha_info;
-  w.alpha_coll = s.planner.alpha_coll;
   config_ = {{"scenario", s.name},
              {"description", s.description},
              {"duration_s", s.duration_s},
@@ -108,7 +103,6 @@ ViewModel::ViewModel(const Scenario& s, double r_ref, std::size_t trail) : trail
               {{"cells", {s.grid.cells[0], s.grid.cells[1], s.grid.cells[2]}},
                {"spacing_m", Point(s.grid.spacing_m)},
                {"origin_m", Point(s.grid.origin_m)}}},
-             {"weights", WeightsToJson(w)},
              {"limits", {{"zones", 16}, {"vertices", 32}}}};
 }
 

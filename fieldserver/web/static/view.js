@@ -10,8 +10,8 @@
   const palette = ['#f97316', '#22c55e', '#a855f7', '#06b6d4', '#eab308', '#ec4899', '#84cc16', '#f43f5e'];
 
   const view = {
-    config: null, frame: null, frames: 0, layer: null, flow: null, layersDrawn: 0,
-    drawing: null, toCanvas: null, toWorld: null, errors: [],
+    config: null, frame: null, frames: 0, layer: null, flow: null,
+    drawing: null, toCanvas: null, toWorld: null,
   };
   window.auvmapView = view;
 
@@ -113,7 +113,6 @@
         view.flow = { k, version: view.frame.layers_version, north: f.values.subarray(0, nx * ny), east: f.values.subarray(nx * ny) };
       }
     } catch (e) {
-      view.errors.push(String(e));
       message(String(e.message || e), true);
     } finally {
       fetching = false;
@@ -228,7 +227,6 @@
     if (view.layer) mctx.drawImage(off, 0, 0, map.width, map.height);
     if ($('show-flow').checked) drawStreamlines();
     if (view.frame) { drawZones(); drawVehicles(); }
-    view.layersDrawn += view.layer ? 1 : 0;
     drawCurves();
   }
 

@@ -28,8 +28,8 @@ TEST(ViewModel, SliceOfADepthLayerHasNorthFastestAndTheFlowComponents) {
   const Grid3 g = s.grid.ToGrid();
   FieldMap map(g, s.map);
   for (std::size_t c = 0; c < g.size(); ++c) map.SetCell(c, static_cast<double>(c), 1.0 + static_cast<double>(c));
-  const UniformFlow flow(Vector3(0.5, -0.25, 0.0));
-  const MapLayers l = CopyLayers(map, 3, 3.0, nullptr, flow, 1);
+  const std::vector<float> north(g.size(), 0.5f), east(g.size(), -0.25f);  // a uniform flow
+  const MapLayers l = CopyLayers(map, 3, 3.0, nullptr, north, east, 1);
   const SliceResult top = Slice(l, "estimate", 1);
   ASSERT_TRUE(top.error.empty()) << top.error;
   ASSERT_EQ(top.values.size(), 12u);
@@ -45,7 +45,7 @@ TEST(ViewModel, SliceOfADepthLayerHasNorthFastestAndTheFlowComponents) {
   EXPECT_EQ(Slice(l, "estimate", 2).error, "k = 2: must be a depth layer in [0, 2)");
   EXPECT_EQ(Slice(l, "salinity", 0).error, "name = salinity: must be estimate, variance, truth or flow");
   const std::vector<float> truth(g.size(), 7.5f);
-  EXPECT_FLOAT_EQ(Slice(CopyLayers(map, 3, 3.0, &truth, flow, 2), "truth", 1).values[11], 7.5f);
+  EXPECT_FLOAT_EQ(Slice(CopyLayers(map, 3, 3.0, &truth, north, east, 2), "truth", 1).values[11], 7.5f);
 }
 
 PointMeasurement At(int origin, std::uint64_t seq, double n, double e) {

@@ -26,7 +26,6 @@
 #include <nlohmann/json.hpp>
 
 #include "auvmap/common/field_map.hpp"
-#include "auvmap/common/flow_field.hpp"
 #include "auvmap/common/measurement_log.hpp"
 #include "auvmap/common/mission_weights.hpp"
 #include "auvmap/common/scenario.hpp"
@@ -45,18 +44,21 @@ struct MapLayers {
   std::vector<float> flow_north, flow_east;      ///< m/s at the cell centres
 };
 
-/// The layers of `map` (and of the truth and the flow at t_s).
-/// \pre truth, when given, has map.grid().size() values.
+/// The layers of `map`, with the truth and the flow's north and east
+/// components at the cell centres (the field server samples the flow for
+/// map.nc already). \pre truth, when given, and the flow components have
+/// map.grid().size() values.
 MapLayers CopyLayers(const FieldMap& map, std::uint64_t step, double t_s, const std::vector<float>* truth,
-                     const FlowField& flow, std::uint64_t version);
+                     const std::vector<float>& flow_north, const std::vector<float>& flow_east, std::uint64_t version);
 
 /// One depth layer k of a named layer (estimate, variance, truth, flow: the
 /// north then the east component), as nx * ny floats with north index i
-/// fastest (value of cell (i, j) at i + nx * j). nullopt with the reason
-/// when the name is unknown, the truth is absent or k is outside [0, nz).
+/// fastest (value of cell (i, j) at i + nx * j); or the reason, when the
+/// name is unknown, k is outside [0, nz) or the truth is absent (missing).
 struct SliceResult {
   std::vector<float> values;
-  std::string error;
+  std::string error;     ///< empty when values holds the layer
+  bool missing = false;  ///< a known layer that has not come (the truth)
 };
 SliceResult Slice(const MapLayers& layers, const std::string& name, int k);
 
@@ -70,8 +72,8 @@ class ViewModel {
   void OnPlan(const PlanRow& plan, double wall_s);
   void OnStatus(const AgentRow& status, double wall_s);
 
-  /// Grid, vehicles, duration, units, the information cap and the
-  /// scenario's weights: what the page needs once.
+  /// Grid, vehicles, duration, units and the information cap: what the
+  /// page needs once (the weights in force come with every frame).
   const nlohmann::json& Config() const { return config_; }
 
   struct Counts {
