@@ -70,6 +70,38 @@ inline double EdgeFlux(double c, const double* q, std::ptrdiff_t r, std::ptrdiff
   return c * (qr + (1.0 + c) * HalfSlope(dm, dp));
 }
 
+// EdgeFlux for a row of n faces that share their axis position (the y or z
+// faces next to the grid's boundary): ll, l, r, rr are the rows at axis
+// positions p - 2 .. p + 1, each flagged whether it exists (a missing row's
+// pointer may be any readable row; its values are not used). Both upwind
+// directions are computed and one is selected, so the loop vectorises; the
+// selected arithmetic is EdgeFlux's.
+AUVMAP_VECTOR_CLONES
+void EdgeRow(int n, const double* __restrict c, const double* ll, const double* l, const double* r, const double* rr,
+             bool has_ll, bool has_l, bool has_r, bool has_rr, double qb, double* __restrict out) {
+  // The row's flags as factors 0 or 1: x * 1 and x + 0 are exact, so the
+  // arithmetic stays EdgeFlux's while the loop has no branch.
+  const double wll = has_ll ? 1.0 : 0.0, wl = has_l ? 1.0 : 0.0, wr = has_r ? 1.0 : 0.0, wrr = has_rr ? 1.0 : 0.0;
+  const double bl = has_l ? 0.0 : qb, br = has_r ? 0.0 : qb;
+  for (int t = 0; t < n; ++t) {
+    const double ct = c[t];
+    const double vll = ll[t], vl = l[t], vr = r[t], vrr = rr[t];
+    const double pos = wl * (vl + (1.0 - ct) * HalfSlope(wll * (vl - vll), wr * (vr - vl))) + bl;
+    const double neg = wr * (vr + (1.0 + ct) * HalfSlope(wrr * (vr - vrr), wl * (vl - vr))) + br;
+    out[t] = ct * (ct >= 0.0 ? pos : neg);
+  }
+}
+
+// The same for the faces at axis position p of an axis with `cells` cells
+// and stride s, the cell at p having linear index `base` (+ t along the row).
+inline void EdgeRowAt(int n, const double* c, const double* q, std::ptrdiff_t base, std::ptrdiff_t s, int p,
+                      int cells, double qb, double* out) {
+  const bool has_ll = p >= 2, has_l = p >= 1, has_r = p <= cells - 1, has_rr = p <= cells - 2;
+  const double* any = q + (has_r ? base : base - s);  // a row that exists
+  EdgeRow(n, c, has_ll ? q + base - 2 * s : any, has_l ? q + base - s : any, has_r ? q + base : any,
+          has_rr ? q + base + s : any, has_ll, has_l, has_r, has_rr, qb, out);
+}
+
 // Fluxes (c times the face value) of both tracers through n interior faces
 // in a row: face t lies between cells base + t - s and base + t of q[0] and
 // q[1], s being the axis stride.
@@ -104,10 +136,13 @@ struct RowFaces {
 
 // Finite-volume update of both tracers in one row:
 // q' = q - div(F) + q div(c), the last term keeping a uniform state uniform
-// where the sampled flow has a discrete divergence.
-AUVMAP_VECTOR_CLONES
-void CombineRow(int n, const double* __restrict qi, const double* __restrict qy, const RowFaces& f,
-                double* __restrict oi, double* __restrict oy) {
+// where the sampled flow has a discrete divergence. Without vertical motion
+// the z terms are left out, which rounds alike: their fluxes and Courant
+// numbers are zero.
+template <bool kVertical>
+__attribute__((always_inline)) inline void CombineRowOf(int n, const double* __restrict qi,
+                                                        const double* __restrict qy, const RowFaces& f,
+                                                        double* __restrict oi, double* __restrict oy) {
   const double* __restrict cx = f.cx;
   const double* __restrict cyl = f.cy_lo;
   const double* __restrict cyh = f.cy_hi;
@@ -124,10 +159,29 @@ void CombineRow(int n, const double* __restrict qi, const double* __restrict qy,
   const double* __restrict fzhi = f.fz_hi[0];
   const double* __restrict fzhy = f.fz_hi[1];
   for (int t = 0; t < n; ++t) {
-    const double div = (cx[t + 1] - cx[t]) + (cyh[t] - cyl[t]) + (czh[t] - czl[t]);
-    oi[t] = qi[t] - (fxi[t + 1] - fxi[t]) - (fyhi[t] - fyli[t]) - (fzhi[t] - fzli[t]) + qi[t] * div;
-    oy[t] = qy[t] - (fxy[t + 1] - fxy[t]) - (fyhy[t] - fyly[t]) - (fzhy[t] - fzly[t]) + qy[t] * div;
+    double div = (cx[t + 1] - cx[t]) + (cyh[t] - cyl[t]);
+    double di = qi[t] - (fxi[t + 1] - fxi[t]) - (fyhi[t] - fyli[t]);
+    double dy = qy[t] - (fxy[t + 1] - fxy[t]) - (fyhy[t] - fyly[t]);
+    if constexpr (kVertical) {
+      div = div + (czh[t] - czl[t]);
+      di = di - (fzhi[t] - fzli[t]);
+      dy = dy - (fzhy[t] - fzly[t]);
+    }
+    oi[t] = di + qi[t] * div;
+    oy[t] = dy + qy[t] * div;
   }
+}
+
+AUVMAP_VECTOR_CLONES
+void CombineRow(int n, const double* __restrict qi, const double* __restrict qy, const RowFaces& f,
+                double* __restrict oi, double* __restrict oy) {
+  CombineRowOf<true>(n, qi, qy, f, oi, oy);
+}
+
+AUVMAP_VECTOR_CLONES
+void CombineRowXY(int n, const double* __restrict qi, const double* __restrict qy, const RowFaces& f,
+                  double* __restrict oi, double* __restrict oy) {
+  CombineRowOf<false>(n, qi, qy, f, oi, oy);
 }
 
 // Explicit diffusion of one row of n cells added to `out`; the neighbour
@@ -304,6 +358,22 @@ FlowStep::FlowStep(const FaceVelocities& faces, double dt_s, const FieldMapConfi
   scale(faces.ux, dt / h[0], cx_, moves_[0]);
   scale(faces.uy, dt / h[1], cy_, moves_[1]);
   scale(faces.uz, dt / h[2], cz_, moves_[2]);
+  // Keep one layer of an axis whose every layer equals the first.
+  const int nz = grid_.nz();
+  auto keep_one_layer = [](std::vector<double>& c, std::size_t layer, std::size_t layers) {
+    for (std::size_t k = 1; k < layers; ++k)
+      if (!std::equal(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(layer),
+                      c.begin() + static_cast<std::ptrdiff_t>(layer * k)))
+        return false;
+    c.resize(layer);
+    c.shrink_to_fit();
+    return true;
+  };
+  const std::size_t layers = static_cast<std::size_t>(nz);
+  layered_[0] = !keep_one_layer(cx_, cx_.size() / layers, layers);
+  layered_[1] = !keep_one_layer(cy_, cy_.size() / layers, layers);
+  layered_[2] = !keep_one_layer(cz_, cz_.size() / (layers + 1), layers + 1);
+  if (!moves_[2]) cz_.clear();
 }
 
 PredictResult FieldMap::Predict(const FaceVelocities& faces, double dt_s) {
@@ -341,9 +411,27 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
   const std::ptrdiff_t sy = nx, sz = static_cast<std::ptrdiff_t>(nx) * ny;
   const std::size_t row_len = static_cast<std::size_t>(nx) + 1;
   const std::size_t plane = static_cast<std::size_t>(sz);
+  const std::size_t rows = static_cast<std::size_t>(ny) * static_cast<std::size_t>(nz);
+  const std::size_t width = static_cast<std::size_t>(nx);
 
-  info_next_.resize(info_.size());
-  y_next_.resize(y_.size());
+  // In place, one row at a time in (j, k) order. Row g's new values wait in
+  // the ring until no later row reads its old ones: the y faces and the
+  // y diffusion of row g read the rows g - 1 to g + 2, so row g - 2 is free;
+  // with vertical transport or vertical diffusion the planes k - 1 to
+  // k + 2 are read, so a row waits two planes.
+  const std::size_t delay = (mz || (diffuses && nz > 1)) ? 2 * static_cast<std::size_t>(ny) : 2;
+  ring_.resize(2 * delay * width);
+  double* ring[2] = {ring_.data(), ring_.data() + delay * width};
+  double* q[2] = {info_.data(), y_.data()};
+  // The first read of a row: two rows ahead (y faces), or two planes ahead
+  // with vertical transport (z faces).
+  const std::size_t first_read = mz ? 2 * static_cast<std::size_t>(ny) : 2;
+  const std::size_t lead = std::max<std::size_t>(4, 1024 / width);
+  auto write_back = [&](std::size_t g) {
+    const std::size_t slot = (g % delay) * width;
+    for (int t = 0; t < 2; ++t) std::memcpy(q[t] + g * width, ring[t] + slot, width * sizeof(double));
+  };
+
   // Scratch, per tracer: the x fluxes of one row, the y fluxes below and
   // above it, the z fluxes of the plane's top and bottom faces; and a row of
   // zeros read in place of the fluxes and Courant numbers of an axis the
@@ -362,30 +450,51 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
   double* fz[2][2] = {{take(z_plane), take(z_plane)}, {take(z_plane), take(z_plane)}};
   double* zeros = take(row_len);
   std::fill(zeros, zeros + row_len, 0.0);
-  const double* q[2] = {info_.data(), y_.data()};
-  double* out[2] = {info_next_.data(), y_next_.data()};
   const double* cx = step.cx_.data();
   const double* cy = step.cy_.data();
   const double* cz = step.cz_.data();
+  // The layer of each axis's Courant numbers plane k reads.
+  auto layer_of = [&](int axis, int k) { return step.layered_[axis] ? static_cast<std::size_t>(k) : 0; };
 
   // z faces at k = 0 (the top boundary).
   if (mz)
     for (int t = 0; t < 2; ++t)
-      for (std::ptrdiff_t col = 0; col < sz; ++col) fz[0][t][col] = EdgeFlux(cz[col], q[t], col, sz, 0, nz, qb[t]);
+      EdgeRowAt(static_cast<int>(sz), cz, q[t], 0, sz, 0, nz, qb[t], fz[0][t]);
 
   for (int k = 0; k < nz; ++k) {
-    const double* cy_plane = cy + static_cast<std::size_t>(nx) * static_cast<std::size_t>((ny + 1) * k);
-    const double* cz_lo = cz + plane * static_cast<std::size_t>(k);
-    const double* cz_hi = cz_lo + plane;
+    const std::size_t layer_x = layer_of(0, k);
+    const double* cy_plane = cy + width * static_cast<std::size_t>(ny + 1) * layer_of(1, k);
+    const double* cz_lo = mz ? cz + plane * layer_of(2, k) : zeros;
+    const double* cz_hi = mz ? cz + plane * layer_of(2, k + 1) : zeros;
     // y faces at j = 0 of this plane.
     if (my)
       for (int t = 0; t < 2; ++t)
-        for (int i = 0; i < nx; ++i) fy[0][t][i] = EdgeFlux(cy_plane[i], q[t], i + sz * k, sy, 0, ny, qb[t]);
+        EdgeRowAt(nx, cy_plane, q[t], sz * k, sy, 0, ny, qb[t], fy[0][t]);
     for (int j = 0; j < ny; ++j) {
+      const std::size_t g = static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * static_cast<std::size_t>(k);
+      if (g >= delay) write_back(g - delay);
+      // Ask for the rows the faces will first read about 8 KB from now, so
+      // they arrive from memory while this row computes; without it the
+      // 1,000,000-cell step waits on loads for a quarter of its time.
+      {
+        const std::size_t ahead = (g + first_read + lead) * width;
+        if (ahead + width <= info_.size())
+          for (std::size_t e = 0; e < width; e += 8) {
+            __builtin_prefetch(q[0] + ahead + e);
+            __builtin_prefetch(q[1] + ahead + e);
+          }
+        // Courant numbers that differ by depth stream with the map.
+        const std::size_t row_ahead = g + lead;
+        if (step.layered_[0] && mx && (row_ahead + 1) * row_len <= step.cx_.size())
+          for (std::size_t e = 0; e < row_len; e += 8) __builtin_prefetch(cx + row_ahead * row_len + e);
+        if (step.layered_[1] && my && row_ahead < rows)
+          for (std::size_t e = 0; e < width; e += 8)
+            __builtin_prefetch(cy + width * (row_ahead + row_ahead / static_cast<std::size_t>(ny) + 1) + e);
+      }
       const std::ptrdiff_t row = sy * j + sz * k;
       const std::size_t col = static_cast<std::size_t>(sy * j);
-      const double* cx_row = cx + row_len * static_cast<std::size_t>(j + ny * k);
-      const double* cy_hi = cy_plane + static_cast<std::size_t>(nx) * static_cast<std::size_t>(j + 1);
+      const double* cx_row = cx + row_len * (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * layer_x);
+      const double* cy_hi = cy_plane + width * static_cast<std::size_t>(j + 1);
       for (int t = 0; t < 2; ++t) {
         const double* qt = q[t];
         if (mx) {
@@ -396,14 +505,14 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         if (my) {
           const std::ptrdiff_t r = row + sy;  // the cell above this row
           if (!(j >= 1 && j + 2 <= ny - 1))
-            for (int i = 0; i < nx; ++i) fy[1][t][i] = EdgeFlux(cy_hi[i], qt, r + i, sy, j + 1, ny, qb[t]);
+            EdgeRowAt(nx, cy_hi, qt, r, sy, j + 1, ny, qb[t], fy[1][t]);
         }
         if (mz) {
           const std::ptrdiff_t r = row + sz;  // the cell below this row
           const double* c = cz_hi + col;
           double* o = fz[1][t] + col;
           if (!(k >= 1 && k + 2 <= nz - 1))
-            for (int i = 0; i < nx; ++i) o[i] = EdgeFlux(c[i], qt, r + i, sz, k + 1, nz, qb[t]);
+            EdgeRowAt(nx, c, qt, r, sz, k + 1, nz, qb[t], o);
         }
       }
       // Interior faces, both tracers at once.
@@ -411,6 +520,7 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
       if (my && j >= 1 && j + 2 <= ny - 1) FluxRow(nx, cy_hi, q[0], q[1], row + sy, sy, fy[1][0], fy[1][1]);
       if (mz && k >= 1 && k + 2 <= nz - 1)
         FluxRow(nx, cz_hi + col, q[0], q[1], row + sz, sz, fz[1][0] + col, fz[1][1] + col);
+      double* out[2] = {ring[0] + (g % delay) * width, ring[1] + (g % delay) * width};
       RowFaces f{{mx ? fx[0] : zeros, mx ? fx[1] : zeros},
                  {my ? fy[0][0] : zeros, my ? fy[0][1] : zeros},
                  {my ? fy[1][0] : zeros, my ? fy[1][1] : zeros},
@@ -421,21 +531,23 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
                  my ? cy_hi : zeros,
                  mz ? cz_lo + col : zeros,
                  mz ? cz_hi + col : zeros};
-      CombineRow(nx, q[0] + row, q[1] + row, f, out[0] + row, out[1] + row);
+      if (mz)
+        CombineRow(nx, q[0] + row, q[1] + row, f, out[0], out[1]);
+      else
+        CombineRowXY(nx, q[0] + row, q[1] + row, f, out[0], out[1]);
       if (diffuses) {
         for (int t = 0; t < 2; ++t) {
           const double* c0 = q[t] + row;
           DiffuseRow(nx, c0, j > 0 ? c0 - sy : c0, j < ny - 1 ? c0 + sy : c0, k > 0 ? c0 - sz : c0,
-                     k < nz - 1 ? c0 + sz : c0, kx, ky, kz, out[t] + row);
+                     k < nz - 1 ? c0 + sz : c0, kx, ky, kz, out[t]);
         }
       }
-      if (growth > 0.0) NoiseRow(static_cast<std::size_t>(nx), growth, floor, out[0] + row, out[1] + row);
+      if (growth > 0.0) NoiseRow(width, growth, floor, out[0], out[1]);
       std::swap(fy[0], fy[1]);
     }
     std::swap(fz[0], fz[1]);
   }
-  info_.swap(info_next_);
-  y_.swap(y_next_);
+  for (std::size_t g = rows > delay ? rows - delay : 0; g < rows; ++g) write_back(g);
 }
 
 double FieldMap::RegionInformation(double r_ref) const {

@@ -3,6 +3,7 @@
 // conserves totals, a uniform state stays uniform, values stay bounded.
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -137,6 +138,62 @@ TEST(Advection, UniformStateStaysUniformInADivergentSampledFlow) {
   for (std::size_t n = 0; n < g.size(); ++n) {
     EXPECT_NEAR(map.Estimate(n), 3.0, 1e-12);
     EXPECT_NEAR(map.Variance(n), 2.0, 1e-12);
+  }
+}
+
+TEST(Advection, EachLayerIsCarriedByItsOwnHorizontalFlow) {
+  // Without vertical motion or diffusion the layers do not interact, so
+  // each layer of a 3D map must end as a one-layer map carried by that
+  // layer's flow alone. The flow of layer 1 differs from the others (its
+  // Courant numbers cannot be shared); the second case has the same flow at
+  // every depth (they can).
+  const Vector3 a(0.3, 0.1, 0.0), b(-0.2, 0.25, 0.0);
+  class Layered final : public FlowField {
+   public:
+    Layered(const Vector3& a, const Vector3& b, bool differ) : a_(a), b_(b), differ_(differ) {}
+    Vector3 Velocity(const Vector3& p, double) const override { return differ_ && p[2] >= 1.0 && p[2] < 2.0 ? b_ : a_; }
+    std::string Describe() const override { return "layered"; }
+
+   private:
+    Vector3 a_, b_;
+    bool differ_;
+  };
+  for (const bool differ : {true, false}) {
+    SCOPED_TRACE(differ ? "layer 1 differs" : "same at every depth");
+    const int nx = 14, ny = 11, nz = 3;
+    const Grid3 g({nx, ny, nz}, Vector3(1, 1, 1), Vector3::Zero());
+    FieldMapConfig cfg;
+    cfg.prior_mean = 5.0;
+    cfg.prior_variance = 4.0;
+    cfg.process_noise = 1e-3;
+    FieldMap map(g, cfg);
+    std::vector<FieldMap> layers;
+    const Grid3 g1({nx, ny, 1}, Vector3(1, 1, 1), Vector3::Zero());
+    for (int k = 0; k < nz; ++k) layers.emplace_back(g1, cfg);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> value(0.0, 10.0), variance(0.01, 3.0);
+    for (int k = 0; k < nz; ++k)
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+          const double v = value(rng), var = variance(rng);
+          map.SetCell(g.Linear({i, j, k}), v, var);
+          layers[static_cast<std::size_t>(k)].SetCell(g1.Linear({i, j, 0}), v, var);
+        }
+    const FlowStep step(Layered(a, b, differ).OnFaces(g, 0.0), 2.0, cfg);
+    std::vector<FlowStep> layer_steps;
+    for (int k = 0; k < nz; ++k) layer_steps.emplace_back(UniformFlow(differ && k == 1 ? b : a).OnFaces(g1, 0.0), 2.0, cfg);
+    for (int s = 0; s < 20; ++s) {
+      map.Predict(step);
+      for (int k = 0; k < nz; ++k) layers[static_cast<std::size_t>(k)].Predict(layer_steps[static_cast<std::size_t>(k)]);
+    }
+    for (int k = 0; k < nz; ++k)
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+          const std::size_t c = g.Linear({i, j, k}), c1 = g1.Linear({i, j, 0});
+          const FieldMap& one = layers[static_cast<std::size_t>(k)];
+          ASSERT_NEAR(map.Estimate(c), one.Estimate(c1), 1e-12 * std::abs(one.Estimate(c1))) << i << "," << j << "," << k;
+          ASSERT_NEAR(map.Variance(c), one.Variance(c1), 1e-12 * one.Variance(c1)) << i << "," << j << "," << k;
+        }
   }
 }
 

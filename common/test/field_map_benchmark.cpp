@@ -1,6 +1,10 @@
 // Prediction and update costs of the field map (numbers in the README).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <vector>
+
+#include "auvmap/common/channel_flow.hpp"
 #include "auvmap/common/field_map.hpp"
 #include "auvmap/common/flow_field.hpp"
 
@@ -11,14 +15,22 @@ namespace {
 // solid-body rotation, 0.2 m/s at the rim (Courant 0.4 in the corners; the
 // vertical sweep is skipped as nothing moves vertically); 1 = a uniform 3D
 // current (0.15, 0.1, 0.05) m/s through an open box (all three sweeps, inflow
-// faces). Both take one sub-step.
+// faces); 2 = the open channel's mean flow north with its turbulence, which
+// differs at every depth (Courant numbers on every face streamed with the
+// map). All take one sub-step. 100 x 100 x 4 is the rotation case on a
+// grid whose map fits in the caches: the cost of the arithmetic alone.
 void BM_Predict(benchmark::State& state) {
   const int nx = static_cast<int>(state.range(0)), ny = static_cast<int>(state.range(1)),
             nz = static_cast<int>(state.range(2));
   const Grid3 g({nx, ny, nz}, Vector3(1, 1, 1), Vector3::Zero());
   const SolidBodyRotation rotation(nx / 2.0, ny / 2.0, 0.2 / (nx / 2.0));
   const UniformFlow current(Vector3(0.15, 0.1, 0.05));
-  const FlowField& flow = state.range(3) == 0 ? static_cast<const FlowField&>(rotation) : current;
+  ChannelFlowConfig channel_config;
+  channel_config.mean_speed_m_s = 0.2;
+  channel_config.box_size_m = Vector3(nx, ny, nz);
+  const ChannelFlow channel(channel_config);
+  const FlowField* flows[] = {&rotation, &current, &channel};
+  const FlowField& flow = *flows[state.range(3)];
   const FaceVelocities faces = flow.OnFaces(g, 0.0);
   FieldMapConfig cfg;
   cfg.process_noise = 1e-4;
@@ -35,11 +47,18 @@ void BM_Predict(benchmark::State& state) {
   state.counters["ns_per_cell"] =
       benchmark::Counter(static_cast<double>(g.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
+// The fastest repetition next to the median: this machine's neighbours
+// slow single runs by up to 40%, the minimum shows what the code can do.
+double Fastest(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
+
 BENCHMARK(BM_Predict)
+    ->ComputeStatistics("min", Fastest)
     ->Args({65, 43, 16, 0})
     ->Args({65, 43, 16, 1})
     ->Args({100, 100, 100, 0})
     ->Args({100, 100, 100, 1})
+    ->Args({100, 100, 100, 2})
+    ->Args({100, 100, 4, 0})
     ->Unit(benchmark::kMillisecond);
 
 // Preparing a step (reads every face): paid once for a steady flow.

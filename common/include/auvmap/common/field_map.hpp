@@ -143,7 +143,12 @@ class FlowStep {
   double diffusivity_m2_s_ = 0.0;
   double max_courant_ = 0.0;
   bool moves_[3] = {false, false, false};  // any non-zero face velocity per axis
-  std::vector<double> cx_, cy_, cz_;        // per sub-step, FaceVelocities layout
+  // An axis whose Courant numbers are the same in every layer (the extruded
+  // cavity, a uniform current) keeps one layer of them, so they stay in
+  // cache instead of streaming past with the map; an axis without motion
+  // keeps none.
+  bool layered_[3] = {true, true, true};
+  std::vector<double> cx_, cy_, cz_;  // per sub-step, FaceVelocities layout
 };
 
 class FieldMap {
@@ -207,8 +212,9 @@ class FieldMap {
   FieldMapConfig config_;
   std::vector<double> info_;  // I = 1/B
   std::vector<double> y_;     // y = Theta / B
-  std::vector<double> info_next_;
-  std::vector<double> y_next_;
+  // The transport updates the map in place: each row's new values wait in
+  // this ring (per tracer) until no later row reads the row's old values.
+  std::vector<double> ring_;
   std::vector<double> scratch_;  // face fluxes of one row and two planes
   PositionMass mass_;
   std::vector<CellMass> masses_;
