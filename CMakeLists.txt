@@ -51,7 +51,10 @@ add_subdirectory(simulator)
 add_subdirectory(agent)
 add_subdirectory(fieldserver)
 add_subdirectory(tools)
-if(AUVMAP_BUILD_TESTS)
+# The cross-process, browser and network tests need the built programs to
+# run on this host; a cross build (cmake/toolchains) runs the unit tests
+# only, under its emulator.
+if(AUVMAP_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(tests)
 endif()
 

@@ -28,8 +28,12 @@ install(FILES ${PROJECT_SOURCE_DIR}/deploy/systemd/auvmap-sim.service DESTINATIO
 
 # Manual pages from each binary's --help and --version (help2man), built
 # with the binaries.
+# help2man runs each binary; a cross build runs it through its emulator
+# (qemu-user), by a wrapper script under the binary's name.
 find_program(HELP2MAN_EXECUTABLE help2man)
-if(HELP2MAN_EXECUTABLE)
+if(CMAKE_CROSSCOMPILING AND NOT CMAKE_CROSSCOMPILING_EMULATOR)
+  message(STATUS "cross-compiling without an emulator: no manual pages")
+elseif(HELP2MAN_EXECUTABLE)
   set(man_dir ${CMAKE_BINARY_DIR}/man)
   file(MAKE_DIRECTORY ${man_dir})
   set(man_pages)
@@ -42,9 +46,16 @@ if(HELP2MAN_EXECUTABLE)
     list(GET parts 0 bin)
     list(GET parts 1 component)
     list(GET parts 2 what)
+    set(run $<TARGET_FILE:${bin}>)
+    if(CMAKE_CROSSCOMPILING)
+      string(REPLACE ";" " " emulator "${CMAKE_CROSSCOMPILING_EMULATOR}")
+      set(run ${CMAKE_BINARY_DIR}/emulated/${bin})
+      file(GENERATE OUTPUT ${run} CONTENT "#!/bin/sh\nexec ${emulator} $<TARGET_FILE:${bin}> \"$@\"\n"
+           FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+    endif()
     add_custom_command(
       OUTPUT ${man_dir}/${bin}.1.gz
-      COMMAND ${HELP2MAN_EXECUTABLE} --no-info --no-discard-stderr --name=${what} --output=${man_dir}/${bin}.1 $<TARGET_FILE:${bin}>
+      COMMAND ${HELP2MAN_EXECUTABLE} --no-info --no-discard-stderr --name=${what} --output=${man_dir}/${bin}.1 ${run}
       COMMAND ${GZIP_EXECUTABLE} -9nf ${man_dir}/${bin}.1
       DEPENDS ${bin}
       COMMENT "Manual page of ${bin}"

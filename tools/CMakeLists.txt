@@ -14,16 +14,19 @@ file(CREATE_LINK auvmap-tool ${CMAKE_CURRENT_BINARY_DIR}/auvmap SYMBOLIC)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/auvmap DESTINATION bin COMPONENT shore)
 
 if(AUVMAP_BUILD_TESTS)
+  # The tool runs through the cross build's emulator (qemu-user), if any.
+  string(REPLACE ";" " " tool "${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:auvmap-tool>")
+  string(STRIP "${tool}" tool)
   add_test(NAME tool.flow_csv_has_the_grid
-    COMMAND sh -c "$<TARGET_FILE:auvmap-tool> flow ${PROJECT_SOURCE_DIR}/scenarios/vortex.yaml --out flow.csv && head -1 flow.csv | grep -qx 'x,y,z,u,v,w' && test $(wc -l < flow.csv) -eq 3201")
+    COMMAND sh -c "${tool} flow ${PROJECT_SOURCE_DIR}/scenarios/vortex.yaml --out flow.csv && head -1 flow.csv | grep -qx 'x,y,z,u,v,w' && test $(wc -l < flow.csv) -eq 3201")
   add_test(NAME tool.bad_scenario_exits_2
-    COMMAND sh -c "printf 'grid: {cells: [4, 4, 0]}\\n' > bad-scenario.yaml; $<TARGET_FILE:auvmap-tool> flow bad-scenario.yaml --out bad-scenario.csv 2> bad-scenario.err; rc=$?; grep -q 'grid.cells\\[2\\] (down) = 0: must be in \\[1, 4096\\]' bad-scenario.err && test $rc -eq 2")
+    COMMAND sh -c "printf 'grid: {cells: [4, 4, 0]}\\n' > bad-scenario.yaml; ${tool} flow bad-scenario.yaml --out bad-scenario.csv 2> bad-scenario.err; rc=$?; grep -q 'grid.cells\\[2\\] (down) = 0: must be in \\[1, 4096\\]' bad-scenario.err && test $rc -eq 2")
   add_test(NAME tool.field_demo_runs
-    COMMAND $<TARGET_FILE:auvmap-tool> demo --scenario ${PROJECT_SOURCE_DIR}/scenarios/vortex.yaml --duration 120)
+    COMMAND auvmap-tool demo --scenario ${PROJECT_SOURCE_DIR}/scenarios/vortex.yaml --duration 120)
   add_test(NAME tool.sim_vehicle_writes_the_trajectory
-    COMMAND sh -c "printf 't,rudder_rad,stern_rad,rpm\\n0,0,0,1525\\n30,0.1,-0.05,1525\\n60,0,0,0\\n' > in.csv && $<TARGET_FILE:auvmap-tool> sim vehicle --vehicles-dir ${PROJECT_SOURCE_DIR}/vehicles --inputs in.csv --dt 0.02 --sample 0.1 --z0 10 --out out.csv && head -1 out.csv | grep -qx 't,x,y,z,phi,theta,psi,u,v,w,p,q,r' && test $(wc -l < out.csv) -eq 602 && sed -n 2p out.csv | grep -q '^0,0,0,10,'")
+    COMMAND sh -c "printf 't,rudder_rad,stern_rad,rpm\\n0,0,0,1525\\n30,0.1,-0.05,1525\\n60,0,0,0\\n' > in.csv && ${tool} sim vehicle --vehicles-dir ${PROJECT_SOURCE_DIR}/vehicles --inputs in.csv --dt 0.02 --sample 0.1 --z0 10 --out out.csv && head -1 out.csv | grep -qx 't,x,y,z,phi,theta,psi,u,v,w,p,q,r' && test $(wc -l < out.csv) -eq 602 && sed -n 2p out.csv | grep -q '^0,0,0,10,'")
   add_test(NAME tool.sim_vehicle_bad_input_exits_2
-    COMMAND sh -c "printf 't,rudder_rad,stern_rad,rpm\\n0,0,x,1525\\n' > bad.csv; $<TARGET_FILE:auvmap-tool> sim vehicle --vehicles-dir ${PROJECT_SOURCE_DIR}/vehicles --inputs bad.csv --out o.csv 2> bad-inputs.err; rc=$?; grep -q \"bad.csv:2: stern_rad = 'x': must be a finite number\" bad-inputs.err && test $rc -eq 2")
+    COMMAND sh -c "printf 't,rudder_rad,stern_rad,rpm\\n0,0,x,1525\\n' > bad.csv; ${tool} sim vehicle --vehicles-dir ${PROJECT_SOURCE_DIR}/vehicles --inputs bad.csv --out o.csv 2> bad-inputs.err; rc=$?; grep -q \"bad.csv:2: stern_rad = 'x': must be a finite number\" bad-inputs.err && test $rc -eq 2")
   set_tests_properties(tool.field_demo_runs PROPERTIES PASS_REGULAR_EXPRESSION "final RMSE")
 endif()
 

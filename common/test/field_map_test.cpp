@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <random>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/flow_field.hpp"
 
 namespace auvmap {
 namespace {
@@ -169,6 +171,37 @@ TEST(FieldMap, ChecksumIsDeterministicAndSensitive) {
   EXPECT_NE(a.Checksum(), b.Checksum());
   b.Update(At(Vector3(3, 3, 1), 11.0, 0.1, 0.5));
   EXPECT_EQ(a.Checksum(), b.Checksum());
+}
+
+// A fixed short mission: correlated position errors (the stratified
+// position mass), a rotating current with diffusion and process noise, 40
+// steps. Its checksum is a constant: the map must come out the same on any
+// machine (x86-64 with any of its vector clones, arm64 under
+// `./auvmap cross arm64`). A deliberate change to the map's arithmetic
+// changes the constant; then print the new one and update it here.
+TEST(FieldMap, ChecksumOfAFixedMissionIsTheSameOnEveryMachine) {
+  const Grid3 g({24, 20, 3}, Vector3(1.5, 1.5, 1.0), Vector3(-3.0, 2.0, 0.0));
+  FieldMapConfig cfg = Config(12.0, 4.0);
+  cfg.process_noise = 2e-4;
+  cfg.diffusivity_m2_s = 0.01;
+  FieldMap map(g, cfg);
+  const SolidBodyRotation flow(15.0, 17.0, 0.01);
+  const FlowStep step(flow.OnFaces(g, 0.0), 1.0, cfg);
+  std::uint64_t seq = 0;
+  for (int s = 0; s < 40; ++s) {
+    std::vector<PointMeasurement> batch;
+    for (int v = 0; v < 3; ++v) {
+      PointMeasurement m = At(Vector3(1.0 + 0.61 * s + 4.0 * v, 4.0 + 0.43 * s + 3.0 * v, 0.4 + 0.5 * v),
+                              12.0 + 0.05 * s - 0.3 * v, 0.02, 0.0, ++seq);
+      m.origin = static_cast<std::uint16_t>(v + 1);
+      m.t_s = s;
+      m.p_cov << 0.64, 0.2, 0.0, 0.2, 0.5, 0.05, 0.0, 0.05, 0.04;
+      batch.push_back(m);
+    }
+    for (const UpdateResult& r : map.UpdateBatch(batch)) ASSERT_TRUE(r.ok()) << r.message;
+    map.Predict(step);
+  }
+  EXPECT_EQ(map.Checksum(), 0x48538f40c2d86349ull) << std::hex << "0x" << map.Checksum();
 }
 
 TEST(FieldMapConfig, EveryRuleNamesFieldValueAndRule) {

@@ -37,6 +37,32 @@ double RiseTime(const std::vector<double>& y, double dt) {
 
 }  // namespace
 
+double TurnThenStraightLength(const Vector3& p0, double psi, double radius, const Vector3& target) {
+  AUVMAP_DEMAND(radius > 0.0);
+  constexpr double kTwoPi = 6.283185307179586;
+  const double hx = std::cos(psi), hy = std::sin(psi);
+  const double dz = std::abs(target.z() - p0.z());
+  double best = std::numeric_limits<double>::infinity();
+  // s = +1 turns with increasing heading (north toward east), -1 the other
+  // way. On its circle (centre c) the vehicle at angle th moves along
+  // s (-sin th, cos th); it leaves toward the target where the radius to
+  // it makes the angle acos(radius / d) with the line from c to the target.
+  for (const double s : {1.0, -1.0}) {
+    const double cx = p0.x() - s * radius * hy, cy = p0.y() + s * radius * hx;
+    const double tx = target.x() - cx, ty = target.y() - cy;
+    const double d = std::hypot(tx, ty);
+    if (d < radius) continue;
+    const double th0 = std::atan2(p0.y() - cy, p0.x() - cx);
+    const double th_leave = std::atan2(ty, tx) - s * std::acos(radius / d);
+    double arc = s * (th_leave - th0);
+    arc -= kTwoPi * std::floor(arc / kTwoPi);
+    if (arc > kTwoPi - 1e-9) arc = 0.0;
+    best = std::min(best, radius * arc + std::sqrt(std::max(d * d - radius * radius, 0.0)));
+  }
+  if (!std::isfinite(best)) best = kTwoPi * radius + std::hypot(target.x() - p0.x(), target.y() - p0.y());
+  return best + dz;
+}
+
 ReducedModel ReducedModel::Identify(const VehicleModel& model, double cruise_speed) {
   ReducedModel r;
   r.rpm = CruiseRpm(model, cruise_speed);
@@ -464,14 +490,27 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
     for (const Vector3& q : guess) mean += impl_->Gain(q.x(), q.y(), q.z());
     mean /= static_cast<double>(guess.size());
     if (mean < c_.flat_gain) {
-      // The nearest cell that still has gain and is nearer to us than to
-      // any peer's planned end, then the gain-weighted centre of the gainy
-      // cells within a turning circle of it (not the centre of all of them,
-      // which can lie in water already measured).
+      // The cell that still has gain and that we reach by the shortest
+      // turn and run, among those we reach sooner than any peer from its
+      // planned end; then the gain-weighted centre of the gainy cells
+      // within a turning circle of it (not the centre of all of them, which
+      // can lie in water already measured).
       const Grid3& g = impl_->grid;
       auto gain_of = [&](int i, int j, int k) {
         return impl_->layers[static_cast<std::size_t>(k)][static_cast<std::size_t>(i * g.ny() + j)];
       };
+      const double radius = reduced_.turn_radius_m;
+      struct PeerEnd {
+        Vector3 p;
+        double psi;
+      };
+      std::vector<PeerEnd> ends;
+      for (const PeerPath& pp : in.peers) {
+        if (pp.points.empty()) continue;
+        const std::size_t n = pp.points.size();
+        const Vector3 step = n >= 2 ? Vector3(pp.points[n - 1] - pp.points[n - 2]) : Vector3::Zero();
+        ends.push_back({pp.points.back(), std::atan2(step.y(), step.x())});
+      }
       double nearest = std::numeric_limits<double>::infinity();
       Vector3 target = Vector3::Zero();
       for (int k = 0; k < g.nz(); ++k)
@@ -479,11 +518,12 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
           for (int j = 0; j < g.ny(); ++j) {
             if (gain_of(i, j, k) <= 0.5) continue;
             const Vector3 c = g.CellCenter(CellIndex{i, j, k});
-            const double d = (c - in.p_W).norm();
+            if ((c - in.p_W).norm() >= nearest) continue;  // a path is never shorter than the line
+            const double d = TurnThenStraightLength(in.p_W, in.psi, radius, c);
             if (d >= nearest) continue;
             bool ours = true;
-            for (const PeerPath& pp : in.peers)
-              if (!pp.points.empty() && (c - pp.points.back()).norm() < d) ours = false;
+            for (const PeerEnd& e : ends)
+              if ((c - e.p).norm() < d && TurnThenStraightLength(e.p, e.psi, radius, c) < d) ours = false;
             if (ours) {
               nearest = d;
               target = c;
@@ -492,13 +532,13 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
       if (std::isfinite(nearest)) {
         Vector3 sum = Vector3::Zero();
         double wsum = 0.0;
-        const double radius = 2.0 * reduced_.turn_radius_m;
+        const double around = 2.0 * radius;
         for (int k = 0; k < g.nz(); ++k)
           for (int i = 0; i < g.nx(); ++i)
             for (int j = 0; j < g.ny(); ++j) {
               const double w = gain_of(i, j, k);
               const Vector3 c = g.CellCenter(CellIndex{i, j, k});
-              if (w > 0.3 && (c - target).norm() <= radius) {
+              if (w > 0.3 && (c - target).norm() <= around) {
                 sum += w * c;
                 wsum += w;
               }

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <random>
 
 #include "auvmap/agent/nmpc.hpp"
@@ -49,6 +50,58 @@ struct Fixture {
     return in;
   }
 };
+
+// The shortest turn-and-run length against a brute-force search: fly each
+// turning circle in small steps and take the first point whose heading
+// points at the target, then run straight to it.
+TEST(Nmpc, TurnThenStraightLengthMatchesABruteForceSearch) {
+  constexpr double kPi = 3.14159265358979323846;
+  const double r = 20.0;
+  auto brute = [&](const Vector3& p0, double psi, const Vector3& t) {
+    double best = std::numeric_limits<double>::infinity();
+    const int steps = 200000;
+    for (const double s : {1.0, -1.0}) {
+      const double cx = p0.x() - s * r * std::sin(psi), cy = p0.y() + s * r * std::cos(psi);
+      const double th0 = std::atan2(p0.y() - cy, p0.x() - cx);
+      double last_across = 0.0;
+      for (int n = 0; n <= steps; ++n) {
+        const double a = 2.0 * kPi * n / steps;
+        const double th = th0 + s * a, heading = psi + s * a;
+        const double px = cx + r * std::cos(th), py = cy + r * std::sin(th);
+        const double dx = t.x() - px, dy = t.y() - py;
+        const double along = dx * std::cos(heading) + dy * std::sin(heading);
+        const double across = -dx * std::sin(heading) + dy * std::cos(heading);
+        // Pointing at it: straight ahead now, or the bearing crossed the
+        // heading since the last step.
+        if (along > 0.0 && (std::abs(across) < 1e-9 || (n > 0 && (across > 0.0) != (last_across > 0.0)))) {
+          best = std::min(best, r * a + std::hypot(dx, dy));
+          break;
+        }
+        last_across = across;
+      }
+    }
+    return best + std::abs(t.z() - p0.z());
+  };
+  // Straight ahead is the straight distance; straight behind costs a turn.
+  EXPECT_NEAR(TurnThenStraightLength(Vector3(0, 0, 5), 0.0, r, Vector3(100, 0, 5)), 100.0, 1e-9);
+  const double behind = TurnThenStraightLength(Vector3(0, 0, 5), 0.0, r, Vector3(-100, 0, 5));
+  EXPECT_GT(behind, 100.0 + r * kPi * 0.9);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> coord(-150.0, 150.0), angle(-kPi, kPi), depth(0.0, 10.0);
+  int checked = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const Vector3 p0(coord(rng), coord(rng), depth(rng)), t(coord(rng), coord(rng), depth(rng));
+    const double psi = angle(rng);
+    // Outside both circles (inside one, the other gives the path).
+    const double l = std::hypot(t.x() - p0.x() + r * std::sin(psi), t.y() - p0.y() - r * std::cos(psi));
+    const double m = std::hypot(t.x() - p0.x() - r * std::sin(psi), t.y() - p0.y() + r * std::cos(psi));
+    if (l < r && m < r) continue;
+    ++checked;
+    EXPECT_NEAR(TurnThenStraightLength(p0, psi, r, t), brute(p0, psi, t), 0.05) << "trial " << trial;
+    EXPECT_GE(TurnThenStraightLength(p0, psi, r, t) + 1e-9, (t - p0).norm());
+  }
+  EXPECT_GT(checked, 50);
+}
 
 TEST(Nmpc, ReducedModelFollowsTheFullModel) {
   Fixture f;

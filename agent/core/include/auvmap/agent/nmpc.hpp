@@ -53,10 +53,13 @@
 /// from the latest weights replace the scenario's.
 /// When the predicted gain is flat (the mean g of the warm start below
 /// flat_gain) the horizon's end is drawn toward the remaining unknown: the
-/// nearest cell with g > 0.5 that is nearer to this vehicle than to any
-/// peer's planned end, or rather the gain-weighted centre of the cells with
-/// g > 0.3 within two turning radii of it (the paper's fix for the final
-/// stage, as an attraction rather than a longer horizon).
+/// cell with g > 0.5 this vehicle reaches by the shortest turn and run
+/// (TurnThenStraightLength, from its heading), among those it reaches
+/// sooner than any peer from its planned end and heading, or rather the
+/// gain-weighted centre of the cells with g > 0.3 within two turning radii
+/// of it (the paper's fix for the final stage, as an attraction rather than
+/// a longer horizon). Nearest by straight distance would often pick water
+/// behind the vehicle, which costs it a loop of its turning circle.
 ///
 /// Solving: Levenberg-Marquardt on the dense Jacobian (automatic
 /// differentiation), warm-started from the previous solution shifted one
@@ -92,6 +95,15 @@ struct ReducedModel {
   /// \pre cruise_speed_m_s reachable by the vehicle.
   static ReducedModel Identify(const VehicleModel& model, double cruise_speed_m_s);
 };
+
+/// The length of the shortest path from p0, heading psi (rad, from north
+/// toward east), to `target` for a vehicle that turns on circles of
+/// `radius` (m) and runs straight: a turn toward the target, then a straight
+/// run (Dubins's path to a point with a free final heading), horizontally,
+/// plus the depth difference. A target inside both turning circles (just
+/// beside the vehicle) cannot be reached that way; it is given a full
+/// circle plus the straight distance. \pre radius > 0.
+double TurnThenStraightLength(const Vector3& p0, double psi, double radius, const Vector3& target);
 
 struct NmpcConfig {
   int horizon_steps = 15;      ///< Hp
