@@ -71,7 +71,10 @@ set_tests_properties(faults.stopped_vehicle_area_taken_over_by_both_planners PRO
 
 add_test(NAME faults.comms_model_range_budget_and_relay
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/comms_process_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
-set_tests_properties(faults.comms_model_range_budget_and_relay PROPERTIES TIMEOUT 300)
+# Its anti-entropy keeps wall-clock intervals, so a core shared with another
+# test leaves the relay fewer rounds in each window of contact (47 of 121
+# relayed once, against 97 to 121 alone): it has both cores to itself.
+set_tests_properties(faults.comms_model_range_budget_and_relay PROPERTIES TIMEOUT 300 PROCESSORS 2)
 
 # The vortex mission in one process, to compare planners (./auvmap bench mission).
 if(AUVMAP_BUILD_BENCHMARKS)

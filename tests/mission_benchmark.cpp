@@ -7,10 +7,11 @@
 // accuracy) as a share of the best attainable.
 //
 //   mission_benchmark [--scenario FILE] [--duration S] [--only LABEL]
-//                     [--alpha-attract W] [--flat-gain G]
+//                     [--alpha-attract W] [--flat-gain G] [--flat-horizon N] [--seed N]
 //
-// --only runs one setting (its label as printed); --alpha-attract and
-// --flat-gain set the variable horizon's attraction weight and threshold.
+// --only runs one setting (its label as printed); --alpha-attract,
+// --flat-gain and --flat-horizon set the variable horizon's attraction
+// weight, its threshold and its horizon while the gain is flat.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -36,7 +37,8 @@ struct Outcome {
 };
 
 double g_alpha_attract = -1.0;
-double g_flat_gain = 0.05;  // --flat-gain: the variable horizon's threshold  // --alpha-attract: the attraction's weight (default: the planner's)
+double g_flat_gain = 0.1;      // --flat-gain: the variable horizon's threshold
+int g_flat_horizon = -1;       // --flat-horizon: its horizon while flat (default: the planner's)
 
 Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& planner_kind, double flat_gain) {
   const auto flow = MakeFlow(s);
@@ -48,6 +50,7 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
   NmpcConfig c = NmpcConfig::From(s.planner);
   c.flat_gain = flat_gain;
   if (g_alpha_attract >= 0.0) c.alpha_attract = g_alpha_attract;
+  if (g_flat_horizon >= 0) c.flat_horizon_steps = g_flat_horizon;
   c.time_budget_s = 0.05;
   for (const auto& v : s.vehicles) {
     const auto id = static_cast<std::uint16_t>(v.id);
@@ -128,15 +131,19 @@ int main(int argc, char** argv) {
   std::string scenario = SourceDir() + "/scenarios/vortex.yaml";
   double duration = 0;
   std::string only;  // --only LABEL: that setting alone
+  unsigned long long seed = 0;  // --seed N: the scenario's seed (navigation errors, sensor noise)
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::strcmp(argv[i], "--scenario") == 0) scenario = argv[i + 1];
     if (std::strcmp(argv[i], "--duration") == 0) duration = std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--only") == 0) only = argv[i + 1];
     if (std::strcmp(argv[i], "--alpha-attract") == 0) g_alpha_attract = std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--flat-gain") == 0) g_flat_gain = std::atof(argv[i + 1]);
+    if (std::strcmp(argv[i], "--flat-horizon") == 0) g_flat_horizon = std::atoi(argv[i + 1]);
+    if (std::strcmp(argv[i], "--seed") == 0) seed = std::strtoull(argv[i + 1], nullptr, 10);
   }
   Scenario s = LoadScenario(scenario);
   if (duration > 0) s.duration_s = duration;
+  if (seed > 0) s.seed = seed;
   const VehicleParams remus = ReferenceVehicle();
   std::printf("mission %s: %zu vehicles, %.0f s, one process, ideal gossip\n", s.name.c_str(), s.vehicles.size(),
               s.duration_s);

@@ -361,6 +361,8 @@ NmpcPlanner::NmpcPlanner(const Scenario& s, const VehicleModel& model, const Flo
     : impl_(std::make_unique<Impl>(s, model, flow)), c_(config) {
   if (c_.horizon_steps < 1 || c_.horizon_steps > 100)
     throw InputError("planner.horizon_steps = " + std::to_string(c_.horizon_steps) + ": must be in [1, 100]");
+  if (c_.flat_horizon_steps < 0 || c_.flat_horizon_steps > 100)
+    throw InputError("flat_horizon_steps = " + std::to_string(c_.flat_horizon_steps) + ": must be in [0, 100]");
   if (!(c_.time_budget_s > 0.0)) throw InputError("time budget = " + internal::FormatNumber(c_.time_budget_s) + ": must be > 0");
   blocks_ = std::min(c_.horizon_steps, kMaxBlocks);
   weights_.alpha_info = c_.alpha_info;
@@ -377,9 +379,11 @@ std::optional<std::string> NmpcPlanner::SetWeights(const mission::MissionWeights
   return std::nullopt;
 }
 
-std::vector<Vector3> NmpcPlanner::Rollout(const NmpcInput& in, const std::vector<double>& blocks) {
+std::vector<Vector3> NmpcPlanner::Rollout(const NmpcInput& in, const std::vector<double>& blocks, int horizon_steps) {
   impl_->LoadFlow(in.t_s);
-  PlanCost cost(impl_.get(), &c_, &reduced_, &in, blocks_);
+  NmpcConfig used = c_;
+  if (horizon_steps > 0) used.horizon_steps = horizon_steps;
+  PlanCost cost(impl_.get(), &used, &reduced_, &in, blocks_);
   std::vector<double> u(kParams, 0.0);
   std::copy(blocks.begin(), blocks.begin() + std::min<std::ptrdiff_t>(kParams, static_cast<std::ptrdiff_t>(blocks.size())), u.begin());
   std::vector<std::array<double, 3>> p;
@@ -403,16 +407,20 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
     if (z.kind == mission::Zone::Kind::kForbidden) cost->forbidden.push_back(&z);
   const double cell = impl_->grid.spacing().head<2>().maxCoeff();
   cost->footprint = std::hypot(cell, in.position_sigma_m);
-  cost->peers_at.assign(static_cast<std::size_t>(hp), {});
-  for (const PeerPath& pp : in.peers)
-    for (std::size_t j = 0; j < pp.points.size(); ++j) {
-      cost->peer_points.push_back(pp.points[j]);
-      const double tj = pp.t0_s + pp.ts_s * static_cast<double>(j);
-      const double kf = (tj - in.t_s) / c_.sample_time_s - 1.0;  // own step index at that time
-      const long k = std::lround(kf);
-      if (std::abs(kf - static_cast<double>(k)) < 0.25 && k >= 0 && k < hp)
-        cost->peers_at[static_cast<std::size_t>(k)].push_back(pp.points[j]);
-    }
+  for (const PeerPath& pp : in.peers) cost->peer_points.insert(cost->peer_points.end(), pp.points.begin(), pp.points.end());
+  // The peers' planned points at each of our steps, over `steps` steps.
+  auto place_peers = [&](int steps) {
+    cost->peers_at.assign(static_cast<std::size_t>(steps), {});
+    for (const PeerPath& pp : in.peers)
+      for (std::size_t j = 0; j < pp.points.size(); ++j) {
+        const double tj = pp.t0_s + pp.ts_s * static_cast<double>(j);
+        const double kf = (tj - in.t_s) / c_.sample_time_s - 1.0;  // own step index at that time
+        const long k = std::lround(kf);
+        if (std::abs(kf - static_cast<double>(k)) < 0.25 && k >= 0 && k < steps)
+          cost->peers_at[static_cast<std::size_t>(k)].push_back(pp.points[j]);
+      }
+  };
+  place_peers(hp);
 
   // Starts: the last solution shifted one step, straight ahead, and a turn
   // to either side at half rudder; the cheapest one is refined. A single
@@ -548,6 +556,10 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
         cost->attract_weight = c_.alpha_attract;
         cost->attract_scale = 1.0 / std::max(impl_->grid.max_corner().x() - impl_->grid.origin().x(), 1.0);
       }
+      if (c_.flat_horizon_steps > hp) {
+        used.horizon_steps = c_.flat_horizon_steps;
+        place_peers(used.horizon_steps);
+      }
     }
   }
   out.attracted = cost->attract;
@@ -612,11 +624,11 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
     out.command = {std::clamp(0.0, in.last_command.rudder_rad - rs, in.last_command.rudder_rad + rs),
                    std::clamp(0.0, in.last_command.stern_rad - ss, in.last_command.stern_rad + ss), rpm};
     warm_.clear();
-    out.path = Rollout(in, std::vector<double>(kParams, 0.0));
+    out.path = Rollout(in, std::vector<double>(kParams, 0.0), used.horizon_steps);
   } else {
     out.command = {x[0], x[1], rpm};
     warm_ = x;
-    out.path = Rollout(in, x);
+    out.path = Rollout(in, x, used.horizon_steps);
     out.status = summary.termination_type == ceres::CONVERGENCE ? "converged" : "best within budget";
   }
   out.iterations = static_cast<int>(summary.iterations.size());

@@ -57,9 +57,10 @@
 /// (TurnThenStraightLength, from its heading), among those it reaches
 /// sooner than any peer from its planned end and heading, or rather the
 /// gain-weighted centre of the cells with g > 0.3 within two turning radii
-/// of it (the paper's fix for the final stage, as an attraction rather than
-/// a longer horizon). Nearest by straight distance would often pick water
-/// behind the vehicle, which costs it a loop of its turning circle.
+/// of it; and the horizon grows to flat_horizon_steps (the paper's fix for
+/// the final stage: a longer horizon and an attraction toward the remaining
+/// high-variance water). Nearest by straight distance would often pick
+/// water behind the vehicle, which costs it a loop of its turning circle.
 ///
 /// Solving: Levenberg-Marquardt on the dense Jacobian (automatic
 /// differentiation), warm-started from the previous solution shifted one
@@ -119,7 +120,11 @@ struct NmpcConfig {
   double min_depth_m = 0.5;        ///< keep this far below the surface
   double seabed_margin_m = 1.0;    ///< and this far above the seabed
   double region_margin_m = 1.0;    ///< and this far inside the grid
-  double flat_gain = 0.05;
+  double flat_gain = 0.1;
+  /// While the gain is flat, the horizon grows to this many steps (the
+  /// same blocks, each held longer), so the gain term sees water a turning
+  /// circle away; 0 or <= horizon_steps keeps Hp.
+  int flat_horizon_steps = 30;
   double time_budget_s = 0.05;
   int max_iterations = 30;
   /// From the scenario's planner section.
@@ -177,7 +182,7 @@ class NmpcPlanner {
 
   /// Positions of the reduced model under a block sequence
   /// [dr_0, ds_0, dr_1, ds_1, ...] (tests, warm starts).
-  std::vector<Vector3> Rollout(const NmpcInput& in, const std::vector<double>& blocks);
+  std::vector<Vector3> Rollout(const NmpcInput& in, const std::vector<double>& blocks, int horizon_steps = 0);
 
   /// What a path would bring, with diminishing returns: sequential
   /// measurement updates (eq. 5) of the map's variances at the path's
