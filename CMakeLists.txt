@@ -14,6 +14,10 @@ include(AuvmapFastddsgen)
 include(AuvmapTesting)
 include(AuvmapLibrary)
 
+# How build steps and tests run a target program on this host, as a shell
+# command prefix: through a cross build's emulator (qemu-user), or directly.
+string(REPLACE ";" " " AUVMAP_RUN_PREFIX "${CMAKE_CROSSCOMPILING_EMULATOR}")
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)

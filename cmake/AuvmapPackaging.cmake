@@ -27,9 +27,9 @@ install(FILES ${PROJECT_SOURCE_DIR}/deploy/systemd/auvmap-fieldserver.service DE
 install(FILES ${PROJECT_SOURCE_DIR}/deploy/systemd/auvmap-sim.service DESTINATION ${unit_dir} COMPONENT sim)
 
 # Manual pages from each binary's --help and --version (help2man), built
-# with the binaries.
-# help2man runs each binary; a cross build runs it through its emulator
-# (qemu-user), by a wrapper script under the binary's name.
+# with the binaries. help2man runs each binary; a cross build runs it
+# through its emulator (qemu-user), by a wrapper script under the binary's
+# name.
 find_program(HELP2MAN_EXECUTABLE help2man)
 if(CMAKE_CROSSCOMPILING AND NOT CMAKE_CROSSCOMPILING_EMULATOR)
   message(STATUS "cross-compiling without an emulator: no manual pages")
@@ -48,9 +48,8 @@ elseif(HELP2MAN_EXECUTABLE)
     list(GET parts 2 what)
     set(run $<TARGET_FILE:${bin}>)
     if(CMAKE_CROSSCOMPILING)
-      string(REPLACE ";" " " emulator "${CMAKE_CROSSCOMPILING_EMULATOR}")
       set(run ${CMAKE_BINARY_DIR}/emulated/${bin})
-      file(GENERATE OUTPUT ${run} CONTENT "#!/bin/sh\nexec ${emulator} $<TARGET_FILE:${bin}> \"$@\"\n"
+      file(GENERATE OUTPUT ${run} CONTENT "#!/bin/sh\nexec ${AUVMAP_RUN_PREFIX} $<TARGET_FILE:${bin}> \"$@\"\n"
            FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
     endif()
     add_custom_command(

@@ -37,7 +37,7 @@ struct Outcome {
 };
 
 double g_alpha_attract = -1.0;
-double g_flat_gain = 0.1;      // --flat-gain: the variable horizon's threshold
+double g_flat_gain = NmpcConfig{}.flat_gain;  // --flat-gain: the variable horizon's threshold
 int g_flat_horizon = -1;       // --flat-horizon: its horizon while flat (default: the planner's)
 
 Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& planner_kind, double flat_gain) {

@@ -14,9 +14,7 @@ file(CREATE_LINK auvmap-tool ${CMAKE_CURRENT_BINARY_DIR}/auvmap SYMBOLIC)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/auvmap DESTINATION bin COMPONENT shore)
 
 if(AUVMAP_BUILD_TESTS)
-  # The tool runs through the cross build's emulator (qemu-user), if any.
-  string(REPLACE ";" " " tool "${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:auvmap-tool>")
-  string(STRIP "${tool}" tool)
+  string(STRIP "${AUVMAP_RUN_PREFIX} $<TARGET_FILE:auvmap-tool>" tool)
   add_test(NAME tool.flow_csv_has_the_grid
     COMMAND sh -c "${tool} flow ${PROJECT_SOURCE_DIR}/scenarios/vortex.yaml --out flow.csv && head -1 flow.csv | grep -qx 'x,y,z,u,v,w' && test $(wc -l < flow.csv) -eq 3201")
   add_test(NAME tool.bad_scenario_exits_2

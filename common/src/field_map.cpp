@@ -372,8 +372,10 @@ FlowStep::FlowStep(const FaceVelocities& faces, double dt_s, const FieldMapConfi
   const std::size_t layers = static_cast<std::size_t>(nz);
   layered_[0] = !keep_one_layer(cx_, cx_.size() / layers, layers);
   layered_[1] = !keep_one_layer(cy_, cy_.size() / layers, layers);
-  layered_[2] = !keep_one_layer(cz_, cz_.size() / (layers + 1), layers + 1);
-  if (!moves_[2]) cz_.clear();
+  if (moves_[2])
+    layered_[2] = !keep_one_layer(cz_, cz_.size() / (layers + 1), layers + 1);
+  else
+    cz_.clear();
 }
 
 PredictResult FieldMap::Predict(const FaceVelocities& faces, double dt_s) {
@@ -427,9 +429,9 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
   // with vertical transport (z faces).
   const std::size_t first_read = mz ? 2 * static_cast<std::size_t>(ny) : 2;
   const std::size_t lead = std::max<std::size_t>(4, 1024 / width);
+  auto waiting = [&](int t, std::size_t g) { return ring[t] + (g % delay) * width; };  // row g's new values
   auto write_back = [&](std::size_t g) {
-    const std::size_t slot = (g % delay) * width;
-    for (int t = 0; t < 2; ++t) std::memcpy(q[t] + g * width, ring[t] + slot, width * sizeof(double));
+    for (int t = 0; t < 2; ++t) std::memcpy(q[t] + g * width, waiting(t, g), width * sizeof(double));
   };
 
   // Scratch, per tracer: the x fluxes of one row, the y fluxes below and
@@ -520,7 +522,7 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
       if (my && j >= 1 && j + 2 <= ny - 1) FluxRow(nx, cy_hi, q[0], q[1], row + sy, sy, fy[1][0], fy[1][1]);
       if (mz && k >= 1 && k + 2 <= nz - 1)
         FluxRow(nx, cz_hi + col, q[0], q[1], row + sz, sz, fz[1][0] + col, fz[1][1] + col);
-      double* out[2] = {ring[0] + (g % delay) * width, ring[1] + (g % delay) * width};
+      double* out[2] = {waiting(0, g), waiting(1, g)};
       RowFaces f{{mx ? fx[0] : zeros, mx ? fx[1] : zeros},
                  {my ? fy[0][0] : zeros, my ? fy[0][1] : zeros},
                  {my ? fy[1][0] : zeros, my ? fy[1][1] : zeros},

@@ -112,26 +112,30 @@ tested=$(date +%s)
 # target's installed-package database, which the root has not got: each
 # binary's dependencies are the packages that ship the shared libraries it
 # names (readelf), at least at the root's versions.
+# depends_of BINARY... [-- EXTRA...]: one Depends field for the binaries,
+# with the extra packages.
 depends_of() {
-  bin=$1
   deps=""
-  for so in $(aarch64-linux-gnu-readelf -d "$BUILD/$bin" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p'); do
-    # Every package that ships it (BLAS and LAPACK come from several) as
-    # alternatives.
-    alts=$(grep "^$so " "$SONAMES" | while read -r _ pkg ver; do
-      printf '%s (>= %s)\n' "$pkg" "$(printf '%s' "$ver" | sed 's/-[^-]*$//')"
-    done | sort -u | paste -sd'|' - | sed 's/|/ | /g')
-    [ -n "$alts" ] || { say "no package in the root ships $so (needed by $bin)"; return 1; }
-    deps="$deps$alts
+  while [ $# -gt 0 ] && [ "$1" != -- ]; do
+    for so in $(aarch64-linux-gnu-readelf -d "$BUILD/$1" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p'); do
+      # Every package that ships it (BLAS and LAPACK come from several) as
+      # alternatives.
+      alts=$(grep "^$so " "$SONAMES" | while read -r _ pkg ver; do
+        printf '%s (>= %s)\n' "$pkg" "$(printf '%s' "$ver" | sed 's/-[^-]*$//')"
+      done | sort -u | paste -sd'|' - | sed 's/|/ | /g')
+      [ -n "$alts" ] || { say "no package in the root ships $so (needed by $1)"; return 1; }
+      deps="$deps$alts
 "
+    done
+    shift
   done
+  [ $# -gt 0 ] && shift
+  for extra in "$@"; do deps="$deps$extra
+"; done
   printf '%s' "$deps" | sort -u | paste -sd, - | sed 's/,/, /g'
 }
 agent_deps=$(depends_of agent/app/auvmap-agent)
-fieldserver_deps=$(depends_of fieldserver/app/auvmap-fieldserver)
-tool_deps=$(depends_of tools/auvmap-tool)
-shore_deps=$(printf '%s, %s, openssl, python3' "$fieldserver_deps" "$tool_deps" | tr ',' '\n' | sed 's/^ *//' | sort -u |
-  paste -sd, - | sed 's/,/, /g')
+shore_deps=$(depends_of fieldserver/app/auvmap-fieldserver tools/auvmap-tool -- openssl python3)
 sim_deps=$(depends_of simulator/app/auvmap-sim)
 rm -rf "$PACKAGES_OUT"
 cpack --config "$BUILD/CPackConfig.cmake" -G DEB -B "$PACKAGES_OUT" \

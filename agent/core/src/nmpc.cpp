@@ -408,19 +408,6 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   const double cell = impl_->grid.spacing().head<2>().maxCoeff();
   cost->footprint = std::hypot(cell, in.position_sigma_m);
   for (const PeerPath& pp : in.peers) cost->peer_points.insert(cost->peer_points.end(), pp.points.begin(), pp.points.end());
-  // The peers' planned points at each of our steps, over `steps` steps.
-  auto place_peers = [&](int steps) {
-    cost->peers_at.assign(static_cast<std::size_t>(steps), {});
-    for (const PeerPath& pp : in.peers)
-      for (std::size_t j = 0; j < pp.points.size(); ++j) {
-        const double tj = pp.t0_s + pp.ts_s * static_cast<double>(j);
-        const double kf = (tj - in.t_s) / c_.sample_time_s - 1.0;  // own step index at that time
-        const long k = std::lround(kf);
-        if (std::abs(kf - static_cast<double>(k)) < 0.25 && k >= 0 && k < steps)
-          cost->peers_at[static_cast<std::size_t>(k)].push_back(pp.points[j]);
-      }
-  };
-  place_peers(hp);
 
   // Starts: the last solution shifted one step, straight ahead, and a turn
   // to either side at half rudder; the cheapest one is refined. A single
@@ -556,13 +543,22 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
         cost->attract_weight = c_.alpha_attract;
         cost->attract_scale = 1.0 / std::max(impl_->grid.max_corner().x() - impl_->grid.origin().x(), 1.0);
       }
-      if (c_.flat_horizon_steps > hp) {
-        used.horizon_steps = c_.flat_horizon_steps;
-        place_peers(used.horizon_steps);
-      }
+      if (c_.flat_horizon_steps > hp) used.horizon_steps = c_.flat_horizon_steps;
     }
   }
   out.attracted = cost->attract;
+  // The peers' planned points at each of our steps, over the horizon now
+  // decided.
+  const int steps = used.horizon_steps;
+  cost->peers_at.assign(static_cast<std::size_t>(steps), {});
+  for (const PeerPath& pp : in.peers)
+    for (std::size_t j = 0; j < pp.points.size(); ++j) {
+      const double tj = pp.t0_s + pp.ts_s * static_cast<double>(j);
+      const double kf = (tj - in.t_s) / c_.sample_time_s - 1.0;  // own step index at that time
+      const long k = std::lround(kf);
+      if (std::abs(kf - static_cast<double>(k)) < 0.25 && k >= 0 && k < steps)
+        cost->peers_at[static_cast<std::size_t>(k)].push_back(pp.points[j]);
+    }
   const int residuals = cost->NumResiduals();
   {
     double best = std::numeric_limits<double>::infinity();
