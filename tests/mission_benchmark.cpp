@@ -3,15 +3,21 @@
 // gossip (every measurement reaches every agent at once). Prints, per
 // setting, when the fleet's map has removed 50%, 80% and 90% of the prior
 // variance (mean over cells), the final stage (80% to 90%), and at the end
-// that share and the region information (eq. 12, capped at the sensor
-// accuracy) as a share of the best attainable.
+// that share, the region information (eq. 12, capped at the sensor
+// accuracy) as a share of the best attainable, and the map's RMSE and
+// consistency against the truth.
 //
 //   mission_benchmark [--scenario FILE] [--duration S] [--only LABEL]
 //                     [--alpha-attract W] [--flat-gain G] [--flat-horizon N] [--seed N]
+//                     [--process-noise Q] [--variance-csv FILE]
 //
 // --only runs one setting (its label as printed); --alpha-attract,
 // --flat-gain and --flat-horizon set the variable horizon's attraction
-// weight, its threshold and its horizon while the gain is flat.
+// weight, its threshold and its horizon while the gain is flat;
+// --process-noise replaces the scenario's map.process_noise (degC^2/s; 0
+// is the paper's setting: the known flow carries the map without model
+// error, so knowledge is only gained); --variance-csv writes the last
+// setting's final map (x,y,z,variance per cell, metres NED) to FILE.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -34,11 +40,13 @@ using namespace auvmap::agent;
 struct Outcome {
   double t50 = -1, t80 = -1, t90 = -1, final_share = 0, final_info = 0;
   double solve_ms = 0;
+  double rmse = 0, consistency = 0;  // against the world's truth at the end
 };
 
 double g_alpha_attract = -1.0;
 double g_flat_gain = NmpcConfig{}.flat_gain;  // --flat-gain: the variable horizon's threshold
 int g_flat_horizon = -1;       // --flat-horizon: its horizon while flat (default: the planner's)
+std::string g_variance_csv;    // --variance-csv FILE
 
 Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& planner_kind, double flat_gain) {
   const auto flow = MakeFlow(s);
@@ -120,6 +128,35 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
     out.final_share = share;
   }
   out.solve_ms = solves ? solve_sum / solves : 0.0;
+  // RMSE and consistency as the field server reports them: the mean of
+  // (estimate - truth)^2 / B over the cells below half the prior variance.
+  const std::vector<double> truth = world.ocean().OnMapGrid();
+  const FieldMap& map = cores[0]->map();
+  double sq = 0, nees = 0;
+  std::size_t measured = 0;
+  for (std::size_t cell = 0; cell < truth.size(); ++cell) {
+    const double e = map.Estimate(cell) - truth[cell], b = map.Variance(cell);
+    sq += e * e;
+    if (b <= 0.5 * s.map.prior_variance) {
+      nees += e * e / b;
+      ++measured;
+    }
+  }
+  out.rmse = std::sqrt(sq / static_cast<double>(truth.size()));
+  out.consistency = measured ? nees / static_cast<double>(measured) : 0.0;
+  if (!g_variance_csv.empty()) {
+    std::FILE* f = std::fopen(g_variance_csv.c_str(), "w");
+    if (!f) {
+      std::fprintf(stderr, "--variance-csv %s: cannot be written\n", g_variance_csv.c_str());
+      std::exit(2);
+    }
+    std::fprintf(f, "x,y,z,variance\n");
+    for (std::size_t cell = 0; cell < truth.size(); ++cell) {
+      const Vector3 at = map.grid().CellCenter(cell);
+      std::fprintf(f, "%.3f,%.3f,%.3f,%.6g\n", at.x(), at.y(), at.z(), map.Variance(cell));
+    }
+    std::fclose(f);
+  }
   return out;
 }
 
@@ -132,6 +169,7 @@ int main(int argc, char** argv) {
   double duration = 0;
   std::string only;  // --only LABEL: that setting alone
   unsigned long long seed = 0;  // --seed N: the scenario's seed (navigation errors, sensor noise)
+  double process_noise = -1.0;  // --process-noise Q
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::strcmp(argv[i], "--scenario") == 0) scenario = argv[i + 1];
     if (std::strcmp(argv[i], "--duration") == 0) duration = std::atof(argv[i + 1]);
@@ -140,15 +178,18 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--flat-gain") == 0) g_flat_gain = std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--flat-horizon") == 0) g_flat_horizon = std::atoi(argv[i + 1]);
     if (std::strcmp(argv[i], "--seed") == 0) seed = std::strtoull(argv[i + 1], nullptr, 10);
+    if (std::strcmp(argv[i], "--process-noise") == 0) process_noise = std::atof(argv[i + 1]);
+    if (std::strcmp(argv[i], "--variance-csv") == 0) g_variance_csv = argv[i + 1];
   }
   Scenario s = LoadScenario(scenario);
   if (duration > 0) s.duration_s = duration;
   if (seed > 0) s.seed = seed;
+  if (process_noise >= 0.0) s.map.process_noise = process_noise;
   const VehicleParams remus = ReferenceVehicle();
   std::printf("mission %s: %zu vehicles, %.0f s, one process, ideal gossip\n", s.name.c_str(), s.vehicles.size(),
               s.duration_s);
-  std::printf("%-26s %12s %12s %12s %12s %10s %10s %9s\n", "planner", "50% removed", "80% removed", "90% removed",
-              "final stage", "removed", "info", "solve");
+  std::printf("%-26s %12s %12s %12s %12s %10s %10s %9s %7s %7s\n", "planner", "50% removed", "80% removed",
+              "90% removed", "final stage", "removed", "info", "solve", "rmse", "nees");
   const struct {
     const char* label;
     const char* kind;
@@ -158,8 +199,9 @@ int main(int argc, char** argv) {
     if (!only.empty() && only != r.label) continue;
     const Outcome o = Run(s, remus, r.kind, r.flat);
     const std::string stage = o.t80 >= 0 && o.t90 >= 0 ? std::to_string(static_cast<int>(o.t90 - o.t80)) + " s" : "-";
-    std::printf("%-26s %12s %12s %12s %12s %9.1f%% %9.1f%% %6.1f ms\n", r.label, T(o.t50).c_str(), T(o.t80).c_str(),
-                T(o.t90).c_str(), stage.c_str(), 100.0 * o.final_share, 100.0 * o.final_info, o.solve_ms);
+    std::printf("%-26s %12s %12s %12s %12s %9.1f%% %9.1f%% %6.1f ms %7.3f %7.2f\n", r.label, T(o.t50).c_str(),
+                T(o.t80).c_str(), T(o.t90).c_str(), stage.c_str(), 100.0 * o.final_share, 100.0 * o.final_info,
+                o.solve_ms, o.rmse, o.consistency);
   }
   return 0;
 }
