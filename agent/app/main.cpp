@@ -182,7 +182,14 @@ int Run(const Options& o) {
     if (last_word || gossip.SpendOn(st)) status_w.Write(st);
   };
   while (!auvmap::process::StopRequested()) {
-    clock_r.Wait(0.01);
+    // Wake on the next clock, or, when this step's command is still due,
+    // on the navigation it needs (the simulator writes it just after the
+    // clock; waiting on the clock alone would sleep out the timeout).
+    const bool nav_due = clock_step > commanded_step && (!nav || static_cast<long long>(nav->step()) < clock_step);
+    if (nav_due)
+      nav_r.Wait(0.01);
+    else
+      clock_r.Wait(0.01);
     const double now = wall();
     clocks.clear();
     clock_r.TakeAll(clocks);

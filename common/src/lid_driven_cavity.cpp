@@ -1,7 +1,15 @@
 #include "auvmap/common/lid_driven_cavity.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -33,16 +41,83 @@ void LidDrivenCavityConfig::ValidateOrThrow(const std::string& prefix) const {
 
 namespace internal {
 
-std::shared_ptr<const CavitySolution> SolveCavity(double reynolds, int n) {
-  static std::mutex mutex;
-  static std::map<std::pair<double, int>, std::shared_ptr<const CavitySolution>> cache;
-  {
-    std::lock_guard<std::mutex> lock(mutex);
-    auto it = cache.find({reynolds, n});
-    if (it != cache.end()) return it->second;
+namespace {
+
+std::mutex g_mutex;
+
+// The cache file: a tag (format and byte order), n, Re's bits, the n * n
+// values of psi, and an FNV-1a hash of all of that.
+constexpr char kTag[8] = {'a', 'u', 'v', 'c', 'a', 'v', '0', '1'};
+constexpr std::uint32_t kByteOrder = 0x01020304u;
+
+std::uint64_t Fnv1a(const unsigned char* p, std::size_t n, std::uint64_t h = 1469598103934665603ull) {
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ull;
   }
-  auto sol = std::make_shared<CavitySolution>();
-  sol->n = n;
+  return h;
+}
+
+std::vector<unsigned char> Header(double reynolds, int n) {
+  std::vector<unsigned char> out(sizeof kTag + 4 + 4 + 8);
+  unsigned char* p = out.data();
+  std::memcpy(p, kTag, sizeof kTag);
+  std::memcpy(p + 8, &kByteOrder, 4);
+  const auto n32 = static_cast<std::int32_t>(n);
+  std::memcpy(p + 12, &n32, 4);
+  std::memcpy(p + 16, &reynolds, 8);
+  return out;
+}
+
+// psi from the cache file, or empty when there is none fit to use.
+std::vector<double> LoadPsi(const std::string& path, double reynolds, int n) {
+  if (path.empty()) return {};
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {};
+  const std::vector<unsigned char> head = Header(reynolds, n);
+  const std::size_t values = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
+  const std::size_t size = head.size() + 8 * values + 8;
+  std::vector<unsigned char> bytes(size + 1);
+  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  if (static_cast<std::size_t>(in.gcount()) != size) return {};  // truncated or too long
+  if (std::memcmp(bytes.data(), head.data(), head.size()) != 0) return {};
+  std::uint64_t sum = 0;
+  std::memcpy(&sum, bytes.data() + size - 8, 8);
+  if (sum != Fnv1a(bytes.data(), size - 8)) return {};
+  std::vector<double> psi(values);
+  std::memcpy(psi.data(), bytes.data() + head.size(), 8 * values);
+  for (double v : psi)
+    if (!std::isfinite(v)) return {};
+  return psi;
+}
+
+void StorePsi(const std::string& path, double reynolds, int n, const std::vector<double>& psi) {
+  if (path.empty()) return;
+  std::error_code ec;
+  std::filesystem::create_directories(std::filesystem::path(path).parent_path(), ec);
+  std::vector<unsigned char> bytes = Header(reynolds, n);
+  const std::size_t at = bytes.size();
+  bytes.resize(at + 8 * psi.size());
+  std::memcpy(bytes.data() + at, psi.data(), 8 * psi.size());
+  const std::uint64_t sum = Fnv1a(bytes.data(), bytes.size());
+  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) return;  // no cache then; nothing else depends on it
+    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    out.write(reinterpret_cast<const char*>(&sum), 8);
+    if (!out) {
+      out.close();
+      std::filesystem::remove(tmp, ec);
+      return;
+    }
+  }
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) std::filesystem::remove(tmp, ec);
+}
+
+// The steady stream function on the n x n nodes (see the file comment).
+std::vector<double> SolvePsi(double reynolds, int n) {
   const double h = 1.0 / (n - 1);
   const double h2 = h * h;
   const auto N = static_cast<std::size_t>(n);
@@ -96,7 +171,53 @@ std::shared_ptr<const CavitySolution> SolveCavity(double reynolds, int n) {
   // Converge psi fully for the final vorticity.
   for (int s = 0; s < 2000; ++s)
     if (sor_sweep() < 1e-13) break;
-  sol->psi = psi;
+  return psi;
+}
+
+}  // namespace
+
+std::string CavityCacheDir() {
+  if (const char* d = std::getenv("AUVMAP_CACHE_DIR")) return d;
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/auvmap";
+  if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.cache/auvmap";
+  return {};
+}
+
+std::string CavityCachePath(double reynolds, int n) {
+  const std::string dir = CavityCacheDir();
+  if (dir.empty()) return {};
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &reynolds, 8);
+  char name[64];
+  std::snprintf(name, sizeof name, "/cavity-re%016llx-n%d.psi", static_cast<unsigned long long>(bits), n);
+  return dir + name;
+}
+
+std::vector<double> CavityPsi(double reynolds, int n, bool* loaded) {
+  const std::string file = CavityCachePath(reynolds, n);
+  std::vector<double> psi = LoadPsi(file, reynolds, n);
+  if (loaded) *loaded = !psi.empty();
+  if (psi.empty()) {
+    psi = SolvePsi(reynolds, n);
+    StorePsi(file, reynolds, n, psi);
+  }
+  return psi;
+}
+
+std::shared_ptr<const CavitySolution> SolveCavity(double reynolds, int n) {
+  static std::map<std::pair<double, int>, std::shared_ptr<const CavitySolution>> cache;
+  {
+    std::lock_guard<std::mutex> lock(g_mutex);
+    auto it = cache.find({reynolds, n});
+    if (it != cache.end()) return it->second;
+  }
+  auto sol = std::make_shared<CavitySolution>();
+  sol->n = n;
+  const double h = 1.0 / (n - 1);
+  const auto N = static_cast<std::size_t>(n);
+  auto at = [n](int a, int b) { return static_cast<std::size_t>(a + n * b); };
+  const std::vector<double> psi = CavityPsi(reynolds, n);
+  sol->psi = psi;  // u and v follow from psi alike whether it was loaded or solved
   sol->u.assign(N * N, 0.0);
   sol->v.assign(N * N, 0.0);
   for (int a = 0; a < n; ++a) sol->u[at(a, n - 1)] = 1.0;  // the lid
@@ -105,7 +226,7 @@ std::shared_ptr<const CavitySolution> SolveCavity(double reynolds, int n) {
       sol->u[at(a, b)] = (psi[at(a, b + 1)] - psi[at(a, b - 1)]) / (2 * h);
       sol->v[at(a, b)] = -(psi[at(a + 1, b)] - psi[at(a - 1, b)]) / (2 * h);
     }
-  std::lock_guard<std::mutex> lock(mutex);
+  std::lock_guard<std::mutex> lock(g_mutex);
   auto [pos, inserted] = cache.emplace(std::make_pair(reynolds, n), std::move(sol));
   return pos->second;
 }

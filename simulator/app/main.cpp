@@ -191,10 +191,12 @@ int Run(const Options& o) {
       clock_w.Write(clock_msg);
       for (const auto& n : navs) nav_w.Write(n);
     };
-    announce();
-    publish_links(k);
+    // The last step's samples first: an agent plans as soon as its
+    // navigation for this step is in, and by then its sample is too.
     for (const SampleRecord& r : last.samples) sample_w.Write(simulator::dds::ToIdl(r, k));
     samples_total += last.samples.size();
+    announce();
+    publish_links(k);
     if (truth_fits && truth_every > 0.0 && world.t() + 1e-9 >= next_truth) {
       truth_w.Write(simulator::dds::MakeTruth(k, world.t(), map_grid, world.ocean().OnMapGrid()));
       next_truth += truth_every;

@@ -319,6 +319,10 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   }
   const std::string vdir = fs::absolute(o.vehicles_dir.empty() ? process::VehiclesDir(s, "") : o.vehicles_dir).string();
   for (const auto& v : s.vehicles) FindVehicle(v.model, vdir);  // every vehicle file readable
+  // The flow once here: a flow file is read and checked before anything
+  // starts, and a lid-driven cavity is solved into the disk cache, which
+  // the children then read instead of each solving it at the same time.
+  (void)MakeFlow(s);
   const std::string sim_bin = FindBinary("auvmap-sim", o.bin_dir);
   const std::string agent_bin = FindBinary("auvmap-agent", o.bin_dir);
   const std::string fs_bin = FindBinary("auvmap-fieldserver", o.bin_dir);

@@ -14,7 +14,13 @@
 /// second-order central differences, Thom's wall vorticity, explicit
 /// pseudo-time marching with SOR for psi until the steady residual is below
 /// 1e-7. Solutions are cached per (Re, n) for the process's lifetime, so
-/// later constructions are free. Thread safe.
+/// later constructions are free, and on disk (CavityCacheDir), so the
+/// processes of a mission on one computer solve it once between them and
+/// later missions not at all: the stream function, with (Re, n), a format
+/// tag and a checksum. A file that is missing, unreadable, truncated, for
+/// other parameters or with a wrong checksum is ignored and the flow solved
+/// again (and the file replaced, by an atomic rename); the flow is the same
+/// bit for bit either way. Thread safe.
 ///
 /// Placement in the world: the cavity covers [x0, x0 + L] (north) x
 /// [y0, y0 + L] (east); its lid is the north edge and moves east. Depth plays
@@ -24,6 +30,7 @@
 /// solve takes about 0.7 s on one core.
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "auvmap/common/flow_field.hpp"
@@ -49,6 +56,15 @@ struct CavitySolution {
   std::vector<double> psi, u, v;  // node (a, b) at index a + n * b; a along xi, b along eta
 };
 std::shared_ptr<const CavitySolution> SolveCavity(double reynolds, int n);
+/// The disk cache's folder: $AUVMAP_CACHE_DIR (empty: no disk cache), else
+/// $XDG_CACHE_HOME/auvmap, else $HOME/.cache/auvmap; empty when none is set.
+std::string CavityCacheDir();
+/// The cache file of (Re, n) in CavityCacheDir() (empty without one).
+std::string CavityCachePath(double reynolds, int n);
+/// The stream function of (Re, n) from the disk cache, or solved (and
+/// stored) when the cache has none fit to use; *loaded says which. No
+/// in-process cache: SolveCavity keeps that.
+std::vector<double> CavityPsi(double reynolds, int n, bool* loaded = nullptr);
 }  // namespace internal
 
 class LidDrivenCavity final : public StreamFunctionFlow2D {
