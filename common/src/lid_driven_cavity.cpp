@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -100,7 +101,9 @@ void StorePsi(const std::string& path, double reynolds, int n, const std::vector
   bytes.resize(at + 8 * psi.size());
   std::memcpy(bytes.data() + at, psi.data(), 8 * psi.size());
   const std::uint64_t sum = Fnv1a(bytes.data(), bytes.size());
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
+  // Unique to this process and call: two writers never share a file.
+  static std::atomic<unsigned> calls{0};
+  const std::string tmp = path + ".tmp" + std::to_string(::getpid()) + "." + std::to_string(calls++);
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) return;  // no cache then; nothing else depends on it
