@@ -3,7 +3,8 @@
 # time at 4x, with nftables dropping 30% of the packets at random on every
 # link between vehicles and between vehicles and shore, and vehicle 1 cut
 # off from the fleet (not from its simulator) for a minute, from 10 s to
-# 70 s of the 90 s mission. After the
+# 70 s of the 120 s mission (50 s after the heal, 12 s of wall time at 4x
+# for the repairs to be timed while the mission runs). After the
 # heal: every measurement any agent took is in every agent's map and in the
 # field server's store exactly once, the final map checksums agree, the
 # summary times the heal to agreement, and the final information is within
@@ -27,7 +28,7 @@ for pair in "auv1, auv2" "auv1, auv3" "auv2, auv3" "auv1, shore" "auv2, shore" "
 done
 printf '  - {kind: cut, between: [auv1, "*"], from_s: 10, until_s: 70}\n' >> faults.yaml
 for kind in clean faults; do
-  timeout 150 "$TOOL" fleet "$kind.yaml" --planner lawnmower --duration 90 --realtime 4 --domain "$D" --out "$kind" \
+  timeout 150 "$TOOL" fleet "$kind.yaml" --planner lawnmower --duration 120 --realtime 4 --domain "$D" --out "$kind" \
     --vehicles-dir "$SRC/vehicles" --deploy-dir "$SRC/deploy" --no-progress 2> "$kind.log" || fail "the $kind fleet exited $?"
   D=$((D + 1))
 done
