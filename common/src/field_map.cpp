@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/fnv.hpp"
 #include "auvmap/common/format.hpp"
 
 namespace auvmap {
@@ -567,7 +568,7 @@ double FieldMap::MeanVariance() const {
 }
 
 std::uint64_t FieldMap::Checksum() const {
-  std::uint64_t hash = 1469598103934665603ull;  // FNV-1a 64 offset basis
+  std::uint64_t hash = kFnv1aBasis;
   auto mix = [&](std::uint64_t word) {
     for (int b = 0; b < 8; ++b) {
       hash ^= (word >> (8 * b)) & 0xffu;

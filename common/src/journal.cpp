@@ -8,17 +8,12 @@
 #include <stdexcept>
 
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/fnv.hpp"
 
 namespace auvmap {
 namespace {
 
-void Fnv(std::uint64_t& h, const void* data, std::size_t n) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= p[i];
-    h *= 0x100000001b3ULL;
-  }
-}
+void Fnv(std::uint64_t& h, const void* data, std::size_t n) { h = Fnv1a(data, n, h); }
 
 // RAII for a prepared statement used once.
 class Statement {
@@ -43,7 +38,7 @@ constexpr const char* kInsert =
 }  // namespace
 
 std::uint64_t RowCheck(const PointMeasurement& m) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
+  std::uint64_t h = kFnv1aBasis;
   Fnv(h, &m.origin, sizeof m.origin);
   Fnv(h, &m.seq, sizeof m.seq);
   Fnv(h, &m.t_s, sizeof m.t_s);

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/fnv.hpp"
 #include "auvmap/common/format.hpp"
 
 namespace auvmap {
@@ -50,14 +51,6 @@ std::mutex g_mutex;
 // values of psi, and an FNV-1a hash of all of that.
 constexpr char kTag[8] = {'a', 'u', 'v', 'c', 'a', 'v', '0', '1'};
 constexpr std::uint32_t kByteOrder = 0x01020304u;
-
-std::uint64_t Fnv1a(const unsigned char* p, std::size_t n, std::uint64_t h = 1469598103934665603ull) {
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= p[i];
-    h *= 1099511628211ull;
-  }
-  return h;
-}
 
 std::vector<unsigned char> Header(double reynolds, int n) {
   std::vector<unsigned char> out(sizeof kTag + 4 + 4 + 8);
@@ -219,8 +212,8 @@ std::shared_ptr<const CavitySolution> SolveCavity(double reynolds, int n) {
   const double h = 1.0 / (n - 1);
   const auto N = static_cast<std::size_t>(n);
   auto at = [n](int a, int b) { return static_cast<std::size_t>(a + n * b); };
-  const std::vector<double> psi = CavityPsi(reynolds, n);
-  sol->psi = psi;  // u and v follow from psi alike whether it was loaded or solved
+  sol->psi = CavityPsi(reynolds, n);
+  const std::vector<double>& psi = sol->psi;  // u and v follow from it alike, loaded or solved
   sol->u.assign(N * N, 0.0);
   sol->v.assign(N * N, 0.0);
   for (int a = 0; a < n; ++a) sol->u[at(a, n - 1)] = 1.0;  // the lid
