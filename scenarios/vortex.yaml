@@ -41,7 +41,13 @@ navigation:
   random_walk_m2_per_s: 0.0005
   depth_sigma_m: 0.05         # pressure sensor
   gnss_sigma_m: 3.0
-  acoustic_fix_interval_s: 0  # no USBL in a basin this small
+  # Long-baseline acoustic positioning from transponders on the basin's
+  # walls: a fix every 2 s with 0.2 m error, as a basin LBL gives over 40 m.
+  # A map of 1 m cells needs position errors below the cell size: by dead
+  # reckoning alone the error grows past 1 m within 300 s, each sample then
+  # spreads over many cells and the map learns little (see the README).
+  acoustic_fix_interval_s: 2
+  acoustic_sigma_m: 0.2
 vehicles:
   - {id: 1, start_m: [2, 2, 2.5], heading_deg: 45, start_delay_s: 0}
   - {id: 2, start_m: [2, 2, 2.5], heading_deg: 45, start_delay_s: 2}

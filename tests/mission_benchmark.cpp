@@ -9,7 +9,7 @@
 //
 //   mission_benchmark [--scenario FILE] [--duration S] [--only LABEL]
 //                     [--alpha-attract W] [--flat-gain G] [--flat-horizon N] [--seed N]
-//                     [--process-noise Q] [--variance-csv FILE]
+//                     [--process-noise Q] [--variance-csv FILE] [--transport-error]
 //
 // --only runs one setting (its label as printed); --alpha-attract,
 // --flat-gain and --flat-horizon set the variable horizon's attraction
@@ -18,17 +18,24 @@
 // is the paper's setting: the known flow carries the map without model
 // error, so knowledge is only gained); --variance-csv writes the last
 // setting's final map (x,y,z,variance per cell, metres NED) to FILE.
+// --transport-error runs no mission: it starts a map from the true field
+// (every cell known, variance 1e-6), carries it with the flow for the
+// duration without process noise and prints every 60 s the mean squared
+// error against the simulator's truth, and that over the elapsed time: the
+// error growth the scenario's map.process_noise stands for.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "auvmap/common/knowledge.hpp"
 #include "auvmap/agent/lawnmower.hpp"
 #include "auvmap/agent/nmpc.hpp"
+#include "auvmap/simulator/true_ocean.hpp"
 #include "auvmap/simulator/world.hpp"
 #include "auvmap/common/source_dir.hpp"
 
@@ -160,6 +167,42 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
   return out;
 }
 
+// --transport-error: the map's transport against the truth's, from a map
+// that knows the true field exactly.
+void TransportError(const Scenario& s) {
+  const auto flow = MakeFlow(s);
+  const Grid3 grid = s.grid.ToGrid();
+  simulator::TrueOcean ocean(grid, s.field, *flow);
+  FieldMapConfig cfg = s.map;
+  cfg.process_noise = 0.0;
+  FieldMap map(grid, cfg);
+  const std::vector<double> start = ocean.OnMapGrid();
+  for (std::size_t c = 0; c < start.size(); ++c) map.SetCell(c, start[c], 1e-6);
+  std::printf("transport error of %s's map against its truth (no measurements, no process noise)\n", s.name.c_str());
+  std::printf("%8s %14s %20s %18s\n", "t", "mean sq error", "mse / t (degC^2/s)", "truth moved (rms)");
+  std::optional<FlowStep> steady;  // a steady flow's step, prepared once
+  if (flow->IsTimeInvariant()) steady.emplace(flow->OnFaces(grid, 0.0), s.time_step_s, cfg);
+  const auto steps = static_cast<int>(std::lround(s.duration_s / s.time_step_s));
+  for (int k = 1; k <= steps; ++k) {
+    const double t = k * s.time_step_s;
+    if (steady)
+      map.Predict(*steady);
+    else
+      map.Predict(flow->OnFaces(grid, t - s.time_step_s), s.time_step_s);
+    ocean.Advance(t);
+    if (k % 60 != 0 && k != steps) continue;
+    const std::vector<double> truth = ocean.OnMapGrid();
+    double sq = 0.0, moved = 0.0;
+    for (std::size_t c = 0; c < truth.size(); ++c) {
+      const double e = map.Estimate(c) - truth[c];
+      sq += e * e;
+      moved += (truth[c] - start[c]) * (truth[c] - start[c]);
+    }
+    const double n = static_cast<double>(truth.size());
+    std::printf("%6.0f s %14.3g %20.3g %18.3g\n", t, sq / n, sq / n / t, std::sqrt(moved / n));
+  }
+}
+
 std::string T(double t) { return t < 0 ? std::string("not reached") : std::to_string(static_cast<int>(t)) + " s"; }
 
 }  // namespace
@@ -170,6 +213,9 @@ int main(int argc, char** argv) {
   std::string only;  // --only LABEL: that setting alone
   unsigned long long seed = 0;  // --seed N: the scenario's seed (navigation errors, sensor noise)
   double process_noise = -1.0;  // --process-noise Q
+  bool transport_error = false;  // --transport-error
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp(argv[i], "--transport-error") == 0) transport_error = true;
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::strcmp(argv[i], "--scenario") == 0) scenario = argv[i + 1];
     if (std::strcmp(argv[i], "--duration") == 0) duration = std::atof(argv[i + 1]);
@@ -185,6 +231,10 @@ int main(int argc, char** argv) {
   if (duration > 0) s.duration_s = duration;
   if (seed > 0) s.seed = seed;
   if (process_noise >= 0.0) s.map.process_noise = process_noise;
+  if (transport_error) {
+    TransportError(s);
+    return 0;
+  }
   const VehicleParams remus = ReferenceVehicle();
   std::printf("mission %s: %zu vehicles, %.0f s, one process, ideal gossip\n", s.name.c_str(), s.vehicles.size(),
               s.duration_s);
