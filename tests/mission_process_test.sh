@@ -50,6 +50,12 @@ for k in ["series", "final"]:
     assert k in s["rmse"] and k in s["consistency"], k
 for k in ["median", "p99", "max"]:
     assert k in s["planner_solve_ms"], k
+v = s["variance_removed"]
+for k in ["final_share", "time_to_50pct_s", "time_to_80pct_s", "time_to_90pct_s"]:
+    assert k in v, "variance_removed." + k
+prior = s["mean_variance"]["prior"]
+last = s["mean_variance"]["series"][-1][1]
+assert abs(v["final_share"] - (1 - last / prior)) < 1e-9, (v, prior, last)
 m = s["measurements"]
 for k in ["taken_total", "per_agent_taken", "per_agent_known", "fieldserver"]:
     assert k in m, "measurements." + k

@@ -469,6 +469,11 @@ int Run(const Options& o) {
   rejects["fieldserver"] = rejected;
   const double best = static_cast<double>(grid.size()) / mc.r_ref;
   const auto time90 = TimeToShare(series, 0.9);
+  const double prior_b = core.map().config().prior_variance;
+  auto removed_by = [&](double share) {
+    const auto t = TimeToVarianceRemoved(series, prior_b, share);
+    return t ? json(*t) : json(nullptr);
+  };
   json out = {
       {"scenario", s.name},
       {"dds_domain", o.domain},
@@ -485,7 +490,12 @@ int Run(const Options& o) {
       {"consistency", {{"series", Series(series, &MapMetrics::consistency)},
                        {"final", FinalOf(series, &MapMetrics::consistency)}}},
       {"mean_variance",
-       {{"series", Series(series, &MapMetrics::mean_variance)}}},
+       {{"series", Series(series, &MapMetrics::mean_variance)}, {"prior", prior_b}}},
+      {"variance_removed",
+       {{"final_share", series.empty() ? json(nullptr) : json(1.0 - series.back().mean_variance / prior_b)},
+        {"time_to_50pct_s", removed_by(0.5)},
+        {"time_to_80pct_s", removed_by(0.8)},
+        {"time_to_90pct_s", removed_by(0.9)}}},
       {"coverage", {{"series", Series(series, &MapMetrics::coverage)},
                     {"factor", mc.coverage_factor}}},
       {"coverage_final", FinalOf(series, &MapMetrics::coverage)},

@@ -189,6 +189,14 @@ std::vector<SummaryMetric> SummaryMetrics(const std::vector<double>& times) {
                    return 100.0 * *v;
                  }});
   m.push_back({"final information, %", 1, Field("information", "final_share", 100.0)});
+  const struct {
+    const char* share;
+    const char* key;
+  } removed[] = {{"50", "time_to_50pct_s"}, {"80", "time_to_80pct_s"}, {"90", "time_to_90pct_s"}};
+  for (const auto& r : removed)
+    m.push_back({std::string("time to ") + r.share + "% of the variance removed, s", 0,
+                 Field("variance_removed", r.key), "never"});
+  m.push_back({"final variance removed, %", 1, Field("variance_removed", "final_share", 100.0)});
   m.push_back({"final RMSE", 4, Field("rmse", "final")});
   m.push_back({"final consistency", 2, Field("consistency", "final")});
   m.push_back({"coverage, %", 1, Field("coverage_final", nullptr, 100.0)});

@@ -59,16 +59,33 @@ MapMetrics Evaluate(const FieldMap& map, const MetricsConfig& c, std::uint64_t s
   return m;
 }
 
-std::optional<double> TimeToShare(const std::vector<MapMetrics>& series, double share) {
+namespace {
+
+// The first time value(row) reaches `target`, interpolated linearly.
+template <typename Value>
+std::optional<double> TimeToReach(const std::vector<MapMetrics>& series, double target, Value value) {
   for (std::size_t i = 0; i < series.size(); ++i) {
-    if (series[i].information_share < share) continue;
+    const double vb = value(series[i]);
+    if (vb < target) continue;
     if (i == 0) return series[0].t_s;
-    const MapMetrics& a = series[i - 1];
-    const MapMetrics& b = series[i];
-    const double f = (share - a.information_share) / (b.information_share - a.information_share);
-    return a.t_s + f * (b.t_s - a.t_s);
+    const double va = value(series[i - 1]);
+    const double f = (target - va) / (vb - va);
+    return series[i - 1].t_s + f * (series[i].t_s - series[i - 1].t_s);
   }
   return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<double> TimeToShare(const std::vector<MapMetrics>& series, double share) {
+  return TimeToReach(series, share, [](const MapMetrics& m) { return m.information_share; });
+}
+
+std::optional<double> TimeToVarianceRemoved(const std::vector<MapMetrics>& series, double prior_variance,
+                                            double share) {
+  AUVMAP_DEMAND(prior_variance > 0.0);
+  return TimeToReach(series, share,
+                     [prior_variance](const MapMetrics& m) { return 1.0 - m.mean_variance / prior_variance; });
 }
 
 double AgreedThrough(const MeasurementLog& log, const std::vector<std::vector<OriginSeq>>& participants, double now_t) {

@@ -100,6 +100,21 @@ TEST(Metrics, TimeToShareInterpolatesBetweenRows) {
   EXPECT_FALSE(TimeToShare(rows, 1.01));
 }
 
+TEST(Metrics, TimeToVarianceRemovedInterpolatesTheShareOfThePrior) {
+  std::vector<MapMetrics> rows(3);
+  const double prior = 0.25;
+  rows[0].t_s = 0;
+  rows[0].mean_variance = prior;  // nothing removed
+  rows[1].t_s = 100;
+  rows[1].mean_variance = 0.15;  // 40% removed
+  rows[2].t_s = 200;
+  rows[2].mean_variance = 0.05;  // 80% removed
+  EXPECT_NEAR(*TimeToVarianceRemoved(rows, prior, 0.5), 125.0, 1e-9);
+  EXPECT_NEAR(*TimeToVarianceRemoved(rows, prior, 0.8), 200.0, 1e-9);
+  EXPECT_NEAR(*TimeToVarianceRemoved(rows, prior, 0.0), 0.0, 1e-12);
+  EXPECT_FALSE(TimeToVarianceRemoved(rows, prior, 0.9));
+}
+
 TEST(Metrics, AgreedThroughIsTheFirstMeasurementSomeoneLacks) {
   MeasurementLog log;
   for (std::uint16_t origin : {std::uint16_t{1}, std::uint16_t{2}})

@@ -60,6 +60,13 @@ MapMetrics Evaluate(const FieldMap& map, const MetricsConfig& config, std::uint6
 /// the rows that bracket it; nullopt when it never does. Rows in time order.
 std::optional<double> TimeToShare(const std::vector<MapMetrics>& series, double share);
 
+/// The same for the share of the prior variance removed, 1 - mean variance
+/// / prior_variance (the measure the mission benchmark reports; unlike the
+/// capped information it counts a cell halfway known as half the way).
+/// \pre prior_variance > 0.
+std::optional<double> TimeToVarianceRemoved(const std::vector<MapMetrics>& series, double prior_variance,
+                                            double share);
+
 /// How far the whole fleet agrees: the time t such that every measurement
 /// taken before t (of every origin in `log`) is held by every participant,
 /// given each participant's contiguous progress per origin (its digest; the
