@@ -19,6 +19,7 @@ add_library(auvmap_common
   src/mission_weights.cpp
   src/comms.cpp
   src/http_options.cpp
+  src/atomic_file.cpp
 )
 add_library(auvmap::common ALIAS auvmap_common)
 target_include_directories(auvmap_common PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
@@ -59,6 +60,7 @@ if(AUVMAP_BUILD_TESTS)
       test/map_history_test.cpp
       test/knowledge_test.cpp
       test/comms_test.cpp
+      test/atomic_file_test.cpp
     LIBS auvmap::common)
 endif()
 

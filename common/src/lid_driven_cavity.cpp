@@ -1,9 +1,6 @@
 #include "auvmap/common/lid_driven_cavity.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -15,6 +12,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "auvmap/common/atomic_file.hpp"
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/fnv.hpp"
 #include "auvmap/common/format.hpp"
@@ -94,22 +92,9 @@ void StorePsi(const std::string& path, double reynolds, int n, const std::vector
   bytes.resize(at + 8 * psi.size());
   std::memcpy(bytes.data() + at, psi.data(), 8 * psi.size());
   const std::uint64_t sum = Fnv1a(bytes.data(), bytes.size());
-  // Unique to this process and call: two writers never share a file.
-  static std::atomic<unsigned> calls{0};
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid()) + "." + std::to_string(calls++);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return;  // no cache then; nothing else depends on it
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    out.write(reinterpret_cast<const char*>(&sum), 8);
-    if (!out) {
-      out.close();
-      std::filesystem::remove(tmp, ec);
-      return;
-    }
-  }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) std::filesystem::remove(tmp, ec);
+  bytes.resize(bytes.size() + 8);
+  std::memcpy(bytes.data() + bytes.size() - 8, &sum, 8);
+  WriteFileAtomically(path, bytes.data(), bytes.size());  // when it fails: no cache; nothing depends on it
 }
 
 // The steady stream function on the n x n nodes (see the file comment).

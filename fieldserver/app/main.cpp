@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "auvmap/common/atomic_file.hpp"
 #include "auvmap/common/journal.hpp"
 #include "auvmap/common/signing.hpp"
 #include "auvmap/common/knowledge.hpp"
@@ -65,13 +66,8 @@ std::string UtcNow() {
 // Writes text to path through a temporary file and a rename, so a reader
 // never sees half of it.
 void WriteAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::trunc);
-    f << text;
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-  }
-  std::filesystem::rename(tmp, path);
+  std::string why;
+  if (!auvmap::WriteFileAtomically(path, text, &why)) throw std::runtime_error(why);
 }
 
 // A column of the metrics series ([[t, value], ...], rows without a value

@@ -17,6 +17,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "auvmap/common/atomic_file.hpp"
 #include "auvmap/common/comms.hpp"
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/process.hpp"
@@ -122,6 +123,7 @@ int Run(const Options& o) {
   if (s.comms.enabled) links_w.emplace(participant.MakeWriter<::auvmap::CommsLinks>());
   // The comms model, from the true positions: published every step, and
   // written to --links for a launcher that sets it as network rules.
+  bool links_warned = false;  // a --links file that cannot be written is reported once
   auto publish_links = [&](std::uint64_t k) {
     if (!links_w) return;
     std::vector<std::pair<std::uint16_t, auvmap::Vector3>> at;
@@ -139,11 +141,10 @@ int Run(const Options& o) {
       first = false;
     }
     j += "]}\n";
-    const std::string tmp = o.links + ".tmp";
-    if (std::FILE* f = std::fopen(tmp.c_str(), "w")) {
-      std::fputs(j.c_str(), f);
-      std::fclose(f);
-      std::rename(tmp.c_str(), o.links.c_str());
+    std::string why;
+    if (!auvmap::WriteFileAtomically(o.links, j, &why) && !links_warned) {
+      spdlog::warn("auvmap-sim: --links: {} (the link table is still published)", why);
+      links_warned = true;
     }
   };
   auto cmd_r = participant.MakeReader<::auvmap::ActuatorCommand>();
