@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "auvmap/common/knowledge.hpp"
+#include "auvmap/fieldserver/metrics.hpp"
 #include "auvmap/agent/lawnmower.hpp"
 #include "auvmap/agent/nmpc.hpp"
 #include "auvmap/simulator/true_ocean.hpp"
@@ -135,22 +136,17 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
     out.final_share = share;
   }
   out.solve_ms = solves ? solve_sum / solves : 0.0;
-  // RMSE and consistency as the field server reports them: the mean of
-  // (estimate - truth)^2 / B over the cells below half the prior variance.
+  // RMSE and consistency by the field server's own metrics, against the
+  // truth on the map grid in the single precision of its snapshots.
   const std::vector<double> truth = world.ocean().OnMapGrid();
+  const std::vector<float> truth_f(truth.begin(), truth.end());
   const FieldMap& map = cores[0]->map();
-  double sq = 0, nees = 0;
-  std::size_t measured = 0;
-  for (std::size_t cell = 0; cell < truth.size(); ++cell) {
-    const double e = map.Estimate(cell) - truth[cell], b = map.Variance(cell);
-    sq += e * e;
-    if (b <= 0.5 * s.map.prior_variance) {
-      nees += e * e / b;
-      ++measured;
-    }
-  }
-  out.rmse = std::sqrt(sq / static_cast<double>(truth.size()));
-  out.consistency = measured ? nees / static_cast<double>(measured) : 0.0;
+  fieldserver::MetricsConfig mc;
+  mc.r_ref = r;
+  const fieldserver::MapMetrics final_metrics =
+      fieldserver::Evaluate(map, mc, static_cast<std::uint64_t>(steps), world.t(), &truth_f);
+  out.rmse = final_metrics.rmse.value_or(0.0);
+  out.consistency = final_metrics.consistency.value_or(0.0);
   if (!g_variance_csv.empty()) {
     std::FILE* f = std::fopen(g_variance_csv.c_str(), "w");
     if (!f) {
