@@ -4,8 +4,9 @@
 // setting, when the fleet's map has removed 50%, 80% and 90% of the prior
 // variance (mean over cells), the final stage (80% to 90%), and at the end
 // that share, the region information (eq. 12, capped at the sensor
-// accuracy) as a share of the best attainable, and the map's RMSE and
-// consistency against the truth.
+// accuracy) as a share of the best attainable, the map's RMSE and
+// consistency against the truth, and how often the NMPC's flat-gain
+// attraction was on (over all solves, and over the final stage's).
 //
 //   mission_benchmark [--scenario FILE] [--duration S] [--only LABEL]
 //                     [--alpha-attract W] [--flat-gain G] [--flat-horizon N] [--seed N]
@@ -48,6 +49,9 @@ using namespace auvmap::agent;
 struct Outcome {
   double t50 = -1, t80 = -1, t90 = -1, final_share = 0, final_info = 0;
   double solve_ms = 0;
+  // Share of the NMPC's solves with the flat-gain attraction on, over the
+  // mission and over its final stage (80% to 90% of the variance removed).
+  double attracted = 0, attracted_final = 0;
   double rmse = 0, consistency = 0;  // against the world's truth at the end
 };
 
@@ -83,7 +87,8 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
   std::vector<std::vector<Vector3>> plans(s.vehicles.size());
   Outcome out;
   double solve_sum = 0;
-  int solves = 0;
+  int solves = 0, attracted = 0, final_solves = 0, final_attracted = 0;
+  double share_now = 0.0;  // the variance removed after the last step
   for (int k = 0; k < steps; ++k) {
     std::vector<ActuatorState> cmds(s.vehicles.size());
     std::vector<std::vector<Vector3>> next_plans(s.vehicles.size());
@@ -112,6 +117,11 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
         next_plans[i] = res.path;
         solve_sum += res.solve_ms;
         ++solves;
+        attracted += res.attracted ? 1 : 0;
+        if (share_now >= 0.8 && share_now < 0.9) {
+          ++final_solves;
+          final_attracted += res.attracted ? 1 : 0;
+        }
       } else {
         const PlanOutput res = mow[i]->Step(nav.p_W, euler, st.nu);
         cmds[i] = res.command;
@@ -134,8 +144,11 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
     if (out.t80 < 0 && share >= 0.8) out.t80 = t;
     if (out.t90 < 0 && share >= 0.9) out.t90 = t;
     out.final_share = share;
+    share_now = share;
   }
   out.solve_ms = solves ? solve_sum / solves : 0.0;
+  out.attracted = solves ? static_cast<double>(attracted) / solves : 0.0;
+  out.attracted_final = final_solves ? static_cast<double>(final_attracted) / final_solves : 0.0;
   // RMSE and consistency by the field server's own metrics, against the
   // truth on the map grid in the single precision of its snapshots.
   const std::vector<double> truth = world.ocean().OnMapGrid();
@@ -234,8 +247,8 @@ int main(int argc, char** argv) {
   const VehicleParams remus = ReferenceVehicle();
   std::printf("mission %s: %zu vehicles, %.0f s, one process, ideal gossip\n", s.name.c_str(), s.vehicles.size(),
               s.duration_s);
-  std::printf("%-26s %12s %12s %12s %12s %10s %10s %9s %7s %7s\n", "planner", "50% removed", "80% removed",
-              "90% removed", "final stage", "removed", "info", "solve", "rmse", "nees");
+  std::printf("%-26s %12s %12s %12s %12s %10s %10s %9s %7s %7s %8s %8s\n", "planner", "50% removed", "80% removed",
+              "90% removed", "final stage", "removed", "info", "solve", "rmse", "nees", "flat", "flat 80+");
   const struct {
     const char* label;
     const char* kind;
@@ -245,9 +258,9 @@ int main(int argc, char** argv) {
     if (!only.empty() && only != r.label) continue;
     const Outcome o = Run(s, remus, r.kind, r.flat);
     const std::string stage = o.t80 >= 0 && o.t90 >= 0 ? std::to_string(static_cast<int>(o.t90 - o.t80)) + " s" : "-";
-    std::printf("%-26s %12s %12s %12s %12s %9.1f%% %9.1f%% %6.1f ms %7.3f %7.2f\n", r.label, T(o.t50).c_str(),
-                T(o.t80).c_str(), T(o.t90).c_str(), stage.c_str(), 100.0 * o.final_share, 100.0 * o.final_info,
-                o.solve_ms, o.rmse, o.consistency);
+    std::printf("%-26s %12s %12s %12s %12s %9.1f%% %9.1f%% %6.1f ms %7.3f %7.2f %7.1f%% %7.1f%%\n", r.label,
+                T(o.t50).c_str(), T(o.t80).c_str(), T(o.t90).c_str(), stage.c_str(), 100.0 * o.final_share,
+                100.0 * o.final_info, o.solve_ms, o.rmse, o.consistency, 100.0 * o.attracted, 100.0 * o.attracted_final);
   }
   return 0;
 }
