@@ -18,7 +18,8 @@ namespace {
 // faces); 2 = the open channel's mean flow north with its turbulence, which
 // differs at every depth (Courant numbers on every face streamed with the
 // map). All take one sub-step. 100 x 100 x 4 is the rotation case on a
-// grid whose map fits in the caches: the cost of the arithmetic alone.
+// grid whose map fits in the caches: the cost of the arithmetic alone;
+// 100 x 25 x 16 the same for the 3D current.
 void BM_Predict(benchmark::State& state) {
   const int nx = static_cast<int>(state.range(0)), ny = static_cast<int>(state.range(1)),
             nz = static_cast<int>(state.range(2));
@@ -59,6 +60,7 @@ BENCHMARK(BM_Predict)
     ->Args({100, 100, 100, 1})
     ->Args({100, 100, 100, 2})
     ->Args({100, 100, 4, 0})
+    ->Args({100, 25, 16, 1})
     ->Unit(benchmark::kMillisecond);
 
 // Preparing a step (reads every face): paid once for a steady flow.
