@@ -20,6 +20,7 @@ add_library(auvmap_common
   src/comms.cpp
   src/http_options.cpp
   src/atomic_file.cpp
+  src/flow_stepper.cpp
 )
 add_library(auvmap::common ALIAS auvmap_common)
 target_include_directories(auvmap_common PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

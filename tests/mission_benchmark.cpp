@@ -29,10 +29,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
+#include "auvmap/common/flow_stepper.hpp"
 #include "auvmap/common/knowledge.hpp"
 #include "auvmap/fieldserver/metrics.hpp"
 #include "auvmap/agent/lawnmower.hpp"
@@ -88,7 +88,6 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
   Outcome out;
   double solve_sum = 0;
   int solves = 0, attracted = 0, final_solves = 0, final_attracted = 0;
-  double share_now = 0.0;  // the variance removed after the last step
   for (int k = 0; k < steps; ++k) {
     std::vector<ActuatorState> cmds(s.vehicles.size());
     std::vector<std::vector<Vector3>> next_plans(s.vehicles.size());
@@ -118,7 +117,7 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
         solve_sum += res.solve_ms;
         ++solves;
         attracted += res.attracted ? 1 : 0;
-        if (share_now >= 0.8 && share_now < 0.9) {
+        if (out.final_share >= 0.8 && out.final_share < 0.9) {  // the variance removed by the last step
           ++final_solves;
           final_attracted += res.attracted ? 1 : 0;
         }
@@ -144,7 +143,6 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
     if (out.t80 < 0 && share >= 0.8) out.t80 = t;
     if (out.t90 < 0 && share >= 0.9) out.t90 = t;
     out.final_share = share;
-    share_now = share;
   }
   out.solve_ms = solves ? solve_sum / solves : 0.0;
   out.attracted = solves ? static_cast<double>(attracted) / solves : 0.0;
@@ -189,15 +187,11 @@ void TransportError(const Scenario& s) {
   for (std::size_t c = 0; c < start.size(); ++c) map.SetCell(c, start[c], 1e-6);
   std::printf("transport error of %s's map against its truth (no measurements, no process noise)\n", s.name.c_str());
   std::printf("%8s %14s %20s %18s\n", "t", "mean sq error", "mse / t (degC^2/s)", "truth moved (rms)");
-  std::optional<FlowStep> steady;  // a steady flow's step, prepared once
-  if (flow->IsTimeInvariant()) steady.emplace(flow->OnFaces(grid, 0.0), s.time_step_s, cfg);
+  const FlowStepper stepper(*flow, grid, s.time_step_s, cfg);
   const auto steps = static_cast<int>(std::lround(s.duration_s / s.time_step_s));
   for (int k = 1; k <= steps; ++k) {
     const double t = k * s.time_step_s;
-    if (steady)
-      map.Predict(*steady);
-    else
-      map.Predict(flow->OnFaces(grid, t - s.time_step_s), s.time_step_s);
+    stepper.Advance(map, t - s.time_step_s);
     ocean.Advance(t);
     if (k % 60 != 0 && k != steps) continue;
     const std::vector<double> truth = ocean.OnMapGrid();

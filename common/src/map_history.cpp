@@ -9,10 +9,8 @@ namespace auvmap {
 
 MapHistory::MapHistory(const Grid3& grid, const FieldMapConfig& config, const FlowField& flow, double dt_s,
                        MapHistoryConfig history)
-    : config_(config), flow_(flow), dt_(dt_s), hc_(history), map_(grid, config) {
-  AUVMAP_DEMAND(dt_s > 0.0 && std::isfinite(dt_s));
+    : config_(config), dt_(dt_s), hc_(history), map_(grid, config), stepper_(flow, grid, dt_s, map_.config()) {
   AUVMAP_DEMAND(hc_.checkpoint_every >= 1 && hc_.max_checkpoints >= 1);
-  if (flow_.IsTimeInvariant()) steady_.emplace(flow_.OnFaces(grid, 0.0), dt_, map_.config());
   base_ = map_.SaveState();
   checkpoints_[0] = base_;
 }
@@ -24,11 +22,7 @@ std::uint64_t MapHistory::StepOf(double t) const {
 }
 
 void MapHistory::Predict(std::uint64_t to_step) {
-  if (steady_) {
-    map_.Predict(*steady_);
-  } else {
-    map_.Predict(flow_.OnFaces(map_.grid(), static_cast<double>(to_step - 1) * dt_), dt_);
-  }
+  stepper_.Advance(map_, static_cast<double>(to_step - 1) * dt_);
 }
 
 void MapHistory::ApplyBatch(std::uint64_t k) {

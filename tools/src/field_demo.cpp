@@ -3,10 +3,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <optional>
 #include <random>
 
 #include "auvmap/common/field_map.hpp"
+#include "auvmap/common/flow_stepper.hpp"
 #include "auvmap/common/navigation.hpp"
 #include "auvmap/common/random.hpp"
 
@@ -37,9 +37,7 @@ int RunFieldDemo(const Scenario& s, const FieldDemoOptions& options, std::ostrea
   FieldMap map(grid, s.map);
   const double duration = options.duration_s > 0 ? options.duration_s : s.duration_s;
   const double dt = s.time_step_s;
-  // A steady flow is prepared once; a time-varying one every step.
-  const std::optional<FlowStep> steady_step =
-      flow->IsTimeInvariant() ? std::optional<FlowStep>(FlowStep(flow->OnFaces(grid, 0.0), dt, map.config())) : std::nullopt;
+  const FlowStepper stepper(*flow, grid, dt, map.config());
   const double r_ref = s.sensor.noise_variance;
   const double best = static_cast<double>(grid.size()) / r_ref;
   Rng rng(StreamSeed(s.seed, 0, 0));
@@ -94,10 +92,7 @@ int RunFieldDemo(const Scenario& s, const FieldDemoOptions& options, std::ostrea
   const int steps = static_cast<int>(std::round(duration / dt));
   for (int k = 1; k <= steps; ++k) {
     const double t = k * dt;
-    if (steady_step)
-      map.Predict(*steady_step);
-    else
-      map.Predict(flow->OnFaces(grid, t - dt), dt);
+    stepper.Advance(map, t - dt);
     std::vector<PointMeasurement> batch;
     for (std::size_t v = 0; v < nv; ++v) {
       Track& tr = tracks[v];

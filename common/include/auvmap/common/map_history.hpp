@@ -34,11 +34,11 @@
 #include <cstdint>
 #include <map>
 #include <memory>
-#include <optional>
 #include <vector>
 
 #include "auvmap/common/field_map.hpp"
 #include "auvmap/common/flow_field.hpp"
+#include "auvmap/common/flow_stepper.hpp"
 
 namespace auvmap {
 
@@ -91,11 +91,10 @@ class MapHistory {
   void SaveCheckpoint();
 
   FieldMapConfig config_;
-  const FlowField& flow_;
   double dt_;
   MapHistoryConfig hc_;
-  std::optional<FlowStep> steady_;
   FieldMap map_;
+  FlowStepper stepper_;
   FieldMap::State base_;  // the current step's map before its batch
   std::uint64_t step_ = 0;
   std::map<std::uint64_t, std::vector<PointMeasurement>> steps_;  // the window's steps and future ones, canonical order
