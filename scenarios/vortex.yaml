@@ -18,7 +18,13 @@ grid:
 map:
   prior_mean: 10.0            # degC, the basin's climatological mean
   prior_variance: 0.25        # degC^2: the true field differs from the prior mean by 0.48 degC RMS
-  process_noise: 1.0e-5       # degC^2/s: model error of the carried map
+  # degC^2/s: model error of the carried map. A map started from the
+  # truth and carried with no measurements errs by 2.9e-6 degC^2/s over
+  # its first minute (`./auvmap bench mission --transport-error`); with
+  # 2e-6 the maps stay honest over 4800 s (consistency 1.16 NMPC, 0.78
+  # lawnmower, seed 1), with 1e-5 they turned conservative (0.4 to 0.5
+  # after 2400 s) and with 0 overconfident (2.3 after 4800 s).
+  process_noise: 2.0e-6
   diffusivity_m2_s: 0.0       # the flow's own mixing is resolved
 flow:
   kind: lid_driven_cavity

@@ -4,20 +4,23 @@
 // setting, when the fleet's map has removed 50%, 80% and 90% of the prior
 // variance (mean over cells), the final stage (80% to 90%), and at the end
 // that share, the region information (eq. 12, capped at the sensor
-// accuracy) as a share of the best attainable, the map's RMSE and
+// accuracy) as a share of the best attainable and when it first reached
+// 80% and 90% of it (the paper's measure), the map's RMSE and
 // consistency against the truth, and how often the NMPC's flat-gain
 // attraction was on (over all solves, and over the final stage's).
 //
 //   mission_benchmark [--scenario FILE] [--duration S] [--only LABEL]
 //                     [--alpha-attract W] [--flat-gain G] [--flat-horizon N] [--seed N]
-//                     [--process-noise Q] [--variance-csv FILE] [--transport-error]
+//                     [--process-noise Q] [--gain information|variance] [--variance-csv FILE]
+//                     [--transport-error]
 //
 // --only runs one setting (its label as printed); --alpha-attract,
 // --flat-gain and --flat-horizon set the variable horizon's attraction
 // weight, its threshold and its horizon while the gain is flat;
 // --process-noise replaces the scenario's map.process_noise (degC^2/s; 0
 // is the paper's setting: the known flow carries the map without model
-// error, so knowledge is only gained); --variance-csv writes the last
+// error, so knowledge is only gained); --gain replaces the scenario's
+// planner.gain (what the NMPC counts a sample as worth); --variance-csv writes the last
 // setting's final map (x,y,z,variance per cell, metres NED) to FILE.
 // --transport-error runs no mission: it starts a map from the true field
 // (every cell known, variance 1e-6), carries it with the flow for the
@@ -48,6 +51,7 @@ using namespace auvmap::agent;
 
 struct Outcome {
   double t50 = -1, t80 = -1, t90 = -1, final_share = 0, final_info = 0;
+  double t80_info = -1, t90_info = -1;  // 80% and 90% of the best attainable region information (the paper's measure)
   double solve_ms = 0;
   // Share of the NMPC's solves with the flat-gain attraction on, over the
   // mission and over its final stage (80% to 90% of the variance removed).
@@ -59,6 +63,7 @@ double g_alpha_attract = -1.0;
 double g_flat_gain = NmpcConfig{}.flat_gain;  // --flat-gain: the variable horizon's threshold
 int g_flat_horizon = -1;       // --flat-horizon: its horizon while flat (default: the planner's)
 std::string g_variance_csv;    // --variance-csv FILE
+std::string g_gain;            // --gain information|variance (default: the scenario's)
 
 Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& planner_kind, double flat_gain) {
   const auto flow = MakeFlow(s);
@@ -72,6 +77,7 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
   if (g_alpha_attract >= 0.0) c.alpha_attract = g_alpha_attract;
   if (g_flat_horizon >= 0) c.flat_horizon_steps = g_flat_horizon;
   c.time_budget_s = 0.05;
+  if (!g_gain.empty()) c.gain = g_gain == "variance" ? NmpcConfig::Gain::kVariance : NmpcConfig::Gain::kInformation;
   for (const auto& v : s.vehicles) {
     const auto id = static_cast<std::uint16_t>(v.id);
     cores.push_back(std::make_unique<Knowledge>(s, id, *flow));
@@ -138,6 +144,8 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
     for (auto& core : cores) core->AdvanceTo(rep.step);
     const double share = 1.0 - cores[0]->map().MeanVariance() / s.map.prior_variance;
     out.final_info = cores[0]->map().RegionInformation(r) / best;
+    if (out.t80_info < 0 && out.final_info >= 0.8) out.t80_info = world.t();
+    if (out.t90_info < 0 && out.final_info >= 0.9) out.t90_info = world.t();
     const double t = world.t();
     if (out.t50 < 0 && share >= 0.5) out.t50 = t;
     if (out.t80 < 0 && share >= 0.8) out.t80 = t;
@@ -229,6 +237,11 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--seed") == 0) seed = std::strtoull(argv[i + 1], nullptr, 10);
     if (std::strcmp(argv[i], "--process-noise") == 0) process_noise = std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--variance-csv") == 0) g_variance_csv = argv[i + 1];
+    if (std::strcmp(argv[i], "--gain") == 0) g_gain = argv[i + 1];
+  }
+  if (!g_gain.empty() && g_gain != "information" && g_gain != "variance") {
+    std::fprintf(stderr, "--gain %s: must be information or variance\n", g_gain.c_str());
+    return 2;
   }
   Scenario s = LoadScenario(scenario);
   if (duration > 0) s.duration_s = duration;
@@ -241,8 +254,8 @@ int main(int argc, char** argv) {
   const VehicleParams remus = ReferenceVehicle();
   std::printf("mission %s: %zu vehicles, %.0f s, one process, ideal gossip\n", s.name.c_str(), s.vehicles.size(),
               s.duration_s);
-  std::printf("%-26s %12s %12s %12s %12s %10s %10s %9s %7s %7s %8s %8s\n", "planner", "50% removed", "80% removed",
-              "90% removed", "final stage", "removed", "info", "solve", "rmse", "nees", "flat", "flat 80+");
+  std::printf("%-26s %12s %12s %12s %12s %10s %10s %12s %12s %9s %7s %7s %8s %8s\n", "planner", "50% removed", "80% removed",
+              "90% removed", "final stage", "removed", "info", "80% info", "90% info", "solve", "rmse", "nees", "flat", "flat 80+");
   const struct {
     const char* label;
     const char* kind;
@@ -252,9 +265,9 @@ int main(int argc, char** argv) {
     if (!only.empty() && only != r.label) continue;
     const Outcome o = Run(s, remus, r.kind, r.flat);
     const std::string stage = o.t80 >= 0 && o.t90 >= 0 ? std::to_string(static_cast<int>(o.t90 - o.t80)) + " s" : "-";
-    std::printf("%-26s %12s %12s %12s %12s %9.1f%% %9.1f%% %6.1f ms %7.3f %7.2f %7.1f%% %7.1f%%\n", r.label,
+    std::printf("%-26s %12s %12s %12s %12s %9.1f%% %9.1f%% %12s %12s %6.1f ms %7.3f %7.2f %7.1f%% %7.1f%%\n", r.label,
                 T(o.t50).c_str(), T(o.t80).c_str(), T(o.t90).c_str(), stage.c_str(), 100.0 * o.final_share,
-                100.0 * o.final_info, o.solve_ms, o.rmse, o.consistency, 100.0 * o.attracted, 100.0 * o.attracted_final);
+                100.0 * o.final_info, T(o.t80_info).c_str(), T(o.t90_info).c_str(), o.solve_ms, o.rmse, o.consistency, 100.0 * o.attracted, 100.0 * o.attracted_final);
   }
   return 0;
 }

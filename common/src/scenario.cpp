@@ -169,6 +169,8 @@ void ReadPlanner(Section s, PlannerConfig& p) {
   Require(p.horizon_steps >= 1 && p.horizon_steps <= 100, s.P("horizon_steps"), p.horizon_steps, "must be in [1, 100]");
   p.sample_time_s = s.Number("sample_time_s", p.sample_time_s);
   Require(p.sample_time_s > 0.0 && p.sample_time_s <= 60.0, s.P("sample_time_s"), p.sample_time_s, "must be in (0, 60]");
+  p.gain = s.String("gain", p.gain);
+  if (p.gain != "information" && p.gain != "variance") Fail(s.P("gain"), p.gain, "must be information or variance");
   for (auto [key, ref] : {std::pair<const char*, double*>{"alpha_info", &p.alpha_info},
                           {"alpha_coll", &p.alpha_coll}, {"rho", &p.rho}, {"safety_distance_m", &p.safety_distance_m}}) {
     *ref = s.Number(key, *ref);

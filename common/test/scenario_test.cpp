@@ -132,6 +132,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "vehicles = []: must list at least one vehicle"},
         RuleCase{"name: t", "name: t\nplanner: {kind: greedy}", "planner.kind = greedy: must be nmpc or lawnmower"},
         RuleCase{"name: t", "name: t\nplanner: {horizon_steps: 0}", "planner.horizon_steps = 0: must be in [1, 100]"},
+        RuleCase{"name: t", "name: t\nplanner: {gain: entropy}", "planner.gain = entropy: must be information or variance"},
         RuleCase{"name: t", "name: t\nplanner: {alpha_coll: -1}", "planner.alpha_coll = -1: must be >= 0"},
         RuleCase{"name: t", "name: t\nplanner: {lane_spacing_m: 0}", "planner.lane_spacing_m = 0: must be > 0"},
         RuleCase{"name: t", "name: t\ncomms: {loss_at_range: 1.5}", "comms.loss_at_range = 1.5: must be in [0, 1]"},

@@ -101,6 +101,7 @@ NmpcConfig NmpcConfig::From(const PlannerConfig& p) {
   c.horizon_steps = p.horizon_steps;
   c.sample_time_s = p.sample_time_s;
   c.alpha_info = p.alpha_info;
+  c.gain = p.gain == "variance" ? NmpcConfig::Gain::kVariance : NmpcConfig::Gain::kInformation;
   c.alpha_coll = p.alpha_coll;
   c.rho = p.rho;
   c.safety_distance_m = p.safety_distance_m;
@@ -142,9 +143,10 @@ struct NmpcPlanner::Impl {
   }
   Vector3 Current(const Vector3& p) const { return grid.InterpolateCentres(currents, p); }
 
-  void LoadMap(const FieldMap& map, const mission::MissionWeights& w) {
+  void LoadMap(const FieldMap& map, const mission::MissionWeights& w, bool capped) {
     const double r = noise_variance, b0 = prior_variance;
     const double full = b0 * b0 / (b0 + r);
+    const double full_info = 1.0 - r / b0;
     grids.clear();
     interp.clear();
     double top = 0.0;
@@ -153,7 +155,7 @@ struct NmpcPlanner::Impl {
       for (int i = 0; i < grid.nx(); ++i)
         for (int j = 0; j < grid.ny(); ++j) {
           const double b = map.Variance(grid.Linear({i, j, k}));
-          double g = std::min(1.0, b * b / (b + r) / full);
+          double g = capped ? std::max(0.0, 1.0 - r / b) / full_info : std::min(1.0, b * b / (b + r) / full);
           if (!w.zones.empty()) {
             const Vector3 c = grid.CellCenter(CellIndex{i, j, k});
             for (const mission::Zone& z : w.zones)
@@ -396,7 +398,7 @@ std::vector<Vector3> NmpcPlanner::Rollout(const NmpcInput& in, const std::vector
 NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   const auto t0 = std::chrono::steady_clock::now();
   NmpcResult out;
-  impl_->LoadMap(map, weights_);
+  impl_->LoadMap(map, weights_, c_.gain == NmpcConfig::Gain::kInformation);
   impl_->LoadFlow(in.t_s);
   const int hp = c_.horizon_steps;
   NmpcConfig used = c_;

@@ -102,6 +102,11 @@ struct PlannerConfig {
   int horizon_steps = 15;     ///< Hp
   double sample_time_s = 1.0; ///< Ts
   double alpha_info = 1.0;
+  /// What a sample is worth to the NMPC: "information", the region
+  /// information it adds (eq. 12-13, each cell counted up to the sensor's
+  /// accuracy, the mission's measure), or "variance", the variance it
+  /// removes (which favours unknown cells over half-known ones).
+  std::string gain = "information";
   double alpha_coll = 10.0;
   double rho = 100.0;         ///< weight of the soft constraints' slack
   double safety_distance_m = 4.0;

@@ -23,12 +23,20 @@
 /// applied command (eq. 10). Later blocks' rate limits are soft.
 ///
 /// Cost (eq. 15), as squared residuals (Ceres' least-squares form):
-/// - information (eq. 12-13): per step sqrt(alpha_info) (1 - g(p_k)), g the
-///   variance reduction B^2 / (B + R) a sample would bring, over that of an
-///   unknown cell, read at the point the water at p_k came from (so the
-///   map moves with the flow) by bicubic interpolation of the map layers.
-///   Cells known to the sensor's accuracy give little; the uncapped sum of
-///   1/B would reward lingering (PAPER.md, Pitfalls);
+/// - information (eq. 12-13): per step sqrt(alpha_info) (1 - g(p_k)), g
+///   what a sample would bring over what it brings to an unknown cell,
+///   read at the point the water at p_k came from (so the map moves with
+///   the flow) by bicubic interpolation of the map layers. By default
+///   (planner.gain: information) the region information it adds, each cell
+///   counted up to the sensor's accuracy: min(1/B + 1/R, 1/R) - min(1/B,
+///   1/R), i.e. 1/R - 1/B above B = R and nothing below, the mission's own
+///   measure; a cell half known is worth half an unknown one. With
+///   planner.gain: variance, the variance removed, B^2 / (B + R), which
+///   values a cell at twice the sensor's variance at a twentieth of an
+///   unknown one, so the fleet explores first and leaves cells short of
+///   the sensor's accuracy. Either way cells known to the sensor's
+///   accuracy give nothing; the uncapped sum of 1/B would reward lingering
+///   (PAPER.md, Pitfalls);
 /// - diminishing returns: g at p_k is multiplied by 1 - alpha_self
 ///   exp(-d^2 / 2 f^2) for each own point three or more steps earlier and
 ///   by 1 - alpha_peer exp(...) for each point of the live peers' latest
@@ -127,6 +135,10 @@ struct NmpcConfig {
   int flat_horizon_steps = 30;
   double time_budget_s = 0.05;
   int max_iterations = 30;
+  /// The gain layer: the region information a sample adds (capped at the
+  /// sensor's accuracy) or the variance it removes; see the file comment.
+  enum class Gain { kInformation, kVariance };
+  Gain gain = Gain::kInformation;
   /// From the scenario's planner section.
   static NmpcConfig From(const PlannerConfig& p);
 };
