@@ -195,4 +195,9 @@ rc=$?
 [ $rc -eq 2 ] || fail "--pace with --realtime exited $rc, not 2"
 grep -q -- '--pace = 4.000000: paces a lockstep run; it cannot go with --realtime' pace.log || fail "no --pace rule message"
 [ -e run4 ] && fail "a refused run left a results directory"
+"$TOOL" compare "$SCN" --times=600,-5 --out run4 --domain "$D3" 2> times.log
+rc=$?
+[ $rc -eq 2 ] || fail "compare --times with a negative time exited $rc, not 2"
+grep -q -- '--times: -5: every time must be >= 0 s' times.log || fail "no --times rule message: $(cat times.log)"
+[ -e run4 ] && fail "a refused compare left a results directory"
 echo "mission process test passed"

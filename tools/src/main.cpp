@@ -100,6 +100,9 @@ int main(int argc, char** argv) {
   cmp_cmd->add_option("scenario", run.scenario, "scenario YAML file")->required();
   cmp_cmd->add_option("--planners", planners, "comma-separated")->capture_default_str();
   cmp_cmd->add_option("--seeds", seeds, "like 1-5 or 1,3,7")->capture_default_str();
+  std::vector<double> report_times;
+  cmp_cmd->add_option("--times", report_times, "report the information at these simulated seconds (default 60,120,300)")
+      ->delimiter(',');
   add_run_options(cmp_cmd);
 
   auvmap::tools::FleetOptions fleet;
@@ -157,6 +160,13 @@ int main(int argc, char** argv) {
       std::stringstream in(planners);
       for (std::string p; std::getline(in, p, ',');) c.planners.push_back(p);
       c.seeds = auvmap::tools::ParseSeeds(seeds);
+      for (double t : report_times)
+        if (!(t >= 0.0)) {
+          std::ostringstream bad;
+          bad << "--times: " << t << ": every time must be >= 0 s";
+          throw auvmap::InputError(bad.str());
+        }
+      c.fixed_times_s = report_times;
       return auvmap::tools::RunCompare(c, std::cerr);
     }
     if (*flow_cmd) return WriteFlowCsv(auvmap::LoadScenario(scenario_path), out_path);

@@ -638,7 +638,13 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   return out;
 }
 
-double NmpcPlanner::PathVarianceReduction(const FieldMap& map, const std::vector<Vector3>& path, double r, double sigma) {
+namespace {
+
+// Sequential measurement updates (eq. 5) of the map's variances at the
+// path's points with a Gaussian footprint; `worth(before, after)` is what
+// one cell's update brings.
+template <typename Worth>
+double PathUpdates(const FieldMap& map, const std::vector<Vector3>& path, double r, double sigma, Worth worth) {
   const Grid3& g = map.grid();
   std::map<std::size_t, double> b;  // the touched cells' variances
   auto var = [&](std::size_t c) {
@@ -662,11 +668,23 @@ double NmpcPlanner::PathVarianceReduction(const FieldMap& map, const std::vector
     for (const auto& [c, e] : w) {
       const double before = var(c), prob = e / total;
       const double after = before - prob * before * before / (before + r);
-      gained += before - after;
+      gained += worth(before, after);
       b[c] = after;
     }
   }
   return gained;
+}
+
+}  // namespace
+
+double NmpcPlanner::PathVarianceReduction(const FieldMap& map, const std::vector<Vector3>& path, double r, double sigma) {
+  return PathUpdates(map, path, r, sigma, [](double before, double after) { return before - after; });
+}
+
+double NmpcPlanner::PathInformationGain(const FieldMap& map, const std::vector<Vector3>& path, double r, double sigma) {
+  const double cap = 1.0 / r;
+  return PathUpdates(map, path, r, sigma,
+                     [cap](double before, double after) { return std::min(1.0 / after, cap) - std::min(1.0 / before, cap); });
 }
 
 }  // namespace auvmap::agent

@@ -100,7 +100,7 @@ int Report(int solves) {
   full_c.time_budget_s = 30.0;
   full_c.max_iterations = 500;
   NmpcPlanner full(scene.s, scene.model, *scene.flow, full_c);
-  std::vector<double> ms, iters, ratio;
+  std::vector<double> ms, iters, ratio, info_ratio;
   int fallbacks = 0;
   for (int n = 0; n < solves; ++n) {
     const NmpcInput in = scene.Input();
@@ -112,6 +112,9 @@ int Report(int solves) {
     const double ga = NmpcPlanner::PathVarianceReduction(scene.map, a.path, 0.01, 5.0);
     const double gb = NmpcPlanner::PathVarianceReduction(scene.map, b.path, 0.01, 5.0);
     ratio.push_back(gb > 0 ? ga / gb : 1.0);
+    const double ia = NmpcPlanner::PathInformationGain(scene.map, a.path, 0.01, 5.0);
+    const double ib = NmpcPlanner::PathInformationGain(scene.map, b.path, 0.01, 5.0);
+    info_ratio.push_back(ib > 0 ? ia / ib : 1.0);
   }
   double mean_ratio = 0.0;
   for (double r : ratio) mean_ratio += r;
@@ -123,6 +126,11 @@ int Report(int solves) {
               *std::max_element(iters.begin(), iters.end()), fallbacks);
   std::printf("  gain        variance removed by the budgeted plan / by the converged plan: mean %.3f, min %.3f\n",
               mean_ratio, *std::min_element(ratio.begin(), ratio.end()));
+  double mean_info = 0.0;
+  for (double r : info_ratio) mean_info += r;
+  mean_info /= static_cast<double>(info_ratio.size());
+  std::printf("  gain        information added by the budgeted plan / by the converged plan: mean %.3f, min %.3f\n",
+              mean_info, *std::min_element(info_ratio.begin(), info_ratio.end()));
   return 0;
 }
 

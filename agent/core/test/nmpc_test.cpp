@@ -172,6 +172,9 @@ TEST(Nmpc, GainsMoreInformationThanAStraightRun) {
   const double gain_nmpc = NmpcPlanner::PathVarianceReduction(f.map, r.path, 0.01, 2.0);
   const double gain_straight = NmpcPlanner::PathVarianceReduction(f.map, straight, 0.01, 2.0);
   EXPECT_GT(gain_nmpc, 1.3 * gain_straight) << r.status;
+  // And by the measure the planner's default gain counts.
+  EXPECT_GT(NmpcPlanner::PathInformationGain(f.map, r.path, 0.01, 2.0),
+            1.3 * NmpcPlanner::PathInformationGain(f.map, straight, 0.01, 2.0));
   // It turned into the unknown half: a REMUS 100 at 1 m/s turns on a
   // circle of about 40 m, so 15 s take it at most about 5 m sideways.
   EXPECT_LT(r.path.back().y(), 59.0);
@@ -205,6 +208,22 @@ TEST(Nmpc, TwoAgentsFromOneSpotGoDifferentWays) {
   const std::vector<Vector3> follow = b.Rollout(in_b, std::vector<double>(30, 0.0));
   EXPECT_GT(NmpcPlanner::PathVarianceReduction(after_a, rb.path, 0.01, 2.0),
             1.1 * NmpcPlanner::PathVarianceReduction(after_a, follow, 0.01, 2.0));
+}
+
+TEST(Nmpc, PathInformationGainCountsEachCellUpToTheSensorsAccuracy) {
+  // One sample at a cell centre with a sharp footprint: an unknown cell
+  // (B0 = 1, R = 0.01) goes from 1/B0 = 1 to 1/B0 + 1/R = 101, counted
+  // up to 1/R = 100, so the path gains 99; a second sample there adds
+  // nothing to the capped information, while it still removes variance.
+  Fixture f;
+  const Vector3 c = f.map.grid().CellCenter(f.map.grid().Linear({10, 10, 0}));
+  const double b0 = f.map.Variance(f.map.grid().Linear({10, 10, 0}));
+  ASSERT_NEAR(b0, 1.0, 1e-12);
+  EXPECT_NEAR(NmpcPlanner::PathInformationGain(f.map, {c}, 0.01, 0.01), 99.0, 1e-9);
+  EXPECT_NEAR(NmpcPlanner::PathInformationGain(f.map, {c, c}, 0.01, 0.01), 99.0, 1e-9);
+  const double once = b0 - b0 * 0.01 / (b0 + 0.01);
+  EXPECT_NEAR(NmpcPlanner::PathVarianceReduction(f.map, {c}, 0.01, 0.01), once, 1e-12);
+  EXPECT_GT(NmpcPlanner::PathVarianceReduction(f.map, {c, c}, 0.01, 0.01), once);
 }
 
 TEST(Nmpc, SameInputsGiveTheSameCommand) {

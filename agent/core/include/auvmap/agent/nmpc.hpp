@@ -203,6 +203,12 @@ class NmpcPlanner {
   static double PathVarianceReduction(const FieldMap& map, const std::vector<Vector3>& path, double noise_variance,
                                 double footprint_sigma_m);
 
+  /// The same updates, summing the region information they add (each
+  /// cell counted up to 1 / noise_variance, eq. 12): the measure of the
+  /// default gain.
+  static double PathInformationGain(const FieldMap& map, const std::vector<Vector3>& path, double noise_variance,
+                                    double footprint_sigma_m);
+
   int blocks() const { return blocks_; }
 
   struct Impl;  // the map's gain layers and the vehicle's limits (private to nmpc.cpp)
