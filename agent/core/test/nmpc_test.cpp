@@ -210,6 +210,16 @@ TEST(Nmpc, TwoAgentsFromOneSpotGoDifferentWays) {
             1.1 * NmpcPlanner::PathVarianceReduction(after_a, follow, 0.01, 2.0));
 }
 
+TEST(Nmpc, TheScenarioPicksTheGain) {
+  PlannerConfig p;
+  EXPECT_EQ(NmpcConfig::From(p).gain, NmpcConfig::Gain::kInformation);
+  p.gain = "variance";
+  EXPECT_EQ(NmpcConfig::From(p).gain, NmpcConfig::Gain::kVariance);
+  const Scenario s = ParseScenario(
+      "name: t\ngrid: {cells: [4, 4, 1]}\nplanner: {gain: variance}\nvehicles:\n  - {id: 1, start_m: [1, 1, 0.5]}\n");
+  EXPECT_EQ(s.planner.gain, "variance");
+}
+
 TEST(Nmpc, PathInformationGainCountsEachCellUpToTheSensorsAccuracy) {
   // One sample at a cell centre with a sharp footprint: an unknown cell
   // (B0 = 1, R = 0.01) goes from 1/B0 = 1 to 1/B0 + 1/R = 101, counted
