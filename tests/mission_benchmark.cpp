@@ -77,7 +77,6 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
   if (g_alpha_attract >= 0.0) c.alpha_attract = g_alpha_attract;
   if (g_flat_horizon >= 0) c.flat_horizon_steps = g_flat_horizon;
   c.time_budget_s = 0.05;
-  if (!g_gain.empty()) c.gain = g_gain == "variance" ? NmpcConfig::Gain::kVariance : NmpcConfig::Gain::kInformation;
   for (const auto& v : s.vehicles) {
     const auto id = static_cast<std::uint16_t>(v.id);
     cores.push_back(std::make_unique<Knowledge>(s, id, *flow));
@@ -247,6 +246,7 @@ int main(int argc, char** argv) {
   if (duration > 0) s.duration_s = duration;
   if (seed > 0) s.seed = seed;
   if (process_noise >= 0.0) s.map.process_noise = process_noise;
+  if (!g_gain.empty()) s.planner.gain = g_gain;  // NmpcConfig::From reads it
   if (transport_error) {
     TransportError(s);
     return 0;

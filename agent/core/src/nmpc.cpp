@@ -143,7 +143,8 @@ struct NmpcPlanner::Impl {
   }
   Vector3 Current(const Vector3& p) const { return grid.InterpolateCentres(currents, p); }
 
-  void LoadMap(const FieldMap& map, const mission::MissionWeights& w, bool capped) {
+  void LoadMap(const FieldMap& map, const mission::MissionWeights& w, NmpcConfig::Gain measure) {
+    const bool capped = measure == NmpcConfig::Gain::kInformation;
     const double r = noise_variance, b0 = prior_variance;
     const double full = b0 * b0 / (b0 + r);
     const double full_info = 1.0 - r / b0;
@@ -398,7 +399,7 @@ std::vector<Vector3> NmpcPlanner::Rollout(const NmpcInput& in, const std::vector
 NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   const auto t0 = std::chrono::steady_clock::now();
   NmpcResult out;
-  impl_->LoadMap(map, weights_, c_.gain == NmpcConfig::Gain::kInformation);
+  impl_->LoadMap(map, weights_, c_.gain);
   impl_->LoadFlow(in.t_s);
   const int hp = c_.horizon_steps;
   NmpcConfig used = c_;

@@ -12,6 +12,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <numeric>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -116,21 +117,16 @@ int Report(int solves) {
     const double ib = NmpcPlanner::PathInformationGain(scene.map, b.path, 0.01, 5.0);
     info_ratio.push_back(ib > 0 ? ia / ib : 1.0);
   }
-  double mean_ratio = 0.0;
-  for (double r : ratio) mean_ratio += r;
-  mean_ratio /= static_cast<double>(ratio.size());
+  auto mean = [](const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size()); };
   std::printf("nmpc on paper65 (65 x 43 x 16 cells), Hp = 15, four peers, %d solves, budget 50 ms:\n", solves);
   std::printf("  solve time  median %.1f ms, p99 %.1f ms, max %.1f ms\n", Percentile(ms, 0.5), Percentile(ms, 0.99),
               *std::max_element(ms.begin(), ms.end()));
   std::printf("  iterations  median %.0f, max %.0f; fallbacks %d\n", Percentile(iters, 0.5),
               *std::max_element(iters.begin(), iters.end()), fallbacks);
   std::printf("  gain        variance removed by the budgeted plan / by the converged plan: mean %.3f, min %.3f\n",
-              mean_ratio, *std::min_element(ratio.begin(), ratio.end()));
-  double mean_info = 0.0;
-  for (double r : info_ratio) mean_info += r;
-  mean_info /= static_cast<double>(info_ratio.size());
+              mean(ratio), *std::min_element(ratio.begin(), ratio.end()));
   std::printf("  gain        information added by the budgeted plan / by the converged plan: mean %.3f, min %.3f\n",
-              mean_info, *std::min_element(info_ratio.begin(), info_ratio.end()));
+              mean(info_ratio), *std::min_element(info_ratio.begin(), info_ratio.end()));
   return 0;
 }
 
