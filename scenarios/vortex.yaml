@@ -54,6 +54,12 @@ navigation:
   # spreads over many cells and the map learns little (see the README).
   acoustic_fix_interval_s: 2
   acoustic_sigma_m: 0.2
+# The basin is 8 m deep; the map covers the water between 2 m and 4 m.
+# (With the seabed at the grid's bottom face, the planner's 1 m clearance
+# above the seabed would hold the vehicles at 3 m, the boundary between
+# the two layers, and the lower layer would never be measured at its
+# centre.)
+terrain: {seabed_depth_m: 8}
 vehicles:
   - {id: 1, start_m: [2, 2, 2.5], heading_deg: 45, start_delay_s: 0}
   - {id: 2, start_m: [2, 2, 2.5], heading_deg: 45, start_delay_s: 2}

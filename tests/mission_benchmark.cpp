@@ -31,6 +31,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <memory>
 #include <string>
 #include <vector>
@@ -217,7 +218,7 @@ std::string T(double t) { return t < 0 ? std::string("not reached") : std::to_st
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int Main(int argc, char** argv) {
   std::string scenario = SourceDir() + "/scenarios/vortex.yaml";
   double duration = 0;
   std::string only;  // --only LABEL: that setting alone
@@ -270,4 +271,13 @@ int main(int argc, char** argv) {
                 100.0 * o.final_info, T(o.t80_info).c_str(), T(o.t90_info).c_str(), o.solve_ms, o.rmse, o.consistency, 100.0 * o.attracted, 100.0 * o.attracted_final);
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return Main(argc, argv);
+  } catch (const std::exception& e) {  // a bad scenario, vehicle file or option
+    std::fprintf(stderr, "mission_benchmark: %s\n", e.what());
+    return 2;
+  }
 }

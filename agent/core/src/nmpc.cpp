@@ -183,9 +183,12 @@ struct NmpcPlanner::Impl {
     const Vector3 h = grid.spacing(), o = grid.origin();
     const T row = (x - o.x()) / h.x() - 0.5, col = (y - o.y()) / h.y() - 0.5;
     const T lz = (z - o.z()) / h.z() - 0.5;
-    const double base = std::floor(Scalar(lz)) ;
-    const int k0 = std::clamp(static_cast<int>(base), 0, grid.nz() - 1);
-    const int k1 = std::clamp(static_cast<int>(base) + 1, 0, grid.nz() - 1);
+    // The segment between two layer centres, the outermost one beyond the
+    // first and last centres: at the last layer's centre the gain's slope
+    // toward the layer above is that segment's, not the flat beyond it.
+    const int k0 = std::clamp(static_cast<int>(std::floor(Scalar(lz))), 0, std::max(grid.nz() - 2, 0));
+    const int k1 = std::min(k0 + 1, grid.nz() - 1);
+    const double base = k0;
     T g0, g1;
     interp[static_cast<std::size_t>(k0)]->Evaluate(row, col, &g0);
     interp[static_cast<std::size_t>(k1)]->Evaluate(row, col, &g1);
@@ -308,14 +311,17 @@ struct PlanCost {
       }
     const Vector3 lo = impl->grid.origin(), hi = impl->grid.max_corner();
     const double mg = c->region_margin_m;
+    // Never more than a quarter of the grid's thickness, so a thin grid
+    // keeps room between its faces.
+    const double dm = std::min(c->depth_margin_m, 0.25 * (hi.z() - lo.z()));
     for (int k = 0; k < hp; ++k) {
       const double bed = impl->terrain.Depth(Scalar(p[k][0]), Scalar(p[k][1]));
       res[i++] = std::sqrt(c->rho) * Hinge(lo.x() + mg - p[k][0]);
       res[i++] = std::sqrt(c->rho) * Hinge(p[k][0] - (hi.x() - mg));
       res[i++] = std::sqrt(c->rho) * Hinge(lo.y() + mg - p[k][1]);
       res[i++] = std::sqrt(c->rho) * Hinge(p[k][1] - (hi.y() - mg));
-      res[i++] = std::sqrt(c->rho) * Hinge(std::max(c->min_depth_m, lo.z()) - p[k][2]);
-      res[i++] = std::sqrt(c->rho) * Hinge(p[k][2] - std::min(bed - c->seabed_margin_m, hi.z()));
+      res[i++] = std::sqrt(c->rho) * Hinge(std::max(c->min_depth_m, lo.z() + dm) - p[k][2]);
+      res[i++] = std::sqrt(c->rho) * Hinge(p[k][2] - std::min(bed - c->seabed_margin_m, hi.z() - dm));
     }
     {
       const T ax = p[hp - 1][0] + m->turn_radius_m * cos(psi_end), ay = p[hp - 1][1] + m->turn_radius_m * sin(psi_end);
@@ -366,6 +372,8 @@ NmpcPlanner::NmpcPlanner(const Scenario& s, const VehicleModel& model, const Flo
     throw InputError("planner.horizon_steps = " + std::to_string(c_.horizon_steps) + ": must be in [1, 100]");
   if (c_.flat_horizon_steps < 0 || c_.flat_horizon_steps > 100)
     throw InputError("flat_horizon_steps = " + std::to_string(c_.flat_horizon_steps) + ": must be in [0, 100]");
+  if (!(c_.depth_margin_m >= 0.0) || !std::isfinite(c_.depth_margin_m))
+    throw InputError("depth margin = " + internal::FormatNumber(c_.depth_margin_m) + " m: must be finite and >= 0");
   if (!(c_.time_budget_s > 0.0)) throw InputError("time budget = " + internal::FormatNumber(c_.time_budget_s) + ": must be > 0");
   blocks_ = std::min(c_.horizon_steps, kMaxBlocks);
   weights_.alpha_info = c_.alpha_info;

@@ -369,6 +369,54 @@ TEST(NmpcZones, WeightsAreCheckedWithMessages) {
 namespace auvmap::agent {
 namespace {
 
+// A slab of two 1 m layers between 2 m and 4 m, over a seabed at 10 m.
+Scenario Slab() {
+  return ParseScenario(R"(
+name: slab
+duration_s: 300
+grid: {cells: [60, 60, 2], spacing_m: [2, 2, 1], origin_m: [0, 0, 2]}
+map: {prior_mean: 10, prior_variance: 1, process_noise: 0}
+flow: {kind: uniform, velocity_m_s: [0.0, 0.0, 0]}
+terrain: {seabed_depth_m: 10}
+sensor: {noise_variance: 0.01}
+planner: {kind: nmpc, cruise_speed_m_s: 1.0}
+vehicles:
+  - {id: 1, start_m: [20, 60, 2.5]}
+)");
+}
+
+TEST(Nmpc, DivesToTheUnknownLayerAndKeepsInsideTheGridsFaces) {
+  // One layer known to the sensor's accuracy, the other unknown: the plan
+  // goes to the unknown layer's centre, and over a long run the predicted
+  // depths stay within the depth margin of the grid's top and bottom faces
+  // (a sample taken outside the grid is lost).
+  for (const bool known_top : {true, false}) {
+    SCOPED_TRACE(known_top ? "top layer known" : "bottom layer known");
+    Scenario s = Slab();
+    std::unique_ptr<FlowField> flow = MakeFlow(s);
+    VehicleModel model{ReferenceVehicle()};
+    FieldMap map{s.grid.ToGrid(), s.map};
+    const Grid3 g = s.grid.ToGrid();
+    for (std::size_t n = 0; n < g.size(); ++n)
+      if ((g.Unlinear(n).k == 0) == known_top) map.SetCell(n, 10.0, 0.01);
+    NmpcConfig c = NmpcConfig::From(s.planner);
+    c.time_budget_s = 10.0;
+    NmpcPlanner planner(s, model, *flow, c);
+    NmpcInput in;
+    in.p_W = Vector3(20, 60, known_top ? 2.5 : 3.5);
+    in.psi = 0.0;
+    in.last_command = {0.0, 0.0, 0.0};
+    const NmpcResult r = planner.Plan(in, map);
+    ASSERT_FALSE(r.fallback) << r.status;
+    const double target = known_top ? 3.5 : 2.5;
+    EXPECT_LT(std::abs(r.path.back().z() - target), 0.3) << "plan ends at " << r.path.back().z() << " m";
+    for (const Vector3& q : r.path) {
+      EXPECT_GE(q.z(), 2.0 + c.depth_margin_m - 0.05);
+      EXPECT_LE(q.z(), 4.0 - c.depth_margin_m + 0.05);
+    }
+  }
+}
+
 TEST(Nmpc, AFlatGainDrawsTheHorizonTowardTheRemainingUnknown) {
   // Everything known except a patch 50 m to the east, out of the horizon's
   // reach: the gain ahead is flat, so the end of the plan is drawn toward

@@ -127,7 +127,11 @@ struct NmpcConfig {
   double safety_distance_m = 4.0;
   double min_depth_m = 0.5;        ///< keep this far below the surface
   double seabed_margin_m = 1.0;    ///< and this far above the seabed
-  double region_margin_m = 1.0;    ///< and this far inside the grid
+  double region_margin_m = 1.0;    ///< and this far inside the grid's sides
+  /// And this far inside the grid's top and bottom faces: a sample taken
+  /// outside the grid is lost, and a vehicle holds depth only to a few
+  /// tenths of a metre while it turns.
+  double depth_margin_m = 0.25;
   double flat_gain = 0.1;
   /// While the gain is flat, the horizon grows to this many steps (the
   /// same blocks, each held longer), so the gain term sees water a turning
