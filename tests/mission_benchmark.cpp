@@ -16,7 +16,9 @@
 //
 // --only runs one setting (its label as printed); --alpha-attract,
 // --flat-gain and --flat-horizon set the variable horizon's attraction
-// weight, its threshold and its horizon while the gain is flat;
+// weight, its threshold and its horizon while the gain is flat (the two
+// NMPC settings are the fixed horizon, flat gain 0, and the variable one,
+// --flat-gain, 0.1 by default, whatever the scenario's planner.flat_gain);
 // --process-noise replaces the scenario's map.process_noise (degC^2/s; 0
 // is the paper's setting: the known flow carries the map without model
 // error, so knowledge is only gained); --gain replaces the scenario's

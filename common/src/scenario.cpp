@@ -171,6 +171,11 @@ void ReadPlanner(Section s, PlannerConfig& p) {
   Require(p.sample_time_s > 0.0 && p.sample_time_s <= 60.0, s.P("sample_time_s"), p.sample_time_s, "must be in (0, 60]");
   p.gain = s.String("gain", p.gain);
   if (p.gain != "information" && p.gain != "variance") Fail(s.P("gain"), p.gain, "must be information or variance");
+  p.flat_gain = s.Number("flat_gain", p.flat_gain);
+  Require(p.flat_gain >= 0.0 && p.flat_gain <= 1.0, s.P("flat_gain"), p.flat_gain, "must be in [0, 1]");
+  p.flat_horizon_steps = s.Integer("flat_horizon_steps", p.flat_horizon_steps);
+  Require(p.flat_horizon_steps >= 0 && p.flat_horizon_steps <= 100, s.P("flat_horizon_steps"), p.flat_horizon_steps,
+          "must be in [0, 100]");
   for (auto [key, ref] : {std::pair<const char*, double*>{"alpha_info", &p.alpha_info},
                           {"alpha_coll", &p.alpha_coll}, {"rho", &p.rho}, {"safety_distance_m", &p.safety_distance_m}}) {
     *ref = s.Number(key, *ref);

@@ -102,6 +102,8 @@ NmpcConfig NmpcConfig::From(const PlannerConfig& p) {
   c.sample_time_s = p.sample_time_s;
   c.alpha_info = p.alpha_info;
   c.gain = p.gain == "variance" ? NmpcConfig::Gain::kVariance : NmpcConfig::Gain::kInformation;
+  c.flat_gain = p.flat_gain;
+  c.flat_horizon_steps = p.flat_horizon_steps;
   c.alpha_coll = p.alpha_coll;
   c.rho = p.rho;
   c.safety_distance_m = p.safety_distance_m;

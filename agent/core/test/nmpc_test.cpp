@@ -431,8 +431,16 @@ TEST(Nmpc, AFlatGainDrawsTheHorizonTowardTheRemainingUnknown) {
   const NmpcInput in = f.Start(Vector3(60, 50, 3), 0.0);  // heading north
   const NmpcResult r = planner.Plan(in, f.map);
   EXPECT_TRUE(r.attracted);
+  EXPECT_EQ(r.path.size(), 30u);  // the horizon grew to flat_horizon_steps
   const std::vector<Vector3> straight = planner.Rollout(in, std::vector<double>(30, 0.0));
   EXPECT_GT(r.path.back().y(), straight.back().y() + 2.0);  // turned east, toward the patch
+
+  // The scenario's planner.flat_gain: 0 keeps the horizon fixed.
+  f.s.planner.flat_gain = 0.0;
+  NmpcPlanner fixed(f.s, f.model, *f.flow, f.config());
+  const NmpcResult rf = fixed.Plan(in, f.map);
+  EXPECT_FALSE(rf.attracted);
+  EXPECT_EQ(rf.path.size(), 15u);
 }
 
 }  // namespace

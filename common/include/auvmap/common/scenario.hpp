@@ -107,6 +107,12 @@ struct PlannerConfig {
   /// accuracy, the mission's measure), or "variance", the variance it
   /// removes (which favours unknown cells over half-known ones).
   std::string gain = "information";
+  /// The variable-length horizon (the paper's fix for the final stage):
+  /// while the mean gain along the NMPC's warm start is below flat_gain,
+  /// the horizon grows to flat_horizon_steps and its end is drawn toward
+  /// the remaining unknown. flat_gain 0 keeps the horizon fixed.
+  double flat_gain = 0.1;
+  int flat_horizon_steps = 30;  ///< 0 or <= horizon_steps: the attraction alone
   double alpha_coll = 10.0;
   double rho = 100.0;         ///< weight of the soft constraints' slack
   double safety_distance_m = 4.0;
