@@ -3,12 +3,15 @@
 # auvmap-fieldserver and three auvmap-agents as separate processes on a
 # DDS domain of their own.
 #
-# 1. A short lockstep mission: summary.json has the keys, every measurement
-#    taken is in the field server's store and in every agent's map, all map
-#    checksums agree, map.nc has the variables, the plots are PNG images,
-#    the map is not overconfident: final consistency in [0.1, 2]. (An
-#    honest map sits near 1; this one measures about 0.25, conservative:
-#    see the README's known limits. Below 0.1 or above 2 fails.)
+# 1. A short lockstep mission, the shipped vortex basin with three of its
+#    vehicles for 120 s (lawnmower, so it repeats exactly): summary.json
+#    has the keys, every measurement taken is in the field server's store
+#    and in every agent's map, all map checksums agree, map.nc has the
+#    variables, the plots are PNG images, and the map is honest: final
+#    consistency in [0.5, 2] (it measures 0.72; a peer's measurements
+#    applied twice would make it about 2.2). The fleet3 test field, dead
+#    reckoning across 3 m cells in a cross-lane current, ends at about
+#    0.25, conservative: see the README's known limits.
 # 2. The same mission by hand with the field server killed (SIGKILL) in
 #    mid-mission and started again on its store: the store ends equal, row
 #    for row, to what an uninterrupted participant holds.
@@ -31,7 +34,7 @@ SCN="$SRC/tests/data/fleet3.yaml"
 D=${AUVMAP_TEST_DOMAIN:-96}
 
 # 1. The launcher.
-timeout 120 "$TOOL" run "$SCN" --planner lawnmower --duration 60 --domain "$D" --out run1 \
+timeout 150 "$TOOL" run "$SRC/scenarios/vortex.yaml" --agents 3 --planner lawnmower --duration 120 --domain "$D" --out run1 \
   --vehicles-dir "$SRC/vehicles" --plot-script "$SRC/tools/plot/auvmap_plot.py" --no-progress 2> run1.log ||
   fail "the run exited $?"
 grep -q "DDS domain $D" run1.log || fail "the domain is not printed"
@@ -62,7 +65,7 @@ for k in ["taken_total", "per_agent_taken", "per_agent_known", "fieldserver"]:
 assert s["agents"] == [1, 2, 3], s["agents"]
 assert isinstance(s["dds_domain"], int)
 taken = m["taken_total"]
-assert taken == sum(m["per_agent_taken"].values()) and taken >= 3 * 60, m
+assert taken == sum(m["per_agent_taken"].values()) and taken >= 3 * 110, m
 for a, n in m["per_agent_known"].items():
     assert n == taken, "agent %s holds %d of %d" % (a, n, taken)
 assert m["fieldserver"] == taken, m
@@ -72,9 +75,9 @@ assert rows == taken, "store holds %d of %d" % (rows, taken)
 sums = set(s["map_checksums"].values())
 assert len(s["map_checksums"]) == 4 and len(sums) == 1, s["map_checksums"]
 c = s["consistency"]["final"]
-assert 0.1 <= c <= 2.0, "final consistency %s" % c
-assert s["sim_time_s"] == 60.0, s["sim_time_s"]
-assert len(s["information"]["series"]) == 7, s["information"]["series"]
+assert 0.5 <= c <= 2.0, "final consistency %s" % c
+assert s["sim_time_s"] == 120.0, s["sim_time_s"]
+assert len(s["information"]["series"]) == 13, s["information"]["series"]
 for p in ["information.png", "map_slices.png"]:
     b = open(d + "/" + p, "rb").read()
     assert b[:8] == b"\x89PNG\r\n\x1a\n" and len(b) > 10000, p
