@@ -72,7 +72,7 @@ planner:
   # The fixed horizon: in this basin the gain is seldom flat in the final
   # stage (a REMUS turns on a circle as wide as the basin), and the
   # variable horizon's attraction, on in a fifth of the earlier solves,
-  # reached 90% of the information later on every seed of ten (see the
+  # reached 90% of the information later on nine seeds of ten (see the
   # README's benchmarks).
   flat_gain: 0
   sample_time_s: 1            # Ts
