@@ -316,14 +316,15 @@ struct PlanCost {
     // Never more than a quarter of the grid's thickness, so a thin grid
     // keeps room between its faces.
     const double dm = std::min(c->depth_margin_m, 0.25 * (hi.z() - lo.z()));
+    const double top = std::max(c->min_depth_m, lo.z() + dm), bottom = hi.z() - dm;
     for (int k = 0; k < hp; ++k) {
       const double bed = impl->terrain.Depth(Scalar(p[k][0]), Scalar(p[k][1]));
       res[i++] = std::sqrt(c->rho) * Hinge(lo.x() + mg - p[k][0]);
       res[i++] = std::sqrt(c->rho) * Hinge(p[k][0] - (hi.x() - mg));
       res[i++] = std::sqrt(c->rho) * Hinge(lo.y() + mg - p[k][1]);
       res[i++] = std::sqrt(c->rho) * Hinge(p[k][1] - (hi.y() - mg));
-      res[i++] = std::sqrt(c->rho) * Hinge(std::max(c->min_depth_m, lo.z() + dm) - p[k][2]);
-      res[i++] = std::sqrt(c->rho) * Hinge(p[k][2] - std::min(bed - c->seabed_margin_m, hi.z() - dm));
+      res[i++] = std::sqrt(c->rho) * Hinge(top - p[k][2]);
+      res[i++] = std::sqrt(c->rho) * Hinge(p[k][2] - std::min(bed - c->seabed_margin_m, bottom));
     }
     {
       const T ax = p[hp - 1][0] + m->turn_radius_m * cos(psi_end), ay = p[hp - 1][1] + m->turn_radius_m * sin(psi_end);

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <limits>
 #include <random>
+#include <utility>
 
 #include "auvmap/agent/nmpc.hpp"
 #include "auvmap/common/source_dir.hpp"
@@ -33,6 +34,8 @@ vehicles:
 }
 
 struct Fixture {
+  Fixture() = default;
+  explicit Fixture(Scenario scenario) : s(std::move(scenario)) {}
   Scenario s = Square();
   std::unique_ptr<FlowField> flow = MakeFlow(s);
   VehicleModel model{ReferenceVehicle()};
@@ -392,21 +395,13 @@ TEST(Nmpc, DivesToTheUnknownLayerAndKeepsInsideTheGridsFaces) {
   // (a sample taken outside the grid is lost).
   for (const bool known_top : {true, false}) {
     SCOPED_TRACE(known_top ? "top layer known" : "bottom layer known");
-    Scenario s = Slab();
-    std::unique_ptr<FlowField> flow = MakeFlow(s);
-    VehicleModel model{ReferenceVehicle()};
-    FieldMap map{s.grid.ToGrid(), s.map};
-    const Grid3 g = s.grid.ToGrid();
+    Fixture f{Slab()};
+    const Grid3 g = f.s.grid.ToGrid();
     for (std::size_t n = 0; n < g.size(); ++n)
-      if ((g.Unlinear(n).k == 0) == known_top) map.SetCell(n, 10.0, 0.01);
-    NmpcConfig c = NmpcConfig::From(s.planner);
-    c.time_budget_s = 10.0;
-    NmpcPlanner planner(s, model, *flow, c);
-    NmpcInput in;
-    in.p_W = Vector3(20, 60, known_top ? 2.5 : 3.5);
-    in.psi = 0.0;
-    in.last_command = {0.0, 0.0, 0.0};
-    const NmpcResult r = planner.Plan(in, map);
+      if ((g.Unlinear(n).k == 0) == known_top) f.map.SetCell(n, 10.0, 0.01);
+    const NmpcConfig c = f.config();
+    NmpcPlanner planner(f.s, f.model, *f.flow, c);
+    const NmpcResult r = planner.Plan(f.Start(Vector3(20, 60, known_top ? 2.5 : 3.5), 0.0), f.map);
     ASSERT_FALSE(r.fallback) << r.status;
     const double target = known_top ? 3.5 : 2.5;
     EXPECT_LT(std::abs(r.path.back().z() - target), 0.3) << "plan ends at " << r.path.back().z() << " m";
