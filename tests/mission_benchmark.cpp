@@ -54,11 +54,15 @@ using namespace auvmap::agent;
 
 struct Outcome {
   double t50 = -1, t80 = -1, t90 = -1, final_share = 0, final_info = 0;
-  double t80_info = -1, t90_info = -1;  // 80% and 90% of the best attainable region information (the paper's measure)
+  // 80%, 90%, 95% and 98% of the best attainable region information (the
+  // paper's measure); after 90% the information nears saturation, the
+  // paper's final stage.
+  double t80_info = -1, t90_info = -1, t95_info = -1, t98_info = -1;
   double solve_ms = 0;
   // Share of the NMPC's solves with the flat-gain attraction on, over the
   // mission and over its final stage (80% to 90% of the variance removed).
   double attracted = 0, attracted_final = 0;
+  double attracted_saturating = 0;  // the same after 90% of the best attainable information
   double rmse = 0, consistency = 0;  // against the world's truth at the end
 };
 
@@ -95,7 +99,7 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
   std::vector<std::vector<Vector3>> plans(s.vehicles.size());
   Outcome out;
   double solve_sum = 0;
-  int solves = 0, attracted = 0, final_solves = 0, final_attracted = 0;
+  int solves = 0, attracted = 0, final_solves = 0, final_attracted = 0, late_solves = 0, late_attracted = 0;
   for (int k = 0; k < steps; ++k) {
     std::vector<ActuatorState> cmds(s.vehicles.size());
     std::vector<std::vector<Vector3>> next_plans(s.vehicles.size());
@@ -129,6 +133,10 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
           ++final_solves;
           final_attracted += res.attracted ? 1 : 0;
         }
+        if (out.t90_info >= 0) {
+          ++late_solves;
+          late_attracted += res.attracted ? 1 : 0;
+        }
       } else {
         const PlanOutput res = mow[i]->Step(nav.p_W, euler, st.nu);
         cmds[i] = res.command;
@@ -148,6 +156,8 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
     out.final_info = cores[0]->map().RegionInformation(r) / best;
     if (out.t80_info < 0 && out.final_info >= 0.8) out.t80_info = world.t();
     if (out.t90_info < 0 && out.final_info >= 0.9) out.t90_info = world.t();
+    if (out.t95_info < 0 && out.final_info >= 0.95) out.t95_info = world.t();
+    if (out.t98_info < 0 && out.final_info >= 0.98) out.t98_info = world.t();
     const double t = world.t();
     if (out.t50 < 0 && share >= 0.5) out.t50 = t;
     if (out.t80 < 0 && share >= 0.8) out.t80 = t;
@@ -157,6 +167,7 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
   out.solve_ms = solves ? solve_sum / solves : 0.0;
   out.attracted = solves ? static_cast<double>(attracted) / solves : 0.0;
   out.attracted_final = final_solves ? static_cast<double>(final_attracted) / final_solves : 0.0;
+  out.attracted_saturating = late_solves ? static_cast<double>(late_attracted) / late_solves : 0.0;
   // RMSE and consistency by the field server's own metrics, against the
   // truth on the map grid in the single precision of its snapshots.
   const std::vector<double> truth = world.ocean().OnMapGrid();
@@ -257,8 +268,9 @@ int Main(int argc, char** argv) {
   const VehicleParams remus = ReferenceVehicle();
   std::printf("mission %s: %zu vehicles, %.0f s, one process, ideal gossip\n", s.name.c_str(), s.vehicles.size(),
               s.duration_s);
-  std::printf("%-26s %12s %12s %12s %12s %10s %10s %12s %12s %9s %7s %7s %8s %8s\n", "planner", "50% removed", "80% removed",
-              "90% removed", "final stage", "removed", "info", "80% info", "90% info", "solve", "rmse", "nees", "flat", "flat 80+");
+  std::printf("%-26s %12s %12s %12s %12s %10s %10s %12s %12s %12s %12s %9s %7s %7s %8s %8s %8s\n", "planner", "50% removed",
+              "80% removed", "90% removed", "final stage", "removed", "info", "80% info", "90% info", "95% info", "98% info",
+              "solve", "rmse", "nees", "flat", "flat 80+", "flat i90+");
   const struct {
     const char* label;
     const char* kind;
@@ -268,9 +280,11 @@ int Main(int argc, char** argv) {
     if (!only.empty() && only != r.label) continue;
     const Outcome o = Run(s, remus, r.kind, r.flat);
     const std::string stage = o.t80 >= 0 && o.t90 >= 0 ? std::to_string(static_cast<int>(o.t90 - o.t80)) + " s" : "-";
-    std::printf("%-26s %12s %12s %12s %12s %9.1f%% %9.1f%% %12s %12s %6.1f ms %7.3f %7.2f %7.1f%% %7.1f%%\n", r.label,
-                T(o.t50).c_str(), T(o.t80).c_str(), T(o.t90).c_str(), stage.c_str(), 100.0 * o.final_share,
-                100.0 * o.final_info, T(o.t80_info).c_str(), T(o.t90_info).c_str(), o.solve_ms, o.rmse, o.consistency, 100.0 * o.attracted, 100.0 * o.attracted_final);
+    std::printf("%-26s %12s %12s %12s %12s %9.1f%% %9.1f%% %12s %12s %12s %12s %6.1f ms %7.3f %7.2f %7.1f%% %7.1f%% %7.1f%%\n",
+                r.label, T(o.t50).c_str(), T(o.t80).c_str(), T(o.t90).c_str(), stage.c_str(), 100.0 * o.final_share,
+                100.0 * o.final_info, T(o.t80_info).c_str(), T(o.t90_info).c_str(), T(o.t95_info).c_str(),
+                T(o.t98_info).c_str(), o.solve_ms, o.rmse, o.consistency, 100.0 * o.attracted, 100.0 * o.attracted_final,
+                100.0 * o.attracted_saturating);
   }
   return 0;
 }

@@ -498,7 +498,9 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
     double mean = 0.0;
     for (const Vector3& q : guess) mean += impl_->Gain(q.x(), q.y(), q.z());
     mean /= static_cast<double>(guess.size());
-    if (mean < c_.flat_gain) {
+    // The bicubic reading dips below zero beside known cells, so a mean
+    // below 0 is no sign of flatness: flat_gain 0 keeps the horizon fixed.
+    if (c_.flat_gain > 0.0 && mean < c_.flat_gain) {
       // The cell that still has gain and that we reach by the shortest
       // turn and run, among those we reach sooner than any peer from its
       // planned end; then the gain-weighted centre of the gainy cells

@@ -438,5 +438,28 @@ TEST(Nmpc, AFlatGainDrawsTheHorizonTowardTheRemainingUnknown) {
   EXPECT_EQ(rf.path.size(), 15u);
 }
 
+TEST(Nmpc, AFlatGainOfZeroKeepsTheHorizonFixedWhereTheGainReadsBelowZero) {
+  // Unknown water west of y = 40 m, known east of it; the vehicle runs
+  // north a third of a cell past the first known cell's centre, where the
+  // bicubic reading of the gain dips below zero (Catmull-Rom through 1, 0,
+  // 0, 0 gives -t (1 - t)^2 / 2 there). A mean below zero along the
+  // straight start is no flat gain to extend the horizon for.
+  Fixture f;
+  const Grid3 g = f.s.grid.ToGrid();
+  for (std::size_t n = 0; n < g.size(); ++n)
+    if (g.CellCenter(n).y() > 40.0) f.map.SetCell(n, 10.0, 0.01);
+  const NmpcInput in = f.Start(Vector3(20, 41.0 + 2.0 / 3.0, 3), 0.0);  // heading north
+  // The premise: a threshold just above zero finds the straight start flat,
+  // so its mean gain is at most zero.
+  f.s.planner.flat_gain = 1e-9;
+  NmpcPlanner tiny(f.s, f.model, *f.flow, f.config());
+  EXPECT_TRUE(tiny.Plan(in, f.map).attracted);
+  f.s.planner.flat_gain = 0.0;
+  NmpcPlanner fixed(f.s, f.model, *f.flow, f.config());
+  const NmpcResult r = fixed.Plan(in, f.map);
+  EXPECT_FALSE(r.attracted);
+  EXPECT_EQ(r.path.size(), 15u);
+}
+
 }  // namespace
 }  // namespace auvmap::agent
