@@ -69,12 +69,16 @@ vehicles:
 planner:
   kind: nmpc
   horizon_steps: 15           # Hp, as in the paper
-  # The fixed horizon: in this basin the gain is seldom flat in the final
-  # stage (a REMUS turns on a circle as wide as the basin), and the
-  # variable horizon's attraction, on in a fifth of the earlier solves,
-  # reached 90% of the information later on nine seeds of ten (see the
-  # README's benchmarks).
-  flat_gain: 0
+  # The variable-length horizon: once the gain along the warm start has
+  # stayed below flat_gain for flat_for_steps solves, the horizon grows to
+  # flat_horizon_steps and its end is drawn toward the remaining unknown.
+  # Past 90% of the information the gain is flat in a third of the solves;
+  # the variable horizon takes the fleet from 90% to 98% in about 590 s
+  # where the fixed one (flat_gain: 0) needs about 840 s (README,
+  # "Benchmarks").
+  flat_gain: 0.1
+  flat_for_steps: 5
+  flat_horizon_steps: 30
   sample_time_s: 1            # Ts
   alpha_info: 1.0
   alpha_coll: 10.0

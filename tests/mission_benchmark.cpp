@@ -10,13 +10,14 @@
 // attraction was on (over all solves, and over the final stage's).
 //
 //   mission_benchmark [--scenario FILE] [--duration S] [--only LABEL]
-//                     [--alpha-attract W] [--flat-gain G] [--flat-horizon N] [--seed N]
+//                     [--alpha-attract W] [--flat-gain G] [--flat-horizon N] [--flat-for N] [--seed N]
 //                     [--process-noise Q] [--gain information|variance] [--variance-csv FILE]
 //                     [--transport-error]
 //
 // --only runs one setting (its label as printed); --alpha-attract,
-// --flat-gain and --flat-horizon set the variable horizon's attraction
-// weight, its threshold and its horizon while the gain is flat (the two
+// --flat-gain, --flat-horizon and --flat-for set the variable horizon's
+// attraction weight, its threshold, its horizon while the gain is flat and
+// the solves in a row it must be flat for (the two
 // NMPC settings are the fixed horizon, flat gain 0, and the variable one,
 // --flat-gain, 0.1 by default, whatever the scenario's planner.flat_gain);
 // --process-noise replaces the scenario's map.process_noise (degC^2/s; 0
@@ -69,6 +70,7 @@ struct Outcome {
 double g_alpha_attract = -1.0;
 double g_flat_gain = NmpcConfig{}.flat_gain;  // --flat-gain: the variable horizon's threshold
 int g_flat_horizon = -1;       // --flat-horizon: its horizon while flat (default: the planner's)
+int g_flat_for = -1;           // --flat-for: solves in a row the gain must be flat (default: the scenario's)
 std::string g_variance_csv;    // --variance-csv FILE
 std::string g_gain;            // --gain information|variance (default: the scenario's)
 
@@ -83,6 +85,7 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
   c.flat_gain = flat_gain;
   if (g_alpha_attract >= 0.0) c.alpha_attract = g_alpha_attract;
   if (g_flat_horizon >= 0) c.flat_horizon_steps = g_flat_horizon;
+  if (g_flat_for >= 0) c.flat_for_steps = g_flat_for;
   c.time_budget_s = 0.05;
   for (const auto& v : s.vehicles) {
     const auto id = static_cast<std::uint16_t>(v.id);
@@ -247,6 +250,7 @@ int Main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--alpha-attract") == 0) g_alpha_attract = std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--flat-gain") == 0) g_flat_gain = std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--flat-horizon") == 0) g_flat_horizon = std::atoi(argv[i + 1]);
+    if (std::strcmp(argv[i], "--flat-for") == 0) g_flat_for = std::atoi(argv[i + 1]);
     if (std::strcmp(argv[i], "--seed") == 0) seed = std::strtoull(argv[i + 1], nullptr, 10);
     if (std::strcmp(argv[i], "--process-noise") == 0) process_noise = std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--variance-csv") == 0) g_variance_csv = argv[i + 1];

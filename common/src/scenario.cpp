@@ -176,6 +176,8 @@ void ReadPlanner(Section s, PlannerConfig& p) {
   p.flat_horizon_steps = s.Integer("flat_horizon_steps", p.flat_horizon_steps);
   Require(p.flat_horizon_steps >= 0 && p.flat_horizon_steps <= 100, s.P("flat_horizon_steps"), p.flat_horizon_steps,
           "must be in [0, 100]");
+  p.flat_for_steps = s.Integer("flat_for_steps", p.flat_for_steps);
+  Require(p.flat_for_steps >= 1 && p.flat_for_steps <= 100, s.P("flat_for_steps"), p.flat_for_steps, "must be in [1, 100]");
   for (auto [key, ref] : {std::pair<const char*, double*>{"alpha_info", &p.alpha_info},
                           {"alpha_coll", &p.alpha_coll}, {"rho", &p.rho}, {"safety_distance_m", &p.safety_distance_m}}) {
     *ref = s.Number(key, *ref);

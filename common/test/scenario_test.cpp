@@ -134,6 +134,7 @@ INSTANTIATE_TEST_SUITE_P(
         RuleCase{"name: t", "name: t\nplanner: {horizon_steps: 0}", "planner.horizon_steps = 0: must be in [1, 100]"},
         RuleCase{"name: t", "name: t\nplanner: {gain: entropy}", "planner.gain = entropy: must be information or variance"},
         RuleCase{"name: t", "name: t\nplanner: {flat_gain: 2}", "planner.flat_gain = 2: must be in [0, 1]"},
+        RuleCase{"name: t", "name: t\nplanner: {flat_for_steps: 0}", "planner.flat_for_steps = 0: must be in [1, 100]"},
         RuleCase{"name: t", "name: t\nplanner: {flat_horizon_steps: 200}",
                  "planner.flat_horizon_steps = 200: must be in [0, 100]"},
         RuleCase{"name: t", "name: t\nplanner: {alpha_coll: -1}", "planner.alpha_coll = -1: must be >= 0"},

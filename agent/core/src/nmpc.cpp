@@ -104,6 +104,7 @@ NmpcConfig NmpcConfig::From(const PlannerConfig& p) {
   c.gain = p.gain == "variance" ? NmpcConfig::Gain::kVariance : NmpcConfig::Gain::kInformation;
   c.flat_gain = p.flat_gain;
   c.flat_horizon_steps = p.flat_horizon_steps;
+  c.flat_for_steps = p.flat_for_steps;
   c.alpha_coll = p.alpha_coll;
   c.rho = p.rho;
   c.safety_distance_m = p.safety_distance_m;
@@ -375,6 +376,8 @@ NmpcPlanner::NmpcPlanner(const Scenario& s, const VehicleModel& model, const Flo
     throw InputError("planner.horizon_steps = " + std::to_string(c_.horizon_steps) + ": must be in [1, 100]");
   if (c_.flat_horizon_steps < 0 || c_.flat_horizon_steps > 100)
     throw InputError("flat_horizon_steps = " + std::to_string(c_.flat_horizon_steps) + ": must be in [0, 100]");
+  if (c_.flat_for_steps < 1 || c_.flat_for_steps > 100)
+    throw InputError("flat_for_steps = " + std::to_string(c_.flat_for_steps) + ": must be in [1, 100]");
   if (!(c_.depth_margin_m >= 0.0) || !std::isfinite(c_.depth_margin_m))
     throw InputError("depth margin = " + internal::FormatNumber(c_.depth_margin_m) + " m: must be finite and >= 0");
   if (!(c_.time_budget_s > 0.0)) throw InputError("time budget = " + internal::FormatNumber(c_.time_budget_s) + ": must be > 0");
@@ -500,7 +503,9 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
     mean /= static_cast<double>(guess.size());
     // The bicubic reading dips below zero beside known cells, so a mean
     // below 0 is no sign of flatness: flat_gain 0 keeps the horizon fixed.
-    if (c_.flat_gain > 0.0 && mean < c_.flat_gain) {
+    const bool flat_now = c_.flat_gain > 0.0 && mean < c_.flat_gain;
+    flat_count_ = flat_now ? flat_count_ + 1 : 0;
+    if (flat_now && flat_count_ >= c_.flat_for_steps) {
       // The cell that still has gain and that we reach by the shortest
       // turn and run, among those we reach sooner than any peer from its
       // planned end; then the gain-weighted centre of the gainy cells
@@ -561,6 +566,8 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
       }
       if (c_.flat_horizon_steps > hp) used.horizon_steps = c_.flat_horizon_steps;
     }
+  } else {
+    flat_count_ = 0;  // an area of high interest leads
   }
   out.attracted = cost->attract;
   // The peers' planned points at each of our steps, over the horizon now

@@ -424,11 +424,24 @@ TEST(Nmpc, AFlatGainDrawsTheHorizonTowardTheRemainingUnknown) {
   }
   NmpcPlanner planner(f.s, f.model, *f.flow, f.config());
   const NmpcInput in = f.Start(Vector3(60, 50, 3), 0.0);  // heading north
+  // The gain must stay flat for flat_for_steps solves in a row first: a
+  // dip of a few seconds passes by itself.
+  const int wait = planner.config().flat_for_steps;
+  ASSERT_GT(wait, 1);
+  for (int n = 1; n < wait; ++n) {
+    const NmpcResult early = planner.Plan(in, f.map);
+    EXPECT_FALSE(early.attracted) << "solve " << n;
+    EXPECT_EQ(early.path.size(), 15u);
+  }
   const NmpcResult r = planner.Plan(in, f.map);
   EXPECT_TRUE(r.attracted);
   EXPECT_EQ(r.path.size(), 30u);  // the horizon grew to flat_horizon_steps
   const std::vector<Vector3> straight = planner.Rollout(in, std::vector<double>(30, 0.0));
   EXPECT_GT(r.path.back().y(), straight.back().y() + 2.0);  // turned east, toward the patch
+  // A solve with gain ahead starts the count again.
+  const FieldMap unknown(g, f.s.map);
+  EXPECT_FALSE(planner.Plan(in, unknown).attracted);
+  EXPECT_FALSE(planner.Plan(in, f.map).attracted);
 
   // The scenario's planner.flat_gain: 0 keeps the horizon fixed.
   f.s.planner.flat_gain = 0.0;
@@ -452,6 +465,7 @@ TEST(Nmpc, AFlatGainOfZeroKeepsTheHorizonFixedWhereTheGainReadsBelowZero) {
   // The premise: a threshold just above zero finds the straight start flat,
   // so its mean gain is at most zero.
   f.s.planner.flat_gain = 1e-9;
+  f.s.planner.flat_for_steps = 1;
   NmpcPlanner tiny(f.s, f.model, *f.flow, f.config());
   EXPECT_TRUE(tiny.Plan(in, f.map).attracted);
   f.s.planner.flat_gain = 0.0;

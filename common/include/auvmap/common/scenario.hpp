@@ -108,11 +108,15 @@ struct PlannerConfig {
   /// removes (which favours unknown cells over half-known ones).
   std::string gain = "information";
   /// The variable-length horizon (the paper's fix for the final stage):
-  /// while the mean gain along the NMPC's warm start is below flat_gain,
-  /// the horizon grows to flat_horizon_steps and its end is drawn toward
-  /// the remaining unknown. flat_gain 0 keeps the horizon fixed.
+  /// once the mean gain along the NMPC's warm start has been below
+  /// flat_gain for flat_for_steps solves in a row, the horizon grows to
+  /// flat_horizon_steps and its end is drawn toward the remaining unknown.
+  /// flat_gain 0 keeps the horizon fixed.
   double flat_gain = 0.1;
   int flat_horizon_steps = 30;  ///< 0 or <= horizon_steps: the attraction alone
+  /// A dip of a few solves (crossing a track already measured) passes by
+  /// itself; only a flat gain that lasts calls for the longer horizon.
+  int flat_for_steps = 5;
   double alpha_coll = 10.0;
   double rho = 100.0;         ///< weight of the soft constraints' slack
   double safety_distance_m = 4.0;

@@ -60,7 +60,8 @@
 /// times how far a predicted point is inside it. alpha_info and alpha_coll
 /// from the latest weights replace the scenario's.
 /// When the predicted gain is flat (the mean g of the warm start below
-/// flat_gain) the horizon's end is drawn toward the remaining unknown: the
+/// flat_gain for flat_for_steps solves in a row; a shorter dip, crossing
+/// a track already measured, passes by itself) the horizon's end is drawn toward the remaining unknown: the
 /// cell with g > 0.5 this vehicle reaches by the shortest turn and run
 /// (TurnThenStraightLength, from its heading), among those it reaches
 /// sooner than any peer from its planned end and heading, or rather the
@@ -137,6 +138,8 @@ struct NmpcConfig {
   /// same blocks, each held longer), so the gain term sees water a turning
   /// circle away; 0 or <= horizon_steps keeps Hp.
   int flat_horizon_steps = 30;
+  /// The gain must have been flat for this many solves in a row (>= 1).
+  int flat_for_steps = 5;
   double time_budget_s = 0.05;
   int max_iterations = 30;
   /// The gain layer: the region information a sample adds (capped at the
@@ -223,6 +226,7 @@ class NmpcPlanner {
   ReducedModel reduced_;
   int blocks_ = 15;
   std::vector<double> warm_;  // last solution's blocks
+  int flat_count_ = 0;  // solves in a row with a flat gain
   mission::MissionWeights weights_;
 };
 
