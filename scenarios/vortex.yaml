@@ -74,7 +74,7 @@ planner:
   # flat_horizon_steps and its end is drawn toward the remaining unknown.
   # Past 90% of the information the gain is flat in a third of the solves;
   # the variable horizon takes the fleet from 90% to 98% in about 590 s
-  # where the fixed one (flat_gain: 0) needs about 840 s (README,
+  # where the fixed one (flat_gain: 0) needs about 820 s (README,
   # "Benchmarks").
   flat_gain: 0.1
   flat_for_steps: 5
