@@ -412,6 +412,16 @@ TEST(Nmpc, DivesToTheUnknownLayerAndKeepsInsideTheGridsFaces) {
   }
 }
 
+// The scenario's planner.flat_gain: 0 keeps the horizon fixed: no
+// attraction, Hp points.
+void ExpectFixedHorizon(Fixture& f, const NmpcInput& in) {
+  f.s.planner.flat_gain = 0.0;
+  NmpcPlanner fixed(f.s, f.model, *f.flow, f.config());
+  const NmpcResult r = fixed.Plan(in, f.map);
+  EXPECT_FALSE(r.attracted);
+  EXPECT_EQ(r.path.size(), 15u);
+}
+
 TEST(Nmpc, AFlatGainDrawsTheHorizonTowardTheRemainingUnknown) {
   // Everything known except a patch 50 m to the east, out of the horizon's
   // reach: the gain ahead is flat, so the end of the plan is drawn toward
@@ -443,12 +453,7 @@ TEST(Nmpc, AFlatGainDrawsTheHorizonTowardTheRemainingUnknown) {
   EXPECT_FALSE(planner.Plan(in, unknown).attracted);
   EXPECT_FALSE(planner.Plan(in, f.map).attracted);
 
-  // The scenario's planner.flat_gain: 0 keeps the horizon fixed.
-  f.s.planner.flat_gain = 0.0;
-  NmpcPlanner fixed(f.s, f.model, *f.flow, f.config());
-  const NmpcResult rf = fixed.Plan(in, f.map);
-  EXPECT_FALSE(rf.attracted);
-  EXPECT_EQ(rf.path.size(), 15u);
+  ExpectFixedHorizon(f, in);
 }
 
 TEST(Nmpc, AFlatGainOfZeroKeepsTheHorizonFixedWhereTheGainReadsBelowZero) {
@@ -468,11 +473,7 @@ TEST(Nmpc, AFlatGainOfZeroKeepsTheHorizonFixedWhereTheGainReadsBelowZero) {
   f.s.planner.flat_for_steps = 1;
   NmpcPlanner tiny(f.s, f.model, *f.flow, f.config());
   EXPECT_TRUE(tiny.Plan(in, f.map).attracted);
-  f.s.planner.flat_gain = 0.0;
-  NmpcPlanner fixed(f.s, f.model, *f.flow, f.config());
-  const NmpcResult r = fixed.Plan(in, f.map);
-  EXPECT_FALSE(r.attracted);
-  EXPECT_EQ(r.path.size(), 15u);
+  ExpectFixedHorizon(f, in);
 }
 
 }  // namespace
