@@ -30,6 +30,7 @@
 // duration without process noise and prints every 60 s the mean squared
 // error against the simulator's truth, and that over the elapsed time: the
 // error growth the scenario's map.process_noise stands for.
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -55,10 +56,10 @@ using namespace auvmap::agent;
 
 struct Outcome {
   double t50 = -1, t80 = -1, t90 = -1, final_share = 0, final_info = 0;
-  // 80%, 90%, 95% and 98% of the best attainable region information (the
-  // paper's measure); after 90% the information nears saturation, the
-  // paper's final stage.
-  double t80_info = -1, t90_info = -1, t95_info = -1, t98_info = -1;
+  // When the region information first reached each share of the best
+  // attainable in kInfoShares (the paper's measure); after 90% it nears
+  // saturation, the paper's final stage.
+  std::array<double, 4> t_info{-1, -1, -1, -1};
   double solve_ms = 0;
   // Share of the NMPC's solves with the flat-gain attraction on, over the
   // mission and over its final stage (80% to 90% of the variance removed).
@@ -66,6 +67,9 @@ struct Outcome {
   double attracted_saturating = 0;  // the same after 90% of the best attainable information
   double rmse = 0, consistency = 0;  // against the world's truth at the end
 };
+
+constexpr std::array<double, 4> kInfoShares{0.8, 0.9, 0.95, 0.98};
+constexpr std::size_t kInfo90 = 1;  // kInfoShares[kInfo90] = 0.9
 
 double g_alpha_attract = -1.0;
 double g_flat_gain = NmpcConfig{}.flat_gain;  // --flat-gain: the variable horizon's threshold
@@ -136,7 +140,7 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
           ++final_solves;
           final_attracted += res.attracted ? 1 : 0;
         }
-        if (out.t90_info >= 0) {
+        if (out.t_info[kInfo90] >= 0) {
           ++late_solves;
           late_attracted += res.attracted ? 1 : 0;
         }
@@ -157,10 +161,8 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
     for (auto& core : cores) core->AdvanceTo(rep.step);
     const double share = 1.0 - cores[0]->map().MeanVariance() / s.map.prior_variance;
     out.final_info = cores[0]->map().RegionInformation(r) / best;
-    if (out.t80_info < 0 && out.final_info >= 0.8) out.t80_info = world.t();
-    if (out.t90_info < 0 && out.final_info >= 0.9) out.t90_info = world.t();
-    if (out.t95_info < 0 && out.final_info >= 0.95) out.t95_info = world.t();
-    if (out.t98_info < 0 && out.final_info >= 0.98) out.t98_info = world.t();
+    for (std::size_t n = 0; n < kInfoShares.size(); ++n)
+      if (out.t_info[n] < 0 && out.final_info >= kInfoShares[n]) out.t_info[n] = world.t();
     const double t = world.t();
     if (out.t50 < 0 && share >= 0.5) out.t50 = t;
     if (out.t80 < 0 && share >= 0.8) out.t80 = t;
@@ -286,8 +288,8 @@ int Main(int argc, char** argv) {
     const std::string stage = o.t80 >= 0 && o.t90 >= 0 ? std::to_string(static_cast<int>(o.t90 - o.t80)) + " s" : "-";
     std::printf("%-26s %12s %12s %12s %12s %9.1f%% %9.1f%% %12s %12s %12s %12s %6.1f ms %7.3f %7.2f %7.1f%% %7.1f%% %7.1f%%\n",
                 r.label, T(o.t50).c_str(), T(o.t80).c_str(), T(o.t90).c_str(), stage.c_str(), 100.0 * o.final_share,
-                100.0 * o.final_info, T(o.t80_info).c_str(), T(o.t90_info).c_str(), T(o.t95_info).c_str(),
-                T(o.t98_info).c_str(), o.solve_ms, o.rmse, o.consistency, 100.0 * o.attracted, 100.0 * o.attracted_final,
+                100.0 * o.final_info, T(o.t_info[0]).c_str(), T(o.t_info[1]).c_str(), T(o.t_info[2]).c_str(),
+                T(o.t_info[3]).c_str(), o.solve_ms, o.rmse, o.consistency, 100.0 * o.attracted, 100.0 * o.attracted_final,
                 100.0 * o.attracted_saturating);
   }
   return 0;

@@ -501,8 +501,8 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
     double mean = 0.0;
     for (const Vector3& q : guess) mean += impl_->Gain(q.x(), q.y(), q.z());
     mean /= static_cast<double>(guess.size());
-    // The bicubic reading dips below zero beside known cells, so a mean
-    // below 0 is no sign of flatness: flat_gain 0 keeps the horizon fixed.
+    // flat_gain 0 turns the variable horizon off: the bicubic reading dips
+    // below zero beside known cells, and a mean below 0 would count as flat.
     const bool flat_now = c_.flat_gain > 0.0 && mean < c_.flat_gain;
     flat_count_ = flat_now ? flat_count_ + 1 : 0;
     if (flat_now && flat_count_ >= c_.flat_for_steps) {

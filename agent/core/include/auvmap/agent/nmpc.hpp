@@ -61,9 +61,10 @@
 /// from the latest weights replace the scenario's.
 /// When the predicted gain is flat (the mean g of the warm start below
 /// flat_gain for flat_for_steps solves in a row; a shorter dip, crossing
-/// a track already measured, passes by itself) the horizon's end is drawn toward the remaining unknown: the
-/// cell with g > 0.5 this vehicle reaches by the shortest turn and run
-/// (TurnThenStraightLength, from its heading), among those it reaches
+/// a track already measured, passes by itself) the horizon's end is drawn
+/// toward the remaining unknown: the cell with g > 0.5 this vehicle
+/// reaches by the shortest turn and run (TurnThenStraightLength, from its
+/// heading), among those it reaches
 /// sooner than any peer from its planned end and heading, or rather the
 /// gain-weighted centre of the cells with g > 0.3 within two turning radii
 /// of it; and the horizon grows to flat_horizon_steps (the paper's fix for
