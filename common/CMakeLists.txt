@@ -3,6 +3,7 @@ add_library(auvmap_common
   src/grid3.cpp
   src/position_mass.cpp
   src/field_map.cpp
+  src/transport_wide.cpp
   src/face_velocities.cpp
   src/flow_field.cpp
   src/lid_driven_cavity.cpp
@@ -53,6 +54,7 @@ if(AUVMAP_BUILD_TESTS)
       test/position_mass_test.cpp
       test/field_map_test.cpp
       test/advection_test.cpp
+      test/transport_kernels_test.cpp
       test/flow_test.cpp
       test/knowledge_transport_test.cpp
       test/scenario_test.cpp

@@ -1,6 +1,7 @@
 #include "auvmap/common/field_map.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <numeric>
@@ -9,6 +10,7 @@
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/fnv.hpp"
 #include "auvmap/common/format.hpp"
+#include "transport_wide.hpp"
 
 namespace auvmap {
 namespace {
@@ -221,6 +223,8 @@ void NoiseRow(std::size_t n, double growth, double floor, double* __restrict inf
   }
 }
 
+std::atomic<bool> g_wide{internal::WideKernelsAvailable()};
+
 std::uint64_t Round40(double v) {
   std::uint64_t bits;
   std::memcpy(&bits, &v, sizeof bits);
@@ -231,6 +235,14 @@ std::uint64_t Round40(double v) {
 }
 
 }  // namespace
+
+bool WideTransportKernelsAvailable() { return internal::WideKernelsAvailable(); }
+
+TransportKernels SelectTransportKernels(TransportKernels kernels) {
+  const bool wide = kernels == TransportKernels::kWide && internal::WideKernelsAvailable();
+  g_wide.store(wide, std::memory_order_relaxed);
+  return wide ? TransportKernels::kWide : TransportKernels::kPortable;
+}
 
 const char* ToString(RejectReason r) {
   switch (r) {
@@ -377,6 +389,18 @@ FlowStep::FlowStep(const FaceVelocities& faces, double dt_s, const FieldMapConfi
     layered_[2] = !keep_one_layer(cz_, cz_.size() / (layers + 1), layers + 1);
   else
     cz_.clear();
+  auto kinds = [](const std::vector<double>& c, std::size_t len, std::vector<signed char>& kind) {
+    kind.resize(c.size() / len);
+    for (std::size_t r = 0; r < kind.size(); ++r) {
+      bool pos = false, neg = false;
+      for (std::size_t e = r * len; e < (r + 1) * len; ++e) (c[e] >= 0.0 ? pos : neg) = true;
+      kind[r] = static_cast<signed char>(neg ? (pos ? 0 : -1) : 1);
+    }
+  };
+  const std::size_t nx = static_cast<std::size_t>(grid_.nx());
+  kinds(cx_, nx + 1, kx_);
+  kinds(cy_, nx, ky_);
+  kinds(cz_, nx, kz_);
 }
 
 PredictResult FieldMap::Predict(const FaceVelocities& faces, double dt_s) {
@@ -409,6 +433,7 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
   const double kz = config_.diffusivity_m2_s * dt / (h[2] * h[2]);
   const bool diffuses = config_.diffusivity_m2_s > 0.0;
   const bool mx = step.moves_[0], my = step.moves_[1], mz = step.moves_[2];
+  const bool wide = g_wide.load(std::memory_order_relaxed);
   const double floor = 1.0 / config_.prior_variance;
   const double qb[2] = {floor, config_.prior_mean / config_.prior_variance};
   const std::ptrdiff_t sy = nx, sz = static_cast<std::ptrdiff_t>(nx) * ny;
@@ -420,9 +445,11 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
   // In place, one row at a time in (j, k) order. Row g's new values wait in
   // the ring until no later row reads its old ones: the y faces and the
   // y diffusion of row g read the rows g - 1 to g + 2, so row g - 2 is free;
-  // with vertical transport or vertical diffusion the planes k - 1 to
-  // k + 2 are read, so a row waits two planes.
-  const std::size_t delay = (mz || (diffuses && nz > 1)) ? 2 * static_cast<std::size_t>(ny) : 2;
+  // with vertical transport or vertical diffusion row g also reads the
+  // planes k - 1 to k + 2 at its own j, the oldest being row g - ny, so
+  // row g - ny - 1 is free. (The ring, one plane, stays in the core's
+  // cache beside the planes the z faces read.)
+  const std::size_t delay = (mz || (diffuses && nz > 1)) ? static_cast<std::size_t>(ny) + 1 : 2;
   ring_.resize(2 * delay * width);
   double* ring[2] = {ring_.data(), ring_.data() + delay * width};
   double* q[2] = {info_.data(), y_.data()};
@@ -436,12 +463,14 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
   };
 
   // Scratch, per tracer: the x fluxes of one row, the y fluxes below and
-  // above it, the z fluxes of the plane's top and bottom faces; and a row of
-  // zeros read in place of the fluxes and Courant numbers of an axis the
-  // flow does not move along. Only the zeros need setting: every other
-  // buffer is written before it is read.
-  const std::size_t z_plane = mz ? plane : 0;
-  scratch_.resize(2 * (row_len + 2 * row_len + 2 * z_plane) + row_len);
+  // above it, the z fluxes of the plane's top faces (each row's replaced by
+  // those of its bottom faces once the row is done) and a row of bottom
+  // faces; then a row of zeros read in place of the fluxes and Courant
+  // numbers of an axis the flow does not move along, and the divergence of
+  // one row. Only the zeros need setting: every other buffer is written
+  // before it is read.
+  const std::size_t z_plane = mz ? plane : 0, z_row = mz ? row_len : 0;
+  scratch_.resize(2 * (row_len + 2 * row_len + z_plane + z_row) + 2 * row_len);
   double* next = scratch_.data();
   auto take = [&](std::size_t len) {
     double* p = next;
@@ -450,8 +479,10 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
   };
   double* fx[2] = {take(row_len), take(row_len)};
   double* fy[2][2] = {{take(row_len), take(row_len)}, {take(row_len), take(row_len)}};  // [lo/hi][tracer]
-  double* fz[2][2] = {{take(z_plane), take(z_plane)}, {take(z_plane), take(z_plane)}};
+  double* fz[2] = {take(z_plane), take(z_plane)};
+  double* fz_new[2] = {take(z_row), take(z_row)};
   double* zeros = take(row_len);
+  double* div = take(row_len);
   std::fill(zeros, zeros + row_len, 0.0);
   const double* cx = step.cx_.data();
   const double* cy = step.cy_.data();
@@ -462,7 +493,7 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
   // z faces at k = 0 (the top boundary).
   if (mz)
     for (int t = 0; t < 2; ++t)
-      EdgeRowAt(static_cast<int>(sz), cz, q[t], 0, sz, 0, nz, qb[t], fz[0][t]);
+      EdgeRowAt(static_cast<int>(sz), cz, q[t], 0, sz, 0, nz, qb[t], fz[t]);
 
   for (int k = 0; k < nz; ++k) {
     const std::size_t layer_x = layer_of(0, k);
@@ -513,31 +544,72 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         if (mz) {
           const std::ptrdiff_t r = row + sz;  // the cell below this row
           const double* c = cz_hi + col;
-          double* o = fz[1][t] + col;
           if (!(k >= 1 && k + 2 <= nz - 1))
-            EdgeRowAt(nx, c, qt, r, sz, k + 1, nz, qb[t], o);
+            EdgeRowAt(nx, c, qt, r, sz, k + 1, nz, qb[t], fz_new[t]);
         }
       }
       // Interior faces, both tracers at once.
-      if (mx && nx >= 4) FluxRow(nx - 3, cx_row + 2, q[0], q[1], row + 2, 1, fx[0] + 2, fx[1] + 2);
-      if (my && j >= 1 && j + 2 <= ny - 1) FluxRow(nx, cy_hi, q[0], q[1], row + sy, sy, fy[1][0], fy[1][1]);
-      if (mz && k >= 1 && k + 2 <= nz - 1)
-        FluxRow(nx, cz_hi + col, q[0], q[1], row + sz, sz, fz[1][0] + col, fz[1][1] + col);
+      // Row kinds (see FlowStep): the x faces of this row, the y faces above
+      // it and the z faces below it.
+      const std::size_t y_row = static_cast<std::size_t>(j + 1) + static_cast<std::size_t>(ny + 1) * layer_of(1, k);
+      const std::size_t z_face_row = static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * layer_of(2, k + 1);
+      auto flux_row = [&](int kind, int n, const double* c, std::ptrdiff_t base, std::ptrdiff_t s, double* o0,
+                          double* o1) {
+        if (wide)
+          internal::WideFluxRow(kind, n, c, q[0], q[1], base, s, o0, o1);
+        else
+          FluxRow(n, c, q[0], q[1], base, s, o0, o1);
+      };
+      if (mx && nx >= 4)
+        flux_row(step.kx_[static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * layer_x], nx - 3,
+                 cx_row + 2, row + 2, 1, fx[0] + 2, fx[1] + 2);
+      const bool y_inside = my && j >= 1 && j + 2 <= ny - 1, z_inside = mz && k >= 1 && k + 2 <= nz - 1;
       double* out[2] = {waiting(0, g), waiting(1, g)};
-      RowFaces f{{mx ? fx[0] : zeros, mx ? fx[1] : zeros},
-                 {my ? fy[0][0] : zeros, my ? fy[0][1] : zeros},
-                 {my ? fy[1][0] : zeros, my ? fy[1][1] : zeros},
-                 {mz ? fz[0][0] + col : zeros, mz ? fz[0][1] + col : zeros},
-                 {mz ? fz[1][0] + col : zeros, mz ? fz[1][1] + col : zeros},
-                 mx ? cx_row : zeros,
-                 my ? cy_hi - nx : zeros,
-                 my ? cy_hi : zeros,
-                 mz ? cz_lo + col : zeros,
-                 mz ? cz_hi + col : zeros};
-      if (mz)
-        CombineRow(nx, q[0] + row, q[1] + row, f, out[0], out[1]);
-      else
-        CombineRowXY(nx, q[0] + row, q[1] + row, f, out[0], out[1]);
+      const bool fused = wide && y_inside && (z_inside || !mz);
+      if (fused) {
+        // The y and z faces above the row computed where they are combined.
+        internal::WideRow w;
+        w.n = nx;
+        w.sy = sy;
+        w.sz = sz;
+        w.cx = mx ? cx_row : zeros;
+        w.cy_lo = cy_hi - nx;
+        w.cy_hi = cy_hi;
+        w.cz_lo = mz ? cz_lo + col : zeros;
+        w.cz_hi = mz ? cz_hi + col : zeros;
+        for (int t = 0; t < 2; ++t) {
+          w.q[t] = q[t] + row;
+          w.fx[t] = mx ? fx[t] : zeros;
+          w.fy_lo[t] = fy[0][t];
+          w.fy_hi[t] = fy[0][t];  // in place: the row above reads them from fy[0]
+          w.fz_lo[t] = mz ? fz[t] + col : zeros;
+          w.fz_hi[t] = mz ? fz[t] + col : nullptr;  // in place, as fy
+          w.out[t] = out[t];
+        }
+        w.div = div;
+        w.y_kind = step.ky_[y_row];
+        w.z_kind = mz ? step.kz_[z_face_row] : 1;
+        internal::WideRowUpdate(w, mz);
+      } else {
+        if (y_inside) flux_row(step.ky_[y_row], nx, cy_hi, row + sy, sy, fy[1][0], fy[1][1]);
+        if (z_inside) flux_row(step.kz_[z_face_row], nx, cz_hi + col, row + sz, sz, fz_new[0], fz_new[1]);
+        RowFaces f{{mx ? fx[0] : zeros, mx ? fx[1] : zeros},
+                   {my ? fy[0][0] : zeros, my ? fy[0][1] : zeros},
+                   {my ? fy[1][0] : zeros, my ? fy[1][1] : zeros},
+                   {mz ? fz[0] + col : zeros, mz ? fz[1] + col : zeros},
+                   {mz ? fz_new[0] : zeros, mz ? fz_new[1] : zeros},
+                   mx ? cx_row : zeros,
+                   my ? cy_hi - nx : zeros,
+                   my ? cy_hi : zeros,
+                   mz ? cz_lo + col : zeros,
+                   mz ? cz_hi + col : zeros};
+        if (mz) {
+          CombineRow(nx, q[0] + row, q[1] + row, f, out[0], out[1]);
+          for (int t = 0; t < 2; ++t) std::memcpy(fz[t] + col, fz_new[t], width * sizeof(double));
+        } else {
+          CombineRowXY(nx, q[0] + row, q[1] + row, f, out[0], out[1]);
+        }
+      }
       if (diffuses) {
         for (int t = 0; t < 2; ++t) {
           const double* c0 = q[t] + row;
@@ -546,9 +618,8 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         }
       }
       if (growth > 0.0) NoiseRow(width, growth, floor, out[0], out[1]);
-      std::swap(fy[0], fy[1]);
+      if (!fused) std::swap(fy[0], fy[1]);
     }
-    std::swap(fz[0], fz[1]);
   }
   for (std::size_t g = rows > delay ? rows - delay : 0; g < rows; ++g) write_back(g);
 }

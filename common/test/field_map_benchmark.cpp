@@ -38,11 +38,17 @@ void BM_Predict(benchmark::State& state) {
   FieldMap map(g, cfg);
   for (std::size_t n = 0; n < g.size(); n += 7) map.SetCell(n, 1.0, 0.01);
   const FlowStep step(faces, 1.0, cfg);  // a steady flow: prepared once
+  const TransportKernels kernels = SelectTransportKernels(state.range(4) ? TransportKernels::kWide : TransportKernels::kPortable);
+  if (state.range(4) && kernels != TransportKernels::kWide) {
+    state.SkipWithError("this CPU has no AVX-512");
+    return;
+  }
   int substeps = 0;
   for (auto _ : state) {
     substeps = map.Predict(step).substeps;
     benchmark::ClobberMemory();
   }
+  SelectTransportKernels(TransportKernels::kWide);
   state.counters["cells"] = static_cast<double>(g.size());
   state.counters["substeps"] = substeps;
   state.counters["ns_per_cell"] =
@@ -54,13 +60,20 @@ double Fastest(const std::vector<double>& v) { return *std::min_element(v.begin(
 
 BENCHMARK(BM_Predict)
     ->ComputeStatistics("min", Fastest)
-    ->Args({65, 43, 16, 0})
-    ->Args({65, 43, 16, 1})
-    ->Args({100, 100, 100, 0})
-    ->Args({100, 100, 100, 1})
-    ->Args({100, 100, 100, 2})
-    ->Args({100, 100, 4, 0})
-    ->Args({100, 25, 16, 1})
+    ->Args({65, 43, 16, 0, 0})
+    ->Args({65, 43, 16, 0, 1})
+    ->Args({65, 43, 16, 1, 0})
+    ->Args({65, 43, 16, 1, 1})
+    ->Args({100, 100, 100, 0, 0})
+    ->Args({100, 100, 100, 0, 1})
+    ->Args({100, 100, 100, 1, 0})
+    ->Args({100, 100, 100, 1, 1})
+    ->Args({100, 100, 100, 2, 0})
+    ->Args({100, 100, 100, 2, 1})
+    ->Args({100, 100, 4, 0, 0})
+    ->Args({100, 100, 4, 0, 1})
+    ->Args({100, 25, 16, 1, 0})
+    ->Args({100, 25, 16, 1, 1})
     ->Unit(benchmark::kMillisecond);
 
 // Preparing a step (reads every face): paid once for a steady flow.

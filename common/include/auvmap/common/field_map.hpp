@@ -149,7 +149,21 @@ class FlowStep {
   // keeps none.
   bool layered_[3] = {true, true, true};
   std::vector<double> cx_, cy_, cz_;  // per sub-step, FaceVelocities layout
+  // Per row of faces in those arrays (a row runs along x): +1 when every
+  // face flows toward +axis (c >= 0), -1 when every face flows toward
+  // -axis, 0 for both; the wide kernels choose their loop by it.
+  std::vector<signed char> kx_, ky_, kz_;
 };
+
+/// The transport's row kernels: AVX-512 ones where the CPU has them (the
+/// default) or the portable ones. Both give the same map bit for bit; the
+/// choice is process-wide and exists so tests and benchmarks can compare.
+enum class TransportKernels { kPortable, kWide };
+/// Whether this build and this CPU can run the wide kernels.
+bool WideTransportKernelsAvailable();
+/// Selects the kernels (kWide where unavailable selects kPortable) and
+/// returns the ones now in use.
+TransportKernels SelectTransportKernels(TransportKernels kernels);
 
 class FieldMap {
  public:

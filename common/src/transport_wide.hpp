@@ -1,0 +1,53 @@
+// The transport's row kernels written for AVX-512 (internal to the
+// library). They compute exactly what the portable kernels in
+// field_map.cpp compute, operation for operation and in the same order, so
+// the map is bit for bit the same whichever kernels run; they only do it
+// with fewer instructions: the upwind direction is chosen per vector of 8
+// faces (one branch where the flow goes one way, a blend only where it
+// turns), the limiter's sign handling is done on the sign bits, and the y
+// and z face fluxes of a row are computed in the same loop that combines
+// them into the cells.
+#pragma once
+
+#include <cstddef>
+
+namespace auvmap::internal {
+
+// Whether this build has the wide kernels and this CPU can run them.
+bool WideKernelsAvailable();
+
+// Fluxes (c times Koren's face value) of both tracers through n faces in a
+// row: face t lies between cells base + t - s and base + t of q0 and q1, the
+// cells base + t - 2 s and base + t + s existing too. kind: +1 when every
+// c >= 0, -1 when every c < 0, else 0 (FlowStep keeps it per row of faces).
+void WideFluxRow(int kind, int n, const double* c, const double* q0, const double* q1, std::ptrdiff_t base,
+                 std::ptrdiff_t s, double* out0, double* out1);
+
+// One row of n cells whose y faces above it (and, with vertical motion, z
+// faces below it) are interior: two rows or planes on either side exist.
+// Computes those faces' fluxes (stored in fy_hi and fz_hi for the next row
+// and plane), then the finite-volume update of both tracers from them, the
+// row's x fluxes fx (n + 1 faces, already computed) and the fluxes of the
+// faces on the other side (fy_lo, fz_lo), into out. fy_hi may be fy_lo
+// (each face's flux is read before the one above it is stored).
+struct WideRow {
+  int n = 0;
+  const double* q[2] = {nullptr, nullptr};  // the row's first cell per tracer
+  std::ptrdiff_t sy = 0, sz = 0;            // strides to the next row and plane
+  const double* cx = nullptr;               // n + 1 x faces
+  const double* cy_lo = nullptr;
+  const double* cy_hi = nullptr;
+  const double* cz_lo = nullptr;  // vertical only
+  const double* cz_hi = nullptr;  // vertical only
+  const double* fx[2] = {nullptr, nullptr};
+  const double* fy_lo[2] = {nullptr, nullptr};
+  double* fy_hi[2] = {nullptr, nullptr};
+  const double* fz_lo[2] = {nullptr, nullptr};  // vertical only
+  double* fz_hi[2] = {nullptr, nullptr};        // vertical only
+  double* out[2] = {nullptr, nullptr};
+  double* div = nullptr;  // n doubles of scratch
+  int y_kind = 0, z_kind = 0;  // of the faces above, as WideFluxRow's kind
+};
+void WideRowUpdate(const WideRow& r, bool vertical);
+
+}  // namespace auvmap::internal

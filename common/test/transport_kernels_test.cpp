@@ -1,0 +1,102 @@
+// The AVX-512 transport kernels against the portable ones: the same map bit
+// for bit, on grids with partial vectors, edge rows and planes, for flows
+// that go one way, the other way and both ways along a row.
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "auvmap/common/channel_flow.hpp"
+#include "auvmap/common/field_map.hpp"
+#include "auvmap/common/flow_field.hpp"
+
+namespace auvmap {
+namespace {
+
+// Turns along every axis: u, v and w change sign inside the grid, so rows
+// of faces flow one way, the other way, or both.
+class TurningFlow final : public FlowField {
+ public:
+  Vector3 Velocity(const Vector3& p, double) const override {
+    return Vector3(0.4 * std::sin(0.31 * p[1] + 0.2 * p[2]), -0.35 * std::cos(0.27 * p[0]),
+                   0.3 * std::sin(0.5 * p[0] - 0.4 * p[1]));
+  }
+  std::string Describe() const override { return "turning test flow"; }
+};
+
+struct Case {
+  const char* name;
+  int nx, ny, nz;
+  int flow;  // 0 uniform +, 1 uniform -, 2 turning, 3 channel, 4 horizontal turning
+  double diffusivity, process_noise;
+};
+
+FieldMap::State Predicted(const Case& c, TransportKernels kernels) {
+  const Grid3 g({c.nx, c.ny, c.nz}, Vector3(1, 1, 0.5), Vector3::Zero());
+  const UniformFlow forward(Vector3(0.2, 0.15, 0.08)), backward(Vector3(-0.25, -0.1, -0.07));
+  const TurningFlow turning;
+  ChannelFlowConfig channel_config;
+  channel_config.mean_speed_m_s = 0.3;
+  channel_config.box_size_m = Vector3(c.nx, c.ny, 0.5 * c.nz);
+  const ChannelFlow channel(channel_config);
+  const FlowField* flows[] = {&forward, &backward, &turning, &channel, &turning};
+  FaceVelocities faces = flows[c.flow]->OnFaces(g, 0.0);
+  if (c.flow == 4) std::fill(faces.uz.begin(), faces.uz.end(), 0.0);
+  FieldMapConfig cfg;
+  cfg.prior_mean = 0.0;  // y = 0 in unknown water: zeros of either sign would show
+  cfg.prior_variance = 4.0;
+  cfg.diffusivity_m2_s = c.diffusivity;
+  cfg.process_noise = c.process_noise;
+  FieldMap map(g, cfg);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> value(-2.0, 3.0), variance(0.01, 3.0);
+  for (std::size_t n = 0; n < g.size(); ++n)
+    if (rng() % 3 != 0) map.SetCell(n, value(rng), variance(rng));
+  EXPECT_EQ(SelectTransportKernels(kernels), kernels);
+  const FlowStep step(faces, 1.5, cfg);
+  for (int s = 0; s < 4; ++s) map.Predict(step);
+  SelectTransportKernels(TransportKernels::kWide);
+  return map.SaveState();
+}
+
+std::size_t DifferingCells(const FieldMap::State& a, const FieldMap::State& b) {
+  std::size_t differ = 0;
+  for (std::size_t n = 0; n < a.info.size(); ++n)
+    if (std::memcmp(&a.info[n], &b.info[n], sizeof(double)) != 0 || std::memcmp(&a.y[n], &b.y[n], sizeof(double)) != 0)
+      ++differ;
+  return differ;
+}
+
+TEST(TransportKernels, WideKernelsGiveThePortableMapBitForBit) {
+  if (!WideTransportKernelsAvailable()) GTEST_SKIP() << "this CPU has no AVX-512";
+  const Case cases[] = {
+      {"3D current, partial vectors", 37, 11, 9, 0, 0.0, 0.0},
+      {"3D current against the axes", 37, 11, 9, 1, 0.0, 1e-3},
+      {"turning flow", 45, 13, 8, 2, 0.0, 1e-3},
+      {"turning flow with diffusion", 45, 13, 8, 2, 0.02, 1e-3},
+      {"channel", 100, 9, 7, 3, 0.0, 1e-4},
+      {"horizontal turning flow", 29, 12, 3, 4, 0.0, 1e-3},
+      {"rows of 8", 8, 6, 6, 2, 0.0, 0.0},
+      {"rows shorter than a vector", 5, 7, 6, 2, 0.01, 0.0},
+      {"too small for interior rows", 3, 3, 3, 2, 0.0, 1e-3},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const FieldMap::State portable = Predicted(c, TransportKernels::kPortable);
+    const FieldMap::State wide = Predicted(c, TransportKernels::kWide);
+    ASSERT_EQ(portable.info.size(), wide.info.size());
+    EXPECT_EQ(DifferingCells(portable, wide), 0u);
+  }
+}
+
+TEST(TransportKernels, TheKernelsCanBeSelected) {
+  EXPECT_EQ(SelectTransportKernels(TransportKernels::kPortable), TransportKernels::kPortable);
+  const TransportKernels wide = SelectTransportKernels(TransportKernels::kWide);
+  EXPECT_EQ(wide, WideTransportKernelsAvailable() ? TransportKernels::kWide : TransportKernels::kPortable);
+}
+
+}  // namespace
+}  // namespace auvmap
