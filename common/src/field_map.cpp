@@ -466,11 +466,10 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
   // above it, the z fluxes of the plane's top faces (each row's replaced by
   // those of its bottom faces once the row is done) and a row of bottom
   // faces; then a row of zeros read in place of the fluxes and Courant
-  // numbers of an axis the flow does not move along, and the divergence of
-  // one row. Only the zeros need setting: every other buffer is written
-  // before it is read.
+  // numbers of an axis the flow does not move along. Only the zeros need
+  // setting: every other buffer is written before it is read.
   const std::size_t z_plane = mz ? plane : 0, z_row = mz ? row_len : 0;
-  scratch_.resize(2 * (row_len + 2 * row_len + z_plane + z_row) + 2 * row_len);
+  scratch_.resize(2 * (row_len + 2 * row_len + z_plane + z_row) + row_len);
   double* next = scratch_.data();
   auto take = [&](std::size_t len) {
     double* p = next;
@@ -482,7 +481,6 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
   double* fz[2] = {take(z_plane), take(z_plane)};
   double* fz_new[2] = {take(z_row), take(z_row)};
   double* zeros = take(row_len);
-  double* div = take(row_len);
   std::fill(zeros, zeros + row_len, 0.0);
   const double* cx = step.cx_.data();
   const double* cy = step.cy_.data();
@@ -580,13 +578,10 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         for (int t = 0; t < 2; ++t) {
           w.q[t] = q[t] + row;
           w.fx[t] = mx ? fx[t] : zeros;
-          w.fy_lo[t] = fy[0][t];
-          w.fy_hi[t] = fy[0][t];  // in place: the row above reads them from fy[0]
-          w.fz_lo[t] = mz ? fz[t] + col : zeros;
-          w.fz_hi[t] = mz ? fz[t] + col : nullptr;  // in place, as fy
+          w.fy[t] = fy[0][t];  // in place: the row above reads them from fy[0]
+          w.fz[t] = mz ? fz[t] + col : nullptr;  // in place, as fy
           w.out[t] = out[t];
         }
-        w.div = div;
         w.y_kind = step.ky_[y_row];
         w.z_kind = mz ? step.kz_[z_face_row] : 1;
         internal::WideRowUpdate(w, mz);

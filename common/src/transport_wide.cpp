@@ -159,51 +159,60 @@ void FluxRowAvx512(int kind, int n, const double* c, const double* q0, const dou
   });
 }
 
-// CombineRowOf in field_map.cpp for one tracer, with the faces above the
-// row computed in the loop. Tracer by tracer keeps every stream's pointer
-// in a register.
+// CombineRowOf in field_map.cpp with the faces above the row computed in
+// the loop, both tracers sharing the faces. Every pointer is copied into a
+// local first: the intrinsics' stores may alias anything in memory, the
+// WideRow included, and would make the loop reread it.
 template <bool kVertical, int kYKind, int kZKind>
-void RowTracer(int n, const double* q, std::ptrdiff_t sy, std::ptrdiff_t sz, const double* cy_hi,
-               const double* cz_hi, const double* div, const double* fx, const double* fy_lo, double* fy_hi,
-               const double* fz_lo, double* fz_hi, double* out) {
+void RowBoth(const WideRow& r) {
+  const int n = r.n;
+  const double* const q0 = r.q[0];
+  const double* const q1 = r.q[1];
+  const std::ptrdiff_t sy = r.sy, sz = r.sz;
+  const double* const cx = r.cx;
+  const double* const cyl = r.cy_lo;
+  const double* const cyh = r.cy_hi;
+  const double* const czl = r.cz_lo;
+  const double* const czh = r.cz_hi;
+  const double* const fx0 = r.fx[0];
+  const double* const fx1 = r.fx[1];
+  double* const fy0 = r.fy[0];
+  double* const fy1 = r.fy[1];
+  double* const fz0 = r.fz[0];
+  double* const fz1 = r.fz[1];
+  double* const o0 = r.out[0];
+  double* const o1 = r.out[1];
   ForRow(n, [=](auto tail, int t, M m) __attribute__((always_inline)) {
     constexpr bool kTail = decltype(tail)::value;
-    const V qc = Load<kTail>(q + t, m);
-    const V fyh = FluxAt<kYKind, kTail>(FacesOf<kTail>(cy_hi + t, m), q + t, qc, sy, m);
-    const V dx = Sub(Load<kTail>(fx + t + 1, m), Load<kTail>(fx + t, m));
-    V d = Sub(Sub(qc, dx), Sub(fyh, Load<kTail>(fy_lo + t, m)));
-    Store<kTail>(fy_hi + t, fyh, m);
+    const Faces fy = FacesOf<kTail>(cyh + t, m);
+    V div = Add(Sub(Load<kTail>(cx + t + 1, m), Load<kTail>(cx + t, m)), Sub(fy.c, Load<kTail>(cyl + t, m)));
+    const V a = Load<kTail>(q0 + t, m), b = Load<kTail>(q1 + t, m);
+    const V fya = FluxAt<kYKind, kTail>(fy, q0 + t, a, sy, m);
+    const V fyb = FluxAt<kYKind, kTail>(fy, q1 + t, b, sy, m);
+    V da = Sub(Sub(a, Sub(Load<kTail>(fx0 + t + 1, m), Load<kTail>(fx0 + t, m))), Sub(fya, Load<kTail>(fy0 + t, m)));
+    V db = Sub(Sub(b, Sub(Load<kTail>(fx1 + t + 1, m), Load<kTail>(fx1 + t, m))), Sub(fyb, Load<kTail>(fy1 + t, m)));
+    Store<kTail>(fy0 + t, fya, m);
+    Store<kTail>(fy1 + t, fyb, m);
     if constexpr (kVertical) {
-      const V fzh = FluxAt<kZKind, kTail>(FacesOf<kTail>(cz_hi + t, m), q + t, qc, sz, m);
-      d = Sub(d, Sub(fzh, Load<kTail>(fz_lo + t, m)));
-      Store<kTail>(fz_hi + t, fzh, m);
+      const Faces fz = FacesOf<kTail>(czh + t, m);
+      div = Add(div, Sub(fz.c, Load<kTail>(czl + t, m)));
+      const V fza = FluxAt<kZKind, kTail>(fz, q0 + t, a, sz, m);
+      const V fzb = FluxAt<kZKind, kTail>(fz, q1 + t, b, sz, m);
+      da = Sub(da, Sub(fza, Load<kTail>(fz0 + t, m)));
+      db = Sub(db, Sub(fzb, Load<kTail>(fz1 + t, m)));
+      Store<kTail>(fz0 + t, fza, m);
+      Store<kTail>(fz1 + t, fzb, m);
     }
-    Store<kTail>(out + t, Add(d, Mul(qc, Load<kTail>(div + t, m))), m);
+    Store<kTail>(o0 + t, Add(da, Mul(a, div)), m);
+    Store<kTail>(o1 + t, Add(db, Mul(b, div)), m);
   });
 }
 
 template <bool kVertical>
 void RowAvx512(const WideRow& r) {
-  // The discrete divergence of the row's cells, shared by both tracers.
-  const double* cx = r.cx;
-  const double* cyl = r.cy_lo;
-  const double* cyh = r.cy_hi;
-  const double* czl = r.cz_lo;
-  const double* czh = r.cz_hi;
-  double* div = r.div;
-  ForRow(r.n, [=](auto tail, int t, M m) __attribute__((always_inline)) {
-    constexpr bool kTail = decltype(tail)::value;
-    V d = Add(Sub(Load<kTail>(cx + t + 1, m), Load<kTail>(cx + t, m)),
-              Sub(Load<kTail>(cyh + t, m), Load<kTail>(cyl + t, m)));
-    if constexpr (kVertical) d = Add(d, Sub(Load<kTail>(czh + t, m), Load<kTail>(czl + t, m)));
-    Store<kTail>(div + t, d, m);
-  });
   WithKind(r.y_kind, [&](auto y_kind) {
     WithKind(kVertical ? r.z_kind : 1, [&](auto z_kind_c) {
-      for (int i = 0; i < 2; ++i)
-        RowTracer<kVertical, decltype(y_kind)::value, decltype(z_kind_c)::value>(
-            r.n, r.q[i], r.sy, r.sz, r.cy_hi, r.cz_hi, r.div, r.fx[i], r.fy_lo[i], r.fy_hi[i], r.fz_lo[i],
-            r.fz_hi[i], r.out[i]);
+      RowBoth<kVertical, decltype(y_kind)::value, decltype(z_kind_c)::value>(r);
     });
   });
 }

@@ -25,11 +25,11 @@ void WideFluxRow(int kind, int n, const double* c, const double* q0, const doubl
 
 // One row of n cells whose y faces above it (and, with vertical motion, z
 // faces below it) are interior: two rows or planes on either side exist.
-// Computes those faces' fluxes (stored in fy_hi and fz_hi for the next row
-// and plane), then the finite-volume update of both tracers from them, the
-// row's x fluxes fx (n + 1 faces, already computed) and the fluxes of the
-// faces on the other side (fy_lo, fz_lo), into out. fy_hi may be fy_lo
-// (each face's flux is read before the one above it is stored).
+// fy and fz hold the fluxes of the faces on the row's other side; the
+// kernel computes those of the faces above and below it, combines both with
+// the row's x fluxes fx (n + 1 faces, already computed) into the finite-
+// volume update of both tracers (out), and leaves the new faces' fluxes in
+// fy and fz for the next row and plane.
 struct WideRow {
   int n = 0;
   const double* q[2] = {nullptr, nullptr};  // the row's first cell per tracer
@@ -40,13 +40,10 @@ struct WideRow {
   const double* cz_lo = nullptr;  // vertical only
   const double* cz_hi = nullptr;  // vertical only
   const double* fx[2] = {nullptr, nullptr};
-  const double* fy_lo[2] = {nullptr, nullptr};
-  double* fy_hi[2] = {nullptr, nullptr};
-  const double* fz_lo[2] = {nullptr, nullptr};  // vertical only
-  double* fz_hi[2] = {nullptr, nullptr};        // vertical only
+  double* fy[2] = {nullptr, nullptr};
+  double* fz[2] = {nullptr, nullptr};  // vertical only
   double* out[2] = {nullptr, nullptr};
-  double* div = nullptr;  // n doubles of scratch
-  int y_kind = 0, z_kind = 0;  // of the faces above, as WideFluxRow's kind
+  int y_kind = 0, z_kind = 0;  // of the faces above and below, as WideFluxRow's kind
 };
 void WideRowUpdate(const WideRow& r, bool vertical);
 
