@@ -584,6 +584,10 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         }
         w.y_kind = step.ky_[y_row];
         w.z_kind = mz ? step.kz_[z_face_row] : 1;
+        if (!diffuses) {  // diffusion comes before the noise
+          w.growth = growth;
+          w.floor = floor;
+        }
         internal::WideRowUpdate(w, mz);
       } else {
         if (y_inside) flux_row(step.ky_[y_row], nx, cy_hi, row + sy, sy, fy[1][0], fy[1][1]);
@@ -612,7 +616,7 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
                      k < nz - 1 ? c0 + sz : c0, kx, ky, kz, out[t]);
         }
       }
-      if (growth > 0.0) NoiseRow(width, growth, floor, out[0], out[1]);
+      if (growth > 0.0 && !(fused && !diffuses)) NoiseRow(width, growth, floor, out[0], out[1]);
       if (!fused) std::swap(fy[0], fy[1]);
     }
   }

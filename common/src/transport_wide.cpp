@@ -182,6 +182,8 @@ void RowBoth(const WideRow& r) {
   double* const fz1 = r.fz[1];
   double* const o0 = r.out[0];
   double* const o1 = r.out[1];
+  const bool noise = r.growth > 0.0;
+  const V growth = _mm512_set1_pd(r.growth), floor = _mm512_set1_pd(r.floor);
   ForRow(n, [=](auto tail, int t, M m) __attribute__((always_inline)) {
     constexpr bool kTail = decltype(tail)::value;
     const Faces fy = FacesOf<kTail>(cyh + t, m);
@@ -203,8 +205,20 @@ void RowBoth(const WideRow& r) {
       Store<kTail>(fz0 + t, fza, m);
       Store<kTail>(fz1 + t, fzb, m);
     }
-    Store<kTail>(o0 + t, Add(da, Mul(a, div)), m);
-    Store<kTail>(o1 + t, Add(db, Mul(b, div)), m);
+    V info = Add(da, Mul(a, div)), y = Add(db, Mul(b, div));
+    if (noise) {
+      // NoiseRow in field_map.cpp.
+      const V g = Add(_mm512_set1_pd(1.0), Mul(growth, info));
+      const V inv = _mm512_div_pd(_mm512_set1_pd(1.0), Mul(info, g));
+      const V keep_factor = Mul(info, inv);
+      const V next = Mul(info, keep_factor);
+      const V floor_factor = Mul(floor, Mul(g, inv));
+      const M keep = _mm512_cmp_pd_mask(next, floor, _CMP_GE_OQ);
+      y = Mul(y, _mm512_mask_blend_pd(keep, floor_factor, keep_factor));
+      info = _mm512_mask_blend_pd(keep, floor, next);
+    }
+    Store<kTail>(o0 + t, info, m);
+    Store<kTail>(o1 + t, y, m);
   });
 }
 

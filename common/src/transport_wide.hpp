@@ -44,6 +44,9 @@ struct WideRow {
   double* fz[2] = {nullptr, nullptr};  // vertical only
   double* out[2] = {nullptr, nullptr};
   int y_kind = 0, z_kind = 0;  // of the faces above and below, as WideFluxRow's kind
+  // Process noise applied to the updated row when growth > 0 (NoiseRow in
+  // field_map.cpp: information never below floor).
+  double growth = 0.0, floor = 0.0;
 };
 void WideRowUpdate(const WideRow& r, bool vertical);
 
