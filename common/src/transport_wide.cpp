@@ -31,7 +31,7 @@ namespace auvmap::internal {
 
 namespace {
 
-#define AUVMAP_AVX512 __attribute__((always_inline)) inline
+#define AUVMAP_KERNEL_INLINE __attribute__((always_inline)) inline
 
 using V = __m512d;
 using M = __mmask8;
@@ -41,24 +41,24 @@ constexpr unsigned kFull = 0xFF;
 // Full vectors load and store without a mask; only a row's last, partial
 // vector is masked (kTail).
 template <bool kTail>
-AUVMAP_AVX512 V Load(const double* p, M m) {
+AUVMAP_KERNEL_INLINE V Load(const double* p, M m) {
   if constexpr (kTail)
     return _mm512_maskz_loadu_pd(m, p);
   else
     return _mm512_loadu_pd(p);
 }
 template <bool kTail>
-AUVMAP_AVX512 void Store(double* p, V v, M m) {
+AUVMAP_KERNEL_INLINE void Store(double* p, V v, M m) {
   if constexpr (kTail)
     _mm512_mask_storeu_pd(p, m, v);
   else
     _mm512_storeu_pd(p, v);
 }
-AUVMAP_AVX512 V Add(V a, V b) { return _mm512_add_pd(a, b); }
-AUVMAP_AVX512 V Sub(V a, V b) { return _mm512_sub_pd(a, b); }
-AUVMAP_AVX512 V Mul(V a, V b) { return _mm512_mul_pd(a, b); }
-AUVMAP_AVX512 __m512i Bits(V v) { return _mm512_castpd_si512(v); }
-AUVMAP_AVX512 V Real(__m512i v) { return _mm512_castsi512_pd(v); }
+AUVMAP_KERNEL_INLINE V Add(V a, V b) { return _mm512_add_pd(a, b); }
+AUVMAP_KERNEL_INLINE V Sub(V a, V b) { return _mm512_sub_pd(a, b); }
+AUVMAP_KERNEL_INLINE V Mul(V a, V b) { return _mm512_mul_pd(a, b); }
+AUVMAP_KERNEL_INLINE __m512i Bits(V v) { return _mm512_castpd_si512(v); }
+AUVMAP_KERNEL_INLINE V Real(__m512i v) { return _mm512_castsi512_pd(v); }
 
 // The portable HalfSlope, lane by lane: with s the sign of dp,
 // max(0, min(min(dm s, |dp|), (dm s + 2 |dp|) / 6)) s. Multiplying by
@@ -66,7 +66,7 @@ AUVMAP_AVX512 V Real(__m512i v) { return _mm512_castsi512_pd(v); }
 // bit xor-ed in, and the result (never negative) takes dp's sign bit.
 // vminpd(a, b) is a < b ? a : b and vmaxpd(m, 0) is m > 0 ? m : 0, the
 // portable code's selects.
-AUVMAP_AVX512 V HalfSlope(V dm, V dp) {
+AUVMAP_KERNEL_INLINE V HalfSlope(V dm, V dp) {
   const __m512i sign = _mm512_set1_epi64(static_cast<std::int64_t>(0x8000000000000000ull));
   const V a = Real(_mm512_ternarylogic_epi64(Bits(dm), Bits(dp), sign, 0x78));  // dm ^ (dp & sign)
   const V b = Real(_mm512_andnot_si512(sign, Bits(dp)));
@@ -80,18 +80,17 @@ AUVMAP_AVX512 V HalfSlope(V dm, V dp) {
 // One axis's faces for a vector of 8: the Courant numbers, 1 - |c| and which
 // lanes flow toward +axis.
 struct Faces {
-  V c, k, sk;  // sk: k with the sign of c
+  V c, k;
   M pos;
 };
 
 template <bool kTail>
-AUVMAP_AVX512 Faces FacesOf(const double* c, M m) {
+AUVMAP_KERNEL_INLINE Faces FacesOf(const double* c, M m) {
   Faces f;
   f.c = Load<kTail>(c, m);
   const __m512i sign = _mm512_set1_epi64(static_cast<std::int64_t>(0x8000000000000000ull));
   f.k = Sub(_mm512_set1_pd(1.0), Real(_mm512_andnot_si512(sign, Bits(f.c))));
   f.pos = _mm512_cmp_pd_mask(f.c, _mm512_setzero_pd(), _CMP_GE_OQ);  // c >= 0
-  f.sk = _mm512_mask_blend_pd(f.pos, Real(_mm512_xor_si512(Bits(f.k), sign)), f.k);
   return f;
 }
 
@@ -99,32 +98,32 @@ AUVMAP_AVX512 Faces FacesOf(const double* c, M m) {
 // | face | hi1 hi2. kKind: +1 every face of the row flows toward +axis, -1
 // every face toward -axis, 0 either.
 template <int kKind>
-AUVMAP_AVX512 V Flux(const Faces& f, V lo2, V lo1, V hi1, V hi2) {
+AUVMAP_KERNEL_INLINE V Flux(const Faces& f, V lo2, V lo1, V hi1, V hi2) {
   if constexpr (kKind > 0) {
     return Mul(f.c, Add(lo1, Mul(f.k, HalfSlope(Sub(lo1, lo2), Sub(hi1, lo1)))));
   } else if constexpr (kKind < 0) {
     return Mul(f.c, Add(hi1, Mul(f.k, HalfSlope(Sub(hi1, hi2), Sub(lo1, hi1)))));
   } else {
     const V qu = _mm512_mask_blend_pd(f.pos, hi1, lo1);
-    const V d1 = Sub(hi1, lo1);
-    const V dm = _mm512_mask_blend_pd(f.pos, Sub(hi2, hi1), Sub(lo1, lo2));
-    return Mul(f.c, Add(qu, Mul(f.sk, HalfSlope(dm, d1))));
+    const V qd = _mm512_mask_blend_pd(f.pos, lo1, hi1);
+    const V quu = _mm512_mask_blend_pd(f.pos, hi2, lo2);
+    return Mul(f.c, Add(qu, Mul(f.k, HalfSlope(Sub(qu, quu), Sub(qd, qu)))));
   }
 }
 
 // The fluxes through 8 faces whose lower cell lo1 is at p (its value
 // already loaded); s is the axis stride.
 template <int kKind, bool kTail>
-AUVMAP_AVX512 V FluxAt(const Faces& f, const double* p, V lo1, std::ptrdiff_t s, M m) {
+AUVMAP_KERNEL_INLINE V FluxAt(const Faces& f, const double* p, V lo1, std::ptrdiff_t s, M m) {
   return Flux<kKind>(f, Load<kTail>(p - s, m), lo1, Load<kTail>(p + s, m), Load<kTail>(p + 2 * s, m));
 }
 
-AUVMAP_AVX512 M TailMask(int left) { return static_cast<M>((1u << left) - 1u); }
+AUVMAP_KERNEL_INLINE M TailMask(int left) { return static_cast<M>((1u << left) - 1u); }
 
 // Runs body<false>(t, all) over the full vectors of a row of n and
 // body<true>(t, mask) over its partial last one.
 template <typename Body>
-AUVMAP_AVX512 void ForRow(int n, Body&& body) {
+AUVMAP_KERNEL_INLINE void ForRow(int n, Body&& body) {
   int t = 0;
   for (; t + 8 <= n; t += 8) body(std::false_type{}, t, M{kFull});
   if (t < n) body(std::true_type{}, t, TailMask(n - t));
@@ -132,7 +131,7 @@ AUVMAP_AVX512 void ForRow(int n, Body&& body) {
 
 // Calls f(std::integral_constant<int, kind>) for a run-time kind.
 template <typename F>
-AUVMAP_AVX512 void WithKind(int kind, F&& f) {
+AUVMAP_KERNEL_INLINE void WithKind(int kind, F&& f) {
   if (kind > 0)
     f(std::integral_constant<int, 1>{});
   else if (kind < 0)
