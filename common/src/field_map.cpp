@@ -527,6 +527,9 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
       const std::size_t col = static_cast<std::size_t>(sy * j);
       const double* cx_row = cx + row_len * (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * layer_x);
       const double* cy_hi = cy_plane + width * static_cast<std::size_t>(j + 1);
+      // Whether the y faces above the row and the z faces below it have two
+      // rows or planes on either side (else they are boundary faces).
+      const bool y_inside = my && j >= 1 && j + 2 <= ny - 1, z_inside = mz && k >= 1 && k + 2 <= nz - 1;
       for (int t = 0; t < 2; ++t) {
         const double* qt = q[t];
         if (mx) {
@@ -536,13 +539,13 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         }
         if (my) {
           const std::ptrdiff_t r = row + sy;  // the cell above this row
-          if (!(j >= 1 && j + 2 <= ny - 1))
+          if (!y_inside)
             EdgeRowAt(nx, cy_hi, qt, r, sy, j + 1, ny, qb[t], fy[1][t]);
         }
         if (mz) {
           const std::ptrdiff_t r = row + sz;  // the cell below this row
           const double* c = cz_hi + col;
-          if (!(k >= 1 && k + 2 <= nz - 1))
+          if (!z_inside)
             EdgeRowAt(nx, c, qt, r, sz, k + 1, nz, qb[t], fz_new[t]);
         }
       }
@@ -561,7 +564,6 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
       if (mx && nx >= 4)
         flux_row(step.kx_[static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * layer_x], nx - 3,
                  cx_row + 2, row + 2, 1, fx[0] + 2, fx[1] + 2);
-      const bool y_inside = my && j >= 1 && j + 2 <= ny - 1, z_inside = mz && k >= 1 && k + 2 <= nz - 1;
       double* out[2] = {waiting(0, g), waiting(1, g)};
       const bool fused = wide && y_inside && (z_inside || !mz);
       if (fused) {
