@@ -223,6 +223,13 @@ void NoiseRow(std::size_t n, double growth, double floor, double* __restrict inf
   }
 }
 
+// The last pass over a transported row: y of magnitude below
+// kSmallestEstimate becomes zero (see transport_wide.hpp).
+AUVMAP_VECTOR_CLONES
+void FlushRow(std::size_t n, double* __restrict y) {
+  for (std::size_t t = 0; t < n; ++t) y[t] = std::abs(y[t]) < internal::kSmallestEstimate ? 0.0 : y[t];
+}
+
 std::atomic<bool> g_wide{internal::WideKernelsAvailable()};
 
 std::uint64_t Round40(double v) {
@@ -589,6 +596,7 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         if (!diffuses) {  // diffusion comes before the noise
           w.growth = growth;
           w.floor = floor;
+          w.last = true;
         }
         internal::WideRowUpdate(w, mz);
       } else {
@@ -618,7 +626,10 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
                      k < nz - 1 ? c0 + sz : c0, kx, ky, kz, out[t]);
         }
       }
-      if (growth > 0.0 && !(fused && !diffuses)) NoiseRow(width, growth, floor, out[0], out[1]);
+      if (!(fused && !diffuses)) {
+        if (growth > 0.0) NoiseRow(width, growth, floor, out[0], out[1]);
+        FlushRow(width, out[1]);
+      }
       if (!fused) std::swap(fy[0], fy[1]);
     }
   }

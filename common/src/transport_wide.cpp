@@ -181,8 +181,10 @@ void RowBoth(const WideRow& r) {
   double* const fz1 = r.fz[1];
   double* const o0 = r.out[0];
   double* const o1 = r.out[1];
-  const bool noise = r.growth > 0.0;
+  const bool noise = r.growth > 0.0, last = r.last;
   const V growth = _mm512_set1_pd(r.growth), floor = _mm512_set1_pd(r.floor);
+  const V smallest = _mm512_set1_pd(kSmallestEstimate);
+  const __m512i sign = _mm512_set1_epi64(static_cast<std::int64_t>(0x8000000000000000ull));
   ForRow(n, [=](auto tail, int t, M m) __attribute__((always_inline)) {
     constexpr bool kTail = decltype(tail)::value;
     const Faces fy = FacesOf<kTail>(cyh + t, m);
@@ -215,6 +217,11 @@ void RowBoth(const WideRow& r) {
       const M keep = _mm512_cmp_pd_mask(next, floor, _CMP_GE_OQ);
       y = Mul(y, _mm512_mask_blend_pd(keep, floor_factor, keep_factor));
       info = _mm512_mask_blend_pd(keep, floor, next);
+    }
+    if (last) {
+      // FlushRow in field_map.cpp.
+      const M tiny = _mm512_cmp_pd_mask(Real(_mm512_andnot_si512(sign, Bits(y))), smallest, _CMP_LT_OQ);
+      y = _mm512_mask_blend_pd(tiny, y, _mm512_setzero_pd());
     }
     Store<kTail>(o0 + t, info, m);
     Store<kTail>(o1 + t, y, m);

@@ -13,6 +13,15 @@
 
 namespace auvmap::internal {
 
+// The smallest information-weighted estimate y the transport keeps; smaller
+// magnitudes become zero. With a zero prior mean, water the prior flushes
+// in leaves upwind tails that decay toward zero and would end subnormal,
+// which x86 cores compute about a hundred times slower (a 3D current whose
+// box had been flushed ran 2.4 times slower). 2^-960 is about 1e-289: the
+// estimate it stands for, y / I, is zero in any unit, and the arithmetic on
+// values at least this large stays in the normal range.
+inline constexpr double kSmallestEstimate = 0x1p-960;
+
 // Whether this build has the wide kernels and this CPU can run them.
 bool WideKernelsAvailable();
 
@@ -47,6 +56,9 @@ struct WideRow {
   // Process noise applied to the updated row when growth > 0 (NoiseRow in
   // field_map.cpp: information never below floor).
   double growth = 0.0, floor = 0.0;
+  // Whether nothing follows (no diffusion): then the kernel also sets the
+  // y of magnitude below kSmallestEstimate to zero (FlushRow).
+  bool last = false;
 };
 void WideRowUpdate(const WideRow& r, bool vertical);
 

@@ -234,5 +234,40 @@ TEST(Advection, DiffusionSpreadsAPeakAndConservesIt) {
   EXPECT_NEAR(second_moment, 2 * 0.05 * 20.0, 1e-9);
 }
 
+// Water the prior (mean zero) flushes in leaves tails that decay toward
+// zero; they must end as zeros, not as subnormal numbers (which cost about
+// a hundred times more per operation), whichever kernels run. Estimates
+// of about 1e-289 and above are kept.
+TEST(Advection, EstimatesDecayingTowardZeroBecomeZerosNotSubnormals) {
+  const Grid3 g({24, 10, 6}, Vector3(1, 1, 1), Vector3::Zero());
+  FieldMapConfig cfg;
+  cfg.prior_mean = 0.0;
+  cfg.prior_variance = 1.0;
+  cfg.process_noise = 1e-3;
+  const FaceVelocities faces = UniformFlow(Vector3(0.3, 0.2, 0.1)).OnFaces(g, 0.0);
+  for (TransportKernels kernels : {TransportKernels::kPortable, TransportKernels::kWide}) {
+    if (SelectTransportKernels(kernels) != kernels) continue;  // no AVX-512 here
+    SCOPED_TRACE(kernels == TransportKernels::kWide ? "AVX-512 kernels" : "portable kernels");
+    FieldMap map(g, cfg);
+    for (std::size_t n = 0; n < g.size(); ++n) {
+      const CellIndex c = g.Unlinear(n);
+      if (c.i < 12) map.SetCell(n, c.j % 2 ? 1e-300 : -3e-298, 0.5);  // y below 2^-960
+      else map.SetCell(n, c.j % 2 ? 1e-280 : 4e-286, 0.5);           // y above it
+    }
+    const FlowStep step(faces, 1.0, cfg);
+    for (int s = 0; s < 3; ++s) {
+      map.Predict(step);
+      std::size_t tiny = 0, kept = 0;
+      for (double y : map.SaveState().y) {
+        if (y != 0.0 && std::abs(y) < 0x1p-960) ++tiny;
+        if (std::abs(y) >= 1e-286) ++kept;
+      }
+      EXPECT_EQ(tiny, 0u) << "step " << s;
+      EXPECT_GT(kept, g.size() / 4) << "step " << s;
+    }
+  }
+  SelectTransportKernels(TransportKernels::kWide);
+}
+
 }  // namespace
 }  // namespace auvmap

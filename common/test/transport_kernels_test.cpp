@@ -53,8 +53,13 @@ FieldMap::State Predicted(const Case& c, TransportKernels kernels) {
   FieldMap map(g, cfg);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> value(-2.0, 3.0), variance(0.01, 3.0);
-  for (std::size_t n = 0; n < g.size(); ++n)
-    if (rng() % 3 != 0) map.SetCell(n, value(rng), variance(rng));
+  for (std::size_t n = 0; n < g.size(); ++n) {
+    // A block of cells holds estimates near the smallest the transport
+    // keeps (about 1e-289), which both kernel sets must set to zero alike.
+    const int i = g.Unlinear(n).i;
+    const double scale = 4 * i >= c.nx && 2 * i < c.nx ? 0x1p-958 : 1.0;
+    if (rng() % 3 != 0) map.SetCell(n, value(rng) * scale, variance(rng));
+  }
   EXPECT_EQ(SelectTransportKernels(kernels), kernels);
   const FlowStep step(faces, 1.5, cfg);
   for (int s = 0; s < 4; ++s) map.Predict(step);
