@@ -7,6 +7,8 @@
 #include <numeric>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/fnv.hpp"
 #include "auvmap/common/format.hpp"
@@ -231,6 +233,26 @@ void FlushRow(std::size_t n, double* __restrict y) {
 }
 
 std::atomic<bool> g_wide{internal::WideKernelsAvailable()};
+std::atomic<int> g_slab_rows{0};  // 0: sized from the L2 cache
+
+std::size_t L2CacheBytes() {
+#if defined(_SC_LEVEL2_CACHE_SIZE)
+  const long bytes = sysconf(_SC_LEVEL2_CACHE_SIZE);
+  if (bytes > 0) return static_cast<std::size_t>(bytes);
+#endif
+  return std::size_t{512} << 10;  // the smallest L2 of current vehicle-class cores
+}
+
+// Rows per slab of the vertical transport (see Transport): a slab's live
+// planes, 96 bytes per cell of a slab's plane, in half the L2 cache; at
+// least 2 rows, so a slab's first faces only read rows of the slab before.
+int SlabRows(int nx, int ny) {
+  const int forced = g_slab_rows.load(std::memory_order_relaxed);
+  static const std::size_t l2 = L2CacheBytes();
+  const std::size_t fit = l2 / 2 / (96 * static_cast<std::size_t>(nx));
+  const int rows = forced > 0 ? forced : static_cast<int>(std::min<std::size_t>(fit, static_cast<std::size_t>(ny)));
+  return std::clamp(rows, std::min(2, ny), ny);
+}
 
 std::uint64_t Round40(double v) {
   std::uint64_t bits;
@@ -250,6 +272,8 @@ TransportKernels SelectTransportKernels(TransportKernels kernels) {
   g_wide.store(wide, std::memory_order_relaxed);
   return wide ? TransportKernels::kWide : TransportKernels::kPortable;
 }
+
+void SetTransportSlabRows(int rows) { g_slab_rows.store(std::max(rows, 0), std::memory_order_relaxed); }
 
 const char* ToString(RejectReason r) {
   switch (r) {
@@ -446,28 +470,35 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
   const std::ptrdiff_t sy = nx, sz = static_cast<std::ptrdiff_t>(nx) * ny;
   const std::size_t row_len = static_cast<std::size_t>(nx) + 1;
   const std::size_t plane = static_cast<std::size_t>(sz);
-  const std::size_t rows = static_cast<std::size_t>(ny) * static_cast<std::size_t>(nz);
   const std::size_t width = static_cast<std::size_t>(nx);
 
-  // In place, one row at a time in (j, k) order. Row g's new values wait in
-  // the ring until no later row reads its old ones: the y faces and the
-  // y diffusion of row g read the rows g - 1 to g + 2, so row g - 2 is free;
-  // with vertical transport or vertical diffusion row g also reads the
-  // planes k - 1 to k + 2 at its own j, the oldest being row g - ny, so
-  // row g - ny - 1 is free. (The ring, one plane, stays in the core's
-  // cache beside the planes the z faces read.)
-  const std::size_t delay = (mz || (diffuses && nz > 1)) ? static_cast<std::size_t>(ny) + 1 : 2;
-  ring_.resize(2 * delay * width);
-  double* ring[2] = {ring_.data(), ring_.data() + delay * width};
+  // In place, one row at a time, along x. Row l's new values wait in the
+  // ring until no later row reads its old ones. Without vertical transport
+  // or vertical diffusion the rows go in (j, k) order; the y faces and the
+  // y diffusion of row l read the rows l - 1 to l + 2, so row l - 2 is
+  // free. With them, row l also reads the planes k - 1 to k + 2 at its own
+  // j, and the grid is done in slabs of rows j0 .. j1 - 1, each plane by
+  // plane, so that the planes in use (four of the map, the ring and the
+  // z fluxes: 96 bytes per cell of a slab's plane) stay in the core's L2
+  // cache; the oldest row read is then l - h for a slab of h rows, so
+  // row l - h - 1 is free. A slab's first y faces read the two rows below
+  // it, which the slab before has updated: their new values wait in
+  // `deferred` until the last slab is done. Every face still sees the old
+  // values only, so the map is the same for any slab height.
+  const bool vertical = mz || (diffuses && nz > 1);
+  // Slabs of equal height (to one row), each at least 2 rows high.
+  const int slab_rows = SlabRows(nx, ny);
+  const int slabs = vertical ? std::max(1, std::min((ny + slab_rows - 1) / slab_rows, ny / 2)) : 1;
+  auto slab_begin = [&](int s) { return static_cast<int>(static_cast<long long>(ny) * s / slabs); };
+  const std::size_t tallest = static_cast<std::size_t>((ny + slabs - 1) / slabs);
+  const std::size_t ring_rows = vertical ? tallest + 1 : 2;
+  const std::size_t deferred_rows = 2 * static_cast<std::size_t>(slabs - 1) * static_cast<std::size_t>(nz);
+  ring_.resize(2 * (ring_rows + deferred_rows) * width);
+  double* ring[2] = {ring_.data(), ring_.data() + ring_rows * width};
+  double* deferred[2] = {ring_.data() + 2 * ring_rows * width,
+                         ring_.data() + (2 * ring_rows + deferred_rows) * width};
   double* q[2] = {info_.data(), y_.data()};
-  // The first read of a row: two rows ahead (y faces), or two planes ahead
-  // with vertical transport (z faces).
-  const std::size_t first_read = mz ? 2 * static_cast<std::size_t>(ny) : 2;
   const std::size_t lead = std::max<std::size_t>(4, 1024 / width);
-  auto waiting = [&](int t, std::size_t g) { return ring[t] + (g % delay) * width; };  // row g's new values
-  auto write_back = [&](std::size_t g) {
-    for (int t = 0; t < 2; ++t) std::memcpy(q[t] + g * width, waiting(t, g), width * sizeof(double));
-  };
 
   // Scratch, per tracer: the x fluxes of one row, the y fluxes below and
   // above it, the z fluxes of the plane's top faces (each row's replaced by
@@ -500,140 +531,186 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
     for (int t = 0; t < 2; ++t)
       EdgeRowAt(static_cast<int>(sz), cz, q[t], 0, sz, 0, nz, qb[t], fz[t]);
 
-  for (int k = 0; k < nz; ++k) {
-    const std::size_t layer_x = layer_of(0, k);
-    const double* cy_plane = cy + width * static_cast<std::size_t>(ny + 1) * layer_of(1, k);
-    const double* cz_lo = mz ? cz + plane * layer_of(2, k) : zeros;
-    const double* cz_hi = mz ? cz + plane * layer_of(2, k + 1) : zeros;
-    // y faces at j = 0 of this plane.
-    if (my)
-      for (int t = 0; t < 2; ++t)
-        EdgeRowAt(nx, cy_plane, q[t], sz * k, sy, 0, ny, qb[t], fy[0][t]);
-    for (int j = 0; j < ny; ++j) {
-      const std::size_t g = static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * static_cast<std::size_t>(k);
-      if (g >= delay) write_back(g - delay);
-      // Ask for the rows the faces will first read about 8 KB from now, so
-      // they arrive from memory while this row computes; without it the
-      // 1,000,000-cell step waits on loads for a quarter of its time.
-      {
-        const std::size_t ahead = (g + first_read + lead) * width;
-        if (ahead + width <= info_.size())
-          for (std::size_t e = 0; e < width; e += 8) {
-            __builtin_prefetch(q[0] + ahead + e);
-            __builtin_prefetch(q[1] + ahead + e);
-          }
-        // Courant numbers that differ by depth stream with the map.
-        const std::size_t row_ahead = g + lead;
-        if (step.layered_[0] && mx && (row_ahead + 1) * row_len <= step.cx_.size())
-          for (std::size_t e = 0; e < row_len; e += 8) __builtin_prefetch(cx + row_ahead * row_len + e);
-        if (step.layered_[1] && my && row_ahead < rows)
-          for (std::size_t e = 0; e < width; e += 8)
-            __builtin_prefetch(cy + width * (row_ahead + row_ahead / static_cast<std::size_t>(ny) + 1) + e);
-      }
-      const std::ptrdiff_t row = sy * j + sz * k;
-      const std::size_t col = static_cast<std::size_t>(sy * j);
-      const double* cx_row = cx + row_len * (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * layer_x);
-      const double* cy_hi = cy_plane + width * static_cast<std::size_t>(j + 1);
-      // Whether the y faces above the row and the z faces below it have two
-      // rows or planes on either side (else they are boundary faces).
-      const bool y_inside = my && j >= 1 && j + 2 <= ny - 1, z_inside = mz && k >= 1 && k + 2 <= nz - 1;
+  auto flux_row = [&](int kind, int n, const double* c, std::ptrdiff_t base, std::ptrdiff_t s, double* o0,
+                      double* o1) {
+    if (wide)
+      internal::WideFluxRow(kind, n, c, q[0], q[1], base, s, o0, o1);
+    else
+      FluxRow(n, c, q[0], q[1], base, s, o0, o1);
+  };
+  for (int slab = 0; slab < slabs; ++slab) {
+    const int j0 = slab_begin(slab), j1 = slab_begin(slab + 1);
+    const bool last_slab = slab + 1 == slabs;
+    const std::size_t hs = static_cast<std::size_t>(j1 - j0);
+    const std::size_t slab_len = hs * static_cast<std::size_t>(nz);
+    const std::size_t delay = vertical ? hs + 1 : 2;
+    // The rows' order in the slab: row l is (j0 + l % hs, l / hs).
+    auto global_row = [&](std::size_t l) {
+      return static_cast<std::size_t>(j0) + l % hs + static_cast<std::size_t>(ny) * (l / hs);
+    };
+    auto waiting = [&](int t, std::size_t l) { return ring[t] + (l % delay) * width; };  // row l's new values
+    auto write_back = [&](std::size_t l) {
+      const std::size_t j = static_cast<std::size_t>(j0) + l % hs, k = l / hs;
       for (int t = 0; t < 2; ++t) {
-        const double* qt = q[t];
-        if (mx) {
-          const int lo_end = std::min(nx, 1), hi_begin = std::max(nx - 1, 2);
-          for (int f = 0; f <= lo_end; ++f) fx[t][f] = EdgeFlux(cx_row[f], qt, row + f, 1, f, nx, qb[t]);
-          for (int f = hi_begin; f <= nx; ++f) fx[t][f] = EdgeFlux(cx_row[f], qt, row + f, 1, f, nx, qb[t]);
-        }
-        if (my) {
-          const std::ptrdiff_t r = row + sy;  // the cell above this row
-          if (!y_inside)
-            EdgeRowAt(nx, cy_hi, qt, r, sy, j + 1, ny, qb[t], fy[1][t]);
-        }
-        if (mz) {
-          const std::ptrdiff_t r = row + sz;  // the cell below this row
-          const double* c = cz_hi + col;
-          if (!z_inside)
-            EdgeRowAt(nx, c, qt, r, sz, k + 1, nz, qb[t], fz_new[t]);
-        }
+        double* to = last_slab || j + 2 < static_cast<std::size_t>(j1)
+                         ? q[t] + global_row(l) * width
+                         : deferred[t] + ((static_cast<std::size_t>(slab) * static_cast<std::size_t>(nz) + k) * 2 + j + 2 -
+                                          static_cast<std::size_t>(j1)) *
+                                             width;
+        std::memcpy(to, waiting(t, l), width * sizeof(double));
       }
-      // Interior faces, both tracers at once.
-      // Row kinds (see FlowStep): the x faces of this row, the y faces above
-      // it and the z faces below it.
-      const std::size_t y_row = static_cast<std::size_t>(j + 1) + static_cast<std::size_t>(ny + 1) * layer_of(1, k);
-      const std::size_t z_face_row = static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * layer_of(2, k + 1);
-      auto flux_row = [&](int kind, int n, const double* c, std::ptrdiff_t base, std::ptrdiff_t s, double* o0,
-                          double* o1) {
-        if (wide)
-          internal::WideFluxRow(kind, n, c, q[0], q[1], base, s, o0, o1);
-        else
-          FluxRow(n, c, q[0], q[1], base, s, o0, o1);
-      };
-      if (mx && nx >= 4)
-        flux_row(step.kx_[static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * layer_x], nx - 3,
-                 cx_row + 2, row + 2, 1, fx[0] + 2, fx[1] + 2);
-      double* out[2] = {waiting(0, g), waiting(1, g)};
-      const bool fused = wide && y_inside && (z_inside || !mz);
-      if (fused) {
-        // The y and z faces above the row computed where they are combined.
-        internal::WideRow w;
-        w.n = nx;
-        w.sy = sy;
-        w.sz = sz;
-        w.cx = mx ? cx_row : zeros;
-        w.cy_lo = cy_hi - nx;
-        w.cy_hi = cy_hi;
-        w.cz_lo = mz ? cz_lo + col : zeros;
-        w.cz_hi = mz ? cz_hi + col : zeros;
-        for (int t = 0; t < 2; ++t) {
-          w.q[t] = q[t] + row;
-          w.fx[t] = mx ? fx[t] : zeros;
-          w.fy[t] = fy[0][t];  // in place: the row above reads them from fy[0]
-          w.fz[t] = mz ? fz[t] + col : nullptr;  // in place, as fy
-          w.out[t] = out[t];
-        }
-        w.y_kind = step.ky_[y_row];
-        w.z_kind = mz ? step.kz_[z_face_row] : 1;
-        if (!diffuses) {  // diffusion comes before the noise
-          w.growth = growth;
-          w.floor = floor;
-          w.last = true;
-        }
-        internal::WideRowUpdate(w, mz);
-      } else {
-        if (y_inside) flux_row(step.ky_[y_row], nx, cy_hi, row + sy, sy, fy[1][0], fy[1][1]);
-        if (z_inside) flux_row(step.kz_[z_face_row], nx, cz_hi + col, row + sz, sz, fz_new[0], fz_new[1]);
-        RowFaces f{{mx ? fx[0] : zeros, mx ? fx[1] : zeros},
-                   {my ? fy[0][0] : zeros, my ? fy[0][1] : zeros},
-                   {my ? fy[1][0] : zeros, my ? fy[1][1] : zeros},
-                   {mz ? fz[0] + col : zeros, mz ? fz[1] + col : zeros},
-                   {mz ? fz_new[0] : zeros, mz ? fz_new[1] : zeros},
-                   mx ? cx_row : zeros,
-                   my ? cy_hi - nx : zeros,
-                   my ? cy_hi : zeros,
-                   mz ? cz_lo + col : zeros,
-                   mz ? cz_hi + col : zeros};
-        if (mz) {
-          CombineRow(nx, q[0] + row, q[1] + row, f, out[0], out[1]);
-          for (int t = 0; t < 2; ++t) std::memcpy(fz[t] + col, fz_new[t], width * sizeof(double));
+    };
+    // The first read of a row: two rows ahead (y faces), or two planes of
+    // the slab ahead with vertical transport (z faces).
+    const std::size_t first_read = mz ? 2 * hs : 2;
+    for (int k = 0; k < nz; ++k) {
+      const std::size_t layer_x = layer_of(0, k);
+      const double* cy_plane = cy + width * static_cast<std::size_t>(ny + 1) * layer_of(1, k);
+      const double* cz_lo = mz ? cz + plane * layer_of(2, k) : zeros;
+      const double* cz_hi = mz ? cz + plane * layer_of(2, k + 1) : zeros;
+      // The y faces at j0 of this plane, below the slab's first row.
+      if (my) {
+        const std::ptrdiff_t r = sz * k + sy * j0;
+        const double* c = cy_plane + width * static_cast<std::size_t>(j0);
+        if (j0 >= 2 && j0 + 1 <= ny - 1) {
+          const std::size_t y_row = static_cast<std::size_t>(j0) + static_cast<std::size_t>(ny + 1) * layer_of(1, k);
+          flux_row(step.ky_[y_row], nx, c, r, sy, fy[0][0], fy[0][1]);
         } else {
-          CombineRowXY(nx, q[0] + row, q[1] + row, f, out[0], out[1]);
+          for (int t = 0; t < 2; ++t) EdgeRowAt(nx, c, q[t], r, sy, j0, ny, qb[t], fy[0][t]);
         }
       }
-      if (diffuses) {
+      for (int j = j0; j < j1; ++j) {
+        const std::size_t l = static_cast<std::size_t>(j - j0) + hs * static_cast<std::size_t>(k);
+        if (l >= delay) write_back(l - delay);
+        // Ask for the rows the faces will first read about 8 KB from now, so
+        // they arrive from memory while this row computes; without it the
+        // 1,000,000-cell step waits on loads for a quarter of its time.
+        if (const std::size_t ahead = l + first_read + lead; ahead < slab_len) {
+          const double* at[2] = {q[0] + global_row(ahead) * width, q[1] + global_row(ahead) * width};
+          for (std::size_t e = 0; e < width; e += 8) {
+            __builtin_prefetch(at[0] + e);
+            __builtin_prefetch(at[1] + e);
+          }
+        }
+        // Courant numbers that differ by depth stream with the map.
+        if (const std::size_t ahead = l + lead; ahead < slab_len) {
+          const std::size_t ja = static_cast<std::size_t>(j0) + ahead % hs, ka = ahead / hs;
+          if (step.layered_[0] && mx)
+            for (std::size_t e = 0; e < row_len; e += 8) __builtin_prefetch(cx + global_row(ahead) * row_len + e);
+          if (step.layered_[1] && my)
+            for (std::size_t e = 0; e < width; e += 8)
+              __builtin_prefetch(cy + width * (ja + 1 + static_cast<std::size_t>(ny + 1) * ka) + e);
+          if (step.layered_[2] && mz)
+            for (std::size_t e = 0; e < width; e += 8) __builtin_prefetch(cz + plane * (ka + 1) + width * ja + e);
+        }
+        const std::ptrdiff_t row = sy * j + sz * k;
+        const std::size_t col = static_cast<std::size_t>(sy * j);
+        const double* cx_row = cx + row_len * (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * layer_x);
+        const double* cy_hi = cy_plane + width * static_cast<std::size_t>(j + 1);
+        // Whether the y faces above the row and the z faces below it have two
+        // rows or planes on either side (else they are boundary faces).
+        const bool y_inside = my && j >= 1 && j + 2 <= ny - 1, z_inside = mz && k >= 1 && k + 2 <= nz - 1;
         for (int t = 0; t < 2; ++t) {
-          const double* c0 = q[t] + row;
-          DiffuseRow(nx, c0, j > 0 ? c0 - sy : c0, j < ny - 1 ? c0 + sy : c0, k > 0 ? c0 - sz : c0,
-                     k < nz - 1 ? c0 + sz : c0, kx, ky, kz, out[t]);
+          const double* qt = q[t];
+          if (mx) {
+            const int lo_end = std::min(nx, 1), hi_begin = std::max(nx - 1, 2);
+            for (int f = 0; f <= lo_end; ++f) fx[t][f] = EdgeFlux(cx_row[f], qt, row + f, 1, f, nx, qb[t]);
+            for (int f = hi_begin; f <= nx; ++f) fx[t][f] = EdgeFlux(cx_row[f], qt, row + f, 1, f, nx, qb[t]);
+          }
+          if (my) {
+            const std::ptrdiff_t r = row + sy;  // the cell above this row
+            if (!y_inside)
+              EdgeRowAt(nx, cy_hi, qt, r, sy, j + 1, ny, qb[t], fy[1][t]);
+          }
+          if (mz) {
+            const std::ptrdiff_t r = row + sz;  // the cell below this row
+            const double* c = cz_hi + col;
+            if (!z_inside)
+              EdgeRowAt(nx, c, qt, r, sz, k + 1, nz, qb[t], fz_new[t]);
+          }
         }
+        // Interior faces, both tracers at once.
+        // Row kinds (see FlowStep): the x faces of this row, the y faces above
+        // it and the z faces below it.
+        const std::size_t y_row = static_cast<std::size_t>(j + 1) + static_cast<std::size_t>(ny + 1) * layer_of(1, k);
+        const std::size_t z_face_row = static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * layer_of(2, k + 1);
+        if (mx && nx >= 4)
+          flux_row(step.kx_[static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * layer_x], nx - 3,
+                   cx_row + 2, row + 2, 1, fx[0] + 2, fx[1] + 2);
+        double* out[2] = {waiting(0, l), waiting(1, l)};
+        const bool fused = wide && y_inside && (z_inside || !mz);
+        if (fused) {
+          // The y and z faces above the row computed where they are combined.
+          internal::WideRow w;
+          w.n = nx;
+          w.sy = sy;
+          w.sz = sz;
+          w.cx = mx ? cx_row : zeros;
+          w.cy_lo = cy_hi - nx;
+          w.cy_hi = cy_hi;
+          w.cz_lo = mz ? cz_lo + col : zeros;
+          w.cz_hi = mz ? cz_hi + col : zeros;
+          for (int t = 0; t < 2; ++t) {
+            w.q[t] = q[t] + row;
+            w.fx[t] = mx ? fx[t] : zeros;
+            w.fy[t] = fy[0][t];  // in place: the row above reads them from fy[0]
+            w.fz[t] = mz ? fz[t] + col : nullptr;  // in place, as fy
+            w.out[t] = out[t];
+          }
+          w.y_kind = step.ky_[y_row];
+          w.z_kind = mz ? step.kz_[z_face_row] : 1;
+          if (!diffuses) {  // diffusion comes before the noise
+            w.growth = growth;
+            w.floor = floor;
+            w.last = true;
+          }
+          internal::WideRowUpdate(w, mz);
+        } else {
+          if (y_inside) flux_row(step.ky_[y_row], nx, cy_hi, row + sy, sy, fy[1][0], fy[1][1]);
+          if (z_inside) flux_row(step.kz_[z_face_row], nx, cz_hi + col, row + sz, sz, fz_new[0], fz_new[1]);
+          RowFaces f{{mx ? fx[0] : zeros, mx ? fx[1] : zeros},
+                     {my ? fy[0][0] : zeros, my ? fy[0][1] : zeros},
+                     {my ? fy[1][0] : zeros, my ? fy[1][1] : zeros},
+                     {mz ? fz[0] + col : zeros, mz ? fz[1] + col : zeros},
+                     {mz ? fz_new[0] : zeros, mz ? fz_new[1] : zeros},
+                     mx ? cx_row : zeros,
+                     my ? cy_hi - nx : zeros,
+                     my ? cy_hi : zeros,
+                     mz ? cz_lo + col : zeros,
+                     mz ? cz_hi + col : zeros};
+          if (mz) {
+            CombineRow(nx, q[0] + row, q[1] + row, f, out[0], out[1]);
+            for (int t = 0; t < 2; ++t) std::memcpy(fz[t] + col, fz_new[t], width * sizeof(double));
+          } else {
+            CombineRowXY(nx, q[0] + row, q[1] + row, f, out[0], out[1]);
+          }
+        }
+        if (diffuses) {
+          for (int t = 0; t < 2; ++t) {
+            const double* c0 = q[t] + row;
+            DiffuseRow(nx, c0, j > 0 ? c0 - sy : c0, j < ny - 1 ? c0 + sy : c0, k > 0 ? c0 - sz : c0,
+                       k < nz - 1 ? c0 + sz : c0, kx, ky, kz, out[t]);
+          }
+        }
+        if (!(fused && !diffuses)) {
+          if (growth > 0.0) NoiseRow(width, growth, floor, out[0], out[1]);
+          FlushRow(width, out[1]);
+        }
+        if (!fused) std::swap(fy[0], fy[1]);
       }
-      if (!(fused && !diffuses)) {
-        if (growth > 0.0) NoiseRow(width, growth, floor, out[0], out[1]);
-        FlushRow(width, out[1]);
-      }
-      if (!fused) std::swap(fy[0], fy[1]);
     }
+    for (std::size_t l = slab_len > delay ? slab_len - delay : 0; l < slab_len; ++l) write_back(l);
   }
-  for (std::size_t g = rows > delay ? rows - delay : 0; g < rows; ++g) write_back(g);
+  // The rows kept old for the next slab's first faces.
+  for (int slab = 0; slab + 1 < slabs; ++slab) {
+    const std::size_t j1 = static_cast<std::size_t>(slab_begin(slab + 1));
+    for (std::size_t k = 0; k < static_cast<std::size_t>(nz); ++k)
+      for (std::size_t r = 0; r < 2; ++r)
+        for (int t = 0; t < 2; ++t)
+          std::memcpy(q[t] + (j1 - 2 + r + static_cast<std::size_t>(ny) * k) * width,
+                      deferred[t] + ((static_cast<std::size_t>(slab) * static_cast<std::size_t>(nz) + k) * 2 + r) * width,
+                      width * sizeof(double));
+  }
 }
 
 double FieldMap::RegionInformation(double r_ref) const {

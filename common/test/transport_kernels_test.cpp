@@ -97,6 +97,33 @@ TEST(TransportKernels, WideKernelsGiveThePortableMapBitForBit) {
   }
 }
 
+// The vertical transport goes through the grid in slabs of rows; a slab's
+// first faces read rows the slab before has already updated (which must
+// still hold their old values then). Any slab height gives one slab's map.
+TEST(TransportKernels, AnySlabHeightGivesTheSameMapBitForBit) {
+  const Case cases[] = {
+      {"turning flow", 45, 13, 8, 2, 0.0, 1e-3},
+      {"turning flow with diffusion", 21, 13, 8, 2, 0.02, 1e-3},
+      {"channel", 40, 11, 7, 3, 0.0, 1e-4},
+      {"horizontal flow with vertical diffusion", 29, 12, 5, 4, 0.03, 0.0},
+  };
+  for (TransportKernels kernels : {TransportKernels::kPortable, TransportKernels::kWide}) {
+    if (SelectTransportKernels(kernels) != kernels) continue;  // no AVX-512 here
+    for (const Case& c : cases) {
+      SCOPED_TRACE(c.name);
+      SetTransportSlabRows(c.ny);
+      const FieldMap::State one_slab = Predicted(c, kernels);
+      for (int rows : {2, 3, 4, 6, 0}) {
+        SCOPED_TRACE("slabs of " + std::to_string(rows) + " rows");
+        SetTransportSlabRows(rows);
+        EXPECT_EQ(DifferingCells(one_slab, Predicted(c, kernels)), 0u);
+      }
+    }
+  }
+  SetTransportSlabRows(0);
+  SelectTransportKernels(TransportKernels::kWide);
+}
+
 TEST(TransportKernels, TheKernelsCanBeSelected) {
   EXPECT_EQ(SelectTransportKernels(TransportKernels::kPortable), TransportKernels::kPortable);
   const TransportKernels wide = SelectTransportKernels(TransportKernels::kWide);

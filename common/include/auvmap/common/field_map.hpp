@@ -164,6 +164,11 @@ bool WideTransportKernelsAvailable();
 /// Selects the kernels (kWide where unavailable selects kPortable) and
 /// returns the ones now in use.
 TransportKernels SelectTransportKernels(TransportKernels kernels);
+/// Rows per slab in which the transport goes through a grid with vertical
+/// motion (0, the default: as many as keep the slab's planes in half the
+/// CPU's L2 cache). The map is the same bit for bit for any value; the
+/// setting is process-wide and exists so tests and benchmarks can compare.
+void SetTransportSlabRows(int rows);
 
 class FieldMap {
  public:
@@ -227,7 +232,8 @@ class FieldMap {
   std::vector<double> info_;  // I = 1/B
   std::vector<double> y_;     // y = Theta / B
   // The transport updates the map in place: each row's new values wait in
-  // this ring (per tracer) until no later row reads the row's old values.
+  // this ring (per tracer) until no later row reads the row's old values,
+  // then the rows a later slab reads (see Transport).
   std::vector<double> ring_;
   std::vector<double> scratch_;  // face fluxes of one row and two planes
   PositionMass mass_;
