@@ -610,10 +610,17 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         // Whether the y faces above the row and the z faces below it have two
         // rows or planes on either side (else they are boundary faces).
         const bool y_inside = my && j >= 1 && j + 2 <= ny - 1, z_inside = mz && k >= 1 && k + 2 <= nz - 1;
+        const int x_kind = mx ? step.kx_[static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * layer_x] : 0;
+        const bool fused = wide && y_inside && (z_inside || !mz);
+        // The fused kernel computes the x faces 1 .. nx itself where they
+        // flow one way.
+        const bool x_in_kernel = fused && x_kind != 0 && nx >= 4;
         for (int t = 0; t < 2; ++t) {
           const double* qt = q[t];
           if (mx) {
-            const int lo_end = std::min(nx, 1), hi_begin = std::max(nx - 1, 2);
+            // The boundary x faces 0, 1, nx - 1 and nx (only face 0 where the
+            // fused kernel computes the others).
+            const int lo_end = x_in_kernel ? 0 : std::min(nx, 1), hi_begin = x_in_kernel ? nx + 1 : std::max(nx - 1, 2);
             for (int f = 0; f <= lo_end; ++f) fx[t][f] = EdgeFlux(cx_row[f], qt, row + f, 1, f, nx, qb[t]);
             for (int f = hi_begin; f <= nx; ++f) fx[t][f] = EdgeFlux(cx_row[f], qt, row + f, 1, f, nx, qb[t]);
           }
@@ -634,11 +641,8 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         // it and the z faces below it.
         const std::size_t y_row = static_cast<std::size_t>(j + 1) + static_cast<std::size_t>(ny + 1) * layer_of(1, k);
         const std::size_t z_face_row = static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * layer_of(2, k + 1);
-        if (mx && nx >= 4)
-          flux_row(step.kx_[static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * layer_x], nx - 3,
-                   cx_row + 2, row + 2, 1, fx[0] + 2, fx[1] + 2);
+        if (mx && nx >= 4 && !x_in_kernel) flux_row(x_kind, nx - 3, cx_row + 2, row + 2, 1, fx[0] + 2, fx[1] + 2);
         double* out[2] = {waiting(0, l), waiting(1, l)};
-        const bool fused = wide && y_inside && (z_inside || !mz);
         if (fused) {
           // The y and z faces above the row computed where they are combined.
           internal::WideRow w;
@@ -657,7 +661,10 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
             w.fz[t] = mz ? fz[t] + col : nullptr;  // in place, as fy
             w.out[t] = out[t];
           }
-          w.y_kind = step.ky_[y_row];
+          w.x_kind = x_in_kernel ? x_kind : 0;
+          w.qb[0] = qb[0];
+          w.qb[1] = qb[1];
+        w.y_kind = step.ky_[y_row];
           w.z_kind = mz ? step.kz_[z_face_row] : 1;
           if (!diffuses) {  // diffusion comes before the noise
             w.growth = growth;

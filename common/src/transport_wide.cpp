@@ -12,6 +12,7 @@
 #define AUVMAP_WIDE 0
 #endif
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <type_traits>
@@ -84,14 +85,17 @@ struct Faces {
   M pos;
 };
 
-template <bool kTail>
-AUVMAP_KERNEL_INLINE Faces FacesOf(const double* c, M m) {
+AUVMAP_KERNEL_INLINE Faces FacesOf(V c) {
   Faces f;
-  f.c = Load<kTail>(c, m);
+  f.c = c;
   const __m512i sign = _mm512_set1_epi64(static_cast<std::int64_t>(0x8000000000000000ull));
   f.k = Sub(_mm512_set1_pd(1.0), Real(_mm512_andnot_si512(sign, Bits(f.c))));
   f.pos = _mm512_cmp_pd_mask(f.c, _mm512_setzero_pd(), _CMP_GE_OQ);  // c >= 0
   return f;
+}
+template <bool kTail>
+AUVMAP_KERNEL_INLINE Faces FacesOf(const double* c, M m) {
+  return FacesOf(Load<kTail>(c, m));
 }
 
 // c times the face value (FaceValue in field_map.cpp) from the cells lo2 lo1
@@ -111,6 +115,18 @@ AUVMAP_KERNEL_INLINE V Flux(const Faces& f, V lo2, V lo1, V hi1, V hi2) {
   }
 }
 
+// Flux<kKind> (kKind +1 or -1) with the upwind-side difference dm taken as
+// zero outside keep_dm and the downwind-side difference dp outside keep_dp:
+// EdgeFlux's value where a far or the downwind cell is missing.
+template <int kKind>
+AUVMAP_KERNEL_INLINE V EdgeAwareFlux(const Faces& f, V lo2, V lo1, V hi1, V hi2, M keep_dm, M keep_dp) {
+  static_assert(kKind == 1 || kKind == -1);
+  if constexpr (kKind > 0)
+    return Mul(f.c, Add(lo1, Mul(f.k, HalfSlope(_mm512_maskz_sub_pd(keep_dm, lo1, lo2), _mm512_maskz_sub_pd(keep_dp, hi1, lo1)))));
+  else
+    return Mul(f.c, Add(hi1, Mul(f.k, HalfSlope(_mm512_maskz_sub_pd(keep_dm, hi1, hi2), _mm512_maskz_sub_pd(keep_dp, lo1, hi1)))));
+}
+
 // The fluxes through 8 faces whose lower cell lo1 is at p (its value
 // already loaded); s is the axis stride.
 template <int kKind, bool kTail>
@@ -119,6 +135,8 @@ AUVMAP_KERNEL_INLINE V FluxAt(const Faces& f, const double* p, V lo1, std::ptrdi
 }
 
 AUVMAP_KERNEL_INLINE M TailMask(int left) { return static_cast<M>((1u << left) - 1u); }
+// The lanes i < k of a vector, for any k.
+AUVMAP_KERNEL_INLINE M Lanes(int k) { return static_cast<M>((1u << std::clamp(k, 0, 8)) - 1u); }
 
 // Runs body<false>(t, all) over the full vectors of a row of n and
 // body<true>(t, mask) over its partial last one.
@@ -158,11 +176,22 @@ void FluxRowAvx512(int kind, int n, const double* c, const double* q0, const dou
   });
 }
 
+// The x kind of a row whose x fluxes the caller computed (into fx).
+constexpr int kXGiven = 2;
+
 // CombineRowOf in field_map.cpp with the faces above the row computed in
 // the loop, both tracers sharing the faces. Every pointer is copied into a
 // local first: the intrinsics' stores may alias anything in memory, the
 // WideRow included, and would make the loop reread it.
-template <bool kVertical, int kYKind, int kZKind>
+//
+// Unless kXKind is kXGiven the x faces are computed here too: the vector of
+// cells t .. t + 7 computes its upper faces t + 1 .. t + 8 (the x fluxes
+// FluxRow would give), and its lower ones are the previous vector's shifted
+// by a lane; face 0's flux is given in fx[0], faces 1, n - 1 and n are
+// boundary faces computed as EdgeFlux does. Loads reach up to one cell
+// before the row and two after it, cells of the rows before and after (a
+// fused row always has both); the row has at least 4 cells.
+template <bool kVertical, int kXKind, int kYKind, int kZKind>
 void RowBoth(const WideRow& r) {
   const int n = r.n;
   const double* const q0 = r.q[0];
@@ -185,15 +214,56 @@ void RowBoth(const WideRow& r) {
   const V growth = _mm512_set1_pd(r.growth), floor = _mm512_set1_pd(r.floor);
   const V smallest = _mm512_set1_pd(kSmallestEstimate);
   const __m512i sign = _mm512_set1_epi64(static_cast<std::int64_t>(0x8000000000000000ull));
-  ForRow(n, [=](auto tail, int t, M m) __attribute__((always_inline)) {
+  // The x fluxes through the faces below the previous vector's cells, face
+  // 0's in the last lane to begin with.
+  V x_prev0 = _mm512_set1_pd(fx0[0]), x_prev1 = _mm512_set1_pd(fx1[0]);
+  const double qb0 = r.qb[0], qb1 = r.qb[1];
+  ForRow(n, [=, &x_prev0, &x_prev1](auto tail, int t, M m) __attribute__((always_inline)) {
     constexpr bool kTail = decltype(tail)::value;
     const Faces fy = FacesOf<kTail>(cyh + t, m);
-    V div = Add(Sub(Load<kTail>(cx + t + 1, m), Load<kTail>(cx + t, m)), Sub(fy.c, Load<kTail>(cyl + t, m)));
+    const V cx_hi = Load<kTail>(cx + t + 1, m);
+    V div = Add(Sub(cx_hi, Load<kTail>(cx + t, m)), Sub(fy.c, Load<kTail>(cyl + t, m)));
     const V a = Load<kTail>(q0 + t, m), b = Load<kTail>(q1 + t, m);
+    V xa_hi, xb_hi, xa_lo, xb_lo;  // the x fluxes above and below the cells
+    if constexpr (kXKind == kXGiven) {
+      xa_hi = Load<kTail>(fx0 + t + 1, m);
+      xb_hi = Load<kTail>(fx1 + t + 1, m);
+      xa_lo = Load<kTail>(fx0 + t, m);
+      xb_lo = Load<kTail>(fx1 + t, m);
+    } else {
+      const Faces fx = FacesOf(cx_hi);
+      if (t != 0 && t + 10 <= n) {
+        xa_hi = FluxAt<kXKind, false>(fx, q0 + t, a, 1, m);
+        xb_hi = FluxAt<kXKind, false>(fx, q1 + t, b, 1, m);
+      } else {
+        // EdgeFlux on the boundary faces (lane i's face is t + 1 + i): a
+        // missing far cell makes the upwind difference zero (face 1 for
+        // kXKind = +1, face n - 1 for -1), a missing near one the downwind
+        // difference (face n, +1); water flowing in brings the prior (face
+        // n, -1). The loads reach at most two cells past the row.
+        const M at_1 = t == 0 ? M{1} : M{0};
+        const M at_n = static_cast<M>(Lanes(n - t) & ~static_cast<unsigned>(Lanes(n - t - 1)));
+        const M at_n_1 = static_cast<M>(Lanes(n - t - 1) & ~static_cast<unsigned>(Lanes(n - t - 2)));
+        const M keep_dm = static_cast<M>(~static_cast<unsigned>(kXKind > 0 ? at_1 : at_n_1));
+        const M keep_dp = static_cast<M>(kXKind > 0 ? ~static_cast<unsigned>(at_n) : kFull);
+        auto edge = [&](const double* q, V lo1, double qb) __attribute__((always_inline)) {
+          const V flux = EdgeAwareFlux<kXKind>(fx, Load<false>(q + t - 1, m), lo1, Load<false>(q + t + 1, m),
+                                               Load<false>(q + t + 2, m), keep_dm, keep_dp);
+          if constexpr (kXKind > 0) return flux;
+          return _mm512_mask_blend_pd(at_n, flux, Mul(fx.c, _mm512_set1_pd(qb)));
+        };
+        xa_hi = edge(q0, a, qb0);
+        xb_hi = edge(q1, b, qb1);
+      }
+      xa_lo = Real(_mm512_alignr_epi64(Bits(xa_hi), Bits(x_prev0), 7));
+      xb_lo = Real(_mm512_alignr_epi64(Bits(xb_hi), Bits(x_prev1), 7));
+      x_prev0 = xa_hi;
+      x_prev1 = xb_hi;
+    }
     const V fya = FluxAt<kYKind, kTail>(fy, q0 + t, a, sy, m);
     const V fyb = FluxAt<kYKind, kTail>(fy, q1 + t, b, sy, m);
-    V da = Sub(Sub(a, Sub(Load<kTail>(fx0 + t + 1, m), Load<kTail>(fx0 + t, m))), Sub(fya, Load<kTail>(fy0 + t, m)));
-    V db = Sub(Sub(b, Sub(Load<kTail>(fx1 + t + 1, m), Load<kTail>(fx1 + t, m))), Sub(fyb, Load<kTail>(fy1 + t, m)));
+    V da = Sub(Sub(a, Sub(xa_hi, xa_lo)), Sub(fya, Load<kTail>(fy0 + t, m)));
+    V db = Sub(Sub(b, Sub(xb_hi, xb_lo)), Sub(fyb, Load<kTail>(fy1 + t, m)));
     Store<kTail>(fy0 + t, fya, m);
     Store<kTail>(fy1 + t, fyb, m);
     if constexpr (kVertical) {
@@ -230,9 +300,20 @@ void RowBoth(const WideRow& r) {
 
 template <bool kVertical>
 void RowAvx512(const WideRow& r) {
-  WithKind(r.y_kind, [&](auto y_kind) {
-    WithKind(kVertical ? r.z_kind : 1, [&](auto z_kind_c) {
-      RowBoth<kVertical, decltype(y_kind)::value, decltype(z_kind_c)::value>(r);
+  const int x_kind = r.x_kind == 1 || r.x_kind == -1 ? r.x_kind : kXGiven;
+  auto with_x = [&](auto f) {
+    if (x_kind == 1)
+      f(std::integral_constant<int, 1>{});
+    else if (x_kind == -1)
+      f(std::integral_constant<int, -1>{});
+    else
+      f(std::integral_constant<int, kXGiven>{});
+  };
+  with_x([&](auto x) {
+    WithKind(r.y_kind, [&](auto y) {
+      WithKind(kVertical ? r.z_kind : 1, [&](auto z) {
+        RowBoth<kVertical, decltype(x)::value, decltype(y)::value, decltype(z)::value>(r);
+      });
     });
   });
 }

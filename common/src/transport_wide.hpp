@@ -53,6 +53,11 @@ struct WideRow {
   double* fz[2] = {nullptr, nullptr};  // vertical only
   double* out[2] = {nullptr, nullptr};
   int y_kind = 0, z_kind = 0;  // of the faces above and below, as WideFluxRow's kind
+  // The x faces' kind when the kernel is to compute the x faces 1 .. n
+  // itself (+1 or -1, n >= 4; fx then holds only face 0's flux and qb the
+  // values of inflowing water), else 0: fx holds all n + 1 fluxes.
+  int x_kind = 0;
+  double qb[2] = {0.0, 0.0};
   // Process noise applied to the updated row when growth > 0 (NoiseRow in
   // field_map.cpp: information never below floor).
   double growth = 0.0, floor = 0.0;
