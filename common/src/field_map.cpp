@@ -538,6 +538,7 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
     else
       FluxRow(n, c, q[0], q[1], base, s, o0, o1);
   };
+  internal::WideRow w;  // the fused kernel's row (set in full for every row)
   for (int slab = 0; slab < slabs; ++slab) {
     const int j0 = slab_begin(slab), j1 = slab_begin(slab + 1);
     const bool last_slab = slab + 1 == slabs;
@@ -582,27 +583,6 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
       for (int j = j0; j < j1; ++j) {
         const std::size_t l = static_cast<std::size_t>(j - j0) + hs * static_cast<std::size_t>(k);
         if (l >= delay) write_back(l - delay);
-        // Ask for the rows the faces will first read about 8 KB from now, so
-        // they arrive from memory while this row computes; without it the
-        // 1,000,000-cell step waits on loads for a quarter of its time.
-        if (const std::size_t ahead = l + first_read + lead; ahead < slab_len) {
-          const double* at[2] = {q[0] + global_row(ahead) * width, q[1] + global_row(ahead) * width};
-          for (std::size_t e = 0; e < width; e += 8) {
-            __builtin_prefetch(at[0] + e);
-            __builtin_prefetch(at[1] + e);
-          }
-        }
-        // Courant numbers that differ by depth stream with the map.
-        if (const std::size_t ahead = l + lead; ahead < slab_len) {
-          const std::size_t ja = static_cast<std::size_t>(j0) + ahead % hs, ka = ahead / hs;
-          if (step.layered_[0] && mx)
-            for (std::size_t e = 0; e < row_len; e += 8) __builtin_prefetch(cx + global_row(ahead) * row_len + e);
-          if (step.layered_[1] && my)
-            for (std::size_t e = 0; e < width; e += 8)
-              __builtin_prefetch(cy + width * (ja + 1 + static_cast<std::size_t>(ny + 1) * ka) + e);
-          if (step.layered_[2] && mz)
-            for (std::size_t e = 0; e < width; e += 8) __builtin_prefetch(cz + plane * (ka + 1) + width * ja + e);
-        }
         const std::ptrdiff_t row = sy * j + sz * k;
         const std::size_t col = static_cast<std::size_t>(sy * j);
         const double* cx_row = cx + row_len * (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * layer_x);
@@ -615,6 +595,26 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         // The fused kernel computes the x faces 1 .. nx itself where they
         // flow one way.
         const bool x_in_kernel = fused && x_kind != 0 && nx >= 4;
+        // Ask for the rows the faces will first read about 8 KB from now, so
+        // they arrive from memory while this row computes (without it the
+        // 1,000,000-cell step waits on loads for a quarter of its time), and
+        // for the Courant numbers that differ by depth, which stream with
+        // the map. The fused kernel spreads the requests over its loop;
+        // unused ones repeat the row's own cells.
+        const double* ahead[5] = {q[0] + row, q[0] + row, q[0] + row, q[0] + row, q[0] + row};
+        if (const std::size_t la = l + first_read + lead; la < slab_len) {
+          ahead[0] = q[0] + global_row(la) * width;
+          ahead[1] = q[1] + global_row(la) * width;
+        }
+        if (const std::size_t la = l + lead; la < slab_len) {
+          const std::size_t ja = static_cast<std::size_t>(j0) + la % hs, ka = la / hs;
+          if (step.layered_[0] && mx) ahead[2] = cx + global_row(la) * row_len;
+          if (step.layered_[1] && my) ahead[3] = cy + width * (ja + 1 + static_cast<std::size_t>(ny + 1) * ka);
+          if (step.layered_[2] && mz) ahead[4] = cz + plane * (ka + 1) + width * ja;
+        }
+        if (!fused)
+          for (const double* p : ahead)
+            for (std::size_t e = 0; e < width; e += 8) __builtin_prefetch(p + e);
         for (int t = 0; t < 2; ++t) {
           const double* qt = q[t];
           if (mx) {
@@ -645,7 +645,6 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         double* out[2] = {waiting(0, l), waiting(1, l)};
         if (fused) {
           // The y and z faces above the row computed where they are combined.
-          internal::WideRow w;
           w.n = nx;
           w.sy = sy;
           w.sz = sz;
@@ -664,13 +663,13 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
           w.x_kind = x_in_kernel ? x_kind : 0;
           w.qb[0] = qb[0];
           w.qb[1] = qb[1];
-        w.y_kind = step.ky_[y_row];
+          w.y_kind = step.ky_[y_row];
           w.z_kind = mz ? step.kz_[z_face_row] : 1;
-          if (!diffuses) {  // diffusion comes before the noise
-            w.growth = growth;
-            w.floor = floor;
-            w.last = true;
-          }
+          // Diffusion comes before the noise.
+          w.growth = diffuses ? 0.0 : growth;
+          w.floor = floor;
+          w.last = !diffuses;
+          for (int e = 0; e < 5; ++e) w.ahead[e] = ahead[e];
           internal::WideRowUpdate(w, mz);
         } else {
           if (y_inside) flux_row(step.ky_[y_row], nx, cy_hi, row + sy, sy, fy[1][0], fy[1][1]);

@@ -218,8 +218,18 @@ void RowBoth(const WideRow& r) {
   // 0's in the last lane to begin with.
   V x_prev0 = _mm512_set1_pd(fx0[0]), x_prev1 = _mm512_set1_pd(fx1[0]);
   const double qb0 = r.qb[0], qb1 = r.qb[1];
+  const double* const ahead0 = r.ahead[0];
+  const double* const ahead1 = r.ahead[1];
+  const double* const ahead2 = r.ahead[2];
+  const double* const ahead3 = r.ahead[3];
+  const double* const ahead4 = r.ahead[4];
   ForRow(n, [=, &x_prev0, &x_prev1](auto tail, int t, M m) __attribute__((always_inline)) {
     constexpr bool kTail = decltype(tail)::value;
+    _mm_prefetch(reinterpret_cast<const char*>(ahead0 + t), _MM_HINT_T0);
+    _mm_prefetch(reinterpret_cast<const char*>(ahead1 + t), _MM_HINT_T0);
+    _mm_prefetch(reinterpret_cast<const char*>(ahead2 + t), _MM_HINT_T0);
+    _mm_prefetch(reinterpret_cast<const char*>(ahead3 + t), _MM_HINT_T0);
+    _mm_prefetch(reinterpret_cast<const char*>(ahead4 + t), _MM_HINT_T0);
     const Faces fy = FacesOf<kTail>(cyh + t, m);
     const V cx_hi = Load<kTail>(cx + t + 1, m);
     V div = Add(Sub(cx_hi, Load<kTail>(cx + t, m)), Sub(fy.c, Load<kTail>(cyl + t, m)));

@@ -64,6 +64,8 @@ struct WideRow {
   // Whether nothing follows (no diffusion): then the kernel also sets the
   // y of magnitude below kSmallestEstimate to zero (FlushRow).
   bool last = false;
+  // Rows of n to prefetch over the loop (those the next rows will need).
+  const double* ahead[5] = {nullptr, nullptr, nullptr, nullptr, nullptr};
 };
 void WideRowUpdate(const WideRow& r, bool vertical);
 
