@@ -30,7 +30,9 @@ class TurningFlow final : public FlowField {
 struct Case {
   const char* name;
   int nx, ny, nz;
-  int flow;  // 0 uniform +, 1 uniform -, 2 turning, 3 channel, 4 horizontal turning
+  // 0 uniform +, 1 uniform -, 2 turning, 3 channel, 4 horizontal turning,
+  // 5 solid-body rotation (horizontal, the same on every layer)
+  int flow;
   double diffusivity, process_noise;
 };
 
@@ -42,7 +44,8 @@ FieldMap::State Predicted(const Case& c, TransportKernels kernels) {
   channel_config.mean_speed_m_s = 0.3;
   channel_config.box_size_m = Vector3(c.nx, c.ny, 0.5 * c.nz);
   const ChannelFlow channel(channel_config);
-  const FlowField* flows[] = {&forward, &backward, &turning, &channel, &turning};
+  const SolidBodyRotation rotation(0.5 * c.nx, 0.4 * c.ny, 0.3 / c.nx);
+  const FlowField* flows[] = {&forward, &backward, &turning, &channel, &turning, &rotation};
   FaceVelocities faces = flows[c.flow]->OnFaces(g, 0.0);
   if (c.flow == 4) std::fill(faces.uz.begin(), faces.uz.end(), 0.0);
   FieldMapConfig cfg;
@@ -84,6 +87,7 @@ TEST(TransportKernels, WideKernelsGiveThePortableMapBitForBit) {
       {"turning flow with diffusion", 45, 13, 8, 2, 0.02, 1e-3},
       {"channel", 100, 9, 7, 3, 0.0, 1e-4},
       {"horizontal turning flow", 29, 12, 3, 4, 0.0, 1e-3},
+      {"solid-body rotation", 43, 17, 3, 5, 0.0, 1e-3},
       {"rows of 8", 8, 6, 6, 2, 0.0, 0.0},
       {"rows shorter than a vector", 5, 7, 6, 2, 0.01, 0.0},
       {"too small for interior rows", 3, 3, 3, 2, 0.0, 1e-3},
