@@ -236,6 +236,8 @@ void RowBoth(const WideRow& r) {
     const V a = Load<kTail>(q0 + t, m), b = Load<kTail>(q1 + t, m);
     V xa_hi, xb_hi, xa_lo, xb_lo;  // the x fluxes above and below the cells
     if constexpr (kXKind == kXGiven) {
+      (void)x_prev0;  // captured for the other kinds
+      (void)x_prev1;
       xa_hi = Load<kTail>(fx0 + t + 1, m);
       xb_hi = Load<kTail>(fx1 + t + 1, m);
       xa_lo = Load<kTail>(fx0 + t, m);
