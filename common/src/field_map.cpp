@@ -208,9 +208,14 @@ void DiffuseRow(int n, const double* __restrict q, const double* __restrict ym, 
   out[n - 1] += at(n - 1, q[n - 2], q[n - 1]);
 }
 
+// y of magnitude below kSmallestEstimate becomes zero (see
+// transport_wide.hpp): the last operation on every value of y a
+// prediction writes.
+inline double Flushed(double y) { return std::abs(y) < internal::kSmallestEstimate ? 0.0 : y; }
+
 // Process noise over n cells: B += growth, i.e. I' = I / (1 + growth I),
 // Theta unchanged, never less known than the prior (I >= floor). One
-// division per cell.
+// division per cell. It is a prediction's last pass, so y is Flushed.
 AUVMAP_VECTOR_CLONES
 void NoiseRow(std::size_t n, double growth, double floor, double* __restrict info, double* __restrict y) {
   for (std::size_t t = 0; t < n; ++t) {
@@ -220,16 +225,15 @@ void NoiseRow(std::size_t n, double growth, double floor, double* __restrict inf
     const double next = i * (i * inv);
     const double keep_factor = i * inv, floor_factor = floor * (g * inv);
     const bool keep = next >= floor;
-    y[t] *= keep ? keep_factor : floor_factor;
+    y[t] = Flushed(y[t] * (keep ? keep_factor : floor_factor));
     info[t] = keep ? next : floor;
   }
 }
 
-// The last pass over a transported row: y of magnitude below
-// kSmallestEstimate becomes zero (see transport_wide.hpp).
+// The last pass over a transported row without process noise.
 AUVMAP_VECTOR_CLONES
 void FlushRow(std::size_t n, double* __restrict y) {
-  for (std::size_t t = 0; t < n; ++t) y[t] = std::abs(y[t]) < internal::kSmallestEstimate ? 0.0 : y[t];
+  for (std::size_t t = 0; t < n; ++t) y[t] = Flushed(y[t]);
 }
 
 std::atomic<bool> g_wide{internal::WideKernelsAvailable()};
@@ -599,22 +603,25 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         // they arrive from memory while this row computes (without it the
         // 1,000,000-cell step waits on loads for a quarter of its time), and
         // for the Courant numbers that differ by depth, which stream with
-        // the map. The fused kernel spreads the requests over its loop;
-        // unused ones repeat the row's own cells.
-        const double* ahead[5] = {q[0] + row, q[0] + row, q[0] + row, q[0] + row, q[0] + row};
+        // the map. The fused kernel spreads the requests over its loop (it
+        // always makes five; unused ones repeat the row's own cells).
+        const double* ahead[5];
+        int rows_ahead = 0;
         if (const std::size_t la = l + first_read + lead; la < slab_len) {
-          ahead[0] = q[0] + global_row(la) * width;
-          ahead[1] = q[1] + global_row(la) * width;
+          ahead[rows_ahead++] = q[0] + global_row(la) * width;
+          ahead[rows_ahead++] = q[1] + global_row(la) * width;
         }
         if (const std::size_t la = l + lead; la < slab_len) {
           const std::size_t ja = static_cast<std::size_t>(j0) + la % hs, ka = la / hs;
-          if (step.layered_[0] && mx) ahead[2] = cx + global_row(la) * row_len;
-          if (step.layered_[1] && my) ahead[3] = cy + width * (ja + 1 + static_cast<std::size_t>(ny + 1) * ka);
-          if (step.layered_[2] && mz) ahead[4] = cz + plane * (ka + 1) + width * ja;
+          if (step.layered_[0] && mx) ahead[rows_ahead++] = cx + global_row(la) * row_len;
+          if (step.layered_[1] && my) ahead[rows_ahead++] = cy + width * (ja + 1 + static_cast<std::size_t>(ny + 1) * ka);
+          if (step.layered_[2] && mz) ahead[rows_ahead++] = cz + plane * (ka + 1) + width * ja;
         }
-        if (!fused)
-          for (const double* p : ahead)
-            for (std::size_t e = 0; e < width; e += 8) __builtin_prefetch(p + e);
+        if (fused)
+          for (int e = rows_ahead; e < 5; ++e) ahead[e] = q[0] + row;
+        else
+          for (int e = 0; e < rows_ahead; ++e)
+            for (std::size_t c = 0; c < width; c += 8) __builtin_prefetch(ahead[e] + c);
         for (int t = 0; t < 2; ++t) {
           const double* qt = q[t];
           if (mx) {
@@ -699,8 +706,10 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
           }
         }
         if (!(fused && !diffuses)) {
-          if (growth > 0.0) NoiseRow(width, growth, floor, out[0], out[1]);
-          FlushRow(width, out[1]);
+          if (growth > 0.0)
+            NoiseRow(width, growth, floor, out[0], out[1]);
+          else
+            FlushRow(width, out[1]);
         }
         if (!fused) std::swap(fy[0], fy[1]);
       }
