@@ -209,13 +209,13 @@ void DiffuseRow(int n, const double* __restrict q, const double* __restrict ym, 
 }
 
 // y of magnitude below kSmallestEstimate becomes zero (see
-// transport_wide.hpp): the last operation on every value of y a
-// prediction writes.
+// transport_wide.hpp): the last operation on every value of y the
+// transport writes.
 inline double Flushed(double y) { return std::abs(y) < internal::kSmallestEstimate ? 0.0 : y; }
 
 // Process noise over n cells: B += growth, i.e. I' = I / (1 + growth I),
 // Theta unchanged, never less known than the prior (I >= floor). One
-// division per cell. It is a prediction's last pass, so y is Flushed.
+// division per cell.
 AUVMAP_VECTOR_CLONES
 void NoiseRow(std::size_t n, double growth, double floor, double* __restrict info, double* __restrict y) {
   for (std::size_t t = 0; t < n; ++t) {
@@ -225,12 +225,13 @@ void NoiseRow(std::size_t n, double growth, double floor, double* __restrict inf
     const double next = i * (i * inv);
     const double keep_factor = i * inv, floor_factor = floor * (g * inv);
     const bool keep = next >= floor;
-    y[t] = Flushed(y[t] * (keep ? keep_factor : floor_factor));
+    y[t] *= keep ? keep_factor : floor_factor;
     info[t] = keep ? next : floor;
   }
 }
 
-// The last pass over a transported row without process noise.
+// The last pass over a transported row. (Folded into NoiseRow's loop, the
+// two selects compile to a chain of mask moves three times as slow.)
 AUVMAP_VECTOR_CLONES
 void FlushRow(std::size_t n, double* __restrict y) {
   for (std::size_t t = 0; t < n; ++t) y[t] = Flushed(y[t]);
@@ -706,10 +707,8 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
           }
         }
         if (!(fused && !diffuses)) {
-          if (growth > 0.0)
-            NoiseRow(width, growth, floor, out[0], out[1]);
-          else
-            FlushRow(width, out[1]);
+          if (growth > 0.0) NoiseRow(width, growth, floor, out[0], out[1]);
+          FlushRow(width, out[1]);
         }
         if (!fused) std::swap(fy[0], fy[1]);
       }
