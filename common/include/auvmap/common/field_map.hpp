@@ -35,7 +35,9 @@
 /// limiter keeps such fronts about two cells wide. Inflow through the grid's
 /// boundary brings the prior (unknown water). Where the sampled flow has a
 /// discrete divergence the scheme subtracts q * div so a uniform state stays
-/// uniform. The variance stays positive and finite by construction.
+/// uniform. The variance stays positive and finite by construction. Values
+/// of y below 2^-960 (about 1e-289) become zero, so water the prior flushed
+/// in never leaves subnormal numbers behind (which are slow to compute).
 ///
 /// Thread safety: none; one map per thread.
 
