@@ -502,6 +502,10 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
   double* ring[2] = {ring_.data(), ring_.data() + ring_rows * width};
   double* deferred[2] = {ring_.data() + 2 * ring_rows * width,
                          ring_.data() + (2 * ring_rows + deferred_rows) * width};
+  // Row r (0 or 1) of the two kept below slab + 1, in plane k.
+  auto deferred_row = [&](int t, int slab, std::size_t k, std::size_t r) {
+    return deferred[t] + ((static_cast<std::size_t>(slab) * static_cast<std::size_t>(nz) + k) * 2 + r) * width;
+  };
   double* q[2] = {info_.data(), y_.data()};
   const std::size_t lead = std::max<std::size_t>(4, 1024 / width);
 
@@ -543,7 +547,16 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
     else
       FluxRow(n, c, q[0], q[1], base, s, o0, o1);
   };
-  internal::WideRow w;  // the fused kernel's row (set in full for every row)
+  // The fused kernel's row: what every row shares, then per row the rest.
+  internal::WideRow w;
+  w.n = nx;
+  w.sy = sy;
+  w.sz = sz;
+  w.qb[0] = qb[0];
+  w.qb[1] = qb[1];
+  w.growth = diffuses ? 0.0 : growth;  // diffusion comes before the noise
+  w.floor = floor;
+  w.last = !diffuses;
   for (int slab = 0; slab < slabs; ++slab) {
     const int j0 = slab_begin(slab), j1 = slab_begin(slab + 1);
     const bool last_slab = slab + 1 == slabs;
@@ -557,12 +570,9 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
     auto waiting = [&](int t, std::size_t l) { return ring[t] + (l % delay) * width; };  // row l's new values
     auto write_back = [&](std::size_t l) {
       const std::size_t j = static_cast<std::size_t>(j0) + l % hs, k = l / hs;
+      const bool kept = !last_slab && j + 2 >= static_cast<std::size_t>(j1);
       for (int t = 0; t < 2; ++t) {
-        double* to = last_slab || j + 2 < static_cast<std::size_t>(j1)
-                         ? q[t] + global_row(l) * width
-                         : deferred[t] + ((static_cast<std::size_t>(slab) * static_cast<std::size_t>(nz) + k) * 2 + j + 2 -
-                                          static_cast<std::size_t>(j1)) *
-                                             width;
+        double* to = kept ? deferred_row(t, slab, k, j + 2 - static_cast<std::size_t>(j1)) : q[t] + global_row(l) * width;
         std::memcpy(to, waiting(t, l), width * sizeof(double));
       }
     };
@@ -609,13 +619,16 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         const double* ahead[5];
         int rows_ahead = 0;
         if (const std::size_t la = l + first_read + lead; la < slab_len) {
-          ahead[rows_ahead++] = q[0] + global_row(la) * width;
-          ahead[rows_ahead++] = q[1] + global_row(la) * width;
+          const std::size_t ga = global_row(la);
+          ahead[rows_ahead++] = q[0] + ga * width;
+          ahead[rows_ahead++] = q[1] + ga * width;
         }
         if (const std::size_t la = l + lead; la < slab_len) {
-          const std::size_t ja = static_cast<std::size_t>(j0) + la % hs, ka = la / hs;
-          if (step.layered_[0] && mx) ahead[rows_ahead++] = cx + global_row(la) * row_len;
-          if (step.layered_[1] && my) ahead[rows_ahead++] = cy + width * (ja + 1 + static_cast<std::size_t>(ny + 1) * ka);
+          // Row ga is (ja, ka): the x faces of row ga, the y faces above it
+          // and the z faces below it.
+          const std::size_t ga = global_row(la), ja = ga % static_cast<std::size_t>(ny), ka = la / hs;
+          if (step.layered_[0] && mx) ahead[rows_ahead++] = cx + ga * row_len;
+          if (step.layered_[1] && my) ahead[rows_ahead++] = cy + width * (ga + ka + 1);
           if (step.layered_[2] && mz) ahead[rows_ahead++] = cz + plane * (ka + 1) + width * ja;
         }
         if (fused)
@@ -653,9 +666,6 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         double* out[2] = {waiting(0, l), waiting(1, l)};
         if (fused) {
           // The y and z faces above the row computed where they are combined.
-          w.n = nx;
-          w.sy = sy;
-          w.sz = sz;
           w.cx = mx ? cx_row : zeros;
           w.cy_lo = cy_hi - nx;
           w.cy_hi = cy_hi;
@@ -669,14 +679,8 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
             w.out[t] = out[t];
           }
           w.x_kind = x_in_kernel ? x_kind : 0;
-          w.qb[0] = qb[0];
-          w.qb[1] = qb[1];
           w.y_kind = step.ky_[y_row];
           w.z_kind = mz ? step.kz_[z_face_row] : 1;
-          // Diffusion comes before the noise.
-          w.growth = diffuses ? 0.0 : growth;
-          w.floor = floor;
-          w.last = !diffuses;
           for (int e = 0; e < 5; ++e) w.ahead[e] = ahead[e];
           internal::WideRowUpdate(w, mz);
         } else {
@@ -721,8 +725,7 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
     for (std::size_t k = 0; k < static_cast<std::size_t>(nz); ++k)
       for (std::size_t r = 0; r < 2; ++r)
         for (int t = 0; t < 2; ++t)
-          std::memcpy(q[t] + (j1 - 2 + r + static_cast<std::size_t>(ny) * k) * width,
-                      deferred[t] + ((static_cast<std::size_t>(slab) * static_cast<std::size_t>(nz) + k) * 2 + r) * width,
+          std::memcpy(q[t] + (j1 - 2 + r + static_cast<std::size_t>(ny) * k) * width, deferred_row(t, slab, k, r),
                       width * sizeof(double));
   }
 }

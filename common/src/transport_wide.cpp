@@ -61,6 +61,9 @@ AUVMAP_KERNEL_INLINE V Mul(V a, V b) { return _mm512_mul_pd(a, b); }
 AUVMAP_KERNEL_INLINE __m512i Bits(V v) { return _mm512_castpd_si512(v); }
 AUVMAP_KERNEL_INLINE V Real(__m512i v) { return _mm512_castsi512_pd(v); }
 
+// The sign bit of every lane.
+AUVMAP_KERNEL_INLINE __m512i SignBits() { return _mm512_set1_epi64(static_cast<std::int64_t>(0x8000000000000000ull)); }
+
 // The portable HalfSlope, lane by lane: with s the sign of dp,
 // max(0, min(min(dm s, |dp|), (dm s + 2 |dp|) / 6)) s. Multiplying by
 // s = +-1 is exact, so it is done on the sign bit: dm s is dm with dp's sign
@@ -68,7 +71,7 @@ AUVMAP_KERNEL_INLINE V Real(__m512i v) { return _mm512_castsi512_pd(v); }
 // vminpd(a, b) is a < b ? a : b and vmaxpd(m, 0) is m > 0 ? m : 0, the
 // portable code's selects.
 AUVMAP_KERNEL_INLINE V HalfSlope(V dm, V dp) {
-  const __m512i sign = _mm512_set1_epi64(static_cast<std::int64_t>(0x8000000000000000ull));
+  const __m512i sign = SignBits();
   const V a = Real(_mm512_ternarylogic_epi64(Bits(dm), Bits(dp), sign, 0x78));  // dm ^ (dp & sign)
   const V b = Real(_mm512_andnot_si512(sign, Bits(dp)));
   V m = _mm512_min_pd(a, b);
@@ -88,7 +91,7 @@ struct Faces {
 AUVMAP_KERNEL_INLINE Faces FacesOf(V c) {
   Faces f;
   f.c = c;
-  const __m512i sign = _mm512_set1_epi64(static_cast<std::int64_t>(0x8000000000000000ull));
+  const __m512i sign = SignBits();
   f.k = Sub(_mm512_set1_pd(1.0), Real(_mm512_andnot_si512(sign, Bits(f.c))));
   f.pos = _mm512_cmp_pd_mask(f.c, _mm512_setzero_pd(), _CMP_GE_OQ);  // c >= 0
   return f;
@@ -147,15 +150,16 @@ AUVMAP_KERNEL_INLINE void ForRow(int n, Body&& body) {
   if (t < n) body(std::true_type{}, t, TailMask(n - t));
 }
 
-// Calls f(std::integral_constant<int, kind>) for a run-time kind.
-template <typename F>
+// Calls f(std::integral_constant<int, kind>) for a run-time kind: +1, -1,
+// or kOther for anything else (0, a row flowing both ways).
+template <int kOther = 0, typename F>
 AUVMAP_KERNEL_INLINE void WithKind(int kind, F&& f) {
   if (kind > 0)
     f(std::integral_constant<int, 1>{});
   else if (kind < 0)
     f(std::integral_constant<int, -1>{});
   else
-    f(std::integral_constant<int, 0>{});
+    f(std::integral_constant<int, kOther>{});
 }
 
 template <int kKind>
@@ -213,7 +217,7 @@ void RowBoth(const WideRow& r) {
   const bool noise = r.growth > 0.0, last = r.last;
   const V growth = _mm512_set1_pd(r.growth), floor = _mm512_set1_pd(r.floor);
   const V smallest = _mm512_set1_pd(kSmallestEstimate);
-  const __m512i sign = _mm512_set1_epi64(static_cast<std::int64_t>(0x8000000000000000ull));
+  const __m512i sign = SignBits();
   // The x fluxes through the faces below the previous vector's cells, face
   // 0's in the last lane to begin with.
   V x_prev0 = _mm512_set1_pd(fx0[0]), x_prev1 = _mm512_set1_pd(fx1[0]);
@@ -312,16 +316,7 @@ void RowBoth(const WideRow& r) {
 
 template <bool kVertical>
 void RowAvx512(const WideRow& r) {
-  const int x_kind = r.x_kind == 1 || r.x_kind == -1 ? r.x_kind : kXGiven;
-  auto with_x = [&](auto f) {
-    if (x_kind == 1)
-      f(std::integral_constant<int, 1>{});
-    else if (x_kind == -1)
-      f(std::integral_constant<int, -1>{});
-    else
-      f(std::integral_constant<int, kXGiven>{});
-  };
-  with_x([&](auto x) {
+  WithKind<kXGiven>(r.x_kind, [&](auto x) {
     WithKind(r.y_kind, [&](auto y) {
       WithKind(kVertical ? r.z_kind : 1, [&](auto z) {
         RowBoth<kVertical, decltype(x)::value, decltype(y)::value, decltype(z)::value>(r);

@@ -55,7 +55,8 @@ struct WideRow {
   int y_kind = 0, z_kind = 0;  // of the faces above and below, as WideFluxRow's kind
   // The x faces' kind when the kernel is to compute the x faces 1 .. n
   // itself (+1 or -1, n >= 4; fx then holds only face 0's flux and qb the
-  // values of inflowing water), else 0: fx holds all n + 1 fluxes.
+  // values of inflowing water), else 0: fx holds all n + 1 fluxes. (Only
+  // its sign is read.)
   int x_kind = 0;
   double qb[2] = {0.0, 0.0};
   // Process noise applied to the updated row when growth > 0 (NoiseRow in
