@@ -606,10 +606,12 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         // rows or planes on either side (else they are boundary faces).
         const bool y_inside = my && j >= 1 && j + 2 <= ny - 1, z_inside = mz && k >= 1 && k + 2 <= nz - 1;
         const int x_kind = mx ? step.kx_[static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * layer_x] : 0;
-        const bool fused = wide && y_inside && (z_inside || !mz);
-        // The fused kernel computes the x faces 1 .. nx itself where they
-        // flow one way.
-        const bool x_in_kernel = fused && x_kind != 0 && nx >= 4;
+        // The fused kernel takes the boundary faces computed here.
+        const bool fused = wide && my;
+        // It computes the x faces 1 .. nx itself where they flow one way,
+        // on rows with a row before and after them.
+        const bool inner_row = row > 0 && row + sy < sz * nz;
+        const bool x_in_kernel = fused && x_kind != 0 && nx >= 4 && inner_row;
         // Ask for the rows the faces will first read about 8 KB from now, so
         // they arrive from memory while this row computes (without it the
         // 1,000,000-cell step waits on loads for a quarter of its time), and
@@ -665,7 +667,8 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         if (mx && nx >= 4 && !x_in_kernel) flux_row(x_kind, nx - 3, cx_row + 2, row + 2, 1, fx[0] + 2, fx[1] + 2);
         double* out[2] = {waiting(0, l), waiting(1, l)};
         if (fused) {
-          // The y and z faces above the row computed where they are combined.
+          // The y and z faces above the row computed where they are combined
+          // (the boundary faces were computed above).
           w.cx = mx ? cx_row : zeros;
           w.cy_lo = cy_hi - nx;
           w.cy_hi = cy_hi;
@@ -679,8 +682,12 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
             w.out[t] = out[t];
           }
           w.x_kind = x_in_kernel ? x_kind : 0;
-          w.y_kind = step.ky_[y_row];
-          w.z_kind = mz ? step.kz_[z_face_row] : 1;
+          w.y_kind = y_inside ? step.ky_[y_row] : internal::kGivenFaces;
+          w.z_kind = !mz ? 1 : z_inside ? step.kz_[z_face_row] : internal::kGivenFaces;
+          for (int t = 0; t < 2; ++t) {
+            w.fy_given[t] = fy[1][t];
+            w.fz_given[t] = fz_new[t];
+          }
           for (int e = 0; e < 5; ++e) w.ahead[e] = ahead[e];
           internal::WideRowUpdate(w, mz);
         } else {

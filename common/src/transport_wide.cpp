@@ -75,7 +75,9 @@ AUVMAP_KERNEL_INLINE V HalfSlope(V dm, V dp) {
   const V a = Real(_mm512_ternarylogic_epi64(Bits(dm), Bits(dp), sign, 0x78));  // dm ^ (dp & sign)
   const V b = Real(_mm512_andnot_si512(sign, Bits(dp)));
   V m = _mm512_min_pd(a, b);
-  const V t = Mul(Add(a, Add(b, b)), _mm512_set1_pd(1.0 / 6.0));
+  // a + 2 b in one rounding, as the portable a + 2.0 * b: 2 b is exact (b
+  // below 2^1023, as any difference of the map's values).
+  const V t = Mul(_mm512_fmadd_pd(b, _mm512_set1_pd(2.0), a), _mm512_set1_pd(1.0 / 6.0));
   m = _mm512_min_pd(t, m);
   m = _mm512_max_pd(m, _mm512_setzero_pd());
   return Real(_mm512_ternarylogic_epi64(Bits(m), Bits(dp), sign, 0xF8));  // m | (dp & sign)
@@ -151,10 +153,12 @@ AUVMAP_KERNEL_INLINE void ForRow(int n, Body&& body) {
 }
 
 // Calls f(std::integral_constant<int, kind>) for a run-time kind: +1, -1,
-// or kOther for anything else (0, a row flowing both ways).
+// kGivenFaces, or kOther for anything else (0, a row flowing both ways).
 template <int kOther = 0, typename F>
 AUVMAP_KERNEL_INLINE void WithKind(int kind, F&& f) {
-  if (kind > 0)
+  if (kind == kGivenFaces)
+    f(std::integral_constant<int, kGivenFaces>{});
+  else if (kind > 0)
     f(std::integral_constant<int, 1>{});
   else if (kind < 0)
     f(std::integral_constant<int, -1>{});
@@ -180,21 +184,20 @@ void FluxRowAvx512(int kind, int n, const double* c, const double* q0, const dou
   });
 }
 
-// The x kind of a row whose x fluxes the caller computed (into fx).
-constexpr int kXGiven = 2;
-
 // CombineRowOf in field_map.cpp with the faces above the row computed in
-// the loop, both tracers sharing the faces. Every pointer is copied into a
-// local first: the intrinsics' stores may alias anything in memory, the
-// WideRow included, and would make the loop reread it.
+// the loop (unless their kind is kGivenFaces), both tracers sharing the
+// faces. Every pointer is copied into a local first: the intrinsics' stores
+// may alias anything in memory, the WideRow included, and would make the
+// loop reread it.
 //
-// Unless kXKind is kXGiven the x faces are computed here too: the vector of
-// cells t .. t + 7 computes its upper faces t + 1 .. t + 8 (the x fluxes
-// FluxRow would give), and its lower ones are the previous vector's shifted
-// by a lane; face 0's flux is given in fx[0], faces 1, n - 1 and n are
-// boundary faces computed as EdgeFlux does. Loads reach up to one cell
-// before the row and two after it, cells of the rows before and after (a
-// fused row always has both); the row has at least 4 cells.
+// Unless kXKind is kGivenFaces the x faces are computed here too: the
+// vector of cells t .. t + 7 computes its upper faces t + 1 .. t + 8 (the x
+// fluxes FluxRow would give), and its lower ones are the previous vector's
+// shifted by a lane; face 0's flux is given in fx[0], faces 1, n - 1 and n
+// are boundary faces computed as EdgeFlux does. Loads reach up to one cell
+// before the row and two after it, cells of the rows before and after (the
+// caller computes the x faces of the grid's first and last rows); the row
+// has at least 4 cells.
 template <bool kVertical, int kXKind, int kYKind, int kZKind>
 void RowBoth(const WideRow& r) {
   const int n = r.n;
@@ -212,6 +215,10 @@ void RowBoth(const WideRow& r) {
   double* const fy1 = r.fy[1];
   double* const fz0 = r.fz[0];
   double* const fz1 = r.fz[1];
+  const double* const gy0 = r.fy_given[0];
+  const double* const gy1 = r.fy_given[1];
+  const double* const gz0 = r.fz_given[0];
+  const double* const gz1 = r.fz_given[1];
   double* const o0 = r.out[0];
   double* const o1 = r.out[1];
   const bool noise = r.growth > 0.0, last = r.last;
@@ -239,7 +246,7 @@ void RowBoth(const WideRow& r) {
     V div = Add(Sub(cx_hi, Load<kTail>(cx + t, m)), Sub(fy.c, Load<kTail>(cyl + t, m)));
     const V a = Load<kTail>(q0 + t, m), b = Load<kTail>(q1 + t, m);
     V xa_hi, xb_hi, xa_lo, xb_lo;  // the x fluxes above and below the cells
-    if constexpr (kXKind == kXGiven) {
+    if constexpr (kXKind == kGivenFaces) {
       (void)x_prev0;  // captured for the other kinds
       (void)x_prev1;
       xa_hi = Load<kTail>(fx0 + t + 1, m);
@@ -276,8 +283,14 @@ void RowBoth(const WideRow& r) {
       x_prev0 = xa_hi;
       x_prev1 = xb_hi;
     }
-    const V fya = FluxAt<kYKind, kTail>(fy, q0 + t, a, sy, m);
-    const V fyb = FluxAt<kYKind, kTail>(fy, q1 + t, b, sy, m);
+    V fya, fyb;
+    if constexpr (kYKind == kGivenFaces) {
+      fya = Load<kTail>(gy0 + t, m);
+      fyb = Load<kTail>(gy1 + t, m);
+    } else {
+      fya = FluxAt<kYKind, kTail>(fy, q0 + t, a, sy, m);
+      fyb = FluxAt<kYKind, kTail>(fy, q1 + t, b, sy, m);
+    }
     V da = Sub(Sub(a, Sub(xa_hi, xa_lo)), Sub(fya, Load<kTail>(fy0 + t, m)));
     V db = Sub(Sub(b, Sub(xb_hi, xb_lo)), Sub(fyb, Load<kTail>(fy1 + t, m)));
     Store<kTail>(fy0 + t, fya, m);
@@ -285,8 +298,14 @@ void RowBoth(const WideRow& r) {
     if constexpr (kVertical) {
       const Faces fz = FacesOf<kTail>(czh + t, m);
       div = Add(div, Sub(fz.c, Load<kTail>(czl + t, m)));
-      const V fza = FluxAt<kZKind, kTail>(fz, q0 + t, a, sz, m);
-      const V fzb = FluxAt<kZKind, kTail>(fz, q1 + t, b, sz, m);
+      V fza, fzb;
+      if constexpr (kZKind == kGivenFaces) {
+        fza = Load<kTail>(gz0 + t, m);
+        fzb = Load<kTail>(gz1 + t, m);
+      } else {
+        fza = FluxAt<kZKind, kTail>(fz, q0 + t, a, sz, m);
+        fzb = FluxAt<kZKind, kTail>(fz, q1 + t, b, sz, m);
+      }
       da = Sub(da, Sub(fza, Load<kTail>(fz0 + t, m)));
       db = Sub(db, Sub(fzb, Load<kTail>(fz1 + t, m)));
       Store<kTail>(fz0 + t, fza, m);
@@ -316,7 +335,7 @@ void RowBoth(const WideRow& r) {
 
 template <bool kVertical>
 void RowAvx512(const WideRow& r) {
-  WithKind<kXGiven>(r.x_kind, [&](auto x) {
+  WithKind<kGivenFaces>(r.x_kind, [&](auto x) {
     WithKind(r.y_kind, [&](auto y) {
       WithKind(kVertical ? r.z_kind : 1, [&](auto z) {
         RowBoth<kVertical, decltype(x)::value, decltype(y)::value, decltype(z)::value>(r);

@@ -32,13 +32,18 @@ bool WideKernelsAvailable();
 void WideFluxRow(int kind, int n, const double* c, const double* q0, const double* q1, std::ptrdiff_t base,
                  std::ptrdiff_t s, double* out0, double* out1);
 
-// One row of n cells whose y faces above it (and, with vertical motion, z
-// faces below it) are interior: two rows or planes on either side exist.
-// fy and fz hold the fluxes of the faces on the row's other side; the
-// kernel computes those of the faces above and below it, combines both with
-// the row's x fluxes fx (n + 1 faces, already computed) into the finite-
-// volume update of both tracers (out), and leaves the new faces' fluxes in
-// fy and fz for the next row and plane.
+// The kind of a row of faces whose fluxes the caller computed (the faces
+// next to the grid's boundary, where EdgeFlux's rules apply).
+inline constexpr int kGivenFaces = 2;
+
+// One row of n cells, with y motion. fy and fz hold the fluxes of the
+// faces on the row's lower side (y, and z with vertical motion); the kernel
+// computes those of the faces on its upper side (or takes them from
+// fy_given and fz_given where their kind is kGivenFaces), combines both
+// with the row's x fluxes into the finite-volume update of both tracers
+// (out), and leaves the upper faces' fluxes in fy and fz for the next row
+// and plane. Faces it computes are interior: two rows or planes on either
+// side exist.
 struct WideRow {
   int n = 0;
   const double* q[2] = {nullptr, nullptr};  // the row's first cell per tracer
@@ -51,12 +56,15 @@ struct WideRow {
   const double* fx[2] = {nullptr, nullptr};
   double* fy[2] = {nullptr, nullptr};
   double* fz[2] = {nullptr, nullptr};  // vertical only
+  const double* fy_given[2] = {nullptr, nullptr};
+  const double* fz_given[2] = {nullptr, nullptr};
   double* out[2] = {nullptr, nullptr};
-  int y_kind = 0, z_kind = 0;  // of the faces above and below, as WideFluxRow's kind
+  // Of the faces above and below, as WideFluxRow's kind, or kGivenFaces.
+  int y_kind = 0, z_kind = 0;
   // The x faces' kind when the kernel is to compute the x faces 1 .. n
-  // itself (+1 or -1, n >= 4; fx then holds only face 0's flux and qb the
-  // values of inflowing water), else 0: fx holds all n + 1 fluxes. (Only
-  // its sign is read.)
+  // itself (+1 or -1, n >= 4, a row before and after this one; fx then
+  // holds only face 0's flux and qb the values of inflowing water), else 0:
+  // fx holds all n + 1 fluxes.
   int x_kind = 0;
   double qb[2] = {0.0, 0.0};
   // Process noise applied to the updated row when growth > 0 (NoiseRow in
