@@ -153,17 +153,24 @@ AUVMAP_KERNEL_INLINE void ForRow(int n, Body&& body) {
 }
 
 // Calls f(std::integral_constant<int, kind>) for a run-time kind: +1, -1,
-// kGivenFaces, or kOther for anything else (0, a row flowing both ways).
+// or kOther for anything else (0, a row flowing both ways).
 template <int kOther = 0, typename F>
 AUVMAP_KERNEL_INLINE void WithKind(int kind, F&& f) {
-  if (kind == kGivenFaces)
-    f(std::integral_constant<int, kGivenFaces>{});
-  else if (kind > 0)
+  if (kind > 0)
     f(std::integral_constant<int, 1>{});
   else if (kind < 0)
     f(std::integral_constant<int, -1>{});
   else
     f(std::integral_constant<int, kOther>{});
+}
+
+// WithKind for a row of faces whose fluxes may be given (kGivenFaces).
+template <typename F>
+AUVMAP_KERNEL_INLINE void WithFaceKind(int kind, F&& f) {
+  if (kind == kGivenFaces)
+    f(std::integral_constant<int, kGivenFaces>{});
+  else
+    WithKind(kind, f);
 }
 
 template <int kKind>
@@ -336,8 +343,8 @@ void RowBoth(const WideRow& r) {
 template <bool kVertical>
 void RowAvx512(const WideRow& r) {
   WithKind<kGivenFaces>(r.x_kind, [&](auto x) {
-    WithKind(r.y_kind, [&](auto y) {
-      WithKind(kVertical ? r.z_kind : 1, [&](auto z) {
+    WithFaceKind(r.y_kind, [&](auto y) {
+      WithFaceKind(kVertical ? r.z_kind : 1, [&](auto z) {
         RowBoth<kVertical, decltype(x)::value, decltype(y)::value, decltype(z)::value>(r);
       });
     });
