@@ -139,6 +139,17 @@ AUVMAP_KERNEL_INLINE V FluxAt(const Faces& f, const double* p, V lo1, std::ptrdi
   return Flux<kKind>(f, Load<kTail>(p - s, m), lo1, Load<kTail>(p + s, m), Load<kTail>(p + 2 * s, m));
 }
 
+// The fluxes through the faces above (along s) the 8 cells at p: taken
+// from given + t where the faces' kind is kGivenFaces, else FluxAt's.
+template <int kKind, bool kTail>
+AUVMAP_KERNEL_INLINE V UpperFlux(const Faces& f, const double* p, V lo1, std::ptrdiff_t s, const double* given, int t,
+                                 M m) {
+  if constexpr (kKind == kGivenFaces)
+    return Load<kTail>(given + t, m);
+  else
+    return FluxAt<kKind, kTail>(f, p, lo1, s, m);
+}
+
 AUVMAP_KERNEL_INLINE M TailMask(int left) { return static_cast<M>((1u << left) - 1u); }
 // The lanes i < k of a vector, for any k.
 AUVMAP_KERNEL_INLINE M Lanes(int k) { return static_cast<M>((1u << std::clamp(k, 0, 8)) - 1u); }
@@ -290,14 +301,8 @@ void RowBoth(const WideRow& r) {
       x_prev0 = xa_hi;
       x_prev1 = xb_hi;
     }
-    V fya, fyb;
-    if constexpr (kYKind == kGivenFaces) {
-      fya = Load<kTail>(gy0 + t, m);
-      fyb = Load<kTail>(gy1 + t, m);
-    } else {
-      fya = FluxAt<kYKind, kTail>(fy, q0 + t, a, sy, m);
-      fyb = FluxAt<kYKind, kTail>(fy, q1 + t, b, sy, m);
-    }
+    const V fya = UpperFlux<kYKind, kTail>(fy, q0 + t, a, sy, gy0, t, m);
+    const V fyb = UpperFlux<kYKind, kTail>(fy, q1 + t, b, sy, gy1, t, m);
     V da = Sub(Sub(a, Sub(xa_hi, xa_lo)), Sub(fya, Load<kTail>(fy0 + t, m)));
     V db = Sub(Sub(b, Sub(xb_hi, xb_lo)), Sub(fyb, Load<kTail>(fy1 + t, m)));
     Store<kTail>(fy0 + t, fya, m);
@@ -305,14 +310,8 @@ void RowBoth(const WideRow& r) {
     if constexpr (kVertical) {
       const Faces fz = FacesOf<kTail>(czh + t, m);
       div = Add(div, Sub(fz.c, Load<kTail>(czl + t, m)));
-      V fza, fzb;
-      if constexpr (kZKind == kGivenFaces) {
-        fza = Load<kTail>(gz0 + t, m);
-        fzb = Load<kTail>(gz1 + t, m);
-      } else {
-        fza = FluxAt<kZKind, kTail>(fz, q0 + t, a, sz, m);
-        fzb = FluxAt<kZKind, kTail>(fz, q1 + t, b, sz, m);
-      }
+      const V fza = UpperFlux<kZKind, kTail>(fz, q0 + t, a, sz, gz0, t, m);
+      const V fzb = UpperFlux<kZKind, kTail>(fz, q1 + t, b, sz, gz1, t, m);
       da = Sub(da, Sub(fza, Load<kTail>(fz0 + t, m)));
       db = Sub(db, Sub(fzb, Load<kTail>(fz1 + t, m)));
       Store<kTail>(fz0 + t, fza, m);
