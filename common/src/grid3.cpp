@@ -11,9 +11,10 @@ Grid3::Grid3(std::array<int, 3> cells, Vector3 spacing_m, Vector3 origin_W)
     : cells_(cells), spacing_(spacing_m), origin_(origin_W), size_(0) {
   const char* axis[3] = {"north", "east", "down"};
   for (int a = 0; a < 3; ++a) {
-    if (cells_[a] < 1) {
+    const int n = cells_[static_cast<std::size_t>(a)];
+    if (n < 1) {
       std::ostringstream os;
-      os << "grid.cells[" << a << "] (" << axis[a] << ") = " << cells_[a] << ": must be >= 1";
+      os << "grid.cells[" << a << "] (" << axis[a] << ") = " << n << ": must be >= 1";
       throw InputError(os.str());
     }
     if (!std::isfinite(spacing_[a]) || spacing_[a] <= 0.0) {
@@ -60,7 +61,8 @@ std::optional<CellIndex> Grid3::CellOf(const Vector3& p_W) const {
   int idx[3];
   for (int a = 0; a < 3; ++a) {
     const int v = static_cast<int>(std::floor((p_W[a] - origin_[a]) / spacing_[a]));
-    idx[a] = v >= cells_[a] ? cells_[a] - 1 : (v < 0 ? 0 : v);
+    const int n = cells_[static_cast<std::size_t>(a)];
+    idx[a] = v >= n ? n - 1 : (v < 0 ? 0 : v);
   }
   return CellIndex{idx[0], idx[1], idx[2]};
 }
