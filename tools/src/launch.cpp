@@ -511,7 +511,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     if (!o.progress) return;
     const double frac = std::clamp(clock_s / s.duration_s, 0.0, 1.0);
     const double eta = frac > 0.0 ? wall() * (1.0 - frac) / frac : NAN;
-    const int width = 30, filled = static_cast<int>(std::lround(frac * width));
+    const std::size_t width = 30, filled = static_cast<std::size_t>(std::lround(frac * static_cast<double>(width)));
     char line[256];
     std::snprintf(line, sizeof line, "[%s%s] %s / %s sim  information %5.1f%%  left %s", std::string(filled, '#').c_str(),
                   std::string(width - filled, '.').c_str(), Clock(clock_s).c_str(), Clock(s.duration_s).c_str(),

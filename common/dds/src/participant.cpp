@@ -57,7 +57,8 @@ class LinkLossGate {
     while (!on_link && pos + 4 <= len) {
       const std::uint8_t id = buf[pos];
       const bool little = (buf[pos + 1] & 1u) != 0;
-      const std::uint32_t sub_len = little ? (buf[pos + 2] | (buf[pos + 3] << 8)) : ((buf[pos + 2] << 8) | buf[pos + 3]);
+      const std::uint32_t b2 = buf[pos + 2], b3 = buf[pos + 3];
+      const std::uint32_t sub_len = little ? (b2 | (b3 << 8)) : ((b2 << 8) | b3);
       const std::uint32_t body = pos + 4;
       int sender_at = -1;  // offset of the sending endpoint's entity id in the body
       switch (id) {
