@@ -208,11 +208,6 @@ void DiffuseRow(int n, const double* __restrict q, const double* __restrict ym, 
   out[n - 1] += at(n - 1, q[n - 2], q[n - 1]);
 }
 
-// y of magnitude below kSmallestEstimate becomes zero (see
-// transport_wide.hpp): the last operation on every value of y the
-// transport writes.
-inline double Flushed(double y) { return std::abs(y) < internal::kSmallestEstimate ? 0.0 : y; }
-
 // Process noise over n cells: B += growth, i.e. I' = I / (1 + growth I),
 // Theta unchanged, never less known than the prior (I >= floor). One
 // division per cell.
@@ -230,11 +225,13 @@ void NoiseRow(std::size_t n, double growth, double floor, double* __restrict inf
   }
 }
 
-// The last pass over a transported row. (Folded into NoiseRow's loop, the
-// two selects compile to a chain of mask moves three times as slow.)
+// The last pass over a transported row: y of magnitude below
+// kSmallestEstimate becomes zero (see transport_wide.hpp). (Folded into
+// NoiseRow's loop, the two selects compile to a chain of mask moves three
+// times as slow.)
 AUVMAP_VECTOR_CLONES
 void FlushRow(std::size_t n, double* __restrict y) {
-  for (std::size_t t = 0; t < n; ++t) y[t] = Flushed(y[t]);
+  for (std::size_t t = 0; t < n; ++t) y[t] = std::abs(y[t]) < internal::kSmallestEstimate ? 0.0 : y[t];
 }
 
 std::atomic<bool> g_wide{internal::WideKernelsAvailable()};
@@ -557,6 +554,13 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
   w.growth = diffuses ? 0.0 : growth;  // diffusion comes before the noise
   w.floor = floor;
   w.last = !diffuses;
+  // The boundary faces' buffers (fy[0] and fy[1] swap only on rows the
+  // fused kernel does not take, which never share a step with those it
+  // does).
+  for (int t = 0; t < 2; ++t) {
+    w.fy_given[t] = fy[1][t];
+    w.fz_given[t] = fz_new[t];
+  }
   for (int slab = 0; slab < slabs; ++slab) {
     const int j0 = slab_begin(slab), j1 = slab_begin(slab + 1);
     const bool last_slab = slab + 1 == slabs;
@@ -681,13 +685,9 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
             w.fz[t] = mz ? fz[t] + col : nullptr;  // in place, as fy
             w.out[t] = out[t];
           }
-          w.x_kind = x_in_kernel ? x_kind : 0;
+          w.x_kind = x_in_kernel ? x_kind : internal::kGivenFaces;
           w.y_kind = y_inside ? step.ky_[y_row] : internal::kGivenFaces;
           w.z_kind = !mz ? 1 : z_inside ? step.kz_[z_face_row] : internal::kGivenFaces;
-          for (int t = 0; t < 2; ++t) {
-            w.fy_given[t] = fy[1][t];
-            w.fz_given[t] = fz_new[t];
-          }
           for (int e = 0; e < 5; ++e) w.ahead[e] = ahead[e];
           internal::WideRowUpdate(w, mz);
         } else {

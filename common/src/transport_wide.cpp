@@ -176,12 +176,12 @@ AUVMAP_KERNEL_INLINE void WithKind(int kind, F&& f) {
 }
 
 // WithKind for a row of faces whose fluxes may be given (kGivenFaces).
-template <typename F>
+template <int kOther = 0, typename F>
 AUVMAP_KERNEL_INLINE void WithFaceKind(int kind, F&& f) {
   if (kind == kGivenFaces)
     f(std::integral_constant<int, kGivenFaces>{});
   else
-    WithKind(kind, f);
+    WithKind<kOther>(kind, f);
 }
 
 template <int kKind>
@@ -341,7 +341,8 @@ void RowBoth(const WideRow& r) {
 
 template <bool kVertical>
 void RowAvx512(const WideRow& r) {
-  WithKind<kGivenFaces>(r.x_kind, [&](auto x) {
+  // The kernel computes x faces flowing one way only: any other row's are given.
+  WithFaceKind<kGivenFaces>(r.x_kind, [&](auto x) {
     WithFaceKind(r.y_kind, [&](auto y) {
       WithFaceKind(kVertical ? r.z_kind : 1, [&](auto z) {
         RowBoth<kVertical, decltype(x)::value, decltype(y)::value, decltype(z)::value>(r);

@@ -61,10 +61,10 @@ struct WideRow {
   double* out[2] = {nullptr, nullptr};
   // Of the faces above and below, as WideFluxRow's kind, or kGivenFaces.
   int y_kind = 0, z_kind = 0;
-  // The x faces' kind when the kernel is to compute the x faces 1 .. n
-  // itself (+1 or -1, n >= 4, a row before and after this one; fx then
-  // holds only face 0's flux and qb the values of inflowing water), else 0:
-  // fx holds all n + 1 fluxes.
+  // The x faces' kind: +1 or -1 for the kernel to compute the x faces
+  // 1 .. n itself (n >= 4, a row before and after this one; fx then holds
+  // only face 0's flux and qb the values of inflowing water), or
+  // kGivenFaces: fx holds all n + 1 fluxes.
   int x_kind = 0;
   double qb[2] = {0.0, 0.0};
   // Process noise applied to the updated row when growth > 0 (NoiseRow in
