@@ -252,7 +252,33 @@ void RowBoth(const WideRow& r) {
   const double* const ahead2 = r.ahead[2];
   const double* const ahead3 = r.ahead[3];
   const double* const ahead4 = r.ahead[4];
-  ForRow(n, [=, &x_prev0, &x_prev1](auto tail, int t, M m) __attribute__((always_inline)) {
+  // The updated vector waiting for its process noise and flush (finish),
+  // which the loop applies one vector later: the division's long chain of
+  // one vector then overlaps the face fluxes of the next, where in the same
+  // iteration it left the core waiting on it (6% of the 3D current's step).
+  V pend_info = _mm512_setzero_pd(), pend_y = _mm512_setzero_pd();
+  auto finish = [&, noise, last, growth, floor, smallest, sign, o0, o1](int at, M m) __attribute__((always_inline)) {
+    V info = pend_info, y = pend_y;
+    if (noise) {
+      // NoiseRow in field_map.cpp.
+      const V g = Add(_mm512_set1_pd(1.0), Mul(growth, info));
+      const V inv = _mm512_div_pd(_mm512_set1_pd(1.0), Mul(info, g));
+      const V keep_factor = Mul(info, inv);
+      const V next = Mul(info, keep_factor);
+      const V floor_factor = Mul(floor, Mul(g, inv));
+      const M keep = _mm512_cmp_pd_mask(next, floor, _CMP_GE_OQ);
+      y = Mul(y, _mm512_mask_blend_pd(keep, floor_factor, keep_factor));
+      info = _mm512_mask_blend_pd(keep, floor, next);
+    }
+    if (last) {
+      // FlushRow in field_map.cpp.
+      const M tiny = _mm512_cmp_pd_mask(Real(_mm512_andnot_si512(sign, Bits(y))), smallest, _CMP_LT_OQ);
+      y = _mm512_mask_blend_pd(tiny, y, _mm512_setzero_pd());
+    }
+    _mm512_mask_storeu_pd(o0 + at, m, info);
+    _mm512_mask_storeu_pd(o1 + at, m, y);
+  };
+  ForRow(n, [=, &x_prev0, &x_prev1, &pend_info, &pend_y, &finish](auto tail, int t, M m) __attribute__((always_inline)) {
     constexpr bool kTail = decltype(tail)::value;
     _mm_prefetch(reinterpret_cast<const char*>(ahead0 + t), _MM_HINT_T0);
     _mm_prefetch(reinterpret_cast<const char*>(ahead1 + t), _MM_HINT_T0);
@@ -317,26 +343,12 @@ void RowBoth(const WideRow& r) {
       Store<kTail>(fz0 + t, fza, m);
       Store<kTail>(fz1 + t, fzb, m);
     }
-    V info = Add(da, Mul(a, div)), y = Add(db, Mul(b, div));
-    if (noise) {
-      // NoiseRow in field_map.cpp.
-      const V g = Add(_mm512_set1_pd(1.0), Mul(growth, info));
-      const V inv = _mm512_div_pd(_mm512_set1_pd(1.0), Mul(info, g));
-      const V keep_factor = Mul(info, inv);
-      const V next = Mul(info, keep_factor);
-      const V floor_factor = Mul(floor, Mul(g, inv));
-      const M keep = _mm512_cmp_pd_mask(next, floor, _CMP_GE_OQ);
-      y = Mul(y, _mm512_mask_blend_pd(keep, floor_factor, keep_factor));
-      info = _mm512_mask_blend_pd(keep, floor, next);
-    }
-    if (last) {
-      // FlushRow in field_map.cpp.
-      const M tiny = _mm512_cmp_pd_mask(Real(_mm512_andnot_si512(sign, Bits(y))), smallest, _CMP_LT_OQ);
-      y = _mm512_mask_blend_pd(tiny, y, _mm512_setzero_pd());
-    }
-    Store<kTail>(o0 + t, info, m);
-    Store<kTail>(o1 + t, y, m);
+    if (t != 0) finish(t - 8, M{kFull});
+    pend_info = Add(da, Mul(a, div));
+    pend_y = Add(db, Mul(b, div));
+    if constexpr (kTail) finish(t, m);
   });
+  if (n % 8 == 0) finish(n - 8, M{kFull});
 }
 
 template <bool kVertical>
