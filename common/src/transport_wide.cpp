@@ -252,13 +252,12 @@ void RowBoth(const WideRow& r) {
   const double* const ahead2 = r.ahead[2];
   const double* const ahead3 = r.ahead[3];
   const double* const ahead4 = r.ahead[4];
-  // The updated vector waiting for its process noise and flush (finish),
-  // which the loop applies one vector later: the division's long chain of
-  // one vector then overlaps the face fluxes of the next, where in the same
-  // iteration it left the core waiting on it (6% of the 3D current's step).
-  V pend_info = _mm512_setzero_pd(), pend_y = _mm512_setzero_pd();
-  auto finish = [&, noise, last, growth, floor, smallest, sign, o0, o1](int at, M m) __attribute__((always_inline)) {
-    V info = pend_info, y = pend_y;
+  // Process noise, flush and store of the updated cells at..at + 7 (lanes
+  // m). The loop applies them one vector late: the division's long chain
+  // of one vector then overlaps the face fluxes of the next, where in the
+  // same iteration it left the core waiting on it (6% of the 3D current's
+  // step).
+  auto finish = [=](V info, V y, int at, M m) __attribute__((always_inline)) {
     if (noise) {
       // NoiseRow in field_map.cpp.
       const V g = Add(_mm512_set1_pd(1.0), Mul(growth, info));
@@ -278,7 +277,8 @@ void RowBoth(const WideRow& r) {
     _mm512_mask_storeu_pd(o0 + at, m, info);
     _mm512_mask_storeu_pd(o1 + at, m, y);
   };
-  ForRow(n, [=, &x_prev0, &x_prev1, &pend_info, &pend_y, &finish](auto tail, int t, M m) __attribute__((always_inline)) {
+  V pend_info = _mm512_setzero_pd(), pend_y = _mm512_setzero_pd();  // the vector before this one
+  ForRow(n, [=, &x_prev0, &x_prev1, &pend_info, &pend_y](auto tail, int t, M m) __attribute__((always_inline)) {
     constexpr bool kTail = decltype(tail)::value;
     _mm_prefetch(reinterpret_cast<const char*>(ahead0 + t), _MM_HINT_T0);
     _mm_prefetch(reinterpret_cast<const char*>(ahead1 + t), _MM_HINT_T0);
@@ -343,12 +343,12 @@ void RowBoth(const WideRow& r) {
       Store<kTail>(fz0 + t, fza, m);
       Store<kTail>(fz1 + t, fzb, m);
     }
-    if (t != 0) finish(t - 8, M{kFull});
+    if (t != 0) finish(pend_info, pend_y, t - 8, M{kFull});
     pend_info = Add(da, Mul(a, div));
     pend_y = Add(db, Mul(b, div));
-    if constexpr (kTail) finish(t, m);
+    if constexpr (kTail) finish(pend_info, pend_y, t, m);  // the row's last vector
   });
-  if (n % 8 == 0) finish(n - 8, M{kFull});
+  if (n >= 8 && n % 8 == 0) finish(pend_info, pend_y, n - 8, M{kFull});  // the last, a full one
 }
 
 template <bool kVertical>
