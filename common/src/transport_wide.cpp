@@ -253,11 +253,12 @@ void RowBoth(const WideRow& r) {
   const double* const ahead3 = r.ahead[3];
   const double* const ahead4 = r.ahead[4];
   // Process noise, flush and store of the updated cells at..at + 7 (lanes
-  // m). The loop applies them one vector late: the division's long chain
-  // of one vector then overlaps the face fluxes of the next, where in the
-  // same iteration it left the core waiting on it (6% of the 3D current's
-  // step).
-  auto finish = [=](V info, V y, int at, M m) __attribute__((always_inline)) {
+  // m; kTail as in Store). The loop applies them one vector late: the
+  // division's long chain of one vector then overlaps the face fluxes of
+  // the next, where in the same iteration it left the core waiting on it
+  // (6% of the 3D current's step).
+  auto finish = [=](auto tail, V info, V y, int at, M m) __attribute__((always_inline)) {
+    constexpr bool kTail = decltype(tail)::value;
     if (noise) {
       // NoiseRow in field_map.cpp.
       const V g = Add(_mm512_set1_pd(1.0), Mul(growth, info));
@@ -274,8 +275,8 @@ void RowBoth(const WideRow& r) {
       const M tiny = _mm512_cmp_pd_mask(Real(_mm512_andnot_si512(sign, Bits(y))), smallest, _CMP_LT_OQ);
       y = _mm512_mask_blend_pd(tiny, y, _mm512_setzero_pd());
     }
-    _mm512_mask_storeu_pd(o0 + at, m, info);
-    _mm512_mask_storeu_pd(o1 + at, m, y);
+    Store<kTail>(o0 + at, info, m);
+    Store<kTail>(o1 + at, y, m);
   };
   V pend_info = _mm512_setzero_pd(), pend_y = _mm512_setzero_pd();  // the vector before this one
   ForRow(n, [=, &x_prev0, &x_prev1, &pend_info, &pend_y](auto tail, int t, M m) __attribute__((always_inline)) {
@@ -343,12 +344,12 @@ void RowBoth(const WideRow& r) {
       Store<kTail>(fz0 + t, fza, m);
       Store<kTail>(fz1 + t, fzb, m);
     }
-    if (t != 0) finish(pend_info, pend_y, t - 8, M{kFull});
+    if (t != 0) finish(std::false_type{}, pend_info, pend_y, t - 8, M{kFull});
     pend_info = Add(da, Mul(a, div));
     pend_y = Add(db, Mul(b, div));
-    if constexpr (kTail) finish(pend_info, pend_y, t, m);  // the row's last vector
   });
-  if (n >= 8 && n % 8 == 0) finish(pend_info, pend_y, n - 8, M{kFull});  // the last, a full one
+  // The row's last vector, full or partial.
+  if (const int at = (n - 1) / 8 * 8; n > 0) finish(std::true_type{}, pend_info, pend_y, at, Lanes(n - at));
 }
 
 template <bool kVertical>
