@@ -364,8 +364,8 @@ bool CanonicalBefore(const PointMeasurement& x, const PointMeasurement& y) {
 
 void FieldMap::RestoreState(const State& s) {
   AUVMAP_DEMAND(s.info.size() == grid_.size() && s.y.size() == grid_.size());
-  info_ = s.info;
-  y_ = s.y;
+  info_.assign(s.info.begin(), s.info.end());
+  y_.assign(s.y.begin(), s.y.end());
 }
 
 std::vector<UpdateResult> FieldMap::UpdateBatch(const std::vector<PointMeasurement>& batch) {
@@ -392,7 +392,7 @@ FlowStep::FlowStep(const FaceVelocities& faces, double dt_s, const FieldMapConfi
   substeps_ = std::max(1, static_cast<int>(std::ceil(need - 1e-12)));
   courant_ = courant / substeps_;
   const double dt = dt_s / substeps_;
-  auto scale = [&](const std::vector<double>& u, double factor, std::vector<double>& c, bool& moves) {
+  auto scale = [&](const std::vector<double>& u, double factor, AlignedVector<double>& c, bool& moves) {
     c.resize(u.size());
     double largest = 0.0;
     for (std::size_t n = 0; n < u.size(); ++n) {
@@ -406,7 +406,7 @@ FlowStep::FlowStep(const FaceVelocities& faces, double dt_s, const FieldMapConfi
   scale(faces.uz, dt / h[2], cz_, moves_[2]);
   // Keep one layer of an axis whose every layer equals the first.
   const int nz = grid_.nz();
-  auto keep_one_layer = [](std::vector<double>& c, std::size_t layer, std::size_t layers) {
+  auto keep_one_layer = [](AlignedVector<double>& c, std::size_t layer, std::size_t layers) {
     for (std::size_t k = 1; k < layers; ++k)
       if (!std::equal(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(layer),
                       c.begin() + static_cast<std::ptrdiff_t>(layer * k)))
@@ -422,7 +422,7 @@ FlowStep::FlowStep(const FaceVelocities& faces, double dt_s, const FieldMapConfi
     layered_[2] = !keep_one_layer(cz_, cz_.size() / (layers + 1), layers + 1);
   else
     cz_.clear();
-  auto kinds = [](const std::vector<double>& c, std::size_t len, std::vector<signed char>& kind) {
+  auto kinds = [](const AlignedVector<double>& c, std::size_t len, std::vector<signed char>& kind) {
     kind.resize(c.size() / len);
     for (std::size_t r = 0; r < kind.size(); ++r) {
       bool pos = false, neg = false;
@@ -613,8 +613,9 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         // The fused kernel takes the boundary faces computed here.
         const bool fused = wide && my;
         // It computes the x faces 1 .. nx itself where they flow one way,
-        // on rows with a row before and after them.
-        const bool inner_row = row > 0 && row + sy < sz * nz;
+        // on rows with a cell before them and 8 after them (its loads reach
+        // that far).
+        const bool inner_row = row > 0 && row + sy + 8 < sz * nz;
         const bool x_in_kernel = fused && x_kind != 0 && nx >= 4 && inner_row;
         // Ask for the rows the faces will first read about 8 KB from now, so
         // they arrive from memory while this row computes (without it the

@@ -212,10 +212,11 @@ void FluxRowAvx512(int kind, int n, const double* c, const double* q0, const dou
 // vector of cells t .. t + 7 computes its upper faces t + 1 .. t + 8 (the x
 // fluxes FluxRow would give), and its lower ones are the previous vector's
 // shifted by a lane; face 0's flux is given in fx[0], faces 1, n - 1 and n
-// are boundary faces computed as EdgeFlux does. Loads reach up to one cell
-// before the row and two after it, cells of the rows before and after (the
-// caller computes the x faces of the grid's first and last rows); the row
-// has at least 4 cells.
+// are boundary faces computed as EdgeFlux does. Loads reach from one cell
+// before the row to 8 after it (the last vector's loads are whole ones),
+// cells of the rows before and after that the caller makes sure exist (it
+// computes the x faces of the grid's first and last rows); the row has at
+// least 4 cells.
 template <bool kVertical, int kXKind, int kYKind, int kZKind>
 void RowBoth(const WideRow& r) {
   const int n = r.n;
@@ -308,7 +309,7 @@ void RowBoth(const WideRow& r) {
         // missing far cell makes the upwind difference zero (face 1 for
         // kXKind = +1, face n - 1 for -1), a missing near one the downwind
         // difference (face n, +1); water flowing in brings the prior (face
-        // n, -1). The loads reach at most two cells past the row.
+        // n, -1). Of the cells past the row only n and n + 1 are used.
         const M at_1 = t == 0 ? M{1} : M{0};
         const M at_n = static_cast<M>(Lanes(n - t) & ~static_cast<unsigned>(Lanes(n - t - 1)));
         const M at_n_1 = static_cast<M>(Lanes(n - t - 1) & ~static_cast<unsigned>(Lanes(n - t - 2)));

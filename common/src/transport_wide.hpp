@@ -62,8 +62,8 @@ struct WideRow {
   // Of the faces above and below, as WideFluxRow's kind, or kGivenFaces.
   int y_kind = 0, z_kind = 0;
   // The x faces' kind: +1 or -1 for the kernel to compute the x faces
-  // 1 .. n itself (n >= 4, a row before and after this one; fx then holds
-  // only face 0's flux and qb the values of inflowing water), or
+  // 1 .. n itself (n >= 4, a cell before the row and 8 after it readable;
+  // fx then holds only face 0's flux and qb the values of inflowing water), or
   // kGivenFaces: fx holds all n + 1 fluxes.
   int x_kind = 0;
   double qb[2] = {0.0, 0.0};

@@ -19,10 +19,10 @@ namespace {
 // differs at every depth (Courant numbers on every face streamed with the
 // map). All take one sub-step. 100 x 100 x 4 is the rotation case on a
 // grid whose map fits in the caches: the cost of the arithmetic alone;
-// 100 x 25 x 16 the same for the 3D current. range(4): 0 the portable
-// kernels, 1 the AVX-512 ones; range(5): rows per slab of the vertical
-// transport, 0 as sized from the L2 cache; 100 makes the 1,000,000-cell
-// grid one slab.
+// 100 x 25 x 16 the same for the 3D current and the channel. range(4): 0
+// the portable kernels, 1 the AVX-512 ones; range(5): rows per slab of the
+// vertical transport, 0 as sized from the L2 cache; 100 makes the
+// 1,000,000-cell grid one slab.
 void BM_Predict(benchmark::State& state) {
   const int nx = static_cast<int>(state.range(0)), ny = static_cast<int>(state.range(1)),
             nz = static_cast<int>(state.range(2));
@@ -81,6 +81,8 @@ BENCHMARK(BM_Predict)
     ->Args({100, 100, 4, 0, 1, 0})
     ->Args({100, 25, 16, 1, 0, 0})
     ->Args({100, 25, 16, 1, 1, 0})
+    ->Args({100, 25, 16, 2, 0, 0})
+    ->Args({100, 25, 16, 2, 1, 0})
     ->Unit(benchmark::kMillisecond);
 
 // Preparing a step (reads every face): paid once for a steady flow.

@@ -90,6 +90,7 @@ TEST(TransportKernels, WideKernelsGiveThePortableMapBitForBit) {
       {"solid-body rotation", 43, 17, 3, 5, 0.0, 1e-3},
       {"rows of 8", 8, 6, 6, 2, 0.0, 0.0},
       {"rows shorter than a vector", 5, 7, 6, 2, 0.01, 0.0},
+      {"rows of 4, one way", 4, 6, 5, 0, 0.0, 1e-3},
       {"too small for interior rows", 3, 3, 3, 2, 0.0, 1e-3},
   };
   for (const Case& c : cases) {

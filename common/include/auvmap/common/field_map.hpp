@@ -47,6 +47,7 @@
 #include <string>
 #include <vector>
 
+#include "auvmap/common/aligned.hpp"
 #include "auvmap/common/face_velocities.hpp"
 #include "auvmap/common/frames.hpp"
 #include "auvmap/common/grid3.hpp"
@@ -150,7 +151,7 @@ class FlowStep {
   // cache instead of streaming past with the map; an axis without motion
   // keeps none.
   bool layered_[3] = {true, true, true};
-  std::vector<double> cx_, cy_, cz_;  // per sub-step, FaceVelocities layout
+  AlignedVector<double> cx_, cy_, cz_;  // per sub-step, FaceVelocities layout
   // Per row of faces in those arrays (a row runs along x): +1 when every
   // face flows toward +axis (c >= 0), -1 when every face flows toward
   // -axis, 0 for both; the wide kernels choose their loop by it.
@@ -210,7 +211,7 @@ class FieldMap {
   struct State {
     std::vector<double> info, y;
   };
-  State SaveState() const { return State{info_, y_}; }
+  State SaveState() const { return State{{info_.begin(), info_.end()}, {y_.begin(), y_.end()}}; }
   /// \pre the state was saved from a map on the same grid.
   void RestoreState(const State& s);
 
@@ -231,13 +232,13 @@ class FieldMap {
 
   Grid3 grid_;
   FieldMapConfig config_;
-  std::vector<double> info_;  // I = 1/B
-  std::vector<double> y_;     // y = Theta / B
+  AlignedVector<double> info_;  // I = 1/B
+  AlignedVector<double> y_;     // y = Theta / B
   // The transport updates the map in place: each row's new values wait in
   // this ring (per tracer) until no later row reads the row's old values,
   // then the rows a later slab reads (see Transport).
-  std::vector<double> ring_;
-  std::vector<double> scratch_;  // face fluxes of one row and two planes
+  AlignedVector<double> ring_;
+  AlignedVector<double> scratch_;  // face fluxes of one row and two planes
   PositionMass mass_;
   std::vector<CellMass> masses_;
 };
