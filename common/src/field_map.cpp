@@ -304,8 +304,24 @@ void FieldMapConfig::ValidateOrThrow(const std::string& prefix) const {
 FieldMap::FieldMap(const Grid3& grid, const FieldMapConfig& config)
     : grid_(grid), config_(config), mass_(config.position_mass) {
   config_.ValidateOrThrow();
-  info_.assign(grid_.size(), 1.0 / config_.prior_variance);
-  y_.assign(grid_.size(), config_.prior_mean / config_.prior_variance);
+  nx_ = static_cast<std::size_t>(grid_.nx());
+  pad_ = LinedDoubles(nx_) - nx_;
+  const std::size_t slots = grid_.size() + grid_.size() / nx_ * pad_;
+  info_.assign(slots, 1.0 / config_.prior_variance);
+  y_.assign(slots, config_.prior_mean / config_.prior_variance);
+}
+
+FieldMap::State FieldMap::SaveState() const {
+  State s;
+  s.info.reserve(grid_.size());
+  s.y.reserve(grid_.size());
+  const std::size_t stride = nx_ + pad_;
+  for (std::size_t row = 0; row < info_.size(); row += stride) {
+    s.info.insert(s.info.end(), info_.begin() + static_cast<std::ptrdiff_t>(row),
+                  info_.begin() + static_cast<std::ptrdiff_t>(row + nx_));
+    s.y.insert(s.y.end(), y_.begin() + static_cast<std::ptrdiff_t>(row), y_.begin() + static_cast<std::ptrdiff_t>(row + nx_));
+  }
+  return s;
 }
 
 void FieldMap::SetCell(std::size_t cell, double estimate, double variance) {
@@ -313,8 +329,8 @@ void FieldMap::SetCell(std::size_t cell, double estimate, double variance) {
   if (!std::isfinite(estimate)) throw InputError("estimate = " + FormatNumber(estimate) + ": must be finite");
   if (!std::isfinite(variance) || variance <= 0.0)
     throw InputError("variance = " + FormatNumber(variance) + ": must be finite and > 0");
-  info_[cell] = 1.0 / variance;
-  y_[cell] = estimate / variance;
+  info_[Slot(cell)] = 1.0 / variance;
+  y_[Slot(cell)] = estimate / variance;
 }
 
 UpdateResult FieldMap::Update(const PointMeasurement& m) {
@@ -341,15 +357,16 @@ UpdateResult FieldMap::Update(const PointMeasurement& m) {
   const double r = m.noise_variance;
   double predicted = 0.0;
   for (const CellMass& cm : masses_) {
-    const double info = info_[cm.cell];
+    const std::size_t slot = Slot(cm.cell);
+    const double info = info_[slot];
     const double b = 1.0 / info;
-    const double theta = y_[cm.cell] * b;
+    const double theta = y_[slot] * b;
     predicted += cm.mass * theta;
     const double gain = b / (b + r);  // 1 / (1 + R / B)
     const double theta_post = theta + cm.mass * gain * (m.value - theta);
     const double b_post = b - cm.mass * b * gain;  // B - P B^2 / (B + R), eq. 5 corrected
-    info_[cm.cell] = 1.0 / b_post;
-    y_[cm.cell] = theta_post / b_post;
+    info_[slot] = 1.0 / b_post;
+    y_[slot] = theta_post / b_post;
   }
   result.cells_touched = masses_.size();
   result.predicted_value = predicted;
@@ -364,8 +381,10 @@ bool CanonicalBefore(const PointMeasurement& x, const PointMeasurement& y) {
 
 void FieldMap::RestoreState(const State& s) {
   AUVMAP_DEMAND(s.info.size() == grid_.size() && s.y.size() == grid_.size());
-  info_.assign(s.info.begin(), s.info.end());
-  y_.assign(s.y.begin(), s.y.end());
+  for (std::size_t cell = 0; cell < grid_.size(); cell += nx_) {
+    std::copy_n(s.info.begin() + static_cast<std::ptrdiff_t>(cell), nx_, info_.begin() + static_cast<std::ptrdiff_t>(Slot(cell)));
+    std::copy_n(s.y.begin() + static_cast<std::ptrdiff_t>(cell), nx_, y_.begin() + static_cast<std::ptrdiff_t>(Slot(cell)));
+  }
 }
 
 std::vector<UpdateResult> FieldMap::UpdateBatch(const std::vector<PointMeasurement>& batch) {
@@ -392,18 +411,23 @@ FlowStep::FlowStep(const FaceVelocities& faces, double dt_s, const FieldMapConfi
   substeps_ = std::max(1, static_cast<int>(std::ceil(need - 1e-12)));
   courant_ = courant / substeps_;
   const double dt = dt_s / substeps_;
-  auto scale = [&](const std::vector<double>& u, double factor, AlignedVector<double>& c, bool& moves) {
-    c.resize(u.size());
+  // Rows of len faces, each padded to LinedDoubles(len) with zeros.
+  const std::size_t nx = static_cast<std::size_t>(grid_.nx());
+  auto scale = [&](const std::vector<double>& u, std::size_t len, double factor, AlignedVector<double>& c, bool& moves) {
+    const std::size_t stride = LinedDoubles(len);
+    c.assign(u.size() / len * stride, 0.0);
     double largest = 0.0;
-    for (std::size_t n = 0; n < u.size(); ++n) {
-      c[n] = u[n] * factor;
-      largest = std::max(largest, std::abs(c[n]));
-    }
+    for (std::size_t r = 0; r < u.size() / len; ++r)
+      for (std::size_t e = 0; e < len; ++e) {
+        const double v = u[r * len + e] * factor;
+        c[r * stride + e] = v;
+        largest = std::max(largest, std::abs(v));
+      }
     moves = largest > 0.0;
   };
-  scale(faces.ux, dt / h[0], cx_, moves_[0]);
-  scale(faces.uy, dt / h[1], cy_, moves_[1]);
-  scale(faces.uz, dt / h[2], cz_, moves_[2]);
+  scale(faces.ux, nx + 1, dt / h[0], cx_, moves_[0]);
+  scale(faces.uy, nx, dt / h[1], cy_, moves_[1]);
+  scale(faces.uz, nx, dt / h[2], cz_, moves_[2]);
   // Keep one layer of an axis whose every layer equals the first.
   const int nz = grid_.nz();
   auto keep_one_layer = [](AlignedVector<double>& c, std::size_t layer, std::size_t layers) {
@@ -423,14 +447,14 @@ FlowStep::FlowStep(const FaceVelocities& faces, double dt_s, const FieldMapConfi
   else
     cz_.clear();
   auto kinds = [](const AlignedVector<double>& c, std::size_t len, std::vector<signed char>& kind) {
-    kind.resize(c.size() / len);
+    const std::size_t stride = LinedDoubles(len);
+    kind.resize(c.size() / stride);
     for (std::size_t r = 0; r < kind.size(); ++r) {
       bool pos = false, neg = false;
-      for (std::size_t e = r * len; e < (r + 1) * len; ++e) (c[e] >= 0.0 ? pos : neg) = true;
+      for (std::size_t e = r * stride; e < r * stride + len; ++e) (c[e] >= 0.0 ? pos : neg) = true;
       kind[r] = static_cast<signed char>(neg ? (pos ? 0 : -1) : 1);
     }
   };
-  const std::size_t nx = static_cast<std::size_t>(grid_.nx());
   kinds(cx_, nx + 1, kx_);
   kinds(cy_, nx, ky_);
   kinds(cz_, nx, kz_);
@@ -452,7 +476,8 @@ PredictResult FieldMap::Predict(const FlowStep& step) {
   if (step.courant_ > 0.0 || config_.diffusivity_m2_s > 0.0) {
     for (int s = 0; s < step.substeps_; ++s) Transport(step, s + 1 == step.substeps_ ? growth : 0.0);
   } else if (growth > 0.0) {
-    NoiseRow(info_.size(), growth, 1.0 / config_.prior_variance, info_.data(), y_.data());
+    for (std::size_t cell = 0; cell < grid_.size(); cell += nx_)
+      NoiseRow(nx_, growth, 1.0 / config_.prior_variance, info_.data() + Slot(cell), y_.data() + Slot(cell));
   }
   return result;
 }
@@ -469,10 +494,15 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
   const bool wide = g_wide.load(std::memory_order_relaxed);
   const double floor = 1.0 / config_.prior_variance;
   const double qb[2] = {floor, config_.prior_mean / config_.prior_variance};
-  const std::ptrdiff_t sy = nx, sz = static_cast<std::ptrdiff_t>(nx) * ny;
-  const std::size_t row_len = static_cast<std::size_t>(nx) + 1;
-  const std::size_t plane = static_cast<std::size_t>(sz);
+  // The map's rows (of width cells) and the rows of y and z faces are
+  // stride apart, those of x faces (row_len) cx_stride apart, each padded
+  // to whole cache lines; a plane is sz.
   const std::size_t width = static_cast<std::size_t>(nx);
+  const std::size_t stride = LinedDoubles(width);
+  const std::size_t row_len = width + 1;
+  const std::size_t cx_stride = LinedDoubles(row_len);
+  const std::ptrdiff_t sy = static_cast<std::ptrdiff_t>(stride), sz = sy * ny;
+  const std::size_t plane = static_cast<std::size_t>(sz);
 
   // In place, one row at a time, along x. Row l's new values wait in the
   // ring until no later row reads its old ones. Without vertical transport
@@ -495,13 +525,14 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
   const std::size_t tallest = static_cast<std::size_t>((ny + slabs - 1) / slabs);
   const std::size_t ring_rows = vertical ? tallest + 1 : 2;
   const std::size_t deferred_rows = 2 * static_cast<std::size_t>(slabs - 1) * static_cast<std::size_t>(nz);
-  ring_.resize(2 * (ring_rows + deferred_rows) * width);
-  double* ring[2] = {ring_.data(), ring_.data() + ring_rows * width};
-  double* deferred[2] = {ring_.data() + 2 * ring_rows * width,
-                         ring_.data() + (2 * ring_rows + deferred_rows) * width};
+  // The ring's rows (and the scratch's buffers) start on a cache line.
+  ring_.resize(2 * (ring_rows + deferred_rows) * stride);
+  double* ring[2] = {ring_.data(), ring_.data() + ring_rows * stride};
+  double* deferred[2] = {ring_.data() + 2 * ring_rows * stride,
+                         ring_.data() + (2 * ring_rows + deferred_rows) * stride};
   // Row r (0 or 1) of the two kept below slab + 1, in plane k.
   auto deferred_row = [&](int t, int slab, std::size_t k, std::size_t r) {
-    return deferred[t] + ((static_cast<std::size_t>(slab) * static_cast<std::size_t>(nz) + k) * 2 + r) * width;
+    return deferred[t] + ((static_cast<std::size_t>(slab) * static_cast<std::size_t>(nz) + k) * 2 + r) * stride;
   };
   double* q[2] = {info_.data(), y_.data()};
   const std::size_t lead = std::max<std::size_t>(4, 1024 / width);
@@ -513,11 +544,11 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
   // numbers of an axis the flow does not move along. Only the zeros need
   // setting: every other buffer is written before it is read.
   const std::size_t z_plane = mz ? plane : 0, z_row = mz ? row_len : 0;
-  scratch_.resize(2 * (row_len + 2 * row_len + z_plane + z_row) + row_len);
+  scratch_.resize(2 * (LinedDoubles(row_len) * 3 + LinedDoubles(z_plane) + LinedDoubles(z_row)) + LinedDoubles(row_len));
   double* next = scratch_.data();
   auto take = [&](std::size_t len) {
     double* p = next;
-    next += len;
+    next += LinedDoubles(len);
     return p;
   };
   double* fx[2] = {take(row_len), take(row_len)};
@@ -571,12 +602,12 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
     auto global_row = [&](std::size_t l) {
       return static_cast<std::size_t>(j0) + l % hs + static_cast<std::size_t>(ny) * (l / hs);
     };
-    auto waiting = [&](int t, std::size_t l) { return ring[t] + (l % delay) * width; };  // row l's new values
+    auto waiting = [&](int t, std::size_t l) { return ring[t] + (l % delay) * stride; };  // row l's new values
     auto write_back = [&](std::size_t l) {
       const std::size_t j = static_cast<std::size_t>(j0) + l % hs, k = l / hs;
       const bool kept = !last_slab && j + 2 >= static_cast<std::size_t>(j1);
       for (int t = 0; t < 2; ++t) {
-        double* to = kept ? deferred_row(t, slab, k, j + 2 - static_cast<std::size_t>(j1)) : q[t] + global_row(l) * width;
+        double* to = kept ? deferred_row(t, slab, k, j + 2 - static_cast<std::size_t>(j1)) : q[t] + global_row(l) * stride;
         std::memcpy(to, waiting(t, l), width * sizeof(double));
       }
     };
@@ -585,13 +616,13 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
     const std::size_t first_read = mz ? 2 * hs : 2;
     for (int k = 0; k < nz; ++k) {
       const std::size_t layer_x = layer_of(0, k);
-      const double* cy_plane = cy + width * static_cast<std::size_t>(ny + 1) * layer_of(1, k);
+      const double* cy_plane = cy + stride * static_cast<std::size_t>(ny + 1) * layer_of(1, k);
       const double* cz_lo = mz ? cz + plane * layer_of(2, k) : zeros;
       const double* cz_hi = mz ? cz + plane * layer_of(2, k + 1) : zeros;
       // The y faces at j0 of this plane, below the slab's first row.
       if (my) {
         const std::ptrdiff_t r = sz * k + sy * j0;
-        const double* c = cy_plane + width * static_cast<std::size_t>(j0);
+        const double* c = cy_plane + stride * static_cast<std::size_t>(j0);
         if (j0 >= 2 && j0 + 1 <= ny - 1) {
           const std::size_t y_row = static_cast<std::size_t>(j0) + static_cast<std::size_t>(ny + 1) * layer_of(1, k);
           flux_row(step.ky_[y_row], nx, c, r, sy, fy[0][0], fy[0][1]);
@@ -604,8 +635,8 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         if (l >= delay) write_back(l - delay);
         const std::ptrdiff_t row = sy * j + sz * k;
         const std::size_t col = static_cast<std::size_t>(sy * j);
-        const double* cx_row = cx + row_len * (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * layer_x);
-        const double* cy_hi = cy_plane + width * static_cast<std::size_t>(j + 1);
+        const double* cx_row = cx + cx_stride * (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * layer_x);
+        const double* cy_hi = cy_plane + stride * static_cast<std::size_t>(j + 1);
         // Whether the y faces above the row and the z faces below it have two
         // rows or planes on either side (else they are boundary faces).
         const bool y_inside = my && j >= 1 && j + 2 <= ny - 1, z_inside = mz && k >= 1 && k + 2 <= nz - 1;
@@ -627,16 +658,16 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         int rows_ahead = 0;
         if (const std::size_t la = l + first_read + lead; la < slab_len) {
           const std::size_t ga = global_row(la);
-          ahead[rows_ahead++] = q[0] + ga * width;
-          ahead[rows_ahead++] = q[1] + ga * width;
+          ahead[rows_ahead++] = q[0] + ga * stride;
+          ahead[rows_ahead++] = q[1] + ga * stride;
         }
         if (const std::size_t la = l + lead; la < slab_len) {
           // Row ga is (ja, ka): the x faces of row ga, the y faces above it
           // and the z faces below it.
           const std::size_t ga = global_row(la), ja = ga % static_cast<std::size_t>(ny), ka = la / hs;
-          if (step.layered_[0] && mx) ahead[rows_ahead++] = cx + ga * row_len;
-          if (step.layered_[1] && my) ahead[rows_ahead++] = cy + width * (ga + ka + 1);
-          if (step.layered_[2] && mz) ahead[rows_ahead++] = cz + plane * (ka + 1) + width * ja;
+          if (step.layered_[0] && mx) ahead[rows_ahead++] = cx + ga * cx_stride;
+          if (step.layered_[1] && my) ahead[rows_ahead++] = cy + stride * (ga + ka + 1);
+          if (step.layered_[2] && mz) ahead[rows_ahead++] = cz + plane * (ka + 1) + stride * ja;
         }
         if (fused)
           for (int e = rows_ahead; e < 5; ++e) ahead[e] = q[0] + row;
@@ -675,7 +706,7 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
           // The y and z faces above the row computed where they are combined
           // (the boundary faces were computed above).
           w.cx = mx ? cx_row : zeros;
-          w.cy_lo = cy_hi - nx;
+          w.cy_lo = cy_hi - stride;
           w.cy_hi = cy_hi;
           w.cz_lo = mz ? cz_lo + col : zeros;
           w.cz_hi = mz ? cz_hi + col : zeros;
@@ -700,7 +731,7 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
                      {mz ? fz[0] + col : zeros, mz ? fz[1] + col : zeros},
                      {mz ? fz_new[0] : zeros, mz ? fz_new[1] : zeros},
                      mx ? cx_row : zeros,
-                     my ? cy_hi - nx : zeros,
+                     my ? cy_hi - stride : zeros,
                      my ? cy_hi : zeros,
                      mz ? cz_lo + col : zeros,
                      mz ? cz_hi + col : zeros};
@@ -733,7 +764,7 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
     for (std::size_t k = 0; k < static_cast<std::size_t>(nz); ++k)
       for (std::size_t r = 0; r < 2; ++r)
         for (int t = 0; t < 2; ++t)
-          std::memcpy(q[t] + (j1 - 2 + r + static_cast<std::size_t>(ny) * k) * width, deferred_row(t, slab, k, r),
+          std::memcpy(q[t] + (j1 - 2 + r + static_cast<std::size_t>(ny) * k) * stride, deferred_row(t, slab, k, r),
                       width * sizeof(double));
   }
 }
@@ -742,14 +773,16 @@ double FieldMap::RegionInformation(double r_ref) const {
   AUVMAP_DEMAND(r_ref > 0.0);
   const double cap = 1.0 / r_ref;
   double sum = 0.0;
-  for (double v : info_) sum += std::min(v, cap);
+  for (std::size_t row = 0; row < info_.size(); row += nx_ + pad_)
+    for (std::size_t c = row; c < row + nx_; ++c) sum += std::min(info_[c], cap);
   return sum;
 }
 
 double FieldMap::MeanVariance() const {
   double sum = 0.0;
-  for (double v : info_) sum += 1.0 / v;
-  return sum / static_cast<double>(info_.size());
+  for (std::size_t row = 0; row < info_.size(); row += nx_ + pad_)
+    for (std::size_t c = row; c < row + nx_; ++c) sum += 1.0 / info_[c];
+  return sum / static_cast<double>(grid_.size());
 }
 
 std::uint64_t FieldMap::Checksum() const {
@@ -761,10 +794,11 @@ std::uint64_t FieldMap::Checksum() const {
     }
   };
   mix(grid_.size());
-  for (std::size_t c = 0; c < info_.size(); ++c) {
-    mix(Round40(y_[c] / info_[c]));
-    mix(Round40(1.0 / info_[c]));
-  }
+  for (std::size_t row = 0; row < info_.size(); row += nx_ + pad_)
+    for (std::size_t c = row; c < row + nx_; ++c) {
+      mix(Round40(y_[c] / info_[c]));
+      mix(Round40(1.0 / info_[c]));
+    }
   return hash;
 }
 

@@ -173,6 +173,34 @@ TEST(FieldMap, ChecksumIsDeterministicAndSensitive) {
   EXPECT_EQ(a.Checksum(), b.Checksum());
 }
 
+// The map keeps its rows padded to whole cache lines (kGrid's rows of 12
+// cells to 16); the state, the metrics and the checksum see the cells only.
+TEST(FieldMap, StateAndMetricsSeeEveryCellAndNoPad) {
+  FieldMap map(kGrid, Config());
+  for (std::size_t c = 0; c < kGrid.size(); ++c) map.SetCell(c, 0.5 * static_cast<double>(c), 1.0 + 0.01 * static_cast<double>(c));
+  const FieldMap::State s = map.SaveState();
+  ASSERT_EQ(s.info.size(), kGrid.size());
+  ASSERT_EQ(s.y.size(), kGrid.size());
+  double variance_sum = 0.0, information = 0.0;
+  for (std::size_t c = 0; c < kGrid.size(); ++c) {
+    EXPECT_EQ(s.info[c], map.Information(c));
+    EXPECT_EQ(s.y[c] / s.info[c], map.Estimate(c));
+    variance_sum += map.Variance(c);
+    information += std::min(map.Information(c), 1.0 / 1.5);
+  }
+  EXPECT_DOUBLE_EQ(map.MeanVariance(), variance_sum / static_cast<double>(kGrid.size()));
+  EXPECT_DOUBLE_EQ(map.RegionInformation(1.5), information);
+
+  FieldMap restored(kGrid, Config());
+  EXPECT_NE(restored.Checksum(), map.Checksum());
+  restored.RestoreState(s);
+  EXPECT_EQ(restored.Checksum(), map.Checksum());
+  for (std::size_t c = 0; c < kGrid.size(); ++c) {
+    EXPECT_EQ(restored.Information(c), map.Information(c));
+    EXPECT_EQ(restored.Estimate(c), map.Estimate(c));
+  }
+}
+
 // A fixed short mission: correlated position errors (the stratified
 // position mass), a rotating current with diffusion and process noise, 40
 // steps. Its checksum is a constant: the map must come out the same on any

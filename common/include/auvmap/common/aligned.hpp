@@ -14,6 +14,13 @@ namespace auvmap {
 
 inline constexpr std::size_t kCacheLine = 64;
 
+/// n doubles rounded up to whole cache lines: the stride of rows padded so
+/// that each starts on a line.
+constexpr std::size_t LinedDoubles(std::size_t n) {
+  constexpr std::size_t kPerLine = kCacheLine / sizeof(double);
+  return (n + kPerLine - 1) / kPerLine * kPerLine;
+}
+
 template <typename T>
 struct CacheAligned {
   using value_type = T;

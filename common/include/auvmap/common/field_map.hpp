@@ -151,7 +151,9 @@ class FlowStep {
   // cache instead of streaming past with the map; an axis without motion
   // keeps none.
   bool layered_[3] = {true, true, true};
-  AlignedVector<double> cx_, cy_, cz_;  // per sub-step, FaceVelocities layout
+  // Per sub-step, in FaceVelocities' order, each row of faces (along x)
+  // padded with zeros to whole cache lines, as the map's rows.
+  AlignedVector<double> cx_, cy_, cz_;
   // Per row of faces in those arrays (a row runs along x): +1 when every
   // face flows toward +axis (c >= 0), -1 when every face flows toward
   // -axis, 0 for both; the wide kernels choose their loop by it.
@@ -181,9 +183,9 @@ class FieldMap {
   const Grid3& grid() const { return grid_; }
   const FieldMapConfig& config() const { return config_; }
 
-  double Estimate(std::size_t cell) const { return y_[cell] / info_[cell]; }
-  double Variance(std::size_t cell) const { return 1.0 / info_[cell]; }
-  double Information(std::size_t cell) const { return info_[cell]; }
+  double Estimate(std::size_t cell) const { return y_[Slot(cell)] / info_[Slot(cell)]; }
+  double Variance(std::size_t cell) const { return 1.0 / info_[Slot(cell)]; }
+  double Information(std::size_t cell) const { return info_[Slot(cell)]; }
 
   /// Sets one cell (tests, initial conditions). \throws InputError when the
   /// variance is not finite and > 0 or the estimate is not finite.
@@ -211,7 +213,7 @@ class FieldMap {
   struct State {
     std::vector<double> info, y;
   };
-  State SaveState() const { return State{{info_.begin(), info_.end()}, {y_.begin(), y_.end()}}; }
+  State SaveState() const;
   /// \pre the state was saved from a map on the same grid.
   void RestoreState(const State& s);
 
@@ -229,9 +231,14 @@ class FieldMap {
   // One transport sub-step; the last one also applies `growth` (q dt of
   // the process noise) so the map is read and written once per sub-step.
   void Transport(const FlowStep& step, double growth);
+  // Where a cell's values are kept: each row of nx cells is padded to whole
+  // cache lines (LinedDoubles), so every row's vectors load without
+  // splitting lines. The pads hold the prior and are never used.
+  std::size_t Slot(std::size_t cell) const { return pad_ == 0 ? cell : cell + cell / nx_ * pad_; }
 
   Grid3 grid_;
   FieldMapConfig config_;
+  std::size_t nx_ = 1, pad_ = 0;  // cells per row and the pad after each
   AlignedVector<double> info_;  // I = 1/B
   AlignedVector<double> y_;     // y = Theta / B
   // The transport updates the map in place: each row's new values wait in
