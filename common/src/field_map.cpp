@@ -305,8 +305,8 @@ FieldMap::FieldMap(const Grid3& grid, const FieldMapConfig& config)
     : grid_(grid), config_(config), mass_(config.position_mass) {
   config_.ValidateOrThrow();
   nx_ = static_cast<std::size_t>(grid_.nx());
-  pad_ = LinedDoubles(nx_) - nx_;
-  const std::size_t slots = grid_.size() + grid_.size() / nx_ * pad_;
+  stride_ = LinedDoubles(nx_);
+  const std::size_t slots = grid_.size() / nx_ * stride_;
   info_.assign(slots, 1.0 / config_.prior_variance);
   y_.assign(slots, config_.prior_mean / config_.prior_variance);
 }
@@ -315,12 +315,10 @@ FieldMap::State FieldMap::SaveState() const {
   State s;
   s.info.reserve(grid_.size());
   s.y.reserve(grid_.size());
-  const std::size_t stride = nx_ + pad_;
-  for (std::size_t row = 0; row < info_.size(); row += stride) {
-    s.info.insert(s.info.end(), info_.begin() + static_cast<std::ptrdiff_t>(row),
-                  info_.begin() + static_cast<std::ptrdiff_t>(row + nx_));
-    s.y.insert(s.y.end(), y_.begin() + static_cast<std::ptrdiff_t>(row), y_.begin() + static_cast<std::ptrdiff_t>(row + nx_));
-  }
+  ForEachRow([&](std::size_t, std::size_t slot) {
+    s.info.insert(s.info.end(), info_.data() + slot, info_.data() + slot + nx_);
+    s.y.insert(s.y.end(), y_.data() + slot, y_.data() + slot + nx_);
+  });
   return s;
 }
 
@@ -381,10 +379,10 @@ bool CanonicalBefore(const PointMeasurement& x, const PointMeasurement& y) {
 
 void FieldMap::RestoreState(const State& s) {
   AUVMAP_DEMAND(s.info.size() == grid_.size() && s.y.size() == grid_.size());
-  for (std::size_t cell = 0; cell < grid_.size(); cell += nx_) {
-    std::copy_n(s.info.begin() + static_cast<std::ptrdiff_t>(cell), nx_, info_.begin() + static_cast<std::ptrdiff_t>(Slot(cell)));
-    std::copy_n(s.y.begin() + static_cast<std::ptrdiff_t>(cell), nx_, y_.begin() + static_cast<std::ptrdiff_t>(Slot(cell)));
-  }
+  ForEachRow([&](std::size_t cell, std::size_t slot) {
+    std::copy_n(s.info.data() + cell, nx_, info_.data() + slot);
+    std::copy_n(s.y.data() + cell, nx_, y_.data() + slot);
+  });
 }
 
 std::vector<UpdateResult> FieldMap::UpdateBatch(const std::vector<PointMeasurement>& batch) {
@@ -476,8 +474,9 @@ PredictResult FieldMap::Predict(const FlowStep& step) {
   if (step.courant_ > 0.0 || config_.diffusivity_m2_s > 0.0) {
     for (int s = 0; s < step.substeps_; ++s) Transport(step, s + 1 == step.substeps_ ? growth : 0.0);
   } else if (growth > 0.0) {
-    for (std::size_t cell = 0; cell < grid_.size(); cell += nx_)
-      NoiseRow(nx_, growth, 1.0 / config_.prior_variance, info_.data() + Slot(cell), y_.data() + Slot(cell));
+    ForEachRow([&](std::size_t, std::size_t slot) {
+      NoiseRow(nx_, growth, 1.0 / config_.prior_variance, info_.data() + slot, y_.data() + slot);
+    });
   }
   return result;
 }
@@ -498,7 +497,7 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
   // stride apart, those of x faces (row_len) cx_stride apart, each padded
   // to whole cache lines; a plane is sz.
   const std::size_t width = static_cast<std::size_t>(nx);
-  const std::size_t stride = LinedDoubles(width);
+  const std::size_t stride = stride_;
   const std::size_t row_len = width + 1;
   const std::size_t cx_stride = LinedDoubles(row_len);
   const std::ptrdiff_t sy = static_cast<std::ptrdiff_t>(stride), sz = sy * ny;
@@ -644,9 +643,10 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
         // The fused kernel takes the boundary faces computed here.
         const bool fused = wide && my;
         // It computes the x faces 1 .. nx itself where they flow one way,
-        // on rows with a cell before them and 8 after them (its loads reach
-        // that far).
-        const bool inner_row = row > 0 && row + sy + 8 < sz * nz;
+        // on rows with a row before and after them: its loads reach one
+        // cell before the row and 8 after it, which the padded row keeps
+        // within its pad and the next row's first two cells.
+        const bool inner_row = row > 0 && row + sy < sz * nz;
         const bool x_in_kernel = fused && x_kind != 0 && nx >= 4 && inner_row;
         // Ask for the rows the faces will first read about 8 KB from now, so
         // they arrive from memory while this row computes (without it the
@@ -773,15 +773,17 @@ double FieldMap::RegionInformation(double r_ref) const {
   AUVMAP_DEMAND(r_ref > 0.0);
   const double cap = 1.0 / r_ref;
   double sum = 0.0;
-  for (std::size_t row = 0; row < info_.size(); row += nx_ + pad_)
-    for (std::size_t c = row; c < row + nx_; ++c) sum += std::min(info_[c], cap);
+  ForEachRow([&](std::size_t, std::size_t slot) {
+    for (std::size_t c = slot; c < slot + nx_; ++c) sum += std::min(info_[c], cap);
+  });
   return sum;
 }
 
 double FieldMap::MeanVariance() const {
   double sum = 0.0;
-  for (std::size_t row = 0; row < info_.size(); row += nx_ + pad_)
-    for (std::size_t c = row; c < row + nx_; ++c) sum += 1.0 / info_[c];
+  ForEachRow([&](std::size_t, std::size_t slot) {
+    for (std::size_t c = slot; c < slot + nx_; ++c) sum += 1.0 / info_[c];
+  });
   return sum / static_cast<double>(grid_.size());
 }
 
@@ -794,11 +796,12 @@ std::uint64_t FieldMap::Checksum() const {
     }
   };
   mix(grid_.size());
-  for (std::size_t row = 0; row < info_.size(); row += nx_ + pad_)
-    for (std::size_t c = row; c < row + nx_; ++c) {
+  ForEachRow([&](std::size_t, std::size_t slot) {
+    for (std::size_t c = slot; c < slot + nx_; ++c) {
       mix(Round40(y_[c] / info_[c]));
       mix(Round40(1.0 / info_[c]));
     }
+  });
   return hash;
 }
 

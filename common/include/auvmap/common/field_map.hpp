@@ -232,13 +232,19 @@ class FieldMap {
   // the process noise) so the map is read and written once per sub-step.
   void Transport(const FlowStep& step, double growth);
   // Where a cell's values are kept: each row of nx cells is padded to whole
-  // cache lines (LinedDoubles), so every row's vectors load without
-  // splitting lines. The pads hold the prior and are never used.
-  std::size_t Slot(std::size_t cell) const { return pad_ == 0 ? cell : cell + cell / nx_ * pad_; }
+  // cache lines (stride_, LinedDoubles), so every row's vectors load
+  // without splitting lines. The pads hold the prior and are never used.
+  std::size_t Slot(std::size_t cell) const { return stride_ == nx_ ? cell : cell + cell / nx_ * (stride_ - nx_); }
+  // Calls f(cell, slot) with the first cell of every row, in order, and
+  // where it is kept.
+  template <typename F>
+  void ForEachRow(F&& f) const {
+    for (std::size_t cell = 0, slot = 0; cell < grid_.size(); cell += nx_, slot += stride_) f(cell, slot);
+  }
 
   Grid3 grid_;
   FieldMapConfig config_;
-  std::size_t nx_ = 1, pad_ = 0;  // cells per row and the pad after each
+  std::size_t nx_ = 1, stride_ = 1;  // cells per row, and slots
   AlignedVector<double> info_;  // I = 1/B
   AlignedVector<double> y_;     // y = Theta / B
   // The transport updates the map in place: each row's new values wait in
