@@ -1,4 +1,7 @@
-# The agent: core (the planners; no DDS; the knowledge and gossip
-# decisions it shares with the field server live in common/), app.
+# The agent: core (AgentStep and the planners behind one interface; no
+# DDS; the knowledge and gossip decisions it shares with the field server
+# live in common/), dds (AgentPort: the topics around the core), app
+# (main: wiring).
 add_subdirectory(core)
+add_subdirectory(dds)
 add_subdirectory(app)

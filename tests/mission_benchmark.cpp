@@ -1,5 +1,6 @@
 // The vortex mission in one process, to compare planner settings: the
-// simulator's world, one Knowledge and one planner per vehicle, and ideal
+// simulator's world, one AgentStep (the agent process's core) per vehicle
+// with its planner, and ideal
 // gossip (every measurement reaches every agent at once). Prints, per
 // setting, when the fleet's map has removed 50%, 80% and 90% of the prior
 // variance (mean over cells), the final stage (80% to 90%), and at the end
@@ -40,14 +41,14 @@
 #include <string>
 #include <vector>
 
-#include "auvmap/common/flow_stepper.hpp"
-#include "auvmap/common/knowledge.hpp"
-#include "auvmap/fieldserver/metrics.hpp"
+#include "auvmap/agent/agent_step.hpp"
 #include "auvmap/agent/lawnmower.hpp"
 #include "auvmap/agent/nmpc.hpp"
 #include "auvmap/simulator/true_ocean.hpp"
 #include "auvmap/simulator/world.hpp"
+#include "auvmap/common/flow_stepper.hpp"
 #include "auvmap/common/source_dir.hpp"
+#include "auvmap/fieldserver/metrics.hpp"
 
 namespace {
 
@@ -78,89 +79,114 @@ int g_flat_for = -1;           // --flat-for: solves in a row the gain must be f
 std::string g_variance_csv;    // --variance-csv FILE
 std::string g_gain;            // --gain information|variance (default: the scenario's)
 
-Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& planner_kind, double flat_gain) {
-  const auto flow = MakeFlow(s);
-  simulator::World world(s, std::vector<VehicleParams>(s.vehicles.size(), remus), *flow);
-  const VehicleModel model(remus);
-  std::vector<std::unique_ptr<Knowledge>> cores;
-  std::vector<std::unique_ptr<NmpcPlanner>> nmpc;
-  std::vector<std::unique_ptr<Lawnmower>> mow;
+// The vehicles' agents, each an AgentStep (the core auvmap-agent runs)
+// with its own planner.
+std::vector<std::unique_ptr<AgentStep>> MakeAgents(const Scenario& s, const VehicleModel& model, const FlowField& flow,
+                                                   PlannerKind kind, double flat_gain) {
   NmpcConfig c = NmpcConfig::From(s.planner);
   c.flat_gain = flat_gain;
   if (g_alpha_attract >= 0.0) c.alpha_attract = g_alpha_attract;
   if (g_flat_horizon >= 0) c.flat_horizon_steps = g_flat_horizon;
   if (g_flat_for >= 0) c.flat_for_steps = g_flat_for;
   c.time_budget_s = 0.05;
+  std::vector<std::unique_ptr<AgentStep>> agents;
   for (const auto& v : s.vehicles) {
-    const auto id = static_cast<std::uint16_t>(v.id);
-    cores.push_back(std::make_unique<Knowledge>(s, id, *flow));
-    if (planner_kind == "nmpc")
-      nmpc.push_back(std::make_unique<NmpcPlanner>(s, model, *flow, c));
+    std::unique_ptr<Planner> planner;
+    if (kind == PlannerKind::kNmpc)
+      planner = std::make_unique<NmpcPlanner>(s, model, flow, c);
     else
-      mow.push_back(std::make_unique<Lawnmower>(s, id, model));
+      planner = std::make_unique<Lawnmower>(s, static_cast<std::uint16_t>(v.id), model);
+    AgentStepConfig config;
+    config.id = v.id;
+    agents.push_back(std::make_unique<AgentStep>(s, flow, config, std::move(planner)));
   }
+  return agents;
+}
+
+// Vehicle i's navigation at step k, as the simulator publishes it: the
+// estimate's position and covariance, the true attitude and velocities.
+NavMessage NavOf(simulator::World& world, std::size_t i, int vehicle_id, std::uint64_t k) {
+  const NavFix fix = world.Navigation(i);
+  const VehicleState& st = world.truth(i);
+  NavMessage n;
+  n.vehicle_id = vehicle_id;
+  n.step = k;
+  n.t_s = world.t();
+  n.p_W = fix.p_W;
+  n.p_cov = fix.p_cov;
+  n.euler_rad = st.eta.tail<3>();
+  n.nu_B = st.nu;
+  return n;
+}
+
+Outcome Run(const Scenario& s, const VehicleParams& remus, PlannerKind kind, double flat_gain) {
+  const auto flow = MakeFlow(s);
+  simulator::World world(s, std::vector<VehicleParams>(s.vehicles.size(), remus), *flow);
+  const VehicleModel model(remus);
+  const std::vector<std::unique_ptr<AgentStep>> agents = MakeAgents(s, model, *flow, kind, flat_gain);
   const double r = s.sensor.noise_variance;
   const double best = static_cast<double>(s.grid.ToGrid().size()) / r;
   const auto steps = static_cast<int>(std::lround(s.duration_s / s.time_step_s));
-  std::vector<ActuatorState> applied(s.vehicles.size());
-  std::vector<std::vector<Vector3>> plans(s.vehicles.size());
+  std::vector<PeerPlanMessage> plans;  // the plans of the step before
   Outcome out;
   double solve_sum = 0;
   int solves = 0, attracted = 0, final_solves = 0, final_attracted = 0, late_solves = 0, late_attracted = 0;
   for (int k = 0; k < steps; ++k) {
+    // The clock and each launched vehicle's navigation of step k: every
+    // agent plans and commands.
     std::vector<ActuatorState> cmds(s.vehicles.size());
-    std::vector<std::vector<Vector3>> next_plans(s.vehicles.size());
+    std::vector<PeerPlanMessage> next_plans;
     for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
-      const NavFix nav = world.Navigation(i);
-      const VehicleState& st = world.truth(i);
-      const Vector3 euler = st.eta.tail<3>();
-      if (!world.launched(i)) {
-        cmds[i] = ActuatorState{};
-        continue;
+      Arrivals in;
+      in.now_s = world.t();
+      in.clock_steps = {static_cast<std::uint64_t>(k)};
+      const NavMessage nav = NavOf(world, i, s.vehicles[i].id, static_cast<std::uint64_t>(k));
+      if (world.launched(i)) in.navs = {nav};
+      in.plans = plans;
+      const StepActions a = agents[i]->Step(in);
+      if (a.command) cmds[i] = a.command->command;
+      if (!a.plan) continue;
+      next_plans.push_back(PeerPlanMessage{static_cast<std::uint16_t>(s.vehicles[i].id), a.plan->step, a.plan->t0_s,
+                                           a.plan->ts_s, a.plan->path});
+      const PlanDecision& d = a.plan->decision;
+      if (!d.solved) continue;
+      solve_sum += d.solve_ms;
+      ++solves;
+      attracted += d.attracted ? 1 : 0;
+      if (out.final_share >= 0.8 && out.final_share < 0.9) {  // the variance removed by the last step
+        ++final_solves;
+        final_attracted += d.attracted ? 1 : 0;
       }
-      if (planner_kind == "nmpc") {
-        NmpcInput in;
-        in.t_s = world.t();
-        in.p_W = nav.p_W;
-        in.psi = euler[2];
-        in.yaw_rate = st.nu[5];
-        in.heave_rate = (RotationZyx(euler[0], euler[1], euler[2]) * st.nu.head<3>()).z();
-        in.position_sigma_m = std::sqrt(0.5 * (nav.p_cov(0, 0) + nav.p_cov(1, 1)));
-        in.last_command = applied[i];
-        for (std::size_t j = 0; j < s.vehicles.size(); ++j)
-          if (j != i && !plans[j].empty())
-            in.peers.push_back(PeerPath{static_cast<std::uint16_t>(s.vehicles[j].id), world.t(), s.time_step_s, plans[j]});
-        const NmpcResult res = nmpc[i]->Plan(in, cores[i]->map());
-        cmds[i] = res.command;
-        next_plans[i] = res.path;
-        solve_sum += res.solve_ms;
-        ++solves;
-        attracted += res.attracted ? 1 : 0;
-        if (out.final_share >= 0.8 && out.final_share < 0.9) {  // the variance removed by the last step
-          ++final_solves;
-          final_attracted += res.attracted ? 1 : 0;
-        }
-        if (out.t_info[kInfo90] >= 0) {
-          ++late_solves;
-          late_attracted += res.attracted ? 1 : 0;
-        }
-      } else {
-        const PlanOutput res = mow[i]->Step(nav.p_W, euler, st.nu);
-        cmds[i] = res.command;
-        next_plans[i] = res.path;
+      if (out.t_info[kInfo90] >= 0) {
+        ++late_solves;
+        late_attracted += d.attracted ? 1 : 0;
       }
-      applied[i] = cmds[i];
     }
-    plans = next_plans;
+    plans = std::move(next_plans);
     const simulator::StepReport rep = world.Step(cmds);
-    for (const auto& smp : rep.samples) {
-      const std::size_t i = *world.IndexOf(smp.vehicle_id);
-      const PointMeasurement m = cores[i]->MakeOwn(smp.t_s, smp.nav.p_W, smp.nav.p_cov, smp.value, smp.noise_variance);
-      for (auto& core : cores) core->Accept(m);
+    // Ideal gossip: each agent makes its own samples measurements, every
+    // agent takes all of them, and the maps move to the next step.
+    std::vector<std::vector<OwnSample>> samples(s.vehicles.size());
+    for (const auto& smp : rep.samples)
+      samples[*world.IndexOf(smp.vehicle_id)].push_back(
+          OwnSample{smp.vehicle_id, smp.seq, smp.t_s, smp.nav.p_W, smp.nav.p_cov, smp.value, smp.noise_variance});
+    std::vector<PointMeasurement> made;
+    for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
+      Arrivals in;
+      in.now_s = world.t();
+      in.samples = samples[i];
+      for (const auto& own : agents[i]->Step(in).own) made.push_back(own.measurement);
     }
-    for (auto& core : cores) core->AdvanceTo(rep.step);
-    const double share = 1.0 - cores[0]->map().MeanVariance() / s.map.prior_variance;
-    out.final_info = cores[0]->map().RegionInformation(r) / best;
+    for (const auto& agent : agents) {
+      Arrivals in;
+      in.now_s = world.t();
+      in.clock_steps = {rep.step};
+      in.live = made;
+      agent->Step(in);
+    }
+    const FieldMap& map = agents[0]->knowledge().map();
+    const double share = 1.0 - map.MeanVariance() / s.map.prior_variance;
+    out.final_info = map.RegionInformation(r) / best;
     for (std::size_t n = 0; n < kInfoShares.size(); ++n)
       if (out.t_info[n] < 0 && out.final_info >= kInfoShares[n]) out.t_info[n] = world.t();
     const double t = world.t();
@@ -177,7 +203,7 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, const std::string& pl
   // truth on the map grid in the single precision of its snapshots.
   const std::vector<double> truth = world.ocean().OnMapGrid();
   const std::vector<float> truth_f(truth.begin(), truth.end());
-  const FieldMap& map = cores[0]->map();
+  const FieldMap& map = agents[0]->knowledge().map();
   fieldserver::MetricsConfig mc;
   mc.r_ref = r;
   const fieldserver::MapMetrics final_metrics =
@@ -279,9 +305,11 @@ int Main(int argc, char** argv) {
               "solve", "rmse", "nees", "flat", "flat 80+", "flat i90+");
   const struct {
     const char* label;
-    const char* kind;
+    PlannerKind kind;
     double flat;
-  } runs[] = {{"lawnmower", "lawnmower", 0.0}, {"nmpc, fixed horizon", "nmpc", 0.0}, {"nmpc, variable horizon", "nmpc", g_flat_gain}};
+  } runs[] = {{"lawnmower", PlannerKind::kLawnmower, 0.0},
+              {"nmpc, fixed horizon", PlannerKind::kNmpc, 0.0},
+              {"nmpc, variable horizon", PlannerKind::kNmpc, g_flat_gain}};
   for (const auto& r : runs) {
     if (!only.empty() && only != r.label) continue;
     const Outcome o = Run(s, remus, r.kind, r.flat);

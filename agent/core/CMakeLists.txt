@@ -1,12 +1,12 @@
 auvmap_library(auvmap_agent_core
-  SOURCES src/lawnmower.cpp src/nmpc.cpp
+  SOURCES src/agent_step.cpp src/planner.cpp src/lawnmower.cpp src/nmpc.cpp
   PUBLIC auvmap::common
   PRIVATE Ceres::ceres)
 target_compile_options(auvmap_agent_core PRIVATE -ffp-contract=off)
 
 if(AUVMAP_BUILD_TESTS)
   auvmap_add_test(auvmap_agent_core_test
-    SOURCES test/lawnmower_test.cpp test/nmpc_test.cpp
+    SOURCES test/agent_step_test.cpp test/lawnmower_test.cpp test/nmpc_test.cpp
     LIBS auvmap::agent_core)
 endif()
 

@@ -163,8 +163,7 @@ void ReadSimulator(Section s, SimulatorConfig& c) {
 }
 
 void ReadPlanner(Section s, PlannerConfig& p) {
-  p.kind = s.String("kind", p.kind);
-  if (p.kind != "nmpc" && p.kind != "lawnmower") Fail(s.P("kind"), p.kind, "must be nmpc or lawnmower");
+  p.kind = ParsePlannerKind(s.P("kind"), s.String("kind", ToString(p.kind)));
   p.horizon_steps = s.Integer("horizon_steps", p.horizon_steps);
   Require(p.horizon_steps >= 1 && p.horizon_steps <= 100, s.P("horizon_steps"), p.horizon_steps, "must be in [1, 100]");
   p.sample_time_s = s.Number("sample_time_s", p.sample_time_s);
@@ -295,6 +294,14 @@ Scenario LoadScenario(const std::string& path) {
   s.source_dir = slash == std::string::npos ? "." : path.substr(0, slash);
   return s;
 }
+
+PlannerKind ParsePlannerKind(const std::string& field, const std::string& value) {
+  if (value == "nmpc") return PlannerKind::kNmpc;
+  if (value == "lawnmower") return PlannerKind::kLawnmower;
+  throw InputError(field + " = " + value + ": must be nmpc or lawnmower");
+}
+
+const char* ToString(PlannerKind kind) { return kind == PlannerKind::kNmpc ? "nmpc" : "lawnmower"; }
 
 std::unique_ptr<FlowField> MakeFlow(const Scenario& s) {
   const FlowConfig& f = s.flow;

@@ -280,8 +280,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
     throw InputError("--duration = " + std::to_string(o.duration_s) + ": must be finite and >= 0");
   if (o.duration_s > 0.0) s.duration_s = o.duration_s;
   s.ValidateOrThrow();
-  const std::string planner = o.planner.empty() ? s.planner.kind : o.planner;
-  if (planner != "nmpc" && planner != "lawnmower") throw InputError("--planner = " + planner + ": must be nmpc or lawnmower");
+  const std::string planner = ToString(o.planner.empty() ? s.planner.kind : ParsePlannerKind("--planner", o.planner));
   if (!(o.realtime >= 0.0 && o.realtime <= 10000.0))
     throw InputError("--realtime = " + std::to_string(o.realtime) + ": must be in [0, 10000] (0: lockstep)");
   if (!(o.pace >= 0.0 && o.pace <= 10000.0))
@@ -738,7 +737,7 @@ std::string SummaryTable(const std::vector<json>& rows) {
 int RunCompare(const CompareOptions& o, std::ostream& log) {
   if (o.planners.empty()) throw InputError("--planners: must name at least one of nmpc, lawnmower");
   for (const auto& p : o.planners)
-    if (p != "nmpc" && p != "lawnmower") throw InputError("--planners: " + p + ": must be nmpc or lawnmower");
+    ParsePlannerKind("--planners", p);
   const Scenario s = LoadScenario(o.base.scenario);  // fails before any run
   const std::string out = o.base.out.empty() ? "results/compare-" + s.name : o.base.out;
   fs::create_directories(out);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "auvmap/common/demand.hpp"
 
@@ -159,6 +160,29 @@ PlanOutput Lawnmower::Step(const Vector3& p, const Vector3& euler, const Vector6
   }
   out.state = "lane " + std::to_string(next_ / 2 + 1) + " of " + std::to_string((route_.size() + 1) / 2);
   return out;
+}
+
+PlanDecision Lawnmower::Decide(const PlanRequest& r, const FieldMap& /*map*/) {
+  PlanDecision d;
+  if (SetLive(r.gone, r.p_W)) {
+    std::string who;
+    for (int v : live_) who += (who.empty() ? "" : ", ") + std::to_string(v);
+    char at[32];
+    std::snprintf(at, sizeof at, "%.0f", r.t_s);
+    d.events.push_back("lanes re-split among vehicles " + who + " at t = " + at + " s");
+  }
+  PlanOutput out = Step(r.p_W, r.euler, r.nu_B);
+  d.command = out.command;
+  d.path = std::move(out.path);
+  d.state = std::move(out.state);
+  return d;
+}
+
+std::string Lawnmower::Describe() const {
+  char line[160];
+  std::snprintf(line, sizeof line, "lawnmower: lanes %.1f m apart, %.0f rpm, turning diameter %.1f m", spacing_, rpm_,
+                turn_diameter_);
+  return line;
 }
 
 }  // namespace auvmap::agent

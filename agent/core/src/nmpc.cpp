@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 
@@ -408,6 +409,43 @@ std::vector<Vector3> NmpcPlanner::Rollout(const NmpcInput& in, const std::vector
   std::vector<Vector3> out;
   for (const auto& q : p) out.push_back(Vector3(q[0], q[1], q[2]));
   return out;
+}
+
+NmpcInput NmpcInput::From(const PlanRequest& r) {
+  NmpcInput in;
+  in.t_s = r.t_s;
+  in.p_W = r.p_W;
+  in.psi = r.euler[2];
+  in.yaw_rate = r.nu_B[5];
+  in.heave_rate = (RotationZyx(r.euler[0], r.euler[1], r.euler[2]) * r.nu_B.head<3>()).z();
+  in.position_sigma_m = std::sqrt(std::max(0.0, 0.5 * (r.p_cov(0, 0) + r.p_cov(1, 1))));
+  in.last_command = r.last_command;
+  in.peers = r.live_peers;
+  return in;
+}
+
+PlanDecision NmpcPlanner::Decide(const PlanRequest& request, const FieldMap& map) {
+  const NmpcResult r = Plan(NmpcInput::From(request), map);
+  PlanDecision d;
+  d.command = r.command;
+  d.path = r.path;
+  d.state = std::string(r.fallback ? "fallback" : "planning") + (r.attracted ? ", attracted" : "");
+  d.solved = true;
+  d.solve_ms = r.solve_ms;
+  d.fallback = r.fallback;
+  d.attracted = r.attracted;
+  d.status = r.status;
+  return d;
+}
+
+std::string NmpcPlanner::Describe() const {
+  char line[200];
+  std::snprintf(line, sizeof line,
+                "nmpc: reduced model U %.2f m/s at %.0f rpm, yaw %.3f/s per rad (tau %.2f s), heave %.2f m/s per rad "
+                "(tau %.2f s)",
+                reduced_.speed_m_s, reduced_.rpm, reduced_.yaw_gain, reduced_.yaw_tau_s, reduced_.heave_gain,
+                reduced_.heave_tau_s);
+  return line;
 }
 
 NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {

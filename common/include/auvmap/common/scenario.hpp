@@ -97,8 +97,16 @@ struct VehicleConfig {
   NavigationConfig navigation;
 };
 
+/// Which planner flies the vehicles, parsed once from its text.
+enum class PlannerKind { kNmpc, kLawnmower };
+/// "nmpc" or "lawnmower". \throws InputError naming `field` (a YAML path
+/// or an option) and the value otherwise.
+PlannerKind ParsePlannerKind(const std::string& field, const std::string& value);
+/// The text ParsePlannerKind reads.
+const char* ToString(PlannerKind kind);
+
 struct PlannerConfig {
-  std::string kind = "nmpc";  ///< nmpc | lawnmower
+  PlannerKind kind = PlannerKind::kNmpc;
   int horizon_steps = 15;     ///< Hp
   double sample_time_s = 1.0; ///< Ts
   double alpha_info = 1.0;

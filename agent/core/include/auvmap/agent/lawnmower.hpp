@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "auvmap/agent/planner.hpp"
 #include "auvmap/common/scenario.hpp"
 #include "auvmap/common/vehicle_model.hpp"
 
@@ -61,10 +62,19 @@ double CruiseRpm(const VehicleModel& model, double speed_m_s);
 /// The steady turning circle's diameter at full rudder and the given rpm.
 double TurningDiameter(const VehicleModel& model, double rpm);
 
-class Lawnmower {
+class Lawnmower : public Planner {
  public:
   /// \throws InputError when the vehicle id is not in the scenario.
   Lawnmower(const Scenario& s, std::uint16_t id, const VehicleModel& model, GuidanceConfig g = {});
+
+  PlannerKind kind() const override { return PlannerKind::kLawnmower; }
+  /// SetLive(request.gone, p_W), then Step; a re-split is reported as an
+  /// event.
+  PlanDecision Decide(const PlanRequest& request, const FieldMap& map) override;
+  /// The lanes do not depend on the weights: they are always taken.
+  std::optional<std::string> SetWeights(const mission::MissionWeights&) override { return std::nullopt; }
+  /// The lanes' spacing, the cruise rpm and the turning diameter.
+  std::string Describe() const override;
 
   const std::vector<Vector3>& route() const { return route_; }
   double cruise_rpm() const { return rpm_; }

@@ -86,6 +86,7 @@
 #include <string>
 #include <vector>
 
+#include "auvmap/agent/planner.hpp"
 #include "auvmap/common/mission_weights.hpp"
 #include "auvmap/common/field_map.hpp"
 #include "auvmap/common/flow_field.hpp"
@@ -151,13 +152,6 @@ struct NmpcConfig {
   static NmpcConfig From(const PlannerConfig& p);
 };
 
-/// A peer's latest plan: where it will be at t0 + k ts.
-struct PeerPath {
-  std::uint16_t id = 0;
-  double t0_s = 0.0, ts_s = 1.0;
-  std::vector<Vector3> points;
-};
-
 struct NmpcInput {
   double t_s = 0.0;
   Vector3 p_W = Vector3::Zero();  ///< estimated position
@@ -167,6 +161,11 @@ struct NmpcInput {
   double position_sigma_m = 0.5;   ///< for the footprint
   ActuatorState last_command;
   std::vector<PeerPath> peers;     ///< live peers only
+
+  /// The input for a step's request: heading and yaw rate from the
+  /// attitude and nu_B, the vertical speed in NED, the footprint's sigma
+  /// from the horizontal position variances.
+  static NmpcInput From(const PlanRequest& r);
 };
 
 struct NmpcResult {
@@ -181,19 +180,25 @@ struct NmpcResult {
   std::string status;
 };
 
-class NmpcPlanner {
+class NmpcPlanner : public Planner {
  public:
   /// \pre the flow outlives the planner. \throws InputError for an invalid
   /// configuration (horizon, weights).
   NmpcPlanner(const Scenario& s, const VehicleModel& model, const FlowField& flow, NmpcConfig config);
-  ~NmpcPlanner();
+  ~NmpcPlanner() override;
+
+  PlannerKind kind() const override { return PlannerKind::kNmpc; }
+  /// Plan() on NmpcInput::From(request).
+  PlanDecision Decide(const PlanRequest& request, const FieldMap& map) override;
+  /// The reduced model it identified.
+  std::string Describe() const override;
 
   const ReducedModel& reduced() const { return reduced_; }
   const NmpcConfig& config() const { return c_; }
 
   /// Replaces the weights and zones (checked by CheckWeights; an
   /// unacceptable set is refused and its reason returned).
-  std::optional<std::string> SetWeights(const mission::MissionWeights& w);
+  std::optional<std::string> SetWeights(const mission::MissionWeights& w) override;
   const mission::MissionWeights& weights() const { return weights_; }
 
   /// Plans from the current state over the map; never throws for a bad

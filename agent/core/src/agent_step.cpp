@@ -1,0 +1,275 @@
+#include "auvmap/agent/agent_step.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "auvmap/common/demand.hpp"
+#include "auvmap/common/format.hpp"
+#include "auvmap/common/percentile.hpp"
+
+namespace auvmap::agent {
+namespace {
+
+using internal::FormatNumber;
+
+void RequirePositive(double v, const char* option) {
+  if (!(std::isfinite(v) && v > 0.0)) throw InputError(std::string(option) + " = " + FormatNumber(v) + ": must be > 0");
+}
+
+/// The first non-finite number of a navigation message, as "field = value".
+std::optional<std::string> NonFinite(const NavMessage& n) {
+  if (!std::isfinite(n.t_s)) return "t_s = " + FormatNumber(n.t_s);
+  auto first_bad = [](const auto& v) -> std::optional<Eigen::Index> {
+    for (Eigen::Index i = 0; i < v.size(); ++i)
+      if (!std::isfinite(v(i))) return i;
+    return std::nullopt;
+  };
+  if (auto i = first_bad(n.p_W)) return "p_W[" + std::to_string(*i) + "] = " + FormatNumber(n.p_W(*i));
+  if (auto i = first_bad(n.p_cov.reshaped()))
+    return "p_cov[" + std::to_string(*i % 3) + "][" + std::to_string(*i / 3) + "] = " + FormatNumber(n.p_cov.reshaped()(*i));
+  if (auto i = first_bad(n.euler_rad)) return "euler_rad[" + std::to_string(*i) + "] = " + FormatNumber(n.euler_rad(*i));
+  if (auto i = first_bad(n.nu_B)) return "nu_B[" + std::to_string(*i) + "] = " + FormatNumber(n.nu_B(*i));
+  return std::nullopt;
+}
+
+}  // namespace
+
+void AgentStepConfig::ValidateOrThrow() const {
+  if (id < 1 || id >= kFieldServerId) throw InputError("--id = " + std::to_string(id) + ": must be in [1, 65534]");
+  RequirePositive(lease_s, "--lease-s");
+  RequirePositive(gone_s, "--gone-s");
+  if (!(std::isfinite(linger_s) && linger_s >= 0.0))
+    throw InputError("--linger-s = " + FormatNumber(linger_s) + ": must be >= 0");
+  RequirePositive(status_period_s, "status_period_s");
+  RequirePositive(command_repeat_s, "command_repeat_s");
+}
+
+void AgentStepConfig::ValidateOrThrow(const Scenario& s) const {
+  ValidateOrThrow();
+  const bool known = std::any_of(s.vehicles.begin(), s.vehicles.end(), [&](const VehicleConfig& v) { return v.id == id; });
+  if (!known) throw InputError("--id = " + std::to_string(id) + ": not a vehicle of scenario " + s.name);
+}
+
+AgentStep::AgentStep(const Scenario& s, const FlowField& flow, AgentStepConfig config, std::unique_ptr<Planner> planner,
+                     SignHook sign)
+    : s_(s),
+      c_((config.ValidateOrThrow(s), config)),
+      id_(static_cast<std::uint16_t>(c_.id)),
+      knowledge_(s, id_, flow),
+      planner_(std::move(planner)),
+      sign_(std::move(sign)),
+      last_step_(static_cast<std::uint64_t>(std::llround(s.duration_s / s.time_step_s))) {
+  AUVMAP_DEMAND(planner_ != nullptr);
+}
+
+void AgentStep::Restore(const std::vector<PointMeasurement>& journal, std::uint64_t last_sample_seq) {
+  knowledge_.Restore(journal);
+  last_sample_seq_ = last_sample_seq;
+}
+
+StepActions AgentStep::Step(const Arrivals& in) {
+  StepActions out;
+  for (const auto& why : in.rejects) Reject(why, out);
+  TakeClock(in.clock_steps);
+  TakeNavigation(in.navs, out);
+  TakeOwnSamples(in.samples, out);
+  TakeFleetMeasurements(in, out);
+  TakePeers(in, out);
+  TakeWeights(in.weights, out);
+  // The map follows the clock; the command for step k needs nav of step k.
+  if (clock_step_ >= 0) knowledge_.AdvanceTo(static_cast<std::uint64_t>(clock_step_));
+  CommandIfDue(in.now_s, out);
+  if (in.now_s >= next_status_s_) {
+    next_status_s_ = in.now_s + c_.status_period_s;
+    out.status = Status(in.now_s);
+  }
+  if (clock_step_ >= 0 && static_cast<std::uint64_t>(clock_step_) >= last_step_ && finished_at_s_ < 0) {
+    finished_at_s_ = in.now_s;
+    out.events.push_back({LogEvent::Level::kInfo, "mission end at step " + std::to_string(clock_step_) + ": gossiping " +
+                                                      FormatNumber(c_.linger_s) + " s more"});
+  }
+  out.finished = finished_at_s_ >= 0 && in.now_s - finished_at_s_ >= c_.linger_s;
+  return out;
+}
+
+void AgentStep::TakeClock(const std::vector<std::uint64_t>& steps) {
+  for (std::uint64_t k : steps) clock_step_ = std::max(clock_step_, static_cast<long long>(k));
+}
+
+void AgentStep::TakeNavigation(const std::vector<NavMessage>& navs, StepActions& out) {
+  for (const auto& n : navs) {
+    if (n.vehicle_id != id_ || (nav_ && n.step < nav_->step)) continue;
+    if (auto bad = NonFinite(n)) {
+      Reject("nav[vehicle " + std::to_string(c_.id) + ", step " + std::to_string(n.step) + "]." + *bad +
+                 ": must be finite",
+             out);
+      continue;
+    }
+    nav_ = n;
+  }
+}
+
+void AgentStep::TakeOwnSamples(const std::vector<OwnSample>& samples, StepActions& out) {
+  for (const auto& smp : samples) {
+    if (smp.vehicle_id != id_ || smp.seq <= last_sample_seq_) continue;  // made into a measurement already
+    last_sample_seq_ = smp.seq;
+    PointMeasurement m;
+    m.origin = id_;
+    m.seq = knowledge_.next_seq();
+    m.t_s = smp.t_s;
+    m.p_W = smp.p_W;
+    m.p_cov = smp.p_cov;
+    m.value = smp.value;
+    m.noise_variance = smp.noise_variance;
+    // Checked before it takes a sequence number: own numbers have no gaps.
+    if (auto why = CheckMeasurement(m)) {
+      Reject("sample of vehicle " + std::to_string(c_.id) + ": " + *why, out);
+      continue;
+    }
+    m = knowledge_.MakeOwn(m.t_s, m.p_W, m.p_cov, m.value, m.noise_variance);
+    if (sign_) sign_(m);
+    Accept(m, out);
+    out.own.push_back({m, smp.seq});
+    ++counters_.published;
+  }
+}
+
+void AgentStep::TakeFleetMeasurements(const Arrivals& in, StepActions& out) {
+  for (const auto& m : in.live)
+    if (Accept(m, out)) out.journal.push_back({m});
+  for (const auto& batch : in.batches) {
+    std::vector<PointMeasurement> fresh;
+    for (const auto& m : batch)
+      if (Accept(m, out)) fresh.push_back(m);
+    if (!fresh.empty()) out.journal.push_back(std::move(fresh));
+  }
+}
+
+void AgentStep::TakePeers(const Arrivals& in, StepActions& out) {
+  for (const auto& p : in.plans)
+    if (p.agent_id != id_) peers_[p.agent_id] = Peer{p, in.now_s};
+  for (const auto& st : in.statuses) {
+    if (st.agent_id == id_) continue;
+    if (st.state.rfind("left", 0) == 0) {
+      if (left_.insert(st.agent_id).second)
+        out.events.push_back({LogEvent::Level::kInfo, "vehicle " + std::to_string(st.agent_id) + " left the mission"});
+    } else {
+      left_.erase(st.agent_id);
+    }
+  }
+}
+
+void AgentStep::TakeWeights(const std::vector<WeightsMessage>& weights, StepActions& out) {
+  for (const auto& w : weights) {
+    if (w.revision <= weights_revision_) continue;
+    std::optional<std::string> why = w.weights ? mission::CheckWeights(*w.weights) : w.error;
+    if (!why) why = planner_->SetWeights(*w.weights);
+    if (why) {
+      Reject(*why, out);
+      continue;
+    }
+    weights_revision_ = w.revision;
+    out.events.push_back(
+        {LogEvent::Level::kInfo,
+         "weights revision " + std::to_string(w.revision) + " applied: alpha_info " + FormatNumber(w.weights->alpha_info) +
+             ", alpha_coll " + FormatNumber(w.weights->alpha_coll) + ", alpha_zone " +
+             FormatNumber(w.weights->alpha_zone) + ", " + std::to_string(w.weights->zones.size()) + " zones" +
+             (planner_->kind() == PlannerKind::kLawnmower ? " (the lawnmower follows its lanes regardless)" : "")});
+  }
+}
+
+void AgentStep::CommandIfDue(double now_s, StepActions& out) {
+  const bool nav_of_step = nav_ && static_cast<long long>(nav_->step) == clock_step_;
+  if (clock_step_ > commanded_step_ && nav_of_step && static_cast<std::uint64_t>(clock_step_) < last_step_) {
+    PlanStep(now_s, out);
+  } else if (commanded_step_ == clock_step_ && commanded_step_ >= 0 && now_s - last_command_s_ > c_.command_repeat_s) {
+    out.command = CommandAction{static_cast<std::uint64_t>(commanded_step_), applied_, true};
+    last_command_s_ = now_s;
+  }
+}
+
+void AgentStep::PlanStep(double now_s, StepActions& out) {
+  const auto step = static_cast<std::uint64_t>(clock_step_);
+  PlanDecision d = planner_->Decide(BuildRequest(now_s), knowledge_.map());
+  for (auto& e : d.events) out.events.push_back({LogEvent::Level::kInfo, e});
+  if (d.solved) {
+    last_solve_ms_ = d.solve_ms;
+    solve_ms_.push_back(d.solve_ms);
+  }
+  if (d.fallback) {
+    ++counters_.fallbacks;
+    out.events.push_back({LogEvent::Level::kWarn, "step " + std::to_string(step) + ": planner " + d.status});
+  }
+  applied_ = d.command;
+  out.command = CommandAction{step, d.command, false};
+  last_command_s_ = now_s;
+  commanded_step_ = clock_step_;
+  state_ = d.state;
+  const double ts = s_.planner.sample_time_s;
+  out.plan = PlanAction{step, nav_->t_s + ts, ts, d.path, planner_->kind(), std::move(d)};
+}
+
+PlanRequest AgentStep::BuildRequest(double now_s) const {
+  PlanRequest r;
+  r.step = nav_->step;
+  r.t_s = nav_->t_s;
+  r.p_W = nav_->p_W;
+  r.p_cov = nav_->p_cov;
+  r.euler = nav_->euler_rad;
+  r.nu_B = nav_->nu_B;
+  r.last_command = applied_;
+  r.gone.assign(left_.begin(), left_.end());
+  for (const auto& [peer_id, peer] : peers_) {
+    if (now_s - peer.seen_s <= c_.lease_s)  // a lapsed peer no longer counts
+      r.live_peers.push_back(PeerPath{peer_id, peer.plan.t0_s, peer.plan.ts_s, peer.plan.path});
+    if (now_s - peer.seen_s > c_.gone_s && !left_.count(peer_id)) r.gone.push_back(peer_id);
+  }
+  std::sort(r.gone.begin(), r.gone.end());
+  return r;
+}
+
+void AgentStep::StopRequested() {
+  if (finished_at_s_ < 0) state_ = "left";  // before the mission's end: the others take over
+}
+
+StatusReport AgentStep::Status(double now_s) const {
+  StatusReport st;
+  st.agent_id = id_;
+  st.step = knowledge_.history().step();
+  st.t_s = knowledge_.history().t();
+  st.measurements_own = knowledge_.counters().own;
+  st.measurements_peer = knowledge_.counters().peer;
+  st.rejected = counters_.rejected;
+  st.last_solve_ms = last_solve_ms_;
+  st.solves = solve_ms_.size();
+  if (!solve_ms_.empty()) {
+    st.solve_ms_median = Percentile(solve_ms_, 0.5);
+    st.solve_ms_p99 = Percentile(solve_ms_, 0.99);
+    st.solve_ms_max = *std::max_element(solve_ms_.begin(), solve_ms_.end());
+  }
+  st.state = (state_ + ", " + std::to_string(LivePeers(now_s)) + " peers live").substr(0, 64);
+  return st;
+}
+
+bool AgentStep::NavDue() const {
+  return clock_step_ > commanded_step_ && (!nav_ || static_cast<long long>(nav_->step) < clock_step_);
+}
+
+void AgentStep::Reject(const std::string& why, StepActions& out) {
+  ++counters_.rejected;
+  out.rejects.push_back(why);
+}
+
+bool AgentStep::Accept(const PointMeasurement& m, StepActions& out) {
+  const AcceptResult r = knowledge_.Accept(m);
+  if (r.kind == Accepted::kRejected || r.kind == Accepted::kConflict) Reject(r.message, out);
+  return r.kind == Accepted::kNew;
+}
+
+int AgentStep::LivePeers(double now_s) const {
+  int live = 0;
+  for (const auto& [peer_id, peer] : peers_) live += now_s - peer.seen_s <= c_.lease_s ? 1 : 0;
+  return live;
+}
+
+}  // namespace auvmap::agent

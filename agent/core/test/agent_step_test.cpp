@@ -1,0 +1,442 @@
+// AgentStep without DDS: what arrives becomes what to do. Own samples
+// become measurements with the next seq, bad navigation is rejected with
+// its field, peers lapse after the lease and are gone after gone_s, a
+// leaving peer's lanes are re-split, weights reach the planner at the next
+// plan, and a planner's fallback is counted.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "auvmap/agent/agent_step.hpp"
+#include "auvmap/agent/lawnmower.hpp"
+#include "auvmap/common/demand.hpp"
+#include "auvmap/common/source_dir.hpp"
+
+namespace auvmap::agent {
+namespace {
+
+Scenario Small() {
+  return ParseScenario(R"(
+name: small
+duration_s: 60
+grid: {cells: [30, 30, 2], origin_m: [0, 0, 2]}
+map: {prior_mean: 10, prior_variance: 1, process_noise: 1.0e-4}
+flow: {kind: uniform, velocity_m_s: [0.1, 0.05, 0]}
+planner: {kind: lawnmower, lane_spacing_m: 4}
+vehicles:
+  - {id: 1, start_m: [5, 5, 2.5]}
+  - {id: 2, start_m: [5, 15, 2.5]}
+  - {id: 3, start_m: [5, 25, 2.5]}
+)");
+}
+
+/// A planner that records what it was asked and answers as told.
+class RecordingPlanner : public Planner {
+ public:
+  struct Log {
+    std::vector<PlanRequest> requests;
+    std::vector<mission::MissionWeights> weights;
+    bool fallback = false;
+    std::optional<std::string> refuse_weights;
+  };
+  explicit RecordingPlanner(Log& log) : log_(log) {}
+  PlannerKind kind() const override { return PlannerKind::kNmpc; }
+  PlanDecision Decide(const PlanRequest& r, const FieldMap&) override {
+    log_.requests.push_back(r);
+    PlanDecision d;
+    d.command = ActuatorState{0.1, -0.05, 900.0};
+    d.path = {r.p_W + Vector3(1, 0, 0), r.p_W + Vector3(2, 0, 0)};
+    d.state = log_.fallback ? "fallback" : "planning";
+    d.solved = true;
+    d.solve_ms = 5.0;
+    d.fallback = log_.fallback;
+    d.status = log_.fallback ? "no convergence" : "";
+    return d;
+  }
+  std::optional<std::string> SetWeights(const mission::MissionWeights& w) override {
+    if (log_.refuse_weights) return log_.refuse_weights;
+    log_.weights.push_back(w);
+    return std::nullopt;
+  }
+  std::string Describe() const override { return "recording"; }
+
+ private:
+  Log& log_;
+};
+
+struct Fixture {
+  Scenario s = Small();
+  std::unique_ptr<FlowField> flow = MakeFlow(s);
+  RecordingPlanner::Log log;
+  AgentStepConfig config;
+  std::unique_ptr<AgentStep> core;
+  explicit Fixture(int id = 1) {
+    config.id = id;
+    core = std::make_unique<AgentStep>(s, *flow, config, std::make_unique<RecordingPlanner>(log));
+  }
+};
+
+NavMessage Nav(std::uint64_t step, int id = 1) {
+  NavMessage n;
+  n.vehicle_id = id;
+  n.step = step;
+  n.t_s = static_cast<double>(step);
+  n.p_W = Vector3(5.0 + 0.5 * static_cast<double>(step), 5.0, 2.5);
+  n.p_cov = Matrix3::Identity() * 0.25;
+  return n;
+}
+
+OwnSample Sample(std::uint64_t seq, int id = 1) {
+  OwnSample o;
+  o.vehicle_id = id;
+  o.seq = seq;
+  o.t_s = static_cast<double>(seq) - 0.5;
+  o.p_W = Vector3(5.0 + 0.5 * static_cast<double>(seq), 5.0, 2.5);
+  o.p_cov = Matrix3::Identity() * 0.25;
+  o.value = 10.2;
+  o.noise_variance = 0.01;
+  return o;
+}
+
+/// The arrivals of mission step k at wall time now: the clock and the nav.
+Arrivals StepOf(std::uint64_t k, double now) {
+  Arrivals in;
+  in.now_s = now;
+  in.clock_steps = {k};
+  in.navs = {Nav(k)};
+  return in;
+}
+
+PeerPlanMessage PlanOf(std::uint16_t id, std::uint64_t step) {
+  return PeerPlanMessage{id, step, static_cast<double>(step) + 1.0, 1.0, {Vector3(5, 15, 2.5), Vector3(6, 15, 2.5)}};
+}
+
+TEST(AgentStep, ASampleBecomesTheNextSeqMeasurementForJournalAndFleet) {
+  Fixture f;
+  Arrivals in = StepOf(0, 0.0);
+  in.samples = {Sample(1), Sample(2), Sample(2, 2)};  // the last is another vehicle's
+  const StepActions a = f.core->Step(in);
+  ASSERT_EQ(a.own.size(), 2u);
+  EXPECT_EQ(a.own[0].measurement.origin, 1);
+  EXPECT_EQ(a.own[0].measurement.seq, 1u);
+  EXPECT_EQ(a.own[1].measurement.seq, 2u);
+  EXPECT_EQ(a.own[1].sample_seq, 2u);
+  EXPECT_EQ(a.own[1].measurement.value, 10.2);
+  EXPECT_EQ(f.core->knowledge().log().size(), 2u);  // held at once
+  // A sample taken already is not made again; a bad one takes no seq.
+  Arrivals again = StepOf(0, 0.1);
+  OwnSample bad = Sample(4);
+  bad.noise_variance = -1.0;
+  again.samples = {Sample(2), Sample(3), bad, Sample(5)};
+  const StepActions b = f.core->Step(again);
+  ASSERT_EQ(b.own.size(), 2u);
+  EXPECT_EQ(b.own[0].measurement.seq, 3u);
+  EXPECT_EQ(b.own[1].measurement.seq, 4u);  // no gap for the rejected sample
+  EXPECT_EQ(b.own[1].sample_seq, 5u);
+  ASSERT_EQ(b.rejects.size(), 1u);
+  EXPECT_NE(b.rejects[0].find("noise_variance = -1"), std::string::npos) << b.rejects[0];
+}
+
+TEST(AgentStep, AfterARestartOwnSeqsAndSamplesContinue) {
+  Fixture f;
+  PointMeasurement held;
+  held.origin = 1;
+  held.seq = 7;
+  held.t_s = 6.5;
+  held.p_W = Vector3(8, 5, 2.5);
+  held.p_cov = Matrix3::Identity() * 0.25;
+  held.value = 10.0;
+  held.noise_variance = 0.01;
+  f.core->Restore({held}, 9);
+  Arrivals in = StepOf(9, 0.0);
+  in.samples = {Sample(9), Sample(10)};
+  const StepActions a = f.core->Step(in);
+  ASSERT_EQ(a.own.size(), 1u);
+  EXPECT_EQ(a.own[0].measurement.seq, 8u);
+  EXPECT_EQ(a.own[0].sample_seq, 10u);
+}
+
+TEST(AgentStep, OwnMeasurementsAreSignedBeforeTheyAreHeld) {
+  Fixture f;
+  AgentStep core(f.s, *f.flow, f.config, std::make_unique<RecordingPlanner>(f.log),
+                 [](PointMeasurement& m) { m.signature.fill(0x5a); });
+  Arrivals in = StepOf(0, 0.0);
+  in.samples = {Sample(1)};
+  const StepActions a = core.Step(in);
+  ASSERT_EQ(a.own.size(), 1u);
+  EXPECT_TRUE(IsSigned(a.own[0].measurement));
+  ASSERT_NE(core.knowledge().log().Find(1, 1), nullptr);
+  EXPECT_EQ(core.knowledge().log().Find(1, 1)->signature[63], 0x5a);
+}
+
+TEST(AgentStep, NonFiniteNavigationIsRejectedNamingItsField) {
+  Fixture f;
+  Arrivals in = StepOf(3, 0.0);
+  in.navs[0].p_W.y() = std::numeric_limits<double>::quiet_NaN();
+  StepActions a = f.core->Step(in);
+  ASSERT_EQ(a.rejects.size(), 1u);
+  EXPECT_EQ(a.rejects[0], "nav[vehicle 1, step 3].p_W[1] = nan: must be finite");
+  EXPECT_FALSE(a.command);  // no navigation of the step: no command
+  in.navs[0] = Nav(3);
+  in.navs[0].nu_B[5] = std::numeric_limits<double>::infinity();
+  a = f.core->Step(in);
+  ASSERT_EQ(a.rejects.size(), 1u);
+  EXPECT_EQ(a.rejects[0], "nav[vehicle 1, step 3].nu_B[5] = inf: must be finite");
+  in.navs[0] = Nav(3);
+  in.navs[0].p_cov(2, 0) = std::numeric_limits<double>::quiet_NaN();
+  a = f.core->Step(in);
+  ASSERT_EQ(a.rejects.size(), 1u);
+  EXPECT_EQ(a.rejects[0], "nav[vehicle 1, step 3].p_cov[2][0] = nan: must be finite");
+  EXPECT_EQ(f.core->counters().rejected, 3u);
+  in.navs[0] = Nav(3);
+  a = f.core->Step(in);
+  EXPECT_TRUE(a.rejects.empty());
+  ASSERT_TRUE(a.command);
+  EXPECT_EQ(a.command->step, 3u);
+}
+
+TEST(AgentStep, OneCommandAndPlanPerStepRepeatedUntilTheClockMoves) {
+  Fixture f;
+  Arrivals clock_only;
+  clock_only.now_s = 0.0;
+  clock_only.clock_steps = {4};
+  EXPECT_FALSE(f.core->Step(clock_only).command);
+  EXPECT_TRUE(f.core->NavDue());
+  StepActions a = f.core->Step(StepOf(4, 0.05));
+  ASSERT_TRUE(a.command);
+  EXPECT_FALSE(a.command->repeat);
+  EXPECT_EQ(a.command->command.rpm, 900.0);
+  ASSERT_TRUE(a.plan);
+  EXPECT_EQ(a.plan->step, 4u);
+  EXPECT_EQ(a.plan->t0_s, 5.0);  // the path starts a sample time after the navigation
+  EXPECT_EQ(a.plan->path.size(), 2u);
+  EXPECT_FALSE(f.core->NavDue());
+  Arrivals quiet;
+  quiet.now_s = 0.1;
+  EXPECT_FALSE(f.core->Step(quiet).command);  // within command_repeat_s
+  quiet.now_s = 0.3;
+  a = f.core->Step(quiet);
+  ASSERT_TRUE(a.command);
+  EXPECT_TRUE(a.command->repeat);
+  EXPECT_FALSE(a.plan);
+  EXPECT_EQ(f.log.requests.size(), 1u);
+}
+
+TEST(AgentStep, APeerLapsesAfterTheLeaseAndIsGoneAfterGoneS) {
+  Fixture f;  // lease 3 s, gone 60 s
+  Arrivals in = StepOf(1, 0.0);
+  in.plans = {PlanOf(2, 1), PlanOf(3, 1), PlanOf(1, 1)};  // its own plan is ignored
+  f.core->Step(in);
+  ASSERT_EQ(f.log.requests.back().live_peers.size(), 2u);
+  EXPECT_EQ(f.log.requests.back().live_peers[0].id, 2);
+  EXPECT_EQ(f.log.requests.back().live_peers[0].t0_s, 2.0);
+  Arrivals later = StepOf(2, 2.9);
+  later.plans = {PlanOf(3, 2)};
+  f.core->Step(later);
+  EXPECT_EQ(f.log.requests.back().live_peers.size(), 2u);  // 2 is 2.9 s old: within the lease
+  f.core->Step(StepOf(3, 3.5));
+  ASSERT_EQ(f.log.requests.back().live_peers.size(), 1u);  // 2 lapsed, 3 is 0.6 s old
+  EXPECT_EQ(f.log.requests.back().live_peers[0].id, 3);
+  EXPECT_TRUE(f.log.requests.back().gone.empty());
+  EXPECT_NE(f.core->Status(3.5).state.find("1 peers live"), std::string::npos);
+  f.core->Step(StepOf(4, 59.9));
+  EXPECT_TRUE(f.log.requests.back().gone.empty());  // 2 is 59.9 s old, within gone_s...
+  f.core->Step(StepOf(5, 60.5));
+  EXPECT_EQ(f.log.requests.back().gone, std::vector<int>{2});  // ... now it is not, and 3 (57.6 s) still is
+  Arrivals back = StepOf(6, 61.0);
+  back.plans = {PlanOf(2, 6)};
+  f.core->Step(back);
+  EXPECT_TRUE(f.log.requests.back().gone.empty());  // heard again
+}
+
+TEST(AgentStep, APeerThatSaysItLeftIsGoneUntilHeardAgain) {
+  Fixture f;
+  Arrivals in = StepOf(1, 0.0);
+  in.statuses = {{3, "left, 2 peers live"}};
+  StepActions a = f.core->Step(in);
+  EXPECT_EQ(f.log.requests.back().gone, std::vector<int>{3});
+  ASSERT_EQ(a.events.size(), 1u);
+  EXPECT_EQ(a.events[0].text, "vehicle 3 left the mission");
+  in = StepOf(2, 1.0);
+  in.statuses = {{3, "planning, 2 peers live"}};
+  f.core->Step(in);
+  EXPECT_TRUE(f.log.requests.back().gone.empty());
+}
+
+TEST(AgentStep, ALeavingPeersLanesAreResplit) {
+  // Vehicles 1 and 2 share a layer of the lawnmower; when 2 leaves, 1 flies
+  // the whole layer.
+  Scenario s = ParseScenario(R"(
+name: lanes
+duration_s: 600
+grid: {cells: [40, 20, 2], spacing_m: [5, 5, 5], origin_m: [0, 0, 5]}
+flow: {kind: uniform, velocity_m_s: [0, 0, 0]}
+planner: {kind: lawnmower, lane_spacing_m: 25, cruise_speed_m_s: 1.5}
+vehicles:
+  - {id: 1, start_m: [2, 2, 7]}
+  - {id: 2, start_m: [2, 60, 7]}
+)");
+  const auto flow = MakeFlow(s);
+  const VehicleModel model(ReferenceVehicle());
+  auto lawnmower = std::make_unique<Lawnmower>(s, 1, model);
+  const Lawnmower& lanes = *lawnmower;
+  AgentStepConfig c;
+  AgentStep core(s, *flow, c, std::move(lawnmower));
+  Arrivals in;
+  in.now_s = 0.0;
+  in.clock_steps = {1};
+  NavMessage n = Nav(1);
+  n.p_W = Vector3(100, 30, 7);
+  in.navs = {n};
+  core.Step(in);
+  EXPECT_EQ(lanes.live(), (std::vector<int>{1, 2}));
+  for (const Vector3& w : lanes.route()) EXPECT_LT(w.y(), 50.0);
+  in.clock_steps = {2};
+  n.step = 2;
+  n.t_s = 2.0;
+  in.navs = {n};
+  in.statuses = {{2, "left"}};
+  in.now_s = 1.0;
+  const StepActions a = core.Step(in);
+  EXPECT_EQ(lanes.live(), std::vector<int>{1});
+  bool beyond = false;
+  for (const Vector3& w : lanes.route()) beyond = beyond || w.y() > 50.0;
+  EXPECT_TRUE(beyond);  // vehicle 2's half is now vehicle 1's
+  bool resplit = false;
+  for (const auto& e : a.events) resplit = resplit || e.text == "lanes re-split among vehicles 1 at t = 2 s";
+  EXPECT_TRUE(resplit);
+}
+
+TEST(AgentStep, WeightsAreAppliedAtTheNextPlanNewerRevisionsOnly) {
+  Fixture f;
+  mission::MissionWeights w;
+  w.alpha_info = 2.0;
+  w.alpha_coll = 5.0;
+  Arrivals in = StepOf(1, 0.0);
+  in.weights = {WeightsMessage{3, w, ""}};
+  StepActions a = f.core->Step(in);
+  ASSERT_EQ(f.log.weights.size(), 1u);
+  EXPECT_EQ(f.log.weights[0].alpha_info, 2.0);
+  EXPECT_EQ(f.core->weights_revision(), 3u);
+  ASSERT_FALSE(a.events.empty());
+  EXPECT_EQ(a.events[0].text.rfind("weights revision 3 applied: alpha_info 2, alpha_coll 5", 0), 0u) << a.events[0].text;
+  // An older revision is not taken again; a broken one is rejected.
+  in = StepOf(2, 1.0);
+  in.weights = {WeightsMessage{2, w, ""}, WeightsMessage{4, std::nullopt, "weights.zones: too many"}};
+  a = f.core->Step(in);
+  EXPECT_EQ(f.log.weights.size(), 1u);
+  ASSERT_EQ(a.rejects.size(), 1u);
+  EXPECT_EQ(a.rejects[0], "weights.zones: too many");
+  // What the planner refuses is rejected with its reason.
+  f.log.refuse_weights = "alpha_coll: the planner's own rule";
+  in = StepOf(3, 2.0);
+  in.weights = {WeightsMessage{5, w, ""}};
+  a = f.core->Step(in);
+  ASSERT_EQ(a.rejects.size(), 1u);
+  EXPECT_EQ(a.rejects[0], "alpha_coll: the planner's own rule");
+  EXPECT_EQ(f.core->weights_revision(), 3u);
+}
+
+TEST(AgentStep, APlannerFallbackIsCountedAndLogged) {
+  Fixture f;
+  f.core->Step(StepOf(1, 0.0));
+  EXPECT_EQ(f.core->counters().fallbacks, 0u);
+  f.log.fallback = true;
+  const StepActions a = f.core->Step(StepOf(2, 1.0));
+  EXPECT_EQ(f.core->counters().fallbacks, 1u);
+  bool warned = false;
+  for (const auto& e : a.events) warned = warned || (e.level == LogEvent::Level::kWarn && e.text == "step 2: planner no convergence");
+  EXPECT_TRUE(warned);
+  const StatusReport st = f.core->Status(1.0);
+  EXPECT_EQ(st.solves, 2u);
+  EXPECT_EQ(st.solve_ms_median, 5.0);
+  EXPECT_EQ(st.state.rfind("fallback", 0), 0u);
+}
+
+TEST(AgentStep, TheFleetsNewMeasurementsAreJournaledABatchInOneTransaction) {
+  Fixture f;
+  Fixture peer(2);
+  Arrivals own = StepOf(0, 0.0);
+  own.samples = {Sample(1, 2), Sample(2, 2), Sample(3, 2)};
+  // Peer 2's measurements, made by its own core.
+  own.navs.clear();
+  const StepActions made = peer.core->Step(own);
+  ASSERT_EQ(made.own.size(), 3u);
+  Arrivals in = StepOf(0, 0.0);
+  in.live = {made.own[0].measurement, made.own[0].measurement};  // a duplicate is not new
+  in.batches = {{made.own[0].measurement, made.own[1].measurement, made.own[2].measurement}};
+  const StepActions a = f.core->Step(in);
+  ASSERT_EQ(a.journal.size(), 2u);
+  EXPECT_EQ(a.journal[0].size(), 1u);
+  EXPECT_EQ(a.journal[1].size(), 2u);  // the batch's new ones, together
+  EXPECT_EQ(f.core->knowledge().counters().peer, 3u);
+}
+
+TEST(AgentStep, TheMissionEndsAtItsLastStepAndStopsAfterTheLinger) {
+  Fixture f;  // 60 s at 1 s: the last step is 60; linger 5 s
+  StepActions a = f.core->Step(StepOf(59, 100.0));
+  EXPECT_TRUE(a.command);
+  a = f.core->Step(StepOf(60, 101.0));
+  EXPECT_FALSE(a.command);  // no command at the last step
+  ASSERT_FALSE(a.events.empty());
+  EXPECT_EQ(a.events.back().text, "mission end at step 60: gossiping 5 s more");
+  EXPECT_FALSE(a.finished);
+  Arrivals quiet;
+  quiet.now_s = 105.5;
+  EXPECT_FALSE(f.core->Step(quiet).finished);
+  quiet.now_s = 106.0;
+  EXPECT_TRUE(f.core->Step(quiet).finished);
+  f.core->StopRequested();  // after the end the agent did not leave early
+  EXPECT_EQ(f.core->Status(106.0).state.rfind("left", 0), std::string::npos);
+}
+
+TEST(AgentStep, StoppedBeforeTheEndItSaysItLeft) {
+  Fixture f;
+  f.core->Step(StepOf(5, 0.0));
+  f.core->StopRequested();
+  EXPECT_EQ(f.core->Status(0.0).state.rfind("left", 0), 0u);
+}
+
+TEST(AgentStepConfig, EveryRuleNamesTheOptionTheValueAndTheRule) {
+  const Scenario s = Small();
+  auto message = [&](auto edit) {
+    AgentStepConfig c;
+    edit(c);
+    try {
+      c.ValidateOrThrow(s);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(message([](AgentStepConfig&) {}), "accepted");
+  EXPECT_EQ(message([](AgentStepConfig& c) { c.id = 0; }), "--id = 0: must be in [1, 65534]");
+  EXPECT_EQ(message([](AgentStepConfig& c) { c.id = 65535; }), "--id = 65535: must be in [1, 65534]");
+  EXPECT_EQ(message([](AgentStepConfig& c) { c.id = 9; }), "--id = 9: not a vehicle of scenario small");
+  EXPECT_EQ(message([](AgentStepConfig& c) { c.lease_s = 0; }), "--lease-s = 0: must be > 0");
+  EXPECT_EQ(message([](AgentStepConfig& c) { c.gone_s = NAN; }), "--gone-s = nan: must be > 0");
+  EXPECT_EQ(message([](AgentStepConfig& c) { c.linger_s = -1; }), "--linger-s = -1: must be >= 0");
+  // The same rules hold for a core built in code.
+  const auto flow = MakeFlow(s);
+  RecordingPlanner::Log log;
+  AgentStepConfig bad;
+  bad.lease_s = -2;
+  EXPECT_THROW(AgentStep(s, *flow, bad, std::make_unique<RecordingPlanner>(log)), InputError);
+}
+
+TEST(PlannerSetup, TheTimeBudgetRuleNamesTheOption) {
+  PlannerSetup p;
+  p.time_budget_s = 0.0;
+  try {
+    p.ValidateOrThrow();
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "--time-budget-ms = 0: must be in (0, 10000]");
+  }
+  EXPECT_EQ(ParsePlannerKind("--planner", "lawnmower"), PlannerKind::kLawnmower);
+  EXPECT_THROW(ParsePlannerKind("--planner", "greedy"), InputError);
+}
+
+}  // namespace
+}  // namespace auvmap::agent

@@ -1,0 +1,89 @@
+#pragma once
+/// \file
+/// AgentPort: the agent's DDS side, around the pure AgentStep. It owns the
+/// readers and writers of one agent's participant, turns what arrived into
+/// Arrivals (the comms gate applied, every sample converted and bounds
+/// checked; what fails is handed on as a reject) and carries out a step's
+/// StepActions on the topics (the plan and the status within the sending
+/// budget). The journal is the app's: it writes own measurements before
+/// Send publishes them.
+///
+/// Thread safety: none; the app's loop owns it.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "auvmap/agent/agent_step.hpp"
+#include "auvmap/dds/gossip.hpp"
+#include "auvmap/dds/participant.hpp"
+
+namespace auvmap::agent::dds {
+
+/// ::auvmap::NavEstimate -> NavMessage (numbers as they came; the core
+/// checks them).
+NavMessage FromIdl(const ::auvmap::NavEstimate& n);
+OwnSample FromIdl(const ::auvmap::SensorSample& s);
+::auvmap::AgentStatus ToIdl(const StatusReport& st);
+
+struct PortOptions {
+  int domain = 0;
+  std::string transport = "default";
+  double link_loss = 0.0;
+  bool comms_gate = true;
+  std::string security;  ///< the directory `auvmap certs` wrote (empty: off)
+};
+
+class AgentPort {
+ public:
+  /// \throws InputError for a bad transport or missing security files.
+  AgentPort(const Scenario& s, std::uint16_t id, const PortOptions& o,
+            const MeasurementVerifier* verifier);
+
+  /// Waits at most 10 ms for the next clock, or for the navigation when
+  /// the step's command waits for it (the simulator writes it just after
+  /// the clock; waiting on the clock alone would sleep out the timeout).
+  void Wait(bool nav_due);
+
+  /// Everything that arrived, for the step at wall time now_s.
+  Arrivals Collect(double now_s, long long clock_step);
+
+  /// Publishes the own measurements (journaled already), the command, the
+  /// plan and the status.
+  void Send(const StepActions& a);
+
+  /// Answers the peers' repair requests from the log and sends the digest
+  /// when due; returns what it refused.
+  std::vector<std::string> Gossip(const Knowledge& k, double now_s);
+
+  /// The last word: the status and the digest a few times (best effort),
+  /// then the reliable writers' acknowledgements for up to 2 s.
+  void LastWord(const AgentStep& core, double now_s);
+
+  /// The link's figures for the closing log.
+  std::vector<std::string> Figures() const;
+  const auvmap::dds::GossipPort& gossip() const { return gossip_; }
+
+ private:
+  void CollectPlans(Arrivals& in);
+  void CollectStatuses(Arrivals& in);
+  void CollectWeights(Arrivals& in);
+
+  const Scenario& s_;
+  std::uint16_t id_;
+  auvmap::dds::Participant participant_;
+  auvmap::dds::Reader<::auvmap::Clock> clock_r_;
+  auvmap::dds::Reader<::auvmap::NavEstimate> nav_r_;
+  auvmap::dds::Reader<::auvmap::SensorSample> sample_r_;
+  auvmap::dds::Reader<::auvmap::PlannedPath> plan_r_;
+  auvmap::dds::Reader<::auvmap::MissionWeights> weights_r_;
+  auvmap::dds::GossipPort gossip_;
+  auvmap::dds::CommsGatePort comms_;
+  auvmap::dds::Writer<::auvmap::PlannedPath> plan_w_;
+  auvmap::dds::Writer<::auvmap::AgentStatus> status_w_;
+  auvmap::dds::Reader<::auvmap::AgentStatus> status_r_;
+  auvmap::dds::Writer<::auvmap::ActuatorCommand> cmd_w_;
+};
+
+}  // namespace auvmap::agent::dds

@@ -1,0 +1,180 @@
+#include "auvmap/agent/dds/agent_port.hpp"
+
+#include <chrono>
+#include <thread>
+
+#include "auvmap/dds/convert.hpp"
+
+namespace auvmap::agent::dds {
+namespace {
+
+template <std::size_t N>
+Eigen::Matrix<double, static_cast<int>(N), 1> Vec(const std::array<double, N>& a) {
+  Eigen::Matrix<double, static_cast<int>(N), 1> v;
+  for (std::size_t i = 0; i < N; ++i) v[static_cast<Eigen::Index>(i)] = a[i];
+  return v;
+}
+
+}  // namespace
+
+NavMessage FromIdl(const ::auvmap::NavEstimate& n) {
+  NavMessage m;
+  m.vehicle_id = n.vehicle_id();
+  m.step = n.step();
+  m.t_s = n.t_s();
+  m.p_W = Vec(n.p_W());
+  m.p_cov = auvmap::dds::UnpackCovariance(n.p_cov());
+  m.euler_rad = Vec(n.euler_rad());
+  m.nu_B = Vec(n.nu_B());
+  return m;
+}
+
+OwnSample FromIdl(const ::auvmap::SensorSample& s) {
+  OwnSample o;
+  o.vehicle_id = s.vehicle_id();
+  o.seq = s.seq();
+  o.t_s = s.t_s();
+  o.p_W = Vec(s.p_W());
+  o.p_cov = auvmap::dds::UnpackCovariance(s.p_cov());
+  o.value = s.value();
+  o.noise_variance = s.noise_variance();
+  return o;
+}
+
+::auvmap::AgentStatus ToIdl(const StatusReport& r) {
+  ::auvmap::AgentStatus st;
+  st.agent_id(r.agent_id);
+  st.step(r.step);
+  st.t_s(r.t_s);
+  st.measurements_own(r.measurements_own);
+  st.measurements_peer(r.measurements_peer);
+  st.rejected(r.rejected);
+  st.last_solve_ms(r.last_solve_ms);
+  st.solves(r.solves);
+  if (r.solve_ms_median) st.solve_ms_median(*r.solve_ms_median);
+  if (r.solve_ms_p99) st.solve_ms_p99(*r.solve_ms_p99);
+  if (r.solve_ms_max) st.solve_ms_max(*r.solve_ms_max);
+  st.state(r.state.substr(0, 64));
+  return st;
+}
+
+AgentPort::AgentPort(const Scenario& s, std::uint16_t id, const PortOptions& o, const MeasurementVerifier* verifier)
+    : s_(s),
+      id_(id),
+      participant_(o.domain, "auvmap-agent-" + std::to_string(id), auvmap::dds::ParseTransport(o.transport), o.link_loss,
+                   s.seed * 65536u + id, auvmap::dds::Security{o.security, "agent-" + std::to_string(id)}),
+      clock_r_(participant_.MakeReader<::auvmap::Clock>()),
+      nav_r_(participant_.MakeReader<::auvmap::NavEstimate>()),
+      sample_r_(participant_.MakeReader<::auvmap::SensorSample>()),
+      plan_r_(participant_.MakeReader<::auvmap::PlannedPath>()),
+      weights_r_(participant_.MakeReader<::auvmap::MissionWeights>()),
+      gossip_(participant_, id, auvmap::dds::AntiEntropyFor(s)),
+      comms_(participant_, s, id, o.comms_gate, (gossip_.SetVerifier(verifier), gossip_)),
+      plan_w_(participant_.MakeWriter<::auvmap::PlannedPath>()),
+      status_w_(participant_.MakeWriter<::auvmap::AgentStatus>()),
+      status_r_(participant_.MakeReader<::auvmap::AgentStatus>()),
+      cmd_w_(participant_.MakeWriter<::auvmap::ActuatorCommand>()) {}
+
+void AgentPort::Wait(bool nav_due) {
+  if (nav_due)
+    nav_r_.Wait(0.01);
+  else
+    clock_r_.Wait(0.01);
+}
+
+Arrivals AgentPort::Collect(double now_s, long long clock_step) {
+  Arrivals in;
+  in.now_s = now_s;
+  std::vector<::auvmap::Clock> clocks;
+  clock_r_.TakeAll(clocks);
+  for (const auto& c : clocks) {
+    in.clock_steps.push_back(c.step());
+    clock_step = std::max(clock_step, static_cast<long long>(c.step()));
+  }
+  std::vector<::auvmap::NavEstimate> navs;
+  nav_r_.TakeAll(navs);
+  for (const auto& n : navs) in.navs.push_back(FromIdl(n));
+  std::vector<::auvmap::SensorSample> samples;
+  sample_r_.TakeAll(samples);
+  for (const auto& smp : samples) in.samples.push_back(FromIdl(smp));
+  // The gate follows the mission's time: what this agent hears depends on
+  // where the vehicles are.
+  comms_.Update(clock_step >= 0 ? static_cast<double>(clock_step) * s_.time_step_s : 0.0, in.rejects);
+  auvmap::dds::GossipArrivals arrived = gossip_.Take();
+  in.live = std::move(arrived.live);
+  in.batches = std::move(arrived.batches);
+  for (auto& why : arrived.rejects) in.rejects.push_back(std::move(why));
+  CollectPlans(in);
+  CollectStatuses(in);
+  CollectWeights(in);
+  return in;
+}
+
+void AgentPort::CollectPlans(Arrivals& in) {
+  std::vector<::auvmap::PlannedPath> plans;
+  plan_r_.TakeAll(plans);
+  for (const auto& p : plans) {
+    if (p.agent_id() == id_ || !gossip_.Admit(p.agent_id(), p)) continue;
+    auto parsed = auvmap::dds::FromIdl(p);
+    if (!parsed.value) {
+      in.rejects.push_back(parsed.error);
+      continue;
+    }
+    const auvmap::dds::PeerPlan& pp = *parsed.value;
+    in.plans.push_back(PeerPlanMessage{pp.agent, pp.step, pp.t0_s, pp.ts_s, pp.path});
+  }
+}
+
+void AgentPort::CollectStatuses(Arrivals& in) {
+  std::vector<::auvmap::AgentStatus> statuses;
+  status_r_.TakeAll(statuses);
+  for (const auto& st : statuses)
+    if (st.agent_id() != id_ && gossip_.Admit(st.agent_id(), st))
+      in.statuses.push_back(PeerStatusMessage{st.agent_id(), st.state().to_string()});
+}
+
+void AgentPort::CollectWeights(Arrivals& in) {
+  std::vector<::auvmap::MissionWeights> weights;
+  weights_r_.TakeAll(weights);
+  for (const auto& w : weights) {
+    auto parsed = auvmap::dds::FromIdl(w);
+    in.weights.push_back(WeightsMessage{w.revision(), std::move(parsed.value), parsed.error});
+  }
+}
+
+void AgentPort::Send(const StepActions& a) {
+  for (const auto& own : a.own) gossip_.Publish(own.measurement);
+  if (a.command) cmd_w_.Write(auvmap::dds::MakeCommand(id_, a.command->step, a.command->command));
+  if (a.plan) {
+    const auto plan = auvmap::dds::MakePlan(id_, a.plan->step, a.plan->t0_s, a.plan->ts_s, ToString(a.plan->planner),
+                                            a.plan->path);
+    if (gossip_.SpendOn(plan)) plan_w_.Write(plan);  // else the next plan goes
+  }
+  if (a.status) {
+    const auto st = ToIdl(*a.status);
+    if (gossip_.SpendOn(st)) status_w_.Write(st);
+  }
+}
+
+std::vector<std::string> AgentPort::Gossip(const Knowledge& k, double now_s) {
+  std::vector<std::string> rejects;
+  gossip_.Answer(k.log(), now_s, rejects);
+  gossip_.DigestIfDue(now_s, k.history().step(), k.map().Checksum(), k.log());
+  return rejects;
+}
+
+void AgentPort::LastWord(const AgentStep& core, double now_s) {
+  const Knowledge& k = core.knowledge();
+  for (int i = 0; i < 5; ++i) {
+    status_w_.Write(ToIdl(core.Status(now_s + 0.04 * i)));
+    gossip_.DigestNow(k.history().step(), k.map().Checksum(), k.log());
+    std::this_thread::sleep_for(std::chrono::milliseconds(40));
+  }
+  gossip_.Flush(2.0);
+}
+
+std::vector<std::string> AgentPort::Figures() const {
+  return auvmap::dds::LinkFigures(participant_, gossip_, comms_);
+}
+
+}  // namespace auvmap::agent::dds
