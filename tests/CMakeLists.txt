@@ -96,3 +96,8 @@ set_tests_properties(package.debs_pass_lintian_install_and_run_a_mission PROPERT
 add_test(NAME fleet.discovery_server_profile_meets_only_through_the_server
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/discovery_server_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
 set_tests_properties(fleet.discovery_server_profile_meets_only_through_the_server PROPERTIES TIMEOUT 300)
+
+# Every ./auvmap command the README and docs show exists and answers --help.
+add_test(NAME docs.every_documented_command_answers_help
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/docs_commands_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(docs.every_documented_command_answers_help PROPERTIES TIMEOUT 120)
