@@ -18,33 +18,12 @@
 #include <vector>
 
 #include "auvmap/common/frames.hpp"
+#include "auvmap/fieldserver/fleet_rows.hpp"
 #include "auvmap/fieldserver/metrics.hpp"
 
 struct sqlite3;
 
 namespace auvmap::fieldserver {
-
-struct PlanRow {
-  std::uint16_t agent = 0;
-  std::uint64_t step = 0;
-  double t0_s = 0.0, ts_s = 1.0;
-  std::string planner;
-  std::vector<Vector3> path;
-};
-
-/// What an agent last said about itself.
-struct AgentRow {
-  std::uint16_t agent = 0;
-  std::uint64_t step = 0;
-  double t_s = 0.0;
-  std::uint64_t own = 0, peer = 0, rejected = 0;
-  std::uint64_t solves = 0;
-  double solve_ms_median = 0.0, solve_ms_p99 = 0.0, solve_ms_max = 0.0;
-  std::string state;
-  std::uint64_t checksum_step = 0;  ///< of its latest digest
-  std::uint64_t checksum = 0;
-  bool has_checksum = false;
-};
 
 class MissionRecord {
  public:

@@ -30,7 +30,7 @@
 #include "auvmap/common/mission_weights.hpp"
 #include "auvmap/common/scenario.hpp"
 #include "auvmap/fieldserver/metrics.hpp"
-#include "auvmap/fieldserver/record.hpp"
+#include "auvmap/fieldserver/fleet_rows.hpp"
 
 namespace auvmap::fieldserver {
 

@@ -1,0 +1,79 @@
+#pragma once
+/// \file
+/// FieldServerPort: the field server's DDS side around FieldServerCore. It
+/// owns the participant's readers and writers, feeds the core what arrived
+/// (the comms gate applied, every sample converted and bounds-checked; what
+/// fails is counted by the core as a reject), answers the fleet's repair
+/// requests and publishes the operator's weights and its digest.
+///
+/// Thread safety: none; the app's loop owns it.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "auvmap/dds/gossip.hpp"
+#include "auvmap/dds/participant.hpp"
+#include "auvmap/fieldserver/field_server_core.hpp"
+
+namespace auvmap::fieldserver::dds {
+
+/// ::auvmap::AgentStatus -> the row the core keeps (checksum fields unset).
+AgentRow FromIdl(const ::auvmap::AgentStatus& st);
+
+struct PortOptions {
+  int domain = 0;
+  std::string transport = "default";
+  double link_loss = 0.0;
+  bool comms_gate = true;
+  std::string security;  ///< the directory `auvmap certs` wrote (empty: off)
+};
+
+/// What the port took this round that the app also passes on (the store,
+/// the live view).
+struct Taken {
+  std::vector<PointMeasurement> fresh;  ///< new measurements, held by the core already
+  std::vector<PlanRow> plans;
+  std::vector<AgentRow> statuses;       ///< the rows as updated
+  bool weights_adopted = false;         ///< the fleet's topic brought newer weights
+};
+
+class FieldServerPort {
+ public:
+  /// \throws InputError for a bad transport or missing security files.
+  FieldServerPort(const Scenario& s, const PortOptions& o, const MeasurementVerifier* verifier);
+
+  /// Waits at most 20 ms for the next clock.
+  void Wait();
+  /// Takes everything that arrived into the core, in the order the map
+  /// needs: the clock, the measurements, the repair answers to give (and
+  /// the digests they bring), plans, statuses, truth and weights.
+  Taken Collect(FieldServerCore& core, double now_s);
+  /// Publishes weights (the operator's, or at the start the kept ones for
+  /// agents that join late).
+  void PublishWeights(const mission::MissionWeights& w);
+  /// The digest, when due.
+  void DigestIfDue(const Knowledge& k, double now_s);
+  /// The reliable writers' acknowledgements, for up to `seconds`.
+  void Flush(double seconds) { gossip_.Flush(seconds); }
+  std::vector<std::string> Figures() const;
+
+ private:
+  void CollectPlans(FieldServerCore& core, Taken& taken);
+  void CollectStatuses(FieldServerCore& core, Taken& taken);
+  void CollectTruth(FieldServerCore& core);
+  void CollectWeights(FieldServerCore& core, Taken& taken);
+
+  const Scenario& s_;
+  auvmap::dds::Participant participant_;
+  auvmap::dds::Reader<::auvmap::Clock> clock_r_;
+  auvmap::dds::Reader<::auvmap::PlannedPath> plan_r_;
+  auvmap::dds::Reader<::auvmap::AgentStatus> status_r_;
+  auvmap::dds::Reader<::auvmap::TruthSnapshot> truth_r_;
+  auvmap::dds::GossipPort gossip_;
+  auvmap::dds::CommsGatePort comms_;
+  auvmap::dds::Writer<::auvmap::MissionWeights> weights_w_;
+  auvmap::dds::Reader<::auvmap::MissionWeights> weights_r_;
+};
+
+}  // namespace auvmap::fieldserver::dds
