@@ -196,7 +196,7 @@ grep -q 'grid.cells\[2\] (down) = 0' bad.log || fail "the error does not name th
 "$TOOL" run "$SCN" --pace 4 --realtime 4 --out run4 --domain "$D3" 2> pace.log
 rc=$?
 [ $rc -eq 2 ] || fail "--pace with --realtime exited $rc, not 2"
-grep -q -- '--pace = 4.000000: paces a lockstep run; it cannot go with --realtime' pace.log || fail "no --pace rule message"
+grep -q -- '--pace = 4: paces a lockstep run; it cannot go with --realtime' pace.log || fail "no --pace rule message"
 [ -e run4 ] && fail "a refused run left a results directory"
 "$TOOL" compare "$SCN" --times=600,-5 --out run4 --domain "$D3" 2> times.log
 rc=$?

@@ -1,5 +1,6 @@
 # auvmap-tool: the launcher's native half (the ./auvmap script calls it).
-add_library(auvmap_tools STATIC src/field_demo.cpp src/sim_vehicle.cpp src/launch.cpp src/fleet.cpp src/certs.cpp)
+add_library(auvmap_tools STATIC src/field_demo.cpp src/sim_vehicle.cpp src/mission_plan.cpp src/supervisor.cpp
+            src/launch.cpp src/compare.cpp src/fleet.cpp src/certs.cpp)
 target_link_libraries(auvmap_tools PUBLIC auvmap::common yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog
                       PRIVATE auvmap::warnings)
 target_compile_features(auvmap_tools PUBLIC cxx_std_17)
@@ -14,6 +15,8 @@ file(CREATE_LINK auvmap-tool ${CMAKE_CURRENT_BINARY_DIR}/auvmap SYMBOLIC)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/auvmap DESTINATION bin COMPONENT shore)
 
 if(AUVMAP_BUILD_TESTS)
+  auvmap_add_test(auvmap_tools_test SOURCES test/mission_plan_test.cpp LIBS auvmap_tools)
+  target_include_directories(auvmap_tools_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   string(STRIP "${AUVMAP_RUN_PREFIX} $<TARGET_FILE:auvmap-tool>" tool)
   add_test(NAME tool.flow_csv_has_the_grid
     COMMAND sh -c "${tool} flow ${PROJECT_SOURCE_DIR}/scenarios/vortex.yaml --out flow.csv && head -1 flow.csv | grep -qx 'x,y,z,u,v,w' && test $(wc -l < flow.csv) -eq 3201")

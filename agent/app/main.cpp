@@ -15,6 +15,7 @@
 #include "auvmap/agent/dds/agent_port.hpp"
 #include "auvmap/common/journal.hpp"
 #include "auvmap/common/process.hpp"
+#include "auvmap/common/security_files.hpp"
 #include "auvmap/common/signing.hpp"
 
 namespace {
@@ -38,7 +39,7 @@ Signing OpenSigning(const Options& o) {
   Signing g;
   if (o.security.empty()) return g;
   const auto id = static_cast<std::uint16_t>(o.step.id);
-  g.signer = std::make_unique<MeasurementSigner>(id, o.security + "/agent-" + std::to_string(o.step.id) + ".sign.key");
+  g.signer = std::make_unique<MeasurementSigner>(id, o.security + "/" + security::SigningKeyFile(o.step.id));
   g.verifier = std::make_unique<MeasurementVerifier>(o.security);
   return g;
 }

@@ -27,6 +27,7 @@
 #include "auvmap/simulator/command_board.hpp"
 #include "auvmap/simulator/dds/convert.hpp"
 #include "auvmap/simulator/world.hpp"
+#include "auvmap/common/security_files.hpp"
 
 namespace {
 
@@ -114,7 +115,7 @@ int Run(const Options& o) {
   const bool truth_fits = map_grid.size() <= 1048576;
   if (!truth_fits) spdlog::warn("the map grid has {} cells, more than a TruthSnapshot holds; none are sent", map_grid.size());
 
-  auvmap::dds::Participant participant(o.domain, "auvmap-sim", transport, 0.0, 0, auvmap::dds::Security{o.security, "sim"});
+  auvmap::dds::Participant participant(o.domain, "auvmap-sim", transport, 0.0, 0, auvmap::dds::Security{o.security, auvmap::security::kSimIdentity});
   auto clock_w = participant.MakeWriter<::auvmap::Clock>();
   auto nav_w = participant.MakeWriter<::auvmap::NavEstimate>();
   auto sample_w = participant.MakeWriter<::auvmap::SensorSample>();

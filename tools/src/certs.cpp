@@ -1,5 +1,7 @@
 #include "certs.hpp"
 
+#include "auvmap/common/security_files.hpp"
+
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -205,7 +207,7 @@ bool IsScenario(const std::string& file) {
 }
 
 std::vector<std::string> FleetParticipants(const std::string& fleet_file) {
-  std::vector<std::string> names = {"sim", "fieldserver"};
+  std::vector<std::string> names = {security::kSimIdentity, security::kFieldServerIdentity};
   std::set<int> agents;
   if (IsScenario(fleet_file)) {
     for (const auto& v : LoadScenario(fleet_file).vehicles) agents.insert(v.id);
@@ -214,8 +216,8 @@ std::vector<std::string> FleetParticipants(const std::string& fleet_file) {
       for (const auto& r : h.runs)
         if (r.rfind("agent:", 0) == 0) agents.insert(std::stoi(r.substr(6)));
   }
-  for (int id : agents) names.push_back("agent-" + std::to_string(id));
-  names.push_back("operator");
+  for (int id : agents) names.push_back(security::AgentIdentity(id));
+  names.push_back(security::kOperatorIdentity);
   return names;
 }
 
@@ -230,7 +232,7 @@ int RunCerts(const CertsOptions& o, std::ostream& log) {
   if (mkdir(o.out.c_str(), 0755) != 0 && errno != EEXIST)
     throw InputError("--out = " + o.out + ": cannot be created: " + std::strerror(errno));
   const std::string dir = o.out + "/";
-  if (!o.overwrite && Exists(dir + "ca.pem"))
+  if (!o.overwrite && Exists(dir + security::kCaFile))
     throw InputError("--out = " + o.out + ": already holds a fleet's certificates (ca.pem); pass --overwrite to replace them");
   const mode_t old_mask = umask(022);
   const std::string days = std::to_string(o.valid_days);
@@ -244,31 +246,32 @@ int RunCerts(const CertsOptions& o, std::ostream& log) {
     umask(022);
   };
   try {
-    key(dir + "ca.key", "P-256");
-    Run({"openssl", "req", "-x509", "-new", "-key", dir + "ca.key", "-sha256", "-days", days, "-subj",
-         "/O=" + org + "/CN=auvmap CA", "-out", dir + "ca.pem"});
+    key(dir + security::kCaKeyFile, "P-256");
+    Run({"openssl", "req", "-x509", "-new", "-key", dir + security::kCaKeyFile, "-sha256", "-days", days, "-subj",
+         "/O=" + org + "/CN=auvmap CA", "-out", dir + security::kCaFile});
     const std::time_t now = std::time(nullptr);
     const std::time_t until = now + static_cast<std::time_t>(o.valid_days) * 86400;
     Write(dir + "governance.xml", Governance());
-    Run({"openssl", "smime", "-sign", "-in", dir + "governance.xml", "-text", "-out", dir + "governance.p7s", "-signer",
-         dir + "ca.pem", "-inkey", dir + "ca.key"});
+    Run({"openssl", "smime", "-sign", "-in", dir + "governance.xml", "-text", "-out", dir + security::kGovernanceFile,
+         "-signer", dir + security::kCaFile, "-inkey", dir + security::kCaKeyFile});
     int serial = 1;
     for (const auto& name : names) {
-      key(dir + name + ".key", "P-256");
-      Run({"openssl", "req", "-new", "-key", dir + name + ".key", "-subj", "/O=" + org + "/CN=" + name, "-out",
+      key(dir + security::PrivateKeyFile(name), "P-256");
+      Run({"openssl", "req", "-new", "-key", dir + security::PrivateKeyFile(name), "-subj", "/O=" + org + "/CN=" + name, "-out",
            dir + name + ".csr"});
-      Run({"openssl", "x509", "-req", "-in", dir + name + ".csr", "-CA", dir + "ca.pem", "-CAkey", dir + "ca.key",
-           "-set_serial", std::to_string(++serial), "-days", days, "-sha256", "-out", dir + name + ".pem"});
+      Run({"openssl", "x509", "-req", "-in", dir + name + ".csr", "-CA", dir + security::kCaFile, "-CAkey", dir + security::kCaKeyFile,
+           "-set_serial", std::to_string(++serial), "-days", days, "-sha256", "-out", dir + security::CertificateFile(name)});
       std::remove((dir + name + ".csr").c_str());
-      std::string subject = Run({"openssl", "x509", "-in", dir + name + ".pem", "-noout", "-subject", "-nameopt", "RFC2253"});
+      std::string subject = Run({"openssl", "x509", "-in", dir + security::CertificateFile(name), "-noout", "-subject", "-nameopt", "RFC2253"});
       subject = subject.substr(subject.find('=') + 1);  // "subject=CN=...,O=..."
       while (!subject.empty() && (subject.back() == '\n' || subject.back() == '\r')) subject.pop_back();
       Write(dir + name + ".permissions.xml", PermissionsXml(name, subject, now - 3600, until));
       Run({"openssl", "smime", "-sign", "-in", dir + name + ".permissions.xml", "-text", "-out",
-           dir + name + ".permissions.p7s", "-signer", dir + "ca.pem", "-inkey", dir + "ca.key"});
-      if (name.rfind("agent-", 0) == 0) {  // the key its measurements are signed with
-        key(dir + name + ".sign.key", "ed25519");
-        Run({"openssl", "pkey", "-in", dir + name + ".sign.key", "-pubout", "-out", dir + name + ".sign.pub"});
+           dir + security::PermissionsFile(name), "-signer", dir + security::kCaFile, "-inkey", dir + security::kCaKeyFile});
+      if (security::IsAgentIdentity(name)) {  // the key its measurements are signed with
+        key(dir + security::SigningKeyFile(name), "ed25519");
+        Run({"openssl", "pkey", "-in", dir + security::SigningKeyFile(name), "-pubout", "-out",
+             dir + security::SigningPublicKeyFile(name)});
       }
     }
   } catch (...) {

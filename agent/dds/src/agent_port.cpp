@@ -3,6 +3,7 @@
 #include <chrono>
 #include <thread>
 
+#include "auvmap/common/security_files.hpp"
 #include "auvmap/dds/convert.hpp"
 
 namespace auvmap::agent::dds {
@@ -62,7 +63,7 @@ AgentPort::AgentPort(const Scenario& s, std::uint16_t id, const PortOptions& o, 
     : s_(s),
       id_(id),
       participant_(o.domain, "auvmap-agent-" + std::to_string(id), auvmap::dds::ParseTransport(o.transport), o.link_loss,
-                   s.seed * 65536u + id, auvmap::dds::Security{o.security, "agent-" + std::to_string(id)}),
+                   s.seed * 65536u + id, auvmap::dds::Security{o.security, security::AgentIdentity(id)}),
       clock_r_(participant_.MakeReader<::auvmap::Clock>()),
       nav_r_(participant_.MakeReader<::auvmap::NavEstimate>()),
       sample_r_(participant_.MakeReader<::auvmap::SensorSample>()),

@@ -1,5 +1,7 @@
 #include "auvmap/dds/participant.hpp"
 
+#include "auvmap/common/security_files.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -90,8 +92,7 @@ class LinkLossGate {
 void Security::Check() const {
   if (!on()) return;
   if (identity.empty()) throw InputError("security identity: must name the participant (sim, fieldserver, operator, agent-<id>)");
-  for (const std::string& f : std::vector<std::string>{"ca.pem", "governance.p7s", identity + ".pem", identity + ".key",
-                                                          identity + ".permissions.p7s"}) {
+  for (const std::string& f : security::ParticipantFiles(identity)) {
     const std::string path = dir + "/" + f;
     if (::access(path.c_str(), R_OK) != 0)
       throw InputError("--security = " + dir + ": " + f + " is missing or unreadable (make the files with `auvmap certs`)");
@@ -159,13 +160,14 @@ Participant::Participant(int domain_id, const std::string& name, TransportProfil
     auto& props = qos.properties().properties();
     const std::string file = "file://" + security.dir + "/";
     props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
-    props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", file + "ca.pem");
-    props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", file + security.identity + ".pem");
-    props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", file + security.identity + ".key");
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", file + security::kCaFile);
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", file + security::CertificateFile(security.identity));
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", file + security::PrivateKeyFile(security.identity));
     props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
-    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", file + "ca.pem");
-    props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", file + "governance.p7s");
-    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", file + security.identity + ".permissions.p7s");
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", file + security::kCaFile);
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", file + security::kGovernanceFile);
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions",
+                       file + security::PermissionsFile(security.identity));
     props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
   }
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos);

@@ -1,5 +1,6 @@
 #include "auvmap/fieldserver/dds/field_port.hpp"
 
+#include "auvmap/common/security_files.hpp"
 #include "auvmap/dds/convert.hpp"
 
 namespace auvmap::fieldserver::dds {
@@ -23,7 +24,7 @@ AgentRow FromIdl(const ::auvmap::AgentStatus& st) {
 FieldServerPort::FieldServerPort(const Scenario& s, const PortOptions& o, const MeasurementVerifier* verifier)
     : s_(s),
       participant_(o.domain, "auvmap-fieldserver", auvmap::dds::ParseTransport(o.transport), o.link_loss,
-                   s.seed * 65536u + 65535u, auvmap::dds::Security{o.security, "fieldserver"}),
+                   s.seed * 65536u + 65535u, auvmap::dds::Security{o.security, security::kFieldServerIdentity}),
       clock_r_(participant_.MakeReader<::auvmap::Clock>()),
       plan_r_(participant_.MakeReader<::auvmap::PlannedPath>()),
       status_r_(participant_.MakeReader<::auvmap::AgentStatus>()),
