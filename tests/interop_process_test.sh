@@ -3,7 +3,8 @@
 # Cyclone's idlc from the same idl/) subscribes auvmap/measurement and
 # auvmap/plan during a mission of Fast DDS processes, and decodes them
 # exactly: every measurement it read equals, bit for bit, the row the field
-# server stored, and every plan it read matches the stored plan.
+# server stored, and every plan it read equals the stored plan: its times,
+# its planner and every waypoint, value for value.
 set -u
 TOOL=$1
 READER=$2
@@ -41,7 +42,12 @@ for l in lines:
             continue
         t0, ts, planner, path = plans[key]
         assert float.fromhex(l[3]) == t0 and float.fromhex(l[4]) == ts and l[5] == planner, key
-        assert int(l[6]) == len([q for q in path.split(";") if q]), "plan %s: waypoint count" % (key,)
+        want = [[float.fromhex(v) for v in q.split()] for q in path.split(";") if q]
+        assert int(l[6]) == len(want), "plan %s: %s waypoints, %d stored" % (key, l[6], len(want))
+        got = [[float.fromhex(v) for v in l[7 + 4 * w:11 + 4 * w]] for w in range(int(l[6]))]
+        # Each waypoint's time is t0 + k ts, as the writer computes it.
+        assert [g[0] for g in got] == [t0 + ts * k for k in range(len(want))], "plan %s: waypoint times" % (key,)
+        assert [g[1:] for g in got] == want, "plan %s: waypoints %s != stored %s" % (key, got, want)
         p += 1
 assert m >= 100 and p >= 1 and unstored <= 0.05 * (p + unstored), (m, p, unstored)
 print("cyclone decoded %d measurements and %d plans exactly (%d plans not in the store)" % (m, p, unstored))

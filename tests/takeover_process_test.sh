@@ -1,8 +1,9 @@
 #!/bin/sh
 # A vehicle stopped for good, both planners (runs unprivileged): the basin3
-# mission on this host, lockstep paced at 20x real time so the stop lands
-# within a few simulated seconds of its time whatever the machine's load;
-# agent 3 gets SIGTERM 40 s into the mission, before
+# mission on this host, lockstep paced at 20x real time; agent 3 leaves the
+# mission at 40 s of mission time (`--leave 3@40`: it stops at the first
+# clock step past 40 s, taking no sample after it, whatever the machine's
+# load, so what it measured is the same in every run), before
 # it has mapped much of its third of the basin (the cells nearer its start
 # than the others' starts, y > 40 m). Then:
 # - nothing is lost: its measurements are in the store and in agents 1
@@ -17,18 +18,18 @@ TOOL=$1
 SRC=$2
 . "$SRC/tests/lib.sh"
 D=${AUVMAP_TEST_DOMAIN:-82}
-# The field server's clock (s), from its progress file; past T: it is at T or later.
-clock() { "$PY" -c "import json,sys; print(int(json.load(open(sys.argv[1])).get('clock_step', 0)))" "$out/progress.json" 2>/dev/null || echo 0; }
-past() { [ "$(clock)" -ge "$1" ]; }
 for planner in nmpc lawnmower; do
   out="stop-$planner"
+  stopped_at=40
   timeout 120 "$TOOL" run "$SRC/tests/data/basin3.yaml" --planner "$planner" --pace 20 --domain "$D" --out "$out" \
-    --vehicles-dir "$SRC/vehicles" --no-progress 2> "$out.log" &
-  run=$!
-  wait_for 600 "$planner: the mission did not reach 40 s" past 40
-  stopped_at=$(clock)
-  kill -TERM "$(pid_of "$D" 3)" || fail "$planner: no agent 3 to stop"
-  wait $run || fail "$planner: the run exited $?"
+    --leave "3@$stopped_at" --vehicles-dir "$SRC/vehicles" --no-progress 2> "$out.log" || fail "$planner: the run exited $?"
+  grep -q "leaving the mission at step 41" "$out/logs/auvmap-agent-3.log" || fail "$planner: agent 3 did not leave at step 41"
+  "$PY" - "$out" "$stopped_at" <<'PYEOF' || fail "$planner: agent 3 measured after it left"
+import sqlite3, sys
+db = sqlite3.connect(sys.argv[1] + "/measurements.sqlite")
+(last,) = db.execute("SELECT max(t) FROM measurement WHERE origin = 3").fetchone()
+assert last is not None and float(sys.argv[2]) - 1.0 < last <= float(sys.argv[2]), last
+PYEOF
   "$PY" "$SRC/tests/check_mission.py" "$out" --live 1,2 --min-taken 1000 || fail "$planner: nothing lost"
   for a in 1 2; do
     grep -q "vehicle 3 left the mission" "$out/logs/auvmap-agent-$a.log" || fail "$planner: agent $a did not hear vehicle 3 leave"

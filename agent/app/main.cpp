@@ -142,6 +142,8 @@ int main(int argc, char** argv) {
   app.add_option("--vehicles-dir", o.vehicles_dir, "directory of the vehicle files (default: <scenario dir>/../vehicles)");
   app.add_option("--linger-s", o.step.linger_s, "seconds of gossip after the mission's last step");
   app.add_option("--lease-s", o.step.lease_s, "a peer without a plan for this long is not live");
+  app.add_option("--leave-at-s", o.step.leave_at_s,
+                 "fault injection: leave the mission at this simulated time, as if stopped there (default: never)");
   app.add_option("--gone-s", o.step.gone_s, "lawnmower: a peer not heard for this long (wall s) has its lanes taken over");
   CLI11_PARSE(app, argc, argv);
   return process::Run("auvmap-agent", o.log_level, [&] { return Run(o); });

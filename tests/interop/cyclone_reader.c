@@ -135,8 +135,13 @@ int main(int argc, char** argv) {
         ++invalid;
         continue;
       }
-      fprintf(out, "p %u %llu %a %a %s %u\n", (unsigned)p->agent_id, (unsigned long long)p->step, p->t0_s, p->ts_s,
+      fprintf(out, "p %u %llu %a %a %s %u", (unsigned)p->agent_id, (unsigned long long)p->step, p->t0_s, p->ts_s,
               p->planner, (unsigned)p->waypoints._length);
+      for (uint32_t w = 0; w < p->waypoints._length; ++w) {
+        const double* q = p->waypoints._buffer[w].p_W;
+        fprintf(out, " %a %a %a %a", p->waypoints._buffer[w].t_s, q[0], q[1], q[2]);
+      }
+      fputc('\n', out);
       ++plans;
     }
     if (n > 0) dds_return_loan(r_plan, samples, n);

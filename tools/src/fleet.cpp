@@ -289,9 +289,9 @@ Fleet LoadFleet(const std::string& path) try {
         }
       };
       const std::string kind = String(n, "kind", where, "", true);
-      if (kind == "kill" || kind == "stop" || kind == "pause") {
+      if (kind == "kill" || kind == "stop" || kind == "pause" || kind == "leave") {
         const char* after = kind == "kill" ? "restart_after_wall_s" : "resume_after_wall_s";
-        if (kind == "stop") OnlyKeys(n, where, {"kind", "process", "at_s"});
+        if (kind == "stop" || kind == "leave") OnlyKeys(n, where, {"kind", "process", "at_s"});
         else OnlyKeys(n, where, {"kind", "process", "at_s", after});
         ProcessFault p;
         p.kind = kind;
@@ -317,7 +317,7 @@ Fleet LoadFleet(const std::string& path) try {
       OnlyKeys(n, where, {"kind", "between", "share", "from_s", "until_s"});
       FleetFault x;
       x.kind = kind;
-      if (x.kind != "loss" && x.kind != "cut") Fail(where + "kind", x.kind, "must be loss, cut, kill, stop or pause");
+      if (x.kind != "loss" && x.kind != "cut") Fail(where + "kind", x.kind, "must be loss, cut, kill, stop, pause or leave");
       const YAML::Node b = n["between"];
       if (!b || !b.IsSequence() || b.size() != 2) Fail(where + "between", b ? Text(b) : "(missing)", "must name two hosts");
       x.a = b[0].as<std::string>();

@@ -318,7 +318,7 @@ int RunMission(const RunOptions& o, std::ostream& log, json* summary_out) {
   parts.crashes = crashes;
   parts.event_lines = ReadLines(out + "/events.jsonl");
   parts.processes = sup.Reports();
-  parts.fault_log = watch.faults().empty() ? nullptr : &watch.faults().log();
+  parts.fault_log = o.process_faults.empty() ? nullptr : &watch.faults().log();
   json summary = AssembleSummary(parts);
   if (o.annotate) o.annotate(summary);
   std::ofstream(out + "/summary.json") << summary.dump(1) << "\n";

@@ -21,7 +21,9 @@ namespace auvmap::tools {
 /// - kill: SIGKILL (a crash, a power loss); started again with the same
 ///   command line after `after_wall_s` wall seconds, never when < 0;
 /// - stop: SIGTERM, never started again (a vehicle leaves the mission);
-/// - pause: SIGSTOP, SIGCONT after `after_wall_s` wall seconds.
+/// - pause: SIGSTOP, SIGCONT after `after_wall_s` wall seconds;
+/// - leave: the agent itself leaves at the first clock step past at_s (its
+///   --leave-at-s), so the moment is exact to the step, whatever the load.
 struct ProcessFault {
   std::string kind;     ///< kill | stop | pause
   std::string process;  ///< auvmap-agent-<id> | auvmap-fieldserver
@@ -36,6 +38,10 @@ struct FaultProblem {
   std::string field, rule;
 };
 std::optional<FaultProblem> CheckProcessFault(const ProcessFault& f);
+
+/// `--leave 3@40`: vehicle 3 leaves the mission at 40 s of mission time.
+/// \throws InputError naming the option and the form.
+ProcessFault ParseLeave(const std::string& text);
 
 struct RunOptions {
   std::string scenario;

@@ -94,6 +94,8 @@ int main(int argc, char** argv) {
   run_cmd->add_option("scenario", run.scenario, "scenario YAML file")->required();
   run_cmd->add_option("--planner", run.planner, "nmpc | lawnmower (default: the scenario's)");
   run_cmd->add_option("--seed", run.seed, "overrides the scenario's seed");
+  std::vector<std::string> leaves;
+  run_cmd->add_option("--leave", leaves, "VEHICLE@SECONDS: that vehicle leaves the mission at that mission time (repeatable)");
   add_run_options(run_cmd);
   std::string planners = "nmpc,lawnmower", seeds = "1-5";
   auto* cmp_cmd = app.add_subcommand("compare", "planners against each other over several seeds");
@@ -133,7 +135,10 @@ int main(int argc, char** argv) {
   }
   try {
     if (*sim_vehicle) return auvmap::tools::RunSimVehicle(sim, std::cerr);
-    if (*run_cmd) return auvmap::tools::RunMission(run, std::cerr);
+    if (*run_cmd) {
+      for (const auto& l : leaves) run.process_faults.push_back(auvmap::tools::ParseLeave(l));
+      return auvmap::tools::RunMission(run, std::cerr);
+    }
     if (*certs_cmd) return auvmap::tools::RunCerts(certs, std::cerr);
     if (*fleet_cmd) {
       fleet.run = run;

@@ -28,9 +28,12 @@ void CheckFaults(const RunOptions& o, const Scenario& s) {
           bad->field == "kind" ? f.kind : FormatNumber(bad->field == "at_s" ? f.at_s : f.after_wall_s);
       throw InputError(where + bad->field + " = " + value + ": " + bad->rule);
     }
-    bool known = f.process == "auvmap-fieldserver";
+    bool known = f.process == "auvmap-fieldserver" && f.kind != "leave";
     for (const auto& v : s.vehicles) known = known || f.process == "auvmap-agent-" + std::to_string(v.id);
-    if (!known) throw InputError(where + "process = " + f.process + ": must be the field server or an agent of the fleet");
+    if (!known)
+      throw InputError(where + "process = " + f.process +
+                       (f.kind == "leave" ? ": must be an agent of the fleet (a vehicle leaves)"
+                                          : ": must be the field server or an agent of the fleet"));
   }
 }
 
@@ -87,8 +90,25 @@ std::vector<long long> ParseSeeds(const std::string& text) {
   return out;
 }
 
+ProcessFault ParseLeave(const std::string& text) {
+  const auto at = text.find('@');
+  std::size_t used_id = 0, used_t = 0;
+  try {
+    if (at == std::string::npos) throw std::invalid_argument(text);
+    const std::string id = text.substr(0, at), t = text.substr(at + 1);
+    const int vehicle = std::stoi(id, &used_id);
+    const double at_s = std::stod(t, &used_t);
+    if (used_id != id.size() || used_t != t.size() || vehicle < 1 || !(at_s >= 0.0) || !std::isfinite(at_s))
+      throw std::invalid_argument(text);
+    return ProcessFault{"leave", "auvmap-agent-" + std::to_string(vehicle), at_s, -1.0};
+  } catch (const std::logic_error&) {
+    throw InputError("--leave = " + text + ": must be VEHICLE@SECONDS, e.g. 3@40 (vehicle 3 leaves at 40 s of mission time)");
+  }
+}
+
 std::optional<FaultProblem> CheckProcessFault(const ProcessFault& f) {
-  if (f.kind != "kill" && f.kind != "stop" && f.kind != "pause") return FaultProblem{"kind", "must be kill, stop or pause"};
+  if (f.kind != "kill" && f.kind != "stop" && f.kind != "pause" && f.kind != "leave")
+    return FaultProblem{"kind", "must be kill, stop, pause or leave"};
   if (!(std::isfinite(f.at_s) && f.at_s >= 0.0)) return FaultProblem{"at_s", "must be a simulated time >= 0"};
   if (f.kind == "pause" && !(std::isfinite(f.after_wall_s) && f.after_wall_s > 0.0))
     return FaultProblem{"after_wall_s", "a pause must end: must be > 0 wall seconds"};
@@ -137,6 +157,9 @@ std::vector<ProcessLine> MissionProcesses(const RunOptions& o, const Scenario& s
                                       p.out + "/journals/agent-" + id + ".db", "--vehicles-dir", p.vehicles_dir};
     agent.insert(agent.end(), links.begin(), links.end());
     if (o.time_budget_ms > 0.0) agent.insert(agent.end(), {"--time-budget-ms", std::to_string(o.time_budget_ms)});
+    for (const auto& f : o.process_faults)  // the vehicle leaves by itself, on the simulated clock
+      if (f.kind == "leave" && f.process == "auvmap-agent-" + id)
+        agent.insert(agent.end(), {"--leave-at-s", internal::FormatNumber(f.at_s)});
     out.push_back({"auvmap-agent-" + id, Join({{p.agent_bin}, common, agent})});
   }
   std::vector<std::string> sim = {"--vehicles-dir", p.vehicles_dir, "--seed", std::to_string(s.seed), "--events",
@@ -168,7 +191,16 @@ std::string ShellLine(const std::vector<std::string>& argv) {
   return line;
 }
 
-FaultSchedule::FaultSchedule(std::vector<ProcessFault> faults) : faults_(std::move(faults)), state_(faults_.size()) {}
+FaultSchedule::FaultSchedule(std::vector<ProcessFault> faults) {
+  for (auto& f : faults) {
+    if (f.kind == "leave") {  // carried by the agent itself (--leave-at-s), exact to the step
+      log_.push_back({{"kind", f.kind}, {"process", f.process}, {"at_s", f.at_s}, {"note", "the agent leaves by itself"}});
+      continue;
+    }
+    faults_.push_back(std::move(f));
+  }
+  state_.resize(faults_.size());
+}
 
 std::vector<FaultAction> FaultSchedule::Step(std::size_t i, double clock_s, double wall_s, bool is_running) {
   const ProcessFault& f = faults_[i];

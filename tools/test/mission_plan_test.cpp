@@ -56,7 +56,9 @@ TEST(RunOptions, EveryRuleNamesTheOptionTheValueAndTheRule) {
   EXPECT_EQ(with([](RunOptions& o) { o.link_loss = 0.2, o.security = "certs"; }),
             "--link-loss = 0.2: needs security off (the loss gate reads the RTPS submessages, which security encrypts)");
   EXPECT_EQ(with([](RunOptions& o) { o.process_faults = {{"crash", "auvmap-agent-1", 10, -1}}; }),
-            "process fault 1: kind = crash: must be kill, stop or pause");
+            "process fault 1: kind = crash: must be kill, stop, pause or leave");
+  EXPECT_EQ(with([](RunOptions& o) { o.process_faults = {{"leave", "auvmap-fieldserver", 10, -1}}; }),
+            "process fault 1: process = auvmap-fieldserver: must be an agent of the fleet (a vehicle leaves)");
   EXPECT_EQ(with([](RunOptions& o) { o.process_faults = {{"kill", "auvmap-agent-1", 10, -1}, {"kill", "auvmap-agent-1", -5, -1}}; }),
             "process fault 2: at_s = -5: must be a simulated time >= 0");
   EXPECT_EQ(with([](RunOptions& o) { o.process_faults = {{"pause", "auvmap-agent-1", 10, 0}}; }),
@@ -135,6 +137,26 @@ TEST(FaultSchedule, FaultsFireOnTheSimulatedClockAndEndAfterTheirWallTime) {
   EXPECT_EQ(log[1]["kind"], "pause");
   EXPECT_EQ(log[1]["resumed_wall_s"], 109.0);
   EXPECT_FALSE(log[2].contains("resumed_wall_s"));
+}
+
+TEST(FaultSchedule, AVehicleLeavesByItselfOnTheSimulatedClock) {
+  RunOptions o;
+  o.process_faults = {ParseLeave("2@40.5")};
+  EXPECT_EQ(o.process_faults[0].process, "auvmap-agent-2");
+  EXPECT_THROW(ParseLeave("2"), InputError);
+  EXPECT_THROW(ParseLeave("x@4"), InputError);
+  EXPECT_THROW(ParseLeave("2@-1"), InputError);
+  const Scenario s = Fleet3();
+  MissionPaths p{"/bin/sim", "/bin/agent", "/bin/fs", "/s.yaml", "/vehicles", "/out", "", "", 42};
+  const auto lines = MissionProcesses(o, s, PlannerKind::kLawnmower, p);
+  auto has = [](const ProcessLine& l, const std::vector<std::string>& seq) {
+    return std::search(l.argv.begin(), l.argv.end(), seq.begin(), seq.end()) != l.argv.end();
+  };
+  EXPECT_TRUE(has(lines[2], {"--leave-at-s", "40.5"}));
+  EXPECT_FALSE(has(lines[1], {"--leave-at-s"}));
+  FaultSchedule f(o.process_faults);
+  EXPECT_TRUE(f.empty());  // nothing for the supervisor to do
+  EXPECT_EQ(f.log()[0]["note"], "the agent leaves by itself");
 }
 
 TEST(FaultSchedule, AProcessNotRunningIsNotedAndSkipped) {

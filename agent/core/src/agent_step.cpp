@@ -42,6 +42,8 @@ void AgentStepConfig::ValidateOrThrow() const {
     throw InputError("--linger-s = " + FormatNumber(linger_s) + ": must be >= 0");
   RequirePositive(status_period_s, "status_period_s");
   RequirePositive(command_repeat_s, "command_repeat_s");
+  if (!std::isfinite(leave_at_s))
+    throw InputError("--leave-at-s = " + FormatNumber(leave_at_s) + ": must be a mission time >= 0 (< 0: never)");
 }
 
 void AgentStepConfig::ValidateOrThrow(const Scenario& s) const {
@@ -71,6 +73,10 @@ StepActions AgentStep::Step(const Arrivals& in) {
   StepActions out;
   for (const auto& why : in.rejects) Reject(why, out);
   TakeClock(in.clock_steps);
+  if (LeaveIfDue(out)) {
+    out.finished = true;
+    return out;
+  }
   TakeNavigation(in.navs, out);
   TakeOwnSamples(in.samples, out);
   TakeFleetMeasurements(in, out);
@@ -96,6 +102,17 @@ void AgentStep::TakeClock(const std::vector<std::uint64_t>& steps) {
   for (std::uint64_t k : steps) clock_step_ = std::max(clock_step_, static_cast<long long>(k));
 }
 
+bool AgentStep::LeaveIfDue(StepActions& out) {
+  if (c_.leave_at_s < 0.0 || clock_step_ < 0) return false;
+  if (!left_mission_ && static_cast<double>(clock_step_) * s_.time_step_s > c_.leave_at_s) {
+    left_mission_ = true;
+    state_ = "left";
+    out.events.push_back({LogEvent::Level::kInfo, "leaving the mission at step " + std::to_string(clock_step_) +
+                                                      " (--leave-at-s " + FormatNumber(c_.leave_at_s) + ")"});
+  }
+  return left_mission_;
+}
+
 void AgentStep::TakeNavigation(const std::vector<NavMessage>& navs, StepActions& out) {
   for (const auto& n : navs) {
     if (n.vehicle_id != id_ || (nav_ && n.step < nav_->step)) continue;
@@ -112,6 +129,7 @@ void AgentStep::TakeNavigation(const std::vector<NavMessage>& navs, StepActions&
 void AgentStep::TakeOwnSamples(const std::vector<OwnSample>& samples, StepActions& out) {
   for (const auto& smp : samples) {
     if (smp.vehicle_id != id_ || smp.seq <= last_sample_seq_) continue;  // made into a measurement already
+    if (c_.leave_at_s >= 0.0 && smp.t_s > c_.leave_at_s) continue;       // taken after the vehicle left
     last_sample_seq_ = smp.seq;
     PointMeasurement m;
     m.origin = id_;

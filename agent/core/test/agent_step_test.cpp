@@ -398,6 +398,26 @@ TEST(AgentStep, StoppedBeforeTheEndItSaysItLeft) {
   EXPECT_EQ(f.core->Status(0.0).state.rfind("left", 0), 0u);
 }
 
+TEST(AgentStep, WithLeaveAtItTakesNoLaterSampleAndLeavesAtTheFirstStepPastIt) {
+  Fixture f;
+  AgentStepConfig c = f.config;
+  c.leave_at_s = 10.0;
+  AgentStep core(f.s, *f.flow, c, std::make_unique<RecordingPlanner>(f.log));
+  Arrivals in = StepOf(10, 0.0);
+  in.samples = {Sample(10), Sample(11)};  // taken at 9.5 s and 10.5 s
+  StepActions a = core.Step(in);
+  ASSERT_EQ(a.own.size(), 1u);
+  EXPECT_EQ(a.own[0].measurement.t_s, 9.5);
+  EXPECT_FALSE(a.finished);  // at 10 s, not past it
+  ASSERT_TRUE(a.command);
+  a = core.Step(StepOf(11, 1.0));
+  EXPECT_TRUE(a.finished);
+  EXPECT_FALSE(a.command);
+  ASSERT_EQ(a.events.size(), 1u);
+  EXPECT_EQ(a.events[0].text, "leaving the mission at step 11 (--leave-at-s 10)");
+  EXPECT_EQ(core.Status(1.0).state.rfind("left", 0), 0u);
+}
+
 TEST(AgentStepConfig, EveryRuleNamesTheOptionTheValueAndTheRule) {
   const Scenario s = Small();
   auto message = [&](auto edit) {
@@ -417,6 +437,8 @@ TEST(AgentStepConfig, EveryRuleNamesTheOptionTheValueAndTheRule) {
   EXPECT_EQ(message([](AgentStepConfig& c) { c.lease_s = 0; }), "--lease-s = 0: must be > 0");
   EXPECT_EQ(message([](AgentStepConfig& c) { c.gone_s = NAN; }), "--gone-s = nan: must be > 0");
   EXPECT_EQ(message([](AgentStepConfig& c) { c.linger_s = -1; }), "--linger-s = -1: must be >= 0");
+  EXPECT_EQ(message([](AgentStepConfig& c) { c.leave_at_s = INFINITY; }),
+            "--leave-at-s = inf: must be a mission time >= 0 (< 0: never)");
   // The same rules hold for a core built in code.
   const auto flow = MakeFlow(s);
   RecordingPlanner::Log log;

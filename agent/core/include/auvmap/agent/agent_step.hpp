@@ -28,7 +28,8 @@
 ///    the clock moves the command is repeated every command_repeat_s (a
 ///    write before the simulator's reader matches is lost);
 /// 8. every status_period_s a status; at the mission's last step an event,
-///    and after linger_s more of gossip `finished`.
+///    and after linger_s more of gossip `finished`; with leave_at_s, at the
+///    first clock step past it the state "left" and `finished` at once.
 ///
 /// Times: `now_s` is the process's monotonic wall time in seconds (the
 /// benchmark passes mission time); mission times are those of the clock.
@@ -57,6 +58,11 @@ struct AgentStepConfig {
   double linger_s = 5.0;           ///< gossip this long after the mission's last step
   double status_period_s = 1.0;    ///< one status this often
   double command_repeat_s = 0.2;   ///< repeat the step's command this often until the clock moves
+  /// Fault injection on the simulated clock (>= 0): the vehicle leaves the
+  /// mission at this mission time, as if stopped there. Samples after it
+  /// are not taken; at the first clock step past it the agent says it left
+  /// and finishes (its peers take over its lanes). < 0: never.
+  double leave_at_s = -1.0;
   /// \throws InputError naming the option, the value and the rule.
   void ValidateOrThrow() const;
   /// The same, and the id must be a vehicle of the scenario.
@@ -228,6 +234,8 @@ class AgentStep {
   };
 
   void TakeClock(const std::vector<std::uint64_t>& steps);
+  /// With leave_at_s: true once the clock is past it (the event once).
+  bool LeaveIfDue(StepActions& out);
   void TakeNavigation(const std::vector<NavMessage>& navs, StepActions& out);
   void TakeOwnSamples(const std::vector<OwnSample>& samples, StepActions& out);
   void TakeFleetMeasurements(const Arrivals& in, StepActions& out);
@@ -259,6 +267,7 @@ class AgentStep {
   std::vector<double> solve_ms_;
   double last_solve_ms_ = 0.0;
   std::string state_ = "waiting";
+  bool left_mission_ = false;  // leave_at_s passed
   AgentCounters counters_;
 };
 
