@@ -100,6 +100,35 @@ try {
   if (rows.length !== cfg.vehicles.length) fail('the status table has ' + rows.length + ' rows for ' + cfg.vehicles.length + ' vehicles');
   if (!rows.every((r) => /^[0-9]+$/.test(r[1]) && r[2].length > 0)) fail('status rows without counts or state: ' + JSON.stringify(rows));
 
+  // 3b. The map's scale bar is a round length, and a vehicle outside the
+  // map shows as a marker on its edge with how far outside it is.
+  const edge = await page.evaluate(() => {
+    const v = window.auvmapView, g = v.config.grid;
+    const frame = JSON.parse(JSON.stringify(v.frame));
+    const veh = frame.vehicles[0];
+    const northEdge = g.origin_m[0] + g.cells[0] * g.spacing_m[0];
+    const east = g.origin_m[1] + 0.5 * g.cells[1] * g.spacing_m[1];
+    veh.position = [northEdge + 25, east, veh.position ? veh.position[2] : 3];
+    const kept = v.frame;
+    v.frame = frame;
+    v.redraw();
+    const [x] = v.toCanvas(northEdge, east);
+    const px = Array.from(document.getElementById('map').getContext('2d').getImageData(Math.round(x), 10, 1, 1).data.slice(0, 3));
+    const out = { outside: v.outside.slice(), bar: v.scaleBarMetres, pixel: px, want: v.colourOf(veh.id), id: veh.id };
+    v.frame = kept;
+    v.redraw();
+    return out;
+  });
+  if (!(edge.outside.length === 1 && edge.outside[0].id === edge.id && Math.abs(edge.outside[0].metres - 25) < 0.5))
+    fail('a vehicle 25 m north of the map: edge markers ' + JSON.stringify(edge.outside));
+  const hex = (c) => [1, 3, 5].map((i) => parseInt(c.slice(i, i + 2), 16));
+  if (edge.pixel.some((c, i) => Math.abs(c - hex(edge.want)[i]) > 40))
+    fail('the edge marker at the top of the map is ' + edge.pixel + ', not the vehicle colour ' + edge.want);
+  if (![1, 2, 5].includes(edge.bar / Math.pow(10, Math.floor(Math.log10(edge.bar)))))
+    fail('the scale bar is ' + edge.bar + ' m, not a round length');
+  result.edge_marker_m = edge.outside[0].metres;
+  result.scale_bar_m = edge.bar;
+
   // 4. An area of high interest ahead of a vehicle and to one side, off its
   // current plan, drawn with the mouse.
   const choice = await page.evaluate(() => {

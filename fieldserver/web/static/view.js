@@ -43,7 +43,9 @@
     off.height = nx;
     view.toCanvas = (n, e) => [(e - e0) * scale, map.height - (n - n0) * scale];
     view.toWorld = (x, y) => [n0 + (map.height - y) / scale, e0 + x / scale];
-    $('scale').textContent = (1 / scale).toFixed(3) + ' m per pixel, ' + nx + ' x ' + ny + ' x ' + g.cells[2] + ' cells';
+    view.pixelsPerMetre = scale;
+    $('scale').textContent = 'cells ' + dx + ' m (north) x ' + dy + ' m (east) x ' + g.spacing_m[2] + ' m (down); ' +
+      nx + ' x ' + ny + ' x ' + g.cells[2] + ' cells, ' + north + ' m x ' + east + ' m';
     const depth = $('depth');
     depth.max = String(g.cells[2] - 1);
     depth.value = String(Math.min(g.cells[2] - 1, Number(depth.value)));
@@ -191,6 +193,7 @@
   }
 
   view.colourOf = colourOf;
+  view.redraw = () => draw();
 
   function drawVehicles() {
     const f = view.frame;
@@ -209,14 +212,51 @@
         mctx.stroke(); mctx.setLineDash([]);
       }
     }
+    view.outside = [];
     for (const v of f.vehicles) {
       if (!v.position) continue;
       const [x, y] = view.toCanvas(v.position[0], v.position[1]);
+      if (x < 0 || y < 0 || x > map.width || y > map.height) { drawEdgeMarker(v, x, y); continue; }
       mctx.beginPath(); mctx.arc(x, y, 7, 0, 2 * Math.PI);
       mctx.fillStyle = colourOf(v.id); mctx.fill();
       mctx.lineWidth = 2; mctx.strokeStyle = '#000'; mctx.stroke();
       mctx.fillStyle = '#fff'; mctx.font = 'bold 12px system-ui'; mctx.fillText(String(v.id), x + 9, y - 8);
     }
+  }
+
+  // A vehicle outside the map: a triangle on the map's edge pointing to it,
+  // with its id and how far outside it is.
+  function drawEdgeMarker(v, x, y) {
+    const m = 10, cx = Math.min(Math.max(x, m), map.width - m), cy = Math.min(Math.max(y, m), map.height - m);
+    const angle = Math.atan2(y - cy, x - cx);
+    const ex = Math.min(Math.max(x, 0), map.width), ey = Math.min(Math.max(y, 0), map.height);
+    const metres = Math.hypot(x - ex, y - ey) / view.pixelsPerMetre;  // from the map's edge
+    view.outside.push({ id: v.id, metres: metres });
+    mctx.save(); mctx.translate(cx, cy); mctx.rotate(angle);
+    mctx.beginPath(); mctx.moveTo(9, 0); mctx.lineTo(-6, -7); mctx.lineTo(-6, 7); mctx.closePath();
+    mctx.fillStyle = colourOf(v.id); mctx.fill(); mctx.lineWidth = 2; mctx.strokeStyle = '#fff'; mctx.stroke();
+    mctx.restore();
+    const label = v.id + ': ' + metres.toFixed(0) + ' m outside';
+    mctx.font = 'bold 12px system-ui';
+    const w = mctx.measureText(label).width;
+    const lx = Math.min(Math.max(cx - w / 2, 2), map.width - w - 2), ly = cy > map.height / 2 ? cy - 14 : cy + 22;
+    mctx.fillStyle = '#000'; mctx.fillRect(lx - 2, ly - 11, w + 4, 14);
+    mctx.fillStyle = '#fff'; mctx.fillText(label, lx, ly);
+  }
+
+  // A scale bar in the map's lower left corner: a round length near a
+  // fifth of the map's width.
+  function drawScaleBar() {
+    const target = map.width / 5 / view.pixelsPerMetre;
+    const p10 = Math.pow(10, Math.floor(Math.log10(target)));
+    const metres = [1, 2, 5, 10].map((k) => k * p10).filter((v) => v <= target).pop() || p10;
+    const px = metres * view.pixelsPerMetre, x0 = 12, y0 = map.height - 14;
+    mctx.fillStyle = 'rgba(0,0,0,0.55)'; mctx.fillRect(x0 - 6, y0 - 18, px + 12 + 40, 26);
+    mctx.strokeStyle = '#fff'; mctx.lineWidth = 2;
+    mctx.beginPath(); mctx.moveTo(x0, y0 - 5); mctx.lineTo(x0, y0); mctx.lineTo(x0 + px, y0); mctx.lineTo(x0 + px, y0 - 5); mctx.stroke();
+    mctx.fillStyle = '#fff'; mctx.font = '12px system-ui';
+    mctx.fillText(metres + ' m', x0 + px + 6, y0);
+    view.scaleBarMetres = metres;
   }
 
   function draw() {
@@ -227,32 +267,54 @@
     if (view.layer) mctx.drawImage(off, 0, 0, map.width, map.height);
     if ($('show-flow').checked) drawStreamlines();
     if (view.frame) { drawZones(); drawVehicles(); }
+    drawScaleBar();
     drawCurves();
   }
 
+  // The information share (left axis, 0 to 1) and the RMSE (right axis, in
+  // the field's units) over mission time, with a legend and axis titles.
   function drawCurves() {
     const f = view.frame;
-    const W = curves.width, H = curves.height, pad = 30;
+    const W = curves.width, H = curves.height, left = 48, right = 58, top = 26, bottom = 36;
+    const w = W - left - right, h = H - top - bottom;
     cctx.fillStyle = '#fff'; cctx.fillRect(0, 0, W, H);
-    cctx.strokeStyle = '#9ca3af'; cctx.strokeRect(pad, 8, W - 2 * pad, H - pad - 8);
-    if (!f || !view.config) return;
-    const T = view.config.duration_s;
-    const x = (t) => pad + (W - 2 * pad) * t / T;
+    cctx.strokeStyle = '#9ca3af'; cctx.lineWidth = 1; cctx.strokeRect(left, top, w, h);
+    if (!view.config) return;
+    const T = view.config.duration_s, units = view.config.units || '';
+    const x = (t) => left + w * t / T;
+    const rmse = f ? f.curves.rmse : [];
+    const rmax = Math.max(1e-9, ...rmse.map((p) => p[1]));
+    const yShare = (v) => top + h * (1 - v), yRmse = (r) => top + h * (1 - r / rmax);
     const line = (pts, y, colour) => {
       if (!pts.length) return;
       cctx.strokeStyle = colour; cctx.lineWidth = 2; cctx.beginPath();
       pts.forEach((p, idx) => idx ? cctx.lineTo(x(p[0]), y(p[1])) : cctx.moveTo(x(p[0]), y(p[1])));
       cctx.stroke();
     };
-    const yShare = (s) => H - pad - (H - pad - 8) * s;
-    line(f.curves.information_share, yShare, '#2563eb');
-    const rmse = f.curves.rmse;
-    const rmax = Math.max(1e-9, ...rmse.map((p) => p[1]));
-    line(rmse, (r) => H - pad - (H - pad - 8) * r / rmax, '#dc2626');
-    cctx.fillStyle = '#111'; cctx.font = '11px system-ui';
-    cctx.fillText('1', 12, 14); cctx.fillText('0', 12, H - pad);
-    cctx.fillText(clock(T), W - pad - 20, H - 10); cctx.fillText('0:00', pad, H - 10);
-    cctx.fillText(fmt(rmax, 3), W - pad + 2, 14);
+    if (f) { line(f.curves.information_share, yShare, '#2563eb'); line(rmse, yRmse, '#dc2626'); }
+    cctx.font = '11px system-ui'; cctx.textBaseline = 'middle';
+    for (const v of [0, 0.5, 1]) {  // ticks
+      cctx.fillStyle = '#2563eb'; cctx.textAlign = 'right'; cctx.fillText(v.toFixed(1), left - 4, yShare(v));
+      cctx.fillStyle = '#dc2626'; cctx.textAlign = 'left'; cctx.fillText(fmt(v * rmax, 3), left + w + 4, yShare(v));
+      cctx.fillStyle = '#111'; cctx.textAlign = 'center'; cctx.fillText(clock(v * T), x(v * T), top + h + 10);
+    }
+    cctx.textAlign = 'center';
+    cctx.fillText('mission time (m:ss)', left + w / 2, H - 9);
+    const vertical = (text, cx, colour) => {
+      cctx.save(); cctx.translate(cx, top + h / 2); cctx.rotate(-Math.PI / 2);
+      cctx.fillStyle = colour; cctx.fillText(text, 0, 0); cctx.restore();
+    };
+    vertical('information share', 10, '#2563eb');
+    vertical('RMSE' + (units ? ' (' + units + ')' : ''), W - 8, '#dc2626');
+    // The legend, above the plot.
+    cctx.textAlign = 'left';
+    let lx = left;
+    for (const [label, colour] of [['information share of the best attainable', '#2563eb'], ['RMSE against the truth', '#dc2626']]) {
+      cctx.fillStyle = colour; cctx.fillRect(lx, 9, 14, 3);
+      cctx.fillStyle = '#111'; cctx.fillText(label, lx + 18, 11);
+      lx += 24 + cctx.measureText(label).width;
+    }
+    cctx.textBaseline = 'alphabetic';
   }
 
   function updateTable() {
