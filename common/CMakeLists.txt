@@ -25,7 +25,7 @@ add_library(auvmap_common
 )
 add_library(auvmap::common ALIAS auvmap_common)
 target_include_directories(auvmap_common PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(auvmap_common PUBLIC Eigen3::Eigen PRIVATE netCDF::netcdf yaml-cpp auvmap::warnings)
+target_link_libraries(auvmap_common PUBLIC Eigen3::Eigen yaml-cpp PRIVATE netCDF::netcdf auvmap::warnings)
 target_compile_features(auvmap_common PUBLIC cxx_std_17)
 # Bit-identical results across machines: no fused multiply-add contraction.
 # -fno-trapping-math changes no value; it lets the vectoriser evaluate both

@@ -15,7 +15,7 @@ file(CREATE_LINK auvmap-tool ${CMAKE_CURRENT_BINARY_DIR}/auvmap SYMBOLIC)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/auvmap DESTINATION bin COMPONENT shore)
 
 if(AUVMAP_BUILD_TESTS)
-  auvmap_add_test(auvmap_tools_test SOURCES test/mission_plan_test.cpp LIBS auvmap_tools)
+  auvmap_add_test(auvmap_tools_test SOURCES test/mission_plan_test.cpp test/fleet_file_test.cpp LIBS auvmap_tools)
   target_include_directories(auvmap_tools_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   string(STRIP "${AUVMAP_RUN_PREFIX} $<TARGET_FILE:auvmap-tool>" tool)
   add_test(NAME tool.flow_csv_has_the_grid

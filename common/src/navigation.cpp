@@ -3,12 +3,12 @@
 #include <cmath>
 
 #include "auvmap/common/demand.hpp"
-#include "yaml_section.hpp"
+#include "auvmap/common/yaml_reader.hpp"
 
 namespace auvmap {
 
 void NavigationConfig::ValidateOrThrow(const std::string& prefix) const {
-  using internal::Require;
+  using yaml::Require;
   const auto p = [&](const char* k) { return prefix + "." + k; };
   Require(initial_sigma_m >= 0.0, p("initial_sigma_m"), initial_sigma_m, "must be >= 0");
   Require(drift_fraction >= 0.0 && drift_fraction <= 0.2, p("drift_fraction"), drift_fraction,

@@ -8,16 +8,16 @@
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/format.hpp"
 #include "auvmap/common/netcdf_flow.hpp"
-#include "yaml_section.hpp"
+#include "auvmap/common/yaml_reader.hpp"
 
 namespace auvmap {
 namespace {
 
 using internal::FormatNumber;
-using internal::Fail;
-using internal::Require;
-using internal::Section;
-using internal::Vec;
+using yaml::Fail;
+using yaml::Require;
+using yaml::Section;
+using yaml::Vec;
 
 void ReadSensor(Section s, SensorConfig& c) {
   c.noise_variance = s.Positive("noise_variance", c.noise_variance);
@@ -242,7 +242,7 @@ void Scenario::ValidateOrThrow() const {
 }
 
 Scenario ParseScenario(const std::string& text, const std::string& origin) try {
-  const YAML::Node root = internal::LoadYaml(text, origin);
+  const YAML::Node root = yaml::LoadYaml(text, origin);
   if (!root.IsMap()) throw InputError(origin + ": must be a YAML mapping of scenario sections");
   Scenario s;
   Section top(root, "");
@@ -289,7 +289,7 @@ Scenario ParseScenario(const std::string& text, const std::string& origin) try {
 }
 
 Scenario LoadScenario(const std::string& path) {
-  Scenario s = ParseScenario(internal::ReadTextFile(path, "scenario file"), "scenario file '" + path + "'");
+  Scenario s = ParseScenario(yaml::ReadTextFile(path, "scenario file"), "scenario file '" + path + "'");
   const auto slash = path.find_last_of('/');
   s.source_dir = slash == std::string::npos ? "." : path.substr(0, slash);
   return s;

@@ -2,14 +2,14 @@
 
 #include <cmath>
 
-#include "yaml_section.hpp"
+#include "auvmap/common/yaml_reader.hpp"
 
 namespace auvmap {
 
 void SensorConfig::ValidateOrThrow(const std::string& prefix) const {
-  internal::Require(noise_variance > 0.0 && std::isfinite(noise_variance), prefix + ".noise_variance", noise_variance,
+  yaml::Require(noise_variance > 0.0 && std::isfinite(noise_variance), prefix + ".noise_variance", noise_variance,
                     "must be > 0");
-  internal::Require(rate_hz > 0.0 && rate_hz <= 100.0, prefix + ".rate_hz", rate_hz, "must be in (0, 100]");
+  yaml::Require(rate_hz > 0.0 && rate_hz <= 100.0, prefix + ".rate_hz", rate_hz, "must be in (0, 100]");
 }
 
 SensorModel::SensorModel(const SensorConfig& config, double t0_s, std::uint64_t seed)

@@ -6,13 +6,13 @@
 #include <Eigen/LU>
 
 #include "auvmap/common/demand.hpp"
-#include "yaml_section.hpp"
+#include "auvmap/common/yaml_reader.hpp"
 
 namespace auvmap {
 namespace {
 
-using internal::Require;
-using internal::Section;
+using yaml::Require;
+using yaml::Section;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -48,7 +48,7 @@ void ReadFin(Section s, FinParams& f) {
 }  // namespace
 
 VehicleParams ParseVehicle(const std::string& text, const std::string& origin) {
-  const YAML::Node root = internal::LoadYaml(text, origin);
+  const YAML::Node root = yaml::LoadYaml(text, origin);
   VehicleParams v;
   Section top(root, "", "vehicle");
   v.name = top.String("name", "");
@@ -114,7 +114,7 @@ VehicleParams ParseVehicle(const std::string& text, const std::string& origin) {
 }
 
 VehicleParams LoadVehicle(const std::string& path) {
-  return ParseVehicle(internal::ReadTextFile(path, "vehicle file"), "vehicle file '" + path + "'");
+  return ParseVehicle(yaml::ReadTextFile(path, "vehicle file"), "vehicle file '" + path + "'");
 }
 
 VehicleParams FindVehicle(const std::string& name_or_path, const std::string& vehicles_dir) {

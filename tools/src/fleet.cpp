@@ -13,7 +13,7 @@
 #include <set>
 #include <sstream>
 
-#include <yaml-cpp/yaml.h>
+#include "auvmap/common/yaml_reader.hpp"
 
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/scenario.hpp"
@@ -25,34 +25,6 @@ namespace {
 
 [[noreturn]] void Fail(const std::string& field, const std::string& value, const std::string& rule) {
   throw InputError(field + " = " + value + ": " + rule);
-}
-
-std::string Text(const YAML::Node& n) {
-  std::ostringstream o;
-  o << n;
-  return o.str();
-}
-
-void OnlyKeys(const YAML::Node& map, const std::string& where, const std::set<std::string>& keys) {
-  for (const auto& kv : map) {
-    const std::string k = kv.first.as<std::string>();
-    if (!keys.count(k)) {
-      std::string known;
-      for (const auto& x : keys) known += (known.empty() ? "" : ", ") + x;
-      Fail(where + k, "(a key)", "unknown; known keys: " + known);
-    }
-  }
-}
-
-std::string String(const YAML::Node& map, const std::string& key, const std::string& where, const std::string& def,
-                   bool required = false) {
-  const YAML::Node n = map[key];
-  if (!n) {
-    if (required) Fail(where + key, "(missing)", "is required");
-    return def;
-  }
-  if (!n.IsScalar()) Fail(where + key, Text(n), "must be a string");
-  return n.as<std::string>();
 }
 
 bool IsIpv4(const std::string& a) {
@@ -202,147 +174,153 @@ std::string UnicastProfile(const std::string& template_path, const std::vector<s
 
 }  // namespace
 
-Fleet LoadFleet(const std::string& path) try {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError("fleet file '" + path + "': cannot be read");
-  } catch (const YAML::Exception& e) {
-    throw InputError("fleet file '" + path + "': not YAML: " + e.what());
+namespace {
+
+// The fleet file's sections, each read by the strict reader (unknown and
+// duplicate keys refused, every message naming the field).
+void ReadNetns(yaml::Section n, Fleet& f) {
+  f.subnet = n.String("subnet", f.subnet);
+  if (!IsIpv4(f.subnet + ".1")) Fail(n.P("subnet"), f.subnet, "must be the first three numbers of an IPv4 address");
+  f.block_multicast = n.Boolean("block_multicast", f.block_multicast);
+  n.Done();
+}
+
+FleetHost ReadHost(yaml::Section h, std::size_t index, const Fleet& f) {
+  FleetHost host;
+  host.name = h.RequiredString("name");
+  if (host.name.empty() || host.name.size() > 12 ||
+      host.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789-") != std::string::npos)
+    Fail(h.P("name"), host.name, "must be 1 to 12 characters of a-z, 0-9 and -");
+  host.kind = h.String("kind", "netns");
+  if (host.kind != "netns" && host.kind != "ssh") Fail(h.P("kind"), host.kind, "must be netns or ssh");
+  host.address = host.kind == "ssh" ? h.RequiredString("address")
+                                    : h.String("address", f.subnet + "." + std::to_string(10 + index));
+  if (!IsIpv4(host.address)) Fail(h.P("address"), host.address, "must be an IPv4 address");
+  if (host.kind == "netns" && host.address.rfind(f.subnet + ".", 0) != 0)
+    Fail(h.P("address"), host.address, "must lie in the netns subnet " + f.subnet + ".0/24");
+  host.ssh = host.kind == "ssh" ? h.RequiredString("ssh") : h.String("ssh", "");
+  host.prefix = h.String("prefix", host.prefix);
+  const std::vector<YAML::Node> runs = h.List("runs");
+  if (runs.empty()) Fail(h.P("runs"), "(missing)", "must list what runs there");
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const std::string where = h.P("runs") + "[" + std::to_string(r) + "]";
+    const std::string v = runs[r].IsScalar() ? runs[r].Scalar() : yaml::Section::Text(runs[r]);
+    const bool agent = v.rfind("agent:", 0) == 0 && v.size() > 6 &&
+                       v.find_first_not_of("0123456789", 6) == std::string::npos && v.size() <= 11;
+    if (!runs[r].IsScalar() || (v != "sim" && v != "fieldserver" && !agent))
+      Fail(where, v, "must be sim, fieldserver or agent:<vehicle id>");
+    host.runs.push_back(v);
   }
-  if (!root.IsMap()) Fail("fleet", path, "must be a mapping");
-  OnlyKeys(root, "", {"scenario", "discovery", "security", "netns", "hosts", "faults"});
+  h.Done();
+  return host;
+}
+
+// kill, stop, pause and leave: a process of a netns host, on the simulated clock.
+ProcessFault ReadProcessFault(yaml::Section n, const std::string& kind, const Fleet& f) {
+  const char* after = kind == "kill" ? "restart_after_wall_s" : "resume_after_wall_s";
+  ProcessFault p;
+  p.kind = kind;
+  const std::string runs = n.RequiredString("process");
+  const auto it = std::find_if(f.hosts.begin(), f.hosts.end(), [&](const FleetHost& h) {
+    return std::find(h.runs.begin(), h.runs.end(), runs) != h.runs.end();
+  });
+  if (runs == "sim") Fail(n.P("process"), runs, "the simulator stands in for the vehicles: fault an agent or the field server");
+  if (it == f.hosts.end()) Fail(n.P("process"), runs, "must be run by a host of the fleet (agent:<id> or fieldserver)");
+  if (it->kind != "netns") Fail(n.P("process"), runs, "must run on a netns host (faults are injected there)");
+  p.process = runs == "fieldserver" ? "auvmap-fieldserver" : "auvmap-agent-" + runs.substr(6);
+  if (!n.Has("at_s")) Fail(n.P("at_s"), "(missing)", "is required");
+  p.at_s = n.Number("at_s", -1.0);
+  const bool timed = kind == "kill" || kind == "pause";
+  const bool given = timed && n.Has(after);
+  p.after_wall_s = timed ? n.Number(after, -1.0) : -1.0;
+  if (const auto bad = CheckProcessFault(p)) {
+    const std::string key = bad->field == "after_wall_s" ? std::string(after) : bad->field;
+    Fail(n.P(key), bad->field == "kind" ? kind : (key == after && !given ? "(missing)" : internal::FormatNumber(
+                                                                                              bad->field == "at_s" ? p.at_s : p.after_wall_s)),
+         bad->rule);
+  }
+  if (kind == "kill" && given && !(p.after_wall_s >= 0.0))
+    Fail(n.P(after), internal::FormatNumber(p.after_wall_s), "must be >= 0 wall seconds (leave it out: never restarted)");
+  n.Done();
+  return p;
+}
+
+// loss and cut: the links between two netns hosts over a window of simulated time.
+FleetFault ReadLinkFault(yaml::Section n, const std::string& kind, const Fleet& f) {
+  FleetFault x;
+  x.kind = kind;
+  const std::vector<YAML::Node> b = n.List("between");
+  if (b.size() != 2 || !b[0].IsScalar() || !b[1].IsScalar())
+    Fail(n.P("between"), b.empty() ? "(missing)" : "a list of " + std::to_string(b.size()), "must name two hosts");
+  x.a = b[0].Scalar();
+  x.b = b[1].Scalar();
+  auto netns_host = [&](const std::string& name, bool star) {
+    if (star && name == "*") return;
+    const auto it = std::find_if(f.hosts.begin(), f.hosts.end(), [&](const FleetHost& h) { return h.name == name; });
+    if (it == f.hosts.end()) Fail(n.P("between"), name, "must be a host of the fleet");
+    if (it->kind != "netns") Fail(n.P("between"), name, "must be a netns host (faults are injected there)");
+    if (RunsSim(*it)) Fail(n.P("between"), name, "runs the simulator, whose links stay lossless");
+  };
+  netns_host(x.a, false);
+  netns_host(x.b, true);
+  if (x.a == x.b) Fail(n.P("between"), x.a, "must name two different hosts");
+  const bool given = n.Has("share");
+  x.share = n.Number("share", x.kind == "cut" ? 1.0 : -1.0);
+  if (x.kind == "cut" && x.share != 1.0) Fail(n.P("share"), internal::FormatNumber(x.share), "a cut drops everything (1)");
+  if (!(x.share > 0.0 && x.share <= 1.0))
+    Fail(n.P("share"), given ? internal::FormatNumber(x.share) : "(missing)", "must be in (0, 1]");
+  x.from_s = n.Number("from_s", 0.0);
+  x.until_s = n.Number("until_s", 1e300);
+  if (!(x.from_s >= 0.0 && x.until_s > x.from_s))
+    Fail(n.P("until_s"), internal::FormatNumber(x.until_s), "must be after from_s (" + internal::FormatNumber(x.from_s) + ")");
+  n.Done();
+  return x;
+}
+
+void ReadFaults(yaml::Section& root, Fleet& f) {
+  const std::vector<YAML::Node> faults = root.List("faults");
+  if (faults.size() > 256) Fail("faults", "a list of " + std::to_string(faults.size()), "must hold at most 256 faults");
+  for (std::size_t i = 0; i < faults.size(); ++i) {
+    yaml::Section n(faults[i], "faults[" + std::to_string(i) + "]", "fleet file");
+    const std::string kind = n.RequiredString("kind");
+    if (kind == "kill" || kind == "stop" || kind == "pause" || kind == "leave")
+      f.process_faults.push_back(ReadProcessFault(std::move(n), kind, f));
+    else if (kind == "loss" || kind == "cut")
+      f.faults.push_back(ReadLinkFault(std::move(n), kind, f));
+    else
+      Fail(n.P("kind"), kind, "must be loss, cut, kill, stop, pause or leave");
+  }
+}
+
+}  // namespace
+
+Fleet LoadFleet(const std::string& path) try {
+  yaml::Section root = yaml::LoadYamlFile(path, "fleet file");
   Fleet f;
   f.path = path;
-  const std::string scenario = String(root, "scenario", "", "", true);
+  const std::string scenario = root.RequiredString("scenario");
   f.scenario = (fs::path(path).parent_path() / scenario).lexically_normal().string();
-  f.discovery = String(root, "discovery", "", f.discovery);
-  if (root["security"]) {
-    const std::string dir = String(root, "security", "", "");
+  f.discovery = root.String("discovery", f.discovery);
+  if (f.discovery != "multicast" && f.discovery != "unicast") Fail("discovery", f.discovery, "must be multicast or unicast");
+  if (root.Has("security")) {
+    const std::string dir = root.String("security", "");
     if (dir.empty()) Fail("security", dir, "must name the directory `auvmap certs` wrote");
     f.security = (fs::path(path).parent_path() / dir).lexically_normal().string();
   }
-  if (f.discovery != "multicast" && f.discovery != "unicast") Fail("discovery", f.discovery, "must be multicast or unicast");
-  if (const YAML::Node n = root["netns"]) {
-    if (!n.IsMap()) Fail("netns", Text(n), "must be a mapping");
-    OnlyKeys(n, "netns.", {"subnet", "block_multicast"});
-    f.subnet = String(n, "subnet", "netns.", f.subnet);
-    if (!IsIpv4(f.subnet + ".1")) Fail("netns.subnet", f.subnet, "must be the first three numbers of an IPv4 address");
-    if (const YAML::Node b = n["block_multicast"]) {
-      const std::string v = b.as<std::string>();
-      if (v != "true" && v != "false") Fail("netns.block_multicast", v, "must be true or false");
-      f.block_multicast = v == "true";
-    }
-  }
-  const YAML::Node hosts = root["hosts"];
-  if (!hosts || !hosts.IsSequence() || hosts.size() == 0 || hosts.size() > 64)
-    Fail("hosts", hosts ? Text(hosts) : "(missing)", "must be a list of 1 to 64 hosts");
+  ReadNetns(root.Sub("netns"), f);
+  const std::vector<YAML::Node> hosts = root.List("hosts");
+  if (hosts.empty() || hosts.size() > 64)
+    Fail("hosts", hosts.empty() ? "(missing)" : "a list of " + std::to_string(hosts.size()), "must be a list of 1 to 64 hosts");
   std::set<std::string> names, addresses;
   for (std::size_t i = 0; i < hosts.size(); ++i) {
-    const std::string where = "hosts[" + std::to_string(i) + "].";
-    const YAML::Node h = hosts[i];
-    if (!h.IsMap()) Fail("hosts[" + std::to_string(i) + "]", Text(h), "must be a mapping");
-    OnlyKeys(h, where, {"name", "kind", "address", "ssh", "prefix", "runs"});
-    FleetHost host;
-    host.name = String(h, "name", where, "", true);
-    if (host.name.empty() || host.name.size() > 12 ||
-        host.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789-") != std::string::npos)
-      Fail(where + "name", host.name, "must be 1 to 12 characters of a-z, 0-9 and -");
-    if (!names.insert(host.name).second) Fail(where + "name", host.name, "must be unique");
-    host.kind = String(h, "kind", where, "netns");
-    if (host.kind != "netns" && host.kind != "ssh") Fail(where + "kind", host.kind, "must be netns or ssh");
-    host.address = String(h, "address", where, host.kind == "netns" ? f.subnet + "." + std::to_string(10 + i) : "",
-                          host.kind == "ssh");
-    if (!IsIpv4(host.address)) Fail(where + "address", host.address, "must be an IPv4 address");
-    if (!addresses.insert(host.address).second) Fail(where + "address", host.address, "must be unique");
-    if (host.kind == "netns" && host.address.rfind(f.subnet + ".", 0) != 0)
-      Fail(where + "address", host.address, "must lie in the netns subnet " + f.subnet + ".0/24");
-    host.ssh = String(h, "ssh", where, "", host.kind == "ssh");
-    host.prefix = String(h, "prefix", where, host.prefix);
-    const YAML::Node runs = h["runs"];
-    if (!runs || !runs.IsSequence() || runs.size() == 0) Fail(where + "runs", runs ? Text(runs) : "(missing)", "must list what runs there");
-    for (std::size_t r = 0; r < runs.size(); ++r) {
-      if (!runs[r].IsScalar()) Fail(where + "runs[" + std::to_string(r) + "]", Text(runs[r]), "must be sim, fieldserver or agent:<vehicle id>");
-      const std::string v = runs[r].as<std::string>();
-      const bool agent = v.rfind("agent:", 0) == 0 && v.size() > 6 &&
-                         v.find_first_not_of("0123456789", 6) == std::string::npos && v.size() <= 11;
-      if (v != "sim" && v != "fieldserver" && !agent)
-        Fail(where + "runs[" + std::to_string(r) + "]", v, "must be sim, fieldserver or agent:<vehicle id>");
-      host.runs.push_back(v);
-    }
-    f.hosts.push_back(host);
+    FleetHost host = ReadHost(yaml::Section(hosts[i], "hosts[" + std::to_string(i) + "]", "fleet file"), i, f);
+    if (!names.insert(host.name).second) Fail("hosts[" + std::to_string(i) + "].name", host.name, "must be unique");
+    if (!addresses.insert(host.address).second)
+      Fail("hosts[" + std::to_string(i) + "].address", host.address, "must be unique");
+    f.hosts.push_back(std::move(host));
   }
-  if (const YAML::Node faults = root["faults"]) {
-    if (!faults.IsSequence() || faults.size() > 256) Fail("faults", Text(faults), "must be a list of at most 256 faults");
-    for (std::size_t i = 0; i < faults.size(); ++i) {
-      const std::string where = "faults[" + std::to_string(i) + "].";
-      const YAML::Node n = faults[i];
-      if (!n.IsMap()) Fail("faults[" + std::to_string(i) + "]", Text(n), "must be a mapping");
-      auto number = [&](const char* key, double def) {
-        const YAML::Node v = n[key];
-        if (!v) return def;
-        try {
-          return v.as<double>();
-        } catch (const YAML::Exception&) {
-          Fail(where + key, Text(v), "must be a number");
-        }
-      };
-      const std::string kind = String(n, "kind", where, "", true);
-      if (kind == "kill" || kind == "stop" || kind == "pause" || kind == "leave") {
-        const char* after = kind == "kill" ? "restart_after_wall_s" : "resume_after_wall_s";
-        if (kind == "stop" || kind == "leave") OnlyKeys(n, where, {"kind", "process", "at_s"});
-        else OnlyKeys(n, where, {"kind", "process", "at_s", after});
-        ProcessFault p;
-        p.kind = kind;
-        const std::string runs = String(n, "process", where, "", true);
-        const auto it = std::find_if(f.hosts.begin(), f.hosts.end(), [&](const FleetHost& h) {
-          return std::find(h.runs.begin(), h.runs.end(), runs) != h.runs.end();
-        });
-        if (runs == "sim") Fail(where + "process", runs, "the simulator stands in for the vehicles: fault an agent or the field server");
-        if (it == f.hosts.end()) Fail(where + "process", runs, "must be run by a host of the fleet (agent:<id> or fieldserver)");
-        if (it->kind != "netns") Fail(where + "process", runs, "must run on a netns host (faults are injected there)");
-        p.process = runs == "fieldserver" ? "auvmap-fieldserver" : "auvmap-agent-" + runs.substr(6);
-        p.at_s = number("at_s", -1.0);
-        p.after_wall_s = number(after, -1.0);
-        if (const auto bad = CheckProcessFault(p)) {
-          const std::string key = bad->field == "after_wall_s" ? std::string(after) : bad->field;
-          Fail(where + key, n[key] ? Text(n[key]) : "(missing)", bad->rule);
-        }
-        if (kind == "kill" && n[after] && !(p.after_wall_s >= 0.0 && std::isfinite(p.after_wall_s)))
-          Fail(where + after, Text(n[after]), "must be >= 0 wall seconds (leave it out: never restarted)");
-        f.process_faults.push_back(p);
-        continue;
-      }
-      OnlyKeys(n, where, {"kind", "between", "share", "from_s", "until_s"});
-      FleetFault x;
-      x.kind = kind;
-      if (x.kind != "loss" && x.kind != "cut") Fail(where + "kind", x.kind, "must be loss, cut, kill, stop, pause or leave");
-      const YAML::Node b = n["between"];
-      if (!b || !b.IsSequence() || b.size() != 2) Fail(where + "between", b ? Text(b) : "(missing)", "must name two hosts");
-      x.a = b[0].as<std::string>();
-      x.b = b[1].as<std::string>();
-      auto netns_host = [&](const std::string& name, bool star) {
-        if (star && name == "*") return;
-        const auto it = std::find_if(f.hosts.begin(), f.hosts.end(), [&](const FleetHost& h) { return h.name == name; });
-        if (it == f.hosts.end()) Fail(where + "between", name, "must be a host of the fleet");
-        if (it->kind != "netns") Fail(where + "between", name, "must be a netns host (faults are injected there)");
-        if (RunsSim(*it))
-          Fail(where + "between", name, "runs the simulator, whose links stay lossless");
-      };
-      netns_host(x.a, false);
-      netns_host(x.b, true);
-      if (x.a == x.b) Fail(where + "between", x.a, "must name two different hosts");
-      x.share = number("share", x.kind == "cut" ? 1.0 : -1.0);
-      if (x.kind == "cut" && x.share != 1.0) Fail(where + "share", std::to_string(x.share), "a cut drops everything (1)");
-      if (!(x.share > 0.0 && x.share <= 1.0)) Fail(where + "share", n["share"] ? Text(n["share"]) : "(missing)", "must be in (0, 1]");
-      x.from_s = number("from_s", 0.0);
-      x.until_s = number("until_s", 1e300);
-      if (!(x.from_s >= 0.0 && x.until_s > x.from_s))
-        Fail(where + "until_s", Text(n["until_s"]), "must be after from_s (" + std::to_string(x.from_s) + ")");
-      f.faults.push_back(x);
-    }
-  }
+  ReadFaults(root, f);
+  root.Done();
   return f;
 } catch (const YAML::Exception& e) {  // a node of the wrong kind where a value was read
   throw InputError("fleet file '" + path + "': " + e.what());

@@ -1,7 +1,12 @@
 #pragma once
-// Strict YAML reading shared by the scenario and vehicle parsers (private to
-// the library): every key read is recorded and any other key is an error
-// that names it and lists the known ones; numbers must be finite.
+/// \file
+/// The one strict YAML reader of scenarios, vehicle files and fleet files:
+/// a mapping is read through a Section, which records every key read;
+/// Done() turns any other key into an error that names it and lists the
+/// known ones, a key given twice in one mapping is an error (yaml-cpp would
+/// keep the first silently), numbers must be finite, and every message
+/// names the field's full path, the value and the rule
+/// (`hosts[2].kind = vm: must be netns or ssh`).
 
 #include <yaml-cpp/yaml.h>
 
@@ -17,7 +22,9 @@
 #include "auvmap/common/format.hpp"
 #include "auvmap/common/frames.hpp"
 
-namespace auvmap::internal {
+namespace auvmap::yaml {
+
+using internal::FormatNumber;
 
 inline std::string Vec(const Vector3& v) { return "[" + FormatNumber(v[0]) + ", " + FormatNumber(v[1]) + ", " + FormatNumber(v[2]) + "]"; }
 
@@ -95,6 +102,11 @@ class Section {
     } catch (const YAML::Exception&) {
       Fail(P(key), Text(node_[key]), "must be true or false");
     }
+  }
+  /// A string that must be given.
+  std::string RequiredString(const std::string& key) {
+    if (!Has(key)) Fail(P(key), "(missing)", "is required");
+    return String(key, "");
   }
   std::string String(const std::string& key, const std::string& def) {
     if (!Has(key)) return def;
@@ -179,4 +191,12 @@ inline std::string ReadTextFile(const std::string& path, const std::string& what
   return ss.str();
 }
 
-}  // namespace auvmap::internal
+/// A YAML file's top-level mapping; `what` names the document ("fleet
+/// file") in every message about its top level.
+inline Section LoadYamlFile(const std::string& path, const std::string& what) {
+  const YAML::Node root = LoadYaml(ReadTextFile(path, what), what + " '" + path + "'");
+  if (!root.IsMap()) throw InputError(what + " '" + path + "': must be a mapping");
+  return Section(root, "", what);
+}
+
+}  // namespace auvmap::yaml

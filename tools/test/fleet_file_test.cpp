@@ -1,0 +1,79 @@
+// The fleet file through the one strict reader: every rule names the
+// field, the value and the rule; unknown and duplicate keys are refused,
+// in every section, as in scenarios and vehicle files.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include <unistd.h>
+
+#include "auvmap/common/demand.hpp"
+#include "auvmap/common/source_dir.hpp"
+#include "fleet.hpp"
+
+namespace auvmap::tools {
+namespace {
+
+std::string Load(const std::string& body) {
+  char name[] = "/tmp/auvmap-fleet-XXXXXX";
+  const int fd = mkstemp(name);
+  EXPECT_GE(fd, 0);
+  close(fd);
+  std::ofstream(name) << "scenario: " << SourceDir() << "/tests/data/fleet3.yaml\n" << body;
+  std::string message = "accepted";
+  try {
+    LoadFleet(name);
+  } catch (const InputError& e) {
+    message = e.what();
+  }
+  std::remove(name);
+  return message;
+}
+
+const char* kHosts =
+    "hosts:\n"
+    "  - {name: sim, kind: netns, runs: [sim]}\n"
+    "  - {name: auv1, kind: netns, runs: [\"agent:1\", \"agent:2\", \"agent:3\"]}\n"
+    "  - {name: shore, kind: netns, runs: [fieldserver]}\n";
+
+TEST(FleetFile, AWellFormedFleetIsAccepted) {
+  EXPECT_EQ(Load(std::string(kHosts) + "faults:\n  - {kind: leave, process: \"agent:2\", at_s: 30}\n"), "accepted");
+}
+
+TEST(FleetFile, UnknownAndDuplicateKeysAreRefusedInEverySection) {
+  EXPECT_EQ(Load(std::string(kHosts) + "colour: blue\n").rfind("colour: unknown key (known here:", 0), 0u);
+  EXPECT_EQ(Load(std::string("discovery: unicast\ndiscovery: multicast\n") + kHosts), "discovery: duplicate key");
+  EXPECT_EQ(Load("hosts:\n  - {name: sim, kind: netns, runs: [sim], cpu: 4}\n").rfind("hosts[0].cpu: unknown key", 0), 0u);
+  EXPECT_EQ(Load("hosts:\n  - {name: sim, name: sim2, runs: [sim]}\n"), "hosts[0].name: duplicate key");
+  EXPECT_EQ(Load(std::string(kHosts) + "netns: {subnet: 10.9.9, mtu: 9000}\n").rfind("netns.mtu: unknown key", 0), 0u);
+  // A stop has no restart time: the key is unknown there.
+  EXPECT_EQ(Load(std::string(kHosts) + "faults:\n  - {kind: stop, process: \"agent:2\", at_s: 30, resume_after_wall_s: 2}\n")
+                .rfind("faults[0].resume_after_wall_s: unknown key", 0),
+            0u);
+}
+
+TEST(FleetFile, EveryRuleNamesTheFieldTheValueAndTheRule) {
+  EXPECT_EQ(Load("hosts:\n  - {name: Sim, kind: netns, runs: [sim]}\n"),
+            "hosts[0].name = Sim: must be 1 to 12 characters of a-z, 0-9 and -");
+  EXPECT_EQ(Load("hosts:\n  - {name: sim, kind: vm, runs: [sim]}\n"), "hosts[0].kind = vm: must be netns or ssh");
+  EXPECT_EQ(Load("hosts:\n  - {name: sim, runs: [simulator]}\n"),
+            "hosts[0].runs[0] = simulator: must be sim, fieldserver or agent:<vehicle id>");
+  EXPECT_EQ(Load("hosts:\n  - {name: a, kind: ssh, runs: [sim]}\n"), "hosts[0].address = (missing): is required");
+  EXPECT_EQ(Load("hosts: []\n"), "hosts = (missing): must be a list of 1 to 64 hosts");
+  EXPECT_EQ(Load(std::string(kHosts) + "faults:\n  - {kind: melt, process: \"agent:2\", at_s: 30}\n"),
+            "faults[0].kind = melt: must be loss, cut, kill, stop, pause or leave");
+  EXPECT_EQ(Load(std::string(kHosts) + "faults:\n  - {kind: kill, process: \"agent:2\"}\n"), "faults[0].at_s = (missing): is required");
+  EXPECT_EQ(Load(std::string(kHosts) + "faults:\n  - {kind: pause, process: \"agent:2\", at_s: 5}\n"),
+            "faults[0].resume_after_wall_s = (missing): a pause must end: must be > 0 wall seconds");
+  EXPECT_EQ(Load(std::string(kHosts) + "faults:\n  - {kind: loss, between: [auv1, shore], share: 1.5}\n"),
+            "faults[0].share = 1.5: must be in (0, 1]");
+  EXPECT_EQ(Load(std::string(kHosts) + "faults:\n  - {kind: cut, between: [auv1, sim]}\n"),
+            "faults[0].between = sim: runs the simulator, whose links stay lossless");
+  EXPECT_EQ(Load(std::string(kHosts) + "faults:\n  - {kind: loss, between: [auv1, shore], share: .nan}\n"),
+            "faults[0].share = .nan: must be a finite number");
+}
+
+}  // namespace
+}  // namespace auvmap::tools
