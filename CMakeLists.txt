@@ -13,6 +13,7 @@ include(AuvmapSanitizers)
 include(AuvmapFastddsgen)
 include(AuvmapTesting)
 include(AuvmapLibrary)
+include(AuvmapPure)
 
 # How build steps and tests run a target program on this host, as a shell
 # command prefix: through a cross build's emulator (qemu-user), or directly.
@@ -61,6 +62,8 @@ add_subdirectory(tools)
 if(AUVMAP_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(tests)
 endif()
+# The cores link neither the I/O library nor DDS.
+auvmap_check_pure(auvmap_common auvmap_agent_core auvmap_simulator_core auvmap_fieldserver_core)
 
 # Scenarios and vehicle files beside each other, as the processes expect
 # (a scenario's vehicles are looked up in <scenario dir>/../vehicles).

@@ -79,7 +79,7 @@ set_tests_properties(faults.comms_model_range_budget_and_relay PROPERTIES TIMEOU
 # The vortex mission in one process, to compare planners (./auvmap bench mission).
 if(AUVMAP_BUILD_BENCHMARKS)
   add_executable(mission_benchmark mission_benchmark.cpp)
-  target_link_libraries(mission_benchmark PRIVATE auvmap::agent_core auvmap::simulator_core auvmap::fieldserver_core
+  target_link_libraries(mission_benchmark PRIVATE auvmap::agent_core auvmap::simulator_core auvmap::fieldserver_core auvmap::io
                         auvmap::warnings)
   target_compile_features(mission_benchmark PRIVATE cxx_std_17)
 endif()

@@ -41,6 +41,7 @@
 #include <string>
 #include <vector>
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/agent/agent_step.hpp"
 #include "auvmap/agent/lawnmower.hpp"
 #include "auvmap/agent/nmpc.hpp"

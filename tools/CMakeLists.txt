@@ -1,7 +1,7 @@
 # auvmap-tool: the launcher's native half (the ./auvmap script calls it).
 add_library(auvmap_tools STATIC src/field_demo.cpp src/sim_vehicle.cpp src/mission_plan.cpp src/supervisor.cpp
             src/launch.cpp src/compare.cpp src/fleet.cpp src/certs.cpp)
-target_link_libraries(auvmap_tools PUBLIC auvmap::common yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog
+target_link_libraries(auvmap_tools PUBLIC auvmap::io yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog
                       PRIVATE auvmap::warnings)
 target_compile_features(auvmap_tools PUBLIC cxx_std_17)
 if(AUVMAP_FUZZ)

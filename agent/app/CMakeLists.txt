@@ -1,5 +1,5 @@
 add_executable(auvmap-agent main.cpp)
-target_link_libraries(auvmap-agent PRIVATE auvmap::agent_dds auvmap::journal CLI11::CLI11 spdlog::spdlog auvmap::warnings)
+target_link_libraries(auvmap-agent PRIVATE auvmap::agent_dds auvmap::io CLI11::CLI11 spdlog::spdlog auvmap::warnings)
 target_compile_features(auvmap-agent PRIVATE cxx_std_17)
 install(TARGETS auvmap-agent RUNTIME DESTINATION bin COMPONENT agent)
 target_compile_definitions(auvmap-agent PRIVATE AUVMAP_VERSION="${PROJECT_VERSION}")

@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/agent/agent_step.hpp"
 #include "auvmap/agent/dds/agent_port.hpp"
 #include "auvmap/common/journal.hpp"

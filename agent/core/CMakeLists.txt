@@ -7,7 +7,7 @@ target_compile_options(auvmap_agent_core PRIVATE -ffp-contract=off)
 if(AUVMAP_BUILD_TESTS)
   auvmap_add_test(auvmap_agent_core_test
     SOURCES test/agent_step_test.cpp test/lawnmower_test.cpp test/nmpc_test.cpp
-    LIBS auvmap::agent_core)
+    LIBS auvmap::agent_core auvmap::io)
 endif()
 
-auvmap_add_benchmark(nmpc_benchmark SOURCES test/nmpc_benchmark.cpp LIBS auvmap::agent_core)
+auvmap_add_benchmark(nmpc_benchmark SOURCES test/nmpc_benchmark.cpp LIBS auvmap::agent_core auvmap::io)

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/common/atomic_file.hpp"
 #include "auvmap/common/journal.hpp"
 #include "auvmap/common/process.hpp"

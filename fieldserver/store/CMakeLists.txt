@@ -5,5 +5,5 @@ auvmap_library(auvmap_fieldserver_store
 
 if(AUVMAP_BUILD_TESTS)
   auvmap_add_test(auvmap_fieldserver_store_test SOURCES test/record_test.cpp test/map_archive_test.cpp
-    LIBS auvmap::fieldserver_store auvmap::journal netCDF::netcdf)
+    LIBS auvmap::fieldserver_store auvmap::io netCDF::netcdf)
 endif()

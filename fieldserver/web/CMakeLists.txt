@@ -15,7 +15,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 auvmap_library(auvmap_fieldserver_web
   SOURCES src/view_model.cpp src/live_view.cpp src/live_feed.cpp ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp
-  PUBLIC auvmap::fieldserver_store nlohmann_json::nlohmann_json
+  PUBLIC auvmap::fieldserver_store auvmap::io nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::HTTPLIB Threads::Threads)
 
 if(AUVMAP_BUILD_TESTS)

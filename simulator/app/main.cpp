@@ -17,6 +17,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/common/atomic_file.hpp"
 #include "auvmap/common/comms.hpp"
 #include "auvmap/common/demand.hpp"

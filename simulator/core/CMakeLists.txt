@@ -7,7 +7,7 @@ target_compile_options(auvmap_simulator_core PRIVATE -ffp-contract=off)
 if(AUVMAP_BUILD_TESTS)
   auvmap_add_test(auvmap_simulator_core_test
     SOURCES test/true_ocean_test.cpp test/world_test.cpp
-    LIBS auvmap::simulator_core)
+    LIBS auvmap::simulator_core auvmap::io)
 endif()
 
-auvmap_add_benchmark(world_benchmark SOURCES test/world_benchmark.cpp LIBS auvmap::simulator_core)
+auvmap_add_benchmark(world_benchmark SOURCES test/world_benchmark.cpp LIBS auvmap::simulator_core auvmap::io)

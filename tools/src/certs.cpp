@@ -1,5 +1,6 @@
 #include "certs.hpp"
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/common/security_files.hpp"
 
 #include <sys/stat.h>

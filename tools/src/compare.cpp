@@ -6,6 +6,7 @@
 #include <fstream>
 #include <map>
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/scenario.hpp"
 #include "mission_plan.hpp"

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <random>
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/common/field_map.hpp"
 #include "auvmap/common/flow_stepper.hpp"
 #include "auvmap/common/navigation.hpp"

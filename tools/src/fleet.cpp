@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/common/yaml_reader.hpp"
 
 #include "auvmap/common/demand.hpp"

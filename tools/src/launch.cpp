@@ -10,6 +10,7 @@
 #include <fstream>
 #include <thread>
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/http_options.hpp"
 #include "auvmap/common/scenario.hpp"

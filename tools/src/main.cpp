@@ -6,6 +6,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/scenario.hpp"
 #include "certs.hpp"

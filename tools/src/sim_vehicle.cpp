@@ -7,6 +7,7 @@
 #include <sstream>
 #include <vector>
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/format.hpp"
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/agent/agent_step.hpp"
 #include "auvmap/agent/lawnmower.hpp"
 #include "auvmap/common/demand.hpp"

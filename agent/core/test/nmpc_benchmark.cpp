@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/agent/nmpc.hpp"
 #include "auvmap/common/percentile.hpp"
 #include "auvmap/common/source_dir.hpp"

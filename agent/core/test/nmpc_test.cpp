@@ -9,6 +9,7 @@
 #include <random>
 #include <utility>
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/agent/nmpc.hpp"
 #include "auvmap/common/source_dir.hpp"
 

@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/common/demand.hpp"
 #include "auvmap/fieldserver/field_server_core.hpp"
 

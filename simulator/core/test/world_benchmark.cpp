@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/common/scenario.hpp"
 #include "auvmap/simulator/world.hpp"
 #include "auvmap/common/source_dir.hpp"

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/common/scenario.hpp"
 #include "auvmap/simulator/command_board.hpp"
 #include "auvmap/simulator/world.hpp"

@@ -1,0 +1,186 @@
+#pragma once
+/// \file
+/// Scenario: everything one mission needs, read from a YAML file.
+///
+/// Loading is strict: an unknown key, a value of the wrong type or a value
+/// that breaks a rule throws InputError with the field's full path, the value
+/// and the rule, e.g.
+/// `vehicles[2].sensor.noise_variance = -1: must be > 0`.
+/// Programs exit with status 2 on such an error before doing anything else.
+/// Every member has a default; the shipped files in scenarios/ say why each
+/// value is what it is.
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "auvmap/common/channel_flow.hpp"
+#include "auvmap/common/field_map.hpp"
+#include "auvmap/common/flow_field.hpp"
+#include "auvmap/common/frames.hpp"
+#include "auvmap/common/grid3.hpp"
+#include "auvmap/common/lid_driven_cavity.hpp"
+#include "auvmap/common/navigation.hpp"
+#include "auvmap/common/sensor.hpp"
+
+namespace auvmap {
+
+struct GridConfig {
+  std::array<int, 3> cells{40, 40, 2};  ///< north, east, down
+  Vector3 spacing_m{1.0, 1.0, 1.0};
+  Vector3 origin_m{0.0, 0.0, 0.0};      ///< NED of the grid's low corner
+  Grid3 ToGrid() const { return Grid3(cells, spacing_m, origin_m); }
+};
+
+struct FlowConfig {
+  std::string kind = "lid_driven_cavity";  ///< uniform | lid_driven_cavity | channel | netcdf
+  Vector3 velocity_m_s = Vector3::Zero();  ///< uniform
+  LidDrivenCavityConfig cavity;            ///< lid_driven_cavity
+  ChannelFlowConfig channel;               ///< channel
+  std::string file;                        ///< netcdf, relative to the scenario file
+};
+
+/// A Gaussian bump of the initial true field.
+struct Blob {
+  Vector3 center_m = Vector3::Zero();
+  Vector3 sigma_m{5.0, 5.0, 5.0};
+  double amplitude = 1.0;
+};
+
+/// The true field (simulation): it starts as background + gradient . (p -
+/// grid origin) + blobs and then evolves in the flow on the simulator's own
+/// grid (the map grid refined `refine` times per axis) and time step.
+struct TrueFieldConfig {
+  std::string units = "degC";
+  double background = 10.0;
+  Vector3 gradient_per_m = Vector3::Zero();
+  std::vector<Blob> blobs;
+  double diffusivity_m2_s = 0.0;  ///< the true ocean's mixing
+  int refine = 2;                 ///< truth cells per map cell, per axis
+  double time_step_s = 1.0;       ///< the truth's own step
+  double Evaluate(const Vector3& p_W, const Vector3& origin_W) const;
+};
+
+/// A Gaussian rise of the seabed.
+struct Mound {
+  double north_m = 0.0, east_m = 0.0;
+  double height_m = 1.0;  ///< above the flat seabed
+  double sigma_m = 5.0;
+};
+
+/// The seabed: a flat bottom at seabed_depth_m with mounds on it. Vehicles
+/// are kept between the surface and the seabed; contact is an event.
+struct TerrainConfig {
+  double seabed_depth_m = 0.0;  ///< 0: the bottom face of the grid
+  std::vector<Mound> mounds;
+  /// Depth of the seabed below (north, east), m.
+  double Depth(double north_m, double east_m) const;
+};
+
+/// How the simulator steps the world.
+struct SimulatorConfig {
+  double physics_dt_s = 0.02;             ///< vehicle dynamics step
+  std::string integrator = "rk4";         ///< rk4 | euler (Fossen's semi-implicit Euler)
+  double truth_snapshot_interval_s = 10;  ///< TruthSnapshot period; 0: none
+  double domain_margin_m = 0.0;           ///< how far outside the grid a vehicle may go before it has left the domain
+};
+
+struct VehicleConfig {
+  int id = 1;
+  std::string model = "remus100";  ///< vehicles/<model>.yaml
+  Vector3 start_m = Vector3::Zero();
+  double heading_deg = 0.0;
+  double start_delay_s = 0.0;
+  SensorConfig sensor;
+  NavigationConfig navigation;
+};
+
+/// Which planner flies the vehicles, parsed once from its text.
+enum class PlannerKind { kNmpc, kLawnmower };
+/// "nmpc" or "lawnmower". \throws InputError naming `field` (a YAML path
+/// or an option) and the value otherwise.
+PlannerKind ParsePlannerKind(const std::string& field, const std::string& value);
+/// The text ParsePlannerKind reads.
+const char* ToString(PlannerKind kind);
+
+struct PlannerConfig {
+  PlannerKind kind = PlannerKind::kNmpc;
+  int horizon_steps = 15;     ///< Hp
+  double sample_time_s = 1.0; ///< Ts
+  double alpha_info = 1.0;
+  /// What a sample is worth to the NMPC: "information", the region
+  /// information it adds (eq. 12-13, each cell counted up to the sensor's
+  /// accuracy, the mission's measure), or "variance", the variance it
+  /// removes (which favours unknown cells over half-known ones).
+  std::string gain = "information";
+  /// The variable-length horizon (the paper's fix for the final stage):
+  /// once the mean gain along the NMPC's warm start has been below
+  /// flat_gain for flat_for_steps solves in a row, the horizon grows to
+  /// flat_horizon_steps and its end is drawn toward the remaining unknown.
+  /// flat_gain 0 keeps the horizon fixed.
+  double flat_gain = 0.1;
+  int flat_horizon_steps = 30;  ///< 0 or <= horizon_steps: the attraction alone
+  /// A dip of a few solves (crossing a track already measured) passes by
+  /// itself; only a flat gain that lasts calls for the longer horizon.
+  int flat_for_steps = 5;
+  double alpha_coll = 10.0;
+  double rho = 100.0;         ///< weight of the soft constraints' slack
+  double safety_distance_m = 4.0;
+  double lane_spacing_m = 4.0;  ///< lawnmower
+  double cruise_speed_m_s = 1.0;  ///< both planners' speed through the water
+};
+
+/// The comms model of the simulator (see comms.hpp): links between
+/// vehicles, and to the shore station when its position is given, limited
+/// by range, with loss growing with distance, and a sending budget per
+/// vehicle. Off by default.
+struct CommsConfig {
+  bool enabled = false;
+  double range_m = 2000.0;
+  double loss_at_range = 0.5;     ///< packet loss share at range_m, growing with distance
+  double bandwidth_bytes_s = 0.0; ///< per vehicle; 0: unlimited
+  bool has_shore = false;          ///< shore_m given: the field server's link is range-limited too
+  Vector3 shore_m = Vector3::Zero();  ///< the shore station's (gateway's) position, NED
+};
+
+struct Scenario {
+  std::string name = "unnamed";
+  std::string description;
+  std::uint64_t seed = 1;
+  double duration_s = 300.0;
+  double time_step_s = 1.0;
+  GridConfig grid;
+  FieldMapConfig map;
+  FlowConfig flow;
+  TrueFieldConfig field;
+  TerrainConfig terrain;
+  SimulatorConfig simulator;
+  SensorConfig sensor;          ///< defaults for every vehicle
+  NavigationConfig navigation;  ///< defaults for every vehicle
+  std::vector<VehicleConfig> vehicles;
+  PlannerConfig planner;
+  CommsConfig comms;
+  std::string source_dir = ".";  ///< directory of the file, for relative paths
+
+  /// Checks every rule that spans sections. \throws InputError.
+  void ValidateOrThrow() const;
+};
+
+/// The gossip id of the field server (vehicle ids are below it).
+inline constexpr int kFieldServerId = 65535;
+
+/// Keeps the first n vehicles (the `--vehicles` option of the processes,
+/// which must agree on the fleet: the lawnmower splits its lanes among it).
+/// n = 0 keeps all. \throws InputError naming the option when n is out of
+/// range.
+void KeepFirstVehicles(Scenario& s, int n);
+
+/// Parses YAML text. \throws InputError (with `origin` in the message).
+Scenario ParseScenario(const std::string& yaml_text, const std::string& origin = "scenario");
+// Reading a scenario file and building its flow touch files and the
+// environment: LoadScenario and MakeFlow are the I/O library's
+// (config_files.hpp).
+
+}  // namespace auvmap

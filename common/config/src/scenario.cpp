@@ -1,0 +1,306 @@
+#include "auvmap/common/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <set>
+
+#include "auvmap/common/demand.hpp"
+#include "auvmap/common/format.hpp"
+#include "auvmap/common/yaml_reader.hpp"
+
+namespace auvmap {
+namespace {
+
+using internal::FormatNumber;
+using yaml::Fail;
+using yaml::Require;
+using yaml::Section;
+using yaml::Vec;
+
+void ReadSensor(Section s, SensorConfig& c) {
+  c.noise_variance = s.Positive("noise_variance", c.noise_variance);
+  c.rate_hz = s.Number("rate_hz", c.rate_hz);
+  s.Done();
+  c.ValidateOrThrow(s.path());
+}
+
+void ReadNavigation(Section s, NavigationConfig& c) {
+  for (auto [key, ref] : {std::pair<const char*, double*>{"initial_sigma_m", &c.initial_sigma_m},
+                          {"drift_fraction", &c.drift_fraction},
+                          {"scale_fraction", &c.scale_fraction},
+                          {"drift_correlation_m", &c.drift_correlation_m},
+                          {"random_walk_m2_per_s", &c.random_walk_m2_per_s},
+                          {"depth_sigma_m", &c.depth_sigma_m},
+                          {"gnss_sigma_m", &c.gnss_sigma_m},
+                          {"gnss_max_depth_m", &c.gnss_max_depth_m},
+                          {"acoustic_fix_interval_s", &c.acoustic_fix_interval_s},
+                          {"acoustic_sigma_m", &c.acoustic_sigma_m}})
+    *ref = s.Number(key, *ref);
+  s.Done();
+  c.ValidateOrThrow(s.path());
+}
+
+void ReadGrid(Section s, GridConfig& g) {
+  const std::string names[3] = {"north", "east", "down"};
+  if (s.Has("cells")) {
+    const Vector3 v = s.Vec3("cells", Vector3::Zero());
+    for (int a = 0; a < 3; ++a) {
+      const std::string p = s.P("cells") + "[" + std::to_string(a) + "] (" + names[a] + ")";
+      Require(v[a] == std::floor(v[a]), p, v[a], "must be an integer");
+      Require(v[a] >= 1.0 && v[a] <= 4096.0, p, v[a], "must be in [1, 4096]");
+      g.cells[static_cast<std::size_t>(a)] = static_cast<int>(v[a]);
+    }
+  }
+  g.spacing_m = s.Vec3("spacing_m", g.spacing_m);
+  for (int a = 0; a < 3; ++a)
+    Require(g.spacing_m[a] > 0.0, s.P("spacing_m") + "[" + std::to_string(a) + "] (" + names[a] + ")", g.spacing_m[a],
+            "must be > 0");
+  g.origin_m = s.Vec3("origin_m", g.origin_m);
+  const double total = static_cast<double>(g.cells[0]) * g.cells[1] * g.cells[2];
+  Require(total <= 5e7, s.P("cells"), total, "must hold at most 50,000,000 cells in all");
+  s.Done();
+}
+
+void ReadMap(Section s, FieldMapConfig& m) {
+  m.prior_mean = s.Number("prior_mean", m.prior_mean);
+  m.prior_variance = s.Number("prior_variance", m.prior_variance);
+  m.process_noise = s.Number("process_noise", m.process_noise);
+  m.diffusivity_m2_s = s.Number("diffusivity_m2_s", m.diffusivity_m2_s);
+  m.max_courant = s.Number("max_courant", m.max_courant);
+  s.Done();
+  m.ValidateOrThrow("map");
+}
+
+void ReadFlow(Section s, const GridConfig& grid, std::uint64_t seed, FlowConfig& f) {
+  f.kind = s.String("kind", f.kind);
+  const Vector3 extent(grid.cells[0] * grid.spacing_m[0], grid.cells[1] * grid.spacing_m[1],
+                       grid.cells[2] * grid.spacing_m[2]);
+  if (f.kind == "uniform") {
+    f.velocity_m_s = s.Vec3("velocity_m_s", f.velocity_m_s);
+    Require(f.velocity_m_s.norm() <= 5.0, s.P("velocity_m_s"), f.velocity_m_s.norm(), "speed must be <= 5 m/s");
+  } else if (f.kind == "lid_driven_cavity") {
+    auto& c = f.cavity;
+    c.lid_speed_m_s = s.Number("lid_speed_m_s", c.lid_speed_m_s);
+    c.side_m = s.Number("side_m", extent[0]);
+    c.reynolds = s.Number("reynolds", c.reynolds);
+    c.solver_nodes = s.Integer("solver_nodes", c.solver_nodes);
+    const Vector3 o = s.Vec3("origin_m", grid.origin_m);
+    c.origin_north_m = o[0];
+    c.origin_east_m = o[1];
+    c.ValidateOrThrow(s.path());
+  } else if (f.kind == "channel") {
+    auto& c = f.channel;
+    c.mean_speed_m_s = s.Number("mean_speed_m_s", c.mean_speed_m_s);
+    c.turbulence_intensity = s.Number("turbulence_intensity", c.turbulence_intensity);
+    c.length_scale_m = s.Number("length_scale_m", c.length_scale_m);
+    c.modes = s.Integer("modes", c.modes);
+    c.time_varying = s.Boolean("time_varying", c.time_varying);
+    c.seed = s.Unsigned("seed", seed);
+    c.box_min_W = s.Vec3("box_min_m", grid.origin_m);
+    c.box_size_m = s.Vec3("box_size_m", extent);
+    c.ValidateOrThrow(s.path());
+  } else if (f.kind == "netcdf") {
+    f.file = s.String("file", "");
+    if (f.file.empty()) Fail(s.P("file"), "\"\"", "must name a NetCDF file");
+  } else {
+    Fail(s.P("kind"), f.kind, "must be one of uniform, lid_driven_cavity, channel, netcdf");
+  }
+  s.Done();
+}
+
+void ReadField(Section s, TrueFieldConfig& f) {
+  f.units = s.String("units", f.units);
+  f.background = s.Number("background", f.background);
+  f.gradient_per_m = s.Vec3("gradient_per_m", f.gradient_per_m);
+  const auto blobs = s.List("blobs");
+  for (std::size_t i = 0; i < blobs.size(); ++i) {
+    Section b(blobs[i], s.P("blobs") + "[" + std::to_string(i) + "]");
+    Blob blob;
+    blob.center_m = b.Vec3("center_m", blob.center_m);
+    blob.sigma_m = b.Vec3("sigma_m", blob.sigma_m);
+    for (int a = 0; a < 3; ++a)
+      Require(blob.sigma_m[a] > 0.0, b.P("sigma_m") + "[" + std::to_string(a) + "]", blob.sigma_m[a], "must be > 0");
+    blob.amplitude = b.Number("amplitude", blob.amplitude);
+    b.Done();
+    f.blobs.push_back(blob);
+  }
+  f.diffusivity_m2_s = s.NonNegative("diffusivity_m2_s", f.diffusivity_m2_s);
+  Require(f.diffusivity_m2_s <= 100.0, s.P("diffusivity_m2_s"), f.diffusivity_m2_s, "must be <= 100");
+  f.refine = s.Integer("refine", f.refine);
+  Require(f.refine >= 1 && f.refine <= 8, s.P("refine"), f.refine, "must be in [1, 8]");
+  f.time_step_s = s.Positive("time_step_s", f.time_step_s);
+  Require(f.time_step_s <= 60.0, s.P("time_step_s"), f.time_step_s, "must be <= 60");
+  s.Done();
+}
+
+void ReadTerrain(Section s, TerrainConfig& t) {
+  t.seabed_depth_m = s.NonNegative("seabed_depth_m", t.seabed_depth_m);
+  const auto mounds = s.List("mounds");
+  for (std::size_t i = 0; i < mounds.size(); ++i) {
+    Section m(mounds[i], s.P("mounds") + "[" + std::to_string(i) + "]");
+    Mound mound;
+    const Vector3 c = m.Vec3("center_m", Vector3::Zero());
+    mound.north_m = c[0];
+    mound.east_m = c[1];
+    mound.height_m = m.Number("height_m", mound.height_m);
+    mound.sigma_m = m.Positive("sigma_m", mound.sigma_m);
+    m.Done();
+    t.mounds.push_back(mound);
+  }
+  s.Done();
+}
+
+void ReadSimulator(Section s, SimulatorConfig& c) {
+  c.physics_dt_s = s.Positive("physics_dt_s", c.physics_dt_s);
+  Require(c.physics_dt_s <= 0.1, s.P("physics_dt_s"), c.physics_dt_s, "must be <= 0.1 (the fins' time constants)");
+  c.integrator = s.String("integrator", c.integrator);
+  if (c.integrator != "rk4" && c.integrator != "euler") Fail(s.P("integrator"), c.integrator, "must be rk4 or euler");
+  c.truth_snapshot_interval_s = s.NonNegative("truth_snapshot_interval_s", c.truth_snapshot_interval_s);
+  c.domain_margin_m = s.NonNegative("domain_margin_m", c.domain_margin_m);
+  s.Done();
+}
+
+void ReadPlanner(Section s, PlannerConfig& p) {
+  p.kind = ParsePlannerKind(s.P("kind"), s.String("kind", ToString(p.kind)));
+  p.horizon_steps = s.Integer("horizon_steps", p.horizon_steps);
+  Require(p.horizon_steps >= 1 && p.horizon_steps <= 100, s.P("horizon_steps"), p.horizon_steps, "must be in [1, 100]");
+  p.sample_time_s = s.Number("sample_time_s", p.sample_time_s);
+  Require(p.sample_time_s > 0.0 && p.sample_time_s <= 60.0, s.P("sample_time_s"), p.sample_time_s, "must be in (0, 60]");
+  p.gain = s.String("gain", p.gain);
+  if (p.gain != "information" && p.gain != "variance") Fail(s.P("gain"), p.gain, "must be information or variance");
+  p.flat_gain = s.Number("flat_gain", p.flat_gain);
+  Require(p.flat_gain >= 0.0 && p.flat_gain <= 1.0, s.P("flat_gain"), p.flat_gain, "must be in [0, 1]");
+  p.flat_horizon_steps = s.Integer("flat_horizon_steps", p.flat_horizon_steps);
+  Require(p.flat_horizon_steps >= 0 && p.flat_horizon_steps <= 100, s.P("flat_horizon_steps"), p.flat_horizon_steps,
+          "must be in [0, 100]");
+  p.flat_for_steps = s.Integer("flat_for_steps", p.flat_for_steps);
+  Require(p.flat_for_steps >= 1 && p.flat_for_steps <= 100, s.P("flat_for_steps"), p.flat_for_steps, "must be in [1, 100]");
+  for (auto [key, ref] : {std::pair<const char*, double*>{"alpha_info", &p.alpha_info},
+                          {"alpha_coll", &p.alpha_coll}, {"rho", &p.rho}, {"safety_distance_m", &p.safety_distance_m}}) {
+    *ref = s.Number(key, *ref);
+    Require(*ref >= 0.0, s.P(key), *ref, "must be >= 0");
+  }
+  p.lane_spacing_m = s.Positive("lane_spacing_m", p.lane_spacing_m);
+  p.cruise_speed_m_s = s.Positive("cruise_speed_m_s", p.cruise_speed_m_s);
+  Require(p.cruise_speed_m_s <= 3.0, s.P("cruise_speed_m_s"), p.cruise_speed_m_s, "must be <= 3 m/s");
+  s.Done();
+}
+
+void ReadComms(Section s, CommsConfig& c) {
+  c.enabled = s.Boolean("enabled", c.enabled);
+  c.range_m = s.Positive("range_m", c.range_m);
+  c.loss_at_range = s.Number("loss_at_range", c.loss_at_range);
+  Require(c.loss_at_range >= 0.0 && c.loss_at_range <= 1.0, s.P("loss_at_range"), c.loss_at_range, "must be in [0, 1]");
+  c.bandwidth_bytes_s = s.NonNegative("bandwidth_bytes_s", c.bandwidth_bytes_s);
+  c.has_shore = s.Has("shore_m");
+  c.shore_m = s.Vec3("shore_m", c.shore_m);
+  s.Done();
+}
+
+}  // namespace
+
+double TrueFieldConfig::Evaluate(const Vector3& p, const Vector3& origin) const {
+  double v = background + gradient_per_m.dot(p - origin);
+  for (const Blob& b : blobs) {
+    const Vector3 d = (p - b.center_m).cwiseQuotient(b.sigma_m);
+    v += b.amplitude * std::exp(-0.5 * d.squaredNorm());
+  }
+  return v;
+}
+
+double TerrainConfig::Depth(double north_m, double east_m) const {
+  double d = seabed_depth_m;
+  for (const Mound& m : mounds) {
+    const double dn = (north_m - m.north_m) / m.sigma_m, de = (east_m - m.east_m) / m.sigma_m;
+    d -= m.height_m * std::exp(-0.5 * (dn * dn + de * de));
+  }
+  return d;
+}
+
+void Scenario::ValidateOrThrow() const {
+  Require(duration_s > 0.0 && duration_s <= 864000.0, "duration_s", duration_s, "must be in (0, 864000] (10 days)");
+  Require(time_step_s > 0.0 && time_step_s <= duration_s, "time_step_s", time_step_s, "must be > 0 and <= duration_s");
+  const double ratio = time_step_s / simulator.physics_dt_s;
+  Require(std::abs(ratio - std::round(ratio)) < 1e-9 * ratio, "simulator.physics_dt_s", simulator.physics_dt_s,
+          "must divide time_step_s (" + FormatNumber(time_step_s) + " s) into whole steps");
+  const Grid3 g = grid.ToGrid();
+  if (vehicles.empty()) Fail("vehicles", "[]", "must list at least one vehicle");
+  Require(vehicles.size() <= 64, "vehicles", static_cast<double>(vehicles.size()), "must list at most 64 vehicles");
+  std::set<int> ids;
+  for (std::size_t i = 0; i < vehicles.size(); ++i) {
+    const VehicleConfig& v = vehicles[i];
+    const std::string p = "vehicles[" + std::to_string(i) + "]";
+    if (!ids.insert(v.id).second) Fail(p + ".id", std::to_string(v.id), "must be unique among the vehicles");
+    if (!g.Contains(v.start_m))
+      Fail(p + ".start_m", Vec(v.start_m), "must lie inside the grid " + Vec(g.origin()) + " .. " + Vec(g.max_corner()));
+    const double bed = terrain.Depth(v.start_m[0], v.start_m[1]);
+    if (terrain.seabed_depth_m > 0.0 && v.start_m[2] >= bed)
+      Fail(p + ".start_m", Vec(v.start_m), "must lie above the seabed (" + FormatNumber(bed) + " m there)");
+  }
+}
+
+Scenario ParseScenario(const std::string& text, const std::string& origin) try {
+  const YAML::Node root = yaml::LoadYaml(text, origin);
+  if (!root.IsMap()) throw InputError(origin + ": must be a YAML mapping of scenario sections");
+  Scenario s;
+  Section top(root, "");
+  s.name = top.String("name", s.name);
+  s.description = top.String("description", s.description);
+  s.seed = top.Unsigned("seed", s.seed);
+  s.duration_s = top.Number("duration_s", s.duration_s);
+  s.time_step_s = top.Number("time_step_s", s.time_step_s);
+  ReadGrid(top.Sub("grid"), s.grid);
+  ReadMap(top.Sub("map"), s.map);
+  ReadFlow(top.Sub("flow"), s.grid, s.seed, s.flow);
+  ReadField(top.Sub("field"), s.field);
+  ReadTerrain(top.Sub("terrain"), s.terrain);
+  ReadSimulator(top.Sub("simulator"), s.simulator);
+  if (s.terrain.seabed_depth_m == 0.0) s.terrain.seabed_depth_m = s.grid.origin_m[2] + s.grid.cells[2] * s.grid.spacing_m[2];
+  ReadSensor(top.Sub("sensor"), s.sensor);
+  ReadNavigation(top.Sub("navigation"), s.navigation);
+  const auto vehicles = top.List("vehicles");
+  for (std::size_t i = 0; i < vehicles.size(); ++i) {
+    Section v(vehicles[i], "vehicles[" + std::to_string(i) + "]");
+    VehicleConfig vc;
+    vc.id = v.Integer("id", static_cast<int>(i) + 1);
+    Require(vc.id >= 1 && vc.id < kFieldServerId, v.P("id"), vc.id, "must be in [1, 65534] (65535 is the field server's)");
+    vc.model = v.String("model", vc.model);
+    if (vc.model.empty() || vc.model.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_-") != std::string::npos)
+      Fail(v.P("model"), vc.model, "must be a vehicle file name (a-z, 0-9, _ and -)");
+    vc.start_m = v.Vec3("start_m", vc.start_m);
+    vc.heading_deg = v.Number("heading_deg", vc.heading_deg);
+    vc.start_delay_s = v.NonNegative("start_delay_s", vc.start_delay_s);
+    vc.sensor = s.sensor;
+    vc.navigation = s.navigation;
+    if (v.Has("sensor")) ReadSensor(v.Sub("sensor"), vc.sensor);
+    if (v.Has("navigation")) ReadNavigation(v.Sub("navigation"), vc.navigation);
+    v.Done();
+    s.vehicles.push_back(vc);
+  }
+  ReadPlanner(top.Sub("planner"), s.planner);
+  ReadComms(top.Sub("comms"), s.comms);
+  top.Done();
+  s.ValidateOrThrow();
+  return s;
+} catch (const YAML::Exception& e) {  // a node of the wrong kind where a value was read
+  throw InputError(origin + ": " + e.what());
+}
+
+PlannerKind ParsePlannerKind(const std::string& field, const std::string& value) {
+  if (value == "nmpc") return PlannerKind::kNmpc;
+  if (value == "lawnmower") return PlannerKind::kLawnmower;
+  throw InputError(field + " = " + value + ": must be nmpc or lawnmower");
+}
+
+const char* ToString(PlannerKind kind) { return kind == PlannerKind::kNmpc ? "nmpc" : "lawnmower"; }
+
+void KeepFirstVehicles(Scenario& s, int n) {
+  const int count = static_cast<int>(s.vehicles.size());
+  if (n < 0 || n > count)
+    throw InputError("--vehicles = " + std::to_string(n) + ": must be in [0, " + std::to_string(count) + "] (scenario " +
+                     s.name + " names " + std::to_string(count) + " vehicles; 0 keeps all)");
+  if (n > 0) s.vehicles.resize(static_cast<std::size_t>(n));
+}
+
+}  // namespace auvmap

@@ -1,0 +1,166 @@
+#include "auvmap/common/config_files.hpp"
+#include "auvmap/common/scenario.hpp"
+
+#include <cctype>
+#include <cstdlib>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "auvmap/common/demand.hpp"
+#include "auvmap/common/source_dir.hpp"
+
+namespace auvmap {
+namespace {
+
+using ::testing::HasSubstr;
+
+const char* kMinimal = R"(
+name: t
+grid: {cells: [10, 10, 2], spacing_m: [1, 1, 1]}
+flow: {kind: uniform, velocity_m_s: [0.1, 0, 0]}
+vehicles:
+  - {id: 1, start_m: [1, 1, 1]}
+  - {id: 2, start_m: [2, 1, 1]}
+)";
+
+std::string ErrorOf(const std::string& yaml) {
+  try {
+    ParseScenario(yaml, "test");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+// Replaces the first occurrence of `from` in the minimal scenario.
+std::string With(const std::string& from, const std::string& to) {
+  std::string s = kMinimal;
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return s.replace(at, from.size(), to);
+}
+
+TEST(Scenario, ShippedScenariosLoadAndBuildTheirFlows) {
+  for (const char* name : {"vortex", "channel3d", "paper65"}) {
+    const Scenario s = LoadScenario(SourceDir() + "/scenarios/" + name + ".yaml");
+    EXPECT_EQ(s.name, name);
+    const Grid3 g = s.grid.ToGrid();
+    const auto flow = MakeFlow(s);
+    EXPECT_TRUE(flow->Velocity(g.CellCenter(g.size() / 2), 0.0).allFinite());
+    for (const auto& v : s.vehicles) EXPECT_TRUE(g.Contains(v.start_m));
+  }
+  const Scenario v = LoadScenario(SourceDir() + "/scenarios/vortex.yaml");
+  EXPECT_EQ(v.grid.cells, (std::array<int, 3>{40, 40, 2}));
+  EXPECT_EQ(v.vehicles.size(), 5u);
+  EXPECT_EQ(v.flow.kind, "lid_driven_cavity");
+  EXPECT_DOUBLE_EQ(v.flow.cavity.side_m, 40.0);
+  EXPECT_EQ(LoadScenario(SourceDir() + "/scenarios/channel3d.yaml").grid.cells, (std::array<int, 3>{42, 64, 16}));
+  EXPECT_EQ(LoadScenario(SourceDir() + "/scenarios/paper65.yaml").grid.cells, (std::array<int, 3>{65, 43, 16}));
+}
+
+TEST(Scenario, VehiclesInheritAndOverrideSensorAndNavigation) {
+  const Scenario s = ParseScenario(With("  - {id: 2, start_m: [2, 1, 1]}",
+                                        "  - {id: 2, start_m: [2, 1, 1], sensor: {noise_variance: 0.5}}") +
+                                   "sensor: {noise_variance: 0.02}\n");
+  EXPECT_DOUBLE_EQ(s.vehicles[0].sensor.noise_variance, 0.02);
+  EXPECT_DOUBLE_EQ(s.vehicles[1].sensor.noise_variance, 0.5);
+}
+
+struct RuleCase {
+  std::string from, to, message;
+};
+void PrintTo(const RuleCase& c, std::ostream* os) { *os << '"' << c.message << '"'; }
+
+class ScenarioRule : public ::testing::TestWithParam<RuleCase> {};
+
+TEST_P(ScenarioRule, NamesFieldValueAndRule) {
+  const RuleCase& c = GetParam();
+  EXPECT_THAT(ErrorOf(With(c.from, c.to)), HasSubstr(c.message));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryRule, ScenarioRule,
+    ::testing::Values(
+        RuleCase{"name: t", "name: t\nbogus: 1", "bogus: unknown key (known here:"},
+        RuleCase{"name: t", "name: t\nduration_s: -5", "duration_s = -5: must be in (0, 864000] (10 days)"},
+        RuleCase{"name: t", "name: t\ntime_step_s: 0", "time_step_s = 0: must be > 0 and <= duration_s"},
+        RuleCase{"name: t", "name: t\nseed: -3", "seed = -3: must be a non-negative integer"},
+        RuleCase{"cells: [10, 10, 2]", "cells: [10, 0, 2]", "grid.cells[1] (east) = 0: must be in [1, 4096]"},
+        RuleCase{"cells: [10, 10, 2]", "cells: [10, 2.5, 2]", "grid.cells[1] (east) = 2.5: must be an integer"},
+        RuleCase{"cells: [10, 10, 2]", "cells: [10, 10]", "grid.cells = [10, 10]: must be a list of 3 numbers"},
+        RuleCase{"spacing_m: [1, 1, 1]", "spacing_m: [1, 1, -2]", "grid.spacing_m[2] (down) = -2: must be > 0"},
+        RuleCase{"spacing_m: [1, 1, 1]", "spacing_m: [1, .nan, 1]", "grid.spacing_m[1] = .nan: must be a finite number"},
+        RuleCase{"spacing_m: [1, 1, 1]", "spacing_m: [1, 1, 1], colour: red", "grid.colour: unknown key"},
+        RuleCase{"name: t", "name: t\nmap: {prior_variance: 0}", "map.prior_variance = 0: must be finite and > 0"},
+        RuleCase{"name: t", "name: t\nmap: {process_noise: -1}", "map.process_noise = -1: must be finite and >= 0"},
+        RuleCase{"kind: uniform", "kind: vortex", "flow.kind = vortex: must be one of uniform, lid_driven_cavity"},
+        RuleCase{"velocity_m_s: [0.1, 0, 0]", "velocity_m_s: [9, 0, 0]", "flow.velocity_m_s = 9: speed must be <= 5 m/s"},
+        RuleCase{"{kind: uniform, velocity_m_s: [0.1, 0, 0]}", "{kind: lid_driven_cavity, reynolds: 5000}",
+                 "flow.reynolds = 5000: must be in (0, 1000]"},
+        RuleCase{"{kind: uniform, velocity_m_s: [0.1, 0, 0]}", "{kind: lid_driven_cavity, lid_speed_m_s: 0.1, modes: 3}",
+                 "flow.modes: unknown key"},
+        RuleCase{"{kind: uniform, velocity_m_s: [0.1, 0, 0]}", "{kind: channel, turbulence_intensity: 2}",
+                 "flow.turbulence_intensity = 2: must be in [0, 1]"},
+        RuleCase{"{kind: uniform, velocity_m_s: [0.1, 0, 0]}", "{kind: netcdf}", "flow.file = \"\": must name a NetCDF file"},
+        RuleCase{"name: t", "name: t\nfield: {blobs: [{sigma_m: [1, 0, 1]}]}", "field.blobs[0].sigma_m[1] = 0: must be > 0"},
+        RuleCase{"name: t", "name: t\nseed: 1\nseed: 2", "seed: duplicate key"},
+        RuleCase{"name: t", "name: t\nterrain: {mounds: [{sigma_m: 0}]}", "terrain.mounds[0].sigma_m = 0: must be > 0"},
+        RuleCase{"name: t", "name: t\nsimulator: {physics_dt_s: 0.3}",
+                 "simulator.physics_dt_s = 0.3: must be <= 0.1 (the fins' time constants)"},
+        RuleCase{"name: t", "name: t\nsimulator: {physics_dt_s: 0.03}",
+                 "simulator.physics_dt_s = 0.03: must divide time_step_s (1 s) into whole steps"},
+        RuleCase{"name: t", "name: t\nsimulator: {integrator: leapfrog}", "simulator.integrator = leapfrog: must be rk4 or euler"},
+        RuleCase{"name: t", "name: t\nfield: {refine: 0}", "field.refine = 0: must be in [1, 8]"},
+        RuleCase{"name: t", "name: t\nterrain: {seabed_depth_m: 1}", "vehicles[0].start_m = [1, 1, 1]: must lie above the seabed (1 m there)"},
+        RuleCase{"name: t", "name: t\nsensor: {noise_variance: -1}", "sensor.noise_variance = -1: must be > 0"},
+        RuleCase{"name: t", "name: t\nsensor: {rate_hz: 0}", "sensor.rate_hz = 0: must be in (0, 100]"},
+        RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 2, start_m: [2, 1, 1], sensor: {noise_variance: -1}}",
+                 "vehicles[1].sensor.noise_variance = -1: must be > 0"},
+        RuleCase{"name: t", "name: t\nnavigation: {drift_fraction: -0.1}", "navigation.drift_fraction = -0.1: must be in [0, 0.2] (20% of distance)"},
+        RuleCase{"name: t", "name: t\nnavigation: {depth_sigma_m: 0}", "navigation.depth_sigma_m = 0: must be > 0"},
+        RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 1, start_m: [2, 1, 1]}",
+                 "vehicles[1].id = 1: must be unique among the vehicles"},
+        RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 2, start_m: [2, 50, 1]}",
+                 "vehicles[1].start_m = [2, 50, 1]: must lie inside the grid"},
+        RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 0, start_m: [2, 1, 1]}", "vehicles[1].id = 0: must be in [1, 65534] (65535 is the field server's)"},
+        RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 2, start_m: [2, 1, 1], model: 'Big Sub'}",
+                 "vehicles[1].model = Big Sub: must be a vehicle file name"},
+        RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 2, start_m: [2, 1, 1], start_delay_s: -1}",
+                 "vehicles[1].start_delay_s = -1: must be >= 0"},
+        RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 2, start_m: [2, 1, 1], speed: 3}", "vehicles[1].speed: unknown key"},
+        RuleCase{"vehicles:\n  - {id: 1, start_m: [1, 1, 1]}\n  - {id: 2, start_m: [2, 1, 1]}\n", "vehicles: []\n",
+                 "vehicles = []: must list at least one vehicle"},
+        RuleCase{"name: t", "name: t\nplanner: {kind: greedy}", "planner.kind = greedy: must be nmpc or lawnmower"},
+        RuleCase{"name: t", "name: t\nplanner: {horizon_steps: 0}", "planner.horizon_steps = 0: must be in [1, 100]"},
+        RuleCase{"name: t", "name: t\nplanner: {gain: entropy}", "planner.gain = entropy: must be information or variance"},
+        RuleCase{"name: t", "name: t\nplanner: {flat_gain: 2}", "planner.flat_gain = 2: must be in [0, 1]"},
+        RuleCase{"name: t", "name: t\nplanner: {flat_for_steps: 0}", "planner.flat_for_steps = 0: must be in [1, 100]"},
+        RuleCase{"name: t", "name: t\nplanner: {flat_horizon_steps: 200}",
+                 "planner.flat_horizon_steps = 200: must be in [0, 100]"},
+        RuleCase{"name: t", "name: t\nplanner: {alpha_coll: -1}", "planner.alpha_coll = -1: must be >= 0"},
+        RuleCase{"name: t", "name: t\nplanner: {lane_spacing_m: 0}", "planner.lane_spacing_m = 0: must be > 0"},
+        RuleCase{"name: t", "name: t\ncomms: {loss_at_range: 1.5}", "comms.loss_at_range = 1.5: must be in [0, 1]"},
+        RuleCase{"name: t", "name: t\ncomms: {enabled: maybe}", "comms.enabled = maybe: must be true or false"},
+        RuleCase{"name: t", "name: t\ncomms: {shore_m: [1, 2]}", "comms.shore_m = [1, 2]: must be a list of 3 numbers"},
+        RuleCase{"grid: {cells: [10, 10, 2], spacing_m: [1, 1, 1]}", "grid: 5", "grid: must be a mapping"}),
+    // Test names: the case number and the field the message names.
+    [](const ::testing::TestParamInfo<RuleCase>& rule) {
+      std::string name = std::to_string(rule.index) + "_";
+      for (char ch : rule.param.message.substr(0, rule.param.message.find(':')))
+        name += std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
+      return name;
+    });
+
+TEST(Scenario, BrokenYamlAndMissingFilesSayWhere) {
+  EXPECT_THAT(ErrorOf("grid: [1, 2"), HasSubstr("test: not valid YAML"));
+  try {
+    LoadScenario("/nonexistent/x.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("scenario file '/nonexistent/x.yaml': cannot be read"));
+  }
+}
+
+}  // namespace
+}  // namespace auvmap

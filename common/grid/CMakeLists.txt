@@ -1,0 +1,5 @@
+auvmap_library(auvmap_grid SOURCES src/grid3.cpp src/position_mass.cpp PUBLIC auvmap::base)
+auvmap_pure_numerics(auvmap_grid)
+if(AUVMAP_BUILD_TESTS)
+  auvmap_add_test(auvmap_grid_test SOURCES test/grid3_test.cpp test/position_mass_test.cpp LIBS auvmap::grid)
+endif()

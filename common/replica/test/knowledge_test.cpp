@@ -1,0 +1,212 @@
+// The agent's knowledge: checks with messages, each measurement held once,
+// sequence numbers continued after a restart, and anti-entropy that makes
+// three agents on a line (A - B - C, A never hears C) and through a
+// partition hold the same measurements and the same map.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "auvmap/common/config_files.hpp"
+#include "auvmap/common/knowledge.hpp"
+#include "auvmap/common/anti_entropy.hpp"
+
+namespace auvmap {
+namespace {
+
+Scenario Small() {
+  return ParseScenario(R"(
+name: small
+duration_s: 60
+grid: {cells: [30, 30, 2], origin_m: [0, 0, 2]}
+map: {prior_mean: 10, prior_variance: 1, process_noise: 1.0e-4}
+flow: {kind: uniform, velocity_m_s: [0.1, 0.05, 0]}
+vehicles:
+  - {id: 1, start_m: [5, 5, 2.5]}
+  - {id: 2, start_m: [5, 15, 2.5]}
+  - {id: 3, start_m: [5, 25, 2.5]}
+)");
+}
+
+PointMeasurement Good(std::uint16_t origin, std::uint64_t seq) {
+  PointMeasurement m;
+  m.origin = origin;
+  m.seq = seq;
+  m.t_s = static_cast<double>(seq) - 0.5;
+  m.p_W = Vector3(3.0 + 0.4 * static_cast<double>(seq), 5.0 + 10.0 * (origin - 1), 2.5);
+  m.p_cov = Matrix3::Identity() * 0.09;
+  m.p_cov(0, 1) = m.p_cov(1, 0) = 0.02;
+  m.value = 10.0 + 0.1 * std::sin(static_cast<double>(seq));
+  m.noise_variance = 0.01;
+  return m;
+}
+
+TEST(CheckMeasurement, EveryRuleNamesFieldValueAndRule) {
+  EXPECT_FALSE(CheckMeasurement(Good(1, 1)));
+  auto with = [](auto edit) {
+    PointMeasurement m = Good(2, 7);
+    edit(m);
+    return CheckMeasurement(m).value_or("accepted");
+  };
+  EXPECT_EQ(with([](PointMeasurement& m) { m.value = NAN; }), "measurement[origin 2, seq 7].value = nan: must be finite");
+  EXPECT_EQ(with([](PointMeasurement& m) { m.noise_variance = -1; }),
+            "measurement[origin 2, seq 7].noise_variance = -1: must be finite and > 0");
+  EXPECT_EQ(with([](PointMeasurement& m) { m.origin = 0; }), "measurement[origin 0, seq 7].origin = 0: must be >= 1");
+  EXPECT_EQ(with([](PointMeasurement& m) { m.seq = 0; }), "measurement[origin 2, seq 0].seq = 0: must be >= 1");
+  EXPECT_EQ(with([](PointMeasurement& m) { m.t_s = -3; }), "measurement[origin 2, seq 7].t_s = -3: must be finite and >= 0");
+  EXPECT_EQ(with([](PointMeasurement& m) { m.p_W.y() = 1e7; }),
+            "measurement[origin 2, seq 7].p_W[1] = 1e+07: must be finite and within 100 km");
+  EXPECT_EQ(with([](PointMeasurement& m) { m.p_cov(0, 1) = 0.5; }),
+            "measurement[origin 2, seq 7].p_cov(0, 1) = 0.5: must equal p_cov(1, 0)");
+  EXPECT_EQ(with([](PointMeasurement& m) { m.p_cov(2, 2) = -0.1; }),
+            "measurement[origin 2, seq 7].p_cov(0, 0) = 0.09: the covariance must be positive definite");
+  EXPECT_EQ(with([](PointMeasurement& m) { m.p_cov(1, 1) = 1e7; }),
+            "measurement[origin 2, seq 7].p_cov(1, 1) = 1e+07: must be <= 1e6 m^2");
+}
+
+TEST(Knowledge, HoldsEachMeasurementOnceAndCountsConflicts) {
+  const Scenario s = Small();
+  const auto flow = MakeFlow(s);
+  Knowledge a(s, 1, *flow);
+  EXPECT_EQ(a.Accept(Good(2, 1)).kind, Accepted::kNew);
+  EXPECT_EQ(a.Accept(Good(2, 1)).kind, Accepted::kDuplicate);
+  PointMeasurement altered = Good(2, 1);
+  altered.value += 0.5;
+  EXPECT_EQ(a.Accept(altered).kind, Accepted::kConflict);
+  PointMeasurement bad = Good(2, 2);
+  bad.noise_variance = 0.0;
+  const AcceptResult r = a.Accept(bad);
+  EXPECT_EQ(r.kind, Accepted::kRejected);
+  EXPECT_NE(r.message.find("noise_variance"), std::string::npos);
+  EXPECT_EQ(a.counters().peer, 1u);
+  EXPECT_EQ(a.counters().duplicates, 1u);
+  EXPECT_EQ(a.counters().conflicts, 1u);
+  EXPECT_EQ(a.counters().rejected, 1u);
+  EXPECT_EQ(a.log().size(), 1u);
+}
+
+TEST(Knowledge, RestartContinuesItsSequenceAndRebuildsTheSameMap) {
+  const Scenario s = Small();
+  const auto flow = MakeFlow(s);
+  Knowledge a(s, 1, *flow);
+  std::vector<PointMeasurement> journal;
+  for (int k = 1; k <= 12; ++k) {
+    a.AdvanceTo(static_cast<std::uint64_t>(k));
+    const PointMeasurement own = a.MakeOwn(k - 0.5, Vector3(5.0 + k, 5.0, 2.5), Matrix3::Identity() * 0.04, 10.2, 0.01);
+    journal.push_back(own);
+    a.Accept(own);
+    journal.push_back(Good(2, static_cast<std::uint64_t>(k)));
+    a.Accept(journal.back());
+  }
+  EXPECT_EQ(a.next_seq(), 13u);
+  Knowledge b(s, 1, *flow);  // restarted: the journal first, then catch up with the clock
+  b.Restore(journal);
+  b.AdvanceTo(12);
+  EXPECT_EQ(b.next_seq(), 13u);
+  EXPECT_EQ(b.map().Checksum(), a.map().Checksum());
+  EXPECT_EQ(b.MakeOwn(12.5, Vector3(18, 5, 2.5), Matrix3::Identity() * 0.04, 10.0, 0.01).seq, 13u);
+}
+
+// Three agents on a line of links. Each step every agent takes one own
+// measurement and sends it live to its neighbours (when the link is up);
+// digests and repairs travel the same links.
+struct Net {
+  Scenario s = Small();
+  std::unique_ptr<FlowField> flow = MakeFlow(s);
+  std::vector<std::unique_ptr<Knowledge>> cores;
+  std::vector<AntiEntropy> gossip;
+  std::set<std::pair<int, int>> links;  // undirected, as index pairs
+  std::uint64_t repair_measurements = 0;
+  Net() {
+    for (std::uint16_t id = 1; id <= 3; ++id) {
+      cores.push_back(std::make_unique<Knowledge>(s, id, *flow));
+      gossip.emplace_back(id);
+    }
+  }
+  bool Up(int a, int b) const { return links.count({std::min(a, b), std::max(a, b)}) > 0; }
+  void Step(int k, bool measure = true) {
+    const double t = k;
+    for (auto& c : cores) c->AdvanceTo(static_cast<std::uint64_t>(k));
+    for (int i = 0; i < 3 && measure; ++i) {
+      const PointMeasurement own = cores[static_cast<std::size_t>(i)]->MakeOwn(
+          t - 0.5, Vector3(2.0 + 0.4 * k, 5.0 + 10.0 * i, 2.5), Matrix3::Identity() * 0.09, 10.0 + 0.01 * k, 0.01);
+      cores[static_cast<std::size_t>(i)]->Accept(own);
+      for (int j = 0; j < 3; ++j)
+        if (j != i && Up(i, j)) cores[static_cast<std::size_t>(j)]->Accept(own);
+    }
+    for (int i = 0; i < 3; ++i) {
+      auto& g = gossip[static_cast<std::size_t>(i)];
+      if (!g.DigestDue(t)) continue;
+      const auto progress = cores[static_cast<std::size_t>(i)]->log().Progress();
+      for (int j = 0; j < 3; ++j) {
+        if (j == i || !Up(i, j)) continue;
+        auto& peer = *cores[static_cast<std::size_t>(j)];
+        const auto ask = gossip[static_cast<std::size_t>(j)].OnDigest(peer.log(), static_cast<std::uint16_t>(i + 1), progress, t);
+        if (!ask) continue;
+        // The request reaches every neighbour of j; those it is for answer.
+        for (int r = 0; r < 3; ++r) {
+          if (r == j || !Up(j, r)) continue;
+          const auto batches = gossip[static_cast<std::size_t>(r)].OnRequest(
+              cores[static_cast<std::size_t>(r)]->log(), static_cast<std::uint16_t>(j + 1), ask->target, ask->ranges, t);
+          for (const auto& batch : batches)
+            for (const auto& m : batch) {
+              peer.Accept(m);
+              ++repair_measurements;
+            }
+        }
+      }
+    }
+  }
+};
+
+TEST(AntiEntropy, DataCrossesAMultiHopLineAndHealsAfterAPartition) {
+  Net net;
+  net.links = {{0, 1}, {1, 2}};  // A - B - C
+  for (int k = 1; k <= 20; ++k) net.Step(k);
+  net.links.clear();  // a partition: everyone alone
+  for (int k = 21; k <= 35; ++k) net.Step(k);
+  net.links = {{0, 1}, {1, 2}};  // healed
+  for (int k = 36; k <= 60; ++k) net.Step(k);
+  for (int k = 61; k <= 66; ++k) net.Step(k, false);  // the last ones take two digest rounds to reach A and C
+  for (const auto& c : net.cores) {
+    EXPECT_EQ(c->log().size(), 180u) << "agent " << c->id();
+    for (std::uint16_t o = 1; o <= 3; ++o) EXPECT_EQ(c->log().Contiguous(o), 60u);
+  }
+  EXPECT_EQ(net.cores[0]->map().Checksum(), net.cores[1]->map().Checksum());
+  EXPECT_EQ(net.cores[0]->map().Checksum(), net.cores[2]->map().Checksum());
+  EXPECT_GT(net.repair_measurements, 40u);  // A learnt C's only through B's repairs
+}
+
+TEST(AntiEntropy, RequestsAndAnswersAreBounded) {
+  MeasurementLog log;
+  for (std::uint64_t s = 1; s <= 10000; ++s) log.Add(Good(4, s));
+  AntiEntropyConfig c;
+  c.answer_rate_per_s = 1000;
+  AntiEntropy responder(9, c), requester(8, c);
+  MeasurementLog empty;
+  const auto ask = requester.OnDigest(empty, 9, log.Progress(), 0.0);
+  ASSERT_TRUE(ask);
+  EXPECT_EQ(ask->target, 9);
+  std::uint64_t asked = 0;
+  for (const auto& r : ask->ranges) asked += r.count();
+  EXPECT_EQ(asked, c.max_request_count);
+  EXPECT_FALSE(requester.OnDigest(empty, 9, log.Progress(), 0.5));  // one per interval
+  const auto batches = responder.OnRequest(log, 8, 9, ask->ranges, 10.0);
+  std::size_t sent = 0;
+  for (const auto& b : batches) {
+    EXPECT_LE(b.size(), c.max_batch);
+    sent += b.size();
+  }
+  EXPECT_EQ(sent, 1000u);  // one second's budget
+  EXPECT_TRUE(responder.OnRequest(log, 8, 9, ask->ranges, 10.0).empty());  // spent
+  EXPECT_TRUE(responder.OnRequest(log, 8, 5, ask->ranges, 20.0).empty());  // addressed to another
+  // Unanswered for longer than the timeout: the next request is for anyone.
+  std::optional<RepairAsk> later;
+  for (double t = 1.0; t <= 5.0; t += 1.0) later = requester.OnDigest(empty, 9, log.Progress(), t);
+  ASSERT_TRUE(later);
+  EXPECT_EQ(later->target, 0);
+}
+
+}  // namespace
+}  // namespace auvmap
