@@ -327,15 +327,19 @@ Fleet LoadFleet(const std::string& path) try {
   throw InputError("fleet file '" + path + "': " + e.what());
 }
 
-int RunFleet(const FleetOptions& o, std::ostream& log) {
-  const Fleet f = LoadFleet(o.fleet);
-  Scenario s = LoadScenario(f.scenario);
-  KeepFirstVehicles(s, o.run.agents);
-  // Every process placed once; every vehicle of the fleet has its agent.
-  std::map<std::string, const FleetHost*> where;  // process name -> host
+namespace {
+
+std::string ProcessName(const std::string& runs) {
+  return runs == "sim" ? "auvmap-sim" : runs == "fieldserver" ? "auvmap-fieldserver" : "auvmap-agent-" + runs.substr(6);
+}
+
+/// Every process placed once; every vehicle of the fleet has its agent, and
+/// every agent placed is a vehicle of the fleet. Process name -> host.
+std::map<std::string, const FleetHost*> PlaceProcesses(const Fleet& f, const Scenario& s) {
+  std::map<std::string, const FleetHost*> where;
   for (const auto& h : f.hosts)
     for (const auto& r : h.runs) {
-      const std::string name = r == "sim" ? "auvmap-sim" : r == "fieldserver" ? "auvmap-fieldserver" : "auvmap-agent-" + r.substr(6);
+      const std::string name = ProcessName(r);
       if (where.count(name)) Fail("hosts[].runs", r, "runs on " + where[name]->name + " already: each process runs once");
       where[name] = &h;
     }
@@ -351,197 +355,256 @@ int RunFleet(const FleetOptions& o, std::ostream& log) {
     }
   if (!where.count("auvmap-sim") || !where.count("auvmap-fieldserver"))
     Fail("hosts[].runs", "(none)", "this version needs one sim and one fieldserver placed");
+  return where;
+}
 
+/// The DDS profile every process uses: deploy/'s multicast one, or for
+/// unicast a copy of the unicast one with every host's address as an
+/// initial peer, written to the results directory. Its absolute path.
+std::string PrepareProfile(const Fleet& f, const std::string& deploy, const std::string& out, bool dry_run) {
+  if (f.discovery != "unicast") return fs::absolute(deploy + "/dds-multicast.xml").string();
+  std::vector<std::string> addrs;
+  for (const auto& h : f.hosts) addrs.push_back(h.address);
+  const std::string xml = UnicastProfile(deploy + "/dds-unicast.xml", addrs);
+  if (!dry_run) {
+    fs::create_directories(out);
+    std::ofstream(out + "/dds-unicast.xml") << xml;
+  }
+  return fs::absolute(out + "/dds-unicast.xml").string();
+}
+
+/// A process's command line on its host: `ip netns exec` on a netns host;
+/// on an ssh host the installed binaries, scenarios and vehicle files under
+/// the host's prefix, results and journals under /var/lib/auvmap.
+std::vector<std::string> OnHost(const FleetHost& h, const Fleet& f, const std::vector<std::string>& argv,
+                                const std::string& local_prefix) {
+  if (h.kind == "netns") {
+    std::vector<std::string> a = {"/usr/sbin/ip", "netns", "exec", NetnsName(h)};
+    if (!fs::exists(a[0])) a[0] = "/sbin/ip";
+    a.insert(a.end(), argv.begin(), argv.end());
+    return a;
+  }
+  std::vector<std::string> remote = argv;
+  remote[0] = h.prefix + "/bin/" + fs::path(argv[0]).filename().string();
+  for (std::size_t i = 1; i + 1 < remote.size(); ++i) {
+    const std::string& k = remote[i];
+    std::string& v = remote[i + 1];
+    if (k == "--scenario") v = h.prefix + "/share/auvmap/scenarios/" + fs::path(v).filename().string();
+    if (k == "--vehicles-dir") v = h.prefix + "/share/auvmap/vehicles";
+    if (k == "--security") v = "/etc/auvmap/certs";
+    if (k == "--journal" || k == "--events" || k == "--out")
+      v = "/var/lib/auvmap/" + (v.rfind(local_prefix, 0) == 0 ? v.substr(local_prefix.size() + 1) : fs::path(v).filename().string());
+  }
+  std::string cmd = "FASTRTPS_DEFAULT_PROFILES_FILE=" + h.prefix + "/share/auvmap/deploy/dds-" + f.discovery + ".xml";
+  for (const auto& a : remote) cmd += " '" + a + "'";
+  return {"ssh", "-tt", "-o", "BatchMode=yes", h.ssh, cmd};
+}
+
+/// The netns hosts' packet rules over the mission: the fleet file's link
+/// faults on the simulated clock and the comms model's losses (from the
+/// simulator's links.json), combined as independent losses per host and
+/// destination, set when they change by 2% or more; each heal (a fault's
+/// end) timed until the fleet agrees again on everything taken before it.
+class LinkRules {
+ public:
+  LinkRules(const Fleet& f, const Scenario& s, const RunOptions& run, std::vector<const FleetHost*> netns, NetnsLab& lab,
+            std::string out, std::ostream& log)
+      : f_(f), s_(s), run_(run), netns_(std::move(netns)), lab_(lab), out_(std::move(out)), log_(log),
+        comms_(s.comms.enabled), state_(f.faults.size()), t0_(std::chrono::steady_clock::now()) {}
+
+  void Tick(const nlohmann::json& progress) {
+    const double t = progress.is_object() ? std::max(0.0, progress.value("clock_step", 0.0)) * s_.time_step_s : 0.0;
+    bool changed = FollowFaults(t, progress);
+    if (comms_) changed = ReadLinks() || changed;
+    if (!changed && rules_set_) return;
+    Apply(Kept());
+  }
+
+  /// summary.json's faults, with each heal's time to agreement.
+  void Annotate(nlohmann::json& summary) const {
+    nlohmann::json list = nlohmann::json::array();
+    for (std::size_t i = 0; i < f_.faults.size(); ++i) {
+      const FleetFault& x = f_.faults[i];
+      nlohmann::json j = {{"kind", x.kind}, {"between", {x.a, x.b}}, {"share", x.share}, {"from_s", x.from_s}};
+      if (x.until_s < 1e299) j["until_s"] = x.until_s;
+      if (state_[i].heal_wall >= 0.0)
+        j["heal_to_agreement_wall_s"] = state_[i].agreed_wall >= 0.0
+                                            ? nlohmann::json(state_[i].agreed_wall - state_[i].heal_wall)
+                                            : nlohmann::json(nullptr);
+      list.push_back(j);
+    }
+    summary["faults"] = list;
+  }
+
+ private:
+  struct FaultState {
+    bool active = false;
+    double heal_wall = -1.0, agreed_wall = -1.0, heal_sim = 0.0;
+  };
+  using Keep = std::map<std::string, std::map<std::string, double>>;  // host -> address -> share kept
+
+  double wall() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  const FleetHost& host(const std::string& name) const {
+    return *std::find_if(f_.hosts.begin(), f_.hosts.end(), [&](const FleetHost& h) { return h.name == name; });
+  }
+  static int IdOf(const std::string& runs) { return runs == "fieldserver" ? 65535 : std::stoi(runs.substr(6)); }
+
+  /// Each fault begins and ends on the simulated clock; agreement counts
+  /// once the field server hears every agent again. True when one changed.
+  bool FollowFaults(double t, const nlohmann::json& progress) {
+    bool changed = false;
+    for (std::size_t i = 0; i < f_.faults.size(); ++i) {
+      const bool now = t >= f_.faults[i].from_s && t < f_.faults[i].until_s;
+      if (now != state_[i].active) {
+        changed = true;
+        state_[i].active = now;
+        if (!now) {
+          state_[i].heal_wall = wall();
+          state_[i].heal_sim = t;
+        }
+        log_ << "auvmap fleet: t = " << t << " s: " << f_.faults[i].kind << " between " << f_.faults[i].a << " and "
+             << f_.faults[i].b << (now ? " begins" : " ends") << "\n";
+      }
+      if (state_[i].heal_wall >= 0.0 && state_[i].agreed_wall < 0.0 && progress.is_object() &&
+          progress.value("agents_heard", 0) >= static_cast<int>(s_.vehicles.size()) &&
+          progress.value("agreed_through_s", 0.0) >= state_[i].heal_sim)
+        state_[i].agreed_wall = wall();
+    }
+    return changed;
+  }
+
+  /// The comms model's table as the simulator last wrote it: (from, to) ->
+  /// share, per process id (65535: the field server). True when it changed.
+  bool ReadLinks() {
+    std::ifstream in(out_ + "/links.json");
+    if (!in) return false;
+    try {
+      const nlohmann::json j = nlohmann::json::parse(in);
+      std::map<std::pair<int, int>, double> next;
+      for (const auto& l : j.at("links")) next[{l.at(0).get<int>(), l.at(1).get<int>()}] = l.at(2).get<double>();
+      comms_budget_ = j.value("bandwidth_bytes_s", 0.0);
+      const bool changed = next != comms_loss_;
+      comms_loss_ = std::move(next);
+      return changed;
+    } catch (const nlohmann::json::exception&) {
+      return false;  // being replaced: the next tick reads it
+    }
+  }
+
+  /// Per host and destination, the share kept: the active faults and the
+  /// comms model (between hosts, the worst link of the processes they
+  /// run; the simulator's host keeps its links).
+  Keep Kept() {
+    Keep keep;
+    auto lose = [&](const std::string& from, const std::string& to_addr, double share) {
+      auto [it, fresh] = keep[from].try_emplace(to_addr, 1.0);
+      it->second *= 1.0 - share;
+    };
+    for (std::size_t i = 0; i < f_.faults.size(); ++i) {
+      if (!state_[i].active) continue;
+      const FleetFault& x = f_.faults[i];
+      std::vector<std::string> others = {x.b};
+      if (x.b == "*") {
+        others.clear();
+        for (const auto& h : f_.hosts)
+          if (h.name != x.a && h.kind == "netns" && !RunsSim(h)) others.push_back(h.name);
+      }
+      for (const auto& o2 : others) {
+        lose(x.a, host(o2).address, x.share);
+        lose(o2, host(x.a).address, x.share);
+      }
+    }
+    limited_.clear();
+    for (const FleetHost* a : netns_)
+      for (const FleetHost* b : netns_) {
+        if (!comms_ || a == b || RunsSim(*a) || RunsSim(*b)) continue;
+        limited_[a->name].push_back(b->address);
+        double worst = 0.0;
+        for (const auto& ra : a->runs)
+          for (const auto& rb : b->runs) {
+            const auto it = comms_loss_.find({IdOf(ra), IdOf(rb)});
+            if (it != comms_loss_.end()) worst = std::max(worst, it->second);
+          }
+        if (worst > 0.0) lose(a->name, b->address, worst);
+      }
+    return keep;
+  }
+
+  /// Shares in steps of 2%, so rules change as the vehicles move, not at
+  /// every step. The budget is per simulated second and nftables counts
+  /// wall seconds: in lockstep there is no fixed ratio, so only the agents'
+  /// own pacing holds it then.
+  void Apply(Keep keep) {
+    auto step_of = [](double kept) { return std::lround((1.0 - kept) * 50.0); };
+    std::map<std::string, long> now_set;
+    for (const auto& [h, m] : keep)
+      for (const auto& [addr, kept] : m) now_set[h + "|" + addr] = step_of(kept);
+    if (rules_set_ && now_set == applied_) return;
+    rules_set_ = true;
+    applied_ = now_set;
+    for (const FleetHost* h : netns_) {
+      std::vector<std::pair<std::string, double>> drops;
+      for (const auto& [addr, kept] : keep[h->name])
+        if (step_of(kept) > 0) drops.emplace_back(addr, static_cast<double>(step_of(kept)) / 50.0);
+      lab_.SetRules(*h, drops, comms_ && run_.realtime > 0.0 ? comms_budget_ * run_.realtime : 0.0, limited_[h->name]);
+    }
+  }
+
+  const Fleet& f_;
+  const Scenario& s_;
+  const RunOptions& run_;
+  std::vector<const FleetHost*> netns_;
+  NetnsLab& lab_;
+  std::string out_;
+  std::ostream& log_;
+  bool comms_;
+  std::vector<FaultState> state_;
+  std::chrono::steady_clock::time_point t0_;
+  std::map<std::pair<int, int>, double> comms_loss_;
+  double comms_budget_ = 0.0;
+  std::map<std::string, long> applied_;  // host|address -> share in 2% steps (the last rules set)
+  std::map<std::string, std::vector<std::string>> limited_;  // host -> the vehicle-link addresses
+  bool rules_set_ = false;
+};
+
+}  // namespace
+
+int RunFleet(const FleetOptions& o, std::ostream& log) {
+  const Fleet f = LoadFleet(o.fleet);
+  Scenario s = LoadScenario(f.scenario);
+  KeepFirstVehicles(s, o.run.agents);
+  const std::map<std::string, const FleetHost*> where = PlaceProcesses(f, s);
   RunOptions run = o.run;
   run.scenario = f.scenario;
   if (!f.security.empty()) run.security = f.security;
   run.transport = "default";
   run.title = "auvmap fleet";
   run.process_faults.insert(run.process_faults.end(), f.process_faults.begin(), f.process_faults.end());
-  const std::string deploy = FindDeploy(o.deploy_dir);
-  const std::string out = run.out.empty() ? "results/" + s.name + "-fleet" : run.out;
-  run.out = out;
-  std::string profile = deploy + "/dds-multicast.xml";
-  if (f.discovery == "unicast") {
-    std::vector<std::string> addrs;
-    for (const auto& h : f.hosts) addrs.push_back(h.address);
-    const std::string xml = UnicastProfile(deploy + "/dds-unicast.xml", addrs);
-    if (!run.dry_run) {
-      fs::create_directories(out);
-      std::ofstream(out + "/dds-unicast.xml") << xml;
-    }
-    profile = fs::absolute(out + "/dds-unicast.xml").string();
-  }
-  profile = fs::absolute(profile).string();
+  run.out = run.out.empty() ? "results/" + s.name + "-fleet" : run.out;
+  const std::string out = run.out;
+  const std::string profile = PrepareProfile(f, FindDeploy(o.deploy_dir), out, run.dry_run);
   setenv("FASTRTPS_DEFAULT_PROFILES_FILE", profile.c_str(), 1);
 
   std::vector<const FleetHost*> netns;
   for (const auto& h : f.hosts)
     if (h.kind == "netns") netns.push_back(&h);
-  std::unique_ptr<NetnsLab> lab;
   const bool comms = s.comms.enabled;
   run.comms_in_network = comms && !netns.empty();
   if (run.comms_in_network && s.comms.bandwidth_bytes_s > 0.0 && run.realtime <= 0.0)
     log << "auvmap fleet: lockstep: the network does not apply the sending budget (no fixed wall-clock rate); "
            "the agents pace themselves to it\n";
+  std::unique_ptr<NetnsLab> lab;
   if (!netns.empty() && !run.dry_run)
     lab = std::make_unique<NetnsLab>(netns, f.block_multicast, !f.faults.empty() || comms, log);
   const std::string local_prefix = fs::absolute(out).string();
-
   run.place = [&](const std::string& name, const std::vector<std::string>& argv) {
-    const FleetHost& h = *where.at(name);
-    if (h.kind == "netns") {
-      std::vector<std::string> a = {"/usr/sbin/ip", "netns", "exec", NetnsName(h)};
-      if (!fs::exists(a[0])) a[0] = "/sbin/ip";
-      a.insert(a.end(), argv.begin(), argv.end());
-      return a;
-    }
-    // ssh: the installed binaries, scenarios and vehicle files under the
-    // host's prefix; results and journals under /var/lib/auvmap.
-    std::vector<std::string> remote = argv;
-    remote[0] = h.prefix + "/bin/" + fs::path(argv[0]).filename().string();
-    for (std::size_t i = 1; i + 1 < remote.size(); ++i) {
-      const std::string& k = remote[i];
-      std::string& v = remote[i + 1];
-      if (k == "--scenario") v = h.prefix + "/share/auvmap/scenarios/" + fs::path(v).filename().string();
-      if (k == "--vehicles-dir") v = h.prefix + "/share/auvmap/vehicles";
-      if (k == "--security") v = "/etc/auvmap/certs";
-      if (k == "--journal" || k == "--events" || k == "--out")
-        v = "/var/lib/auvmap/" + (v.rfind(local_prefix, 0) == 0 ? v.substr(local_prefix.size() + 1) : fs::path(v).filename().string());
-    }
-    std::string cmd = "FASTRTPS_DEFAULT_PROFILES_FILE=" + h.prefix + "/share/auvmap/deploy/dds-" + f.discovery + ".xml";
-    for (const auto& a : remote) cmd += " '" + a + "'";
-    return std::vector<std::string>{"ssh", "-tt", "-o", "BatchMode=yes", h.ssh, cmd};
+    return OnHost(*where.at(name), f, argv, local_prefix);
   };
-  // The fault schedule: the rules follow the simulated time; each heal
-  // (a fault's end) is timed until the fleet agrees again on everything
-  // taken before it.
-  struct FaultState {
-    bool active = false;
-    double heal_wall = -1.0, agreed_wall = -1.0, heal_sim = 0.0;
-  };
-  std::vector<FaultState> state(f.faults.size());
-  const auto t0 = std::chrono::steady_clock::now();
-  auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  auto host = [&](const std::string& name) -> const FleetHost& {
-    return *std::find_if(f.hosts.begin(), f.hosts.end(), [&](const FleetHost& h) { return h.name == name; });
-  };
-  // The comms model's table as the simulator last wrote it: (from, to) ->
-  // share, per process id (65535: the field server); and what was last set.
-  std::map<std::pair<int, int>, double> comms_loss;
-  double comms_budget = 0.0;
-  std::map<std::string, long> applied;  // host|address -> share in 2% steps (the last rules set)
-  bool rules_set = false;
-  auto id_of = [](const std::string& runs) { return runs == "fieldserver" ? 65535 : std::stoi(runs.substr(6)); };
-  auto read_links = [&] {
-    std::ifstream in(out + "/links.json");
-    if (!in) return false;
-    try {
-      const nlohmann::json j = nlohmann::json::parse(in);
-      std::map<std::pair<int, int>, double> next;
-      for (const auto& l : j.at("links")) next[{l.at(0).get<int>(), l.at(1).get<int>()}] = l.at(2).get<double>();
-      comms_budget = j.value("bandwidth_bytes_s", 0.0);
-      const bool changed = next != comms_loss;
-      comms_loss = std::move(next);
-      return changed;
-    } catch (const nlohmann::json::exception&) {
-      return false;  // being replaced: the next tick reads it
-    }
-  };
+  std::unique_ptr<LinkRules> rules;
   if (lab && (!f.faults.empty() || comms)) {
-    run.on_tick = [&](const nlohmann::json& progress) {
-      const double t =
-          progress.is_object() ? std::max(0.0, progress.value("clock_step", 0.0)) * s.time_step_s : 0.0;
-      bool changed = false;
-      for (std::size_t i = 0; i < f.faults.size(); ++i) {
-        const bool now = t >= f.faults[i].from_s && t < f.faults[i].until_s;
-        if (now != state[i].active) {
-          changed = true;
-          state[i].active = now;
-          if (!now) {
-            state[i].heal_wall = wall();
-            state[i].heal_sim = t;
-          }
-          log << "auvmap fleet: t = " << t << " s: " << f.faults[i].kind << " between " << f.faults[i].a << " and "
-              << f.faults[i].b << (now ? " begins" : " ends") << "\n";
-        }
-        // Agreement counts once the field server hears every agent again.
-        if (state[i].heal_wall >= 0.0 && state[i].agreed_wall < 0.0 && progress.is_object() &&
-            progress.value("agents_heard", 0) >= static_cast<int>(s.vehicles.size()) &&
-            progress.value("agreed_through_s", 0.0) >= state[i].heal_sim)
-          state[i].agreed_wall = wall();
-      }
-      if (comms) changed = read_links() || changed;
-      if (!changed && rules_set) return;
-      // Per host and destination, the share dropped: the faults and the
-      // comms model's loss combined as independent losses.
-      std::map<std::string, std::map<std::string, double>> keep;  // host -> address -> share kept
-      auto lose = [&](const std::string& from, const std::string& to_addr, double share) {
-        auto [it, fresh] = keep[from].try_emplace(to_addr, 1.0);
-        it->second *= 1.0 - share;
-      };
-      for (std::size_t i = 0; i < f.faults.size(); ++i) {
-        if (!state[i].active) continue;
-        const FleetFault& x = f.faults[i];
-        std::vector<std::string> others = {x.b};
-        if (x.b == "*") {
-          others.clear();
-          for (const auto& h : f.hosts)
-            if (h.name != x.a && h.kind == "netns" && !RunsSim(h))
-              others.push_back(h.name);
-        }
-        for (const auto& o2 : others) {
-          lose(x.a, host(o2).address, x.share);
-          lose(o2, host(x.a).address, x.share);
-        }
-      }
-      // The comms model: between hosts, the worst link of the processes
-      // they run (the simulator's host keeps its links).
-      std::map<std::string, std::vector<std::string>> limited;  // host -> the vehicle-link addresses
-      for (const FleetHost* a : netns)
-        for (const FleetHost* b : netns) {
-          if (!comms || a == b || RunsSim(*a) || RunsSim(*b)) continue;
-          limited[a->name].push_back(b->address);
-          double worst = 0.0;
-          for (const auto& ra : a->runs)
-            for (const auto& rb : b->runs) {
-              const auto it = comms_loss.find({id_of(ra), id_of(rb)});
-              if (it != comms_loss.end()) worst = std::max(worst, it->second);
-            }
-          if (worst > 0.0) lose(a->name, b->address, worst);
-        }
-      // Shares in steps of 2%, so rules change as the vehicles move, not
-      // at every step.
-      auto step_of = [](double kept) { return std::lround((1.0 - kept) * 50.0); };
-      std::map<std::string, long> now_set;
-      for (const auto& [h, m] : keep)
-        for (const auto& [addr, kept] : m) now_set[h + "|" + addr] = step_of(kept);
-      if (rules_set && now_set == applied) return;
-      rules_set = true;
-      applied = now_set;
-      for (const FleetHost* h : netns) {
-        std::vector<std::pair<std::string, double>> drops;
-        for (const auto& [addr, kept] : keep[h->name])
-          if (step_of(kept) > 0) drops.emplace_back(addr, static_cast<double>(step_of(kept)) / 50.0);
-        // The budget is per simulated second; nftables counts wall seconds.
-        // In lockstep there is no fixed ratio, so only the agents' own
-        // pacing holds it then.
-        lab->SetRules(*h, drops, comms && run.realtime > 0.0 ? comms_budget * run.realtime : 0.0, limited[h->name]);
-      }
-    };
-    run.annotate = [&](nlohmann::json& summary) {
-      nlohmann::json list = nlohmann::json::array();
-      for (std::size_t i = 0; i < f.faults.size(); ++i) {
-        const FleetFault& x = f.faults[i];
-        nlohmann::json j = {{"kind", x.kind}, {"between", {x.a, x.b}}, {"share", x.share}, {"from_s", x.from_s}};
-        if (x.until_s < 1e299) j["until_s"] = x.until_s;
-        if (state[i].heal_wall >= 0.0)
-          j["heal_to_agreement_wall_s"] =
-              state[i].agreed_wall >= 0.0 ? nlohmann::json(state[i].agreed_wall - state[i].heal_wall) : nlohmann::json(nullptr);
-        list.push_back(j);
-      }
-      summary["faults"] = list;
-    };
+    rules = std::make_unique<LinkRules>(f, s, run, netns, *lab, out, log);
+    run.on_tick = [&](const nlohmann::json& progress) { rules->Tick(progress); };
+    run.annotate = [&](nlohmann::json& summary) { rules->Annotate(summary); };
   }
   if (run.dry_run) {
     log << "auvmap fleet: " << f.hosts.size() << " hosts, discovery " << f.discovery << ", DDS profile " << profile << "\n";

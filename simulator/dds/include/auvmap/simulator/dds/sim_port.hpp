@@ -1,0 +1,66 @@
+#pragma once
+/// \file
+/// SimulatorPort: the simulator's DDS side. Each step it publishes the
+/// clock, every vehicle's navigation, the last step's samples, the truth
+/// snapshot when due and the comms model's link table (also written to a
+/// file for a launcher that sets it as network rules); it hands the
+/// vehicles' commands to the CommandBoard as they come.
+///
+/// Thread safety: none; the simulator's loop owns it.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "auvmap/dds/participant.hpp"
+#include "auvmap/simulator/command_board.hpp"
+#include "auvmap/simulator/dds/convert.hpp"
+#include "auvmap/simulator/world.hpp"
+
+namespace auvmap::simulator::dds {
+
+class SimulatorPort {
+ public:
+  /// `links_file`: where the link table goes each step (empty: nowhere).
+  /// \throws InputError for missing security files.
+  SimulatorPort(const Scenario& s, int domain, auvmap::dds::TransportProfile transport, const std::string& security,
+                std::string links_file);
+
+  /// The step's clock and navigation: sent once, and again while the world
+  /// waits (a reader matched in the middle of the first write can miss it,
+  /// and an agent that joins late needs them); the same messages, so the
+  /// run stays deterministic.
+  void SetStep(World& world, bool lockstep);
+  void Announce();
+  /// The last step's samples, stamped with this step.
+  void PublishSamples(const std::vector<SampleRecord>& samples, std::uint64_t step);
+  void PublishTruth(std::uint64_t step, double t_s, const Grid3& map_grid, const std::vector<double>& truth);
+  /// The comms model from the true positions, when it is on.
+  void PublishLinks(const World& world, const CommsConfig& comms);
+
+  /// Waits up to `seconds` for a command.
+  void Wait(double seconds) { cmd_r_.Wait(seconds); }
+  /// Offers every command that came to the board; logs the rejects (a
+  /// flood is thinned) and the vehicles that are back.
+  void Drain(const World& world, CommandBoard& board);
+
+  /// The last messages' acknowledgements, within `seconds` shared by the
+  /// writers; true when every reader acknowledged.
+  bool WaitForAcks(double seconds);
+
+ private:
+  auvmap::dds::Participant participant_;
+  auvmap::dds::Writer<::auvmap::Clock> clock_w_;
+  auvmap::dds::Writer<::auvmap::NavEstimate> nav_w_;
+  auvmap::dds::Writer<::auvmap::SensorSample> sample_w_;
+  auvmap::dds::Writer<::auvmap::TruthSnapshot> truth_w_;
+  std::optional<auvmap::dds::Writer<::auvmap::CommsLinks>> links_w_;
+  auvmap::dds::Reader<::auvmap::ActuatorCommand> cmd_r_;
+  std::string links_file_;
+  bool links_warned_ = false;
+  ::auvmap::Clock clock_msg_;
+  std::vector<::auvmap::NavEstimate> navs_;
+};
+
+}  // namespace auvmap::simulator::dds

@@ -1,0 +1,107 @@
+#include "auvmap/simulator/dds/sim_port.hpp"
+
+#include <chrono>
+
+#include <spdlog/spdlog.h>
+
+#include "auvmap/common/atomic_file.hpp"
+#include "auvmap/common/comms.hpp"
+#include "auvmap/common/security_files.hpp"
+#include "auvmap/dds/convert.hpp"
+
+namespace auvmap::simulator::dds {
+namespace {
+
+// A rejected command is logged; a flood of them is thinned so the log stays
+// readable (every one is counted).
+void LogVerdict(const CommandResult& r) {
+  static std::uint64_t n = 0;
+  ++n;
+  if (n <= 20 || n % 100 == 0) spdlog::warn("{}: {}", ToString(r.verdict), r.message);
+}
+
+std::string LinksJson(const LinkTable& table, std::uint64_t k, double t_s) {
+  std::string j = "{\"step\": " + std::to_string(k) + ", \"t_s\": " + std::to_string(t_s) +
+                  ", \"bandwidth_bytes_s\": " + std::to_string(table.bandwidth_bytes_s) + ", \"links\": [";
+  bool first = true;
+  for (const auto& [pair, share] : table.loss) {
+    j += (first ? "" : ", ") + std::string("[") + std::to_string(pair.first) + ", " + std::to_string(pair.second) + ", " +
+         std::to_string(share) + "]";
+    first = false;
+  }
+  return j + "]}\n";
+}
+
+}  // namespace
+
+SimulatorPort::SimulatorPort(const Scenario& s, int domain, auvmap::dds::TransportProfile transport,
+                             const std::string& security, std::string links_file)
+    : participant_(domain, "auvmap-sim", transport, 0.0, 0, auvmap::dds::Security{security, security::kSimIdentity}),
+      clock_w_(participant_.MakeWriter<::auvmap::Clock>()),
+      nav_w_(participant_.MakeWriter<::auvmap::NavEstimate>()),
+      sample_w_(participant_.MakeWriter<::auvmap::SensorSample>()),
+      truth_w_(participant_.MakeWriter<::auvmap::TruthSnapshot>()),
+      links_w_(s.comms.enabled ? std::make_optional(participant_.MakeWriter<::auvmap::CommsLinks>()) : std::nullopt),
+      cmd_r_(participant_.MakeReader<::auvmap::ActuatorCommand>()),
+      links_file_(std::move(links_file)) {}
+
+void SimulatorPort::SetStep(World& world, bool lockstep) {
+  const std::uint64_t k = world.step();
+  clock_msg_ = MakeClock(k, world.t(), world.dt(), lockstep);
+  navs_.clear();
+  for (std::size_t i = 0; i < world.size(); ++i)
+    navs_.push_back(MakeNav(world.id(i), k, world.t(), world.Navigation(i), world.truth(i)));
+}
+
+void SimulatorPort::Announce() {
+  clock_w_.Write(clock_msg_);
+  for (const auto& n : navs_) nav_w_.Write(n);
+}
+
+void SimulatorPort::PublishSamples(const std::vector<SampleRecord>& samples, std::uint64_t step) {
+  for (const SampleRecord& r : samples) sample_w_.Write(ToIdl(r, step));
+}
+
+void SimulatorPort::PublishTruth(std::uint64_t step, double t_s, const Grid3& map_grid, const std::vector<double>& truth) {
+  truth_w_.Write(MakeTruth(step, t_s, map_grid, truth));
+}
+
+void SimulatorPort::PublishLinks(const World& world, const CommsConfig& comms) {
+  if (!links_w_) return;
+  std::vector<std::pair<std::uint16_t, Vector3>> at;
+  for (std::size_t i = 0; i < world.size(); ++i)
+    at.emplace_back(static_cast<std::uint16_t>(world.id(i)), world.truth(i).eta.head<3>());
+  const LinkTable table = LinkTable::Compute(at, comms, world.step(), world.t());
+  links_w_->Write(auvmap::dds::ToIdl(table));
+  if (links_file_.empty()) return;
+  std::string why;
+  if (!WriteFileAtomically(links_file_, LinksJson(table, world.step(), world.t()), &why) && !links_warned_) {
+    spdlog::warn("auvmap-sim: --links: {} (the link table is still published)", why);
+    links_warned_ = true;
+  }
+}
+
+void SimulatorPort::Drain(const World& world, CommandBoard& board) {
+  std::vector<::auvmap::ActuatorCommand> inbox;
+  cmd_r_.TakeAll(inbox);
+  for (const auto& c : inbox) {
+    const auto i = world.IndexOf(c.vehicle_id());
+    const bool was_live = i && board.live(*i);
+    const CommandResult r = board.Offer(FromIdl(c), world.step());
+    if (!r.message.empty()) LogVerdict(r);
+    if (i && !was_live && board.live(*i)) spdlog::info("vehicle {} is back at step {}", c.vehicle_id(), world.step());
+  }
+}
+
+bool SimulatorPort::WaitForAcks(double seconds) {
+  using Clock = std::chrono::steady_clock;
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  auto left = [&] { return std::max(0.0, std::chrono::duration<double>(deadline - Clock::now()).count()); };
+  bool acked = clock_w_.WaitForAcks(left());
+  acked = nav_w_.WaitForAcks(left()) && acked;
+  acked = sample_w_.WaitForAcks(left()) && acked;
+  acked = truth_w_.WaitForAcks(left()) && acked;
+  return acked;
+}
+
+}  // namespace auvmap::simulator::dds
