@@ -42,24 +42,20 @@ void ReadNavigation(Section s, NavigationConfig& c) {
 }
 
 void ReadGrid(Section s, GridConfig& g) {
-  const std::string names[3] = {"north", "east", "down"};
+  const char* const names[3] = {"north", "east", "down"};
   if (s.Has("cells")) {
     const Vector3 v = s.Vec3("cells", Vector3::Zero());
     for (int a = 0; a < 3; ++a) {
       const std::string p = s.P("cells") + "[" + std::to_string(a) + "] (" + names[a] + ")";
       Require(v[a] == std::floor(v[a]), p, v[a], "must be an integer");
-      Require(v[a] >= 1.0 && v[a] <= 4096.0, p, v[a], "must be in [1, 4096]");
+      Require(std::abs(v[a]) <= 1e9, p, v[a], "must be in [1, 4096]");
       g.cells[static_cast<std::size_t>(a)] = static_cast<int>(v[a]);
     }
   }
   g.spacing_m = s.Vec3("spacing_m", g.spacing_m);
-  for (int a = 0; a < 3; ++a)
-    Require(g.spacing_m[a] > 0.0, s.P("spacing_m") + "[" + std::to_string(a) + "] (" + names[a] + ")", g.spacing_m[a],
-            "must be > 0");
   g.origin_m = s.Vec3("origin_m", g.origin_m);
-  const double total = static_cast<double>(g.cells[0]) * g.cells[1] * g.cells[2];
-  Require(total <= 5e7, s.P("cells"), total, "must hold at most 50,000,000 cells in all");
   s.Done();
+  g.ValidateOrThrow(s.path());
 }
 
 void ReadMap(Section s, FieldMapConfig& m) {
@@ -78,7 +74,6 @@ void ReadFlow(Section s, const GridConfig& grid, std::uint64_t seed, FlowConfig&
                        grid.cells[2] * grid.spacing_m[2]);
   if (f.kind == "uniform") {
     f.velocity_m_s = s.Vec3("velocity_m_s", f.velocity_m_s);
-    Require(f.velocity_m_s.norm() <= 5.0, s.P("velocity_m_s"), f.velocity_m_s.norm(), "speed must be <= 5 m/s");
   } else if (f.kind == "lid_driven_cavity") {
     auto& c = f.cavity;
     c.lid_speed_m_s = s.Number("lid_speed_m_s", c.lid_speed_m_s);
@@ -88,7 +83,6 @@ void ReadFlow(Section s, const GridConfig& grid, std::uint64_t seed, FlowConfig&
     const Vector3 o = s.Vec3("origin_m", grid.origin_m);
     c.origin_north_m = o[0];
     c.origin_east_m = o[1];
-    c.ValidateOrThrow(s.path());
   } else if (f.kind == "channel") {
     auto& c = f.channel;
     c.mean_speed_m_s = s.Number("mean_speed_m_s", c.mean_speed_m_s);
@@ -99,14 +93,13 @@ void ReadFlow(Section s, const GridConfig& grid, std::uint64_t seed, FlowConfig&
     c.seed = s.Unsigned("seed", seed);
     c.box_min_W = s.Vec3("box_min_m", grid.origin_m);
     c.box_size_m = s.Vec3("box_size_m", extent);
-    c.ValidateOrThrow(s.path());
   } else if (f.kind == "netcdf") {
     f.file = s.String("file", "");
-    if (f.file.empty()) Fail(s.P("file"), "\"\"", "must name a NetCDF file");
   } else {
     Fail(s.P("kind"), f.kind, "must be one of uniform, lid_driven_cavity, channel, netcdf");
   }
   s.Done();
+  f.ValidateOrThrow(s.path());
 }
 
 void ReadField(Section s, TrueFieldConfig& f) {
@@ -119,23 +112,19 @@ void ReadField(Section s, TrueFieldConfig& f) {
     Blob blob;
     blob.center_m = b.Vec3("center_m", blob.center_m);
     blob.sigma_m = b.Vec3("sigma_m", blob.sigma_m);
-    for (int a = 0; a < 3; ++a)
-      Require(blob.sigma_m[a] > 0.0, b.P("sigma_m") + "[" + std::to_string(a) + "]", blob.sigma_m[a], "must be > 0");
     blob.amplitude = b.Number("amplitude", blob.amplitude);
     b.Done();
     f.blobs.push_back(blob);
   }
-  f.diffusivity_m2_s = s.NonNegative("diffusivity_m2_s", f.diffusivity_m2_s);
-  Require(f.diffusivity_m2_s <= 100.0, s.P("diffusivity_m2_s"), f.diffusivity_m2_s, "must be <= 100");
+  f.diffusivity_m2_s = s.Number("diffusivity_m2_s", f.diffusivity_m2_s);
   f.refine = s.Integer("refine", f.refine);
-  Require(f.refine >= 1 && f.refine <= 8, s.P("refine"), f.refine, "must be in [1, 8]");
-  f.time_step_s = s.Positive("time_step_s", f.time_step_s);
-  Require(f.time_step_s <= 60.0, s.P("time_step_s"), f.time_step_s, "must be <= 60");
+  f.time_step_s = s.Number("time_step_s", f.time_step_s);
   s.Done();
+  f.ValidateOrThrow(s.path());
 }
 
 void ReadTerrain(Section s, TerrainConfig& t) {
-  t.seabed_depth_m = s.NonNegative("seabed_depth_m", t.seabed_depth_m);
+  t.seabed_depth_m = s.Number("seabed_depth_m", t.seabed_depth_m);
   const auto mounds = s.List("mounds");
   for (std::size_t i = 0; i < mounds.size(); ++i) {
     Section m(mounds[i], s.P("mounds") + "[" + std::to_string(i) + "]");
@@ -144,58 +133,49 @@ void ReadTerrain(Section s, TerrainConfig& t) {
     mound.north_m = c[0];
     mound.east_m = c[1];
     mound.height_m = m.Number("height_m", mound.height_m);
-    mound.sigma_m = m.Positive("sigma_m", mound.sigma_m);
+    mound.sigma_m = m.Number("sigma_m", mound.sigma_m);
     m.Done();
     t.mounds.push_back(mound);
   }
   s.Done();
+  t.ValidateOrThrow(s.path());
 }
 
 void ReadSimulator(Section s, SimulatorConfig& c) {
-  c.physics_dt_s = s.Positive("physics_dt_s", c.physics_dt_s);
-  Require(c.physics_dt_s <= 0.1, s.P("physics_dt_s"), c.physics_dt_s, "must be <= 0.1 (the fins' time constants)");
+  c.physics_dt_s = s.Number("physics_dt_s", c.physics_dt_s);
   c.integrator = s.String("integrator", c.integrator);
-  if (c.integrator != "rk4" && c.integrator != "euler") Fail(s.P("integrator"), c.integrator, "must be rk4 or euler");
-  c.truth_snapshot_interval_s = s.NonNegative("truth_snapshot_interval_s", c.truth_snapshot_interval_s);
-  c.domain_margin_m = s.NonNegative("domain_margin_m", c.domain_margin_m);
+  c.truth_snapshot_interval_s = s.Number("truth_snapshot_interval_s", c.truth_snapshot_interval_s);
+  c.domain_margin_m = s.Number("domain_margin_m", c.domain_margin_m);
   s.Done();
+  c.ValidateOrThrow(s.path());
 }
 
 void ReadPlanner(Section s, PlannerConfig& p) {
   p.kind = ParsePlannerKind(s.P("kind"), s.String("kind", ToString(p.kind)));
   p.horizon_steps = s.Integer("horizon_steps", p.horizon_steps);
-  Require(p.horizon_steps >= 1 && p.horizon_steps <= 100, s.P("horizon_steps"), p.horizon_steps, "must be in [1, 100]");
   p.sample_time_s = s.Number("sample_time_s", p.sample_time_s);
-  Require(p.sample_time_s > 0.0 && p.sample_time_s <= 60.0, s.P("sample_time_s"), p.sample_time_s, "must be in (0, 60]");
   p.gain = s.String("gain", p.gain);
-  if (p.gain != "information" && p.gain != "variance") Fail(s.P("gain"), p.gain, "must be information or variance");
   p.flat_gain = s.Number("flat_gain", p.flat_gain);
-  Require(p.flat_gain >= 0.0 && p.flat_gain <= 1.0, s.P("flat_gain"), p.flat_gain, "must be in [0, 1]");
   p.flat_horizon_steps = s.Integer("flat_horizon_steps", p.flat_horizon_steps);
-  Require(p.flat_horizon_steps >= 0 && p.flat_horizon_steps <= 100, s.P("flat_horizon_steps"), p.flat_horizon_steps,
-          "must be in [0, 100]");
   p.flat_for_steps = s.Integer("flat_for_steps", p.flat_for_steps);
-  Require(p.flat_for_steps >= 1 && p.flat_for_steps <= 100, s.P("flat_for_steps"), p.flat_for_steps, "must be in [1, 100]");
   for (auto [key, ref] : {std::pair<const char*, double*>{"alpha_info", &p.alpha_info},
-                          {"alpha_coll", &p.alpha_coll}, {"rho", &p.rho}, {"safety_distance_m", &p.safety_distance_m}}) {
+                          {"alpha_coll", &p.alpha_coll}, {"rho", &p.rho}, {"safety_distance_m", &p.safety_distance_m}})
     *ref = s.Number(key, *ref);
-    Require(*ref >= 0.0, s.P(key), *ref, "must be >= 0");
-  }
-  p.lane_spacing_m = s.Positive("lane_spacing_m", p.lane_spacing_m);
-  p.cruise_speed_m_s = s.Positive("cruise_speed_m_s", p.cruise_speed_m_s);
-  Require(p.cruise_speed_m_s <= 3.0, s.P("cruise_speed_m_s"), p.cruise_speed_m_s, "must be <= 3 m/s");
+  p.lane_spacing_m = s.Number("lane_spacing_m", p.lane_spacing_m);
+  p.cruise_speed_m_s = s.Number("cruise_speed_m_s", p.cruise_speed_m_s);
   s.Done();
+  p.ValidateOrThrow(s.path());
 }
 
 void ReadComms(Section s, CommsConfig& c) {
   c.enabled = s.Boolean("enabled", c.enabled);
-  c.range_m = s.Positive("range_m", c.range_m);
+  c.range_m = s.Number("range_m", c.range_m);
   c.loss_at_range = s.Number("loss_at_range", c.loss_at_range);
-  Require(c.loss_at_range >= 0.0 && c.loss_at_range <= 1.0, s.P("loss_at_range"), c.loss_at_range, "must be in [0, 1]");
-  c.bandwidth_bytes_s = s.NonNegative("bandwidth_bytes_s", c.bandwidth_bytes_s);
+  c.bandwidth_bytes_s = s.Number("bandwidth_bytes_s", c.bandwidth_bytes_s);
   c.has_shore = s.Has("shore_m");
   c.shore_m = s.Vec3("shore_m", c.shore_m);
   s.Done();
+  c.ValidateOrThrow(s.path());
 }
 
 }  // namespace
@@ -218,7 +198,104 @@ double TerrainConfig::Depth(double north_m, double east_m) const {
   return d;
 }
 
+void GridConfig::ValidateOrThrow(const std::string& prefix) const {
+  const char* const names[3] = {"north", "east", "down"};
+  for (std::size_t a = 0; a < 3; ++a)
+    Require(cells[a] >= 1 && cells[a] <= 4096, prefix + ".cells[" + std::to_string(a) + "] (" + names[a] + ")", cells[a],
+            "must be in [1, 4096]");
+  for (int a = 0; a < 3; ++a)
+    Require(spacing_m[a] > 0.0 && std::isfinite(spacing_m[a]),
+            prefix + ".spacing_m[" + std::to_string(a) + "] (" + names[a] + ")", spacing_m[a], "must be > 0");
+  const double total = static_cast<double>(cells[0]) * cells[1] * cells[2];
+  Require(total <= 5e7, prefix + ".cells", total, "must hold at most 50,000,000 cells in all");
+}
+
+void FlowConfig::ValidateOrThrow(const std::string& prefix) const {
+  if (kind == "uniform") {
+    Require(velocity_m_s.norm() <= 5.0, prefix + ".velocity_m_s", velocity_m_s.norm(), "speed must be <= 5 m/s");
+  } else if (kind == "lid_driven_cavity") {
+    cavity.ValidateOrThrow(prefix);
+  } else if (kind == "channel") {
+    channel.ValidateOrThrow(prefix);
+  } else if (kind == "netcdf") {
+    if (file.empty()) Fail(prefix + ".file", "\"\"", "must name a NetCDF file");
+  } else {
+    Fail(prefix + ".kind", kind, "must be one of uniform, lid_driven_cavity, channel, netcdf");
+  }
+}
+
+void TrueFieldConfig::ValidateOrThrow(const std::string& prefix) const {
+  for (std::size_t i = 0; i < blobs.size(); ++i)
+    for (int a = 0; a < 3; ++a)
+      Require(blobs[i].sigma_m[a] > 0.0, prefix + ".blobs[" + std::to_string(i) + "].sigma_m[" + std::to_string(a) + "]",
+              blobs[i].sigma_m[a], "must be > 0");
+  Require(diffusivity_m2_s >= 0.0, prefix + ".diffusivity_m2_s", diffusivity_m2_s, "must be >= 0");
+  Require(diffusivity_m2_s <= 100.0, prefix + ".diffusivity_m2_s", diffusivity_m2_s, "must be <= 100");
+  Require(refine >= 1 && refine <= 8, prefix + ".refine", refine, "must be in [1, 8]");
+  Require(time_step_s > 0.0, prefix + ".time_step_s", time_step_s, "must be > 0");
+  Require(time_step_s <= 60.0, prefix + ".time_step_s", time_step_s, "must be <= 60");
+}
+
+void TerrainConfig::ValidateOrThrow(const std::string& prefix) const {
+  Require(seabed_depth_m >= 0.0, prefix + ".seabed_depth_m", seabed_depth_m, "must be >= 0");
+  for (std::size_t i = 0; i < mounds.size(); ++i)
+    Require(mounds[i].sigma_m > 0.0, prefix + ".mounds[" + std::to_string(i) + "].sigma_m", mounds[i].sigma_m,
+            "must be > 0");
+}
+
+void SimulatorConfig::ValidateOrThrow(const std::string& prefix) const {
+  Require(physics_dt_s > 0.0, prefix + ".physics_dt_s", physics_dt_s, "must be > 0");
+  Require(physics_dt_s <= 0.1, prefix + ".physics_dt_s", physics_dt_s, "must be <= 0.1 (the fins' time constants)");
+  if (integrator != "rk4" && integrator != "euler") Fail(prefix + ".integrator", integrator, "must be rk4 or euler");
+  Require(truth_snapshot_interval_s >= 0.0, prefix + ".truth_snapshot_interval_s", truth_snapshot_interval_s, "must be >= 0");
+  Require(domain_margin_m >= 0.0, prefix + ".domain_margin_m", domain_margin_m, "must be >= 0");
+}
+
+void PlannerConfig::ValidateOrThrow(const std::string& prefix) const {
+  const std::string p = prefix + ".";
+  Require(horizon_steps >= 1 && horizon_steps <= 100, p + "horizon_steps", horizon_steps, "must be in [1, 100]");
+  Require(sample_time_s > 0.0 && sample_time_s <= 60.0, p + "sample_time_s", sample_time_s, "must be in (0, 60]");
+  if (gain != "information" && gain != "variance") Fail(p + "gain", gain, "must be information or variance");
+  Require(flat_gain >= 0.0 && flat_gain <= 1.0, p + "flat_gain", flat_gain, "must be in [0, 1]");
+  Require(flat_horizon_steps >= 0 && flat_horizon_steps <= 100, p + "flat_horizon_steps", flat_horizon_steps,
+          "must be in [0, 100]");
+  Require(flat_for_steps >= 1 && flat_for_steps <= 100, p + "flat_for_steps", flat_for_steps, "must be in [1, 100]");
+  for (auto [key, v] : {std::pair<const char*, double>{"alpha_info", alpha_info},
+                        {"alpha_coll", alpha_coll}, {"rho", rho}, {"safety_distance_m", safety_distance_m}})
+    Require(v >= 0.0, p + key, v, "must be >= 0");
+  Require(lane_spacing_m > 0.0, p + "lane_spacing_m", lane_spacing_m, "must be > 0");
+  Require(cruise_speed_m_s > 0.0, p + "cruise_speed_m_s", cruise_speed_m_s, "must be > 0");
+  Require(cruise_speed_m_s <= 3.0, p + "cruise_speed_m_s", cruise_speed_m_s, "must be <= 3 m/s");
+}
+
+void VehicleConfig::ValidateOrThrow(const std::string& prefix) const {
+  Require(id >= 1 && id < kFieldServerId, prefix + ".id", id, "must be in [1, 65534] (65535 is the field server's)");
+  if (model.empty() || model.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_-") != std::string::npos)
+    Fail(prefix + ".model", model, "must be a vehicle file name (a-z, 0-9, _ and -)");
+  Require(std::isfinite(heading_deg), prefix + ".heading_deg", heading_deg, "must be finite");
+  Require(start_delay_s >= 0.0, prefix + ".start_delay_s", start_delay_s, "must be >= 0");
+  sensor.ValidateOrThrow(prefix + ".sensor");
+  navigation.ValidateOrThrow(prefix + ".navigation");
+}
+
+void CommsConfig::ValidateOrThrow(const std::string& prefix) const {
+  Require(range_m > 0.0, prefix + ".range_m", range_m, "must be > 0");
+  Require(loss_at_range >= 0.0 && loss_at_range <= 1.0, prefix + ".loss_at_range", loss_at_range, "must be in [0, 1]");
+  Require(bandwidth_bytes_s >= 0.0, prefix + ".bandwidth_bytes_s", bandwidth_bytes_s, "must be >= 0");
+}
+
 void Scenario::ValidateOrThrow() const {
+  grid.ValidateOrThrow("grid");
+  map.ValidateOrThrow("map");
+  flow.ValidateOrThrow("flow");
+  field.ValidateOrThrow("field");
+  terrain.ValidateOrThrow("terrain");
+  simulator.ValidateOrThrow("simulator");
+  sensor.ValidateOrThrow("sensor");
+  navigation.ValidateOrThrow("navigation");
+  for (std::size_t i = 0; i < vehicles.size(); ++i) vehicles[i].ValidateOrThrow("vehicles[" + std::to_string(i) + "]");
+  planner.ValidateOrThrow("planner");
+  comms.ValidateOrThrow("comms");
   Require(duration_s > 0.0 && duration_s <= 864000.0, "duration_s", duration_s, "must be in (0, 864000] (10 days)");
   Require(time_step_s > 0.0 && time_step_s <= duration_s, "time_step_s", time_step_s, "must be > 0 and <= duration_s");
   const double ratio = time_step_s / simulator.physics_dt_s;
@@ -264,18 +341,16 @@ Scenario ParseScenario(const std::string& text, const std::string& origin) try {
     Section v(vehicles[i], "vehicles[" + std::to_string(i) + "]");
     VehicleConfig vc;
     vc.id = v.Integer("id", static_cast<int>(i) + 1);
-    Require(vc.id >= 1 && vc.id < kFieldServerId, v.P("id"), vc.id, "must be in [1, 65534] (65535 is the field server's)");
     vc.model = v.String("model", vc.model);
-    if (vc.model.empty() || vc.model.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_-") != std::string::npos)
-      Fail(v.P("model"), vc.model, "must be a vehicle file name (a-z, 0-9, _ and -)");
     vc.start_m = v.Vec3("start_m", vc.start_m);
     vc.heading_deg = v.Number("heading_deg", vc.heading_deg);
-    vc.start_delay_s = v.NonNegative("start_delay_s", vc.start_delay_s);
+    vc.start_delay_s = v.Number("start_delay_s", vc.start_delay_s);
     vc.sensor = s.sensor;
     vc.navigation = s.navigation;
     if (v.Has("sensor")) ReadSensor(v.Sub("sensor"), vc.sensor);
     if (v.Has("navigation")) ReadNavigation(v.Sub("navigation"), vc.navigation);
     v.Done();
+    vc.ValidateOrThrow(v.path());
     s.vehicles.push_back(vc);
   }
   ReadPlanner(top.Sub("planner"), s.planner);

@@ -152,6 +152,37 @@ INSTANTIATE_TEST_SUITE_P(
       return name;
     });
 
+// A scenario built in code is checked by the same rules, with the same
+// messages, as one read from a file.
+TEST(Scenario, AScenarioBuiltInCodeIsCheckedByTheFilesRules) {
+  auto message = [](auto edit) {
+    Scenario s;
+    s.vehicles.push_back(VehicleConfig{});
+    s.vehicles[0].start_m = Vector3(5, 5, 0.5);
+    edit(s);
+    try {
+      s.ValidateOrThrow();
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(message([](Scenario&) {}), "accepted");
+  EXPECT_EQ(message([](Scenario& s) { s.simulator.physics_dt_s = 0.3; }),
+            "simulator.physics_dt_s = 0.3: must be <= 0.1 (the fins' time constants)");
+  EXPECT_EQ(message([](Scenario& s) { s.planner.horizon_steps = 0; }), "planner.horizon_steps = 0: must be in [1, 100]");
+  EXPECT_EQ(message([](Scenario& s) { s.grid.cells[2] = 0; }), "grid.cells[2] (down) = 0: must be in [1, 4096]");
+  EXPECT_EQ(message([](Scenario& s) { s.comms.loss_at_range = 1.5; }), "comms.loss_at_range = 1.5: must be in [0, 1]");
+  EXPECT_EQ(message([](Scenario& s) { s.field.refine = 0; }), "field.refine = 0: must be in [1, 8]");
+  EXPECT_EQ(message([](Scenario& s) { s.flow.kind = "vortex"; }),
+            "flow.kind = vortex: must be one of uniform, lid_driven_cavity, channel, netcdf");
+  EXPECT_EQ(message([](Scenario& s) { s.vehicles[0].sensor.noise_variance = -1; }).rfind("vehicles[0].sensor.noise_variance = -1", 0),
+            0u);
+  EXPECT_EQ(message([](Scenario& s) { s.vehicles[0].start_delay_s = -1; }), "vehicles[0].start_delay_s = -1: must be >= 0");
+  EXPECT_EQ(message([](Scenario& s) { s.terrain.mounds.push_back(Mound{0, 0, 1, 0}); }),
+            "terrain.mounds[0].sigma_m = 0: must be > 0");
+}
+
 TEST(Scenario, BrokenYamlAndMissingFilesSayWhere) {
   EXPECT_THAT(ErrorOf("grid: [1, 2"), HasSubstr("test: not valid YAML"));
   try {

@@ -31,6 +31,8 @@ struct GridConfig {
   std::array<int, 3> cells{40, 40, 2};  ///< north, east, down
   Vector3 spacing_m{1.0, 1.0, 1.0};
   Vector3 origin_m{0.0, 0.0, 0.0};      ///< NED of the grid's low corner
+  /// Every rule of the section; `prefix` names it in messages. \throws InputError.
+  void ValidateOrThrow(const std::string& prefix = "grid") const;
   Grid3 ToGrid() const { return Grid3(cells, spacing_m, origin_m); }
 };
 
@@ -40,6 +42,8 @@ struct FlowConfig {
   LidDrivenCavityConfig cavity;            ///< lid_driven_cavity
   ChannelFlowConfig channel;               ///< channel
   std::string file;                        ///< netcdf, relative to the scenario file
+  /// Every rule of the section; `prefix` names it in messages. \throws InputError.
+  void ValidateOrThrow(const std::string& prefix = "flow") const;
 };
 
 /// A Gaussian bump of the initial true field.
@@ -60,6 +64,8 @@ struct TrueFieldConfig {
   double diffusivity_m2_s = 0.0;  ///< the true ocean's mixing
   int refine = 2;                 ///< truth cells per map cell, per axis
   double time_step_s = 1.0;       ///< the truth's own step
+  /// Every rule of the section; `prefix` names it in messages. \throws InputError.
+  void ValidateOrThrow(const std::string& prefix = "field") const;
   double Evaluate(const Vector3& p_W, const Vector3& origin_W) const;
 };
 
@@ -75,6 +81,8 @@ struct Mound {
 struct TerrainConfig {
   double seabed_depth_m = 0.0;  ///< 0: the bottom face of the grid
   std::vector<Mound> mounds;
+  /// Every rule of the section; `prefix` names it in messages. \throws InputError.
+  void ValidateOrThrow(const std::string& prefix = "terrain") const;
   /// Depth of the seabed below (north, east), m.
   double Depth(double north_m, double east_m) const;
 };
@@ -85,6 +93,8 @@ struct SimulatorConfig {
   std::string integrator = "rk4";         ///< rk4 | euler (Fossen's semi-implicit Euler)
   double truth_snapshot_interval_s = 10;  ///< TruthSnapshot period; 0: none
   double domain_margin_m = 0.0;           ///< how far outside the grid a vehicle may go before it has left the domain
+  /// Every rule of the section; `prefix` names it in messages. \throws InputError.
+  void ValidateOrThrow(const std::string& prefix = "simulator") const;
 };
 
 struct VehicleConfig {
@@ -95,6 +105,8 @@ struct VehicleConfig {
   double start_delay_s = 0.0;
   SensorConfig sensor;
   NavigationConfig navigation;
+  /// Every rule of the vehicle's entry. \throws InputError.
+  void ValidateOrThrow(const std::string& prefix) const;
 };
 
 /// Which planner flies the vehicles, parsed once from its text.
@@ -130,6 +142,8 @@ struct PlannerConfig {
   double safety_distance_m = 4.0;
   double lane_spacing_m = 4.0;  ///< lawnmower
   double cruise_speed_m_s = 1.0;  ///< both planners' speed through the water
+  /// Every rule of the section; `prefix` names it in messages. \throws InputError.
+  void ValidateOrThrow(const std::string& prefix = "planner") const;
 };
 
 /// The comms model of the simulator (see comms.hpp): links between
@@ -143,6 +157,8 @@ struct CommsConfig {
   double bandwidth_bytes_s = 0.0; ///< per vehicle; 0: unlimited
   bool has_shore = false;          ///< shore_m given: the field server's link is range-limited too
   Vector3 shore_m = Vector3::Zero();  ///< the shore station's (gateway's) position, NED
+  /// Every rule of the section; `prefix` names it in messages. \throws InputError.
+  void ValidateOrThrow(const std::string& prefix = "comms") const;
 };
 
 struct Scenario {
@@ -164,7 +180,9 @@ struct Scenario {
   CommsConfig comms;
   std::string source_dir = ".";  ///< directory of the file, for relative paths
 
-  /// Checks every rule that spans sections. \throws InputError.
+  /// Every rule: each section's (so a scenario built in code is checked
+  /// as one read from a file) and those that span sections.
+  /// \throws InputError naming the field, the value and the rule.
   void ValidateOrThrow() const;
 };
 
