@@ -10,9 +10,13 @@
 #   and 2, whose checksums agree with the field server's;
 # - agents 1 and 2 heard that it left;
 # - they cover its area as they cover their own: after the stop they
-#   measure at least a fifth of the third's cells, and at least half as many
-#   as in each of the other two thirds on average (a fleet that left the
-#   third to vehicle 3, as fixed lanes would, measures none of them).
+#   measure at least half as many of the third's cells as of each of the
+#   other two thirds on average, and at least 50 of its 300 (fixed lanes,
+#   which leave the third to vehicle 3, measure 38 of them, all by drifting
+#   over its edge). The NMPC solves with a budget of 1 s, so a solve ends by
+#   its iteration limit whatever the machine's load; which peer plans an
+#   agent has when it plans still depends on timing, so the NMPC's count
+#   varies between runs (57 to 81 seen), the lawnmower's does not.
 set -u
 TOOL=$1
 SRC=$2
@@ -22,7 +26,7 @@ for planner in nmpc lawnmower; do
   out="stop-$planner"
   stopped_at=40
   timeout 120 "$TOOL" run "$SRC/tests/data/basin3.yaml" --planner "$planner" --pace 20 --domain "$D" --out "$out" \
-    --leave "3@$stopped_at" --vehicles-dir "$SRC/vehicles" --no-progress 2> "$out.log" || fail "$planner: the run exited $?"
+    --leave "3@$stopped_at" --time-budget-ms 1000 --vehicles-dir "$SRC/vehicles" --no-progress 2> "$out.log" || fail "$planner: the run exited $?"
   grep -q "leaving the mission at step 41" "$out/logs/auvmap-agent-3.log" || fail "$planner: agent 3 did not leave at step 41"
   "$PY" - "$out" "$stopped_at" <<'PYEOF' || fail "$planner: agent 3 measured after it left"
 import sqlite3, sys
@@ -45,7 +49,7 @@ own = [len(after & third(n)) for n in (0, 1)]
 took = len(after & third(2))
 print("vehicle 3 stopped at %.0f s after measuring %d of the 300 cells of its third; after that vehicles 1 and 2 measured "
       "%d of them, and %d and %d of the two other thirds" % (stop, len(cells("origin = 3") & third(2)), took, *own))
-assert took >= 60 and took >= 0.5 * sum(own) / 2
+assert took >= 50 and took >= 0.5 * sum(own) / 2
 PYEOF
   D=$((D + 1))
 done
