@@ -115,7 +115,7 @@ int Run(const Options& o) {
     spdlog::info("stopping on signal {}", process::StopSignal().load());
     core.StopRequested();
   }
-  port.LastWord(core, wall());
+  port.LastWord(core, wall);
   const Knowledge& k = core.knowledge();
   const auto& c = k.counters();
   for (const auto& line : port.Figures()) spdlog::info("{}", line);

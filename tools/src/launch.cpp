@@ -13,6 +13,7 @@
 #include "auvmap/common/config_files.hpp"
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/http_options.hpp"
+#include "auvmap/common/process.hpp"
 #include "auvmap/common/scenario.hpp"
 #include "auvmap/common/security_files.hpp"
 #include "auvmap/common/vehicle_model.hpp"
@@ -96,12 +97,12 @@ void PrepareResults(const RunOptions& o, const std::string& out) {
 Prepared Prepare(const RunOptions& o) {
   Prepared m;
   m.s = MissionScenario(LoadScenario(o.scenario), o);
-  m.planner = o.planner.empty() ? m.s.planner.kind : ParsePlannerKind("--planner", o.planner);
   CheckRunOptions(o, m.s);
+  m.planner = MissionPlanner(o, m.s);
   m.http = ParseHttp(o.http, o.http_token_file).has_value();
   for (const auto& v : m.s.vehicles) m.ids.push_back(v.id);
   MissionPaths& p = m.paths;
-  p.vehicles_dir = fs::absolute(o.vehicles_dir.empty() ? m.s.source_dir + "/../vehicles" : o.vehicles_dir).string();
+  p.vehicles_dir = fs::absolute(process::VehiclesDir(m.s, o.vehicles_dir)).string();
   CheckFiles(o, m.s, m.ids, p.vehicles_dir);
   p.sim_bin = FindBinary("auvmap-sim", o.bin_dir);
   p.agent_bin = FindBinary("auvmap-agent", o.bin_dir);

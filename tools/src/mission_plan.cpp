@@ -125,7 +125,7 @@ Scenario MissionScenario(Scenario s, const RunOptions& o) {
 }
 
 void CheckRunOptions(const RunOptions& o, const Scenario& s) {
-  if (!o.planner.empty()) ParsePlannerKind("--planner", o.planner);
+  MissionPlanner(o, s);
   Require(o.realtime >= 0.0 && o.realtime <= 10000.0, "--realtime", o.realtime, "must be in [0, 10000] (0: lockstep)");
   Require(o.pace >= 0.0 && o.pace <= 10000.0, "--pace", o.pace, "must be in [0, 10000] (0: as fast as the agents)");
   Require(!(o.pace > 0.0 && o.realtime > 0.0), "--pace", o.pace, "paces a lockstep run; it cannot go with --realtime");
@@ -138,6 +138,10 @@ void CheckRunOptions(const RunOptions& o, const Scenario& s) {
   Require(!(o.link_loss > 0.0 && !o.security.empty()), "--link-loss", o.link_loss,
           "needs security off (the loss gate reads the RTPS submessages, which security encrypts)");
   CheckFaults(o, s);
+}
+
+PlannerKind MissionPlanner(const RunOptions& o, const Scenario& s) {
+  return o.planner.empty() ? s.planner.kind : ParsePlannerKind("--planner", o.planner);
 }
 
 std::string ResultsDir(const RunOptions& o, const Scenario& s, PlannerKind planner) {

@@ -28,6 +28,10 @@ Scenario MissionScenario(Scenario s, const RunOptions& o);
 /// fleet). \throws InputError naming the option, the value and the rule.
 void CheckRunOptions(const RunOptions& o, const Scenario& s);
 
+/// The planner every agent flies: --planner, else the scenario's.
+/// \throws InputError naming --planner.
+PlannerKind MissionPlanner(const RunOptions& o, const Scenario& s);
+
 /// The results directory: --out, else results/<scenario>-<planner>-<seed>.
 std::string ResultsDir(const RunOptions& o, const Scenario& s, PlannerKind planner);
 

@@ -11,9 +11,7 @@ namespace {
 
 template <std::size_t N>
 Eigen::Matrix<double, static_cast<int>(N), 1> Vec(const std::array<double, N>& a) {
-  Eigen::Matrix<double, static_cast<int>(N), 1> v;
-  for (std::size_t i = 0; i < N; ++i) v[static_cast<Eigen::Index>(i)] = a[i];
-  return v;
+  return Eigen::Map<const Eigen::Matrix<double, static_cast<int>(N), 1>>(a.data());
 }
 
 }  // namespace
@@ -164,10 +162,10 @@ std::vector<std::string> AgentPort::Gossip(const Knowledge& k, double now_s) {
   return rejects;
 }
 
-void AgentPort::LastWord(const AgentStep& core, double now_s) {
+void AgentPort::LastWord(const AgentStep& core, const std::function<double()>& wall) {
   const Knowledge& k = core.knowledge();
   for (int i = 0; i < 5; ++i) {
-    status_w_.Write(ToIdl(core.Status(now_s + 0.04 * i)));
+    status_w_.Write(ToIdl(core.Status(wall())));
     gossip_.DigestNow(k.history().step(), k.map().Checksum(), k.log());
     std::this_thread::sleep_for(std::chrono::milliseconds(40));
   }

@@ -97,7 +97,6 @@ const std::array<std::vector<float>, 3>& CellVelocities::At(double t_s) {
 FieldServerCore::FieldServerCore(const Scenario& s, const FlowField& flow, FieldServerConfig config)
     : s_(s),
       c_((config.ValidateOrThrow(), config)),
-      grid_(s.grid.ToGrid()),
       knowledge_(s, static_cast<std::uint16_t>(kFieldServerId), flow),
       last_step_(static_cast<std::uint64_t>(std::llround(s.duration_s / s.time_step_s))) {
   mc_.r_ref = s.sensor.noise_variance;
@@ -159,11 +158,11 @@ const AgentRow& FieldServerCore::TakeStatus(const AgentRow& status) {
 
 void FieldServerCore::TakeTruth(std::uint64_t step, std::uint32_t nx, std::uint32_t ny, std::uint32_t nz,
                                 std::vector<float> values) {
-  if (nx != static_cast<std::uint32_t>(grid_.nx()) || ny != static_cast<std::uint32_t>(grid_.ny()) ||
-      nz != static_cast<std::uint32_t>(grid_.nz()) || values.size() != grid_.size()) {
+  if (nx != static_cast<std::uint32_t>(grid().nx()) || ny != static_cast<std::uint32_t>(grid().ny()) ||
+      nz != static_cast<std::uint32_t>(grid().nz()) || values.size() != grid().size()) {
     Reject("truth[step " + std::to_string(step) + "]: " + std::to_string(nx) + "x" + std::to_string(ny) + "x" +
            std::to_string(nz) + " with " + std::to_string(values.size()) + " values: must match the map grid " +
-           std::to_string(grid_.nx()) + "x" + std::to_string(grid_.ny()) + "x" + std::to_string(grid_.nz()));
+           std::to_string(grid().nx()) + "x" + std::to_string(grid().ny()) + "x" + std::to_string(grid().nz()));
     return;
   }
   if (step >= latest_truth_step_ || latest_truth_.empty()) {
@@ -253,7 +252,7 @@ nlohmann::json FieldServerCore::MetricsDocument(int dds_domain, std::uint64_t st
   a["checksums"]["fieldserver"] = Hex(knowledge_.map().Checksum());
   a["checksum_steps"]["fieldserver"] = knowledge_.history().step();
   a["rejects"]["fieldserver"] = rejected_;
-  const double best = static_cast<double>(grid_.size()) / mc_.r_ref;
+  const double best = static_cast<double>(grid().size()) / mc_.r_ref;
   const auto time90 = TimeToShare(series_, 0.9);
   const double prior_b = knowledge_.map().config().prior_variance;
   auto removed_by = [&](double share) {

@@ -157,6 +157,17 @@ class CommsGatePort {
   std::vector<::auvmap::CommsLinks> in_;
 };
 
+/// How a process on the fleet's links (an agent, the field server) opens
+/// its participant: the domain, the transport, the test transport's loss,
+/// whether the scenario's comms model gates what it takes, and DDS Security.
+struct PortOptions {
+  int domain = 0;
+  std::string transport = "default";
+  double link_loss = 0.0;
+  bool comms_gate = true;
+  std::string security;  ///< the directory `auvmap certs` wrote (empty: off)
+};
+
 /// The lines a process logs at its end about its links: what the comms
 /// model's gate lost, what the budget made it skip, what the test transport
 /// dropped (only those that apply).

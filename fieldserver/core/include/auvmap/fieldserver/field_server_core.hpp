@@ -126,11 +126,11 @@ class FieldServerCore {
   };
   void AdvanceTo(std::uint64_t target, EvaluationSink& sink);
   void Evaluate(std::uint64_t k, EvaluationSink& sink);
+  const Grid3& grid() const { return knowledge_.map().grid(); }
 
   const Scenario& s_;
   FieldServerConfig c_;
   MetricsConfig mc_;
-  Grid3 grid_;
   Knowledge knowledge_;
   std::uint64_t every_ = 1, last_step_ = 0, done_through_ = 0;
   bool step0_done_ = false;

@@ -11,6 +11,7 @@
 /// Thread safety: none; the app's loop owns it.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,13 +28,7 @@ NavMessage FromIdl(const ::auvmap::NavEstimate& n);
 OwnSample FromIdl(const ::auvmap::SensorSample& s);
 ::auvmap::AgentStatus ToIdl(const StatusReport& st);
 
-struct PortOptions {
-  int domain = 0;
-  std::string transport = "default";
-  double link_loss = 0.0;
-  bool comms_gate = true;
-  std::string security;  ///< the directory `auvmap certs` wrote (empty: off)
-};
+using auvmap::dds::PortOptions;
 
 class AgentPort {
  public:
@@ -59,7 +54,8 @@ class AgentPort {
 
   /// The last word: the status and the digest a few times (best effort),
   /// then the reliable writers' acknowledgements for up to 2 s.
-  void LastWord(const AgentStep& core, double now_s);
+  /// `wall()` is the process's monotonic time, read for each status.
+  void LastWord(const AgentStep& core, const std::function<double()>& wall);
 
   /// The link's figures for the closing log.
   std::vector<std::string> Figures() const;

@@ -21,13 +21,7 @@ namespace auvmap::fieldserver::dds {
 /// ::auvmap::AgentStatus -> the row the core keeps (checksum fields unset).
 AgentRow FromIdl(const ::auvmap::AgentStatus& st);
 
-struct PortOptions {
-  int domain = 0;
-  std::string transport = "default";
-  double link_loss = 0.0;
-  bool comms_gate = true;
-  std::string security;  ///< the directory `auvmap certs` wrote (empty: off)
-};
+using auvmap::dds::PortOptions;
 
 /// What the port took this round that the app also passes on (the store,
 /// the live view).
