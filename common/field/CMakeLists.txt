@@ -5,4 +5,4 @@ if(AUVMAP_BUILD_TESTS)
     SOURCES test/field_map_test.cpp test/advection_test.cpp test/transport_kernels_test.cpp
     LIBS auvmap::field auvmap::io)
 endif()
-auvmap_add_benchmark(field_map_benchmark SOURCES test/field_map_benchmark.cpp LIBS auvmap::field)
+auvmap_add_benchmark(field_map_benchmark SOURCES test/field_map_benchmark.cpp LIBS auvmap::field auvmap::io)

@@ -1,11 +1,12 @@
 # The one I/O library: the measurement journal (SQLite), the signing keys
 # and signatures (OpenSSL), atomic files, NetCDF flows, the cavity's disk
-# cache, configuration from files, the HTTP options' token file, and the
-# processes' scaffolding (signals, logging, exit statuses).
+# cache, configuration from files, the host's cache size, the HTTP
+# options' token file, and the processes' scaffolding (signals, logging,
+# exit statuses).
 find_package(OpenSSL REQUIRED)
 auvmap_library(auvmap_io
   SOURCES src/journal.cpp src/signing.cpp src/atomic_file.cpp src/netcdf_flow.cpp src/cavity_cache.cpp
-          src/config_files.cpp src/http_options.cpp
+          src/config_files.cpp src/http_options.cpp src/host.cpp
   PUBLIC auvmap::common spdlog::spdlog
   PRIVATE SQLite::SQLite3 OpenSSL::Crypto netCDF::netcdf)
 if(AUVMAP_BUILD_TESTS)

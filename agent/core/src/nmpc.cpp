@@ -448,210 +448,214 @@ std::string NmpcPlanner::Describe() const {
   return line;
 }
 
-NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
-  const auto t0 = std::chrono::steady_clock::now();
-  NmpcResult out;
-  impl_->LoadMap(map, weights_, c_.gain);
-  impl_->LoadFlow(in.t_s);
-  const int hp = c_.horizon_steps;
-  NmpcConfig used = c_;
-  used.alpha_info = weights_.alpha_info;
-  used.alpha_coll = weights_.alpha_coll;
-  PlanCost* cost = new PlanCost(impl_.get(), &used, &reduced_, &in, blocks_);
-  for (const mission::Zone& z : weights_.zones)
-    if (z.kind == mission::Zone::Kind::kForbidden) cost->forbidden.push_back(&z);
-  const double cell = impl_->grid.spacing().head<2>().maxCoeff();
-  cost->footprint = std::hypot(cell, in.position_sigma_m);
-  for (const PeerPath& pp : in.peers) cost->peer_points.insert(cost->peer_points.end(), pp.points.begin(), pp.points.end());
+namespace {
 
-  // Starts: the last solution shifted one step, straight ahead, and a turn
-  // to either side at half rudder; the cheapest one is refined. A single
-  // start can sit on a saddle (a path straight behind a peer's feels no
-  // sideways pull), so the cost decides between the shapes first.
+// The solve's starts: the last solution shifted one step, straight ahead,
+// and a turn to either side at half rudder; the cheapest one is refined. A
+// single start can sit on a saddle (a path straight behind a peer's feels
+// no sideways pull), so the cost decides between the shapes first.
+std::vector<std::vector<double>> Starts(const std::vector<double>& warm, int blocks, int horizon_steps,
+                                        double max_rudder_rad) {
   std::vector<std::vector<double>> starts;
-  if (warm_.size() == static_cast<std::size_t>(kParams)) {
+  if (warm.size() == static_cast<std::size_t>(kParams)) {
     std::vector<double> w(kParams, 0.0);
-    const int shift = blocks_ == hp ? 1 : 0;
-    for (int b = 0; b < blocks_; ++b) {
-      const int from = std::min(blocks_ - 1, b + shift);
-      w[static_cast<std::size_t>(2 * b)] = warm_[static_cast<std::size_t>(2 * from)];
-      w[static_cast<std::size_t>(2 * b + 1)] = warm_[static_cast<std::size_t>(2 * from + 1)];
+    const int shift = blocks == horizon_steps ? 1 : 0;
+    for (int b = 0; b < blocks; ++b) {
+      const int from = std::min(blocks - 1, b + shift);
+      w[static_cast<std::size_t>(2 * b)] = warm[static_cast<std::size_t>(2 * from)];
+      w[static_cast<std::size_t>(2 * b + 1)] = warm[static_cast<std::size_t>(2 * from + 1)];
     }
     starts.push_back(w);
   }
   starts.push_back(std::vector<double>(kParams, 0.0));
   for (double side : {-0.5, 0.5}) {
     std::vector<double> turn(kParams, 0.0);
-    for (int b = 0; b < blocks_; ++b) turn[static_cast<std::size_t>(2 * b)] = side * impl_->max.rudder_rad;
+    for (int b = 0; b < blocks; ++b) turn[static_cast<std::size_t>(2 * b)] = side * max_rudder_rad;
     starts.push_back(turn);
   }
-  std::vector<double> x;
-  // The first start's path, which both attractions below look at.
-  const std::vector<Vector3> guess = Rollout(in, starts.front());
-  // Areas of high interest: the gain's gradient reaches only a footprint
-  // from the path, so an area a few metres off would go unseen. The
-  // nearest area that still holds gain (cells whose own gain, before the
-  // area's factor, is above 0.3) and is nearer to this vehicle than to any
-  // peer draws the horizon's end to the gain-weighted centre
-  // of those cells, with its factor, unless the first start already
-  // passes through the area.
-  {
-    const Grid3& g = impl_->grid;
-    double nearest = std::numeric_limits<double>::infinity();
-    for (const mission::Zone& z : weights_.zones) {
-      if (z.kind != mission::Zone::Kind::kHighInterest) continue;
-      const double factor = 1.0 + weights_.alpha_zone * z.weight;
-      Vector3 sum = Vector3::Zero();
-      double wsum = 0.0;
-      for (int k = 0; k < g.nz(); ++k)
-        for (int i = 0; i < g.nx(); ++i)
-          for (int j = 0; j < g.ny(); ++j) {
-            const Vector3 c = g.CellCenter(CellIndex{i, j, k});
-            if (!z.Contains(c.x(), c.y(), c.z())) continue;
-            const double own = impl_->layers[static_cast<std::size_t>(k)][static_cast<std::size_t>(i * g.ny() + j)] *
-                               impl_->layer_scale / factor;
-            if (own <= 0.3) continue;
-            sum += own * c;
-            wsum += own;
-          }
-      if (wsum <= 0.0) continue;
-      const Vector3 centre = sum / wsum;
-      const double d = (centre - in.p_W).norm();
-      // Like with like, so exactly one vehicle takes it: where the peers
-      // are now (their plans' first points) against where this one is.
-      bool ours = d < nearest;
-      for (const PeerPath& pp : in.peers)
-        if (!pp.points.empty() && (centre - pp.points.front()).norm() < d) ours = false;
-      bool passes = false;
-      for (const Vector3& q : guess) passes = passes || z.Contains(q.x(), q.y(), q.z());
-      if (!ours || passes) continue;
-      nearest = d;
-      cost->attract = true;
-      cost->attractor = centre;
-      cost->attract_weight = c_.alpha_attract * factor;
-      // Per horizon's travel: an area within reach pulls as hard as the
-      // gain along the path.
-      cost->attract_scale = 1.0 / std::max(reduced_.speed_m_s * c_.sample_time_s * hp, 1.0);
-    }
+  return starts;
+}
+
+// The mean normalised gain along a path.
+double MeanGain(const NmpcPlanner::Impl& impl, const std::vector<Vector3>& path) {
+  double g = 0.0;
+  for (const Vector3& q : path) g += impl.Gain(q.x(), q.y(), q.z());
+  return g / static_cast<double>(path.size());
+}
+
+// A layer cell's normalised gain (row = north index).
+double LayerGain(const NmpcPlanner::Impl& impl, int i, int j, int k) {
+  return impl.layers[static_cast<std::size_t>(k)][static_cast<std::size_t>(i * impl.grid.ny() + j)];
+}
+
+// Calls f(cell index, centre) for every cell, layer by layer, north index
+// before east (the order the sums below were always taken in).
+template <typename F>
+void ForEachCell(const Grid3& g, F&& f) {
+  for (int k = 0; k < g.nz(); ++k)
+    for (int i = 0; i < g.nx(); ++i)
+      for (int j = 0; j < g.ny(); ++j) f(i, j, k, g.CellCenter(CellIndex{i, j, k}));
+}
+
+// Areas of high interest: the gain's gradient reaches only a footprint
+// from the path, so an area a few metres off would go unseen. The nearest
+// area that still holds gain (cells whose own gain, before the area's
+// factor, is above 0.3) and is nearer to this vehicle than to any peer
+// draws the horizon's end to the gain-weighted centre of those cells, with
+// its factor, unless the guess already passes through the area. An area
+// within one horizon's travel (reach_m) pulls as hard as the gain along
+// the path.
+void AttractToHighInterest(const NmpcPlanner::Impl& impl, const mission::MissionWeights& weights,
+                           const NmpcInput& in, const std::vector<Vector3>& guess, double alpha_attract,
+                           double reach_m, PlanCost& cost) {
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const mission::Zone& z : weights.zones) {
+    if (z.kind != mission::Zone::Kind::kHighInterest) continue;
+    const double factor = 1.0 + weights.alpha_zone * z.weight;
+    Vector3 sum = Vector3::Zero();
+    double wsum = 0.0;
+    ForEachCell(impl.grid, [&](int i, int j, int k, const Vector3& c) {
+      if (!z.Contains(c.x(), c.y(), c.z())) return;
+      const double own = LayerGain(impl, i, j, k) * impl.layer_scale / factor;
+      if (own <= 0.3) return;
+      sum += own * c;
+      wsum += own;
+    });
+    if (wsum <= 0.0) continue;
+    const Vector3 centre = sum / wsum;
+    const double d = (centre - in.p_W).norm();
+    // Like with like, so exactly one vehicle takes it: where the peers are
+    // now (their plans' first points) against where this one is.
+    bool ours = d < nearest;
+    for (const PeerPath& pp : in.peers)
+      if (!pp.points.empty() && (centre - pp.points.front()).norm() < d) ours = false;
+    bool passes = false;
+    for (const Vector3& q : guess) passes = passes || z.Contains(q.x(), q.y(), q.z());
+    if (!ours || passes) continue;
+    nearest = d;
+    cost.attract = true;
+    cost.attractor = centre;
+    cost.attract_weight = alpha_attract * factor;
+    cost.attract_scale = 1.0 / std::max(reach_m, 1.0);
   }
-  // Flat gain: draw the end of the horizon toward the remaining unknown.
-  if (!cost->attract) {
-    double mean = 0.0;
-    for (const Vector3& q : guess) mean += impl_->Gain(q.x(), q.y(), q.z());
-    mean /= static_cast<double>(guess.size());
-    // flat_gain 0 turns the variable horizon off: the bicubic reading dips
-    // below zero beside known cells, and a mean below 0 would count as flat.
-    const bool flat_now = c_.flat_gain > 0.0 && mean < c_.flat_gain;
-    flat_count_ = flat_now ? flat_count_ + 1 : 0;
-    if (flat_now && flat_count_ >= c_.flat_for_steps) {
-      // The cell that still has gain and that we reach by the shortest
-      // turn and run, among those we reach sooner than any peer from its
-      // planned end; then the gain-weighted centre of the gainy cells
-      // within a turning circle of it (not the centre of all of them, which
-      // can lie in water already measured).
-      const Grid3& g = impl_->grid;
-      auto gain_of = [&](int i, int j, int k) {
-        return impl_->layers[static_cast<std::size_t>(k)][static_cast<std::size_t>(i * g.ny() + j)];
-      };
-      const double radius = reduced_.turn_radius_m;
-      struct PeerEnd {
-        Vector3 p;
-        double psi;
-      };
-      std::vector<PeerEnd> ends;
-      for (const PeerPath& pp : in.peers) {
-        if (pp.points.empty()) continue;
-        const std::size_t n = pp.points.size();
-        const Vector3 step = n >= 2 ? Vector3(pp.points[n - 1] - pp.points[n - 2]) : Vector3::Zero();
-        ends.push_back({pp.points.back(), std::atan2(step.y(), step.x())});
-      }
-      double nearest = std::numeric_limits<double>::infinity();
-      Vector3 target = Vector3::Zero();
-      for (int k = 0; k < g.nz(); ++k)
-        for (int i = 0; i < g.nx(); ++i)
-          for (int j = 0; j < g.ny(); ++j) {
-            if (gain_of(i, j, k) <= 0.5) continue;
-            const Vector3 c = g.CellCenter(CellIndex{i, j, k});
-            if ((c - in.p_W).norm() >= nearest) continue;  // a path is never shorter than the line
-            const double d = TurnThenStraightLength(in.p_W, in.psi, radius, c);
-            if (d >= nearest) continue;
-            bool ours = true;
-            for (const PeerEnd& e : ends)
-              if ((c - e.p).norm() < d && TurnThenStraightLength(e.p, e.psi, radius, c) < d) ours = false;
-            if (ours) {
-              nearest = d;
-              target = c;
-            }
-          }
-      if (std::isfinite(nearest)) {
-        Vector3 sum = Vector3::Zero();
-        double wsum = 0.0;
-        const double around = 2.0 * radius;
-        for (int k = 0; k < g.nz(); ++k)
-          for (int i = 0; i < g.nx(); ++i)
-            for (int j = 0; j < g.ny(); ++j) {
-              const double w = gain_of(i, j, k);
-              const Vector3 c = g.CellCenter(CellIndex{i, j, k});
-              if (w > 0.3 && (c - target).norm() <= around) {
-                sum += w * c;
-                wsum += w;
-              }
-            }
-        cost->attract = true;
-        cost->attractor = sum / wsum;
-        cost->attract_weight = c_.alpha_attract;
-        cost->attract_scale = 1.0 / std::max(impl_->grid.max_corner().x() - impl_->grid.origin().x(), 1.0);
-      }
-      if (c_.flat_horizon_steps > hp) used.horizon_steps = c_.flat_horizon_steps;
-    }
-  } else {
-    flat_count_ = 0;  // an area of high interest leads
+}
+
+// Where the gain is flat: the cell that still has gain and that this
+// vehicle reaches by the shortest turn and run, among those it reaches
+// sooner than any peer from its planned end; then the gain-weighted centre
+// of the gainy cells within a turning circle of it (not the centre of all
+// of them, which can lie in water already measured). Empty when no cell
+// is this vehicle's.
+std::optional<Vector3> UnknownWaterTarget(const NmpcPlanner::Impl& impl, const NmpcInput& in, double radius) {
+  struct PeerEnd {
+    Vector3 p;
+    double psi;
+  };
+  std::vector<PeerEnd> ends;
+  for (const PeerPath& pp : in.peers) {
+    if (pp.points.empty()) continue;
+    const std::size_t n = pp.points.size();
+    const Vector3 step = n >= 2 ? Vector3(pp.points[n - 1] - pp.points[n - 2]) : Vector3::Zero();
+    ends.push_back({pp.points.back(), std::atan2(step.y(), step.x())});
   }
-  out.attracted = cost->attract;
-  // The peers' planned points at each of our steps, over the horizon now
-  // decided.
-  const int steps = used.horizon_steps;
-  cost->peers_at.assign(static_cast<std::size_t>(steps), {});
+  double nearest = std::numeric_limits<double>::infinity();
+  Vector3 target = Vector3::Zero();
+  ForEachCell(impl.grid, [&](int i, int j, int k, const Vector3& c) {
+    if (LayerGain(impl, i, j, k) <= 0.5) return;
+    if ((c - in.p_W).norm() >= nearest) return;  // a path is never shorter than the line
+    const double d = TurnThenStraightLength(in.p_W, in.psi, radius, c);
+    if (d >= nearest) return;
+    for (const PeerEnd& e : ends)
+      if ((c - e.p).norm() < d && TurnThenStraightLength(e.p, e.psi, radius, c) < d) return;
+    nearest = d;
+    target = c;
+  });
+  if (!std::isfinite(nearest)) return std::nullopt;
+  Vector3 sum = Vector3::Zero();
+  double wsum = 0.0;
+  const double around = 2.0 * radius;
+  ForEachCell(impl.grid, [&](int i, int j, int k, const Vector3& c) {
+    const double w = LayerGain(impl, i, j, k);
+    if (w > 0.3 && (c - target).norm() <= around) {
+      sum += w * c;
+      wsum += w;
+    }
+  });
+  return Vector3(sum / wsum);
+}
+
+// Flat gain: after flat_for_steps solves in a row whose guess reads a mean
+// gain below flat_gain, the horizon's end is drawn toward the remaining
+// unknown and the horizon lengthened to flat_horizon_steps. flat_gain 0
+// turns this off: the bicubic reading dips below zero beside known cells,
+// and a mean below 0 would count as flat.
+// flat_count counts those solves.
+void AttractWhereFlat(const NmpcPlanner::Impl& impl, const NmpcConfig& c, double turn_radius_m, const NmpcInput& in,
+                      const std::vector<Vector3>& guess, int& flat_count, PlanCost& cost, NmpcConfig& used) {
+  const double mean = MeanGain(impl, guess);
+  const bool flat_now = c.flat_gain > 0.0 && mean < c.flat_gain;
+  flat_count = flat_now ? flat_count + 1 : 0;
+  if (!flat_now || flat_count < c.flat_for_steps) return;
+  if (const std::optional<Vector3> target = UnknownWaterTarget(impl, in, turn_radius_m)) {
+    cost.attract = true;
+    cost.attractor = *target;
+    cost.attract_weight = c.alpha_attract;
+    cost.attract_scale = 1.0 / std::max(impl.grid.max_corner().x() - impl.grid.origin().x(), 1.0);
+  }
+  if (c.flat_horizon_steps > c.horizon_steps) used.horizon_steps = c.flat_horizon_steps;
+}
+
+
+
+// The peers' planned points at each of this vehicle's steps over the
+// horizon decided (for repulsion and separation).
+std::vector<std::vector<Vector3>> PeersAtSteps(const NmpcInput& in, double sample_time_s, int steps) {
+  std::vector<std::vector<Vector3>> at(static_cast<std::size_t>(steps));
   for (const PeerPath& pp : in.peers)
     for (std::size_t j = 0; j < pp.points.size(); ++j) {
       const double tj = pp.t0_s + pp.ts_s * static_cast<double>(j);
-      const double kf = (tj - in.t_s) / c_.sample_time_s - 1.0;  // own step index at that time
+      const double kf = (tj - in.t_s) / sample_time_s - 1.0;  // own step index at that time
       const long k = std::lround(kf);
       if (std::abs(kf - static_cast<double>(k)) < 0.25 && k >= 0 && k < steps)
-        cost->peers_at[static_cast<std::size_t>(k)].push_back(pp.points[j]);
+        at[static_cast<std::size_t>(k)].push_back(pp.points[j]);
     }
-  const int residuals = cost->NumResiduals();
-  {
-    double best = std::numeric_limits<double>::infinity();
-    std::vector<double> r(static_cast<std::size_t>(residuals));
-    for (const auto& start : starts) {
-      (*cost)(start.data(), r.data());
-      double sq = 0.0;
-      for (double v : r) sq += v * v;
-      if (sq < best) {
-        best = sq;
-        x = start;
-      }
+  return at;
+}
+
+// The start whose residuals' sum of squares is least (the first on a tie).
+std::vector<double> CheapestStart(const PlanCost& cost, const std::vector<std::vector<double>>& starts) {
+  double best = std::numeric_limits<double>::infinity();
+  std::vector<double> x;
+  std::vector<double> r(static_cast<std::size_t>(cost.NumResiduals()));
+  for (const auto& start : starts) {
+    cost(start.data(), r.data());
+    double sq = 0.0;
+    for (double v : r) sq += v * v;
+    if (sq < best) {
+      best = sq;
+      x = start;
     }
-    if (x.empty()) x = starts.front();
   }
-  ceres::Problem problem;
-  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PlanCost, ceres::DYNAMIC, kParams>(cost, residuals), nullptr,
-                           x.data());
-  // Hard bounds: every block within the fins' limits; the first (applied)
-  // one also within one step's rate limit of the last command.
-  const ActuatorState& mx = impl_->max;
-  const ActuatorState& rt = impl_->max_rate;
+  return x.empty() ? starts.front() : x;
+}
+
+// Hard bounds: every block within the fins' limits; the first (applied)
+// one also within one step's rate limit of the last command. x is moved
+// inside them.
+void BoundBlocks(const NmpcPlanner::Impl& impl, const ActuatorState& last, double dt, std::vector<double>& x,
+                 ceres::Problem& problem) {
+  const ActuatorState& mx = impl.max;
+  const ActuatorState& rt = impl.max_rate;
   for (int b = 0; b < kMaxBlocks; ++b) {
     double lo_r = -mx.rudder_rad, hi_r = mx.rudder_rad, lo_s = -mx.stern_rad, hi_s = mx.stern_rad;
     if (b == 0) {
-      lo_r = std::max(lo_r, in.last_command.rudder_rad - rt.rudder_rad * c_.sample_time_s);
-      hi_r = std::min(hi_r, in.last_command.rudder_rad + rt.rudder_rad * c_.sample_time_s);
-      lo_s = std::max(lo_s, in.last_command.stern_rad - rt.stern_rad * c_.sample_time_s);
-      hi_s = std::min(hi_s, in.last_command.stern_rad + rt.stern_rad * c_.sample_time_s);
+      lo_r = std::max(lo_r, last.rudder_rad - rt.rudder_rad * dt);
+      hi_r = std::min(hi_r, last.rudder_rad + rt.rudder_rad * dt);
+      lo_s = std::max(lo_s, last.stern_rad - rt.stern_rad * dt);
+      hi_s = std::min(hi_s, last.stern_rad + rt.stern_rad * dt);
     }
-    if (lo_r > hi_r) lo_r = hi_r = std::clamp(in.last_command.rudder_rad, -mx.rudder_rad, mx.rudder_rad);
-    if (lo_s > hi_s) lo_s = hi_s = std::clamp(in.last_command.stern_rad, -mx.stern_rad, mx.stern_rad);
+    if (lo_r > hi_r) lo_r = hi_r = std::clamp(last.rudder_rad, -mx.rudder_rad, mx.rudder_rad);
+    if (lo_s > hi_s) lo_s = hi_s = std::clamp(last.stern_rad, -mx.stern_rad, mx.stern_rad);
     x[static_cast<std::size_t>(2 * b)] = std::clamp(x[static_cast<std::size_t>(2 * b)], lo_r, hi_r);
     x[static_cast<std::size_t>(2 * b + 1)] = std::clamp(x[static_cast<std::size_t>(2 * b + 1)], lo_s, hi_s);
     problem.SetParameterLowerBound(x.data(), 2 * b, lo_r);
@@ -659,40 +663,88 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
     problem.SetParameterLowerBound(x.data(), 2 * b + 1, lo_s);
     problem.SetParameterUpperBound(x.data(), 2 * b + 1, hi_s);
   }
+}
+
+// Refines x in place under the bounds; the cost is the problem's (Ceres
+// deletes it).
+ceres::Solver::Summary SolveBounded(const NmpcPlanner::Impl& impl, const NmpcConfig& c, const NmpcInput& in,
+                                    PlanCost* cost, std::vector<double>& x) {
+  ceres::Problem problem;
+  problem.AddResidualBlock(
+      new ceres::AutoDiffCostFunction<PlanCost, ceres::DYNAMIC, kParams>(cost, cost->NumResiduals()), nullptr,
+      x.data());
+  BoundBlocks(impl, in.last_command, c.sample_time_s, x, problem);
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = c_.max_iterations;
-  options.max_solver_time_in_seconds = c_.time_budget_s;
+  options.max_num_iterations = c.max_iterations;
+  options.max_solver_time_in_seconds = c.time_budget_s;
   options.num_threads = 1;
   options.logging_type = ceres::SILENT;
   options.function_tolerance = 1e-5;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
+  return summary;
+}
 
-  bool finite = true;
-  for (double v : x) finite = finite && std::isfinite(v);
-  // The applied rpm: cruise, within one step's rate limit.
-  const double rpm_step = rt.rpm * c_.sample_time_s;
-  const double rpm = std::clamp(reduced_.rpm, in.last_command.rpm - rpm_step, in.last_command.rpm + rpm_step);
-  if (!summary.IsSolutionUsable() || !finite) {
-    out.fallback = true;
-    out.status = "fallback: " + summary.message;
-    const double rs = rt.rudder_rad * c_.sample_time_s, ss = rt.stern_rad * c_.sample_time_s;
-    out.command = {std::clamp(0.0, in.last_command.rudder_rad - rs, in.last_command.rudder_rad + rs),
-                   std::clamp(0.0, in.last_command.stern_rad - ss, in.last_command.stern_rad + ss), rpm};
-    warm_.clear();
-    out.path = Rollout(in, std::vector<double>(kParams, 0.0), used.horizon_steps);
-  } else {
+bool AllFinite(const std::vector<double>& x) {
+  for (double v : x)
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+
+}  // namespace
+
+NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
+  const auto t0 = std::chrono::steady_clock::now();
+  impl_->LoadMap(map, weights_, c_.gain);
+  impl_->LoadFlow(in.t_s);
+  // The cost reads `used` through a pointer: a flat gain lengthens its
+  // horizon below, before the residuals are counted.
+  NmpcConfig used = c_;
+  used.alpha_info = weights_.alpha_info;
+  used.alpha_coll = weights_.alpha_coll;
+  PlanCost* cost = new PlanCost(impl_.get(), &used, &reduced_, &in, blocks_);
+  for (const mission::Zone& z : weights_.zones)
+    if (z.kind == mission::Zone::Kind::kForbidden) cost->forbidden.push_back(&z);
+  cost->footprint = std::hypot(impl_->grid.spacing().head<2>().maxCoeff(), in.position_sigma_m);
+  for (const PeerPath& pp : in.peers) cost->peer_points.insert(cost->peer_points.end(), pp.points.begin(), pp.points.end());
+
+  const std::vector<std::vector<double>> starts = Starts(warm_, blocks_, c_.horizon_steps, impl_->max.rudder_rad);
+  const std::vector<Vector3> guess = Rollout(in, starts.front());  // what both attractions look at
+  AttractToHighInterest(*impl_, weights_, in, guess, c_.alpha_attract,
+                        reduced_.speed_m_s * c_.sample_time_s * c_.horizon_steps, *cost);
+  if (cost->attract) flat_count_ = 0;  // an area of high interest leads
+  else AttractWhereFlat(*impl_, c_, reduced_.turn_radius_m, in, guess, flat_count_, *cost, used);
+  cost->peers_at = PeersAtSteps(in, c_.sample_time_s, used.horizon_steps);
+  const bool attracted = cost->attract;
+  std::vector<double> x = CheapestStart(*cost, starts);
+  const ceres::Solver::Summary summary = SolveBounded(*impl_, c_, in, cost, x);  // deletes the cost
+
+  // A usable finite solution gives the command and the next warm start;
+  // else the fins go toward neutral within their rate limits. Either way
+  // the rpm is cruise within one step's rate limit.
+  const bool usable = summary.IsSolutionUsable() && AllFinite(x);
+  const ActuatorState& last = in.last_command;
+  const ActuatorState& rt = impl_->max_rate;
+  const double dt = c_.sample_time_s;
+  const double rpm = std::clamp(reduced_.rpm, last.rpm - rt.rpm * dt, last.rpm + rt.rpm * dt);
+  NmpcResult out;
+  out.attracted = attracted;
+  out.fallback = !usable;
+  if (usable) {
     out.command = {x[0], x[1], rpm};
-    warm_ = x;
-    out.path = Rollout(in, x, used.horizon_steps);
     out.status = summary.termination_type == ceres::CONVERGENCE ? "converged" : "best within budget";
+  } else {
+    const double rs = rt.rudder_rad * dt, ss = rt.stern_rad * dt;
+    out.command = {std::clamp(0.0, last.rudder_rad - rs, last.rudder_rad + rs),
+                   std::clamp(0.0, last.stern_rad - ss, last.stern_rad + ss), rpm};
+    out.status = "fallback: " + summary.message;
   }
+  warm_ = usable ? x : std::vector<double>{};
+  out.path = Rollout(in, usable ? x : std::vector<double>(kParams, 0.0), used.horizon_steps);
   out.iterations = static_cast<int>(summary.iterations.size());
   out.cost = summary.final_cost;
-  double g = 0.0;
-  for (const Vector3& q : out.path) g += impl_->Gain(q.x(), q.y(), q.z());
-  out.predicted_gain = g / static_cast<double>(out.path.size());
+  out.predicted_gain = MeanGain(*impl_, out.path);
   out.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

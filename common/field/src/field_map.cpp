@@ -1,13 +1,11 @@
 #include "auvmap/common/field_map.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <numeric>
 #include <sstream>
 
-#include <unistd.h>
 
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/fnv.hpp"
@@ -234,25 +232,13 @@ void FlushRow(std::size_t n, double* __restrict y) {
   for (std::size_t t = 0; t < n; ++t) y[t] = std::abs(y[t]) < internal::kSmallestEstimate ? 0.0 : y[t];
 }
 
-std::atomic<bool> g_wide{internal::WideKernelsAvailable()};
-std::atomic<int> g_slab_rows{0};  // 0: sized from the L2 cache
-
-std::size_t L2CacheBytes() {
-#if defined(_SC_LEVEL2_CACHE_SIZE)
-  const long bytes = sysconf(_SC_LEVEL2_CACHE_SIZE);
-  if (bytes > 0) return static_cast<std::size_t>(bytes);
-#endif
-  return std::size_t{512} << 10;  // the smallest L2 of current vehicle-class cores
-}
-
 // Rows per slab of the vertical transport (see Transport): a slab's live
 // planes, 96 bytes per cell of a slab's plane, in half the L2 cache; at
 // least 2 rows, so a slab's first faces only read rows of the slab before.
-int SlabRows(int nx, int ny) {
-  const int forced = g_slab_rows.load(std::memory_order_relaxed);
-  static const std::size_t l2 = L2CacheBytes();
-  const std::size_t fit = l2 / 2 / (96 * static_cast<std::size_t>(nx));
-  const int rows = forced > 0 ? forced : static_cast<int>(std::min<std::size_t>(fit, static_cast<std::size_t>(ny)));
+int SlabRows(const TransportTuning& tuning, int nx, int ny) {
+  const std::size_t fit = tuning.l2_cache_bytes / 2 / (96 * static_cast<std::size_t>(nx));
+  const int rows =
+      tuning.slab_rows > 0 ? tuning.slab_rows : static_cast<int>(std::min<std::size_t>(fit, static_cast<std::size_t>(ny)));
   return std::clamp(rows, std::min(2, ny), ny);
 }
 
@@ -268,14 +254,6 @@ std::uint64_t Round40(double v) {
 }  // namespace
 
 bool WideTransportKernelsAvailable() { return internal::WideKernelsAvailable(); }
-
-TransportKernels SelectTransportKernels(TransportKernels kernels) {
-  const bool wide = kernels == TransportKernels::kWide && internal::WideKernelsAvailable();
-  g_wide.store(wide, std::memory_order_relaxed);
-  return wide ? TransportKernels::kWide : TransportKernels::kPortable;
-}
-
-void SetTransportSlabRows(int rows) { g_slab_rows.store(std::max(rows, 0), std::memory_order_relaxed); }
 
 const char* ToString(RejectReason r) {
   switch (r) {
@@ -299,6 +277,9 @@ void FieldMapConfig::ValidateOrThrow(const std::string& prefix) const {
   if (!std::isfinite(diffusivity_m2_s) || diffusivity_m2_s < 0.0)
     bad("diffusivity_m2_s", diffusivity_m2_s, "must be finite and >= 0");
   if (!(max_courant > 0.0 && max_courant <= 1.0)) bad("max_courant", max_courant, "must be in (0, 1]");
+  if (transport.slab_rows < 0)
+    throw InputError(prefix + ".transport.slab_rows = " + std::to_string(transport.slab_rows) + ": must be >= 0");
+  if (transport.l2_cache_bytes == 0) throw InputError(prefix + ".transport.l2_cache_bytes = 0: must be > 0");
 }
 
 FieldMap::FieldMap(const Grid3& grid, const FieldMapConfig& config)
@@ -490,7 +471,7 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
   const double kz = config_.diffusivity_m2_s * dt / (h[2] * h[2]);
   const bool diffuses = config_.diffusivity_m2_s > 0.0;
   const bool mx = step.moves_[0], my = step.moves_[1], mz = step.moves_[2];
-  const bool wide = g_wide.load(std::memory_order_relaxed);
+  const bool wide = kernels() == TransportKernels::kWide;
   const double floor = 1.0 / config_.prior_variance;
   const double qb[2] = {floor, config_.prior_mean / config_.prior_variance};
   // The map's rows (of width cells) and the rows of y and z faces are
@@ -518,7 +499,7 @@ void FieldMap::Transport(const FlowStep& step, double growth) {
   // values only, so the map is the same for any slab height.
   const bool vertical = mz || (diffuses && nz > 1);
   // Slabs of equal height (to one row), each at least 2 rows high.
-  const int slab_rows = SlabRows(nx, ny);
+  const int slab_rows = SlabRows(config_.transport, nx, ny);
   const int slabs = vertical ? std::max(1, std::min((ny + slab_rows - 1) / slab_rows, ny / 2)) : 1;
   auto slab_begin = [&](int s) { return static_cast<int>(static_cast<long long>(ny) * s / slabs); };
   const std::size_t tallest = static_cast<std::size_t>((ny + slabs - 1) / slabs);

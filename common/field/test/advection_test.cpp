@@ -246,8 +246,9 @@ TEST(Advection, EstimatesDecayingTowardZeroBecomeZerosNotSubnormals) {
   cfg.process_noise = 1e-3;
   const FaceVelocities faces = UniformFlow(Vector3(0.3, 0.2, 0.1)).OnFaces(g, 0.0);
   for (TransportKernels kernels : {TransportKernels::kPortable, TransportKernels::kWide}) {
-    if (SelectTransportKernels(kernels) != kernels) continue;  // no AVX-512 here
+    if (kernels == TransportKernels::kWide && !WideTransportKernelsAvailable()) continue;
     SCOPED_TRACE(kernels == TransportKernels::kWide ? "AVX-512 kernels" : "portable kernels");
+    cfg.transport.kernels = kernels;
     FieldMap map(g, cfg);
     for (std::size_t n = 0; n < g.size(); ++n) {
       const CellIndex c = g.Unlinear(n);
@@ -266,7 +267,6 @@ TEST(Advection, EstimatesDecayingTowardZeroBecomeZerosNotSubnormals) {
       EXPECT_GT(kept, g.size() / 4) << "step " << s;
     }
   }
-  SelectTransportKernels(TransportKernels::kWide);
 }
 
 }  // namespace

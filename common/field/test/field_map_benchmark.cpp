@@ -1,4 +1,4 @@
-// Prediction and update costs of the field map (numbers in the README).
+// Prediction and update costs of the field map (figures in docs/benchmarks.md).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -7,6 +7,7 @@
 #include "auvmap/common/channel_flow.hpp"
 #include "auvmap/common/field_map.hpp"
 #include "auvmap/common/flow_field.hpp"
+#include "auvmap/common/host.hpp"
 
 namespace auvmap {
 namespace {
@@ -38,22 +39,21 @@ void BM_Predict(benchmark::State& state) {
   const FaceVelocities faces = flow.OnFaces(g, 0.0);
   FieldMapConfig cfg;
   cfg.process_noise = 1e-4;
+  cfg.transport = HostTransportTuning();
+  cfg.transport.kernels = state.range(4) ? TransportKernels::kWide : TransportKernels::kPortable;
+  cfg.transport.slab_rows = static_cast<int>(state.range(5));
   FieldMap map(g, cfg);
-  for (std::size_t n = 0; n < g.size(); n += 7) map.SetCell(n, 1.0, 0.01);
-  const FlowStep step(faces, 1.0, cfg);  // a steady flow: prepared once
-  const TransportKernels kernels = SelectTransportKernels(state.range(4) ? TransportKernels::kWide : TransportKernels::kPortable);
-  if (state.range(4) && kernels != TransportKernels::kWide) {
+  if (map.kernels() != cfg.transport.kernels) {
     state.SkipWithError("this CPU has no AVX-512");
     return;
   }
-  SetTransportSlabRows(static_cast<int>(state.range(5)));
+  for (std::size_t n = 0; n < g.size(); n += 7) map.SetCell(n, 1.0, 0.01);
+  const FlowStep step(faces, 1.0, cfg);  // a steady flow: prepared once
   int substeps = 0;
   for (auto _ : state) {
     substeps = map.Predict(step).substeps;
     benchmark::ClobberMemory();
   }
-  SelectTransportKernels(TransportKernels::kWide);
-  SetTransportSlabRows(0);
   state.counters["cells"] = static_cast<double>(g.size());
   state.counters["substeps"] = substeps;
   state.counters["ns_per_cell"] =

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "auvmap/common/channel_flow.hpp"
+#include "auvmap/common/demand.hpp"
 #include "auvmap/common/field_map.hpp"
 #include "auvmap/common/flow_field.hpp"
 
@@ -36,7 +37,7 @@ struct Case {
   double diffusivity, process_noise;
 };
 
-FieldMap::State Predicted(const Case& c, TransportKernels kernels) {
+FieldMap::State Predicted(const Case& c, const TransportTuning& tuning) {
   const Grid3 g({c.nx, c.ny, c.nz}, Vector3(1, 1, 0.5), Vector3::Zero());
   const UniformFlow forward(Vector3(0.2, 0.15, 0.08)), backward(Vector3(-0.25, -0.1, -0.07));
   const TurningFlow turning;
@@ -53,6 +54,7 @@ FieldMap::State Predicted(const Case& c, TransportKernels kernels) {
   cfg.prior_variance = 4.0;
   cfg.diffusivity_m2_s = c.diffusivity;
   cfg.process_noise = c.process_noise;
+  cfg.transport = tuning;
   FieldMap map(g, cfg);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> value(-2.0, 3.0), variance(0.01, 3.0);
@@ -63,10 +65,9 @@ FieldMap::State Predicted(const Case& c, TransportKernels kernels) {
     const double scale = 4 * i >= c.nx && 2 * i < c.nx ? 0x1p-958 : 1.0;
     if (rng() % 3 != 0) map.SetCell(n, value(rng) * scale, variance(rng));
   }
-  EXPECT_EQ(SelectTransportKernels(kernels), kernels);
+  EXPECT_EQ(map.kernels(), tuning.kernels);
   const FlowStep step(faces, 1.5, cfg);
   for (int s = 0; s < 4; ++s) map.Predict(step);
-  SelectTransportKernels(TransportKernels::kWide);
   return map.SaveState();
 }
 
@@ -95,8 +96,8 @@ TEST(TransportKernels, WideKernelsGiveThePortableMapBitForBit) {
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
-    const FieldMap::State portable = Predicted(c, TransportKernels::kPortable);
-    const FieldMap::State wide = Predicted(c, TransportKernels::kWide);
+    const FieldMap::State portable = Predicted(c, TransportTuning{TransportKernels::kPortable});
+    const FieldMap::State wide = Predicted(c, TransportTuning{TransportKernels::kWide});
     ASSERT_EQ(portable.info.size(), wide.info.size());
     EXPECT_EQ(DifferingCells(portable, wide), 0u);
   }
@@ -113,26 +114,50 @@ TEST(TransportKernels, AnySlabHeightGivesTheSameMapBitForBit) {
       {"horizontal flow with vertical diffusion", 29, 12, 5, 4, 0.03, 0.0},
   };
   for (TransportKernels kernels : {TransportKernels::kPortable, TransportKernels::kWide}) {
-    if (SelectTransportKernels(kernels) != kernels) continue;  // no AVX-512 here
+    if (kernels == TransportKernels::kWide && !WideTransportKernelsAvailable()) continue;
     for (const Case& c : cases) {
       SCOPED_TRACE(c.name);
-      SetTransportSlabRows(c.ny);
-      const FieldMap::State one_slab = Predicted(c, kernels);
+      const FieldMap::State one_slab = Predicted(c, TransportTuning{kernels, c.ny});
       for (int rows : {2, 3, 4, 6, 0}) {
         SCOPED_TRACE("slabs of " + std::to_string(rows) + " rows");
-        SetTransportSlabRows(rows);
-        EXPECT_EQ(DifferingCells(one_slab, Predicted(c, kernels)), 0u);
+        EXPECT_EQ(DifferingCells(one_slab, Predicted(c, TransportTuning{kernels, rows})), 0u);
       }
+      // Sized from a cache so small that every slab has the fewest rows.
+      EXPECT_EQ(DifferingCells(one_slab, Predicted(c, TransportTuning{kernels, 0, 4096})), 0u);
     }
   }
-  SetTransportSlabRows(0);
-  SelectTransportKernels(TransportKernels::kWide);
 }
 
-TEST(TransportKernels, TheKernelsCanBeSelected) {
-  EXPECT_EQ(SelectTransportKernels(TransportKernels::kPortable), TransportKernels::kPortable);
-  const TransportKernels wide = SelectTransportKernels(TransportKernels::kWide);
-  EXPECT_EQ(wide, WideTransportKernelsAvailable() ? TransportKernels::kWide : TransportKernels::kPortable);
+// Each map has its own tuning: two maps in one process run different
+// kernels side by side.
+TEST(TransportKernels, EachMapRunsTheKernelsItsConfigNames) {
+  const Grid3 g({8, 4, 2}, Vector3(1, 1, 1), Vector3::Zero());
+  FieldMapConfig portable, wide;
+  portable.transport.kernels = TransportKernels::kPortable;
+  wide.transport.kernels = TransportKernels::kWide;
+  EXPECT_EQ(FieldMap(g, portable).kernels(), TransportKernels::kPortable);
+  EXPECT_EQ(FieldMap(g, wide).kernels(),
+            WideTransportKernelsAvailable() ? TransportKernels::kWide : TransportKernels::kPortable);
+}
+
+TEST(TransportKernels, ATuningOutsideItsRangeIsRefused) {
+  const Grid3 g({8, 4, 2}, Vector3(1, 1, 1), Vector3::Zero());
+  FieldMapConfig c;
+  c.transport.slab_rows = -1;
+  try {
+    FieldMap map(g, c);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "map.transport.slab_rows = -1: must be >= 0");
+  }
+  c.transport = TransportTuning{};
+  c.transport.l2_cache_bytes = 0;
+  try {
+    FieldMap map(g, c);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "map.transport.l2_cache_bytes = 0: must be > 0");
+  }
 }
 
 }  // namespace

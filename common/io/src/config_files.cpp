@@ -6,6 +6,7 @@
 #include "auvmap/common/cavity_cache.hpp"
 #include "auvmap/common/channel_flow.hpp"
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/host.hpp"
 #include "auvmap/common/lid_driven_cavity.hpp"
 #include "auvmap/common/netcdf_flow.hpp"
 
@@ -23,6 +24,7 @@ Scenario LoadScenario(const std::string& path) {
   Scenario s = ParseScenario(ReadTextFile(path, "scenario file"), "scenario file '" + path + "'");
   const auto slash = path.find_last_of('/');
   s.source_dir = slash == std::string::npos ? "." : path.substr(0, slash);
+  s.map.transport = HostTransportTuning();
   return s;
 }
 

@@ -55,6 +55,27 @@
 
 namespace auvmap {
 
+/// The transport's row kernels: AVX-512 ones where the CPU has them or the
+/// portable ones. Both give the same map bit for bit.
+enum class TransportKernels { kPortable, kWide };
+/// Whether this build and this CPU can run the wide kernels.
+bool WideTransportKernelsAvailable();
+
+/// How one map runs its transport on this machine. Every setting gives the
+/// same map bit for bit; the settings exist for speed and so that tests and
+/// benchmarks can compare. A scenario file does not set them: the I/O
+/// library's LoadScenario fills l2_cache_bytes from the host.
+struct TransportTuning {
+  /// kWide runs the wide kernels where the CPU has them, else the portable.
+  TransportKernels kernels = TransportKernels::kWide;
+  /// Rows per slab in which the transport goes through a grid with vertical
+  /// motion; 0 sizes the slab so its planes fit in half of l2_cache_bytes.
+  int slab_rows = 0;
+  /// The core's L2 cache, bytes (the default: the smallest of current
+  /// vehicle-class cores).
+  std::size_t l2_cache_bytes = std::size_t{512} << 10;
+};
+
 struct FieldMapConfig {
   double prior_mean = 0.0;         ///< Theta of an unknown cell, field units
   double prior_variance = 100.0;   ///< B of an unknown cell ("unknown" map), units^2
@@ -62,6 +83,7 @@ struct FieldMapConfig {
   double diffusivity_m2_s = 0.0;   ///< diffusion of the carried map, m^2/s
   double max_courant = 0.5;        ///< sub-step bound (sum over axes of |u| dt / h)
   PositionMassOptions position_mass;
+  TransportTuning transport;
 
   /// \throws InputError naming the field, value and rule.
   void ValidateOrThrow(const std::string& prefix = "map") const;
@@ -160,21 +182,6 @@ class FlowStep {
   std::vector<signed char> kx_, ky_, kz_;
 };
 
-/// The transport's row kernels: AVX-512 ones where the CPU has them (the
-/// default) or the portable ones. Both give the same map bit for bit; the
-/// choice is process-wide and exists so tests and benchmarks can compare.
-enum class TransportKernels { kPortable, kWide };
-/// Whether this build and this CPU can run the wide kernels.
-bool WideTransportKernelsAvailable();
-/// Selects the kernels (kWide where unavailable selects kPortable) and
-/// returns the ones now in use.
-TransportKernels SelectTransportKernels(TransportKernels kernels);
-/// Rows per slab in which the transport goes through a grid with vertical
-/// motion (0, the default: as many as keep the slab's planes in half the
-/// CPU's L2 cache). The map is the same bit for bit for any value; the
-/// setting is process-wide and exists so tests and benchmarks can compare.
-void SetTransportSlabRows(int rows);
-
 class FieldMap {
  public:
   /// \throws InputError when the config is invalid.
@@ -182,6 +189,13 @@ class FieldMap {
 
   const Grid3& grid() const { return grid_; }
   const FieldMapConfig& config() const { return config_; }
+  /// The kernels the transport runs: config().transport.kernels where this
+  /// CPU has them, else kPortable.
+  TransportKernels kernels() const {
+    return config_.transport.kernels == TransportKernels::kWide && WideTransportKernelsAvailable()
+               ? TransportKernels::kWide
+               : TransportKernels::kPortable;
+  }
 
   double Estimate(std::size_t cell) const { return y_[Slot(cell)] / info_[Slot(cell)]; }
   double Variance(std::size_t cell) const { return 1.0 / info_[Slot(cell)]; }

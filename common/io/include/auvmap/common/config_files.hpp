@@ -22,7 +22,8 @@ namespace auvmap {
 std::string ReadTextFile(const std::string& path, const std::string& what);
 
 /// Reads and parses a scenario file; its folder becomes source_dir (flow
-/// files and vehicle files are found beside it). \throws InputError.
+/// files and vehicle files are found beside it) and the map's transport is
+/// tuned for this host (HostTransportTuning). \throws InputError.
 Scenario LoadScenario(const std::string& path);
 
 /// Builds the scenario's flow: the cavity through its disk cache
