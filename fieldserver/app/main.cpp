@@ -137,6 +137,28 @@ void TakeOperatorWeights(LiveFeed& live, FieldServerCore& core, fieldserver::dds
   }
 }
 
+// A restart: the store's measurements, metrics rows and agent rows into
+// the core; returns the measurements (for the live view).
+std::vector<PointMeasurement> RestoreFromStore(FieldServerCore& core, Journal& store, MissionRecord& record,
+                                               const std::string& store_path) {
+  JournalLoad restored = store.Load();
+  core.Restore(restored.measurements, record.Metrics(), record.Agents());
+  if (restored.skipped > 0) spdlog::warn("store {}: {} damaged rows skipped", store_path, restored.skipped);
+  if (!restored.measurements.empty() || !core.series().empty())
+    spdlog::info("store {}: continuing with {} measurements and {} metrics rows", store_path,
+                 restored.measurements.size(), core.series().size());
+  return std::move(restored.measurements);
+}
+
+void LogFinish(const FieldServerCore& core, const Journal& store) {
+  const Knowledge& k = core.knowledge();
+  spdlog::info("fieldserver finished: {} measurements stored, map checksum {:016x} at step {}, information share {:.3f}, "
+               "{} metrics rows, {} rejected",
+               store.Count(), k.map().Checksum(), k.history().step(),
+               core.series().empty() ? 0.0 : core.series().back().information_share, core.series().size(),
+               core.rejected());
+}
+
 int Run(const Options& o) {
   const Scenario s = o.LoadScenario();
   process::CheckDomain(o.domain);
@@ -152,17 +174,12 @@ int Run(const Options& o) {
   MissionRecord record(store_path);
   const auto flow = MakeFlow(s);
   FieldServerCore core(s, *flow, o.core);
-  const JournalLoad restored = store.Load();
-  core.Restore(restored.measurements, record.Metrics(), record.Agents());
-  if (restored.skipped > 0) spdlog::warn("store {}: {} damaged rows skipped", store_path, restored.skipped);
-  if (!restored.measurements.empty() || !core.series().empty())
-    spdlog::info("store {}: continuing with {} measurements and {} metrics rows", store_path,
-                 restored.measurements.size(), core.series().size());
+  const std::vector<PointMeasurement> restored = RestoreFromStore(core, store, record, store_path);
   StampOrCheck(store, s, store_path);
   MapArchive archive(o.out + "/map.nc", s.grid.ToGrid(), InfoFor(s, store));
   RestoreWeights(core, store, store_path);
   ViewModel view(s, core.metrics_config().r_ref);
-  for (const auto& m : restored.measurements) view.OnMeasurement(m, -1.0);
+  for (const auto& m : restored) view.OnMeasurement(m, -1.0);
   CellVelocities velocities(s.grid.ToGrid(), *flow);
   Results results(record, archive, velocities);
 
@@ -213,12 +230,7 @@ int Run(const Options& o) {
   WriteAtomically(o.out + "/progress.json", core.Progress(wall(), url).dump() + "\n");
   WriteAtomically(o.out + "/metrics.json", core.MetricsDocument(o.domain, store.Count()).dump(1) + "\n");
   for (const auto& line : port.Figures()) spdlog::info("{}", line);
-  const Knowledge& k = core.knowledge();
-  spdlog::info("fieldserver finished: {} measurements stored, map checksum {:016x} at step {}, information share {:.3f}, "
-               "{} metrics rows, {} rejected",
-               store.Count(), k.map().Checksum(), k.history().step(),
-               core.series().empty() ? 0.0 : core.series().back().information_share, core.series().size(),
-               core.rejected());
+  LogFinish(core, store);
   return 0;
 }
 
