@@ -4,6 +4,7 @@
 # (auvmap_check_pure, at the end of the top-level CMakeLists.txt).
 add_subdirectory(base)     # errors, formatting, frames, hashing, aligned storage, the strict YAML reader
 add_subdirectory(grid)     # the grid and the position mass of a measurement
+add_subdirectory(geo)      # the local frame on the WGS84 ellipsoid (latitude and longitude to NED)
 add_subdirectory(flow)     # the flow fields: uniform, lid-driven cavity, channel; face velocities
 add_subdirectory(field)    # the field map (the grid Kalman filter) and its transport by the flow
 add_subdirectory(vehicle)  # the 6-DOF vehicle model, navigation error, the sensor

@@ -55,3 +55,17 @@ propeller:
   max_rpm: 1525
   max_rate_rpm_s: 1000
   time_constant_s: 1.0
+# The vehicle's own autopilot (the frontseat's): heading and depth PDs and
+# the setpoints it accepts. A REMUS 100 is rated to 100 m and cruises
+# between 0.5 and 2.5 m/s.
+autopilot:
+  kp_heading: 1.0             # rudder (rad) per rad of heading error
+  kd_heading: 2.0             # per rad/s of yaw rate
+  kz: 0.2                     # pitch reference (rad) per m of depth error
+  max_pitch_rad: 0.3          # 17 deg
+  kp_pitch: 2.0               # stern plane (rad) per rad of pitch error
+  kd_pitch: 1.0               # per rad/s of pitch rate
+  min_depth_m: 0.5
+  max_depth_m: 100
+  min_speed_m_s: 0.5
+  max_speed_m_s: 2.5

@@ -26,7 +26,7 @@ MIRROR=${AUVMAP_DEBIAN_MIRROR:-http://deb.debian.org/debian}
 # What the target build links and its tests use, as ARCH packages.
 TARGET_PACKAGES="libc6-dev libstdc++-12-dev libfastrtps-dev libfastcdr-dev libeigen3-dev libceres-dev
   libspdlog-dev libyaml-cpp-dev libcli11-dev libsqlite3-dev libnetcdf-dev libcpp-httplib-dev libssl-dev
-  nlohmann-json3-dev libgtest-dev libgmock-dev"
+  nlohmann-json3-dev libgeographiclib-dev libgtest-dev libgmock-dev"
 
 DIR="$ROOT/build/cross-$ARCH"
 SYSROOT="$DIR/root"

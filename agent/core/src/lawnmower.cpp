@@ -7,36 +7,8 @@
 #include "auvmap/common/demand.hpp"
 
 namespace auvmap::agent {
-namespace {
-
-double Wrap(double a) { return std::remainder(a, 2.0 * M_PI); }
-
-}  // namespace
-
-double TurningDiameter(const VehicleModel& model, double rpm) {
-  VehicleState s;
-  s.eta[2] = 50.0;
-  const ActuatorState turn{model.params().rudder.max_angle_rad, 0.0, rpm};
-  for (int k = 0; k < 6000; ++k) model.Step(s, turn, Vector3::Zero(), 0.02, Integrator::kRk4);
-  const double r = std::abs(s.nu[5]);
-  return r > 1e-6 ? 2.0 * s.nu.head<2>().norm() / r : 1e9;
-}
-
-double SteadySpeedAtMaxRpm(const VehicleModel& model) {
-  VehicleState s;
-  s.eta[2] = 50.0;
-  const ActuatorState full{0.0, 0.0, model.params().propeller.max_rpm};
-  for (int k = 0; k < 4000; ++k) model.Step(s, full, Vector3::Zero(), 0.02, Integrator::kRk4);
-  return s.nu.head<3>().norm();
-}
-
-double CruiseRpm(const VehicleModel& model, double speed) {
-  const double max_rpm = model.params().propeller.max_rpm;
-  return std::min(max_rpm, max_rpm * speed / SteadySpeedAtMaxRpm(model));
-}
-
 Lawnmower::Lawnmower(const Scenario& s, std::uint16_t id, const VehicleModel& model, GuidanceConfig g)
-    : model_(model), g_(g), id_(id), ts_(s.planner.sample_time_s), horizon_(s.planner.horizon_steps) {
+    : autopilot_(model), g_(g), id_(id), ts_(s.planner.sample_time_s), horizon_(s.planner.horizon_steps) {
   const Grid3 grid = s.grid.ToGrid();
   auto layer_of = [&](double z) {
     return std::clamp(static_cast<int>(std::floor((z - grid.origin().z()) / grid.spacing().z())), 0, grid.nz() - 1);
@@ -53,7 +25,7 @@ Lawnmower::Lawnmower(const Scenario& s, std::uint16_t id, const VehicleModel& mo
   spacing_ = s.planner.lane_spacing_m;
   depth_ = grid.origin().z() + (my_layer + 0.5) * grid.spacing().z();
   speed_ = s.planner.cruise_speed_m_s;
-  rpm_ = CruiseRpm(model, speed_);
+  rpm_ = autopilot_.RpmFor(speed_);
   turn_diameter_ = TurningDiameter(model, rpm_);
   Build(mates_, nullptr);
 }
@@ -130,13 +102,7 @@ PlanOutput Lawnmower::Step(const Vector3& p, const Vector3& euler, const Vector6
   const Eigen::Vector2d rel = (p - a).head<2>();
   const double cross = -std::sin(course) * rel.x() + std::cos(course) * rel.y();  // starboard of the leg
   const double chi_d = course - std::atan2(cross, g_.lookahead_m);
-  const double psi = euler[2], theta = euler[1];
-  ActuatorState c;
-  c.rudder_rad = g_.kp_heading * Wrap(chi_d - psi) - g_.kd_heading * nu[5];
-  const double theta_d = -std::clamp(g_.kz * (b.z() - p.z()), -g_.max_pitch_rad, g_.max_pitch_rad);
-  c.stern_rad = g_.kp_pitch * (theta - theta_d) + g_.kd_pitch * nu[4];
-  c.rpm = rpm_;
-  out.command = model_.Clamp(c);
+  out.command = autopilot_.Steer(euler, nu, p.z(), chi_d, b.z(), rpm_);
 
   // The route ahead at cruise speed, for the peers.
   Vector3 q = p;

@@ -45,6 +45,24 @@ void ReadFin(Section s, FinParams& f) {
   s.Done();
 }
 
+void ReadAutopilot(Section s, AutopilotParams& a) {
+  a.kp_heading = s.Positive("kp_heading", a.kp_heading);
+  a.kd_heading = s.NonNegative("kd_heading", a.kd_heading);
+  a.kz = s.Positive("kz", a.kz);
+  a.max_pitch_rad = s.Positive("max_pitch_rad", a.max_pitch_rad);
+  Require(a.max_pitch_rad <= kPi / 2, s.P("max_pitch_rad"), a.max_pitch_rad, "must be <= pi/2");
+  a.kp_pitch = s.Positive("kp_pitch", a.kp_pitch);
+  a.kd_pitch = s.NonNegative("kd_pitch", a.kd_pitch);
+  a.min_depth_m = s.NonNegative("min_depth_m", a.min_depth_m);
+  a.max_depth_m = s.Positive("max_depth_m", a.max_depth_m);
+  Require(a.max_depth_m > a.min_depth_m, s.P("max_depth_m"), a.max_depth_m, "must be > autopilot.min_depth_m");
+  a.min_speed_m_s = s.NonNegative("min_speed_m_s", a.min_speed_m_s);
+  a.max_speed_m_s = s.Positive("max_speed_m_s", a.max_speed_m_s);
+  Require(a.max_speed_m_s > a.min_speed_m_s, s.P("max_speed_m_s"), a.max_speed_m_s,
+          "must be > autopilot.min_speed_m_s");
+  s.Done();
+}
+
 }  // namespace
 
 VehicleParams ParseVehicle(const std::string& text, const std::string& origin) {
@@ -109,6 +127,7 @@ VehicleParams ParseVehicle(const std::string& text, const std::string& origin) {
     q.time_constant_s = p.Positive("time_constant_s", q.time_constant_s);
     p.Done();
   }
+  if (top.Has("autopilot")) ReadAutopilot(top.Sub("autopilot"), v.autopilot);
   top.Done();
   return v;
 }

@@ -19,13 +19,9 @@
 /// Guidance (Fossen 2021, ch. 12): line-of-sight along the current leg,
 /// chi_d = atan2(leg) - atan(e / lookahead) with e the cross-track error;
 /// the next waypoint is taken within acceptance_m or once passed.
-/// Autopilots: heading PD on the rudder, delta_r = kp (chi_d - psi) - kd r;
-/// depth by a pitch reference theta_d = -sat(kz (z_d - z)) and a pitch PD
-/// on the stern planes, delta_s = kp (theta - theta_d) + kd q (a positive
-/// stern-plane angle pitches the bow down). The propeller runs at the rpm
-/// that gives planner.cruise_speed_m_s in still water, found once by
-/// simulating the vehicle model. Commands are clamped to the vehicle's
-/// limits; the model's rate limits apply when they are flown.
+/// The vehicle's autopilot (common autopilot.hpp) steers to chi_d and the
+/// leg's depth; the propeller runs at the rpm that gives
+/// planner.cruise_speed_m_s in still water.
 ///
 /// Thread safety: none.
 
@@ -34,6 +30,7 @@
 #include <vector>
 
 #include "auvmap/agent/planner.hpp"
+#include "auvmap/common/autopilot.hpp"
 #include "auvmap/common/scenario.hpp"
 #include "auvmap/common/vehicle_model.hpp"
 
@@ -42,9 +39,6 @@ namespace auvmap::agent {
 struct GuidanceConfig {
   double lookahead_m = 8.0;
   double acceptance_m = 3.0;
-  double kp_heading = 1.0, kd_heading = 2.0;
-  double kz = 0.2, max_pitch_rad = 0.3;
-  double kp_pitch = 2.0, kd_pitch = 1.0;
 };
 
 /// What a planner decides for one step.
@@ -53,14 +47,6 @@ struct PlanOutput {
   std::vector<Vector3> path;  ///< predicted positions at t + Ts, ..., t + Hp Ts
   std::string state;          ///< e.g. "lane 3 of 12"
 };
-
-/// The steady speed of a vehicle at max rpm in still water (simulated).
-double SteadySpeedAtMaxRpm(const VehicleModel& model);
-/// The rpm for a speed through the water (speed is close to proportional
-/// to rpm), at most the maximum.
-double CruiseRpm(const VehicleModel& model, double speed_m_s);
-/// The steady turning circle's diameter at full rudder and the given rpm.
-double TurningDiameter(const VehicleModel& model, double rpm);
 
 class Lawnmower : public Planner {
  public:
@@ -94,7 +80,7 @@ class Lawnmower : public Planner {
  private:
   void Build(const std::vector<int>& live, const Vector3* from);
 
-  const VehicleModel& model_;
+  Autopilot autopilot_;
   GuidanceConfig g_;
   int id_ = 0;
   std::vector<int> mates_, live_;  // the layer's vehicles, and those its lanes are split among

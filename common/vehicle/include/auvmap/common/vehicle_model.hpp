@@ -70,6 +70,19 @@ struct PropellerParams {
 };
 
 /// Every parameter of a vehicle, as read from its YAML file.
+/// The vehicle's autopilot (see autopilot.hpp): its gains, and the limits
+/// within which it takes setpoints.
+struct AutopilotParams {
+  double kp_heading = 1.0;     ///< rudder per rad of heading error
+  double kd_heading = 2.0;     ///< rudder per rad/s of yaw rate
+  double kz = 0.2;             ///< pitch reference per m of depth error, rad/m
+  double max_pitch_rad = 0.3;  ///< the pitch reference's limit
+  double kp_pitch = 2.0;       ///< stern plane per rad of pitch error
+  double kd_pitch = 1.0;       ///< stern plane per rad/s of pitch rate
+  double min_depth_m = 0.5, max_depth_m = 100.0;    ///< depth setpoints
+  double min_speed_m_s = 0.5, max_speed_m_s = 2.5;  ///< speed setpoints, through the water
+};
+
 struct VehicleParams {
   std::string name;
   double length_m = 0.0, diameter_m = 0.0;
@@ -86,6 +99,7 @@ struct VehicleParams {
   double low_speed_decay_s_per_m = 3;
   FinParams rudder, stern_plane;
   PropellerParams propeller;
+  AutopilotParams autopilot;
 };
 
 /// Parses a vehicle file. \throws InputError naming the field, the value and
