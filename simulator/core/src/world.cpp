@@ -39,6 +39,7 @@ World::World(const Scenario& s, const std::vector<VehicleParams>& models, const 
   AUVMAP_DEMAND(models.size() == s.vehicles.size());
   substeps_ = static_cast<int>(std::lround(s.time_step_s / s.simulator.physics_dt_s));
   AUVMAP_DEMAND(substeps_ >= 1);
+  autopilot_every_ = std::max(1, static_cast<int>(std::lround(0.1 / s.simulator.physics_dt_s)));
   const Grid3 g = s.grid.ToGrid();
   const Vector3 margin(s.simulator.domain_margin_m, s.simulator.domain_margin_m, 0.0);
   domain_lo_ = g.origin() - margin;
@@ -59,6 +60,12 @@ std::optional<std::size_t> World::IndexOf(int vehicle_id) const {
   for (std::size_t i = 0; i < vehicles_.size(); ++i)
     if (vehicles_[i].config.id == vehicle_id) return i;
   return std::nullopt;
+}
+
+void World::SetSetpoints(std::size_t i, std::optional<Setpoints> sp) {
+  Vehicle& v = vehicles_[i];
+  if (sp && !v.autopilot) v.autopilot = std::make_shared<const Autopilot>(v.model);
+  v.setpoints = sp;
 }
 
 bool World::Finished() const { return t() + 1e-9 >= scenario_.duration_s; }
@@ -117,7 +124,9 @@ StepReport World::Step(const std::vector<ActuatorState>& commands) {
         report.events.push_back({tn, v.config.id, EventKind::kLaunched, v.state.eta.head<3>()});
       }
       const Vector3 current = flow_.Velocity(v.state.eta.head<3>(), tn - h);
-      v.model.Step(v.state, commands[i], current, h, integrator_);
+      if (v.setpoints && (n - 1) % autopilot_every_ == 0)
+        v.autopilot_command = v.autopilot->Command(v.state.eta.segment<3>(3), v.state.nu, v.state.eta[2], *v.setpoints);
+      v.model.Step(v.state, v.setpoints ? v.autopilot_command : commands[i], current, h, integrator_);
       KeepInWater(v, tn, report.events);
       while (v.sensor.Due(tn)) {
         const Vector3 p = v.state.eta.head<3>();

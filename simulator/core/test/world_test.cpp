@@ -110,6 +110,33 @@ TEST(World, SeaSurfaceHoldsAClimbingVehicleAndGivesGnss) {
   EXPECT_TRUE(surfaced);
 }
 
+// In setpoint mode the frontseat's autopilot flies the vehicle: it turns to
+// the heading and goes to the depth whatever command Step is given, and a
+// vehicle handed back holds the commands again.
+TEST(World, AVehicleOnSetpointsIsFlownByItsAutopilot) {
+  Scenario s = Basin("", 3);
+  s.duration_s = 200;
+  s.terrain.seabed_depth_m = 40;
+  s.vehicles.resize(1);
+  s.vehicles[0].start_m = Vector3(20, 20, 3);
+  s.vehicles[0].heading_deg = 0;
+  const auto flow = MakeFlow(s);
+  World w(s, {ReferenceVehicle()}, *flow);
+  w.SetSetpoints(0, Setpoints{M_PI / 2, 6.0, 1.5});
+  const ActuatorState ignored{0.5, 0.5, 0.0};
+  for (int k = 0; k < 80; ++k) w.Step({ignored});
+  EXPECT_LT(std::abs(std::remainder(w.truth(0).eta[5] - M_PI / 2, 2 * M_PI)), 3 * M_PI / 180);
+  EXPECT_NEAR(w.truth(0).eta[2], 6.0, 0.4);
+  const VehicleState& st = w.truth(0);
+  const Vector3 through_water = RotationZyx(st.eta[3], st.eta[4], st.eta[5]) * st.nu.head<3>() -
+                                flow->Velocity(st.eta.head<3>(), w.t());
+  EXPECT_NEAR(through_water.norm(), 1.5, 0.15);
+  ASSERT_TRUE(w.setpoints(0));
+  w.SetSetpoints(0, std::nullopt);
+  for (int k = 0; k < 20; ++k) w.Step({ActuatorState{0.0, 0.0, 0.0}});
+  EXPECT_LT(w.truth(0).nu[0], 1.0);  // the propeller stopped: the vehicle slows
+}
+
 TEST(World, SeabedStopsADivingVehicleAndReportsTheContactOnce) {
   Scenario s = Basin();
   s.vehicles.resize(1);

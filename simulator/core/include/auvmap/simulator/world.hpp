@@ -19,6 +19,11 @@
 /// simulator.domain_margin_m) and coming back are reported too. Events are
 /// data; the world never stops for them.
 ///
+/// Setpoint mode (a frontseat flies the vehicle): a vehicle given setpoints
+/// is flown by its autopilot (common autopilot.hpp), which recomputes the
+/// command every 0.1 s of physics from the true attitude, rates and depth,
+/// and the command given to Step for it is not used.
+///
 /// Determinism: every random stream is seeded from the scenario seed, the
 /// stream and the vehicle id (StreamSeed), and the step applies vehicles in
 /// scenario order, so the same scenario, seed and commands give the same
@@ -32,6 +37,7 @@
 #include <string>
 #include <vector>
 
+#include "auvmap/common/autopilot.hpp"
 #include "auvmap/common/flow_field.hpp"
 #include "auvmap/common/navigation.hpp"
 #include "auvmap/common/scenario.hpp"
@@ -93,8 +99,15 @@ class World {
   NavFix Navigation(std::size_t i);
 
   /// Advances one control step, vehicle i holding commands[i] (clamped to
-  /// its actuator limits by the model). \pre commands.size() == size().
+  /// its actuator limits by the model) unless it flies setpoints.
+  /// \pre commands.size() == size().
   StepReport Step(const std::vector<ActuatorState>& commands);
+
+  /// Vehicle i flies these setpoints from the next Step on (nullopt: it
+  /// holds the commands given to Step again). They are taken as given:
+  /// ClampSetpoints first.
+  void SetSetpoints(std::size_t i, std::optional<Setpoints> sp);
+  const std::optional<Setpoints>& setpoints(std::size_t i) const { return vehicles_[i].setpoints; }
 
  private:
   struct Vehicle {
@@ -107,6 +120,9 @@ class World {
     bool in_domain = true;
     bool on_seabed = false;
     double nav_t = 0.0;  // time of the navigation model's last Advance
+    std::optional<Setpoints> setpoints{};
+    std::shared_ptr<const Autopilot> autopilot{};  // made when the vehicle first flies setpoints
+    ActuatorState autopilot_command{};
   };
   void KeepInWater(Vehicle& v, double t_s, std::vector<WorldEvent>& events) const;
 
@@ -117,6 +133,7 @@ class World {
   Integrator integrator_ = Integrator::kRk4;
   double dt_ = 1.0;
   int substeps_ = 50;
+  int autopilot_every_ = 5;  // physics steps per autopilot update (0.1 s)
   std::uint64_t step_ = 0;
   Vector3 domain_lo_, domain_hi_;
 };
