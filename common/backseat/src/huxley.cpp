@@ -267,8 +267,8 @@ std::string Format(const Ctl& c) {
 std::string Format(const Mis& m) { return FormatSentence("BFMIS", {FormatTimeOfDay(m.time_s), Clean(m.mission), Clean(m.state)}); }
 
 std::string Format(const Ack& a) {
-  return FormatSentence("BFACK", {FormatTimeOfDay(a.time_s), a.acknowledged, FormatTimeOfDay(a.command_time_s), "",
-                                  std::to_string(static_cast<int>(a.status)), "", a.description});
+  return FormatSentence("BFACK", {FormatTimeOfDay(a.time_s), Clean(a.acknowledged), FormatTimeOfDay(a.command_time_s),
+                                  "", std::to_string(static_cast<int>(a.status)), "", Clean(a.description)});
 }
 
 std::string Format(const Rmb& r) {
