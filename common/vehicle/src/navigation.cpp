@@ -6,6 +6,60 @@
 #include "auvmap/common/yaml_reader.hpp"
 
 namespace auvmap {
+namespace {
+
+using Matrix4 = Eigen::Matrix4d;
+using Vector4 = Eigen::Vector4d;
+
+// The error state's transition over a horizontal displacement (dn, de) in
+// dt seconds, and the process noise's diagonal.
+struct Propagation {
+  Matrix4 f = Matrix4::Identity();
+  Vector4 q = Vector4::Zero();
+};
+
+Propagation Propagate(const NavigationConfig& c, double dn, double de, double dt) {
+  Propagation out;
+  Eigen::Matrix2d g;
+  g << dn, -de, de, dn;
+  const double a = std::exp(-std::hypot(dn, de) / c.drift_correlation_m);
+  out.f.block<2, 2>(0, 2) = g;
+  out.f(2, 2) = out.f(3, 3) = a;
+  out.q << c.random_walk_m2_per_s * dt, c.random_walk_m2_per_s * dt,
+      (1.0 - a * a) * c.scale_fraction * c.scale_fraction, (1.0 - a * a) * c.drift_fraction * c.drift_fraction;
+  return out;
+}
+
+void PropagateCovariance(const Propagation& m, Matrix4& p) {
+  p = m.f * p * m.f.transpose();
+  p.diagonal() += m.q;
+  p = 0.5 * (p + p.transpose());
+}
+
+// A horizontal fix of variance r: the Kalman gain (H = [I 0]).
+Eigen::Matrix<double, 4, 2> FixGain(const Matrix4& p, double r) {
+  const Eigen::Matrix2d s = p.topLeftCorner<2, 2>() + r * Eigen::Matrix2d::Identity();
+  return p.leftCols<2>() * s.inverse();
+}
+
+// (I - K H), and the covariance after the fix in Joseph form.
+Matrix4 FixCovariance(const Eigen::Matrix<double, 4, 2>& k, double r, Matrix4& p) {
+  Eigen::Matrix<double, 2, 4> h = Eigen::Matrix<double, 2, 4>::Zero();
+  h(0, 0) = h(1, 1) = 1.0;
+  const Matrix4 a = Matrix4::Identity() - k * h;
+  p = a * p * a.transpose() + r * k * k.transpose();
+  p = 0.5 * (p + p.transpose());
+  return a;
+}
+
+Matrix4 InitialCovariance(const NavigationConfig& c) {
+  Matrix4 p = Matrix4::Zero();
+  const double s0 = c.initial_sigma_m;
+  p.diagonal() << s0 * s0, s0 * s0, c.scale_fraction * c.scale_fraction, c.drift_fraction * c.drift_fraction;
+  return p;
+}
+
+}  // namespace
 
 void NavigationConfig::ValidateOrThrow(const std::string& prefix) const {
   using yaml::Require;
@@ -29,8 +83,7 @@ NavigationModel::NavigationModel(const NavigationConfig& config, const Vector3& 
                                  std::uint64_t seed)
     : c_(config), rng_(seed), p_true_(p_true_W), t_(t0_s), next_gnss_t_(t0_s) {
   AUVMAP_DEMAND(std::isfinite(t0_s));
-  const double s0 = c_.initial_sigma_m;
-  p_.diagonal() << s0 * s0, s0 * s0, c_.scale_fraction * c_.scale_fraction, c_.drift_fraction * c_.drift_fraction;
+  p_ = InitialCovariance(c_);
   for (int i = 0; i < 4; ++i) x_[i] = std::sqrt(p_(i, i)) * rng_.Normal();
   next_acoustic_t_ = t0_s + c_.acoustic_fix_interval_s;
 }
@@ -38,21 +91,10 @@ NavigationModel::NavigationModel(const NavigationConfig& config, const Vector3& 
 void NavigationModel::Advance(const Vector3& p_true_W, double t_s) {
   AUVMAP_DEMAND(t_s >= t_ && std::isfinite(t_s));
   const double dt = t_s - t_;
-  const double dn = p_true_W.x() - p_true_.x(), de = p_true_W.y() - p_true_.y();
-  Eigen::Matrix2d g;
-  g << dn, -de, de, dn;
-  const double a = std::exp(-std::hypot(dn, de) / c_.drift_correlation_m);
-  Matrix4 f = Matrix4::Identity();
-  f.block<2, 2>(0, 2) = g;
-  f(2, 2) = f(3, 3) = a;
-  Vector4 q;
-  q << c_.random_walk_m2_per_s * dt, c_.random_walk_m2_per_s * dt,
-      (1.0 - a * a) * c_.scale_fraction * c_.scale_fraction, (1.0 - a * a) * c_.drift_fraction * c_.drift_fraction;
-  x_ = f * x_;
-  for (int i = 0; i < 4; ++i) x_[i] += std::sqrt(q[i]) * rng_.Normal();
-  p_ = f * p_ * f.transpose();
-  p_.diagonal() += q;
-  p_ = 0.5 * (p_ + p_.transpose());
+  const Propagation m = Propagate(c_, p_true_W.x() - p_true_.x(), p_true_W.y() - p_true_.y(), dt);
+  x_ = m.f * x_;
+  for (int i = 0; i < 4; ++i) x_[i] += std::sqrt(m.q[i]) * rng_.Normal();
+  PropagateCovariance(m, p_);
   p_true_ = p_true_W;
   t_ = t_s;
 
@@ -74,14 +116,9 @@ void NavigationModel::Fix(double sigma_m) {
   // Fix noise v ~ N(0, sigma^2 I); the filter sees m = e - v = H x - v.
   const double r = sigma_m * sigma_m;
   const Eigen::Vector2d v(sigma_m * rng_.Normal(), sigma_m * rng_.Normal());
-  const Eigen::Matrix2d s = p_.topLeftCorner<2, 2>() + r * Eigen::Matrix2d::Identity();
-  const Eigen::Matrix<double, 4, 2> k = p_.leftCols<2>() * s.inverse();
-  Eigen::Matrix<double, 2, 4> h = Eigen::Matrix<double, 2, 4>::Zero();
-  h(0, 0) = h(1, 1) = 1.0;
-  const Matrix4 a = Matrix4::Identity() - k * h;
+  const Eigen::Matrix<double, 4, 2> k = FixGain(p_, r);
+  const Matrix4 a = FixCovariance(k, r, p_);
   x_ = a * x_ + k * v;
-  p_ = a * p_ * a.transpose() + r * k * k.transpose();
-  p_ = 0.5 * (p_ + p_.transpose());
 }
 
 NavFix NavigationModel::Estimate() {
@@ -91,6 +128,32 @@ NavFix NavigationModel::Estimate() {
   out.p_cov.topLeftCorner<2, 2>() = p_.topLeftCorner<2, 2>();
   out.p_cov(2, 2) = c_.depth_sigma_m * c_.depth_sigma_m;
   out.at_surface = p_true_.z() <= c_.gnss_max_depth_m;
+  return out;
+}
+
+}  // namespace auvmap
+
+namespace auvmap {
+
+DeadReckoningCovariance::DeadReckoningCovariance(const NavigationConfig& config, const Vector3& p_W, double t0_s)
+    : c_(config), pos_(p_W), t_(t0_s), p_(InitialCovariance(config)) {}
+
+void DeadReckoningCovariance::Advance(const Vector3& p_W, double t_s) {
+  const double dt = std::max(0.0, t_s - t_);
+  PropagateCovariance(Propagate(c_, p_W.x() - pos_.x(), p_W.y() - pos_.y(), dt), p_);
+  pos_ = p_W;
+  t_ = std::max(t_, t_s);
+}
+
+void DeadReckoningCovariance::Fix(double sigma_m) {
+  const double r = sigma_m * sigma_m;
+  FixCovariance(FixGain(p_, r), r, p_);
+}
+
+Matrix3 DeadReckoningCovariance::Covariance() const {
+  Matrix3 out = Matrix3::Zero();
+  out.topLeftCorner<2, 2>() = p_.topLeftCorner<2, 2>();
+  out(2, 2) = c_.depth_sigma_m * c_.depth_sigma_m;
   return out;
 }
 

@@ -246,5 +246,28 @@ TEST(Sensor, NoiseHasTheConfiguredVariance) {
   EXPECT_EQ(s.count(), static_cast<std::uint64_t>(kN));
 }
 
+// The backseat's covariance for a frontseat's navigation follows the
+// model's filter exactly over the same track and fixes.
+TEST(Navigation, DeadReckoningCovarianceIsTheModelsFiltersCovariance) {
+  NavigationConfig c;
+  c.acoustic_fix_interval_s = 0.0;
+  NavigationModel model(c, Vector3(0, 0, 0.2), 0.0, 11);
+  DeadReckoningCovariance backseat(c, Vector3(0, 0, 0.2), 0.0);
+  double next_fix = 0.0;
+  for (int k = 1; k <= 600; ++k) {
+    const double t = k;
+    const Vector3 p(1.5 * t * std::cos(0.01 * t), 40 * std::sin(0.005 * t), k < 300 ? 5.0 : 0.2);
+    model.Advance(p, t);
+    backseat.Advance(p, t);
+    if (p.z() <= c.gnss_max_depth_m && t + 1e-9 >= next_fix) {  // the model's GNSS schedule
+      backseat.Fix(c.gnss_sigma_m);
+      next_fix = t + 1.0;
+    }
+    ASSERT_LT((model.covariance() - backseat.state_covariance()).cwiseAbs().maxCoeff(), 1e-9) << "t = " << t;
+  }
+  EXPECT_GT(model.gnss_fixes(), 0u);
+  EXPECT_EQ(backseat.Covariance()(2, 2), c.depth_sigma_m * c.depth_sigma_m);
+}
+
 }  // namespace
 }  // namespace auvmap

@@ -85,6 +85,30 @@ struct NavFix {
   bool at_surface = false;           ///< a GNSS fix was possible at this time
 };
 
+/// The covariance of a dead-reckoned estimate as NavigationModel's filter
+/// reports it, without a true error to draw: what a backseat keeps for a
+/// frontseat's navigation, which carries no covariance on the wire. It
+/// follows the same F and Q over each displacement and takes the same fix
+/// updates (a GNSS fix where the frontseat reports one).
+class DeadReckoningCovariance {
+ public:
+  using Matrix4 = Eigen::Matrix4d;
+  DeadReckoningCovariance(const NavigationConfig& config, const Vector3& p_W, double t0_s);
+  /// The estimate moved to p_W at t_s (>= the previous time).
+  void Advance(const Vector3& p_W, double t_s);
+  /// A horizontal fix of sigma_m: the covariance after its update.
+  void Fix(double sigma_m);
+  /// [[P_ee, 0], [0, depth_sigma^2]].
+  Matrix3 Covariance() const;
+  const Matrix4& state_covariance() const { return p_; }
+
+ private:
+  NavigationConfig c_;
+  Vector3 pos_ = Vector3::Zero();
+  double t_ = 0.0;
+  Matrix4 p_ = Matrix4::Zero();
+};
+
 class NavigationModel {
  public:
   using Vector4 = Eigen::Vector4d;
