@@ -44,6 +44,8 @@ void AgentStepConfig::ValidateOrThrow() const {
   RequirePositive(command_repeat_s, "command_repeat_s");
   if (!std::isfinite(leave_at_s))
     throw InputError("--leave-at-s = " + FormatNumber(leave_at_s) + ": must be a mission time >= 0 (< 0: never)");
+  guard.ValidateOrThrow();
+  RequirePositive(lookahead_m, "lookahead_m");
 }
 
 void AgentStepConfig::ValidateOrThrow(const Scenario& s) const {
@@ -77,7 +79,10 @@ StepActions AgentStep::Step(const Arrivals& in) {
     out.finished = true;
     return out;
   }
+  if (in.frontseat) frontseat_ = in.frontseat;
+  const std::optional<NavMessage> before = nav_;
   TakeNavigation(in.navs, out);
+  if (nav_ && (!before || nav_->step != before->step || nav_->t_s != before->t_s)) nav_seen_s_ = in.now_s;
   TakeOwnSamples(in.samples, out);
   TakeFleetMeasurements(in, out);
   TakePeers(in, out);
@@ -201,9 +206,26 @@ void AgentStep::CommandIfDue(double now_s, StepActions& out) {
   if (clock_step_ > commanded_step_ && nav_of_step && static_cast<std::uint64_t>(clock_step_) < last_step_) {
     PlanStep(now_s, out);
   } else if (commanded_step_ == clock_step_ && commanded_step_ >= 0 && now_s - last_command_s_ > c_.command_repeat_s) {
-    out.command = CommandAction{static_cast<std::uint64_t>(commanded_step_), applied_, true};
+    out.command = CommandAction{static_cast<std::uint64_t>(commanded_step_), applied_, true, setpoints_};
     last_command_s_ = now_s;
   }
+  Guard(now_s, out);
+}
+
+void AgentStep::Guard(double now_s, StepActions& out) {
+  // The simulator's vehicles (no frontseat, fin commands) are commanded
+  // only on fresh navigation of the step: nothing to hold.
+  if (!frontseat_ && c_.command_mode == CommandMode::kActuators) return;
+  const std::optional<std::string> why = HoldReason(c_.guard, now_s, frontseat_, nav_seen_s_);
+  if (why && !holding_)
+    out.events.push_back({LogEvent::Level::kWarn, "commands stopped: " + *why});
+  else if (!why && holding_)
+    out.events.push_back({LogEvent::Level::kInfo, "commands resumed (was: " + *holding_ + ")"});
+  holding_ = why;
+  if (!why) return;
+  if (out.command) ++counters_.held;
+  out.command.reset();
+  state_ = "holding: " + *why;
 }
 
 void AgentStep::PlanStep(double now_s, StepActions& out) {
@@ -219,7 +241,15 @@ void AgentStep::PlanStep(double now_s, StepActions& out) {
     out.events.push_back({LogEvent::Level::kWarn, "step " + std::to_string(step) + ": planner " + d.status});
   }
   applied_ = d.command;
-  out.command = CommandAction{step, d.command, false};
+  if (c_.command_mode == CommandMode::kSetpoints) {
+    std::vector<std::string> clamped;
+    setpoints_ = SetpointsAlongPath(nav_->p_W, nav_->euler_rad[2], d.path, c_.lookahead_m, s_.planner.cruise_speed_m_s,
+                                    c_.limits, &clamped);
+    if (!clamped.empty() && counters_.clamped++ == 0)
+      out.events.push_back({LogEvent::Level::kWarn, "step " + std::to_string(step) + ": setpoints held within the "
+                                                    "vehicle's limits: " + clamped.front() + " (counted from now on)"});
+  }
+  out.command = CommandAction{step, d.command, false, setpoints_};
   last_command_s_ = now_s;
   commanded_step_ = clock_step_;
   state_ = d.state;

@@ -461,5 +461,101 @@ TEST(PlannerSetup, TheTimeBudgetRuleNamesTheOption) {
   EXPECT_THROW(ParsePlannerKind("--planner", "greedy"), InputError);
 }
 
+FrontseatStatus Frontseat(bool control, double heard_s) {
+  FrontseatStatus fs;
+  fs.connected = true;
+  fs.backseat_control = control;
+  fs.mission_running = true;
+  fs.heard_s = heard_s;
+  return fs;
+}
+
+bool HasEvent(const StepActions& a, const std::string& text) {
+  for (const auto& e : a.events)
+    if (e.text == text) return true;
+  return false;
+}
+
+TEST(AgentStep, SetpointModeFliesThePlansPathAsHeadingDepthAndSpeed) {
+  Fixture f;
+  f.config.command_mode = CommandMode::kSetpoints;
+  f.config.lookahead_m = 1.5;
+  f.core = std::make_unique<AgentStep>(f.s, *f.flow, f.config, std::make_unique<RecordingPlanner>(f.log));
+  Arrivals in = StepOf(0, 0.0);
+  in.frontseat = Frontseat(true, 0.0);
+  const StepActions a = f.core->Step(in);
+  ASSERT_TRUE(a.command);
+  ASSERT_TRUE(a.command->setpoints);
+  // The planner's path runs north from the vehicle: the point 2 m ahead.
+  EXPECT_NEAR(a.command->setpoints->heading_rad, 0.0, 1e-12);
+  EXPECT_EQ(a.command->setpoints->depth_m, 2.5);
+  EXPECT_EQ(a.command->setpoints->speed_m_s, f.s.planner.cruise_speed_m_s);
+}
+
+TEST(AgentStep, TheGuardHoldsCommandsWhileTheFrontseatHoldsControlAndSaysSo) {
+  Fixture f;
+  f.config.command_mode = CommandMode::kSetpoints;
+  f.core = std::make_unique<AgentStep>(f.s, *f.flow, f.config, std::make_unique<RecordingPlanner>(f.log));
+  Arrivals in = StepOf(0, 0.0);
+  in.frontseat = Frontseat(false, 0.0);
+  StepActions a = f.core->Step(in);
+  EXPECT_FALSE(a.command);
+  EXPECT_TRUE(HasEvent(a, "commands stopped: control held by the frontseat"));
+  EXPECT_EQ(f.core->Status(0.0).state, "holding: control held by the frontseat, 0 peers live");
+  EXPECT_EQ(f.core->counters().held, 1u);
+  in = StepOf(1, 1.0);
+  in.frontseat = Frontseat(true, 1.0);
+  a = f.core->Step(in);
+  ASSERT_TRUE(a.command);
+  EXPECT_TRUE(HasEvent(a, "commands resumed (was: control held by the frontseat)"));
+}
+
+TEST(AgentStep, TheGuardHoldsOnASilentOrDownLinkAFaultOrStaleNavigation) {
+  Fixture f;
+  f.config.command_mode = CommandMode::kSetpoints;
+  f.core = std::make_unique<AgentStep>(f.s, *f.flow, f.config, std::make_unique<RecordingPlanner>(f.log));
+  Arrivals in = StepOf(0, 0.0);
+  in.frontseat = Frontseat(true, 0.0);
+  ASSERT_TRUE(f.core->Step(in).command);
+  // The frontseat heard last at 0 s; at 4 s the link is silent.
+  in = StepOf(1, 4.0);
+  in.frontseat = Frontseat(true, 0.0);
+  StepActions a = f.core->Step(in);
+  EXPECT_FALSE(a.command);
+  EXPECT_TRUE(HasEvent(a, "commands stopped: frontseat silent for 4 s (limit 3 s)"));
+  in = StepOf(2, 5.0);
+  in.frontseat = Frontseat(true, 5.0);
+  in.frontseat->connected = false;
+  EXPECT_FALSE(f.core->Step(in).command);
+  EXPECT_EQ(f.core->Status(5.0).state, "holding: frontseat link down, 0 peers live");
+  in = StepOf(3, 6.0);
+  in.frontseat = Frontseat(true, 6.0);
+  in.frontseat->fault = "the frontseat shuts the payload down";
+  EXPECT_FALSE(f.core->Step(in).command);
+  EXPECT_EQ(f.core->Status(6.0).state.rfind("holding: frontseat fault: the frontseat shuts the payload down", 0), 0u);
+  // All well again, then the navigation stops: the repeats are held.
+  in = StepOf(4, 7.0);
+  in.frontseat = Frontseat(true, 7.0);
+  a = f.core->Step(in);
+  ASSERT_TRUE(a.command);
+  Arrivals late;
+  late.now_s = 11.0;
+  late.frontseat = Frontseat(true, 11.0);
+  a = f.core->Step(late);
+  EXPECT_FALSE(a.command);
+  EXPECT_TRUE(HasEvent(a, "commands stopped: no navigation for 4 s (limit 3 s)"));
+}
+
+TEST(AgentStep, TheSimulatorsVehiclesAreNotGuarded) {
+  Fixture f;  // actuator mode, no frontseat
+  ASSERT_TRUE(f.core->Step(StepOf(0, 0.0)).command);
+  Arrivals late;
+  late.now_s = 10.0;
+  const StepActions a = f.core->Step(late);
+  ASSERT_TRUE(a.command);  // the repeat of step 0's command
+  EXPECT_TRUE(a.command->repeat);
+  EXPECT_FALSE(a.command->setpoints);
+}
+
 }  // namespace
 }  // namespace auvmap::agent

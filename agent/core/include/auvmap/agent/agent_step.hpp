@@ -26,7 +26,10 @@
 ///    there and k is before the mission's last step, the planner plans
 ///    from it and the command and the plan for step k are returned; until
 ///    the clock moves the command is repeated every command_repeat_s (a
-///    write before the simulator's reader matches is lost);
+///    write before the simulator's reader matches is lost); in setpoint
+///    mode the command is heading, depth and speed along the plan's path
+///    (SetpointsAlongPath); while the command guard holds (vehicle_link.hpp)
+///    no command goes, and the change is an event;
 /// 8. every status_period_s a status; at the mission's last step an event,
 ///    and after linger_s more of gossip `finished`; with leave_at_s, at the
 ///    first clock step past it the state "left" and `finished` at once.
@@ -46,6 +49,7 @@
 #include <vector>
 
 #include "auvmap/agent/planner.hpp"
+#include "auvmap/agent/vehicle_link.hpp"
 #include "auvmap/common/knowledge.hpp"
 
 namespace auvmap::agent {
@@ -63,6 +67,12 @@ struct AgentStepConfig {
   /// are not taken; at the first clock step past it the agent says it left
   /// and finishes (its peers take over its lanes). < 0: never.
   double leave_at_s = -1.0;
+  /// What the vehicle takes: fin angles and rpm, or heading, depth and
+  /// speed for its autopilot.
+  CommandMode command_mode = CommandMode::kActuators;
+  GuardConfig guard;
+  AutopilotParams limits;     ///< the vehicle's setpoint limits (its vehicle file)
+  double lookahead_m = 8.0;   ///< setpoint mode: the heading aims this far along the path
   /// \throws InputError naming the option, the value and the rule.
   void ValidateOrThrow() const;
   /// The same, and the id must be a vehicle of the scenario.
@@ -126,6 +136,8 @@ struct Arrivals {
   /// What the adapters refused before it reached the core (a message out
   /// of bounds, a forged signature): counted as rejects here.
   std::vector<std::string> rejects;
+  /// The frontseat's latest state (drivers that talk to one).
+  std::optional<FrontseatStatus> frontseat;
 };
 
 /// An own measurement for the journal (with the sample it came from) and
@@ -139,6 +151,7 @@ struct CommandAction {
   std::uint64_t step = 0;
   ActuatorState command;
   bool repeat = false;  ///< the same command again
+  std::optional<Setpoints> setpoints{};  ///< setpoint mode: what the vehicle's autopilot is to fly
 };
 
 struct PlanAction {
@@ -184,6 +197,8 @@ struct AgentCounters {
   std::uint64_t published = 0;  ///< own measurements made
   std::uint64_t rejected = 0;
   std::uint64_t fallbacks = 0;  ///< planner solves that fell back
+  std::uint64_t clamped = 0;    ///< setpoints held within the vehicle's limits
+  std::uint64_t held = 0;       ///< commands the guard held back
 };
 
 class AgentStep {
@@ -242,6 +257,8 @@ class AgentStep {
   void TakePeers(const Arrivals& in, StepActions& out);
   void TakeWeights(const std::vector<WeightsMessage>& weights, StepActions& out);
   void CommandIfDue(double now_s, StepActions& out);
+  /// The command guard: drops the step's command while it holds.
+  void Guard(double now_s, StepActions& out);
   void PlanStep(double now_s, StepActions& out);
   PlanRequest BuildRequest(double now_s) const;
   void Reject(const std::string& why, StepActions& out);
@@ -259,7 +276,11 @@ class AgentStep {
   std::uint64_t last_sample_seq_ = 0;
   long long clock_step_ = -1, commanded_step_ = -1;
   std::optional<NavMessage> nav_;
+  std::optional<double> nav_seen_s_;  // wall time the latest navigation came
+  std::optional<FrontseatStatus> frontseat_;
+  std::optional<std::string> holding_;  // why the guard holds commands
   ActuatorState applied_;
+  std::optional<Setpoints> setpoints_;  // setpoint mode: the latest
   double last_command_s_ = 0.0, next_status_s_ = 0.0, finished_at_s_ = -1.0;
   std::map<std::uint16_t, Peer> peers_;
   std::set<int> left_;
