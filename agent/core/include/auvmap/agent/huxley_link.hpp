@@ -1,0 +1,117 @@
+#pragma once
+/// \file
+/// The backseat's side of Bluefin's payload interface (Huxley), pure: lines
+/// in, what the vehicle said out as VehicleArrivals, and the lines to send.
+/// The TCP client is the huxley driver's (agent/vehicle).
+///
+/// In: BFNVG becomes the navigation (latitude and longitude to NED on the
+/// scenario's geodetic origin, the pressure depth), completed by the BFNVR
+/// of the same time (world velocities into body axes, the rates); its
+/// covariance is the backseat's dead-reckoning covariance over the track,
+/// fixed where the frontseat reports a GNSS position. The mission's time is
+/// the sentences' time of day less mission_start_s, and the clock's step
+/// follows it (floor(t / time_step_s)). A BFNVG older than the last is out
+/// of order and rejected. Each BFCTD is a sample of its own time, placed
+/// between the navigations around it (linear in position, the later one's
+/// covariance) and numbered on from the last sample seq; one farther than
+/// max_sample_gap_s from any navigation is rejected, never placed at a
+/// guess. BFCTL, BFMIS and BFSHT make the frontseat's status; a BFACK that
+/// did not take the setpoints is an event. A line that is not a valid
+/// sentence is a reject naming why; sentences of other types are ignored.
+///
+/// Out: on connecting, BPLOG for each sentence it reads and a heartbeat;
+/// then BPSTS every heartbeat_period_s, and BPRMB (heading, depth, speed)
+/// for each command given.
+///
+/// Thread safety: none.
+
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "auvmap/agent/agent_step.hpp"
+#include "auvmap/agent/vehicle_link.hpp"
+#include "auvmap/backseat/nmea.hpp"
+#include "auvmap/common/local_frame.hpp"
+#include "auvmap/common/navigation.hpp"
+
+namespace auvmap::agent {
+
+struct HuxleyLinkConfig {
+  int vehicle_id = 1;
+  double time_step_s = 1.0;        ///< the scenario's control step
+  double mission_start_s = 0.0;    ///< time of day (UTC s) of the mission's t = 0
+  NavigationConfig navigation;     ///< the vehicle's navigation error, for the covariance
+  double noise_variance = 0.01;    ///< the CTD temperature's R
+  double heartbeat_period_s = 1.0; ///< wall s
+  double max_sample_gap_s = 2.0;   ///< mission s
+};
+
+/// What the vehicle said since the last Take.
+struct VehicleArrivals {
+  std::vector<std::uint64_t> clock_steps;
+  std::vector<NavMessage> navs;
+  std::vector<OwnSample> samples;
+  std::optional<FrontseatStatus> frontseat;
+  std::vector<std::string> rejects;
+  std::vector<LogEvent> events;
+};
+
+struct HuxleyCounters {
+  std::uint64_t lines = 0, navs = 0, samples = 0, rejected = 0, connects = 0, setpoints_sent = 0, heartbeats = 0;
+};
+
+class HuxleyLink {
+ public:
+  /// Samples are numbered from last_sample_seq + 1 (after a restart: the
+  /// journal's last). \pre the frame outlives the link.
+  HuxleyLink(const LocalFrame& frame, HuxleyLinkConfig config, std::uint64_t last_sample_seq);
+
+  /// The link came up: the lines to send first.
+  std::vector<std::string> Connected(double now_s);
+  void Disconnected(double now_s);
+  /// One line from the frontseat at wall time now_s.
+  void Receive(std::string_view line, double now_s);
+  /// What arrived since the last call (the frontseat's status always).
+  VehicleArrivals Take();
+  /// The heartbeat when due, and the setpoints when given.
+  std::vector<std::string> Outgoing(double now_s, const std::optional<Setpoints>& setpoints, bool ok,
+                                    const std::string& status);
+
+  const FrontseatStatus& status() const { return status_; }
+  const HuxleyCounters& counters() const { return counters_; }
+  /// The mission time of the latest navigation (-1 before any).
+  double mission_t_s() const { return last_nav_ ? last_nav_->t_s : -1.0; }
+
+ private:
+  struct PendingSample {
+    double t_s;
+    double value;
+  };
+  double MissionTime(double time_of_day_s) const;
+  void Reject(const std::string& why);
+  void OnNavigation(const backseat::Sentence& s);
+  void OnVelocities(const backseat::Sentence& s);
+  void OnSample(const backseat::Sentence& s);
+  void OnStatus(const backseat::Sentence& s);
+  void Finish(NavMessage n);
+  void PlaceSamples(bool all);
+
+  const LocalFrame& frame_;
+  HuxleyLinkConfig c_;
+  std::uint64_t next_seq_;
+  FrontseatStatus status_;
+  std::optional<NavMessage> pending_, last_nav_, previous_nav_;
+  int pending_quality_ = 0;
+  Vector6 last_nu_ = Vector6::Zero();
+  std::optional<DeadReckoningCovariance> covariance_;
+  std::deque<PendingSample> samples_;
+  double next_heartbeat_s_ = -1e9;
+  VehicleArrivals out_;
+  HuxleyCounters counters_;
+};
+
+}  // namespace auvmap::agent

@@ -1,0 +1,224 @@
+#include "auvmap/agent/huxley_link.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "auvmap/backseat/huxley.hpp"
+#include "auvmap/common/format.hpp"
+
+namespace auvmap::agent {
+namespace hx = backseat::huxley;
+using internal::FormatNumber;
+
+namespace {
+// The sentences the backseat reads, requested with BPLOG on connecting.
+const char* const kLogged[] = {"ACK", "NVG", "NVR", "CTD", "CTL", "MIS", "SHT"};
+}  // namespace
+
+HuxleyLink::HuxleyLink(const LocalFrame& frame, HuxleyLinkConfig config, std::uint64_t last_sample_seq)
+    : frame_(frame), c_(std::move(config)), next_seq_(last_sample_seq + 1) {}
+
+double HuxleyLink::MissionTime(double time_of_day_s) const {
+  double t = std::fmod(time_of_day_s - c_.mission_start_s, 86400.0);
+  if (t < 0) t += 86400.0;
+  return t;
+}
+
+void HuxleyLink::Reject(const std::string& why) {
+  ++counters_.rejected;
+  out_.rejects.push_back("vehicle " + std::to_string(c_.vehicle_id) + " frontseat: " + why);
+}
+
+std::vector<std::string> HuxleyLink::Connected(double now_s) {
+  status_ = FrontseatStatus{};
+  status_.connected = true;
+  status_.heard_s = now_s;
+  ++counters_.connects;
+  out_.events.push_back({LogEvent::Level::kInfo, "frontseat link up (connection " + std::to_string(counters_.connects) + ")"});
+  std::vector<std::string> lines;
+  for (const char* s : kLogged) lines.push_back(hx::Format(hx::Log{s, true}));
+  next_heartbeat_s_ = -1e9;  // a heartbeat at once
+  return lines;
+}
+
+void HuxleyLink::Disconnected(double now_s) {
+  if (!status_.connected) return;
+  status_.connected = false;
+  status_.backseat_control = false;
+  out_.events.push_back({LogEvent::Level::kWarn, "frontseat link down at " + FormatNumber(now_s) + " s (wall)"});
+}
+
+void HuxleyLink::Receive(std::string_view line, double now_s) {
+  ++counters_.lines;
+  const backseat::ParsedSentence p = backseat::ParseSentence(line);
+  if (!p.value) {
+    Reject(p.error);
+    return;
+  }
+  status_.heard_s = now_s;
+  const backseat::Sentence& s = *p.value;
+  const std::string a = s.address();
+  if (a == "BFNVG") OnNavigation(s);
+  else if (a == "BFNVR") OnVelocities(s);
+  else if (a == "BFCTD") OnSample(s);
+  else OnStatus(s);
+}
+
+void HuxleyLink::OnNavigation(const backseat::Sentence& s) {
+  const auto n = hx::ParseNvg(s);
+  if (!n.value) {
+    Reject(n.error);
+    return;
+  }
+  const double t = MissionTime(n.value->time_s);
+  const double last = pending_ ? pending_->t_s : last_nav_ ? last_nav_->t_s : -1.0;
+  if (t < last - 1e-9) {
+    Reject("BFNVG at t = " + FormatNumber(t) + " s: before the last navigation (" + FormatNumber(last) +
+           " s): out of order");
+    return;
+  }
+  if (pending_) Finish(*pending_);  // no BFNVR came for it: the last velocities
+  NavMessage m;
+  m.vehicle_id = c_.vehicle_id;
+  m.t_s = t;
+  m.step = static_cast<std::uint64_t>(std::floor(t / c_.time_step_s + 1e-9));
+  m.p_W = frame_.ToNed(n.value->lat_deg, n.value->lon_deg, n.value->depth_m);
+  m.euler_rad = Vector3(n.value->roll_rad, n.value->pitch_rad, n.value->heading_rad);
+  m.nu_B = last_nu_;
+  pending_ = m;
+  pending_quality_ = n.value->position_quality;
+}
+
+void HuxleyLink::OnVelocities(const backseat::Sentence& s) {
+  const auto v = hx::ParseNvr(s);
+  if (!v.value) {
+    Reject(v.error);
+    return;
+  }
+  const Vector3 v_W(v.value->v_north_m_s, v.value->v_east_m_s, v.value->v_down_m_s);
+  const Vector3 e = pending_ ? pending_->euler_rad : last_nav_ ? last_nav_->euler_rad : Vector3::Zero();
+  last_nu_.head<3>() = RotationZyx(e[0], e[1], e[2]).transpose() * v_W;
+  last_nu_.tail<3>() = Vector3(v.value->roll_rate_rad_s, v.value->pitch_rate_rad_s, v.value->yaw_rate_rad_s);
+  if (pending_ && std::abs(MissionTime(v.value->time_s) - pending_->t_s) < 1e-6) {
+    pending_->nu_B = last_nu_;
+    Finish(*pending_);
+    pending_.reset();
+  }
+}
+
+void HuxleyLink::Finish(NavMessage n) {
+  if (!covariance_) covariance_.emplace(c_.navigation, n.p_W, n.t_s);
+  covariance_->Advance(n.p_W, n.t_s);
+  // A position the frontseat reports as a GNSS fix: its own filter took it.
+  if (pending_quality_ == 1) covariance_->Fix(c_.navigation.gnss_sigma_m);
+  n.p_cov = covariance_->Covariance();
+  previous_nav_ = last_nav_;
+  last_nav_ = n;
+  ++counters_.navs;
+  out_.navs.push_back(n);
+  if (out_.clock_steps.empty() || out_.clock_steps.back() != n.step) out_.clock_steps.push_back(n.step);
+  PlaceSamples(false);
+}
+
+void HuxleyLink::OnSample(const backseat::Sentence& s) {
+  const auto c = hx::ParseCtd(s);
+  if (!c.value) {
+    Reject(c.error);
+    return;
+  }
+  samples_.push_back(PendingSample{MissionTime(c.value->sample_s), c.value->temperature_c});
+  PlaceSamples(false);
+}
+
+// Samples up to the latest navigation are placed between the two
+// navigations around them, or at the nearer one within the gap.
+void HuxleyLink::PlaceSamples(bool all) {
+  while (!samples_.empty() && last_nav_) {
+    const PendingSample smp = samples_.front();
+    if (!all && smp.t_s > last_nav_->t_s + 1e-9) break;  // wait for the navigation after it
+    samples_.pop_front();
+    OwnSample o;
+    o.vehicle_id = c_.vehicle_id;
+    o.t_s = smp.t_s;
+    o.value = smp.value;
+    o.noise_variance = c_.noise_variance;
+    o.p_cov = last_nav_->p_cov;
+    if (previous_nav_ && smp.t_s >= previous_nav_->t_s - 1e-9 && smp.t_s <= last_nav_->t_s + 1e-9 &&
+        last_nav_->t_s > previous_nav_->t_s) {
+      const double w = (smp.t_s - previous_nav_->t_s) / (last_nav_->t_s - previous_nav_->t_s);
+      o.p_W = previous_nav_->p_W + w * (last_nav_->p_W - previous_nav_->p_W);
+    } else {
+      const NavMessage& near =
+          previous_nav_ && std::abs(smp.t_s - previous_nav_->t_s) < std::abs(smp.t_s - last_nav_->t_s) ? *previous_nav_
+                                                                                                          : *last_nav_;
+      if (std::abs(smp.t_s - near.t_s) > c_.max_sample_gap_s) {
+        Reject("BFCTD sample at t = " + FormatNumber(smp.t_s) + " s: no navigation within " +
+               FormatNumber(c_.max_sample_gap_s) + " s (nearest at " + FormatNumber(near.t_s) + " s): not placed");
+        continue;
+      }
+      o.p_W = near.p_W;
+    }
+    o.seq = next_seq_++;
+    ++counters_.samples;
+    out_.samples.push_back(o);
+  }
+}
+
+void HuxleyLink::OnStatus(const backseat::Sentence& s) {
+  const std::string a = s.address();
+  if (a == "BFCTL") {
+    const auto c = hx::ParseCtl(s);
+    if (!c.value) return Reject(c.error);
+    if (c.value->backseat_control != status_.backseat_control)
+      out_.events.push_back({LogEvent::Level::kInfo, c.value->backseat_control
+                                                         ? "the frontseat handed control to the backseat"
+                                                         : "the frontseat took control back"});
+    status_.backseat_control = c.value->backseat_control;
+  } else if (a == "BFMIS") {
+    const auto m = hx::ParseMis(s);
+    if (!m.value) return Reject(m.error);
+    status_.mission_running = m.value->running();
+  } else if (a == "BFSHT") {
+    status_.fault = "the frontseat shuts the payload down";
+    out_.events.push_back({LogEvent::Level::kWarn, status_.fault});
+  } else if (a == "BFACK") {
+    const auto k = hx::ParseAck(s);
+    if (!k.value) return Reject(k.error);
+    if (k.value->acknowledged == "BPRMB" && k.value->status != hx::Ack::Status::kProcessed &&
+        k.value->status != hx::Ack::Status::kPending)
+      out_.events.push_back({LogEvent::Level::kWarn, "the frontseat did not take the setpoints: " + k.value->description});
+    else if (k.value->acknowledged == "BPRMB" && !k.value->description.empty())
+      out_.events.push_back({LogEvent::Level::kWarn, "the frontseat took the setpoints: " + k.value->description});
+  }
+}
+
+VehicleArrivals HuxleyLink::Take() {
+  VehicleArrivals out;
+  std::swap(out, out_);
+  out.frontseat = status_;
+  return out;
+}
+
+std::vector<std::string> HuxleyLink::Outgoing(double now_s, const std::optional<Setpoints>& sp, bool ok,
+                                              const std::string& status) {
+  std::vector<std::string> lines;
+  if (!status_.connected) return lines;
+  const double tod = c_.mission_start_s + std::max(mission_t_s(), 0.0);
+  if (now_s >= next_heartbeat_s_) {
+    lines.push_back(hx::Format(hx::Sts{tod, ok, status}));
+    next_heartbeat_s_ = now_s + c_.heartbeat_period_s;
+    ++counters_.heartbeats;
+  }
+  if (sp) {
+    hx::Rmb r;
+    r.time_s = tod;
+    r.heading_rad = sp->heading_rad;
+    r.vertical = sp->depth_m;
+    r.speed = sp->speed_m_s;
+    lines.push_back(hx::Format(r));
+    ++counters_.setpoints_sent;
+  }
+  return lines;
+}
+
+}  // namespace auvmap::agent

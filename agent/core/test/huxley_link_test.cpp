@@ -1,0 +1,157 @@
+// The backseat's side of the Huxley interface: sentences in, navigation in
+// NED with its covariance, samples placed between navigations and numbered
+// on, the frontseat's status; every bad line a named reject.
+#include "auvmap/agent/huxley_link.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "auvmap/backseat/huxley.hpp"
+
+namespace auvmap::agent {
+namespace {
+
+namespace hx = backseat::huxley;
+
+struct Rig {
+  Rig() : frame(GeodeticOrigin{41.5, -70.67}), link(frame, Config(), 41) {}
+  static HuxleyLinkConfig Config() {
+    HuxleyLinkConfig c;
+    c.vehicle_id = 2;
+    c.mission_start_s = 12 * 3600.0;  // the mission began at noon UTC
+    c.noise_variance = 0.04;
+    return c;
+  }
+  // The frontseat's navigation and velocities at mission time t, at p (NED).
+  void Nav(double t, const Vector3& p, double heading, int quality = 0) {
+    const auto [lat, lon] = frame.ToGeodetic(p);
+    hx::Nvg n;
+    n.time_s = n.computed_s = 12 * 3600.0 + t;
+    n.lat_deg = lat;
+    n.lon_deg = lon;
+    n.depth_m = p.z();
+    n.heading_rad = heading;
+    n.position_quality = quality;
+    link.Receive(hx::Format(n), t);
+    link.Receive(hx::Format(hx::Nvr{12 * 3600.0 + t, 1.5 * std::cos(heading), 1.5 * std::sin(heading), 0.0, 0.0, 0.0,
+                                    0.02}),
+                 t);
+  }
+  void Ctd(double t, double value) {
+    hx::Ctd c;
+    c.time_s = c.sample_s = 12 * 3600.0 + t;
+    c.temperature_c = value;
+    link.Receive(hx::Format(c), t);
+  }
+  LocalFrame frame;
+  HuxleyLink link;
+};
+
+TEST(HuxleyLink, NavigationBecomesNedWithTheClockAndBodyVelocities) {
+  Rig r;
+  EXPECT_EQ(r.link.Connected(0.0).size(), 7u);  // BPLOG for each sentence read
+  r.Nav(3.0, Vector3(100, -50, 4), 0.5);
+  const VehicleArrivals a = r.link.Take();
+  ASSERT_EQ(a.navs.size(), 1u);
+  EXPECT_NEAR((a.navs[0].p_W - Vector3(100, -50, 4)).norm(), 0.0, 0.01);
+  EXPECT_DOUBLE_EQ(a.navs[0].t_s, 3.0);
+  EXPECT_EQ(a.navs[0].step, 3u);
+  EXPECT_EQ(a.clock_steps, (std::vector<std::uint64_t>{3}));
+  EXPECT_NEAR(a.navs[0].nu_B[0], 1.5, 1e-3);  // all surge, heading along the velocity
+  EXPECT_NEAR(a.navs[0].nu_B[1], 0.0, 1e-3);
+  EXPECT_NEAR(a.navs[0].nu_B[5], 0.02, 1e-6);
+  EXPECT_GT(a.navs[0].p_cov(0, 0), 0.0);
+  ASSERT_TRUE(a.frontseat);
+  EXPECT_TRUE(a.frontseat->connected);
+  EXPECT_TRUE(a.rejects.empty());
+}
+
+TEST(HuxleyLink, TheCovarianceGrowsUnderwaterAndFallsAtAGnssFix) {
+  Rig r;
+  r.link.Connected(0.0);
+  for (int t = 1; t <= 200; ++t) r.Nav(t, Vector3(1.5 * t, 0, 5), 0.0);
+  const double dr = r.link.Take().navs.back().p_cov(0, 0);
+  r.Nav(201, Vector3(301.5, 0, 0.2), 0.0, 1);
+  const double fixed = r.link.Take().navs.back().p_cov(0, 0);
+  EXPECT_GT(dr, 0.5);
+  EXPECT_LT(fixed, 9.0);  // at most the fix's 3 m sigma
+  EXPECT_LT(fixed, dr);
+}
+
+TEST(HuxleyLink, SamplesArePlacedBetweenNavigationsAndNumberedOn) {
+  Rig r;
+  r.link.Connected(0.0);
+  r.Nav(10.0, Vector3(0, 0, 3), 0.0);
+  r.Ctd(10.5, 12.5);  // waits for the navigation after it
+  EXPECT_TRUE(r.link.Take().samples.empty());
+  r.Nav(11.0, Vector3(1.5, 0, 3), 0.0);
+  const VehicleArrivals a = r.link.Take();
+  ASSERT_EQ(a.samples.size(), 1u);
+  EXPECT_EQ(a.samples[0].seq, 42u);  // after the journal's 41
+  EXPECT_NEAR(a.samples[0].p_W.x(), 0.75, 1e-2);
+  EXPECT_EQ(a.samples[0].value, 12.5);
+  EXPECT_EQ(a.samples[0].noise_variance, 0.04);
+  EXPECT_DOUBLE_EQ(a.samples[0].t_s, 10.5);
+  r.Ctd(2.0, 11.0);  // long before any navigation kept: not placed at a guess
+  const VehicleArrivals b = r.link.Take();
+  EXPECT_TRUE(b.samples.empty());
+  ASSERT_EQ(b.rejects.size(), 1u);
+  EXPECT_EQ(b.rejects[0],
+            "vehicle 2 frontseat: BFCTD sample at t = 2 s: no navigation within 2 s (nearest at 10 s): not placed");
+}
+
+TEST(HuxleyLink, BadAndOutOfOrderLinesAreNamedRejects) {
+  Rig r;
+  r.link.Connected(0.0);
+  r.Nav(20.0, Vector3(0, 0, 3), 0.0);
+  r.link.Receive("$BFNVG,garbage*00", 20.1);
+  r.Nav(15.0, Vector3(0, 0, 3), 0.0);
+  const VehicleArrivals a = r.link.Take();
+  EXPECT_EQ(a.navs.size(), 1u);
+  ASSERT_GE(a.rejects.size(), 2u);
+  EXPECT_NE(a.rejects[0].find("checksum"), std::string::npos) << a.rejects[0];
+  EXPECT_EQ(a.rejects[1], "vehicle 2 frontseat: BFNVG at t = 15 s: before the last navigation (20 s): out of order");
+}
+
+TEST(HuxleyLink, TheFrontseatsStatusAndTheLinesOut) {
+  Rig r;
+  r.link.Connected(0.0);
+  r.link.Receive(hx::Format(hx::Ctl{12 * 3600.0 + 1, true}), 1.0);
+  r.link.Receive(hx::Format(hx::Mis{12 * 3600.0 + 1, "survey", "Running"}), 1.0);
+  VehicleArrivals a = r.link.Take();
+  EXPECT_TRUE(a.frontseat->backseat_control);
+  EXPECT_TRUE(a.frontseat->mission_running);
+  EXPECT_EQ(a.frontseat->heard_s, 1.0);
+  ASSERT_FALSE(a.events.empty());
+  EXPECT_EQ(a.events.back().text, "the frontseat handed control to the backseat");
+  const auto out = r.link.Outgoing(2.0, Setpoints{M_PI, 4.5, 1.25}, true, "mapping");
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].substr(0, 6), "$BPSTS");
+  const auto rmb = hx::ParseRmb(*backseat::ParseSentence(out[1]).value);
+  ASSERT_TRUE(rmb.value) << rmb.error;
+  EXPECT_NEAR(rmb.value->heading_rad, M_PI, 1e-6);
+  EXPECT_EQ(rmb.value->vertical, 4.5);
+  EXPECT_EQ(rmb.value->speed, 1.25);
+  EXPECT_EQ(r.link.Outgoing(2.5, std::nullopt, true, "mapping").size(), 0u);  // the heartbeat is 1 s
+  EXPECT_EQ(r.link.Outgoing(3.0, std::nullopt, true, "mapping").size(), 1u);
+  hx::Ack refused;
+  refused.time_s = 12 * 3600.0 + 3;
+  refused.acknowledged = "BPRMB";
+  refused.status = hx::Ack::Status::kNotProcessed;
+  refused.description = "the backseat does not have control";
+  r.link.Receive(hx::Format(refused), 3.0);
+  r.link.Receive(backseat::FormatSentence("BFSHT", {"120004.000"}), 4.0);
+  a = r.link.Take();
+  EXPECT_EQ(a.frontseat->fault, "the frontseat shuts the payload down");
+  bool told = false;
+  for (const auto& e : a.events)
+    told = told || e.text == "the frontseat did not take the setpoints: the backseat does not have control";
+  EXPECT_TRUE(told);
+  r.link.Disconnected(5.0);
+  EXPECT_FALSE(r.link.Take().frontseat->connected);
+  EXPECT_TRUE(r.link.Outgoing(6.0, Setpoints{}, true, "").empty());  // nothing over a closed link
+}
+
+}  // namespace
+}  // namespace auvmap::agent
