@@ -6,12 +6,12 @@
 find_package(OpenSSL REQUIRED)
 auvmap_library(auvmap_io
   SOURCES src/journal.cpp src/signing.cpp src/atomic_file.cpp src/netcdf_flow.cpp src/cavity_cache.cpp
-          src/config_files.cpp src/http_options.cpp src/host.cpp
+          src/config_files.cpp src/http_options.cpp src/host.cpp src/line_socket.cpp
   PUBLIC auvmap::common spdlog::spdlog
   PRIVATE SQLite::SQLite3 OpenSSL::Crypto netCDF::netcdf)
 if(AUVMAP_BUILD_TESTS)
   auvmap_add_test(auvmap_io_test
     SOURCES test/journal_test.cpp test/signing_test.cpp test/atomic_file_test.cpp test/netcdf_flow_test.cpp
-            test/cavity_cache_test.cpp
+            test/cavity_cache_test.cpp test/line_socket_test.cpp
     LIBS auvmap::io)
 endif()
