@@ -1,5 +1,6 @@
 # The simulator: core (world stepping, truth, sensors; no DDS), dds
-# adapters, app (the auvmap-sim process).
+# and frontseat (TCP) adapters, app (the auvmap-sim process).
 add_subdirectory(core)
 add_subdirectory(dds)
+add_subdirectory(frontseat)
 add_subdirectory(app)

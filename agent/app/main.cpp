@@ -1,7 +1,9 @@
 // auvmap-agent: one vehicle's agent as a DDS participant. Wiring only:
 // what the agent decides is AgentStep's (agent/core), what crosses DDS is
-// AgentPort's (agent/dds); here the options become their configuration,
-// the journal is opened and restored, and the loop hands one to the other.
+// AgentPort's (agent/dds), what reaches the vehicle its driver's (sim:
+// agent/dds, huxley: agent/vehicle); here the options become their
+// configuration, the journal is opened and restored, and the loop hands
+// one to the other.
 // Configuration errors exit with status 2 before any DDS entity exists;
 // SIGINT and SIGTERM stop it cleanly with the journal closed.
 #include <chrono>
@@ -18,6 +20,7 @@
 #include "auvmap/common/process.hpp"
 #include "auvmap/common/security_files.hpp"
 #include "auvmap/common/signing.hpp"
+#include "vehicle_options.hpp"
 
 namespace {
 
@@ -27,6 +30,7 @@ using namespace auvmap::agent;
 struct Options : process::MissionOptions, process::LinkOptions {
   std::string vehicles_dir, journal, planner;
   AgentStepConfig step;
+  app::VehicleOptions vehicle;
   double time_budget_ms = 50.0;
 };
 
@@ -61,14 +65,23 @@ void Persist(const StepActions& a, Journal& journal) {
   for (const auto& batch : a.journal) journal.Append(batch);
 }
 
-void Log(const StepActions& a) {
-  for (const auto& why : a.rejects) process::LogReject(why);
-  for (const auto& e : a.events) {
+void Log(const std::vector<LogEvent>& events) {
+  for (const auto& e : events) {
     if (e.level == LogEvent::Level::kWarn)
       spdlog::warn("{}", e.text);
     else
       spdlog::info("{}", e.text);
   }
+}
+
+/// The vehicle's arrivals and the fleet's, for one step.
+Arrivals Collect(VehicleDriver& vehicle, agent::dds::AgentPort& port, const AgentStep& core, double now) {
+  VehicleArrivals v = vehicle.Collect(now);
+  long long clock = core.clock_step();
+  for (auto k : v.clock_steps) clock = std::max(clock, static_cast<long long>(k));
+  Arrivals in = port.Collect(now, clock);
+  Log(Merge(std::move(v), in));
+  return in;
 }
 
 int Run(const Options& o) {
@@ -80,32 +93,36 @@ int Run(const Options& o) {
   process::CheckDomain(o.domain);
   const VehicleConfig& me = *std::find_if(s.vehicles.begin(), s.vehicles.end(),
                                           [&](const VehicleConfig& v) { return v.id == o.step.id; });
-  const VehicleModel model(FindVehicle(me.model, process::VehiclesDir(s, o.vehicles_dir)));
+  const VehicleParams params = FindVehicle(me.model, process::VehiclesDir(s, o.vehicles_dir));
+  const VehicleModel model(params);
   const std::string journal_path = o.journal.empty() ? "auvmap-agent-" + std::to_string(o.step.id) + ".db" : o.journal;
   Journal journal(journal_path);
   const auto flow = MakeFlow(s);
   const Signing signing = OpenSigning(o);
   AgentStep::SignHook sign;
   if (signing.signer) sign = [&](PointMeasurement& m) { signing.signer->Sign(m); };
-  AgentStep core(s, *flow, o.step, MakePlanner(setup, s, model, *flow), sign);
+  agent::dds::AgentPort port(s, setup.vehicle_id, {o.domain, o.transport, o.link_loss, o.comms_gate == "on", o.security},
+                      signing.verifier.get());
+  AgentStepConfig step = o.step;
+  const auto vehicle = app::OpenVehicle(o.vehicle, s, me, params, port, journal.LastSampleSeq(), step);
+  AgentStep core(s, *flow, step, MakePlanner(setup, s, model, *flow), sign);
   spdlog::info("{}", core.planner().Describe());
   RestoreFromJournal(core, journal, journal_path);
   journal.SetMeta("scenario", s.name);
   journal.SetMeta("vehicle_id", std::to_string(o.step.id));
-
-  agent::dds::AgentPort port(s, setup.vehicle_id, {o.domain, o.transport, o.link_loss, o.comms_gate == "on", o.security},
-                      signing.verifier.get());
-  spdlog::info("auvmap-agent {}: scenario {}, planner {}, domain {}, journal {}", o.step.id, s.name, ToString(setup.kind),
-               o.domain, journal_path);
+  spdlog::info("auvmap-agent {}: scenario {}, planner {}, vehicle {}, {} commands, domain {}, journal {}", o.step.id,
+               s.name, ToString(setup.kind), vehicle->Describe(), ToString(step.command_mode), o.domain, journal_path);
   const auto wall0 = std::chrono::steady_clock::now();
   auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
   while (!process::StopRequested()) {
-    port.Wait(core.NavDue());
+    vehicle->Wait(0.01, core.NavDue());
     const double now = wall();
-    const StepActions a = core.Step(port.Collect(now, core.clock_step()));
+    const StepActions a = core.Step(Collect(*vehicle, port, core, now));
     Persist(a, journal);
+    vehicle->Send(a, now, true, core.state());
     port.Send(a);
-    Log(a);
+    for (const auto& why : a.rejects) process::LogReject(why);
+    Log(a.events);
     const std::vector<std::string> refused = port.Gossip(core.knowledge(), now);
     core.CountRejected(refused.size());
     for (const auto& why : refused) process::LogReject(why);
@@ -119,6 +136,7 @@ int Run(const Options& o) {
   const Knowledge& k = core.knowledge();
   const auto& c = k.counters();
   for (const auto& line : port.Figures()) spdlog::info("{}", line);
+  for (const auto& line : vehicle->Figures()) spdlog::info("{}", line);
   spdlog::info(
       "agent {} finished: held {} measurements (own {}, peers {}), map checksum {:016x} at step {}; published {}, "
       "rejected {}, duplicates {}, conflicts {}, repair requests {}, repair answers {}, replays {}, planner fallbacks {}",
@@ -146,6 +164,12 @@ int main(int argc, char** argv) {
   app.add_option("--leave-at-s", o.step.leave_at_s,
                  "fault injection: leave the mission at this simulated time, as if stopped there (default: never)");
   app.add_option("--gone-s", o.step.gone_s, "lawnmower: a peer not heard for this long (wall s) has its lanes taken over");
+  app.add_option("--vehicle-driver", o.vehicle.driver, "sim | huxley (default: the scenario's backseat.driver)");
+  app.add_option("--command-mode", o.vehicle.command,
+                 "actuators | setpoints (default: the scenario's backseat.command; huxley: setpoints)");
+  app.add_option("--huxley", o.vehicle.huxley, "huxley: the frontseat's HOST:PORT (default: the scenario's backseat)");
+  app.add_option("--link-timeout-s", o.step.guard.link_timeout_s, "a frontseat silent this long: commands stop");
+  app.add_option("--nav-timeout-s", o.step.guard.nav_timeout_s, "no navigation for this long: commands stop");
   CLI11_PARSE(app, argc, argv);
   return process::Run("auvmap-agent", o.log_level, [&] { return Run(o); });
 }

@@ -1,5 +1,5 @@
 auvmap_library(auvmap_agent_core
-  SOURCES src/agent_step.cpp src/planner.cpp src/lawnmower.cpp src/nmpc.cpp src/vehicle_link.cpp src/huxley_link.cpp
+  SOURCES src/agent_step.cpp src/planner.cpp src/lawnmower.cpp src/nmpc.cpp src/vehicle_link.cpp src/vehicle_driver.cpp src/huxley_link.cpp
   PUBLIC auvmap::common auvmap::geo auvmap::backseat
   PRIVATE Ceres::ceres)
 target_compile_options(auvmap_agent_core PRIVATE -ffp-contract=off)

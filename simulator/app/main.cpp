@@ -2,12 +2,16 @@
 //
 // Each control step k: publish Clock(k), every vehicle's NavEstimate, the
 // samples taken since step k-1 and (periodically) a TruthSnapshot; collect
-// ActuatorCommands for step k (lockstep: until every live vehicle's command
-// is in or the step timeout passes; real time: until the wall clock says
-// so); step the world. Configuration errors exit with status 2 before any
+// ActuatorCommands or SetpointCommands for step k (lockstep: until every
+// live vehicle's command is in or the step timeout passes; real time: until
+// the wall clock says so); step the world. With --frontseat each vehicle is
+// also a frontseat behind the Huxley payload interface on TCP (real time
+// only): its sentences go out after each step and the setpoints it takes
+// from its backseat are what the vehicle flies. Configuration errors exit with status 2 before any
 // DDS entity exists; SIGINT and SIGTERM stop it cleanly.
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -19,6 +23,7 @@
 #include "auvmap/common/process.hpp"
 #include "auvmap/simulator/command_board.hpp"
 #include "auvmap/simulator/dds/sim_port.hpp"
+#include "auvmap/simulator/frontseat/frontseat_host.hpp"
 #include "auvmap/simulator/world.hpp"
 
 namespace {
@@ -33,6 +38,8 @@ struct Options : process::MissionOptions {
   std::string record;
   std::string events;
   std::string links;  // the comms model's table, as JSON, for a launcher
+  std::string frontseat;                      // huxley:PORT
+  std::vector<std::string> frontseat_faults;  // ID:SPEC each
   long long seed = -1;
   double realtime_factor = 1.0;
   double pace = 0.0;  // lockstep: at most this many simulated seconds per wall second; 0: no limit
@@ -50,6 +57,10 @@ struct Options : process::MissionOptions {
     if (!(realtime_factor > 0.0 && realtime_factor <= 10000.0))
       throw InputError("--realtime-factor = " + std::to_string(realtime_factor) + ": must be in (0, 10000]");
     if (!(step_timeout_ms > 0.0)) throw InputError("--step-timeout-ms = " + std::to_string(step_timeout_ms) + ": must be > 0");
+    if (!frontseat.empty() && mode != "realtime")
+      throw InputError("--frontseat = " + frontseat + ": needs --mode realtime (a frontseat keeps the vehicle's own time)");
+    if (frontseat.empty() && !frontseat_faults.empty())
+      throw InputError("--frontseat-faults = " + frontseat_faults.front() + ": needs --frontseat");
     process::CheckDomain(domain);
   }
 };
@@ -103,8 +114,9 @@ std::uint64_t LogEvents(const StepReport& rep, std::FILE* events) {
 /// step. The world, the board and the port are built before it runs.
 class Simulation {
  public:
-  Simulation(const Options& o, const Scenario& s, World& world, CommandBoard& board, simulator::dds::SimulatorPort& port)
-      : o_(o), s_(s), world_(world), board_(board), port_(port), lockstep_(o.mode == "lockstep"),
+  Simulation(const Options& o, const Scenario& s, World& world, CommandBoard& board, simulator::dds::SimulatorPort& port,
+             frontseat::FrontseatHost* frontseats)
+      : o_(o), s_(s), world_(world), board_(board), port_(port), frontseats_(frontseats), lockstep_(o.mode == "lockstep"),
         map_grid_(s.grid.ToGrid()), truth_fits_(map_grid_.size() <= 1048576) {
     if (!truth_fits_) spdlog::warn("the map grid has {} cells, more than a TruthSnapshot holds; none are sent", map_grid_.size());
   }
@@ -117,7 +129,7 @@ class Simulation {
         WaitForCommands();
         if (o_.pace > 0.0) WaitForWallTime(o_.pace);  // the step ends no sooner than its wall time at the pace
       } else {
-        port_.Drain(world_, board_);
+        Take();
         WaitForWallTime(o_.realtime_factor);
       }
       if (process::StopRequested()) break;
@@ -135,6 +147,8 @@ class Simulation {
         "{}, not finite {}, stale {}, future {}); missed {}; samples {}; events {}",
         world_.step(), world_.t(), Seconds(Clock::now() - wall0_), c.accepted, c.clamped, c.rejected(), c.unknown_vehicle,
         c.not_finite, c.stale, c.future, missed_, samples_, events_);
+    if (frontseats_)
+      for (const auto& line : frontseats_->Figures()) spdlog::info("{}", line);
   }
 
  private:
@@ -143,7 +157,10 @@ class Simulation {
   /// too), the clock and navigation, the link table, the truth when due.
   void Publish() {
     const std::uint64_t k = world_.step();
-    port_.SetStep(world_, lockstep_);
+    std::vector<NavFix> navs;
+    for (std::size_t i = 0; i < world_.size(); ++i) navs.push_back(world_.Navigation(i));
+    port_.SetStep(world_, navs, lockstep_);
+    if (frontseats_) frontseats_->AfterStep(world_, navs, last_);
     port_.PublishSamples(last_.samples, k);
     samples_ += last_.samples.size();
     port_.Announce();
@@ -181,9 +198,19 @@ class Simulation {
     const auto due = wall0_ + std::chrono::duration_cast<Clock::duration>(
                                   std::chrono::duration<double>((world_.t() + world_.dt()) / speed));
     while (Clock::now() < due && !process::StopRequested()) {
-      port_.Wait(std::min(Seconds(due - Clock::now()), 0.05));
-      port_.Drain(world_, board_);
+      const double left = Seconds(due - Clock::now());
+      if (frontseats_)
+        frontseats_->Wait(std::min(left, 0.01));
+      else
+        port_.Wait(std::min(left, 0.05));
+      Take();
     }
+  }
+
+  /// Commands from DDS, and the frontseats' lines from their backseats.
+  void Take() {
+    port_.Drain(world_, board_);
+    if (frontseats_) frontseats_->Poll(world_.t());
   }
 
   /// The commands the step applies (a vehicle without one holds its last).
@@ -191,6 +218,9 @@ class Simulation {
     const std::uint64_t k = world_.step();
     std::vector<int> missed;
     std::vector<ActuatorState> cmds = board_.Close(k, &missed);
+    // The frontseats set their own vehicles' setpoints (AfterStep).
+    if (!frontseats_)
+      for (std::size_t i = 0; i < world_.size(); ++i) world_.SetSetpoints(i, board_.setpoints(i));
     if (!lockstep_) return cmds;
     for (int id : missed) {
       ++missed_;
@@ -206,6 +236,7 @@ class Simulation {
   World& world_;
   CommandBoard& board_;
   simulator::dds::SimulatorPort& port_;
+  frontseat::FrontseatHost* frontseats_;
   bool lockstep_;
   Grid3 map_grid_;
   bool truth_fits_;
@@ -234,11 +265,22 @@ int Run(const Options& o) {
     limits.push_back(&world.model(i));
   }
   CommandBoard board(ids, limits, o.mode == "lockstep", o.miss_limit);
+  std::unique_ptr<frontseat::FrontseatHost> frontseats;
+  if (!o.frontseat.empty()) {
+    std::map<int, std::vector<FrontseatFault>> faults;
+    for (const auto& f : o.frontseat_faults) {
+      auto [id, list] = frontseat::ParseVehicleFaults("--frontseat-faults", f);
+      auto& to = faults[id];
+      to.insert(to.end(), list.begin(), list.end());
+    }
+    frontseats = std::make_unique<frontseat::FrontseatHost>(
+        s, world, frontseat::ParseFrontseatListen("--frontseat", o.frontseat), faults);
+  }
 
   simulator::dds::SimulatorPort port(s, o.domain, transport, o.security, o.links);
   spdlog::info("auvmap-sim: scenario {} ({} vehicles, {} s, step {} s), seed {}, domain {}, {} mode", s.name,
                world.size(), s.duration_s, s.time_step_s, s.seed, o.domain, o.mode);
-  Simulation sim(o, s, world, board, port);
+  Simulation sim(o, s, world, board, port, frontseats.get());
   sim.Run(record.f, events.f);
   // The last step's messages reach the readers before the participant goes:
   // 8 s in all, shared by the writers, so a reader still repairing a loss
@@ -265,6 +307,12 @@ int main(int argc, char** argv) {
   app.add_option("--seed", o.seed, "overrides the scenario's seed");
   app.add_option("--links", o.links, "with the scenario's comms model on: write its link table here every step (JSON)");
   app.add_option("--events", o.events, "append the world's events (launches, terrain contact, leaving the domain) as JSON lines");
+  app.add_option("--frontseat", o.frontseat,
+                 "huxley:PORT: each vehicle is also a frontseat behind Bluefin's payload interface, vehicle i (from 0) "
+                 "on TCP PORT + i of 127.0.0.1 (PORT 0: any free ports); needs --mode realtime");
+  app.add_option("--frontseat-faults", o.frontseat_faults,
+                 "ID:FAULTS for vehicle ID's frontseat, FAULTS a comma list of refuse@T+D, takeback@T+D, drop@T, "
+                 "malformed@T, stale@T (mission seconds); repeatable");
   app.add_option("--record", o.record, "write the true trajectories and samples (hex floats) to this file");
   CLI11_PARSE(app, argc, argv);
   return process::Run("auvmap-sim", o.log_level, [&] { return Run(o); });

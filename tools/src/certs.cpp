@@ -27,6 +27,7 @@ namespace {
 const char* const kSimPublishes[] = {"auvmap/clock", "auvmap/nav", "auvmap/sample", "auvmap/truth", "auvmap/links"};
 const char* const kGossip[] = {"auvmap/measurement", "auvmap/repair", "auvmap/repair_request", "auvmap/digest"};
 const char* const kAllTopics[] = {"auvmap/clock",  "auvmap/nav",           "auvmap/sample", "auvmap/actuators",
+                                  "auvmap/setpoints",
                                   "auvmap/truth",  "auvmap/measurement",   "auvmap/repair", "auvmap/repair_request",
                                   "auvmap/digest", "auvmap/plan",          "auvmap/weights", "auvmap/status",
                                   "auvmap/links"};
@@ -177,7 +178,7 @@ Permissions PermissionsFor(const std::string& participant) {
   Permissions p;
   if (participant == "sim") {
     Add(p.publish, kSimPublishes);
-    p.subscribe = {"auvmap/actuators"};
+    p.subscribe = {"auvmap/actuators", "auvmap/setpoints"};
   } else if (participant == "fieldserver") {
     Add(p.publish, kGossip);  // it answers repair requests like any peer
     p.publish.push_back("auvmap/weights");  // the operator's console is its live view
@@ -187,7 +188,7 @@ Permissions PermissionsFor(const std::string& participant) {
     Add(p.subscribe, kAllTopics);
   } else if (participant.rfind("agent-", 0) == 0 && participant.size() > 6 &&
              participant.find_first_not_of("0123456789", 6) == std::string::npos) {
-    p.publish = {"auvmap/actuators", "auvmap/status", "auvmap/plan"};
+    p.publish = {"auvmap/actuators", "auvmap/setpoints", "auvmap/status", "auvmap/plan"};
     Add(p.publish, kGossip);
     p.subscribe = {"auvmap/clock", "auvmap/nav", "auvmap/sample", "auvmap/status", "auvmap/plan", "auvmap/weights",
                    "auvmap/links"};

@@ -62,40 +62,17 @@ AgentPort::AgentPort(const Scenario& s, std::uint16_t id, const PortOptions& o, 
       id_(id),
       participant_(o.domain, "auvmap-agent-" + std::to_string(id), auvmap::dds::ParseTransport(o.transport), o.link_loss,
                    s.seed * 65536u + id, auvmap::dds::Security{o.security, security::AgentIdentity(id)}),
-      clock_r_(participant_.MakeReader<::auvmap::Clock>()),
-      nav_r_(participant_.MakeReader<::auvmap::NavEstimate>()),
-      sample_r_(participant_.MakeReader<::auvmap::SensorSample>()),
       plan_r_(participant_.MakeReader<::auvmap::PlannedPath>()),
       weights_r_(participant_.MakeReader<::auvmap::MissionWeights>()),
       gossip_(participant_, id, auvmap::dds::AntiEntropyFor(s)),
       comms_(participant_, s, id, o.comms_gate, (gossip_.SetVerifier(verifier), gossip_)),
       plan_w_(participant_.MakeWriter<::auvmap::PlannedPath>()),
       status_w_(participant_.MakeWriter<::auvmap::AgentStatus>()),
-      status_r_(participant_.MakeReader<::auvmap::AgentStatus>()),
-      cmd_w_(participant_.MakeWriter<::auvmap::ActuatorCommand>()) {}
-
-void AgentPort::Wait(bool nav_due) {
-  if (nav_due)
-    nav_r_.Wait(0.01);
-  else
-    clock_r_.Wait(0.01);
-}
+      status_r_(participant_.MakeReader<::auvmap::AgentStatus>()) {}
 
 Arrivals AgentPort::Collect(double now_s, long long clock_step) {
   Arrivals in;
   in.now_s = now_s;
-  std::vector<::auvmap::Clock> clocks;
-  clock_r_.TakeAll(clocks);
-  for (const auto& c : clocks) {
-    in.clock_steps.push_back(c.step());
-    clock_step = std::max(clock_step, static_cast<long long>(c.step()));
-  }
-  std::vector<::auvmap::NavEstimate> navs;
-  nav_r_.TakeAll(navs);
-  for (const auto& n : navs) in.navs.push_back(FromIdl(n));
-  std::vector<::auvmap::SensorSample> samples;
-  sample_r_.TakeAll(samples);
-  for (const auto& smp : samples) in.samples.push_back(FromIdl(smp));
   // The gate follows the mission's time: what this agent hears depends on
   // where the vehicles are.
   comms_.Update(clock_step >= 0 ? static_cast<double>(clock_step) * s_.time_step_s : 0.0, in.rejects);
@@ -143,7 +120,6 @@ void AgentPort::CollectWeights(Arrivals& in) {
 
 void AgentPort::Send(const StepActions& a) {
   for (const auto& own : a.own) gossip_.Publish(own.measurement);
-  if (a.command) cmd_w_.Write(auvmap::dds::MakeCommand(id_, a.command->step, a.command->command));
   if (a.plan) {
     const auto plan = auvmap::dds::MakePlan(id_, a.plan->step, a.plan->t0_s, a.plan->ts_s, ToString(a.plan->planner),
                                             a.plan->path);

@@ -2,10 +2,10 @@
 // into the core's types (non-finite numbers too: the core names them), and
 // a status goes out as the core reported it. Then the port itself over the
 // real middleware, in one process (localhost only):
-// the simulator's clock, navigation and samples arrive as Arrivals, a
-// peer's measurement, plan and status cross from one port to the other, a
-// plan out of bounds becomes a named reject, and the command reaches the
-// simulator's reader.
+// the simulator's clock, navigation and samples arrive through the sim
+// vehicle driver, a peer's measurement, plan and status cross from one
+// port to the other, a plan out of bounds becomes a named reject, and the
+// command, actuators or setpoints, reaches the simulator's reader.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "auvmap/agent/dds/agent_port.hpp"
+#include "auvmap/agent/dds/sim_vehicle.hpp"
 #include "auvmap/common/scenario.hpp"
 #include "auvmap/dds/convert.hpp"
 
@@ -89,7 +90,7 @@ TEST(AgentConvert, StatusCarriesCountsPercentilesAndAtMost64Characters) {
 }
 
 // Each test on a domain of its own, so that ctest may run them side by side.
-constexpr int kClockDomain = 41, kPeerDomain = 42, kCommandDomain = 43;
+constexpr int kClockDomain = 41, kPeerDomain = 42, kCommandDomain = 43, kSetpointDomain = 57;
 
 Scenario TwoVehicles() {
   return ParseScenario(R"(
@@ -113,11 +114,12 @@ PortOptions Local(int domain) {
 }
 
 // Collects until done(all so far) holds, for up to about 5 s.
-Arrivals CollectUntil(AgentPort& port, const std::function<bool(const Arrivals&)>& done) {
+Arrivals CollectUntil(AgentPort& port, const std::function<bool(const Arrivals&)>& done, SimVehicle* vehicle = nullptr) {
   Arrivals all;
   for (int i = 0; i < 250 && !done(all); ++i) {
-    port.Wait(false);
+    if (vehicle) vehicle->Wait(0.01, false);
     Arrivals in = port.Collect(0.0, -1);
+    if (vehicle) Merge(vehicle->Collect(0.0), in);
     all.clock_steps.insert(all.clock_steps.end(), in.clock_steps.begin(), in.clock_steps.end());
     all.navs.insert(all.navs.end(), in.navs.begin(), in.navs.end());
     all.samples.insert(all.samples.end(), in.samples.begin(), in.samples.end());
@@ -136,9 +138,10 @@ void WaitMatched(const W& w) {
   ASSERT_GE(w.matched(), 1);
 }
 
-TEST(AgentPort, TheSimulatorsClockNavigationAndSamplesArriveAsArrivals) {
+TEST(AgentPort, TheSimulatorsClockNavigationAndSamplesArriveThroughTheSimDriver) {
   const Scenario s = TwoVehicles();
   AgentPort port(s, 1, Local(kClockDomain), nullptr);
+  SimVehicle vehicle(port.participant(), 1);
   auvmap::dds::Participant sim(kClockDomain, "test-sim", auvmap::dds::TransportProfile::kLocalhost);
   auto clock_w = sim.MakeWriter<::auvmap::Clock>();
   auto nav_w = sim.MakeWriter<::auvmap::NavEstimate>();
@@ -165,9 +168,9 @@ TEST(AgentPort, TheSimulatorsClockNavigationAndSamplesArriveAsArrivals) {
   smp.value(11.25);
   smp.noise_variance(0.01);
   ASSERT_TRUE(sample_w.Write(smp));
-  const Arrivals in = CollectUntil(port, [](const Arrivals& a) {
-    return !a.clock_steps.empty() && !a.navs.empty() && !a.samples.empty();
-  });
+  const Arrivals in = CollectUntil(
+      port, [](const Arrivals& a) { return !a.clock_steps.empty() && !a.navs.empty() && !a.samples.empty(); },
+      &vehicle);
   ASSERT_EQ(in.clock_steps.size(), 1u);
   EXPECT_EQ(in.clock_steps[0], 12u);
   ASSERT_EQ(in.navs.size(), 1u);
@@ -239,9 +242,10 @@ TEST(AgentPort, APeersMeasurementPlanAndStatusCrossAndABadPlanIsANamedReject) {
   EXPECT_EQ(bad.rejects[0], "plan[agent 2].waypoints[1].p_W[1] = inf: must be finite and within 100 km");
 }
 
-TEST(AgentPort, TheCommandReachesTheSimulator) {
+TEST(AgentPort, TheCommandReachesTheSimulatorThroughTheSimDriver) {
   const Scenario s = TwoVehicles();
   AgentPort port(s, 1, Local(kCommandDomain), nullptr);
+  SimVehicle vehicle(port.participant(), 1);
   auvmap::dds::Participant sim(kCommandDomain, "test-sim", auvmap::dds::TransportProfile::kLocalhost);
   auto cmd_r = sim.MakeReader<::auvmap::ActuatorCommand>();
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -249,7 +253,7 @@ TEST(AgentPort, TheCommandReachesTheSimulator) {
   a.command = CommandAction{7, ActuatorState{0.125, -0.0625, 1100.0}, false};
   std::vector<::auvmap::ActuatorCommand> got;
   for (int i = 0; i < 100 && got.empty(); ++i) {
-    port.Send(a);  // volatile: sent again until the reader has matched
+    vehicle.Send(a, 0.0, true, "");  // volatile: sent again until the reader has matched
     cmd_r.Wait(0.05);
     cmd_r.TakeAll(got);
   }
@@ -259,6 +263,33 @@ TEST(AgentPort, TheCommandReachesTheSimulator) {
   EXPECT_EQ(got[0].rudder_rad(), 0.125);
   EXPECT_EQ(got[0].stern_rad(), -0.0625);
   EXPECT_EQ(got[0].rpm(), 1100.0);
+}
+
+TEST(AgentPort, SetpointsReachTheSimulatorInSetpointMode) {
+  const Scenario s = TwoVehicles();
+  AgentPort port(s, 2, Local(kSetpointDomain), nullptr);
+  SimVehicle vehicle(port.participant(), 2);
+  auvmap::dds::Participant sim(kSetpointDomain, "test-sim", auvmap::dds::TransportProfile::kLocalhost);
+  auto sp_r = sim.MakeReader<::auvmap::SetpointCommand>();
+  auto cmd_r = sim.MakeReader<::auvmap::ActuatorCommand>();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  StepActions a;
+  a.command = CommandAction{9, ActuatorState{}, false, Setpoints{1.5, 3.25, 1.25}};
+  std::vector<::auvmap::SetpointCommand> got;
+  for (int i = 0; i < 100 && got.empty(); ++i) {
+    vehicle.Send(a, 0.0, true, "");
+    sp_r.Wait(0.05);
+    sp_r.TakeAll(got);
+  }
+  ASSERT_FALSE(got.empty());
+  EXPECT_EQ(got[0].vehicle_id(), 2);
+  EXPECT_EQ(got[0].step(), 9u);
+  EXPECT_EQ(got[0].heading_rad(), 1.5);
+  EXPECT_EQ(got[0].depth_m(), 3.25);
+  EXPECT_EQ(got[0].speed_m_s(), 1.25);
+  std::vector<::auvmap::ActuatorCommand> none;
+  cmd_r.TakeAll(none);
+  EXPECT_TRUE(none.empty());  // not fins and rpm as well
 }
 
 }  // namespace

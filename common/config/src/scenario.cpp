@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 #include "auvmap/common/demand.hpp"
@@ -167,6 +168,35 @@ void ReadPlanner(Section s, PlannerConfig& p) {
   p.ValidateOrThrow(s.path());
 }
 
+// "HH:MM:SS" as seconds of the day.
+double TimeOfDay(const std::string& text, const std::string& path) {
+  int h = -1, m = -1, sec = -1;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%2d:%2d:%2d%c", &h, &m, &sec, &tail) != 3 || h < 0 || h > 23 || m < 0 || m > 59 ||
+      sec < 0 || sec > 59)
+    Fail(path, text, "must be a UTC time of day HH:MM:SS");
+  return h * 3600.0 + m * 60.0 + sec;
+}
+
+void ReadBackseat(Section s, BackseatConfig& b) {
+  b.driver = s.String("driver", b.driver);
+  b.command = s.String("command", b.command);
+  b.host = s.String("host", b.host);
+  b.port = s.Integer("port", b.port);
+  if (s.Has("mission_start_utc")) b.mission_start_s = TimeOfDay(s.String("mission_start_utc", ""), s.P("mission_start_utc"));
+  s.Done();
+  b.ValidateOrThrow(s.path());
+}
+
+void ReadGeodeticOrigin(Section s, std::optional<GeodeticOrigin>& o) {
+  GeodeticOrigin g;
+  g.lat_deg = s.Number("lat_deg", std::nan(""));
+  g.lon_deg = s.Number("lon_deg", std::nan(""));
+  s.Done();
+  g.ValidateOrThrow(s.path());
+  o = g;
+}
+
 void ReadComms(Section s, CommsConfig& c) {
   c.enabled = s.Boolean("enabled", c.enabled);
   c.range_m = s.Number("range_m", c.range_m);
@@ -276,6 +306,19 @@ void VehicleConfig::ValidateOrThrow(const std::string& prefix) const {
   Require(start_delay_s >= 0.0, prefix + ".start_delay_s", start_delay_s, "must be >= 0");
   sensor.ValidateOrThrow(prefix + ".sensor");
   navigation.ValidateOrThrow(prefix + ".navigation");
+  backseat.ValidateOrThrow(prefix + ".backseat");
+}
+
+void BackseatConfig::ValidateOrThrow(const std::string& prefix) const {
+  if (driver != "sim" && driver != "huxley") Fail(prefix + ".driver", driver, "must be sim or huxley");
+  if (!command.empty() && command != "actuators" && command != "setpoints")
+    Fail(prefix + ".command", command, "must be actuators or setpoints");
+  if (driver == "huxley" && Command() != "setpoints")
+    Fail(prefix + ".command", command, "must be setpoints with the huxley driver (a frontseat takes setpoints only)");
+  if (host.empty()) Fail(prefix + ".host", "\"\"", "must name the frontseat's address");
+  Require(port >= 1 && port <= 65535, prefix + ".port", port, "must be in [1, 65535]");
+  Require(mission_start_s >= 0.0 && mission_start_s < 86400.0, prefix + ".mission_start_s", mission_start_s,
+          "must be a time of day in [0, 86400) s");
 }
 
 void CommsConfig::ValidateOrThrow(const std::string& prefix) const {
@@ -296,6 +339,7 @@ void Scenario::ValidateOrThrow() const {
   for (std::size_t i = 0; i < vehicles.size(); ++i) vehicles[i].ValidateOrThrow("vehicles[" + std::to_string(i) + "]");
   planner.ValidateOrThrow("planner");
   comms.ValidateOrThrow("comms");
+  if (geodetic_origin) geodetic_origin->ValidateOrThrow("geodetic_origin");
   Require(duration_s > 0.0 && duration_s <= 864000.0, "duration_s", duration_s, "must be in (0, 864000] (10 days)");
   Require(time_step_s > 0.0 && time_step_s <= duration_s, "time_step_s", time_step_s, "must be > 0 and <= duration_s");
   const double ratio = time_step_s / simulator.physics_dt_s;
@@ -311,6 +355,9 @@ void Scenario::ValidateOrThrow() const {
     if (!ids.insert(v.id).second) Fail(p + ".id", std::to_string(v.id), "must be unique among the vehicles");
     if (!g.Contains(v.start_m))
       Fail(p + ".start_m", Vec(v.start_m), "must lie inside the grid " + Vec(g.origin()) + " .. " + Vec(g.max_corner()));
+    if (v.backseat.driver == "huxley" && !geodetic_origin)
+      Fail("geodetic_origin", "(missing)",
+           "must be given where a vehicle's backseat.driver is huxley (" + p + "): the grid's NED origin on the Earth");
     const double bed = terrain.Depth(v.start_m[0], v.start_m[1]);
     if (terrain.seabed_depth_m > 0.0 && v.start_m[2] >= bed)
       Fail(p + ".start_m", Vec(v.start_m), "must lie above the seabed (" + FormatNumber(bed) + " m there)");
@@ -349,12 +396,14 @@ Scenario ParseScenario(const std::string& text, const std::string& origin) try {
     vc.navigation = s.navigation;
     if (v.Has("sensor")) ReadSensor(v.Sub("sensor"), vc.sensor);
     if (v.Has("navigation")) ReadNavigation(v.Sub("navigation"), vc.navigation);
+    if (v.Has("backseat")) ReadBackseat(v.Sub("backseat"), vc.backseat);
     v.Done();
     vc.ValidateOrThrow(v.path());
     s.vehicles.push_back(vc);
   }
   ReadPlanner(top.Sub("planner"), s.planner);
   ReadComms(top.Sub("comms"), s.comms);
+  if (top.Has("geodetic_origin")) ReadGeodeticOrigin(top.Sub("geodetic_origin"), s.geodetic_origin);
   top.Done();
   s.ValidateOrThrow();
   return s;

@@ -67,6 +67,24 @@ TEST(Scenario, VehiclesInheritAndOverrideSensorAndNavigation) {
   EXPECT_DOUBLE_EQ(s.vehicles[1].sensor.noise_variance, 0.5);
 }
 
+TEST(Scenario, ReadsTheBackseatAndTheGeodeticOrigin) {
+  const Scenario s = ParseScenario(
+      With("  - {id: 2, start_m: [2, 1, 1]}",
+           "  - {id: 2, start_m: [2, 1, 1], backseat: {driver: huxley, host: 10.0.0.2, port: 29501, "
+           "mission_start_utc: '13:30:15'}}\ngeodetic_origin: {lat_deg: 41.52, lon_deg: -70.67}"));
+  EXPECT_EQ(s.vehicles[0].backseat.driver, "sim");
+  EXPECT_EQ(s.vehicles[0].backseat.Command(), "actuators");
+  const BackseatConfig& b = s.vehicles[1].backseat;
+  EXPECT_EQ(b.driver, "huxley");
+  EXPECT_EQ(b.Command(), "setpoints");
+  EXPECT_EQ(b.host, "10.0.0.2");
+  EXPECT_EQ(b.port, 29501);
+  EXPECT_DOUBLE_EQ(b.mission_start_s, 13 * 3600 + 30 * 60 + 15);
+  ASSERT_TRUE(s.geodetic_origin.has_value());
+  EXPECT_DOUBLE_EQ(s.geodetic_origin->lat_deg, 41.52);
+  EXPECT_DOUBLE_EQ(s.geodetic_origin->lon_deg, -70.67);
+}
+
 struct RuleCase {
   std::string from, to, message;
 };
@@ -128,6 +146,22 @@ INSTANTIATE_TEST_SUITE_P(
                  "vehicles[1].model = Big Sub: must be a vehicle file name"},
         RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 2, start_m: [2, 1, 1], start_delay_s: -1}",
                  "vehicles[1].start_delay_s = -1: must be >= 0"},
+        RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 2, start_m: [2, 1, 1], backseat: {driver: ecoRT}}",
+                 "vehicles[1].backseat.driver = ecoRT: must be sim or huxley"},
+        RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 2, start_m: [2, 1, 1], backseat: {command: rpm}}",
+                 "vehicles[1].backseat.command = rpm: must be actuators or setpoints"},
+        RuleCase{"  - {id: 2, start_m: [2, 1, 1]}",
+                 "  - {id: 2, start_m: [2, 1, 1], backseat: {driver: huxley, command: actuators}}\n"
+                 "geodetic_origin: {lat_deg: 41.5, lon_deg: -70.7}",
+                 "vehicles[1].backseat.command = actuators: must be setpoints with the huxley driver"},
+        RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 2, start_m: [2, 1, 1], backseat: {port: 70000}}",
+                 "vehicles[1].backseat.port = 70000: must be in [1, 65535]"},
+        RuleCase{"  - {id: 2, start_m: [2, 1, 1]}",
+                 "  - {id: 2, start_m: [2, 1, 1], backseat: {driver: huxley, mission_start_utc: '25:00:00'}}",
+                 "vehicles[1].backseat.mission_start_utc = 25:00:00: must be a UTC time of day HH:MM:SS"},
+        RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 2, start_m: [2, 1, 1], backseat: {driver: huxley}}",
+                 "geodetic_origin = (missing): must be given where a vehicle's backseat.driver is huxley (vehicles[1])"},
+        RuleCase{"name: t", "name: t\ngeodetic_origin: {lat_deg: 95, lon_deg: 0}", "geodetic_origin.lat_deg = 95: must be in [-89, 89]"},
         RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 2, start_m: [2, 1, 1], speed: 3}", "vehicles[1].speed: unknown key"},
         RuleCase{"vehicles:\n  - {id: 1, start_m: [1, 1, 1]}\n  - {id: 2, start_m: [2, 1, 1]}\n", "vehicles: []\n",
                  "vehicles = []: must list at least one vehicle"},

@@ -34,14 +34,18 @@ CommandBoard::CommandBoard(std::vector<int> ids, std::vector<const VehicleModel*
 }
 
 CommandResult CommandBoard::Offer(const ReceivedCommand& c, std::uint64_t current_step) {
-  const std::string who = "actuators[vehicle " + std::to_string(c.vehicle_id) + ", step " + std::to_string(c.step) + "]";
+  const std::string who = std::string(c.setpoints ? "setpoints" : "actuators") + "[vehicle " +
+                          std::to_string(c.vehicle_id) + ", step " + std::to_string(c.step) + "]";
   auto it = std::find_if(slots_.begin(), slots_.end(), [&](const Slot& s) { return s.id == c.vehicle_id; });
   if (it == slots_.end()) {
     ++counts_.unknown_vehicle;
     return {Verdict::kUnknownVehicle, who + ".vehicle_id = " + std::to_string(c.vehicle_id) +
                                           ": must be a vehicle of the scenario"};
   }
-  const std::pair<const char*, double> fields[] = {{"rudder_rad", c.rudder_rad}, {"stern_rad", c.stern_rad}, {"rpm", c.rpm}};
+  std::vector<std::pair<const char*, double>> fields = {{"rudder_rad", c.rudder_rad}, {"stern_rad", c.stern_rad}, {"rpm", c.rpm}};
+  if (c.setpoints)
+    fields = {{"heading_rad", c.setpoints->heading_rad}, {"depth_m", c.setpoints->depth_m},
+              {"speed_m_s", c.setpoints->speed_m_s}};
   for (const auto& [name, value] : fields)
     if (!std::isfinite(value)) {
       ++counts_.not_finite;
@@ -59,13 +63,30 @@ CommandResult CommandBoard::Offer(const ReceivedCommand& c, std::uint64_t curren
     return {Verdict::kStale, who + ".step = " + std::to_string(c.step) + ": stale, the world is at step " +
                                  std::to_string(current_step)};
   }
-  const ActuatorState raw{c.rudder_rad, c.stern_rad, c.rpm};
-  const ActuatorState clamped = s.model->Clamp(raw);
-  s.command = clamped;
+  return Take(s, c, current_step, who);
+}
+
+CommandResult CommandBoard::Take(Slot& s, const ReceivedCommand& c, std::uint64_t current_step, const std::string& who) {
   s.has_step = s.has_step || c.step == current_step;
   s.last_step = c.step;
   s.any = true;
   s.misses = 0;
+  if (c.setpoints) {
+    std::vector<std::string> clamped;
+    s.setpoints = ClampSetpoints(*c.setpoints, s.model->params().autopilot, &clamped);
+    if (clamped.empty()) {
+      ++counts_.accepted;
+      return {};
+    }
+    ++counts_.clamped;
+    std::string msg = who + ": held within the autopilot's limits (";
+    for (std::size_t i = 0; i < clamped.size(); ++i) msg += (i ? "; " : "") + clamped[i];
+    return {Verdict::kClamped, msg + ")"};
+  }
+  s.setpoints.reset();
+  const ActuatorState raw{c.rudder_rad, c.stern_rad, c.rpm};
+  const ActuatorState clamped = s.model->Clamp(raw);
+  s.command = clamped;
   if (clamped.rudder_rad != raw.rudder_rad || clamped.stern_rad != raw.stern_rad || clamped.rpm != raw.rpm) {
     ++counts_.clamped;
     const VehicleParams& p = s.model->params();

@@ -1,5 +1,6 @@
 // The simulated world: determinism, launch delays, staying in the water,
 // domain events, sensor samples; the command inbox's rules and lockstep.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -223,6 +224,28 @@ TEST_F(Board, ClampsOutOfRangeCommandsToTheLimits) {
   EXPECT_DOUBLE_EQ(cmds[0].stern_rad, -model.params().stern_plane.max_angle_rad);
   EXPECT_DOUBLE_EQ(cmds[0].rpm, model.params().propeller.max_rpm);
   EXPECT_EQ(board.counts().clamped, 1u);
+}
+
+TEST_F(Board, TakesSetpointsWithinTheAutopilotLimitsUntilActuatorsComeAgain) {
+  ReceivedCommand sp{1, 0, 0, 0, 0, Setpoints{1.0, 140.0, 1.5}};
+  auto r = board.Offer(sp, 0);
+  EXPECT_EQ(r.verdict, Verdict::kClamped);
+  EXPECT_THAT(r.message, ::testing::StartsWith("setpoints[vehicle 1, step 0]: held within the autopilot's limits (depth"));
+  ASSERT_TRUE(board.setpoints(0).has_value());
+  EXPECT_DOUBLE_EQ(board.setpoints(0)->depth_m, model.params().autopilot.max_depth_m);
+  EXPECT_DOUBLE_EQ(board.setpoints(0)->heading_rad, 1.0);
+  EXPECT_FALSE(board.setpoints(1).has_value());
+  board.Offer({7, 0, 0, 0, 0}, 0);
+  EXPECT_TRUE(board.Complete(0));  // setpoints count as the step's command
+  board.Close(0);
+  sp.step = 1;
+  sp.setpoints->speed_m_s = std::nan("");
+  r = board.Offer(sp, 1);
+  EXPECT_EQ(r.verdict, Verdict::kNotFinite);
+  EXPECT_EQ(r.message, "setpoints[vehicle 1, step 1].speed_m_s = nan: must be a finite number");
+  EXPECT_DOUBLE_EQ(board.setpoints(0)->speed_m_s, 1.5);  // the last accepted ones still fly
+  board.Offer({1, 1, 0.1, 0, 800}, 1);
+  EXPECT_FALSE(board.setpoints(0).has_value());
 }
 
 TEST_F(Board, LockstepWaitsForLiveVehiclesHoldsCommandsAndGivesUpOnTheLost) {

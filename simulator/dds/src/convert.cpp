@@ -61,4 +61,10 @@ ReceivedCommand FromIdl(const ::auvmap::ActuatorCommand& c) {
   return ReceivedCommand{static_cast<long long>(c.vehicle_id()), c.step(), c.rudder_rad(), c.stern_rad(), c.rpm()};
 }
 
+ReceivedCommand FromIdl(const ::auvmap::SetpointCommand& c) {
+  ReceivedCommand r{static_cast<long long>(c.vehicle_id()), c.step(), 0.0, 0.0, 0.0};
+  r.setpoints = Setpoints{c.heading_rad(), c.depth_m(), c.speed_m_s()};
+  return r;
+}
+
 }  // namespace auvmap::simulator::dds

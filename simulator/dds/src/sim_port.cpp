@@ -1,5 +1,6 @@
 #include "auvmap/simulator/dds/sim_port.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 #include <spdlog/spdlog.h>
@@ -43,14 +44,14 @@ SimulatorPort::SimulatorPort(const Scenario& s, int domain, auvmap::dds::Transpo
       truth_w_(participant_.MakeWriter<::auvmap::TruthSnapshot>()),
       links_w_(s.comms.enabled ? std::make_optional(participant_.MakeWriter<::auvmap::CommsLinks>()) : std::nullopt),
       cmd_r_(participant_.MakeReader<::auvmap::ActuatorCommand>()),
+      setpoint_r_(participant_.MakeReader<::auvmap::SetpointCommand>()),
       links_file_(std::move(links_file)) {}
 
-void SimulatorPort::SetStep(World& world, bool lockstep) {
+void SimulatorPort::SetStep(const World& world, const std::vector<NavFix>& navs, bool lockstep) {
   const std::uint64_t k = world.step();
   clock_msg_ = MakeClock(k, world.t(), world.dt(), lockstep);
   navs_.clear();
-  for (std::size_t i = 0; i < world.size(); ++i)
-    navs_.push_back(MakeNav(world.id(i), k, world.t(), world.Navigation(i), world.truth(i)));
+  for (std::size_t i = 0; i < world.size(); ++i) navs_.push_back(MakeNav(world.id(i), k, world.t(), navs[i], world.truth(i)));
 }
 
 void SimulatorPort::Announce() {
@@ -81,15 +82,32 @@ void SimulatorPort::PublishLinks(const World& world, const CommsConfig& comms) {
   }
 }
 
+void SimulatorPort::Wait(double seconds) {
+  // Either topic's command ends the wait: one is waited on in slices of
+  // 2 ms, the other looked at between them.
+  using Clock = std::chrono::steady_clock;
+  const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  for (;;) {
+    if (setpoint_r_.Wait(0.0)) return;
+    const double left = std::chrono::duration<double>(until - Clock::now()).count();
+    if (left <= 0.0 || cmd_r_.Wait(std::min(left, 0.002))) return;
+  }
+}
+
 void SimulatorPort::Drain(const World& world, CommandBoard& board) {
-  std::vector<::auvmap::ActuatorCommand> inbox;
-  cmd_r_.TakeAll(inbox);
-  for (const auto& c : inbox) {
-    const auto i = world.IndexOf(c.vehicle_id());
+  std::vector<ReceivedCommand> inbox;
+  std::vector<::auvmap::ActuatorCommand> actuators;
+  cmd_r_.TakeAll(actuators);
+  for (const auto& c : actuators) inbox.push_back(FromIdl(c));
+  std::vector<::auvmap::SetpointCommand> setpoints;
+  setpoint_r_.TakeAll(setpoints);
+  for (const auto& c : setpoints) inbox.push_back(FromIdl(c));
+  for (const ReceivedCommand& c : inbox) {
+    const auto i = world.IndexOf(static_cast<int>(c.vehicle_id));
     const bool was_live = i && board.live(*i);
-    const CommandResult r = board.Offer(FromIdl(c), world.step());
+    const CommandResult r = board.Offer(c, world.step());
     if (!r.message.empty()) LogVerdict(r);
-    if (i && !was_live && board.live(*i)) spdlog::info("vehicle {} is back at step {}", c.vehicle_id(), world.step());
+    if (i && !was_live && board.live(*i)) spdlog::info("vehicle {} is back at step {}", c.vehicle_id, world.step());
   }
 }
 

@@ -60,6 +60,22 @@ TEST(SimulatorConvert, CommandIsUnpackedAsSentEvenWhenBad) {
   EXPECT_DOUBLE_EQ(r.rpm, 1e9);
 }
 
+TEST(SimulatorConvert, SetpointsAreUnpackedAsSent) {
+  ::auvmap::SetpointCommand c;
+  c.vehicle_id(4);
+  c.step(12);
+  c.heading_rad(1.25);
+  c.depth_m(std::nan(""));
+  c.speed_m_s(1.5);
+  const ReceivedCommand r = FromIdl(c);
+  EXPECT_EQ(r.vehicle_id, 4);
+  EXPECT_EQ(r.step, 12u);
+  ASSERT_TRUE(r.setpoints.has_value());
+  EXPECT_DOUBLE_EQ(r.setpoints->heading_rad, 1.25);
+  EXPECT_TRUE(std::isnan(r.setpoints->depth_m));
+  EXPECT_DOUBLE_EQ(r.setpoints->speed_m_s, 1.5);
+}
+
 TEST(SimulatorConvert, TruthSnapshotIsTheMapGridInCellOrder) {
   const Grid3 g({3, 2, 2}, Vector3(1, 1, 1), Vector3::Zero());
   std::vector<double> v(g.size());

@@ -21,7 +21,7 @@ namespace auvmap::simulator::dds {
 namespace {
 
 // Each test on a domain of its own, so that ctest may run them side by side.
-constexpr int kStepDomain = 44, kCommandDomain = 45, kLinksDomain = 46;
+constexpr int kStepDomain = 44, kCommandDomain = 45, kLinksDomain = 46, kSetpointDomain = 49;
 
 Scenario TwoVehicles(bool comms) {
   Scenario s = ParseScenario(std::string(R"(
@@ -69,7 +69,9 @@ TEST(SimulatorPort, TheStepsClockAndEveryVehiclesNavigationGoOut) {
   auto clock_r = agent.MakeReader<::auvmap::Clock>();
   auto nav_r = agent.MakeReader<::auvmap::NavEstimate>();
   SimulatorPort port(rig.s, kStepDomain, auvmap::dds::TransportProfile::kLocalhost, "", "");
-  port.SetStep(*rig.world, true);
+  std::vector<NavFix> fixes;
+  for (std::size_t i = 0; i < rig.world->size(); ++i) fixes.push_back(rig.world->Navigation(i));
+  port.SetStep(*rig.world, fixes, true);
   // Announced again while the world waits, as the simulator does: the
   // same messages each time.
   std::vector<::auvmap::Clock> clocks;
@@ -117,6 +119,35 @@ TEST(SimulatorPort, CommandsReachTheBoardAndAnUnknownVehiclesIsRefused) {
   EXPECT_EQ(applied[0].rudder_rad, 0.1);
   EXPECT_EQ(applied[0].rpm, 900.0);
   EXPECT_EQ(applied[1].rudder_rad, -0.2);
+}
+
+TEST(SimulatorPort, SetpointsReachTheBoardAsTheVehiclesCommand) {
+  Rig rig;
+  SimulatorPort port(rig.s, kSetpointDomain, auvmap::dds::TransportProfile::kLocalhost, "", "");
+  auvmap::dds::Participant agent(kSetpointDomain, "test-agent", auvmap::dds::TransportProfile::kLocalhost);
+  auto sp_w = agent.MakeWriter<::auvmap::SetpointCommand>();
+  auto cmd_w = agent.MakeWriter<::auvmap::ActuatorCommand>();
+  WaitMatched(sp_w);
+  WaitMatched(cmd_w);
+  ::auvmap::SetpointCommand sp;
+  sp.vehicle_id(1);
+  sp.step(0);
+  sp.heading_rad(2.0);
+  sp.depth_m(4.0);
+  sp.speed_m_s(1.25);
+  ASSERT_TRUE(sp_w.Write(sp));
+  ASSERT_TRUE(cmd_w.Write(auvmap::dds::MakeCommand(2, 0, ActuatorState{-0.2, 0.0, 1000.0})));
+  for (int i = 0; i < 100 && rig.board->counts().accepted < 2; ++i) {
+    port.Wait(0.05);
+    port.Drain(*rig.world, *rig.board);
+  }
+  EXPECT_EQ(rig.board->counts().accepted, 2u);
+  ASSERT_TRUE(rig.board->Complete(0));
+  ASSERT_TRUE(rig.board->setpoints(0).has_value());
+  EXPECT_EQ(rig.board->setpoints(0)->heading_rad, 2.0);
+  EXPECT_EQ(rig.board->setpoints(0)->depth_m, 4.0);
+  EXPECT_EQ(rig.board->setpoints(0)->speed_m_s, 1.25);
+  EXPECT_FALSE(rig.board->setpoints(1).has_value());
 }
 
 TEST(SimulatorPort, TheLinkTableReachesTheTopicAndTheFile) {

@@ -232,6 +232,8 @@ class AgentStep {
   /// True while this step's command waits for the navigation of the step
   /// (the loop then waits on navigation rather than on the clock).
   bool NavDue() const;
+  /// The status line now ("planning, 4 peers live", "holding: ...").
+  const std::string& state() const { return state_; }
   /// The mission step of the latest clock, or -1 before the first.
   long long clock_step() const { return clock_step_; }
 

@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "auvmap/agent/agent_step.hpp"
+#include "auvmap/agent/vehicle_driver.hpp"
 #include "auvmap/agent/vehicle_link.hpp"
 #include "auvmap/backseat/nmea.hpp"
 #include "auvmap/common/local_frame.hpp"
@@ -48,16 +49,6 @@ struct HuxleyLinkConfig {
   double noise_variance = 0.01;    ///< the CTD temperature's R
   double heartbeat_period_s = 1.0; ///< wall s
   double max_sample_gap_s = 2.0;   ///< mission s
-};
-
-/// What the vehicle said since the last Take.
-struct VehicleArrivals {
-  std::vector<std::uint64_t> clock_steps;
-  std::vector<NavMessage> navs;
-  std::vector<OwnSample> samples;
-  std::optional<FrontseatStatus> frontseat;
-  std::vector<std::string> rejects;
-  std::vector<LogEvent> events;
 };
 
 struct HuxleyCounters {

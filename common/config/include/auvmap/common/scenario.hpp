@@ -13,11 +13,13 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "auvmap/common/channel_flow.hpp"
 #include "auvmap/common/field_map.hpp"
+#include "auvmap/common/local_frame.hpp"
 #include "auvmap/common/flow_field.hpp"
 #include "auvmap/common/frames.hpp"
 #include "auvmap/common/grid3.hpp"
@@ -97,6 +99,19 @@ struct SimulatorConfig {
   void ValidateOrThrow(const std::string& prefix = "simulator") const;
 };
 
+/// How the agent reaches its vehicle (the drivers are agent/vehicle's).
+struct BackseatConfig {
+  std::string driver = "sim";      ///< sim: the simulator's DDS topics; huxley: Bluefin's payload interface over TCP
+  std::string command;             ///< actuators | setpoints; empty: actuators for sim, setpoints for huxley
+  std::string host = "127.0.0.1";  ///< huxley: the frontseat's address
+  int port = 29500;                ///< huxley: its TCP port
+  double mission_start_s = 0.0;    ///< huxley: the time of day (UTC, s) of the mission's t = 0
+  /// The command mode in force.
+  std::string Command() const { return command.empty() ? (driver == "huxley" ? "setpoints" : "actuators") : command; }
+  /// \throws InputError naming the field, the value and the rule.
+  void ValidateOrThrow(const std::string& prefix) const;
+};
+
 struct VehicleConfig {
   int id = 1;
   std::string model = "remus100";  ///< vehicles/<model>.yaml
@@ -105,6 +120,7 @@ struct VehicleConfig {
   double start_delay_s = 0.0;
   SensorConfig sensor;
   NavigationConfig navigation;
+  BackseatConfig backseat;
   /// Every rule of the vehicle's entry. \throws InputError.
   void ValidateOrThrow(const std::string& prefix) const;
 };
@@ -178,6 +194,9 @@ struct Scenario {
   std::vector<VehicleConfig> vehicles;
   PlannerConfig planner;
   CommsConfig comms;
+  /// Where the grid's NED origin lies on the Earth: needed where positions
+  /// come or go as latitude and longitude (the huxley driver).
+  std::optional<GeodeticOrigin> geodetic_origin;
   std::string source_dir = ".";  ///< directory of the file, for relative paths
 
   /// Every rule: each section's (so a scenario built in code is checked

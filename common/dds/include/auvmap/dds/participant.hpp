@@ -106,6 +106,7 @@ AUVMAP_TOPIC(NavEstimate, "auvmap/nav", true, false, false, 1, false)
 // it skips the ones it has already turned into measurements by their seq.
 AUVMAP_TOPIC(SensorSample, "auvmap/sample", true, true, false, 4096, false)
 AUVMAP_TOPIC(ActuatorCommand, "auvmap/actuators", true, false, false, 1, false)
+AUVMAP_TOPIC(SetpointCommand, "auvmap/setpoints", true, false, false, 1, false)
 AUVMAP_TOPIC(TruthSnapshot, "auvmap/truth", true, true, false, 1, false)
 // Measurements: a late joiner gets each origin's last 4096 from every
 // writer (transient local); older ones come by repair.

@@ -10,6 +10,10 @@
 ///   vehicle's last accepted one, or one not reached yet) is rejected;
 /// - an angle or rpm beyond the vehicle's hard limits (eq. 9) is clamped to
 ///   the limit and accepted.
+/// Setpoints (heading, depth and speed for the frontseat autopilot) are a
+/// vehicle's command as well: checked the same way (finite, the step),
+/// held within the vehicle file's autopilot limits and, once accepted,
+/// flown until actuator commands come again (setpoints(i)).
 /// Each verdict comes back with a message that names the field, the value
 /// and the rule, and is counted.
 ///
@@ -26,6 +30,9 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+
+#include "auvmap/common/autopilot.hpp"
 #include "auvmap/common/vehicle_model.hpp"
 
 namespace auvmap::simulator {
@@ -37,6 +44,8 @@ struct ReceivedCommand {
   double rudder_rad = 0.0;
   double stern_rad = 0.0;
   double rpm = 0.0;
+  /// Setpoint mode: these, and not the fins and rpm above.
+  std::optional<Setpoints> setpoints{};
 };
 
 enum class Verdict { kAccepted, kClamped, kUnknownVehicle, kNotFinite, kStale, kFuture };
@@ -70,6 +79,8 @@ class CommandBoard {
   std::vector<ActuatorState> Close(std::uint64_t step, std::vector<int>* missed = nullptr);
 
   bool live(std::size_t i) const { return slots_[i].misses < miss_limit_; }
+  /// Vehicle i's accepted setpoints while it flies setpoints, else nullopt.
+  const std::optional<Setpoints>& setpoints(std::size_t i) const { return slots_[i].setpoints; }
   const CommandCounts& counts() const { return counts_; }
 
  private:
@@ -77,11 +88,14 @@ class CommandBoard {
     int id = 0;
     const VehicleModel* model = nullptr;
     ActuatorState command;        // last accepted (held)
+    std::optional<Setpoints> setpoints;  // last accepted, while in setpoint mode
     bool has_step = false;        // a command for the current step arrived
     std::uint64_t last_step = 0;  // step of the last accepted command
     bool any = false;
     int misses = 0;
   };
+  /// Accepts a checked command into its slot (the clamping's verdict).
+  CommandResult Take(Slot& s, const ReceivedCommand& c, std::uint64_t current_step, const std::string& who);
   std::vector<Slot> slots_;
   bool lockstep_ = true;
   int miss_limit_ = 3;

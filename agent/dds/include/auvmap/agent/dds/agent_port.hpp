@@ -1,11 +1,12 @@
 #pragma once
 /// \file
-/// AgentPort: the agent's DDS side, around the pure AgentStep. It owns the
-/// readers and writers of one agent's participant, turns what arrived into
+/// AgentPort: the agent's fleet side on DDS, around the pure AgentStep. It
+/// owns one agent's participant (the sim vehicle driver, SimVehicle, uses
+/// it too) and its fleet readers and writers, turns what arrived into
 /// Arrivals (the comms gate applied, every sample converted and bounds
 /// checked; what fails is handed on as a reject) and carries out a step's
 /// StepActions on the topics (the plan and the status within the sending
-/// budget). The journal is the app's: it writes own measurements before
+/// budget); the command is the vehicle driver's. The journal is the app's: it writes own measurements before
 /// Send publishes them.
 ///
 /// Thread safety: none; the app's loop owns it.
@@ -36,16 +37,12 @@ class AgentPort {
   AgentPort(const Scenario& s, std::uint16_t id, const PortOptions& o,
             const MeasurementVerifier* verifier);
 
-  /// Waits at most 10 ms for the next clock, or for the navigation when
-  /// the step's command waits for it (the simulator writes it just after
-  /// the clock; waiting on the clock alone would sleep out the timeout).
-  void Wait(bool nav_due);
-
-  /// Everything that arrived, for the step at wall time now_s.
+  /// Everything the fleet sent, for the step at wall time now_s
+  /// (clock_step: the mission's step, for the comms gate).
   Arrivals Collect(double now_s, long long clock_step);
 
-  /// Publishes the own measurements (journaled already), the command, the
-  /// plan and the status.
+  /// Publishes the own measurements (journaled already), the plan and the
+  /// status.
   void Send(const StepActions& a);
 
   /// Answers the peers' repair requests from the log and sends the digest
@@ -60,6 +57,7 @@ class AgentPort {
   /// The link's figures for the closing log.
   std::vector<std::string> Figures() const;
   const auvmap::dds::GossipPort& gossip() const { return gossip_; }
+  auvmap::dds::Participant& participant() { return participant_; }
 
  private:
   void CollectPlans(Arrivals& in);
@@ -69,9 +67,6 @@ class AgentPort {
   const Scenario& s_;
   std::uint16_t id_;
   auvmap::dds::Participant participant_;
-  auvmap::dds::Reader<::auvmap::Clock> clock_r_;
-  auvmap::dds::Reader<::auvmap::NavEstimate> nav_r_;
-  auvmap::dds::Reader<::auvmap::SensorSample> sample_r_;
   auvmap::dds::Reader<::auvmap::PlannedPath> plan_r_;
   auvmap::dds::Reader<::auvmap::MissionWeights> weights_r_;
   auvmap::dds::GossipPort gossip_;
@@ -79,7 +74,6 @@ class AgentPort {
   auvmap::dds::Writer<::auvmap::PlannedPath> plan_w_;
   auvmap::dds::Writer<::auvmap::AgentStatus> status_w_;
   auvmap::dds::Reader<::auvmap::AgentStatus> status_r_;
-  auvmap::dds::Writer<::auvmap::ActuatorCommand> cmd_w_;
 };
 
 }  // namespace auvmap::agent::dds

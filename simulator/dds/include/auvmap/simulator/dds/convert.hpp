@@ -22,5 +22,6 @@ namespace auvmap::simulator::dds {
 ::auvmap::TruthSnapshot MakeTruth(std::uint64_t step, double t_s, const Grid3& map_grid,
                                   const std::vector<double>& values);
 ReceivedCommand FromIdl(const ::auvmap::ActuatorCommand& c);
+ReceivedCommand FromIdl(const ::auvmap::SetpointCommand& c);
 
 }  // namespace auvmap::simulator::dds

@@ -31,7 +31,8 @@ class SimulatorPort {
   /// waits (a reader matched in the middle of the first write can miss it,
   /// and an agent that joins late needs them); the same messages, so the
   /// run stays deterministic.
-  void SetStep(World& world, bool lockstep);
+  /// navs[i]: vehicle i's navigation estimate of the step.
+  void SetStep(const World& world, const std::vector<NavFix>& navs, bool lockstep);
   void Announce();
   /// The last step's samples, stamped with this step.
   void PublishSamples(const std::vector<SampleRecord>& samples, std::uint64_t step);
@@ -39,9 +40,9 @@ class SimulatorPort {
   /// The comms model from the true positions, when it is on.
   void PublishLinks(const World& world, const CommsConfig& comms);
 
-  /// Waits up to `seconds` for a command.
-  void Wait(double seconds) { cmd_r_.Wait(seconds); }
-  /// Offers every command that came to the board; logs the rejects (a
+  /// Waits up to `seconds` for a command (actuators or setpoints).
+  void Wait(double seconds);
+  /// Offers every command (actuators, setpoints) that came to the board; logs the rejects (a
   /// flood is thinned) and the vehicles that are back.
   void Drain(const World& world, CommandBoard& board);
 
@@ -57,6 +58,7 @@ class SimulatorPort {
   auvmap::dds::Writer<::auvmap::TruthSnapshot> truth_w_;
   std::optional<auvmap::dds::Writer<::auvmap::CommsLinks>> links_w_;
   auvmap::dds::Reader<::auvmap::ActuatorCommand> cmd_r_;
+  auvmap::dds::Reader<::auvmap::SetpointCommand> setpoint_r_;
   std::string links_file_;
   bool links_warned_ = false;
   ::auvmap::Clock clock_msg_;

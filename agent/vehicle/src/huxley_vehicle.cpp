@@ -1,0 +1,107 @@
+#include "auvmap/agent/vehicle/huxley_vehicle.hpp"
+
+#include <chrono>
+#include <cstdlib>
+#include <thread>
+
+#include "auvmap/common/demand.hpp"
+
+namespace auvmap::agent::vehicle {
+
+HuxleyEndpoint ParseHuxleyEndpoint(const std::string& option, const std::string& value) {
+  HuxleyEndpoint e;
+  const std::size_t colon = value.rfind(':');
+  auto fail = [&] { throw InputError(option + " = " + value + ": must be HOST:PORT, PORT in [1, 65535]"); };
+  if (colon == std::string::npos || colon == 0) fail();
+  std::string host = value.substr(0, colon);
+  if (host.size() > 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+  const std::string port = value.substr(colon + 1);
+  if (port.empty() || port.size() > 5 || port.find_first_not_of("0123456789") != std::string::npos) fail();
+  e.host = host;
+  e.port = std::atoi(port.c_str());
+  if (e.port < 1 || e.port > 65535) fail();
+  return e;
+}
+
+HuxleyVehicle::HuxleyVehicle(const GeodeticOrigin& origin, HuxleyLinkConfig link, HuxleyEndpoint endpoint,
+                             std::uint64_t last_sample_seq)
+    : frame_(origin), link_(frame_, std::move(link), last_sample_seq), endpoint_(std::move(endpoint)) {}
+
+std::string HuxleyVehicle::Describe() const {
+  return "huxley (Bluefin payload interface) to " + endpoint_.host + ":" + std::to_string(endpoint_.port);
+}
+
+void HuxleyVehicle::Wait(double timeout_s, bool) {
+  if (tcp_ && tcp_->open())
+    WaitReadable({tcp_->fd()}, timeout_s);
+  else
+    std::this_thread::sleep_for(std::chrono::duration<double>(timeout_s));
+}
+
+void HuxleyVehicle::ConnectIfDue(double now_s) {
+  if ((tcp_ && tcp_->open()) || now_s < next_attempt_s_) return;
+  next_attempt_s_ = now_s + endpoint_.reconnect_period_s;
+  ++attempts_;
+  std::string why;
+  tcp_ = LineConnection::Connect(endpoint_.host, endpoint_.port, endpoint_.connect_timeout_s, &why);
+  if (!tcp_) {
+    if (why != last_failure_)  // said once, not at every attempt
+      events_.push_back({LogEvent::Level::kWarn, "frontseat " + endpoint_.host + ":" + std::to_string(endpoint_.port) +
+                                                     ": cannot connect (" + why + "); trying every " +
+                                                     std::to_string(endpoint_.reconnect_period_s) + " s"});
+    last_failure_ = why;
+    return;
+  }
+  last_failure_.clear();
+  Write(link_.Connected(now_s), now_s);
+}
+
+void HuxleyVehicle::Lost(double now_s, const std::string& why) {
+  if (tcp_) tcp_->Close();
+  tcp_.reset();
+  if (!why.empty()) events_.push_back({LogEvent::Level::kWarn, "frontseat link: " + why});
+  link_.Disconnected(now_s);
+  next_attempt_s_ = now_s + endpoint_.reconnect_period_s;
+}
+
+void HuxleyVehicle::Write(const std::vector<std::string>& lines, double now_s) {
+  for (const auto& line : lines)
+    if (!tcp_ || !tcp_->Write(line)) return Lost(now_s, "the write failed");
+}
+
+VehicleArrivals HuxleyVehicle::Collect(double now_s) {
+  ConnectIfDue(now_s);
+  if (tcp_) {
+    std::string why;
+    for (const auto& line : tcp_->ReadLines(&why)) link_.Receive(line, now_s);
+    for (const auto& cut : tcp_->TakeOverlong()) {
+      ++overlong_;
+      rejects_.push_back("frontseat line of more than " + std::to_string(LineConnection::kMaxLine) +
+                         " characters cut off (" + cut.substr(0, 20) + "...): not a sentence");
+    }
+    if (!tcp_->open()) Lost(now_s, why.empty() ? "closed by the frontseat" : why);
+  }
+  VehicleArrivals in = link_.Take();
+  in.rejects.insert(in.rejects.end(), rejects_.begin(), rejects_.end());
+  rejects_.clear();
+  in.events.insert(in.events.begin(), events_.begin(), events_.end());
+  events_.clear();
+  return in;
+}
+
+void HuxleyVehicle::Send(const StepActions& a, double now_s, bool ok, const std::string& state) {
+  std::optional<Setpoints> sp;
+  if (a.command && a.command->setpoints) sp = a.command->setpoints;
+  if (tcp_) Write(link_.Outgoing(now_s, sp, ok, state), now_s);
+}
+
+std::vector<std::string> HuxleyVehicle::Figures() const {
+  const HuxleyCounters& c = link_.counters();
+  return {"vehicle (huxley " + endpoint_.host + ":" + std::to_string(endpoint_.port) + "): connections " +
+          std::to_string(c.connects) + " of " + std::to_string(attempts_) + " attempts, lines " + std::to_string(c.lines) +
+          ", navigations " + std::to_string(c.navs) + ", samples " + std::to_string(c.samples) + ", rejected " +
+          std::to_string(c.rejected + overlong_) + ", setpoints sent " + std::to_string(c.setpoints_sent) +
+          ", heartbeats " + std::to_string(c.heartbeats)};
+}
+
+}  // namespace auvmap::agent::vehicle
