@@ -10,6 +10,10 @@ description: Open channel, 42 x 64 x 16 cells, three vehicles in depth
 seed: 3
 duration_s: 900
 time_step_s: 1
+# Where the grid's NED origin lies on the Earth, for drivers that speak
+# latitude and longitude (the huxley backseat interface): a site in
+# Buzzards Bay, Massachusetts.
+geodetic_origin: {lat_deg: 41.52, lon_deg: -70.67}
 grid:
   cells: [42, 64, 16]
   spacing_m: [5, 5, 2]

@@ -11,6 +11,10 @@ description: Lid-driven cavity, 40 x 40 x 2 cells of 1 m, five vehicles
 seed: 1
 duration_s: 300
 time_step_s: 1
+# Where the grid's NED origin lies on the Earth, for drivers that speak
+# latitude and longitude (the huxley backseat interface): a site in
+# Buzzards Bay, Massachusetts.
+geodetic_origin: {lat_deg: 41.52, lon_deg: -70.67}
 grid:
   cells: [40, 40, 2]          # north, east, down
   spacing_m: [1, 1, 1]

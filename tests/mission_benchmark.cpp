@@ -13,7 +13,7 @@
 //   mission_benchmark [--scenario FILE] [--duration S] [--only LABEL]
 //                     [--alpha-attract W] [--flat-gain G] [--flat-horizon N] [--flat-for N] [--seed N]
 //                     [--process-noise Q] [--gain information|variance] [--variance-csv FILE]
-//                     [--transport-error]
+//                     [--transport-error] [--setpoints] [--trace]
 //
 // --only runs one setting (its label as printed); --alpha-attract,
 // --flat-gain, --flat-horizon and --flat-for set the variable horizon's
@@ -79,6 +79,8 @@ int g_flat_horizon = -1;       // --flat-horizon: its horizon while flat (defaul
 int g_flat_for = -1;           // --flat-for: solves in a row the gain must be flat (default: the scenario's)
 std::string g_variance_csv;    // --variance-csv FILE
 std::string g_gain;            // --gain information|variance (default: the scenario's)
+bool g_setpoints = false;      // --setpoints: the agents command heading, depth and speed (the frontseat autopilot)
+bool g_trace = false;          // --trace: vehicle 1's track and setpoints every 5 s on stderr
 
 // The vehicles' agents, each an AgentStep (the core auvmap-agent runs)
 // with its own planner.
@@ -99,6 +101,10 @@ std::vector<std::unique_ptr<AgentStep>> MakeAgents(const Scenario& s, const Vehi
       planner = std::make_unique<Lawnmower>(s, static_cast<std::uint16_t>(v.id), model);
     AgentStepConfig config;
     config.id = v.id;
+    if (g_setpoints) {
+      config.command_mode = CommandMode::kSetpoints;
+      config.limits = model.params().autopilot;
+    }
     agents.push_back(std::make_unique<AgentStep>(s, flow, config, std::move(planner)));
   }
   return agents;
@@ -146,6 +152,15 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, PlannerKind kind, dou
       in.plans = plans;
       const StepActions a = agents[i]->Step(in);
       if (a.command) cmds[i] = a.command->command;
+      if (a.command && a.command->setpoints) world.SetSetpoints(i, a.command->setpoints);
+      if (g_trace && i == 0 && k % 5 == 0 && a.command && a.plan)
+        std::fprintf(stderr, "t %3d  p [%6.1f %6.1f %4.1f] psi %6.1f  sp psi %6.1f z %4.1f u %.2f rudder %5.2f rpm %4.0f  path[1] [%6.1f %6.1f] end [%6.1f %6.1f]\n",
+                     k, nav.p_W.x(), nav.p_W.y(), nav.p_W.z(), nav.euler_rad[2] * 57.2958,
+                     a.command->setpoints ? a.command->setpoints->heading_rad * 57.2958 : 0.0,
+                     a.command->setpoints ? a.command->setpoints->depth_m : 0.0,
+                     a.command->setpoints ? a.command->setpoints->speed_m_s : 0.0, a.command->command.rudder_rad,
+                     a.command->command.rpm, a.plan->path.size() > 1 ? a.plan->path[1].x() : 0.0,
+                     a.plan->path.size() > 1 ? a.plan->path[1].y() : 0.0, a.plan->path.back().x(), a.plan->path.back().y());
       if (!a.plan) continue;
       next_plans.push_back(PeerPlanMessage{static_cast<std::uint16_t>(s.vehicles[i].id), a.plan->step, a.plan->t0_s,
                                            a.plan->ts_s, a.plan->path});
@@ -270,8 +285,11 @@ int Main(int argc, char** argv) {
   unsigned long long seed = 0;  // --seed N: the scenario's seed (navigation errors, sensor noise)
   double process_noise = -1.0;  // --process-noise Q
   bool transport_error = false;  // --transport-error
-  for (int i = 1; i < argc; ++i)
+  for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--transport-error") == 0) transport_error = true;
+    if (std::strcmp(argv[i], "--setpoints") == 0) g_setpoints = true;
+    if (std::strcmp(argv[i], "--trace") == 0) g_trace = true;
+  }
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::strcmp(argv[i], "--scenario") == 0) scenario = argv[i + 1];
     if (std::strcmp(argv[i], "--duration") == 0) duration = std::atof(argv[i + 1]);

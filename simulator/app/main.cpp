@@ -218,8 +218,9 @@ class Simulation {
     const std::uint64_t k = world_.step();
     std::vector<int> missed;
     std::vector<ActuatorState> cmds = board_.Close(k, &missed);
-    // The frontseats set their own vehicles' setpoints (AfterStep).
-    if (!frontseats_)
+    if (frontseats_)
+      frontseats_->Fly(world_);
+    else
       for (std::size_t i = 0; i < world_.size(); ++i) world_.SetSetpoints(i, board_.setpoints(i));
     if (!lockstep_) return cmds;
     for (int id : missed) {

@@ -62,6 +62,15 @@ struct RunOptions {
   bool overwrite = false;    ///< replace an earlier run's results in `out`
   bool progress = true;
   double time_budget_ms = 0.0;  ///< 0: the agents' default
+  /// The agents' command mode: actuators or setpoints (empty: each vehicle's
+  /// scenario entry).
+  std::string command_mode;
+  /// "huxley" or "huxley:PORT": every vehicle is a frontseat of auvmap-sim
+  /// behind Bluefin's payload interface (vehicle i on PORT + i, by default
+  /// 20000 + 64 x domain) and every agent on the huxley driver; needs
+  /// real time. Empty: the sim driver.
+  std::string frontseat;
+  std::vector<std::string> frontseat_faults;  ///< ID:FAULTS each, for auvmap-sim
   /// > 0: agents and field server drop this share of their gossip
   /// datagrams (Fast DDS's test transport; localhost transport only).
   double link_loss = 0.0;

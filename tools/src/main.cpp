@@ -101,6 +101,13 @@ void AddRunOptions(CLI::App* c, auvmap::tools::RunOptions& run) {
                 "drop this share [0, 1) of the gossip datagrams agents and field server send (Fast DDS test transport)");
   c->add_option("--security", run.security,
                 "DDS Security on, with the files `auvmap certs` wrote in this directory (a fleet file: its security key)");
+  c->add_option("--command-mode", run.command_mode,
+                 "actuators | setpoints: what the agents command (default: each vehicle's scenario entry)");
+  c->add_option("--frontseat", run.frontseat,
+                "huxley[:PORT]: every vehicle behind a frontseat of auvmap-sim on Bluefin's payload interface (TCP, "
+                "vehicle i on PORT + i; default PORT 20000 + 64 x domain), every agent on the huxley driver; needs --realtime");
+  c->add_option("--frontseat-faults", run.frontseat_faults,
+                "ID:FAULTS: vehicle ID's frontseat injects refuse@T+D, takeback@T+D, drop@T, malformed@T, stale@T (repeatable)");
   c->add_flag("--overwrite", run.overwrite, "replace an earlier run's results in --out");
   c->add_flag("!--no-progress", run.progress, "no progress bar");
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 #include "auvmap/common/demand.hpp"
@@ -52,6 +53,37 @@ std::vector<std::string> LinkArgs(const RunOptions& o) {
   if (o.link_loss > 0.0) a = {"--link-loss", std::to_string(o.link_loss)};
   if (o.comms_in_network) a.insert(a.end(), {"--comms-gate", "off"});
   return a;
+}
+
+/// vehicle i's frontseat is on this port + i.
+int FrontseatBasePort(const RunOptions& o, int domain) {
+  const std::size_t colon = o.frontseat.find(':');
+  if (colon == std::string::npos) return 20000 + 64 * domain;
+  return std::atoi(o.frontseat.c_str() + colon + 1);
+}
+
+/// The vehicle link's rules: the command mode, the frontseat emulator.
+void CheckVehicleLink(const RunOptions& o, const Scenario& s) {
+  if (!o.command_mode.empty() && o.command_mode != "actuators" && o.command_mode != "setpoints")
+    throw InputError("--command-mode = " + o.command_mode + ": must be actuators or setpoints");
+  if (o.frontseat.empty()) {
+    if (!o.frontseat_faults.empty())
+      throw InputError("--frontseat-faults = " + o.frontseat_faults.front() + ": needs --frontseat huxley");
+    return;
+  }
+  const std::size_t colon = o.frontseat.find(':');
+  const std::string port = colon == std::string::npos ? "" : o.frontseat.substr(colon + 1);
+  const bool port_ok = colon == std::string::npos ||
+                       (!port.empty() && port.size() <= 5 && port.find_first_not_of("0123456789") == std::string::npos &&
+                        std::atoi(port.c_str()) >= 1 && std::atoi(port.c_str()) + static_cast<int>(s.vehicles.size()) <= 65536);
+  if (o.frontseat.substr(0, colon) != "huxley" || !port_ok)
+    throw InputError("--frontseat = " + o.frontseat + ": must be huxley or huxley:PORT (vehicle i on PORT + i, within 65535)");
+  if (o.command_mode == "actuators")
+    throw InputError("--command-mode = actuators: a frontseat takes setpoints only (--frontseat " + o.frontseat + ")");
+  Require(o.realtime > 0.0, "--realtime", o.realtime, "must be > 0 with --frontseat (a frontseat keeps its own time)");
+  if (!s.geodetic_origin)
+    throw InputError("--frontseat = " + o.frontseat + ": scenario " + s.name +
+                     " has no geodetic_origin (latitude and longitude go on the wire)");
 }
 
 std::vector<std::string> Join(std::initializer_list<std::vector<std::string>> parts) {
@@ -138,6 +170,7 @@ void CheckRunOptions(const RunOptions& o, const Scenario& s) {
   Require(!(o.link_loss > 0.0 && !o.security.empty()), "--link-loss", o.link_loss,
           "needs security off (the loss gate reads the RTPS submessages, which security encrypts)");
   CheckFaults(o, s);
+  CheckVehicleLink(o, s);
 }
 
 PlannerKind MissionPlanner(const RunOptions& o, const Scenario& s) {
@@ -161,6 +194,11 @@ std::vector<ProcessLine> MissionProcesses(const RunOptions& o, const Scenario& s
                                       p.out + "/journals/agent-" + id + ".db", "--vehicles-dir", p.vehicles_dir};
     agent.insert(agent.end(), links.begin(), links.end());
     if (o.time_budget_ms > 0.0) agent.insert(agent.end(), {"--time-budget-ms", std::to_string(o.time_budget_ms)});
+    if (!o.command_mode.empty()) agent.insert(agent.end(), {"--command-mode", o.command_mode});
+    if (!o.frontseat.empty()) {
+      const int port = FrontseatBasePort(o, p.domain) + static_cast<int>(&v - s.vehicles.data());
+      agent.insert(agent.end(), {"--vehicle-driver", "huxley", "--huxley", "127.0.0.1:" + std::to_string(port)});
+    }
     for (const auto& f : o.process_faults)  // the vehicle leaves by itself, on the simulated clock
       if (f.kind == "leave" && f.process == "auvmap-agent-" + id)
         agent.insert(agent.end(), {"--leave-at-s", internal::FormatNumber(f.at_s)});
@@ -169,6 +207,10 @@ std::vector<ProcessLine> MissionProcesses(const RunOptions& o, const Scenario& s
   std::vector<std::string> sim = {"--vehicles-dir", p.vehicles_dir, "--seed", std::to_string(s.seed), "--events",
                                   p.out + "/events.jsonl"};
   if (o.comms_in_network) sim.insert(sim.end(), {"--links", p.out + "/links.json"});
+  if (!o.frontseat.empty()) {
+    sim.insert(sim.end(), {"--frontseat", "huxley:" + std::to_string(FrontseatBasePort(o, p.domain))});
+    for (const auto& f : o.frontseat_faults) sim.insert(sim.end(), {"--frontseat-faults", f});
+  }
   if (o.realtime > 0.0) {
     sim.insert(sim.end(), {"--mode", "realtime", "--realtime-factor", std::to_string(o.realtime)});
   } else {
@@ -277,6 +319,8 @@ json AssembleSummary(const SummaryParts& p) {
                   {"http", p.http ? json(o.http) : json("off")},
                   {"duration_s", s.duration_s},
                   {"link_loss", o.link_loss},
+                  {"command_mode", o.command_mode.empty() ? (o.frontseat.empty() ? "scenario" : "setpoints") : o.command_mode},
+                  {"frontseat", o.frontseat.empty() ? "off" : o.frontseat},
                   {"security", !o.security.empty()},
                   {"wall_time_s", p.wall_s},
                   {"interrupted", p.interrupted}};

@@ -67,6 +67,51 @@ TEST(RunOptions, EveryRuleNamesTheOptionTheValueAndTheRule) {
             "process fault 1: process = auvmap-agent-9: must be the field server or an agent of the fleet");
 }
 
+TEST(RunOptions, TheVehicleLinksRules) {
+  const Scenario flat = Fleet3();
+  Scenario s = Fleet3();
+  s.geodetic_origin = GeodeticOrigin{41.5, -70.7};
+  auto with = [&](const Scenario& sc, auto edit) {
+    RunOptions o;
+    o.realtime = 2;
+    edit(o);
+    return Message(o, sc);
+  };
+  EXPECT_EQ(with(s, [](RunOptions& o) { o.frontseat = "huxley"; }), "accepted");
+  EXPECT_EQ(with(s, [](RunOptions& o) { o.frontseat = "huxley:29500", o.command_mode = "setpoints"; }), "accepted");
+  EXPECT_EQ(with(s, [](RunOptions& o) { o.command_mode = "fins"; }), "--command-mode = fins: must be actuators or setpoints");
+  EXPECT_EQ(with(s, [](RunOptions& o) { o.frontseat = "ecort"; }),
+            "--frontseat = ecort: must be huxley or huxley:PORT (vehicle i on PORT + i, within 65535)");
+  EXPECT_EQ(with(s, [](RunOptions& o) { o.frontseat = "huxley:65534"; }),
+            "--frontseat = huxley:65534: must be huxley or huxley:PORT (vehicle i on PORT + i, within 65535)");
+  EXPECT_EQ(with(s, [](RunOptions& o) { o.frontseat = "huxley", o.command_mode = "actuators"; }),
+            "--command-mode = actuators: a frontseat takes setpoints only (--frontseat huxley)");
+  EXPECT_EQ(with(s, [](RunOptions& o) { o.frontseat = "huxley", o.realtime = 0; }),
+            "--realtime = 0: must be > 0 with --frontseat (a frontseat keeps its own time)");
+  EXPECT_EQ(with(flat, [](RunOptions& o) { o.frontseat = "huxley"; }),
+            "--frontseat = huxley: scenario three has no geodetic_origin (latitude and longitude go on the wire)");
+  EXPECT_EQ(with(s, [](RunOptions& o) { o.frontseat_faults = {"2:drop@30"}; }),
+            "--frontseat-faults = 2:drop@30: needs --frontseat huxley");
+}
+
+TEST(MissionProcesses, WithTheFrontseatEveryAgentIsOnTheHuxleyDriverToItsVehiclesPort) {
+  RunOptions o;
+  o.realtime = 1;
+  o.frontseat = "huxley";
+  o.frontseat_faults = {"2:drop@30"};
+  const Scenario s = Fleet3();
+  MissionPaths p{"/bin/sim", "/bin/agent", "/bin/fs", "/s.yaml", "/vehicles", "/out", "", "", 42};
+  const auto lines = MissionProcesses(o, s, PlannerKind::kNmpc, p);
+  auto has = [](const ProcessLine& l, const std::vector<std::string>& seq) {
+    return std::search(l.argv.begin(), l.argv.end(), seq.begin(), seq.end()) != l.argv.end();
+  };
+  const int base = 20000 + 64 * 42;
+  EXPECT_TRUE(has(lines[1], {"--vehicle-driver", "huxley", "--huxley", "127.0.0.1:" + std::to_string(base)}));
+  EXPECT_TRUE(has(lines[3], {"--vehicle-driver", "huxley", "--huxley", "127.0.0.1:" + std::to_string(base + 2)}));
+  EXPECT_TRUE(has(lines[4], {"--frontseat", "huxley:" + std::to_string(base), "--frontseat-faults", "2:drop@30"}));
+  EXPECT_TRUE(has(lines[4], {"--mode", "realtime"}));
+}
+
 TEST(RunOptions, TheScenarioTakesTheFleetSeedAndDuration) {
   RunOptions o;
   o.agents = 2;

@@ -37,7 +37,7 @@ std::vector<std::string> HuxleyLink::Connected(double now_s) {
   out_.events.push_back({LogEvent::Level::kInfo, "frontseat link up (connection " + std::to_string(counters_.connects) + ")"});
   std::vector<std::string> lines;
   for (const char* s : kLogged) lines.push_back(hx::Format(hx::Log{s, true}));
-  next_heartbeat_s_ = -1e9;  // a heartbeat at once
+  next_heartbeat_s_ = next_heartbeat_t_ = -1e9;  // a heartbeat at once
   return lines;
 }
 
@@ -111,7 +111,9 @@ void HuxleyLink::Finish(NavMessage n) {
   covariance_->Advance(n.p_W, n.t_s);
   // A position the frontseat reports as a GNSS fix: its own filter took it.
   if (pending_quality_ == 1) covariance_->Fix(c_.navigation.gnss_sigma_m);
-  n.p_cov = covariance_->Covariance();
+  // Exactly symmetric (the propagation's rounding is not): the upper
+  // triangle, as the measurement's check and the IDL's packing take it.
+  n.p_cov = covariance_->Covariance().selfadjointView<Eigen::Upper>();
   previous_nav_ = last_nav_;
   last_nav_ = n;
   ++counters_.navs;
@@ -204,9 +206,12 @@ std::vector<std::string> HuxleyLink::Outgoing(double now_s, const std::optional<
   std::vector<std::string> lines;
   if (!status_.connected) return lines;
   const double tod = c_.mission_start_s + std::max(mission_t_s(), 0.0);
-  if (now_s >= next_heartbeat_s_) {
+  // Due by the wall clock or by the vehicle's: a simulated frontseat
+  // faster than real time counts its heartbeat timeout in its own time.
+  if (now_s >= next_heartbeat_s_ || mission_t_s() >= next_heartbeat_t_) {
     lines.push_back(hx::Format(hx::Sts{tod, ok, status}));
     next_heartbeat_s_ = now_s + c_.heartbeat_period_s;
+    next_heartbeat_t_ = mission_t_s() + c_.heartbeat_period_s;
     ++counters_.heartbeats;
   }
   if (sp) {

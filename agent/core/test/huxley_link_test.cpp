@@ -67,6 +67,22 @@ TEST(HuxleyLink, NavigationBecomesNedWithTheClockAndBodyVelocities) {
   EXPECT_TRUE(a.rejects.empty());
 }
 
+TEST(HuxleyLink, TheCovarianceIsExactlySymmetricAlongATurningTrack) {
+  Rig r;
+  r.link.Connected(0.0);
+  for (int t = 1; t <= 120; ++t) r.Nav(t, Vector3(20 * std::cos(0.05 * t), 20 * std::sin(0.05 * t), 5), 0.05 * t + 1.6);
+  for (const NavMessage& n : r.link.Take().navs) EXPECT_EQ(n.p_cov, n.p_cov.transpose()) << "t = " << n.t_s;
+}
+
+TEST(HuxleyLink, TheHeartbeatKeepsUpWithAVehicleFasterThanRealTime) {
+  Rig r;
+  r.link.Connected(0.0);
+  EXPECT_EQ(r.link.Outgoing(0.0, std::nullopt, true, "").size(), 1u);
+  r.Nav(1.0, Vector3(0, 0, 3), 0.0);
+  EXPECT_EQ(r.link.Outgoing(0.1, std::nullopt, true, "").size(), 1u);  // 1 s of the vehicle's time in 0.1 s of wall
+  EXPECT_EQ(r.link.Outgoing(0.2, std::nullopt, true, "").size(), 0u);
+}
+
 TEST(HuxleyLink, TheCovarianceGrowsUnderwaterAndFallsAtAGnssFix) {
   Rig r;
   r.link.Connected(0.0);

@@ -136,13 +136,19 @@ NavFix NavigationModel::Estimate() {
 namespace auvmap {
 
 DeadReckoningCovariance::DeadReckoningCovariance(const NavigationConfig& config, const Vector3& p_W, double t0_s)
-    : c_(config), pos_(p_W), t_(t0_s), p_(InitialCovariance(config)) {}
+    : c_(config), pos_(p_W), t_(t0_s), next_acoustic_t_(t0_s + config.acoustic_fix_interval_s),
+      p_(InitialCovariance(config)) {}
 
 void DeadReckoningCovariance::Advance(const Vector3& p_W, double t_s) {
   const double dt = std::max(0.0, t_s - t_);
   PropagateCovariance(Propagate(c_, p_W.x() - pos_.x(), p_W.y() - pos_.y(), dt), p_);
   pos_ = p_W;
   t_ = std::max(t_, t_s);
+  constexpr double kSlack = 1e-9;  // the model's schedule
+  if (c_.acoustic_fix_interval_s > 0.0 && t_ + kSlack >= next_acoustic_t_) {
+    Fix(c_.acoustic_sigma_m);
+    while (next_acoustic_t_ <= t_ + kSlack) next_acoustic_t_ += c_.acoustic_fix_interval_s;
+  }
 }
 
 void DeadReckoningCovariance::Fix(double sigma_m) {

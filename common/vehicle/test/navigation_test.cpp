@@ -249,24 +249,28 @@ TEST(Sensor, NoiseHasTheConfiguredVariance) {
 // The backseat's covariance for a frontseat's navigation follows the
 // model's filter exactly over the same track and fixes.
 TEST(Navigation, DeadReckoningCovarianceIsTheModelsFiltersCovariance) {
-  NavigationConfig c;
-  c.acoustic_fix_interval_s = 0.0;
-  NavigationModel model(c, Vector3(0, 0, 0.2), 0.0, 11);
-  DeadReckoningCovariance backseat(c, Vector3(0, 0, 0.2), 0.0);
-  double next_fix = 0.0;
-  for (int k = 1; k <= 600; ++k) {
-    const double t = k;
-    const Vector3 p(1.5 * t * std::cos(0.01 * t), 40 * std::sin(0.005 * t), k < 300 ? 5.0 : 0.2);
-    model.Advance(p, t);
-    backseat.Advance(p, t);
-    if (p.z() <= c.gnss_max_depth_m && t + 1e-9 >= next_fix) {  // the model's GNSS schedule
-      backseat.Fix(c.gnss_sigma_m);
-      next_fix = t + 1.0;
+  for (const double acoustic_s : {0.0, 2.0}) {
+    NavigationConfig c;
+    c.acoustic_fix_interval_s = acoustic_s;
+    c.acoustic_sigma_m = 0.2;
+    NavigationModel model(c, Vector3(0, 0, 0.2), 0.0, 11);
+    DeadReckoningCovariance backseat(c, Vector3(0, 0, 0.2), 0.0);
+    double next_fix = 0.0;
+    for (int k = 1; k <= 600; ++k) {
+      const double t = k;
+      const Vector3 p(1.5 * t * std::cos(0.01 * t), 40 * std::sin(0.005 * t), k < 300 ? 5.0 : 0.2);
+      model.Advance(p, t);
+      backseat.Advance(p, t);
+      if (p.z() <= c.gnss_max_depth_m && t + 1e-9 >= next_fix) {  // the model's GNSS schedule
+        backseat.Fix(c.gnss_sigma_m);
+        next_fix = t + 1.0;
+      }
+      ASSERT_LT((model.covariance() - backseat.state_covariance()).cwiseAbs().maxCoeff(), 1e-9) << "t = " << t;
     }
-    ASSERT_LT((model.covariance() - backseat.state_covariance()).cwiseAbs().maxCoeff(), 1e-9) << "t = " << t;
+    EXPECT_GT(model.gnss_fixes(), 0u);
+    EXPECT_EQ(model.acoustic_fixes(), acoustic_s > 0.0 ? 300u : 0u);
+    EXPECT_EQ(backseat.Covariance()(2, 2), c.depth_sigma_m * c.depth_sigma_m);
   }
-  EXPECT_GT(model.gnss_fixes(), 0u);
-  EXPECT_EQ(backseat.Covariance()(2, 2), c.depth_sigma_m * c.depth_sigma_m);
 }
 
 }  // namespace

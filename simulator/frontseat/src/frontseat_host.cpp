@@ -111,7 +111,11 @@ void FrontseatHost::Poll(double t_s) {
   }
 }
 
-void FrontseatHost::AfterStep(World& world, const std::vector<NavFix>& navs, const StepReport& rep) {
+void FrontseatHost::Fly(World& world) const {
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) world.SetSetpoints(i, vehicles_[i]->emulator.setpoints());
+}
+
+void FrontseatHost::AfterStep(const World& world, const std::vector<NavFix>& navs, const StepReport& rep) {
   AUVMAP_DEMAND(navs.size() == vehicles_.size());
   for (std::size_t i = 0; i < vehicles_.size(); ++i) {
     Vehicle& v = *vehicles_[i];
@@ -124,7 +128,6 @@ void FrontseatHost::AfterStep(World& world, const std::vector<NavFix>& navs, con
         break;
       }
     if (v.emulator.TakeDrop()) Close(v, rep.t_s, "drop fault");
-    world.SetSetpoints(i, v.emulator.setpoints());
     Log(v);
   }
 }

@@ -72,6 +72,7 @@ TEST(FrontseatHost, PlaysEachVehicleOnItsOwnPortAndFliesTheBackseatsSetpoints) {
     host.Wait(0.05);
     host.Poll(w.t());
     std::vector<NavFix> navs;
+    host.Fly(w);
     const StepReport rep = w.Step(std::vector<ActuatorState>(2));
     for (std::size_t i = 0; i < w.size(); ++i) navs.push_back(w.Navigation(i));
     host.AfterStep(w, navs, rep);

@@ -20,7 +20,9 @@
 /// sentence is a reject naming why; sentences of other types are ignored.
 ///
 /// Out: on connecting, BPLOG for each sentence it reads and a heartbeat;
-/// then BPSTS every heartbeat_period_s, and BPRMB (heading, depth, speed)
+/// then BPSTS every heartbeat_period_s of wall time or of the vehicle's
+/// time, whichever comes first (a simulated vehicle may run faster than
+/// real time), and BPRMB (heading, depth, speed)
 /// for each command given.
 ///
 /// Thread safety: none.
@@ -100,7 +102,8 @@ class HuxleyLink {
   Vector6 last_nu_ = Vector6::Zero();
   std::optional<DeadReckoningCovariance> covariance_;
   std::deque<PendingSample> samples_;
-  double next_heartbeat_s_ = -1e9;
+  double next_heartbeat_s_ = -1e9;  // wall s
+  double next_heartbeat_t_ = -1e9;  // mission s
   VehicleArrivals out_;
   HuxleyCounters counters_;
 };

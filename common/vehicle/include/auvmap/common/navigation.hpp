@@ -89,12 +89,15 @@ struct NavFix {
 /// reports it, without a true error to draw: what a backseat keeps for a
 /// frontseat's navigation, which carries no covariance on the wire. It
 /// follows the same F and Q over each displacement and takes the same fix
-/// updates (a GNSS fix where the frontseat reports one).
+/// updates: a GNSS fix where the frontseat reports one, and the acoustic
+/// (LBL/USBL) fixes on the configured schedule, as the vehicle's own
+/// navigation takes them (the wire does not report them).
 class DeadReckoningCovariance {
  public:
   using Matrix4 = Eigen::Matrix4d;
   DeadReckoningCovariance(const NavigationConfig& config, const Vector3& p_W, double t0_s);
-  /// The estimate moved to p_W at t_s (>= the previous time).
+  /// The estimate moved to p_W at t_s (>= the previous time); then an
+  /// acoustic fix when one falls due.
   void Advance(const Vector3& p_W, double t_s);
   /// A horizontal fix of sigma_m: the covariance after its update.
   void Fix(double sigma_m);
@@ -106,6 +109,7 @@ class DeadReckoningCovariance {
   NavigationConfig c_;
   Vector3 pos_ = Vector3::Zero();
   double t_ = 0.0;
+  double next_acoustic_t_ = 0.0;
   Matrix4 p_ = Matrix4::Zero();
 };
 

@@ -5,9 +5,11 @@
 /// of its own, base_port + its index in the scenario (port 0: any free
 /// port each), as a real vehicle's computer is at sea. One backseat at a
 /// time: a new connection replaces the old one (a backseat that lost its
-/// link reconnects before the frontseat notices). After each world step the
-/// vehicle's sentences go out, the setpoints the emulator flies go to the
-/// world, and a drop fault closes the link.
+/// link reconnects before the frontseat notices). Before each world step
+/// the setpoints each emulator flies go to the world (those its backseat
+/// sent during the step's wait take effect at once, as on a vehicle);
+/// after it the vehicle's sentences go out and a drop fault closes the
+/// link.
 ///
 /// Thread safety: none; the simulator's loop owns it.
 
@@ -50,10 +52,11 @@ class FrontseatHost {
   /// Accepts connections and hands every line that came to its vehicle's
   /// emulator, at mission time t_s.
   void Poll(double t_s);
+  /// Before a world step: every vehicle flies its emulator's setpoints.
+  void Fly(World& world) const;
   /// After a world step: each vehicle's sentences (navs[i] its estimate
-  /// at the step's end, the step's samples), the emulator's setpoints to
-  /// the world, and a drop when one is due.
-  void AfterStep(World& world, const std::vector<NavFix>& navs, const StepReport& rep);
+  /// at the step's end, the step's samples), and a drop when one is due.
+  void AfterStep(const World& world, const std::vector<NavFix>& navs, const StepReport& rep);
 
   int port(std::size_t i) const { return vehicles_[i]->listener.port(); }
   const FrontseatEmulator& emulator(std::size_t i) const { return vehicles_[i]->emulator; }
