@@ -1,11 +1,12 @@
 """Checks a mission's results directory after faults: nothing lost.
 
-usage: check_mission.py RUN_DIR [--clean CLEAN_DIR] [--live 1,2,3] [--min-taken N]
+usage: check_mission.py RUN_DIR [--clean CLEAN_DIR] [--tolerance SHARE] [--live 1,2,3] [--min-taken N]
 
 - every measurement any agent took is in the field server's store exactly
   once, and every live agent says at its end that it holds all of them;
 - the live agents' final map checksums and the field server's agree;
-- with --clean, the final information is within 5% of that lossless run.
+- with --clean, the final information is within --tolerance (default 5%)
+  of that run's.
 
 Prints one line of figures; exits non-zero with the reason on failure.
 """
@@ -28,6 +29,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("run")
     ap.add_argument("--clean")
+    ap.add_argument("--tolerance", type=float, default=0.05)
     ap.add_argument("--live", default="1,2,3")
     ap.add_argument("--min-taken", type=int, default=0)
     a = ap.parse_args()
@@ -58,8 +60,9 @@ def main():
     if a.clean:
         c = json.load(open(a.clean + "/summary.json"))
         fi, ci = s["information"]["final"], c["information"]["final"]
-        assert abs(fi - ci) <= 0.05 * ci, "information %.2f, lossless %.2f: more than 5%% apart" % (fi, ci)
-        figures += ", information %.2f against %.2f lossless" % (fi, ci)
+        assert abs(fi - ci) <= a.tolerance * ci, "information %.2f, against %.2f: more than %g%% apart" % (
+            fi, ci, 100 * a.tolerance)
+        figures += ", information %.2f against %.2f (%+.1f%%)" % (fi, ci, 100 * (fi - ci) / ci)
     print(figures)
 
 

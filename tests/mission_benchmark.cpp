@@ -92,6 +92,7 @@ std::vector<std::unique_ptr<AgentStep>> MakeAgents(const Scenario& s, const Vehi
   if (g_flat_horizon >= 0) c.flat_horizon_steps = g_flat_horizon;
   if (g_flat_for >= 0) c.flat_for_steps = g_flat_for;
   c.time_budget_s = 0.05;
+  c.closed_loop = g_setpoints;
   std::vector<std::unique_ptr<AgentStep>> agents;
   for (const auto& v : s.vehicles) {
     std::unique_ptr<Planner> planner;

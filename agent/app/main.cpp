@@ -87,7 +87,7 @@ Arrivals Collect(VehicleDriver& vehicle, agent::dds::AgentPort& port, const Agen
 int Run(const Options& o) {
   const Scenario s = o.LoadScenario();
   o.step.ValidateOrThrow(s);
-  const PlannerSetup setup{o.planner.empty() ? s.planner.kind : ParsePlannerKind("--planner", o.planner),
+  PlannerSetup setup{o.planner.empty() ? s.planner.kind : ParsePlannerKind("--planner", o.planner),
                            static_cast<std::uint16_t>(o.step.id), o.time_budget_ms / 1000.0};
   setup.ValidateOrThrow();
   process::CheckDomain(o.domain);
@@ -105,6 +105,7 @@ int Run(const Options& o) {
                       signing.verifier.get());
   AgentStepConfig step = o.step;
   const auto vehicle = app::OpenVehicle(o.vehicle, s, me, params, port, journal.LastSampleSeq(), step);
+  setup.command_mode = step.command_mode;
   AgentStep core(s, *flow, step, MakePlanner(setup, s, model, *flow), sign);
   spdlog::info("{}", core.planner().Describe());
   RestoreFromJournal(core, journal, journal_path);

@@ -243,8 +243,10 @@ void AgentStep::PlanStep(double now_s, StepActions& out) {
   applied_ = d.command;
   if (c_.command_mode == CommandMode::kSetpoints) {
     std::vector<std::string> clamped;
-    setpoints_ = SetpointsAlongPath(nav_->p_W, nav_->euler_rad[2], d.path, c_.lookahead_m, s_.planner.cruise_speed_m_s,
-                                    c_.limits, &clamped);
+    // The planner's own setpoints where it plans them, else along its path.
+    setpoints_ = d.setpoints ? ClampSetpoints(*d.setpoints, c_.limits, &clamped)
+                             : SetpointsAlongPath(nav_->p_W, nav_->euler_rad[2], d.path, c_.lookahead_m,
+                                                  s_.planner.cruise_speed_m_s, c_.limits, &clamped);
     if (!clamped.empty() && counters_.clamped++ == 0)
       out.events.push_back({LogEvent::Level::kWarn, "step " + std::to_string(step) + ": setpoints held within the "
                                                     "vehicle's limits: " + clamped.front() + " (counted from now on)"});

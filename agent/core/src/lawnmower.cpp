@@ -103,6 +103,7 @@ PlanOutput Lawnmower::Step(const Vector3& p, const Vector3& euler, const Vector6
   const double cross = -std::sin(course) * rel.x() + std::cos(course) * rel.y();  // starboard of the leg
   const double chi_d = course - std::atan2(cross, g_.lookahead_m);
   out.command = autopilot_.Steer(euler, nu, p.z(), chi_d, b.z(), rpm_);
+  out.setpoints = Setpoints{chi_d, b.z(), speed_};  // what it asks of the autopilot
 
   // The route ahead at cruise speed, for the peers.
   Vector3 q = p;
@@ -139,6 +140,7 @@ PlanDecision Lawnmower::Decide(const PlanRequest& r, const FieldMap& /*map*/) {
   }
   PlanOutput out = Step(r.p_W, r.euler, r.nu_B);
   d.command = out.command;
+  d.setpoints = out.setpoints;
   d.path = std::move(out.path);
   d.state = std::move(out.state);
   return d;

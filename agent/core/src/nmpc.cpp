@@ -11,12 +11,14 @@
 #include <map>
 
 #include "auvmap/agent/lawnmower.hpp"
+#include "auvmap/common/autopilot.hpp"
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/format.hpp"
 
 namespace auvmap::agent {
 namespace {
 
+constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxBlocks = 15;
 constexpr int kParams = 2 * kMaxBlocks;
 constexpr int kSubsteps = 4;
@@ -94,6 +96,19 @@ ReducedModel ReducedModel::Identify(const VehicleModel& model, double cruise_spe
   r.heave_gain = heave.back() / kStep;
   r.heave_tau_s = RiseTime(heave, kDt);
   r.turn_radius_m = 0.5 * TurningDiameter(model, r.rpm);
+  // The closed depth loop: the autopilot flies a setpoint 20 m deeper, the
+  // pitch reference at its limit all the while.
+  const Autopilot autopilot(model);
+  r.autopilot = model.params().autopilot;
+  s = cruise;
+  std::vector<double> dive;
+  for (int k = 0; k < 1500; ++k) {
+    const ActuatorState c = autopilot.Steer(s.eta.tail<3>(), s.nu, s.eta[2], s.eta[5], cruise.eta[2] + 20.0, r.rpm);
+    model.Step(s, c, Vector3::Zero(), kDt, Integrator::kRk4);
+    dive.push_back((RotationZyx(s.eta[3], s.eta[4], s.eta[5]) * s.nu.head<3>()).z());
+  }
+  r.dive_speed_m_s = dive.back();
+  r.dive_tau_s = RiseTime(dive, kDt);
   return r;
 }
 
@@ -252,25 +267,59 @@ struct PlanCost {
     out.clear();
     for (int k = 0; k < hp; ++k) {
       const int b = std::min(blocks - 1, k * blocks / hp);
-      const T dr = u[2 * b], ds = u[2 * b + 1];
+      const T u0 = u[2 * b], u1 = u[2 * b + 1];
       for (int n = 0; n < kSubsteps; ++n) {
-        const double t = in->t_s + (k * kSubsteps + n) * h;
-        (void)t;
         const Vector3 cur = impl->Current(Vector3(Scalar(x), Scalar(y), Scalar(z)));
-        // Midpoint rule.
-        const T r_dot = (m->yaw_gain * dr - r) / m->yaw_tau_s;
-        const T w_dot = (m->heave_gain * ds - w) / m->heave_tau_s;
+        // Midpoint rule: the yaw rate's and the vertical speed's targets
+        // at the start and at the middle of the sub-step.
+        T r_target, w_target;
+        Targets(u0, u1, psi, r, z, r_target, w_target);
+        const T r_dot = (r_target - r) / m->yaw_tau_s;
+        const T w_dot = (w_target - w) / WTau();
         const T psi_m = psi + 0.5 * h * r, r_m = r + 0.5 * h * r_dot, w_m = w + 0.5 * h * w_dot;
+        const T z_m = z + 0.5 * h * (w + cur.z());
         x += h * (m->speed_m_s * cos(psi_m) + cur.x());
         y += h * (m->speed_m_s * sin(psi_m) + cur.y());
         z += h * (w_m + cur.z());
+        Targets(u0, u1, psi_m, r_m, z_m, r_target, w_target);
         psi += h * r_m;
-        r += h * (m->yaw_gain * dr - r_m) / m->yaw_tau_s;
-        w += h * (m->heave_gain * ds - w_m) / m->heave_tau_s;
+        r += h * (r_target - r_m) / m->yaw_tau_s;
+        w += h * (w_target - w_m) / WTau();
       }
       out.push_back({x, y, z});
     }
     if (psi_end) *psi_end = psi;
+  }
+
+  double WTau() const { return c->closed_loop ? m->dive_tau_s : m->heave_tau_s; }
+
+  // The steady yaw rate and vertical speed the block's inputs drive toward:
+  // open loop, K_r delta_r and K_z delta_s; closed loop, those of the
+  // autopilot's rudder on the heading error and of its pitch reference.
+  template <typename T>
+  void Targets(const T& u0, const T& u1, const T& psi, const T& r, const T& z, T& r_target, T& w_target) const {
+    if (!c->closed_loop) {
+      r_target = m->yaw_gain * u0;
+      w_target = m->heave_gain * u1;
+      return;
+    }
+    const AutopilotParams& g = m->autopilot;
+    const T e = psi_sp_error(u0 - psi);
+    T rudder = g.kp_heading * e - g.kd_heading * r;
+    const double lim = impl->max.rudder_rad;
+    if (rudder > T(lim)) rudder = T(lim);
+    if (rudder < T(-lim)) rudder = T(-lim);
+    r_target = m->yaw_gain * rudder;
+    T pitch = g.kz * (u1 - z);
+    if (pitch > T(g.max_pitch_rad)) pitch = T(g.max_pitch_rad);
+    if (pitch < T(-g.max_pitch_rad)) pitch = T(-g.max_pitch_rad);
+    w_target = (m->dive_speed_m_s / std::sin(g.max_pitch_rad)) * sin(pitch);
+  }
+
+  // A heading error wrapped to (-pi, pi], as the autopilot takes it.
+  template <typename T>
+  static T psi_sp_error(const T& e) {
+    return atan2(sin(e), cos(e));
   }
 
   template <typename T>
@@ -352,11 +401,18 @@ struct PlanCost {
       }
     const double steps_per_block = static_cast<double>(hp) / blocks;
     for (int b = 0; b < blocks; ++b) {
-      const T prev_r = b == 0 ? T(in->last_command.rudder_rad) : u[2 * b - 2];
-      const T prev_s = b == 0 ? T(in->last_command.stern_rad) : u[2 * b - 1];
+      // Changes between blocks: of the fins, or of the setpoints (the first
+      // block's from holding course and depth).
+      const double first0 = c->closed_loop ? in->psi : in->last_command.rudder_rad;
+      const double first1 = c->closed_loop ? in->p_W.z() : in->last_command.stern_rad;
+      const T prev_r = b == 0 ? T(first0) : u[2 * b - 2];
+      const T prev_s = b == 0 ? T(first1) : u[2 * b - 1];
       res[i++] = std::sqrt(c->effort) * (u[2 * b] - prev_r);
       res[i++] = std::sqrt(c->effort) * (u[2 * b + 1] - prev_s);
-      if (b > 0) {
+      if (b > 0 && c->closed_loop) {  // the autopilot holds the fins' rates itself
+        res[i++] = T(0.0);
+        res[i++] = T(0.0);
+      } else if (b > 0) {
         const double lr = impl->max_rate.rudder_rad * c->sample_time_s * steps_per_block;
         const double ls = impl->max_rate.stern_rad * c->sample_time_s * steps_per_block;
         res[i++] = std::sqrt(c->rho) * Hinge(abs(u[2 * b] - prev_r) - lr);
@@ -428,6 +484,7 @@ PlanDecision NmpcPlanner::Decide(const PlanRequest& request, const FieldMap& map
   const NmpcResult r = Plan(NmpcInput::From(request), map);
   PlanDecision d;
   d.command = r.command;
+  d.setpoints = r.setpoints;
   d.path = r.path;
   d.state = std::string(r.fallback ? "fallback" : "planning") + (r.attracted ? ", attracted" : "");
   d.solved = true;
@@ -445,7 +502,11 @@ std::string NmpcPlanner::Describe() const {
                 "(tau %.2f s)",
                 reduced_.speed_m_s, reduced_.rpm, reduced_.yaw_gain, reduced_.yaw_tau_s, reduced_.heave_gain,
                 reduced_.heave_tau_s);
-  return line;
+  if (!c_.closed_loop) return line;
+  char loop[160];
+  std::snprintf(loop, sizeof loop, "; plans setpoints over the autopilot's closed loop (dive %.2f m/s, tau %.2f s)",
+                reduced_.dive_speed_m_s, reduced_.dive_tau_s);
+  return std::string(line) + loop;
 }
 
 namespace {
@@ -454,6 +515,9 @@ namespace {
 // and a turn to either side at half rudder; the cheapest one is refined. A
 // single start can sit on a saddle (a path straight behind a peer's feels
 // no sideways pull), so the cost decides between the shapes first.
+std::vector<std::vector<double>> ClosedLoopStarts(const std::vector<double>& warm, int blocks, int horizon_steps,
+                                                  const NmpcInput& in);
+
 std::vector<std::vector<double>> Starts(const std::vector<double>& warm, int blocks, int horizon_steps,
                                         double max_rudder_rad) {
   std::vector<std::vector<double>> starts;
@@ -471,6 +535,42 @@ std::vector<std::vector<double>> Starts(const std::vector<double>& warm, int blo
   for (double side : {-0.5, 0.5}) {
     std::vector<double> turn(kParams, 0.0);
     for (int b = 0; b < blocks; ++b) turn[static_cast<std::size_t>(2 * b)] = side * max_rudder_rad;
+    starts.push_back(turn);
+  }
+  return starts;
+}
+
+// Setpoints that hold course and depth, in every block.
+std::vector<double> HoldBlocks(const NmpcInput& in) {
+  std::vector<double> x(kParams, 0.0);
+  for (int b = 0; b < kMaxBlocks; ++b) {
+    x[static_cast<std::size_t>(2 * b)] = in.psi;
+    x[static_cast<std::size_t>(2 * b + 1)] = in.p_W.z();
+  }
+  return x;
+}
+
+// Closed loop: the last solution shifted one step (its headings moved to
+// within pi of the present one), holding course and depth, and a heading
+// 60 degrees to either side.
+std::vector<std::vector<double>> ClosedLoopStarts(const std::vector<double>& warm, int blocks, int horizon_steps,
+                                                  const NmpcInput& in) {
+  std::vector<std::vector<double>> starts;
+  if (warm.size() == static_cast<std::size_t>(kParams)) {
+    std::vector<double> w = HoldBlocks(in);
+    const int shift = blocks == horizon_steps ? 1 : 0;
+    for (int b = 0; b < blocks; ++b) {
+      const int from = std::min(blocks - 1, b + shift);
+      const double psi = warm[static_cast<std::size_t>(2 * from)];
+      w[static_cast<std::size_t>(2 * b)] = in.psi + std::remainder(psi - in.psi, 2.0 * kPi);
+      w[static_cast<std::size_t>(2 * b + 1)] = warm[static_cast<std::size_t>(2 * from + 1)];
+    }
+    starts.push_back(w);
+  }
+  starts.push_back(HoldBlocks(in));
+  for (double side : {-1.0, 1.0}) {
+    std::vector<double> turn = HoldBlocks(in);
+    for (int b = 0; b < blocks; ++b) turn[static_cast<std::size_t>(2 * b)] += side * kPi / 3.0;
     starts.push_back(turn);
   }
   return starts;
@@ -642,6 +742,20 @@ std::vector<double> CheapestStart(const PlanCost& cost, const std::vector<std::v
 // Hard bounds: every block within the fins' limits; the first (applied)
 // one also within one step's rate limit of the last command. x is moved
 // inside them.
+// Closed loop: headings within pi of the present one, depths within the
+// autopilot's limits.
+void BoundSetpoints(const NmpcInput& in, const AutopilotParams& g, std::vector<double>& x, ceres::Problem& problem) {
+  for (int b = 0; b < kMaxBlocks; ++b) {
+    const double lo[2] = {in.psi - kPi, g.min_depth_m}, hi[2] = {in.psi + kPi, g.max_depth_m};
+    for (int j = 0; j < 2; ++j) {
+      const int at = 2 * b + j;
+      x[static_cast<std::size_t>(at)] = std::clamp(x[static_cast<std::size_t>(at)], lo[j], hi[j]);
+      problem.SetParameterLowerBound(x.data(), at, lo[j]);
+      problem.SetParameterUpperBound(x.data(), at, hi[j]);
+    }
+  }
+}
+
 void BoundBlocks(const NmpcPlanner::Impl& impl, const ActuatorState& last, double dt, std::vector<double>& x,
                  ceres::Problem& problem) {
   const ActuatorState& mx = impl.max;
@@ -673,7 +787,10 @@ ceres::Solver::Summary SolveBounded(const NmpcPlanner::Impl& impl, const NmpcCon
   problem.AddResidualBlock(
       new ceres::AutoDiffCostFunction<PlanCost, ceres::DYNAMIC, kParams>(cost, cost->NumResiduals()), nullptr,
       x.data());
-  BoundBlocks(impl, in.last_command, c.sample_time_s, x, problem);
+  if (c.closed_loop)
+    BoundSetpoints(in, cost->m->autopilot, x, problem);
+  else
+    BoundBlocks(impl, in.last_command, c.sample_time_s, x, problem);
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_QR;
   options.max_num_iterations = c.max_iterations;
@@ -709,7 +826,9 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   cost->footprint = std::hypot(impl_->grid.spacing().head<2>().maxCoeff(), in.position_sigma_m);
   for (const PeerPath& pp : in.peers) cost->peer_points.insert(cost->peer_points.end(), pp.points.begin(), pp.points.end());
 
-  const std::vector<std::vector<double>> starts = Starts(warm_, blocks_, c_.horizon_steps, impl_->max.rudder_rad);
+  const std::vector<std::vector<double>> starts = c_.closed_loop
+                                                      ? ClosedLoopStarts(warm_, blocks_, c_.horizon_steps, in)
+                                                      : Starts(warm_, blocks_, c_.horizon_steps, impl_->max.rudder_rad);
   const std::vector<Vector3> guess = Rollout(in, starts.front());  // what both attractions look at
   AttractToHighInterest(*impl_, weights_, in, guess, c_.alpha_attract,
                         reduced_.speed_m_s * c_.sample_time_s * c_.horizon_steps, *cost);
@@ -731,7 +850,17 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   NmpcResult out;
   out.attracted = attracted;
   out.fallback = !usable;
-  if (usable) {
+  if (c_.closed_loop) {
+    // The first block's setpoints (holding course and depth on a failed
+    // solve); the fins are the autopilot's.
+    const std::vector<double> hold = HoldBlocks(in);
+    const std::vector<double>& sp = usable ? x : hold;
+    out.setpoints = Setpoints{sp[0], sp[1], reduced_.speed_m_s};
+    out.command = {0.0, 0.0, reduced_.rpm};
+    out.status = !usable ? "fallback: " + summary.message
+                 : summary.termination_type == ceres::CONVERGENCE ? "converged"
+                                                                  : "best within budget";
+  } else if (usable) {
     out.command = {x[0], x[1], rpm};
     out.status = summary.termination_type == ceres::CONVERGENCE ? "converged" : "best within budget";
   } else {
@@ -741,7 +870,8 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
     out.status = "fallback: " + summary.message;
   }
   warm_ = usable ? x : std::vector<double>{};
-  out.path = Rollout(in, usable ? x : std::vector<double>(kParams, 0.0), used.horizon_steps);
+  const std::vector<double> fallback = c_.closed_loop ? HoldBlocks(in) : std::vector<double>(kParams, 0.0);
+  out.path = Rollout(in, usable ? x : fallback, used.horizon_steps);
   out.iterations = static_cast<int>(summary.iterations.size());
   out.cost = summary.final_cost;
   out.predicted_gain = MeanGain(*impl_, out.path);

@@ -21,6 +21,7 @@ std::unique_ptr<Planner> MakePlanner(const PlannerSetup& setup, const Scenario& 
   if (setup.kind == PlannerKind::kLawnmower) return std::make_unique<Lawnmower>(s, setup.vehicle_id, model);
   NmpcConfig c = NmpcConfig::From(s.planner);
   c.time_budget_s = setup.time_budget_s;
+  c.closed_loop = setup.command_mode == CommandMode::kSetpoints;
   return std::make_unique<NmpcPlanner>(s, model, flow, c);
 }
 

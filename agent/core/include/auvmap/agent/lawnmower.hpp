@@ -44,6 +44,7 @@ struct GuidanceConfig {
 /// What a planner decides for one step.
 struct PlanOutput {
   ActuatorState command;
+  Setpoints setpoints;        ///< what the command asks of the autopilot (setpoint mode flies these)
   std::vector<Vector3> path;  ///< predicted positions at t + Ts, ..., t + Hp Ts
   std::string state;          ///< e.g. "lane 3 of 12"
 };

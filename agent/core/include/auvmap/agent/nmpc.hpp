@@ -15,6 +15,18 @@
 /// centres, read trilinearly; integrated by the midpoint rule at Ts / 4). K_r, T_r, K_z and T_z come from step responses of the full
 /// model; the tests check the reduced path against the full model's.
 ///
+/// In setpoint mode (closed_loop) the model is the vehicle's closed loop:
+/// the blocks are heading and depth setpoints, the rudder is the
+/// autopilot's heading law on them, clamped to its limit (the vehicle
+/// file's gains: delta_r = kp (psi_sp - psi) - kd r, the error wrapped),
+/// driving the same Nomoto yaw, and the vertical speed follows the depth
+/// law's pitch reference as a first-order response, w' = (W sin(clamp(kz
+/// (z_sp - z), max_pitch)) / sin(max_pitch) - w) / T_w, W and T_w
+/// identified from the full model flying its autopilot. The heading
+/// setpoints lie within pi of the present heading, the depth setpoints
+/// within the autopilot's depth limits; the command is the first block's
+/// setpoints at the cruise speed.
+///
 /// Decision variables: rudder and stern-plane angles held over Nc = min(Hp,
 /// 15) blocks of the horizon (move blocking; with Hp = 15 one block per
 /// step), the propeller at the cruise rpm. Bounds are Ceres parameter
@@ -104,6 +116,11 @@ struct ReducedModel {
   double heave_gain = 1.0;    ///< steady vertical speed per stern angle, m/s per rad (positive down)
   double heave_tau_s = 1.0;
   double turn_radius_m = 20.0;  ///< the full model's steady turn at full rudder
+  /// The closed depth loop: the vertical speed with the pitch reference
+  /// at its limit, and its time constant.
+  double dive_speed_m_s = 0.3;
+  double dive_tau_s = 2.0;
+  AutopilotParams autopilot;  ///< the vehicle's autopilot (gains and limits)
   /// \pre cruise_speed_m_s reachable by the vehicle.
   static ReducedModel Identify(const VehicleModel& model, double cruise_speed_m_s);
 };
@@ -148,6 +165,9 @@ struct NmpcConfig {
   /// sensor's accuracy) or the variance it removes; see the file comment.
   enum class Gain { kInformation, kVariance };
   Gain gain = Gain::kInformation;
+  /// Setpoint mode: plan heading and depth setpoints over the vehicle's
+  /// closed loop (see the file comment).
+  bool closed_loop = false;
   /// From the scenario's planner section.
   static NmpcConfig From(const PlannerConfig& p);
 };
@@ -170,6 +190,7 @@ struct NmpcInput {
 
 struct NmpcResult {
   ActuatorState command;
+  std::optional<Setpoints> setpoints;  ///< closed loop: what the autopilot is to fly
   std::vector<Vector3> path;   ///< predicted positions at t + Ts, ..., t + Hp Ts
   int iterations = 0;
   double solve_ms = 0.0;
@@ -206,7 +227,8 @@ class NmpcPlanner : public Planner {
   NmpcResult Plan(const NmpcInput& in, const FieldMap& map);
 
   /// Positions of the reduced model under a block sequence
-  /// [dr_0, ds_0, dr_1, ds_1, ...] (tests, warm starts).
+  /// [dr_0, ds_0, dr_1, ds_1, ...], or in closed loop [psi_sp_0, z_sp_0,
+  /// ...] (tests, warm starts).
   std::vector<Vector3> Rollout(const NmpcInput& in, const std::vector<double>& blocks, int horizon_steps = 0);
 
   /// What a path would bring, with diminishing returns: sequential

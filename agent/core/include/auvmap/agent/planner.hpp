@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "auvmap/agent/vehicle_link.hpp"
 #include "auvmap/common/field_map.hpp"
 #include "auvmap/common/flow_field.hpp"
 #include "auvmap/common/mission_weights.hpp"
@@ -52,6 +53,10 @@ struct PlanRequest {
 /// What a planner decided for one step.
 struct PlanDecision {
   ActuatorState command;
+  /// Setpoint mode, from a planner that plans them (the NMPC over the
+  /// closed loop, the lawnmower's own autopilot targets); else the agent
+  /// flies the path (SetpointsAlongPath).
+  std::optional<Setpoints> setpoints;
   std::vector<Vector3> path;  ///< predicted positions at t + Ts, ..., t + Hp Ts
   std::string state;          ///< for the status, e.g. "lane 3 of 12" or "planning"
   bool solved = false;        ///< an optimisation ran (its time is solve_ms)
@@ -80,6 +85,8 @@ struct PlannerSetup {
   PlannerKind kind = PlannerKind::kNmpc;
   std::uint16_t vehicle_id = 1;
   double time_budget_s = 0.05;  ///< nmpc: wall time per solve, in (0, 10]
+  /// setpoints: the planner plans for the vehicle's autopilot.
+  CommandMode command_mode = CommandMode::kActuators;
   /// \throws InputError naming the field when a rule is broken.
   void ValidateOrThrow() const;
 };
