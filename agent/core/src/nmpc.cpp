@@ -309,7 +309,12 @@ struct PlanCost {
     const double lim = impl->max.rudder_rad;
     if (rudder > T(lim)) rudder = T(lim);
     if (rudder < T(-lim)) rudder = T(-lim);
+    // At full rudder no faster than the full model's steady turn (the
+    // Nomoto gain is a small-angle one).
     r_target = m->yaw_gain * rudder;
+    const double r_max = m->speed_m_s / m->turn_radius_m;
+    if (r_target > T(r_max)) r_target = T(r_max);
+    if (r_target < T(-r_max)) r_target = T(-r_max);
     T pitch = g.kz * (u1 - z);
     if (pitch > T(g.max_pitch_rad)) pitch = T(g.max_pitch_rad);
     if (pitch < T(-g.max_pitch_rad)) pitch = T(-g.max_pitch_rad);

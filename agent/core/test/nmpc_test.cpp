@@ -11,6 +11,7 @@
 
 #include "auvmap/common/config_files.hpp"
 #include "auvmap/agent/nmpc.hpp"
+#include "auvmap/common/autopilot.hpp"
 #include "auvmap/common/source_dir.hpp"
 
 namespace auvmap::agent {
@@ -136,6 +137,79 @@ TEST(Nmpc, ReducedModelFollowsTheFullModel) {
   // 15 m of travel in turns and a dive: the reduced model stays within
   // 1.5 m (fin lags and the pitch dynamics it leaves out).
   EXPECT_LT(worst, 1.5);
+}
+
+TEST(NmpcClosedLoop, TheClosedLoopModelFollowsTheFullModelFlyingItsAutopilot) {
+  Fixture f;
+  NmpcConfig c = f.config();
+  c.closed_loop = true;
+  NmpcPlanner planner(f.s, f.model, *f.flow, c);
+  const ReducedModel& m = planner.reduced();
+  EXPECT_GT(m.dive_speed_m_s, 0.0);  // a deeper setpoint dives
+  EXPECT_GT(m.dive_tau_s, 0.0);
+  // 15 s of setpoints: a heading 80 degrees to starboard (the rudder
+  // saturates), then back to 20, and 2 m deeper; from cruise.
+  std::vector<double> blocks(30, 0.0);
+  for (int b = 0; b < 15; ++b) {
+    blocks[2 * b] = b < 8 ? 0.3 + 1.4 : 0.3 + 0.35;
+    blocks[2 * b + 1] = 12.0;
+  }
+  NmpcInput in = f.Start(Vector3(40, 40, 10), 0.3);
+  VehicleState s;
+  s.eta << 40, 40, 10, 0, 0, 0.3;
+  s.nu[0] = m.speed_m_s;
+  s.actuators.rpm = m.rpm;
+  const Autopilot autopilot(f.model);
+  const std::vector<Vector3> predicted = planner.Rollout(in, blocks);
+  double worst = 0.0, worst_depth = 0.0;
+  for (int k = 0; k < 15; ++k) {
+    for (int n = 0; n < 50; ++n) {
+      if (n % 5 == 0) {  // the autopilot at 10 Hz, as the simulator's frontseat runs it
+        const ActuatorState cmd =
+            autopilot.Steer(s.eta.tail<3>(), s.nu, s.eta[2], blocks[2 * k], blocks[2 * k + 1], m.rpm);
+        s.actuators.rpm = cmd.rpm;
+        for (int j = 0; j < 5; ++j) f.model.Step(s, cmd, Vector3(0.05, 0, 0), 0.02, Integrator::kRk4);
+      }
+    }
+    worst = std::max(worst, (s.eta.head<2>() - predicted[static_cast<std::size_t>(k)].head<2>()).norm());
+    worst_depth = std::max(worst_depth, std::abs(s.eta[2] - predicted[static_cast<std::size_t>(k)].z()));
+  }
+  // 15 m of travel in a saturated turn: the closed-loop model stays within
+  // 1.5 m horizontally and 0.5 m in depth (it measures 0.49 m and 0.07 m).
+  EXPECT_LT(worst, 1.5);
+  EXPECT_LT(worst_depth, 0.5);
+}
+
+TEST(NmpcClosedLoop, PlansSetpointsWithinTheAutopilotsLimitsAndTurnsIntoTheUnknown) {
+  Fixture f;
+  const Grid3 g = f.s.grid.ToGrid();
+  for (std::size_t n = 0; n < g.size(); ++n)
+    if (g.CellCenter(n).y() > 60.0) f.map.SetCell(n, 10.0, 0.01);
+  NmpcConfig c = f.config();
+  c.closed_loop = true;
+  NmpcPlanner planner(f.s, f.model, *f.flow, c);
+  const NmpcInput in = f.Start(Vector3(20, 61, 3), 0.0);
+  const NmpcResult r = planner.Plan(in, f.map);
+  ASSERT_TRUE(r.setpoints.has_value());
+  EXPECT_FALSE(r.fallback) << r.status;
+  const AutopilotParams& lim = f.model.params().autopilot;
+  EXPECT_GE(r.setpoints->depth_m, lim.min_depth_m);
+  EXPECT_LE(r.setpoints->depth_m, lim.max_depth_m);
+  EXPECT_NEAR(r.setpoints->speed_m_s, planner.reduced().speed_m_s, 1e-12);
+  EXPECT_LT(r.setpoints->heading_rad, -0.1);  // to port, toward the unknown west half
+  EXPECT_LT(r.path.back().y(), 59.0);
+  // Holding course is the straight run; the plan brings more.
+  std::vector<double> hold(30, 0.0);
+  for (int b = 0; b < 15; ++b) hold[2 * b + 1] = 3.0;
+  EXPECT_GT(NmpcPlanner::PathInformationGain(f.map, r.path, 0.01, 2.0),
+            1.3 * NmpcPlanner::PathInformationGain(f.map, planner.Rollout(in, hold), 0.01, 2.0));
+  // A state it cannot plan from holds course and depth.
+  NmpcInput bad = in;
+  bad.p_W.x() = std::numeric_limits<double>::quiet_NaN();
+  const NmpcResult fb = planner.Plan(bad, f.map);
+  EXPECT_TRUE(fb.fallback);
+  ASSERT_TRUE(fb.setpoints.has_value());
+  EXPECT_EQ(fb.setpoints->heading_rad, 0.0);
 }
 
 TEST(Nmpc, AppliedCommandsRespectHardAndRateBoundsOverManySeededSolves) {

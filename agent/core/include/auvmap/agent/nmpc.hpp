@@ -19,7 +19,8 @@
 /// the blocks are heading and depth setpoints, the rudder is the
 /// autopilot's heading law on them, clamped to its limit (the vehicle
 /// file's gains: delta_r = kp (psi_sp - psi) - kd r, the error wrapped),
-/// driving the same Nomoto yaw, and the vertical speed follows the depth
+/// driving the same Nomoto yaw (its steady rate at most the full model's
+/// turn at full rudder, U / R), and the vertical speed follows the depth
 /// law's pitch reference as a first-order response, w' = (W sin(clamp(kz
 /// (z_sp - z), max_pitch)) / sin(max_pitch) - w) / T_w, W and T_w
 /// identified from the full model flying its autopilot. The heading
