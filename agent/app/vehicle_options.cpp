@@ -15,8 +15,10 @@ std::unique_ptr<VehicleDriver> OpenVehicle(const VehicleOptions& o, const Scenar
   if (b.driver != "sim" && b.driver != "huxley") throw InputError("--vehicle-driver = " + b.driver + ": must be sim or huxley");
   step.command_mode = ParseCommandMode("--command-mode", b.Command());
   step.limits = params.autopilot;
+  if (!o.gpsd.empty()) b.gpsd = o.gpsd;
   if (b.driver == "sim") {
     if (!o.huxley.empty()) throw InputError("--huxley = " + o.huxley + ": only with --vehicle-driver huxley");
+    if (!b.gpsd.empty()) throw InputError("--gpsd = " + b.gpsd + ": only with --vehicle-driver huxley");
     return std::make_unique<dds::SimVehicle>(port.participant(), static_cast<std::uint16_t>(me.id));
   }
   if (step.command_mode != CommandMode::kSetpoints)
@@ -37,7 +39,8 @@ std::unique_ptr<VehicleDriver> OpenVehicle(const VehicleOptions& o, const Scenar
   link.mission_start_s = b.mission_start_s;
   link.navigation = me.navigation;
   link.noise_variance = me.sensor.noise_variance;
-  return std::make_unique<vehicle::HuxleyVehicle>(*s.geodetic_origin, link, e, last_sample_seq);
+  auto gnss = b.gpsd.empty() ? nullptr : std::make_unique<vehicle::GpsdSource>("--gpsd", b.gpsd);
+  return std::make_unique<vehicle::HuxleyVehicle>(*s.geodetic_origin, link, e, last_sample_seq, std::move(gnss));
 }
 
 }  // namespace auvmap::agent::app

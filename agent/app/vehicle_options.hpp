@@ -15,6 +15,7 @@ struct VehicleOptions {
   std::string driver;   ///< sim | huxley; empty: the scenario's
   std::string command;  ///< actuators | setpoints; empty: the scenario's
   std::string huxley;   ///< HOST:PORT; empty: the scenario's
+  std::string gpsd;     ///< HOST:PORT; empty: the scenario's (none)
 };
 
 /// The driver for vehicle `me`; sets the step's command mode and setpoint

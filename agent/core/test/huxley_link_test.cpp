@@ -83,6 +83,37 @@ TEST(HuxleyLink, TheHeartbeatKeepsUpWithAVehicleFasterThanRealTime) {
   EXPECT_EQ(r.link.Outgoing(0.2, std::nullopt, true, "").size(), 0u);
 }
 
+TEST(HuxleyLink, ThePayloadsGnssFixesCorrectTheFrontseatsErrorAtTheSurface) {
+  Rig r;
+  r.link.Connected(0.0);
+  // The frontseat believes it is 6 m north of where it is (a dead-reckoned
+  // error); the payload's receiver reports the truth at 1 m.
+  auto fix_at = [&](double t, const Vector3& truth, int mode = 3) {
+    const auto [lat, lon] = r.frame.ToGeodetic(truth);
+    r.link.ReceiveGnss(GnssReading{12 * 3600.0 + t, lat, lon, mode, 1.0});
+  };
+  for (int t = 1; t <= 30; ++t) {
+    const Vector3 truth(1.5 * t, 0, 0.2);
+    r.Nav(t, truth + Vector3(6, 0, 0), 0.0);
+    fix_at(t, truth);
+  }
+  VehicleArrivals a = r.link.Take();
+  EXPECT_TRUE(a.rejects.empty()) << a.rejects.front();
+  EXPECT_EQ(r.link.counters().gnss_fused, 30u);
+  const NavMessage& last = a.navs.back();
+  EXPECT_NEAR(last.p_W.x(), 45.0, 0.6);  // corrected to within the fixes' accuracy
+  EXPECT_LT(last.p_cov(0, 0), 1.0);
+  // Below the antenna's depth, or without a solution: not fused, named.
+  r.Nav(31, Vector3(46.5 + 6, 0, 3.0), 0.0);
+  fix_at(31, Vector3(46.5, 0, 3.0));
+  fix_at(31, Vector3(46.5, 0, 3.0), 1);
+  a = r.link.Take();
+  ASSERT_EQ(a.rejects.size(), 2u);
+  EXPECT_NE(a.rejects[0].find("deeper than the antenna's 0.5 m: not fused"), std::string::npos) << a.rejects[0];
+  EXPECT_NE(a.rejects[1].find("mode 1: must be a 2D or 3D fix"), std::string::npos) << a.rejects[1];
+  EXPECT_EQ(r.link.counters().gnss_fused, 30u);
+}
+
 TEST(HuxleyLink, TheCovarianceGrowsUnderwaterAndFallsAtAGnssFix) {
   Rig r;
   r.link.Connected(0.0);

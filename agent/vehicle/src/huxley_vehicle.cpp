@@ -24,16 +24,21 @@ HuxleyEndpoint ParseHuxleyEndpoint(const std::string& option, const std::string&
 }
 
 HuxleyVehicle::HuxleyVehicle(const GeodeticOrigin& origin, HuxleyLinkConfig link, HuxleyEndpoint endpoint,
-                             std::uint64_t last_sample_seq)
-    : frame_(origin), link_(frame_, std::move(link), last_sample_seq), endpoint_(std::move(endpoint)) {}
+                             std::uint64_t last_sample_seq, std::unique_ptr<GpsdSource> gnss)
+    : frame_(origin), link_(frame_, std::move(link), last_sample_seq), endpoint_(std::move(endpoint)),
+      gnss_(std::move(gnss)) {}
 
 std::string HuxleyVehicle::Describe() const {
-  return "huxley (Bluefin payload interface) to " + endpoint_.host + ":" + std::to_string(endpoint_.port);
+  return "huxley (Bluefin payload interface) to " + endpoint_.host + ":" + std::to_string(endpoint_.port) +
+         (gnss_ ? ", GNSS from " + gnss_->Describe() : "");
 }
 
 void HuxleyVehicle::Wait(double timeout_s, bool) {
-  if (tcp_ && tcp_->open())
-    WaitReadable({tcp_->fd()}, timeout_s);
+  std::vector<int> fds;
+  if (tcp_ && tcp_->open()) fds.push_back(tcp_->fd());
+  if (gnss_ && gnss_->fd() >= 0) fds.push_back(gnss_->fd());
+  if (!fds.empty())
+    WaitReadable(fds, timeout_s);
   else
     std::this_thread::sleep_for(std::chrono::duration<double>(timeout_s));
 }
@@ -81,6 +86,11 @@ VehicleArrivals HuxleyVehicle::Collect(double now_s) {
     }
     if (!tcp_->open()) Lost(now_s, why.empty() ? "closed by the frontseat" : why);
   }
+  if (gnss_) {
+    std::vector<std::string> said;
+    for (const GnssReading& fix : gnss_->Poll(now_s, said)) link_.ReceiveGnss(fix);
+    for (auto& s : said) events_.push_back({LogEvent::Level::kInfo, std::move(s)});
+  }
   VehicleArrivals in = link_.Take();
   in.rejects.insert(in.rejects.end(), rejects_.begin(), rejects_.end());
   rejects_.clear();
@@ -101,7 +111,8 @@ std::vector<std::string> HuxleyVehicle::Figures() const {
           std::to_string(c.connects) + " of " + std::to_string(attempts_) + " attempts, lines " + std::to_string(c.lines) +
           ", navigations " + std::to_string(c.navs) + ", samples " + std::to_string(c.samples) + ", rejected " +
           std::to_string(c.rejected + overlong_) + ", setpoints sent " + std::to_string(c.setpoints_sent) +
-          ", heartbeats " + std::to_string(c.heartbeats)};
+          ", heartbeats " + std::to_string(c.heartbeats) +
+          (gnss_ ? "; GNSS reports " + std::to_string(gnss_->reports()) + ", fused " + std::to_string(c.gnss_fused) : "")};
 }
 
 }  // namespace auvmap::agent::vehicle

@@ -154,6 +154,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "  - {id: 2, start_m: [2, 1, 1], backseat: {driver: huxley, command: actuators}}\n"
                  "geodetic_origin: {lat_deg: 41.5, lon_deg: -70.7}",
                  "vehicles[1].backseat.command = actuators: must be setpoints with the huxley driver"},
+        RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 2, start_m: [2, 1, 1], backseat: {gpsd: '127.0.0.1:2947'}}",
+                 "vehicles[1].backseat.gpsd = 127.0.0.1:2947: only with the huxley driver"},
         RuleCase{"  - {id: 2, start_m: [2, 1, 1]}", "  - {id: 2, start_m: [2, 1, 1], backseat: {port: 70000}}",
                  "vehicles[1].backseat.port = 70000: must be in [1, 65535]"},
         RuleCase{"  - {id: 2, start_m: [2, 1, 1]}",

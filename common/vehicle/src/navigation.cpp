@@ -141,7 +141,9 @@ DeadReckoningCovariance::DeadReckoningCovariance(const NavigationConfig& config,
 
 void DeadReckoningCovariance::Advance(const Vector3& p_W, double t_s) {
   const double dt = std::max(0.0, t_s - t_);
-  PropagateCovariance(Propagate(c_, p_W.x() - pos_.x(), p_W.y() - pos_.y(), dt), p_);
+  const Propagation m = Propagate(c_, p_W.x() - pos_.x(), p_W.y() - pos_.y(), dt);
+  x_ = m.f * x_;
+  PropagateCovariance(m, p_);
   pos_ = p_W;
   t_ = std::max(t_, t_s);
   constexpr double kSlack = 1e-9;  // the model's schedule
@@ -151,9 +153,15 @@ void DeadReckoningCovariance::Advance(const Vector3& p_W, double t_s) {
   }
 }
 
-void DeadReckoningCovariance::Fix(double sigma_m) {
+// The frontseat measured its error and removed it: to us an observation
+// that the error is now zero.
+void DeadReckoningCovariance::Fix(double sigma_m) { Observe(Eigen::Vector2d::Zero(), sigma_m); }
+
+void DeadReckoningCovariance::Observe(const Eigen::Vector2d& z, double sigma_m) {
   const double r = sigma_m * sigma_m;
-  FixCovariance(FixGain(p_, r), r, p_);
+  const Eigen::Matrix<double, 4, 2> k = FixGain(p_, r);
+  x_ += k * (z - x_.head<2>());
+  FixCovariance(k, r, p_);
 }
 
 Matrix3 DeadReckoningCovariance::Covariance() const {

@@ -15,7 +15,12 @@
 /// between the navigations around it (linear in position, the later one's
 /// covariance) and numbered on from the last sample seq; one farther than
 /// max_sample_gap_s from any navigation is rejected, never placed at a
-/// guess. BFCTL, BFMIS and BFSHT make the frontseat's status; a BFACK that
+/// guess. The payload's own GNSS fixes (gpsd) are fused like the
+/// simulator's: each one near a navigation of the vehicle at the surface
+/// (within gnss_max_depth_m) updates the backseat's estimate of the
+/// frontseat's error, and later navigations are corrected by it; a fix
+/// without a 2D or 3D solution, far in time from any navigation, or while
+/// the vehicle is deeper is a reject naming why. BFCTL, BFMIS and BFSHT make the frontseat's status; a BFACK that
 /// did not take the setpoints is an event. A line that is not a valid
 /// sentence is a reject naming why; sentences of other types are ignored.
 ///
@@ -55,6 +60,7 @@ struct HuxleyLinkConfig {
 
 struct HuxleyCounters {
   std::uint64_t lines = 0, navs = 0, samples = 0, rejected = 0, connects = 0, setpoints_sent = 0, heartbeats = 0;
+  std::uint64_t gnss_fused = 0;
 };
 
 class HuxleyLink {
@@ -68,6 +74,8 @@ class HuxleyLink {
   void Disconnected(double now_s);
   /// One line from the frontseat at wall time now_s.
   void Receive(std::string_view line, double now_s);
+  /// One fix of the payload's GNSS receiver.
+  void ReceiveGnss(const GnssReading& fix);
   /// What arrived since the last call (the frontseat's status always).
   VehicleArrivals Take();
   /// The heartbeat when due, and the setpoints when given.
@@ -98,6 +106,7 @@ class HuxleyLink {
   std::uint64_t next_seq_;
   FrontseatStatus status_;
   std::optional<NavMessage> pending_, last_nav_, previous_nav_;
+  Vector3 last_raw_p_W_ = Vector3::Zero();  // the frontseat's own position of the latest navigation
   int pending_quality_ = 0;
   Vector6 last_nu_ = Vector6::Zero();
   std::optional<DeadReckoningCovariance> covariance_;

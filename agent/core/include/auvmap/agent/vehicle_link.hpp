@@ -13,6 +13,7 @@
 /// control, it reported a fault, or the navigation is stale. It says so
 /// once when commands stop and once when they resume, with the reason.
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -35,6 +36,14 @@ struct FrontseatStatus {
   bool mission_running = false;
   double heard_s = -1e9;          ///< wall time of its latest sentence
   std::string fault;              ///< not empty: it shut the payload down, or the like
+};
+
+/// A fix from the payload computer's own GNSS receiver (through gpsd).
+struct GnssReading {
+  double time_of_day_s = 0.0;  ///< UTC
+  double lat_deg = 0.0, lon_deg = 0.0;
+  int mode = 0;                ///< 2: 2D fix, 3: 3D fix; below: no fix
+  double sigma_m = std::nan("");  ///< the receiver's 1-sigma per axis; NaN: not reported
 };
 
 struct GuardConfig {

@@ -106,6 +106,7 @@ struct BackseatConfig {
   std::string host = "127.0.0.1";  ///< huxley: the frontseat's address
   int port = 29500;                ///< huxley: its TCP port
   double mission_start_s = 0.0;    ///< huxley: the time of day (UTC, s) of the mission's t = 0
+  std::string gpsd;                ///< huxley: the payload's gpsd, HOST:PORT (empty: none)
   /// The command mode in force.
   std::string Command() const { return command.empty() ? (driver == "huxley" ? "setpoints" : "actuators") : command; }
   /// \throws InputError naming the field, the value and the rule.

@@ -92,6 +92,12 @@ struct NavFix {
 /// updates: a GNSS fix where the frontseat reports one, and the acoustic
 /// (LBL/USBL) fixes on the configured schedule, as the vehicle's own
 /// navigation takes them (the wire does not report them).
+///
+/// It also estimates the frontseat's own error (the same four states:
+/// position error north and east, heading and scale error) from the
+/// backseat's own GNSS fixes (Observe): the corrected position is the
+/// frontseat's less Correction(). A fix the frontseat took itself (Fix)
+/// removes that share of the estimated error, as it removed the error.
 class DeadReckoningCovariance {
  public:
   using Matrix4 = Eigen::Matrix4d;
@@ -99,8 +105,15 @@ class DeadReckoningCovariance {
   /// The estimate moved to p_W at t_s (>= the previous time); then an
   /// acoustic fix when one falls due.
   void Advance(const Vector3& p_W, double t_s);
-  /// A horizontal fix of sigma_m: the covariance after its update.
+  /// A horizontal fix of sigma_m the frontseat took: the covariance after
+  /// its update; the error estimate shrinks by the same gain.
   void Fix(double sigma_m);
+  /// A fix of the backseat's own: z is the frontseat's position less the
+  /// fix's (north, east), of sigma_m per axis; the error estimate is
+  /// updated with it (Kalman, H = [I 0]).
+  void Observe(const Eigen::Vector2d& z, double sigma_m);
+  /// The estimated error of the frontseat's position (north, east).
+  Eigen::Vector2d Correction() const { return x_.head<2>(); }
   /// [[P_ee, 0], [0, depth_sigma^2]].
   Matrix3 Covariance() const;
   const Matrix4& state_covariance() const { return p_; }
@@ -111,6 +124,7 @@ class DeadReckoningCovariance {
   double t_ = 0.0;
   double next_acoustic_t_ = 0.0;
   Matrix4 p_ = Matrix4::Zero();
+  Eigen::Vector4d x_ = Eigen::Vector4d::Zero();  // the frontseat's error, estimated
 };
 
 class NavigationModel {

@@ -6,7 +6,8 @@
 /// the link drops connects again every reconnect_period_s, each attempt
 /// bounded by connect_timeout_s so the agent's loop (and its gossip) goes
 /// on meanwhile. Lines cut off for their length are rejects like bad
-/// sentences.
+/// sentences. With a gpsd source, the payload's own GNSS fixes are fused
+/// into the navigation (HuxleyLink::ReceiveGnss).
 ///
 /// Thread safety: none; the agent's loop owns it.
 
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "auvmap/agent/huxley_link.hpp"
+#include "auvmap/agent/vehicle/gpsd_source.hpp"
 #include "auvmap/agent/vehicle_driver.hpp"
 #include "auvmap/common/line_socket.hpp"
 #include "auvmap/common/local_frame.hpp"
@@ -36,7 +38,7 @@ HuxleyEndpoint ParseHuxleyEndpoint(const std::string& option, const std::string&
 class HuxleyVehicle : public VehicleDriver {
  public:
   HuxleyVehicle(const GeodeticOrigin& origin, HuxleyLinkConfig link, HuxleyEndpoint endpoint,
-                std::uint64_t last_sample_seq);
+                std::uint64_t last_sample_seq, std::unique_ptr<GpsdSource> gnss = nullptr);
 
   std::string Describe() const override;
   void Wait(double timeout_s, bool nav_due) override;
@@ -55,6 +57,7 @@ class HuxleyVehicle : public VehicleDriver {
   HuxleyLink link_;
   HuxleyEndpoint endpoint_;
   std::optional<LineConnection> tcp_;
+  std::unique_ptr<GpsdSource> gnss_;
   double next_attempt_s_ = -1e9;
   std::string last_failure_;
   std::vector<std::string> rejects_;  // overlong lines, for the next Collect
