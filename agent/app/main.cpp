@@ -170,6 +170,8 @@ int main(int argc, char** argv) {
                  "actuators | setpoints (default: the scenario's backseat.command; huxley: setpoints)");
   app.add_option("--huxley", o.vehicle.huxley, "huxley: the frontseat's HOST:PORT (default: the scenario's backseat)");
   app.add_option("--gpsd", o.vehicle.gpsd, "huxley: the payload's gpsd HOST:PORT, for GNSS fixes at the surface");
+  app.add_option("--ctd-port", o.vehicle.ctd_port, "huxley: the payload's CTD on this serial device (SBE 49 converted units)");
+  app.add_option("--ctd-baud", o.vehicle.ctd_baud, "its baud rate (default: the scenario's backseat.ctd_baud, 9600)");
   app.add_option("--link-timeout-s", o.step.guard.link_timeout_s, "a frontseat silent this long: commands stop");
   app.add_option("--nav-timeout-s", o.step.guard.nav_timeout_s, "no navigation for this long: commands stop");
   CLI11_PARSE(app, argc, argv);

@@ -16,6 +16,8 @@ struct VehicleOptions {
   std::string command;  ///< actuators | setpoints; empty: the scenario's
   std::string huxley;   ///< HOST:PORT; empty: the scenario's
   std::string gpsd;     ///< HOST:PORT; empty: the scenario's (none)
+  std::string ctd_port;  ///< the payload CTD's serial device; empty: the scenario's (none)
+  int ctd_baud = 0;      ///< 0: the scenario's
 };
 
 /// The driver for vehicle `me`; sets the step's command mode and setpoint

@@ -56,11 +56,14 @@ void HuxleyLink::Receive(std::string_view line, double now_s) {
     return;
   }
   status_.heard_s = now_s;
+  line_s_ = now_s;
   const backseat::Sentence& s = *p.value;
   const std::string a = s.address();
   if (a == "BFNVG") OnNavigation(s);
   else if (a == "BFNVR") OnVelocities(s);
-  else if (a == "BFCTD") OnSample(s);
+  else if (a == "BFCTD") {
+    if (c_.frontseat_ctd) OnSample(s);
+  }
   else OnStatus(s);
 }
 
@@ -112,6 +115,7 @@ void HuxleyLink::Finish(NavMessage n) {
   // A position the frontseat reports as a GNSS fix: its own filter took it.
   if (pending_quality_ == 1) covariance_->Fix(c_.navigation.gnss_sigma_m);
   last_raw_p_W_ = n.p_W;
+  last_nav_wall_s_ = line_s_;
   n.p_W.head<2>() -= covariance_->Correction();  // what our own fixes found of its error
   // Exactly symmetric (the propagation's rounding is not): the upper
   // triangle, as the measurement's check and the IDL's packing take it.
@@ -194,6 +198,13 @@ void HuxleyLink::OnStatus(const backseat::Sentence& s) {
     else if (k.value->acknowledged == "BPRMB" && !k.value->description.empty())
       out_.events.push_back({LogEvent::Level::kWarn, "the frontseat took the setpoints: " + k.value->description});
   }
+}
+
+void HuxleyLink::ReceiveSample(double value, double arrival_s) {
+  if (!last_nav_) return Reject("CTD sample at " + FormatNumber(arrival_s) + " s (wall): no navigation yet to place it");
+  if (!std::isfinite(value)) return Reject("CTD sample = " + FormatNumber(value) + ": must be a finite number");
+  samples_.push_back(PendingSample{last_nav_->t_s + std::max(0.0, arrival_s - last_nav_wall_s_), value});
+  PlaceSamples(false);
 }
 
 void HuxleyLink::ReceiveGnss(const GnssReading& fix) {

@@ -114,6 +114,40 @@ TEST(HuxleyLink, ThePayloadsGnssFixesCorrectTheFrontseatsErrorAtTheSurface) {
   EXPECT_EQ(r.link.counters().gnss_fused, 30u);
 }
 
+TEST(HuxleyLink, APayloadCtdsSamplesAreStampedOnArrivalAndTheFrontseatsIgnored) {
+  HuxleyLinkConfig c = Rig::Config();
+  c.frontseat_ctd = false;
+  LocalFrame frame(GeodeticOrigin{41.5, -70.67});
+  HuxleyLink link(frame, c, 0);
+  link.Connected(100.0);
+  auto nav = [&](double t, double x, double wall) {
+    const auto [lat, lon] = frame.ToGeodetic(Vector3(x, 0, 3));
+    hx::Nvg n;
+    n.time_s = n.computed_s = 12 * 3600.0 + t;
+    n.lat_deg = lat;
+    n.lon_deg = lon;
+    n.depth_m = 3;
+    link.Receive(hx::Format(n), wall);
+    link.Receive(hx::Format(hx::Nvr{12 * 3600.0 + t, 1.0, 0, 0, 0, 0, 0}), wall);
+  };
+  link.ReceiveSample(12.0, 100.1);  // before any navigation: nowhere to place it
+  nav(10.0, 10.0, 100.2);
+  hx::Ctd ctd;
+  ctd.time_s = ctd.sample_s = 12 * 3600.0 + 10.0;
+  ctd.temperature_c = 11.0;
+  link.Receive(hx::Format(ctd), 100.3);  // the frontseat's: not the samples now
+  link.ReceiveSample(12.5, 100.7);       // 0.5 s of wall after the navigation came
+  nav(11.0, 11.0, 101.2);
+  const VehicleArrivals a = link.Take();
+  ASSERT_EQ(a.rejects.size(), 1u);
+  EXPECT_NE(a.rejects[0].find("no navigation yet to place it"), std::string::npos) << a.rejects[0];
+  ASSERT_EQ(a.samples.size(), 1u);
+  EXPECT_DOUBLE_EQ(a.samples[0].value, 12.5);
+  EXPECT_NEAR(a.samples[0].t_s, 10.5, 1e-9);
+  EXPECT_NEAR(a.samples[0].p_W.x(), 10.5, 0.01);
+  EXPECT_EQ(a.samples[0].seq, 1u);
+}
+
 TEST(HuxleyLink, TheCovarianceGrowsUnderwaterAndFallsAtAGnssFix) {
   Rig r;
   r.link.Connected(0.0);

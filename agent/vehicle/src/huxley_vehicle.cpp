@@ -8,6 +8,14 @@
 
 namespace auvmap::agent::vehicle {
 
+namespace {
+// With a payload CTD the frontseat's BFCTD are not the samples.
+HuxleyLinkConfig SamplesFrom(HuxleyLinkConfig c, bool payload_ctd) {
+  c.frontseat_ctd = !payload_ctd;
+  return c;
+}
+}  // namespace
+
 HuxleyEndpoint ParseHuxleyEndpoint(const std::string& option, const std::string& value) {
   HuxleyEndpoint e;
   const std::size_t colon = value.rfind(':');
@@ -24,19 +32,24 @@ HuxleyEndpoint ParseHuxleyEndpoint(const std::string& option, const std::string&
 }
 
 HuxleyVehicle::HuxleyVehicle(const GeodeticOrigin& origin, HuxleyLinkConfig link, HuxleyEndpoint endpoint,
-                             std::uint64_t last_sample_seq, std::unique_ptr<GpsdSource> gnss)
-    : frame_(origin), link_(frame_, std::move(link), last_sample_seq), endpoint_(std::move(endpoint)),
-      gnss_(std::move(gnss)) {}
+                             std::uint64_t last_sample_seq, std::unique_ptr<GpsdSource> gnss,
+                             std::unique_ptr<SerialCtd> ctd)
+    : frame_(origin),
+      link_(frame_, SamplesFrom(std::move(link), ctd != nullptr), last_sample_seq),
+      endpoint_(std::move(endpoint)),
+      gnss_(std::move(gnss)),
+      ctd_(std::move(ctd)) {}
 
 std::string HuxleyVehicle::Describe() const {
   return "huxley (Bluefin payload interface) to " + endpoint_.host + ":" + std::to_string(endpoint_.port) +
-         (gnss_ ? ", GNSS from " + gnss_->Describe() : "");
+         (gnss_ ? ", GNSS from " + gnss_->Describe() : "") + (ctd_ ? ", " + ctd_->Describe() : "");
 }
 
 void HuxleyVehicle::Wait(double timeout_s, bool) {
   std::vector<int> fds;
   if (tcp_ && tcp_->open()) fds.push_back(tcp_->fd());
   if (gnss_ && gnss_->fd() >= 0) fds.push_back(gnss_->fd());
+  if (ctd_ && ctd_->fd() >= 0) fds.push_back(ctd_->fd());
   if (!fds.empty())
     WaitReadable(fds, timeout_s);
   else
@@ -91,6 +104,11 @@ VehicleArrivals HuxleyVehicle::Collect(double now_s) {
     for (const GnssReading& fix : gnss_->Poll(now_s, said)) link_.ReceiveGnss(fix);
     for (auto& s : said) events_.push_back({LogEvent::Level::kInfo, std::move(s)});
   }
+  if (ctd_) {
+    std::vector<std::string> said;
+    for (const CtdSample& smp : ctd_->Poll(now_s, rejects_, said)) link_.ReceiveSample(smp.value, smp.arrival_s);
+    for (auto& s : said) events_.push_back({LogEvent::Level::kInfo, std::move(s)});
+  }
   VehicleArrivals in = link_.Take();
   in.rejects.insert(in.rejects.end(), rejects_.begin(), rejects_.end());
   rejects_.clear();
@@ -112,7 +130,11 @@ std::vector<std::string> HuxleyVehicle::Figures() const {
           ", navigations " + std::to_string(c.navs) + ", samples " + std::to_string(c.samples) + ", rejected " +
           std::to_string(c.rejected + overlong_) + ", setpoints sent " + std::to_string(c.setpoints_sent) +
           ", heartbeats " + std::to_string(c.heartbeats) +
-          (gnss_ ? "; GNSS reports " + std::to_string(gnss_->reports()) + ", fused " + std::to_string(c.gnss_fused) : "")};
+          (gnss_ ? "; GNSS reports " + std::to_string(gnss_->reports()) + ", fused " + std::to_string(c.gnss_fused) : "") +
+          (ctd_ ? "; CTD lines " + std::to_string(ctd_->counters().lines) + ", samples " +
+                      std::to_string(ctd_->counters().samples) + ", bad " + std::to_string(ctd_->counters().bad) +
+                      ", partial " + std::to_string(ctd_->counters().partial)
+                : "")};
 }
 
 }  // namespace auvmap::agent::vehicle

@@ -184,6 +184,9 @@ void ReadBackseat(Section s, BackseatConfig& b) {
   b.host = s.String("host", b.host);
   b.port = s.Integer("port", b.port);
   b.gpsd = s.String("gpsd", b.gpsd);
+  b.ctd_port = s.String("ctd_port", b.ctd_port);
+  b.ctd_baud = s.Integer("ctd_baud", b.ctd_baud);
+  if (s.Has("ctd_fields")) b.ctd_fields = s.Strings("ctd_fields");
   if (s.Has("mission_start_utc")) b.mission_start_s = TimeOfDay(s.String("mission_start_utc", ""), s.P("mission_start_utc"));
   s.Done();
   b.ValidateOrThrow(s.path());
@@ -319,6 +322,8 @@ void BackseatConfig::ValidateOrThrow(const std::string& prefix) const {
   if (host.empty()) Fail(prefix + ".host", "\"\"", "must name the frontseat's address");
   if (!gpsd.empty() && driver != "huxley")
     Fail(prefix + ".gpsd", gpsd, "only with the huxley driver (the simulator plays the GNSS itself)");
+  if (!ctd_port.empty() && driver != "huxley")
+    Fail(prefix + ".ctd_port", ctd_port, "only with the huxley driver (the simulator plays the CTD itself)");
   Require(port >= 1 && port <= 65535, prefix + ".port", port, "must be in [1, 65535]");
   Require(mission_start_s >= 0.0 && mission_start_s < 86400.0, prefix + ".mission_start_s", mission_start_s,
           "must be a time of day in [0, 86400) s");

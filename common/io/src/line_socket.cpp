@@ -108,7 +108,7 @@ std::vector<std::string> LineConnection::ReadLines(std::string* why) {
   if (fd_ < 0) return lines;
   char buf[4096];
   for (;;) {
-    const ssize_t n = ::recv(fd_, buf, sizeof buf, 0);
+    const ssize_t n = ::read(fd_, buf, sizeof buf);  // a socket or a serial line
     if (n > 0) {
       for (ssize_t i = 0; i < n; ++i) {
         const char c = buf[i];

@@ -56,6 +56,9 @@ struct HuxleyLinkConfig {
   double noise_variance = 0.01;    ///< the CTD temperature's R
   double heartbeat_period_s = 1.0; ///< wall s
   double max_sample_gap_s = 2.0;   ///< mission s
+  /// The samples are the frontseat's BFCTD; false: the payload's own CTD
+  /// (ReceiveSample), and BFCTD is ignored.
+  bool frontseat_ctd = true;
 };
 
 struct HuxleyCounters {
@@ -76,6 +79,10 @@ class HuxleyLink {
   void Receive(std::string_view line, double now_s);
   /// One fix of the payload's GNSS receiver.
   void ReceiveGnss(const GnssReading& fix);
+  /// One sample of the payload's own CTD, read at wall time arrival_s: its
+  /// mission time is the latest navigation's plus the wall time since that
+  /// navigation came (a sample before any navigation is a reject).
+  void ReceiveSample(double value, double arrival_s);
   /// What arrived since the last call (the frontseat's status always).
   VehicleArrivals Take();
   /// The heartbeat when due, and the setpoints when given.
@@ -107,6 +114,8 @@ class HuxleyLink {
   FrontseatStatus status_;
   std::optional<NavMessage> pending_, last_nav_, previous_nav_;
   Vector3 last_raw_p_W_ = Vector3::Zero();  // the frontseat's own position of the latest navigation
+  double line_s_ = 0.0;                      // wall time of the line being read
+  double last_nav_wall_s_ = 0.0;             // wall time the latest navigation came
   int pending_quality_ = 0;
   Vector6 last_nu_ = Vector6::Zero();
   std::optional<DeadReckoningCovariance> covariance_;

@@ -112,6 +112,18 @@ class Section {
     if (!node_[key].IsScalar()) Fail(P(key), Text(node_[key]), "must be a string");
     return node_[key].as<std::string>();
   }
+  /// A list of strings.
+  std::vector<std::string> Strings(const std::string& key) {
+    known_.insert(key);
+    const YAML::Node n = node_[key];
+    if (!n.IsSequence()) Fail(P(key), Text(n), "must be a list of names");
+    std::vector<std::string> out;
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      if (!n[i].IsScalar()) Fail(P(key) + "[" + std::to_string(i) + "]", Text(n[i]), "must be a name");
+      out.push_back(n[i].Scalar());
+    }
+    return out;
+  }
   Vector3 Vec3(const std::string& key, const Vector3& def) {
     if (!Has(key)) return def;
     const YAML::Node n = node_[key];

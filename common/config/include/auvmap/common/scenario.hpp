@@ -107,6 +107,12 @@ struct BackseatConfig {
   int port = 29500;                ///< huxley: its TCP port
   double mission_start_s = 0.0;    ///< huxley: the time of day (UTC, s) of the mission's t = 0
   std::string gpsd;                ///< huxley: the payload's gpsd, HOST:PORT (empty: none)
+  /// huxley: the payload's own CTD on a serial line (empty: the frontseat's
+  /// BFCTD), its baud rate and the fields of its lines, in order (empty:
+  /// an SBE 49's default, temperature, conductivity, pressure).
+  std::string ctd_port;
+  int ctd_baud = 9600;
+  std::vector<std::string> ctd_fields;
   /// The command mode in force.
   std::string Command() const { return command.empty() ? (driver == "huxley" ? "setpoints" : "actuators") : command; }
   /// \throws InputError naming the field, the value and the rule.

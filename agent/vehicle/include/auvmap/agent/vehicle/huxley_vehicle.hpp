@@ -7,7 +7,9 @@
 /// bounded by connect_timeout_s so the agent's loop (and its gossip) goes
 /// on meanwhile. Lines cut off for their length are rejects like bad
 /// sentences. With a gpsd source, the payload's own GNSS fixes are fused
-/// into the navigation (HuxleyLink::ReceiveGnss).
+/// into the navigation (HuxleyLink::ReceiveGnss); with a serial CTD, its
+/// samples are the vehicle's (HuxleyLink::ReceiveSample), the frontseat's
+/// BFCTD ignored.
 ///
 /// Thread safety: none; the agent's loop owns it.
 
@@ -18,6 +20,7 @@
 
 #include "auvmap/agent/huxley_link.hpp"
 #include "auvmap/agent/vehicle/gpsd_source.hpp"
+#include "auvmap/agent/vehicle/serial_ctd.hpp"
 #include "auvmap/agent/vehicle_driver.hpp"
 #include "auvmap/common/line_socket.hpp"
 #include "auvmap/common/local_frame.hpp"
@@ -38,7 +41,8 @@ HuxleyEndpoint ParseHuxleyEndpoint(const std::string& option, const std::string&
 class HuxleyVehicle : public VehicleDriver {
  public:
   HuxleyVehicle(const GeodeticOrigin& origin, HuxleyLinkConfig link, HuxleyEndpoint endpoint,
-                std::uint64_t last_sample_seq, std::unique_ptr<GpsdSource> gnss = nullptr);
+                std::uint64_t last_sample_seq, std::unique_ptr<GpsdSource> gnss = nullptr,
+                std::unique_ptr<SerialCtd> ctd = nullptr);
 
   std::string Describe() const override;
   void Wait(double timeout_s, bool nav_due) override;
@@ -58,6 +62,7 @@ class HuxleyVehicle : public VehicleDriver {
   HuxleyEndpoint endpoint_;
   std::optional<LineConnection> tcp_;
   std::unique_ptr<GpsdSource> gnss_;
+  std::unique_ptr<SerialCtd> ctd_;  // the payload's CTD, in place of the frontseat's
   double next_attempt_s_ = -1e9;
   std::string last_failure_;
   std::vector<std::string> rejects_;  // overlong lines, for the next Collect
