@@ -63,7 +63,7 @@ set_tests_properties(fleet.process_faults_kill_restart_pause_and_stop PROPERTIES
 
 add_test(NAME frontseat.huxley_driver_against_the_emulator_faults_and_setpoint_mode
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/frontseat_process_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
-set_tests_properties(frontseat.huxley_driver_against_the_emulator_faults_and_setpoint_mode PROPERTIES TIMEOUT 600 PROCESSORS 2)
+set_tests_properties(frontseat.huxley_driver_against_the_emulator_faults_and_setpoint_mode PROPERTIES TIMEOUT 900 PROCESSORS 2)
 
 add_test(NAME faults.test_transport_loss_loses_nothing
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/loss_process_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})

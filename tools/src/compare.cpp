@@ -120,7 +120,7 @@ int RunCompare(const CompareOptions& o, std::ostream& log) {
     ParsePlannerKind("--planners", p);
   const Scenario s = LoadScenario(o.base.scenario);  // fails before any run
   const std::string out = o.base.out.empty() ? "results/compare-" + s.name : o.base.out;
-  fs::create_directories(out);
+  MakeDirectories(out, "--out");
   std::map<std::string, std::vector<json>> by_planner;
   int worst = 0;
   for (const auto& planner : o.planners)

@@ -367,7 +367,7 @@ std::string PrepareProfile(const Fleet& f, const std::string& deploy, const std:
   for (const auto& h : f.hosts) addrs.push_back(h.address);
   const std::string xml = UnicastProfile(deploy + "/dds-unicast.xml", addrs);
   if (!dry_run) {
-    fs::create_directories(out);
+    MakeDirectories(out, "--out");
     std::ofstream(out + "/dds-unicast.xml") << xml;
   }
   return fs::absolute(out + "/dds-unicast.xml").string();

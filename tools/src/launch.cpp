@@ -27,6 +27,13 @@
 // supervisor's.
 namespace auvmap::tools {
 namespace fs = std::filesystem;
+
+void MakeDirectories(const std::string& path, const std::string& option) {
+  std::error_code ec;
+  fs::create_directories(path, ec);
+  if (ec) throw InputError(option + " = " + path + ": cannot be made (" + ec.message() + ")");
+}
+
 using nlohmann::json;
 
 namespace {
@@ -89,8 +96,8 @@ void PrepareResults(const RunOptions& o, const std::string& out) {
     fs::remove_all(out + "/journals");
     fs::remove_all(out + "/logs");
   }
-  fs::create_directories(out + "/logs");
-  fs::create_directories(out + "/journals");
+  MakeDirectories(out + "/logs", "--out");
+  MakeDirectories(out + "/journals", "--out");
   fs::copy_file(o.scenario, out + "/scenario.yaml", fs::copy_options::overwrite_existing);
 }
 

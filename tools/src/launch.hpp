@@ -129,4 +129,8 @@ int FindFreeDomain();
 /// The side-by-side table of several summaries (the columns), in Markdown.
 std::string SummaryTable(const std::vector<nlohmann::json>& summaries);
 
+/// Makes the directory and its parents. \throws InputError naming
+/// `option`, the path and the system's reason when it cannot.
+void MakeDirectories(const std::string& path, const std::string& option);
+
 }  // namespace auvmap::tools

@@ -114,8 +114,12 @@ void HuxleyLink::Finish(NavMessage n) {
   covariance_->Advance(n.p_W, n.t_s);
   // A position the frontseat reports as a GNSS fix: its own filter took it.
   if (pending_quality_ == 1) covariance_->Fix(c_.navigation.gnss_sigma_m);
-  last_raw_p_W_ = n.p_W;
   last_nav_wall_s_ = line_s_;
+  {
+    const Vector3& e = n.euler_rad;
+    recent_.push_back(RawNav{n.t_s, n.p_W, RotationZyx(e[0], e[1], e[2]) * n.nu_B.head<3>()});
+    while (recent_.size() > 1 && recent_.front().t_s < n.t_s - 10.0) recent_.pop_front();
+  }
   n.p_W.head<2>() -= covariance_->Correction();  // what our own fixes found of its error
   // Exactly symmetric (the propagation's rounding is not): the upper
   // triangle, as the measurement's check and the IDL's packing take it.
@@ -214,19 +218,22 @@ void HuxleyLink::ReceiveGnss(const GnssReading& fix) {
         std::abs(fix.lon_deg) <= 180.0))
     return Reject(what + ": position " + FormatNumber(fix.lat_deg) + ", " + FormatNumber(fix.lon_deg) +
                   ": must be a latitude and a longitude");
-  if (!last_nav_ || !covariance_) return Reject(what + ": no navigation of the vehicle yet to fuse it with");
+  if (recent_.empty() || !covariance_) return Reject(what + ": no navigation of the vehicle yet to fuse it with");
   const double t = MissionTime(fix.time_of_day_s);
-  if (std::abs(t - last_nav_->t_s) > c_.max_sample_gap_s)
+  // The navigation nearest in time among the last 10 s (a fix may come a
+  // little before or after the navigation of its instant).
+  const RawNav* near = &recent_.back();
+  for (const RawNav& r : recent_)
+    if (std::abs(r.t_s - t) < std::abs(near->t_s - t)) near = &r;
+  if (std::abs(t - near->t_s) > c_.max_sample_gap_s)
     return Reject(what + " (t = " + FormatNumber(t) + " s): no navigation within " + FormatNumber(c_.max_sample_gap_s) +
-                  " s (latest at " + FormatNumber(last_nav_->t_s) + " s)");
-  if (last_nav_->p_W.z() > c_.navigation.gnss_max_depth_m)
-    return Reject(what + ": the vehicle is at " + FormatNumber(last_nav_->p_W.z()) + " m, deeper than the antenna's " +
+                  " s (nearest at " + FormatNumber(near->t_s) + " s)");
+  if (near->p_W.z() > c_.navigation.gnss_max_depth_m)
+    return Reject(what + ": the vehicle was at " + FormatNumber(near->p_W.z()) + " m, deeper than the antenna's " +
                   FormatNumber(c_.navigation.gnss_max_depth_m) + " m: not fused");
-  // The frontseat's position at the fix's time (its latest, moved on by
-  // its velocity) less the fix's.
-  const Vector3& e = last_nav_->euler_rad;
-  const Vector3 v_W = RotationZyx(e[0], e[1], e[2]) * last_nav_->nu_B.head<3>();
-  const Vector3 raw = last_raw_p_W_ + v_W * (t - last_nav_->t_s);
+  // The frontseat's position at the fix's time (that navigation's, moved on
+  // by its velocity) less the fix's.
+  const Vector3 raw = near->p_W + near->v_W * (t - near->t_s);
   const Vector3 gnss = frame_.ToNed(fix.lat_deg, fix.lon_deg, 0.0);
   const double sigma = std::isfinite(fix.sigma_m) && fix.sigma_m > 0.0 ? fix.sigma_m : c_.navigation.gnss_sigma_m;
   covariance_->Observe((raw - gnss).head<2>(), sigma);

@@ -6,10 +6,6 @@
 
 #include <gtest/gtest.h>
 
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -18,56 +14,12 @@
 
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/line_socket.hpp"
-
-extern char** environ;
+#include "gpsfake.hpp"
 
 namespace auvmap::agent::vehicle {
 namespace {
 
-std::string Sentence(const std::string& body) {
-  unsigned c = 0;
-  for (char ch : body) c ^= static_cast<unsigned char>(ch);
-  char tail[8];
-  std::snprintf(tail, sizeof tail, "*%02X\r\n", c);
-  return "$" + body + tail;
-}
-
-// 41 deg 31.2 min N, 70 deg 40.2 min W: 41.52, -70.67.
-std::string Log() {
-  std::string log;
-  for (int s = 0; s < 20; ++s) {
-    char t[16];
-    std::snprintf(t, sizeof t, "1200%02d.00", s);
-    log += Sentence(std::string("GPRMC,") + t + ",A,4131.2000,N,07040.2000,W,0.5,90.0,231226,,,A");
-    log += Sentence(std::string("GPGGA,") + t + ",4131.2000,N,07040.2000,W,1,08,0.9,0.0,M,-34.0,M,,");
-    log += Sentence(std::string("GPGST,") + t + ",1.2,2.0,1.5,45.0,1.8,1.6,3.0");
-  }
-  return log;
-}
-
-int FreePort() {
-  LineListener probe("127.0.0.1", 0, "test");
-  return probe.port();
-}
-
-struct Gpsfake {
-  explicit Gpsfake(int port) {
-    const std::string path = testing::TempDir() + "gpsd_source_test.nmea";
-    std::ofstream(path) << Log();
-    const std::string p = std::to_string(port);
-    std::vector<std::string> args = {"gpsfake", "-q", "-1", "-c", "0.1", "-P", p, path};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (posix_spawnp(&pid, "gpsfake", nullptr, nullptr, argv.data(), environ) != 0) pid = -1;
-  }
-  ~Gpsfake() {
-    if (pid <= 0) return;
-    kill(pid, SIGTERM);
-    waitpid(pid, nullptr, 0);
-  }
-  pid_t pid = -1;
-};
+using namespace testing_gpsfake;
 
 TEST(GpsdSource, FixesFromGpsdFedByGpsfake) {
   const int port = FreePort();

@@ -14,6 +14,7 @@
 
 #include "auvmap/backseat/huxley.hpp"
 #include "auvmap/common/demand.hpp"
+#include "gpsfake.hpp"
 
 namespace auvmap::agent::vehicle {
 namespace {
@@ -47,7 +48,7 @@ struct Frontseat {
       if (l.rfind("$" + address, 0) == 0) return true;
     return false;
   }
-  void Send(double t, const Vector3& p, std::optional<double> sample = std::nullopt) {
+  void Send(double t, const Vector3& p, std::optional<double> sample = std::nullopt, double v_north = 1.5) {
     const auto [lat, lon] = frame.ToGeodetic(p);
     hx::Nvg n;
     n.time_s = n.computed_s = t;
@@ -61,7 +62,7 @@ struct Frontseat {
       ASSERT_TRUE(link->Write(hx::Format(c)));
     }
     ASSERT_TRUE(link->Write(hx::Format(n)));
-    ASSERT_TRUE(link->Write(hx::Format(hx::Nvr{t, 1.5, 0, 0, 0, 0, 0})));
+    ASSERT_TRUE(link->Write(hx::Format(hx::Nvr{t, v_north, 0, 0, 0, 0, 0})));
   }
 };
 
@@ -152,6 +153,40 @@ TEST(HuxleyVehicle, TalksToTheFrontseatAndReconnectsWithoutLosingASample) {
   ASSERT_EQ(a.samples.size(), 1u);
   EXPECT_EQ(a.samples[0].seq, 12u);  // no gap across the reconnection
   EXPECT_THAT(d.Figures()[0], HasSubstr("connections 2"));
+}
+
+TEST(HuxleyVehicle, GpsdFixesCorrectTheFrontseatsPositionAtTheSurface) {
+  using namespace testing_gpsfake;
+  const int gpsd_port = FreePort();
+  Gpsfake fake(gpsd_port);
+  ASSERT_GT(fake.pid, 0) << "gpsfake did not start";
+  Frontseat fs;
+  HuxleyEndpoint e;
+  e.port = fs.listener.port();
+  HuxleyLinkConfig link = Link();
+  link.mission_start_s = 12 * 3600.0;  // gpsfake's log starts at 12:00:00 UTC
+  link.navigation.initial_sigma_m = 5.0;  // surfaced after a long dive: 6 m off is likely
+  HuxleyVehicle d(kOrigin, link, e, 0,
+                  std::make_unique<GpsdSource>("--gpsd", "127.0.0.1:" + std::to_string(gpsd_port), 0.2));
+  double now = 0.0;
+  d.Collect(now);
+  ASSERT_TRUE(fs.Accept());
+  // At the surface, still, and 6 m north of where the receiver puts it.
+  for (int t = 10; t < 20; ++t) fs.Send(12 * 3600.0 + t, Vector3(6, 0, 0.2), std::nullopt, 0.0);
+  VehicleArrivals a;
+  for (int i = 0; i < 8 && d.link().counters().gnss_fused < 5; ++i) {  // gpsfake sends an epoch every 0.3 s
+    VehicleArrivals more = CollectUntil(d, now, [&](const VehicleArrivals&) { return d.link().counters().gnss_fused >= 5; });
+    a.navs.insert(a.navs.end(), more.navs.begin(), more.navs.end());
+    a.rejects.insert(a.rejects.end(), more.rejects.begin(), more.rejects.end());
+  }
+  ASSERT_GE(d.link().counters().gnss_fused, 5u) << d.Figures()[0] << (a.rejects.empty() ? "" : "; " + a.rejects.back());
+  EXPECT_NEAR(a.navs.front().p_W.x(), 6.0, 0.01);  // before any fix: the frontseat's
+  fs.Send(12 * 3600.0 + 20, Vector3(6, 0, 0.2), std::nullopt, 0.0);
+  a = CollectUntil(d, now, [](const VehicleArrivals& x) { return !x.navs.empty(); });
+  ASSERT_FALSE(a.navs.empty());
+  EXPECT_LT(std::abs(a.navs.back().p_W.x()), 1.5);  // corrected to the fixes (1.8 m each)
+  EXPECT_LT(a.navs.back().p_cov(0, 0), 2.0);
+  EXPECT_THAT(d.Describe(), HasSubstr("GNSS from gpsd 127.0.0.1:"));
 }
 
 TEST(HuxleyVehicle, SaysOnceThatItCannotConnectAndKeepsTrying) {

@@ -17,7 +17,8 @@
 /// max_sample_gap_s from any navigation is rejected, never placed at a
 /// guess. The payload's own GNSS fixes (gpsd) are fused like the
 /// simulator's: each one near a navigation of the vehicle at the surface
-/// (within gnss_max_depth_m) updates the backseat's estimate of the
+/// (within gnss_max_depth_m; the navigation nearest in time among the last
+/// 10 s) updates the backseat's estimate of the
 /// frontseat's error, and later navigations are corrected by it; a fix
 /// without a 2D or 3D solution, far in time from any navigation, or while
 /// the vehicle is deeper is a reject naming why. BFCTL, BFMIS and BFSHT make the frontseat's status; a BFACK that
@@ -113,7 +114,11 @@ class HuxleyLink {
   std::uint64_t next_seq_;
   FrontseatStatus status_;
   std::optional<NavMessage> pending_, last_nav_, previous_nav_;
-  Vector3 last_raw_p_W_ = Vector3::Zero();  // the frontseat's own position of the latest navigation
+  struct RawNav {
+    double t_s;
+    Vector3 p_W, v_W;  // the frontseat's own position and world velocity
+  };
+  std::deque<RawNav> recent_;  // the last 10 s, for the GNSS fixes' times
   double line_s_ = 0.0;                      // wall time of the line being read
   double last_nav_wall_s_ = 0.0;             // wall time the latest navigation came
   int pending_quality_ = 0;
