@@ -96,15 +96,18 @@ rejected=$(sed -n 's/.*agent 2 finished: .* rejected \([0-9]*\),.*/\1/p' $A2)
 "$PY" "$SRC/tests/check_mission.py" faults --live 1,2 --min-taken 180 || fail "the faults mission lost something"
 
 # 4. The payload's serial CTD.
-socat PTY,raw,echo=0,link="$DIR/tty-ctd" PTY,raw,echo=0,link="$DIR/tty-feed" 2> socat.log &
+socat PTY,raw,echo=0,link="$DIR/tty-ctd" PTY,raw,echo=0,link="$DIR/tty-feed" > socat.log 2>&1 &
+socat=$!
 wait_for 50 "socat made no pseudo-terminals" test -e "$DIR/tty-ctd" -a -e "$DIR/tty-feed"
-sed "s|  - {id: 1, start_m: \[2, 2, 2.5\], heading_deg: 45, start_delay_s: 0}|  - {id: 1, start_m: [2, 2, 2.5], heading_deg: 45, backseat: {driver: huxley, ctd_port: '$DIR/tty-ctd'}}|" \
+sed "s|  - {id: 1, start_m: \[2, 2, 2.5\], heading_deg: 45, start_delay_s: 0}|  - {id: 1, start_m: [2, 2, 2.5], heading_deg: 45, sensor: {rate_hz: 8}, backseat: {driver: huxley, ctd_port: '$DIR/tty-ctd'}}|" \
   "$SRC/scenarios/vortex.yaml" > ctd.yaml
 grep -q "ctd_port" ctd.yaml || fail "the scenario has no ctd_port"
 timeout 120 "$TOOL" run ctd.yaml --agents 1 --duration 40 --frontseat huxley --realtime 2 --domain $((D + 3)) --out ctd \
   "$@" 2> ctd.log &
 run=$!
-wait_for 300 "the agent did not reach its frontseat" grep -q "frontseat link up" ctd/logs/auvmap-agent-1.log
+# Fed once the agent has its navigation (a sample before it has nowhere
+# to go): ten lines a second, five of the vehicle's seconds at x2.
+wait_for 300 "the agent did not get its navigation" grep -qs "commands resumed" ctd/logs/auvmap-agent-1.log
 i=0
 while [ $i -lt 60 ]; do
   i=$((i + 1))
@@ -112,6 +115,7 @@ while [ $i -lt 60 ]; do
   sleep 0.1
 done > "$DIR/tty-feed"
 wait $run || fail "the CTD run exited $?"
+kill $socat
 A=ctd/logs/auvmap-agent-1.log
 grep -q "CTD on $DIR/tty-ctd at 9600 baud" $A || fail "agent 1 did not read the serial CTD"
 grep -q "CTD lines 60, samples 50, bad 10, partial 0" $A || fail "the CTD's lines: $(grep -o 'CTD lines.*' $A)"

@@ -114,6 +114,11 @@ void HuxleyLink::Finish(NavMessage n) {
   covariance_->Advance(n.p_W, n.t_s);
   // A position the frontseat reports as a GNSS fix: its own filter took it.
   if (pending_quality_ == 1) covariance_->Fix(c_.navigation.gnss_sigma_m);
+  // The vehicle's time per wall second, from the last two navigations (1
+  // on a vehicle; a simulated one may run faster), for the payload CTD's
+  // arrival stamps.
+  if (previous_nav_ && line_s_ > last_nav_wall_s_ + 1e-3 && n.t_s > previous_nav_->t_s)
+    clock_rate_ = std::clamp((n.t_s - previous_nav_->t_s) / (line_s_ - last_nav_wall_s_), 0.1, 100.0);
   last_nav_wall_s_ = line_s_;
   {
     const Vector3& e = n.euler_rad;
@@ -207,7 +212,7 @@ void HuxleyLink::OnStatus(const backseat::Sentence& s) {
 void HuxleyLink::ReceiveSample(double value, double arrival_s) {
   if (!last_nav_) return Reject("CTD sample at " + FormatNumber(arrival_s) + " s (wall): no navigation yet to place it");
   if (!std::isfinite(value)) return Reject("CTD sample = " + FormatNumber(value) + ": must be a finite number");
-  samples_.push_back(PendingSample{last_nav_->t_s + std::max(0.0, arrival_s - last_nav_wall_s_), value});
+  samples_.push_back(PendingSample{last_nav_->t_s + clock_rate_ * std::max(0.0, arrival_s - last_nav_wall_s_), value});
   PlaceSamples(false);
 }
 

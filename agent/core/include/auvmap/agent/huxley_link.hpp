@@ -82,7 +82,9 @@ class HuxleyLink {
   void ReceiveGnss(const GnssReading& fix);
   /// One sample of the payload's own CTD, read at wall time arrival_s: its
   /// mission time is the latest navigation's plus the wall time since that
-  /// navigation came (a sample before any navigation is a reject).
+  /// navigation came, in the vehicle's time (its rate from the last two
+  /// navigations: 1 on a vehicle); a sample before any navigation is a
+  /// reject.
   void ReceiveSample(double value, double arrival_s);
   /// What arrived since the last call (the frontseat's status always).
   VehicleArrivals Take();
@@ -121,6 +123,7 @@ class HuxleyLink {
   std::deque<RawNav> recent_;  // the last 10 s, for the GNSS fixes' times
   double line_s_ = 0.0;                      // wall time of the line being read
   double last_nav_wall_s_ = 0.0;             // wall time the latest navigation came
+  double clock_rate_ = 1.0;                  // the vehicle's seconds per wall second
   int pending_quality_ = 0;
   Vector6 last_nu_ = Vector6::Zero();
   std::optional<DeadReckoningCovariance> covariance_;
