@@ -98,6 +98,8 @@ rejected=$(sed -n 's/.*agent 2 finished: .* rejected \([0-9]*\),.*/\1/p' $A2)
 # 4. The payload's serial CTD.
 socat PTY,raw,echo=0,link="$DIR/tty-ctd" PTY,raw,echo=0,link="$DIR/tty-feed" > socat.log 2>&1 &
 socat=$!
+# Stopped on every way out (a failure too): it would hold the test's output open.
+trap 'kill $socat 2>/dev/null; kill -9 $(jobs -p) 2>/dev/null; rm -rf "$DIR"' EXIT
 wait_for 50 "socat made no pseudo-terminals" test -e "$DIR/tty-ctd" -a -e "$DIR/tty-feed"
 sed "s|  - {id: 1, start_m: \[2, 2, 2.5\], heading_deg: 45, start_delay_s: 0}|  - {id: 1, start_m: [2, 2, 2.5], heading_deg: 45, sensor: {rate_hz: 8}, backseat: {driver: huxley, ctd_port: '$DIR/tty-ctd'}}|" \
   "$SRC/scenarios/vortex.yaml" > ctd.yaml
