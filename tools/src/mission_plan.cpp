@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <sstream>
 
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/format.hpp"
+#include "auvmap/common/host_port.hpp"
 #include "auvmap/common/process.hpp"
 
 namespace auvmap::tools {
@@ -55,11 +55,12 @@ std::vector<std::string> LinkArgs(const RunOptions& o) {
   return a;
 }
 
-/// vehicle i's frontseat is on this port + i.
-int FrontseatBasePort(const RunOptions& o, int domain) {
+/// --frontseat's port, vehicle i's frontseat on it + i: its own (nullopt
+/// when not a port), else 20000 + 64 x domain.
+std::optional<int> FrontseatBasePort(const RunOptions& o, int domain) {
   const std::size_t colon = o.frontseat.find(':');
   if (colon == std::string::npos) return 20000 + 64 * domain;
-  return std::atoi(o.frontseat.c_str() + colon + 1);
+  return ParsePortNumber(o.frontseat.substr(colon + 1));
 }
 
 /// The vehicle link's rules: the command mode, the frontseat emulator.
@@ -71,12 +72,9 @@ void CheckVehicleLink(const RunOptions& o, const Scenario& s) {
       throw InputError("--frontseat-faults = " + o.frontseat_faults.front() + ": needs --frontseat huxley");
     return;
   }
-  const std::size_t colon = o.frontseat.find(':');
-  const std::string port = colon == std::string::npos ? "" : o.frontseat.substr(colon + 1);
-  const bool port_ok = colon == std::string::npos ||
-                       (!port.empty() && port.size() <= 5 && port.find_first_not_of("0123456789") == std::string::npos &&
-                        std::atoi(port.c_str()) >= 1 && std::atoi(port.c_str()) + static_cast<int>(s.vehicles.size()) <= 65536);
-  if (o.frontseat.substr(0, colon) != "huxley" || !port_ok)
+  const std::optional<int> port = FrontseatBasePort(o, 0);
+  const bool port_ok = port && *port + static_cast<int>(s.vehicles.size()) <= 65536;
+  if (o.frontseat.substr(0, o.frontseat.find(':')) != "huxley" || !port_ok)
     throw InputError("--frontseat = " + o.frontseat + ": must be huxley or huxley:PORT (vehicle i on PORT + i, within 65535)");
   if (o.command_mode == "actuators")
     throw InputError("--command-mode = actuators: a frontseat takes setpoints only (--frontseat " + o.frontseat + ")");
@@ -196,7 +194,7 @@ std::vector<ProcessLine> MissionProcesses(const RunOptions& o, const Scenario& s
     if (o.time_budget_ms > 0.0) agent.insert(agent.end(), {"--time-budget-ms", std::to_string(o.time_budget_ms)});
     if (!o.command_mode.empty()) agent.insert(agent.end(), {"--command-mode", o.command_mode});
     if (!o.frontseat.empty()) {
-      const int port = FrontseatBasePort(o, p.domain) + static_cast<int>(&v - s.vehicles.data());
+      const int port = *FrontseatBasePort(o, p.domain) + static_cast<int>(&v - s.vehicles.data());
       agent.insert(agent.end(), {"--vehicle-driver", "huxley", "--huxley", "127.0.0.1:" + std::to_string(port)});
     }
     for (const auto& f : o.process_faults)  // the vehicle leaves by itself, on the simulated clock
@@ -208,7 +206,7 @@ std::vector<ProcessLine> MissionProcesses(const RunOptions& o, const Scenario& s
                                   p.out + "/events.jsonl"};
   if (o.comms_in_network) sim.insert(sim.end(), {"--links", p.out + "/links.json"});
   if (!o.frontseat.empty()) {
-    sim.insert(sim.end(), {"--frontseat", "huxley:" + std::to_string(FrontseatBasePort(o, p.domain))});
+    sim.insert(sim.end(), {"--frontseat", "huxley:" + std::to_string(*FrontseatBasePort(o, p.domain))});
     for (const auto& f : o.frontseat_faults) sim.insert(sim.end(), {"--frontseat-faults", f});
   }
   if (o.realtime > 0.0) {

@@ -56,7 +56,6 @@ void HuxleyLink::Receive(std::string_view line, double now_s) {
     return;
   }
   status_.heard_s = now_s;
-  line_s_ = now_s;
   const backseat::Sentence& s = *p.value;
   const std::string a = s.address();
   if (a == "BFNVG") OnNavigation(s);
@@ -116,10 +115,11 @@ void HuxleyLink::Finish(NavMessage n) {
   if (pending_quality_ == 1) covariance_->Fix(c_.navigation.gnss_sigma_m);
   // The vehicle's time per wall second, from the last two navigations (1
   // on a vehicle; a simulated one may run faster), for the payload CTD's
-  // arrival stamps.
-  if (previous_nav_ && line_s_ > last_nav_wall_s_ + 1e-3 && n.t_s > previous_nav_->t_s)
-    clock_rate_ = std::clamp((n.t_s - previous_nav_->t_s) / (line_s_ - last_nav_wall_s_), 0.1, 100.0);
-  last_nav_wall_s_ = line_s_;
+  // arrival stamps. The line being read came at status_.heard_s.
+  const double wall = status_.heard_s;
+  if (last_nav_ && wall > last_nav_wall_s_ + 1e-3 && n.t_s > last_nav_->t_s)
+    clock_rate_ = std::clamp((n.t_s - last_nav_->t_s) / (wall - last_nav_wall_s_), 0.1, 100.0);
+  last_nav_wall_s_ = wall;
   {
     const Vector3& e = n.euler_rad;
     recent_.push_back(RawNav{n.t_s, n.p_W, RotationZyx(e[0], e[1], e[2]) * n.nu_B.head<3>()});

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <optional>
 
 #include "auvmap/agent/lawnmower.hpp"
 #include "auvmap/common/autopilot.hpp"
@@ -516,35 +517,6 @@ std::string NmpcPlanner::Describe() const {
 
 namespace {
 
-// The solve's starts: the last solution shifted one step, straight ahead,
-// and a turn to either side at half rudder; the cheapest one is refined. A
-// single start can sit on a saddle (a path straight behind a peer's feels
-// no sideways pull), so the cost decides between the shapes first.
-std::vector<std::vector<double>> ClosedLoopStarts(const std::vector<double>& warm, int blocks, int horizon_steps,
-                                                  const NmpcInput& in);
-
-std::vector<std::vector<double>> Starts(const std::vector<double>& warm, int blocks, int horizon_steps,
-                                        double max_rudder_rad) {
-  std::vector<std::vector<double>> starts;
-  if (warm.size() == static_cast<std::size_t>(kParams)) {
-    std::vector<double> w(kParams, 0.0);
-    const int shift = blocks == horizon_steps ? 1 : 0;
-    for (int b = 0; b < blocks; ++b) {
-      const int from = std::min(blocks - 1, b + shift);
-      w[static_cast<std::size_t>(2 * b)] = warm[static_cast<std::size_t>(2 * from)];
-      w[static_cast<std::size_t>(2 * b + 1)] = warm[static_cast<std::size_t>(2 * from + 1)];
-    }
-    starts.push_back(w);
-  }
-  starts.push_back(std::vector<double>(kParams, 0.0));
-  for (double side : {-0.5, 0.5}) {
-    std::vector<double> turn(kParams, 0.0);
-    for (int b = 0; b < blocks; ++b) turn[static_cast<std::size_t>(2 * b)] = side * max_rudder_rad;
-    starts.push_back(turn);
-  }
-  return starts;
-}
-
 // Setpoints that hold course and depth, in every block.
 std::vector<double> HoldBlocks(const NmpcInput& in) {
   std::vector<double> x(kParams, 0.0);
@@ -555,28 +527,35 @@ std::vector<double> HoldBlocks(const NmpcInput& in) {
   return x;
 }
 
-// Closed loop: the last solution shifted one step (its headings moved to
-// within pi of the present one), holding course and depth, and a heading
-// 60 degrees to either side.
-std::vector<std::vector<double>> ClosedLoopStarts(const std::vector<double>& warm, int blocks, int horizon_steps,
-                                                  const NmpcInput& in) {
+// The solve's starts: the last solution shifted one step, `hold` (straight
+// ahead: the fins at zero, or in closed loop the present heading and
+// depth), and hold turned to either side by `turn` (half rudder; 60 degrees
+// of heading); the cheapest one is refined. A single start can sit on a
+// saddle (a path straight behind a peer's feels no sideways pull), so the
+// cost decides between the shapes first. With wrap_about (closed loop: the
+// present heading) the last solution's headings are moved to within pi of
+// it.
+std::vector<std::vector<double>> Starts(const std::vector<double>& warm, int blocks, int horizon_steps,
+                                        const std::vector<double>& hold, double turn,
+                                        std::optional<double> wrap_about) {
   std::vector<std::vector<double>> starts;
   if (warm.size() == static_cast<std::size_t>(kParams)) {
-    std::vector<double> w = HoldBlocks(in);
+    std::vector<double> w = hold;
     const int shift = blocks == horizon_steps ? 1 : 0;
     for (int b = 0; b < blocks; ++b) {
       const int from = std::min(blocks - 1, b + shift);
-      const double psi = warm[static_cast<std::size_t>(2 * from)];
-      w[static_cast<std::size_t>(2 * b)] = in.psi + std::remainder(psi - in.psi, 2.0 * kPi);
+      double first = warm[static_cast<std::size_t>(2 * from)];
+      if (wrap_about) first = *wrap_about + std::remainder(first - *wrap_about, 2.0 * kPi);
+      w[static_cast<std::size_t>(2 * b)] = first;
       w[static_cast<std::size_t>(2 * b + 1)] = warm[static_cast<std::size_t>(2 * from + 1)];
     }
     starts.push_back(w);
   }
-  starts.push_back(HoldBlocks(in));
+  starts.push_back(hold);
   for (double side : {-1.0, 1.0}) {
-    std::vector<double> turn = HoldBlocks(in);
-    for (int b = 0; b < blocks; ++b) turn[static_cast<std::size_t>(2 * b)] += side * kPi / 3.0;
-    starts.push_back(turn);
+    std::vector<double> turned = hold;
+    for (int b = 0; b < blocks; ++b) turned[static_cast<std::size_t>(2 * b)] += side * turn;
+    starts.push_back(turned);
   }
   return starts;
 }
@@ -831,9 +810,11 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   cost->footprint = std::hypot(impl_->grid.spacing().head<2>().maxCoeff(), in.position_sigma_m);
   for (const PeerPath& pp : in.peers) cost->peer_points.insert(cost->peer_points.end(), pp.points.begin(), pp.points.end());
 
-  const std::vector<std::vector<double>> starts = c_.closed_loop
-                                                      ? ClosedLoopStarts(warm_, blocks_, c_.horizon_steps, in)
-                                                      : Starts(warm_, blocks_, c_.horizon_steps, impl_->max.rudder_rad);
+  // Holding course and depth: the straight start and the fallback.
+  const std::vector<double> hold = c_.closed_loop ? HoldBlocks(in) : std::vector<double>(kParams, 0.0);
+  const std::vector<std::vector<double>> starts =
+      c_.closed_loop ? Starts(warm_, blocks_, c_.horizon_steps, hold, kPi / 3.0, in.psi)
+                     : Starts(warm_, blocks_, c_.horizon_steps, hold, 0.5 * impl_->max.rudder_rad, std::nullopt);
   const std::vector<Vector3> guess = Rollout(in, starts.front());  // what both attractions look at
   AttractToHighInterest(*impl_, weights_, in, guess, c_.alpha_attract,
                         reduced_.speed_m_s * c_.sample_time_s * c_.horizon_steps, *cost);
@@ -858,7 +839,6 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   if (c_.closed_loop) {
     // The first block's setpoints (holding course and depth on a failed
     // solve); the fins are the autopilot's.
-    const std::vector<double> hold = HoldBlocks(in);
     const std::vector<double>& sp = usable ? x : hold;
     out.setpoints = Setpoints{sp[0], sp[1], reduced_.speed_m_s};
     out.command = {0.0, 0.0, reduced_.rpm};
@@ -875,8 +855,7 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
     out.status = "fallback: " + summary.message;
   }
   warm_ = usable ? x : std::vector<double>{};
-  const std::vector<double> fallback = c_.closed_loop ? HoldBlocks(in) : std::vector<double>(kParams, 0.0);
-  out.path = Rollout(in, usable ? x : fallback, used.horizon_steps);
+  out.path = Rollout(in, usable ? x : hold, used.horizon_steps);
   out.iterations = static_cast<int>(summary.iterations.size());
   out.cost = summary.final_cost;
   out.predicted_gain = MeanGain(*impl_, out.path);

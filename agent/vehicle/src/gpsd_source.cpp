@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/host_port.hpp"
 
 namespace auvmap::agent::vehicle {
 
@@ -28,13 +29,10 @@ double Seconds(const timespec_t& t) { return static_cast<double>(t.tv_sec) + 1e-
 
 GpsdSource::GpsdSource(const std::string& option, const std::string& address, double reconnect_period_s)
     : reconnect_period_s_(reconnect_period_s) {
-  const std::size_t colon = address.rfind(':');
-  const std::string port = colon == std::string::npos ? "" : address.substr(colon + 1);
-  if (colon == std::string::npos || colon == 0 || port.empty() || port.size() > 5 ||
-      port.find_first_not_of("0123456789") != std::string::npos || std::stoi(port) < 1 || std::stoi(port) > 65535)
-    throw InputError(option + " = " + address + ": must be HOST:PORT of gpsd (usually 127.0.0.1:2947)");
-  host_ = address.substr(0, colon);
-  port_ = port;
+  const std::optional<HostPort> hp = ParseHostPort(address);
+  if (!hp) throw InputError(option + " = " + address + ": must be HOST:PORT of gpsd (usually 127.0.0.1:2947)");
+  host_ = hp->host;
+  port_ = std::to_string(hp->port);
 }
 
 GpsdSource::~GpsdSource() = default;

@@ -1,10 +1,10 @@
 #include "auvmap/agent/vehicle/huxley_vehicle.hpp"
 
 #include <chrono>
-#include <cstdlib>
 #include <thread>
 
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/host_port.hpp"
 
 namespace auvmap::agent::vehicle {
 
@@ -17,17 +17,11 @@ HuxleyLinkConfig SamplesFrom(HuxleyLinkConfig c, bool payload_ctd) {
 }  // namespace
 
 HuxleyEndpoint ParseHuxleyEndpoint(const std::string& option, const std::string& value) {
+  const std::optional<HostPort> hp = ParseHostPort(value);
+  if (!hp) throw InputError(option + " = " + value + ": must be HOST:PORT, PORT in [1, 65535]");
   HuxleyEndpoint e;
-  const std::size_t colon = value.rfind(':');
-  auto fail = [&] { throw InputError(option + " = " + value + ": must be HOST:PORT, PORT in [1, 65535]"); };
-  if (colon == std::string::npos || colon == 0) fail();
-  std::string host = value.substr(0, colon);
-  if (host.size() > 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
-  const std::string port = value.substr(colon + 1);
-  if (port.empty() || port.size() > 5 || port.find_first_not_of("0123456789") != std::string::npos) fail();
-  e.host = host;
-  e.port = std::atoi(port.c_str());
-  if (e.port < 1 || e.port > 65535) fail();
+  e.host = hp->host;
+  e.port = hp->port;
   return e;
 }
 

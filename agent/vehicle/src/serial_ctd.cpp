@@ -9,12 +9,7 @@ namespace auvmap::agent::vehicle {
 
 void SerialCtdConfig::ValidateOrThrow(const std::string& prefix) const {
   if (port.empty()) throw InputError(prefix + ".port = \"\": must name the serial device (for example /dev/ttyUSB0)");
-  const auto& bauds = SerialBauds();
-  if (std::find(bauds.begin(), bauds.end(), baud) == bauds.end()) {
-    std::string list;
-    for (int b : bauds) list += (list.empty() ? "" : ", ") + std::to_string(b);
-    throw InputError(prefix + ".baud = " + std::to_string(baud) + ": must be one of " + list);
-  }
+  CheckSerialBaud(baud, prefix + ".baud");
   format.ValidateOrThrow(prefix + ".fields");
   if (std::find(format.fields.begin(), format.fields.end(), field) == format.fields.end())
     throw InputError(prefix + ".field = " + backseat::ToString(field) + ": must be one of the line's fields");

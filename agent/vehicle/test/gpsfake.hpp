@@ -2,10 +2,6 @@
 // gpsd fed by Debian's gpsfake from an NMEA log the test writes (RMC, GGA
 // and GST once a second from 12:00:00 UTC on 2026-12-23 at 41.52 N, 70.67
 // W), for the tests of the gpsd source and the huxley driver.
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -14,8 +10,7 @@
 #include <vector>
 
 #include "auvmap/common/line_socket.hpp"
-
-extern char** environ;
+#include "child_process.hpp"
 
 namespace auvmap::agent::vehicle::testing_gpsfake {
 
@@ -45,23 +40,16 @@ inline int FreePort() {
   return probe.port();
 }
 
-struct Gpsfake {
-  explicit Gpsfake(int port) {
-    const std::string path = ::testing::TempDir() + "gpsd_source_test.nmea";
-    std::ofstream(path) << Log();
-    const std::string p = std::to_string(port);
-    std::vector<std::string> args = {"gpsfake", "-q", "-1", "-c", "0.1", "-P", p, path};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (posix_spawnp(&pid, "gpsfake", nullptr, nullptr, argv.data(), environ) != 0) pid = -1;
-  }
-  ~Gpsfake() {
-    if (pid <= 0) return;
-    kill(pid, SIGTERM);
-    waitpid(pid, nullptr, 0);
-  }
-  pid_t pid = -1;
+/// gpsfake playing Log() once on port, 0.1 s between sentences.
+inline std::string LogFile() {
+  const std::string path = ::testing::TempDir() + "gpsd_source_test.nmea";
+  std::ofstream(path) << Log();
+  return path;
+}
+
+struct Gpsfake : testing_child::ChildProcess {
+  explicit Gpsfake(int port)
+      : ChildProcess({"gpsfake", "-q", "-1", "-c", "0.1", "-P", std::to_string(port), LogFile()}) {}
 };
 
 }  // namespace auvmap::agent::vehicle::testing_gpsfake

@@ -8,10 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -20,8 +17,7 @@
 #include <vector>
 
 #include "auvmap/common/demand.hpp"
-
-extern char** environ;
+#include "child_process.hpp"
 
 namespace auvmap::agent::vehicle {
 namespace {
@@ -31,29 +27,24 @@ bool Exists(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0;
 }
 
-/// socat joining two pseudo-terminals, linked as <dir>/ctd and <dir>/feed.
+std::string Unlinked(const std::string& path) {
+  ::unlink(path.c_str());
+  return path;
+}
+
+/// socat joining two pseudo-terminals, linked as <dir>/..._ctd and _feed.
 struct PtyPair {
-  PtyPair() {
-    const std::string dir = testing::TempDir();
-    ctd = dir + "serial_ctd_test_ctd";
-    feed = dir + "serial_ctd_test_feed";
-    ::unlink(ctd.c_str());
-    ::unlink(feed.c_str());
-    std::vector<std::string> args = {"socat", "PTY,raw,echo=0,link=" + ctd, "PTY,raw,echo=0,link=" + feed};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (posix_spawnp(&pid, "socat", nullptr, nullptr, argv.data(), environ) != 0) pid = -1;
+  PtyPair()
+      : ctd(Unlinked(testing::TempDir() + "serial_ctd_test_ctd")),
+        feed(Unlinked(testing::TempDir() + "serial_ctd_test_feed")),
+        socat({"socat", "PTY,raw,echo=0,link=" + ctd, "PTY,raw,echo=0,link=" + feed}),
+        pid(socat.pid) {
     for (int i = 0; i < 200 && pid > 0 && !(Exists(ctd) && Exists(feed)); ++i)
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  ~PtyPair() {
-    if (pid <= 0) return;
-    kill(pid, SIGTERM);
-    waitpid(pid, nullptr, 0);
-  }
   std::string ctd, feed;
-  pid_t pid = -1;
+  testing_child::ChildProcess socat;
+  pid_t pid;
 };
 
 TEST(SerialCtd, OnlyTheGoodLinesOfAPseudoTerminalBecomeSamples) {

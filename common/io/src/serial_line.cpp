@@ -35,13 +35,16 @@ const std::vector<int>& SerialBauds() {
   return bauds;
 }
 
+void CheckSerialBaud(int baud, const std::string& field) {
+  if (Speed(baud) != B0) return;
+  std::string list;
+  for (int b : SerialBauds()) list += (list.empty() ? "" : ", ") + std::to_string(b);
+  throw InputError(field + " = " + std::to_string(baud) + ": must be one of " + list);
+}
+
 LineConnection OpenSerialLine(const std::string& path, int baud, const std::string& option) {
+  CheckSerialBaud(baud, option + ".baud");
   const speed_t speed = Speed(baud);
-  if (speed == B0) {
-    std::string list;
-    for (int b : SerialBauds()) list += (list.empty() ? "" : ", ") + std::to_string(b);
-    throw InputError(option + ".baud = " + std::to_string(baud) + ": must be one of " + list);
-  }
   const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) throw InputError(option + ".port = " + path + ": cannot be opened (" + std::strerror(errno) + ")");
   termios t{};

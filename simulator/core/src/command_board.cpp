@@ -1,6 +1,7 @@
 #include "auvmap/simulator/command_board.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "auvmap/common/demand.hpp"
@@ -42,10 +43,11 @@ CommandResult CommandBoard::Offer(const ReceivedCommand& c, std::uint64_t curren
     return {Verdict::kUnknownVehicle, who + ".vehicle_id = " + std::to_string(c.vehicle_id) +
                                           ": must be a vehicle of the scenario"};
   }
-  std::vector<std::pair<const char*, double>> fields = {{"rudder_rad", c.rudder_rad}, {"stern_rad", c.stern_rad}, {"rpm", c.rpm}};
-  if (c.setpoints)
-    fields = {{"heading_rad", c.setpoints->heading_rad}, {"depth_m", c.setpoints->depth_m},
-              {"speed_m_s", c.setpoints->speed_m_s}};
+  using Fields = std::array<std::pair<const char*, double>, 3>;
+  const Fields fields = c.setpoints ? Fields{{{"heading_rad", c.setpoints->heading_rad},
+                                              {"depth_m", c.setpoints->depth_m},
+                                              {"speed_m_s", c.setpoints->speed_m_s}}}
+                                    : Fields{{{"rudder_rad", c.rudder_rad}, {"stern_rad", c.stern_rad}, {"rpm", c.rpm}}};
   for (const auto& [name, value] : fields)
     if (!std::isfinite(value)) {
       ++counts_.not_finite;

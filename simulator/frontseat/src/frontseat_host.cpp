@@ -1,40 +1,32 @@
 #include "auvmap/simulator/frontseat/frontseat_host.hpp"
 
 #include <cmath>
-#include <cstdlib>
 
 #include <spdlog/spdlog.h>
 
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/host_port.hpp"
 
 namespace auvmap::simulator::frontseat {
-namespace {
-
-bool ParsePort(const std::string& text, int& out) {
-  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos || text.size() > 5) return false;
-  out = std::atoi(text.c_str());
-  return out >= 0 && out <= 65535;
-}
-
-}  // namespace
-
 FrontseatListen ParseFrontseatListen(const std::string& option, const std::string& value) {
   FrontseatListen l;
   const std::size_t colon = value.find(':');
   l.protocol = value.substr(0, colon);
   if (l.protocol != "huxley")
     throw InputError(option + " = " + value + ": the protocol must be huxley (Bluefin's payload interface)");
-  if (colon != std::string::npos && !ParsePort(value.substr(colon + 1), l.base_port))
-    throw InputError(option + " = " + value + ": the port must be an integer in [0, 65535] (0: any free ports)");
+  if (colon == std::string::npos) return l;
+  const std::optional<int> port = ParsePortNumber(value.substr(colon + 1), 0);
+  if (!port) throw InputError(option + " = " + value + ": the port must be an integer in [0, 65535] (0: any free ports)");
+  l.base_port = *port;
   return l;
 }
 
 std::pair<int, std::vector<FrontseatFault>> ParseVehicleFaults(const std::string& option, const std::string& value) {
   const std::size_t colon = value.find(':');
-  int id = 0;
-  if (colon == std::string::npos || !ParsePort(value.substr(0, colon), id) || id < 1)
+  const std::optional<int> id = colon == std::string::npos ? std::nullopt : ParseDecimal(value.substr(0, colon), 1, 65535);
+  if (!id)
     throw InputError(option + " = " + value + ": must be VEHICLE_ID:FAULTS (for example 2:drop@60,takeback@120+30)");
-  return {id, ParseFrontseatFaults(value.substr(colon + 1), option + " (vehicle " + std::to_string(id) + ")")};
+  return {*id, ParseFrontseatFaults(value.substr(colon + 1), option + " (vehicle " + std::to_string(*id) + ")")};
 }
 
 FrontseatHost::Vehicle::Vehicle(int vehicle_id, const LocalFrame& frame, const AutopilotParams& limits,

@@ -121,7 +121,6 @@ class HuxleyLink {
     Vector3 p_W, v_W;  // the frontseat's own position and world velocity
   };
   std::deque<RawNav> recent_;  // the last 10 s, for the GNSS fixes' times
-  double line_s_ = 0.0;                      // wall time of the line being read
   double last_nav_wall_s_ = 0.0;             // wall time the latest navigation came
   double clock_rate_ = 1.0;                  // the vehicle's seconds per wall second
   int pending_quality_ = 0;

@@ -13,6 +13,8 @@ namespace auvmap {
 
 /// The baud rates a serial line is opened at.
 const std::vector<int>& SerialBauds();
+/// \throws InputError naming `field` when baud is not one of them.
+void CheckSerialBaud(int baud, const std::string& field);
 
 /// Opens `path` at `baud`. \throws InputError naming `option` when the
 /// baud rate is not one of SerialBauds() or the device cannot be opened
