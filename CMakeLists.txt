@@ -63,7 +63,7 @@ if(AUVMAP_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(tests)
 endif()
 # The cores link neither the I/O library nor DDS.
-auvmap_check_pure(auvmap_common auvmap_geo auvmap_backseat auvmap_agent_core auvmap_simulator_core auvmap_fieldserver_core)
+auvmap_check_pure(auvmap_common auvmap_geo auvmap_backseat auvmap_acoustic auvmap_agent_core auvmap_simulator_core auvmap_fieldserver_core)
 
 # Scenarios and vehicle files beside each other, as the processes expect
 # (a scenario's vehicles are looked up in <scenario dir>/../vehicles).

@@ -11,6 +11,7 @@ add_subdirectory(vehicle)  # the 6-DOF vehicle model, navigation error, the sens
 add_subdirectory(config)   # scenarios, mission weights and zones, security file names
 add_subdirectory(replica)  # measurement log, knowledge, map history, anti-entropy, the comms model
 add_subdirectory(backseat) # the backseat interfaces' wire formats: NMEA framing, Huxley sentences, CTD lines
+add_subdirectory(acoustic) # the acoustic link layer's frames and messages
 add_subdirectory(io)       # everything that touches files, the environment, the clock or the OS
 
 # The pure core as one target, for those that use all of it.

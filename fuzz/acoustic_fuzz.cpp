@@ -1,0 +1,83 @@
+// The acoustic link layer's decoders on arbitrary bytes: the first byte
+// picks the frame size (32, 64 or 256 bytes, or the input's own length),
+// the rest is decoded as a frame (its records reassembled and decoded as
+// messages, the replay guard consulted) and as one bare message. Truncated,
+// oversized, corrupted and replayed inputs are refused with a reason; never
+// a crash. Invariants: a decoded plan, digest, repair ask or exact batch
+// encodes into one that decodes to the same values; every decoded batch
+// measurement passes the checks every map applies.
+#include <cstdint>
+#include <cstdlib>
+#include <vector>
+
+#include "auvmap/acoustic/frame.hpp"
+#include "auvmap/acoustic/messages.hpp"
+#include "auvmap/common/knowledge.hpp"
+
+namespace {
+
+namespace ac = auvmap::acoustic;
+
+void Require(bool ok) {
+  if (!ok) std::abort();
+}
+
+void Again(const ac::Message& m) {
+  if (m.plan) {
+    const ac::Message again = ac::DecodeMessage(ac::EncodePlan(*m.plan));
+    Require(again.plan && again.plan->waypoints_W == m.plan->waypoints_W && again.plan->t0_s == m.plan->t0_s &&
+            again.plan->spacing_s == m.plan->spacing_s);
+  } else if (m.digest) {
+    const ac::Message again = ac::DecodeMessage(ac::EncodeDigest(*m.digest));
+    Require(again.digest && again.digest->size() == m.digest->size());
+    for (std::size_t i = 0; i < m.digest->size(); ++i)
+      Require((*again.digest)[i].origin == (*m.digest)[i].origin &&
+              (*again.digest)[i].highest == (*m.digest)[i].highest);
+  } else if (m.repair) {
+    const ac::Message again = ac::DecodeMessage(ac::EncodeRepair(*m.repair));
+    Require(again.repair && again.repair->ranges.size() == m.repair->ranges.size() &&
+            again.repair->target == m.repair->target);
+  } else if (m.batch) {
+    for (const auto& pm : m.batch->measurements) Require(!auvmap::CheckMeasurement(pm));
+    if (!m.batch->exact) return;
+    ac::Quantisation q;
+    q.exact = true;
+    const ac::EncodedBatch e = ac::EncodeBatch(m.batch->measurements, q, 1 << 16, false);
+    Require(e.count == m.batch->measurements.size());
+    const ac::Message again = ac::DecodeMessage(ac::FinishBatch(e.signed_part, std::nullopt));
+    Require(again.batch && again.batch->measurements.size() == e.count);
+    for (std::size_t i = 0; i < e.count; ++i)
+      Require(auvmap::SameMeasurement(again.batch->measurements[i], m.batch->measurements[i]));
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (size < 1) return 0;
+  static ac::ReplayGuard guard;
+  static ac::Reassembler reassembler(60.0);
+  static double t_s = 0.0;
+  t_s += 1.0;
+  const std::vector<std::uint8_t> bytes(data + 1, data + size);
+  const std::size_t sizes[] = {32, 64, 256, bytes.size()};
+  const std::size_t frame_bytes = sizes[data[0] % 4];
+  if (frame_bytes >= ac::kMinFrame && frame_bytes <= ac::kMaxFrame) {
+    const ac::DecodedFrame f = ac::DecodeFrame(bytes, frame_bytes);
+    Require(f.frame.has_value() != !f.error.empty());
+    if (f.frame && guard.Check(f.frame->sender, f.frame->seq).empty()) {
+      for (const ac::Record& r : f.frame->records) {
+        std::string error;
+        if (auto whole = reassembler.Add(f.frame->sender, r, t_s, error)) {
+          const ac::Message m = ac::DecodeMessage(*whole);
+          Require(m.ok() != m.error.empty());
+          Again(m);
+        }
+      }
+    }
+  }
+  const ac::Message bare = ac::DecodeMessage(bytes);
+  Require(bare.ok() != bare.error.empty());
+  Again(bare);
+  return 0;
+}
