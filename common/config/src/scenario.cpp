@@ -201,6 +201,20 @@ void ReadGeodeticOrigin(Section s, std::optional<GeodeticOrigin>& o) {
   o = g;
 }
 
+void ReadModem(Section s, ModemConfig& m) {
+  m.enabled = true;
+  m.bit_rate_bps = s.Number("bit_rate_bps", m.bit_rate_bps);
+  m.frame_bytes = s.Integer("frame_bytes", m.frame_bytes);
+  m.mac = s.String("mac", m.mac);
+  m.acquisition_s = s.Number("acquisition_s", m.acquisition_s);
+  m.guard_s = s.Number("guard_s", m.guard_s);
+  m.sound_speed_m_s = s.Number("sound_speed_m_s", m.sound_speed_m_s);
+  m.exact = s.Boolean("exact", m.exact);
+  m.position_shift = s.Integer("position_shift", m.position_shift);
+  m.value_shift = s.Integer("value_shift", m.value_shift);
+  s.Done();
+}
+
 void ReadComms(Section s, CommsConfig& c) {
   c.enabled = s.Boolean("enabled", c.enabled);
   c.range_m = s.Number("range_m", c.range_m);
@@ -208,6 +222,16 @@ void ReadComms(Section s, CommsConfig& c) {
   c.bandwidth_bytes_s = s.Number("bandwidth_bytes_s", c.bandwidth_bytes_s);
   c.has_shore = s.Has("shore_m");
   c.shore_m = s.Vec3("shore_m", c.shore_m);
+  if (s.Has("modem")) ReadModem(s.Sub("modem"), c.modem);
+  c.surface_depth_m = s.Number("surface_depth_m", c.surface_depth_m);
+  const std::vector<YAML::Node> windows = s.List("full_link_windows_s");
+  for (std::size_t i = 0; i < windows.size(); ++i) {
+    const std::string at = s.P("full_link_windows_s") + "[" + std::to_string(i) + "]";
+    if (!windows[i].IsSequence() || windows[i].size() != 2)
+      throw InputError(at + ": must be a list [start_s, end_s]");
+    c.full_link_windows.push_back(FullLinkWindow{yaml::Section::ParseNumber(windows[i][0], at + "[0]"),
+                                                 yaml::Section::ParseNumber(windows[i][1], at + "[1]")});
+  }
   s.Done();
   c.ValidateOrThrow(s.path());
 }
@@ -329,10 +353,38 @@ void BackseatConfig::ValidateOrThrow(const std::string& prefix) const {
           "must be a time of day in [0, 86400) s");
 }
 
+void ModemConfig::ValidateOrThrow(const std::string& prefix) const {
+  Require(bit_rate_bps >= 10.0 && bit_rate_bps <= 1e6, prefix + ".bit_rate_bps", bit_rate_bps, "must be in [10, 1e6]");
+  Require(frame_bytes >= 16 && frame_bytes <= 2048, prefix + ".frame_bytes", frame_bytes, "must be in [16, 2048]");
+  if (mac != "tdma" && mac != "aloha") throw InputError(prefix + ".mac = " + mac + ": must be tdma or aloha");
+  Require(acquisition_s >= 0.0 && acquisition_s <= 60.0, prefix + ".acquisition_s", acquisition_s, "must be in [0, 60]");
+  Require(guard_s < 0.0 || guard_s <= 60.0, prefix + ".guard_s", guard_s, "must be <= 60 (< 0: from the range)");
+  Require(sound_speed_m_s >= 1300.0 && sound_speed_m_s <= 1700.0, prefix + ".sound_speed_m_s", sound_speed_m_s,
+          "must be in [1300, 1700] (sea water)");
+  Require(position_shift >= 0 && position_shift <= 10, prefix + ".position_shift", position_shift, "must be in [0, 10]");
+  Require(value_shift >= 0 && value_shift <= 12, prefix + ".value_shift", value_shift, "must be in [0, 12]");
+}
+
+bool CommsConfig::IpUp(double t_s, double depth_a_m, double depth_b_m) const {
+  if (depth_a_m < surface_depth_m && depth_b_m < surface_depth_m) return true;
+  for (const FullLinkWindow& w : full_link_windows)
+    if (t_s >= w.start_s && t_s < w.end_s) return true;
+  return false;
+}
+
 void CommsConfig::ValidateOrThrow(const std::string& prefix) const {
   Require(range_m > 0.0, prefix + ".range_m", range_m, "must be > 0");
   Require(loss_at_range >= 0.0 && loss_at_range <= 1.0, prefix + ".loss_at_range", loss_at_range, "must be in [0, 1]");
   Require(bandwidth_bytes_s >= 0.0, prefix + ".bandwidth_bytes_s", bandwidth_bytes_s, "must be >= 0");
+  if (modem.enabled) modem.ValidateOrThrow(prefix + ".modem");
+  Require(surface_depth_m >= 0.0 && surface_depth_m <= 10.0, prefix + ".surface_depth_m", surface_depth_m,
+          "must be in [0, 10]");
+  for (std::size_t i = 0; i < full_link_windows.size(); ++i) {
+    const FullLinkWindow& w = full_link_windows[i];
+    const std::string at = prefix + ".full_link_windows_s[" + std::to_string(i) + "]";
+    Require(w.start_s >= 0.0, at + "[0]", w.start_s, "must be >= 0");
+    Require(w.end_s > w.start_s, at + "[1]", w.end_s, "must be > the window's start");
+  }
 }
 
 void Scenario::ValidateOrThrow() const {

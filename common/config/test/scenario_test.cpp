@@ -183,6 +183,14 @@ INSTANTIATE_TEST_SUITE_P(
         RuleCase{"name: t", "name: t\ncomms: {loss_at_range: 1.5}", "comms.loss_at_range = 1.5: must be in [0, 1]"},
         RuleCase{"name: t", "name: t\ncomms: {enabled: maybe}", "comms.enabled = maybe: must be true or false"},
         RuleCase{"name: t", "name: t\ncomms: {shore_m: [1, 2]}", "comms.shore_m = [1, 2]: must be a list of 3 numbers"},
+        RuleCase{"name: t", "name: t\ncomms: {modem: {mac: csma}}", "comms.modem.mac = csma: must be tdma or aloha"},
+        RuleCase{"name: t", "name: t\ncomms: {modem: {frame_bytes: 8}}", "comms.modem.frame_bytes = 8: must be in [16, 2048]"},
+        RuleCase{"name: t", "name: t\ncomms: {modem: {bit_rate_bps: 1}}", "comms.modem.bit_rate_bps = 1: must be in [10, 1e6]"},
+        RuleCase{"name: t", "name: t\ncomms: {modem: {rate: 1}}", "comms.modem.rate: unknown key"},
+        RuleCase{"name: t", "name: t\ncomms: {full_link_windows_s: [[10, 5]]}",
+                 "comms.full_link_windows_s[0][1] = 5: must be > the window's start"},
+        RuleCase{"name: t", "name: t\ncomms: {full_link_windows_s: [7]}",
+                 "comms.full_link_windows_s[0]: must be a list [start_s, end_s]"},
         RuleCase{"grid: {cells: [10, 10, 2], spacing_m: [1, 1, 1]}", "grid: 5", "grid: must be a mapping"}),
     // Test names: the case number and the field the message names.
     [](const ::testing::TestParamInfo<RuleCase>& rule) {

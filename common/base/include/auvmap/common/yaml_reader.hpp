@@ -162,8 +162,7 @@ class Section {
     return e.c_str();
   }
 
- private:
-  std::string Label() const { return path_.empty() ? what_ : path_; }
+  /// A finite plain number, or InputError naming `path`.
   static double ParseNumber(const YAML::Node& n, const std::string& path) {
     if (!n.IsScalar()) Fail(path, Text(n), "must be a number");
     const std::string& s = n.Scalar();
@@ -177,6 +176,9 @@ class Section {
     if (!std::isfinite(v)) Fail(path, s, "must be a finite number");
     return v;
   }
+
+ private:
+  std::string Label() const { return path_.empty() ? what_ : path_; }
 
   YAML::Node node_;
   std::string path_;

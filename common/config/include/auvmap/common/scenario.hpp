@@ -173,6 +173,48 @@ struct PlannerConfig {
 /// vehicles, and to the shore station when its position is given, limited
 /// by range, with loss growing with distance, and a sending budget per
 /// vehicle. Off by default.
+/// The acoustic modems of the comms model (comms.modem): every vehicle
+/// (and the shore gateway, when the comms model places one) has one, they
+/// share one medium, and a frame of frame_bytes takes
+///
+///     acquisition_s + 8 frame_bytes / bit_rate_bps
+///
+/// on the channel, then reaches a receiver at distance d after d /
+/// sound_speed_m_s, lost with the comms model's LinkLoss(d). Medium access:
+/// `tdma` gives each modem, in id order, a slot of one frame plus guard_s
+/// (default: range_m / sound_speed_m_s, so no frame overlaps the next
+/// slot's within range); `aloha` sends at once, and two frames that
+/// overlap at a receiver are both lost there. A modem cannot hear while it
+/// sends (half duplex).
+struct ModemConfig {
+  bool enabled = false;
+  double bit_rate_bps = 600.0;
+  int frame_bytes = 64;
+  std::string mac = "tdma";       ///< tdma or aloha
+  double acquisition_s = 0.2;     ///< preamble and detection per frame
+  double guard_s = -1.0;          ///< < 0: range_m / sound_speed_m_s
+  double sound_speed_m_s = 1500.0;
+  /// The quantisation of shared measurements: exact, or quantised with
+  /// position steps of about 1/2^position_shift of the smallest cell and
+  /// value steps of sqrt(R)/2^value_shift (common/acoustic messages.hpp).
+  bool exact = false;
+  int position_shift = 4;
+  int value_shift = 3;
+  /// Seconds a frame takes on the channel.
+  double FrameSeconds() const { return acquisition_s + 8.0 * frame_bytes / bit_rate_bps; }
+  /// \throws InputError naming the field under `prefix`.
+  void ValidateOrThrow(const std::string& prefix) const;
+};
+
+/// When the fleet's IP path (the full-rate DDS gossip) is up: between two
+/// modems both at the surface (shallower than surface_depth_m; the shore is
+/// always there), and between any two within a full-link window (a
+/// surfacing, a gateway in reach). Elsewhere, with a modem, only the
+/// acoustic path carries the gossip.
+struct FullLinkWindow {
+  double start_s = 0.0, end_s = 0.0;
+};
+
 struct CommsConfig {
   bool enabled = false;
   double range_m = 2000.0;
@@ -180,6 +222,11 @@ struct CommsConfig {
   double bandwidth_bytes_s = 0.0; ///< per vehicle; 0: unlimited
   bool has_shore = false;          ///< shore_m given: the field server's link is range-limited too
   Vector3 shore_m = Vector3::Zero();  ///< the shore station's (gateway's) position, NED
+  ModemConfig modem;
+  double surface_depth_m = 0.5;
+  std::vector<FullLinkWindow> full_link_windows;
+  /// Whether the IP path is up at t_s between ends at these depths.
+  bool IpUp(double t_s, double depth_a_m, double depth_b_m) const;
   /// Every rule of the section; `prefix` names it in messages. \throws InputError.
   void ValidateOrThrow(const std::string& prefix = "comms") const;
 };
