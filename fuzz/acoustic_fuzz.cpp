@@ -22,6 +22,13 @@ void Require(bool ok) {
   if (!ok) std::abort();
 }
 
+// A message is decoded (one payload, no reason) or refused (a reason, no
+// payload).
+void Decoded(const ac::Message& m) {
+  const int payloads = m.batch.has_value() + m.plan.has_value() + m.digest.has_value() + m.repair.has_value();
+  Require(m.ok() ? payloads == 1 : payloads == 0);
+}
+
 void Again(const ac::Message& m) {
   if (m.plan) {
     const ac::Message again = ac::DecodeMessage(ac::EncodePlan(*m.plan));
@@ -70,14 +77,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         std::string error;
         if (auto whole = reassembler.Add(f.frame->sender, r, t_s, error)) {
           const ac::Message m = ac::DecodeMessage(*whole);
-          Require(m.ok() != m.error.empty());
+          Decoded(m);
           Again(m);
         }
       }
     }
   }
   const ac::Message bare = ac::DecodeMessage(bytes);
-  Require(bare.ok() != bare.error.empty());
+  Decoded(bare);
   Again(bare);
   return 0;
 }

@@ -79,7 +79,8 @@ AcceptResult Knowledge::Accept(const PointMeasurement& m) {
     ++counters_.rejected;
     return {Accepted::kRejected, *why};
   }
-  switch (log_.Add(m)) {
+  PointMeasurement replaced;
+  switch (log_.Add(m, &replaced)) {
     case LogInsert::kDuplicate:
       ++counters_.duplicates;
       return {Accepted::kDuplicate, ""};
@@ -90,10 +91,15 @@ AcceptResult Knowledge::Accept(const PointMeasurement& m) {
     case LogInsert::kBadSeq:
       ++counters_.rejected;
       return {Accepted::kRejected, "seq 0"};
+    case LogInsert::kUpgraded:
+      ++counters_.upgraded;
+      history_.Replace(replaced, m);
+      return {Accepted::kUpgraded, ""};
     case LogInsert::kNew:
       break;
   }
   (m.origin == id_ ? counters_.own : counters_.peer) += 1;
+  if (m.quantised) ++counters_.quantised;
   if (m.origin == id_ && m.seq >= next_seq_) next_seq_ = m.seq + 1;
   history_.Add(m);
   return {};

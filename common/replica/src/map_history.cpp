@@ -76,12 +76,16 @@ HistoryResult MapHistory::Add(const PointMeasurement& m) {
   const auto at = std::upper_bound(bucket.begin(), bucket.end(), m, CanonicalBefore);
   const bool last = at == bucket.end();
   bucket.insert(at, m);
-  if (k > step_) {
-    r.kind = HistoryAdd::kPending;
-    return r;
-  }
   if (k == step_ && last) {
     map_.Update(m);  // sorts after everything applied this step
+    return r;
+  }
+  return Refresh(k, r);
+}
+
+HistoryResult MapHistory::Refresh(std::uint64_t k, HistoryResult r) {
+  if (k > step_) {
+    r.kind = HistoryAdd::kPending;
     return r;
   }
   if (k == step_) {
@@ -92,6 +96,34 @@ HistoryResult MapHistory::Add(const PointMeasurement& m) {
   r.replayed_steps = step_ - Rebuild(k);
   if (r.kind != HistoryAdd::kTooOld) r.kind = HistoryAdd::kReplayed;
   return r;
+}
+
+HistoryResult MapHistory::Replace(const PointMeasurement& old, const PointMeasurement& m) {
+  HistoryResult r;
+  const std::uint64_t oldest = checkpoints_.begin()->first;
+  const auto same = [&](const PointMeasurement& x) { return x.origin == old.origin && x.seq == old.seq; };
+  // Where Add put it: its step, or the window's first one when it was late.
+  std::uint64_t k_old = std::max(StepOf(old.t_s), oldest);
+  auto bucket = steps_.find(k_old);
+  auto at = bucket == steps_.end() ? std::vector<PointMeasurement>::iterator{}
+                                   : std::find_if(bucket->second.begin(), bucket->second.end(), same);
+  if (bucket == steps_.end() || at == bucket->second.end()) {
+    ++too_old_;
+    r.kind = HistoryAdd::kTooOld;
+    r.step = k_old;
+    return r;
+  }
+  bucket->second.erase(at);
+  std::uint64_t k_new = StepOf(m.t_s);
+  if (k_new < oldest) {
+    k_new = oldest;
+    ++too_old_;
+    r.kind = HistoryAdd::kTooOld;
+  }
+  r.step = k_new;
+  std::vector<PointMeasurement>& into = steps_[k_new];
+  into.insert(std::upper_bound(into.begin(), into.end(), m, CanonicalBefore), m);
+  return Refresh(std::min(k_old, k_new), r);
 }
 
 void MapHistory::Advance() {

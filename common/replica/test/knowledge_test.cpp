@@ -86,6 +86,55 @@ TEST(Knowledge, HoldsEachMeasurementOnceAndCountsConflicts) {
   EXPECT_EQ(a.log().size(), 1u);
 }
 
+// A quantised copy of m, as an acoustic batch decodes it: a little off in
+// every field, flagged.
+PointMeasurement Coarse(PointMeasurement m, double dt_s = 0.005) {
+  m.t_s += dt_s;
+  m.p_W += Vector3(0.03, -0.02, 0.01);
+  m.value += 0.004;
+  m.noise_variance += 1e-5;
+  m.quantised = true;
+  return m;
+}
+
+TEST(Knowledge, ExactMeasurementsReplaceQuantisedOnesAndTheMapEndsAsIfOnlyExactOnesCame) {
+  const Scenario s = Small();
+  const auto flow = MakeFlow(s);
+  Knowledge exact(s, 1, *flow), mixed(s, 1, *flow);
+  std::vector<PointMeasurement> all;
+  for (std::uint64_t seq = 1; seq <= 40; ++seq) all.push_back(Good(2, seq));
+  all[9].t_s = 10.0 - 0.002;  // its quantised copy falls in the next step
+  for (std::uint64_t step = 1; step <= 45; ++step) {
+    exact.AdvanceTo(step);
+    mixed.AdvanceTo(step);
+    if (step <= 40) {
+      EXPECT_EQ(exact.Accept(all[step - 1]).kind, Accepted::kNew);
+      EXPECT_EQ(mixed.Accept(Coarse(all[step - 1], step == 10 ? 0.005 : 0.0)).kind, Accepted::kNew);
+    }
+    if (step == 30) {  // a surfacing: the exact ones of 1..25 arrive
+      for (std::size_t i = 0; i < 25; ++i) EXPECT_EQ(mixed.Accept(all[i]).kind, Accepted::kUpgraded);
+      EXPECT_EQ(mixed.log().Contiguous(2), 25u);
+      EXPECT_EQ(mixed.log().Contiguous(2, Held::kAny), 30u);
+    }
+  }
+  EXPECT_NE(mixed.map().Checksum(), exact.map().Checksum());
+  EXPECT_EQ(mixed.Accept(Coarse(all[3])).kind, Accepted::kDuplicate);  // coarser than the one held
+  // The full-rate path asks for exactly what is held quantised, once.
+  const auto missing = mixed.log().Missing(exact.log().Progress(), 64, 1000);
+  ASSERT_EQ(missing.size(), 1u);
+  EXPECT_EQ(missing[0].first, 26u);
+  EXPECT_EQ(missing[0].last, 40u);
+  EXPECT_TRUE(mixed.log().Range(missing[0], 100).empty());
+  EXPECT_EQ(mixed.log().Range(missing[0], 100, Held::kAny).size(), 15u);
+  for (const PointMeasurement& m : exact.log().Range(missing[0], 100))
+    EXPECT_EQ(mixed.Accept(m).kind, Accepted::kUpgraded);
+  EXPECT_EQ(mixed.map().Checksum(), exact.map().Checksum());
+  EXPECT_EQ(mixed.log().quantised(), 0u);
+  EXPECT_EQ(mixed.counters().upgraded, 40u);
+  EXPECT_EQ(mixed.counters().quantised, 40u);
+  EXPECT_EQ(mixed.counters().peer, 40u);
+}
+
 TEST(Knowledge, RestartContinuesItsSequenceAndRebuildsTheSameMap) {
   const Scenario s = Small();
   const auto flow = MakeFlow(s);

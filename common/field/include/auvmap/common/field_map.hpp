@@ -102,6 +102,10 @@ struct PointMeasurement {
   /// The origin's Ed25519 signature (signing.hpp), passed on unchanged by
   /// relays; all zero when unsigned. The map does not read it.
   std::array<std::uint8_t, 64> signature{};
+  /// Decoded from a quantised acoustic batch (common/acoustic): held until
+  /// the exact measurement arrives, which replaces it. The map does not
+  /// read it.
+  bool quantised = false;
 };
 
 /// Whether m carries a signature (any byte not zero).

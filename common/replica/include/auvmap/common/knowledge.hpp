@@ -31,7 +31,9 @@ namespace auvmap {
 /// Why a measurement is not acceptable, or nullopt.
 std::optional<std::string> CheckMeasurement(const PointMeasurement& m);
 
-enum class Accepted { kNew, kDuplicate, kConflict, kRejected };
+/// kUpgraded: the exact measurement of one held quantised, which it
+/// replaces (in the log and, replayed from its step, in the map).
+enum class Accepted { kNew, kDuplicate, kConflict, kRejected, kUpgraded };
 
 struct AcceptResult {
   Accepted kind = Accepted::kNew;
@@ -40,6 +42,7 @@ struct AcceptResult {
 
 struct KnowledgeCounters {
   std::uint64_t own = 0, peer = 0, duplicates = 0, conflicts = 0, rejected = 0;
+  std::uint64_t quantised = 0, upgraded = 0;  ///< peer ones held quantised; of them, replaced by the exact one
 };
 
 class Knowledge {

@@ -77,6 +77,13 @@ class MapHistory {
   /// stays rejected on every replay.
   HistoryResult Add(const PointMeasurement& m);
 
+  /// Replaces `old` (held, same origin and seq) by `m`, its exact version:
+  /// the map then is as if m had been held instead all along (replayed
+  /// from the earlier of their steps). An `old` already baked into the
+  /// oldest checkpoint cannot be taken out: it stays, m is not added, and
+  /// the result is kTooOld.
+  HistoryResult Replace(const PointMeasurement& old, const PointMeasurement& m);
+
   /// Moves to the next step: predicts, then applies that step's batch.
   void Advance();
 
@@ -89,6 +96,8 @@ class MapHistory {
   // Re-runs from the checkpoint at or before from_step; returns its step.
   std::uint64_t Rebuild(std::uint64_t from_step);
   void SaveCheckpoint();
+  // Brings the map up to date after the batches of steps >= k changed.
+  HistoryResult Refresh(std::uint64_t k, HistoryResult r);
 
   FieldMapConfig config_;
   double dt_;
