@@ -1,0 +1,112 @@
+#pragma once
+/// \file
+/// AcousticLink: one participant's end of the acoustic path, as decisions
+/// on data (the adapter hands frames to the modem and back).
+///
+/// Sending: when the participant's slot comes (ModemSchedule), NextFrame
+/// fills one frame, by priority:
+///   1. the rest of a message already begun (its fragments are worthless
+///      alone);
+///   2. the participant's plan summary, when it changed and at most every
+///      plan_interval_s;
+///   3. its own measurements not sent yet, freshest first: when more wait
+///      than one batch holds, the newest run goes and the older ones stay
+///      for a later slot (fresh data of cells the peers do not know beats
+///      old data, and the old ones remain in the log for the full link);
+///   4. its digest, every digest_interval_s.
+/// Several small messages share one frame. A batch is signed once, by the
+/// origin, when a signer is set.
+///
+/// Receiving: Receive decodes a frame (ReplayGuard, Reassembler,
+/// DecodeMessage), verifies each batch's signature when a verifier is set,
+/// and returns the measurements (flagged quantised unless the batch was
+/// exact), plans and digests, with every reject named.
+///
+/// Pure: signing and verifying come in as functions. Thread safety: none.
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "auvmap/acoustic/frame.hpp"
+#include "auvmap/acoustic/messages.hpp"
+#include "auvmap/common/measurement_log.hpp"
+
+namespace auvmap::acoustic {
+
+struct LinkConfig {
+  std::size_t frame_bytes = 64;
+  Quantisation quantisation;
+  double plan_interval_s = 30.0;
+  double digest_interval_s = 60.0;
+};
+
+/// The signature of an origin over BatchSigningInput(signed part).
+using BatchSigner = std::function<std::array<std::uint8_t, 64>(const std::vector<std::uint8_t>& input)>;
+/// Empty when the signature is the origin's over the input, else why not.
+using BatchVerifier = std::function<std::string(std::uint16_t origin, const std::vector<std::uint8_t>& input,
+                                                const std::array<std::uint8_t, 64>& signature)>;
+
+struct LinkArrivals {
+  std::vector<PointMeasurement> measurements;
+  std::map<std::uint16_t, PlanSummary> plans;                   ///< by sender
+  std::map<std::uint16_t, std::vector<DigestEntry>> digests;    ///< by sender
+  std::vector<std::string> rejects;
+};
+
+struct LinkCounters {
+  std::uint64_t frames_sent = 0, bytes_sent = 0, measurements_sent = 0, batches_sent = 0, plans_sent = 0,
+                digests_sent = 0;
+  std::uint64_t frames_received = 0, frames_rejected = 0, measurements_received = 0, batches_forged = 0;
+};
+
+class AcousticLink {
+ public:
+  /// \throws InputError for a frame size out of range or a bad quantisation.
+  AcousticLink(std::uint16_t self, LinkConfig config);
+
+  void SetSigner(BatchSigner signer) { signer_ = std::move(signer); }
+  void SetVerifier(BatchVerifier verifier) { verifier_ = std::move(verifier); }
+
+  /// The frame for a slot at t_s, or nullopt when there is nothing to send.
+  /// `log` holds the participant's measurements (its own among them);
+  /// `plan` is its latest plan summary, if any.
+  std::optional<std::vector<std::uint8_t>> NextFrame(double t_s, const MeasurementLog& log,
+                                                     const std::optional<PlanSummary>& plan);
+
+  /// A frame the modem heard at t_s.
+  LinkArrivals Receive(const std::vector<std::uint8_t>& frame, double t_s);
+
+  const LinkCounters& counters() const { return counters_; }
+
+ private:
+  // Messages by priority for the frame being filled; true when one was added.
+  bool ContinueMessage(std::vector<Record>& records, std::size_t& room);
+  bool AddPlan(double t_s, const std::optional<PlanSummary>& plan, std::vector<Record>& records, std::size_t& room);
+  bool AddOwnBatch(const MeasurementLog& log, std::vector<Record>& records, std::size_t& room);
+  bool AddDigest(double t_s, const MeasurementLog& log, std::vector<Record>& records, std::size_t& room);
+  // Adds a message whole when it fits the room left, else starts it as
+  // fragments (the first now, the rest in later frames) when the frame is
+  // still empty; false when it must wait.
+  bool Place(const std::vector<std::uint8_t>& message, std::vector<Record>& records, std::size_t& room);
+  void Deliver(const std::vector<std::uint8_t>& message, std::uint16_t sender, LinkArrivals& out);
+
+  std::uint16_t self_;
+  LinkConfig c_;
+  BatchSigner signer_;
+  BatchVerifier verifier_;
+  std::uint16_t frame_seq_ = 0, message_id_ = 0;
+  std::vector<Record> in_flight_;  // fragments of the message begun, not yet sent
+  std::optional<PlanSummary> plan_sent_;
+  double plan_sent_s_ = -1e300, digest_sent_s_ = -1e300;
+  std::uint64_t own_sent_ = 0;  // own seqs up to this are sent or given up to the full link
+  ReplayGuard replay_;
+  Reassembler reassembler_;
+  LinkCounters counters_;
+};
+
+}  // namespace auvmap::acoustic

@@ -1,0 +1,143 @@
+#include "auvmap/acoustic/link.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "auvmap/common/fnv.hpp"
+
+namespace auvmap::acoustic {
+namespace {
+
+PointMeasurement Sample(std::uint16_t origin, std::uint64_t seq) {
+  PointMeasurement m;
+  m.origin = origin;
+  m.seq = seq;
+  m.t_s = static_cast<double>(seq);
+  const double a = 0.05 * static_cast<double>(seq);
+  m.p_W = Vector3(20.0 + 10.0 * std::cos(a + origin), 20.0 + 10.0 * std::sin(a + origin), 2.5 + 0.5 * origin);
+  m.p_cov = Matrix3::Identity() * (0.04 + 0.001 * static_cast<double>(seq % 5));
+  m.p_cov(0, 1) = m.p_cov(1, 0) = 0.005;
+  m.value = 10.0 + std::sin(0.1 * static_cast<double>(seq)) + 0.1 * origin;
+  m.noise_variance = 0.01;
+  return m;
+}
+
+// A stand-in for an origin's signature: a keyed hash spread over 64 bytes
+// (the real one is Ed25519, in the I/O library).
+std::array<std::uint8_t, 64> Tag(std::uint16_t origin, const std::vector<std::uint8_t>& input) {
+  std::array<std::uint8_t, 64> sig{};
+  std::uint64_t h = Fnv1a(input.data(), input.size()) ^ origin;
+  for (std::size_t i = 0; i < sig.size(); ++i) {
+    sig[i] = static_cast<std::uint8_t>(h >> (8 * (i % 8)));
+    if (i % 8 == 7) h = h * 1099511628211ull + i;
+  }
+  return sig;
+}
+
+struct Member {
+  std::uint16_t id;
+  AcousticLink link;
+  MeasurementLog log;
+};
+
+// Members take turns, one frame a slot, every frame heard by the others;
+// each takes one measurement a second.
+void Fly(std::vector<Member>& fleet, double slot_s, double until_s, std::vector<std::string>& rejects) {
+  std::uint64_t seq = 0;
+  std::size_t turn = 0;
+  for (double t = 0.0; t < until_s; t += slot_s) {
+    while (static_cast<double>(seq + 1) <= t) {
+      ++seq;
+      for (Member& m : fleet) m.log.Add(Sample(m.id, seq));
+    }
+    Member& speaker = fleet[turn++ % fleet.size()];
+    PlanSummary plan{t, 2.0, {Vector3(1, 2, 3), Vector3(2, 3, 3)}};
+    const auto frame = speaker.link.NextFrame(t, speaker.log, plan);
+    if (!frame) continue;
+    for (Member& m : fleet) {
+      if (&m == &speaker) continue;
+      LinkArrivals a = m.link.Receive(*frame, t + 1.0);
+      for (const PointMeasurement& pm : a.measurements) {
+        const PointMeasurement& truth = Sample(pm.origin, pm.seq);
+        const QuantisationBounds q = BoundsOf(false, 1.0 / 16.0, 3, truth.noise_variance);
+        EXPECT_TRUE(pm.quantised);
+        EXPECT_LE(std::abs(pm.t_s - truth.t_s), q.time_s);
+        EXPECT_LE((pm.p_W - truth.p_W).cwiseAbs().maxCoeff(), q.position_m);
+        EXPECT_LE(std::abs(pm.value - truth.value), q.value);
+        m.log.Add(pm);
+      }
+      rejects.insert(rejects.end(), a.rejects.begin(), a.rejects.end());
+    }
+  }
+}
+
+TEST(AcousticLink, AtAModemsRateEveryPeerHoldsMostOfTheOthersMeasurementsQuantisedAndSigned) {
+  LinkConfig c;
+  c.frame_bytes = 64;
+  c.quantisation = Quantisation::ForSpacing(1.0);
+  std::vector<Member> fleet;
+  for (std::uint16_t id = 1; id <= 3; ++id) {
+    fleet.push_back(Member{id, AcousticLink(id, c), {}});
+    fleet.back().link.SetSigner([id](const std::vector<std::uint8_t>& in) { return Tag(id, in); });
+    fleet.back().link.SetVerifier(
+        [](std::uint16_t origin, const std::vector<std::uint8_t>& in, const std::array<std::uint8_t, 64>& sig) {
+          return Tag(origin, in) == sig ? std::string() : std::string("signature does not verify");
+        });
+  }
+  // 600 bit/s, 64-byte frames: 0.2 s + 0.85 s a frame, 0.1 s guard.
+  std::vector<std::string> rejects;
+  Fly(fleet, 1.15, 300.0, rejects);
+  EXPECT_TRUE(rejects.empty()) << rejects.front();
+  for (const Member& m : fleet)
+    for (const Member& peer : fleet) {
+      if (&m == &peer) continue;
+      const std::size_t held = m.log.Range(SeqSpan{peer.id, 1, 300}, 1000, Held::kAny).size();
+      EXPECT_GE(held, 270u) << m.id << " of " << peer.id;  // of 299; 290 measured
+    }
+  EXPECT_GT(fleet[0].link.counters().plans_sent, 5u);
+  EXPECT_GT(fleet[0].link.counters().digests_sent, 3u);
+}
+
+TEST(AcousticLink, ABatchWithAForeignSignatureIsDroppedAndNamed) {
+  LinkConfig c;
+  c.frame_bytes = 256;
+  c.quantisation = Quantisation::ForSpacing(1.0);
+  AcousticLink liar(2, c), honest(1, c);
+  liar.SetSigner([](const std::vector<std::uint8_t>& in) { return Tag(3, in); });  // not its own key
+  honest.SetVerifier([](std::uint16_t origin, const std::vector<std::uint8_t>& in, const std::array<std::uint8_t, 64>& sig) {
+    return Tag(origin, in) == sig ? std::string() : std::string("signature does not verify");
+  });
+  MeasurementLog log;
+  for (std::uint64_t s = 1; s <= 10; ++s) log.Add(Sample(2, s));
+  const auto frame = liar.NextFrame(11.0, log, std::nullopt);
+  ASSERT_TRUE(frame);
+  const LinkArrivals a = honest.Receive(*frame, 12.0);
+  EXPECT_TRUE(a.measurements.empty());
+  ASSERT_FALSE(a.rejects.empty());
+  EXPECT_NE(a.rejects[0].find("origin 2, seqs 1 to 10, from 2: signature does not verify"), std::string::npos)
+      << a.rejects[0];
+  EXPECT_EQ(honest.counters().batches_forged, 1u);
+  EXPECT_NE(honest.Receive(*frame, 13.0).rejects.at(0).find("replayed"), std::string::npos);
+}
+
+TEST(AcousticLink, TheFreshestMeasurementsGoFirstWhenMoreWaitThanFit) {
+  LinkConfig c;
+  c.frame_bytes = 32;
+  c.quantisation = Quantisation::ForSpacing(1.0);
+  AcousticLink a(1, c), b(2, c);
+  MeasurementLog log;
+  for (std::uint64_t s = 1; s <= 100; ++s) log.Add(Sample(1, s));
+  std::vector<PointMeasurement> got;
+  for (int slot = 0; slot < 6 && got.empty(); ++slot) {
+    const auto frame = a.NextFrame(100.0 + slot, log, std::nullopt);
+    ASSERT_TRUE(frame);
+    for (const auto& pm : b.Receive(*frame, 101.0 + slot).measurements) got.push_back(pm);
+  }
+  ASSERT_FALSE(got.empty());
+  EXPECT_EQ(got.back().seq, 100u);
+  EXPECT_GT(got.front().seq, 50u);
+}
+
+}  // namespace
+}  // namespace auvmap::acoustic
