@@ -507,8 +507,10 @@ QuantisationBounds BoundsOf(bool exact, double position_step_m, int value_shift,
 }
 
 std::vector<std::uint8_t> BatchSigningInput(const std::vector<std::uint8_t>& signed_part) {
-  std::vector<std::uint8_t> out(kBatchSignatureTag, kBatchSignatureTag + sizeof kBatchSignatureTag - 1);
-  out.insert(out.end(), signed_part.begin(), signed_part.end());
+  constexpr std::size_t kTag = sizeof kBatchSignatureTag - 1;
+  std::vector<std::uint8_t> out(kTag + signed_part.size());
+  for (std::size_t i = 0; i < kTag; ++i) out[i] = static_cast<std::uint8_t>(kBatchSignatureTag[i]);
+  std::copy(signed_part.begin(), signed_part.end(), out.begin() + static_cast<std::ptrdiff_t>(kTag));
   return out;
 }
 
