@@ -80,6 +80,10 @@ add_test(NAME faults.comms_model_range_budget_and_relay
 # relayed once, against 97 to 121 alone): it has both cores to itself.
 set_tests_properties(faults.comms_model_range_budget_and_relay PROPERTIES TIMEOUT 300 PROCESSORS 2)
 
+add_test(NAME faults.acoustic_path_at_600_bit_s_and_a_surfacing
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/acoustic_process_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
+set_tests_properties(faults.acoustic_path_at_600_bit_s_and_a_surfacing PROPERTIES TIMEOUT 450 PROCESSORS 2)
+
 # The vortex mission in one process, to compare planners (./auvmap bench mission).
 if(AUVMAP_BUILD_BENCHMARKS)
   add_executable(mission_benchmark mission_benchmark.cpp)

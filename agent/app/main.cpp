@@ -8,6 +8,7 @@
 // SIGINT and SIGTERM stop it cleanly with the journal closed.
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -16,6 +17,7 @@
 #include "auvmap/common/config_files.hpp"
 #include "auvmap/agent/agent_step.hpp"
 #include "auvmap/agent/dds/agent_port.hpp"
+#include "auvmap/agent/dds/sim_modem.hpp"
 #include "auvmap/common/journal.hpp"
 #include "auvmap/common/process.hpp"
 #include "auvmap/common/security_files.hpp"
@@ -74,14 +76,28 @@ void Log(const std::vector<LogEvent>& events) {
   }
 }
 
-/// The vehicle's arrivals and the fleet's, for one step.
-Arrivals Collect(VehicleDriver& vehicle, agent::dds::AgentPort& port, const AgentStep& core, double now) {
+/// The vehicle's arrivals, the fleet's and the modem's, for one step.
+Arrivals Collect(VehicleDriver& vehicle, agent::dds::AgentPort& port, agent::dds::SimModem* modem,
+                 const AgentStep& core, double now) {
   VehicleArrivals v = vehicle.Collect(now);
   long long clock = core.clock_step();
   for (auto k : v.clock_steps) clock = std::max(clock, static_cast<long long>(k));
   Arrivals in = port.Collect(now, clock);
   Log(Merge(std::move(v), in));
+  if (modem) in.acoustic = modem->Take();
   return in;
+}
+
+/// The acoustic batches signed with the vehicle's key and checked against
+/// the fleet's, as the full-rate path's measurements are.
+void SignBatches(AgentStep& core, const Signing& signing) {
+  if (!signing.signer) return;
+  core.SetBatchSigning(
+      [&](const std::vector<std::uint8_t>& in) { return signing.signer->SignBytes(in); },
+      [&](std::uint16_t origin, const std::vector<std::uint8_t>& in, const std::array<std::uint8_t, 64>& sig) {
+        const SignatureCheck c = signing.verifier->VerifyBytes(origin, in, sig);
+        return c == SignatureCheck::kValid ? std::string() : std::string(ToString(c));
+      });
 }
 
 int Run(const Options& o) {
@@ -107,6 +123,9 @@ int Run(const Options& o) {
   const auto vehicle = app::OpenVehicle(o.vehicle, s, me, params, port, journal.LastSampleSeq(), step);
   setup.command_mode = step.command_mode;
   AgentStep core(s, *flow, step, MakePlanner(setup, s, model, *flow), sign);
+  SignBatches(core, signing);
+  std::optional<agent::dds::SimModem> modem;
+  if (core.acoustic()) modem.emplace(port.participant(), setup.vehicle_id);
   spdlog::info("{}", core.planner().Describe());
   RestoreFromJournal(core, journal, journal_path);
   journal.SetMeta("scenario", s.name);
@@ -118,10 +137,11 @@ int Run(const Options& o) {
   while (!process::StopRequested()) {
     vehicle->Wait(0.01, core.NavDue());
     const double now = wall();
-    const StepActions a = core.Step(Collect(*vehicle, port, core, now));
+    const StepActions a = core.Step(Collect(*vehicle, port, modem ? &*modem : nullptr, core, now));
     Persist(a, journal);
     vehicle->Send(a, now, true, core.state());
     port.Send(a);
+    if (modem && a.modem) modem->Send(*a.modem);
     for (const auto& why : a.rejects) process::LogReject(why);
     Log(a.events);
     const std::vector<std::string> refused = port.Gossip(core.knowledge(), now);
@@ -138,6 +158,15 @@ int Run(const Options& o) {
   const auto& c = k.counters();
   for (const auto& line : port.Figures()) spdlog::info("{}", line);
   for (const auto& line : vehicle->Figures()) spdlog::info("{}", line);
+  if (const AcousticPath* ac = core.acoustic()) {
+    const acoustic::LinkCounters& l = ac->link().counters();
+    spdlog::info(
+        "acoustic: {}; frames sent {} ({} bytes: {} measurements in {} batches, {} plans, {} digests), received {}, "
+        "refused {}; peers' measurements held quantised {}, replaced by the exact ones {}, within the bounds {} of {}",
+        modem->Summary(), l.frames_sent, l.bytes_sent, l.measurements_sent, l.batches_sent, l.plans_sent,
+        l.digests_sent, l.frames_received, l.frames_rejected, c.quantised, c.upgraded,
+        ac->counters().bound_checks - ac->counters().bound_misses, ac->counters().bound_checks);
+  }
   spdlog::info(
       "agent {} finished: held {} measurements (own {}, peers {}), map checksum {:016x} at step {}; published {}, "
       "rejected {}, duplicates {}, conflicts {}, repair requests {}, repair answers {}, replays {}, planner fallbacks {}",

@@ -1,6 +1,6 @@
 auvmap_library(auvmap_agent_core
-  SOURCES src/agent_step.cpp src/planner.cpp src/lawnmower.cpp src/nmpc.cpp src/vehicle_link.cpp src/vehicle_driver.cpp src/huxley_link.cpp
-  PUBLIC auvmap::common auvmap::geo auvmap::backseat
+  SOURCES src/agent_step.cpp src/acoustic_path.cpp src/planner.cpp src/lawnmower.cpp src/nmpc.cpp src/vehicle_link.cpp src/vehicle_driver.cpp src/huxley_link.cpp
+  PUBLIC auvmap::common auvmap::geo auvmap::backseat auvmap::acoustic
   PRIVATE Ceres::ceres)
 target_compile_options(auvmap_agent_core PRIVATE -ffp-contract=off)
 

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -21,12 +22,18 @@
 #include "auvmap/common/config_files.hpp"
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/process.hpp"
+#include "auvmap/common/random.hpp"
+#include "auvmap/simulator/acoustic_channel.hpp"
 #include "auvmap/simulator/command_board.hpp"
 #include "auvmap/simulator/dds/sim_port.hpp"
 #include "auvmap/simulator/frontseat/frontseat_host.hpp"
 #include "auvmap/simulator/world.hpp"
 
 namespace {
+
+// The acoustic channel's random stream (the world's are 1 and 2).
+constexpr std::uint64_t kAcousticStream = 3;
+
 
 using namespace auvmap;
 using namespace auvmap::simulator;
@@ -119,6 +126,13 @@ class Simulation {
       : o_(o), s_(s), world_(world), board_(board), port_(port), frontseats_(frontseats), lockstep_(o.mode == "lockstep"),
         map_grid_(s.grid.ToGrid()), truth_fits_(map_grid_.size() <= 1048576) {
     if (!truth_fits_) spdlog::warn("the map grid has {} cells, more than a TruthSnapshot holds; none are sent", map_grid_.size());
+    if (s.comms.enabled && s.comms.modem.enabled) {
+      channel_.emplace(s.comms, acoustic::ModemMembers(s), StreamSeed(s.seed, kAcousticStream, 0));
+      const auto& sc = channel_->schedule();
+      spdlog::info("acoustic modems: {} bit/s, {}-byte frames of {:.2f} s, {} slots of {:.2f} s ({} members, cycle {:.1f} s)",
+                   s.comms.modem.bit_rate_bps, s.comms.modem.frame_bytes, sc.frame_s(), s.comms.modem.mac, sc.slot_s(),
+                   sc.members().size(), sc.cycle_s());
+    }
   }
 
   void Run(std::FILE* record, std::FILE* events) {
@@ -149,6 +163,14 @@ class Simulation {
         c.not_finite, c.stale, c.future, missed_, samples_, events_);
     if (frontseats_)
       for (const auto& line : frontseats_->Figures()) spdlog::info("{}", line);
+    if (channel_) {
+      const ChannelCounters& k = channel_->counters();
+      spdlog::info(
+          "acoustic channel: frames offered {}, refused {} (queue full or not a member) and {} by the port, sent {}; "
+          "receptions delivered {}, lost to range {}, to collisions {}, to half duplex {}",
+          k.offered, k.queue_full, port_.modem_rejects(), k.sent, k.delivered, k.lost_range, k.lost_collision,
+          k.lost_half_duplex);
+    }
   }
 
  private:
@@ -165,6 +187,7 @@ class Simulation {
     samples_ += last_.samples.size();
     port_.Announce();
     port_.PublishLinks(world_, s_.comms);
+    if (channel_) port_.PublishReceptions(channel_->Advance(world_.t(), ModemPositions()));
     const double every = s_.simulator.truth_snapshot_interval_s;
     if (truth_fits_ && every > 0.0 && world_.t() + 1e-9 >= next_truth_) {
       port_.PublishTruth(k, world_.t(), map_grid_, world_.ocean().OnMapGrid());
@@ -178,13 +201,13 @@ class Simulation {
     const std::uint64_t k = world_.step();
     const double limit = k == 0 ? o_.start_timeout_s : o_.step_timeout_ms / 1000.0;
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(limit));
-    port_.Drain(world_, board_);
+    Take();
     auto next_announce = Clock::now() + std::chrono::milliseconds(250);
     while (!board_.Complete(k) && !process::StopRequested()) {
       const double left = Seconds(deadline - Clock::now());
       if (left <= 0.0) break;
       port_.Wait(std::min(left, 0.05));
-      port_.Drain(world_, board_);
+      Take();
       if (Clock::now() >= next_announce) {
         port_.Announce();
         next_announce += std::chrono::milliseconds(250);
@@ -207,9 +230,18 @@ class Simulation {
     }
   }
 
+  /// Where the modems are: the vehicles' true positions.
+  std::map<std::uint16_t, Vector3> ModemPositions() const {
+    std::map<std::uint16_t, Vector3> at;
+    for (std::size_t i = 0; i < world_.size(); ++i)
+      at[static_cast<std::uint16_t>(world_.id(i))] = world_.truth(i).eta.head<3>();
+    return at;
+  }
+
   /// Commands from DDS, and the frontseats' lines from their backseats.
   void Take() {
     port_.Drain(world_, board_);
+    if (channel_) port_.DrainModems(*channel_, world_.t());
     if (frontseats_) frontseats_->Poll(world_.t());
   }
 
@@ -245,6 +277,7 @@ class Simulation {
   double next_truth_ = 0.0;
   std::uint64_t missed_ = 0, events_ = 0, samples_ = 0;
   StepReport last_;
+  std::optional<AcousticChannel> channel_;
 };
 
 int Run(const Options& o) {

@@ -64,6 +64,7 @@ AgentStep::AgentStep(const Scenario& s, const FlowField& flow, AgentStepConfig c
       sign_(std::move(sign)),
       last_step_(static_cast<std::uint64_t>(std::llround(s.duration_s / s.time_step_s))) {
   AUVMAP_DEMAND(planner_ != nullptr);
+  if (s.comms.enabled && s.comms.modem.enabled) acoustic_.emplace(s, id_);
 }
 
 void AgentStep::Restore(const std::vector<PointMeasurement>& journal, std::uint64_t last_sample_seq) {
@@ -86,10 +87,12 @@ StepActions AgentStep::Step(const Arrivals& in) {
   TakeOwnSamples(in.samples, out);
   TakeFleetMeasurements(in, out);
   TakePeers(in, out);
+  TakeAcoustic(in, out);
   TakeWeights(in.weights, out);
   // The map follows the clock; the command for step k needs nav of step k.
   if (clock_step_ >= 0) knowledge_.AdvanceTo(static_cast<std::uint64_t>(clock_step_));
   CommandIfDue(in.now_s, out);
+  ModemIfDue(out);
   if (in.now_s >= next_status_s_) {
     next_status_s_ = in.now_s + c_.status_period_s;
     out.status = Status(in.now_s);
@@ -270,7 +273,7 @@ PlanRequest AgentStep::BuildRequest(double now_s) const {
   r.last_command = applied_;
   r.gone.assign(left_.begin(), left_.end());
   for (const auto& [peer_id, peer] : peers_) {
-    if (now_s - peer.seen_s <= c_.lease_s)  // a lapsed peer no longer counts
+    if (now_s - peer.seen_s <= c_.lease_s || nav_->t_s <= peer.acoustic_until_s)  // a lapsed peer no longer counts
       r.live_peers.push_back(PeerPath{peer_id, peer.plan.t0_s, peer.plan.ts_s, peer.plan.path});
     if (now_s - peer.seen_s > c_.gone_s && !left_.count(peer_id)) r.gone.push_back(peer_id);
   }
@@ -313,7 +316,38 @@ void AgentStep::Reject(const std::string& why, StepActions& out) {
 bool AgentStep::Accept(const PointMeasurement& m, StepActions& out) {
   const AcceptResult r = knowledge_.Accept(m);
   if (r.kind == Accepted::kRejected || r.kind == Accepted::kConflict) Reject(r.message, out);
-  return r.kind == Accepted::kNew;
+  if (r.kind == Accepted::kUpgraded && acoustic_ && r.replaced)
+    if (auto why = acoustic_->CheckBound(*r.replaced, m)) Reject(*why, out);
+  return (r.kind == Accepted::kNew && !m.quantised) || r.kind == Accepted::kUpgraded;
+}
+
+void AgentStep::SetBatchSigning(acoustic::BatchSigner signer, acoustic::BatchVerifier verifier) {
+  if (!acoustic_) return;
+  acoustic_->link().SetSigner(std::move(signer));
+  acoustic_->link().SetVerifier(std::move(verifier));
+}
+
+void AgentStep::TakeAcoustic(const Arrivals& in, StepActions& out) {
+  if (!acoustic_) return;
+  for (const ModemHeard& heard : in.acoustic) {
+    acoustic::LinkArrivals a = acoustic_->Receive(heard);
+    for (const std::string& why : a.rejects) Reject(why, out);
+    for (const PointMeasurement& m : a.measurements) Accept(m, out);  // quantised: not journaled
+    for (auto& [sender, plan] : a.plans) {
+      if (sender == id_ || sender == kFieldServerId) continue;
+      const auto known = peers_.find(sender);
+      if (known != peers_.end() && known->second.plan.t0_s >= plan.t0_s) continue;  // a newer one came by IP
+      const double until = plan.t0_s + plan.spacing_s * static_cast<double>(plan.waypoints_W.size() - 1);
+      peers_[sender] = Peer{PeerPlanMessage{sender, 0, plan.t0_s, plan.spacing_s, plan.waypoints_W}, in.now_s, until};
+    }
+  }
+}
+
+void AgentStep::ModemIfDue(StepActions& out) {
+  if (!acoustic_ || clock_step_ < 0 || left_mission_) return;
+  if (out.plan) acoustic_->SetPlan(out.plan->t0_s, out.plan->ts_s, out.plan->path);
+  const double dt = s_.time_step_s;
+  out.modem = acoustic_->SendIfDue(static_cast<double>(clock_step_) * dt, dt, knowledge_.log());
 }
 
 int AgentStep::LivePeers(double now_s) const {

@@ -559,3 +559,71 @@ TEST(AgentStep, TheSimulatorsVehiclesAreNotGuarded) {
 
 }  // namespace
 }  // namespace auvmap::agent
+
+namespace auvmap::agent {
+namespace {
+
+// Two agents on acoustic modems: agent 1's frames, handed over at its
+// slots, reach agent 2 as quantised measurements; agent 1's plan reaches it
+// as a peer's plan; the exact measurements that come later replace them,
+// within the quantisation's bounds, and are journaled then (the quantised
+// ones never are).
+TEST(AgentStep, FramesOfTheAcousticPathBecomeQuantisedMeasurementsUntilTheExactOnesCome) {
+  Scenario s = Small();
+  s.comms.enabled = true;
+  s.comms.modem.enabled = true;
+  s.comms.modem.bit_rate_bps = 2000.0;
+  s.comms.modem.frame_bytes = 256;
+  s.comms.modem.guard_s = 0.0;  // slots of 1.224 s, a cycle of 3.67 s
+  const auto flow = MakeFlow(s);
+  RecordingPlanner::Log log1, log2;
+  AgentStepConfig c1, c2;
+  c1.id = 1;
+  c2.id = 2;
+  AgentStep a(s, *flow, c1, std::make_unique<RecordingPlanner>(log1));
+  AgentStep b(s, *flow, c2, std::make_unique<RecordingPlanner>(log2));
+  ASSERT_NE(a.acoustic(), nullptr);
+  std::vector<PointMeasurement> sent;
+  std::size_t frames = 0, journaled = 0;
+  for (std::uint64_t k = 0; k < 30; ++k) {
+    Arrivals in = StepOf(k, static_cast<double>(k));
+    in.samples = {Sample(k + 1)};
+    const StepActions out = a.Step(in);
+    for (const auto& own : out.own) sent.push_back(own.measurement);
+    Arrivals heard = StepOf(k, static_cast<double>(k));
+    heard.navs = {Nav(k, 2)};
+    if (out.modem) {
+      ++frames;
+      heard.acoustic.push_back(ModemHeard{out.modem->slot_s + 1.0, out.modem->frame});
+    }
+    const StepActions got = b.Step(heard);
+    EXPECT_TRUE(got.rejects.empty()) << got.rejects.front();
+    for (const auto& batch : got.journal) journaled += batch.size();
+  }
+  EXPECT_GE(frames, 7u);  // one every cycle
+  const KnowledgeCounters& kc = b.knowledge().counters();
+  EXPECT_GE(kc.quantised, 20u);
+  EXPECT_EQ(kc.quantised, b.knowledge().log().quantised());
+  EXPECT_EQ(journaled, 0u);
+  // Agent 1's plan summary, live until its last waypoint's time.
+  std::size_t with_peer = 0;
+  for (const PlanRequest& r : log2.requests) with_peer += r.live_peers.empty() ? 0 : 1;
+  EXPECT_GT(with_peer, 0u);
+  EXPECT_LT(with_peer, log2.requests.size());
+  // A surfacing: the exact ones arrive.
+  Arrivals surfaced = StepOf(30, 30.0);
+  surfaced.navs = {Nav(30, 2)};
+  surfaced.live = sent;
+  const StepActions after = b.Step(surfaced);
+  EXPECT_TRUE(after.rejects.empty()) << after.rejects.front();
+  EXPECT_EQ(b.knowledge().log().quantised(), 0u);
+  EXPECT_EQ(b.knowledge().counters().upgraded, kc.quantised);
+  EXPECT_EQ(b.acoustic()->counters().bound_checks, kc.quantised);
+  EXPECT_EQ(b.acoustic()->counters().bound_misses, 0u);
+  std::size_t now_journaled = 0;
+  for (const auto& batch : after.journal) now_journaled += batch.size();
+  EXPECT_EQ(now_journaled, sent.size());
+}
+
+}  // namespace
+}  // namespace auvmap::agent

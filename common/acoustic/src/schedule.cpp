@@ -36,7 +36,6 @@ double ModemSchedule::NextSlot(std::uint16_t id, double t_s) const {
 std::vector<std::uint16_t> ModemMembers(const Scenario& s) {
   std::vector<std::uint16_t> out;
   for (const VehicleConfig& v : s.vehicles) out.push_back(static_cast<std::uint16_t>(v.id));
-  if (s.comms.has_shore) out.push_back(kFieldServerId);
   std::sort(out.begin(), out.end());
   return out;
 }

@@ -66,13 +66,18 @@ MeasurementSigner::~MeasurementSigner() = default;
 
 void MeasurementSigner::Sign(PointMeasurement& m) const {
   AUVMAP_DEMAND(m.origin == origin_);
-  const std::vector<std::uint8_t> msg = SignedBytes(m);
+  m.signature = SignBytes(SignedBytes(m));
+}
+
+std::array<std::uint8_t, 64> MeasurementSigner::SignBytes(const std::vector<std::uint8_t>& msg) const {
+  std::array<std::uint8_t, 64> sig{};
   EVP_MD_CTX* ctx = EVP_MD_CTX_new();
-  std::size_t len = m.signature.size();
+  std::size_t len = sig.size();
   const bool ok = ctx && EVP_DigestSignInit(ctx, nullptr, nullptr, nullptr, key_->pkey) == 1 &&
-                  EVP_DigestSign(ctx, m.signature.data(), &len, msg.data(), msg.size()) == 1 && len == 64;
+                  EVP_DigestSign(ctx, sig.data(), &len, msg.data(), msg.size()) == 1 && len == 64;
   EVP_MD_CTX_free(ctx);
   AUVMAP_DEMAND(ok);  // Ed25519 signing cannot fail with a loaded key
+  return sig;
 }
 
 const char* ToString(SignatureCheck c) {
@@ -113,12 +118,16 @@ MeasurementVerifier::~MeasurementVerifier() = default;
 
 SignatureCheck MeasurementVerifier::Verify(const PointMeasurement& m) const {
   if (!IsSigned(m)) return SignatureCheck::kUnsigned;
-  const auto it = keys_.find(m.origin);
+  return VerifyBytes(m.origin, SignedBytes(m), m.signature);
+}
+
+SignatureCheck MeasurementVerifier::VerifyBytes(std::uint16_t origin, const std::vector<std::uint8_t>& msg,
+                                                const std::array<std::uint8_t, 64>& signature) const {
+  const auto it = keys_.find(origin);
   if (it == keys_.end()) return SignatureCheck::kUnknownOrigin;
-  const std::vector<std::uint8_t> msg = SignedBytes(m);
   EVP_MD_CTX* ctx = EVP_MD_CTX_new();
   const bool ok = ctx && EVP_DigestVerifyInit(ctx, nullptr, nullptr, nullptr, it->second->pkey) == 1 &&
-                  EVP_DigestVerify(ctx, m.signature.data(), m.signature.size(), msg.data(), msg.size()) == 1;
+                  EVP_DigestVerify(ctx, signature.data(), signature.size(), msg.data(), msg.size()) == 1;
   EVP_MD_CTX_free(ctx);
   return ok ? SignatureCheck::kValid : SignatureCheck::kInvalid;
 }

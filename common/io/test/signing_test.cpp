@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -82,6 +83,37 @@ TEST_F(Signing, AnotherVehiclesKeyIsNotTheOrigins) {
   impostor.Sign(m);
   m.origin = 1;  // vehicle 2 passing off its own measurement as vehicle 1's
   EXPECT_EQ(verifier.Verify(m), SignatureCheck::kInvalid);
+}
+
+// Ed25519 is deterministic: the signature over any bytes (an acoustic
+// batch's) is the one the openssl command makes with the same key.
+TEST_F(Signing, BytesAreSignedAsOpensslSignsThemAndVerifiedByOrigin) {
+  const MeasurementSigner signer(1, Key(1));
+  const MeasurementVerifier verifier(dir_.string());
+  const std::vector<std::uint8_t> msg = {'a', 'u', 'v', 0, 1, 2, 255, 7};
+  const std::array<std::uint8_t, 64> sig = signer.SignBytes(msg);
+  const fs::path in = dir_ / "msg.bin", out = dir_ / "msg.sig";
+  {
+    std::FILE* f = std::fopen(in.c_str(), "wb");
+    ASSERT_NE(f, nullptr);
+    std::fwrite(msg.data(), 1, msg.size(), f);
+    std::fclose(f);
+  }
+  ASSERT_EQ(std::system(("openssl pkeyutl -sign -rawin -inkey " + Key(1) + " -in " + in.string() + " -out " +
+                         out.string()).c_str()),
+            0);
+  std::array<std::uint8_t, 64> theirs{};
+  std::FILE* f = std::fopen(out.c_str(), "rb");
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(std::fread(theirs.data(), 1, theirs.size(), f), 64u);
+  std::fclose(f);
+  EXPECT_EQ(sig, theirs);
+  EXPECT_EQ(verifier.VerifyBytes(1, msg, sig), SignatureCheck::kValid);
+  EXPECT_EQ(verifier.VerifyBytes(2, msg, sig), SignatureCheck::kInvalid);
+  EXPECT_EQ(verifier.VerifyBytes(9, msg, sig), SignatureCheck::kUnknownOrigin);
+  std::vector<std::uint8_t> altered = msg;
+  altered[3] = 1;
+  EXPECT_EQ(verifier.VerifyBytes(1, altered, sig), SignatureCheck::kInvalid);
 }
 
 TEST_F(Signing, TheSignedBytesAreFixed) {

@@ -17,15 +17,17 @@ LinkTable LinkTable::Compute(const std::vector<std::pair<std::uint16_t, Vector3>
   t.step = step;
   t.t_s = t_s;
   t.bandwidth_bytes_s = c.bandwidth_bytes_s;
-  auto link = [&](std::uint16_t a, std::uint16_t b, double d) {
-    const double share = LinkLoss(d, c);
+  // With modems, the table is the IP path's: up or down (the acoustic
+  // channel carries the rest, with its own losses).
+  auto link = [&](std::uint16_t a, std::uint16_t b, const Vector3& pa, const Vector3& pb) {
+    const double share = c.modem.enabled ? (c.IpUp(t_s, pa.z(), pb.z()) ? 0.0 : 1.0) : LinkLoss((pa - pb).norm(), c);
     t.loss[{a, b}] = share;
     t.loss[{b, a}] = share;
   };
   for (std::size_t i = 0; i < vehicles.size(); ++i) {
     for (std::size_t j = i + 1; j < vehicles.size(); ++j)
-      link(vehicles[i].first, vehicles[j].first, (vehicles[i].second - vehicles[j].second).norm());
-    if (c.has_shore) link(vehicles[i].first, kFieldServerId, (vehicles[i].second - c.shore_m).norm());
+      link(vehicles[i].first, vehicles[j].first, vehicles[i].second, vehicles[j].second);
+    if (c.has_shore) link(vehicles[i].first, kFieldServerId, vehicles[i].second, c.shore_m);
   }
   return t;
 }

@@ -94,7 +94,7 @@ AcceptResult Knowledge::Accept(const PointMeasurement& m) {
     case LogInsert::kUpgraded:
       ++counters_.upgraded;
       history_.Replace(replaced, m);
-      return {Accepted::kUpgraded, ""};
+      return {Accepted::kUpgraded, "", replaced};
     case LogInsert::kNew:
       break;
   }

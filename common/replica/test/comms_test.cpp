@@ -40,6 +40,23 @@ TEST(Comms, TableHoldsEveryOrderedPairSymmetricallyAndTheShoreWhenPlaced) {
   EXPECT_DOUBLE_EQ(t.Loss(3, kFieldServerId), 1.0);
 }
 
+TEST(Comms, WithModemsTheTableIsTheIpPathUpAtTheSurfaceAndInFullLinkWindows) {
+  CommsConfig c = Config();
+  c.modem.enabled = true;
+  c.full_link_windows.push_back(FullLinkWindow{100.0, 130.0});
+  c.has_shore = true;
+  const std::vector<std::pair<std::uint16_t, Vector3>> v = {
+      {1, Vector3(0, 0, 5)}, {2, Vector3(50, 0, 0.2)}, {3, Vector3(0, 20, 0.1)}};
+  LinkTable t = LinkTable::Compute(v, c, 7, 7.0);
+  EXPECT_DOUBLE_EQ(t.Loss(1, 2), 1.0);  // submerged: acoustic only
+  EXPECT_DOUBLE_EQ(t.Loss(2, 3), 0.0);  // both at the surface: radio
+  EXPECT_DOUBLE_EQ(t.Loss(3, kFieldServerId), 0.0);
+  EXPECT_DOUBLE_EQ(t.Loss(kFieldServerId, 1), 1.0);
+  t = LinkTable::Compute(v, c, 110, 110.0);
+  for (const auto& [pair, share] : t.loss) EXPECT_DOUBLE_EQ(share, 0.0);
+  EXPECT_DOUBLE_EQ(LinkTable::Compute(v, c, 130, 130.0).Loss(1, 2), 1.0);  // the window ends
+}
+
 TEST(Comms, GateLosesTheLinksShareAtRandom) {
   const CommsConfig c = Config();
   ReceiveGate gate(2, 42);

@@ -45,7 +45,45 @@ SimulatorPort::SimulatorPort(const Scenario& s, int domain, auvmap::dds::Transpo
       links_w_(s.comms.enabled ? std::make_optional(participant_.MakeWriter<::auvmap::CommsLinks>()) : std::nullopt),
       cmd_r_(participant_.MakeReader<::auvmap::ActuatorCommand>()),
       setpoint_r_(participant_.MakeReader<::auvmap::SetpointCommand>()),
-      links_file_(std::move(links_file)) {}
+      links_file_(std::move(links_file)) {
+  if (s.comms.enabled && s.comms.modem.enabled) {
+    modem_r_.emplace(participant_.MakeReader<::auvmap::ModemFrame>());
+    modem_w_.emplace(participant_.MakeWriter<::auvmap::ModemReception>());
+    frame_bytes_ = static_cast<std::size_t>(s.comms.modem.frame_bytes);
+  }
+}
+
+void SimulatorPort::DrainModems(AcousticChannel& channel, double t_s) {
+  if (!modem_r_) return;
+  std::vector<::auvmap::ModemFrame> in;
+  modem_r_->TakeAll(in);
+  for (const auto& f : in) {
+    std::string why;
+    if (!channel.schedule().Member(f.sender_id()))
+      why = "sender_id = " + std::to_string(f.sender_id()) + ": has no modem in the scenario";
+    else if (f.data().size() != frame_bytes_)
+      why = "data: " + std::to_string(f.data().size()) + " bytes: frames are " + std::to_string(frame_bytes_) + " bytes";
+    else if (!channel.Offer(f.sender_id(), f.data(), t_s))
+      why = "the modem's queue is full";
+    if (why.empty()) continue;
+    ++modem_rejects_;
+    if (modem_rejects_ <= 20 || modem_rejects_ % 100 == 0)
+      spdlog::warn("modem frame {} of {} refused: {}", f.seq(), f.sender_id(), why);
+  }
+}
+
+void SimulatorPort::PublishReceptions(const std::vector<Reception>& heard) {
+  if (!modem_w_) return;
+  for (const Reception& r : heard) {
+    ::auvmap::ModemReception m;
+    m.receiver_id(r.to);
+    m.sender_id(r.from);
+    m.sent_s(r.sent_s);
+    m.t_s(r.t_s);
+    m.data(r.bytes);
+    modem_w_->Write(m);
+  }
+}
 
 void SimulatorPort::SetStep(const World& world, const std::vector<NavFix>& navs, bool lockstep) {
   const std::uint64_t k = world.step();
@@ -119,6 +157,7 @@ bool SimulatorPort::WaitForAcks(double seconds) {
   acked = nav_w_.WaitForAcks(left()) && acked;
   acked = sample_w_.WaitForAcks(left()) && acked;
   acked = truth_w_.WaitForAcks(left()) && acked;
+  if (modem_w_) acked = modem_w_->WaitForAcks(left()) && acked;
   return acked;
 }
 

@@ -17,6 +17,12 @@
 /// 4. the fleet's measurements, live and repair batches, are checked and
 ///    applied once each; the new ones are returned for the journal (a
 ///    batch in one transaction);
+/// 4a. with acoustic modems, what the modem heard (acoustic_path.hpp):
+///    its measurements are held quantised (and not journaled: the exact
+///    ones come at the next full link, and are journaled then), its plan
+///    summaries count as peers' plans until their last waypoint's time; the
+///    exact version of a measurement
+///    held quantised replaces it, checked against the quantisation's bounds;
 /// 5. peers' plans and statuses: a peer is live while its latest plan is
 ///    younger than lease_s (wall time), gone once it said it left or was
 ///    not heard for gone_s after it had been; the planner is told both;
@@ -30,6 +36,8 @@
 ///    mode the command is heading, depth and speed along the plan's path
 ///    (SetpointsAlongPath); while the command guard holds (vehicle_link.hpp)
 ///    no command goes, and the change is an event;
+/// 7a. with acoustic modems, the frame for the modem when one of the
+///    agent's slots begins within the clock's step;
 /// 8. every status_period_s a status; at the mission's last step an event,
 ///    and after linger_s more of gossip `finished`; with leave_at_s, at the
 ///    first clock step past it the state "left" and `finished` at once.
@@ -48,6 +56,7 @@
 #include <string>
 #include <vector>
 
+#include "auvmap/agent/acoustic_path.hpp"
 #include "auvmap/agent/planner.hpp"
 #include "auvmap/agent/vehicle_link.hpp"
 #include "auvmap/common/knowledge.hpp"
@@ -138,6 +147,8 @@ struct Arrivals {
   std::vector<std::string> rejects;
   /// The frontseat's latest state (drivers that talk to one).
   std::optional<FrontseatStatus> frontseat;
+  /// What this vehicle's acoustic modem heard.
+  std::vector<ModemHeard> acoustic;
 };
 
 /// An own measurement for the journal (with the sample it came from) and
@@ -190,6 +201,7 @@ struct StepActions {
   std::optional<StatusReport> status;
   std::vector<std::string> rejects;  ///< each counted; for the (rate-limited) log
   std::vector<LogEvent> events;
+  std::optional<ModemSend> modem;  ///< a frame for the acoustic modem
   bool finished = false;  ///< the mission ended and the linger is over: stop
 };
 
@@ -218,6 +230,12 @@ class AgentStep {
 
   /// One pass over what arrived (see the file comment).
   StepActions Step(const Arrivals& in);
+
+  /// With security on: the acoustic batches' signing and checking (the
+  /// origin's Ed25519 key, as for each measurement on the full-rate path).
+  void SetBatchSigning(acoustic::BatchSigner signer, acoustic::BatchVerifier verifier);
+  /// The acoustic path, when the scenario has modems.
+  const AcousticPath* acoustic() const { return acoustic_ ? &*acoustic_ : nullptr; }
 
   /// Counts inputs an adapter refused after the step (repair requests out
   /// of bounds); the adapter logs them.
@@ -248,6 +266,9 @@ class AgentStep {
   struct Peer {
     PeerPlanMessage plan;
     double seen_s = 0.0;  // wall time of its latest plan
+    // A plan summary heard over the acoustic path (seconds apart, not
+    // within the wall-clock lease) counts until its last waypoint's time.
+    double acoustic_until_s = -1.0;
   };
 
   void TakeClock(const std::vector<std::uint64_t>& steps);
@@ -256,6 +277,8 @@ class AgentStep {
   void TakeNavigation(const std::vector<NavMessage>& navs, StepActions& out);
   void TakeOwnSamples(const std::vector<OwnSample>& samples, StepActions& out);
   void TakeFleetMeasurements(const Arrivals& in, StepActions& out);
+  void TakeAcoustic(const Arrivals& in, StepActions& out);
+  void ModemIfDue(StepActions& out);
   void TakePeers(const Arrivals& in, StepActions& out);
   void TakeWeights(const std::vector<WeightsMessage>& weights, StepActions& out);
   void CommandIfDue(double now_s, StepActions& out);
@@ -264,7 +287,8 @@ class AgentStep {
   void PlanStep(double now_s, StepActions& out);
   PlanRequest BuildRequest(double now_s) const;
   void Reject(const std::string& why, StepActions& out);
-  /// Accepts one measurement; true when it is new.
+  /// Accepts one measurement; true when the journal is to hold it (a new
+  /// exact one, or the exact one that replaced a quantised one).
   bool Accept(const PointMeasurement& m, StepActions& out);
   int LivePeers(double now_s) const;
 
@@ -291,6 +315,7 @@ class AgentStep {
   double last_solve_ms_ = 0.0;
   std::string state_ = "waiting";
   bool left_mission_ = false;  // leave_at_s passed
+  std::optional<AcousticPath> acoustic_;
   AgentCounters counters_;
 };
 

@@ -1,8 +1,8 @@
 #pragma once
 /// \file
 /// ModemSchedule: when each modem of the shared medium may send (the comms
-/// model's ModemConfig). With `tdma`, the members (the vehicles' ids and the
-/// shore gateway's, kFieldServerId, in increasing order) take turns in
+/// model's ModemConfig). With `tdma`, the members (the vehicles' ids, and
+/// any other modem's, in increasing order) take turns in
 /// slots of
 ///
 ///     slot_s = FrameSeconds() + guard_s,    cycle_s = members * slot_s,
@@ -40,8 +40,8 @@ class ModemSchedule {
   std::vector<std::uint16_t> members_;
 };
 
-/// The members of a scenario's medium: its vehicles, and the shore gateway
-/// when the comms model places one.
+/// The members of a scenario's medium: its vehicles. (The shore station
+/// has no modem on the medium yet: it is reached over the IP path.)
 std::vector<std::uint16_t> ModemMembers(const Scenario& s);
 
 }  // namespace auvmap::acoustic

@@ -118,6 +118,10 @@ AUVMAP_TOPIC(PlannedPath, "auvmap/plan", true, false, false, 1, true)
 AUVMAP_TOPIC(MissionWeights, "auvmap/weights", true, true, false, 1, true)
 AUVMAP_TOPIC(AgentStatus, "auvmap/status", false, false, false, 1, true)
 AUVMAP_TOPIC(CommsLinks, "auvmap/links", true, true, false, 1, false)
+// Acoustic frames between a participant and its modem: the vehicle's own
+// bus, not the fleet's links (the acoustic channel is the link).
+AUVMAP_TOPIC(ModemFrame, "auvmap/modem_tx", true, false, false, 8, false)
+AUVMAP_TOPIC(ModemReception, "auvmap/modem_rx", true, false, false, 32, false)
 #undef AUVMAP_TOPIC
 
 class Participant;

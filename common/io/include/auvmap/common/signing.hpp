@@ -41,6 +41,9 @@ class MeasurementSigner {
   MeasurementSigner& operator=(const MeasurementSigner&) = delete;
   /// Fills m.signature. \pre m.origin is this signer's origin.
   void Sign(PointMeasurement& m) const;
+  /// The origin's signature over any bytes (an acoustic batch's signing
+  /// input, which begins with a tag of its own format).
+  std::array<std::uint8_t, 64> SignBytes(const std::vector<std::uint8_t>& msg) const;
 
  private:
   struct Key;
@@ -61,6 +64,9 @@ class MeasurementVerifier {
   MeasurementVerifier& operator=(const MeasurementVerifier&) = delete;
   /// kValid only for a signature of m's origin over SignedBytes(m).
   SignatureCheck Verify(const PointMeasurement& m) const;
+  /// kValid only for a signature of `origin` over msg.
+  SignatureCheck VerifyBytes(std::uint16_t origin, const std::vector<std::uint8_t>& msg,
+                             const std::array<std::uint8_t, 64>& signature) const;
   std::size_t origins() const { return keys_.size(); }
 
  private:

@@ -17,6 +17,12 @@
 ///   still goes through, overdrawing it: it takes its time on the channel
 ///   and the sender is silent until the budget has refilled.
 ///
+/// With acoustic modems (comms.modem) the table describes the IP path
+/// only: a link's share is 0 while CommsConfig::IpUp holds for its ends
+/// (both at the surface, or a full-link window) and 1 otherwise, when the
+/// acoustic channel (simulator acoustic_channel.hpp) carries what the
+/// fleet shares at the modems' rate.
+///
 /// The simulator computes the link table from the true positions every step
 /// (LinkTable::Compute) and publishes it; in a single-host run each
 /// receiver's ReceiveGate applies it to what it takes from DDS, and on

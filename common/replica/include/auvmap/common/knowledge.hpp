@@ -38,6 +38,7 @@ enum class Accepted { kNew, kDuplicate, kConflict, kRejected, kUpgraded };
 struct AcceptResult {
   Accepted kind = Accepted::kNew;
   std::string message;  ///< why, when rejected or conflicting
+  std::optional<PointMeasurement> replaced;  ///< kUpgraded: the quantised one replaced
 };
 
 struct KnowledgeCounters {

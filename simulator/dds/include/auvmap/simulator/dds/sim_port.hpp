@@ -4,7 +4,10 @@
 /// clock, every vehicle's navigation, the last step's samples, the truth
 /// snapshot when due and the comms model's link table (also written to a
 /// file for a launcher that sets it as network rules); it hands the
-/// vehicles' commands to the CommandBoard as they come.
+/// vehicles' commands to the CommandBoard as they come. With acoustic
+/// modems in the comms model it takes the frames the participants hand
+/// their modems (auvmap/modem_tx) and publishes what each modem heard
+/// (auvmap/modem_rx).
 ///
 /// Thread safety: none; the simulator's loop owns it.
 
@@ -14,6 +17,7 @@
 #include <vector>
 
 #include "auvmap/dds/participant.hpp"
+#include "auvmap/simulator/acoustic_channel.hpp"
 #include "auvmap/simulator/command_board.hpp"
 #include "auvmap/simulator/dds/convert.hpp"
 #include "auvmap/simulator/world.hpp"
@@ -46,6 +50,14 @@ class SimulatorPort {
   /// flood is thinned) and the vehicles that are back.
   void Drain(const World& world, CommandBoard& board);
 
+  /// The frames handed to the modems since the last call, offered to the
+  /// channel at simulated time t_s; a frame from a participant that is not
+  /// on the medium, or not of the frame size, is refused and logged.
+  void DrainModems(AcousticChannel& channel, double t_s);
+  /// What the modems heard.
+  void PublishReceptions(const std::vector<Reception>& heard);
+  std::uint64_t modem_rejects() const { return modem_rejects_; }
+
   /// The last messages' acknowledgements, within `seconds` shared by the
   /// writers; true when every reader acknowledged.
   bool WaitForAcks(double seconds);
@@ -59,6 +71,10 @@ class SimulatorPort {
   std::optional<auvmap::dds::Writer<::auvmap::CommsLinks>> links_w_;
   auvmap::dds::Reader<::auvmap::ActuatorCommand> cmd_r_;
   auvmap::dds::Reader<::auvmap::SetpointCommand> setpoint_r_;
+  std::optional<auvmap::dds::Reader<::auvmap::ModemFrame>> modem_r_;
+  std::optional<auvmap::dds::Writer<::auvmap::ModemReception>> modem_w_;
+  std::size_t frame_bytes_ = 0;
+  std::uint64_t modem_rejects_ = 0;
   std::string links_file_;
   bool links_warned_ = false;
   ::auvmap::Clock clock_msg_;

@@ -1,0 +1,82 @@
+#pragma once
+/// \file
+/// AcousticPath: the agent's use of the acoustic link (common/acoustic) when
+/// the scenario's comms model has modems. Once per own slot of the modems'
+/// schedule (the slot that begins within the clock's step) it hands the
+/// link's next frame to the modem; what the modem heard it decodes into
+/// quantised measurements, peers' plan summaries and digests.
+///
+/// It also checks the quantisation's promise: when the exact version of a
+/// measurement held quantised arrives (after a surfacing), the quantised
+/// one must lie within the documented bounds of it (messages.hpp); every
+/// such check is counted and any miss is reported.
+///
+/// Thread safety: none.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "auvmap/acoustic/link.hpp"
+#include "auvmap/acoustic/schedule.hpp"
+#include "auvmap/common/scenario.hpp"
+
+namespace auvmap::agent {
+
+/// A frame the modem heard, with the time its reception ended.
+struct ModemHeard {
+  double t_s = 0.0;
+  std::vector<std::uint8_t> bytes;
+};
+
+/// A frame for the modem, for its slot at slot_s.
+struct ModemSend {
+  double slot_s = 0.0;
+  std::vector<std::uint8_t> frame;
+};
+
+struct AcousticCounters {
+  std::uint64_t frames_sent = 0, frames_heard = 0;
+  std::uint64_t bound_checks = 0, bound_misses = 0;
+};
+
+class AcousticPath {
+ public:
+  /// The link settings of a scenario's modem config: frame size and
+  /// quantisation (position steps from the grid's smallest spacing).
+  static acoustic::LinkConfig LinkConfigFor(const Scenario& s);
+
+  /// \pre s.comms.modem.enabled and id one of its vehicles.
+  AcousticPath(const Scenario& s, std::uint16_t id);
+
+  acoustic::AcousticLink& link() { return link_; }
+  const acoustic::AcousticLink& link() const { return link_; }
+
+  /// The plan to summarise in the next frames (at most 8 of its points).
+  void SetPlan(double t0_s, double ts_s, const std::vector<Vector3>& path);
+
+  /// The frame for this step's slot, when one of ours begins in [t_s, t_s
+  /// + dt_s) and the link has something to send.
+  std::optional<ModemSend> SendIfDue(double t_s, double dt_s, const MeasurementLog& log);
+
+  /// Decodes what the modem heard.
+  acoustic::LinkArrivals Receive(const ModemHeard& heard);
+
+  /// Checks a quantised measurement against its exact version; the reason
+  /// when it lies beyond the bounds.
+  std::optional<std::string> CheckBound(const PointMeasurement& quantised, const PointMeasurement& exact);
+
+  const AcousticCounters& counters() const { return counters_; }
+
+ private:
+  std::uint16_t id_;
+  acoustic::LinkConfig config_;
+  acoustic::ModemSchedule schedule_;
+  acoustic::AcousticLink link_;
+  std::optional<acoustic::PlanSummary> plan_;
+  double next_slot_from_ = 0.0;
+  AcousticCounters counters_;
+};
+
+}  // namespace auvmap::agent

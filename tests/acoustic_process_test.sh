@@ -1,0 +1,67 @@
+#!/bin/sh
+# The acoustic path between real processes: the vortex mission, five
+# lawnmower vehicles, 300 s in lockstep, the vehicles submerged (the IP
+# path down between them and to the shore station) for the first 240 s
+# with acoustic modems at 600 bit/s (64-byte frames, TDMA), then a
+# surfacing: a full link for the last 60 s. Checked:
+#   - the simulator's channel sent frames and its modems heard them;
+#   - while submerged, every agent held at least half of its peers'
+#     measurements, quantised (each agent's count of peers' measurements
+#     received quantised, against what its peers had taken by 240 s);
+#   - after the surfacing every quantised measurement was replaced by its
+#     exact version, and every one of them lay within the documented
+#     quantisation bounds of it;
+#   - the store holds every measurement exactly once at full precision
+#     (each origin's rows the same, bit for bit, as its own journal's),
+#     every agent holds all of them, and every map checksum agrees with
+#     the field server's (check_mission.py).
+set -u
+TOOL=$1
+SRC=$2
+. "$SRC/tests/lib.sh"
+D=${AUVMAP_TEST_DOMAIN:-140}
+{
+  cat "$SRC/scenarios/vortex.yaml"
+  cat <<'YAML'
+comms:
+  enabled: true
+  range_m: 500
+  loss_at_range: 0.3
+  shore_m: [-200, 0, 0]
+  modem: {bit_rate_bps: 600, frame_bytes: 64}
+  full_link_windows_s: [[240, 300]]
+YAML
+} > acoustic.yaml
+timeout 400 "$TOOL" run acoustic.yaml --planner lawnmower --domain "$D" --out run --vehicles-dir "$SRC/vehicles" \
+  --no-progress 2> run.log || fail "the run exited $?"
+"$PY" - <<'PYEOF' || fail "the acoustic path"
+import re, sqlite3
+sim = open("run/logs/auvmap-sim.log").read()
+m = re.search(r"acoustic channel: frames offered (\d+), refused (\d+) .* sent (\d+); receptions delivered (\d+)", sim)
+assert m and int(m.group(3)) > 100 and int(m.group(4)) > 300, m and m.group(0)
+print(m.group(0))
+db = sqlite3.connect("run/measurements.sqlite")
+before = dict(db.execute("SELECT origin, COUNT(*) FROM measurement WHERE t <= 240 GROUP BY origin").fetchall())
+for a in range(1, 6):
+    log = open("run/logs/auvmap-agent-%d.log" % a).read()
+    m = re.search(r"peers' measurements held quantised (\d+), replaced by the exact ones (\d+), "
+                  r"within the bounds (\d+) of (\d+)", log)
+    assert m, "agent %d: no acoustic line" % a
+    quantised, upgraded, within, checked = map(int, m.groups())
+    peers = sum(n for o, n in before.items() if o != a)
+    assert 2 * quantised >= peers, "agent %d: %d quantised of its peers' %d" % (a, quantised, peers)
+    assert upgraded == quantised and within == checked == upgraded, "agent %d: %s" % (a, m.group(0))
+    print("agent %d: %d of its peers' %d measurements of the first 240 s held quantised; all %d replaced, within the "
+          "bounds" % (a, quantised, peers, upgraded))
+# Full precision: the store's rows of each origin are, bit for bit, the
+# origin's own journal's.
+cols = "origin, seq, t, px, py, pz, cxx, cxy, cxz, cyy, cyz, czz, value, r"
+for a in range(1, 6):
+    own = sqlite3.connect("run/journals/agent-%d.db" % a).execute(
+        "SELECT %s FROM measurement WHERE origin = ? ORDER BY seq" % cols, (a,)).fetchall()
+    stored = db.execute("SELECT %s FROM measurement WHERE origin = ? ORDER BY seq" % cols, (a,)).fetchall()
+    assert own and own == stored, "origin %d: the store's %d rows differ from its journal's %d" % (a, len(stored), len(own))
+print("the store's rows are the origins' own, at full precision")
+PYEOF
+"$PY" "$SRC/tests/check_mission.py" run --live 1,2,3,4,5 || fail "after the surfacing"
+echo "acoustic test passed"
