@@ -21,7 +21,7 @@ SRC=$2
 . "$SRC/tests/lib.sh"
 D=${AUVMAP_TEST_DOMAIN:-140}
 {
-  cat "$SRC/scenarios/vortex.yaml"
+  sed '/^comms:/,$d' "$SRC/scenarios/vortex.yaml"
   cat <<'YAML'
 comms:
   enabled: true
@@ -29,10 +29,11 @@ comms:
   loss_at_range: 0.3
   shore_m: [-200, 0, 0]
   modem: {bit_rate_bps: 600, frame_bytes: 64}
-  full_link_windows_s: [[240, 300]]
+  full_link_windows_s: [[240, 400]]
 YAML
 } > acoustic.yaml
-timeout 400 "$TOOL" run acoustic.yaml --planner lawnmower --domain "$D" --out run --vehicles-dir "$SRC/vehicles" \
+grep -q "bit_rate_bps: 600" acoustic.yaml || fail "could not set the modems"
+timeout 400 "$TOOL" run acoustic.yaml --planner lawnmower --pace 20 --domain "$D" --out run --vehicles-dir "$SRC/vehicles" \
   --no-progress 2> run.log || fail "the run exited $?"
 "$PY" - <<'PYEOF' || fail "the acoustic path"
 import re, sqlite3

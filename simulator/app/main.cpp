@@ -53,9 +53,12 @@ struct Options : process::MissionOptions {
   double step_timeout_ms = 500.0;
   double start_timeout_s = 30.0;
   int miss_limit = 3;
+  int wait_readers = 0;  // lockstep: the clock readers to wait for before step 0
 
   /// Every rule of the simulator's own options. \throws InputError.
   void ValidateOrThrow() const {
+    if (wait_readers < 0 || wait_readers > 1000)
+      throw InputError("--wait-readers = " + std::to_string(wait_readers) + ": must be in [0, 1000]");
     if (mode != "lockstep" && mode != "realtime") throw InputError("--mode = " + mode + ": must be lockstep or realtime");
     if (!(pace >= 0.0 && pace <= 10000.0))
       throw InputError("--pace = " + std::to_string(pace) + ": must be in [0, 10000] (0: as fast as the agents)");
@@ -203,7 +206,11 @@ class Simulation {
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(limit));
     Take();
     auto next_announce = Clock::now() + std::chrono::milliseconds(250);
-    while (!board_.Complete(k) && !process::StopRequested()) {
+    // Step 0 also waits for the mission's other processes to listen (a
+    // field server that matches only after a fast mission has ended would
+    // never see the clock move).
+    auto ready = [&] { return board_.Complete(k) && (k > 0 || port_.clock_readers() >= o_.wait_readers); };
+    while (!ready() && !process::StopRequested()) {
       const double left = Seconds(deadline - Clock::now());
       if (left <= 0.0) break;
       port_.Wait(std::min(left, 0.05));
@@ -337,6 +344,8 @@ int main(int argc, char** argv) {
   app.add_option("--pace", o.pace, "lockstep: at most this many simulated seconds per wall second (0: no limit)");
   app.add_option("--step-timeout-ms", o.step_timeout_ms, "lockstep: longest wait for a step's commands");
   app.add_option("--start-timeout-s", o.start_timeout_s, "lockstep: longest wait for the first commands");
+  app.add_option("--wait-readers", o.wait_readers,
+                 "lockstep: before step 0, wait (within --start-timeout-s) until this many readers take the clock");
   app.add_option("--miss-limit", o.miss_limit, "lockstep: missed steps in a row before a vehicle is no longer waited for");
   app.add_option("--seed", o.seed, "overrides the scenario's seed");
   app.add_option("--links", o.links, "with the scenario's comms model on: write its link table here every step (JSON)");

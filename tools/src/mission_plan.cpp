@@ -214,6 +214,8 @@ std::vector<ProcessLine> MissionProcesses(const RunOptions& o, const Scenario& s
   } else {
     sim.insert(sim.end(), {"--mode", "lockstep"});
     if (o.pace > 0.0) sim.insert(sim.end(), {"--pace", std::to_string(o.pace)});
+    // The agents' vehicles and the field server take the clock.
+    sim.insert(sim.end(), {"--wait-readers", std::to_string(s.vehicles.size() + 1)});
   }
   out.push_back({"auvmap-sim", Join({{p.sim_bin}, common, sim})});
   return out;

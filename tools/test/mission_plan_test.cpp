@@ -151,6 +151,7 @@ TEST(MissionProcesses, FieldServerFirstSimulatorLastEachWithItsOptions) {
   EXPECT_TRUE(has(lines[2], {"--id", "2", "--planner", "nmpc", "--journal", "/out/journals/agent-2.db"}));
   EXPECT_TRUE(has(lines[2], {"--time-budget-ms", "40.000000"}));
   EXPECT_TRUE(has(lines[4], {"--mode", "lockstep", "--pace", "3.000000"}));
+  EXPECT_TRUE(has(lines[4], {"--wait-readers", "4"}));  // three agents and the field server
   EXPECT_FALSE(has(lines[4], {"--link-loss"}));  // the simulator's links are lossless
   EXPECT_EQ(ShellLine({"/bin/a", "x y", "it's"}), "/bin/a 'x y' \"it's\"");
 }

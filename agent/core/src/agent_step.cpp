@@ -84,11 +84,14 @@ StepActions AgentStep::Step(const Arrivals& in) {
   const std::optional<NavMessage> before = nav_;
   TakeNavigation(in.navs, out);
   if (nav_ && (!before || nav_->step != before->step || nav_->t_s != before->t_s)) nav_seen_s_ = in.now_s;
+  // One replay of the map for all the late measurements of this pass.
+  knowledge_.Defer();
   TakeOwnSamples(in.samples, out);
   TakeFleetMeasurements(in, out);
   TakePeers(in, out);
   TakeAcoustic(in, out);
   TakeWeights(in.weights, out);
+  knowledge_.Settle();
   // The map follows the clock; the command for step k needs nav of step k.
   if (clock_step_ >= 0) knowledge_.AdvanceTo(static_cast<std::uint64_t>(clock_step_));
   CommandIfDue(in.now_s, out);

@@ -57,7 +57,9 @@ std::optional<std::string> Knowledge::Implausible(const PointMeasurement& m) con
 }
 
 void Knowledge::Restore(const std::vector<PointMeasurement>& journal) {
+  history_.Defer();
   for (const PointMeasurement& m : journal) Accept(m);  // an own one moves next_seq_ on
+  history_.Settle();
 }
 
 PointMeasurement Knowledge::MakeOwn(double t, const Vector3& p, const Matrix3& cov, double value, double r) {
@@ -106,6 +108,7 @@ AcceptResult Knowledge::Accept(const PointMeasurement& m) {
 }
 
 void Knowledge::AdvanceTo(std::uint64_t step) {
+  history_.Settle();
   while (history_.step() < step) history_.Advance();
 }
 

@@ -88,6 +88,11 @@ HistoryResult MapHistory::Refresh(std::uint64_t k, HistoryResult r) {
     r.kind = HistoryAdd::kPending;
     return r;
   }
+  if (deferring_) {
+    dirty_from_ = dirty_from_ ? std::min(*dirty_from_, k) : k;
+    if (k < step_ && r.kind != HistoryAdd::kTooOld) r.kind = HistoryAdd::kReplayed;
+    return r;
+  }
   if (k == step_) {
     map_.RestoreState(base_);
     ApplyBatch(k);
@@ -126,7 +131,21 @@ HistoryResult MapHistory::Replace(const PointMeasurement& old, const PointMeasur
   return Refresh(std::min(k_old, k_new), r);
 }
 
+void MapHistory::Settle() {
+  deferring_ = false;
+  if (!dirty_from_) return;
+  const std::uint64_t k = *dirty_from_;
+  dirty_from_.reset();
+  if (k == step_) {
+    map_.RestoreState(base_);
+    ApplyBatch(k);
+  } else {
+    Rebuild(k);
+  }
+}
+
 void MapHistory::Advance() {
+  Settle();
   ++step_;
   Predict(step_);
   base_ = map_.SaveState();

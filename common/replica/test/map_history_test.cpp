@@ -101,6 +101,38 @@ TEST(MapHistory, AnyArrivalOrderAndDelayGivesTheOnTimeMap) {
   EXPECT_EQ(b.too_old(), 0u);
 }
 
+// Deferred replays: the late measurements of each step's pass applied with
+// one replay give the same map, bit for bit, as one replay each.
+TEST(MapHistory, DeferredReplaysGiveTheSameMapWithOneReplayAPass) {
+  const SolidBodyRotation flow(15.0, 15.0, 0.02);
+  constexpr int kSteps = 60;
+  const std::vector<PointMeasurement> all = Fleet(kSteps);
+  const std::uint64_t expected = OnTimeChecksum(all, flow, kSteps + 25);
+  MapHistory each(Basin(), Config(), flow, 1.0), deferred(Basin(), Config(), flow, 1.0);
+  std::mt19937 rng(kSeed + 2);
+  std::uniform_int_distribution<int> delay(0, 25);
+  std::vector<std::pair<int, PointMeasurement>> inbox;
+  for (const auto& m : all) inbox.push_back({static_cast<int>(each.StepOf(m.t_s)) + delay(rng), m});
+  std::shuffle(inbox.begin(), inbox.end(), rng);
+  for (int k = 0; k <= kSteps + 25; ++k) {
+    if (k > 0) {
+      each.Advance();
+      deferred.Advance();
+    }
+    deferred.Defer();
+    for (const auto& [when, m] : inbox)
+      if (when == k) {
+        each.Add(m);
+        deferred.Add(m);
+      }
+    deferred.Settle();
+    EXPECT_EQ(deferred.map().Checksum(), each.map().Checksum()) << "step " << k;
+  }
+  EXPECT_EQ(deferred.map().Checksum(), expected);
+  EXPECT_LE(deferred.replays(), static_cast<std::uint64_t>(kSteps + 26));  // at most one a pass
+  EXPECT_LT(2 * deferred.replays(), each.replays());
+}
+
 TEST(MapHistory, FutureMeasurementsWaitForTheirStep) {
   const UniformFlow still(Vector3::Zero());
   MapHistory h(Basin(), Config(), still, 1.0);

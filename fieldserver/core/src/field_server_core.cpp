@@ -130,9 +130,11 @@ std::vector<PointMeasurement> FieldServerCore::TakeMeasurements(
     if (r.kind == Accepted::kNew) fresh.push_back(m);
     if (r.kind == Accepted::kRejected || r.kind == Accepted::kConflict) Reject(r.message);
   };
+  knowledge_.Defer();  // one replay of the map for all the late ones
   for (const auto& m : live) accept(m);
   for (const auto& batch : batches)
     for (const auto& m : batch) accept(m);
+  knowledge_.Settle();
   return fresh;
 }
 

@@ -57,7 +57,8 @@ void AcousticChannel::Start(double t_s, const std::map<std::uint16_t, Vector3>& 
   }
 }
 
-Reception AcousticChannel::Judge(const Arrival& a) {
+Reception AcousticChannel::Judge(Arrival& a) {
+  a.judged = true;
   const Transmission& tx = transmissions_[a.tx - dropped_transmissions_];
   Reception r{tx.from, a.to, tx.start_s, a.end_s, {}};
   if (a.lost_range) {
@@ -86,7 +87,7 @@ std::vector<Reception> AcousticChannel::Advance(double t_s, const std::map<std::
   std::vector<Reception> out;
   std::vector<std::size_t> done;
   for (std::size_t i = 0; i < arrivals_.size(); ++i)
-    if (arrivals_[i].end_s <= t_s) done.push_back(i);
+    if (arrivals_[i].end_s <= t_s && !arrivals_[i].judged) done.push_back(i);
   std::sort(done.begin(), done.end(), [&](std::size_t a, std::size_t b) {
     return arrivals_[a].end_s != arrivals_[b].end_s ? arrivals_[a].end_s < arrivals_[b].end_s
                                                     : arrivals_[a].to < arrivals_[b].to;

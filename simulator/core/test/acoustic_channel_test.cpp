@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+#include <tuple>
+
 namespace auvmap::simulator {
 namespace {
 
@@ -65,6 +68,31 @@ TEST(AcousticChannel, AlohaFramesThatOverlapCollideAndAModemSendingCannotHear) {
   for (double t = 10.0; t <= 25.0; t += 0.5)
     for (Reception& r : ch.Advance(t, where)) got.push_back(std::move(r));
   EXPECT_EQ(got.size(), 4u);
+}
+
+TEST(AcousticChannel, EachFrameReachesEachModemAtMostOnce) {
+  // Long travel times beside short ones, so receptions judged already are
+  // kept for the collisions of others still under way.
+  for (const std::string mac : {"tdma", "aloha"}) {
+    CommsConfig c = Comms(mac);
+    c.modem.guard_s = 0.1;
+    AcousticChannel ch(c, {1, 2, 3, 4}, 3);
+    const std::map<std::uint16_t, Vector3> where = {
+        {1, Vector3(0, 0, 10)}, {2, Vector3(10, 0, 10)}, {3, Vector3(2000, 0, 10)}, {4, Vector3(0, 2900, 10)}};
+    std::set<std::tuple<std::uint16_t, std::uint16_t, double>> seen;
+    std::size_t got = 0;
+    for (int i = 0; i < 400; ++i) {
+      const double t = 0.25 * i;
+      if (i % 8 == 0) ch.Offer(static_cast<std::uint16_t>(1 + (i / 8) % 4), Frame(static_cast<std::uint8_t>(i)), t);
+      for (const Reception& r : ch.Advance(t, where)) {
+        EXPECT_TRUE(seen.insert({r.from, r.to, r.sent_s}).second) << mac << ": " << r.from << " -> " << r.to << " at "
+                                                                   << r.sent_s << " twice";
+        ++got;
+      }
+    }
+    EXPECT_GT(got, 20u) << mac;
+    EXPECT_EQ(got, ch.counters().delivered) << mac;
+  }
 }
 
 TEST(AcousticChannel, PacketLossGrowsWithRangeAndNothingIsHeardBeyondIt) {

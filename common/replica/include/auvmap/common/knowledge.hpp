@@ -73,7 +73,13 @@ class Knowledge {
   /// rate allows by then.
   std::optional<std::string> Implausible(const PointMeasurement& m) const;
 
-  /// Moves the map to the given step (no-op when already there).
+  /// Holds back the map's replays until Settle (MapHistory::Defer): for
+  /// the many late measurements of one pass.
+  void Defer() { history_.Defer(); }
+  void Settle() { history_.Settle(); }
+
+  /// Moves the map to the given step (settling first; no-op when already
+  /// there).
   void AdvanceTo(std::uint64_t step);
 
   const FieldMap& map() const { return history_.map(); }

@@ -27,12 +27,13 @@
 /// MeasurementLog; this class keeps only the window's steps.
 ///
 /// Cost: a late measurement k steps behind costs up to k + checkpoint_every
-/// predictions.
+/// predictions; a deferred batch of them (Defer, Settle) costs that once.
 ///
 /// Thread safety: none.
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <memory>
 #include <vector>
 
@@ -84,7 +85,16 @@ class MapHistory {
   /// the result is kTooOld.
   HistoryResult Replace(const PointMeasurement& old, const PointMeasurement& m);
 
-  /// Moves to the next step: predicts, then applies that step's batch.
+  /// Defers the replays of late measurements until Settle (map() is not
+  /// current in between): many late ones (a repair batch, the catch-up
+  /// after a surfacing) then cost one replay from the earliest step they
+  /// touch instead of one each. The map after Settle is the same, bit for
+  /// bit, as without deferring (it depends only on what is held).
+  void Defer() { deferring_ = true; }
+  void Settle();
+
+  /// Moves to the next step (settling first): predicts, then applies that
+  /// step's batch.
   void Advance();
 
   std::uint64_t too_old() const { return too_old_; }
@@ -109,6 +119,8 @@ class MapHistory {
   std::map<std::uint64_t, std::vector<PointMeasurement>> steps_;  // the window's steps and future ones, canonical order
   std::map<std::uint64_t, FieldMap::State> checkpoints_;          // before the step's batch
   std::uint64_t too_old_ = 0, replays_ = 0;
+  bool deferring_ = false;
+  std::optional<std::uint64_t> dirty_from_;  // deferring: the earliest step to replay from
 };
 
 }  // namespace auvmap

@@ -85,9 +85,10 @@ class AcousticChannel {
     double begin_s = 0.0, end_s = 0.0;
     bool lost_range = false;
     bool audible = true;  // within range_m: it can collide with another
+    bool judged = false;  // delivered or lost already (kept for later collisions)
   };
   void Start(double t_s, const std::map<std::uint16_t, Vector3>& positions);
-  Reception Judge(const Arrival& a);
+  Reception Judge(Arrival& a);
 
   CommsConfig comms_;
   acoustic::ModemSchedule schedule_;

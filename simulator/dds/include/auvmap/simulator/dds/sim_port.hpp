@@ -44,6 +44,9 @@ class SimulatorPort {
   /// The comms model from the true positions, when it is on.
   void PublishLinks(const World& world, const CommsConfig& comms);
 
+  /// Readers matched to the clock (the agents' vehicles, the field server).
+  int clock_readers() const { return clock_w_.matched(); }
+
   /// Waits up to `seconds` for a command (actuators or setpoints).
   void Wait(double seconds);
   /// Offers every command (actuators, setpoints) that came to the board; logs the rejects (a
