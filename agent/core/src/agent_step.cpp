@@ -65,6 +65,7 @@ AgentStep::AgentStep(const Scenario& s, const FlowField& flow, AgentStepConfig c
       last_step_(static_cast<std::uint64_t>(std::llround(s.duration_s / s.time_step_s))) {
   AUVMAP_DEMAND(planner_ != nullptr);
   if (s.comms.enabled && s.comms.modem.enabled) acoustic_.emplace(s, id_);
+  next_progress_s_ = c_.progress_every_s;  // the first line after one period
 }
 
 void AgentStep::Restore(const std::vector<PointMeasurement>& journal, std::uint64_t last_sample_seq) {
@@ -96,6 +97,7 @@ StepActions AgentStep::Step(const Arrivals& in) {
   if (clock_step_ >= 0) knowledge_.AdvanceTo(static_cast<std::uint64_t>(clock_step_));
   CommandIfDue(in.now_s, out);
   ModemIfDue(out);
+  ProgressIfDue(out);
   if (in.now_s >= next_status_s_) {
     next_status_s_ = in.now_s + c_.status_period_s;
     out.status = Status(in.now_s);
@@ -344,6 +346,22 @@ void AgentStep::TakeAcoustic(const Arrivals& in, StepActions& out) {
       peers_[sender] = Peer{PeerPlanMessage{sender, 0, plan.t0_s, plan.spacing_s, plan.waypoints_W}, in.now_s, until};
     }
   }
+}
+
+void AgentStep::ProgressIfDue(StepActions& out) {
+  if (c_.progress_every_s <= 0.0 || clock_step_ <= 0) return;
+  const double t = static_cast<double>(clock_step_) * s_.time_step_s;
+  if (t < next_progress_s_) return;
+  next_progress_s_ = (std::floor(t / c_.progress_every_s) + 1.0) * c_.progress_every_s;
+  const FieldMap& map = knowledge_.map();
+  const double r = s_.sensor.noise_variance;
+  const double share = map.RegionInformation(r) / (static_cast<double>(map.grid().size()) / r);
+  const KnowledgeCounters& k = knowledge_.counters();
+  out.events.push_back({LogEvent::Level::kInfo,
+                        "progress at t = " + FormatNumber(t) + " s: information share " + FormatNumber(share) + ", held " +
+                            std::to_string(knowledge_.log().size()) + " measurements (own " + std::to_string(k.own) +
+                            ", peers " + std::to_string(k.peer) + ", quantised " +
+                            std::to_string(knowledge_.log().quantised()) + ")"});
 }
 
 void AgentStep::ModemIfDue(StepActions& out) {

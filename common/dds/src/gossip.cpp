@@ -46,6 +46,7 @@ bool GossipPort::Spend(std::size_t bytes, bool always) {
     return false;
   }
   tokens_ -= static_cast<double>(bytes);
+  spent_ += bytes;
   return true;
 }
 
@@ -171,7 +172,8 @@ std::vector<std::string> LinkFigures(const Participant& participant, const Gossi
   if (comms.on()) out.push_back("comms model: " + comms.Summary());
   if (gossip.budget() > 0.0)
     out.push_back("sending budget " + internal::FormatNumber(gossip.budget()) + " bytes/s: " +
-                  std::to_string(gossip.skipped_for_budget()) + " digests, plans, statuses or repair answers skipped");
+                  std::to_string(gossip.skipped_for_budget()) + " digests, plans, statuses or repair answers skipped; " +
+                  std::to_string(gossip.bytes_spent()) + " bytes sent");
   if (participant.secure())
     out.push_back("security on: " + std::to_string(gossip.forged()) +
                   " measurements dropped for a missing or invalid origin signature");

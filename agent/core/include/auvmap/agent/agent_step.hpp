@@ -38,7 +38,9 @@
 ///    no command goes, and the change is an event;
 /// 7a. with acoustic modems, the frame for the modem when one of the
 ///    agent's slots begins within the clock's step;
-/// 8. every status_period_s a status; at the mission's last step an event,
+/// 8. every status_period_s a status; every progress_every_s of mission
+///    time the map's progress as an event (its share of the best attainable
+///    information, what it holds); at the mission's last step an event,
 ///    and after linger_s more of gossip `finished`; with leave_at_s, at the
 ///    first clock step past it the state "left" and `finished` at once.
 ///
@@ -71,6 +73,7 @@ struct AgentStepConfig {
   double linger_s = 5.0;           ///< gossip this long after the mission's last step
   double status_period_s = 1.0;    ///< one status this often
   double command_repeat_s = 0.2;   ///< repeat the step's command this often until the clock moves
+  double progress_every_s = 60.0;  ///< mission seconds between the map's progress lines (0: none)
   /// Fault injection on the simulated clock (>= 0): the vehicle leaves the
   /// mission at this mission time, as if stopped there. Samples after it
   /// are not taken; at the first clock step past it the agent says it left
@@ -279,6 +282,7 @@ class AgentStep {
   void TakeFleetMeasurements(const Arrivals& in, StepActions& out);
   void TakeAcoustic(const Arrivals& in, StepActions& out);
   void ModemIfDue(StepActions& out);
+  void ProgressIfDue(StepActions& out);
   void TakePeers(const Arrivals& in, StepActions& out);
   void TakeWeights(const std::vector<WeightsMessage>& weights, StepActions& out);
   void CommandIfDue(double now_s, StepActions& out);
@@ -315,6 +319,7 @@ class AgentStep {
   double last_solve_ms_ = 0.0;
   std::string state_ = "waiting";
   bool left_mission_ = false;  // leave_at_s passed
+  double next_progress_s_ = 0.0;  // mission time of the next progress line
   std::optional<AcousticPath> acoustic_;
   AgentCounters counters_;
 };

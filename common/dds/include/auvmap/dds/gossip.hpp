@@ -83,6 +83,8 @@ class GossipPort {
     return budget_ <= 0.0 || Spend(WireBytes(sample));
   }
   std::uint64_t skipped_for_budget() const { return skipped_; }
+  /// Bytes sent within the budget (its samples' serialized sizes).
+  std::uint64_t bytes_spent() const { return spent_; }
 
   /// With a verifier (security on), every measurement taken, live or in a
   /// repair batch, must carry its origin's valid signature; any other is
@@ -118,7 +120,7 @@ class GossipPort {
   double gate_t_ = 0.0;
   void Refill();
   double budget_ = 0.0, tokens_ = 0.0, tokens_t_ = -1.0;
-  std::uint64_t skipped_ = 0;
+  std::uint64_t skipped_ = 0, spent_ = 0;
   AntiEntropy gossip_;
   Reader<::auvmap::Measurement> meas_r_;
   Reader<::auvmap::MeasurementBatch> batch_r_;
