@@ -2,11 +2,11 @@
 """The acoustic path against per-measurement DDS gossip at modem rates.
 
 usage: acoustic_bench.py TOOL SRC [--duration S] [--rates 80,600,5000]
-                         [--scenarios vortex,channel3d] [--domain D]
+                         [--scenarios vortex,channel3d] [--planner P] [--domain D]
 
-For each scenario (lawnmower: the vehicles fly the same paths whatever
-they hear, so every run takes the same measurements) it runs, with
-`auvmap-tool run` in lockstep:
+For each scenario, with its own planner unless --planner says otherwise
+(the vortex's lawnmower leaves the basin after a minute), it runs, with
+`auvmap-tool run` in lockstep at most 20x real time:
   - a reference with the comms model off: everything shared at once;
   - for each rate R (bit/s per vehicle), the vehicles submerged for the
     whole mission (no IP path between them or to the shore station), and
@@ -18,11 +18,12 @@ they hear, so every run takes the same measurements) it runs, with
         (the budget per vehicle, not shared: more than a shared medium
         leaves each vehicle).
 Reported: each agent's map information (its share of the best
-attainable) at 100 s, 200 s and the end, as a share of the reference
+attainable) at 120 s, 240 s and the end, as a share of the reference
 field server's at that time (the mean over the agents); the share of the
-peers' measurements each agent holds at the end; and the bytes sent per
-peer measurement received (acoustic: whole frames; DDS: the samples'
-serialized sizes, without RTPS headers).
+peers' measurements each agent holds at the end; and the bytes the fleet
+sent per measurement shared with all peers (the peers' holdings over
+n - 1; acoustic: whole frames; DDS: the samples' serialized sizes,
+without RTPS headers).
 """
 import argparse
 import json
@@ -42,10 +43,10 @@ def scenario_text(src, name, comms):
     return base + comms
 
 
-def run(tool, src, yaml, out, duration, domain):
+def run(tool, src, yaml, out, duration, domain, planner):
     path = out + ".yaml"
     open(path, "w").write(yaml)
-    cmd = [tool, "run", path, "--planner", "lawnmower", "--duration", str(duration), "--pace", "20", "--domain",
+    cmd = [tool, "run", path] + (["--planner", planner] if planner else []) + ["--duration", str(duration), "--pace", "20", "--domain",
            str(domain), "--out", out, "--vehicles-dir", os.path.join(src, "vehicles"), "--no-progress"]
     r = subprocess.run(cmd, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, timeout=1800)
     if r.returncode != 0:
@@ -86,16 +87,17 @@ def main():
     ap.add_argument("--rates", default="80,600,5000")
     ap.add_argument("--scenarios", default="vortex,channel3d")
     ap.add_argument("--domain", type=int, default=160)
+    ap.add_argument("--planner", default="", help="nmpc | lawnmower (default: each scenario's)")
     o = ap.parse_args()
     work = tempfile.mkdtemp(prefix="auvmap-acoustic-bench-")
     domain = o.domain
-    times = [t for t in (100, 200) if t < o.duration] + [o.duration]
-    print("| scenario | path | rate | info at %s (of the reference) | peers' measurements held | bytes per measurement shared |"
+    times = [t for t in (120, 240) if t < o.duration] + [o.duration]  # the agents' progress lines come every 60 s
+    print("| scenario | path | rate | info at %s (of the reference) | peers' measurements held | bytes per measurement shared with all |"
           % ", ".join("%d s" % t for t in times))
     print("| --- | --- | ---: | ---: | ---: | ---: |")
     for name in o.scenarios.split(","):
         ref_out = os.path.join(work, name + "-reference")
-        run(o.tool, o.src, scenario_text(o.src, name, "comms: {enabled: false}\n"), ref_out, o.duration, domain)
+        run(o.tool, o.src, scenario_text(o.src, name, "comms: {enabled: false}\n"), ref_out, o.duration, domain, o.planner)
         domain += 1
         ref = reference_series(ref_out)
         ref_at = [ref.get(t) or ref[max(k for k in ref if k <= t)] for t in times]
@@ -108,7 +110,7 @@ def main():
                 else:
                     comms += "  bandwidth_bytes_s: %g\n" % (rate / 8.0)
                 out = os.path.join(work, "%s-%s-%d" % (name, path, rate))
-                run(o.tool, o.src, scenario_text(o.src, name, comms), out, o.duration, domain)
+                run(o.tool, o.src, scenario_text(o.src, name, comms), out, o.duration, domain, o.planner)
                 domain += 1
                 ag = agents(out)
                 n = len(ag)
@@ -118,8 +120,10 @@ def main():
                     vals = [a["share"].get(t, 0.0) for a in ag.values()]
                     shares.append(sum(vals) / n / r if r > 0 else 0.0)
                 held = sum(a["peers"] for a in ag.values()) / float(sum(own_total - a["own"] for a in ag.values()))
-                received = sum(a["peers"] for a in ag.values())
-                per = sum(a["bytes"] for a in ag.values()) / float(received) if received else float("nan")
+                # A measurement is shared once every peer holds it: the peers'
+                # holdings over n - 1 count the measurements shared with all.
+                shared = sum(a["peers"] for a in ag.values()) / float(n - 1)
+                per = sum(a["bytes"] for a in ag.values()) / shared if shared else float("nan")
                 label = "acoustic, %d-byte frames" % FRAME.get(rate, 256) if path == "acoustic" else "DDS, %g B/s each" % (
                     rate / 8.0)
                 print("| %s | %s | %d bit/s | %s | %.0f%% | %.1f |" % (

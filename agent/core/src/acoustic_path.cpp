@@ -18,10 +18,18 @@ acoustic::LinkConfig AcousticPath::LinkConfigFor(const Scenario& s) {
   return c;
 }
 
+acoustic::LinkConfig AcousticPath::Paced(acoustic::LinkConfig c, const acoustic::ModemSchedule& schedule) {
+  // On a slow channel plans and digests would take every slot: at most one
+  // own slot in four for plans and one in eight for digests.
+  c.plan_interval_s = std::max(c.plan_interval_s, 4.0 * schedule.cycle_s());
+  c.digest_interval_s = std::max(c.digest_interval_s, 8.0 * schedule.cycle_s());
+  return c;
+}
+
 AcousticPath::AcousticPath(const Scenario& s, std::uint16_t id)
     : id_(id),
-      config_(LinkConfigFor(s)),
       schedule_(s.comms, acoustic::ModemMembers(s)),
+      config_(Paced(LinkConfigFor(s), schedule_)),
       link_(id, config_) {
   AUVMAP_DEMAND(schedule_.Member(id));
 }

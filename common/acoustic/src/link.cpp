@@ -46,7 +46,19 @@ bool AcousticLink::AddPlan(double t_s, const std::optional<PlanSummary>& plan, s
                            std::size_t& room) {
   if (!plan || plan->waypoints_W.empty()) return false;
   if (plan_sent_ && (SamePlan(*plan_sent_, *plan) || t_s - plan_sent_s_ < c_.plan_interval_s)) return false;
-  if (!Place(EncodePlan(*plan), records, room)) return false;
+  // A plan summary goes whole, in one frame: every other waypoint is
+  // dropped (twice the spacing) until it fits.
+  PlanSummary p = *plan;
+  std::vector<std::uint8_t> bytes = EncodePlan(p);
+  while (bytes.size() > std::min(room - std::min(room, kRecordHeader), WholeMessageRoom(c_.frame_bytes)) &&
+         p.waypoints_W.size() > 1) {
+    std::vector<Vector3> every_other;
+    for (std::size_t i = 0; i < p.waypoints_W.size(); i += 2) every_other.push_back(p.waypoints_W[i]);
+    p.waypoints_W = std::move(every_other);
+    p.spacing_s *= 2.0;
+    bytes = EncodePlan(p);
+  }
+  if (bytes.size() + kRecordHeader > room || !Place(bytes, records, room)) return false;
   plan_sent_ = plan;
   plan_sent_s_ = t_s;
   ++counters_.plans_sent;

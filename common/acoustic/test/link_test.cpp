@@ -141,3 +141,28 @@ TEST(AcousticLink, TheFreshestMeasurementsGoFirstWhenMoreWaitThanFit) {
 
 }  // namespace
 }  // namespace auvmap::acoustic
+
+namespace auvmap::acoustic {
+namespace {
+
+TEST(AcousticLink, APlanSummaryGoesWholeInOneSmallFrameWithFewerWaypoints) {
+  LinkConfig c;
+  c.frame_bytes = 32;
+  c.quantisation = Quantisation::ForSpacing(1.0);
+  AcousticLink a(1, c), b(2, c);
+  PlanSummary plan{40.0, 1.0, {}};
+  for (int i = 0; i < 8; ++i) plan.waypoints_W.push_back(Vector3(10.0 + 3.7 * i, 20.0 - 2.1 * i, 2.5 + 0.1 * i));
+  const auto frame = a.NextFrame(40.0, MeasurementLog{}, plan);
+  ASSERT_TRUE(frame);
+  const LinkArrivals got = b.Receive(*frame, 41.0);
+  ASSERT_EQ(got.plans.count(1), 1u);
+  const PlanSummary& p = got.plans.at(1);
+  EXPECT_LT(p.waypoints_W.size(), 8u);
+  EXPECT_GE(p.waypoints_W.size(), 2u);
+  // Every other waypoint dropped each time: the spacing doubles with it.
+  EXPECT_EQ(p.spacing_s * static_cast<double>(p.waypoints_W.size()), 8.0);
+  EXPECT_LE((p.waypoints_W[1] - plan.waypoints_W[static_cast<std::size_t>(p.spacing_s)]).norm(), 0.25);
+}
+
+}  // namespace
+}  // namespace auvmap::acoustic

@@ -46,6 +46,9 @@ class AcousticPath {
   /// The link settings of a scenario's modem config: frame size and
   /// quantisation (position steps from the grid's smallest spacing).
   static acoustic::LinkConfig LinkConfigFor(const Scenario& s);
+  /// Plans at most every four own slots and digests every eight (on a slow
+  /// channel they would take every slot), and never more often than c says.
+  static acoustic::LinkConfig Paced(acoustic::LinkConfig c, const acoustic::ModemSchedule& schedule);
 
   /// \pre s.comms.modem.enabled and id one of its vehicles.
   AcousticPath(const Scenario& s, std::uint16_t id);
@@ -71,8 +74,8 @@ class AcousticPath {
 
  private:
   std::uint16_t id_;
-  acoustic::LinkConfig config_;
   acoustic::ModemSchedule schedule_;
+  acoustic::LinkConfig config_;
   acoustic::AcousticLink link_;
   std::optional<acoustic::PlanSummary> plan_;
   double next_slot_from_ = 0.0;

@@ -8,7 +8,8 @@
 ///   1. the rest of a message already begun (its fragments are worthless
 ///      alone);
 ///   2. the participant's plan summary, when it changed and at most every
-///      plan_interval_s;
+///      plan_interval_s, whole in one frame (every other waypoint dropped
+///      until it fits);
 ///   3. its own measurements not sent yet, freshest first: when more wait
 ///      than one batch holds, the newest run goes and the older ones stay
 ///      for a later slot (fresh data of cells the peers do not know beats
