@@ -1,10 +1,14 @@
 #!/bin/sh
 # The acoustic path between real processes: the vortex mission, five
-# lawnmower vehicles, 300 s in lockstep, the vehicles submerged (the IP
-# path down between them and to the shore station) for the first 240 s
-# with acoustic modems at 600 bit/s (64-byte frames, TDMA), then a
-# surfacing: a full link for the last 60 s. Checked:
-#   - the simulator's channel sent frames and its modems heard them;
+# lawnmower vehicles, 300 s in lockstep (at most 20x real time, so the
+# anti-entropy's wall-clock rounds have time to catch up), the vehicles
+# submerged (the IP path down between them and to the shore station) for
+# the first 240 s with acoustic modems at 600 bit/s (64-byte frames, TDMA),
+# then a surfacing: a full link from 240 s on, through the agents' linger
+# after the end. Run without security and with it (each batch signed once
+# by its origin, Ed25519, and checked by every receiver). Checked:
+#   - the simulator's channel sent frames and its modems heard them; no
+#     agent refused a frame or (with security) a batch;
 #   - while submerged, every agent held at least half of its peers'
 #     measurements, quantised (each agent's count of peers' measurements
 #     received quantised, against what its peers had taken by 240 s);
@@ -33,10 +37,19 @@ comms:
 YAML
 } > acoustic.yaml
 grep -q "bit_rate_bps: 600" acoustic.yaml || fail "could not set the modems"
-timeout 400 "$TOOL" run acoustic.yaml --planner lawnmower --pace 20 --domain "$D" --out run --vehicles-dir "$SRC/vehicles" \
-  --no-progress 2> run.log || fail "the run exited $?"
-"$PY" - <<'PYEOF' || fail "the acoustic path"
-import re, sqlite3
+# Without security, then with it (each batch signed once by its origin
+# with Ed25519 and checked by every receiver).
+"$TOOL" certs acoustic.yaml --out certs 2> certs.log || fail "certs exited $?"
+for sec in off on; do
+  extra=""
+  [ $sec = on ] && extra="--security certs"
+  rm -rf run
+  # shellcheck disable=SC2086
+  timeout 400 "$TOOL" run acoustic.yaml --planner lawnmower --pace 20 --domain "$D" --out run --vehicles-dir "$SRC/vehicles" \
+    --no-progress $extra 2> run.log || fail "the run (security $sec) exited $?"
+  echo "security $sec:"
+  SEC=$sec "$PY" - <<'PYEOF' || fail "the acoustic path (security $sec)"
+import os, re, sqlite3
 sim = open("run/logs/auvmap-sim.log").read()
 m = re.search(r"acoustic channel: frames offered (\d+), refused (\d+) .* sent (\d+); receptions delivered (\d+)", sim)
 assert m and int(m.group(3)) > 100 and int(m.group(4)) > 300, m and m.group(0)
@@ -45,15 +58,18 @@ db = sqlite3.connect("run/measurements.sqlite")
 before = dict(db.execute("SELECT origin, COUNT(*) FROM measurement WHERE t <= 240 GROUP BY origin").fetchall())
 for a in range(1, 6):
     log = open("run/logs/auvmap-agent-%d.log" % a).read()
-    m = re.search(r"peers' measurements held quantised (\d+), replaced by the exact ones (\d+), "
-                  r"within the bounds (\d+) of (\d+)", log)
+    m = re.search(r"\((\d+) bytes: (\d+) measurements in (\d+) batches.*refused (\d+); peers' measurements held quantised "
+                  r"(\d+), replaced by the exact ones (\d+), within the bounds (\d+) of (\d+)", log)
     assert m, "agent %d: no acoustic line" % a
-    quantised, upgraded, within, checked = map(int, m.groups())
+    _, _, batches, refused, quantised, upgraded, within, checked = map(int, m.groups())
     peers = sum(n for o, n in before.items() if o != a)
+    assert refused == 0, "agent %d refused %d frames" % (a, refused)
     assert 2 * quantised >= peers, "agent %d: %d quantised of its peers' %d" % (a, quantised, peers)
     assert upgraded == quantised and within == checked == upgraded, "agent %d: %s" % (a, m.group(0))
-    print("agent %d: %d of its peers' %d measurements of the first 240 s held quantised; all %d replaced, within the "
-          "bounds" % (a, quantised, peers, upgraded))
+    if os.environ["SEC"] == "on":
+        assert "rejected 0," in log, "agent %d rejected some (a batch signature?)" % a
+    print("agent %d: %d of its peers' %d measurements of the first 240 s held quantised (%d batches sent); all %d "
+          "replaced, within the bounds" % (a, quantised, peers, batches, upgraded))
 # Full precision: the store's rows of each origin are, bit for bit, the
 # origin's own journal's.
 cols = "origin, seq, t, px, py, pz, cxx, cxy, cxz, cyy, cyz, czz, value, r"
@@ -64,5 +80,6 @@ for a in range(1, 6):
     assert own and own == stored, "origin %d: the store's %d rows differ from its journal's %d" % (a, len(stored), len(own))
 print("the store's rows are the origins' own, at full precision")
 PYEOF
-"$PY" "$SRC/tests/check_mission.py" run --live 1,2,3,4,5 || fail "after the surfacing"
+  "$PY" "$SRC/tests/check_mission.py" run --live 1,2,3,4,5 || fail "after the surfacing (security $sec)"
+done
 echo "acoustic test passed"

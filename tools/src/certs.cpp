@@ -178,7 +178,8 @@ Permissions PermissionsFor(const std::string& participant) {
   Permissions p;
   if (participant == "sim") {
     Add(p.publish, kSimPublishes);
-    p.subscribe = {"auvmap/actuators", "auvmap/setpoints"};
+    p.publish.push_back("auvmap/modem_rx");  // what each modem heard (the acoustic channel)
+    p.subscribe = {"auvmap/actuators", "auvmap/setpoints", "auvmap/modem_tx"};
   } else if (participant == "fieldserver") {
     Add(p.publish, kGossip);  // it answers repair requests like any peer
     p.publish.push_back("auvmap/weights");  // the operator's console is its live view
@@ -188,10 +189,10 @@ Permissions PermissionsFor(const std::string& participant) {
     Add(p.subscribe, kAllTopics);
   } else if (participant.rfind("agent-", 0) == 0 && participant.size() > 6 &&
              participant.find_first_not_of("0123456789", 6) == std::string::npos) {
-    p.publish = {"auvmap/actuators", "auvmap/setpoints", "auvmap/status", "auvmap/plan"};
+    p.publish = {"auvmap/actuators", "auvmap/setpoints", "auvmap/status", "auvmap/plan", "auvmap/modem_tx"};
     Add(p.publish, kGossip);
     p.subscribe = {"auvmap/clock", "auvmap/nav", "auvmap/sample", "auvmap/status", "auvmap/plan", "auvmap/weights",
-                   "auvmap/links"};
+                   "auvmap/links", "auvmap/modem_rx"};
     Add(p.subscribe, kGossip);
   } else {
     throw InputError("participant = " + participant + ": must be sim, fieldserver, operator or agent-<id>");
