@@ -15,6 +15,8 @@
 #   - after the surfacing every quantised measurement was replaced by its
 #     exact version, and every one of them lay within the documented
 #     quantisation bounds of it;
+#   - the shore gateway's modem (the field server's) heard the frames and
+#     held their measurements quantised until the exact ones came;
 #   - the store holds every measurement exactly once at full precision
 #     (each origin's rows the same, bit for bit, as its own journal's),
 #     every agent holds all of them, and every map checksum agrees with
@@ -70,6 +72,16 @@ for a in range(1, 6):
         assert "rejected 0," in log, "agent %d rejected some (a batch signature?)" % a
     print("agent %d: %d of its peers' %d measurements of the first 240 s held quantised (%d batches sent); all %d "
           "replaced, within the bounds" % (a, quantised, peers, batches, upgraded))
+# The shore gateway (200 m off the basin, within the modems' range) heard
+# the frames: its live map held their measurements quantised until the
+# exact ones came; the store took only those.
+fs = open("run/logs/auvmap-fieldserver.log").read()
+m = re.search(r"acoustic gateway: frames received (\d+), refused (\d+); measurements held quantised (\d+), replaced by "
+              r"the exact ones (\d+)", fs)
+assert m, "the field server has no acoustic gateway line"
+frames, refused, quantised, upgraded = map(int, m.groups())
+assert frames > 100 and refused == 0 and quantised > 500 and upgraded == quantised, m.group(0)
+print(m.group(0))
 # Full precision: the store's rows of each origin are, bit for bit, the
 # origin's own journal's.
 cols = "origin, seq, t, px, py, pz, cxx, cxy, cxz, cyy, cyz, czz, value, r"

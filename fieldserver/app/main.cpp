@@ -152,6 +152,12 @@ std::vector<PointMeasurement> RestoreFromStore(FieldServerCore& core, Journal& s
 
 void LogFinish(const FieldServerCore& core, const Journal& store) {
   const Knowledge& k = core.knowledge();
+  if (const acoustic::AcousticLink* link = core.acoustic()) {
+    const acoustic::LinkCounters& l = link->counters();
+    spdlog::info("acoustic gateway: frames received {}, refused {}; measurements held quantised {}, replaced by the "
+                 "exact ones {}; batches dropped for their signature {}",
+                 l.frames_received, l.frames_rejected, k.counters().quantised, k.counters().upgraded, l.batches_forged);
+  }
   spdlog::info("fieldserver finished: {} measurements stored, map checksum {:016x} at step {}, information share {:.3f}, "
                "{} metrics rows, {} rejected",
                store.Count(), k.map().Checksum(), k.history().step(),
@@ -186,6 +192,12 @@ int Run(const Options& o) {
   std::unique_ptr<MeasurementVerifier> verifier;  // security on: only signed measurements are stored
   if (!o.security.empty()) verifier = std::make_unique<MeasurementVerifier>(o.security);
   fieldserver::dds::FieldServerPort port(s, {o.domain, o.transport, o.link_loss, o.comms_gate == "on", o.security}, verifier.get());
+  if (verifier)
+    core.SetBatchVerifier([&](std::uint16_t origin, const std::vector<std::uint8_t>& in,
+                              const std::array<std::uint8_t, 64>& sig) {
+      const SignatureCheck c = verifier->VerifyBytes(origin, in, sig);
+      return c == SignatureCheck::kValid ? std::string() : std::string(ToString(c));
+    });
   if (core.weights().revision > 0) port.PublishWeights(core.weights());  // for agents that join late
   std::unique_ptr<LiveView> page;
   std::unique_ptr<LiveFeed> live;

@@ -130,7 +130,8 @@ class Simulation {
         map_grid_(s.grid.ToGrid()), truth_fits_(map_grid_.size() <= 1048576) {
     if (!truth_fits_) spdlog::warn("the map grid has {} cells, more than a TruthSnapshot holds; none are sent", map_grid_.size());
     if (s.comms.enabled && s.comms.modem.enabled) {
-      channel_.emplace(s.comms, acoustic::ModemMembers(s), StreamSeed(s.seed, kAcousticStream, 0));
+      channel_.emplace(s.comms, acoustic::ModemMembers(s), StreamSeed(s.seed, kAcousticStream, 0),
+                       acoustic::ModemListeners(s));
       const auto& sc = channel_->schedule();
       spdlog::info("acoustic modems: {} bit/s, {}-byte frames of {:.2f} s, {} slots of {:.2f} s ({} members, cycle {:.1f} s)",
                    s.comms.modem.bit_rate_bps, s.comms.modem.frame_bytes, sc.frame_s(), s.comms.modem.mac, sc.slot_s(),
@@ -237,11 +238,13 @@ class Simulation {
     }
   }
 
-  /// Where the modems are: the vehicles' true positions.
+  /// Where the modems are: the vehicles' true positions, and the shore
+  /// gateway's when the comms model places one.
   std::map<std::uint16_t, Vector3> ModemPositions() const {
     std::map<std::uint16_t, Vector3> at;
     for (std::size_t i = 0; i < world_.size(); ++i)
       at[static_cast<std::uint16_t>(world_.id(i))] = world_.truth(i).eta.head<3>();
+    if (s_.comms.has_shore) at[kFieldServerId] = s_.comms.shore_m;
     return at;
   }
 

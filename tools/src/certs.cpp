@@ -184,6 +184,7 @@ Permissions PermissionsFor(const std::string& participant) {
     Add(p.publish, kGossip);  // it answers repair requests like any peer
     p.publish.push_back("auvmap/weights");  // the operator's console is its live view
     Add(p.subscribe, kAllTopics);
+    p.subscribe.push_back("auvmap/modem_rx");  // the shore gateway's modem
   } else if (participant == "operator") {
     p.publish = {"auvmap/weights"};
     Add(p.subscribe, kAllTopics);

@@ -8,16 +8,6 @@
 
 namespace auvmap::agent {
 
-acoustic::LinkConfig AcousticPath::LinkConfigFor(const Scenario& s) {
-  const ModemConfig& m = s.comms.modem;
-  acoustic::LinkConfig c;
-  c.frame_bytes = static_cast<std::size_t>(m.frame_bytes);
-  c.quantisation = acoustic::Quantisation::ForSpacing(s.grid.spacing_m.minCoeff(), m.position_shift);
-  c.quantisation.exact = m.exact;
-  c.quantisation.value_shift = m.value_shift;
-  return c;
-}
-
 acoustic::LinkConfig AcousticPath::Paced(acoustic::LinkConfig c, const acoustic::ModemSchedule& schedule) {
   // On a slow channel plans and digests would take every slot: at most one
   // own slot in four for plans and one in eight for digests.
@@ -29,7 +19,7 @@ acoustic::LinkConfig AcousticPath::Paced(acoustic::LinkConfig c, const acoustic:
 AcousticPath::AcousticPath(const Scenario& s, std::uint16_t id)
     : id_(id),
       schedule_(s.comms, acoustic::ModemMembers(s)),
-      config_(Paced(LinkConfigFor(s), schedule_)),
+      config_(Paced(acoustic::LinkConfigFor(s), schedule_)),
       link_(id, config_) {
   AUVMAP_DEMAND(schedule_.Member(id));
 }

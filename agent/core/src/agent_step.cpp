@@ -178,7 +178,7 @@ void AgentStep::TakeFleetMeasurements(const Arrivals& in, StepActions& out) {
 
 void AgentStep::TakePeers(const Arrivals& in, StepActions& out) {
   for (const auto& p : in.plans)
-    if (p.agent_id != id_) peers_[p.agent_id] = Peer{p, in.now_s};
+    if (p.agent_id != id_) peers_[p.agent_id] = Peer{p, in.now_s, -1.0};
   for (const auto& st : in.statuses) {
     if (st.agent_id == id_) continue;
     if (st.state.rfind("left", 0) == 0) {

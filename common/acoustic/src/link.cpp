@@ -14,6 +14,16 @@ bool SamePlan(const PlanSummary& a, const PlanSummary& b) {
 
 }  // namespace
 
+LinkConfig LinkConfigFor(const Scenario& s) {
+  const ModemConfig& m = s.comms.modem;
+  LinkConfig c;
+  c.frame_bytes = static_cast<std::size_t>(m.frame_bytes);
+  c.quantisation = Quantisation::ForSpacing(s.grid.spacing_m.minCoeff(), m.position_shift);
+  c.quantisation.exact = m.exact;
+  c.quantisation.value_shift = m.value_shift;
+  return c;
+}
+
 AcousticLink::AcousticLink(std::uint16_t self, LinkConfig config) : self_(self), c_(std::move(config)) {
   CheckFrameSize(c_.frame_bytes, "comms.modem.frame_bytes");
   c_.quantisation.ValidateOrThrow("comms.modem");

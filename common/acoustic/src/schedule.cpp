@@ -40,4 +40,9 @@ std::vector<std::uint16_t> ModemMembers(const Scenario& s) {
   return out;
 }
 
+std::vector<std::uint16_t> ModemListeners(const Scenario& s) {
+  if (!s.comms.has_shore) return {};
+  return {static_cast<std::uint16_t>(kFieldServerId)};
+}
+
 }  // namespace auvmap::acoustic

@@ -79,20 +79,21 @@ AcceptResult Knowledge::Accept(const PointMeasurement& m) {
   if (!why) why = Implausible(m);
   if (why) {
     ++counters_.rejected;
-    return {Accepted::kRejected, *why};
+    return {Accepted::kRejected, *why, std::nullopt};
   }
   PointMeasurement replaced;
   switch (log_.Add(m, &replaced)) {
     case LogInsert::kDuplicate:
       ++counters_.duplicates;
-      return {Accepted::kDuplicate, ""};
+      return {Accepted::kDuplicate, "", std::nullopt};
     case LogInsert::kConflict:
       ++counters_.conflicts;
       return {Accepted::kConflict, "measurement[origin " + std::to_string(m.origin) + ", seq " + std::to_string(m.seq) +
-                                       "]: differs from the one held under that key; the first is kept"};
+                                       "]: differs from the one held under that key; the first is kept",
+              std::nullopt};
     case LogInsert::kBadSeq:
       ++counters_.rejected;
-      return {Accepted::kRejected, "seq 0"};
+      return {Accepted::kRejected, "seq 0", std::nullopt};
     case LogInsert::kUpgraded:
       ++counters_.upgraded;
       history_.Replace(replaced, m);

@@ -107,6 +107,26 @@ FieldServerCore::FieldServerCore(const Scenario& s, const FlowField& flow, Field
   every_ = static_cast<std::uint64_t>(std::max(1.0, std::round(every_s / s.time_step_s)));
   weights_.alpha_info = s.planner.alpha_info;
   weights_.alpha_coll = s.planner.alpha_coll;
+  if (s.comms.enabled && s.comms.modem.enabled && s.comms.has_shore)
+    link_.emplace(static_cast<std::uint16_t>(kFieldServerId), acoustic::LinkConfigFor(s));
+}
+
+void FieldServerCore::SetBatchVerifier(acoustic::BatchVerifier v) {
+  if (link_) link_->SetVerifier(std::move(v));
+}
+
+void FieldServerCore::TakeAcoustic(const std::vector<std::pair<double, std::vector<std::uint8_t>>>& heard) {
+  if (!link_) return;
+  knowledge_.Defer();
+  for (const auto& [t_s, frame] : heard) {
+    const acoustic::LinkArrivals a = link_->Receive(frame, t_s);
+    for (const std::string& why : a.rejects) Reject(why);
+    for (const PointMeasurement& m : a.measurements) {
+      const AcceptResult r = knowledge_.Accept(m);  // held quantised: the live map, not the store
+      if (r.kind == Accepted::kRejected || r.kind == Accepted::kConflict) Reject(r.message);
+    }
+  }
+  knowledge_.Settle();
 }
 
 void FieldServerCore::Restore(const std::vector<PointMeasurement>& measurements, std::vector<MapMetrics> series,
@@ -127,7 +147,9 @@ std::vector<PointMeasurement> FieldServerCore::TakeMeasurements(
   std::vector<PointMeasurement> fresh;
   auto accept = [&](const PointMeasurement& m) {
     const AcceptResult r = knowledge_.Accept(m);
-    if (r.kind == Accepted::kNew) fresh.push_back(m);
+    // The store takes exact measurements only: new ones, and those that
+    // replace one held quantised (heard acoustically).
+    if ((r.kind == Accepted::kNew && !m.quantised) || r.kind == Accepted::kUpgraded) fresh.push_back(m);
     if (r.kind == Accepted::kRejected || r.kind == Accepted::kConflict) Reject(r.message);
   };
   knowledge_.Defer();  // one replay of the map for all the late ones

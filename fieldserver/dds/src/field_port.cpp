@@ -33,7 +33,10 @@ FieldServerPort::FieldServerPort(const Scenario& s, const PortOptions& o, const 
       comms_(participant_, s, static_cast<std::uint16_t>(kFieldServerId), o.comms_gate,
              (gossip_.SetVerifier(verifier), gossip_)),
       weights_w_(participant_.MakeWriter<::auvmap::MissionWeights>()),
-      weights_r_(participant_.MakeReader<::auvmap::MissionWeights>()) {}
+      weights_r_(participant_.MakeReader<::auvmap::MissionWeights>()) {
+  if (s.comms.enabled && s.comms.modem.enabled && s.comms.has_shore)
+    modem_r_.emplace(participant_.MakeReader<::auvmap::ModemReception>());
+}
 
 void FieldServerPort::Wait() { clock_r_.Wait(0.02); }
 
@@ -48,6 +51,14 @@ Taken FieldServerPort::Collect(FieldServerCore& core, double now_s) {
   const long long k = core.clock_step();
   comms_.Update(k >= 0 ? static_cast<double>(k) * s_.time_step_s : 0.0, rejects);
   auvmap::dds::GossipArrivals in = gossip_.Take();
+  if (modem_r_) {
+    std::vector<::auvmap::ModemReception> heard;
+    modem_r_->TakeAll(heard);
+    std::vector<std::pair<double, std::vector<std::uint8_t>>> frames;
+    for (const auto& r : heard)
+      if (r.receiver_id() == kFieldServerId) frames.emplace_back(r.t_s(), r.data());
+    core.TakeAcoustic(frames);
+  }
   taken.fresh = core.TakeMeasurements(in.live, in.batches);
   for (const auto& d : gossip_.Answer(core.knowledge().log(), now_s, in.rejects))
     core.TakeDigest(d.agent, d.step, d.checksum, d.progress, now_s);

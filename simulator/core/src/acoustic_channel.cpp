@@ -7,8 +7,9 @@
 
 namespace auvmap::simulator {
 
-AcousticChannel::AcousticChannel(const CommsConfig& comms, std::vector<std::uint16_t> members, std::uint64_t seed)
-    : comms_(comms), schedule_(comms, std::move(members)), rng_(seed) {}
+AcousticChannel::AcousticChannel(const CommsConfig& comms, std::vector<std::uint16_t> members, std::uint64_t seed,
+                                 std::vector<std::uint16_t> listeners)
+    : comms_(comms), schedule_(comms, std::move(members)), listeners_(std::move(listeners)), rng_(seed) {}
 
 bool AcousticChannel::Offer(std::uint16_t from, std::vector<std::uint8_t> bytes, double t_s) {
   ++counters_.offered;
@@ -46,12 +47,14 @@ void AcousticChannel::Start(double t_s, const std::map<std::uint16_t, Vector3>& 
     const Vector3 p_s = positions.at(who);
     const std::size_t index = dropped_transmissions_ + transmissions_.size();
     for (const auto& [to, p_r] : positions) {
-      if (to == who || !schedule_.Member(to)) continue;
+      if (to == who || (!schedule_.Member(to) &&
+                        std::find(listeners_.begin(), listeners_.end(), to) == listeners_.end()))
+        continue;
       const double d = (p_r - p_s).norm();
       const double delay = d / comms_.modem.sound_speed_m_s;
       const double share = LinkLoss(d, comms_);
       const bool lost = share >= 1.0 || (share > 0.0 && std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < share);
-      arrivals_.push_back(Arrival{index, to, tx.start_s + delay, tx.end_s + delay, lost, d < comms_.range_m});
+      arrivals_.push_back(Arrival{index, to, tx.start_s + delay, tx.end_s + delay, lost, d < comms_.range_m, false});
     }
     transmissions_.push_back(std::move(tx));
   }

@@ -43,9 +43,6 @@ struct AcousticCounters {
 
 class AcousticPath {
  public:
-  /// The link settings of a scenario's modem config: frame size and
-  /// quantisation (position steps from the grid's smallest spacing).
-  static acoustic::LinkConfig LinkConfigFor(const Scenario& s);
   /// Plans at most every four own slots and digests every eight (on a slow
   /// channel they would take every slot), and never more often than c says.
   static acoustic::LinkConfig Paced(acoustic::LinkConfig c, const acoustic::ModemSchedule& schedule);

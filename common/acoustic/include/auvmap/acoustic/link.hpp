@@ -36,6 +36,7 @@
 #include "auvmap/acoustic/frame.hpp"
 #include "auvmap/acoustic/messages.hpp"
 #include "auvmap/common/measurement_log.hpp"
+#include "auvmap/common/scenario.hpp"
 
 namespace auvmap::acoustic {
 
@@ -45,6 +46,10 @@ struct LinkConfig {
   double plan_interval_s = 30.0;
   double digest_interval_s = 60.0;
 };
+
+/// The link settings of a scenario's modem config: its frame size and
+/// quantisation (position steps from the grid's smallest spacing).
+LinkConfig LinkConfigFor(const Scenario& s);
 
 /// The signature of an origin over BatchSigningInput(signed part).
 using BatchSigner = std::function<std::array<std::uint8_t, 64>(const std::vector<std::uint8_t>& input)>;

@@ -40,8 +40,10 @@ class ModemSchedule {
   std::vector<std::uint16_t> members_;
 };
 
-/// The members of a scenario's medium: its vehicles. (The shore station
-/// has no modem on the medium yet: it is reached over the IP path.)
+/// The members of a scenario's medium, the modems that send: its vehicles.
 std::vector<std::uint16_t> ModemMembers(const Scenario& s);
+/// The modems that only listen: the shore station's gateway (the field
+/// server, kFieldServerId) when the comms model places one.
+std::vector<std::uint16_t> ModemListeners(const Scenario& s);
 
 }  // namespace auvmap::acoustic

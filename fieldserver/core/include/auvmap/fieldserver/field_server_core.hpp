@@ -24,6 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "auvmap/acoustic/link.hpp"
 #include "auvmap/common/knowledge.hpp"
 #include "auvmap/common/mission_weights.hpp"
 #include "auvmap/fieldserver/fleet_rows.hpp"
@@ -78,6 +79,17 @@ class FieldServerCore {
   /// the new ones (for the store, in one transaction, and the view).
   std::vector<PointMeasurement> TakeMeasurements(const std::vector<PointMeasurement>& live,
                                                  const std::vector<std::vector<PointMeasurement>>& batches);
+  /// What the shore gateway's acoustic modem heard (comms.modem with a
+  /// shore_m): each frame's measurements are held quantised, so the live
+  /// map shows them, and never stored: the store takes the exact ones when
+  /// they come over the IP path (TakeMeasurements returns those, and the
+  /// exact ones that replace quantised ones).
+  void TakeAcoustic(const std::vector<std::pair<double, std::vector<std::uint8_t>>>& heard);
+  /// Security on: the batches' origin signatures.
+  void SetBatchVerifier(acoustic::BatchVerifier v);
+  /// The gateway's link, when the scenario has one.
+  const acoustic::AcousticLink* acoustic() const { return link_ ? &*link_ : nullptr; }
+
   /// An agent's digest: its map checksum, and its progress for the agreement.
   void TakeDigest(std::uint16_t agent, std::uint64_t step, std::uint64_t checksum, std::vector<OriginSeq> progress,
                   double now_s);
@@ -144,6 +156,7 @@ class FieldServerCore {
   mission::MissionWeights weights_;
   std::uint64_t rejected_ = 0;
   std::vector<std::string> rejects_;
+  std::optional<acoustic::AcousticLink> link_;
 };
 
 }  // namespace auvmap::fieldserver

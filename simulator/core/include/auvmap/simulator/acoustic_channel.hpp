@@ -52,8 +52,10 @@ class AcousticChannel {
  public:
   static constexpr std::size_t kQueue = 2;
 
+  /// `members` send and hear; `listeners` (a shore gateway) only hear.
   /// \pre comms.modem.enabled; members not empty.
-  AcousticChannel(const CommsConfig& comms, std::vector<std::uint16_t> members, std::uint64_t seed);
+  AcousticChannel(const CommsConfig& comms, std::vector<std::uint16_t> members, std::uint64_t seed,
+                  std::vector<std::uint16_t> listeners = {});
 
   const acoustic::ModemSchedule& schedule() const { return schedule_; }
 
@@ -61,8 +63,8 @@ class AcousticChannel {
   /// medium or its queue is full.
   bool Offer(std::uint16_t from, std::vector<std::uint8_t> bytes, double t_s);
 
-  /// Moves the channel to t_s with the members' positions (a member
-  /// without one neither sends nor hears): starts every queued frame whose
+  /// Moves the channel to t_s with the modems' positions (a modem without
+  /// one neither sends nor hears): starts every queued frame whose
   /// time has come, and returns the receptions that ended by t_s, in time
   /// order.
   std::vector<Reception> Advance(double t_s, const std::map<std::uint16_t, Vector3>& positions);
@@ -92,6 +94,7 @@ class AcousticChannel {
 
   CommsConfig comms_;
   acoustic::ModemSchedule schedule_;
+  std::vector<std::uint16_t> listeners_;
   std::mt19937_64 rng_;
   std::map<std::uint16_t, std::deque<Queued>> queues_;
   std::map<std::uint16_t, double> busy_until_;

@@ -4,11 +4,14 @@
 /// owns the participant's readers and writers, feeds the core what arrived
 /// (the comms gate applied, every sample converted and bounds-checked; what
 /// fails is counted by the core as a reject), answers the fleet's repair
-/// requests and publishes the operator's weights and its digest.
+/// requests and publishes the operator's weights and its digest. With a
+/// shore gateway on the acoustic medium it takes what the gateway's modem
+/// heard (auvmap/modem_rx).
 ///
 /// Thread safety: none; the app's loop owns it.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -68,6 +71,7 @@ class FieldServerPort {
   auvmap::dds::CommsGatePort comms_;
   auvmap::dds::Writer<::auvmap::MissionWeights> weights_w_;
   auvmap::dds::Reader<::auvmap::MissionWeights> weights_r_;
+  std::optional<auvmap::dds::Reader<::auvmap::ModemReception>> modem_r_;  // the shore gateway's modem
 };
 
 }  // namespace auvmap::fieldserver::dds
