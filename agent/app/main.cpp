@@ -95,8 +95,7 @@ void SignBatches(AgentStep& core, const Signing& signing) {
   core.SetBatchSigning(
       [&](const std::vector<std::uint8_t>& in) { return signing.signer->SignBytes(in); },
       [&](std::uint16_t origin, const std::vector<std::uint8_t>& in, const std::array<std::uint8_t, 64>& sig) {
-        const SignatureCheck c = signing.verifier->VerifyBytes(origin, in, sig);
-        return c == SignatureCheck::kValid ? std::string() : std::string(ToString(c));
+        return signing.verifier->WhyNot(origin, in, sig);
       });
 }
 
@@ -161,9 +160,9 @@ int Run(const Options& o) {
   if (const AcousticPath* ac = core.acoustic()) {
     const acoustic::LinkCounters& l = ac->link().counters();
     spdlog::info(
-        "acoustic: {}; frames sent {} ({} bytes: {} measurements in {} batches, {} plans, {} digests), received {}, "
+        "acoustic: frames sent {} ({} bytes: {} measurements in {} batches, {} plans, {} digests), received {}, "
         "refused {}; peers' measurements held quantised {}, replaced by the exact ones {}, within the bounds {} of {}",
-        modem->Summary(), l.frames_sent, l.bytes_sent, l.measurements_sent, l.batches_sent, l.plans_sent,
+        l.frames_sent, l.bytes_sent, l.measurements_sent, l.batches_sent, l.plans_sent,
         l.digests_sent, l.frames_received, l.frames_rejected, c.quantised, c.upgraded,
         ac->counters().bound_checks - ac->counters().bound_misses, ac->counters().bound_checks);
   }

@@ -194,10 +194,7 @@ int Run(const Options& o) {
   fieldserver::dds::FieldServerPort port(s, {o.domain, o.transport, o.link_loss, o.comms_gate == "on", o.security}, verifier.get());
   if (verifier)
     core.SetBatchVerifier([&](std::uint16_t origin, const std::vector<std::uint8_t>& in,
-                              const std::array<std::uint8_t, 64>& sig) {
-      const SignatureCheck c = verifier->VerifyBytes(origin, in, sig);
-      return c == SignatureCheck::kValid ? std::string() : std::string(ToString(c));
-    });
+                              const std::array<std::uint8_t, 64>& sig) { return verifier->WhyNot(origin, in, sig); });
   if (core.weights().revision > 0) port.PublishWeights(core.weights());  // for agents that join late
   std::unique_ptr<LiveView> page;
   std::unique_ptr<LiveFeed> live;

@@ -42,14 +42,10 @@ std::optional<ModemSend> AcousticPath::SendIfDue(double t_s, double dt_s, const 
   next_slot_from_ = slot + 0.5 * schedule_.slot_s();  // the next one found is the next cycle's
   auto frame = link_.NextFrame(slot, log, plan_);
   if (!frame) return std::nullopt;
-  ++counters_.frames_sent;
   return ModemSend{slot, std::move(*frame)};
 }
 
-acoustic::LinkArrivals AcousticPath::Receive(const ModemHeard& heard) {
-  ++counters_.frames_heard;
-  return link_.Receive(heard.bytes, heard.t_s);
-}
+acoustic::LinkArrivals AcousticPath::Receive(const ModemHeard& heard) { return link_.Receive(heard.bytes, heard.t_s); }
 
 std::optional<std::string> AcousticPath::CheckBound(const PointMeasurement& q, const PointMeasurement& exact) {
   ++counters_.bound_checks;

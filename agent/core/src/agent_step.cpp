@@ -323,7 +323,7 @@ bool AgentStep::Accept(const PointMeasurement& m, StepActions& out) {
   if (r.kind == Accepted::kRejected || r.kind == Accepted::kConflict) Reject(r.message, out);
   if (r.kind == Accepted::kUpgraded && acoustic_ && r.replaced)
     if (auto why = acoustic_->CheckBound(*r.replaced, m)) Reject(*why, out);
-  return (r.kind == Accepted::kNew && !m.quantised) || r.kind == Accepted::kUpgraded;
+  return Durable(r, m);
 }
 
 void AgentStep::SetBatchSigning(acoustic::BatchSigner signer, acoustic::BatchVerifier verifier) {

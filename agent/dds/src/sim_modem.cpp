@@ -13,7 +13,6 @@ std::vector<ModemHeard> SimModem::Take() {
   std::vector<ModemHeard> out;
   for (const auto& r : in) {
     if (r.receiver_id() != id_) continue;  // another vehicle's modem
-    ++heard_;
     out.push_back(ModemHeard{r.t_s(), r.data()});
   }
   return out;
@@ -26,10 +25,6 @@ void SimModem::Send(const ModemSend& m) {
   f.t_s(m.slot_s);
   f.data(m.frame);
   tx_.Write(f);
-}
-
-std::string SimModem::Summary() const {
-  return "modem: frames sent " + std::to_string(seq_) + ", heard " + std::to_string(heard_);
 }
 
 }  // namespace auvmap::agent::dds

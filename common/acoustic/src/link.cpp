@@ -8,6 +8,9 @@
 namespace auvmap::acoustic {
 namespace {
 
+// A batch fills at most this many frames (fragments of one message).
+constexpr std::size_t kBatchFrames = 4;
+
 bool SamePlan(const PlanSummary& a, const PlanSummary& b) {
   return a.t0_s == b.t0_s && a.spacing_s == b.spacing_s && a.waypoints_W == b.waypoints_W;
 }
@@ -29,11 +32,14 @@ AcousticLink::AcousticLink(std::uint16_t self, LinkConfig config) : self_(self),
   c_.quantisation.ValidateOrThrow("comms.modem");
 }
 
+std::size_t AcousticLink::WholeRoomLeft(std::size_t room) const {
+  return std::min(room > kRecordHeader ? room - kRecordHeader : 0, WholeMessageRoom(c_.frame_bytes));
+}
+
 bool AcousticLink::Place(const std::vector<std::uint8_t>& message, std::vector<Record>& records, std::size_t& room) {
-  const std::size_t whole = kRecordHeader + message.size();
-  if (message.size() <= WholeMessageRoom(c_.frame_bytes) && whole <= room) {
+  if (message.size() <= WholeRoomLeft(room)) {
     records.push_back(Record{Record::Kind::kMessage, 0, 0, 0, message});
-    room -= whole;
+    room -= kRecordHeader + message.size();
     return true;
   }
   if (!records.empty() || PiecesOf(message.size(), RecordRoom(c_.frame_bytes)) > kMaxFragments) return false;
@@ -60,15 +66,14 @@ bool AcousticLink::AddPlan(double t_s, const std::optional<PlanSummary>& plan, s
   // dropped (twice the spacing) until it fits.
   PlanSummary p = *plan;
   std::vector<std::uint8_t> bytes = EncodePlan(p);
-  while (bytes.size() > std::min(room - std::min(room, kRecordHeader), WholeMessageRoom(c_.frame_bytes)) &&
-         p.waypoints_W.size() > 1) {
+  while (bytes.size() > WholeRoomLeft(room) && p.waypoints_W.size() > 1) {
     std::vector<Vector3> every_other;
     for (std::size_t i = 0; i < p.waypoints_W.size(); i += 2) every_other.push_back(p.waypoints_W[i]);
     p.waypoints_W = std::move(every_other);
     p.spacing_s *= 2.0;
     bytes = EncodePlan(p);
   }
-  if (bytes.size() + kRecordHeader > room || !Place(bytes, records, room)) return false;
+  if (bytes.size() > WholeRoomLeft(room) || !Place(bytes, records, room)) return false;
   plan_sent_ = plan;
   plan_sent_s_ = t_s;
   ++counters_.plans_sent;
@@ -79,12 +84,11 @@ bool AcousticLink::AddOwnBatch(const MeasurementLog& log, std::vector<Record>& r
   const std::uint64_t highest = log.Highest(self_);
   if (highest <= own_sent_) return false;
   const bool sign = static_cast<bool>(signer_);
-  // A whole batch in this frame, or one of at most kMaxFragments frames
-  // when the frame is empty; the freshest run that fits.
-  const std::size_t budget = records.empty() ? std::min<std::size_t>(kMaxFragments, 4) * (RecordRoom(c_.frame_bytes) -
-                                                                                          kRecordHeader - kFragmentHeader)
-                                             : (room > kRecordHeader ? room - kRecordHeader : 0);
-  const std::size_t fit = std::min(budget, records.empty() ? budget : WholeMessageRoom(c_.frame_bytes));
+  // A whole batch in the room left, or, in an empty frame, one of up to
+  // kBatchFrames frames of fragments; the freshest run that fits.
+  const std::size_t fit = records.empty()
+                              ? kBatchFrames * (RecordRoom(c_.frame_bytes) - kRecordHeader - kFragmentHeader)
+                              : WholeRoomLeft(room);
   if (fit <= (sign ? 64u : 0u) + 8u) return false;
   // Estimate how many fit from about 6 bytes a measurement, then take the
   // newest run of that length and let EncodeBatch trim it.

@@ -31,25 +31,14 @@ bool Within(std::int64_t v, std::int64_t bound) { return v > -bound && v < bound
 
 std::uint8_t TypeByte(MessageType t) { return static_cast<std::uint8_t>((kVersion << 4) | static_cast<int>(t)); }
 
-std::uint32_t FloatBits(float f) {
-  std::uint32_t u;
-  std::memcpy(&u, &f, sizeof u);
-  return u;
-}
-float BitsFloat(std::uint32_t u) {
-  float f;
-  std::memcpy(&f, &u, sizeof f);
-  return f;
-}
-std::uint64_t DoubleBits(double d) {
-  std::uint64_t u;
-  std::memcpy(&u, &d, sizeof u);
-  return u;
-}
-double BitsDouble(std::uint64_t u) {
-  double d;
-  std::memcpy(&d, &u, sizeof d);
-  return d;
+// The same bits as another type of the same size (IEEE-754 floats on the
+// wire).
+template <typename To, typename From>
+To BitCast(From from) {
+  static_assert(sizeof(To) == sizeof(From), "same size");
+  To to;
+  std::memcpy(&to, &from, sizeof to);
+  return to;
 }
 
 // The codes of one quantised measurement, in channel order.
@@ -178,24 +167,24 @@ void WriteCodes(BitWriter& w, const std::vector<Codes>& codes, std::size_t n) {
 }
 
 void WriteExact(BitWriter& w, const PointMeasurement& m) {
-  w.U64(DoubleBits(m.t_s));
-  for (int i = 0; i < 3; ++i) w.U64(DoubleBits(m.p_W[i]));
+  w.U64(BitCast<std::uint64_t>(m.t_s));
+  for (int i = 0; i < 3; ++i) w.U64(BitCast<std::uint64_t>(m.p_W[i]));
   for (int i = 0; i < 3; ++i)
-    for (int j = i; j < 3; ++j) w.U64(DoubleBits(m.p_cov(i, j)));
-  w.U64(DoubleBits(m.value));
-  w.U64(DoubleBits(m.noise_variance));
+    for (int j = i; j < 3; ++j) w.U64(BitCast<std::uint64_t>(m.p_cov(i, j)));
+  w.U64(BitCast<std::uint64_t>(m.value));
+  w.U64(BitCast<std::uint64_t>(m.noise_variance));
 }
 
 PointMeasurement ReadExact(BitReader& r, std::uint16_t origin, std::uint64_t seq) {
   PointMeasurement m;
   m.origin = origin;
   m.seq = seq;
-  m.t_s = BitsDouble(r.U64());
-  for (int i = 0; i < 3; ++i) m.p_W[i] = BitsDouble(r.U64());
+  m.t_s = BitCast<double>(r.U64());
+  for (int i = 0; i < 3; ++i) m.p_W[i] = BitCast<double>(r.U64());
   for (int i = 0; i < 3; ++i)
-    for (int j = i; j < 3; ++j) m.p_cov(i, j) = m.p_cov(j, i) = BitsDouble(r.U64());
-  m.value = BitsDouble(r.U64());
-  m.noise_variance = BitsDouble(r.U64());
+    for (int j = i; j < 3; ++j) m.p_cov(i, j) = m.p_cov(j, i) = BitCast<double>(r.U64());
+  m.value = BitCast<double>(r.U64());
+  m.noise_variance = BitCast<double>(r.U64());
   return m;
 }
 
@@ -241,7 +230,7 @@ std::vector<std::uint8_t> EncodeFirst(const std::vector<PointMeasurement>& ms, b
   }
   w.Byte(static_cast<std::uint8_t>(static_cast<std::int8_t>(std::ilogb(q_p))));
   w.Byte(static_cast<std::uint8_t>(value_shift));
-  w.U32(FloatBits(static_cast<float>(ms[0].noise_variance)));
+  w.U32(BitCast<std::uint32_t>(static_cast<float>(ms[0].noise_variance)));
   WriteCodes(w, codes, n);
   return out;
 }
@@ -289,7 +278,7 @@ std::optional<Batch> DecodeBatch(Decoding& d, std::size_t size) {
   } else {
     const int exponent = static_cast<std::int8_t>(r.Byte());
     b.value_shift = r.Byte();
-    const float r32 = BitsFloat(r.U32());
+    const float r32 = BitCast<float>(r.U32());
     if (!d.Truncated("the quantisation header")) return std::nullopt;
     if (exponent < kMinExponent || exponent > kMaxExponent) {
       d.Fail(Format("batch position step = 2^%d m: the exponent must be in [%d, %d]", exponent, kMinExponent,

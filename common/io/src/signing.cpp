@@ -121,6 +121,12 @@ SignatureCheck MeasurementVerifier::Verify(const PointMeasurement& m) const {
   return VerifyBytes(m.origin, SignedBytes(m), m.signature);
 }
 
+std::string MeasurementVerifier::WhyNot(std::uint16_t origin, const std::vector<std::uint8_t>& msg,
+                                        const std::array<std::uint8_t, 64>& signature) const {
+  const SignatureCheck c = VerifyBytes(origin, msg, signature);
+  return c == SignatureCheck::kValid ? std::string() : std::string(ToString(c));
+}
+
 SignatureCheck MeasurementVerifier::VerifyBytes(std::uint16_t origin, const std::vector<std::uint8_t>& msg,
                                                 const std::array<std::uint8_t, 64>& signature) const {
   const auto it = keys_.find(origin);

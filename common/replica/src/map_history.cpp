@@ -62,16 +62,19 @@ std::uint64_t MapHistory::Rebuild(std::uint64_t from_step) {
   return c->first;
 }
 
-HistoryResult MapHistory::Add(const PointMeasurement& m) {
-  HistoryResult r;
-  std::uint64_t k = StepOf(m.t_s);
-  const std::uint64_t oldest = checkpoints_.begin()->first;
+std::uint64_t MapHistory::WindowStep(double t_s, HistoryResult& r) {
+  const std::uint64_t k = StepOf(t_s), oldest = checkpoints_.begin()->first;
+  r.step = std::max(k, oldest);
   if (k < oldest) {
-    k = oldest;
     ++too_old_;
     r.kind = HistoryAdd::kTooOld;
   }
-  r.step = k;
+  return r.step;
+}
+
+HistoryResult MapHistory::Add(const PointMeasurement& m) {
+  HistoryResult r;
+  const std::uint64_t k = WindowStep(m.t_s, r);
   std::vector<PointMeasurement>& bucket = steps_[k];
   const auto at = std::upper_bound(bucket.begin(), bucket.end(), m, CanonicalBefore);
   const bool last = at == bucket.end();
@@ -108,7 +111,7 @@ HistoryResult MapHistory::Replace(const PointMeasurement& old, const PointMeasur
   const std::uint64_t oldest = checkpoints_.begin()->first;
   const auto same = [&](const PointMeasurement& x) { return x.origin == old.origin && x.seq == old.seq; };
   // Where Add put it: its step, or the window's first one when it was late.
-  std::uint64_t k_old = std::max(StepOf(old.t_s), oldest);
+  const std::uint64_t k_old = std::max(StepOf(old.t_s), oldest);
   auto bucket = steps_.find(k_old);
   auto at = bucket == steps_.end() ? std::vector<PointMeasurement>::iterator{}
                                    : std::find_if(bucket->second.begin(), bucket->second.end(), same);
@@ -119,13 +122,7 @@ HistoryResult MapHistory::Replace(const PointMeasurement& old, const PointMeasur
     return r;
   }
   bucket->second.erase(at);
-  std::uint64_t k_new = StepOf(m.t_s);
-  if (k_new < oldest) {
-    k_new = oldest;
-    ++too_old_;
-    r.kind = HistoryAdd::kTooOld;
-  }
-  r.step = k_new;
+  const std::uint64_t k_new = WindowStep(m.t_s, r);
   std::vector<PointMeasurement>& into = steps_[k_new];
   into.insert(std::upper_bound(into.begin(), into.end(), m, CanonicalBefore), m);
   return Refresh(std::min(k_old, k_new), r);
@@ -136,12 +133,7 @@ void MapHistory::Settle() {
   if (!dirty_from_) return;
   const std::uint64_t k = *dirty_from_;
   dirty_from_.reset();
-  if (k == step_) {
-    map_.RestoreState(base_);
-    ApplyBatch(k);
-  } else {
-    Rebuild(k);
-  }
+  Refresh(k, HistoryResult{});
 }
 
 void MapHistory::Advance() {

@@ -147,9 +147,7 @@ std::vector<PointMeasurement> FieldServerCore::TakeMeasurements(
   std::vector<PointMeasurement> fresh;
   auto accept = [&](const PointMeasurement& m) {
     const AcceptResult r = knowledge_.Accept(m);
-    // The store takes exact measurements only: new ones, and those that
-    // replace one held quantised (heard acoustically).
-    if ((r.kind == Accepted::kNew && !m.quantised) || r.kind == Accepted::kUpgraded) fresh.push_back(m);
+    if (Durable(r, m)) fresh.push_back(m);  // exact ones only: the acoustic gateway's wait
     if (r.kind == Accepted::kRejected || r.kind == Accepted::kConflict) Reject(r.message);
   };
   knowledge_.Defer();  // one replay of the map for all the late ones

@@ -36,8 +36,8 @@ struct ModemSend {
   std::vector<std::uint8_t> frame;
 };
 
+/// The quantisation's checks (the link counts the frames).
 struct AcousticCounters {
-  std::uint64_t frames_sent = 0, frames_heard = 0;
   std::uint64_t bound_checks = 0, bound_misses = 0;
 };
 

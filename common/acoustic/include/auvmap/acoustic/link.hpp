@@ -95,6 +95,9 @@ class AcousticLink {
   bool AddPlan(double t_s, const std::optional<PlanSummary>& plan, std::vector<Record>& records, std::size_t& room);
   bool AddOwnBatch(const MeasurementLog& log, std::vector<Record>& records, std::size_t& room);
   bool AddDigest(double t_s, const MeasurementLog& log, std::vector<Record>& records, std::size_t& room);
+  // The longest message that still fits whole in a frame with `room`
+  // bytes of records left.
+  std::size_t WholeRoomLeft(std::size_t room) const;
   // Adds a message whole when it fits the room left, else starts it as
   // fragments (the first now, the rest in later frames) when the frame is
   // still empty; false when it must wait.

@@ -67,6 +67,10 @@ class MeasurementVerifier {
   /// kValid only for a signature of `origin` over msg.
   SignatureCheck VerifyBytes(std::uint16_t origin, const std::vector<std::uint8_t>& msg,
                              const std::array<std::uint8_t, 64>& signature) const;
+  /// VerifyBytes as a reason: empty when valid, else what is wrong (the
+  /// acoustic batches' verifier).
+  std::string WhyNot(std::uint16_t origin, const std::vector<std::uint8_t>& msg,
+                     const std::array<std::uint8_t, 64>& signature) const;
   std::size_t origins() const { return keys_.size(); }
 
  private:

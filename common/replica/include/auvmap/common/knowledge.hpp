@@ -41,6 +41,13 @@ struct AcceptResult {
   std::optional<PointMeasurement> replaced;  ///< kUpgraded: the quantised one replaced
 };
 
+/// What a journal or a store keeps of an accepted measurement: a new exact
+/// one, or the exact one that replaced one held quantised (quantised ones
+/// are never kept: their exact versions come at the next full link).
+inline bool Durable(const AcceptResult& r, const PointMeasurement& m) {
+  return (r.kind == Accepted::kNew && !m.quantised) || r.kind == Accepted::kUpgraded;
+}
+
 struct KnowledgeCounters {
   std::uint64_t own = 0, peer = 0, duplicates = 0, conflicts = 0, rejected = 0;
   std::uint64_t quantised = 0, upgraded = 0;  ///< peer ones held quantised; of them, replaced by the exact one

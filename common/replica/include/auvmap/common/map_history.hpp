@@ -108,6 +108,9 @@ class MapHistory {
   void SaveCheckpoint();
   // Brings the map up to date after the batches of steps >= k changed.
   HistoryResult Refresh(std::uint64_t k, HistoryResult r);
+  // The step a time belongs to within the window: before the oldest
+  // checkpoint it is the window's first (counted and marked too old in r).
+  std::uint64_t WindowStep(double t_s, HistoryResult& r);
 
   FieldMapConfig config_;
   double dt_;

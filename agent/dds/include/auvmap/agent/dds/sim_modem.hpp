@@ -8,7 +8,6 @@
 /// Thread safety: none; the agent's loop owns it.
 
 #include <cstdint>
-#include <string>
 #include <vector>
 
 #include "auvmap/agent/acoustic_path.hpp"
@@ -23,14 +22,12 @@ class SimModem {
   /// What this vehicle's modem heard since the last call.
   std::vector<ModemHeard> Take();
   void Send(const ModemSend& m);
-  /// "modem: frames sent N, heard M".
-  std::string Summary() const;
 
  private:
   std::uint16_t id_;
   auvmap::dds::Writer<::auvmap::ModemFrame> tx_;
   auvmap::dds::Reader<::auvmap::ModemReception> rx_;
-  std::uint64_t seq_ = 0, heard_ = 0;
+  std::uint64_t seq_ = 0;
 };
 
 }  // namespace auvmap::agent::dds
