@@ -1,22 +1,23 @@
 #!/bin/sh
 # The acoustic path between real processes: the vortex mission, five
-# lawnmower vehicles, 300 s in lockstep (at most 20x real time, so the
-# anti-entropy's wall-clock rounds have time to catch up), the vehicles
-# submerged (the IP path down between them and to the shore station) for
-# the first 240 s with acoustic modems at 600 bit/s (64-byte frames, TDMA),
-# then a surfacing: a full link from 240 s on, through the agents' linger
-# after the end. Run without security and with it (each batch signed once
+# lawnmower vehicles, 300 s in lockstep (at most 10x real time: the
+# anti-entropy keeps wall-clock intervals, and the catch-up needs about a
+# dozen wall seconds of full link), the vehicles submerged (the IP path
+# down between them and to the shore station) for the first 180 s with
+# acoustic modems at 600 bit/s (64-byte frames, TDMA), then a surfacing: a
+# full link from 180 s on, through the agents' linger after the end. Run without security and with it (each batch signed once
 # by its origin, Ed25519, and checked by every receiver). Checked:
 #   - the simulator's channel sent frames and its modems heard them; no
 #     agent refused a frame or (with security) a batch;
 #   - while submerged, every agent held at least half of its peers'
 #     measurements, quantised (each agent's count of peers' measurements
-#     received quantised, against what its peers had taken by 240 s);
+#     received quantised, against what its peers had taken by 180 s);
 #   - after the surfacing every quantised measurement was replaced by its
 #     exact version, and every one of them lay within the documented
 #     quantisation bounds of it;
 #   - the shore gateway's modem (the field server's) heard the frames and
-#     held their measurements quantised until the exact ones came;
+#     held at least a quarter of the submerged time's measurements
+#     quantised until the exact ones came;
 #   - the store holds every measurement exactly once at full precision
 #     (each origin's rows the same, bit for bit, as its own journal's),
 #     every agent holds all of them, and every map checksum agrees with
@@ -35,7 +36,7 @@ comms:
   loss_at_range: 0.3
   shore_m: [-200, 0, 0]
   modem: {bit_rate_bps: 600, frame_bytes: 64}
-  full_link_windows_s: [[240, 400]]
+  full_link_windows_s: [[180, 400]]
 YAML
 } > acoustic.yaml
 grep -q "bit_rate_bps: 600" acoustic.yaml || fail "could not set the modems"
@@ -47,7 +48,7 @@ for sec in off on; do
   [ $sec = on ] && extra="--security certs"
   rm -rf run
   # shellcheck disable=SC2086
-  timeout 400 "$TOOL" run acoustic.yaml --planner lawnmower --pace 20 --domain "$D" --out run --vehicles-dir "$SRC/vehicles" \
+  timeout 400 "$TOOL" run acoustic.yaml --planner lawnmower --pace 10 --domain "$D" --out run --vehicles-dir "$SRC/vehicles" \
     --no-progress $extra 2> run.log || fail "the run (security $sec) exited $?"
   echo "security $sec:"
   SEC=$sec "$PY" - <<'PYEOF' || fail "the acoustic path (security $sec)"
@@ -57,7 +58,7 @@ m = re.search(r"acoustic channel: frames offered (\d+), refused (\d+) .* sent (\
 assert m and int(m.group(3)) > 100 and int(m.group(4)) > 300, m and m.group(0)
 print(m.group(0))
 db = sqlite3.connect("run/measurements.sqlite")
-before = dict(db.execute("SELECT origin, COUNT(*) FROM measurement WHERE t <= 240 GROUP BY origin").fetchall())
+before = dict(db.execute("SELECT origin, COUNT(*) FROM measurement WHERE t <= 180 GROUP BY origin").fetchall())
 for a in range(1, 6):
     log = open("run/logs/auvmap-agent-%d.log" % a).read()
     m = re.search(r"\((\d+) bytes: (\d+) measurements in (\d+) batches.*refused (\d+); peers' measurements held quantised "
@@ -70,17 +71,19 @@ for a in range(1, 6):
     assert upgraded == quantised and within == checked == upgraded, "agent %d: %s" % (a, m.group(0))
     if os.environ["SEC"] == "on":
         assert "rejected 0," in log, "agent %d rejected some (a batch signature?)" % a
-    print("agent %d: %d of its peers' %d measurements of the first 240 s held quantised (%d batches sent); all %d "
+    print("agent %d: %d of its peers' %d measurements of the first 180 s held quantised (%d batches sent); all %d "
           "replaced, within the bounds" % (a, quantised, peers, batches, upgraded))
 # The shore gateway (200 m off the basin, within the modems' range) heard
-# the frames: its live map held their measurements quantised until the
-# exact ones came; the store took only those.
+# the frames: its live map held at least a quarter of the fleet's
+# measurements of the submerged time quantised until the exact ones came;
+# the store took only those.
 fs = open("run/logs/auvmap-fieldserver.log").read()
 m = re.search(r"acoustic gateway: frames received (\d+), refused (\d+); measurements held quantised (\d+), replaced by "
               r"the exact ones (\d+)", fs)
 assert m, "the field server has no acoustic gateway line"
 frames, refused, quantised, upgraded = map(int, m.groups())
-assert frames > 100 and refused == 0 and quantised > 500 and upgraded == quantised, m.group(0)
+taken = sum(before.values())  # the fleet's measurements of the submerged time
+assert frames > 100 and refused == 0 and 4 * quantised >= taken and upgraded == quantised, "%s (of %d)" % (m.group(0), taken)
 print(m.group(0))
 # Full precision: the store's rows of each origin are, bit for bit, the
 # origin's own journal's.
