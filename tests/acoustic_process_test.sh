@@ -1,12 +1,13 @@
 #!/bin/sh
 # The acoustic path between real processes: the vortex mission, five
-# lawnmower vehicles, 300 s in lockstep (at most 10x real time: the
-# anti-entropy keeps wall-clock intervals, and the catch-up needs about a
-# dozen wall seconds of full link), the vehicles submerged (the IP path
-# down between them and to the shore station) for the first 180 s with
-# acoustic modems at 600 bit/s (64-byte frames, TDMA), then a surfacing: a
-# full link from 180 s on, through the agents' linger after the end. Run without security and with it (each batch signed once
-# by its origin, Ed25519, and checked by every receiver). Checked:
+# lawnmower vehicles, 300 s in lockstep as fast as the processes go (the
+# anti-entropy keeps the mission's time, so the catch-up takes the same
+# simulated seconds at any pace), the vehicles submerged (the IP path down
+# between them and to the shore station) for the first 180 s with acoustic
+# modems at 600 bit/s (64-byte frames, TDMA), then a surfacing: a full link
+# from 180 s on, through the agents' linger after the end. Run without
+# security and with it (each batch signed once by its origin, Ed25519, and
+# checked by every receiver). Checked:
 #   - the simulator's channel sent frames and its modems heard them; no
 #     agent refused a frame or (with security) a batch;
 #   - while submerged, every agent held at least half of its peers'
@@ -15,6 +16,10 @@
 #   - after the surfacing every quantised measurement was replaced by its
 #     exact version, and every one of them lay within the documented
 #     quantisation bounds of it;
+#   - the catch-up sent each measurement about once: each agent's
+#     duplicates (measurements it got again, by any path) stay below half
+#     of its peers' measurements, and its modem fell quiet once every
+#     vehicle was heard over IP;
 #   - the shore gateway's modem (the field server's) heard the frames and
 #     held at least a quarter of the submerged time's measurements
 #     quantised until the exact ones came;
@@ -48,7 +53,7 @@ for sec in off on; do
   [ $sec = on ] && extra="--security certs"
   rm -rf run
   # shellcheck disable=SC2086
-  timeout 400 "$TOOL" run acoustic.yaml --planner lawnmower --pace 10 --domain "$D" --out run --vehicles-dir "$SRC/vehicles" \
+  timeout 300 "$TOOL" run acoustic.yaml --planner lawnmower --domain "$D" --out run --vehicles-dir "$SRC/vehicles" \
     --no-progress $extra 2> run.log || fail "the run (security $sec) exited $?"
   echo "security $sec:"
   SEC=$sec "$PY" - <<'PYEOF' || fail "the acoustic path (security $sec)"
@@ -66,13 +71,20 @@ for a in range(1, 6):
     assert m, "agent %d: no acoustic line" % a
     _, _, batches, refused, quantised, upgraded, within, checked = map(int, m.groups())
     peers = sum(n for o, n in before.items() if o != a)
+    fin = re.search(r"peers (\d+)\), .* duplicates (\d+),", log)
+    quiet = re.search(r"own slots left quiet with every vehicle on IP (\d+)", log)
+    assert fin and quiet, "agent %d: no final line" % a
+    held_peers, duplicates = map(int, fin.groups())
+    assert 2 * duplicates < held_peers, "agent %d got %d of its %d peers' measurements again" % (a, duplicates, held_peers)
+    assert int(quiet.group(1)) > 0, "agent %d: its modem never fell quiet on IP" % a
     assert refused == 0, "agent %d refused %d frames" % (a, refused)
     assert 2 * quantised >= peers, "agent %d: %d quantised of its peers' %d" % (a, quantised, peers)
     assert upgraded == quantised and within == checked == upgraded, "agent %d: %s" % (a, m.group(0))
     if os.environ["SEC"] == "on":
         assert "rejected 0," in log, "agent %d rejected some (a batch signature?)" % a
     print("agent %d: %d of its peers' %d measurements of the first 180 s held quantised (%d batches sent); all %d "
-          "replaced, within the bounds" % (a, quantised, peers, batches, upgraded))
+          "replaced, within the bounds; %d duplicates, %s own slots quiet on IP" %
+          (a, quantised, peers, batches, upgraded, duplicates, quiet.group(1)))
 # The shore gateway (200 m off the basin, within the modems' range) heard
 # the frames: its live map held at least a quarter of the fleet's
 # measurements of the submerged time quantised until the exact ones came;

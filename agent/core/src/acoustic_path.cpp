@@ -36,10 +36,28 @@ void AcousticPath::SetPlan(double t0_s, double ts_s, const std::vector<Vector3>&
   plan_ = std::move(p);
 }
 
+void AcousticPath::HeardOnIp(std::uint16_t vehicle, double t_s) {
+  double& last = ip_heard_s_[vehicle];
+  last = std::max(last, t_s);
+}
+
+bool AcousticPath::AllOnIp(double t_s) const {
+  for (std::uint16_t v : schedule_.members()) {
+    if (v == id_) continue;
+    const auto heard = ip_heard_s_.find(v);
+    if (heard == ip_heard_s_.end() || t_s - heard->second > kIpHeardS) return false;
+  }
+  return true;
+}
+
 std::optional<ModemSend> AcousticPath::SendIfDue(double t_s, double dt_s, const MeasurementLog& log) {
   const double slot = schedule_.NextSlot(id_, std::max(t_s, next_slot_from_));
   if (slot >= t_s + dt_s) return std::nullopt;
   next_slot_from_ = slot + 0.5 * schedule_.slot_s();  // the next one found is the next cycle's
+  if (AllOnIp(t_s)) {
+    ++counters_.slots_quiet;
+    return std::nullopt;
+  }
   auto frame = link_.NextFrame(slot, log, plan_);
   if (!frame) return std::nullopt;
   return ModemSend{slot, std::move(*frame)};

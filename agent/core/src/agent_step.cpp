@@ -166,8 +166,10 @@ void AgentStep::TakeOwnSamples(const std::vector<OwnSample>& samples, StepAction
 }
 
 void AgentStep::TakeFleetMeasurements(const Arrivals& in, StepActions& out) {
-  for (const auto& m : in.live)
+  for (const auto& m : in.live) {
+    if (acoustic_ && clock_step_ >= 0) acoustic_->HeardOnIp(m.origin, static_cast<double>(clock_step_) * s_.time_step_s);
     if (Accept(m, out)) out.journal.push_back({m});
+  }
   for (const auto& batch : in.batches) {
     std::vector<PointMeasurement> fresh;
     for (const auto& m : batch)

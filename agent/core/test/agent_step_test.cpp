@@ -625,5 +625,53 @@ TEST(AgentStep, FramesOfTheAcousticPathBecomeQuantisedMeasurementsUntilTheExactO
   EXPECT_EQ(now_journaled, sent.size());
 }
 
+// The modem falls quiet while every other vehicle is heard over IP (the
+// full-rate path carries everything then) and speaks again once one of
+// them has not been heard for kIpHeardS.
+TEST(AgentStep, TheModemIsQuietWhileEveryVehicleIsHeardOverIp) {
+  Scenario s = Small();
+  s.comms.enabled = true;
+  s.comms.modem.enabled = true;
+  s.comms.modem.bit_rate_bps = 2000.0;
+  s.comms.modem.frame_bytes = 256;
+  s.comms.modem.guard_s = 0.0;  // a cycle of 3.67 s
+  const auto flow = MakeFlow(s);
+  RecordingPlanner::Log log;
+  AgentStepConfig c;
+  c.id = 1;
+  AgentStep a(s, *flow, c, std::make_unique<RecordingPlanner>(log));
+  std::uint64_t peer_seq = 0;
+  auto frames_in = [&](std::uint64_t from, std::uint64_t to, std::vector<int> heard) {
+    std::size_t frames = 0;
+    for (std::uint64_t k = from; k < to; ++k) {
+      Arrivals in = StepOf(k, static_cast<double>(k));
+      in.samples = {Sample(k + 1)};
+      ++peer_seq;
+      for (int id : heard) {
+        PointMeasurement m;
+        m.origin = static_cast<std::uint16_t>(id);
+        m.seq = peer_seq;
+        m.t_s = static_cast<double>(k);
+        m.p_W = Vector3(5.0, 5.0 * id, 2.5);
+        m.p_cov = Matrix3::Identity() * 0.01;
+        m.value = 10.0;
+        m.noise_variance = 0.01;
+        in.live.push_back(m);
+      }
+      frames += a.Step(in).modem ? 1 : 0;
+    }
+    return frames;
+  };
+  EXPECT_GE(frames_in(0, 15, {}), 3u);       // submerged: a frame every cycle
+  EXPECT_GE(frames_in(15, 30, {2}), 3u);     // vehicle 3 is not on IP: still
+  EXPECT_EQ(a.acoustic()->counters().slots_quiet, 0u);
+  EXPECT_EQ(frames_in(30, 45, {2, 3}), 0u);  // both on IP: quiet
+  const std::uint64_t quiet = a.acoustic()->counters().slots_quiet;
+  EXPECT_GE(quiet, 3u);
+  EXPECT_EQ(frames_in(45, 49, {}), 0u);      // within kIpHeardS of the last
+  EXPECT_GE(frames_in(49, 64, {}), 3u);      // and then speaking again
+  EXPECT_LE(a.acoustic()->counters().slots_quiet, quiet + 2);
+}
+
 }  // namespace
 }  // namespace auvmap::agent

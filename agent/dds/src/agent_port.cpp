@@ -75,8 +75,10 @@ Arrivals AgentPort::Collect(double now_s, long long clock_step) {
   in.now_s = now_s;
   // The gate follows the mission's time: what this agent hears depends on
   // where the vehicles are.
-  comms_.Update(clock_step >= 0 ? static_cast<double>(clock_step) * s_.time_step_s : 0.0, in.rejects);
-  auvmap::dds::GossipArrivals arrived = gossip_.Take();
+  const double mission_t = clock_step >= 0 ? static_cast<double>(clock_step) * s_.time_step_s : 0.0;
+  comms_.Update(mission_t, in.rejects);
+  if (clock_step >= 0) gossip_.SetMissionTime(mission_t, now_s);
+  auvmap::dds::GossipArrivals arrived = gossip_.Take(now_s);
   in.live = std::move(arrived.live);
   in.batches = std::move(arrived.batches);
   for (auto& why : arrived.rejects) in.rejects.push_back(std::move(why));

@@ -60,24 +60,26 @@ bool GossipPort::Authentic(const PointMeasurement& m, std::uint16_t from, std::v
   return false;
 }
 
-GossipArrivals GossipPort::Take() {
+GossipArrivals GossipPort::Take(double wall_s) {
+  const double now = clock_.Now(wall_s);
   GossipArrivals a;
   measurements_.clear();
   meas_r_.TakeAll(measurements_);
   for (const auto& m : measurements_) {
-    if (!Admit(m.origin_id(), m)) continue;
+    if (m.origin_id() == self_ || !Admit(m.origin_id(), m)) continue;  // our own, back from our reader
     PointMeasurement pm = FromIdl(m);
     if (Authentic(pm, m.origin_id(), a.rejects)) a.live.push_back(std::move(pm));
   }
   batches_.clear();
   batch_r_.TakeAll(batches_);
   for (const auto& b : batches_) {
-    if (!Admit(b.responder_id(), b)) continue;
+    if (b.responder_id() == self_ || !Admit(b.responder_id(), b)) continue;
     auto parsed = FromIdl(b);
     if (!parsed.value) {
       a.rejects.push_back(parsed.error);
       continue;
     }
+    gossip_.OnBatch(*parsed.value, now);  // heard: not to be sent again soon
     std::vector<PointMeasurement> kept;
     for (auto& m : *parsed.value)
       if (Authentic(m, b.responder_id(), a.rejects)) kept.push_back(std::move(m));
@@ -86,7 +88,8 @@ GossipArrivals GossipPort::Take() {
   return a;
 }
 
-std::vector<PeerDigest> GossipPort::Answer(const MeasurementLog& log, double now, std::vector<std::string>& rejects) {
+std::vector<PeerDigest> GossipPort::Answer(const MeasurementLog& log, double wall_s, std::vector<std::string>& rejects) {
+  const double now = clock_.Now(wall_s);
   requests_.clear();
   request_r_.TakeAll(requests_);
   for (const auto& q : requests_) {
@@ -100,6 +103,7 @@ std::vector<PeerDigest> GossipPort::Answer(const MeasurementLog& log, double now
       const auto answer = MakeBatch(q.requester_id(), self_, batch);
       if (!SpendOn(answer)) break;  // the rest when asked again
       batch_w_.Write(answer);
+      gossip_.OnBatch(batch, now);
     }
   }
   std::vector<PeerDigest> out;
@@ -124,8 +128,8 @@ void GossipPort::Publish(const PointMeasurement& own) {
   meas_w_.Write(m);
 }
 
-void GossipPort::DigestIfDue(double now, std::uint64_t step, std::uint64_t checksum, const MeasurementLog& log) {
-  if (!gossip_.DigestDue(now)) return;
+void GossipPort::DigestIfDue(double wall_s, std::uint64_t step, std::uint64_t checksum, const MeasurementLog& log) {
+  if (!gossip_.DigestDue(clock_.Now(wall_s))) return;
   const auto d = MakeDigest(self_, step, checksum, log.Progress());
   if (SpendOn(d)) digest_w_.Write(d);
 }

@@ -4,6 +4,19 @@
 
 namespace auvmap {
 
+void GossipClock::Mission(double t_s, double wall_s) {
+  if (mission_ && t_s <= mission_t_) return;
+  mission_ = true;
+  mission_t_ = t_s;
+  mission_wall_ = wall_s;
+}
+
+double GossipClock::Now(double wall_s) {
+  const double t = mission_ ? mission_t_ + std::max(0.0, wall_s - mission_wall_) : wall_s;
+  now_ = std::max(now_, t);
+  return now_;
+}
+
 AntiEntropy::AntiEntropy(std::uint16_t self, AntiEntropyConfig config)
     : self_(self), c_(config), tokens_(config.answer_rate_per_s) {}
 
@@ -13,22 +26,85 @@ bool AntiEntropy::DigestDue(double t) {
   return true;
 }
 
+void RecentSpans::Add(const SeqSpan& span, double t_s) { spans_.emplace_back(span, t_s); }
+
+std::vector<SeqSpan> RecentSpans::Without(const std::vector<SeqSpan>& wanted, double since_s) {
+  spans_.erase(std::remove_if(spans_.begin(), spans_.end(), [&](const auto& r) { return r.second < since_s; }),
+               spans_.end());
+  std::vector<SeqSpan> out;
+  for (const SeqSpan& w : wanted) {
+    std::vector<SeqSpan> pieces{w};
+    for (const auto& [r, t] : spans_) {
+      if (r.origin != w.origin) continue;
+      std::vector<SeqSpan> left;
+      for (const SeqSpan& p : pieces) {
+        if (r.last < p.first || r.first > p.last) {
+          left.push_back(p);
+          continue;
+        }
+        if (r.first > p.first) left.push_back(SeqSpan{p.origin, p.first, r.first - 1});
+        if (r.last < p.last) left.push_back(SeqSpan{p.origin, r.last + 1, p.last});
+      }
+      pieces = std::move(left);
+    }
+    out.insert(out.end(), pieces.begin(), pieces.end());
+  }
+  return out;
+}
+
+std::vector<SeqSpan> SpansOf(const std::vector<PointMeasurement>& batch) {
+  std::vector<SeqSpan> out;
+  for (const PointMeasurement& m : batch) {
+    if (!out.empty() && out.back().origin == m.origin && out.back().last + 1 == m.seq)
+      out.back().last = m.seq;
+    else
+      out.push_back(SeqSpan{m.origin, m.seq, m.seq});
+  }
+  return out;
+}
+
+namespace {
+
+// The first spans, at most max_ranges of them and max_count seqs in all.
+std::vector<SeqSpan> Trim(const std::vector<SeqSpan>& spans, std::size_t max_ranges, std::uint64_t max_count) {
+  std::vector<SeqSpan> out;
+  std::uint64_t count = 0;
+  for (SeqSpan s : spans) {
+    if (out.size() == max_ranges || count == max_count) break;
+    s.last = std::min(s.last, s.first + (max_count - count) - 1);
+    count += s.count();
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::uint64_t Count(const std::vector<SeqSpan>& spans) {
+  std::uint64_t n = 0;
+  for (const SeqSpan& s : spans) n += s.count();
+  return n;
+}
+
+}  // namespace
+
 std::optional<RepairAsk> AntiEntropy::OnDigest(const MeasurementLog& log, std::uint16_t peer,
                                                const std::vector<OriginSeq>& progress, double t) {
   if (peer == self_ || t - last_request_ < c_.request_interval_s) return std::nullopt;
+  // Looked for beyond the bounds of one request: what is on its way
+  // already is left out before they apply.
+  const std::vector<SeqSpan> missing = log.Missing(progress, 4 * c_.max_ranges, 4 * c_.max_request_count);
   RepairAsk ask;
-  ask.ranges = log.Missing(progress, c_.max_ranges, c_.max_request_count);
+  ask.ranges = Trim(asked_.Without(missing, t - c_.answer_timeout_s), c_.max_ranges, c_.max_request_count);
   if (ask.ranges.empty()) return std::nullopt;
-  std::uint64_t missing = 0;
-  for (const SeqSpan& s : ask.ranges) missing += s.count();
   // A gap that has not shrunk since it was first asked for, for longer than
   // the answer timeout, is asked of anyone.
-  if (missing < gap_mark_ || unanswered_since_ < -1e299) unanswered_since_ = t;
-  gap_mark_ = missing;
+  const std::uint64_t gap = Count(missing);
+  if (gap < gap_mark_ || unanswered_since_ < -1e299) unanswered_since_ = t;
+  gap_mark_ = gap;
   ask.target = t - unanswered_since_ > c_.answer_timeout_s ? 0 : peer;
   ask.request_id = next_request_id_++;
   last_request_ = t;
   ++requests_sent_;
+  for (const SeqSpan& span : ask.ranges) asked_.Add(span, t);
   return ask;
 }
 
@@ -36,11 +112,13 @@ std::vector<std::vector<PointMeasurement>> AntiEntropy::OnRequest(const Measurem
                                                                   std::uint16_t target,
                                                                   const std::vector<SeqSpan>& ranges, double t) {
   std::vector<std::vector<PointMeasurement>> out;
-  if (requester == self_ || (target != 0 && target != self_)) return out;
+  if (requester == self_) return out;
+  for (const SeqSpan& span : ranges) asked_.Add(span, t);  // its answer reaches us too
+  if (target != 0 && target != self_) return out;
   tokens_ = std::min(c_.answer_rate_per_s, tokens_ + (t - tokens_t_) * c_.answer_rate_per_s);
   tokens_t_ = t;
   std::vector<PointMeasurement> batch;
-  for (const SeqSpan& span : ranges) {
+  for (const SeqSpan& span : sent_.Without(ranges, t - c_.request_interval_s)) {
     if (tokens_ < 1.0) break;
     const auto budget = static_cast<std::size_t>(tokens_);
     for (const PointMeasurement& m : log.Range(span, budget)) {
@@ -55,6 +133,10 @@ std::vector<std::vector<PointMeasurement>> AntiEntropy::OnRequest(const Measurem
   }
   if (!batch.empty()) out.push_back(std::move(batch));
   return out;
+}
+
+void AntiEntropy::OnBatch(const std::vector<PointMeasurement>& batch, double t) {
+  for (const SeqSpan& span : SpansOf(batch)) sent_.Add(span, t);
 }
 
 }  // namespace auvmap

@@ -166,7 +166,7 @@ struct Net {
   std::vector<std::unique_ptr<Knowledge>> cores;
   std::vector<AntiEntropy> gossip;
   std::set<std::pair<int, int>> links;  // undirected, as index pairs
-  std::uint64_t repair_measurements = 0;
+  std::uint64_t repair_measurements = 0, repair_duplicates = 0;
   Net() {
     for (std::uint16_t id = 1; id <= 3; ++id) {
       cores.push_back(std::make_unique<Knowledge>(s, id, *flow));
@@ -198,11 +198,18 @@ struct Net {
           if (r == j || !Up(j, r)) continue;
           const auto batches = gossip[static_cast<std::size_t>(r)].OnRequest(
               cores[static_cast<std::size_t>(r)]->log(), static_cast<std::uint16_t>(j + 1), ask->target, ask->ranges, t);
-          for (const auto& batch : batches)
-            for (const auto& m : batch) {
-              peer.Accept(m);
-              ++repair_measurements;
+          // An answer reaches every neighbour of r, and each hears it.
+          for (const auto& batch : batches) {
+            gossip[static_cast<std::size_t>(r)].OnBatch(batch, t);
+            for (int n = 0; n < 3; ++n) {
+              if (n == r || !Up(r, n)) continue;
+              gossip[static_cast<std::size_t>(n)].OnBatch(batch, t);
+              for (const auto& m : batch) {
+                if (cores[static_cast<std::size_t>(n)]->Accept(m).kind == Accepted::kDuplicate) ++repair_duplicates;
+                ++repair_measurements;
+              }
             }
+          }
         }
       }
     }
@@ -225,6 +232,9 @@ TEST(AntiEntropy, DataCrossesAMultiHopLineAndHealsAfterAPartition) {
   EXPECT_EQ(net.cores[0]->map().Checksum(), net.cores[1]->map().Checksum());
   EXPECT_EQ(net.cores[0]->map().Checksum(), net.cores[2]->map().Checksum());
   EXPECT_GT(net.repair_measurements, 40u);  // A learnt C's only through B's repairs
+  // Nothing was sent twice to the same place: the only duplicates are an
+  // answer's measurements that a bystander held already.
+  EXPECT_LT(net.repair_duplicates, net.repair_measurements / 2) << net.repair_measurements;
 }
 
 TEST(AntiEntropy, RequestsAndAnswersAreBounded) {
@@ -258,4 +268,71 @@ TEST(AntiEntropy, RequestsAndAnswersAreBounded) {
 }
 
 }  // namespace
+TEST(AntiEntropy, WhatIsOnItsWayIsNotAskedForOrSentAgain) {
+  MeasurementLog full, empty;
+  for (std::uint64_t q = 1; q <= 100; ++q) full.Add(Good(4, q));
+  AntiEntropyConfig c;  // request interval 1 s, answer timeout 3 s
+  AntiEntropy a(1, c), b(2, c), holder(3, c), other(5, c);
+  // a asks holder for all 100; a second digest 1.5 s on (past the request
+  // interval) brings no second request while the answer is on its way...
+  const auto ask = a.OnDigest(empty, 3, full.Progress(), 10.0);
+  ASSERT_TRUE(ask);
+  EXPECT_FALSE(a.OnDigest(empty, 3, full.Progress(), 11.5));
+  // ...and none from b, which heard a's request...
+  EXPECT_TRUE(b.OnRequest(empty, 1, 3, ask->ranges, 10.0).empty());
+  EXPECT_FALSE(b.OnDigest(empty, 3, full.Progress(), 11.5));
+  // ...until the answer timeout: then both ask again.
+  EXPECT_TRUE(a.OnDigest(empty, 3, full.Progress(), 13.5));
+  EXPECT_TRUE(b.OnDigest(empty, 3, full.Progress(), 13.5));
+  // The holder answers once; a request for the same within the request
+  // interval gets nothing, one for more gets only the rest.
+  const auto first = holder.OnRequest(full, 1, 3, ask->ranges, 20.0);
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_EQ(first[0].size(), 100u);
+  holder.OnBatch(first[0], 20.0);
+  EXPECT_TRUE(holder.OnRequest(full, 2, 3, ask->ranges, 20.5).empty());
+  // A holder that heard another's answer does not repeat it either.
+  other.OnBatch(first[0], 20.0);
+  EXPECT_TRUE(other.OnRequest(full, 2, 0, ask->ranges, 20.5).empty());
+  // After the interval (the answer may have been lost) it answers again.
+  const auto again = holder.OnRequest(full, 2, 3, {SeqSpan{4, 41, 60}}, 21.5);
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].size(), 20u);
+  EXPECT_EQ(again[0].front().seq, 41u);
+}
+
+TEST(AntiEntropy, RecentSpansSplitWhatIsWanted) {
+  RecentSpans r;
+  r.Add(SeqSpan{4, 10, 19}, 5.0);
+  r.Add(SeqSpan{4, 30, 30}, 6.0);
+  r.Add(SeqSpan{7, 1, 100}, 6.0);
+  const auto left = r.Without({SeqSpan{4, 1, 40}, SeqSpan{9, 1, 5}}, 5.0);
+  const std::vector<SeqSpan> want{{4, 1, 9}, {4, 20, 29}, {4, 31, 40}, {9, 1, 5}};
+  EXPECT_EQ(left, want);
+  EXPECT_EQ(r.Without({SeqSpan{4, 1, 40}}, 5.5), (std::vector<SeqSpan>{{4, 1, 29}, {4, 31, 40}}));  // the older forgotten
+  EXPECT_EQ(r.size(), 2u);
+  const std::vector<PointMeasurement> batch{Good(4, 3), Good(4, 4), Good(4, 5), Good(4, 9), Good(2, 10)};
+  EXPECT_EQ(SpansOf(batch), (std::vector<SeqSpan>{{4, 3, 5}, {4, 9, 9}, {2, 10, 10}}));
+}
+
+TEST(GossipClock, FollowsTheMissionWhileItMovesAndTheWallWhereItStands) {
+  GossipClock c;
+  EXPECT_DOUBLE_EQ(c.Now(0.5), 0.5);  // no mission clock yet: the wall's
+  EXPECT_DOUBLE_EQ(c.Now(2.0), 2.0);
+  // A lockstep simulation at 20x: a simulated second every 0.05 wall s.
+  for (int k = 0; k <= 100; ++k) c.Mission(k, 3.0 + 0.05 * k);
+  EXPECT_DOUBLE_EQ(c.Now(8.0), 100.0);
+  EXPECT_DOUBLE_EQ(c.Now(8.02), 100.02);  // plus the wall time since the reading
+  c.Mission(100, 9.0);  // the same reading again: the clock stands still
+  EXPECT_DOUBLE_EQ(c.Now(13.0), 105.0);  // after the mission's end the wall moves it on
+  // A reading behind what it said holds it there (it never goes back)...
+  GossipClock slow;
+  EXPECT_DOUBLE_EQ(slow.Now(5.0), 5.0);
+  slow.Mission(0.0, 5.0);
+  EXPECT_DOUBLE_EQ(slow.Now(6.0), 5.0);
+  // ...until the mission passes it.
+  slow.Mission(7.0, 6.5);
+  EXPECT_DOUBLE_EQ(slow.Now(6.5), 7.0);
+}
+
 }  // namespace auvmap

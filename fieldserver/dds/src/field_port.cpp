@@ -49,8 +49,10 @@ Taken FieldServerPort::Collect(FieldServerCore& core, double now_s) {
   core.TakeClock(steps);
   std::vector<std::string> rejects;
   const long long k = core.clock_step();
-  comms_.Update(k >= 0 ? static_cast<double>(k) * s_.time_step_s : 0.0, rejects);
-  auvmap::dds::GossipArrivals in = gossip_.Take();
+  const double mission_t = k >= 0 ? static_cast<double>(k) * s_.time_step_s : 0.0;
+  comms_.Update(mission_t, rejects);
+  if (k >= 0) gossip_.SetMissionTime(mission_t, now_s);
+  auvmap::dds::GossipArrivals in = gossip_.Take(now_s);
   if (modem_r_) {
     std::vector<::auvmap::ModemReception> heard;
     modem_r_->TakeAll(heard);

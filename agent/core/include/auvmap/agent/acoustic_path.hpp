@@ -6,6 +6,11 @@
 /// link's next frame to the modem; what the modem heard it decodes into
 /// quantised measurements, peers' plan summaries and digests.
 ///
+/// The modem is quiet while every other vehicle of its schedule is heard
+/// over IP (its live measurements came within kIpHeardS of mission time):
+/// the full-rate path carries everything then, and the slot is left
+/// unused. It speaks again as soon as one of them is not.
+///
 /// It also checks the quantisation's promise: when the exact version of a
 /// measurement held quantised arrives (after a surfacing), the quantised
 /// one must lie within the documented bounds of it (messages.hpp); every
@@ -14,6 +19,7 @@
 /// Thread safety: none.
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -39,6 +45,7 @@ struct ModemSend {
 /// The quantisation's checks (the link counts the frames).
 struct AcousticCounters {
   std::uint64_t bound_checks = 0, bound_misses = 0;
+  std::uint64_t slots_quiet = 0;  ///< own slots left unused: everyone was on IP
 };
 
 class AcousticPath {
@@ -53,11 +60,21 @@ class AcousticPath {
   acoustic::AcousticLink& link() { return link_; }
   const acoustic::AcousticLink& link() const { return link_; }
 
+  /// How long (mission seconds) a vehicle heard over IP counts as on IP.
+  static constexpr double kIpHeardS = 5.0;
+
+  /// A vehicle was heard over IP (DDS) at mission time t_s.
+  void HeardOnIp(std::uint16_t vehicle, double t_s);
+  /// Whether every other vehicle of the schedule was heard over IP within
+  /// kIpHeardS before t_s.
+  bool AllOnIp(double t_s) const;
+
   /// The plan to summarise in the next frames (at most 8 of its points).
   void SetPlan(double t0_s, double ts_s, const std::vector<Vector3>& path);
 
   /// The frame for this step's slot, when one of ours begins in [t_s, t_s
-  /// + dt_s) and the link has something to send.
+  /// + dt_s), not every vehicle is on IP and the link has something to
+  /// send.
   std::optional<ModemSend> SendIfDue(double t_s, double dt_s, const MeasurementLog& log);
 
   /// Decodes what the modem heard.
@@ -75,6 +92,7 @@ class AcousticPath {
   acoustic::LinkConfig config_;
   acoustic::AcousticLink link_;
   std::optional<acoustic::PlanSummary> plan_;
+  std::map<std::uint16_t, double> ip_heard_s_;  // by vehicle, mission time
   double next_slot_from_ = 0.0;
   AcousticCounters counters_;
 };

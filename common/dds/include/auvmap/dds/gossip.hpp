@@ -3,14 +3,18 @@
 /// GossipPort: the DDS half of the gossip that every participant holding
 /// measurements runs, the agents and the field server alike. Each loop:
 ///
-///   1. Take(): the measurements and repair batches that arrived, converted
+///   1. Take(wall): the measurements and repair batches that arrived, converted
 ///      (malformed messages come back as reject reasons); the caller checks
 ///      and holds them, persisting before or after as it must;
-///   2. Answer(log, now): answers the repair requests addressed to this
+///   2. Answer(log, wall): answers the repair requests addressed to this
 ///      participant (or to anyone) from its log, asks for what a peer's
 ///      digest shows it lacks (AntiEntropy decides, within its traffic
 ///      bounds), and returns the peers' digests for whoever records them;
 ///   3. Publish() its own measurements, DigestIfDue() its own digest.
+///
+/// The anti-entropy keeps the mission's time (SetMissionTime, a
+/// GossipClock) where a clock runs, so its intervals are simulated seconds
+/// at any pace; the times the calls take are wall seconds.
 ///
 /// Thread safety: none; one port per participant and thread.
 
@@ -94,12 +98,17 @@ class GossipPort {
   void SetVerifier(const MeasurementVerifier* v) { verifier_ = v; }
   std::uint64_t forged() const { return forged_; }
 
-  GossipArrivals Take();
-  /// Answers requests and digests; appends malformed ones to `rejects`.
-  std::vector<PeerDigest> Answer(const MeasurementLog& log, double now_s, std::vector<std::string>& rejects);
+  /// The mission's clock read t_s at wall time wall_s (see GossipClock).
+  void SetMissionTime(double t_s, double wall_s) { clock_.Mission(t_s, wall_s); }
+
+  /// What arrived, at wall time wall_s.
+  GossipArrivals Take(double wall_s);
+  /// Answers requests and digests at wall time wall_s; appends malformed
+  /// ones to `rejects`.
+  std::vector<PeerDigest> Answer(const MeasurementLog& log, double wall_s, std::vector<std::string>& rejects);
   void Publish(const PointMeasurement& own);
-  /// Publishes this participant's digest when one is due at now_s.
-  void DigestIfDue(double now_s, std::uint64_t step, std::uint64_t checksum, const MeasurementLog& log);
+  /// Publishes this participant's digest when one is due at wall time wall_s.
+  void DigestIfDue(double wall_s, std::uint64_t step, std::uint64_t checksum, const MeasurementLog& log);
   /// Publishes it now (the last one before leaving: digests are best
   /// effort, so send it a few times).
   void DigestNow(std::uint64_t step, std::uint64_t checksum, const MeasurementLog& log);
@@ -121,6 +130,7 @@ class GossipPort {
   void Refill();
   double budget_ = 0.0, tokens_ = 0.0, tokens_t_ = -1.0;
   std::uint64_t skipped_ = 0, spent_ = 0;
+  GossipClock clock_;
   AntiEntropy gossip_;
   Reader<::auvmap::Measurement> meas_r_;
   Reader<::auvmap::MeasurementBatch> batch_r_;

@@ -13,11 +13,21 @@
 /// So data crosses multi-hop links (A hears B, B hears C: B's digest lists
 /// C's measurements and B answers A) and heals after a partition.
 ///
+/// Requests and answers travel to every participant in reach, so repairs
+/// are not repeated: a participant does not ask for what it asked for, or
+/// heard another ask for, within answer_timeout_s (the answer is on its
+/// way to everyone); nor does it answer with measurements that it sent, or
+/// heard another send, within request_interval_s.
+///
 /// Traffic bounds: at most max_ranges ranges and max_request_count
 /// measurements per request; at most one request per request_interval_s; an
 /// answer budget of answer_rate_per_s measurements per second (a token
 /// bucket holding one second's worth), beyond which requests are answered
 /// in part (the requester asks again).
+///
+/// The intervals and the answer budget run on a GossipClock: the mission's
+/// time while its clock moves, so that a simulation at any pace repairs as
+/// much per simulated second as a vehicle at sea does per second.
 ///
 /// Thread safety: none.
 
@@ -45,6 +55,45 @@ struct RepairAsk {
   std::vector<SeqSpan> ranges;
 };
 
+/// The anti-entropy's time: the mission's clock while it moves (a
+/// simulation's clock far faster or slower than real time), the wall's
+/// where it stands still (before the first step, after the last, a stalled
+/// simulator), never going back. At sea, where the mission's clock is the
+/// vehicle's, the two agree.
+class GossipClock {
+ public:
+  /// The mission's clock read t_s (simulated seconds) at wall time wall_s
+  /// (a reading no later than the last is ignored).
+  void Mission(double t_s, double wall_s);
+  /// The time at wall time wall_s (seconds since any fixed moment): the
+  /// mission's last reading plus the wall time since it came, or wall_s
+  /// before any came; at least what it said before.
+  double Now(double wall_s);
+
+ private:
+  bool mission_ = false;
+  double mission_t_ = 0.0;     // the last reading
+  double mission_wall_ = 0.0;  // the wall time it came
+  double now_ = -1e300;
+};
+
+/// The spans of sequence numbers asked for or sent lately, each with the
+/// time it was.
+class RecentSpans {
+ public:
+  void Add(const SeqSpan& span, double t_s);
+  /// `wanted` without what was added at or after since_s (in order; spans
+  /// split where a recent one lies inside). Forgets what is older.
+  std::vector<SeqSpan> Without(const std::vector<SeqSpan>& wanted, double since_s);
+  std::size_t size() const { return spans_.size(); }
+
+ private:
+  std::vector<std::pair<SeqSpan, double>> spans_;
+};
+
+/// Consecutive seqs of one origin, in the order given, as spans.
+std::vector<SeqSpan> SpansOf(const std::vector<PointMeasurement>& batch);
+
 class AntiEntropy {
  public:
   AntiEntropy(std::uint16_t self, AntiEntropyConfig config = {});
@@ -57,11 +106,17 @@ class AntiEntropy {
   std::optional<RepairAsk> OnDigest(const MeasurementLog& log, std::uint16_t peer,
                                     const std::vector<OriginSeq>& progress, double t_s);
 
-  /// A request arrived: the batches to answer with (empty when it is not
-  /// for us, we hold none of it, or the budget is spent).
+  /// A request arrived (for anyone, for us or for another: what it asks
+  /// for is on its way): the batches to answer with (empty when it is not
+  /// for us, we hold none of it, it was sent lately, or the budget is
+  /// spent).
   std::vector<std::vector<PointMeasurement>> OnRequest(const MeasurementLog& log, std::uint16_t requester,
                                                        std::uint16_t target, const std::vector<SeqSpan>& ranges,
                                                        double t_s);
+
+  /// A repair answer went out with these measurements: one of ours as it
+  /// is sent, or another's as it arrives.
+  void OnBatch(const std::vector<PointMeasurement>& batch, double t_s);
 
   std::uint64_t requests_sent() const { return requests_sent_; }
   std::uint64_t measurements_answered() const { return answered_; }
@@ -77,6 +132,8 @@ class AntiEntropy {
   double tokens_ = 0.0;
   double tokens_t_ = 0.0;
   std::uint64_t requests_sent_ = 0, answered_ = 0;
+  RecentSpans asked_;  // asked for by anyone
+  RecentSpans sent_;   // answered by anyone
 };
 
 }  // namespace auvmap

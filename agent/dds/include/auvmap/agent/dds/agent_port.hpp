@@ -38,7 +38,8 @@ class AgentPort {
             const MeasurementVerifier* verifier);
 
   /// Everything the fleet sent, for the step at wall time now_s
-  /// (clock_step: the mission's step, for the comms gate).
+  /// (clock_step: the mission's step, for the comms gate and the
+  /// anti-entropy's clock; -1: none yet).
   Arrivals Collect(double now_s, long long clock_step);
 
   /// Publishes the own measurements (journaled already), the plan and the

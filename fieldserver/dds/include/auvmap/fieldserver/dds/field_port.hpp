@@ -44,7 +44,8 @@ class FieldServerPort {
   void Wait();
   /// Takes everything that arrived into the core, in the order the map
   /// needs: the clock, the measurements, the repair answers to give (and
-  /// the digests they bring), plans, statuses, truth and weights.
+  /// the digests they bring), plans, statuses, truth and weights. The
+  /// mission's step sets the comms gate and the anti-entropy's clock.
   Taken Collect(FieldServerCore& core, double now_s);
   /// Publishes weights (the operator's, or at the start the kept ones for
   /// agents that join late).
