@@ -53,6 +53,10 @@ add_test(NAME fleet.netns_hosts_multicast_unicast_and_ssh_dry_run
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/fleet_netns_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
 set_tests_properties(fleet.netns_hosts_multicast_unicast_and_ssh_dry_run PROPERTIES TIMEOUT 400 SKIP_RETURN_CODE 77 RESOURCE_LOCK netns)
 
+add_test(NAME fleet.acoustic_and_ip_hosts
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/fleet_acoustic_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
+set_tests_properties(fleet.acoustic_and_ip_hosts PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 RESOURCE_LOCK netns)
+
 add_test(NAME fleet.loss_and_partition_heal_with_nothing_lost
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/fleet_faults_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
 set_tests_properties(fleet.loss_and_partition_heal_with_nothing_lost PROPERTIES TIMEOUT 400 SKIP_RETURN_CODE 77 RESOURCE_LOCK netns)

@@ -45,6 +45,7 @@ struct Options : process::MissionOptions {
   std::string record;
   std::string events;
   std::string links;  // the comms model's table, as JSON, for a launcher
+  std::string ip_vehicles;  // replaces comms.ip_vehicles ("none": no vehicle on IP)
   std::string frontseat;                      // huxley:PORT
   std::vector<std::string> frontseat_faults;  // ID:SPEC each
   long long seed = -1;
@@ -136,6 +137,10 @@ class Simulation {
       spdlog::info("acoustic modems: {} bit/s, {}-byte frames of {:.2f} s, {} slots of {:.2f} s ({} members, cycle {:.1f} s)",
                    s.comms.modem.bit_rate_bps, s.comms.modem.frame_bytes, sc.frame_s(), s.comms.modem.mac, sc.slot_s(),
                    sc.members().size(), sc.cycle_s());
+      std::string ip;
+      for (int id : s.comms.ip_vehicles) ip += (ip.empty() ? "" : ", ") + std::to_string(id);
+      spdlog::info("vehicles on IP links: {}; the others' links are acoustic (IP at the surface{})",
+                   ip.empty() ? "none" : ip, s.comms.full_link_windows.empty() ? "" : " and in the full-link windows");
     }
   }
 
@@ -294,6 +299,7 @@ int Run(const Options& o) {
   // Everything that can be wrong with the input is found before DDS starts.
   Scenario s = o.LoadScenario();
   if (o.seed >= 0) s.seed = static_cast<std::uint64_t>(o.seed);
+  if (!o.ip_vehicles.empty()) SetIpVehicles(s, "--ip-vehicles", o.ip_vehicles);
   std::vector<VehicleParams> models;
   for (const auto& v : s.vehicles) models.push_back(FindVehicle(v.model, process::VehiclesDir(s, o.vehicles_dir)));
   o.ValidateOrThrow();
@@ -351,6 +357,8 @@ int main(int argc, char** argv) {
                  "lockstep: before step 0, wait (within --start-timeout-s) until this many readers take the clock");
   app.add_option("--miss-limit", o.miss_limit, "lockstep: missed steps in a row before a vehicle is no longer waited for");
   app.add_option("--seed", o.seed, "overrides the scenario's seed");
+  app.add_option("--ip-vehicles", o.ip_vehicles,
+                 "with modems: the vehicles on IP links, replacing the scenario's comms.ip_vehicles (2,3 or none)");
   app.add_option("--links", o.links, "with the scenario's comms model on: write its link table here every step (JSON)");
   app.add_option("--events", o.events, "append the world's events (launches, terrain contact, leaving the domain) as JSON lines");
   app.add_option("--frontseat", o.frontseat,

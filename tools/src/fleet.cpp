@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "auvmap/common/comms.hpp"
 #include "auvmap/common/config_files.hpp"
 #include "auvmap/common/yaml_reader.hpp"
 
@@ -212,6 +213,12 @@ FleetHost ReadHost(yaml::Section h, std::size_t index, const Fleet& f) {
       Fail(where, v, "must be sim, fieldserver or agent:<vehicle id>");
     host.runs.push_back(v);
   }
+  host.links = h.String("links", "");
+  if (h.Has("links")) {
+    if (host.links != "ip" && host.links != "acoustic") Fail(h.P("links"), host.links, "must be ip or acoustic");
+    if (std::none_of(host.runs.begin(), host.runs.end(), [](const std::string& r) { return r.rfind("agent:", 0) == 0; }))
+      Fail(h.P("links"), host.links, "only for a host that runs agents (the vehicles' links)");
+  }
   h.Done();
   return host;
 }
@@ -327,6 +334,30 @@ Fleet LoadFleet(const std::string& path) try {
   throw InputError("fleet file '" + path + "': " + e.what());
 }
 
+std::string IpVehicles(const Fleet& f, const Scenario& s) {
+  std::vector<int> ip = s.comms.ip_vehicles;
+  bool marked = false;
+  for (std::size_t i = 0; i < f.hosts.size(); ++i) {
+    const FleetHost& h = f.hosts[i];
+    if (h.links.empty()) continue;
+    if (!s.comms.enabled || !s.comms.modem.enabled)
+      Fail("hosts[" + std::to_string(i) + "].links", h.links,
+           "needs acoustic modems in the scenario (comms.modem of " + s.name + "): without them every link is IP");
+    marked = true;
+    for (const std::string& r : h.runs) {
+      if (r.rfind("agent:", 0) != 0) continue;
+      const int id = std::stoi(r.substr(6));
+      ip.erase(std::remove(ip.begin(), ip.end(), id), ip.end());
+      if (h.links == "ip") ip.push_back(id);
+    }
+  }
+  if (!marked) return "";
+  std::sort(ip.begin(), ip.end());
+  std::string list;
+  for (int id : ip) list += (list.empty() ? "" : ",") + std::to_string(id);
+  return list.empty() ? "none" : list;
+}
+
 namespace {
 
 std::string ProcessName(const std::string& runs) {
@@ -410,7 +441,17 @@ class LinkRules {
   LinkRules(const Fleet& f, const Scenario& s, const RunOptions& run, std::vector<const FleetHost*> netns, NetnsLab& lab,
             std::string out, std::ostream& log)
       : f_(f), s_(s), run_(run), netns_(std::move(netns)), lab_(lab), out_(std::move(out)), log_(log),
-        comms_(s.comms.enabled), state_(f.faults.size()), t0_(std::chrono::steady_clock::now()) {}
+        comms_(s.comms.enabled), state_(f.faults.size()), t0_(std::chrono::steady_clock::now()) {
+    // Before any process starts, the links at the vehicles' start: an
+    // acoustic host must not talk IP while the simulator writes its first
+    // table.
+    if (!comms_) return;
+    std::vector<std::pair<std::uint16_t, Vector3>> at_start;
+    for (const auto& v : s.vehicles) at_start.emplace_back(static_cast<std::uint16_t>(v.id), v.start_m);
+    for (const auto& [pair, share] : LinkTable::Compute(at_start, s.comms, 0, 0.0).loss)
+      comms_loss_[{pair.first, pair.second}] = share;
+    Apply(Kept());
+  }
 
   void Tick(const nlohmann::json& progress) {
     const double t = progress.is_object() ? std::max(0.0, progress.value("clock_step", 0.0)) * s_.time_step_s : 0.0;
@@ -581,6 +622,8 @@ int RunFleet(const FleetOptions& o, std::ostream& log) {
   run.title = "auvmap fleet";
   run.process_faults.insert(run.process_faults.end(), f.process_faults.begin(), f.process_faults.end());
   run.out = run.out.empty() ? "results/" + s.name + "-fleet" : run.out;
+  run.ip_vehicles = IpVehicles(f, s);
+  if (!run.ip_vehicles.empty()) SetIpVehicles(s, "hosts[].links", run.ip_vehicles);
   const std::string out = run.out;
   const std::string profile = PrepareProfile(f, FindDeploy(o.deploy_dir), out, run.dry_run);
   setenv("FASTRTPS_DEFAULT_PROFILES_FILE", profile.c_str(), 1);

@@ -20,6 +20,7 @@
 ///     hosts:
 ///       - {name: sim, kind: netns, runs: [sim]}
 ///       - {name: auv1, kind: netns, address: 10.231.0.11, runs: ["agent:1"]}
+///       - {name: asv2, kind: netns, links: ip, runs: ["agent:2"]}   # with modems: on IP
 ///       - {name: shore, kind: ssh, ssh: ops@10.0.0.5, address: 10.0.0.5,
 ///          prefix: /opt/auvmap, runs: [fieldserver]}
 ///     faults:                               # netns hosts only
@@ -40,6 +41,7 @@
 #include <string>
 #include <vector>
 
+#include "auvmap/common/scenario.hpp"
 #include "launch.hpp"
 
 namespace auvmap::tools {
@@ -51,6 +53,11 @@ struct FleetHost {
   std::string ssh;      ///< ssh destination (ssh hosts)
   std::string prefix = "/opt/auvmap";  ///< ssh hosts: where auvmap is installed
   std::vector<std::string> runs;       ///< sim, fieldserver, agent:<id>
+  /// With the scenario's modems: whether its vehicles' links are `ip` (the
+  /// full-rate path always up to the other ip hosts and the shore) or
+  /// `acoustic` (IP only at the surface or in a full-link window); empty:
+  /// as the scenario's comms.ip_vehicles say.
+  std::string links;
 };
 
 /// A fault on the links between two netns hosts, both directions, over a
@@ -85,6 +92,13 @@ struct Fleet {
 
 /// \throws InputError naming the field, the value and the rule.
 Fleet LoadFleet(const std::string& path);
+
+/// The simulator's --ip-vehicles from the hosts' `links` (empty when no
+/// host is marked: the scenario's comms.ip_vehicles hold): the scenario's
+/// list, with the vehicles of hosts marked ip added and those of hosts
+/// marked acoustic taken out; "none" when none is left.
+/// \throws InputError for a mark where the scenario has no modems.
+std::string IpVehicles(const Fleet& f, const Scenario& s);
 
 struct FleetOptions {
   std::string fleet;

@@ -94,6 +94,9 @@ struct RunOptions {
   /// simulator writes its link table to <out>/links.json and the agents and
   /// field server do not gate what they receive.
   bool comms_in_network = false;
+  /// The simulator's --ip-vehicles (with modems: the vehicles on IP links;
+  /// empty: the scenario's).
+  std::string ip_vehicles;
   /// Every this many wall seconds, each process's resident memory is
   /// sampled into summary.json (processes[].rss_mb: [[sim s, MB], ...]).
   double rss_every_wall_s = 5.0;

@@ -205,6 +205,7 @@ std::vector<ProcessLine> MissionProcesses(const RunOptions& o, const Scenario& s
   std::vector<std::string> sim = {"--vehicles-dir", p.vehicles_dir, "--seed", std::to_string(s.seed), "--events",
                                   p.out + "/events.jsonl"};
   if (o.comms_in_network) sim.insert(sim.end(), {"--links", p.out + "/links.json"});
+  if (!o.ip_vehicles.empty()) sim.insert(sim.end(), {"--ip-vehicles", o.ip_vehicles});
   if (!o.frontseat.empty()) {
     sim.insert(sim.end(), {"--frontseat", "huxley:" + std::to_string(*FrontseatBasePort(o, p.domain))});
     for (const auto& f : o.frontseat_faults) sim.insert(sim.end(), {"--frontseat-faults", f});

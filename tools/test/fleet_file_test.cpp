@@ -9,6 +9,7 @@
 
 #include <unistd.h>
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/source_dir.hpp"
 #include "fleet.hpp"
@@ -73,6 +74,47 @@ TEST(FleetFile, EveryRuleNamesTheFieldTheValueAndTheRule) {
             "faults[0].between = sim: runs the simulator, whose links stay lossless");
   EXPECT_EQ(Load(std::string(kHosts) + "faults:\n  - {kind: loss, between: [auv1, shore], share: .nan}\n"),
             "faults[0].share = .nan: must be a finite number");
+}
+
+// A host's links: ip or acoustic, with the scenario's modems only; the
+// simulator then gets the vehicles on IP.
+TEST(FleetFile, HostsMarkTheirVehiclesLinksIpOrAcoustic) {
+  const std::string hosts =
+      "hosts:\n"
+      "  - {name: sim, kind: netns, runs: [sim]}\n"
+      "  - {name: auv1, kind: netns, links: acoustic, runs: [\"agent:1\"]}\n"
+      "  - {name: asv, kind: netns, links: ip, runs: [\"agent:2\", \"agent:3\"]}\n"
+      "  - {name: shore, kind: netns, runs: [fieldserver]}\n";
+  EXPECT_EQ(Load(hosts), "accepted");
+  EXPECT_EQ(Load("hosts:\n  - {name: sim, links: radio, runs: [sim]}\n"), "hosts[0].links = radio: must be ip or acoustic");
+  EXPECT_EQ(Load("hosts:\n  - {name: sim, links: ip, runs: [sim]}\n"),
+            "hosts[0].links = ip: only for a host that runs agents (the vehicles' links)");
+  char name[] = "/tmp/auvmap-fleet-XXXXXX";
+  const int fd = mkstemp(name);
+  ASSERT_GE(fd, 0);
+  close(fd);
+  std::ofstream(name) << "scenario: " << SourceDir() << "/tests/data/fleet3.yaml\n" << hosts;
+  const Fleet f = LoadFleet(name);
+  std::remove(name);
+  Scenario s = LoadScenario(f.scenario);
+  try {
+    IpVehicles(f, s);
+    ADD_FAILURE() << "a mark without modems was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "hosts[1].links = acoustic: needs acoustic modems in the scenario (comms.modem of "
+                                     "fleet3): without them every link is IP");
+  }
+  s.comms.enabled = true;
+  s.comms.modem.enabled = true;
+  EXPECT_EQ(IpVehicles(f, s), "2,3");
+  s.comms.ip_vehicles = {1};  // the hosts' marks replace the scenario's
+  EXPECT_EQ(IpVehicles(f, s), "2,3");
+  Fleet unmarked = f;
+  for (auto& h : unmarked.hosts) h.links.clear();
+  EXPECT_EQ(IpVehicles(unmarked, s), "");  // the scenario's hold
+  Fleet all_acoustic = f;
+  all_acoustic.hosts[2].links = "acoustic";
+  EXPECT_EQ(IpVehicles(all_acoustic, s), "none");
 }
 
 }  // namespace

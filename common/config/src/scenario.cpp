@@ -2,8 +2,10 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <set>
 
 #include "auvmap/common/demand.hpp"
@@ -232,6 +234,13 @@ void ReadComms(Section s, CommsConfig& c) {
     c.full_link_windows.push_back(FullLinkWindow{yaml::Section::ParseNumber(windows[i][0], at + "[0]"),
                                                  yaml::Section::ParseNumber(windows[i][1], at + "[1]")});
   }
+  const std::vector<YAML::Node> ip = s.List("ip_vehicles");
+  for (std::size_t i = 0; i < ip.size(); ++i) {
+    const std::string at = s.P("ip_vehicles") + "[" + std::to_string(i) + "]";
+    const double id = yaml::Section::ParseNumber(ip[i], at);
+    Require(id >= 1.0 && id <= 65535.0 && id == std::floor(id), at, id, "must be a vehicle id (a whole number >= 1)");
+    c.ip_vehicles.push_back(static_cast<int>(id));
+  }
   s.Done();
   c.ValidateOrThrow(s.path());
 }
@@ -365,7 +374,11 @@ void ModemConfig::ValidateOrThrow(const std::string& prefix) const {
   Require(value_shift >= 0 && value_shift <= 12, prefix + ".value_shift", value_shift, "must be in [0, 12]");
 }
 
-bool CommsConfig::IpUp(double t_s, double depth_a_m, double depth_b_m) const {
+bool CommsConfig::OnIp(int id) const { return std::find(ip_vehicles.begin(), ip_vehicles.end(), id) != ip_vehicles.end(); }
+
+bool CommsConfig::IpUp(double t_s, int a, double depth_a_m, int b, double depth_b_m) const {
+  const auto on_ip = [&](int id) { return id == kFieldServerId || OnIp(id); };
+  if (on_ip(a) && on_ip(b)) return true;
   if (depth_a_m < surface_depth_m && depth_b_m < surface_depth_m) return true;
   for (const FullLinkWindow& w : full_link_windows)
     if (t_s >= w.start_s && t_s < w.end_s) return true;
@@ -385,6 +398,9 @@ void CommsConfig::ValidateOrThrow(const std::string& prefix) const {
     Require(w.start_s >= 0.0, at + "[0]", w.start_s, "must be >= 0");
     Require(w.end_s > w.start_s, at + "[1]", w.end_s, "must be > the window's start");
   }
+  if (!ip_vehicles.empty() && !modem.enabled)
+    Fail(prefix + ".ip_vehicles", "a list of " + std::to_string(ip_vehicles.size()),
+         "needs a modem (" + prefix + ".modem): without one every link is IP");
 }
 
 void Scenario::ValidateOrThrow() const {
@@ -421,6 +437,13 @@ void Scenario::ValidateOrThrow() const {
     const double bed = terrain.Depth(v.start_m[0], v.start_m[1]);
     if (terrain.seabed_depth_m > 0.0 && v.start_m[2] >= bed)
       Fail(p + ".start_m", Vec(v.start_m), "must lie above the seabed (" + FormatNumber(bed) + " m there)");
+  }
+  std::set<int> on_ip;
+  for (std::size_t i = 0; i < comms.ip_vehicles.size(); ++i) {
+    const int id = comms.ip_vehicles[i];
+    const std::string p = "comms.ip_vehicles[" + std::to_string(i) + "]";
+    if (!ids.count(id)) Fail(p, std::to_string(id), "must be a vehicle of the fleet");
+    if (!on_ip.insert(id).second) Fail(p, std::to_string(id), "must not repeat a vehicle");
   }
 }
 
@@ -484,7 +507,34 @@ void KeepFirstVehicles(Scenario& s, int n) {
   if (n < 0 || n > count)
     throw InputError("--vehicles = " + std::to_string(n) + ": must be in [0, " + std::to_string(count) + "] (scenario " +
                      s.name + " names " + std::to_string(count) + " vehicles; 0 keeps all)");
-  if (n > 0) s.vehicles.resize(static_cast<std::size_t>(n));
+  if (n <= 0) return;
+  s.vehicles.resize(static_cast<std::size_t>(n));
+  std::vector<int>& ip = s.comms.ip_vehicles;
+  ip.erase(std::remove_if(ip.begin(), ip.end(), [&](int id) { return id > 0 && std::none_of(
+      s.vehicles.begin(), s.vehicles.end(), [&](const VehicleConfig& v) { return v.id == id; }); }), ip.end());
+}
+
+void SetIpVehicles(Scenario& s, const std::string& option, const std::string& list) {
+  std::vector<int> ids;
+  if (list != "none") {
+    std::size_t at = 0;
+    while (at <= list.size()) {
+      const std::size_t comma = std::min(list.find(',', at), list.size());
+      const std::string item = list.substr(at, comma - at);
+      char* end = nullptr;
+      const long id = std::strtol(item.c_str(), &end, 10);
+      if (item.empty() || *end != '\0' || id < 1 || id > 65534)
+        throw InputError(option + " = " + list + ": must be vehicle ids separated by commas (e.g. 2,3), or none");
+      ids.push_back(static_cast<int>(id));
+      at = comma + 1;
+    }
+  }
+  s.comms.ip_vehicles = std::move(ids);
+  try {
+    s.ValidateOrThrow();
+  } catch (const InputError& e) {
+    throw InputError(option + " = " + list + ": " + e.what());
+  }
 }
 
 }  // namespace auvmap

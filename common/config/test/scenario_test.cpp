@@ -191,6 +191,14 @@ INSTANTIATE_TEST_SUITE_P(
                  "comms.full_link_windows_s[0][1] = 5: must be > the window's start"},
         RuleCase{"name: t", "name: t\ncomms: {full_link_windows_s: [7]}",
                  "comms.full_link_windows_s[0]: must be a list [start_s, end_s]"},
+        RuleCase{"name: t", "name: t\ncomms: {ip_vehicles: [2]}",
+                 "comms.ip_vehicles = a list of 1: needs a modem (comms.modem): without one every link is IP"},
+        RuleCase{"name: t", "name: t\ncomms: {modem: {}, ip_vehicles: [9]}",
+                 "comms.ip_vehicles[0] = 9: must be a vehicle of the fleet"},
+        RuleCase{"name: t", "name: t\ncomms: {modem: {}, ip_vehicles: [2, 2]}",
+                 "comms.ip_vehicles[1] = 2: must not repeat a vehicle"},
+        RuleCase{"name: t", "name: t\ncomms: {modem: {}, ip_vehicles: [1.5]}",
+                 "comms.ip_vehicles[0] = 1.5: must be a vehicle id (a whole number >= 1)"},
         RuleCase{"grid: {cells: [10, 10, 2], spacing_m: [1, 1, 1]}", "grid: 5", "grid: must be a mapping"}),
     // Test names: the case number and the field the message names.
     [](const ::testing::TestParamInfo<RuleCase>& rule) {

@@ -20,7 +20,7 @@ LinkTable LinkTable::Compute(const std::vector<std::pair<std::uint16_t, Vector3>
   // With modems, the table is the IP path's: up or down (the acoustic
   // channel carries the rest, with its own losses).
   auto link = [&](std::uint16_t a, std::uint16_t b, const Vector3& pa, const Vector3& pb) {
-    const double share = c.modem.enabled ? (c.IpUp(t_s, pa.z(), pb.z()) ? 0.0 : 1.0) : LinkLoss((pa - pb).norm(), c);
+    const double share = c.modem.enabled ? (c.IpUp(t_s, a, pa.z(), b, pb.z()) ? 0.0 : 1.0) : LinkLoss((pa - pb).norm(), c);
     t.loss[{a, b}] = share;
     t.loss[{b, a}] = share;
   };

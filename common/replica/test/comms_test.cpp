@@ -57,6 +57,22 @@ TEST(Comms, WithModemsTheTableIsTheIpPathUpAtTheSurfaceAndInFullLinkWindows) {
   EXPECT_DOUBLE_EQ(LinkTable::Compute(v, c, 130, 130.0).Loss(1, 2), 1.0);  // the window ends
 }
 
+TEST(Comms, VehiclesOnIpLinksHearEachOtherAndTheShoreAlways) {
+  CommsConfig c = Config();
+  c.modem.enabled = true;
+  c.has_shore = true;
+  c.ip_vehicles = {2, 3};
+  const std::vector<std::pair<std::uint16_t, Vector3>> v = {
+      {1, Vector3(0, 0, 5)}, {2, Vector3(50, 0, 8)}, {3, Vector3(0, 20, 0.1)}};
+  const LinkTable t = LinkTable::Compute(v, c, 7, 7.0);
+  EXPECT_DOUBLE_EQ(t.Loss(2, 3), 0.0);  // both on IP, one of them submerged
+  EXPECT_DOUBLE_EQ(t.Loss(kFieldServerId, 2), 0.0);
+  EXPECT_DOUBLE_EQ(t.Loss(1, 2), 1.0);  // vehicle 1 is acoustic
+  EXPECT_DOUBLE_EQ(t.Loss(1, kFieldServerId), 1.0);
+  EXPECT_TRUE(c.IpUp(7.0, 1, 0.1, 3, 0.2));  // acoustic, at the surface with another
+  EXPECT_FALSE(c.IpUp(7.0, 1, 5.0, 3, 0.2));
+}
+
 TEST(Comms, GateLosesTheLinksShareAtRandom) {
   const CommsConfig c = Config();
   ReceiveGate gate(2, 42);

@@ -225,8 +225,17 @@ struct CommsConfig {
   ModemConfig modem;
   double surface_depth_m = 0.5;
   std::vector<FullLinkWindow> full_link_windows;
-  /// Whether the IP path is up at t_s between ends at these depths.
-  bool IpUp(double t_s, double depth_a_m, double depth_b_m) const;
+  /// With a modem: the vehicles on IP links (a surface vehicle's radio, a
+  /// tethered buoy): the IP path is always up between two of them and
+  /// between one and the shore station. The others' links are acoustic.
+  std::vector<int> ip_vehicles;
+  /// Whether `id` is one of ip_vehicles.
+  bool OnIp(int id) const;
+  /// Whether the IP path is up at t_s between a and b (vehicle ids, or
+  /// the field server's, the shore station's, which is on IP) at these
+  /// depths: both on IP links, both at the surface, or within a full-link
+  /// window.
+  bool IpUp(double t_s, int a, double depth_a_m, int b, double depth_b_m) const;
   /// Every rule of the section; `prefix` names it in messages. \throws InputError.
   void ValidateOrThrow(const std::string& prefix = "comms") const;
 };
@@ -267,6 +276,10 @@ inline constexpr int kFieldServerId = 65535;
 /// n = 0 keeps all. \throws InputError naming the option when n is out of
 /// range.
 void KeepFirstVehicles(Scenario& s, int n);
+
+/// Sets comms.ip_vehicles from a command line's list ("2,3", or "none")
+/// and checks the scenario again. \throws InputError naming `option`.
+void SetIpVehicles(Scenario& s, const std::string& option, const std::string& list);
 
 /// Parses YAML text. \throws InputError (with `origin` in the message).
 Scenario ParseScenario(const std::string& yaml_text, const std::string& origin = "scenario");
