@@ -79,9 +79,8 @@ set_tests_properties(faults.stopped_vehicle_area_taken_over_by_both_planners PRO
 
 add_test(NAME faults.comms_model_range_budget_and_relay
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/comms_process_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
-# Its anti-entropy keeps wall-clock intervals, so a core shared with another
-# test leaves the relay fewer rounds in each window of contact (47 of 121
-# relayed once, against 97 to 121 alone): it has both cores to itself.
+# Its relay check counts the repair rounds that cross each window of
+# contact, and DDS's delivery takes wall time: it has both cores to itself.
 set_tests_properties(faults.comms_model_range_budget_and_relay PROPERTIES TIMEOUT 300 PROCESSORS 2)
 
 add_test(NAME faults.acoustic_path_at_600_bit_s_and_a_surfacing

@@ -1,9 +1,11 @@
 #!/bin/sh
 # The comms model on one host (receive gates): fleet3 with 60 m range, loss
 # growing with distance, a shore gateway and a 3 kB/s sending budget per
-# vehicle (the agents pace themselves to it), two minutes at 2x real time
-# (the anti-entropy keeps wall-clock intervals: a faster run leaves it
-# fewer rounds in each window of contact). Vehicles 1 and 3 fly lanes 60 m
+# vehicle (the agents pace themselves to it), two minutes in lockstep at
+# up to 8x real time (the gates, the budget and the anti-entropy keep the
+# mission's time; in runs at 2x to 100x agents 1 and 3 ended with 88 to
+# 116 of each other's 121 measurements).
+# Vehicles 1 and 3 fly lanes 60 m
 # or more apart, so they never hear each other: what each took reaches the
 # other only through vehicle 2's repair answers. Checked: every gate lost
 # messages to range, every process paced itself, agents 1 and 3 end holding
@@ -18,7 +20,7 @@ D=${AUVMAP_TEST_DOMAIN:-76}
 # With a sending budget of 3 kB/s per vehicle on top.
 sed 's/shore_m: \[0, 60, 0\]}/shore_m: [0, 60, 0], bandwidth_bytes_s: 3000}/' "$SRC/tests/data/fleet3-comms.yaml" > comms.yaml
 grep -q "bandwidth_bytes_s: 3000" comms.yaml || fail "could not set the budget"
-timeout 200 "$TOOL" run comms.yaml --vehicles-dir "$SRC/vehicles" --duration 120 --realtime 2 --domain "$D" --out comms \
+timeout 200 "$TOOL" run comms.yaml --vehicles-dir "$SRC/vehicles" --duration 120 --pace 8 --domain "$D" --out comms \
   --no-progress 2> comms.log || fail "the run exited $?"
 "$PY" - <<'PYEOF' || fail "the comms model"
 import re, sqlite3
