@@ -160,11 +160,11 @@ int Run(const Options& o) {
   if (const AcousticPath* ac = core.acoustic()) {
     const acoustic::LinkCounters& l = ac->link().counters();
     spdlog::info(
-        "acoustic: frames sent {} ({} bytes: {} measurements in {} batches, {} plans, {} digests), own slots left "
-        "quiet with every vehicle on IP {}, received {}, refused {}; peers' measurements held quantised {}, replaced "
-        "by the exact ones {}, within the bounds {} of {}",
-        l.frames_sent, l.bytes_sent, l.measurements_sent, l.batches_sent, l.plans_sent,
-        l.digests_sent, ac->counters().slots_quiet, l.frames_received, l.frames_rejected, c.quantised, c.upgraded,
+        "acoustic: frames sent {} ({} bytes: {} measurements in {} batches, {} plans, {} digests; {} batches relayed, "
+        "{} repair asks, {} batches answering asks), own slots left quiet with every vehicle on IP {}, received {}, "
+        "refused {}; peers' measurements held quantised {}, replaced by the exact ones {}, within the bounds {} of {}",
+        l.frames_sent, l.bytes_sent, l.measurements_sent, l.batches_sent, l.plans_sent, l.digests_sent, l.relays_sent,
+        l.asks_sent, l.answers_sent, ac->counters().slots_quiet, l.frames_received, l.frames_rejected, c.quantised, c.upgraded,
         ac->counters().bound_checks - ac->counters().bound_misses, ac->counters().bound_checks);
   }
   spdlog::info(

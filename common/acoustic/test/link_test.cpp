@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <functional>
 
 #include "auvmap/common/fnv.hpp"
 
@@ -41,9 +43,12 @@ struct Member {
   MeasurementLog log;
 };
 
-// Members take turns, one frame a slot, every frame heard by the others;
-// each takes one measurement a second.
-void Fly(std::vector<Member>& fleet, double slot_s, double until_s, std::vector<std::string>& rejects) {
+// Members take turns, one frame a slot, each frame heard by those in
+// reach of the speaker (by default all); each takes one measurement a
+// second.
+using Hears = std::function<bool(std::uint16_t speaker, std::uint16_t listener)>;
+void Fly(std::vector<Member>& fleet, double slot_s, double until_s, std::vector<std::string>& rejects,
+         const Hears& hears = [](std::uint16_t, std::uint16_t) { return true; }) {
   std::uint64_t seq = 0;
   std::size_t turn = 0;
   for (double t = 0.0; t < until_s; t += slot_s) {
@@ -56,7 +61,7 @@ void Fly(std::vector<Member>& fleet, double slot_s, double until_s, std::vector<
     const auto frame = speaker.link.NextFrame(t, speaker.log, plan);
     if (!frame) continue;
     for (Member& m : fleet) {
-      if (&m == &speaker) continue;
+      if (&m == &speaker || !hears(speaker.id, m.id)) continue;
       LinkArrivals a = m.link.Receive(*frame, t + 1.0);
       for (const PointMeasurement& pm : a.measurements) {
         const PointMeasurement& truth = Sample(pm.origin, pm.seq);
@@ -97,6 +102,71 @@ TEST(AcousticLink, AtAModemsRateEveryPeerHoldsMostOfTheOthersMeasurementsQuantis
     }
   EXPECT_GT(fleet[0].link.counters().plans_sent, 5u);
   EXPECT_GT(fleet[0].link.counters().digests_sent, 3u);
+}
+
+// Three vehicles in a line: 1 hears 2, 2 hears 3, 1 and 3 are out of
+// each other's range. 2 relays each one's batches to the other, as they
+// came, so the origin's signature still verifies at the far end.
+TEST(AcousticLink, BatchesCrossAVehicleInTheMiddleWithTheirOriginsSignature) {
+  LinkConfig c;
+  c.frame_bytes = 64;
+  c.quantisation = Quantisation::ForSpacing(1.0);
+  c.digest_interval_s = 20.0;
+  std::vector<Member> fleet;
+  for (std::uint16_t id = 1; id <= 3; ++id) {
+    fleet.push_back(Member{id, AcousticLink(id, c), {}});
+    fleet.back().link.SetSigner([id](const std::vector<std::uint8_t>& in) { return Tag(id, in); });
+    fleet.back().link.SetVerifier(
+        [](std::uint16_t origin, const std::vector<std::uint8_t>& in, const std::array<std::uint8_t, 64>& sig) {
+          return Tag(origin, in) == sig ? std::string() : std::string("signature does not verify");
+        });
+  }
+  std::vector<std::string> rejects;
+  Fly(fleet, 1.15, 400.0, rejects, [](std::uint16_t a, std::uint16_t b) { return a == 2 || b == 2; });
+  EXPECT_TRUE(rejects.empty()) << rejects.front();
+  const std::size_t one_at_three = fleet[2].log.Range(SeqSpan{1, 1, 400}, 1000, Held::kAny).size();
+  const std::size_t three_at_one = fleet[0].log.Range(SeqSpan{3, 1, 400}, 1000, Held::kAny).size();
+  // Of 399, none heard directly. The middle has a third of the airtime
+  // for three origins' data, its own first every other turn: 66 and 44
+  // measured (a signed batch of about ten costs 2 to 3 frames of 64 bytes).
+  EXPECT_GE(one_at_three, 33u);
+  EXPECT_GE(three_at_one, 22u);
+  EXPECT_GE(fleet[1].link.counters().relays_sent, 5u);
+  EXPECT_EQ(fleet[0].link.counters().relays_sent + fleet[2].link.counters().relays_sent, 0u)
+      << "the ends have no one to relay to";
+  const LinkCounters& mid = fleet[1].link.counters();
+  std::printf("in a line: 3 holds %zu of 1's 399 measurements, 1 holds %zu of 3's; the middle sent %llu frames: "
+              "%llu relays, %llu own batches\n",
+              one_at_three, three_at_one, static_cast<unsigned long long>(mid.frames_sent),
+              static_cast<unsigned long long>(mid.relays_sent), static_cast<unsigned long long>(mid.batches_sent));
+}
+
+// A batch lost on the way: the receiver sees in the sender's digest what
+// it lacks, asks for it, and the answer brings it.
+TEST(AcousticLink, WhatALostFrameCarriedIsAskedForAndAnswered) {
+  LinkConfig c;
+  c.frame_bytes = 256;
+  c.quantisation = Quantisation::ForSpacing(1.0);
+  c.digest_interval_s = 10.0;
+  AcousticLink a(1, c), b(2, c);
+  MeasurementLog log_a, log_b;
+  for (std::uint64_t s = 1; s <= 20; ++s) log_a.Add(Sample(1, s));
+  const auto lost = a.NextFrame(20.0, log_a, std::nullopt);  // seqs 1 to 20 and a digest: never heard
+  ASSERT_TRUE(lost);
+  for (std::uint64_t s = 21; s <= 30; ++s) log_a.Add(Sample(1, s));
+  // 30 s on: the next batch (21 to 30) and a digest (1 to 30) reach b.
+  for (const auto& pm : b.Receive(*a.NextFrame(30.0, log_a, std::nullopt), 31.0).measurements) log_b.Add(pm);
+  ASSERT_EQ(log_b.size(), 10u);
+  // b asks a for 1 to 20; a answers with them, its own, signed afresh.
+  const auto ask = b.NextFrame(32.0, log_b, std::nullopt);
+  ASSERT_TRUE(ask);
+  EXPECT_EQ(b.counters().asks_sent, 1u);
+  EXPECT_TRUE(a.Receive(*ask, 33.0).rejects.empty());
+  for (double t = 34.0; t < 40.0; t += 1.0)
+    if (auto f = a.NextFrame(t, log_a, std::nullopt))
+      for (const auto& pm : b.Receive(*f, t + 0.5).measurements) log_b.Add(pm);
+  EXPECT_EQ(log_b.Contiguous(1, Held::kAny), 30u);
+  EXPECT_GE(a.counters().answers_sent, 1u);
 }
 
 TEST(AcousticLink, ABatchWithAForeignSignatureIsDroppedAndNamed) {
