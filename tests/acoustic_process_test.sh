@@ -26,7 +26,10 @@
 #   - the store holds every measurement exactly once at full precision
 #     (each origin's rows the same, bit for bit, as its own journal's),
 #     every agent holds all of them, and every map checksum agrees with
-#     the field server's (check_mission.py).
+#     the field server's (check_mission.py);
+#   - then, out of range (fleet3, 60 m modems): vehicles 1 and 3 hold
+#     some of each other's measurements, every one of them relayed by
+#     vehicle 2.
 set -u
 TOOL=$1
 SRC=$2
@@ -109,4 +112,33 @@ print("the store's rows are the origins' own, at full precision")
 PYEOF
   "$PY" "$SRC/tests/check_mission.py" run --live 1,2,3,4,5 || fail "after the surfacing (security $sec)"
 done
+
+# Out of range: fleet3's three vehicles on lanes 40 m apart with modems of
+# 60 m range and the shore station out of reach, two minutes submerged.
+# Vehicles 1 and 3 never hear each other: what each holds of the other
+# came through vehicle 2's relays. (Signed relays are checked in the
+# link's unit tests: with a signature on every batch of three or four
+# measurements, the middle's share of the channel carried too few whole
+# relayed batches here to count on.)
+sed 's/^comms: .*$/comms: {enabled: true, range_m: 60, loss_at_range: 0.3, shore_m: [-500, 60, 0], modem: {bit_rate_bps: 600, frame_bytes: 64}}/' \
+  "$SRC/tests/data/fleet3-comms.yaml" > line.yaml
+grep -q "range_m: 60," line.yaml || fail "could not set the line's modems"
+rm -rf run
+timeout 200 "$TOOL" run line.yaml --planner lawnmower --domain "$D" --out run --vehicles-dir "$SRC/vehicles" \
+  --no-progress 2> run.log || fail "the line's run exited $?"
+"$PY" - <<'PYEOF' || fail "relays across the line"
+import re
+held, relayed = {}, {}
+for a in (1, 2, 3):
+    log = open("run/logs/auvmap-agent-%d.log" % a).read()
+    m = re.search(r"; (\d+) batches relayed, .*refused (\d+);", log)
+    o = re.search(r"peers' measurements held by origin \(of them quantised\): (.*)", log)
+    assert m and o and "rejected 0," in log, "agent %d: %s" % (a, m and m.group(0))
+    assert m.group(2) == "0", "agent %d refused frames" % a
+    relayed[a] = int(m.group(1))
+    held[a] = {int(k): int(n) for k, n, q in re.findall(r"(\d+): (\d+) \((\d+)\)", o.group(1))}
+    print("agent %d relayed %d batches; holds of its peers %s" % (a, relayed[a], held[a]))
+assert relayed[2] > 0 and relayed[1] == relayed[3] == 0, relayed
+assert held[1].get(3, 0) > 0 and held[3].get(1, 0) > 0, held
+PYEOF
 echo "acoustic test passed"

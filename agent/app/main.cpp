@@ -166,6 +166,12 @@ int Run(const Options& o) {
         l.frames_sent, l.bytes_sent, l.measurements_sent, l.batches_sent, l.plans_sent, l.digests_sent, l.relays_sent,
         l.asks_sent, l.answers_sent, ac->counters().slots_quiet, l.frames_received, l.frames_rejected, c.quantised, c.upgraded,
         ac->counters().bound_checks - ac->counters().bound_misses, ac->counters().bound_checks);
+    std::string by_origin;
+    for (const MeasurementLog::OriginHeld& h : k.log().HeldByOrigin())
+      if (h.origin != o.step.id)
+        by_origin += (by_origin.empty() ? "" : ", ") + std::to_string(h.origin) + ": " + std::to_string(h.held) + " (" +
+                     std::to_string(h.quantised) + ")";
+    spdlog::info("peers' measurements held by origin (of them quantised): {}", by_origin.empty() ? "none" : by_origin);
   }
   spdlog::info(
       "agent {} finished: held {} measurements (own {}, peers {}), map checksum {:016x} at step {}; published {}, "

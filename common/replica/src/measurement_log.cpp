@@ -72,6 +72,16 @@ std::uint64_t MeasurementLog::Highest(std::uint16_t origin) const {
   return o == origins_.end() || o->second.by_seq.empty() ? 0 : o->second.by_seq.rbegin()->first;
 }
 
+std::vector<MeasurementLog::OriginHeld> MeasurementLog::HeldByOrigin() const {
+  std::vector<OriginHeld> out;
+  for (const auto& [origin, o] : origins_) {
+    OriginHeld h{origin, o.by_seq.size(), 0};
+    for (const auto& [seq, m] : o.by_seq) h.quantised += m.quantised ? 1 : 0;
+    out.push_back(h);
+  }
+  return out;
+}
+
 std::vector<OriginSeq> MeasurementLog::Progress(Held held) const {
   std::vector<OriginSeq> out;
   for (const auto& [origin, o] : origins_) {

@@ -118,6 +118,11 @@ TEST(Knowledge, ExactMeasurementsReplaceQuantisedOnesAndTheMapEndsAsIfOnlyExactO
     }
   }
   EXPECT_NE(mixed.map().Checksum(), exact.map().Checksum());
+  const auto by_origin = mixed.log().HeldByOrigin();
+  ASSERT_EQ(by_origin.size(), 1u);
+  EXPECT_EQ(by_origin[0].origin, 2);
+  EXPECT_EQ(by_origin[0].held, 40u);
+  EXPECT_EQ(by_origin[0].quantised, 15u);  // 26..40
   EXPECT_EQ(mixed.Accept(Coarse(all[3])).kind, Accepted::kDuplicate);  // coarser than the one held
   // The full-rate path asks for exactly what is held quantised, once.
   const auto missing = mixed.log().Missing(exact.log().Progress(), 64, 1000);

@@ -74,6 +74,13 @@ class MeasurementLog {
   std::size_t size() const { return size_; }
   /// How many of them are quantised.
   std::size_t quantised() const { return quantised_; }
+  /// Per origin: how many of its measurements are held, and how many of
+  /// those quantised.
+  struct OriginHeld {
+    std::uint16_t origin = 0;
+    std::size_t held = 0, quantised = 0;
+  };
+  std::vector<OriginHeld> HeldByOrigin() const;
 
  private:
   struct Origin {
