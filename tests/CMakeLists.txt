@@ -83,6 +83,10 @@ add_test(NAME faults.comms_model_range_budget_and_relay
 # contact, and DDS's delivery takes wall time: it has both cores to itself.
 set_tests_properties(faults.comms_model_range_budget_and_relay PROPERTIES TIMEOUT 300 PROCESSORS 2)
 
+add_test(NAME mission.replay_reproduces_the_recorded_map
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/replay_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
+set_tests_properties(mission.replay_reproduces_the_recorded_map PROPERTIES TIMEOUT 300)
+
 add_test(NAME faults.acoustic_path_at_600_bit_s_and_a_surfacing
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/acoustic_process_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
 set_tests_properties(faults.acoustic_path_at_600_bit_s_and_a_surfacing PROPERTIES TIMEOUT 450 PROCESSORS 2)

@@ -1,7 +1,8 @@
 # auvmap-tool: the launcher's native half (the ./auvmap script calls it).
 add_library(auvmap_tools STATIC src/field_demo.cpp src/sim_vehicle.cpp src/mission_plan.cpp src/supervisor.cpp
-            src/launch.cpp src/compare.cpp src/fleet.cpp src/certs.cpp)
-target_link_libraries(auvmap_tools PUBLIC auvmap::io yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog
+            src/launch.cpp src/compare.cpp src/fleet.cpp src/certs.cpp src/replay.cpp)
+target_link_libraries(auvmap_tools PUBLIC auvmap::io auvmap::fieldserver_core auvmap::fieldserver_store yaml-cpp
+                      nlohmann_json::nlohmann_json spdlog::spdlog
                       PRIVATE auvmap::warnings)
 target_compile_features(auvmap_tools PUBLIC cxx_std_17)
 if(AUVMAP_FUZZ)

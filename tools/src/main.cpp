@@ -13,6 +13,7 @@
 #include "field_demo.hpp"
 #include "fleet.hpp"
 #include "launch.hpp"
+#include "replay.hpp"
 #include "sim_vehicle.hpp"
 
 namespace {
@@ -51,8 +52,9 @@ struct Cli {
   auvmap::tools::FleetOptions fleet;
   auvmap::tools::CertsOptions certs;
   std::vector<std::string> table_dirs;
+  auvmap::tools::ReplayOptions replay;
   CLI::App *flow_cmd = nullptr, *demo_cmd = nullptr, *sim_vehicle = nullptr, *run_cmd = nullptr, *cmp_cmd = nullptr,
-           *fleet_cmd = nullptr, *certs_cmd = nullptr, *table_cmd = nullptr;
+           *fleet_cmd = nullptr, *certs_cmd = nullptr, *table_cmd = nullptr, *replay_cmd = nullptr;
 };
 
 void AddFlowAndDemo(Cli& c) {
@@ -143,6 +145,13 @@ void AddCertsAndTable(Cli& c) {
   c.certs_cmd->add_option("--valid-days", c.certs.valid_days, "validity of the certificates and permissions");
   c.certs_cmd->add_flag("--overwrite", c.certs.overwrite, "replace the files of an earlier run");
 
+  c.replay_cmd = c.app.add_subcommand("replay", "rebuild a finished mission's map from its record; or what if (another flow or process noise)");
+  c.replay_cmd->add_option("dir", c.replay.dir, "the mission's results directory")->required();
+  c.replay_cmd->add_option("--journal", c.replay.journal, "an agent's journal instead of the store (measurements.sqlite)");
+  c.replay_cmd->add_option("--process-noise", c.replay.process_noise, "what if: the map's process noise (units^2 per s)");
+  c.replay_cmd->add_option("--flow", c.replay.flow, "what if: another flow, a NetCDF file");
+  c.replay_cmd->add_option("--out", c.replay.out, "what if: where map.nc and metrics.json go (default: DIR/replay)");
+
   c.table_cmd = c.app.add_subcommand("table", "the side-by-side table of results directories");
   c.table_cmd->add_option("dirs", c.table_dirs, "results directories (each with summary.json)")->required();
 }
@@ -193,6 +202,7 @@ int Dispatch(Cli& c) {
     return auvmap::tools::RunFleet(c.fleet, std::cerr);
   }
   if (*c.table_cmd) return PrintTable(c.table_dirs);
+  if (*c.replay_cmd) return auvmap::tools::RunReplay(c.replay, std::cerr);
   if (*c.cmp_cmd) return Compare(c);
   if (*c.flow_cmd) return WriteFlowCsv(auvmap::LoadScenario(c.scenario_path), c.out_path);
   if (*c.demo_cmd) {

@@ -87,6 +87,30 @@ Journal::Journal(const std::string& path, bool full_sync) : path_(path) {
   }
 }
 
+Journal::Journal(Journal&& other) noexcept : path_(std::move(other.path_)), db_(other.db_), insert_(other.insert_) {
+  other.db_ = nullptr;
+  other.insert_ = nullptr;
+}
+
+Journal Journal::ReadOnly(const std::string& path) {
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    const std::string why = db ? sqlite3_errmsg(db) : "out of memory";
+    sqlite3_close(db);
+    throw InputError("journal '" + path + "': cannot be opened to read: " + why);
+  }
+  sqlite3_stmt* probe = nullptr;
+  if (sqlite3_prepare_v2(db, "SELECT origin, seq, chk, sig FROM measurement LIMIT 1", -1, &probe, nullptr) != SQLITE_OK) {
+    const std::string why = sqlite3_errmsg(db);
+    sqlite3_close(db);
+    throw InputError("journal '" + path + "': not a measurement journal: " + why);
+  }
+  sqlite3_finalize(probe);
+  return Journal(path, db);
+}
+
+Journal::Journal(std::string path, sqlite3* db) : path_(std::move(path)), db_(db) {}
+
 Journal::~Journal() {
   sqlite3_finalize(insert_);
   sqlite3_close(db_);
@@ -102,6 +126,7 @@ void Journal::Exec(const char* sql) const {
 }
 
 bool Journal::Append(const PointMeasurement& m) {
+  if (insert_ == nullptr) throw std::runtime_error("journal '" + path_ + "': opened to read only");
   sqlite3_stmt* s = insert_;
   sqlite3_reset(s);
   sqlite3_bind_int(s, 1, m.origin);

@@ -40,9 +40,15 @@ class Journal {
   /// Opens or creates the journal. \throws InputError naming the file and
   /// SQLite's reason when it cannot be opened or is not a journal.
   explicit Journal(const std::string& path, bool full_sync = false);
+  /// Opens an existing journal or store to read only (a finished
+  /// mission's record: nothing is created or changed). \throws InputError
+  /// naming the file when it does not exist or is not a journal.
+  static Journal ReadOnly(const std::string& path);
+  Journal(Journal&& other) noexcept;
   ~Journal();
   Journal(const Journal&) = delete;
   Journal& operator=(const Journal&) = delete;
+  Journal& operator=(Journal&&) = delete;
 
   /// Appends one measurement; false when (origin, seq) was already held.
   /// \throws std::runtime_error when the disk write fails.
@@ -73,6 +79,7 @@ class Journal {
   // Runs fn between BEGIN and COMMIT; rolls back and rethrows on failure.
   template <typename Fn>
   auto InTransaction(Fn&& fn);
+  Journal(std::string path, sqlite3* db);  // read only: no insert statement
   std::string path_;
   sqlite3* db_ = nullptr;
   sqlite3_stmt* insert_ = nullptr;

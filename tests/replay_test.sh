@@ -1,0 +1,54 @@
+#!/bin/sh
+# Replay: a finished mission's map rebuilt from its record.
+#   1. The vortex mission, 60 s with the lawnmower, between real processes.
+#   2. `replay DIR` rebuilds the field server's map from the store and
+#      `replay DIR --journal` agent 2's from its journal: both map checksums
+#      the same, bit for bit, as the mission recorded; the store is read
+#      only (its bytes unchanged).
+#   3. What if: the scenario's own process noise given explicitly gives the
+#      recorded checksum again (map.nc and metrics.json written); a hundred
+#      times more loses information (a lower share than recorded).
+#   4. A row altered by hand fails its check: the replay counts it, says
+#      the map differs and exits 1; a directory that is not a mission's
+#      record fails with status 2, naming it.
+set -u
+TOOL=$1
+SRC=$2
+. "$SRC/tests/lib.sh"
+D=${AUVMAP_TEST_DOMAIN:-146}
+timeout 200 "$TOOL" run "$SRC/scenarios/vortex.yaml" --planner lawnmower --duration 60 --domain "$D" --out run \
+  --vehicles-dir "$SRC/vehicles" --no-progress 2> run.log || fail "the mission exited $?"
+before=$(sha256sum run/measurements.sqlite)
+"$TOOL" replay run 2> replay.log || fail "the replay of the store exited $?"
+grep -q "the same, bit for bit, as the recorded map of fieldserver" replay.log || fail "the store's replay: $(cat replay.log)"
+"$TOOL" replay run --journal run/journals/agent-2.db 2> journal.log || fail "the replay of a journal exited $?"
+grep -q "the same, bit for bit, as the recorded map of 2" journal.log || fail "the journal's replay: $(cat journal.log)"
+[ "$(sha256sum run/measurements.sqlite)" = "$before" ] || fail "the replay changed the store"
+cat replay.log journal.log
+q=$(sed -n 's/^ *process_noise: *\([0-9.e-]*\).*/\1/p' "$SRC/scenarios/vortex.yaml" | head -n 1)
+[ -n "$q" ] || fail "no process noise in the vortex scenario"
+"$TOOL" replay run --process-noise "$q" --out same 2> same.log || fail "the replay with the same noise exited $?"
+"$TOOL" replay run --process-noise 1e-3 --out noisy 2> noisy.log || fail "the what-if exited $?"
+"$PY" - <<'PYEOF' || fail "the what-ifs"
+import json
+s = json.load(open("run/summary.json"))
+same, noisy = json.load(open("same/metrics.json")), json.load(open("noisy/metrics.json"))
+assert same["map_checksum"] == s["map_checksums"]["fieldserver"], (same, s["map_checksums"])
+assert abs(same["information_share"] - s["information"]["final_share"]) < 1e-12, (same, s["information"]["final_share"])
+assert noisy["map_checksum"] != same["map_checksum"] and noisy["information_share"] < same["information_share"], noisy
+print("what if: the scenario's noise gives the recorded map again (share %.4f); 1e-3 gives %.4f" %
+      (same["information_share"], noisy["information_share"]))
+PYEOF
+[ -s noisy/map.nc ] || fail "the what-if wrote no map.nc"
+cp -r run altered
+"$PY" -c "import sqlite3; db = sqlite3.connect('altered/measurements.sqlite'); db.execute('UPDATE measurement SET value = value + 1 WHERE origin = 1 AND seq = 5'); db.commit()"
+"$TOOL" replay altered 2> altered.log
+rc=$?
+[ $rc -eq 1 ] || fail "an altered store replayed with status $rc, not 1: $(cat altered.log)"
+grep -q "(1 rows failed their check, 0 refused)" altered.log && grep -q "differs from the recorded map of fieldserver" altered.log ||
+  fail "the altered row was not reported: $(cat altered.log)"
+"$TOOL" replay nowhere 2> nowhere.log
+rc=$?
+[ $rc -eq 2 ] || fail "a missing directory exited $rc, not 2"
+grep -q "replay: nowhere: not a directory" nowhere.log || fail "the error does not name it: $(cat nowhere.log)"
+echo "replay test passed"
