@@ -214,5 +214,37 @@ TEST_F(JournalTest, AFileThatIsNotAJournalIsAnInputError) {
   EXPECT_THROW(Journal(Path("no/such/dir/x.db")), InputError);
 }
 
+// A finished mission's record, read only: nothing created, nothing changed.
+TEST_F(JournalTest, ARecordOpenedToReadIsNeitherCreatedNorChanged) {
+  try {
+    Journal::ReadOnly(Path("missing.db"));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("journal '" + Path("missing.db") + "': cannot be opened to read"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(Path("missing.db")));
+  {
+    Journal j(Path("a.db"));
+    for (std::uint64_t s = 1; s <= 5; ++s) j.Append(Sample(2, s));
+    j.SetMeta("vehicle_id", "2");
+  }
+  const auto size = fs::file_size(Path("a.db"));
+  Journal r = Journal::ReadOnly(Path("a.db"));
+  const JournalLoad l = r.Load();
+  ASSERT_EQ(l.measurements.size(), 5u);
+  EXPECT_TRUE(SameMeasurement(l.measurements[4], Sample(2, 5)));
+  EXPECT_EQ(r.Meta("vehicle_id"), "2");
+  EXPECT_THROW(r.Append(Sample(2, 6)), std::runtime_error);
+  EXPECT_EQ(r.Count(), 5u);
+  EXPECT_EQ(fs::file_size(Path("a.db")), size);
+  {
+    std::ofstream f(Path("text.db"));
+    f << "not a database at all, but long enough to be read as a header of one\n";
+  }
+  EXPECT_THROW(Journal::ReadOnly(Path("text.db")), InputError);
+}
+
 }  // namespace
 }  // namespace auvmap
