@@ -1,15 +1,18 @@
 # auvmap-tool: the launcher's native half (the ./auvmap script calls it).
 add_library(auvmap_tools STATIC src/field_demo.cpp src/sim_vehicle.cpp src/mission_plan.cpp src/supervisor.cpp
-            src/launch.cpp src/compare.cpp src/fleet.cpp src/certs.cpp src/replay.cpp)
-target_link_libraries(auvmap_tools PUBLIC auvmap::io auvmap::fieldserver_core auvmap::fieldserver_store yaml-cpp
-                      nlohmann_json::nlohmann_json spdlog::spdlog
+            src/launch.cpp src/compare.cpp src/fleet.cpp src/certs.cpp)
+target_link_libraries(auvmap_tools PUBLIC auvmap::io yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog
                       PRIVATE auvmap::warnings)
 target_compile_features(auvmap_tools PUBLIC cxx_std_17)
 if(AUVMAP_FUZZ)
   return()  # the fuzz build needs only the library
 endif()
+# `replay` rebuilds maps as the field server does: its core and archive.
+add_library(auvmap_tools_replay STATIC src/replay.cpp)
+target_link_libraries(auvmap_tools_replay PUBLIC auvmap_tools auvmap::fieldserver_core auvmap::fieldserver_store
+                      PRIVATE auvmap::warnings)
 add_executable(auvmap-tool src/main.cpp)
-target_link_libraries(auvmap-tool PRIVATE auvmap_tools CLI11::CLI11 auvmap::warnings)
+target_link_libraries(auvmap-tool PRIVATE auvmap_tools auvmap_tools_replay CLI11::CLI11 auvmap::warnings)
 install(TARGETS auvmap-tool RUNTIME DESTINATION bin COMPONENT shore)
 # `auvmap` on an installed system: the tool under the name the docs use.
 file(CREATE_LINK auvmap-tool ${CMAKE_CURRENT_BINARY_DIR}/auvmap SYMBOLIC)
