@@ -5,12 +5,16 @@
 // oversized, corrupted and replayed inputs are refused with a reason; never
 // a crash. Invariants: a decoded plan, digest, repair ask or exact batch
 // encodes into one that decodes to the same values; every decoded batch
-// measurement passes the checks every map applies.
+// measurement passes the checks every map applies. A link of that frame
+// size takes the frame too (its kept batches, neighbours' digests and the
+// asks addressed to it grow from the inputs) and then sends: every frame it
+// makes (relays, answers, asks among them) decodes.
 #include <cstdint>
 #include <cstdlib>
 #include <vector>
 
 #include "auvmap/acoustic/frame.hpp"
+#include "auvmap/acoustic/link.hpp"
 #include "auvmap/acoustic/messages.hpp"
 #include "auvmap/common/knowledge.hpp"
 
@@ -58,6 +62,43 @@ void Again(const ac::Message& m) {
   }
 }
 
+// A link of each fuzzed frame size, with a few own measurements to send.
+struct Participant {
+  explicit Participant(std::size_t frame_bytes) : link(1, Config(frame_bytes)) {
+    for (std::uint64_t seq = 1; seq <= 20; ++seq) {
+      auvmap::PointMeasurement m;
+      m.origin = 1;
+      m.seq = seq;
+      m.t_s = static_cast<double>(seq);
+      m.p_W = auvmap::Vector3(1.0 + 0.1 * static_cast<double>(seq), 2.0, 3.0);
+      m.p_cov = auvmap::Matrix3::Identity() * 0.04;
+      m.value = 10.0;
+      m.noise_variance = 0.01;
+      log.Add(m);
+    }
+  }
+  static ac::LinkConfig Config(std::size_t frame_bytes) {
+    ac::LinkConfig c;
+    c.frame_bytes = frame_bytes;
+    c.quantisation = ac::Quantisation::ForSpacing(1.0);
+    c.digest_interval_s = 5.0;
+    return c;
+  }
+  ac::AcousticLink link;
+  auvmap::MeasurementLog log;
+};
+
+void ThroughALink(const std::vector<std::uint8_t>& frame, std::size_t frame_bytes, double t_s) {
+  static Participant p32(32), p64(64), p256(256);
+  Participant* p = frame_bytes == 32 ? &p32 : frame_bytes == 64 ? &p64 : frame_bytes == 256 ? &p256 : nullptr;
+  if (p == nullptr) return;
+  for (const auto& m : p->link.Receive(frame, t_s).measurements) p->log.Add(m);
+  if (auto out = p->link.NextFrame(t_s + 0.5, p->log, std::nullopt)) {
+    const ac::DecodedFrame f = ac::DecodeFrame(*out, frame_bytes);
+    Require(f.frame.has_value() && f.error.empty());
+  }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -83,6 +124,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       }
     }
   }
+  ThroughALink(bytes, frame_bytes, t_s);
   const ac::Message bare = ac::DecodeMessage(bytes);
   Decoded(bare);
   Again(bare);
