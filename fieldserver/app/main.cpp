@@ -78,6 +78,7 @@ ArchiveInfo InfoFor(const Scenario& s, const Journal& store) {
   info.standard_name = StandardNameFor(s.field.units);
   info.start_utc = store.Meta("started_utc");
   info.with_truth = s.simulator.truth_snapshot_interval_s > 0.0;
+  info.geodetic_origin = s.geodetic_origin;
   return info;
 }
 

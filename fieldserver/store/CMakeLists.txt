@@ -1,6 +1,6 @@
 auvmap_library(auvmap_fieldserver_store
   SOURCES src/record.cpp src/map_archive.cpp
-  PUBLIC auvmap::fieldserver_core
+  PUBLIC auvmap::fieldserver_core auvmap::geo
   PRIVATE SQLite::SQLite3 netCDF::netcdf)
 
 if(AUVMAP_BUILD_TESTS)

@@ -65,6 +65,7 @@ void WriteWhatIf(const ReplayOptions& o, const Scenario& s, const FlowField& flo
   info.variable = s.field.units == "degC" ? "sea water temperature" : "the mapped variable";
   info.standard_name = fieldserver::StandardNameFor(s.field.units);
   if (!start_utc.empty()) info.start_utc = start_utc;
+  info.geodetic_origin = s.geodetic_origin;
   fs::remove(out + "/map.nc");  // a what-if is written whole
   fieldserver::MapArchive archive(out + "/map.nc", map.grid(), info);
   fieldserver::CellVelocities velocities(map.grid(), flow);

@@ -78,6 +78,20 @@ void MapArchive::Create(const ArchiveInfo& info) {
   const int dims[4] = {dt, dz, dy, dx};
   const std::size_t chunk[4] = {1, static_cast<std::size_t>(grid_.nz()), static_cast<std::size_t>(grid_.ny()),
                                 static_cast<std::size_t>(grid_.nx())};
+  // Latitude and longitude of the cell centres, on (y, x), when the
+  // mission is placed on the Earth.
+  int vlat = -1, vlon = -1;
+  if (info.geodetic_origin) {
+    const int horizontal[2] = {dy, dx};
+    check(nc_def_var(nc_, "latitude", NC_DOUBLE, 2, horizontal, &vlat), "latitude variable");
+    check(nc_def_var(nc_, "longitude", NC_DOUBLE, 2, horizontal, &vlon), "longitude variable");
+    PutText(nc_, vlat, "standard_name", "latitude");
+    PutText(nc_, vlat, "long_name", "latitude of the cell centre (WGS84)");
+    PutText(nc_, vlat, "units", "degrees_north");
+    PutText(nc_, vlon, "standard_name", "longitude");
+    PutText(nc_, vlon, "long_name", "longitude of the cell centre (WGS84)");
+    PutText(nc_, vlon, "units", "degrees_east");
+  }
   auto def = [&](const char* name, const std::string& long_name, const std::string& units,
                  const std::string& standard_name, int* var) {
     check(nc_def_var(nc_, name, NC_FLOAT, 4, dims, var), std::string(name) + " variable");
@@ -86,6 +100,7 @@ void MapArchive::Create(const ArchiveInfo& info) {
     PutText(nc_, *var, "long_name", long_name);
     PutText(nc_, *var, "units", units);
     if (!standard_name.empty()) PutText(nc_, *var, "standard_name", standard_name);
+    if (info.geodetic_origin) PutText(nc_, *var, "coordinates", "latitude longitude");
   };
   def("estimate", "estimate of " + info.variable, info.units, info.standard_name, &estimate_var_);
   const std::string squared = info.units == "1" ? "1" : "(" + info.units + ")2";
@@ -98,7 +113,8 @@ void MapArchive::Create(const ArchiveInfo& info) {
   PutText(nc_, NC_GLOBAL, "title", "auvmap map of " + info.title);
   PutText(nc_, NC_GLOBAL, "source", "auvmap-fieldserver: the fleet's global grid Kalman filter");
   PutText(nc_, NC_GLOBAL, "comment",
-          "local NED frame: x north, y east, z down from the mission origin; cell-centre coordinates");
+          std::string("local NED frame: x north, y east, z down from the mission origin; cell-centre coordinates") +
+              (info.geodetic_origin ? "; latitude and longitude on the WGS84 ellipsoid (local tangent plane)" : ""));
   check(nc_enddef(nc_), "leaving define mode");
   for (int axis = 0; axis < 3; ++axis) {
     std::vector<double> c;
@@ -108,6 +124,18 @@ void MapArchive::Create(const ArchiveInfo& info) {
       c.push_back(grid_.CellCenter(at)[axis]);
     }
     check(nc_put_var_double(nc_, axis == 0 ? vx : axis == 1 ? vy : vz, c.data()), "writing a coordinate");
+  }
+  if (info.geodetic_origin) {
+    const LocalFrame frame(*info.geodetic_origin);
+    std::vector<double> lat, lon;  // (y, x): x varies fastest
+    for (int j = 0; j < grid_.ny(); ++j)
+      for (int i = 0; i < grid_.nx(); ++i) {
+        const auto [la, lo] = frame.ToGeodetic(grid_.CellCenter(CellIndex{i, j, 0}));
+        lat.push_back(la);
+        lon.push_back(lo);
+      }
+    check(nc_put_var_double(nc_, vlat, lat.data()), "writing the latitudes");
+    check(nc_put_var_double(nc_, vlon, lon.data()), "writing the longitudes");
   }
   check(nc_sync(nc_), "sync");
 }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <netcdf.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -106,6 +107,52 @@ TEST(MapArchive, WritesCfVariablesCoordinatesAndRecords) {
   nc_get_var1_float(nc, var, at, &v);
   EXPECT_FLOAT_EQ(v, 7.5f);
   nc_close(nc);
+}
+
+// With a geodetic origin: latitude and longitude on (y, x), CF auxiliary
+// coordinates of the fields, against the closed form on the ellipsoid for
+// small offsets (lat = lat0 + north / M, lon = lon0 + east / (N cos lat0),
+// M and N WGS84's meridional and prime-vertical radii at lat0).
+TEST(MapArchive, APlacedMissionHasLatitudeAndLongitude) {
+  const std::string path = TempPath("geo.nc");
+  ArchiveInfo info;
+  info.geodetic_origin = GeodeticOrigin{41.5, -70.7};
+  {
+    MapArchive a(path, kGrid, info);
+    a.Write(0.0, Map(10.0), nullptr);
+  }
+  int nc = -1, lat = -1, lon = -1, est = -1;
+  ASSERT_EQ(nc_open(path.c_str(), NC_NOWRITE, &nc), NC_NOERR);
+  ASSERT_EQ(nc_inq_varid(nc, "latitude", &lat), NC_NOERR);
+  ASSERT_EQ(nc_inq_varid(nc, "longitude", &lon), NC_NOERR);
+  ASSERT_EQ(nc_inq_varid(nc, "estimate", &est), NC_NOERR);
+  EXPECT_EQ(Att(nc, lat, "standard_name"), "latitude");
+  EXPECT_EQ(Att(nc, lat, "units"), "degrees_north");
+  EXPECT_EQ(Att(nc, lon, "units"), "degrees_east");
+  EXPECT_EQ(Att(nc, est, "coordinates"), "latitude longitude");
+  int ndims = 0, dims[2];
+  nc_inq_varndims(nc, lat, &ndims);
+  ASSERT_EQ(ndims, 2);
+  nc_inq_vardimid(nc, lat, dims);
+  char d0[NC_MAX_NAME + 1], d1[NC_MAX_NAME + 1];
+  nc_inq_dimname(nc, dims[0], d0);
+  nc_inq_dimname(nc, dims[1], d1);
+  EXPECT_EQ(std::string(d0) + "," + d1, "y,x");
+  std::vector<double> la(static_cast<std::size_t>(kGrid.nx() * kGrid.ny())), lo(la.size());
+  nc_get_var_double(nc, lat, la.data());
+  nc_get_var_double(nc, lon, lo.data());
+  nc_close(nc);
+  const double a = 6378137.0, f = 1.0 / 298.257223563, e2 = f * (2.0 - f);
+  const double phi = 41.5 * M_PI / 180.0, w = 1.0 - e2 * std::sin(phi) * std::sin(phi);
+  const double m = a * (1.0 - e2) / std::pow(w, 1.5), n = a / std::sqrt(w);
+  for (int j = 0; j < kGrid.ny(); ++j)
+    for (int i = 0; i < kGrid.nx(); ++i) {
+      const Vector3 c = kGrid.CellCenter(CellIndex{i, j, 0});
+      const std::size_t at = static_cast<std::size_t>(j * kGrid.nx() + i);
+      EXPECT_NEAR(la[at], 41.5 + c.x() / m * 180.0 / M_PI, 1e-8) << i << "," << j;
+      EXPECT_NEAR(lo[at], -70.7 + c.y() / (n * std::cos(phi)) * 180.0 / M_PI, 1e-8) << i << "," << j;
+    }
+  std::filesystem::remove(path);
 }
 
 TEST(MapArchive, ReopeningContinuesAfterTheLastRecord) {

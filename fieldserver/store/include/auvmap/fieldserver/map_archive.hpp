@@ -4,6 +4,10 @@
 /// conventions (CF-1.8), readable by ncdump, xarray, Panoply and the other
 /// tools oceanographers use.
 ///
+/// With a geodetic origin the file also has `latitude` and `longitude`
+/// (on (y, x): WGS84, degrees, GeographicLib's local tangent plane at the
+/// origin) as CF auxiliary coordinates of every field variable.
+///
 /// Variables on (time, z, y, x), float32, deflated: `estimate`, `variance`,
 /// the known flow (`u_north`, `v_east`, `w_up`, m/s, with CF's sea-water
 /// velocity standard names) and, in simulation, `truth`. Coordinates are the cell centres in metres
@@ -23,10 +27,12 @@
 /// Thread safety: none.
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "auvmap/common/field_map.hpp"
+#include "auvmap/common/local_frame.hpp"
 
 namespace auvmap::fieldserver {
 
@@ -37,6 +43,9 @@ struct ArchiveInfo {
   std::string standard_name;      ///< CF standard name, when it has one
   std::string start_utc = "1970-01-01 00:00:00";  ///< the mission start, UTC ("YYYY-MM-DD hh:mm:ss")
   bool with_truth = false;
+  /// Where the grid's NED origin lies on the Earth: latitude and longitude
+  /// are written when given.
+  std::optional<GeodeticOrigin> geodetic_origin;
 };
 
 class MapArchive {
