@@ -8,8 +8,9 @@
 #   3. What if: the scenario's own process noise given explicitly gives the
 #      recorded checksum again (map.nc and metrics.json written); 500
 #      times more loses information (a lower share than recorded).
-#   4. map.nc (the mission's) has latitude and longitude: a stored
-#      measurement's cell lies where the closed form on WGS84 puts it.
+#   4. map.nc (the mission's) opens with xarray and CF decoding: latitude
+#      and longitude are its coordinates, the time axis decodes, and a
+#      stored measurement's cell lies where the closed form on WGS84 puts it.
 #   5. A row altered by hand fails its check: the replay counts it, says
 #      the map differs and exits 1; a directory that is not a mission's
 #      record fails with status 2, naming it.
@@ -42,16 +43,21 @@ print("what if: the scenario's noise gives the recorded map again (share %.4f); 
       (same["information_share"], noisy["information_share"]))
 PYEOF
 [ -s noisy/map.nc ] || fail "the what-if wrote no map.nc"
-# The vortex is placed on the Earth: map.nc has latitude and longitude,
-# and the cell of a stored measurement lies where the closed form on the
-# WGS84 ellipsoid puts it (small offsets from the origin).
-"$PY" - <<'PYEOF' || fail "map.nc's latitude and longitude"
+# The vortex is placed on the Earth: map.nc, opened with xarray and CF
+# decoding, has latitude and longitude as coordinates, a decoded time axis
+# and the variable's standard name; the cell of a stored measurement lies
+# where the closed form on the WGS84 ellipsoid puts it (small offsets from
+# the origin).
+"$PY" - <<'PYEOF' 2> xarray.log || { cat xarray.log; fail "map.nc through xarray"; }
 import math, sqlite3
-import netCDF4
-nc = netCDF4.Dataset("run/map.nc")
-lat, lon, x, y = nc["latitude"], nc["longitude"], nc["x"][:], nc["y"][:]
-assert lat.dimensions == ("y", "x") and lat.units == "degrees_north" and lon.units == "degrees_east"
-assert nc["estimate"].coordinates == "latitude longitude"
+import numpy as np
+import xarray as xr
+ds = xr.open_dataset("run/map.nc", decode_cf=True)
+assert "latitude" in ds.coords and "longitude" in ds.coords, list(ds.coords)
+lat, lon, x, y = ds["latitude"], ds["longitude"], ds["x"].values, ds["y"].values
+assert lat.dims == ("y", "x") and lat.attrs["units"] == "degrees_north" and lon.attrs["units"] == "degrees_east"
+assert ds["estimate"].attrs["standard_name"] == "sea_water_temperature"
+assert np.issubdtype(ds["time"].dtype, np.datetime64), ds["time"].dtype
 a, f = 6378137.0, 1 / 298.257223563
 e2 = f * (2 - f)
 lat0, lon0 = 41.52, -70.67
@@ -62,7 +68,7 @@ px, py = sqlite3.connect("run/measurements.sqlite").execute("SELECT px, py FROM 
 i = min(range(len(x)), key=lambda k: abs(x[k] - px))
 j = min(range(len(y)), key=lambda k: abs(y[k] - py))
 want = (lat0 + math.degrees(x[i] / m), lon0 + math.degrees(y[j] / (n * math.cos(phi))))
-got = (float(lat[j, i]), float(lon[j, i]))
+got = (float(lat.isel(y=j, x=i)), float(lon.isel(y=j, x=i)))
 assert abs(got[0] - want[0]) < 1e-7 and abs(got[1] - want[1]) < 1e-7, (got, want)
 print("a stored measurement at %.1f m north, %.1f m east: its cell at %.7f N, %.7f E" % (px, py, got[0], got[1]))
 PYEOF
