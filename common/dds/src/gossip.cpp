@@ -79,7 +79,7 @@ GossipArrivals GossipPort::Take(double wall_s) {
       a.rejects.push_back(parsed.error);
       continue;
     }
-    gossip_.OnBatch(*parsed.value, now);  // heard: not to be sent again soon
+    gossip_.OnHeardBatch(*parsed.value, now);  // not to be repeated to anyone asking anyone
     std::vector<PointMeasurement> kept;
     for (auto& m : *parsed.value)
       if (Authentic(m, b.responder_id(), a.rejects)) kept.push_back(std::move(m));

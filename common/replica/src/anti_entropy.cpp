@@ -88,7 +88,9 @@ std::uint64_t Count(const std::vector<SeqSpan>& spans) {
 
 std::optional<RepairAsk> AntiEntropy::OnDigest(const MeasurementLog& log, std::uint16_t peer,
                                                const std::vector<OriginSeq>& progress, double t) {
-  if (peer == self_ || t - last_request_ < c_.request_interval_s) return std::nullopt;
+  if (peer == self_) return std::nullopt;
+  heard_[peer] = t;
+  if (t - last_request_ < c_.request_interval_s) return std::nullopt;
   // Looked for beyond the bounds of one request: what is on its way
   // already is left out before they apply.
   const std::vector<SeqSpan> missing = log.Missing(progress, 4 * c_.max_ranges, 4 * c_.max_request_count);
@@ -113,12 +115,17 @@ std::vector<std::vector<PointMeasurement>> AntiEntropy::OnRequest(const Measurem
                                                                   const std::vector<SeqSpan>& ranges, double t) {
   std::vector<std::vector<PointMeasurement>> out;
   if (requester == self_) return out;
-  for (const SeqSpan& span : ranges) asked_.Add(span, t);  // its answer reaches us too
+  // Its answer reaches us too when the one asked is one we hear.
+  const auto target_heard = heard_.find(target);
+  if (target == 0 || (target_heard != heard_.end() && t - target_heard->second <= 3.0 * c_.digest_interval_s))
+    for (const SeqSpan& span : ranges) asked_.Add(span, t);
   if (target != 0 && target != self_) return out;
   tokens_ = std::min(c_.answer_rate_per_s, tokens_ + (t - tokens_t_) * c_.answer_rate_per_s);
   tokens_t_ = t;
   std::vector<PointMeasurement> batch;
-  for (const SeqSpan& span : sent_.Without(ranges, t - c_.request_interval_s)) {
+  std::vector<SeqSpan> wanted = sent_.Without(ranges, t - c_.request_interval_s);
+  if (target == 0) wanted = heard_sent_.Without(wanted, t - c_.request_interval_s);
+  for (const SeqSpan& span : wanted) {
     if (tokens_ < 1.0) break;
     const auto budget = static_cast<std::size_t>(tokens_);
     for (const PointMeasurement& m : log.Range(span, budget)) {
@@ -137,6 +144,10 @@ std::vector<std::vector<PointMeasurement>> AntiEntropy::OnRequest(const Measurem
 
 void AntiEntropy::OnBatch(const std::vector<PointMeasurement>& batch, double t) {
   for (const SeqSpan& span : SpansOf(batch)) sent_.Add(span, t);
+}
+
+void AntiEntropy::OnHeardBatch(const std::vector<PointMeasurement>& batch, double t) {
+  for (const SeqSpan& span : SpansOf(batch)) heard_sent_.Add(span, t);
 }
 
 }  // namespace auvmap

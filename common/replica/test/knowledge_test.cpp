@@ -203,12 +203,11 @@ struct Net {
           if (r == j || !Up(j, r)) continue;
           const auto batches = gossip[static_cast<std::size_t>(r)].OnRequest(
               cores[static_cast<std::size_t>(r)]->log(), static_cast<std::uint16_t>(j + 1), ask->target, ask->ranges, t);
-          // An answer reaches every neighbour of r, and each hears it.
+          // An answer reaches every neighbour of r.
           for (const auto& batch : batches) {
             gossip[static_cast<std::size_t>(r)].OnBatch(batch, t);
             for (int n = 0; n < 3; ++n) {
               if (n == r || !Up(r, n)) continue;
-              gossip[static_cast<std::size_t>(n)].OnBatch(batch, t);
               for (const auto& m : batch) {
                 if (cores[static_cast<std::size_t>(n)]->Accept(m).kind == Accepted::kDuplicate) ++repair_duplicates;
                 ++repair_measurements;
@@ -277,15 +276,20 @@ TEST(AntiEntropy, WhatIsOnItsWayIsNotAskedForOrSentAgain) {
   MeasurementLog full, empty;
   for (std::uint64_t q = 1; q <= 100; ++q) full.Add(Good(4, q));
   AntiEntropyConfig c;  // request interval 1 s, answer timeout 3 s
-  AntiEntropy a(1, c), b(2, c), holder(3, c), other(5, c);
+  AntiEntropy a(1, c), b(2, c), holder(3, c), other(5, c), far(6, c);
+  b.OnDigest(empty, 3, {}, 9.0);  // b hears the holder (its digest came)
   // a asks holder for all 100; a second digest 1.5 s on (past the request
   // interval) brings no second request while the answer is on its way...
   const auto ask = a.OnDigest(empty, 3, full.Progress(), 10.0);
   ASSERT_TRUE(ask);
   EXPECT_FALSE(a.OnDigest(empty, 3, full.Progress(), 11.5));
-  // ...and none from b, which heard a's request...
+  // ...and none from b, which heard a's request of a holder it hears...
   EXPECT_TRUE(b.OnRequest(empty, 1, 3, ask->ranges, 10.0).empty());
   EXPECT_FALSE(b.OnDigest(empty, 3, full.Progress(), 11.5));
+  // ...while one that had not heard the holder asks (the answer might not
+  // reach it).
+  EXPECT_TRUE(far.OnRequest(empty, 1, 3, ask->ranges, 10.0).empty());
+  EXPECT_TRUE(far.OnDigest(empty, 3, full.Progress(), 11.5));
   // ...until the answer timeout: then both ask again.
   EXPECT_TRUE(a.OnDigest(empty, 3, full.Progress(), 13.5));
   EXPECT_TRUE(b.OnDigest(empty, 3, full.Progress(), 13.5));
@@ -296,9 +300,12 @@ TEST(AntiEntropy, WhatIsOnItsWayIsNotAskedForOrSentAgain) {
   EXPECT_EQ(first[0].size(), 100u);
   holder.OnBatch(first[0], 20.0);
   EXPECT_TRUE(holder.OnRequest(full, 2, 3, ask->ranges, 20.5).empty());
-  // A holder that heard another's answer does not repeat it either.
-  other.OnBatch(first[0], 20.0);
-  EXPECT_TRUE(other.OnRequest(full, 2, 0, ask->ranges, 20.5).empty());
+  // Another holder answers a request addressed to it all the same (in a
+  // partition that is not transitive the requester may not hear the
+  // first), but not one for anyone with what it heard sent.
+  other.OnHeardBatch(first[0], 20.0);
+  EXPECT_FALSE(other.OnRequest(full, 2, 5, ask->ranges, 20.5).empty());
+  EXPECT_TRUE(other.OnRequest(full, 2, 0, ask->ranges, 20.6).empty());
   // After the interval (the answer may have been lost) it answers again.
   const auto again = holder.OnRequest(full, 2, 3, {SeqSpan{4, 41, 60}}, 21.5);
   ASSERT_EQ(again.size(), 1u);

@@ -15,9 +15,13 @@
 ///
 /// Requests and answers travel to every participant in reach, so repairs
 /// are not repeated: a participant does not ask for what it asked for, or
-/// heard another ask for, within answer_timeout_s (the answer is on its
-/// way to everyone); nor does it answer with measurements that it sent, or
-/// heard another send, within request_interval_s.
+/// heard another ask of a participant it hears (or of anyone), within
+/// answer_timeout_s (the answer is on its way to it too); nor does it
+/// answer with measurements that it sent within request_interval_s (its
+/// answer reached whoever it hears), nor, to a request for anyone, with
+/// what it heard another send then. A request addressed to it is answered
+/// whatever others sent: in a partition that is not transitive the
+/// requester may not hear them.
 ///
 /// Traffic bounds: at most max_ranges ranges and max_request_count
 /// measurements per request; at most one request per request_interval_s; an
@@ -32,6 +36,7 @@
 /// Thread safety: none.
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <vector>
 
@@ -114,9 +119,10 @@ class AntiEntropy {
                                                        std::uint16_t target, const std::vector<SeqSpan>& ranges,
                                                        double t_s);
 
-  /// A repair answer went out with these measurements: one of ours as it
-  /// is sent, or another's as it arrives.
+  /// One of our repair answers went out with these measurements.
   void OnBatch(const std::vector<PointMeasurement>& batch, double t_s);
+  /// Another's repair answer arrived with these measurements.
+  void OnHeardBatch(const std::vector<PointMeasurement>& batch, double t_s);
 
   std::uint64_t requests_sent() const { return requests_sent_; }
   std::uint64_t measurements_answered() const { return answered_; }
@@ -132,8 +138,10 @@ class AntiEntropy {
   double tokens_ = 0.0;
   double tokens_t_ = 0.0;
   std::uint64_t requests_sent_ = 0, answered_ = 0;
-  RecentSpans asked_;  // asked for by anyone
-  RecentSpans sent_;   // answered by anyone
+  RecentSpans asked_;  // asked for by us, or of a participant we hear
+  RecentSpans sent_;   // answered by us
+  RecentSpans heard_sent_;  // answered by others
+  std::map<std::uint16_t, double> heard_;  // participants whose digests came, when last
 };
 
 }  // namespace auvmap
