@@ -563,18 +563,25 @@ TEST(AgentStep, TheSimulatorsVehiclesAreNotGuarded) {
 namespace auvmap::agent {
 namespace {
 
+// Small's three vehicles on acoustic modems at 2000 bit/s with 256-byte
+// frames and no guard: slots of 1.224 s, a cycle of 3.67 s.
+Scenario OnModems() {
+  Scenario s = Small();
+  s.comms.enabled = true;
+  s.comms.modem.enabled = true;
+  s.comms.modem.bit_rate_bps = 2000.0;
+  s.comms.modem.frame_bytes = 256;
+  s.comms.modem.guard_s = 0.0;
+  return s;
+}
+
 // Two agents on acoustic modems: agent 1's frames, handed over at its
 // slots, reach agent 2 as quantised measurements; agent 1's plan reaches it
 // as a peer's plan; the exact measurements that come later replace them,
 // within the quantisation's bounds, and are journaled then (the quantised
 // ones never are).
 TEST(AgentStep, FramesOfTheAcousticPathBecomeQuantisedMeasurementsUntilTheExactOnesCome) {
-  Scenario s = Small();
-  s.comms.enabled = true;
-  s.comms.modem.enabled = true;
-  s.comms.modem.bit_rate_bps = 2000.0;
-  s.comms.modem.frame_bytes = 256;
-  s.comms.modem.guard_s = 0.0;  // slots of 1.224 s, a cycle of 3.67 s
+  const Scenario s = OnModems();
   const auto flow = MakeFlow(s);
   RecordingPlanner::Log log1, log2;
   AgentStepConfig c1, c2;
@@ -629,12 +636,7 @@ TEST(AgentStep, FramesOfTheAcousticPathBecomeQuantisedMeasurementsUntilTheExactO
 // full-rate path carries everything then) and speaks again once one of
 // them has not been heard for kIpHeardS.
 TEST(AgentStep, TheModemIsQuietWhileEveryVehicleIsHeardOverIp) {
-  Scenario s = Small();
-  s.comms.enabled = true;
-  s.comms.modem.enabled = true;
-  s.comms.modem.bit_rate_bps = 2000.0;
-  s.comms.modem.frame_bytes = 256;
-  s.comms.modem.guard_s = 0.0;  // a cycle of 3.67 s
+  const Scenario s = OnModems();
   const auto flow = MakeFlow(s);
   RecordingPlanner::Log log;
   AgentStepConfig c;

@@ -77,12 +77,10 @@ void Fly(std::vector<Member>& fleet, double slot_s, double until_s, std::vector<
   }
 }
 
-TEST(AcousticLink, AtAModemsRateEveryPeerHoldsMostOfTheOthersMeasurementsQuantisedAndSigned) {
-  LinkConfig c;
-  c.frame_bytes = 64;
-  c.quantisation = Quantisation::ForSpacing(1.0);
+// Members 1..n, each signing its batches and checking every other's.
+std::vector<Member> SignedFleet(const LinkConfig& c, std::uint16_t n) {
   std::vector<Member> fleet;
-  for (std::uint16_t id = 1; id <= 3; ++id) {
+  for (std::uint16_t id = 1; id <= n; ++id) {
     fleet.push_back(Member{id, AcousticLink(id, c), {}});
     fleet.back().link.SetSigner([id](const std::vector<std::uint8_t>& in) { return Tag(id, in); });
     fleet.back().link.SetVerifier(
@@ -90,6 +88,14 @@ TEST(AcousticLink, AtAModemsRateEveryPeerHoldsMostOfTheOthersMeasurementsQuantis
           return Tag(origin, in) == sig ? std::string() : std::string("signature does not verify");
         });
   }
+  return fleet;
+}
+
+TEST(AcousticLink, AtAModemsRateEveryPeerHoldsMostOfTheOthersMeasurementsQuantisedAndSigned) {
+  LinkConfig c;
+  c.frame_bytes = 64;
+  c.quantisation = Quantisation::ForSpacing(1.0);
+  std::vector<Member> fleet = SignedFleet(c, 3);
   // 600 bit/s, 64-byte frames: 0.2 s + 0.85 s a frame, 0.1 s guard.
   std::vector<std::string> rejects;
   Fly(fleet, 1.15, 300.0, rejects);
@@ -112,15 +118,7 @@ TEST(AcousticLink, BatchesCrossAVehicleInTheMiddleWithTheirOriginsSignature) {
   c.frame_bytes = 64;
   c.quantisation = Quantisation::ForSpacing(1.0);
   c.digest_interval_s = 20.0;
-  std::vector<Member> fleet;
-  for (std::uint16_t id = 1; id <= 3; ++id) {
-    fleet.push_back(Member{id, AcousticLink(id, c), {}});
-    fleet.back().link.SetSigner([id](const std::vector<std::uint8_t>& in) { return Tag(id, in); });
-    fleet.back().link.SetVerifier(
-        [](std::uint16_t origin, const std::vector<std::uint8_t>& in, const std::array<std::uint8_t, 64>& sig) {
-          return Tag(origin, in) == sig ? std::string() : std::string("signature does not verify");
-        });
-  }
+  std::vector<Member> fleet = SignedFleet(c, 3);
   std::vector<std::string> rejects;
   Fly(fleet, 1.15, 400.0, rejects, [](std::uint16_t a, std::uint16_t b) { return a == 2 || b == 2; });
   EXPECT_TRUE(rejects.empty()) << rejects.front();
