@@ -14,6 +14,8 @@
 //                     [--alpha-attract W] [--flat-gain G] [--flat-horizon N] [--flat-for N] [--seed N]
 //                     [--process-noise Q] [--gain information|variance] [--variance-csv FILE]
 //                     [--transport-error] [--setpoints] [--trace]
+//                     [--flow-error F] [--flow-error-length L] [--flow-error-seed N]
+//                     [--flow-uncertainty U] [--uncertainty-time T]
 //
 // --only runs one setting (its label as printed); --alpha-attract,
 // --flat-gain, --flat-horizon and --flat-for set the variable horizon's
@@ -26,6 +28,11 @@
 // error, so knowledge is only gained); --gain replaces the scenario's
 // planner.gain (what the NMPC counts a sample as worth); --variance-csv writes the last
 // setting's final map (x,y,z,variance per cell, metres NED) to FILE.
+// --flow-error gives the agents a forecast that is not the truth: the true
+// flow plus a random error whose RMS speed is F times the flow's
+// (forecast.error, with --flow-error-length and --flow-error-seed);
+// --flow-uncertainty and --uncertainty-time set the map's stated flow
+// uncertainty (forecast.uncertainty_m_s, uncertainty_time_s);
 // --transport-error runs no mission: it starts a map from the true field
 // (every cell known, variance 1e-6), carries it with the flow for the
 // duration without process noise and prints every 60 s the mean squared
@@ -129,9 +136,10 @@ NavMessage NavOf(simulator::World& world, std::size_t i, int vehicle_id, std::ui
 
 Outcome Run(const Scenario& s, const VehicleParams& remus, PlannerKind kind, double flat_gain) {
   const auto flow = MakeFlow(s);
+  const auto forecast = MakeForecastFlow(s);  // the agents' (the truth's unless the scenario says otherwise)
   simulator::World world(s, std::vector<VehicleParams>(s.vehicles.size(), remus), *flow);
   const VehicleModel model(remus);
-  const std::vector<std::unique_ptr<AgentStep>> agents = MakeAgents(s, model, *flow, kind, flat_gain);
+  const std::vector<std::unique_ptr<AgentStep>> agents = MakeAgents(s, model, *forecast, kind, flat_gain);
   const double r = s.sensor.noise_variance;
   const double best = static_cast<double>(s.grid.ToGrid().size()) / r;
   const auto steps = static_cast<int>(std::lround(s.duration_s / s.time_step_s));
@@ -286,6 +294,9 @@ int Main(int argc, char** argv) {
   unsigned long long seed = 0;  // --seed N: the scenario's seed (navigation errors, sensor noise)
   double process_noise = -1.0;  // --process-noise Q
   bool transport_error = false;  // --transport-error
+  double flow_error = -1.0, flow_error_length = -1.0;  // --flow-error F, --flow-error-length L
+  unsigned long long flow_error_seed = 0;              // --flow-error-seed N
+  double flow_uncertainty = -1.0, uncertainty_time = -1.0;  // --flow-uncertainty U, --uncertainty-time T
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--transport-error") == 0) transport_error = true;
     if (std::strcmp(argv[i], "--setpoints") == 0) g_setpoints = true;
@@ -303,6 +314,11 @@ int Main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--process-noise") == 0) process_noise = std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--variance-csv") == 0) g_variance_csv = argv[i + 1];
     if (std::strcmp(argv[i], "--gain") == 0) g_gain = argv[i + 1];
+    if (std::strcmp(argv[i], "--flow-error") == 0) flow_error = std::atof(argv[i + 1]);
+    if (std::strcmp(argv[i], "--flow-error-length") == 0) flow_error_length = std::atof(argv[i + 1]);
+    if (std::strcmp(argv[i], "--flow-error-seed") == 0) flow_error_seed = std::strtoull(argv[i + 1], nullptr, 10);
+    if (std::strcmp(argv[i], "--flow-uncertainty") == 0) flow_uncertainty = std::atof(argv[i + 1]);
+    if (std::strcmp(argv[i], "--uncertainty-time") == 0) uncertainty_time = std::atof(argv[i + 1]);
   }
   if (!g_gain.empty() && g_gain != "information" && g_gain != "variance") {
     std::fprintf(stderr, "--gain %s: must be information or variance\n", g_gain.c_str());
@@ -313,6 +329,12 @@ int Main(int argc, char** argv) {
   if (seed > 0) s.seed = seed;
   if (process_noise >= 0.0) s.map.process_noise = process_noise;
   if (!g_gain.empty()) s.planner.gain = g_gain;  // NmpcConfig::From reads it
+  if (flow_error >= 0.0) s.forecast.error.fraction = flow_error;
+  if (flow_error_length > 0.0) s.forecast.error.length_scale_m = flow_error_length;
+  if (flow_error_seed > 0) s.forecast.error.seed = flow_error_seed;
+  if (flow_uncertainty >= 0.0) s.map.flow_uncertainty_m_s = flow_uncertainty;
+  if (uncertainty_time > 0.0) s.map.flow_error_time_s = uncertainty_time;
+  s.ValidateOrThrow();
   if (transport_error) {
     TransportError(s);
     return 0;
@@ -320,6 +342,9 @@ int Main(int argc, char** argv) {
   const VehicleParams remus = ReferenceVehicle();
   std::printf("mission %s: %zu vehicles, %.0f s, one process, ideal gossip\n", s.name.c_str(), s.vehicles.size(),
               s.duration_s);
+  if (s.forecast.DiffersFromTruth())
+    std::printf("the agents' flow: %s; the map's flow uncertainty %g m/s over %g s\n",
+                MakeForecastFlow(s)->Describe().c_str(), s.map.flow_uncertainty_m_s, s.map.flow_error_time_s);
   std::printf("%-26s %12s %12s %12s %12s %10s %10s %12s %12s %12s %12s %9s %7s %7s %8s %8s %8s\n", "planner", "50% removed",
               "80% removed", "90% removed", "final stage", "removed", "info", "80% info", "90% info", "95% info", "98% info",
               "solve", "rmse", "nees", "flat", "flat 80+", "flat i90+");

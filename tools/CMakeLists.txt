@@ -9,7 +9,7 @@ if(AUVMAP_FUZZ)
 endif()
 # `replay` rebuilds maps as the field server does: its core and archive.
 add_library(auvmap_tools_replay STATIC src/replay.cpp)
-target_link_libraries(auvmap_tools_replay PUBLIC auvmap_tools auvmap::fieldserver_core auvmap::fieldserver_store
+target_link_libraries(auvmap_tools_replay PUBLIC auvmap_tools auvmap::fieldserver_core auvmap::fieldserver_store auvmap::simulator_core
                       PRIVATE auvmap::warnings)
 add_executable(auvmap-tool src/main.cpp)
 target_link_libraries(auvmap-tool PRIVATE auvmap_tools auvmap_tools_replay CLI11::CLI11 auvmap::warnings)

@@ -112,7 +112,7 @@ int Run(const Options& o) {
   const VehicleModel model(params);
   const std::string journal_path = o.journal.empty() ? "auvmap-agent-" + std::to_string(o.step.id) + ".db" : o.journal;
   Journal journal(journal_path);
-  const auto flow = MakeFlow(s);
+  const auto flow = MakeForecastFlow(s);
   const Signing signing = OpenSigning(o);
   AgentStep::SignHook sign;
   if (signing.signer) sign = [&](PointMeasurement& m) { signing.signer->Sign(m); };

@@ -179,7 +179,7 @@ int Run(const Options& o) {
 
   Journal store(store_path);
   MissionRecord record(store_path);
-  const auto flow = MakeFlow(s);
+  const auto flow = MakeForecastFlow(s);
   FieldServerCore core(s, *flow, o.core);
   const std::vector<PointMeasurement> restored = RestoreFromStore(core, store, record, store_path);
   StampOrCheck(store, s, store_path);

@@ -80,6 +80,7 @@ void CheckFiles(const RunOptions& o, const Scenario& s, const std::vector<int>& 
                          " is missing (make the fleet's files with `auvmap certs`; every vehicle needs its identity)");
   for (const auto& v : s.vehicles) FindVehicle(v.model, vdir);  // every vehicle file readable
   (void)MakeFlow(s);
+  if (s.forecast.DiffersFromTruth()) (void)MakeForecastFlow(s);
 }
 
 /// The results directory made (or an earlier run's results removed, with

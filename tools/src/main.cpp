@@ -18,9 +18,9 @@
 
 namespace {
 
-int WriteFlowCsv(const auvmap::Scenario& s, const std::string& path) {
+int WriteFlowCsv(const auvmap::Scenario& s, const std::string& path, bool forecast) {
   const auvmap::Grid3 g = s.grid.ToGrid();
-  const auto flow = auvmap::MakeFlow(s);
+  const auto flow = forecast ? auvmap::MakeForecastFlow(s) : auvmap::MakeFlow(s);
   std::ofstream out(path);
   if (!out) {
     std::cerr << "auvmap flow: --out " << path << ": cannot be written\n";
@@ -42,6 +42,7 @@ int WriteFlowCsv(const auvmap::Scenario& s, const std::string& path) {
 struct Cli {
   CLI::App app{"auvmap: missions, fleets, certificates and the tools around them"};
   std::string scenario_path, out_path;
+  bool forecast = false;
   auvmap::tools::FieldDemoOptions demo_options;
   std::string demo_scenario;
   auvmap::tools::SimVehicleOptions sim;
@@ -61,6 +62,7 @@ void AddFlowAndDemo(Cli& c) {
   c.flow_cmd = c.app.add_subcommand("flow", "write the scenario's flow at the map-grid cell centres as CSV (x,y,z,u,v,w; SI, NED)");
   c.flow_cmd->add_option("scenario", c.scenario_path, "scenario YAML file")->required();
   c.flow_cmd->add_option("--out", c.out_path, "output CSV file")->required();
+  c.flow_cmd->add_flag("--forecast", c.forecast, "the agents' flow (the scenario's forecast) instead of the truth");
   c.demo_cmd = c.app.add_subcommand("demo", "field-estimation demo: survey tracks, map predicted and updated, metrics");
   c.demo_cmd->add_option("--scenario", c.demo_scenario, "scenario YAML file")->required();
   c.demo_cmd->add_option("--duration", c.demo_options.duration_s, "simulated seconds (default: the scenario's)");
@@ -149,7 +151,8 @@ void AddCertsAndTable(Cli& c) {
   c.replay_cmd->add_option("dir", c.replay.dir, "the mission's results directory")->required();
   c.replay_cmd->add_option("--journal", c.replay.journal, "an agent's journal instead of the store (measurements.sqlite)");
   c.replay_cmd->add_option("--process-noise", c.replay.process_noise, "what if: the map's process noise (units^2 per s)");
-  c.replay_cmd->add_option("--flow", c.replay.flow, "what if: another flow, a NetCDF file");
+  c.replay_cmd->add_option("--flow", c.replay.flow, "what if: the maps carried with another flow, a NetCDF file (the truth stays the scenario's)");
+  c.replay_cmd->add_option("--flow-uncertainty", c.replay.flow_uncertainty, "what if: the flow's stated 1-sigma error (m/s), the map's process noise from it");
   c.replay_cmd->add_option("--out", c.replay.out, "what if: where map.nc and metrics.json go (default: DIR/replay)");
 
   c.table_cmd = c.app.add_subcommand("table", "the side-by-side table of results directories");
@@ -204,7 +207,7 @@ int Dispatch(Cli& c) {
   if (*c.table_cmd) return PrintTable(c.table_dirs);
   if (*c.replay_cmd) return auvmap::tools::RunReplay(c.replay, std::cerr);
   if (*c.cmp_cmd) return Compare(c);
-  if (*c.flow_cmd) return WriteFlowCsv(auvmap::LoadScenario(c.scenario_path), c.out_path);
+  if (*c.flow_cmd) return WriteFlowCsv(auvmap::LoadScenario(c.scenario_path), c.out_path, c.forecast);
   if (*c.demo_cmd) {
     if (!(c.demo_options.report_every_s > 0)) throw auvmap::InputError("--report-every: must be > 0");
     if (!(c.demo_options.duration_s >= 0)) throw auvmap::InputError("--duration: must be >= 0");

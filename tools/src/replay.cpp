@@ -14,6 +14,7 @@
 #include "auvmap/fieldserver/field_server_core.hpp"
 #include "auvmap/fieldserver/map_archive.hpp"
 #include "auvmap/fieldserver/metrics.hpp"
+#include "auvmap/simulator/true_ocean.hpp"
 #include "launch.hpp"
 
 namespace auvmap::tools {
@@ -70,22 +71,33 @@ void WriteWhatIf(const ReplayOptions& o, const Scenario& s, const FlowField& flo
   fieldserver::MapArchive archive(out + "/map.nc", map.grid(), info);
   fieldserver::CellVelocities velocities(map.grid(), flow);
   archive.Write(t, map, nullptr, &velocities.At(t));
+  // The truth as the simulator had it at t: its ocean depends on the
+  // scenario's field and true flow alone.
+  const std::unique_ptr<FlowField> truth_flow = MakeFlow(s);
+  simulator::TrueOcean ocean(map.grid(), s.field, *truth_flow);
+  ocean.Advance(t);
+  const std::vector<double> truth = ocean.OnMapGrid();
+  const std::vector<float> truth_f(truth.begin(), truth.end());
   fieldserver::MetricsConfig mc;
   mc.r_ref = s.sensor.noise_variance;
-  const fieldserver::MapMetrics m = fieldserver::Evaluate(map, mc, r.step, t);
+  const fieldserver::MapMetrics m = fieldserver::Evaluate(map, mc, r.step, t, &truth_f);
   const json doc = {{"replayed_from", o.journal.empty() ? o.dir + "/measurements.sqlite" : o.journal},
                     {"measurements", r.knowledge->log().size()},
                     {"step", r.step},
                     {"t_s", t},
                     {"map_checksum", Hex(map.Checksum())},
                     {"process_noise", s.map.process_noise},
-                    {"flow", s.flow.kind == "netcdf" ? s.flow.file : s.flow.kind},
+                    {"flow_uncertainty_m_s", s.map.flow_uncertainty_m_s},
+                    {"flow", flow.Describe()},
                     {"information_share", m.information_share},
                     {"mean_variance", m.mean_variance},
-                    {"coverage", m.coverage}};
+                    {"coverage", m.coverage},
+                    {"rmse", m.rmse.value_or(0.0)},
+                    {"consistency", m.consistency.value_or(0.0)}};
   std::ofstream(out + "/metrics.json") << doc.dump(1) << "\n";
   log << "auvmap replay: what if: information share " << m.information_share << ", mean variance " << m.mean_variance
-      << ", coverage " << m.coverage << "; " << out << "/map.nc, " << out << "/metrics.json\n";
+      << ", coverage " << m.coverage << ", RMSE " << m.rmse.value_or(0.0) << ", consistency "
+      << m.consistency.value_or(0.0) << "; " << out << "/map.nc, " << out << "/metrics.json\n";
 }
 
 }  // namespace
@@ -95,8 +107,11 @@ void ReplayOptions::ValidateOrThrow() const {
   if (!fs::is_directory(dir)) throw InputError("replay: " + dir + ": not a directory (a mission's results)");
   if (!(process_noise < 0.0 || (std::isfinite(process_noise) && process_noise <= 1e6)))
     throw InputError("--process-noise = " + std::to_string(process_noise) + ": must be in [0, 1e6]");
+  if (!(flow_uncertainty < 0.0 || (std::isfinite(flow_uncertainty) && flow_uncertainty <= 5.0)))
+    throw InputError("--flow-uncertainty = " + std::to_string(flow_uncertainty) + ": must be in [0, 5] m/s");
   if (!flow.empty() && !fs::is_regular_file(flow)) throw InputError("--flow = " + flow + ": no such file");
-  if (!out.empty() && !Changed()) throw InputError("--out = " + out + ": only with --flow or --process-noise (a what-if)");
+  if (!out.empty() && !Changed())
+    throw InputError("--out = " + out + ": only with --flow, --process-noise or --flow-uncertainty (a what-if)");
 }
 
 Replayed ReplayMap(const Scenario& s, const FlowField& flow, const std::vector<PointMeasurement>& measurements,
@@ -121,12 +136,16 @@ int RunReplay(const ReplayOptions& o, std::ostream& log) {
   const auto last = static_cast<std::uint64_t>(std::llround(s.duration_s / s.time_step_s));
   const std::uint64_t step = recorded.found ? recorded.step : last;
   if (o.process_noise >= 0.0) s.map.process_noise = o.process_noise;
-  if (!o.flow.empty()) {
-    s.flow.kind = "netcdf";
-    s.flow.file = fs::absolute(o.flow).string();
+  if (o.flow_uncertainty >= 0.0) s.map.flow_uncertainty_m_s = o.flow_uncertainty;
+  if (!o.flow.empty()) {  // the agents' flow; the truth stays the scenario's
+    FlowConfig file;
+    file.kind = "netcdf";
+    file.file = fs::absolute(o.flow).string();
+    s.forecast.flow = file;
+    s.forecast.error = FlowErrorConfig{};
   }
   s.ValidateOrThrow();
-  const std::unique_ptr<FlowField> flow = MakeFlow(s);
+  const std::unique_ptr<FlowField> flow = MakeForecastFlow(s);
   const Replayed r = ReplayMap(s, *flow, load.measurements, step);
   const std::string sum = Hex(r.knowledge->map().Checksum());
   log << "auvmap replay: " << load.measurements.size() << " measurements of " << source << " (" << load.skipped

@@ -8,8 +8,10 @@
 /// reached (summary.json). Without changes it compares the map checksum
 /// with the recorded one: equal bit for bit, or it says how it differs
 /// (exit status 1). With changes (another flow file, another process
-/// noise) it is a "what if": the map re-run on them, written as map.nc and
-/// metrics.json to --out.
+/// noise, another flow uncertainty) it is a "what if": the map re-run on
+/// them, written as map.nc and metrics.json to --out, with its RMSE and
+/// consistency against the truth rebuilt from the scenario (the simulator's
+/// true ocean is a function of the scenario alone).
 
 #include <cstdint>
 #include <memory>
@@ -27,10 +29,11 @@ struct ReplayOptions {
   std::string dir;             ///< a mission's results directory
   std::string journal;         ///< an agent's journal instead of the store (empty: the store)
   double process_noise = -1;   ///< >= 0: replaces the scenario's map.process_noise
-  std::string flow;            ///< a NetCDF flow file replacing the scenario's flow
+  std::string flow;            ///< a NetCDF flow file replacing the agents' flow (the forecast)
+  double flow_uncertainty = -1;  ///< >= 0: replaces the map's flow uncertainty (m/s)
   std::string out;             ///< with a change: where map.nc and metrics.json go
   /// Whether anything differs from the mission as recorded.
-  bool Changed() const { return process_noise >= 0.0 || !flow.empty(); }
+  bool Changed() const { return process_noise >= 0.0 || flow_uncertainty >= 0.0 || !flow.empty(); }
   /// \throws InputError naming the option, the value and the rule.
   void ValidateOrThrow() const;
 };

@@ -105,6 +105,35 @@ void ReadFlow(Section s, const GridConfig& grid, std::uint64_t seed, FlowConfig&
   f.ValidateOrThrow(s.path());
 }
 
+// The forecast section; its uncertainty goes to the map's config (the map
+// turns it into process noise).
+void ReadForecast(Section s, const GridConfig& grid, std::uint64_t seed, ForecastConfig& f, FieldMapConfig& map) {
+  if (s.Has("flow")) {
+    f.flow = FlowConfig{};
+    ReadFlow(s.Sub("flow"), grid, seed, *f.flow);
+  }
+  if (s.Has("error")) {
+    Section e = s.Sub("error");
+    FlowErrorConfig& c = f.error;
+    c.bias_m_s = e.Vec3("bias_m_s", c.bias_m_s);
+    c.fraction = e.Number("fraction", c.fraction);
+    c.rms_m_s = e.Number("rms_m_s", c.rms_m_s);
+    c.length_scale_m = e.Number("length_scale_m", c.length_scale_m);
+    c.modes = e.Integer("modes", c.modes);
+    c.seed = e.Unsigned("seed", c.seed);
+    e.Done();
+    c.ValidateOrThrow(e.path());
+  }
+  map.flow_uncertainty_m_s = s.Number("uncertainty_m_s", map.flow_uncertainty_m_s);
+  map.flow_error_time_s = s.Number("uncertainty_time_s", map.flow_error_time_s);
+  s.Done();
+  f.ValidateOrThrow(s.path());
+  Require(map.flow_uncertainty_m_s >= 0.0 && map.flow_uncertainty_m_s <= 5.0, s.P("uncertainty_m_s"),
+          map.flow_uncertainty_m_s, "must be in [0, 5] m/s");
+  Require(map.flow_error_time_s >= 0.0 && map.flow_error_time_s <= 86400.0, s.P("uncertainty_time_s"),
+          map.flow_error_time_s, "must be in [0, 86400] s (0: one cell's crossing)");
+}
+
 void ReadField(Section s, TrueFieldConfig& f) {
   f.units = s.String("units", f.units);
   f.background = s.Number("background", f.background);
@@ -291,6 +320,11 @@ void FlowConfig::ValidateOrThrow(const std::string& prefix) const {
   }
 }
 
+void ForecastConfig::ValidateOrThrow(const std::string& prefix) const {
+  if (flow) flow->ValidateOrThrow(prefix + ".flow");
+  error.ValidateOrThrow(prefix + ".error");
+}
+
 void TrueFieldConfig::ValidateOrThrow(const std::string& prefix) const {
   for (std::size_t i = 0; i < blobs.size(); ++i)
     for (int a = 0; a < 3; ++a)
@@ -407,6 +441,7 @@ void Scenario::ValidateOrThrow() const {
   grid.ValidateOrThrow("grid");
   map.ValidateOrThrow("map");
   flow.ValidateOrThrow("flow");
+  forecast.ValidateOrThrow("forecast");
   field.ValidateOrThrow("field");
   terrain.ValidateOrThrow("terrain");
   simulator.ValidateOrThrow("simulator");
@@ -460,6 +495,7 @@ Scenario ParseScenario(const std::string& text, const std::string& origin) try {
   ReadGrid(top.Sub("grid"), s.grid);
   ReadMap(top.Sub("map"), s.map);
   ReadFlow(top.Sub("flow"), s.grid, s.seed, s.flow);
+  if (top.Has("forecast")) ReadForecast(top.Sub("forecast"), s.grid, s.seed, s.forecast, s.map);
   ReadField(top.Sub("field"), s.field);
   ReadTerrain(top.Sub("terrain"), s.terrain);
   ReadSimulator(top.Sub("simulator"), s.simulator);

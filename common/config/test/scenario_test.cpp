@@ -59,6 +59,32 @@ TEST(Scenario, ShippedScenariosLoadAndBuildTheirFlows) {
   EXPECT_EQ(LoadScenario(SourceDir() + "/scenarios/paper65.yaml").grid.cells, (std::array<int, 3>{65, 43, 16}));
 }
 
+// The forecast: the agents' own flow and an error model on it, apart from
+// the simulator's truth; the stated uncertainty goes to the map.
+TEST(Scenario, TheForecastIsNotTheTruth) {
+  const Scenario plain = ParseScenario(kMinimal, "test");
+  EXPECT_FALSE(plain.forecast.DiffersFromTruth());
+  const Scenario s = ParseScenario(std::string(kMinimal) + R"(
+forecast:
+  flow: {kind: uniform, velocity_m_s: [0.0, 0.2, 0]}
+  error: {bias_m_s: [0.01, 0, 0], fraction: 0.3, length_scale_m: 4, seed: 9}
+  uncertainty_m_s: 0.05
+  uncertainty_time_s: 20
+)", "test");
+  ASSERT_TRUE(s.forecast.DiffersFromTruth());
+  EXPECT_DOUBLE_EQ(s.map.flow_uncertainty_m_s, 0.05);
+  EXPECT_DOUBLE_EQ(s.map.flow_error_time_s, 20.0);
+  EXPECT_EQ(s.forecast.error.seed, 9u);
+  const auto truth = MakeFlow(s);
+  const auto forecast = MakeForecastFlow(s);
+  const Vector3 p(5, 5, 1);
+  EXPECT_EQ(truth->Velocity(p, 0.0), Vector3(0.1, 0, 0));
+  const Vector3 d = forecast->Velocity(p, 0.0) - Vector3(0.01, 0.2, 0.0);
+  EXPECT_GT(d.norm(), 0.0);   // the random part
+  EXPECT_LT(d.norm(), 0.5);   // of 0.3 * 0.2 m/s RMS
+  EXPECT_THAT(forecast->Describe(), HasSubstr("uniform flow [0, 0.2, 0] m/s with an error"));
+}
+
 TEST(Scenario, VehiclesInheritAndOverrideSensorAndNavigation) {
   const Scenario s = ParseScenario(With("  - {id: 2, start_m: [2, 1, 1]}",
                                         "  - {id: 2, start_m: [2, 1, 1], sensor: {noise_variance: 0.5}}") +
@@ -199,6 +225,14 @@ INSTANTIATE_TEST_SUITE_P(
                  "comms.ip_vehicles[1] = 2: must not repeat a vehicle"},
         RuleCase{"name: t", "name: t\ncomms: {modem: {}, ip_vehicles: [1.5]}",
                  "comms.ip_vehicles[0] = 1.5: must be a vehicle id (a whole number >= 1)"},
+        RuleCase{"name: t", "name: t\nforecast: {error: {fraction: 0.1, rms_m_s: 0.1}}",
+                 "forecast.error.rms_m_s = 0.1: must not be given with fraction"},
+        RuleCase{"name: t", "name: t\nforecast: {error: {length_scale_m: 0}}",
+                 "forecast.error.length_scale_m = 0: must be in (0, 1e6] m"},
+        RuleCase{"name: t", "name: t\nforecast: {flow: {kind: netcdf}}", "forecast.flow.file = \"\": must name a NetCDF file"},
+        RuleCase{"name: t", "name: t\nforecast: {uncertainty_m_s: -0.1}",
+                 "forecast.uncertainty_m_s = -0.1: must be in [0, 5] m/s"},
+        RuleCase{"name: t", "name: t\nforecast: {errors: {}}", "forecast.errors: unknown key"},
         RuleCase{"grid: {cells: [10, 10, 2], spacing_m: [1, 1, 1]}", "grid: 5", "grid: must be a mapping"}),
     // Test names: the case number and the field the message names.
     [](const ::testing::TestParamInfo<RuleCase>& rule) {

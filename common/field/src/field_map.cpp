@@ -277,6 +277,10 @@ void FieldMapConfig::ValidateOrThrow(const std::string& prefix) const {
   if (!std::isfinite(diffusivity_m2_s) || diffusivity_m2_s < 0.0)
     bad("diffusivity_m2_s", diffusivity_m2_s, "must be finite and >= 0");
   if (!(max_courant > 0.0 && max_courant <= 1.0)) bad("max_courant", max_courant, "must be in (0, 1]");
+  if (!(flow_uncertainty_m_s >= 0.0 && flow_uncertainty_m_s <= 5.0))
+    bad("flow_uncertainty_m_s", flow_uncertainty_m_s, "must be in [0, 5] m/s");
+  if (!(flow_error_time_s >= 0.0 && flow_error_time_s <= 86400.0))
+    bad("flow_error_time_s", flow_error_time_s, "must be in [0, 86400] s (0: one cell's crossing)");
   if (transport.slab_rows < 0)
     throw InputError(prefix + ".transport.slab_rows = " + std::to_string(transport.slab_rows) + ": must be >= 0");
   if (transport.l2_cache_bytes == 0) throw InputError(prefix + ".transport.l2_cache_bytes = 0: must be > 0");
@@ -459,7 +463,43 @@ PredictResult FieldMap::Predict(const FlowStep& step) {
       NoiseRow(nx_, growth, 1.0 / config_.prior_variance, info_.data() + slot, y_.data() + slot);
     });
   }
+  if (config_.flow_uncertainty_m_s > 0.0) FlowUncertaintyNoise(step.dt_s_);
   return result;
+}
+
+void FieldMap::FlowUncertaintyNoise(double dt_s) {
+  const int nx = grid_.nx(), ny = grid_.ny(), nz = grid_.nz();
+  const Vector3& h = grid_.spacing();
+  std::vector<double> theta(grid_.size()), var(grid_.size());
+  for (std::size_t c = 0; c < theta.size(); ++c) {
+    theta[c] = Estimate(c);
+    var[c] = Variance(c);
+  }
+  const double sigma = config_.flow_uncertainty_m_s;
+  const double tau = config_.flow_error_time_s > 0.0 ? config_.flow_error_time_s : h.minCoeff() / sigma;
+  const double rate = sigma * sigma * tau * dt_s;
+  const double floor = 1.0 / config_.prior_variance;
+  const std::size_t sx = 1, sy = static_cast<std::size_t>(nx), sz = sy * static_cast<std::size_t>(ny);
+  // The squared slope along one axis at index i of n cells (stride s
+  // apart), central inside and one-sided at a wall, zero along an axis of
+  // one cell. The estimates' own errors (variances B) would add B_lo + B_hi
+  // to the squared difference on average, so they are taken off: noise of
+  // the measurements and the edge between known and unknown water are not
+  // a gradient of the field.
+  auto slope2 = [&](std::size_t c, int i, int n, std::size_t s, double step) {
+    if (n == 1) return 0.0;
+    const std::size_t lo = i > 0 ? c - s : c, hi = i + 1 < n ? c + s : c;
+    const double d = theta[hi] - theta[lo], span = step * static_cast<double>((hi - lo) / s);
+    return std::max(0.0, d * d - (var[hi] + var[lo])) / (span * span);
+  };
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const std::size_t c = static_cast<std::size_t>(i) * sx + static_cast<std::size_t>(j) * sy +
+                              static_cast<std::size_t>(k) * sz;
+        const double growth = rate * (slope2(c, i, nx, sx, h[0]) + slope2(c, j, ny, sy, h[1]) + slope2(c, k, nz, sz, h[2]));
+        if (growth > 0.0) NoiseRow(1, growth, floor, &info_[Slot(c)], &y_[Slot(c)]);
+      }
 }
 
 void FieldMap::Transport(const FlowStep& step, double growth) {

@@ -232,6 +232,41 @@ TEST(FieldMap, ChecksumOfAFixedMissionIsTheSameOnEveryMachine) {
   EXPECT_EQ(map.Checksum(), 0x48538f40c2d86349ull) << std::hex << "0x" << map.Checksum();
 }
 
+// A flow uncertainty sigma_u grows each cell's variance by (sigma_u |grad
+// Theta|)^2 tau per second: exactly so for a linear field known in every
+// cell (central differences are exact), and not at all across the edge of
+// known water or from the estimates' own scatter.
+TEST(FieldMap, FlowUncertaintyGrowsTheVarianceWithTheGradient) {
+  FieldMapConfig c = Config(10.0, 4.0);
+  c.flow_uncertainty_m_s = 0.1;
+  c.flow_error_time_s = 20.0;
+  FieldMap map(kGrid, c);
+  const double slope = 0.3, b0 = 1e-4;  // degC per m north, variance of every cell
+  for (std::size_t n = 0; n < kGrid.size(); ++n) map.SetCell(n, 10.0 + slope * kGrid.Unlinear(n).i, b0);
+  map.Predict(FaceVelocities(kGrid), 2.0);
+  // Interior: (slope^2 - 2 b0 / (2 h)^2) with h = 1; at the walls one-sided.
+  const std::size_t inner = kGrid.Linear({5, 4, 1}), wall = kGrid.Linear({0, 4, 1});
+  EXPECT_NEAR(map.Variance(inner), b0 + 0.01 * 20.0 * 2.0 * (slope * slope - 2 * b0 / 4.0), 1e-12);
+  EXPECT_NEAR(map.Variance(wall), b0 + 0.01 * 20.0 * 2.0 * (slope * slope - 2 * b0), 1e-12);
+  EXPECT_DOUBLE_EQ(map.Estimate(inner), 10.0 + slope * 5);
+  // Never above the prior.
+  FieldMap steep(kGrid, c);
+  for (std::size_t n = 0; n < kGrid.size(); ++n) steep.SetCell(n, 100.0 * kGrid.Unlinear(n).i, b0);
+  steep.Predict(FaceVelocities(kGrid), 2.0);
+  EXPECT_DOUBLE_EQ(steep.Variance(inner), 4.0);
+  // One known cell in unknown water: the step to the prior mean is within
+  // the unknown cells' variance, so nothing is added.
+  FieldMap lone(kGrid, c);
+  lone.SetCell(inner, 11.0, b0);
+  lone.Predict(FaceVelocities(kGrid), 2.0);
+  EXPECT_DOUBLE_EQ(lone.Variance(inner), b0);
+  // Without an uncertainty, nothing changes.
+  FieldMap known(kGrid, Config(10.0, 4.0));
+  known.SetCell(inner, 11.0, b0);
+  known.Predict(FaceVelocities(kGrid), 2.0);
+  EXPECT_DOUBLE_EQ(known.Variance(inner), b0);
+}
+
 TEST(FieldMapConfig, EveryRuleNamesFieldValueAndRule) {
   auto message = [](FieldMapConfig c) {
     try {

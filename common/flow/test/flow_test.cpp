@@ -4,6 +4,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <random>
 
 #include <gmock/gmock.h>
@@ -11,6 +12,7 @@
 
 #include "auvmap/common/channel_flow.hpp"
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/flow_error.hpp"
 #include "auvmap/common/lid_driven_cavity.hpp"
 
 namespace auvmap {
@@ -141,6 +143,73 @@ TEST(ChannelFlow, SeedMakesItRepeatableAndTimeVaryingMoves) {
   const ChannelFlow d(cfg);
   EXPECT_FALSE(d.IsTimeInvariant());
   EXPECT_NE(d.Velocity(p, 0), d.Velocity(p, 10));
+}
+
+// The forecast's error model: the random part has exactly the RMS asked
+// for over the grid, is divergence free on the map's faces, adds the bias,
+// repeats with its seed, and its face fluxes agree with its velocities.
+TEST(ErroneousFlow, RandomErrorHasItsRmsIsDivergenceFreeAndRepeats) {
+  const Grid3 g({40, 40, 2}, Vector3(1, 1, 1), Vector3(0, 0, 2));
+  const Vector3 base_u(0.3, -0.1, 0.0);  // RMS speed sqrt(0.1)
+  FlowErrorConfig cfg;
+  cfg.fraction = 0.3;
+  cfg.length_scale_m = 8.0;
+  cfg.seed = 7;
+  const ErroneousFlow f(std::make_unique<UniformFlow>(base_u), cfg, g);
+  double sum = 0.0;
+  for (std::size_t c = 0; c < g.size(); ++c) sum += (f.Velocity(g.CellCenter(c), 0.0) - base_u).squaredNorm();
+  EXPECT_NEAR(std::sqrt(sum / static_cast<double>(g.size())), 0.3 * base_u.norm(), 1e-12);
+  EXPECT_NEAR(f.random_rms_m_s(), 0.3 * base_u.norm(), 1e-12);
+  const FaceVelocities faces = f.OnFaces(g, 0.0);
+  EXPECT_LT(faces.RelativeMaxDivergence(), 1e-12);
+  // A face's flux is the mean over the face: within second order of the
+  // velocity at its centre.
+  const double h2 = 1.0 / (cfg.length_scale_m * cfg.length_scale_m);
+  for (int i : {0, 7, 23})
+    EXPECT_NEAR(faces.ux[faces.IndexX(i, 11, 1)], f.Velocity(Vector3(i, 11.5, 3.5), 0.0)[0], 0.5 * h2 * base_u.norm());
+  // The same seed, the same error; another seed, another.
+  const ErroneousFlow again(std::make_unique<UniformFlow>(base_u), cfg, g);
+  cfg.seed = 8;
+  const ErroneousFlow other(std::make_unique<UniformFlow>(base_u), cfg, g);
+  const Vector3 p(13.2, 27.9, 3.0);
+  EXPECT_EQ(f.Velocity(p, 0.0), again.Velocity(p, 0.0));
+  EXPECT_NE(f.Velocity(p, 0.0), other.Velocity(p, 0.0));
+  // Correlated over the length scale: neighbours 1 m apart nearly agree,
+  // points 40 m apart do not.
+  double near = 0.0, far = 0.0, var = 0.0;
+  for (int n = 0; n < 200; ++n) {
+    const Vector3 a(0.2 * n, 0.13 * n, 3.0);
+    const Vector3 ua = f.Velocity(a, 0.0) - base_u;
+    near += ua.dot(f.Velocity(a + Vector3(1, 0, 0), 0.0) - base_u);
+    far += ua.dot(f.Velocity(a + Vector3(40, 40, 0), 0.0) - base_u);
+    var += ua.squaredNorm();
+  }
+  EXPECT_GT(near / var, 0.8);
+  EXPECT_LT(std::abs(far / var), 0.5);
+}
+
+TEST(ErroneousFlow, BiasIsAddedEverywhereAndRulesNameTheField) {
+  const Grid3 g({10, 10, 2}, Vector3(2, 2, 1), Vector3::Zero());
+  FlowErrorConfig cfg;
+  cfg.bias_m_s = Vector3(0.0, 0.05, 0.0);
+  const ErroneousFlow f(std::make_unique<UniformFlow>(Vector3(0.2, 0, 0)), cfg, g);
+  EXPECT_EQ(f.Velocity(Vector3(3, 4, 1), 0.0), Vector3(0.2, 0.05, 0.0));
+  const FaceVelocities faces = f.OnFaces(g, 0.0);
+  EXPECT_DOUBLE_EQ(faces.uy[faces.IndexY(3, 0, 1)], 0.05);
+  EXPECT_DOUBLE_EQ(faces.ux[faces.IndexX(3, 0, 1)], 0.2);
+  EXPECT_THAT(f.Describe(), HasSubstr("bias [0, 0.05, 0]"));
+  FlowErrorConfig bad;
+  bad.fraction = 0.1;
+  bad.rms_m_s = 0.1;
+  try {
+    bad.ValidateOrThrow("forecast.error");
+    ADD_FAILURE() << "both accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("forecast.error.rms_m_s = 0.1: must not be given with fraction"));
+  }
+  bad.rms_m_s = 0.0;
+  bad.length_scale_m = -1.0;
+  EXPECT_THROW(bad.ValidateOrThrow(), InputError);
 }
 
 }  // namespace

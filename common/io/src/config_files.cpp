@@ -6,6 +6,7 @@
 #include "auvmap/common/cavity_cache.hpp"
 #include "auvmap/common/channel_flow.hpp"
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/flow_error.hpp"
 #include "auvmap/common/host.hpp"
 #include "auvmap/common/lid_driven_cavity.hpp"
 #include "auvmap/common/netcdf_flow.hpp"
@@ -28,8 +29,15 @@ Scenario LoadScenario(const std::string& path) {
   return s;
 }
 
-std::unique_ptr<FlowField> MakeFlow(const Scenario& s) {
-  const FlowConfig& f = s.flow;
+std::unique_ptr<FlowField> MakeFlow(const Scenario& s) { return MakeFlow(s, s.flow); }
+
+std::unique_ptr<FlowField> MakeForecastFlow(const Scenario& s) {
+  std::unique_ptr<FlowField> base = MakeFlow(s, s.forecast.flow ? *s.forecast.flow : s.flow);
+  if (!s.forecast.error.Any()) return base;
+  return std::make_unique<ErroneousFlow>(std::move(base), s.forecast.error, s.grid.ToGrid());
+}
+
+std::unique_ptr<FlowField> MakeFlow(const Scenario& s, const FlowConfig& f) {
   if (f.kind == "uniform") return std::make_unique<UniformFlow>(f.velocity_m_s);
   if (f.kind == "lid_driven_cavity")
     return std::make_unique<LidDrivenCavity>(f.cavity, [](double re, int n) { return CavityPsi(re, n); });

@@ -20,6 +20,7 @@
 #include "auvmap/common/channel_flow.hpp"
 #include "auvmap/common/field_map.hpp"
 #include "auvmap/common/local_frame.hpp"
+#include "auvmap/common/flow_error.hpp"
 #include "auvmap/common/flow_field.hpp"
 #include "auvmap/common/frames.hpp"
 #include "auvmap/common/grid3.hpp"
@@ -46,6 +47,21 @@ struct FlowConfig {
   std::string file;                        ///< netcdf, relative to the scenario file
   /// Every rule of the section; `prefix` names it in messages. \throws InputError.
   void ValidateOrThrow(const std::string& prefix = "flow") const;
+};
+
+/// What the agents know of the flow, where it is not the truth: the map
+/// and the planner of every agent (and the field server's map) run on this
+/// forecast, while the simulator moves the water and the vehicles with
+/// `flow`. Without a `forecast` section the forecast is the truth.
+struct ForecastConfig {
+  /// The forecast's own flow (another file, say); empty: the truth's.
+  std::optional<FlowConfig> flow;
+  /// An error added to it (none by default).
+  FlowErrorConfig error;
+  /// Whether the forecast differs from the truth at all.
+  bool DiffersFromTruth() const { return flow.has_value() || error.Any(); }
+  /// Every rule of the section; `prefix` names it in messages. \throws InputError.
+  void ValidateOrThrow(const std::string& prefix = "forecast") const;
 };
 
 /// A Gaussian bump of the initial true field.
@@ -248,7 +264,8 @@ struct Scenario {
   double time_step_s = 1.0;
   GridConfig grid;
   FieldMapConfig map;
-  FlowConfig flow;
+  FlowConfig flow;              ///< the truth: what the simulator moves the water with
+  ForecastConfig forecast;      ///< what the agents carry their maps and plan with
   TrueFieldConfig field;
   TerrainConfig terrain;
   SimulatorConfig simulator;

@@ -25,7 +25,15 @@
 /// the field is smooth, monotone at fronts), sub-stepped to a Courant number
 /// <= max_courant, plus explicit diffusion at `diffusivity_m2_s`, then the
 /// process noise grows each variance by process_noise * dt (never above the
-/// prior variance).
+/// prior variance). Where the flow itself is uncertain (a forecast, not
+/// the truth: flow_uncertainty_m_s = sigma_u > 0), each cell's variance
+/// also grows by (sigma_u |grad Theta|)^2 * flow_error_time_s per second:
+/// a velocity error sigma_u moves a field of gradient |grad Theta| by an
+/// error that grows for about flow_error_time_s before the water carries
+/// the error pattern on (the gradient by central differences of the
+/// estimate, one-sided at the grid's walls, each squared difference less
+/// the two cells' variances, which it holds on average from their errors
+/// alone; applied after the transport).
 /// Why information form: knowledge moves with the water. In an
 /// incompressible flow with closed boundaries the scheme conserves total
 /// information to rounding, while interpolating B itself smears the few known
@@ -82,6 +90,13 @@ struct FieldMapConfig {
   double process_noise = 0.0;      ///< variance growth per second, units^2/s
   double diffusivity_m2_s = 0.0;   ///< diffusion of the carried map, m^2/s
   double max_courant = 0.5;        ///< sub-step bound (sum over axes of |u| dt / h)
+  /// The stated 1-sigma error of the flow the map is carried with, m/s
+  /// (0: the flow is known); see the file comment.
+  double flow_uncertainty_m_s = 0.0;
+  /// How long a flow error goes on displacing the field, s; 0: the time it
+  /// takes to move the water one cell (the smallest spacing over
+  /// flow_uncertainty_m_s).
+  double flow_error_time_s = 0.0;
   PositionMassOptions position_mass;
   TransportTuning transport;
 
@@ -249,6 +264,8 @@ class FieldMap {
   // One transport sub-step; the last one also applies `growth` (q dt of
   // the process noise) so the map is read and written once per sub-step.
   void Transport(const FlowStep& step, double growth);
+  // The variance a flow uncertainty adds over dt_s (see the file comment).
+  void FlowUncertaintyNoise(double dt_s);
   // Where a cell's values are kept: each row of nx cells is padded to whole
   // cache lines (stride_, LinedDoubles), so every row's vectors load
   // without splitting lines. The pads hold the prior and are never used.

@@ -26,10 +26,16 @@ std::string ReadTextFile(const std::string& path, const std::string& what);
 /// tuned for this host (HostTransportTuning). \throws InputError.
 Scenario LoadScenario(const std::string& path);
 
-/// Builds the scenario's flow: the cavity through its disk cache
-/// (cavity_cache.hpp), a NetCDF file read relative to source_dir.
-/// \throws InputError.
+/// Builds the scenario's true flow (`flow`, the simulator's): the cavity
+/// through its disk cache (cavity_cache.hpp), a NetCDF file read relative
+/// to source_dir. \throws InputError.
 std::unique_ptr<FlowField> MakeFlow(const Scenario& s);
+/// Builds one flow section of the scenario (`flow` or `forecast.flow`).
+std::unique_ptr<FlowField> MakeFlow(const Scenario& s, const FlowConfig& f);
+/// Builds the agents' flow, the forecast (`forecast`): its own flow or the
+/// truth's, plus its error model. Without a forecast section: the truth.
+/// The agents' maps and planners and the field server's map run on it.
+std::unique_ptr<FlowField> MakeForecastFlow(const Scenario& s);
 
 /// Reads a vehicle file. \throws InputError when unreadable or invalid.
 VehicleParams LoadVehicle(const std::string& path);
