@@ -87,6 +87,11 @@ add_test(NAME mission.replay_reproduces_the_recorded_map
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/replay_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
 set_tests_properties(mission.replay_reproduces_the_recorded_map PROPERTIES TIMEOUT 300)
 
+# Truth and forecast from files shaped as CMEMS, HYCOM and ROMS write them.
+add_test(NAME mission.ocean_model_files_truth_and_forecast
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ocean_model_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
+set_tests_properties(mission.ocean_model_files_truth_and_forecast PROPERTIES TIMEOUT 300)
+
 add_test(NAME faults.acoustic_path_at_600_bit_s_and_a_surfacing
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/acoustic_process_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
 set_tests_properties(faults.acoustic_path_at_600_bit_s_and_a_surfacing PROPERTIES TIMEOUT 450 PROCESSORS 2)

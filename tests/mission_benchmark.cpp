@@ -15,7 +15,7 @@
 //                     [--process-noise Q] [--gain information|variance] [--variance-csv FILE]
 //                     [--transport-error] [--setpoints] [--trace]
 //                     [--flow-error F] [--flow-error-length L] [--flow-error-seed N]
-//                     [--flow-uncertainty U] [--uncertainty-time T]
+//                     [--flow-uncertainty U|match] [--uncertainty-time T]
 //
 // --only runs one setting (its label as printed); --alpha-attract,
 // --flat-gain, --flat-horizon and --flat-for set the variable horizon's
@@ -32,7 +32,8 @@
 // flow plus a random error whose RMS speed is F times the flow's
 // (forecast.error, with --flow-error-length and --flow-error-seed);
 // --flow-uncertainty and --uncertainty-time set the map's stated flow
-// uncertainty (forecast.uncertainty_m_s, uncertainty_time_s);
+// uncertainty (forecast.uncertainty_m_s, uncertainty_time_s; `match`: the
+// error's own RMS speed);
 // --transport-error runs no mission: it starts a map from the true field
 // (every cell known, variance 1e-6), carries it with the flow for the
 // duration without process noise and prints every 60 s the mean squared
@@ -54,6 +55,7 @@
 #include "auvmap/agent/nmpc.hpp"
 #include "auvmap/simulator/true_ocean.hpp"
 #include "auvmap/simulator/world.hpp"
+#include "auvmap/common/flow_error.hpp"
 #include "auvmap/common/flow_stepper.hpp"
 #include "auvmap/common/source_dir.hpp"
 #include "auvmap/fieldserver/metrics.hpp"
@@ -296,7 +298,8 @@ int Main(int argc, char** argv) {
   bool transport_error = false;  // --transport-error
   double flow_error = -1.0, flow_error_length = -1.0;  // --flow-error F, --flow-error-length L
   unsigned long long flow_error_seed = 0;              // --flow-error-seed N
-  double flow_uncertainty = -1.0, uncertainty_time = -1.0;  // --flow-uncertainty U, --uncertainty-time T
+  double flow_uncertainty = -1.0, uncertainty_time = -1.0;  // --flow-uncertainty U|match, --uncertainty-time T
+  constexpr double kMatch = -2.0;  // --flow-uncertainty match: the error's own RMS speed
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--transport-error") == 0) transport_error = true;
     if (std::strcmp(argv[i], "--setpoints") == 0) g_setpoints = true;
@@ -317,7 +320,8 @@ int Main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--flow-error") == 0) flow_error = std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--flow-error-length") == 0) flow_error_length = std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--flow-error-seed") == 0) flow_error_seed = std::strtoull(argv[i + 1], nullptr, 10);
-    if (std::strcmp(argv[i], "--flow-uncertainty") == 0) flow_uncertainty = std::atof(argv[i + 1]);
+    if (std::strcmp(argv[i], "--flow-uncertainty") == 0)
+      flow_uncertainty = std::strcmp(argv[i + 1], "match") == 0 ? kMatch : std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--uncertainty-time") == 0) uncertainty_time = std::atof(argv[i + 1]);
   }
   if (!g_gain.empty() && g_gain != "information" && g_gain != "variance") {
@@ -333,6 +337,10 @@ int Main(int argc, char** argv) {
   if (flow_error_length > 0.0) s.forecast.error.length_scale_m = flow_error_length;
   if (flow_error_seed > 0) s.forecast.error.seed = flow_error_seed;
   if (flow_uncertainty >= 0.0) s.map.flow_uncertainty_m_s = flow_uncertainty;
+  if (flow_uncertainty == kMatch && s.forecast.error.Any()) {
+    const ErroneousFlow forecast(MakeFlow(s), s.forecast.error, s.grid.ToGrid());
+    s.map.flow_uncertainty_m_s = std::hypot(forecast.random_rms_m_s(), s.forecast.error.bias_m_s.norm());
+  }
   if (uncertainty_time > 0.0) s.map.flow_error_time_s = uncertainty_time;
   s.ValidateOrThrow();
   if (transport_error) {

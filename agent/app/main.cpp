@@ -126,6 +126,8 @@ int Run(const Options& o) {
   std::optional<agent::dds::SimModem> modem;
   if (core.acoustic()) modem.emplace(port.participant(), setup.vehicle_id);
   spdlog::info("{}", core.planner().Describe());
+  spdlog::info("the flow the map and the planner run on{}: {}", s.forecast.DiffersFromTruth() ? " (the forecast)" : "",
+               flow->Describe());
   RestoreFromJournal(core, journal, journal_path);
   journal.SetMeta("scenario", s.name);
   journal.SetMeta("vehicle_id", std::to_string(o.step.id));

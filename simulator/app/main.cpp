@@ -307,6 +307,7 @@ int Run(const Options& o) {
   const OutFile record(o.record, "w", "--record");
   const OutFile events(o.events, "a", "--events");  // one JSON object per line
   const auto flow = MakeFlow(s);
+  spdlog::info("the true flow: {}", flow->Describe());
   World world(s, models, *flow);
   std::vector<int> ids;
   std::vector<const VehicleModel*> limits;

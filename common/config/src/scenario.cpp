@@ -98,6 +98,7 @@ void ReadFlow(Section s, const GridConfig& grid, std::uint64_t seed, FlowConfig&
     c.box_size_m = s.Vec3("box_size_m", extent);
   } else if (f.kind == "netcdf") {
     f.file = s.String("file", "");
+    f.start_utc = s.String("start_utc", "");
   } else {
     Fail(s.P("kind"), f.kind, "must be one of uniform, lid_driven_cavity, channel, netcdf");
   }

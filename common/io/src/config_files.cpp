@@ -44,7 +44,11 @@ std::unique_ptr<FlowField> MakeFlow(const Scenario& s, const FlowConfig& f) {
   if (f.kind == "channel") return std::make_unique<ChannelFlow>(f.channel);
   if (f.kind == "netcdf") {
     const std::string path = (!f.file.empty() && f.file[0] == '/') ? f.file : s.source_dir + "/" + f.file;
-    return LoadNetcdfFlow(path);
+    NetcdfFlowOptions o;
+    o.origin = s.geodetic_origin;
+    o.start_utc = f.start_utc;
+    o.section = &f == &s.flow ? "flow" : "forecast.flow";
+    return LoadNetcdfFlow(path, o);
   }
   throw InputError("flow.kind = " + f.kind + ": must be one of uniform, lid_driven_cavity, channel, netcdf");
 }

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/local_frame.hpp"
 #include "auvmap/common/netcdf_flow.hpp"
 
 namespace auvmap {
@@ -71,20 +72,32 @@ TEST_F(NetcdfFlowTest, BadFilesGetClearErrors) {
     }
     return std::string("no error");
   };
-  EXPECT_THAT(message(Make("missing", Cdl("u:long_name = \"east\" ;", "0,0,0,0,0,0,0,0,0,0,0,0"))),
-              HasSubstr("no variable with standard_name 'eastward_sea_water_velocity'"));
-  EXPECT_THAT(message(Make("nan", Cdl("u:standard_name = \"eastward_sea_water_velocity\" ;", "0,0,0,0,NaN,0,0,0,0,0,0,0"))),
-              HasSubstr("variable 'u' has a non-finite value at [0, 1, 1]"));
-  EXPECT_THAT(message(Make("uneven", Cdl("u:standard_name = \"eastward_sea_water_velocity\" ;", "0,0,0,0,0,0,0,0,0,0,0,0", "",
-                                         "depth:positive = \"down\" ;", "0, 10, 25"))),
-              HasSubstr("coordinate 'x' must be evenly spaced"));
+  const std::string unnamed =
+      "netcdf flow {\n dimensions: x = 2 ; y = 2 ; depth = 1 ;\n variables:\n double x(x) ; double y(y) ;\n"
+      "  double depth(depth) ; depth:positive = \"down\" ;\n  double east(depth, y, x) ; double north(depth, y, x) ;\n"
+      " data:\n x = 0, 1 ; y = 0, 1 ; depth = 0 ; east = 0,0,0,0 ; north = 0,0,0,0 ;\n}\n";
+  EXPECT_THAT(message(Make("missing", unnamed)),
+              HasSubstr("no variable with standard_name 'eastward_sea_water_velocity' and 'northward_sea_water_velocity', "
+                        "nor a pair named uo/vo"));
+  EXPECT_THAT(message(Make("backwards", Cdl("u:standard_name = \"eastward_sea_water_velocity\" ;", "0,0,0,0,0,0,0,0,0,0,0,0", "",
+                                           "depth:positive = \"down\" ;", "0, 10, 5"))),
+              HasSubstr("coordinate 'x' must be strictly increasing (index 2)"));
   const std::string wrong_dims =
       "netcdf flow {\n dimensions: x = 3 ; y = 2 ;\n variables:\n double x(x) ; double y(y) ;\n"
       "  double u(y, x) ; u:standard_name = \"eastward_sea_water_velocity\" ;\n"
       "  double v(y, x) ; v:standard_name = \"northward_sea_water_velocity\" ;\n"
       " data:\n x = 0, 1, 2 ; y = 0, 1 ; u = 0,0,0,0,0,0 ; v = 0,0,0,0,0,0 ;\n}\n";
-  EXPECT_THAT(message(Make("dims", wrong_dims)), HasSubstr("has 2 dimensions: must be (z, y, x) or (time, z, y, x)"));
+  EXPECT_THAT(message(Make("dims", wrong_dims)), HasSubstr("has 2 dimensions: must be (time, depth, y, x), (depth, y, x) or (time, y, x)"));
   EXPECT_THAT(message(::testing::TempDir() + "/does-not-exist.nc"), HasSubstr("cannot open"));
+}
+
+// NaN marks land as a fill value does: no water and no current there.
+TEST_F(NetcdfFlowTest, NanIsLand) {
+  const auto flow = LoadNetcdfFlow(Make("nan", Cdl("u:standard_name = \"eastward_sea_water_velocity\" ;",
+                                                   "0,0,0,0,NaN,0,0,0,0,0,0,0")));
+  EXPECT_FALSE(flow->IsWater(Vector3(5, 10, 0)));  // [depth 0, y 1, x 1]
+  EXPECT_EQ(flow->Velocity(Vector3(5, 10, 0), 0.0), Vector3::Zero());
+  EXPECT_TRUE(flow->IsWater(Vector3(0, 0, 0)));
 }
 
 TEST_F(NetcdfFlowTest, HeightAxisIsTurnedIntoDepth) {
@@ -95,6 +108,232 @@ TEST_F(NetcdfFlowTest, HeightAxisIsTurnedIntoDepth) {
   const auto flow = LoadNetcdfFlow(path);
   EXPECT_NEAR(flow->Velocity(Vector3(0, 0, -4.0), 0.0)[1], 3.0, 1e-12);
   EXPECT_NEAR(flow->Velocity(Vector3(0, 0, 0.0), 0.0)[1], 1.0, 1e-12);
+}
+
+TEST_F(NetcdfFlowTest, UnevenMetricAxesAreResampled) {
+  const std::string path = Make("uneven", Cdl("u:standard_name = \"eastward_sea_water_velocity\" ;",
+                                              "0, 0.1, 0.25, 0, 0.1, 0.25, 0, 0.1, 0.25, 0, 0.1, 0.25", "",
+                                              "depth:positive = \"down\" ;", "0, 10, 25"));
+  const auto flow = LoadNetcdfFlow(path);
+  EXPECT_EQ(flow->x_east().step, 5.0);  // the finest spacing (y: 5 m)
+  EXPECT_NEAR(flow->Velocity(Vector3(0, 5.0, 0), 0.0)[1], 0.05, 1e-12);
+  EXPECT_NEAR(flow->Velocity(Vector3(0, 20.0, 0), 0.0)[1], 0.2, 1e-12);  // between 10 (0.1) and 25 (0.25)
+}
+
+// The products' layouts, each made with ncgen as the product writes it.
+const GeodeticOrigin kOrigin{41.52, -70.67};
+
+// Copernicus Marine (CMEMS): uo/vo as float on (time, depth, latitude,
+// longitude), uneven depths, hours since 1950, _FillValue on land.
+TEST_F(NetcdfFlowTest, CopernicusMarineLayout) {
+  const std::string path = Make("cmems", R"(netcdf cmems {
+dimensions: time = 2 ; depth = 3 ; latitude = 3 ; longitude = 4 ;
+variables:
+  float time(time) ; time:units = "hours since 1950-01-01 00:00:00" ; time:calendar = "gregorian" ; time:axis = "T" ;
+  float depth(depth) ; depth:units = "m" ; depth:positive = "down" ; depth:standard_name = "depth" ;
+  float latitude(latitude) ; latitude:units = "degrees_north" ; latitude:standard_name = "latitude" ;
+  float longitude(longitude) ; longitude:units = "degrees_east" ; longitude:standard_name = "longitude" ;
+  float uo(time, depth, latitude, longitude) ; uo:standard_name = "eastward_sea_water_velocity" ;
+    uo:units = "m s-1" ; uo:_FillValue = 1.e+20f ;
+  float vo(time, depth, latitude, longitude) ; vo:standard_name = "northward_sea_water_velocity" ;
+    vo:units = "m s-1" ; vo:_FillValue = 1.e+20f ;
+data:
+  time = 674376, 674377 ;
+  depth = 0.494, 1.541, 8 ;
+  latitude = 41.52, 41.521, 41.522 ;
+  longitude = -70.67, -70.6687, -70.6674, -70.6661 ;
+  uo = 0.1, 0.1, 0.1, 1e20,  0.1, 0.1, 0.1, 1e20,  0.1, 0.1, 0.1, 1e20,
+       0.2, 0.2, 0.2, 1e20,  0.2, 0.2, 0.2, 1e20,  0.2, 0.2, 0.2, 1e20,
+       0.4, 0.4, 0.4, 1e20,  0.4, 0.4, 0.4, 1e20,  0.4, 0.4, 0.4, 1e20,
+       0.3, 0.3, 0.3, 1e20,  0.3, 0.3, 0.3, 1e20,  0.3, 0.3, 0.3, 1e20,
+       0.4, 0.4, 0.4, 1e20,  0.4, 0.4, 0.4, 1e20,  0.4, 0.4, 0.4, 1e20,
+       0.6, 0.6, 0.6, 1e20,  0.6, 0.6, 0.6, 1e20,  0.6, 0.6, 0.6, 1e20 ;
+  vo = 0, 0, 0, 1e20,  0, 0, 0, 1e20,  0, 0, 0, 1e20,  0, 0, 0, 1e20,  0, 0, 0, 1e20,  0, 0, 0, 1e20,
+       0, 0, 0, 1e20,  0, 0, 0, 1e20,  0, 0, 0, 1e20,  0, 0, 0, 1e20,  0, 0, 0, 1e20,  0, 0, 0, 1e20,
+       0, 0, 0, 1e20,  0, 0, 0, 1e20,  0, 0, 0, 1e20,  0, 0, 0, 1e20,  0, 0, 0, 1e20,  0, 0, 0, 1e20 ;
+}
+)");
+  NetcdfFlowOptions o;
+  o.origin = kOrigin;
+  EXPECT_THAT([&] { try { LoadNetcdfFlow(path); } catch (const InputError& e) { return std::string(e.what()); } return std::string(); }(),
+              HasSubstr("coordinate 'longitude' is a longitude: the scenario must give geodetic_origin"));
+  const auto flow = LoadNetcdfFlow(path, o);
+  EXPECT_EQ(flow->depths_m().size(), 3u);
+  EXPECT_EQ(flow->times_s(), (std::vector<double>{0.0, 3600.0}));
+  // A node of the file, placed on the origin's tangent plane by
+  // GeographicLib: its value, at the first time and halfway to the next.
+  const LocalFrame frame(kOrigin);
+  const Vector3 node = frame.ToNed(41.521, -70.6687, 1.541);
+  // (The file's values are single precision.)
+  EXPECT_NEAR(flow->Velocity(node, 0.0)[1], 0.2, 1e-6);
+  EXPECT_NEAR(flow->Velocity(node, 1800.0)[1], 0.3, 1e-6);
+  EXPECT_NEAR(flow->Velocity(frame.ToNed(41.521, -70.6687, 4.7705), 0.0)[1], 0.3, 1e-6);  // between uneven levels
+  // The easternmost column is land: no water, no current.
+  EXPECT_TRUE(flow->IsWater(node));
+  const Vector3 coast = frame.ToNed(41.521, -70.6661, 1.541);
+  EXPECT_FALSE(flow->IsWater(coast));
+  EXPECT_EQ(flow->Velocity(coast, 0.0), Vector3::Zero());
+  EXPECT_LT(flow->WaterShare(), 1.0);
+  // Mission time 0 given in UTC on the file's axis: 1950-01-01 + 674376.5 h.
+  o.start_utc = "2026-12-07T00:30:00Z";
+  EXPECT_NEAR(LoadNetcdfFlow(path, o)->times_s()[0], -1800.0, 1e-6);
+}
+
+// HYCOM: water_u/water_v packed as short (scale_factor 0.001, _FillValue
+// -30000), longitudes in [0, 360], no standard_name (found by name).
+TEST_F(NetcdfFlowTest, HycomLayoutPackedAndEastOf180) {
+  const std::string path = Make("hycom", R"(netcdf hycom {
+dimensions: time = 1 ; depth = 2 ; lat = 2 ; lon = 3 ;
+variables:
+  double time(time) ; time:units = "hours since 2000-01-01 00:00:00" ;
+  double depth(depth) ; depth:units = "m" ; depth:positive = "down" ;
+  double lat(lat) ; lat:units = "degrees_north" ;
+  double lon(lon) ; lon:units = "degrees_east" ;
+  short water_u(time, depth, lat, lon) ; water_u:units = "m/s" ; water_u:scale_factor = 0.001 ;
+    water_u:add_offset = 0. ; water_u:_FillValue = -30000s ;
+  short water_v(time, depth, lat, lon) ; water_v:units = "m/s" ; water_v:scale_factor = 0.001 ;
+    water_v:add_offset = 0. ; water_v:_FillValue = -30000s ;
+data:
+  time = 235000 ; depth = 0, 10 ; lat = 41.51, 41.53 ; lon = 289.32, 289.33, 289.34 ;
+  water_u = 250, 250, 250, 250, 250, 250, 125, 125, 125, 125, 125, 125 ;
+  water_v = -100, -100, -100, -100, -100, -30000, -50, -50, -50, -50, -50, -50 ;
+}
+)");
+  NetcdfFlowOptions o;
+  o.origin = kOrigin;
+  const auto flow = LoadNetcdfFlow(path, o);
+  const LocalFrame frame(kOrigin);
+  const Vector3 p = frame.ToNed(41.51, -70.67, 0.0);  // 289.33 deg east
+  EXPECT_NEAR(flow->Velocity(p, 0.0)[1], 0.25, 1e-9);
+  EXPECT_NEAR(flow->Velocity(p, 0.0)[0], -0.1, 1e-9);
+  EXPECT_NEAR(flow->Velocity(frame.ToNed(41.51, -70.67, 5.0), 0.0)[1], 0.1875, 1e-9);
+  EXPECT_FALSE(flow->IsWater(frame.ToNed(41.53, -70.66, 0.0)));  // the filled node
+}
+
+// ROMS on depth levels: a curvilinear grid rotated 30 degrees, 2-D
+// lon_rho/lat_rho named by the coordinates attribute, u_eastward and
+// v_northward, z positive up (heights), seconds since a date.
+TEST_F(NetcdfFlowTest, RomsCurvilinearLayout) {
+  const LocalFrame frame(kOrigin);
+  // Nodes 100 m apart along axes turned 30 deg from north and east.
+  const double c = std::cos(0.5235987755982988), s = std::sin(0.5235987755982988);
+  std::string lons, lats, us;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 5; ++i) {
+      const double east = 100.0 * (i * c - j * s), north = 100.0 * (i * s + j * c);
+      const auto [lat, lon] = frame.ToGeodetic(Vector3(north, east, 0.0));
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%s%.10f", lons.empty() ? "" : ", ", lon);
+      lons += buf;
+      std::snprintf(buf, sizeof buf, "%s%.10f", lats.empty() ? "" : ", ", lat);
+      lats += buf;
+      std::snprintf(buf, sizeof buf, "%s%g", us.empty() ? "" : ", ", 0.01 * i);  // grows along xi
+      us += buf;
+    }
+  std::string us2 = us + ", " + us;
+  std::string zeros;
+  for (int k = 0; k < 40; ++k) zeros += k ? ", 0" : "0";
+  const std::string path = Make("roms", R"(netcdf roms {
+dimensions: ocean_time = 1 ; z = 2 ; eta_rho = 4 ; xi_rho = 5 ;
+variables:
+  double ocean_time(ocean_time) ; ocean_time:units = "seconds since 2026-01-01 00:00:00" ;
+  double z(z) ; z:units = "m" ; z:positive = "up" ;
+  double lon_rho(eta_rho, xi_rho) ; lon_rho:standard_name = "longitude" ; lon_rho:units = "degree_east" ;
+  double lat_rho(eta_rho, xi_rho) ; lat_rho:standard_name = "latitude" ; lat_rho:units = "degree_north" ;
+  double u_eastward(ocean_time, z, eta_rho, xi_rho) ; u_eastward:coordinates = "lon_rho lat_rho" ;
+  double v_northward(ocean_time, z, eta_rho, xi_rho) ; v_northward:coordinates = "lon_rho lat_rho" ;
+data:
+  ocean_time = 0 ; z = -20, 0 ;
+  lon_rho = )" + lons + R"( ;
+  lat_rho = )" + lats + R"( ;
+  u_eastward = )" + us2 + R"( ;
+  v_northward = )" + zeros + R"( ;
+}
+)");
+  NetcdfFlowOptions o;
+  o.origin = kOrigin;
+  const auto flow = LoadNetcdfFlow(path, o);
+  // Node (i = 2, j = 1): u_eastward = 0.02, at any depth; and halfway to
+  // (i = 3, j = 1), 0.025.
+  const auto at = [&](double i, double j) { return Vector3(100.0 * (i * s + j * c), 100.0 * (i * c - j * s), 5.0); };
+  EXPECT_NEAR(flow->Velocity(at(2, 1), 0.0)[1], 0.02, 2e-4);
+  EXPECT_NEAR(flow->Velocity(at(2.5, 1), 0.0)[1], 0.025, 2e-4);
+  EXPECT_EQ(flow->depths_m(), (std::vector<double>{0.0, 20.0}));
+}
+
+TEST_F(NetcdfFlowTest, LayoutsThatCannotBeReadAreNamed) {
+  auto message = [](const std::string& path) {
+    NetcdfFlowOptions o;
+    o.origin = kOrigin;
+    try {
+      LoadNetcdfFlow(path, o);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string sigma = R"(netcdf s {
+dimensions: s_rho = 2 ; y = 2 ; x = 2 ;
+variables:
+  double s_rho(s_rho) ; s_rho:standard_name = "ocean_s_coordinate_g2" ; s_rho:positive = "up" ;
+  double y(y) ; double x(x) ;
+  double u(s_rho, y, x) ; double v(s_rho, y, x) ;
+data: s_rho = -0.75, -0.25 ; y = 0, 1 ; x = 0, 1 ; u = 0, 0, 0, 0, 0, 0, 0, 0 ; v = 0, 0, 0, 0, 0, 0, 0, 0 ;
+}
+)";
+  EXPECT_THAT(message(Make("sigma", sigma)), HasSubstr("terrain-following levels are not supported"));
+  const std::string fvcom = R"(netcdf fvcom {
+dimensions: time = 1 ; siglay = 2 ; nele = 3 ;
+variables:
+  float time(time) ; time:units = "days since 1858-11-17 00:00:00" ;
+  float lonc(nele) ; lonc:units = "degrees_east" ; float latc(nele) ; latc:units = "degrees_north" ;
+  float u(time, siglay, nele) ; u:units = "meters s-1" ; float v(time, siglay, nele) ;
+data: time = 60000 ; lonc = 0, 1, 2 ; latc = 0, 1, 2 ; u = 0, 0, 0, 0, 0, 0 ; v = 0, 0, 0, 0, 0, 0 ;
+}
+)";
+  EXPECT_THAT(message(Make("fvcom", fvcom)), HasSubstr("an unstructured mesh (FVCOM) must be regridded first"));
+  const std::string calendar = R"(netcdf cal {
+dimensions: time = 2 ; depth = 1 ; y = 2 ; x = 2 ;
+variables:
+  double time(time) ; time:units = "days since 2000-01-01" ; time:calendar = "360_day" ;
+  double depth(depth) ; depth:positive = "down" ; double y(y) ; double x(x) ;
+  double uo(time, depth, y, x) ; double vo(time, depth, y, x) ;
+data: time = 0, 1 ; depth = 0 ; y = 0, 1 ; x = 0, 1 ; uo = 0, 0, 0, 0, 0, 0, 0, 0 ; vo = 0, 0, 0, 0, 0, 0, 0, 0 ;
+}
+)";
+  EXPECT_THAT(message(Make("calendar", calendar)),
+              HasSubstr("coordinate 'time' has calendar '360_day': must be standard, gregorian or proleptic_gregorian"));
+  const std::string badunits = R"(netcdf bu {
+dimensions: depth = 1 ; y = 2 ; x = 2 ;
+variables:
+  double depth(depth) ; depth:units = "dbar" ; double y(y) ; double x(x) ;
+  double uo(depth, y, x) ; uo:units = "knots" ; double vo(depth, y, x) ;
+data: depth = 0 ; y = 0, 1 ; x = 0, 1 ; uo = 0, 0, 0, 0 ; vo = 0, 0, 0, 0 ;
+}
+)";
+  EXPECT_THAT(message(Make("badunits", badunits)), HasSubstr("coordinate 'depth' has units 'dbar': must be metres"));
+  const std::string huge = R"(netcdf h {
+dimensions: depth = 1 ; y = 2 ; x = 2 ;
+variables:
+  double depth(depth) ; depth:positive = "down" ; double y(y) ; double x(x) ;
+  short uo(depth, y, x) ; uo:scale_factor = 1. ; short vo(depth, y, x) ;
+data: depth = 0 ; y = 0, 1 ; x = 0, 1 ; uo = 0, 0, 0, 300 ; vo = 0, 0, 0, 0 ;
+}
+)";
+  EXPECT_THAT(message(Make("huge", huge)), HasSubstr("variable 'uo' = 300 m/s: must be within +-20 m/s"));
+}
+
+TEST(UtcSeconds, AgreesWithTheEpochAndNamesTheField) {
+  EXPECT_EQ(ParseUtcSeconds("1970-01-01", "f"), 0.0);
+  EXPECT_EQ(ParseUtcSeconds("2000-01-01T00:00:00Z", "f"), 946684800.0);
+  EXPECT_EQ(ParseUtcSeconds("1950-01-01 00:00:00", "f"), -631152000.0);
+  EXPECT_EQ(ParseUtcSeconds("2024-02-29T12:30:15.5 UTC", "f"), 1709209815.5);
+  try {
+    ParseUtcSeconds("yesterday", "flow.start_utc");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("flow.start_utc = 'yesterday': must be a UTC date"));
+  }
 }
 
 }  // namespace

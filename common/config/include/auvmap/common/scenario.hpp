@@ -45,6 +45,9 @@ struct FlowConfig {
   LidDrivenCavityConfig cavity;            ///< lid_driven_cavity
   ChannelFlowConfig channel;               ///< channel
   std::string file;                        ///< netcdf, relative to the scenario file
+  /// netcdf: mission time 0 (UTC, "YYYY-MM-DDThh:mm:ssZ") on the file's CF
+  /// time axis; empty: the file's first time.
+  std::string start_utc;
   /// Every rule of the section; `prefix` names it in messages. \throws InputError.
   void ValidateOrThrow(const std::string& prefix = "flow") const;
 };
