@@ -10,7 +10,9 @@
 #      times more loses information (a lower share than recorded).
 #   4. map.nc (the mission's) opens with xarray and CF decoding: latitude
 #      and longitude are its coordinates, the time axis decodes, and a
-#      stored measurement's cell lies where the closed form on WGS84 puts it.
+#      stored measurement's cell lies where the closed form on WGS84 puts it;
+#      every stored row's own latitude and longitude are the closed form's
+#      and lie within half a cell of that cell's in map.nc.
 #   5. A row altered by hand fails its check: the replay counts it, says
 #      the map differs and exits 1; a directory that is not a mission's
 #      record fails with status 2, naming it.
@@ -64,13 +66,22 @@ lat0, lon0 = 41.52, -70.67
 phi = math.radians(lat0)
 w = 1 - e2 * math.sin(phi) ** 2
 m, n = a * (1 - e2) / w ** 1.5, a / math.sqrt(w)
-px, py = sqlite3.connect("run/measurements.sqlite").execute("SELECT px, py FROM measurement LIMIT 1").fetchone()
+rows = sqlite3.connect("run/measurements.sqlite").execute("SELECT px, py, lat, lon FROM measurement").fetchall()
+assert rows and all(r[2] is not None and r[3] is not None for r in rows), "rows without latitude and longitude"
+for px, py, plat, plon in rows:
+    # The store's own latitude and longitude: the closed form's.
+    assert abs(plat - (lat0 + math.degrees(px / m))) < 1e-7, (px, plat)
+    assert abs(plon - (lon0 + math.degrees(py / (n * math.cos(phi))))) < 1e-7, (py, plon)
+px, py, plat, plon = rows[0]
 i = min(range(len(x)), key=lambda k: abs(x[k] - px))
 j = min(range(len(y)), key=lambda k: abs(y[k] - py))
 want = (lat0 + math.degrees(x[i] / m), lon0 + math.degrees(y[j] / (n * math.cos(phi))))
 got = (float(lat.isel(y=j, x=i)), float(lon.isel(y=j, x=i)))
 assert abs(got[0] - want[0]) < 1e-7 and abs(got[1] - want[1]) < 1e-7, (got, want)
-print("a stored measurement at %.1f m north, %.1f m east: its cell at %.7f N, %.7f E" % (px, py, got[0], got[1]))
+# map.nc's cell and the store's position agree within half a cell.
+assert abs(got[0] - plat) <= math.degrees(0.5 / m) + 1e-9 and abs(got[1] - plon) <= math.degrees(0.5 / (n * math.cos(phi))) + 1e-9
+print("%d stored measurements carry the closed form's latitude and longitude; one at %.1f m north, %.1f m east "
+      "(%.7f N, %.7f E) lies in the cell map.nc puts at %.7f N, %.7f E" % (len(rows), px, py, plat, plon, got[0], got[1]))
 PYEOF
 cp -r run altered
 "$PY" -c "import sqlite3; db = sqlite3.connect('altered/measurements.sqlite'); db.execute('UPDATE measurement SET value = value + 1 WHERE origin = 1 AND seq = 5'); db.commit()"

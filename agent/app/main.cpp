@@ -112,6 +112,7 @@ int Run(const Options& o) {
   const VehicleModel model(params);
   const std::string journal_path = o.journal.empty() ? "auvmap-agent-" + std::to_string(o.step.id) + ".db" : o.journal;
   Journal journal(journal_path);
+  if (s.geodetic_origin) journal.SetGeodeticOrigin(*s.geodetic_origin);
   const auto flow = MakeForecastFlow(s);
   const Signing signing = OpenSigning(o);
   AgentStep::SignHook sign;

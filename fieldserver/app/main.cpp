@@ -178,6 +178,7 @@ int Run(const Options& o) {
   const std::optional<HttpOptions> http = ParseHttp(o.http, o.http_token_file);
 
   Journal store(store_path);
+  if (s.geodetic_origin) store.SetGeodeticOrigin(*s.geodetic_origin);  // rows carry lat and lon
   MissionRecord record(store_path);
   const auto flow = MakeForecastFlow(s);
   FieldServerCore core(s, *flow, o.core);

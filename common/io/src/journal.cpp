@@ -32,8 +32,8 @@ class Statement {
 };
 
 constexpr const char* kInsert =
-    "INSERT OR IGNORE INTO measurement (origin, seq, t, px, py, pz, cxx, cxy, cxz, cyy, cyz, czz, value, r, chk, sig) "
-    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)";
+    "INSERT OR IGNORE INTO measurement (origin, seq, t, px, py, pz, cxx, cxy, cxz, cyy, cyz, czz, value, r, chk, sig, "
+    "lat, lon) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)";
 
 }  // namespace
 
@@ -67,14 +67,21 @@ Journal::Journal(const std::string& path, bool full_sync) : path_(path) {
          " cxx REAL NOT NULL, cxy REAL NOT NULL, cxz REAL NOT NULL, cyy REAL NOT NULL, cyz REAL NOT NULL,"
          " czz REAL NOT NULL, value REAL NOT NULL, r REAL NOT NULL, chk INTEGER NOT NULL, sig BLOB,"
          " PRIMARY KEY (origin, seq)) WITHOUT ROWID");
-    // A journal or store from before signatures: add the column (NULL: unsigned).
-    bool has_sig = false;
+    // A journal or store from before signatures or geodetic positions:
+    // add the columns (NULL: unsigned, or not placed on the Earth).
+    bool has_sig = false, has_lat = false, has_lon = false;
     {
       Statement cols(db_, "PRAGMA table_info(measurement)");
-      while (sqlite3_step(cols.get()) == SQLITE_ROW)
-        has_sig = has_sig || std::string(reinterpret_cast<const char*>(sqlite3_column_text(cols.get(), 1))) == "sig";
+      while (sqlite3_step(cols.get()) == SQLITE_ROW) {
+        const std::string name = reinterpret_cast<const char*>(sqlite3_column_text(cols.get(), 1));
+        has_sig = has_sig || name == "sig";
+        has_lat = has_lat || name == "lat";
+        has_lon = has_lon || name == "lon";
+      }
     }
     if (!has_sig) Exec("ALTER TABLE measurement ADD COLUMN sig BLOB");
+    if (!has_lat) Exec("ALTER TABLE measurement ADD COLUMN lat REAL");
+    if (!has_lon) Exec("ALTER TABLE measurement ADD COLUMN lon REAL");
     Exec("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)");
   } catch (const std::runtime_error& e) {
     sqlite3_close(db_);
@@ -87,7 +94,10 @@ Journal::Journal(const std::string& path, bool full_sync) : path_(path) {
   }
 }
 
-Journal::Journal(Journal&& other) noexcept : path_(std::move(other.path_)), db_(other.db_), insert_(other.insert_) {
+void Journal::SetGeodeticOrigin(const GeodeticOrigin& origin) { frame_ = std::make_unique<LocalFrame>(origin); }
+
+Journal::Journal(Journal&& other) noexcept
+    : path_(std::move(other.path_)), db_(other.db_), insert_(other.insert_), frame_(std::move(other.frame_)) {
   other.db_ = nullptr;
   other.insert_ = nullptr;
 }
@@ -139,6 +149,14 @@ bool Journal::Append(const PointMeasurement& m) {
     sqlite3_bind_blob(s, 16, m.signature.data(), static_cast<int>(m.signature.size()), SQLITE_STATIC);
   else
     sqlite3_bind_null(s, 16);
+  if (frame_) {
+    const auto [lat, lon] = frame_->ToGeodetic(m.p_W);
+    sqlite3_bind_double(s, 17, lat);
+    sqlite3_bind_double(s, 18, lon);
+  } else {
+    sqlite3_bind_null(s, 17);
+    sqlite3_bind_null(s, 18);
+  }
   if (sqlite3_step(s) != SQLITE_DONE) throw std::runtime_error("journal '" + path_ + "': " + sqlite3_errmsg(db_));
   return sqlite3_changes(db_) == 1;
 }

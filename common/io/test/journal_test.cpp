@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -113,6 +114,42 @@ TEST_F(JournalTest, AJournalFromBeforeSignaturesIsOpenedAndKept) {
   EXPECT_EQ(l.skipped, 1u);  // the hand-made row's check is 0, not its checksum
   ASSERT_EQ(l.measurements.size(), 1u);
   EXPECT_TRUE(SameMeasurement(l.measurements[0], Sample(4, 2)));
+}
+
+// Placed on the Earth, every row also carries its latitude and longitude
+// (GeographicLib's, through the local frame); the measurement and its
+// check are as before, and a journal without an origin leaves them NULL.
+TEST_F(JournalTest, RowsCarryLatitudeAndLongitudeWhereTheMissionIsPlaced) {
+  const GeodeticOrigin origin{41.52, -70.67};
+  {
+    Journal j(Path("geo.db"));
+    EXPECT_TRUE(j.Append(Sample(1, 1)));
+    j.SetGeodeticOrigin(origin);
+    EXPECT_TRUE(j.Append(Sample(1, 2)));
+    const JournalLoad l = j.Load();
+    EXPECT_EQ(l.skipped, 0u);
+    ASSERT_EQ(l.measurements.size(), 2u);
+    EXPECT_TRUE(SameMeasurement(l.measurements[1], Sample(1, 2)));
+  }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(Path("geo.db").c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* q = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT seq, lat, lon FROM measurement ORDER BY seq", -1, &q, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(q), SQLITE_ROW);
+  EXPECT_EQ(sqlite3_column_type(q, 1), SQLITE_NULL);  // before the origin was set
+  ASSERT_EQ(sqlite3_step(q), SQLITE_ROW);
+  const LocalFrame frame(origin);
+  const auto [lat, lon] = frame.ToGeodetic(Sample(1, 2).p_W);
+  EXPECT_DOUBLE_EQ(sqlite3_column_double(q, 1), lat);
+  EXPECT_DOUBLE_EQ(sqlite3_column_double(q, 2), lon);
+  // Within a millimetre of the closed form on the ellipsoid (1 m north
+  // is 1 / M radians of latitude).
+  const double a = 6378137.0, f = 1 / 298.257223563, e2 = f * (2 - f), phi = origin.lat_deg * M_PI / 180.0;
+  const double w = 1 - e2 * std::sin(phi) * std::sin(phi), m = a * (1 - e2) / std::pow(w, 1.5), n = a / std::sqrt(w);
+  EXPECT_NEAR(lat, origin.lat_deg + Sample(1, 2).p_W.x() / m * 180.0 / M_PI, 1e-3 / m * 180.0 / M_PI);
+  EXPECT_NEAR(lon, origin.lon_deg + Sample(1, 2).p_W.y() / (n * std::cos(phi)) * 180.0 / M_PI, 1e-3 / n * 180.0 / M_PI);
+  sqlite3_finalize(q);
+  sqlite3_close(db);
 }
 
 TEST_F(JournalTest, OwnMeasurementsRememberTheirSample) {

@@ -17,13 +17,21 @@
 /// at once and a power loss from the next checkpoint on) by default, `FULL`
 /// for a commit that survives power loss at once.
 ///
+/// Where the mission is placed on the Earth (SetGeodeticOrigin), each row
+/// also holds its position's latitude and longitude (`lat`, `lon`, WGS84
+/// degrees, by GeographicLib from the local frame): derived for the
+/// scientists who read the file, not part of the row's check; NULL
+/// otherwise.
+///
 /// Thread safety: none; one journal per process and file.
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "auvmap/common/field_map.hpp"
+#include "auvmap/common/local_frame.hpp"
 
 struct sqlite3;
 struct sqlite3_stmt;
@@ -68,6 +76,8 @@ class Journal {
   std::uint64_t HighestSeq(std::uint16_t origin) const;
   std::uint64_t Count() const;
 
+  /// Rows appended from now on carry their latitude and longitude.
+  void SetGeodeticOrigin(const GeodeticOrigin& origin);
   /// A free-form value kept beside the measurements (mission, vehicle id).
   void SetMeta(const std::string& key, const std::string& value);
   std::string Meta(const std::string& key) const;
@@ -83,6 +93,7 @@ class Journal {
   std::string path_;
   sqlite3* db_ = nullptr;
   sqlite3_stmt* insert_ = nullptr;
+  std::unique_ptr<LocalFrame> frame_;  // set: rows carry lat and lon
 };
 
 /// The check a row carries: FNV-1a 64 over the fields' bytes.
