@@ -6,6 +6,8 @@ description: 30 x 30 x 2 cells of 2 m, a gentle eddy, three vehicles
 seed: 5
 duration_s: 240
 time_step_s: 1
+# Placed on the Earth, so the view shows latitudes and longitudes.
+geodetic_origin: {lat_deg: 41.52, lon_deg: -70.67}
 grid: {cells: [30, 30, 2], spacing_m: [2, 2, 2], origin_m: [0, 0, 2]}
 map: {prior_mean: 10.0, prior_variance: 0.25, process_noise: 1.0e-5}
 flow: {kind: lid_driven_cavity, lid_speed_m_s: 0.15, reynolds: 50, solver_nodes: 33}

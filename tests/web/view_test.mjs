@@ -96,9 +96,29 @@ try {
   result.markers = markers.length;
   // Each vehicle's status row: its own measurement count as the frame has it.
   const rows = await page.evaluate(() => [...document.querySelectorAll('#vehicles tbody tr')].map((tr) =>
-    [Number(tr.dataset.vehicle), tr.children[4].textContent, tr.children[9].textContent]));
+    [Number(tr.dataset.vehicle), tr.children[6].textContent, tr.children[11].textContent]));
   if (rows.length !== cfg.vehicles.length) fail('the status table has ' + rows.length + ' rows for ' + cfg.vehicles.length + ' vehicles');
   if (!rows.every((r) => /^[0-9]+$/.test(r[1]) && r[2].length > 0)) fail('status rows without counts or state: ' + JSON.stringify(rows));
+  // 3a. The scenario is placed on the Earth: each row shows its vehicle's
+  // latitude and longitude, the closed form's on the WGS84 ellipsoid (to
+  // the table's six decimals) for the position the frame gives.
+  const geo = await page.evaluate(() => {
+    const v = window.auvmapView, o = v.config.geodetic_origin;
+    return { o, rows: v.frame.vehicles.filter((veh) => veh.position).map((veh) => {
+      const tr = document.querySelector('#vehicles tbody tr[data-vehicle="' + veh.id + '"]');
+      return [veh.position, Number(tr.children[4].textContent), Number(tr.children[5].textContent)];
+    }) };
+  });
+  if (!geo.o || geo.rows.length === 0) fail('no geodetic origin or no positioned vehicle: ' + JSON.stringify(geo));
+  {
+    const a = 6378137.0, f = 1 / 298.257223563, e2 = f * (2 - f), phi = geo.o.lat_deg * Math.PI / 180;
+    const w = 1 - e2 * Math.sin(phi) ** 2, m = a * (1 - e2) / w ** 1.5, n = a / Math.sqrt(w);
+    for (const [p, lat, lon] of geo.rows) {
+      const want = [geo.o.lat_deg + p[0] / m * 180 / Math.PI, geo.o.lon_deg + p[1] / (n * Math.cos(phi)) * 180 / Math.PI];
+      if (Math.abs(lat - want[0]) > 6e-7 || Math.abs(lon - want[1]) > 6e-7)
+        fail('the table shows ' + lat + ', ' + lon + ' for ' + JSON.stringify(p) + ': the closed form gives ' + want);
+    }
+  }
 
   // 3b. The map's scale bar is a round length, and a vehicle outside the
   // map shows as a marker on its edge with how far outside it is.

@@ -86,6 +86,14 @@ SliceResult Slice(const MapLayers& l, const std::string& name, int k) {
   return r;
 }
 
+namespace {
+// [latitude, longitude] in degrees (WGS84) of a local position.
+json LatLon(const LocalFrame& frame, const Vector3& p) {
+  const auto [lat, lon] = frame.ToGeodetic(p);
+  return json::array({lat, lon});
+}
+}  // namespace
+
 ViewModel::ViewModel(const Scenario& s, double r_ref, std::size_t trail) : trail_(trail) {
   json ids = json::array();
   for (const auto& v : s.vehicles) {
@@ -103,7 +111,11 @@ ViewModel::ViewModel(const Scenario& s, double r_ref, std::size_t trail) : trail
               {{"cells", {s.grid.cells[0], s.grid.cells[1], s.grid.cells[2]}},
                {"spacing_m", Point(s.grid.spacing_m)},
                {"origin_m", Point(s.grid.origin_m)}}},
-             {"limits", {{"zones", 16}, {"vertices", 32}}}};
+             {"limits", {{"zones", 16}, {"vertices", 32}}},
+             {"geodetic_origin", s.geodetic_origin ? json{{"lat_deg", s.geodetic_origin->lat_deg},
+                                                          {"lon_deg", s.geodetic_origin->lon_deg}}
+                                                    : json(nullptr)}};
+  if (s.geodetic_origin) frame_ = std::make_shared<const LocalFrame>(*s.geodetic_origin);
 }
 
 void ViewModel::OnMeasurement(const PointMeasurement& m, double wall_s) {
@@ -146,6 +158,7 @@ json ViewModel::Frame(std::uint64_t seq, double wall_s, const Counts& c, const s
       for (const auto& p : v.plan->path) plan.push_back(Point(p));
     json item = {{"id", id},
                  {"position", v.has_position ? Point(v.p) : json(nullptr)},
+                 {"lat_lon", v.has_position && frame_ ? LatLon(*frame_, v.p) : json(nullptr)},
                  {"position_t_s", v.t_s},
                  {"trail", trail},
                  {"plan", plan},

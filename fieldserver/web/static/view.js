@@ -324,6 +324,7 @@
       const tr = document.createElement('tr');
       tr.dataset.vehicle = String(v.id);
       const p = v.position || [null, null, null];
+      const ll = v.lat_lon || [null, null];  // WGS84, where the mission is placed on the Earth
       // Text only: a status string comes from a DDS peer and is never markup.
       const first = document.createElement('td');
       const swatch = document.createElement('span');
@@ -332,7 +333,7 @@
       first.append(swatch, ' ' + v.id);
       tr.appendChild(first);
       const cells = [
-        fmt(p[0], 1), fmt(p[1], 1), fmt(p[2], 1), v.own ?? '-', v.peer ?? '-', v.rejected ?? '-',
+        fmt(p[0], 1), fmt(p[1], 1), fmt(p[2], 1), fmt(ll[0], 6), fmt(ll[1], 6), v.own ?? '-', v.peer ?? '-', v.rejected ?? '-',
         fmt(v.solve_ms_median, 1), v.last_seen_s === null ? 'never' : fmt(v.last_seen_s, 1) + ' s ago', v.state ?? '-'];
       for (const c of cells) { const td = document.createElement('td'); td.textContent = String(c); tr.appendChild(td); }
       body.appendChild(tr);

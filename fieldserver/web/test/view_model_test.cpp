@@ -99,6 +99,27 @@ TEST(ViewModel, VehiclesFollowTheirNewestMeasurementsAndKeepABoundedTrail) {
   EXPECT_EQ(vm.Config()["grid"]["cells"], json::array({4, 3, 2}));
 }
 
+// Placed on the Earth, the config says where and each vehicle's position
+// also goes out as latitude and longitude (GeographicLib's); without an
+// origin they are null.
+TEST(ViewModel, PositionsGoOutAsLatitudeAndLongitudeWhereThePlaceIsKnown) {
+  Scenario s = TwoVehicles();
+  ViewModel plain(s, 0.01);
+  plain.OnMeasurement(At(4, 1, 10.0, 21.0), 100.0);
+  EXPECT_TRUE(plain.Config()["geodetic_origin"].is_null());
+  EXPECT_TRUE(plain.Frame(1, 100.0, {}, {}, mission::MissionWeights{})["vehicles"][0]["lat_lon"].is_null());
+  s.geodetic_origin = GeodeticOrigin{41.52, -70.67};
+  ViewModel placed(s, 0.01);
+  placed.OnMeasurement(At(4, 1, 10.0, 21.0), 100.0);
+  EXPECT_DOUBLE_EQ(placed.Config()["geodetic_origin"]["lat_deg"].get<double>(), 41.52);
+  const json ll = placed.Frame(1, 100.0, {}, {}, mission::MissionWeights{})["vehicles"][0]["lat_lon"];
+  const auto [lat, lon] = LocalFrame(*s.geodetic_origin).ToGeodetic(Vector3(10.0, 21.0, 2.0));
+  EXPECT_DOUBLE_EQ(ll[0].get<double>(), lat);
+  EXPECT_DOUBLE_EQ(ll[1].get<double>(), lon);
+  EXPECT_GT(lat, 41.52);   // 10 m north
+  EXPECT_GT(lon, -70.67);  // 21 m east
+}
+
 TEST(ViewModel, CurvesAreThinnedToTheirLimitKeepingTheLastPoint) {
   ViewModel vm(TwoVehicles(), 0.01);
   std::vector<MapMetrics> series(1001);

@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <deque>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,6 +29,7 @@
 #include "auvmap/common/field_map.hpp"
 #include "auvmap/common/measurement_log.hpp"
 #include "auvmap/common/mission_weights.hpp"
+#include "auvmap/common/local_frame.hpp"
 #include "auvmap/common/scenario.hpp"
 #include "auvmap/fieldserver/metrics.hpp"
 #include "auvmap/fieldserver/fleet_rows.hpp"
@@ -100,6 +102,9 @@ class ViewModel {
   std::size_t trail_;
   std::map<std::uint16_t, Vehicle> vehicles_;
   nlohmann::json config_;
+  // Where the mission is placed on the Earth: positions also go out as
+  // latitude and longitude.
+  std::shared_ptr<const LocalFrame> frame_;
 };
 
 nlohmann::json WeightsToJson(const mission::MissionWeights& w);
