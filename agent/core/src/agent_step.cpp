@@ -357,7 +357,7 @@ void AgentStep::ProgressIfDue(StepActions& out) {
   next_progress_s_ = (std::floor(t / c_.progress_every_s) + 1.0) * c_.progress_every_s;
   const FieldMap& map = knowledge_.map();
   const double r = s_.sensor.noise_variance;
-  const double share = map.RegionInformation(r) / (static_cast<double>(map.grid().size()) / r);
+  const double share = map.RegionInformation(r) / (static_cast<double>(map.WaterCells()) / r);
   const KnowledgeCounters& k = knowledge_.counters();
   out.events.push_back({LogEvent::Level::kInfo,
                         "progress at t = " + FormatNumber(t) + " s: information share " + FormatNumber(share) + ", held " +

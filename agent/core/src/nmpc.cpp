@@ -142,6 +142,15 @@ struct NmpcPlanner::Impl {
   double currents_t = -1.0;
   std::vector<std::unique_ptr<ceres::Grid2D<double, 1>>> grids;
   std::vector<std::unique_ptr<ceres::BiCubicInterpolator<ceres::Grid2D<double, 1>>>> interp;
+  // Land, where the flow's file has no water: per layer, each cell's signed
+  // distance to the coast (m; positive on land: the distance between its
+  // centre and the nearest centre of the other kind, less half a cell),
+  // read bicubically, so the cost grows with how far a path goes ashore
+  // (none without land).
+  std::vector<std::uint8_t> land;
+  std::vector<std::vector<double>> land_layers;
+  std::vector<std::unique_ptr<ceres::Grid2D<double, 1>>> land_grids;
+  std::vector<std::unique_ptr<ceres::BiCubicInterpolator<ceres::Grid2D<double, 1>>>> land_interp;
 
   Impl(const Scenario& s, const VehicleModel& m, const FlowField& f)
       : grid(s.grid.ToGrid()), terrain(s.terrain), flow(f), noise_variance(s.sensor.noise_variance),
@@ -150,6 +159,54 @@ struct NmpcPlanner::Impl {
     max = {p.rudder.max_angle_rad, p.stern_plane.max_angle_rad, p.propeller.max_rpm};
     max_rate = {p.rudder.max_rate_rad_s, p.stern_plane.max_rate_rad_s, p.propeller.max_rate_rpm_s};
     layers.assign(static_cast<std::size_t>(grid.nz()), std::vector<double>(static_cast<std::size_t>(grid.nx() * grid.ny())));
+    LoadLand();
+  }
+
+  void LoadLand() {
+    land = LandOf(flow, grid);
+    if (land.empty()) return;
+    const double half = 0.5 * grid.spacing().head<2>().minCoeff();
+    land_layers.assign(static_cast<std::size_t>(grid.nz()),
+                       std::vector<double>(static_cast<std::size_t>(grid.nx() * grid.ny())));
+    for (int k = 0; k < grid.nz(); ++k) {
+      // The layer's cells on the coast (a neighbour of the other kind).
+      std::vector<std::pair<Vector3, bool>> coast;
+      auto is_land = [&](int i, int j) { return land[grid.Linear({i, j, k})] != 0; };
+      for (int i = 0; i < grid.nx(); ++i)
+        for (int j = 0; j < grid.ny(); ++j) {
+          const bool l = is_land(i, j);
+          const bool edge = (i > 0 && is_land(i - 1, j) != l) || (i + 1 < grid.nx() && is_land(i + 1, j) != l) ||
+                            (j > 0 && is_land(i, j - 1) != l) || (j + 1 < grid.ny() && is_land(i, j + 1) != l);
+          if (edge) coast.push_back({grid.CellCenter(CellIndex{i, j, k}), l});
+        }
+      for (int i = 0; i < grid.nx(); ++i)
+        for (int j = 0; j < grid.ny(); ++j) {
+          const bool l = is_land(i, j);
+          const Vector3 c = grid.CellCenter(CellIndex{i, j, k});
+          double d = 1e300;
+          for (const auto& [q, q_land] : coast)
+            if (q_land != l) d = std::min(d, (q - c).head<2>().norm());
+          const double signed_distance = d < 1e300 ? d - half : 1e3;
+          land_layers[static_cast<std::size_t>(k)][static_cast<std::size_t>(i * grid.ny() + j)] =
+              l ? signed_distance : -signed_distance;
+        }
+    }
+    for (auto& layer : land_layers) {
+      land_grids.push_back(std::make_unique<ceres::Grid2D<double, 1>>(layer.data(), 0, grid.nx(), 0, grid.ny()));
+      land_interp.push_back(std::make_unique<ceres::BiCubicInterpolator<ceres::Grid2D<double, 1>>>(*land_grids.back()));
+    }
+  }
+  bool HasLand() const { return !land.empty(); }
+
+  // A point's signed distance to the coast in its layer (m, positive ashore).
+  template <typename T>
+  T Land(const T& x, const T& y, const T& z) const {
+    const Vector3 h = grid.spacing(), o = grid.origin();
+    const T row = (x - o.x()) / h.x() - 0.5, col = (y - o.y()) / h.y() - 0.5;
+    const int k = std::clamp(static_cast<int>(std::floor((Scalar(z) - o.z()) / h.z())), 0, grid.nz() - 1);
+    T v;
+    land_interp[static_cast<std::size_t>(k)]->Evaluate(row, col, &v);
+    return v;
   }
 
   // The flow sampled at the cell centres, read trilinearly: the rollout
@@ -175,8 +232,9 @@ struct NmpcPlanner::Impl {
       auto& layer = layers[static_cast<std::size_t>(k)];
       for (int i = 0; i < grid.nx(); ++i)
         for (int j = 0; j < grid.ny(); ++j) {
-          const double b = map.Variance(grid.Linear({i, j, k}));
-          double g = capped ? std::max(0.0, 1.0 - r / b) / full_info : std::min(1.0, b * b / (b + r) / full);
+          const std::size_t cell = grid.Linear({i, j, k});
+          const double b = map.Variance(cell);
+          double g = map.IsLand(cell) ? 0.0 : capped ? std::max(0.0, 1.0 - r / b) / full_info : std::min(1.0, b * b / (b + r) / full);
           if (!w.zones.empty()) {
             const Vector3 c = grid.CellCenter(CellIndex{i, j, k});
             for (const mission::Zone& z : w.zones)
@@ -254,6 +312,7 @@ struct PlanCost {
     n += 6 * hp;                                          // region (4), surface, seabed
     n += 4;                                               // room to turn at the end
     n += hp * static_cast<int>(forbidden.size());         // forbidden zones
+    n += impl->HasLand() ? hp : 0;                        // land
     n += 2 * blocks;                                      // effort
     n += 2 * std::max(0, blocks - 1);                     // later blocks' rate limits
     n += attract ? 3 : 0;
@@ -392,6 +451,8 @@ struct PlanCost {
     }
     // Forbidden zones: how far inside (the boundary distance, by its
     // gradient toward the nearest edge).
+    if (impl->HasLand())
+      for (int k = 0; k < hp; ++k) res[i++] = std::sqrt(c->rho) * Hinge(impl->Land(p[k][0], p[k][1], p[k][2]) + c->region_margin_m);
     for (const mission::Zone* zone : forbidden)
       for (int k = 0; k < hp; ++k) {
         const double n0 = Scalar(p[k][0]), e0 = Scalar(p[k][1]);
@@ -884,7 +945,7 @@ double PathUpdates(const FieldMap& map, const std::vector<Vector3>& path, double
     std::vector<std::pair<std::size_t, double>> w;
     double total = 0.0;
     g.ForEachNeighbour(*at, reach, [&](const CellIndex& n) {
-      if (n.k != at->k) return;
+      if (n.k != at->k || map.IsLand(g.Linear(n))) return;  // no sample is taken on land
       const double d2 = (g.CellCenter(n) - p).head<2>().squaredNorm();
       const double e = std::exp(-d2 / (2.0 * sigma * sigma));
       w.push_back({g.Linear(n), e});

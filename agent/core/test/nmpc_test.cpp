@@ -369,6 +369,36 @@ TEST(NmpcZones, AForbiddenZoneAheadIsAvoided) {
   EXPECT_EQ(inside, 0) << r.status;
 }
 
+// A current of 0.05 m/s north toward land beyond 26 m north (a coast
+// across the square), as a flow read from an ocean-model file has it.
+class TowardTheCoast final : public FlowField {
+ public:
+  Vector3 Velocity(const Vector3& p, double) const override { return IsWater(p) ? Vector3(0.05, 0, 0) : Vector3::Zero(); }
+  bool IsWater(const Vector3& p) const override { return p.x() < 26.0; }
+  std::string Describe() const override { return "toward a coast at 26 m north"; }
+};
+
+TEST(NmpcLand, TheCoastAheadIsAvoidedAndLandIsWorthNothing) {
+  Fixture f;
+  const TowardTheCoast coast;
+  // The map here does not know the land (unknown water ashore would draw
+  // the path): only the planner's own cost keeps it at sea.
+  NmpcPlanner planner(f.s, f.model, coast, f.config());
+  const NmpcInput in = f.Start(Vector3(20, 60, 3), 1.0471975511965976);  // heading 60 deg, onto the coast
+  const NmpcResult r = planner.Plan(in, f.map);
+  const std::vector<Vector3> straight = planner.Rollout(in, std::vector<double>(30, 0.0));
+  int ashore = 0, ashore_straight = 0;
+  for (const Vector3& q : r.path) ashore += coast.IsWater(q) ? 0 : 1;
+  for (const Vector3& q : straight) ashore_straight += coast.IsWater(q) ? 0 : 1;
+  EXPECT_GE(ashore_straight, 2);
+  EXPECT_EQ(ashore, 0) << r.status << " straight to " << straight.back().transpose() << ", planned to "
+                       << r.path.back().transpose() << " via " << r.path[r.path.size() / 2].transpose();
+  // Land's prior variance is not unknown water: a path over it gains
+  // nothing.
+  f.map.SetLand(LandOf(coast, f.map.grid()));
+  EXPECT_EQ(NmpcPlanner::PathInformationGain(f.map, {Vector3(50, 60, 3), Vector3(51, 60, 3)}, 0.01, 1.0), 0.0);
+}
+
 TEST(NmpcZones, AnAreaOfHighInterestDrawsThePath) {
   Fixture f;
   NmpcPlanner plain(f.s, f.model, *f.flow, f.config()), drawn(f.s, f.model, *f.flow, f.config());

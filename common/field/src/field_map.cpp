@@ -263,6 +263,7 @@ const char* ToString(RejectReason r) {
     case RejectReason::kOutsideGrid: return "outside grid";
     case RejectReason::kBadCovariance: return "bad position covariance";
     case RejectReason::kNoMassInside: return "no position mass inside grid";
+    case RejectReason::kOnLand: return "on land";
   }
   return "?";
 }
@@ -336,6 +337,10 @@ UpdateResult FieldMap::Update(const PointMeasurement& m) {
     case PositionMassStatus::kOutsideGrid: return reject(RejectReason::kOutsideGrid, why);
     case PositionMassStatus::kNotPositiveDefinite: return reject(RejectReason::kBadCovariance, why);
     case PositionMassStatus::kNoMassInside: return reject(RejectReason::kNoMassInside, why);
+  }
+  if (!land_.empty() && !WaterMassOnly()) {
+    return reject(RejectReason::kOnLand, "position " + FormatNumber(m.p_W.x()) + ", " + FormatNumber(m.p_W.y()) + ", " +
+                                             FormatNumber(m.p_W.z()) + ": its position mass lies on land only");
   }
   const double r = m.noise_variance;
   double predicted = 0.0;
@@ -464,7 +469,39 @@ PredictResult FieldMap::Predict(const FlowStep& step) {
     });
   }
   if (config_.flow_uncertainty_m_s > 0.0) FlowUncertaintyNoise(step.dt_s_);
+  ResetLand();
   return result;
+}
+
+void FieldMap::SetLand(const std::vector<std::uint8_t>& land) {
+  AUVMAP_DEMAND(land.empty() || land.size() == grid_.size());
+  land_cells_.clear();
+  for (std::size_t c = 0; c < land.size(); ++c)
+    if (land[c] != 0) land_cells_.push_back(c);
+  land_ = land_cells_.empty() ? std::vector<std::uint8_t>{} : land;
+  ResetLand();
+}
+
+void FieldMap::ResetLand() {
+  const double floor = 1.0 / config_.prior_variance;
+  for (std::size_t c : land_cells_) {
+    info_[Slot(c)] = floor;
+    y_[Slot(c)] = config_.prior_mean * floor;
+  }
+}
+
+bool FieldMap::WaterMassOnly() {
+  double total = 0.0, water = 0.0;
+  for (const CellMass& cm : masses_) {
+    total += cm.mass;
+    if (!IsLand(cm.cell)) water += cm.mass;
+  }
+  if (!(water > 1e-9 * total)) return false;
+  const double scale = total / water;
+  masses_.erase(std::remove_if(masses_.begin(), masses_.end(), [&](const CellMass& cm) { return IsLand(cm.cell); }),
+                masses_.end());
+  for (CellMass& cm : masses_) cm.mass *= scale;
+  return true;
 }
 
 void FieldMap::FlowUncertaintyNoise(double dt_s) {
@@ -797,6 +834,7 @@ double FieldMap::RegionInformation(double r_ref) const {
   ForEachRow([&](std::size_t, std::size_t slot) {
     for (std::size_t c = slot; c < slot + nx_; ++c) sum += std::min(info_[c], cap);
   });
+  for (std::size_t c : land_cells_) sum -= std::min(info_[Slot(c)], cap);  // land is no cell
   return sum;
 }
 
@@ -805,7 +843,8 @@ double FieldMap::MeanVariance() const {
   ForEachRow([&](std::size_t, std::size_t slot) {
     for (std::size_t c = slot; c < slot + nx_; ++c) sum += 1.0 / info_[c];
   });
-  return sum / static_cast<double>(grid_.size());
+  for (std::size_t c : land_cells_) sum -= 1.0 / info_[Slot(c)];
+  return WaterCells() > 0 ? sum / static_cast<double>(WaterCells()) : 0.0;
 }
 
 std::uint64_t FieldMap::Checksum() const {

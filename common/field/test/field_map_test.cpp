@@ -267,6 +267,50 @@ TEST(FieldMap, FlowUncertaintyGrowsTheVarianceWithTheGradient) {
   EXPECT_DOUBLE_EQ(known.Variance(inner), b0);
 }
 
+// Land is no cell of the map: it stays at the prior whatever comes, a
+// measurement's mass on it goes to the water cells, a measurement wholly
+// on land is refused, and the metrics count water only.
+TEST(FieldMap, LandStaysAtThePriorAndCountsInNoMetric) {
+  FieldMap map(kGrid, Config(10.0, 4.0));
+  std::vector<std::uint8_t> land(kGrid.size(), 0);
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 10; ++j)
+      for (int i = 6; i < 12; ++i) land[kGrid.Linear({i, j, k})] = 1;  // the north half
+  map.SetLand(land);
+  EXPECT_EQ(map.WaterCells(), kGrid.size() / 2);
+  EXPECT_TRUE(map.IsLand(kGrid.Linear({8, 2, 1})));
+  // On the coast: a wide position spreads over land and water; only water
+  // learns, and by the whole mass (as if the sample were known in water).
+  const UpdateResult coast = map.Update(At(Vector3(6.0, 4.5, 1.5), 13.0, 0.01, 1.0));
+  ASSERT_TRUE(coast.ok());
+  EXPECT_DOUBLE_EQ(map.Variance(kGrid.Linear({7, 4, 1})), 4.0);
+  EXPECT_DOUBLE_EQ(map.Estimate(kGrid.Linear({7, 4, 1})), 10.0);
+  EXPECT_LT(map.Variance(kGrid.Linear({5, 4, 1})), 4.0);
+  // Wholly on land: refused, the map unchanged.
+  const std::uint64_t before = map.Checksum();
+  const UpdateResult inland = map.Update(At(Vector3(10.5, 4.5, 1.5), 13.0, 0.01, 1e-4));
+  EXPECT_EQ(inland.reason, RejectReason::kOnLand);
+  EXPECT_THAT(inland.message, HasSubstr("its position mass lies on land only"));
+  EXPECT_EQ(map.Checksum(), before);
+  // Metrics: water only. One known water cell among 180.
+  FieldMap lone(kGrid, Config(10.0, 4.0));
+  lone.SetLand(land);
+  lone.SetCell(kGrid.Linear({2, 2, 1}), 11.0, 0.01);
+  EXPECT_NEAR(lone.MeanVariance(), (179 * 4.0 + 0.01) / 180.0, 1e-12);
+  EXPECT_NEAR(lone.RegionInformation(0.01), 179 / 4.0 + 100.0, 1e-9);
+  // A prediction (a current flowing north, onto the land) leaves the land
+  // at the prior.
+  FaceVelocities faces(kGrid);
+  for (double& u : faces.ux) u = 0.5;
+  lone.SetCell(kGrid.Linear({5, 2, 1}), 12.0, 0.01);
+  lone.Predict(faces, 2.0);
+  for (std::size_t c = 0; c < kGrid.size(); ++c)
+    if (land[c]) {
+      ASSERT_DOUBLE_EQ(lone.Variance(c), 4.0) << c;
+      ASSERT_DOUBLE_EQ(lone.Estimate(c), 10.0) << c;
+    }
+}
+
 TEST(FieldMapConfig, EveryRuleNamesFieldValueAndRule) {
   auto message = [](FieldMapConfig c) {
     try {

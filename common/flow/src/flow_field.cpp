@@ -46,6 +46,17 @@ FaceVelocities StreamFunctionFlow2D::OnFaces(const Grid3& g, double) const {
   return f;
 }
 
+std::vector<std::uint8_t> LandOf(const FlowField& flow, const Grid3& grid) {
+  std::vector<std::uint8_t> land(grid.size(), 0);
+  bool any = false;
+  for (std::size_t c = 0; c < grid.size(); ++c) {
+    land[c] = flow.IsWater(grid.CellCenter(c)) ? 0 : 1;
+    any = any || land[c] != 0;
+  }
+  if (!any) land.clear();
+  return land;
+}
+
 UniformFlow::UniformFlow(const Vector3& u_W) : u_(u_W) {
   if (!u_.allFinite()) throw InputError("flow.velocity_m_s: must be finite");
 }

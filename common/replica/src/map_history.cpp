@@ -11,6 +11,7 @@ MapHistory::MapHistory(const Grid3& grid, const FieldMapConfig& config, const Fl
                        MapHistoryConfig history)
     : config_(config), dt_(dt_s), hc_(history), map_(grid, config), stepper_(flow, grid, dt_s, map_.config()) {
   AUVMAP_DEMAND(hc_.checkpoint_every >= 1 && hc_.max_checkpoints >= 1);
+  map_.SetLand(LandOf(flow, grid));  // where the flow's file has no water, the map has no cells
   base_ = map_.SaveState();
   checkpoints_[0] = base_;
 }

@@ -274,7 +274,7 @@ nlohmann::json FieldServerCore::MetricsDocument(int dds_domain, std::uint64_t st
   a["checksums"]["fieldserver"] = Hex(knowledge_.map().Checksum());
   a["checksum_steps"]["fieldserver"] = knowledge_.history().step();
   a["rejects"]["fieldserver"] = rejected_;
-  const double best = static_cast<double>(grid().size()) / mc_.r_ref;
+  const double best = static_cast<double>(knowledge_.map().WaterCells()) / mc_.r_ref;
   const auto time90 = TimeToShare(series_, 0.9);
   const double prior_b = knowledge_.map().config().prior_variance;
   auto removed_by = [&](double share) {

@@ -30,14 +30,16 @@ MapMetrics Evaluate(const FieldMap& map, const MetricsConfig& c, std::uint64_t s
   m.step = step;
   m.t_s = t_s;
   m.information = map.RegionInformation(c.r_ref);
-  m.best_attainable = static_cast<double>(n) / c.r_ref;
-  m.information_share = m.information / m.best_attainable;
+  const std::size_t water = map.WaterCells();  // land is no cell of the map
+  m.best_attainable = static_cast<double>(water) / c.r_ref;
+  m.information_share = m.best_attainable > 0.0 ? m.information / m.best_attainable : 0.0;
   m.mean_variance = map.MeanVariance();
   const double covered_b = c.coverage_factor * c.r_ref;
   const double measured_b = c.measured_fraction * map.config().prior_variance;
   std::uint64_t covered = 0;
   double sq = 0.0, nees = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
+    if (map.IsLand(i)) continue;
     const double b = map.Variance(i);
     if (b <= covered_b) ++covered;
     if (!truth) {
@@ -51,9 +53,9 @@ MapMetrics Evaluate(const FieldMap& map, const MetricsConfig& c, std::uint64_t s
       nees += e * e / b;
     }
   }
-  m.coverage = static_cast<double>(covered) / static_cast<double>(n);
-  if (truth) {
-    m.rmse = std::sqrt(sq / static_cast<double>(n));
+  m.coverage = water ? static_cast<double>(covered) / static_cast<double>(water) : 0.0;
+  if (truth && water) {
+    m.rmse = std::sqrt(sq / static_cast<double>(water));
     if (m.measured_cells > 0) m.consistency = nees / static_cast<double>(m.measured_cells);
   }
   return m;

@@ -100,6 +100,9 @@ void MapArchive::Create(const ArchiveInfo& info) {
     PutText(nc_, *var, "long_name", long_name);
     PutText(nc_, *var, "units", units);
     if (!standard_name.empty()) PutText(nc_, *var, "standard_name", standard_name);
+    // Land (where the ocean-model file has no water) is no cell of the map.
+    const float fill = NC_FILL_FLOAT;
+    check(nc_put_att_float(nc_, *var, "_FillValue", NC_FLOAT, 1, &fill), "a fill value");
     if (info.geodetic_origin) PutText(nc_, *var, "coordinates", "latitude longitude");
   };
   def("estimate", "estimate of " + info.variable, info.units, info.standard_name, &estimate_var_);
@@ -183,9 +186,9 @@ void MapArchive::Write(double t_s, const FieldMap& map, const std::vector<float>
   };
   check(nc_put_var1_double(nc_, time_var_, start, &t_s), "time");
   const std::size_t n = grid_.size();
-  for (std::size_t i = 0; i < n; ++i) buffer_[i] = static_cast<float>(map.Estimate(i));
+  for (std::size_t i = 0; i < n; ++i) buffer_[i] = map.IsLand(i) ? NC_FILL_FLOAT : static_cast<float>(map.Estimate(i));
   check(nc_put_vara_float(nc_, estimate_var_, start, count, buffer_.data()), "estimate");
-  for (std::size_t i = 0; i < n; ++i) buffer_[i] = static_cast<float>(map.Variance(i));
+  for (std::size_t i = 0; i < n; ++i) buffer_[i] = map.IsLand(i) ? NC_FILL_FLOAT : static_cast<float>(map.Variance(i));
   check(nc_put_vara_float(nc_, variance_var_, start, count, buffer_.data()), "variance");
   if (truth_var_ >= 0 && truth && truth->size() == n)
     check(nc_put_vara_float(nc_, truth_var_, start, count, truth->data()), "truth");

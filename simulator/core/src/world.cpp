@@ -24,6 +24,7 @@ const char* ToString(EventKind k) {
   switch (k) {
     case EventKind::kLaunched: return "launched";
     case EventKind::kTerrainContact: return "terrain_contact";
+    case EventKind::kCoastContact: return "coast_contact";
     case EventKind::kLeftDomain: return "left_domain";
     case EventKind::kReturnedToDomain: return "returned_to_domain";
   }
@@ -79,7 +80,7 @@ NavFix World::Navigation(std::size_t i) {
   return v.nav.Estimate();
 }
 
-void World::KeepInWater(Vehicle& v, double t_s, std::vector<WorldEvent>& events) const {
+void World::KeepInWater(Vehicle& v, const Vector3& before, double t_s, std::vector<WorldEvent>& events) const {
   Vector6& eta = v.state.eta;
   const Matrix3 r = RotationZyx(eta[3], eta[4], eta[5]);
   Vector3 vel_W = r * v.state.nu.head<3>();
@@ -96,6 +97,18 @@ void World::KeepInWater(Vehicle& v, double t_s, std::vector<WorldEvent>& events)
     v.on_seabed = true;
   } else if (eta[2] < bed - 0.1) {
     v.on_seabed = false;
+  }
+  if (!flow_.IsWater(eta.head<3>()) && flow_.IsWater(Vector3(before.x(), before.y(), eta[2]))) {
+    eta[0] = before.x();
+    eta[1] = before.y();
+    vel_W.x() = 0.0;
+    vel_W.y() = 0.0;
+    changed = true;
+    if (!v.on_coast) events.push_back({t_s, v.config.id, EventKind::kCoastContact, eta.head<3>()});
+    v.on_coast = true;
+    v.coast_at = eta.head<3>();
+  } else if (v.on_coast && (eta.head<2>() - v.coast_at.head<2>()).norm() > 1.0) {
+    v.on_coast = false;
   }
   if (changed) v.state.nu.head<3>() = r.transpose() * vel_W;
   const bool inside = eta[0] >= domain_lo_.x() && eta[0] <= domain_hi_.x() && eta[1] >= domain_lo_.y() &&
@@ -123,11 +136,12 @@ StepReport World::Step(const std::vector<ActuatorState>& commands) {
         v.launched = true;
         report.events.push_back({tn, v.config.id, EventKind::kLaunched, v.state.eta.head<3>()});
       }
-      const Vector3 current = flow_.Velocity(v.state.eta.head<3>(), tn - h);
+      const Vector3 before = v.state.eta.head<3>();
+      const Vector3 current = flow_.Velocity(before, tn - h);
       if (v.setpoints && (n - 1) % autopilot_every_ == 0)
         v.autopilot_command = v.autopilot->Command(v.state.eta.segment<3>(3), v.state.nu, v.state.eta[2], *v.setpoints);
       v.model.Step(v.state, v.setpoints ? v.autopilot_command : commands[i], current, h, integrator_);
-      KeepInWater(v, tn, report.events);
+      KeepInWater(v, before, tn, report.events);
       while (v.sensor.Due(tn)) {
         const Vector3 p = v.state.eta.head<3>();
         v.nav.Advance(p, tn);

@@ -154,6 +154,34 @@ TEST(World, SeabedStopsADivingVehicleAndReportsTheContactOnce) {
   EXPECT_EQ(contacts, 1);
 }
 
+// Still water with land north of 20 m (a coast), as a flow read from an
+// ocean-model file has it.
+class Coast final : public FlowField {
+ public:
+  Vector3 Velocity(const Vector3&, double) const override { return Vector3::Zero(); }
+  bool IsWater(const Vector3& p) const override { return p.x() < 20.0; }
+  std::string Describe() const override { return "still water, land north of 20 m"; }
+};
+
+TEST(World, TheCoastStopsAVehicleAsAWallAndReportsTheContactOnce) {
+  Scenario s = Basin();
+  s.vehicles.resize(1);
+  s.vehicles[0].heading_deg = 0.0;  // north, toward the coast
+  const Coast coast;
+  World w(s, {ReferenceVehicle()}, coast);
+  double max_north = 0.0;
+  int contacts = 0;
+  for (int k = 0; k < 40; ++k) {
+    const StepReport r = w.Step({ActuatorState{0.0, 0.0, 1500}});
+    max_north = std::max(max_north, w.truth(0).eta[0]);
+    for (const WorldEvent& e : r.events) contacts += e.kind == EventKind::kCoastContact ? 1 : 0;
+  }
+  EXPECT_LT(max_north, 20.0);
+  EXPECT_GT(max_north, 19.0);  // it got there, and no further
+  EXPECT_EQ(contacts, 1);
+  EXPECT_STREQ(ToString(EventKind::kCoastContact), "coast_contact");
+}
+
 TEST(World, MoundsRaiseTheSeabed) {
   Scenario s = Basin();
   s.terrain.mounds.push_back(Mound{20.0, 20.0, 5.0, 4.0});

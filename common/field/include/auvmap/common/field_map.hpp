@@ -47,6 +47,13 @@
 /// of y below 2^-960 (about 1e-289) become zero, so water the prior flushed
 /// in never leaves subnormal numbers behind (which are slow to compute).
 ///
+/// Land (SetLand): cells that are no water, where the ocean-model file has
+/// none. They stay at the prior, receive no measurement (a position's mass
+/// on land is given to its water cells in proportion; none in water: the
+/// measurement is refused, kOnLand), are reset to the prior after each
+/// prediction, and count in no metric (RegionInformation, MeanVariance and
+/// WaterCells are over water).
+///
 /// Thread safety: none; one map per thread.
 
 #include <array>
@@ -142,6 +149,7 @@ enum class RejectReason {
   kOutsideGrid,
   kBadCovariance,
   kNoMassInside,
+  kOnLand,
 };
 
 const char* ToString(RejectReason r);
@@ -220,6 +228,14 @@ class FieldMap {
   double Variance(std::size_t cell) const { return 1.0 / info_[Slot(cell)]; }
   double Information(std::size_t cell) const { return info_[Slot(cell)]; }
 
+  /// Marks land: land[cell] != 0 (one per cell, in the grid's order); an
+  /// empty vector, no land. Land cells go to the prior.
+  /// \pre land.empty() or land.size() == grid().size().
+  void SetLand(const std::vector<std::uint8_t>& land);
+  bool IsLand(std::size_t cell) const { return !land_.empty() && land_[cell] != 0; }
+  /// Cells of water (all without land).
+  std::size_t WaterCells() const { return grid_.size() - land_cells_.size(); }
+
   /// Sets one cell (tests, initial conditions). \throws InputError when the
   /// variance is not finite and > 0 or the estimate is not finite.
   void SetCell(std::size_t cell, double estimate, double variance);
@@ -266,6 +282,11 @@ class FieldMap {
   void Transport(const FlowStep& step, double growth);
   // The variance a flow uncertainty adds over dt_s (see the file comment).
   void FlowUncertaintyNoise(double dt_s);
+  // Land cells back to the prior.
+  void ResetLand();
+  // Drops land cells from masses_, giving their mass to the water cells in
+  // proportion; false when (almost) all of it is on land.
+  bool WaterMassOnly();
   // Where a cell's values are kept: each row of nx cells is padded to whole
   // cache lines (stride_, LinedDoubles), so every row's vectors load
   // without splitting lines. The pads hold the prior and are never used.
@@ -289,6 +310,8 @@ class FieldMap {
   AlignedVector<double> scratch_;  // face fluxes of one row and two planes
   PositionMass mass_;
   std::vector<CellMass> masses_;
+  std::vector<std::uint8_t> land_;       // empty: no land
+  std::vector<std::size_t> land_cells_;  // the land cells, in order
 };
 
 }  // namespace auvmap

@@ -49,6 +49,7 @@ class ErroneousFlow final : public FlowField {
 
   Vector3 Velocity(const Vector3& p_W, double t_s) const override;
   bool IsTimeInvariant() const override { return base_->IsTimeInvariant(); }
+  bool IsWater(const Vector3& p_W) const override { return base_->IsWater(p_W); }
   FaceVelocities OnFaces(const Grid3& grid, double t_s) const override;
   std::string Describe() const override;
 

@@ -7,8 +7,10 @@
 /// concurrent queries. Outside their domain they return the value at the
 /// nearest point of the domain unless they say otherwise.
 
+#include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "auvmap/common/face_velocities.hpp"
 #include "auvmap/common/frames.hpp"
@@ -23,6 +25,12 @@ class FlowField {
   virtual Vector3 Velocity(const Vector3& p_W, double t_s) const = 0;
   /// True when Velocity does not depend on t_s.
   virtual bool IsTimeInvariant() const { return true; }
+  /// Whether p_W is in water (false on land, where a flow read from an
+  /// ocean-model file has none). Everywhere, unless a flow says otherwise.
+  virtual bool IsWater(const Vector3& p_W) const {
+    (void)p_W;
+    return true;
+  }
   /// The mean normal velocity through every face of `grid` at t_s. The
   /// default samples Velocity at the face centres (second-order accurate);
   /// flows with a stream function override it to return fluxes whose
@@ -31,6 +39,10 @@ class FlowField {
   /// One line for logs, e.g. "lid-driven cavity, Re 100, lid 1 m/s".
   virtual std::string Describe() const = 0;
 };
+
+/// The land among a grid's cells (1 = land, by the flow's IsWater at the
+/// cell centre, in the grid's order); empty when every cell is water.
+std::vector<std::uint8_t> LandOf(const FlowField& flow, const Grid3& grid);
 
 /// A 2D incompressible flow in the horizontal plane given by a stream
 /// function psi(x, y) (m^2/s), extruded in depth: u_north = d psi / d y,

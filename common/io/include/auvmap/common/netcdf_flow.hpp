@@ -75,7 +75,7 @@ class GriddedFlow final : public FlowField {
   std::string Describe() const override;
 
   /// Whether the node nearest p_W is water.
-  bool IsWater(const Vector3& p_W) const;
+  bool IsWater(const Vector3& p_W) const override;
   /// The share of nodes that are water.
   double WaterShare() const;
   const Axis& x_east() const { return x_; }

@@ -47,7 +47,7 @@
 
 namespace auvmap::simulator {
 
-enum class EventKind { kLaunched, kTerrainContact, kLeftDomain, kReturnedToDomain };
+enum class EventKind { kLaunched, kTerrainContact, kCoastContact, kLeftDomain, kReturnedToDomain };
 const char* ToString(EventKind k);
 
 struct WorldEvent {
@@ -119,12 +119,17 @@ class World {
     bool launched = false;
     bool in_domain = true;
     bool on_seabed = false;
+    bool on_coast = false;  // held at the coast (land of the flow's file), until 1 m away from where
+    Vector3 coast_at = Vector3::Zero();
     double nav_t = 0.0;  // time of the navigation model's last Advance
     std::optional<Setpoints> setpoints{};
     std::shared_ptr<const Autopilot> autopilot{};  // made when the vehicle first flies setpoints
     ActuatorState autopilot_command{};
   };
-  void KeepInWater(Vehicle& v, double t_s, std::vector<WorldEvent>& events) const;
+  // Below the surface, above the seabed and off the land: a vehicle that
+  // would enter land stays where it was (`before`), its horizontal velocity
+  // stopped, as against a wall.
+  void KeepInWater(Vehicle& v, const Vector3& before, double t_s, std::vector<WorldEvent>& events) const;
 
   Scenario scenario_;
   const FlowField& flow_;
