@@ -108,7 +108,7 @@ std::vector<std::unique_ptr<AgentStep>> MakeAgents(const Scenario& s, const Vehi
     if (kind == PlannerKind::kNmpc)
       planner = std::make_unique<NmpcPlanner>(s, model, flow, c);
     else
-      planner = std::make_unique<Lawnmower>(s, static_cast<std::uint16_t>(v.id), model);
+      planner = std::make_unique<Lawnmower>(s, static_cast<std::uint16_t>(v.id), model, GuidanceConfig{}, &flow);
     AgentStepConfig config;
     config.id = v.id;
     if (g_setpoints) {

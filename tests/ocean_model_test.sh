@@ -10,20 +10,24 @@
 #      m/s of the closed form for the float products and 1e-3 for HYCOM's
 #      packed shorts (the files' longitudes, latitudes and curvilinear
 #      grid placed by GeographicLib).
-#   3. The vortex mission on them (truth CMEMS, forecast HYCOM; then truth
-#      ROMS, forecast CMEMS), three agents, 60 s with the lawnmower, between
-#      real processes: the simulator and the agents name their own flows,
-#      and nothing is lost (check_mission.py: every measurement stored once,
-#      every agent holds all, the checksums agree).
+#   3. The vortex mission on them (truth CMEMS, forecast HYCOM, both with
+#      land east of 30 m, inside the basin; then truth ROMS, forecast CMEMS),
+#      three agents, 60 s with the lawnmower, between real processes: the
+#      simulator and the agents name their own flows, and nothing is lost
+#      (check_mission.py: every measurement stored once, every agent holds
+#      all, the checksums agree).
+#   4. Land is no part of the map: map.nc (through xarray's CF decoding)
+#      has no values on the land cells and values on every other, no
+#      measurement was taken ashore, and the metrics count water cells only.
 set -u
 TOOL=$1
 SRC=$2
 . "$SRC/tests/lib.sh"
 D=${AUVMAP_TEST_DOMAIN:-147}
 ORIGIN=41.52,-70.67
-"$PY" "$SRC/tests/ocean/ocean_files.py" cmems truth-cmems.nc --origin $ORIGIN || fail "writing the CMEMS file"
+"$PY" "$SRC/tests/ocean/ocean_files.py" cmems truth-cmems.nc --origin $ORIGIN --coast-east 30 || fail "writing the CMEMS file"
 "$PY" "$SRC/tests/ocean/ocean_files.py" roms truth-roms.nc --origin $ORIGIN || fail "writing the ROMS file"
-"$PY" "$SRC/tests/ocean/ocean_files.py" hycom forecast-hycom.nc --origin $ORIGIN --omega 0.008 --bias 0.02,-0.01 ||
+"$PY" "$SRC/tests/ocean/ocean_files.py" hycom forecast-hycom.nc --origin $ORIGIN --omega 0.008 --bias 0.02,-0.01 --coast-east 30 ||
   fail "writing the HYCOM file"
 "$PY" "$SRC/tests/ocean/ocean_files.py" cmems forecast-cmems.nc --origin $ORIGIN --omega 0.008 --bias 0.02,-0.01 ||
   fail "writing the second CMEMS file"
@@ -45,24 +49,26 @@ scenario truth-cmems.nc forecast-hycom.nc cmems-hycom.yaml || fail "the first sc
 scenario truth-roms.nc forecast-cmems.nc roms-cmems.yaml || fail "the second scenario"
 
 # The flows read back against the closed form at mission time 0.
-check_flow() {  # scenario, --forecast or "", omega, bias north, bias east, tolerance
+check_flow() {  # scenario, --forecast or "", omega, bias north, bias east, tolerance, checked east of
   "$TOOL" flow "$1" $2 --out flow.csv 2> flow.log || fail "auvmap flow $1 $2: $(cat flow.log)"
-  "$PY" - "$3" "$4" "$5" "$6" <<'PYEOF' || fail "the flow of $1 $2"
+  "$PY" - "$3" "$4" "$5" "$6" "$7" <<'PYEOF' || fail "the flow of $1 $2"
 import csv, sys
-omega, bn, be, tol = (float(x) for x in sys.argv[1:])
+omega, bn, be, tol, east_max = (float(x) for x in sys.argv[1:])
 w = omega * (1 + 0.25 * 0.5 / 4.0)  # 00:30, on the files' growth over four hours
 worst = 0.0
 for r in csv.DictReader(open("flow.csv")):
     x, y = float(r["x"]), float(r["y"])
+    if y > east_max:
+        continue  # near the coast the resampling mixes water and land
     worst = max(worst, abs(float(r["u"]) - (-w * (y - 20) + bn)), abs(float(r["v"]) - (w * (x - 20) + be)))
 assert worst < tol, "largest error %.3g m/s" % worst
 print("read back within %.2g m/s of the closed form" % worst)
 PYEOF
 }
-check_flow cmems-hycom.yaml "" 0.01 0 0 1e-5
-check_flow cmems-hycom.yaml --forecast 0.008 0.02 -0.01 1e-3
-check_flow roms-cmems.yaml "" 0.01 0 0 1e-5
-check_flow roms-cmems.yaml --forecast 0.008 0.02 -0.01 1e-5
+check_flow cmems-hycom.yaml "" 0.01 0 0 1e-5 19
+check_flow cmems-hycom.yaml --forecast 0.008 0.02 -0.01 1e-3 17
+check_flow roms-cmems.yaml "" 0.01 0 0 1e-5 40
+check_flow roms-cmems.yaml --forecast 0.008 0.02 -0.01 1e-5 40
 
 mission() {  # scenario, out, domain
   timeout 200 "$TOOL" run "$1" --planner lawnmower --agents 3 --duration 60 --domain "$3" --out "$2" \
@@ -72,5 +78,27 @@ mission() {  # scenario, out, domain
   "$PY" "$SRC/tests/check_mission.py" "$2" --live 1,2,3 --min-taken 100 || fail "the mission on $1"
 }
 mission cmems-hycom.yaml run-cmems-hycom "$D" truth-cmems.nc forecast-hycom.nc
+"$PY" - <<'PYEOF' || fail "land in the first mission"
+import json, math, sqlite3
+import numpy as np
+import xarray as xr
+ds = xr.open_dataset("run-cmems-hycom/map.nc", decode_cf=True)
+est = ds["estimate"].isel(time=-1).values  # (z, y, x)
+east = ds["y"].values
+land = np.isnan(est)
+assert land.any() and not land.all(), "no land, or nothing but land, in map.nc"
+# Land lies east, water west: the forecast's coast (HYCOM's nodes 12.5 m
+# apart, resampled) between 20 and 32 m east.
+ashore = east[np.where(land.any(axis=(0, 2)))[0]]
+afloat = east[np.where((~land).all(axis=(0, 2)))[0]]
+assert ashore.min() > 20 and afloat.max() < 32 and ashore.min() > afloat.max(), (ashore, afloat)
+assert not np.isnan(ds["variance"].isel(time=-1).values[~land]).any()
+rows = sqlite3.connect("run-cmems-hycom/measurements.sqlite").execute("SELECT MAX(py) FROM measurement").fetchone()
+assert rows[0] < 32.0, "a measurement at %.1f m east, ashore" % rows[0]
+s = json.load(open("run-cmems-hycom/summary.json"))
+print("land: %d of %d cells of map.nc without values (east of %.1f m); the farthest measurement east at %.1f m; "
+      "final information share %.3f of the water's" % (land.sum(), land.size, ashore.min(), rows[0],
+                                                       s["information"]["final_share"]))
+PYEOF
 mission roms-cmems.yaml run-roms-cmems "$((D + 1))" truth-roms.nc forecast-cmems.nc
 echo "ocean-model files: both missions complete, nothing lost"

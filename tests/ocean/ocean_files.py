@@ -1,11 +1,11 @@
 """Writes ocean-model current files shaped as the major products write them.
 
-usage: ocean_files.py PRODUCT OUT --origin LAT,LON [--omega W] [--bias N,E] [--centre N,E]
+usage: ocean_files.py PRODUCT OUT --origin LAT,LON [--omega W] [--bias N,E] [--centre N,E] [--coast-east E]
 
 PRODUCT is one of
   cmems  Copernicus Marine: float uo/vo (standard names), (time, depth,
          latitude, longitude), uneven depths positive down, hours since
-         1950, _FillValue 1e20 on a strip of land east of the area;
+         1950, _FillValue 1e20 on land;
   hycom  HYCOM: short water_u/water_v packed (scale_factor 0.001,
          _FillValue -30000, no standard names), longitudes in [0, 360],
          hours since 2000;
@@ -15,7 +15,9 @@ PRODUCT is one of
 The current is a solid-body rotation at OMEGA rad/s (positive turning
 north toward east) about CENTRE (metres north and east of the origin),
 growing by a quarter over the file's four hours, plus BIAS (m/s north,
-east): u_north = -w (east - e0) + bn, u_east = w (north - n0) + be. Nodes
+east): u_north = -w (east - e0) + bn, u_east = w (north - n0) + be; land
+(fill values; CMEMS and HYCOM) east of COAST_EAST m (80 m by default, beyond
+the vortex basin). Nodes
 are placed on the WGS84 ellipsoid by its radii of curvature at the origin
 (within 1e-9 of the local tangent plane over the few hundred metres the
 files cover). The times run hourly from 2026-12-07 00:00 UTC.
@@ -77,7 +79,7 @@ def cmems(a, nc):
     vo.standard_name, vo.units = "northward_sea_water_velocity", "m s-1"
     t[:], d[:], la[:], lo[:] = START_1950_H + TIMES_H, depth, lat, lon
     nn, ee = np.meshgrid(north, east, indexing="ij")
-    land = ee >= 80.0  # a strip of coast east of the area
+    land = ee >= a.coast_east
     for k, th in enumerate(TIMES_H):
         un, ue = current(a, nn, ee, th)
         for z in range(len(depth)):
@@ -109,11 +111,12 @@ def hycom(a, nc):
         var.units, var.scale_factor, var.add_offset = "m/s", 0.001, 0.0
     t[:], d[:], la[:], lo[:] = START_2000_H + TIMES_H, depth, lat, lon + 360.0
     nn, ee = np.meshgrid(north, east, indexing="ij")
+    land = ee >= a.coast_east
     for k, th in enumerate(TIMES_H):
         un, ue = current(a, nn, ee, th)
         for z in range(len(depth)):
-            u[k, z] = ue
-            v[k, z] = un
+            u[k, z] = np.ma.masked_where(land, ue)
+            v[k, z] = np.ma.masked_where(land, un)
 
 
 def roms(a, nc):
@@ -164,6 +167,7 @@ def main():
     ap.add_argument("--omega", type=float, default=0.01)
     ap.add_argument("--bias", type=pair, default=[0.0, 0.0])
     ap.add_argument("--centre", type=pair, default=[20.0, 20.0])
+    ap.add_argument("--coast-east", type=float, default=80.0)
     a = ap.parse_args()
     with netCDF4.Dataset(a.out, "w", format="NETCDF4_CLASSIC" if a.product == "cmems" else "NETCDF3_CLASSIC") as nc:
         nc.Conventions = "CF-1.8"

@@ -7,9 +7,11 @@
 #include "auvmap/common/demand.hpp"
 
 namespace auvmap::agent {
-Lawnmower::Lawnmower(const Scenario& s, std::uint16_t id, const VehicleModel& model, GuidanceConfig g)
-    : autopilot_(model), g_(g), id_(id), ts_(s.planner.sample_time_s), horizon_(s.planner.horizon_steps) {
+Lawnmower::Lawnmower(const Scenario& s, std::uint16_t id, const VehicleModel& model, GuidanceConfig g,
+                     const FlowField* flow)
+    : autopilot_(model), g_(g), id_(id), flow_(flow), ts_(s.planner.sample_time_s), horizon_(s.planner.horizon_steps) {
   const Grid3 grid = s.grid.ToGrid();
+  step_n_ = grid.spacing().x();
   auto layer_of = [&](double z) {
     return std::clamp(static_cast<int>(std::floor((z - grid.origin().z()) / grid.spacing().z())), 0, grid.nz() - 1);
   };
@@ -54,8 +56,10 @@ void Lawnmower::Build(const std::vector<int>& live, const Vector3* from) {
   std::vector<bool> flown(lanes.size(), false);
   for (std::size_t lane = 0; lane < lanes.size(); ++lane) {
     flown[cur] = true;
-    route_.push_back(Vector3(north ? n0 : n1, lanes[cur], depth_));
-    route_.push_back(Vector3(north ? n1 : n0, lanes[cur], depth_));
+    if (const auto span = WaterSpan(lanes[cur], n0, n1)) {
+      route_.push_back(Vector3(north ? span->first : span->second, lanes[cur], depth_));
+      route_.push_back(Vector3(north ? span->second : span->first, lanes[cur], depth_));
+    }
     north = !north;
     std::size_t best = lanes.size(), far = lanes.size();
     for (std::size_t j = 0; j < lanes.size(); ++j) {
@@ -68,7 +72,35 @@ void Lawnmower::Build(const std::vector<int>& live, const Vector3* from) {
     if (best == lanes.size()) break;
     cur = best;
   }
+  if (route_.empty()) {  // the whole strip is land: its first lane as it is (the coast will stop the vehicle)
+    route_.push_back(Vector3(n0, lanes.front(), depth_));
+    route_.push_back(Vector3(n1, lanes.front(), depth_));
+  }
   next_ = from != nullptr ? 0 : 1;
+}
+
+std::optional<std::pair<double, double>> Lawnmower::WaterSpan(double east, double n0, double n1) const {
+  if (flow_ == nullptr) return std::make_pair(n0, n1);
+  // The longest run of water along the lane, tested every grid cell, its
+  // ends kept half a lane spacing off the coast.
+  double best_lo = 0.0, best_hi = -1.0, run_lo = 0.0;
+  bool in_run = false;
+  const int n = std::max(1, static_cast<int>(std::ceil((n1 - n0) / step_n_)));
+  for (int k = 0; k <= n; ++k) {
+    const double x = n0 + (n1 - n0) * k / n;
+    const bool water = flow_->IsWater(Vector3(x, east, depth_));
+    if (water && !in_run) run_lo = x;
+    if (water) {
+      in_run = true;
+      if (x - run_lo > best_hi - best_lo) best_lo = run_lo, best_hi = x;
+    } else {
+      in_run = false;
+    }
+  }
+  const double lo = best_lo == n0 ? n0 : best_lo + spacing_ / 2;
+  const double hi = best_hi == n1 ? n1 : best_hi - spacing_ / 2;
+  if (!(hi > lo)) return std::nullopt;
+  return std::make_pair(lo, hi);
 }
 
 bool Lawnmower::SetLive(const std::vector<int>& gone, const Vector3& p_W) {

@@ -18,7 +18,7 @@ void PlannerSetup::ValidateOrThrow() const {
 std::unique_ptr<Planner> MakePlanner(const PlannerSetup& setup, const Scenario& s, const VehicleModel& model,
                                      const FlowField& flow) {
   setup.ValidateOrThrow();
-  if (setup.kind == PlannerKind::kLawnmower) return std::make_unique<Lawnmower>(s, setup.vehicle_id, model);
+  if (setup.kind == PlannerKind::kLawnmower) return std::make_unique<Lawnmower>(s, setup.vehicle_id, model, GuidanceConfig{}, &flow);
   NmpcConfig c = NmpcConfig::From(s.planner);
   c.time_budget_s = setup.time_budget_s;
   c.closed_loop = setup.command_mode == CommandMode::kSetpoints;

@@ -41,6 +41,37 @@ TEST(Lawnmower, LanesSplitTheLayerAmongItsVehicles) {
   EXPECT_THROW(Lawnmower(s, 9, m), InputError);
 }
 
+// Land east of 80 m and north of 60 m (a corner of the field, as an
+// ocean-model file has it).
+class Corner final : public FlowField {
+ public:
+  Vector3 Velocity(const Vector3&, double) const override { return Vector3::Zero(); }
+  bool IsWater(const Vector3& p) const override { return !(p.y() > 80.0 && p.x() > 60.0); }
+  std::string Describe() const override { return "land in the north-east corner"; }
+};
+
+TEST(Lawnmower, LanesAreFlownOverWaterOnly) {
+  const Scenario s = Field();
+  const VehicleModel m(ReferenceVehicle());
+  const Corner corner;
+  const Lawnmower dry(s, 2, m), wet(s, 2, m, GuidanceConfig{}, &corner);
+  ASSERT_EQ(wet.route().size(), dry.route().size());
+  for (const Vector3& w : wet.route()) EXPECT_TRUE(corner.IsWater(w)) << w.transpose();
+  // The lane at 87.5 m east ends half a lane (12.5 m) short of its last
+  // point in water (57.5 m north, tested every cell), the one at 62.5 m
+  // runs the field's whole length.
+  double longest_wet = 0.0, longest_dry = 0.0;
+  for (std::size_t i = 0; i + 1 < wet.route().size(); i += 2) {
+    const double lane = wet.route()[i].y(), len = std::abs(wet.route()[i + 1].x() - wet.route()[i].x());
+    if (lane > 80.0) {
+      EXPECT_NEAR(std::max(wet.route()[i].x(), wet.route()[i + 1].x()), 57.5 - 12.5, 1e-9);
+    }
+    longest_wet = std::max(longest_wet, len);
+    longest_dry = std::max(longest_dry, std::abs(dry.route()[i + 1].x() - dry.route()[i].x()));
+  }
+  EXPECT_DOUBLE_EQ(longest_wet, longest_dry);
+}
+
 TEST(Lawnmower, TheVehiclesLeftTakeOverTheLanesOfOneThatLeaves) {
   const Scenario s = Field();  // vehicles 1 and 2 share the upper layer, 100 m wide
   const VehicleModel m(ReferenceVehicle());

@@ -26,7 +26,9 @@
 /// Thread safety: none.
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "auvmap/agent/planner.hpp"
@@ -51,8 +53,12 @@ struct PlanOutput {
 
 class Lawnmower : public Planner {
  public:
+  /// `flow` (the agents' forecast, when it has land): each lane is flown
+  /// over its longest stretch of water, lanes without water are dropped.
+  /// \pre flow, when given, outlives the planner.
   /// \throws InputError when the vehicle id is not in the scenario.
-  Lawnmower(const Scenario& s, std::uint16_t id, const VehicleModel& model, GuidanceConfig g = {});
+  Lawnmower(const Scenario& s, std::uint16_t id, const VehicleModel& model, GuidanceConfig g = {},
+            const FlowField* flow = nullptr);
 
   PlannerKind kind() const override { return PlannerKind::kLawnmower; }
   /// SetLive(request.gone, p_W), then Step; a re-split is reported as an
@@ -87,7 +93,12 @@ class Lawnmower : public Planner {
   std::vector<int> mates_, live_;  // the layer's vehicles, and those its lanes are split among
   Vector3 lo_ = Vector3::Zero(), hi_ = Vector3::Zero();
   double spacing_ = 1.0, depth_ = 0.0;
+  // The lane's stretch of water between n0 and n1 (north), none when the
+  // lane is dry; [n0, n1] without land.
+  std::optional<std::pair<double, double>> WaterSpan(double east, double n0, double n1) const;
   std::vector<Vector3> route_;
+  const FlowField* flow_ = nullptr;  // for its land
+  double step_n_ = 1.0;              // the grid's north spacing: where lanes are tested for water
   std::size_t next_ = 1;  // the waypoint being flown to
   double rpm_ = 0.0, speed_ = 1.0, ts_ = 1.0, turn_diameter_ = 0.0;
   int horizon_ = 15;
