@@ -1,13 +1,15 @@
 #!/bin/sh
 # Replay: a finished mission's map rebuilt from its record.
-#   1. The vortex mission, 60 s with the lawnmower, between real processes.
+#   1. The shipped vortex mission as shipped (five NMPC agents, 300 s),
+#      between real processes.
 #   2. `replay DIR` rebuilds the field server's map from the store and
 #      `replay DIR --journal` agent 2's from its journal: both map checksums
 #      the same, bit for bit, as the mission recorded; the store is read
 #      only (its bytes unchanged).
 #   3. What if: the scenario's own process noise given explicitly gives the
-#      recorded checksum again (map.nc and metrics.json written); 500
-#      times more loses information (a lower share than recorded).
+#      recorded checksum again (map.nc and metrics.json written) and the
+#      mission's own final RMSE and consistency against the truth rebuilt
+#      from the scenario; 500 times more loses information.
 #   4. map.nc (the mission's) opens with xarray and CF decoding: latitude
 #      and longitude are its coordinates, the time axis decodes, and a
 #      stored measurement's cell lies where the closed form on WGS84 puts it;
@@ -21,7 +23,7 @@ TOOL=$1
 SRC=$2
 . "$SRC/tests/lib.sh"
 D=${AUVMAP_TEST_DOMAIN:-146}
-timeout 200 "$TOOL" run "$SRC/scenarios/vortex.yaml" --planner lawnmower --duration 60 --domain "$D" --out run \
+timeout 250 "$TOOL" run "$SRC/scenarios/vortex.yaml" --domain "$D" --out run \
   --vehicles-dir "$SRC/vehicles" --no-progress 2> run.log || fail "the mission exited $?"
 before=$(sha256sum run/measurements.sqlite)
 "$TOOL" replay run 2> replay.log || fail "the replay of the store exited $?"
@@ -41,6 +43,12 @@ same, noisy = json.load(open("same/metrics.json")), json.load(open("noisy/metric
 assert same["map_checksum"] == s["map_checksums"]["fieldserver"], (same, s["map_checksums"])
 assert abs(same["information_share"] - s["information"]["final_share"]) < 1e-12, (same, s["information"]["final_share"])
 assert noisy["map_checksum"] != same["map_checksum"] and noisy["information_share"] < same["information_share"], noisy
+# Against the truth rebuilt from the scenario: the what-if with the same
+# noise has the mission's own final RMSE and consistency (the simulator's
+# truth, sent in its snapshots, is the one rebuilt).
+assert abs(same["rmse"] - s["rmse"]["final"]) < 1e-9, (same["rmse"], s["rmse"]["final"])
+assert abs(same["consistency"] - s["consistency"]["final"]) < 1e-9, (same["consistency"], s["consistency"]["final"])
+assert noisy["rmse"] > 0 and noisy["consistency"] > 0, noisy
 print("what if: the scenario's noise gives the recorded map again (share %.4f); 1e-3 gives %.4f" %
       (same["information_share"], noisy["information_share"]))
 PYEOF
