@@ -1,7 +1,7 @@
 #!/bin/sh
 # Missions on ocean-model files: the simulator's truth from one product's
 # layout, the agents' forecast from another's, with a different current.
-#   1. Files shaped as CMEMS, HYCOM and ROMS write them (ocean/ocean_files.py,
+#   1. Files shaped as CMEMS, HYCOM, ROMS and FVCOM write them (ocean/ocean_files.py,
 #      the netCDF library): a solid-body rotation placed on the vortex
 #      scenario's geodetic origin, hourly from 2026-12-07; the truth at
 #      0.01 rad/s, the forecast at 0.008 rad/s with a bias.
@@ -9,7 +9,8 @@
 #      time 0 (00:30 UTC, halfway between two forecast times): within 1e-5
 #      m/s of the closed form for the float products and 1e-3 for HYCOM's
 #      packed shorts (the files' longitudes, latitudes and curvilinear
-#      grid placed by GeographicLib).
+#      grid placed by GeographicLib); FVCOM's mesh within the current's
+#      change across one of its elements (its velocity is constant over each).
 #   3. The vortex mission on them (truth CMEMS, forecast HYCOM, both with
 #      land east of 30 m, inside the basin; then truth ROMS, forecast CMEMS),
 #      three agents, 60 s with the lawnmower, between real processes: the
@@ -27,6 +28,7 @@ D=${AUVMAP_TEST_DOMAIN:-147}
 ORIGIN=41.52,-70.67
 "$PY" "$SRC/tests/ocean/ocean_files.py" cmems truth-cmems.nc --origin $ORIGIN --coast-east 30 || fail "writing the CMEMS file"
 "$PY" "$SRC/tests/ocean/ocean_files.py" roms truth-roms.nc --origin $ORIGIN || fail "writing the ROMS file"
+"$PY" "$SRC/tests/ocean/ocean_files.py" fvcom truth-fvcom.nc --origin $ORIGIN || fail "writing the FVCOM file"
 "$PY" "$SRC/tests/ocean/ocean_files.py" hycom forecast-hycom.nc --origin $ORIGIN --omega 0.008 --bias 0.02,-0.01 --coast-east 30 ||
   fail "writing the HYCOM file"
 "$PY" "$SRC/tests/ocean/ocean_files.py" cmems forecast-cmems.nc --origin $ORIGIN --omega 0.008 --bias 0.02,-0.01 ||
@@ -47,6 +49,7 @@ PYEOF
 }
 scenario truth-cmems.nc forecast-hycom.nc cmems-hycom.yaml || fail "the first scenario"
 scenario truth-roms.nc forecast-cmems.nc roms-cmems.yaml || fail "the second scenario"
+scenario truth-fvcom.nc forecast-hycom.nc fvcom-hycom.yaml || fail "the third scenario"
 
 # The flows read back against the closed form at mission time 0.
 check_flow() {  # scenario, --forecast or "", omega, bias north, bias east, tolerance, checked east of
@@ -69,6 +72,9 @@ check_flow cmems-hycom.yaml "" 0.01 0 0 1e-5 19
 check_flow cmems-hycom.yaml --forecast 0.008 0.02 -0.01 1e-3 17
 check_flow roms-cmems.yaml "" 0.01 0 0 1e-5 40
 check_flow roms-cmems.yaml --forecast 0.008 0.02 -0.01 1e-5 40
+# FVCOM's velocity is constant over each element (its control volume): the
+# closed form is met within the current's change across an element.
+check_flow fvcom-hycom.yaml "" 0.01 0 0 0.06 40
 
 mission() {  # scenario, out, domain
   timeout 200 "$TOOL" run "$1" --planner lawnmower --agents 3 --duration 60 --domain "$3" --out "$2" \
@@ -101,4 +107,5 @@ print("land: %d of %d cells of map.nc without values (east of %.1f m); the farth
                                                        s["information"]["final_share"]))
 PYEOF
 mission roms-cmems.yaml run-roms-cmems "$((D + 1))" truth-roms.nc forecast-cmems.nc
-echo "ocean-model files: both missions complete, nothing lost"
+mission fvcom-hycom.yaml run-fvcom-hycom "$((D + 2))" truth-fvcom.nc forecast-hycom.nc
+echo "ocean-model files: every mission complete, nothing lost"

@@ -11,7 +11,10 @@ PRODUCT is one of
          hours since 2000;
   roms   ROMS on depth levels: a curvilinear grid turned 30 degrees, 2-D
          lon_rho/lat_rho named by the coordinates attribute, u_eastward/
-         v_northward, z positive up, seconds since 2026-12-01.
+         v_northward, z positive up, seconds since 2026-12-01;
+  fvcom  FVCOM: a triangular mesh (nodes 8 m apart, each square cut in
+         two; nv 1-based), u/v at the elements' centroids on five sigma
+         layers of a 12 m bathymetry, modified Julian days.
 The current is a solid-body rotation at OMEGA rad/s (positive turning
 north toward east) about CENTRE (metres north and east of the origin),
 growing by a quarter over the file's four hours, plus BIAS (m/s north,
@@ -155,13 +158,59 @@ def roms(a, nc):
             v[k, level] = un
 
 
+def fvcom(a, nc):
+    n_e = np.arange(-40.0, 90.0, 8.0)
+    nodes = [(north, east) for north in n_e for east in n_e]
+    side = len(n_e)
+    tri = []
+    for j in range(side - 1):
+        for i in range(side - 1):
+            p = j * side + i
+            tri += [(p, p + 1, p + side + 1), (p, p + side + 1, p + side)]
+    north = np.array([p[0] for p in nodes])
+    east = np.array([p[1] for p in nodes])
+    lat, lon = geodetic(a.origin[0], a.origin[1], north, east)
+    tri = np.array(tri)
+    cn, ce = north[tri].mean(axis=1), east[tri].mean(axis=1)
+    sig = -(np.arange(5) + 0.5) / 5.0
+    nc.createDimension("time", len(TIMES_H))
+    nc.createDimension("siglay", len(sig))
+    nc.createDimension("node", len(nodes))
+    nc.createDimension("nele", len(tri))
+    nc.createDimension("three", 3)
+    t = nc.createVariable("time", "f8", ("time",))
+    t.units, t.format = "days since 1858-11-17 00:00:00", "modified julian day (MJD)"
+    lo = nc.createVariable("lon", "f8", ("node",))
+    lo.units = "degrees_east"
+    la = nc.createVariable("lat", "f8", ("node",))
+    la.units = "degrees_north"
+    h = nc.createVariable("h", "f4", ("node",))
+    h.units, h.positive = "m", "down"
+    s = nc.createVariable("siglay", "f4", ("siglay", "node"))
+    s.standard_name, s.positive = "ocean_sigma_coordinate", "up"
+    nv = nc.createVariable("nv", "i4", ("three", "nele"))
+    u = nc.createVariable("u", "f4", ("time", "siglay", "nele"))
+    v = nc.createVariable("v", "f4", ("time", "siglay", "nele"))
+    u.standard_name, u.units = "eastward_sea_water_velocity", "meters s-1"
+    v.standard_name, v.units = "northward_sea_water_velocity", "meters s-1"
+    t[:] = 61381.0 + TIMES_H / 24.0  # 2026-12-07 00:00 UTC on
+    lo[:], la[:], h[:] = lon, lat, 12.0
+    s[:] = np.repeat(sig[:, None], len(nodes), axis=1)
+    nv[:] = tri.T + 1
+    for k, th in enumerate(TIMES_H):
+        un, ue = current(a, cn, ce, th)
+        for layer in range(len(sig)):
+            u[k, layer] = ue
+            v[k, layer] = un
+
+
 def pair(text):
     return [float(x) for x in text.split(",")]
 
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("product", choices=["cmems", "hycom", "roms"])
+    ap.add_argument("product", choices=["cmems", "hycom", "roms", "fvcom"])
     ap.add_argument("out")
     ap.add_argument("--origin", type=pair, required=True)
     ap.add_argument("--omega", type=float, default=0.01)

@@ -3,6 +3,7 @@
 #include <netcdf.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -258,13 +259,16 @@ std::vector<Dim> DimsOf(const NcFile& f, int var) {
       f.Fail("dimension '" + d.name + "' = " + std::to_string(d.len) + ": must be at most " + std::to_string(kMaxAxis) +
              " points");
     if (d.len == 0) f.Fail("dimension '" + d.name + "': must not be empty");
+    // A variable of the dimension's name over that dimension alone is its
+    // coordinate; one of another shape (FVCOM's siglay(siglay, node)) is
+    // none.
     const int c = f.FindByName(d.name);
     if (c >= 0) {
       const std::vector<int> cd = f.Dims(c);
-      if (cd.size() != 1 || cd[0] != id)
-        f.Fail("coordinate variable '" + d.name + "': must be one-dimensional over dimension '" + d.name + "'");
-      d.coord = c;
-      d.role = RoleOf(f, c, d.name);
+      if (cd.size() == 1 && cd[0] == id) {
+        d.coord = c;
+        d.role = RoleOf(f, c, d.name);
+      }
     }
     dims.push_back(d);
   }
@@ -626,7 +630,8 @@ std::vector<double> ReadComponent(const NcFile& f, int var, std::size_t n) {
   double to_m_s = 1.0;
   if (units == "cm/s" || units == "cm s-1" || units == "cm s**-1") to_m_s = 0.01;
   else if (!units.empty() && units != "m/s" && units != "m s-1" && units != "m s**-1" && units != "meter/sec" &&
-           units != "m.s-1" && units != "meters/second" && units != "metres/second" && units != "m sec-1")
+           units != "m.s-1" && units != "meters/second" && units != "metres/second" && units != "m sec-1" &&
+           units != "meters s-1" && units != "metres s-1" && units != "m/sec")
     f.Fail("variable '" + name + "' has units '" + f.TextAttribute(var, "units") + "': must be m/s (or cm/s)");
   for (double& v : raw) {
     bool land = !std::isfinite(v) || v < lo || v > hi;
@@ -709,6 +714,230 @@ Stencil StencilAt(std::pair<double, double> at, std::size_t nx, std::size_t ny) 
   s.weight[2] = (1 - a) * b;
   s.weight[3] = a * b;
   return s;
+}
+
+// ---- Unstructured triangular meshes (FVCOM) --------------------------------
+//
+// FVCOM writes its currents at the centroids of a triangular mesh (`nele`
+// elements of `node` nodes, connectivity `nv(three, nele)`, 1-based), on
+// sigma layers (`siglay(siglay, node)`, in [-1, 0]) of the bathymetry
+// `h(node)`, each element's velocity constant over it (the model's own
+// control volume). Read here: nodes by lon/lat (placed on the origin),
+// layer depths -siglay * h at each element (the mean of its nodes; the
+// free surface zeta is left out), interpolated linearly in depth; below an
+// element's bottom and outside the mesh is land.
+
+struct Mesh {
+  std::size_t nodes = 0, elements = 0, layers = 0;
+  std::vector<Vector3> node;                 // each node in the frame
+  std::vector<std::array<std::size_t, 3>> tri;
+  std::vector<double> bottom;                // per element, m
+  std::vector<double> layer_depth;           // per element and layer (layers fastest), m
+};
+
+// The mesh's dimensions: the velocity over (time?, siglay, nele) and a
+// connectivity `nv` over (three, nele). Empty when the file is no mesh.
+std::optional<std::vector<Dim>> MeshDims(const NcFile& f, int velocity) {
+  const std::vector<Dim> dims = DimsOf(f, velocity);
+  if (dims.size() < 2 || dims.back().coord >= 0) return std::nullopt;
+  const int nv = f.FindByName("nv");
+  if (nv < 0) return std::nullopt;
+  const std::vector<int> d = f.Dims(nv);
+  if (d.size() != 2 || d[1] != dims.back().id || f.DimLen(d[0]) != 3) return std::nullopt;
+  return dims;
+}
+
+Mesh ReadMesh(const NcFile& f, const Dim& nele, const Dim& siglay, const NetcdfFlowOptions& o) {
+  Mesh m;
+  m.elements = nele.len;
+  const int nv = f.FindByName("nv"), lon = f.FindByName("lon"), lat = f.FindByName("lat"), h = f.FindByName("h"),
+            sig = f.FindByName(siglay.name);
+  if (lon < 0 || lat < 0 || h < 0 || sig < 0)
+    f.Fail("a triangular mesh (variable 'nv') needs the nodes' 'lon' and 'lat', the bathymetry 'h' and the sigma "
+           "layers '" + siglay.name + "' (FVCOM's names)");
+  const std::vector<int> ld = f.Dims(lon);
+  if (ld.size() != 1 || f.Dims(lat) != ld || f.Dims(h) != ld)
+    f.Fail("variables 'lon', 'lat' and 'h' must be one-dimensional over the mesh's nodes");
+  m.nodes = f.DimLen(ld[0]);
+  const std::vector<int> sd = f.Dims(sig);
+  if (sd.size() != 2 || sd[0] != siglay.id || sd[1] != ld[0])
+    f.Fail("variable '" + siglay.name + "' must be over ('" + siglay.name + "', '" + f.DimName(ld[0]) + "')");
+  m.layers = siglay.len;
+  if (m.nodes > kMaxValues / std::max<std::size_t>(m.layers, 1) || m.elements * 3 > kMaxValues)
+    f.Fail("the mesh of " + std::to_string(m.nodes) + " nodes and " + std::to_string(m.elements) +
+           " elements is larger than " + std::to_string(kMaxValues) + " values");
+  if (!o.origin)
+    f.Fail("variable 'lon' is a longitude: the scenario must give geodetic_origin (where its grid lies on the Earth) "
+           "to place the file");
+  const LocalFrame frame(*o.origin);
+  const std::vector<double> lons = ReadAll(f, lon, m.nodes, "'lon'"), lats = ReadAll(f, lat, m.nodes, "'lat'"),
+                            depth = ReadAll(f, h, m.nodes, "'h'"),
+                            sigma = ReadAll(f, sig, m.layers * m.nodes, "'" + siglay.name + "'");
+  for (std::size_t n = 0; n < m.nodes; ++n) {
+    if (!std::isfinite(lons[n]) || !std::isfinite(lats[n]) || std::abs(lats[n]) > 89.0 || std::abs(lons[n]) > 360.0)
+      f.Fail("node " + std::to_string(n) + ": 'lon' and 'lat' must be a finite longitude and latitude (within +-89 deg)");
+    if (!(depth[n] >= 0.0 && depth[n] < 12000.0))
+      f.Fail("'h'[" + std::to_string(n) + "] = " + std::to_string(depth[n]) + ": must be a depth in [0, 12000) m");
+    const Vector3 p = frame.ToNed(lats[n], lons[n] > 180.0 ? lons[n] - 360.0 : lons[n], 0.0);
+    if (p.cwiseAbs().maxCoeff() > 2e7) f.Fail("node " + std::to_string(n) + " lies more than 20,000 km from the origin");
+    m.node.push_back(p);
+  }
+  for (double s : sigma)
+    if (!(s >= -1.0 && s <= 0.0)) f.Fail("'" + siglay.name + "' = " + std::to_string(s) + ": must be in [-1, 0]");
+  const std::vector<double> conn = ReadAll(f, nv, 3 * m.elements, "'nv'");
+  m.tri.resize(m.elements);
+  m.bottom.resize(m.elements);
+  m.layer_depth.resize(m.elements * m.layers);
+  for (std::size_t e = 0; e < m.elements; ++e) {
+    double hb = 0.0;
+    for (std::size_t c = 0; c < 3; ++c) {
+      const double v = conn[c * m.elements + e];
+      if (!(v >= 1.0 && v <= static_cast<double>(m.nodes)) || v != std::floor(v))
+        f.Fail("'nv'[" + std::to_string(c) + ", " + std::to_string(e) + "] = " + std::to_string(v) +
+               ": must be a node number in [1, " + std::to_string(m.nodes) + "]");
+      m.tri[e][c] = static_cast<std::size_t>(v) - 1;
+      hb += depth[m.tri[e][c]] / 3.0;
+    }
+    m.bottom[e] = hb;
+    for (std::size_t k = 0; k < m.layers; ++k) {
+      double s = 0.0;
+      for (std::size_t c = 0; c < 3; ++c) s += sigma[k * m.nodes + m.tri[e][c]] / 3.0;
+      m.layer_depth[e * m.layers + k] = -s * hb;
+    }
+  }
+  return m;
+}
+
+// The element containing each node of a regular grid (SIZE_MAX: none),
+// found through buckets of the elements' bounding boxes.
+std::vector<std::size_t> LocateOnMesh(const Mesh& m, const GriddedFlow::Axis& x, const GriddedFlow::Axis& y) {
+  const std::size_t tx = static_cast<std::size_t>(x.count), ty = static_cast<std::size_t>(y.count);
+  const std::size_t bx = std::max<std::size_t>(1, std::min<std::size_t>(tx, 256)),
+                    by = std::max<std::size_t>(1, std::min<std::size_t>(ty, 256));
+  const double w = x.step * static_cast<double>(tx), hgt = y.step * static_cast<double>(ty);
+  auto bucket_x = [&](double east) {
+    return std::min(bx - 1, static_cast<std::size_t>(std::max(0.0, (east - x.first) / w * static_cast<double>(bx))));
+  };
+  auto bucket_y = [&](double north) {
+    return std::min(by - 1, static_cast<std::size_t>(std::max(0.0, (north - y.first) / hgt * static_cast<double>(by))));
+  };
+  std::vector<std::vector<std::size_t>> buckets(bx * by);
+  for (std::size_t e = 0; e < m.elements; ++e) {
+    double n0 = 1e300, n1 = -1e300, e0 = 1e300, e1 = -1e300;
+    for (std::size_t c : m.tri[e]) {
+      n0 = std::min(n0, m.node[c][0]);
+      n1 = std::max(n1, m.node[c][0]);
+      e0 = std::min(e0, m.node[c][1]);
+      e1 = std::max(e1, m.node[c][1]);
+    }
+    for (std::size_t j = bucket_y(n0); j <= bucket_y(n1); ++j)
+      for (std::size_t i = bucket_x(e0); i <= bucket_x(e1); ++i) buckets[i + bx * j].push_back(e);
+  }
+  std::vector<std::size_t> at(tx * ty, SIZE_MAX);
+  for (std::size_t j = 0; j < ty; ++j)
+    for (std::size_t i = 0; i < tx; ++i) {
+      const double north = y.first + y.step * static_cast<double>(j), east = x.first + x.step * static_cast<double>(i);
+      for (std::size_t e : buckets[bucket_x(east) + bx * bucket_y(north)]) {
+        const Vector3 &a = m.node[m.tri[e][0]], &b = m.node[m.tri[e][1]], &c = m.node[m.tri[e][2]];
+        const double det = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]);
+        if (std::abs(det) < 1e-12) continue;
+        const double l1 = ((north - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (east - a[1])) / det;
+        const double l2 = ((b[0] - a[0]) * (east - a[1]) - (north - a[0]) * (b[1] - a[1])) / det;
+        // Within a millionth of the element's size of it: nodes on the
+        // mesh's edge stay in (the file's coordinates carry rounding).
+        if (l1 >= -1e-6 && l2 >= -1e-6 && l1 + l2 <= 1.0 + 1e-6) {
+          at[i + tx * j] = e;
+          break;
+        }
+      }
+    }
+  return at;
+}
+
+std::unique_ptr<GriddedFlow> LoadMesh(const NcFile& f, const std::string& path, const Components& c,
+                                      const std::vector<Dim>& dims, const NetcdfFlowOptions& o) {
+  const std::string u = f.VarName(c.var[0]);
+  if (dims.size() != 3 || dims[0].role != Role::kTime)
+    f.Fail("variable '" + u + "' on a triangular mesh: must be over (time, siglay, nele)");
+  for (int k = 1; k < 3; ++k)
+    if (c.var[k] >= 0 && f.Dims(c.var[k]) != f.Dims(c.var[0]))
+      f.Fail("variable '" + f.VarName(c.var[k]) + "' must have the same dimensions as '" + u + "'");
+  const Mesh m = ReadMesh(f, dims[2], dims[1], o);
+  const std::vector<double> times = ReadTimes(f, &dims[0], o);
+  const std::size_t ft = times.size(), per_time = m.layers * m.elements;
+  if (ft > kMaxValues / std::max<std::size_t>(per_time, 1))
+    f.Fail("the mesh's values over " + std::to_string(ft) + " times: more than " + std::to_string(kMaxValues));
+  std::vector<double> comp[3];
+  for (int k = 0; k < 3; ++k)
+    if (c.var[k] >= 0) comp[k] = ReadComponent(f, c.var[k], ft * per_time);
+  // The regular grid: the nodes' extent at the elements' typical size.
+  double n0 = 1e300, n1 = -1e300, e0 = 1e300, e1 = -1e300, area = 0.0;
+  for (const Vector3& p : m.node) {
+    n0 = std::min(n0, p[0]);
+    n1 = std::max(n1, p[0]);
+    e0 = std::min(e0, p[1]);
+    e1 = std::max(e1, p[1]);
+  }
+  for (const auto& t : m.tri) {
+    const Vector3 &a = m.node[t[0]], &b = m.node[t[1]], &cc = m.node[t[2]];
+    area += 0.5 * std::abs((b[0] - a[0]) * (cc[1] - a[1]) - (cc[0] - a[0]) * (b[1] - a[1]));
+  }
+  double step = std::sqrt(std::max(area, 1e-6) / static_cast<double>(m.elements));
+  step = std::max({step, (n1 - n0) / (kMaxResampled - 1), (e1 - e0) / (kMaxResampled - 1), 1e-3});
+  GriddedFlow::Axis x{e0, step, 1 + static_cast<int>(std::floor((e1 - e0) / step + 1e-9))};
+  GriddedFlow::Axis y{n0, step, 1 + static_cast<int>(std::floor((n1 - n0) / step + 1e-9))};
+  const std::size_t tx = static_cast<std::size_t>(x.count), ty = static_cast<std::size_t>(y.count);
+  // The depths: the sigma layers at the deepest element.
+  std::size_t deepest = 0;
+  for (std::size_t e = 1; e < m.elements; ++e)
+    if (m.bottom[e] > m.bottom[deepest]) deepest = e;
+  std::vector<double> depths(m.layer_depth.begin() + static_cast<std::ptrdiff_t>(deepest * m.layers),
+                             m.layer_depth.begin() + static_cast<std::ptrdiff_t>((deepest + 1) * m.layers));
+  std::sort(depths.begin(), depths.end());
+  depths.erase(std::unique(depths.begin(), depths.end()), depths.end());
+  const std::size_t fz = depths.size();
+  if (tx * ty * fz * ft > kMaxValues)
+    f.Fail("resampled onto " + std::to_string(tx) + " x " + std::to_string(ty) + " nodes, the flow would hold more than " +
+           std::to_string(kMaxValues) + " values per component");
+  const std::vector<std::size_t> element = LocateOnMesh(m, x, y);
+  std::vector<Vector3> out(tx * ty * fz * ft, Vector3::Zero());
+  std::vector<std::uint8_t> wet(tx * ty * fz, 0);
+  for (std::size_t node = 0; node < tx * ty; ++node) {
+    const std::size_t e = element[node];
+    if (e == SIZE_MAX) continue;  // outside the mesh: land
+    // The element's layers by depth.
+    std::vector<std::pair<double, std::size_t>> prof;
+    for (std::size_t k = 0; k < m.layers; ++k) prof.push_back({m.layer_depth[e * m.layers + k], k});
+    std::sort(prof.begin(), prof.end());
+    for (std::size_t z = 0; z < fz; ++z) {
+      if (depths[z] > m.bottom[e]) continue;  // below its seabed
+      std::size_t lo = 0;
+      while (lo + 1 < prof.size() && prof[lo + 1].first <= depths[z]) ++lo;
+      const std::size_t hi = std::min(lo + 1, prof.size() - 1);
+      const double span = prof[hi].first - prof[lo].first;
+      const double a = span > 0.0 ? std::clamp((depths[z] - prof[lo].first) / span, 0.0, 1.0) : 0.0;
+      bool water = true;
+      for (std::size_t t = 0; t < ft && water; ++t) {
+        Vector3 v = Vector3::Zero();
+        for (int k = 0; k < 3 && water; ++k) {
+          if (comp[k].empty()) continue;
+          const double v0 = comp[k][t * per_time + prof[lo].second * m.elements + e],
+                       v1 = comp[k][t * per_time + prof[hi].second * m.elements + e];
+          if (!std::isfinite(v0) || !std::isfinite(v1)) water = false;
+          const double value = (1 - a) * v0 + a * v1;
+          // NED: north = northward, east = eastward, down = -upward.
+          if (k == 0) v[1] = value;
+          if (k == 1) v[0] = value;
+          if (k == 2) v[2] = -value;
+        }
+        out[node + tx * ty * (z + fz * t)] = water ? v : Vector3::Zero();
+      }
+      wet[node + tx * ty * z] = water ? 1 : 0;
+    }
+  }
+  if (std::none_of(wet.begin(), wet.end(), [](std::uint8_t w) { return w != 0; }))
+    f.Fail("the mesh has water at no node of the grid it is resampled onto");
+  return std::make_unique<GriddedFlow>(x, y, depths, times, std::move(out), std::move(wet), path);
 }
 
 }  // namespace
@@ -844,6 +1073,10 @@ std::string GriddedFlow::Describe() const {
 
 std::unique_ptr<GriddedFlow> LoadNetcdfFlow(const std::string& path, const NetcdfFlowOptions& options) {
   NcFile f(path);
+  {
+    const Components c = FindComponents(f);
+    if (const auto mesh = MeshDims(f, c.var[0])) return LoadMesh(f, path, c, *mesh, options);
+  }
   const Layout l = ReadLayout(f);
   const Horizontal h(f, *l.y, *l.x, l.c.var[0], options);
   const Levels levels = ReadLevels(f, l.z);

@@ -261,6 +261,88 @@ data:
   EXPECT_EQ(flow->depths_m(), (std::vector<double>{0.0, 20.0}));
 }
 
+// FVCOM: a triangular mesh (nv, 1-based), velocities at the elements'
+// centroids on sigma layers of the bathymetry h, days since 1858-11-17
+// (modified Julian days). Nodes 50 m apart on a 3 x 3 lattice, the
+// north-east cell left out (outside the mesh: land); h = 20 m but 2 m at
+// the south-west node; u = 0.1 m/s in the south row of cells and 0.3 in
+// the north one at the upper layer (sigma -0.25), twice that at the lower
+// (-0.75).
+TEST_F(NetcdfFlowTest, FvcomMeshOnSigmaLayers) {
+  const LocalFrame frame(kOrigin);
+  std::string lons, lats, hs, nv[3], us, sig;
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i) {
+      const auto [lat, lon] = frame.ToGeodetic(Vector3(50.0 * j, 50.0 * i, 0.0));
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%s%.10f", lons.empty() ? "" : ", ", lon);
+      lons += buf;
+      std::snprintf(buf, sizeof buf, "%s%.10f", lats.empty() ? "" : ", ", lat);
+      lats += buf;
+      hs += std::string(hs.empty() ? "" : ", ") + (i == 0 && j == 0 ? "2" : "20");
+    }
+  std::vector<double> row;
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i) {
+      if (i == 1 && j == 1) continue;
+      const int a = i + 3 * j + 1, b = a + 1, c = a + 4, d = a + 3;  // 1-based
+      const int tri[2][3] = {{a, b, c}, {a, c, d}};
+      for (const auto& t : tri) {
+        for (int k = 0; k < 3; ++k) nv[k] += (nv[k].empty() ? "" : ", ") + std::to_string(t[k]);
+        row.push_back(j == 0 ? 0.1 : 0.3);
+      }
+    }
+  for (int t = 0; t < 2; ++t)
+    for (int layer = 0; layer < 2; ++layer)
+      for (double r : row) us += std::string(us.empty() ? "" : ", ") + std::to_string(r * (layer + 1));
+  for (int layer = 0; layer < 2; ++layer)
+    for (int n = 0; n < 9; ++n) sig += std::string(sig.empty() ? "" : ", ") + (layer == 0 ? "-0.25" : "-0.75");
+  std::string zeros;
+  for (int k = 0; k < 24; ++k) zeros += k ? ", 0" : "0";
+  const std::string path = Make("fvcom-mesh", R"(netcdf fvcom {
+dimensions: time = 2 ; siglay = 2 ; node = 9 ; nele = 6 ; three = 3 ;
+variables:
+  float time(time) ; time:units = "days since 1858-11-17 00:00:00" ; time:format = "modified julian day, MJD" ;
+  double lon(node) ; lon:units = "degrees_east" ; double lat(node) ; lat:units = "degrees_north" ;
+  float h(node) ; h:units = "m" ; h:positive = "down" ;
+  float siglay(siglay, node) ; siglay:standard_name = "ocean_sigma_coordinate" ; siglay:positive = "up" ;
+  int nv(three, nele) ;
+  float u(time, siglay, nele) ; u:standard_name = "eastward_sea_water_velocity" ; u:units = "meters s-1" ;
+  float v(time, siglay, nele) ; v:standard_name = "northward_sea_water_velocity" ; v:units = "meters s-1" ;
+data:
+  time = 61381, 61381.5 ;
+  lon = )" + lons + R"( ;
+  lat = )" + lats + R"( ;
+  h = )" + hs + R"( ;
+  siglay = )" + sig + R"( ;
+  nv = )" + nv[0] + ", " + nv[1] + ", " + nv[2] + R"( ;
+  u = )" + us + R"( ;
+  v = )" + zeros + R"( ;
+}
+)");
+  NetcdfFlowOptions o;
+  o.origin = kOrigin;
+  const auto flow = LoadNetcdfFlow(path, o);
+  EXPECT_EQ(flow->times_s(), (std::vector<double>{0.0, 43200.0}));
+  EXPECT_EQ(flow->depths_m(), (std::vector<double>{5.0, 15.0}));  // the deepest element's layers
+  const double step = flow->x_east().step;
+  EXPECT_NEAR(step, std::sqrt(7500.0 / 6.0), 1e-6);  // the elements' typical size
+  // Nodes of the resampled grid in cells whose elements lie on 20 m: the
+  // south row's current, then the north's; between the layers, linear in
+  // depth.
+  EXPECT_NEAR(flow->Velocity(Vector3(step, 2 * step, 5.0), 0.0)[1], 0.1, 1e-6);
+  EXPECT_NEAR(flow->Velocity(Vector3(step, 2 * step, 10.0), 0.0)[1], 0.15, 1e-6);
+  EXPECT_NEAR(flow->Velocity(Vector3(2 * step, 0.0, 15.0), 0.0)[1], 0.6, 1e-6);
+  EXPECT_NEAR(flow->Velocity(Vector3(2 * step, 0.0, 15.0), 43200.0)[1], 0.6, 1e-6);
+  // Outside the mesh (its north-east cell) is land.
+  EXPECT_FALSE(flow->IsWater(Vector3(2 * step, 2 * step, 5.0)));
+  // At the shallow south-west corner the element's bottom is (2 + 20 + 20)
+  // / 3 = 14 m: its layers at 3.5 and 10.5 m, and 15 m is below it.
+  EXPECT_TRUE(flow->IsWater(Vector3(0.0, 0.0, 5.0)));
+  EXPECT_NEAR(flow->Velocity(Vector3(0.0, 0.0, 5.0), 0.0)[1], 0.1 + 0.1 * (5.0 - 3.5) / 7.0, 1e-6);
+  EXPECT_FALSE(flow->IsWater(Vector3(0.0, 0.0, 15.0)));
+}
+
 TEST_F(NetcdfFlowTest, LayoutsThatCannotBeReadAreNamed) {
   auto message = [](const std::string& path) {
     NetcdfFlowOptions o;

@@ -2,7 +2,8 @@
 /// \file
 /// A flow read from a NetCDF file as ocean models write it (CF
 /// conventions): Copernicus Marine (CMEMS), HYCOM, ROMS output on depth
-/// levels, or a file of the mission's own local grid.
+/// levels, FVCOM's triangular mesh, or a file of the mission's own local
+/// grid.
 ///
 /// What is read:
 /// - The velocity: the eastward and northward components (required) and
@@ -40,10 +41,17 @@
 /// Velocity is interpolated trilinearly (and linearly in time) and held at
 /// the nearest edge value outside the grid. Immutable and thread safe.
 ///
+/// FVCOM's mesh (`nv(three, nele)`, velocities over (time, siglay, nele)
+/// at the elements' centroids, nodes' `lon`/`lat`, bathymetry `h`, sigma
+/// layers `siglay(siglay, node)`): each element's velocity holds over it
+/// (the model's control volume), its layers at -siglay h (the mean of its
+/// nodes; the free surface left out), linear in depth between them; the
+/// depths kept are the deepest element's layers; below an element's
+/// bottom and outside the mesh is land.
+///
 /// Refused, with a message naming the file, the variable and the rule:
-/// terrain-following (s) levels, unstructured meshes (FVCOM: regrid them
-/// first), grid-relative `u`/`v` on a curvilinear grid, other calendars,
-/// and every layout above broken.
+/// ROMS's terrain-following s-levels, grid-relative `u`/`v` on a
+/// curvilinear grid, other calendars, and every layout above broken.
 
 #include <cstdint>
 #include <memory>
