@@ -1,7 +1,8 @@
 #!/bin/sh
 # Missions on ocean-model files: the simulator's truth from one product's
 # layout, the agents' forecast from another's, with a different current.
-#   1. Files shaped as CMEMS, HYCOM, ROMS and FVCOM write them (ocean/ocean_files.py,
+#   1. Files shaped as CMEMS, HYCOM, ROMS (on depth levels and its own
+#      s-levels on the staggered grid) and FVCOM write them (ocean/ocean_files.py,
 #      the netCDF library): a solid-body rotation placed on the vortex
 #      scenario's geodetic origin, hourly from 2026-12-07; the truth at
 #      0.01 rad/s, the forecast at 0.008 rad/s with a bias.
@@ -29,6 +30,7 @@ ORIGIN=41.52,-70.67
 "$PY" "$SRC/tests/ocean/ocean_files.py" cmems truth-cmems.nc --origin $ORIGIN --coast-east 30 || fail "writing the CMEMS file"
 "$PY" "$SRC/tests/ocean/ocean_files.py" roms truth-roms.nc --origin $ORIGIN || fail "writing the ROMS file"
 "$PY" "$SRC/tests/ocean/ocean_files.py" fvcom truth-fvcom.nc --origin $ORIGIN || fail "writing the FVCOM file"
+"$PY" "$SRC/tests/ocean/ocean_files.py" roms-native truth-roms-native.nc --origin $ORIGIN || fail "writing ROMS's own file"
 "$PY" "$SRC/tests/ocean/ocean_files.py" hycom forecast-hycom.nc --origin $ORIGIN --omega 0.008 --bias 0.02,-0.01 --coast-east 30 ||
   fail "writing the HYCOM file"
 "$PY" "$SRC/tests/ocean/ocean_files.py" cmems forecast-cmems.nc --origin $ORIGIN --omega 0.008 --bias 0.02,-0.01 ||
@@ -50,6 +52,7 @@ PYEOF
 scenario truth-cmems.nc forecast-hycom.nc cmems-hycom.yaml || fail "the first scenario"
 scenario truth-roms.nc forecast-cmems.nc roms-cmems.yaml || fail "the second scenario"
 scenario truth-fvcom.nc forecast-hycom.nc fvcom-hycom.yaml || fail "the third scenario"
+scenario truth-roms-native.nc forecast-cmems.nc roms-native-cmems.yaml || fail "the fourth scenario"
 
 # The flows read back against the closed form at mission time 0.
 check_flow() {  # scenario, --forecast or "", omega, bias north, bias east, tolerance, checked east of
@@ -75,6 +78,9 @@ check_flow roms-cmems.yaml --forecast 0.008 0.02 -0.01 1e-5 40
 # FVCOM's velocity is constant over each element (its control volume): the
 # closed form is met within the current's change across an element.
 check_flow fvcom-hycom.yaml "" 0.01 0 0 0.06 40
+# ROMS's own u and v, averaged from the staggered points to the rho-points
+# (exact for this linear current) and turned by angle.
+check_flow roms-native-cmems.yaml "" 0.01 0 0 1e-5 40
 
 mission() {  # scenario, out, domain
   timeout 200 "$TOOL" run "$1" --planner lawnmower --agents 3 --duration 60 --domain "$3" --out "$2" \
@@ -108,4 +114,5 @@ print("land: %d of %d cells of map.nc without values (east of %.1f m); the farth
 PYEOF
 mission roms-cmems.yaml run-roms-cmems "$((D + 1))" truth-roms.nc forecast-cmems.nc
 mission fvcom-hycom.yaml run-fvcom-hycom "$((D + 2))" truth-fvcom.nc forecast-hycom.nc
+mission roms-native-cmems.yaml run-roms-native-cmems "$((D + 3))" truth-roms-native.nc forecast-cmems.nc
 echo "ocean-model files: every mission complete, nothing lost"

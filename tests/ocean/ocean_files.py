@@ -12,6 +12,9 @@ PRODUCT is one of
   roms   ROMS on depth levels: a curvilinear grid turned 30 degrees, 2-D
          lon_rho/lat_rho named by the coordinates attribute, u_eastward/
          v_northward, z positive up, seconds since 2026-12-01;
+  roms-native  ROMS's own output: u and v along the grid's axes on its
+         staggered (C) grid, turned 30 degrees (angle), on four s-levels of
+         a 12 m bathymetry (Vtransform 2), mask_rho, ocean_time;
   fvcom  FVCOM: a triangular mesh (nodes 8 m apart, each square cut in
          two; nv 1-based), u/v at the elements' centroids on five sigma
          layers of a 12 m bathymetry, modified Julian days.
@@ -158,6 +161,55 @@ def roms(a, nc):
             v[k, level] = un
 
 
+def roms_native(a, nc):
+    ang = math.radians(30)
+    c, s = math.cos(ang), math.sin(ang)
+    nx, ny, step = 14, 14, 12.0
+
+    def place(i, j):  # the grid's corner at (-60 N, -10 E)
+        return -60.0 + step * (i * s + j * c), -10.0 + step * (i * c - j * s)
+
+    ii, jj = np.meshgrid(np.arange(nx, dtype=float), np.arange(ny, dtype=float))
+    north, east = place(ii, jj)
+    lat, lon = geodetic(a.origin[0], a.origin[1], north, east)
+    s_rho = np.array([-0.875, -0.625, -0.375, -0.125])
+    cs_r = np.array([-0.8, -0.5, -0.25, -0.05])
+    for name, size in [("ocean_time", len(TIMES_H)), ("s_rho", 4), ("eta_rho", ny), ("xi_rho", nx), ("eta_u", ny),
+                       ("xi_u", nx - 1), ("eta_v", ny - 1), ("xi_v", nx)]:
+        nc.createDimension(name, size)
+    t = nc.createVariable("ocean_time", "f8", ("ocean_time",))
+    t.units = "seconds since 2026-12-01 00:00:00"
+    sr = nc.createVariable("s_rho", "f8", ("s_rho",))
+    sr.standard_name, sr.positive = "ocean_s_coordinate_g2", "up"
+    cr = nc.createVariable("Cs_r", "f8", ("s_rho",))
+    hc = nc.createVariable("hc", "f8", ())
+    vt = nc.createVariable("Vtransform", "i4", ())
+    h = nc.createVariable("h", "f8", ("eta_rho", "xi_rho"))
+    h.units = "meter"
+    an = nc.createVariable("angle", "f8", ("eta_rho", "xi_rho"))
+    mk = nc.createVariable("mask_rho", "f8", ("eta_rho", "xi_rho"))
+    lo = nc.createVariable("lon_rho", "f8", ("eta_rho", "xi_rho"))
+    lo.standard_name, lo.units = "longitude", "degree_east"
+    la = nc.createVariable("lat_rho", "f8", ("eta_rho", "xi_rho"))
+    la.standard_name, la.units = "latitude", "degree_north"
+    u = nc.createVariable("u", "f4", ("ocean_time", "s_rho", "eta_u", "xi_u"))
+    v = nc.createVariable("v", "f4", ("ocean_time", "s_rho", "eta_v", "xi_v"))
+    u.units = v.units = "meter second-1"
+    t[:] = 6 * 86400.0 + 3600.0 * TIMES_H
+    sr[:], cr[:], hc[...], vt[...] = s_rho, cs_r, 3.0, 2
+    h[:], an[:], mk[:], lo[:], la[:] = 12.0, ang, 1.0, lon, lat
+    iu, ju = np.meshgrid(np.arange(nx - 1) + 0.5, np.arange(ny, dtype=float))
+    iv, jv = np.meshgrid(np.arange(nx, dtype=float), np.arange(ny - 1) + 0.5)
+    nu, eu = place(iu, ju)
+    nv_, ev = place(iv, jv)
+    for k, th in enumerate(TIMES_H):
+        un, ue = current(a, nu, eu, th)
+        vn, ve = current(a, nv_, ev, th)
+        for level in range(4):
+            u[k, level] = ue * c + un * s      # along xi
+            v[k, level] = -ve * s + vn * c     # along eta
+
+
 def fvcom(a, nc):
     n_e = np.arange(-40.0, 90.0, 8.0)
     nodes = [(north, east) for north in n_e for east in n_e]
@@ -210,7 +262,7 @@ def pair(text):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("product", choices=["cmems", "hycom", "roms", "fvcom"])
+    ap.add_argument("product", choices=["cmems", "hycom", "roms", "roms-native", "fvcom"])
     ap.add_argument("out")
     ap.add_argument("--origin", type=pair, required=True)
     ap.add_argument("--omega", type=float, default=0.01)
@@ -220,7 +272,7 @@ def main():
     a = ap.parse_args()
     with netCDF4.Dataset(a.out, "w", format="NETCDF4_CLASSIC" if a.product == "cmems" else "NETCDF3_CLASSIC") as nc:
         nc.Conventions = "CF-1.8"
-        globals()[a.product](a, nc)
+        globals()[a.product.replace("-", "_")](a, nc)
 
 
 if __name__ == "__main__":

@@ -338,9 +338,12 @@ class Horizontal {
  public:
   enum class Kind { kMetric, kGeographic, kCurvilinear };
 
-  Horizontal(const NcFile& f, const Dim& y, const Dim& x, int velocity, const NetcdfFlowOptions& o) : nx_(x.len), ny_(y.len) {
+  // `rotated`: the velocity is turned to east and north already (ROMS's
+  // native u and v once rotated by `angle`).
+  Horizontal(const NcFile& f, const Dim& y, const Dim& x, int velocity, const NetcdfFlowOptions& o, bool rotated = false)
+      : nx_(x.len), ny_(y.len) {
     if (x.role == Role::kIndex || y.role == Role::kIndex) {
-      Curvilinear(f, y, x, velocity, o);
+      Curvilinear(f, y, x, velocity, o, rotated);
       return;
     }
     if (x.role != Role::kX || y.role != Role::kY)
@@ -460,7 +463,7 @@ class Horizontal {
   }
   // 2-D longitude and latitude over (y, x): named in the velocity's
   // coordinates attribute, or any such pair by standard_name or units.
-  void Curvilinear(const NcFile& f, const Dim& y, const Dim& x, int velocity, const NetcdfFlowOptions& o) {
+  void Curvilinear(const NcFile& f, const Dim& y, const Dim& x, int velocity, const NetcdfFlowOptions& o, bool rotated) {
     const std::string vname = f.VarName(velocity);
     int lon = -1, lat = -1;
     auto consider = [&](int var) {
@@ -482,7 +485,7 @@ class Horizontal {
              "' has no coordinate variable, and no 2-D longitude and latitude over ('" + y.name + "', '" + x.name +
              "') are in the file (a curvilinear grid names them in its coordinates attribute); an unstructured mesh "
              "(FVCOM) must be regridded first");
-    if (vname == "u" || vname == "v")
+    if (!rotated && (vname == "u" || vname == "v"))
       f.Fail("variable '" + vname + "' on a curvilinear grid is along the grid's own axes: give eastward and northward "
              "velocities (standard_name eastward_sea_water_velocity, northward_sea_water_velocity)");
     Frame(f, o, "variable '" + f.VarName(lon) + "' is a longitude");
@@ -546,7 +549,8 @@ Levels ReadLevels(const NcFile& f, const Dim* z) {
   const std::string sn = f.TextAttribute(z->coord, "standard_name");
   if (sn.rfind("ocean_s_coordinate", 0) == 0 || sn.rfind("ocean_sigma", 0) == 0)
     f.Fail("coordinate '" + z->name + "' (standard_name " + sn +
-           "): terrain-following levels are not supported: interpolate the file to depth levels first");
+           "): terrain-following levels are read in ROMS's native layout only (h, Cs_r, hc, and u and v on the "
+           "staggered grid); interpolate the file to depth levels first");
   const std::string units = f.TextAttribute(z->coord, "units");
   const double scale = units.empty() ? 1.0 : MetresPer(units);
   if (scale == 0.0) f.Fail("coordinate '" + z->name + "' has units '" + units + "': must be metres (depth or height)");
@@ -631,7 +635,7 @@ std::vector<double> ReadComponent(const NcFile& f, int var, std::size_t n) {
   if (units == "cm/s" || units == "cm s-1" || units == "cm s**-1") to_m_s = 0.01;
   else if (!units.empty() && units != "m/s" && units != "m s-1" && units != "m s**-1" && units != "meter/sec" &&
            units != "m.s-1" && units != "meters/second" && units != "metres/second" && units != "m sec-1" &&
-           units != "meters s-1" && units != "metres s-1" && units != "m/sec")
+           units != "meters s-1" && units != "metres s-1" && units != "m/sec" && units != "meter second-1")
     f.Fail("variable '" + name + "' has units '" + f.TextAttribute(var, "units") + "': must be m/s (or cm/s)");
   for (double& v : raw) {
     bool land = !std::isfinite(v) || v < lo || v > hi;
@@ -714,6 +718,193 @@ Stencil StencilAt(std::pair<double, double> at, std::size_t nx, std::size_t ny) 
   s.weight[2] = (1 - a) * b;
   s.weight[3] = a * b;
   return s;
+}
+
+// Each node's stencil on the file's grid, for the regular grid (x, y); on
+// a curvilinear grid each node starts from its neighbour's answer (the
+// row's first from the row before's first).
+std::vector<Stencil> Stencils(const Horizontal& h, const GriddedFlow::Axis& x, const GriddedFlow::Axis& y,
+                              std::size_t fx, std::size_t fy, bool identity) {
+  const auto tx = static_cast<std::size_t>(x.count), ty = static_cast<std::size_t>(y.count);
+  std::vector<Stencil> stencil(tx * ty);
+  std::pair<double, double> guess{0.0, 0.0}, row_start{0.0, 0.0};
+  for (std::size_t j = 0; j < ty; ++j) {
+    const double north = y.first + y.step * static_cast<double>(j);
+    for (std::size_t i = 0; i < tx; ++i) {
+      const double east = x.first + x.step * static_cast<double>(i);
+      if (identity) {
+        guess = {static_cast<double>(i), static_cast<double>(j)};
+      } else {
+        if (i == 0) guess = j == 0 && h.kind() == Horizontal::Kind::kCurvilinear ? h.Nearest(north, east) : row_start;
+        guess = h.Locate(north, east, guess);
+        if (i == 0) row_start = guess;
+      }
+      stencil[i + tx * j] = StencilAt(guess, fx, fy);
+    }
+  }
+  return stencil;
+}
+
+// ---- ROMS's native output: s-levels on a staggered grid --------------------
+//
+// ROMS writes u at the u-points (eta_u, xi_u) and v at the v-points (eta_v,
+// xi_v) of its Arakawa C grid, along the grid's own axes, on terrain-
+// following s-levels: depth -z with z = h S (Vtransform 2, S = (hc s + h
+// Cs_r) / (hc + h)) or z = S (Vtransform 1, S = hc s + (h - hc) Cs_r),
+// the free surface left out. Read here: u and v averaged to the interior
+// rho-points, turned to east and north by `angle`, each column on its own
+// levels (linear in depth between them), placed by lon_rho and lat_rho;
+// `mask_rho` 0, the grid's edge rho-points and below the bottom are land.
+
+struct RomsLayout {
+  int u = -1, v = -1, h = -1, s = -1, cs = -1, hc = -1, angle = -1, mask = -1, vt = -1;
+  std::vector<Dim> u_dims;
+};
+
+// ROMS's native layout: u over (time, s_rho, eta_u, xi_u), v over (time,
+// s_rho, eta_v, xi_v), with h, s_rho, Cs_r and hc. Empty otherwise.
+std::optional<RomsLayout> RomsNative(const NcFile& f) {
+  RomsLayout r;
+  r.u = f.FindByName("u");
+  r.v = f.FindByName("v");
+  r.h = f.FindByName("h");
+  r.s = f.FindByName("s_rho");
+  r.cs = f.FindByName("Cs_r");
+  r.hc = f.FindByName("hc");
+  if (r.u < 0 || r.v < 0 || r.h < 0 || r.s < 0 || r.cs < 0 || r.hc < 0) return std::nullopt;
+  r.u_dims = DimsOf(f, r.u);
+  const std::vector<Dim> vd = DimsOf(f, r.v);
+  if (r.u_dims.size() != 4 || vd.size() != 4 || r.u_dims[3].name != "xi_u" || vd[2].name != "eta_v") return std::nullopt;
+  r.angle = f.FindByName("angle");
+  r.mask = f.FindByName("mask_rho");
+  r.vt = f.FindByName("Vtransform");
+  return r;
+}
+
+std::unique_ptr<GriddedFlow> LoadRoms(const NcFile& f, const std::string& path, const RomsLayout& r,
+                                      const NetcdfFlowOptions& o) {
+  const std::vector<int> hd = f.Dims(r.h);
+  if (hd.size() != 2) f.Fail("variable 'h' must be over (eta_rho, xi_rho)");
+  const std::size_t ny = f.DimLen(hd[0]), nx = f.DimLen(hd[1]);
+  const Dim& t = r.u_dims[0];
+  const Dim& sd = r.u_dims[1];
+  const std::vector<Dim> vd = DimsOf(f, r.v);
+  if (t.role != Role::kTime || vd[0].id != t.id || vd[1].id != sd.id || r.u_dims[2].len != ny ||
+      r.u_dims[3].len + 1 != nx || vd[2].len + 1 != ny || vd[3].len != nx || nx < 3 || ny < 3)
+    f.Fail("variables 'u' and 'v' must be over (time, s_rho, eta_u, xi_u) and (time, s_rho, eta_v, xi_v) of the "
+           "rho-grid of 'h' (" + std::to_string(ny) + " x " + std::to_string(nx) + ", at least 3 x 3)");
+  const std::size_t ns = sd.len, cells = nx * ny;
+  const std::vector<double> times = ReadTimes(f, &t, o);
+  const std::size_t nt = times.size();
+  if (cells > kMaxValues / ns || cells * ns > kMaxValues / nt)
+    f.Fail("the grid of " + std::to_string(ny) + " x " + std::to_string(nx) + " x " + std::to_string(ns) + " x " +
+           std::to_string(nt) + " points: must hold at most " + std::to_string(kMaxValues) + " values per component");
+  if (f.Dims(r.s).size() != 1 || f.Dims(r.cs) != f.Dims(r.s) || f.DimLen(f.Dims(r.s)[0]) != ns)
+    f.Fail("variables 's_rho' and 'Cs_r' must be over s_rho (" + std::to_string(ns) + " levels)");
+  const std::vector<double> depth = ReadAll(f, r.h, cells, "'h'"), s = ReadAll(f, r.s, ns, "'s_rho'"),
+                            cs = ReadAll(f, r.cs, ns, "'Cs_r'"), hc = ReadAll(f, r.hc, 1, "'hc'");
+  const double vt = r.vt >= 0 ? ReadAll(f, r.vt, 1, "'Vtransform'")[0] : 1.0;
+  if (vt != 1.0 && vt != 2.0) f.Fail("'Vtransform' = " + std::to_string(vt) + ": must be 1 or 2");
+  if (!(hc[0] >= 0.0 && std::isfinite(hc[0]))) f.Fail("'hc' = " + std::to_string(hc[0]) + ": must be finite and >= 0");
+  for (std::size_t k = 0; k < ns; ++k)
+    if (!(s[k] >= -1.0 && s[k] <= 0.0 && cs[k] >= -1.0 && cs[k] <= 0.0))
+      f.Fail("'s_rho' and 'Cs_r' at level " + std::to_string(k) + ": must be in [-1, 0]");
+  std::vector<double> angle(cells, 0.0), mask(cells, 1.0);
+  if (r.angle >= 0) angle = ReadAll(f, r.angle, cells, "'angle'");
+  if (r.mask >= 0) mask = ReadAll(f, r.mask, cells, "'mask_rho'");
+  const std::vector<double> u = ReadComponent(f, r.u, nt * ns * ny * (nx - 1)),
+                            v = ReadComponent(f, r.v, nt * ns * (ny - 1) * nx);
+  // Each column's levels (depth, m) and the velocity at the rho-points
+  // (NaN: land), turned to east and north.
+  std::vector<double> col_depth(cells * ns, std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t c = 0; c < cells; ++c) {
+    const double h = depth[c];
+    if (!(h > 0.0 && h < 12000.0)) continue;
+    for (std::size_t k = 0; k < ns; ++k) {
+      const double z = vt == 2.0 ? h * (hc[0] * s[k] + h * cs[k]) / (hc[0] + h) : hc[0] * s[k] + (h - hc[0]) * cs[k];
+      col_depth[c * ns + k] = -z;
+    }
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Vector3> rho(nt * ns * cells, Vector3(nan, nan, nan));
+  for (std::size_t tt = 0; tt < nt; ++tt)
+    for (std::size_t k = 0; k < ns; ++k)
+      for (std::size_t j = 1; j + 1 < ny; ++j)
+        for (std::size_t i = 1; i + 1 < nx; ++i) {
+          const std::size_t c = i + nx * j;
+          if (mask[c] == 0.0 || !std::isfinite(col_depth[c * ns])) continue;
+          const std::size_t base_u = (tt * ns + k) * ny * (nx - 1), base_v = (tt * ns + k) * (ny - 1) * nx;
+          const double ur = 0.5 * (u[base_u + j * (nx - 1) + i - 1] + u[base_u + j * (nx - 1) + i]);
+          const double vr = 0.5 * (v[base_v + (j - 1) * nx + i] + v[base_v + j * nx + i]);
+          const double a = angle[c];
+          // (north, east, down); NaN stays NaN (land beside a u- or v-point).
+          rho[(tt * ns + k) * cells + c] = Vector3(ur * std::sin(a) + vr * std::cos(a), ur * std::cos(a) - vr * std::sin(a), 0.0);
+        }
+  // The regular grid over the rho-points, and the deepest column's levels.
+  Dim ydim, xdim;
+  ydim.id = hd[0];
+  ydim.name = f.DimName(hd[0]);
+  ydim.len = ny;
+  xdim.id = hd[1];
+  xdim.name = f.DimName(hd[1]);
+  xdim.len = nx;
+  const Horizontal hz(f, ydim, xdim, r.h, o, true);
+  GriddedFlow::Axis x, y;
+  hz.Target(x, y);
+  const auto tx = static_cast<std::size_t>(x.count), ty = static_cast<std::size_t>(y.count);
+  std::size_t deepest = 0;
+  for (std::size_t c = 1; c < cells; ++c)
+    if (std::isfinite(col_depth[c * ns]) && (!std::isfinite(col_depth[deepest * ns]) || depth[c] > depth[deepest]))
+      deepest = c;
+  std::vector<double> depths(col_depth.begin() + static_cast<std::ptrdiff_t>(deepest * ns),
+                             col_depth.begin() + static_cast<std::ptrdiff_t>((deepest + 1) * ns));
+  if (!std::isfinite(depths[0])) f.Fail("variable 'h' has no column of water (every depth <= 0)");
+  std::sort(depths.begin(), depths.end());
+  depths.erase(std::unique(depths.begin(), depths.end()), depths.end());
+  const std::size_t fz = depths.size();
+  if (tx * ty * fz * nt > kMaxValues)
+    f.Fail("resampled onto " + std::to_string(tx) + " x " + std::to_string(ty) + " nodes, the flow would hold more than " +
+           std::to_string(kMaxValues) + " values per component");
+  const std::vector<Stencil> stencil = Stencils(hz, x, y, nx, ny, false);
+  // A column's velocity at a depth: linear between its own levels, held
+  // above the top one and below the bottom one down to the seabed; NaN
+  // below the seabed or on land.
+  auto at_depth = [&](std::size_t c, std::size_t tt, double d) -> Vector3 {
+    if (!std::isfinite(col_depth[c * ns]) || d > depth[c]) return Vector3(nan, nan, nan);
+    std::size_t lo = 0, hi = 0;  // levels bracketing d (levels run bottom to top: depth falls with k)
+    double dlo = -1e300, dhi = 1e300;
+    for (std::size_t k = 0; k < ns; ++k) {
+      const double dk = col_depth[c * ns + k];
+      if (dk <= d && dk > dlo) dlo = dk, lo = k;
+      if (dk >= d && dk < dhi) dhi = dk, hi = k;
+    }
+    if (dlo == -1e300) lo = hi, dlo = dhi;
+    if (dhi == 1e300) hi = lo, dhi = dlo;
+    const double a = dhi > dlo ? (d - dlo) / (dhi - dlo) : 0.0;
+    return (1 - a) * rho[(tt * ns + lo) * cells + c] + a * rho[(tt * ns + hi) * cells + c];
+  };
+  std::vector<Vector3> out(tx * ty * fz * nt, Vector3::Zero());
+  std::vector<std::uint8_t> wet(tx * ty * fz, 1);
+  for (std::size_t tt = 0; tt < nt; ++tt)
+    for (std::size_t k = 0; k < fz; ++k)
+      for (std::size_t node = 0; node < tx * ty; ++node) {
+        const Stencil& st = stencil[node];
+        double water = 0.0;
+        Vector3 sum = Vector3::Zero();
+        for (int q = 0; q < 4; ++q) {
+          if (st.weight[q] == 0.0) continue;
+          const Vector3 val = at_depth(st.node[q], tt, depths[k]);
+          if (!val.allFinite()) continue;
+          water += st.weight[q];
+          sum += st.weight[q] * val;
+        }
+        const bool is_water = water >= 0.5 - 1e-12;
+        if (tt == 0) wet[node + tx * ty * k] = is_water ? 1 : 0;
+        out[node + tx * ty * (k + fz * tt)] = is_water && wet[node + tx * ty * k] ? Vector3(sum / water) : Vector3::Zero();
+      }
+  if (std::none_of(wet.begin(), wet.end(), [](std::uint8_t w) { return w != 0; }))
+    f.Fail("variables 'u' and 'v' have water at no node of the grid they are resampled onto");
+  return std::make_unique<GriddedFlow>(x, y, depths, times, std::move(out), std::move(wet), path);
 }
 
 // ---- Unstructured triangular meshes (FVCOM) --------------------------------
@@ -1073,6 +1264,7 @@ std::string GriddedFlow::Describe() const {
 
 std::unique_ptr<GriddedFlow> LoadNetcdfFlow(const std::string& path, const NetcdfFlowOptions& options) {
   NcFile f(path);
+  if (const auto roms = RomsNative(f)) return LoadRoms(f, path, *roms, options);
   {
     const Components c = FindComponents(f);
     if (const auto mesh = MeshDims(f, c.var[0])) return LoadMesh(f, path, c, *mesh, options);
@@ -1102,24 +1294,7 @@ std::unique_ptr<GriddedFlow> LoadNetcdfFlow(const std::string& path, const Netcd
   if (tx * ty * fz * ft > kMaxValues)
     f.Fail("resampled onto " + std::to_string(tx) + " x " + std::to_string(ty) + " nodes of " + std::to_string(x.step) +
            " m, the flow would hold more than " + std::to_string(kMaxValues) + " values per component");
-  std::vector<Stencil> stencil(tx * ty);
-  // On a curvilinear grid each node starts from its neighbour's answer
-  // (the row's first from the row before's first).
-  std::pair<double, double> guess{0.0, 0.0}, row_start{0.0, 0.0};
-  for (std::size_t j = 0; j < ty; ++j) {
-    const double north = y.first + y.step * static_cast<double>(j);
-    for (std::size_t i = 0; i < tx; ++i) {
-      const double east = x.first + x.step * static_cast<double>(i);
-      if (identity) {
-        guess = {static_cast<double>(i), static_cast<double>(j)};
-      } else {
-        if (i == 0) guess = j == 0 && h.kind() == Horizontal::Kind::kCurvilinear ? h.Nearest(north, east) : row_start;
-        guess = h.Locate(north, east, guess);
-        if (i == 0) row_start = guess;
-      }
-      stencil[i + tx * j] = StencilAt(guess, fx, fy);
-    }
-  }
+  const std::vector<Stencil> stencil = Stencils(h, x, y, fx, fy, identity);
 
   // Resampled values: the weighted mean of the water nodes around each
   // node; land where less than half the weight is water.

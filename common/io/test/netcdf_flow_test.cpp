@@ -343,6 +343,74 @@ data:
   EXPECT_FALSE(flow->IsWater(Vector3(0.0, 0.0, 15.0)));
 }
 
+// ROMS's native output: u and v on the staggered grid along the grid's
+// axes (turned 30 degrees: angle), on two s-levels (Vtransform 2, hc 5 m,
+// h 20 m: levels at 12.6 and 2.6 m), mask_rho 0 at one rho-point.
+TEST_F(NetcdfFlowTest, RomsNativeSLevelsOnAStaggeredGrid) {
+  const LocalFrame frame(kOrigin);
+  const double c = std::cos(0.5235987755982988), s = std::sin(0.5235987755982988);
+  auto place = [&](double i, double j) { return Vector3(100.0 * (i * s + j * c), 100.0 * (i * c - j * s), 0.0); };
+  std::string lons, lats, us, vs, hs, angles, masks;
+  auto add = [](std::string& list, const std::string& v) { list += (list.empty() ? "" : ", ") + v; };
+  for (int j = 0; j < 5; ++j)
+    for (int i = 0; i < 6; ++i) {
+      const auto [lat, lon] = frame.ToGeodetic(place(i, j));
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.10f", lon);
+      add(lons, buf);
+      std::snprintf(buf, sizeof buf, "%.10f", lat);
+      add(lats, buf);
+      add(hs, "20");
+      add(angles, "0.5235987755982988");
+      add(masks, i == 4 && j == 3 ? "0" : "1");
+    }
+  for (int k = 0; k < 2; ++k) {
+    for (int n = 0; n < 5 * 5; ++n) add(us, k == 0 ? "0.2" : "0.4");  // (eta_u 5, xi_u 5)
+    for (int n = 0; n < 4 * 6; ++n) add(vs, "0");                      // (eta_v 4, xi_v 6)
+  }
+  const std::string path = Make("roms-native", R"(netcdf roms {
+dimensions: ocean_time = 1 ; s_rho = 2 ; eta_rho = 5 ; xi_rho = 6 ; eta_u = 5 ; xi_u = 5 ; eta_v = 4 ; xi_v = 6 ;
+variables:
+  double ocean_time(ocean_time) ; ocean_time:units = "seconds since 2026-12-01 00:00:00" ;
+  double s_rho(s_rho) ; s_rho:standard_name = "ocean_s_coordinate_g2" ; s_rho:positive = "up" ;
+  double Cs_r(s_rho) ; double hc ; int Vtransform ;
+  double h(eta_rho, xi_rho) ; h:units = "meter" ;
+  double angle(eta_rho, xi_rho) ; double mask_rho(eta_rho, xi_rho) ;
+  double lon_rho(eta_rho, xi_rho) ; lon_rho:standard_name = "longitude" ; lon_rho:units = "degree_east" ;
+  double lat_rho(eta_rho, xi_rho) ; lat_rho:standard_name = "latitude" ; lat_rho:units = "degree_north" ;
+  float u(ocean_time, s_rho, eta_u, xi_u) ; u:units = "meter second-1" ;
+  float v(ocean_time, s_rho, eta_v, xi_v) ; v:units = "meter second-1" ;
+data:
+  ocean_time = 0 ; s_rho = -0.75, -0.25 ; Cs_r = -0.6, -0.1 ; hc = 5 ; Vtransform = 2 ;
+  h = )" + hs + R"( ;
+  angle = )" + angles + R"( ;
+  mask_rho = )" + masks + R"( ;
+  lon_rho = )" + lons + R"( ;
+  lat_rho = )" + lats + R"( ;
+  u = )" + us + R"( ;
+  v = )" + vs + R"( ;
+}
+)");
+  NetcdfFlowOptions o;
+  o.origin = kOrigin;
+  const auto flow = LoadNetcdfFlow(path, o);
+  ASSERT_EQ(flow->depths_m().size(), 2u);
+  EXPECT_NEAR(flow->depths_m()[0], 2.6, 1e-9);
+  EXPECT_NEAR(flow->depths_m()[1], 12.6, 1e-9);
+  // Along xi (30 degrees north of east) at 0.4 m/s at the upper level, 0.2
+  // at the lower, linear between.
+  const Vector3 p = place(2, 2);
+  const Vector3 top = flow->Velocity(Vector3(p.x(), p.y(), 2.6), 0.0), mid = flow->Velocity(Vector3(p.x(), p.y(), 7.6), 0.0);
+  EXPECT_NEAR(top[1], 0.4 * c, 1e-6);
+  EXPECT_NEAR(top[0], 0.4 * s, 1e-6);
+  EXPECT_NEAR(mid[1], 0.3 * c, 1e-6);
+  EXPECT_TRUE(flow->IsWater(Vector3(p.x(), p.y(), 5.0)));
+  // The grid's edge rho-points are land, and so is the masked one.
+  const Vector3 edge = place(0, 0), masked = place(4, 3);
+  EXPECT_FALSE(flow->IsWater(Vector3(edge.x(), edge.y(), 5.0)));
+  EXPECT_FALSE(flow->IsWater(Vector3(masked.x(), masked.y(), 5.0)));
+}
+
 TEST_F(NetcdfFlowTest, LayoutsThatCannotBeReadAreNamed) {
   auto message = [](const std::string& path) {
     NetcdfFlowOptions o;
@@ -363,7 +431,7 @@ variables:
 data: s_rho = -0.75, -0.25 ; y = 0, 1 ; x = 0, 1 ; u = 0, 0, 0, 0, 0, 0, 0, 0 ; v = 0, 0, 0, 0, 0, 0, 0, 0 ;
 }
 )";
-  EXPECT_THAT(message(Make("sigma", sigma)), HasSubstr("terrain-following levels are not supported"));
+  EXPECT_THAT(message(Make("sigma", sigma)), HasSubstr("terrain-following levels are read in ROMS's native layout only"));
   const std::string fvcom = R"(netcdf fvcom {
 dimensions: time = 1 ; siglay = 2 ; nele = 3 ;
 variables:

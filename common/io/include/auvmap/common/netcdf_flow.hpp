@@ -1,9 +1,9 @@
 #pragma once
 /// \file
 /// A flow read from a NetCDF file as ocean models write it (CF
-/// conventions): Copernicus Marine (CMEMS), HYCOM, ROMS output on depth
-/// levels, FVCOM's triangular mesh, or a file of the mission's own local
-/// grid.
+/// conventions): Copernicus Marine (CMEMS), HYCOM, ROMS (its own output on
+/// s-levels and the staggered grid, or on depth levels), FVCOM's
+/// triangular mesh, or a file of the mission's own local grid.
 ///
 /// What is read:
 /// - The velocity: the eastward and northward components (required) and
@@ -49,9 +49,17 @@
 /// depths kept are the deepest element's layers; below an element's
 /// bottom and outside the mesh is land.
 ///
+/// ROMS's own output (`u` over (time, s_rho, eta_u, xi_u), `v` over (time,
+/// s_rho, eta_v, xi_v), `h`, `s_rho`, `Cs_r`, `hc`, `Vtransform`, `angle`,
+/// `mask_rho`, `lon_rho`/`lat_rho`): u and v averaged to the interior
+/// rho-points and turned to east and north by `angle`, each column on its
+/// own s-levels (Vtransform 1 or 2, the free surface left out), linear in
+/// depth; the grid's edge, `mask_rho` 0 and below the bottom are land.
+///
 /// Refused, with a message naming the file, the variable and the rule:
-/// ROMS's terrain-following s-levels, grid-relative `u`/`v` on a
-/// curvilinear grid, other calendars, and every layout above broken.
+/// other terrain-following levels, grid-relative `u`/`v` on a curvilinear
+/// grid without ROMS's layout, other calendars, and every layout above
+/// broken.
 
 #include <cstdint>
 #include <memory>
