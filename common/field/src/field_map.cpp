@@ -507,7 +507,12 @@ bool FieldMap::WaterMassOnly() {
 void FieldMap::FlowUncertaintyNoise(double dt_s) {
   const int nx = grid_.nx(), ny = grid_.ny(), nz = grid_.nz();
   const Vector3& h = grid_.spacing();
-  std::vector<double> theta(grid_.size()), var(grid_.size());
+  // The estimates and variances before this step's growth, in scratch kept
+  // from step to step (no allocation per prediction).
+  std::vector<double>& theta = scratch_theta_;
+  std::vector<double>& var = scratch_var_;
+  theta.resize(grid_.size());
+  var.resize(grid_.size());
   for (std::size_t c = 0; c < theta.size(); ++c) {
     theta[c] = Estimate(c);
     var[c] = Variance(c);

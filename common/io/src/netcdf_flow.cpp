@@ -720,6 +720,27 @@ Stencil StencilAt(std::pair<double, double> at, std::size_t nx, std::size_t ny) 
   return s;
 }
 
+// The depths a resampled flow keeps: a column's levels, sorted, each once.
+std::vector<double> KeptDepths(std::vector<double> levels) {
+  std::sort(levels.begin(), levels.end());
+  levels.erase(std::unique(levels.begin(), levels.end()), levels.end());
+  return levels;
+}
+
+// The resampled flow's size: within kMaxValues values per component.
+void CheckResampled(const NcFile& f, std::size_t tx, std::size_t ty, std::size_t fz, std::size_t nt) {
+  if (tx * ty * fz * nt > kMaxValues)
+    f.Fail("resampled onto " + std::to_string(tx) + " x " + std::to_string(ty) + " nodes, the flow would hold more than " +
+           std::to_string(kMaxValues) + " values per component");
+}
+
+// Some node of the resampled flow must be water.
+void RequireWater(const NcFile& f, const std::vector<std::uint8_t>& wet, const std::string& what) {
+  if (std::none_of(wet.begin(), wet.end(), [](std::uint8_t w) { return w != 0; }))
+    f.Fail(what + " water at no node of the grid it is resampled onto (every value a fill or missing value, out of "
+           "the valid range, or land)");
+}
+
 // Each node's stencil on the file's grid, for the regular grid (x, y); on
 // a curvilinear grid each node starts from its neighbour's answer (the
 // row's first from the row before's first).
@@ -856,15 +877,11 @@ std::unique_ptr<GriddedFlow> LoadRoms(const NcFile& f, const std::string& path, 
   for (std::size_t c = 1; c < cells; ++c)
     if (std::isfinite(col_depth[c * ns]) && (!std::isfinite(col_depth[deepest * ns]) || depth[c] > depth[deepest]))
       deepest = c;
-  std::vector<double> depths(col_depth.begin() + static_cast<std::ptrdiff_t>(deepest * ns),
-                             col_depth.begin() + static_cast<std::ptrdiff_t>((deepest + 1) * ns));
-  if (!std::isfinite(depths[0])) f.Fail("variable 'h' has no column of water (every depth <= 0)");
-  std::sort(depths.begin(), depths.end());
-  depths.erase(std::unique(depths.begin(), depths.end()), depths.end());
+  if (!std::isfinite(col_depth[deepest * ns])) f.Fail("variable 'h' has no column of water (every depth <= 0)");
+  const std::vector<double> depths = KeptDepths({col_depth.begin() + static_cast<std::ptrdiff_t>(deepest * ns),
+                                                 col_depth.begin() + static_cast<std::ptrdiff_t>((deepest + 1) * ns)});
   const std::size_t fz = depths.size();
-  if (tx * ty * fz * nt > kMaxValues)
-    f.Fail("resampled onto " + std::to_string(tx) + " x " + std::to_string(ty) + " nodes, the flow would hold more than " +
-           std::to_string(kMaxValues) + " values per component");
+  CheckResampled(f, tx, ty, fz, nt);
   const std::vector<Stencil> stencil = Stencils(hz, x, y, nx, ny, false);
   // A column's velocity at a depth: linear between its own levels, held
   // above the top one and below the bottom one down to the seabed; NaN
@@ -902,8 +919,7 @@ std::unique_ptr<GriddedFlow> LoadRoms(const NcFile& f, const std::string& path, 
         if (tt == 0) wet[node + tx * ty * k] = is_water ? 1 : 0;
         out[node + tx * ty * (k + fz * tt)] = is_water && wet[node + tx * ty * k] ? Vector3(sum / water) : Vector3::Zero();
       }
-  if (std::none_of(wet.begin(), wet.end(), [](std::uint8_t w) { return w != 0; }))
-    f.Fail("variables 'u' and 'v' have water at no node of the grid they are resampled onto");
+  RequireWater(f, wet, "variables 'u' and 'v' have");
   return std::make_unique<GriddedFlow>(x, y, depths, times, std::move(out), std::move(wet), path);
 }
 
@@ -1082,14 +1098,11 @@ std::unique_ptr<GriddedFlow> LoadMesh(const NcFile& f, const std::string& path, 
   std::size_t deepest = 0;
   for (std::size_t e = 1; e < m.elements; ++e)
     if (m.bottom[e] > m.bottom[deepest]) deepest = e;
-  std::vector<double> depths(m.layer_depth.begin() + static_cast<std::ptrdiff_t>(deepest * m.layers),
-                             m.layer_depth.begin() + static_cast<std::ptrdiff_t>((deepest + 1) * m.layers));
-  std::sort(depths.begin(), depths.end());
-  depths.erase(std::unique(depths.begin(), depths.end()), depths.end());
+  const std::vector<double> depths =
+      KeptDepths({m.layer_depth.begin() + static_cast<std::ptrdiff_t>(deepest * m.layers),
+                  m.layer_depth.begin() + static_cast<std::ptrdiff_t>((deepest + 1) * m.layers)});
   const std::size_t fz = depths.size();
-  if (tx * ty * fz * ft > kMaxValues)
-    f.Fail("resampled onto " + std::to_string(tx) + " x " + std::to_string(ty) + " nodes, the flow would hold more than " +
-           std::to_string(kMaxValues) + " values per component");
+  CheckResampled(f, tx, ty, fz, ft);
   const std::vector<std::size_t> element = LocateOnMesh(m, x, y);
   std::vector<Vector3> out(tx * ty * fz * ft, Vector3::Zero());
   std::vector<std::uint8_t> wet(tx * ty * fz, 0);
@@ -1126,8 +1139,7 @@ std::unique_ptr<GriddedFlow> LoadMesh(const NcFile& f, const std::string& path, 
       wet[node + tx * ty * z] = water ? 1 : 0;
     }
   }
-  if (std::none_of(wet.begin(), wet.end(), [](std::uint8_t w) { return w != 0; }))
-    f.Fail("the mesh has water at no node of the grid it is resampled onto");
+  RequireWater(f, wet, "the mesh has");
   return std::make_unique<GriddedFlow>(x, y, depths, times, std::move(out), std::move(wet), path);
 }
 
@@ -1291,9 +1303,7 @@ std::unique_ptr<GriddedFlow> LoadNetcdfFlow(const std::string& path, const Netcd
   const bool identity = h.IsRegularMetric(x, y);
   if (!identity) h.Target(x, y);
   const auto tx = static_cast<std::size_t>(x.count), ty = static_cast<std::size_t>(y.count);
-  if (tx * ty * fz * ft > kMaxValues)
-    f.Fail("resampled onto " + std::to_string(tx) + " x " + std::to_string(ty) + " nodes of " + std::to_string(x.step) +
-           " m, the flow would hold more than " + std::to_string(kMaxValues) + " values per component");
+  CheckResampled(f, tx, ty, fz, ft);
   const std::vector<Stencil> stencil = Stencils(h, x, y, fx, fy, identity);
 
   // Resampled values: the weighted mean of the water nodes around each
@@ -1321,9 +1331,7 @@ std::unique_ptr<GriddedFlow> LoadNetcdfFlow(const std::string& path, const Netcd
         u[node + tx * ty * (k + fz * tt)] = is_water ? Vector3(sum / water) : Vector3::Zero();
       }
     }
-  if (std::none_of(wet.begin(), wet.end(), [](std::uint8_t w) { return w != 0; }))
-    f.Fail("variables '" + f.VarName(l.c.var[0]) + "' and '" + f.VarName(l.c.var[1]) +
-           "' have water at no node (every value is a fill or missing value, or out of the valid range)");
+  RequireWater(f, wet, "variables '" + f.VarName(l.c.var[0]) + "' and '" + f.VarName(l.c.var[1]) + "' have");
   return std::make_unique<GriddedFlow>(x, y, levels.depths_m, times, std::move(u), std::move(wet), path);
 }
 

@@ -310,6 +310,7 @@ class FieldMap {
   AlignedVector<double> scratch_;  // face fluxes of one row and two planes
   PositionMass mass_;
   std::vector<CellMass> masses_;
+  std::vector<double> scratch_theta_, scratch_var_;  // FlowUncertaintyNoise's
   std::vector<std::uint8_t> land_;       // empty: no land
   std::vector<std::size_t> land_cells_;  // the land cells, in order
 };
