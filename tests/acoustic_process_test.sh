@@ -91,15 +91,17 @@ for a in range(1, 6):
           (a, quantised, peers, batches, upgraded, duplicates, quiet.group(1)))
 # The shore gateway (200 m off the basin, within the modems' range) heard
 # the frames: its live map held at least a quarter of the fleet's
-# measurements of the submerged time quantised until the exact ones came;
-# the store took only those.
+# measurements of the submerged time quantised until the exact ones came
+# (a fifth with signed batches, whose signatures leave a frame less room:
+# 212 of 885 in one run); the store took only those.
 fs = open("run/logs/auvmap-fieldserver.log").read()
 m = re.search(r"acoustic gateway: frames received (\d+), refused (\d+); measurements held quantised (\d+), replaced by "
               r"the exact ones (\d+)", fs)
 assert m, "the field server has no acoustic gateway line"
 frames, refused, quantised, upgraded = map(int, m.groups())
 taken = sum(before.values())  # the fleet's measurements of the submerged time
-assert frames > 100 and refused == 0 and 4 * quantised >= taken and upgraded == quantised, "%s (of %d)" % (m.group(0), taken)
+share = 5 if os.environ["SEC"] == "on" else 4
+assert frames > 100 and refused == 0 and share * quantised >= taken and upgraded == quantised, "%s (of %d)" % (m.group(0), taken)
 print(m.group(0))
 # Full precision: the store's rows of each origin are, bit for bit, the
 # origin's own journal's.
