@@ -2,9 +2,11 @@
 """Missions on a forecast that is not the truth.
 
 usage: flow_error_bench.py MISSION_BENCHMARK SRC [--scenarios vortex,channel3d]
-                           [--errors 0,0.1,0.3] [--seed N] [--error-seed N]
+                           [--errors 0,0.1,0.3] [--durations shipped,900]
+                           [--seed N] [--error-seed N]
 
-For each scenario (its shipped duration and seed) and each flow error F it
+For each scenario (at its shipped seed, and at each of the durations:
+"shipped" or seconds) and each flow error F it
 runs the one-process mission (the simulator's world, ideal gossip) with
 the lawnmower and the shipped NMPC, the agents' maps and planners carried
 with the true flow plus a seeded random error whose RMS speed over the map
@@ -26,8 +28,10 @@ import sys
 PLANNERS = [("lawnmower", "lawnmower"), ("NMPC", "nmpc, variable horizon")]
 
 
-def run(bench, src, scenario, fraction, length, matched, label, seed, error_seed):
+def run(bench, src, scenario, duration, fraction, length, matched, label, seed, error_seed):
     cmd = [bench, "--scenario", os.path.join(src, "scenarios", scenario + ".yaml"), "--only", label]
+    if duration != "shipped":
+        cmd += ["--duration", duration]
     if fraction > 0:
         cmd += ["--flow-error", str(fraction), "--flow-error-length", str(length), "--flow-error-seed", str(error_seed)]
         if matched:
@@ -38,12 +42,13 @@ def run(bench, src, scenario, fraction, length, matched, label, seed, error_seed
     if r.returncode != 0:
         sys.exit("flow_error_bench: %s exited %d:\n%s" % (" ".join(cmd), r.returncode, r.stderr[-2000:]))
     rms = re.search(r"random ([0-9.e-]+) m/s RMS", r.stdout)
+    seconds = re.search(r"vehicles?, ([0-9.]+) s,", r.stdout).group(1)
     row = [l for l in r.stdout.splitlines() if l.startswith(label)][-1]
     # The variance removed and the region information, then (after the
     # solve time) RMSE and consistency.
     removed, info = re.search(r"([0-9.]+%)\s+([0-9.]+%)", row[len(label):]).groups()
     rmse, nees = re.search(r"ms\s+([0-9.]+)\s+([0-9.]+)", row).groups()
-    return {"removed": removed, "info": info, "rmse": rmse, "nees": nees, "rms": float(rms.group(1)) if rms else 0.0}
+    return {"seconds": seconds, "removed": removed, "info": info, "rmse": rmse, "nees": nees, "rms": float(rms.group(1)) if rms else 0.0}
 
 
 def main():
@@ -52,25 +57,26 @@ def main():
     ap.add_argument("src")
     ap.add_argument("--scenarios", default="vortex,channel3d")
     ap.add_argument("--errors", default="0,0.1,0.3")
+    ap.add_argument("--durations", default="shipped")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--error-seed", type=int, default=1)
     a = ap.parse_args()
     lengths = {"vortex": 10, "channel3d": 40}
-    print("| scenario | flow error | map told | lawnmower: variance removed | information | RMSE | consistency "
+    print("| scenario | duration | flow error | map told | lawnmower: variance removed | information | RMSE | consistency "
           "| NMPC: variance removed | information | RMSE | consistency |")
-    print("| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
-    for scenario in a.scenarios.split(","):
+    print("| --- | ---: | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    for scenario, duration in [(s, d) for s in a.scenarios.split(",") for d in a.durations.split(",")]:
         for fraction in [float(f) for f in a.errors.split(",")]:
             for matched in ([False] if fraction == 0 else [False, True]):
-                cells, rms = [], 0.0
+                cells, rms, seconds = [], 0.0, ""
                 for _, label in PLANNERS:
-                    o = run(a.bench, a.src, scenario, fraction, lengths.get(scenario, 10), matched, label, a.seed,
+                    o = run(a.bench, a.src, scenario, duration, fraction, lengths.get(scenario, 10), matched, label, a.seed,
                             a.error_seed)
-                    rms = o["rms"]
+                    rms, seconds = o["rms"], o["seconds"]
                     cells += [o["removed"], o["info"], o["rmse"], o["nees"]]
                 told = "-" if fraction == 0 else ("%.3f m/s" % rms if matched else "nothing")
                 error = "none (the truth)" if fraction == 0 else "%d%% (%.3f m/s)" % (round(100 * fraction), rms)
-                print("| %s | %s | %s | %s |" % (scenario, error, told, " | ".join(cells)), flush=True)
+                print("| %s | %s | %s | %s | %s |" % (scenario, seconds + " s", error, told, " | ".join(cells)), flush=True)
 
 
 if __name__ == "__main__":

@@ -295,6 +295,7 @@ FieldMap::FieldMap(const Grid3& grid, const FieldMapConfig& config)
   const std::size_t slots = grid_.size() / nx_ * stride_;
   info_.assign(slots, 1.0 / config_.prior_variance);
   y_.assign(slots, config_.prior_mean / config_.prior_variance);
+  if (config_.flow_uncertainty_m_s > 0.0) age_.assign(slots, 0.0);
 }
 
 FieldMap::State FieldMap::SaveState() const {
@@ -304,6 +305,7 @@ FieldMap::State FieldMap::SaveState() const {
   ForEachRow([&](std::size_t, std::size_t slot) {
     s.info.insert(s.info.end(), info_.data() + slot, info_.data() + slot + nx_);
     s.y.insert(s.y.end(), y_.data() + slot, y_.data() + slot + nx_);
+    if (!age_.empty()) s.age.insert(s.age.end(), age_.data() + slot, age_.data() + slot + nx_);
   });
   return s;
 }
@@ -315,6 +317,7 @@ void FieldMap::SetCell(std::size_t cell, double estimate, double variance) {
     throw InputError("variance = " + FormatNumber(variance) + ": must be finite and > 0");
   info_[Slot(cell)] = 1.0 / variance;
   y_[Slot(cell)] = estimate / variance;
+  if (!age_.empty()) age_[Slot(cell)] = 0.0;
 }
 
 UpdateResult FieldMap::Update(const PointMeasurement& m) {
@@ -355,6 +358,12 @@ UpdateResult FieldMap::Update(const PointMeasurement& m) {
     const double b_post = b - cm.mass * b * gain;  // B - P B^2 / (B + R), eq. 5 corrected
     info_[slot] = 1.0 / b_post;
     y_[slot] = theta_post / b_post;
+    // The information-weighted age of what the cell knows above the prior:
+    // the new sample's is 0.
+    if (!age_.empty()) {
+      const double floor = 1.0 / config_.prior_variance, known = info_[slot] - floor;
+      if (known > 0.0) age_[slot] *= std::max(0.0, info - floor) / known;
+    }
   }
   result.cells_touched = masses_.size();
   result.predicted_value = predicted;
@@ -369,9 +378,11 @@ bool CanonicalBefore(const PointMeasurement& x, const PointMeasurement& y) {
 
 void FieldMap::RestoreState(const State& s) {
   AUVMAP_DEMAND(s.info.size() == grid_.size() && s.y.size() == grid_.size());
+  AUVMAP_DEMAND(s.age.size() == (age_.empty() ? 0 : grid_.size()));
   ForEachRow([&](std::size_t cell, std::size_t slot) {
     std::copy_n(s.info.data() + cell, nx_, info_.data() + slot);
     std::copy_n(s.y.data() + cell, nx_, y_.data() + slot);
+    if (!age_.empty()) std::copy_n(s.age.data() + cell, nx_, age_.data() + slot);
   });
 }
 
@@ -446,6 +457,23 @@ FlowStep::FlowStep(const FaceVelocities& faces, double dt_s, const FieldMapConfi
   kinds(cx_, nx + 1, kx_);
   kinds(cy_, nx, ky_);
   kinds(cz_, nx, kz_);
+  if (config.flow_uncertainty_m_s > 0.0) CellShifts(faces, dt_s);
+}
+
+void FlowStep::CellShifts(const FaceVelocities& faces, double dt_s) {
+  const Vector3& h = grid_.spacing();
+  cell_shift_.resize(3 * grid_.size());
+  std::size_t n = 0;
+  for (int k = 0; k < grid_.nz(); ++k)
+    for (int j = 0; j < grid_.ny(); ++j)
+      for (int i = 0; i < grid_.nx(); ++i, n += 3) {
+        const double ux = 0.5 * (faces.ux[faces.IndexX(i, j, k)] + faces.ux[faces.IndexX(i + 1, j, k)]);
+        const double uy = 0.5 * (faces.uy[faces.IndexY(i, j, k)] + faces.uy[faces.IndexY(i, j + 1, k)]);
+        const double uz = 0.5 * (faces.uz[faces.IndexZ(i, j, k)] + faces.uz[faces.IndexZ(i, j, k + 1)]);
+        cell_shift_[n] = static_cast<float>(ux * dt_s / h[0]);
+        cell_shift_[n + 1] = static_cast<float>(uy * dt_s / h[1]);
+        cell_shift_[n + 2] = static_cast<float>(uz * dt_s / h[2]);
+      }
 }
 
 PredictResult FieldMap::Predict(const FaceVelocities& faces, double dt_s) {
@@ -468,7 +496,10 @@ PredictResult FieldMap::Predict(const FlowStep& step) {
       NoiseRow(nx_, growth, 1.0 / config_.prior_variance, info_.data() + slot, y_.data() + slot);
     });
   }
-  if (config_.flow_uncertainty_m_s > 0.0) FlowUncertaintyNoise(step.dt_s_);
+  if (config_.flow_uncertainty_m_s > 0.0) {
+    CarryAge(step);
+    FlowUncertaintyNoise(step.dt_s_);
+  }
   ResetLand();
   return result;
 }
@@ -487,6 +518,7 @@ void FieldMap::ResetLand() {
   for (std::size_t c : land_cells_) {
     info_[Slot(c)] = floor;
     y_[Slot(c)] = config_.prior_mean * floor;
+    if (!age_.empty()) age_[Slot(c)] = 0.0;
   }
 }
 
@@ -504,6 +536,41 @@ bool FieldMap::WaterMassOnly() {
   return true;
 }
 
+void FieldMap::CarryAge(const FlowStep& step) {
+  AUVMAP_DEMAND(step.cell_shift_.size() == 3 * grid_.size());
+  const int n[3] = {grid_.nx(), grid_.ny(), grid_.nz()};
+  std::vector<double>& old = scratch_age_;
+  old.resize(grid_.size());
+  for (std::size_t c = 0; c < old.size(); ++c) old[c] = age_[Slot(c)];
+  auto at = [&](int i, int j, int k) { return old[grid_.Linear({i, j, k})]; };
+  for (std::size_t c = 0; c < old.size(); ++c) {
+    const CellIndex cell = grid_.Unlinear(c);
+    const int idx[3] = {cell.i, cell.j, cell.k};
+    int lo[3], hi[3];
+    double w[3];
+    bool entering = false;
+    for (int a = 0; a < 3; ++a) {
+      // The departure point in cell coordinates: beyond the grid's faces
+      // the water is new; between the outer cells' centres and the faces
+      // it reads the outer cells.
+      const double x = idx[a] - static_cast<double>(step.cell_shift_[3 * c + static_cast<std::size_t>(a)]);
+      if (x < -0.5 || x > n[a] - 0.5) entering = true;
+      const double clamped = std::clamp(x, 0.0, static_cast<double>(n[a] - 1));
+      lo[a] = std::min(static_cast<int>(clamped), n[a] - 1);
+      hi[a] = std::min(lo[a] + 1, n[a] - 1);
+      w[a] = clamped - lo[a];
+    }
+    double age = 0.0;
+    if (!entering) {
+      auto along_x = [&](int j, int k) { return at(lo[0], j, k) * (1 - w[0]) + at(hi[0], j, k) * w[0]; };
+      const double near = along_x(lo[1], lo[2]) * (1 - w[1]) + along_x(hi[1], lo[2]) * w[1];
+      const double far = along_x(lo[1], hi[2]) * (1 - w[1]) + along_x(hi[1], hi[2]) * w[1];
+      age = near * (1 - w[2]) + far * w[2];
+    }
+    age_[Slot(c)] = age;
+  }
+}
+
 void FieldMap::FlowUncertaintyNoise(double dt_s) {
   const int nx = grid_.nx(), ny = grid_.ny(), nz = grid_.nz();
   const Vector3& h = grid_.spacing();
@@ -518,8 +585,10 @@ void FieldMap::FlowUncertaintyNoise(double dt_s) {
     var[c] = Variance(c);
   }
   const double sigma = config_.flow_uncertainty_m_s;
-  const double tau = config_.flow_error_time_s > 0.0 ? config_.flow_error_time_s : h.minCoeff() / sigma;
-  const double rate = sigma * sigma * tau * dt_s;
+  const double tau = config_.flow_error_time_s > 0.0 ? config_.flow_error_time_s : std::min(h[0], h[1]) / sigma;
+  // Over [a, a + dt]: the integral of sigma^2 tau (1 - exp(-a / tau)).
+  const double decay = -std::expm1(-dt_s / tau);
+  auto growth_of_age = [&](double a) { return sigma * sigma * tau * (dt_s - tau * std::exp(-a / tau) * decay); };
   const double floor = 1.0 / config_.prior_variance;
   const std::size_t sx = 1, sy = static_cast<std::size_t>(nx), sz = sy * static_cast<std::size_t>(ny);
   // The squared slope along one axis at index i of n cells (stride s
@@ -539,8 +608,11 @@ void FieldMap::FlowUncertaintyNoise(double dt_s) {
       for (int i = 0; i < nx; ++i) {
         const std::size_t c = static_cast<std::size_t>(i) * sx + static_cast<std::size_t>(j) * sy +
                               static_cast<std::size_t>(k) * sz;
-        const double growth = rate * (slope2(c, i, nx, sx, h[0]) + slope2(c, j, ny, sy, h[1]) + slope2(c, k, nz, sz, h[2]));
-        if (growth > 0.0) NoiseRow(1, growth, floor, &info_[Slot(c)], &y_[Slot(c)]);
+        // The error is horizontal: a vertical slope does not count.
+        const std::size_t slot = Slot(c);
+        const double growth = growth_of_age(age_[slot]) * (slope2(c, i, nx, sx, h[0]) + slope2(c, j, ny, sy, h[1]));
+        if (growth > 0.0) NoiseRow(1, growth, floor, &info_[slot], &y_[slot]);
+        age_[slot] += dt_s;
       }
 }
 

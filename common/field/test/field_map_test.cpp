@@ -232,27 +232,57 @@ TEST(FieldMap, ChecksumOfAFixedMissionIsTheSameOnEveryMachine) {
   EXPECT_EQ(map.Checksum(), 0x48538f40c2d86349ull) << std::hex << "0x" << map.Checksum();
 }
 
-// A flow uncertainty sigma_u grows each cell's variance by (sigma_u |grad
-// Theta|)^2 tau per second: exactly so for a linear field known in every
-// cell (central differences are exact), and not at all across the edge of
-// known water or from the estimates' own scatter.
-TEST(FieldMap, FlowUncertaintyGrowsTheVarianceWithTheGradient) {
+// The variance a flow uncertainty sigma_u adds to knowledge a old over a
+// step [a, a + dt]: the integral of sigma_u^2 tau (1 - exp(-a / tau)) times
+// the squared horizontal slope (Taylor's displacement, half of it along the
+// gradient).
+double TaylorGrowth(double sigma, double tau, double a, double dt) {
+  return sigma * sigma * tau * (dt - tau * (std::exp(-a / tau) - std::exp(-(a + dt) / tau)));
+}
+
+// A flow uncertainty grows each cell's variance with its horizontal slope
+// and the age of its knowledge: exactly so for a linear field known in
+// every cell (central differences are exact), and not at all for a
+// vertical slope (the error is horizontal), across the edge of known water
+// or from the estimates' own scatter.
+TEST(FieldMap, FlowUncertaintyGrowsTheVarianceWithTheSlopeAndTheAge) {
   FieldMapConfig c = Config(10.0, 4.0);
   c.flow_uncertainty_m_s = 0.1;
   c.flow_error_time_s = 20.0;
   FieldMap map(kGrid, c);
   const double slope = 0.3, b0 = 1e-4;  // degC per m north, variance of every cell
   for (std::size_t n = 0; n < kGrid.size(); ++n) map.SetCell(n, 10.0 + slope * kGrid.Unlinear(n).i, b0);
+  const std::size_t inner = kGrid.Linear({5, 4, 1}), wall = kGrid.Linear({0, 4, 1});
+  EXPECT_EQ(map.KnowledgeAge(inner), 0.0);
   map.Predict(FaceVelocities(kGrid), 2.0);
   // Interior: (slope^2 - 2 b0 / (2 h)^2) with h = 1; at the walls one-sided.
-  const std::size_t inner = kGrid.Linear({5, 4, 1}), wall = kGrid.Linear({0, 4, 1});
-  EXPECT_NEAR(map.Variance(inner), b0 + 0.01 * 20.0 * 2.0 * (slope * slope - 2 * b0 / 4.0), 1e-12);
-  EXPECT_NEAR(map.Variance(wall), b0 + 0.01 * 20.0 * 2.0 * (slope * slope - 2 * b0), 1e-12);
+  EXPECT_NEAR(map.Variance(inner), b0 + TaylorGrowth(0.1, 20.0, 0.0, 2.0) * (slope * slope - 2 * b0 / 4.0), 1e-12);
+  EXPECT_NEAR(map.Variance(wall), b0 + TaylorGrowth(0.1, 20.0, 0.0, 2.0) * (slope * slope - 2 * b0), 1e-12);
   EXPECT_DOUBLE_EQ(map.Estimate(inner), 10.0 + slope * 5);
+  EXPECT_DOUBLE_EQ(map.KnowledgeAge(inner), 2.0);
+  // Young knowledge grows as under a frozen error, by sigma^2 a per second
+  // (sigma^2 dt^2 / 2 over the first step, to within a tenth here); old
+  // knowledge by sigma^2 tau per second, as under white noise.
+  EXPECT_NEAR(TaylorGrowth(0.1, 20.0, 0.0, 2.0), 0.01 * 2.0 * 2.0 / 2.0, 0.01 * 0.2);
+  FieldMapConfig brief = c;
+  brief.flow_error_time_s = 1.0;
+  FieldMap old(kGrid, brief);
+  for (std::size_t n = 0; n < kGrid.size(); ++n) old.SetCell(n, 10.0 + slope * kGrid.Unlinear(n).i, b0);
+  for (int s = 0; s < 10; ++s) old.Predict(FaceVelocities(kGrid), 2.0);
+  const double before = old.Variance(inner);
+  old.Predict(FaceVelocities(kGrid), 2.0);
+  EXPECT_NEAR(old.Variance(inner), before + TaylorGrowth(0.1, 1.0, 20.0, 2.0) * (slope * slope - 2 * before / 4.0),
+              1e-12);
+  EXPECT_NEAR(TaylorGrowth(0.1, 1.0, 20.0, 2.0), 0.01 * 1.0 * 2.0, 1e-9);
+  // A vertical slope adds nothing.
+  FieldMap layered(kGrid, c);
+  for (std::size_t n = 0; n < kGrid.size(); ++n) layered.SetCell(n, 10.0 + slope * kGrid.Unlinear(n).k, b0);
+  layered.Predict(FaceVelocities(kGrid), 2.0);
+  EXPECT_DOUBLE_EQ(layered.Variance(inner), b0);
   // Never above the prior.
   FieldMap steep(kGrid, c);
   for (std::size_t n = 0; n < kGrid.size(); ++n) steep.SetCell(n, 100.0 * kGrid.Unlinear(n).i, b0);
-  steep.Predict(FaceVelocities(kGrid), 2.0);
+  for (int s = 0; s < 10; ++s) steep.Predict(FaceVelocities(kGrid), 2.0);
   EXPECT_DOUBLE_EQ(steep.Variance(inner), 4.0);
   // One known cell in unknown water: the step to the prior mean is within
   // the unknown cells' variance, so nothing is added.
@@ -260,11 +290,50 @@ TEST(FieldMap, FlowUncertaintyGrowsTheVarianceWithTheGradient) {
   lone.SetCell(inner, 11.0, b0);
   lone.Predict(FaceVelocities(kGrid), 2.0);
   EXPECT_DOUBLE_EQ(lone.Variance(inner), b0);
-  // Without an uncertainty, nothing changes.
+  // Without an uncertainty, nothing changes and no age is kept.
   FieldMap known(kGrid, Config(10.0, 4.0));
   known.SetCell(inner, 11.0, b0);
   known.Predict(FaceVelocities(kGrid), 2.0);
   EXPECT_DOUBLE_EQ(known.Variance(inner), b0);
+  EXPECT_EQ(known.KnowledgeAge(inner), 0.0);
+  EXPECT_TRUE(known.SaveState().age.empty());
+}
+
+// The age of a cell's knowledge: a measurement makes it the
+// information-weighted mean of what the cell knew above the prior (its old
+// age) and of the sample (0); it moves with the water; water entering the
+// grid is new; a checkpoint keeps it.
+TEST(FieldMap, KnowledgeAgeIsWeighedByInformationAndCarriedWithTheWater) {
+  FieldMapConfig c = Config(10.0, 4.0);
+  c.flow_uncertainty_m_s = 0.1;
+  FieldMap map(kGrid, c);
+  const std::size_t cell = kGrid.Linear({5, 4, 1});
+  for (std::size_t n = 0; n < kGrid.size(); ++n) map.SetCell(n, 10.0, 0.5);
+  for (int s = 0; s < 5; ++s) map.Predict(FaceVelocities(kGrid), 2.0);
+  EXPECT_DOUBLE_EQ(map.KnowledgeAge(cell), 10.0);
+  const double info_before = map.Information(cell);
+  ASSERT_TRUE(map.Update(At(kGrid.CellCenter(cell), 10.0, 0.5, 1e-8)).ok());
+  const double floor = 1.0 / 4.0;
+  EXPECT_NEAR(map.KnowledgeAge(cell), 10.0 * (info_before - floor) / (map.Information(cell) - floor), 1e-9);
+  EXPECT_LT(map.KnowledgeAge(cell), 10.0);
+  // One cell east per step: east of the young cell its age arrives; the
+  // west wall's cells take in new water.
+  FieldMap carried(kGrid, c);
+  for (std::size_t n = 0; n < kGrid.size(); ++n) carried.SetCell(n, 10.0, 0.5);
+  carried.Predict(FaceVelocities(kGrid), 3.0);  // every age 3
+  carried.SetCell(cell, 10.0, 0.5);             // this one 0
+  FaceVelocities east(kGrid);
+  for (double& u : east.uy) u = 0.5;
+  const FieldMap::State kept = carried.SaveState();
+  carried.Predict(east, 2.0);
+  EXPECT_DOUBLE_EQ(carried.KnowledgeAge(kGrid.Linear({5, 5, 1})), 2.0);
+  EXPECT_DOUBLE_EQ(carried.KnowledgeAge(kGrid.Linear({5, 6, 1})), 5.0);
+  EXPECT_DOUBLE_EQ(carried.KnowledgeAge(kGrid.Linear({5, 0, 1})), 2.0);
+  // Half a cell: the mean of the two.
+  carried.RestoreState(kept);
+  EXPECT_DOUBLE_EQ(carried.KnowledgeAge(cell), 0.0);
+  carried.Predict(east, 1.0);
+  EXPECT_DOUBLE_EQ(carried.KnowledgeAge(kGrid.Linear({5, 5, 1})), 1.0 + 1.5);
 }
 
 // Land is no cell of the map: it stays at the prior whatever comes, a

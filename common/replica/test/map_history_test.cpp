@@ -18,17 +18,21 @@ constexpr std::uint64_t kSeed = 20261214;
 
 Grid3 Basin() { return Grid3({30, 30, 2}, Vector3(1, 1, 1), Vector3(0, 0, 2)); }
 
-FieldMapConfig Config() {
+// With a flow uncertainty the map also carries the age of each cell's
+// knowledge, which a replay must restore as well.
+FieldMapConfig Config(double flow_uncertainty_m_s = 0.0) {
   FieldMapConfig c;
   c.prior_mean = 10.0;
   c.prior_variance = 1.0;
   c.process_noise = 1e-4;
+  c.flow_uncertainty_m_s = flow_uncertainty_m_s;
   return c;
 }
 
 // Three vehicles' measurements over 60 steps of 1 s, at times inside each
-// step, along wandering tracks, with correlated position covariances.
-std::vector<PointMeasurement> Fleet(int steps) {
+// step, along wandering tracks, with correlated position covariances, of a
+// field varying by `amplitude` along x.
+std::vector<PointMeasurement> Fleet(int steps, double amplitude = 0.5) {
   std::mt19937 rng(kSeed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<PointMeasurement> out;
@@ -42,7 +46,7 @@ std::vector<PointMeasurement> Fleet(int steps) {
       m.t_s = k - 1 + 0.25 * origin;  // inside step k
       m.p_W = p;
       m.p_cov << 0.3, 0.1, 0.0, 0.1, 0.2, 0.0, 0.0, 0.0, 0.01;
-      m.value = 10.0 + 0.5 * std::sin(0.2 * p.x()) + 0.1 * (u(rng) - 0.5);
+      m.value = 10.0 + amplitude * std::sin(0.2 * p.x()) + 0.1 * (u(rng) - 0.5);
       m.noise_variance = 0.01;
       out.push_back(m);
     }
@@ -51,8 +55,9 @@ std::vector<PointMeasurement> Fleet(int steps) {
 }
 
 // The definition: step by step, each step's batch in canonical order.
-std::uint64_t OnTimeChecksum(const std::vector<PointMeasurement>& all, const FlowField& flow, int steps) {
-  FieldMap map(Basin(), Config());
+std::uint64_t OnTimeChecksum(const std::vector<PointMeasurement>& all, const FlowField& flow, int steps,
+                             const FieldMapConfig& config = Config()) {
+  FieldMap map(Basin(), config);
   const FlowStep step(flow.OnFaces(Basin(), 0.0), 1.0, map.config());
   for (int k = 1; k <= steps; ++k) {
     map.Predict(step);
@@ -65,40 +70,48 @@ std::uint64_t OnTimeChecksum(const std::vector<PointMeasurement>& all, const Flo
 }
 
 TEST(MapHistory, AnyArrivalOrderAndDelayGivesTheOnTimeMap) {
-  const SolidBodyRotation flow(15.0, 15.0, 0.02);
-  constexpr int kSteps = 60;
-  const std::vector<PointMeasurement> all = Fleet(kSteps);
-  const std::uint64_t expected = OnTimeChecksum(all, flow, kSteps);
-
-  // A: every measurement in the step it was taken.
-  // B: its own (origin 1) on time, the peers' 0 to 25 steps late, shuffled.
-  // C: nothing until the end, then everything in reverse order.
-  MapHistory a(Basin(), Config(), flow, 1.0), b(Basin(), Config(), flow, 1.0), c(Basin(), Config(), flow, 1.0);
-  std::mt19937 rng(kSeed + 1);
-  std::uniform_int_distribution<int> delay(0, 25);
-  std::vector<std::pair<int, PointMeasurement>> b_inbox;
-  for (const auto& m : all) {
-    const int due = static_cast<int>(a.StepOf(m.t_s));
-    b_inbox.push_back({m.origin == 1 ? due : due + delay(rng), m});
-  }
-  std::shuffle(b_inbox.begin(), b_inbox.end(), rng);
-  for (int k = 0; k <= kSteps; ++k) {
-    if (k > 0) {
-      a.Advance();
-      b.Advance();
-      c.Advance();
+  // With a flow uncertainty, a field steep enough for it to tell.
+  for (const double flow_uncertainty : {0.0, 0.1}) {
+    SCOPED_TRACE(flow_uncertainty);
+    const FieldMapConfig config = Config(flow_uncertainty);
+    const SolidBodyRotation flow(15.0, 15.0, 0.02);
+    constexpr int kSteps = 60;
+    const std::vector<PointMeasurement> all = Fleet(kSteps, flow_uncertainty > 0.0 ? 5.0 : 0.5);
+    const std::uint64_t expected = OnTimeChecksum(all, flow, kSteps, config);
+    if (flow_uncertainty > 0.0) {
+      EXPECT_NE(expected, OnTimeChecksum(all, flow, kSteps));  // it does tell
     }
-    for (const auto& m : all)
-      if (static_cast<int>(a.StepOf(m.t_s)) == k) a.Add(m);
-    for (const auto& [when, m] : b_inbox)
-      if (when == k || (k == kSteps && when > kSteps)) b.Add(m);
+
+    // A: every measurement in the step it was taken.
+    // B: its own (origin 1) on time, the peers' 0 to 25 steps late, shuffled.
+    // C: nothing until the end, then everything in reverse order.
+    MapHistory a(Basin(), config, flow, 1.0), b(Basin(), config, flow, 1.0), c(Basin(), config, flow, 1.0);
+    std::mt19937 rng(kSeed + 1);
+    std::uniform_int_distribution<int> delay(0, 25);
+    std::vector<std::pair<int, PointMeasurement>> b_inbox;
+    for (const auto& m : all) {
+      const int due = static_cast<int>(a.StepOf(m.t_s));
+      b_inbox.push_back({m.origin == 1 ? due : due + delay(rng), m});
+    }
+    std::shuffle(b_inbox.begin(), b_inbox.end(), rng);
+    for (int k = 0; k <= kSteps; ++k) {
+      if (k > 0) {
+        a.Advance();
+        b.Advance();
+        c.Advance();
+      }
+      for (const auto& m : all)
+        if (static_cast<int>(a.StepOf(m.t_s)) == k) a.Add(m);
+      for (const auto& [when, m] : b_inbox)
+        if (when == k || (k == kSteps && when > kSteps)) b.Add(m);
+    }
+    for (auto it = all.rbegin(); it != all.rend(); ++it) c.Add(*it);
+    EXPECT_EQ(a.map().Checksum(), expected);
+    EXPECT_EQ(b.map().Checksum(), expected);
+    EXPECT_EQ(c.map().Checksum(), expected);
+    EXPECT_GT(b.replays(), 10u);
+    EXPECT_EQ(b.too_old(), 0u);
   }
-  for (auto it = all.rbegin(); it != all.rend(); ++it) c.Add(*it);
-  EXPECT_EQ(a.map().Checksum(), expected);
-  EXPECT_EQ(b.map().Checksum(), expected);
-  EXPECT_EQ(c.map().Checksum(), expected);
-  EXPECT_GT(b.replays(), 10u);
-  EXPECT_EQ(b.too_old(), 0u);
 }
 
 // Deferred replays: the late measurements of each step's pass applied with

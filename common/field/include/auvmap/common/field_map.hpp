@@ -27,13 +27,26 @@
 /// process noise grows each variance by process_noise * dt (never above the
 /// prior variance). Where the flow itself is uncertain (a forecast, not
 /// the truth: flow_uncertainty_m_s = sigma_u > 0), each cell's variance
-/// also grows by (sigma_u |grad Theta|)^2 * flow_error_time_s per second:
-/// a velocity error sigma_u moves a field of gradient |grad Theta| by an
-/// error that grows for about flow_error_time_s before the water carries
-/// the error pattern on (the gradient by central differences of the
-/// estimate, one-sided at the grid's walls, each squared difference less
-/// the two cells' variances, which it holds on average from their errors
-/// alone; applied after the transport).
+/// also grows with the displacement a horizontal velocity error of RMS
+/// sigma_u (over both horizontal components) makes of a field of
+/// horizontal gradient |grad_h Theta|. That displacement is Taylor's
+/// (1921): an error persisting for tau = flow_error_time_s moves water
+/// known for a time a by a variance sigma_u^2 a^2 while a << tau (a
+/// frozen error), 2 sigma_u^2 tau a once a >> tau; so a cell whose
+/// knowledge is a old gains
+///
+///     |grad_h Theta|^2 sigma_u^2 tau (1 - exp(-a / tau))  per second
+///
+/// (half the displacement lies along the gradient), integrated exactly
+/// over the step. The age a of a cell's knowledge is its own: it grows
+/// with time, is carried with the flow (semi-Lagrangian, back along the
+/// cell's mean face velocity, trilinear between cells; water entering the
+/// grid is new), and a measurement makes it the information-weighted mean
+/// age of what the cell knew above the prior and of the new sample (age
+/// 0). The gradient is by central differences of the estimate, one-sided
+/// at the grid's walls, each squared difference less the two cells'
+/// variances, which it holds on average from their errors alone; applied
+/// after the transport.
 /// Why information form: knowledge moves with the water. In an
 /// incompressible flow with closed boundaries the scheme conserves total
 /// information to rounding, while interpolating B itself smears the few known
@@ -100,9 +113,9 @@ struct FieldMapConfig {
   /// The stated 1-sigma error of the flow the map is carried with, m/s
   /// (0: the flow is known); see the file comment.
   double flow_uncertainty_m_s = 0.0;
-  /// How long a flow error goes on displacing the field, s; 0: the time it
-  /// takes to move the water one cell (the smallest spacing over
-  /// flow_uncertainty_m_s).
+  /// How long a flow error goes on displacing the same water, s (its
+  /// Lagrangian time); 0: the time it takes to move the water one cell (the
+  /// smaller horizontal spacing over flow_uncertainty_m_s).
   double flow_error_time_s = 0.0;
   PositionMassOptions position_mass;
   TransportTuning transport;
@@ -188,6 +201,7 @@ class FlowStep {
 
  private:
   friend class FieldMap;
+  void CellShifts(const FaceVelocities& faces, double dt_s);
   Grid3 grid_;
   double dt_s_ = 0.0;
   int substeps_ = 0;
@@ -203,6 +217,10 @@ class FlowStep {
   // Per sub-step, in FaceVelocities' order, each row of faces (along x)
   // padded with zeros to whole cache lines, as the map's rows.
   AlignedVector<double> cx_, cy_, cz_;
+  // With a flow uncertainty: per cell, in cell order, the displacement
+  // over the whole step in cells along each axis by the mean of its two
+  // faces' velocities (where the age of its knowledge comes from).
+  std::vector<float> cell_shift_;
   // Per row of faces in those arrays (a row runs along x): +1 when every
   // face flows toward +axis (c >= 0), -1 when every face flows toward
   // -axis, 0 for both; the wide kernels choose their loop by it.
@@ -227,6 +245,9 @@ class FieldMap {
   double Estimate(std::size_t cell) const { return y_[Slot(cell)] / info_[Slot(cell)]; }
   double Variance(std::size_t cell) const { return 1.0 / info_[Slot(cell)]; }
   double Information(std::size_t cell) const { return info_[Slot(cell)]; }
+  /// The age of a cell's knowledge, s (tracked with a flow uncertainty
+  /// only, else 0; see the file comment).
+  double KnowledgeAge(std::size_t cell) const { return age_.empty() ? 0.0 : age_[Slot(cell)]; }
 
   /// Marks land: land[cell] != 0 (one per cell, in the grid's order); an
   /// empty vector, no land. Land cells go to the prior.
@@ -261,6 +282,7 @@ class FieldMap {
   /// buffers: what a checkpoint needs.
   struct State {
     std::vector<double> info, y;
+    std::vector<double> age;  ///< with a flow uncertainty only
   };
   State SaveState() const;
   /// \pre the state was saved from a map on the same grid.
@@ -280,7 +302,10 @@ class FieldMap {
   // One transport sub-step; the last one also applies `growth` (q dt of
   // the process noise) so the map is read and written once per sub-step.
   void Transport(const FlowStep& step, double growth);
-  // The variance a flow uncertainty adds over dt_s (see the file comment).
+  // The knowledge's age carried with the step's flow (see the file comment).
+  void CarryAge(const FlowStep& step);
+  // The variance a flow uncertainty adds over dt_s, and the age's growth
+  // (see the file comment).
   void FlowUncertaintyNoise(double dt_s);
   // Land cells back to the prior.
   void ResetLand();
@@ -310,7 +335,10 @@ class FieldMap {
   AlignedVector<double> scratch_;  // face fluxes of one row and two planes
   PositionMass mass_;
   std::vector<CellMass> masses_;
-  std::vector<double> scratch_theta_, scratch_var_;  // FlowUncertaintyNoise's
+  // With a flow uncertainty: the age of each cell's knowledge, s, kept as
+  // info_ is.
+  std::vector<double> age_;
+  std::vector<double> scratch_theta_, scratch_var_, scratch_age_;  // FlowUncertaintyNoise's, CarryAge's
   std::vector<std::uint8_t> land_;       // empty: no land
   std::vector<std::size_t> land_cells_;  // the land cells, in order
 };
