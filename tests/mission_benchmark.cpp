@@ -16,6 +16,7 @@
 //                     [--transport-error] [--setpoints] [--trace]
 //                     [--flow-error F] [--flow-error-length L] [--flow-error-seed N]
 //                     [--flow-uncertainty U|match] [--uncertainty-time T]
+//                     [--solve-limit iterations|wall]
 //
 // --only runs one setting (its label as printed); --alpha-attract,
 // --flat-gain, --flat-horizon and --flat-for set the variable horizon's
@@ -33,7 +34,9 @@
 // (forecast.error, with --flow-error-length and --flow-error-seed);
 // --flow-uncertainty and --uncertainty-time set the map's stated flow
 // uncertainty (forecast.uncertainty_m_s, uncertainty_time_s; `match`: the
-// error's own RMS speed);
+// error's own RMS speed); --solve-limit: what ends an NMPC solve besides
+// its 30 iterations (iterations, the default: nothing, so the figures do
+// not depend on the machine's load; wall: the agents' 50 ms budget);
 // --transport-error runs no mission: it starts a map from the true field
 // (every cell known, variance 1e-6), carries it with the flow for the
 // duration without process noise and prints every 60 s the mean squared
@@ -88,6 +91,7 @@ int g_flat_horizon = -1;       // --flat-horizon: its horizon while flat (defaul
 int g_flat_for = -1;           // --flat-for: solves in a row the gain must be flat (default: the scenario's)
 std::string g_variance_csv;    // --variance-csv FILE
 std::string g_gain;            // --gain information|variance (default: the scenario's)
+SolveLimit g_solve_limit = SolveLimit::kIterations;  // --solve-limit
 bool g_setpoints = false;      // --setpoints: the agents command heading, depth and speed (the frontseat autopilot)
 bool g_trace = false;          // --trace: vehicle 1's track and setpoints every 5 s on stderr
 
@@ -101,6 +105,7 @@ std::vector<std::unique_ptr<AgentStep>> MakeAgents(const Scenario& s, const Vehi
   if (g_flat_horizon >= 0) c.flat_horizon_steps = g_flat_horizon;
   if (g_flat_for >= 0) c.flat_for_steps = g_flat_for;
   c.time_budget_s = 0.05;
+  c.solve_limit = g_solve_limit;
   c.closed_loop = g_setpoints;
   std::vector<std::unique_ptr<AgentStep>> agents;
   for (const auto& v : s.vehicles) {
@@ -323,6 +328,14 @@ int Main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--flow-uncertainty") == 0)
       flow_uncertainty = std::strcmp(argv[i + 1], "match") == 0 ? kMatch : std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--uncertainty-time") == 0) uncertainty_time = std::atof(argv[i + 1]);
+    if (std::strcmp(argv[i], "--solve-limit") == 0) {
+      try {
+        g_solve_limit = ParseSolveLimit("--solve-limit", argv[i + 1]);
+      } catch (const InputError& e) {
+        std::fprintf(stderr, "%s\n", e.what());
+        return 2;
+      }
+    }
   }
   if (!g_gain.empty() && g_gain != "information" && g_gain != "variance") {
     std::fprintf(stderr, "--gain %s: must be information or variance\n", g_gain.c_str());

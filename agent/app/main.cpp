@@ -34,6 +34,7 @@ struct Options : process::MissionOptions, process::LinkOptions {
   AgentStepConfig step;
   app::VehicleOptions vehicle;
   double time_budget_ms = 50.0;
+  std::string solve_limit = "wall";
 };
 
 /// The measurement signer and the fleet's verifier, when security is on.
@@ -103,7 +104,8 @@ int Run(const Options& o) {
   const Scenario s = o.LoadScenario();
   o.step.ValidateOrThrow(s);
   PlannerSetup setup{o.planner.empty() ? s.planner.kind : ParsePlannerKind("--planner", o.planner),
-                           static_cast<std::uint16_t>(o.step.id), o.time_budget_ms / 1000.0};
+                           static_cast<std::uint16_t>(o.step.id), o.time_budget_ms / 1000.0,
+                           ParseSolveLimit("--solve-limit", o.solve_limit)};
   setup.ValidateOrThrow();
   process::CheckDomain(o.domain);
   const VehicleConfig& me = *std::find_if(s.vehicles.begin(), s.vehicles.end(),
@@ -196,6 +198,9 @@ int main(int argc, char** argv) {
   app.add_option("--id", o.step.id, "this vehicle's id in the scenario")->required();
   app.add_option("--planner", o.planner, "nmpc | lawnmower (default: the scenario's planner.kind)");
   app.add_option("--time-budget-ms", o.time_budget_ms, "nmpc: wall time per solve");
+  app.add_option("--solve-limit", o.solve_limit,
+                 "nmpc: wall (a solve ends at the time budget) | iterations (only its iteration count ends it: "
+                 "plans independent of the machine's load, for lockstep)");
   app.add_option("--journal", o.journal, "journal file (default: auvmap-agent-<id>.db here)");
   app.add_option("--vehicles-dir", o.vehicles_dir, "directory of the vehicle files (default: <scenario dir>/../vehicles)");
   app.add_option("--linger-s", o.step.linger_s, "seconds of gossip after the mission's last step");

@@ -62,6 +62,10 @@ struct RunOptions {
   bool overwrite = false;    ///< replace an earlier run's results in `out`
   bool progress = true;
   double time_budget_ms = 0.0;  ///< 0: the agents' default
+  /// What ends the agents' NMPC solves besides their iterations: "wall"
+  /// (the time budget) or "iterations" (nothing: plans independent of the
+  /// machine's load). Empty: iterations in lockstep, wall in real time.
+  std::string solve_limit;
   /// The agents' command mode: actuators or setpoints (empty: each vehicle's
   /// scenario entry).
   std::string command_mode;

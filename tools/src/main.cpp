@@ -101,6 +101,9 @@ void AddRunOptions(CLI::App* c, auvmap::tools::RunOptions& run) {
   c->add_option("--bin-dir", run.bin_dir, "directory of auvmap-sim, auvmap-agent, auvmap-fieldserver");
   c->add_option("--plot-script", run.plot_script, "draw the plots with this script after the run");
   c->add_option("--time-budget-ms", run.time_budget_ms, "nmpc: wall time per solve");
+  c->add_option("--solve-limit", run.solve_limit,
+                "nmpc: wall | iterations (default: iterations in lockstep, so the outcome depends on the seed alone; "
+                "wall in real time)");
   c->add_option("--link-loss", run.link_loss,
                 "drop this share [0, 1) of the gossip datagrams agents and field server send (Fast DDS test transport)");
   c->add_option("--security", run.security,

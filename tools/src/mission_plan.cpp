@@ -90,6 +90,13 @@ std::vector<std::string> Join(std::initializer_list<std::vector<std::string>> pa
   return out;
 }
 
+// In lockstep a solve ends by its iterations alone unless asked otherwise,
+// so the mission's outcome depends on its seed, not on the machine's load.
+std::string SolveLimitOf(const RunOptions& o) {
+  if (!o.solve_limit.empty()) return o.solve_limit;
+  return o.realtime > 0.0 ? "wall" : "iterations";
+}
+
 }  // namespace
 
 std::vector<long long> ParseSeeds(const std::string& text) {
@@ -159,6 +166,8 @@ void CheckRunOptions(const RunOptions& o, const Scenario& s) {
   Require(o.realtime >= 0.0 && o.realtime <= 10000.0, "--realtime", o.realtime, "must be in [0, 10000] (0: lockstep)");
   Require(o.pace >= 0.0 && o.pace <= 10000.0, "--pace", o.pace, "must be in [0, 10000] (0: as fast as the agents)");
   Require(!(o.pace > 0.0 && o.realtime > 0.0), "--pace", o.pace, "paces a lockstep run; it cannot go with --realtime");
+  if (!o.solve_limit.empty() && o.solve_limit != "wall" && o.solve_limit != "iterations")
+    throw InputError("--solve-limit = " + o.solve_limit + ": must be wall or iterations");
   if (o.domain != -1) process::CheckDomain(o.domain);
   if (o.transport != "default" && o.transport != "localhost")
     throw InputError("--transport = " + o.transport + ": must be default or localhost");
@@ -192,6 +201,7 @@ std::vector<ProcessLine> MissionProcesses(const RunOptions& o, const Scenario& s
                                       p.out + "/journals/agent-" + id + ".db", "--vehicles-dir", p.vehicles_dir};
     agent.insert(agent.end(), links.begin(), links.end());
     if (o.time_budget_ms > 0.0) agent.insert(agent.end(), {"--time-budget-ms", std::to_string(o.time_budget_ms)});
+    agent.insert(agent.end(), {"--solve-limit", SolveLimitOf(o)});
     if (!o.command_mode.empty()) agent.insert(agent.end(), {"--command-mode", o.command_mode});
     if (!o.frontseat.empty()) {
       const int port = *FrontseatBasePort(o, p.domain) + static_cast<int>(&v - s.vehicles.data());
@@ -317,6 +327,7 @@ json AssembleSummary(const SummaryParts& p) {
                   {"dds_domain", p.domain},
                   {"mode", o.realtime > 0 ? "realtime" : "lockstep"},
                   {"pace", o.pace},
+                  {"solve_limit", SolveLimitOf(o)},
                   {"http", p.http ? json(o.http) : json("off")},
                   {"duration_s", s.duration_s},
                   {"link_loss", o.link_loss},

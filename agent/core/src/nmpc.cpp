@@ -569,11 +569,17 @@ std::string NmpcPlanner::Describe() const {
                 "(tau %.2f s)",
                 reduced_.speed_m_s, reduced_.rpm, reduced_.yaw_gain, reduced_.yaw_tau_s, reduced_.heave_gain,
                 reduced_.heave_tau_s);
-  if (!c_.closed_loop) return line;
+  char limit[120];
+  if (c_.solve_limit == SolveLimit::kWallTime)
+    std::snprintf(limit, sizeof limit, "; a solve ends after %d iterations or %.0f ms", c_.max_iterations,
+                  1000.0 * c_.time_budget_s);
+  else
+    std::snprintf(limit, sizeof limit, "; a solve ends after %d iterations, whatever the time", c_.max_iterations);
+  if (!c_.closed_loop) return std::string(line) + limit;
   char loop[160];
   std::snprintf(loop, sizeof loop, "; plans setpoints over the autopilot's closed loop (dive %.2f m/s, tau %.2f s)",
                 reduced_.dive_speed_m_s, reduced_.dive_tau_s);
-  return std::string(line) + loop;
+  return std::string(line) + limit + loop;
 }
 
 namespace {
@@ -839,7 +845,9 @@ ceres::Solver::Summary SolveBounded(const NmpcPlanner::Impl& impl, const NmpcCon
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_QR;
   options.max_num_iterations = c.max_iterations;
-  options.max_solver_time_in_seconds = c.time_budget_s;
+  // Without a wall budget, Ceres's own default (1e9 s): only the
+  // iterations and convergence end the solve.
+  if (c.solve_limit == SolveLimit::kWallTime) options.max_solver_time_in_seconds = c.time_budget_s;
   options.num_threads = 1;
   options.logging_type = ceres::SILENT;
   options.function_tolerance = 1e-5;

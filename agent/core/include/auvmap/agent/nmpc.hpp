@@ -87,8 +87,10 @@
 ///
 /// Solving: Levenberg-Marquardt on the dense Jacobian (automatic
 /// differentiation), warm-started from the previous solution shifted one
-/// step, within time_budget_s; when the time runs out the best solution so
-/// far is used. A failed or non-finite solve falls back to holding course
+/// step, for at most max_iterations and, in real time, within
+/// time_budget_s: when the time runs out the best solution so far is used
+/// (in lockstep, SolveLimit::kIterations, the time does not end a solve, so
+/// the plan depends on its inputs alone). A failed or non-finite solve falls back to holding course
 /// and depth (zero fins, cruise rpm, within the rate limits), reported in
 /// the result.
 ///
@@ -162,6 +164,8 @@ struct NmpcConfig {
   int flat_for_steps = 5;
   double time_budget_s = 0.05;
   int max_iterations = 30;
+  /// kIterations: the wall budget does not end a solve (see SolveLimit).
+  SolveLimit solve_limit = SolveLimit::kWallTime;
   /// The gain layer: the region information a sample adds (capped at the
   /// sensor's accuracy) or the variance it removes; see the file comment.
   enum class Gain { kInformation, kVariance };

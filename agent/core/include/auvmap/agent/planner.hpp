@@ -80,11 +80,21 @@ class Planner {
   virtual std::string Describe() const = 0;
 };
 
+/// What ends an NMPC solve besides convergence and its iteration count:
+/// its wall-time budget (real time: a plan must be ready in time), or
+/// nothing (lockstep: a plan then depends on its inputs alone, not on how
+/// busy the machine is, so a mission's outcome depends on its seed alone).
+enum class SolveLimit { kWallTime, kIterations };
+/// "wall" or "iterations". \throws InputError naming `field` otherwise.
+SolveLimit ParseSolveLimit(const std::string& field, const std::string& value);
+const char* ToString(SolveLimit l);
+
 /// What MakePlanner builds a planner from.
 struct PlannerSetup {
   PlannerKind kind = PlannerKind::kNmpc;
   std::uint16_t vehicle_id = 1;
   double time_budget_s = 0.05;  ///< nmpc: wall time per solve, in (0, 10]
+  SolveLimit solve_limit = SolveLimit::kWallTime;
   /// setpoints: the planner plans for the vehicle's autopilot.
   CommandMode command_mode = CommandMode::kActuators;
   /// \throws InputError naming the field when a rule is broken.
