@@ -180,10 +180,12 @@ int Run(const Options& o) {
   }
   spdlog::info(
       "agent {} finished: held {} measurements (own {}, peers {}), map checksum {:016x} at step {}; published {}, "
-      "rejected {}, duplicates {}, conflicts {}, repair requests {}, repair answers {}, replays {}, planner fallbacks {}",
+      "rejected {}, duplicates {}, conflicts {}, repair requests {}, repair answers {}, replays {} (checkpoints held {}, "
+      "{:.1f} MB), planner fallbacks {}",
       o.step.id, k.log().size(), c.own, c.peer, k.map().Checksum(), k.history().step(), core.counters().published,
       core.counters().rejected, c.duplicates, c.conflicts, port.gossip().anti_entropy().requests_sent(),
-      port.gossip().anti_entropy().measurements_answered(), k.history().replays(), core.counters().fallbacks);
+      port.gossip().anti_entropy().measurements_answered(), k.history().replays(), k.history().checkpoints(),
+      static_cast<double>(k.history().checkpoint_bytes()) / 1e6, core.counters().fallbacks);
   return 0;
 }
 

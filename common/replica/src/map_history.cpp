@@ -10,7 +10,7 @@ namespace auvmap {
 MapHistory::MapHistory(const Grid3& grid, const FieldMapConfig& config, const FlowField& flow, double dt_s,
                        MapHistoryConfig history)
     : config_(config), dt_(dt_s), hc_(history), map_(grid, config), stepper_(flow, grid, dt_s, map_.config()) {
-  AUVMAP_DEMAND(hc_.checkpoint_every >= 1 && hc_.max_checkpoints >= 1);
+  AUVMAP_DEMAND(hc_.checkpoint_every >= 1 && hc_.recent >= 2);
   map_.SetLand(LandOf(flow, grid));  // where the flow's file has no water, the map has no cells
   base_ = map_.SaveState();
   checkpoints_[0] = base_;
@@ -33,14 +33,34 @@ void MapHistory::ApplyBatch(std::uint64_t k) {
 }
 
 void MapHistory::SaveCheckpoint() {
-  if (step_ % hc_.checkpoint_every != 0) return;
+  if (step_ % spacing_unit() != 0) return;
   checkpoints_[step_] = base_;
-  while (checkpoints_.size() > hc_.max_checkpoints) {
-    checkpoints_.erase(checkpoints_.begin());
-    // Steps before the oldest checkpoint are baked into it.
-    const std::uint64_t oldest = checkpoints_.begin()->first;
-    steps_.erase(steps_.begin(), steps_.lower_bound(oldest));
+  Thin();
+}
+
+bool MapHistory::Kept(std::uint64_t c) const {
+  if (c == 0) return true;
+  const std::uint64_t unit = spacing_unit(), age = step_ - c, band = hc_.recent * unit;
+  int level = 0;
+  if (age >= band) {
+    level = 1;
+    while (level < 62 && age / band >= (std::uint64_t{1} << level)) ++level;  // floor(log2(age / band)) + 1
   }
+  return level < 62 && c % (unit << level) == 0;
+}
+
+void MapHistory::Thin() {
+  for (;;) {
+    for (auto it = checkpoints_.begin(); it != checkpoints_.end();) it = Kept(it->first) ? std::next(it) : checkpoints_.erase(it);
+    if (checkpoints_.size() <= 1 || checkpoint_bytes() <= hc_.max_bytes || widened_ >= 40) return;
+    ++widened_;
+  }
+}
+
+std::vector<std::uint64_t> MapHistory::checkpoint_steps() const {
+  std::vector<std::uint64_t> out;
+  for (const auto& [step, state] : checkpoints_) out.push_back(step);
+  return out;
 }
 
 std::uint64_t MapHistory::Rebuild(std::uint64_t from_step) {
@@ -63,19 +83,9 @@ std::uint64_t MapHistory::Rebuild(std::uint64_t from_step) {
   return c->first;
 }
 
-std::uint64_t MapHistory::WindowStep(double t_s, HistoryResult& r) {
-  const std::uint64_t k = StepOf(t_s), oldest = checkpoints_.begin()->first;
-  r.step = std::max(k, oldest);
-  if (k < oldest) {
-    ++too_old_;
-    r.kind = HistoryAdd::kTooOld;
-  }
-  return r.step;
-}
-
 HistoryResult MapHistory::Add(const PointMeasurement& m) {
   HistoryResult r;
-  const std::uint64_t k = WindowStep(m.t_s, r);
+  const std::uint64_t k = r.step = StepOf(m.t_s);
   std::vector<PointMeasurement>& bucket = steps_[k];
   const auto at = std::upper_bound(bucket.begin(), bucket.end(), m, CanonicalBefore);
   const bool last = at == bucket.end();
@@ -94,7 +104,7 @@ HistoryResult MapHistory::Refresh(std::uint64_t k, HistoryResult r) {
   }
   if (deferring_) {
     dirty_from_ = dirty_from_ ? std::min(*dirty_from_, k) : k;
-    if (k < step_ && r.kind != HistoryAdd::kTooOld) r.kind = HistoryAdd::kReplayed;
+    if (k < step_) r.kind = HistoryAdd::kReplayed;
     return r;
   }
   if (k == step_) {
@@ -103,27 +113,20 @@ HistoryResult MapHistory::Refresh(std::uint64_t k, HistoryResult r) {
     return r;
   }
   r.replayed_steps = step_ - Rebuild(k);
-  if (r.kind != HistoryAdd::kTooOld) r.kind = HistoryAdd::kReplayed;
+  r.kind = HistoryAdd::kReplayed;
   return r;
 }
 
 HistoryResult MapHistory::Replace(const PointMeasurement& old, const PointMeasurement& m) {
   HistoryResult r;
-  const std::uint64_t oldest = checkpoints_.begin()->first;
   const auto same = [&](const PointMeasurement& x) { return x.origin == old.origin && x.seq == old.seq; };
-  // Where Add put it: its step, or the window's first one when it was late.
-  const std::uint64_t k_old = std::max(StepOf(old.t_s), oldest);
+  const std::uint64_t k_old = StepOf(old.t_s);
   auto bucket = steps_.find(k_old);
-  auto at = bucket == steps_.end() ? std::vector<PointMeasurement>::iterator{}
-                                   : std::find_if(bucket->second.begin(), bucket->second.end(), same);
-  if (bucket == steps_.end() || at == bucket->second.end()) {
-    ++too_old_;
-    r.kind = HistoryAdd::kTooOld;
-    r.step = k_old;
-    return r;
-  }
+  AUVMAP_DEMAND(bucket != steps_.end());
+  auto at = std::find_if(bucket->second.begin(), bucket->second.end(), same);
+  AUVMAP_DEMAND(at != bucket->second.end());
   bucket->second.erase(at);
-  const std::uint64_t k_new = WindowStep(m.t_s, r);
+  const std::uint64_t k_new = r.step = StepOf(m.t_s);
   std::vector<PointMeasurement>& into = steps_[k_new];
   into.insert(std::upper_bound(into.begin(), into.end(), m, CanonicalBefore), m);
   return Refresh(std::min(k_old, k_new), r);

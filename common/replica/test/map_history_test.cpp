@@ -110,7 +110,6 @@ TEST(MapHistory, AnyArrivalOrderAndDelayGivesTheOnTimeMap) {
     EXPECT_EQ(b.map().Checksum(), expected);
     EXPECT_EQ(c.map().Checksum(), expected);
     EXPECT_GT(b.replays(), 10u);
-    EXPECT_EQ(b.too_old(), 0u);
   }
 }
 
@@ -171,18 +170,83 @@ TEST(MapHistory, FutureMeasurementsWaitForTheirStep) {
   EXPECT_EQ(h.StepOf(3.01), 4u);
 }
 
-TEST(MapHistory, TooOldForTheWindowIsAppliedAtItsStartAndCounted) {
+// A measurement of any age is replayed at its own step: one arriving
+// 10,000 steps late gives the map it would have given on time, bit for bit,
+// for the cost of about its lateness in predictions.
+TEST(MapHistory, AMeasurementTenThousandStepsLateGivesTheOnTimeMap) {
   const SolidBodyRotation flow(15.0, 15.0, 0.02);
-  MapHistoryConfig hc;
-  hc.checkpoint_every = 2;
-  hc.max_checkpoints = 3;  // a window of 4 to 6 steps
-  MapHistory h(Basin(), Config(), flow, 1.0, hc);
-  for (int k = 0; k < 20; ++k) h.Advance();
-  PointMeasurement m = Fleet(3)[0];  // taken at t = 0.25
-  const HistoryResult r = h.Add(m);
-  EXPECT_EQ(r.kind, HistoryAdd::kTooOld);
-  EXPECT_EQ(r.step, 16u);
-  EXPECT_EQ(h.too_old(), 1u);
+  constexpr int kLate = 10000, kSteps = kLate + 20;
+  const std::vector<PointMeasurement> all = Fleet(10);
+  const PointMeasurement& late = all[4];  // of step 5
+  MapHistory on_time(Basin(), Config(), flow, 1.0), held_back(Basin(), Config(), flow, 1.0);
+  HistoryResult r;
+  for (int k = 0; k <= kSteps; ++k) {
+    if (k > 0) {
+      on_time.Advance();
+      held_back.Advance();
+    }
+    for (const auto& m : all) {
+      if (static_cast<int>(on_time.StepOf(m.t_s)) != k) continue;
+      on_time.Add(m);
+      if (&m != &late) held_back.Add(m);
+    }
+    if (k == 5 + kLate) r = held_back.Add(late);
+  }
+  EXPECT_EQ(r.kind, HistoryAdd::kReplayed);
+  EXPECT_EQ(r.step, 5u);
+  EXPECT_GE(r.replayed_steps, static_cast<std::uint64_t>(kLate));
+  EXPECT_LE(r.replayed_steps, static_cast<std::uint64_t>(kLate * (1.0 + 4.0 / 16.0) + 10));
+  EXPECT_EQ(held_back.map().Checksum(), on_time.map().Checksum());
+  EXPECT_NE(held_back.map().Checksum(), MapHistory(Basin(), Config(), flow, 1.0).map().Checksum());
+}
+
+// The latest checkpoint at or before step `at`.
+std::uint64_t CheckpointBefore(const std::vector<std::uint64_t>& steps, std::uint64_t at) {
+  return *std::prev(std::upper_bound(steps.begin(), steps.end(), at));
+}
+
+// The checkpoints thin out with age: after 3600 steps about
+// 1 + R + (R/2) log2(T / (R u)) of them, step 0's among them, and one
+// within about 4 a / R + u steps before any age a; within a memory bound
+// fewer and farther apart, with the same maps.
+TEST(MapHistory, CheckpointsThinOutWithAgeAndFitTheirMemory) {
+  const SolidBodyRotation flow(15.0, 15.0, 0.02);
+  constexpr std::uint64_t kSteps = 3600;
+  MapHistory h(Basin(), Config(), flow, 1.0);
+  for (std::uint64_t k = 0; k < kSteps; ++k) h.Advance();
+  const std::vector<std::uint64_t> steps = h.checkpoint_steps();
+  EXPECT_EQ(steps.front(), 0u);
+  EXPECT_EQ(steps.back(), kSteps);
+  EXPECT_LE(h.checkpoints(), 1u + 16u + 8u * 5u);  // log2(3600 / 160) < 5
+  EXPECT_GE(h.checkpoints(), 16u + 8u * 4u);
+  for (std::uint64_t age = 1; age <= kSteps; ++age) {
+    const std::uint64_t at = kSteps - age;
+    EXPECT_LE(at - CheckpointBefore(steps, at), 4 * age / 16 + 10) << "age " << age;
+  }
+  const std::size_t one = h.checkpoint_bytes() / h.checkpoints();
+  EXPECT_EQ(one, Basin().size() * 2 * sizeof(double));  // 16 bytes per cell
+
+  // Ten checkpoints' memory: the spacing widens, the maps stay the same.
+  MapHistoryConfig tight;
+  tight.max_bytes = 10 * one;
+  MapHistory small(Basin(), Config(), flow, 1.0, tight), roomy(Basin(), Config(), flow, 1.0);
+  const std::vector<PointMeasurement> all = Fleet(40);
+  for (std::uint64_t k = 0; k <= 600; ++k) {
+    if (k > 0) {
+      small.Advance();
+      roomy.Advance();
+    }
+    EXPECT_LE(small.checkpoint_bytes(), tight.max_bytes);
+    if (k == 600)
+      for (const auto& m : all) {  // every one late, in reverse
+        small.Add(m);
+        roomy.Add(m);
+      }
+  }
+  EXPECT_LE(small.checkpoints(), 10u);
+  EXPECT_GT(small.spacing_unit(), 10u);
+  EXPECT_EQ(small.checkpoint_steps().front(), 0u);
+  EXPECT_EQ(small.map().Checksum(), roomy.map().Checksum());
 }
 
 TEST(MeasurementLog, HoldsEachOnceAndTracksContiguousProgress) {

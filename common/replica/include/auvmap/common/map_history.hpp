@@ -18,16 +18,29 @@
 /// same measurements at the same step have bit-identical maps, whatever the
 /// arrival order and delays. A measurement of a future step waits.
 ///
-/// Checkpoints (the map before a step's batch) are kept every
-/// checkpoint_every steps, at most max_checkpoints of them (default: every
-/// 10 steps for 64 checkpoints, a window of 640 steps). A measurement older
-/// than the oldest checkpoint cannot be replayed; it is applied at the
-/// window's first step (its position is not carried along the flow) and
-/// counted as too old. Measurements themselves are kept by the caller's
-/// MeasurementLog; this class keeps only the window's steps.
+/// Checkpoints (the map before a step's batch) thin out with age, so that a
+/// measurement of any age is replayed at its own step while their number
+/// grows only with the logarithm of the mission's length. With spacing
+/// unit u (checkpoint_every) and R = recent, the checkpoint of step c is
+/// kept while c is a multiple of u 2^l, l the level of its age a:
 ///
-/// Cost: a late measurement k steps behind costs up to k + checkpoint_every
-/// predictions; a deferred batch of them (Defer, Settle) costs that once.
+///     l = 0 for a < R u,  else floor(log2(a / (R u))) + 1,
+///
+/// so the newest R lie u apart and each doubling of age beyond keeps R/2
+/// at twice the spacing before: 1 + R + (R/2) log2(T / (R u)) of them
+/// after T steps (52 after 3600 steps with the defaults, 79 after
+/// 36,000), and the checkpoint before a measurement k steps late is at
+/// most about 4 k / R + u steps earlier. The first checkpoint (step 0,
+/// the prior) is always kept: no measurement is ever too old. When the
+/// checkpoints would take more than max_bytes (each the map's state: 16
+/// bytes per cell, 24 with a flow uncertainty), u doubles, and so every
+/// spacing, until they fit (or only step 0's is left). Every step's
+/// measurements since step 0 are kept (about 200 bytes each), as the
+/// caller's MeasurementLog keeps them.
+///
+/// Cost: a late measurement k steps behind costs up to about
+/// k (1 + 4 / R) + u predictions; a deferred batch of them (Defer, Settle)
+/// costs that once.
 ///
 /// Thread safety: none.
 
@@ -44,15 +57,16 @@
 namespace auvmap {
 
 struct MapHistoryConfig {
-  std::uint64_t checkpoint_every = 10;
-  std::size_t max_checkpoints = 64;
+  std::uint64_t checkpoint_every = 10;  ///< the finest spacing u, steps (>= 1)
+  std::size_t recent = 16;              ///< R: the newest ones u apart (>= 2)
+  std::size_t max_bytes = std::size_t{256} << 20;  ///< the checkpoints' memory
 };
 
-enum class HistoryAdd { kCurrent, kReplayed, kPending, kTooOld };
+enum class HistoryAdd { kCurrent, kReplayed, kPending };
 
 struct HistoryResult {
   HistoryAdd kind = HistoryAdd::kCurrent;
-  std::uint64_t step = 0;           ///< the step it belongs to (after any window clamp)
+  std::uint64_t step = 0;            ///< the step it belongs to
   std::uint64_t replayed_steps = 0;  ///< predictions re-run for it
 };
 
@@ -80,9 +94,7 @@ class MapHistory {
 
   /// Replaces `old` (held, same origin and seq) by `m`, its exact version:
   /// the map then is as if m had been held instead all along (replayed
-  /// from the earlier of their steps). An `old` already baked into the
-  /// oldest checkpoint cannot be taken out: it stays, m is not added, and
-  /// the result is kTooOld.
+  /// from the earlier of their steps). \pre old is held.
   HistoryResult Replace(const PointMeasurement& old, const PointMeasurement& m);
 
   /// Defers the replays of late measurements until Settle (map() is not
@@ -97,8 +109,14 @@ class MapHistory {
   /// step's batch.
   void Advance();
 
-  std::uint64_t too_old() const { return too_old_; }
   std::uint64_t replays() const { return replays_; }
+  /// The checkpoints held, their steps in order, and their memory.
+  std::size_t checkpoints() const { return checkpoints_.size(); }
+  std::vector<std::uint64_t> checkpoint_steps() const;
+  std::size_t checkpoint_bytes() const { return checkpoints_.size() * StateBytes(base_); }
+  /// The spacing unit now (checkpoint_every, doubled for each time the
+  /// memory bound was reached).
+  std::uint64_t spacing_unit() const { return hc_.checkpoint_every << widened_; }
 
  private:
   void Predict(std::uint64_t to_step);
@@ -106,11 +124,16 @@ class MapHistory {
   // Re-runs from the checkpoint at or before from_step; returns its step.
   std::uint64_t Rebuild(std::uint64_t from_step);
   void SaveCheckpoint();
+  // Whether the checkpoint of step c stays at the current step (see the
+  // file comment); drops those that do not, widening the spacing while
+  // they take more than max_bytes.
+  bool Kept(std::uint64_t c) const;
+  void Thin();
+  static std::size_t StateBytes(const FieldMap::State& s) {
+    return (s.info.size() + s.y.size() + s.age.size()) * sizeof(double);
+  }
   // Brings the map up to date after the batches of steps >= k changed.
   HistoryResult Refresh(std::uint64_t k, HistoryResult r);
-  // The step a time belongs to within the window: before the oldest
-  // checkpoint it is the window's first (counted and marked too old in r).
-  std::uint64_t WindowStep(double t_s, HistoryResult& r);
 
   FieldMapConfig config_;
   double dt_;
@@ -119,9 +142,10 @@ class MapHistory {
   FlowStepper stepper_;
   FieldMap::State base_;  // the current step's map before its batch
   std::uint64_t step_ = 0;
-  std::map<std::uint64_t, std::vector<PointMeasurement>> steps_;  // the window's steps and future ones, canonical order
+  std::map<std::uint64_t, std::vector<PointMeasurement>> steps_;  // every step's, canonical order
   std::map<std::uint64_t, FieldMap::State> checkpoints_;          // before the step's batch
-  std::uint64_t too_old_ = 0, replays_ = 0;
+  std::uint64_t replays_ = 0;
+  int widened_ = 0;  // times the spacing unit doubled for max_bytes
   bool deferring_ = false;
   std::optional<std::uint64_t> dirty_from_;  // deferring: the earliest step to replay from
 };
