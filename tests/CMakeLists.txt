@@ -61,6 +61,10 @@ add_test(NAME fleet.loss_and_partition_heal_with_nothing_lost
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/fleet_faults_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
 set_tests_properties(fleet.loss_and_partition_heal_with_nothing_lost PROPERTIES TIMEOUT 400 SKIP_RETURN_CODE 77 RESOURCE_LOCK netns)
 
+add_test(NAME faults.partition_of_an_hour_heals_to_equal_maps
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/fleet_partition_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
+set_tests_properties(faults.partition_of_an_hour_heals_to_equal_maps PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 RESOURCE_LOCK netns)
+
 add_test(NAME fleet.process_faults_kill_restart_pause_and_stop
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/fleet_process_faults_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
 set_tests_properties(fleet.process_faults_kill_restart_pause_and_stop PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 RESOURCE_LOCK netns)
