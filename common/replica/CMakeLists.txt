@@ -7,3 +7,4 @@ if(AUVMAP_BUILD_TESTS)
     SOURCES test/map_history_test.cpp test/knowledge_test.cpp test/knowledge_transport_test.cpp test/comms_test.cpp
     LIBS auvmap::replica auvmap::io)
 endif()
+auvmap_add_benchmark(history_benchmark SOURCES test/history_benchmark.cpp LIBS auvmap::replica)

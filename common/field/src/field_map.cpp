@@ -300,14 +300,19 @@ FieldMap::FieldMap(const Grid3& grid, const FieldMapConfig& config)
 
 FieldMap::State FieldMap::SaveState() const {
   State s;
-  s.info.reserve(grid_.size());
-  s.y.reserve(grid_.size());
-  ForEachRow([&](std::size_t, std::size_t slot) {
-    s.info.insert(s.info.end(), info_.data() + slot, info_.data() + slot + nx_);
-    s.y.insert(s.y.end(), y_.data() + slot, y_.data() + slot + nx_);
-    if (!age_.empty()) s.age.insert(s.age.end(), age_.data() + slot, age_.data() + slot + nx_);
-  });
+  SaveState(s);
   return s;
+}
+
+void FieldMap::SaveState(State& s) const {
+  s.info.resize(grid_.size());
+  s.y.resize(grid_.size());
+  s.age.resize(age_.empty() ? 0 : grid_.size());
+  ForEachRow([&](std::size_t cell, std::size_t slot) {
+    std::copy_n(info_.data() + slot, nx_, s.info.data() + cell);
+    std::copy_n(y_.data() + slot, nx_, s.y.data() + cell);
+    if (!age_.empty()) std::copy_n(age_.data() + slot, nx_, s.age.data() + cell);
+  });
 }
 
 void FieldMap::SetCell(std::size_t cell, double estimate, double variance) {

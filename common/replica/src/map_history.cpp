@@ -75,7 +75,7 @@ std::uint64_t MapHistory::Rebuild(std::uint64_t from_step) {
   while (k < step_) {
     ++k;
     Predict(k);
-    base_ = map_.SaveState();
+    map_.SaveState(base_);
     if (k % hc_.checkpoint_every == 0 && checkpoints_.count(k)) checkpoints_[k] = base_;
     ApplyBatch(k);
   }
@@ -144,7 +144,7 @@ void MapHistory::Advance() {
   Settle();
   ++step_;
   Predict(step_);
-  base_ = map_.SaveState();
+  map_.SaveState(base_);
   SaveCheckpoint();
   ApplyBatch(step_);
 }

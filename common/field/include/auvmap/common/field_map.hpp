@@ -285,6 +285,8 @@ class FieldMap {
     std::vector<double> age;  ///< with a flow uncertainty only
   };
   State SaveState() const;
+  /// The same into `into`, reusing its buffers (no allocation once sized).
+  void SaveState(State& into) const;
   /// \pre the state was saved from a map on the same grid.
   void RestoreState(const State& s);
 
