@@ -87,6 +87,11 @@ add_test(NAME faults.comms_model_range_budget_and_relay
 # contact, and DDS's delivery takes wall time: it has both cores to itself.
 set_tests_properties(faults.comms_model_range_budget_and_relay PROPERTIES TIMEOUT 300 PROCESSORS 2)
 
+add_test(NAME mission.lockstep_outcome_depends_on_the_seed_alone
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/reproducible_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
+# Its busy loops take both cores.
+set_tests_properties(mission.lockstep_outcome_depends_on_the_seed_alone PROPERTIES TIMEOUT 300 PROCESSORS 2)
+
 add_test(NAME mission.replay_reproduces_the_recorded_map
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/replay_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
 set_tests_properties(mission.replay_reproduces_the_recorded_map PROPERTIES TIMEOUT 300)

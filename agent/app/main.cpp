@@ -143,8 +143,11 @@ int Run(const Options& o) {
     const double now = wall();
     const StepActions a = core.Step(Collect(*vehicle, port, modem ? &*modem : nullptr, core, now));
     Persist(a, journal);
-    vehicle->Send(a, now, true, core.state());
+    // The fleet first: in lockstep the peers' next plans wait for this
+    // step's plan and measurements, and the simulator's next step waits
+    // for the command.
     port.Send(a);
+    vehicle->Send(a, now, true, core.state());
     if (modem && a.modem) modem->Send(*a.modem);
     for (const auto& why : a.rejects) process::LogReject(why);
     Log(a.events);
@@ -207,6 +210,9 @@ int main(int argc, char** argv) {
   app.add_option("--vehicles-dir", o.vehicles_dir, "directory of the vehicle files (default: <scenario dir>/../vehicles)");
   app.add_option("--linger-s", o.step.linger_s, "seconds of gossip after the mission's last step");
   app.add_option("--lease-s", o.step.lease_s, "a peer without a plan for this long is not live");
+  app.add_flag("--lockstep", o.step.lockstep,
+               "the simulator runs in lockstep: each plan waits for the fleet's step before, so the mission's outcome "
+               "depends on its seed alone");
   app.add_option("--leave-at-s", o.step.leave_at_s,
                  "fault injection: leave the mission at this simulated time, as if stopped there (default: never)");
   app.add_option("--gone-s", o.step.gone_s, "lawnmower: a peer not heard for this long (wall s) has its lanes taken over");

@@ -202,6 +202,7 @@ std::vector<ProcessLine> MissionProcesses(const RunOptions& o, const Scenario& s
     agent.insert(agent.end(), links.begin(), links.end());
     if (o.time_budget_ms > 0.0) agent.insert(agent.end(), {"--time-budget-ms", std::to_string(o.time_budget_ms)});
     agent.insert(agent.end(), {"--solve-limit", SolveLimitOf(o)});
+    if (o.realtime <= 0.0) agent.push_back("--lockstep");
     if (!o.command_mode.empty()) agent.insert(agent.end(), {"--command-mode", o.command_mode});
     if (!o.frontseat.empty()) {
       const int port = *FrontseatBasePort(o, p.domain) + static_cast<int>(&v - s.vehicles.data());

@@ -102,6 +102,8 @@ StepActions AgentStep::Step(const Arrivals& in) {
     next_status_s_ = in.now_s + c_.status_period_s;
     out.status = Status(in.now_s);
   }
+  // The mission's end: nothing waits for a plan any more.
+  if (clock_step_ >= 0 && static_cast<std::uint64_t>(clock_step_) >= last_step_) TakeHeldBack(in.now_s, out);
   if (clock_step_ >= 0 && static_cast<std::uint64_t>(clock_step_) >= last_step_ && finished_at_s_ < 0) {
     finished_at_s_ = in.now_s;
     out.events.push_back({LogEvent::Level::kInfo, "mission end at step " + std::to_string(clock_step_) + ": gossiping " +
@@ -166,21 +168,89 @@ void AgentStep::TakeOwnSamples(const std::vector<OwnSample>& samples, StepAction
 }
 
 void AgentStep::TakeFleetMeasurements(const Arrivals& in, StepActions& out) {
+  auto held_back = [&](const PointMeasurement& m) {
+    if (m.origin == id_ || !std::isfinite(m.t_s) || !HeldBack(knowledge_.history().StepOf(m.t_s))) return false;
+    held_back_.push_back(m);
+    return true;
+  };
   for (const auto& m : in.live) {
     if (acoustic_ && clock_step_ >= 0) acoustic_->HeardOnIp(m.origin, static_cast<double>(clock_step_) * s_.time_step_s);
-    if (Accept(m, out)) out.journal.push_back({m});
+    if (!held_back(m) && Accept(m, out)) out.journal.push_back({m});
   }
   for (const auto& batch : in.batches) {
     std::vector<PointMeasurement> fresh;
     for (const auto& m : batch)
-      if (Accept(m, out)) fresh.push_back(m);
+      if (!held_back(m) && Accept(m, out)) fresh.push_back(m);
     if (!fresh.empty()) out.journal.push_back(std::move(fresh));
   }
 }
 
+bool AgentStep::HeldBack(std::uint64_t step) const {
+  return Settling() && static_cast<long long>(step) > commanded_step_ &&
+         (clock_step_ < 0 || static_cast<std::uint64_t>(clock_step_) < last_step_);
+}
+
+void AgentStep::TakeHeldBack(double now_s, StepActions& out) {
+  if (held_back_.empty() && plans_ahead_.empty()) return;
+  std::vector<PointMeasurement> due, fresh;
+  auto split = [&](auto& pending, auto step_of, auto take) {
+    auto keep = std::stable_partition(pending.begin(), pending.end(), [&](const auto& x) { return HeldBack(step_of(x)); });
+    for (auto it = keep; it != pending.end(); ++it) take(*it);
+    pending.erase(keep, pending.end());
+  };
+  knowledge_.Defer();
+  split(held_back_, [&](const PointMeasurement& m) { return knowledge_.history().StepOf(m.t_s); },
+        [&](const PointMeasurement& m) {
+          if (Accept(m, out)) fresh.push_back(m);
+        });
+  knowledge_.Settle();
+  if (!fresh.empty()) out.journal.push_back(std::move(fresh));
+  split(plans_ahead_, [](const PeerPlanMessage& p) { return p.step; }, [&](const PeerPlanMessage& p) { TakePlan(p, now_s); });
+}
+
+void AgentStep::TakePlan(const PeerPlanMessage& p, double now_s) {
+  const auto known = peers_.find(p.agent_id);
+  if (known != peers_.end() && known->second.plan.step > p.step) return;  // an older one, late
+  peers_[p.agent_id] = Peer{p, now_s, -1.0};
+  silent_.erase(p.agent_id);
+}
+
+bool AgentStep::Settled(double now_s, StepActions& out) {
+  const long long k = clock_step_;
+  std::vector<std::uint16_t> missing;
+  for (const VehicleConfig& v : s_.vehicles) {
+    const auto peer_id = static_cast<std::uint16_t>(v.id);
+    if (k <= 0 || peer_id == id_ || left_.count(peer_id) || silent_.count(peer_id)) continue;
+    const auto p = peers_.find(peer_id);
+    const bool planned = p != peers_.end() && static_cast<long long>(p->second.plan.step) + 1 >= k;
+    if (!planned || knowledge_.log().Contiguous(peer_id) < p->second.plan.measured_through) missing.push_back(peer_id);
+  }
+  if (missing.empty()) {
+    settling_since_s_ = -1.0;
+    return true;
+  }
+  if (settling_since_s_ < 0.0) settling_since_s_ = now_s;
+  if (now_s - settling_since_s_ <= c_.lease_s) return false;
+  std::string who;
+  for (std::uint16_t peer_id : missing) {
+    silent_.insert(peer_id);
+    who += (who.empty() ? "" : ", ") + std::to_string(peer_id);
+  }
+  out.events.push_back({LogEvent::Level::kWarn, "step " + std::to_string(k) + ": planning without vehicle " + who +
+                                                    " (nothing of step " + std::to_string(k - 1) + " within " +
+                                                    FormatNumber(c_.lease_s) + " s; awaited again from its next plan)"});
+  settling_since_s_ = -1.0;
+  return true;
+}
+
 void AgentStep::TakePeers(const Arrivals& in, StepActions& out) {
-  for (const auto& p : in.plans)
-    if (p.agent_id != id_) peers_[p.agent_id] = Peer{p, in.now_s, -1.0};
+  for (const auto& p : in.plans) {
+    if (p.agent_id == id_) continue;
+    if (HeldBack(p.step))
+      plans_ahead_.push_back(p);
+    else
+      TakePlan(p, in.now_s);
+  }
   for (const auto& st : in.statuses) {
     if (st.agent_id == id_) continue;
     if (st.state.rfind("left", 0) == 0) {
@@ -214,7 +284,9 @@ void AgentStep::TakeWeights(const std::vector<WeightsMessage>& weights, StepActi
 void AgentStep::CommandIfDue(double now_s, StepActions& out) {
   const bool nav_of_step = nav_ && static_cast<long long>(nav_->step) == clock_step_;
   if (clock_step_ > commanded_step_ && nav_of_step && static_cast<std::uint64_t>(clock_step_) < last_step_) {
+    if (Settling() && !Settled(now_s, out)) return;  // the fleet's step before is not all here yet
     PlanStep(now_s, out);
+    TakeHeldBack(now_s, out);
   } else if (commanded_step_ == clock_step_ && commanded_step_ >= 0 && now_s - last_command_s_ > c_.command_repeat_s) {
     out.command = CommandAction{static_cast<std::uint64_t>(commanded_step_), applied_, true, setpoints_};
     last_command_s_ = now_s;
@@ -266,7 +338,7 @@ void AgentStep::PlanStep(double now_s, StepActions& out) {
   commanded_step_ = clock_step_;
   state_ = d.state;
   const double ts = s_.planner.sample_time_s;
-  out.plan = PlanAction{step, nav_->t_s + ts, ts, d.path, planner_->kind(), std::move(d)};
+  out.plan = PlanAction{step, nav_->t_s + ts, ts, d.path, planner_->kind(), std::move(d), knowledge_.next_seq() - 1};
 }
 
 PlanRequest AgentStep::BuildRequest(double now_s) const {
@@ -280,9 +352,13 @@ PlanRequest AgentStep::BuildRequest(double now_s) const {
   r.last_command = applied_;
   r.gone.assign(left_.begin(), left_.end());
   for (const auto& [peer_id, peer] : peers_) {
-    if (now_s - peer.seen_s <= c_.lease_s || nav_->t_s <= peer.acoustic_until_s)  // a lapsed peer no longer counts
+    if (Live(peer_id, peer, now_s) || nav_->t_s <= peer.acoustic_until_s)  // a lapsed peer no longer counts
       r.live_peers.push_back(PeerPath{peer_id, peer.plan.t0_s, peer.plan.ts_s, peer.plan.path});
-    if (now_s - peer.seen_s > c_.gone_s && !left_.count(peer_id)) r.gone.push_back(peer_id);
+    // In lockstep by mission time since its plan's step, else by wall time.
+    const double silent_for = Settling() ? (static_cast<double>(r.step) - static_cast<double>(peer.plan.step) - 1.0) *
+                                               s_.time_step_s
+                                         : now_s - peer.seen_s;
+    if (silent_for > c_.gone_s && !left_.count(peer_id)) r.gone.push_back(peer_id);
   }
   std::sort(r.gone.begin(), r.gone.end());
   return r;
@@ -373,9 +449,14 @@ void AgentStep::ModemIfDue(StepActions& out) {
   out.modem = acoustic_->SendIfDue(static_cast<double>(clock_step_) * dt, dt, knowledge_.log());
 }
 
+bool AgentStep::Live(std::uint16_t peer_id, const Peer& peer, double now_s) const {
+  if (!Settling()) return now_s - peer.seen_s <= c_.lease_s;
+  return !silent_.count(peer_id) && static_cast<long long>(peer.plan.step) + 1 >= clock_step_;
+}
+
 int AgentStep::LivePeers(double now_s) const {
   int live = 0;
-  for (const auto& [peer_id, peer] : peers_) live += now_s - peer.seen_s <= c_.lease_s ? 1 : 0;
+  for (const auto& [peer_id, peer] : peers_) live += Live(peer_id, peer, now_s) ? 1 : 0;
   return live;
 }
 

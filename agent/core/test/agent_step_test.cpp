@@ -5,6 +5,7 @@
 // plan, and a planner's fallback is counted.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -37,14 +38,16 @@ class RecordingPlanner : public Planner {
  public:
   struct Log {
     std::vector<PlanRequest> requests;
+    std::vector<double> information;  ///< the map's total information at each plan
     std::vector<mission::MissionWeights> weights;
     bool fallback = false;
     std::optional<std::string> refuse_weights;
   };
   explicit RecordingPlanner(Log& log) : log_(log) {}
   PlannerKind kind() const override { return PlannerKind::kNmpc; }
-  PlanDecision Decide(const PlanRequest& r, const FieldMap&) override {
+  PlanDecision Decide(const PlanRequest& r, const FieldMap& map) override {
     log_.requests.push_back(r);
+    log_.information.push_back(map.RegionInformation(1e-12));
     PlanDecision d;
     d.command = ActuatorState{0.1, -0.05, 900.0};
     d.path = {r.p_W + Vector3(1, 0, 0), r.p_W + Vector3(2, 0, 0)};
@@ -72,8 +75,9 @@ struct Fixture {
   RecordingPlanner::Log log;
   AgentStepConfig config;
   std::unique_ptr<AgentStep> core;
-  explicit Fixture(int id = 1) {
+  explicit Fixture(int id = 1, bool lockstep = false) {
     config.id = id;
+    config.lockstep = lockstep;
     core = std::make_unique<AgentStep>(s, *flow, config, std::make_unique<RecordingPlanner>(log));
   }
 };
@@ -249,6 +253,76 @@ TEST(AgentStep, APeerLapsesAfterTheLeaseAndIsGoneAfterGoneS) {
   back.plans = {PlanOf(2, 6)};
   f.core->Step(back);
   EXPECT_TRUE(f.log.requests.back().gone.empty());  // heard again
+}
+
+// A peer's measurement of vehicle `origin`, seq, taken at t.
+PointMeasurement PeerMeasurement(std::uint16_t origin, std::uint64_t seq, double t) {
+  PointMeasurement m;
+  m.origin = origin;
+  m.seq = seq;
+  m.t_s = t;
+  m.p_W = Vector3(10.0, 15.0, 2.5);
+  m.p_cov = Matrix3::Identity() * 0.25;
+  m.value = 10.5;
+  m.noise_variance = 0.01;
+  return m;
+}
+
+// In lockstep the plan of step k waits for every other vehicle's plan of
+// step k - 1 and the measurements it says were taken by then; what is of
+// step k or later waits for this agent's plan of step k; a vehicle silent
+// for the lease is planned without, and awaited again from its next plan.
+TEST(AgentStep, InLockstepEachPlanWaitsForTheFleetsStepBefore) {
+  Fixture f(1, true);
+  f.core->Step(StepOf(0, 0.0));
+  ASSERT_EQ(f.log.requests.size(), 1u);  // step 0 waits for nothing
+  // Step 1: vehicle 2's plan of step 0 says its measurement 1 was taken by
+  // then, which is not here yet; vehicle 3 has sent nothing.
+  Arrivals one = StepOf(1, 1.0);
+  PeerPlanMessage two_at_0 = PlanOf(2, 0);
+  two_at_0.measured_through = 1;
+  one.plans = {two_at_0, PlanOf(2, 1)};                          // the second is of step 1: ahead
+  one.live = {PeerMeasurement(2, 2, 0.5), PeerMeasurement(3, 1, 1.0)};  // both of step 1: ahead
+  StepActions a = f.core->Step(one);
+  EXPECT_FALSE(a.command);
+  EXPECT_EQ(f.log.requests.size(), 1u);
+  EXPECT_EQ(f.core->knowledge().log().size(), 0u);  // held back
+  Arrivals more = StepOf(1, 1.5);
+  more.live = {PeerMeasurement(2, 1, 0.0)};
+  PeerPlanMessage three_at_0 = PlanOf(3, 0);
+  three_at_0.measured_through = 0;
+  more.plans = {three_at_0};
+  a = f.core->Step(more);
+  ASSERT_TRUE(a.command);
+  ASSERT_EQ(f.log.requests.size(), 2u);
+  // Planned on the step before: both peers' plans of step 0, vehicle 2's
+  // measurement of step 0; then what was ahead is taken.
+  ASSERT_EQ(f.log.requests.back().live_peers.size(), 2u);
+  EXPECT_EQ(f.log.requests.back().live_peers[0].t0_s, 1.0);
+  const double prior = static_cast<double>(f.s.grid.ToGrid().size());  // 1 / B = 1 in every cell
+  EXPECT_GT(f.log.information.back(), prior + 1.0);
+  EXPECT_EQ(f.core->knowledge().log().size(), 3u);
+  EXPECT_GT(f.core->knowledge().map().RegionInformation(1e-12), f.log.information.back() + 1.0);
+  // Step 2: vehicle 2's plan of step 1 is here (it came ahead), vehicle 3
+  // stays silent: after the 3 s lease it is planned without.
+  f.core->Step(StepOf(2, 2.0));
+  EXPECT_EQ(f.log.requests.size(), 2u);
+  a = f.core->Step(StepOf(2, 5.1));
+  ASSERT_TRUE(a.command);
+  EXPECT_TRUE(std::any_of(a.events.begin(), a.events.end(), [](const LogEvent& e) {
+    return e.text.find("step 2: planning without vehicle 3") != std::string::npos;
+  }));
+  ASSERT_EQ(f.log.requests.back().live_peers.size(), 1u);
+  EXPECT_EQ(f.log.requests.back().live_peers[0].id, 2);
+  // Vehicle 3 is awaited again from its next plan.
+  Arrivals three = StepOf(3, 5.2);
+  PeerPlanMessage two_at_2 = PlanOf(2, 2), three_at_2 = PlanOf(3, 2);
+  two_at_2.measured_through = 2;
+  three_at_2.measured_through = 1;
+  three.plans = {two_at_2, three_at_2};
+  f.core->Step(three);
+  ASSERT_EQ(f.log.requests.size(), 4u);
+  EXPECT_EQ(f.log.requests.back().live_peers.size(), 2u);
 }
 
 TEST(AgentStep, APeerThatSaysItLeftIsGoneUntilHeardAgain) {

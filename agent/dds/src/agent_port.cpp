@@ -99,7 +99,7 @@ void AgentPort::CollectPlans(Arrivals& in) {
       continue;
     }
     const auvmap::dds::PeerPlan& pp = *parsed.value;
-    in.plans.push_back(PeerPlanMessage{pp.agent, pp.step, pp.t0_s, pp.ts_s, pp.path});
+    in.plans.push_back(PeerPlanMessage{pp.agent, pp.step, pp.t0_s, pp.ts_s, pp.path, pp.measured_through});
   }
 }
 
@@ -124,7 +124,7 @@ void AgentPort::Send(const StepActions& a) {
   for (const auto& own : a.own) gossip_.Publish(own.measurement);
   if (a.plan) {
     const auto plan = auvmap::dds::MakePlan(id_, a.plan->step, a.plan->t0_s, a.plan->ts_s, ToString(a.plan->planner),
-                                            a.plan->path);
+                                            a.plan->path, a.plan->measured_through);
     if (gossip_.SpendOn(plan)) plan_w_.Write(plan);  // else the next plan goes
   }
   if (a.status) {

@@ -148,10 +148,12 @@ Parsed<std::vector<PointMeasurement>> FromIdl(const ::auvmap::MeasurementBatch& 
 }
 
 ::auvmap::PlannedPath MakePlan(std::uint16_t agent, std::uint64_t step, double t0, double ts,
-                               const std::string& planner, const std::vector<Vector3>& path) {
+                               const std::string& planner, const std::vector<Vector3>& path,
+                               std::uint64_t measured_through) {
   ::auvmap::PlannedPath p;
   p.agent_id(agent);
   p.step(step);
+  p.measured_through_seq(measured_through);
   p.t0_s(t0);
   p.ts_s(ts);
   p.planner(planner.substr(0, 16));
@@ -180,6 +182,7 @@ Parsed<PeerPlan> FromIdl(const ::auvmap::PlannedPath& p) {
   out.step = p.step();
   out.t0_s = p.t0_s();
   out.ts_s = p.ts_s();
+  out.measured_through = p.measured_through_seq();
   for (std::size_t k = 0; k < p.waypoints().size(); ++k) {
     const auto& w = p.waypoints()[k].p_W();
     for (int a = 0; a < 3; ++a)

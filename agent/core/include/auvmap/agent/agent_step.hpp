@@ -44,6 +44,22 @@
 ///    and after linger_s more of gossip `finished`; with leave_at_s, at the
 ///    first clock step past it the state "left" and `finished` at once.
 ///
+/// In lockstep (AgentStepConfig::lockstep; not with a comms model or
+/// acoustic modems, which lose messages by design) the plan of step k
+/// depends on the mission's seed alone, not on when messages arrive:
+/// - peers' measurements of step k or later, and their plans of step k or
+///   later, are held back until this agent's plan of that step is made;
+/// - the plan of step k waits until every other vehicle of the scenario
+///   that has not left has its plan of step k - 1 here and every one of
+///   its own measurements that plan says were taken (its
+///   measured_through); one that sends nothing for lease_s of wall time
+///   is planned without (an event; it is awaited again from its next
+///   plan);
+/// - a peer is live while its latest plan is of step k - 1 or later (and
+///   it is not planned without), and gone after gone_s of mission time
+///   without a plan;
+/// - at the mission's last step everything held back is taken.
+///
 /// Times: `now_s` is the process's monotonic wall time in seconds (the
 /// benchmark passes mission time); mission times are those of the clock.
 ///
@@ -85,6 +101,8 @@ struct AgentStepConfig {
   GuardConfig guard;
   AutopilotParams limits;     ///< the vehicle's setpoint limits (its vehicle file)
   double lookahead_m = 8.0;   ///< setpoint mode: the heading aims this far along the path
+  /// Plan on a settled knowledge of the fleet (see the file comment).
+  bool lockstep = false;
   /// \throws InputError naming the option, the value and the rule.
   void ValidateOrThrow() const;
   /// The same, and the id must be a vehicle of the scenario.
@@ -119,6 +137,7 @@ struct PeerPlanMessage {
   std::uint64_t step = 0;
   double t0_s = 0.0, ts_s = 1.0;
   std::vector<Vector3> path;
+  std::uint64_t measured_through = 0;  ///< its own measurements up to this seq were taken by `step`
 };
 
 /// A peer's status: only whether it said it left matters here.
@@ -174,6 +193,7 @@ struct PlanAction {
   std::vector<Vector3> path;
   PlannerKind planner = PlannerKind::kNmpc;
   PlanDecision decision;          ///< what the planner reported (solve time, fallback)
+  std::uint64_t measured_through = 0;  ///< own measurements up to this seq taken by this step
 };
 
 /// The agent's status, as the fleet and the field server see it.
@@ -290,11 +310,23 @@ class AgentStep {
   void Guard(double now_s, StepActions& out);
   void PlanStep(double now_s, StepActions& out);
   PlanRequest BuildRequest(double now_s) const;
+  /// Lockstep: whether the fleet's step k - 1 is here (see the file
+  /// comment); gives up on the missing ones after lease_s.
+  bool Settled(double now_s, StepActions& out);
+  /// Lockstep: whether a peer's message of `step` waits for this agent's
+  /// plan of that step.
+  bool HeldBack(std::uint64_t step) const;
+  /// Lockstep: takes what was held back up to the step planned (all of it
+  /// at the mission's end).
+  void TakeHeldBack(double now_s, StepActions& out);
+  bool Settling() const { return c_.lockstep && !acoustic_ && !s_.comms.enabled; }
+  void TakePlan(const PeerPlanMessage& p, double now_s);
   void Reject(const std::string& why, StepActions& out);
   /// Accepts one measurement; true when the journal is to hold it (a new
   /// exact one, or the exact one that replaced a quantised one).
   bool Accept(const PointMeasurement& m, StepActions& out);
   int LivePeers(double now_s) const;
+  bool Live(std::uint16_t peer_id, const Peer& peer, double now_s) const;
 
   const Scenario& s_;
   AgentStepConfig c_;
@@ -313,6 +345,13 @@ class AgentStep {
   std::optional<Setpoints> setpoints_;  // setpoint mode: the latest
   double last_command_s_ = 0.0, next_status_s_ = 0.0, finished_at_s_ = -1.0;
   std::map<std::uint16_t, Peer> peers_;
+  // Lockstep: peers' measurements and plans of steps not yet planned, the
+  // peers planned without until their next plan, and since when (wall s)
+  // the plan waits.
+  std::vector<PointMeasurement> held_back_;
+  std::vector<PeerPlanMessage> plans_ahead_;
+  std::set<std::uint16_t> silent_;
+  double settling_since_s_ = -1.0;
   std::set<int> left_;
   std::uint64_t weights_revision_ = 0;
   std::vector<double> solve_ms_;

@@ -57,9 +57,11 @@ struct PeerPlan {
   std::uint64_t step = 0;
   double t0_s = 0.0, ts_s = 1.0;
   std::vector<Vector3> path;
+  std::uint64_t measured_through = 0;  ///< its own measurements up to this seq were taken by `step`
 };
 ::auvmap::PlannedPath MakePlan(std::uint16_t agent, std::uint64_t step, double t0_s, double ts_s,
-                               const std::string& planner, const std::vector<Vector3>& path);
+                               const std::string& planner, const std::vector<Vector3>& path,
+                               std::uint64_t measured_through = 0);
 Parsed<PeerPlan> FromIdl(const ::auvmap::PlannedPath& p);
 
 /// The operator's weights and zones (checked later by CheckWeights; here
