@@ -357,7 +357,7 @@ json AssembleSummary(const SummaryParts& p) {
   json procs = json::array();
   for (const auto& c : p.processes)
     procs.push_back({{"name", c.name}, {"status", c.status}, {"ok", c.ok}, {"restarts", c.restarts},
-                     {"peak_rss_mb", c.peak_rss_mb}, {"rss_mb", c.rss_mb}});
+                     {"peak_rss_mb", c.peak_rss_mb}, {"rss_mb", c.rss_mb}, {"cpu_s", c.cpu_s}});
   summary["processes"] = procs;
   if (p.fault_log) summary["process_faults"] = *p.fault_log;
   return summary;

@@ -116,6 +116,7 @@ struct ProcessReport {
   int restarts = 0;
   double peak_rss_mb = 0.0;
   std::vector<std::pair<double, double>> rss_mb;  ///< [sim s, MB]
+  double cpu_s = 0.0;  ///< user and system CPU time, over every start
 };
 
 /// What summary.json is made of.

@@ -121,6 +121,8 @@ bool Supervisor::Collect(Child& c, bool blocking) {
   struct rusage ru {};
   if (wait4(c.pid, &c.status, blocking ? 0 : WNOHANG, &ru) != c.pid) return false;
   c.peak_rss_kb = std::max(c.peak_rss_kb, ru.ru_maxrss);
+  auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  c.cpu_s += seconds(ru.ru_utime) + seconds(ru.ru_stime);
   c.running = false;
   c.ended = wall();
   return true;
@@ -197,7 +199,7 @@ std::vector<ProcessReport> Supervisor::Reports() const {
   std::vector<ProcessReport> out;
   for (const auto& c : children_)
     out.push_back({c.name, DescribeStatus(c.status), EndedWell(c.status), c.restarts,
-                   static_cast<double>(c.peak_rss_kb) / 1024.0, c.rss_mb});
+                   static_cast<double>(c.peak_rss_kb) / 1024.0, c.rss_mb, c.cpu_s});
   return out;
 }
 

@@ -42,6 +42,7 @@ struct Child {
   bool faulted = false;  ///< ended by a fault: not a crash
   int restarts = 0;
   int status = 0;        ///< waitpid status once ended
+  double cpu_s = 0.0;    ///< user and system CPU time, over every start (wait4)
   long peak_rss_kb = 0;  ///< resident memory at most, over every start (wait4)
   double started = 0.0, ended = 0.0;
   std::vector<std::pair<double, double>> rss_mb;  ///< [sim s, MB]
