@@ -2,7 +2,7 @@
 # A lockstep mission's outcome depends on its seed alone: fleet3 with the
 # NMPC for 60 s, run twice on this host, the second beside two busy loops
 # (one per core, bounded in time). The map checksums and every figure of
-# summary.json (but for times, memory and the DDS domain) are equal; a
+# summary.json (but for times, CPU, memory and the DDS domain) are equal; a
 # third run with another seed differs.
 set -u
 TOOL=$1
@@ -31,7 +31,7 @@ def flat(d, p=""):
     if isinstance(d, list):
         return {k2: v2 for i, v in enumerate(d) for k2, v2 in flat(v, "%s[%d]" % (p, i)).items()}
     return {p: d}
-timing = ("wall", "realtime_factor", "solve_ms", "rss", "dds_domain", "pace")
+timing = ("wall", "realtime_factor", "solve_ms", "rss", "cpu_s", "dds_domain", "pace")
 def figures(name):
     return {k: v for k, v in flat(json.load(open(name + "/summary.json"))).items() if not any(t in k for t in timing)}
 quiet, busy, other = figures("quiet"), figures("busy"), figures("other")

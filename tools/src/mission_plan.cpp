@@ -228,6 +228,10 @@ std::vector<ProcessLine> MissionProcesses(const RunOptions& o, const Scenario& s
     if (o.pace > 0.0) sim.insert(sim.end(), {"--pace", std::to_string(o.pace)});
     // The agents' vehicles and the field server take the clock.
     sim.insert(sim.end(), {"--wait-readers", std::to_string(s.vehicles.size() + 1)});
+    // Each agent's plan waits for the fleet's step before (up to its 3 s
+    // lease for a silent peer): the simulator waits longer than that for a
+    // step's commands before it holds a vehicle's last one.
+    sim.insert(sim.end(), {"--step-timeout-ms", "5000"});
   }
   out.push_back({"auvmap-sim", Join({{p.sim_bin}, common, sim})});
   return out;

@@ -132,7 +132,10 @@ Participant::Participant(int domain_id, const std::string& name, TransportProfil
     auto local = [&](auto udp) {
       udp->receiveBufferSize = kSocketBuffer;
       udp->interfaceWhiteList.push_back("127.0.0.1");
-      udp->maxInitialPeersRange = 32;
+      // Unicast discovery reaches the participants of this many indices on
+      // the host: a mission of N agents has N + 2 (with 32, the field
+      // server never met the simulator beyond the former 32).
+      udp->maxInitialPeersRange = 100;
       qos.transport().user_transports.push_back(udp);
     };
     if (link_loss > 0.0) {
