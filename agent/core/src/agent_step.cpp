@@ -192,7 +192,7 @@ bool AgentStep::HeldBack(std::uint64_t step) const {
 
 void AgentStep::TakeHeldBack(double now_s, StepActions& out) {
   if (held_back_.empty() && plans_ahead_.empty()) return;
-  std::vector<PointMeasurement> due, fresh;
+  std::vector<PointMeasurement> fresh;
   auto split = [&](auto& pending, auto step_of, auto take) {
     auto keep = std::stable_partition(pending.begin(), pending.end(), [&](const auto& x) { return HeldBack(step_of(x)); });
     for (auto it = keep; it != pending.end(); ++it) take(*it);

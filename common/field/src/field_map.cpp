@@ -548,32 +548,34 @@ void FieldMap::CarryAge(const FlowStep& step) {
   old.resize(grid_.size());
   for (std::size_t c = 0; c < old.size(); ++c) old[c] = age_[Slot(c)];
   auto at = [&](int i, int j, int k) { return old[grid_.Linear({i, j, k})]; };
-  for (std::size_t c = 0; c < old.size(); ++c) {
-    const CellIndex cell = grid_.Unlinear(c);
-    const int idx[3] = {cell.i, cell.j, cell.k};
-    int lo[3], hi[3];
-    double w[3];
-    bool entering = false;
-    for (int a = 0; a < 3; ++a) {
-      // The departure point in cell coordinates: beyond the grid's faces
-      // the water is new; between the outer cells' centres and the faces
-      // it reads the outer cells.
-      const double x = idx[a] - static_cast<double>(step.cell_shift_[3 * c + static_cast<std::size_t>(a)]);
-      if (x < -0.5 || x > n[a] - 0.5) entering = true;
-      const double clamped = std::clamp(x, 0.0, static_cast<double>(n[a] - 1));
-      lo[a] = std::min(static_cast<int>(clamped), n[a] - 1);
-      hi[a] = std::min(lo[a] + 1, n[a] - 1);
-      w[a] = clamped - lo[a];
-    }
-    double age = 0.0;
-    if (!entering) {
-      auto along_x = [&](int j, int k) { return at(lo[0], j, k) * (1 - w[0]) + at(hi[0], j, k) * w[0]; };
-      const double near = along_x(lo[1], lo[2]) * (1 - w[1]) + along_x(hi[1], lo[2]) * w[1];
-      const double far = along_x(lo[1], hi[2]) * (1 - w[1]) + along_x(hi[1], hi[2]) * w[1];
-      age = near * (1 - w[2]) + far * w[2];
-    }
-    age_[Slot(c)] = age;
-  }
+  std::size_t c = 0;
+  for (int ck = 0; ck < n[2]; ++ck)
+    for (int cj = 0; cj < n[1]; ++cj)
+      for (int ci = 0; ci < n[0]; ++ci, ++c) {
+        const int idx[3] = {ci, cj, ck};
+        int lo[3], hi[3];
+        double w[3];
+        bool entering = false;
+        for (int a = 0; a < 3; ++a) {
+          // The departure point in cell coordinates: beyond the grid's faces
+          // the water is new; between the outer cells' centres and the faces
+          // it reads the outer cells.
+          const double x = idx[a] - static_cast<double>(step.cell_shift_[3 * c + static_cast<std::size_t>(a)]);
+          if (x < -0.5 || x > n[a] - 0.5) entering = true;
+          const double clamped = std::clamp(x, 0.0, static_cast<double>(n[a] - 1));
+          lo[a] = std::min(static_cast<int>(clamped), n[a] - 1);
+          hi[a] = std::min(lo[a] + 1, n[a] - 1);
+          w[a] = clamped - lo[a];
+        }
+        double age = 0.0;
+        if (!entering) {
+          auto along_x = [&](int j, int k) { return at(lo[0], j, k) * (1 - w[0]) + at(hi[0], j, k) * w[0]; };
+          const double near = along_x(lo[1], lo[2]) * (1 - w[1]) + along_x(hi[1], lo[2]) * w[1];
+          const double far = along_x(lo[1], hi[2]) * (1 - w[1]) + along_x(hi[1], hi[2]) * w[1];
+          age = near * (1 - w[2]) + far * w[2];
+        }
+        age_[Slot(c)] = age;
+      }
 }
 
 void FieldMap::FlowUncertaintyNoise(double dt_s) {

@@ -76,7 +76,7 @@ std::uint64_t MapHistory::Rebuild(std::uint64_t from_step) {
     ++k;
     Predict(k);
     map_.SaveState(base_);
-    if (k % hc_.checkpoint_every == 0 && checkpoints_.count(k)) checkpoints_[k] = base_;
+    if (const auto kept = checkpoints_.find(k); kept != checkpoints_.end()) kept->second = base_;
     ApplyBatch(k);
   }
   ++replays_;
