@@ -40,8 +40,8 @@ int main(int argc, char** argv) {
   {
     auvmap::dds::Participant p(domain, "auvmap-test-commander", TransportProfile::kLocalhost);
     auto clock_r = p.MakeReader<auvmap::Clock>();
-    auto sample_r = p.MakeReader<auvmap::SensorSample>();
-    auto nav_r = p.MakeReader<auvmap::NavEstimate>();
+    auto sample_r = p.MakeReader<auvmap::SensorSample>(auvmap::dds::kEveryVehicle);
+    auto nav_r = p.MakeReader<auvmap::NavEstimate>(auvmap::dds::kEveryVehicle);
     auto truth_r = p.MakeReader<auvmap::TruthSnapshot>();
     std::vector<auvmap::TruthSnapshot> truths;
     auto cmd_w = p.MakeWriter<auvmap::ActuatorCommand>();

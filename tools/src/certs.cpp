@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
@@ -24,9 +25,11 @@ namespace auvmap::tools {
 namespace {
 
 // The topics of participant.hpp's table, by name.
-const char* const kSimPublishes[] = {"auvmap/clock", "auvmap/nav", "auvmap/sample", "auvmap/truth", "auvmap/links"};
+const char* const kSimPublishes[] = {"auvmap/clock", "auvmap/truth", "auvmap/links"};
+// Each vehicle's own, in its partition (participant.hpp's VehiclePartition).
+const char* const kVehicleTopics[] = {"auvmap/nav", "auvmap/sample"};
 const char* const kGossip[] = {"auvmap/measurement", "auvmap/repair", "auvmap/repair_request", "auvmap/digest"};
-const char* const kAllTopics[] = {"auvmap/clock",  "auvmap/nav",           "auvmap/sample", "auvmap/actuators",
+const char* const kAllTopics[] = {"auvmap/clock",  "auvmap/actuators",
                                   "auvmap/setpoints",
                                   "auvmap/truth",  "auvmap/measurement",   "auvmap/repair", "auvmap/repair_request",
                                   "auvmap/digest", "auvmap/plan",          "auvmap/weights", "auvmap/status",
@@ -150,14 +153,21 @@ std::string PermissionsXml(const std::string& name, const std::string& subject, 
       <allow_rule>
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
 )";
-  auto list = [&](const char* what, const std::vector<std::string>& topics) {
+  // No partitions element: the default partition alone (DDS Security
+  // 9.4.1.3.2.3.1.4).
+  auto list = [&](const char* what, const std::vector<std::string>& topics, const std::string& partition) {
     if (topics.empty()) return;
     x << "        <" << what << ">\n          <topics>\n";
     for (const auto& t : topics) x << "            <topic>" << t << "</topic>\n";
-    x << "          </topics>\n        </" << what << ">\n";
+    x << "          </topics>\n";
+    if (!partition.empty())
+      x << "          <partitions>\n            <partition>" << partition << "</partition>\n          </partitions>\n";
+    x << "        </" << what << ">\n";
   };
-  list("publish", p.publish);
-  list("subscribe", p.subscribe);
+  list("publish", p.publish, "");
+  list("publish", p.publish_vehicle, p.vehicles);
+  list("subscribe", p.subscribe, "");
+  list("subscribe", p.subscribe_vehicle, p.vehicles);
   x << R"(      </allow_rule>
       <default>DENY</default>
     </grant>
@@ -176,25 +186,31 @@ bool Exists(const std::string& path) {
 
 Permissions PermissionsFor(const std::string& participant) {
   Permissions p;
+  p.vehicles = "vehicle-*";
   if (participant == "sim") {
     Add(p.publish, kSimPublishes);
+    Add(p.publish_vehicle, kVehicleTopics);
     p.publish.push_back("auvmap/modem_rx");  // what each modem heard (the acoustic channel)
     p.subscribe = {"auvmap/actuators", "auvmap/setpoints", "auvmap/modem_tx"};
   } else if (participant == "fieldserver") {
     Add(p.publish, kGossip);  // it answers repair requests like any peer
     p.publish.push_back("auvmap/weights");  // the operator's console is its live view
     Add(p.subscribe, kAllTopics);
+    Add(p.subscribe_vehicle, kVehicleTopics);
     p.subscribe.push_back("auvmap/modem_rx");  // the shore gateway's modem
   } else if (participant == "operator") {
     p.publish = {"auvmap/weights"};
     Add(p.subscribe, kAllTopics);
+    Add(p.subscribe_vehicle, kVehicleTopics);
   } else if (participant.rfind("agent-", 0) == 0 && participant.size() > 6 &&
              participant.find_first_not_of("0123456789", 6) == std::string::npos) {
     p.publish = {"auvmap/actuators", "auvmap/setpoints", "auvmap/status", "auvmap/plan", "auvmap/modem_tx"};
     Add(p.publish, kGossip);
-    p.subscribe = {"auvmap/clock", "auvmap/nav", "auvmap/sample", "auvmap/status", "auvmap/plan", "auvmap/weights",
-                   "auvmap/links", "auvmap/modem_rx"};
+    p.subscribe = {"auvmap/clock", "auvmap/status", "auvmap/plan", "auvmap/weights", "auvmap/links", "auvmap/modem_rx"};
     Add(p.subscribe, kGossip);
+    const std::size_t digits = std::min(participant.find_first_not_of('0', 6), participant.size() - 1);
+    p.vehicles = "vehicle-" + participant.substr(digits);  // its own navigation and samples alone
+    Add(p.subscribe_vehicle, kVehicleTopics);
   } else {
     throw InputError("participant = " + participant + ": must be sim, fieldserver, operator or agent-<id>");
   }

@@ -28,9 +28,14 @@
 
 namespace auvmap::tools {
 
-/// What one role may publish and subscribe (topic names).
+/// What one role may publish and subscribe: topic names in the default
+/// partition, and the vehicles' own topics (navigation, samples) in the
+/// vehicles' partitions that `vehicles` names (vehicle-* for every one,
+/// vehicle-<id> for one agent's own).
 struct Permissions {
   std::vector<std::string> publish, subscribe;
+  std::vector<std::string> publish_vehicle, subscribe_vehicle;
+  std::string vehicles;
 };
 
 /// The role of a participant name: sim, fieldserver, operator, agent-<id>.

@@ -136,7 +136,7 @@ void AgentPort::Send(const StepActions& a) {
 std::vector<std::string> AgentPort::Gossip(const Knowledge& k, double now_s) {
   std::vector<std::string> rejects;
   gossip_.Answer(k.log(), now_s, rejects);
-  gossip_.DigestIfDue(now_s, k.history().step(), k.map().Checksum(), k.log());
+  gossip_.DigestIfDue(now_s, k.history().step(), k.map(), k.log());
   return rejects;
 }
 

@@ -8,8 +8,8 @@ namespace auvmap::agent::dds {
 SimVehicle::SimVehicle(auvmap::dds::Participant& participant, std::uint16_t id)
     : id_(id),
       clock_r_(participant.MakeReader<::auvmap::Clock>()),
-      nav_r_(participant.MakeReader<::auvmap::NavEstimate>()),
-      sample_r_(participant.MakeReader<::auvmap::SensorSample>()),
+      nav_r_(participant.MakeReader<::auvmap::NavEstimate>(auvmap::dds::VehiclePartition(id))),
+      sample_r_(participant.MakeReader<::auvmap::SensorSample>(auvmap::dds::VehiclePartition(id))),
       cmd_w_(participant.MakeWriter<::auvmap::ActuatorCommand>()),
       setpoint_w_(participant.MakeWriter<::auvmap::SetpointCommand>()) {}
 

@@ -144,10 +144,16 @@ TEST(AgentPort, TheSimulatorsClockNavigationAndSamplesArriveThroughTheSimDriver)
   SimVehicle vehicle(port.participant(), 1);
   auvmap::dds::Participant sim(kClockDomain, "test-sim", auvmap::dds::TransportProfile::kLocalhost);
   auto clock_w = sim.MakeWriter<::auvmap::Clock>();
-  auto nav_w = sim.MakeWriter<::auvmap::NavEstimate>();
-  auto sample_w = sim.MakeWriter<::auvmap::SensorSample>();
+  auto nav_w = sim.MakeWriter<::auvmap::NavEstimate>(auvmap::dds::VehiclePartition(1));
+  auto sample_w = sim.MakeWriter<::auvmap::SensorSample>(auvmap::dds::VehiclePartition(1));
+  // Vehicle 2's own topics: never delivered to vehicle 1's driver.
+  auto other_nav_w = sim.MakeWriter<::auvmap::NavEstimate>(auvmap::dds::VehiclePartition(2));
+  auto other_sample_w = sim.MakeWriter<::auvmap::SensorSample>(auvmap::dds::VehiclePartition(2));
   WaitMatched(sample_w);
   WaitMatched(nav_w);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // time enough for a wrong match to form
+  EXPECT_EQ(other_nav_w.matched(), 0);
+  EXPECT_EQ(other_sample_w.matched(), 0);
   ::auvmap::Clock c;
   c.step(12);
   c.t_s(12.0);
@@ -168,12 +174,17 @@ TEST(AgentPort, TheSimulatorsClockNavigationAndSamplesArriveThroughTheSimDriver)
   smp.value(11.25);
   smp.noise_variance(0.01);
   ASSERT_TRUE(sample_w.Write(smp));
+  n.vehicle_id(2);
+  smp.vehicle_id(2);
+  ASSERT_TRUE(other_nav_w.Write(n));
+  ASSERT_TRUE(other_sample_w.Write(smp));
   const Arrivals in = CollectUntil(
       port, [](const Arrivals& a) { return !a.clock_steps.empty() && !a.navs.empty() && !a.samples.empty(); },
       &vehicle);
   ASSERT_EQ(in.clock_steps.size(), 1u);
   EXPECT_EQ(in.clock_steps[0], 12u);
   ASSERT_EQ(in.navs.size(), 1u);
+  EXPECT_EQ(in.navs[0].vehicle_id, 1u);
   EXPECT_EQ(in.navs[0].p_W, Vector3(6.0, 5.5, 2.5));
   ASSERT_EQ(in.samples.size(), 1u);
   EXPECT_EQ(in.samples[0].seq, 3u);

@@ -128,9 +128,9 @@ void GossipPort::Publish(const PointMeasurement& own) {
   meas_w_.Write(m);
 }
 
-void GossipPort::DigestIfDue(double wall_s, std::uint64_t step, std::uint64_t checksum, const MeasurementLog& log) {
+void GossipPort::DigestIfDue(double wall_s, std::uint64_t step, const FieldMap& map, const MeasurementLog& log) {
   if (!gossip_.DigestDue(clock_.Now(wall_s))) return;
-  const auto d = MakeDigest(self_, step, checksum, log.Progress());
+  const auto d = MakeDigest(self_, step, map.Checksum(), log.Progress());
   if (SpendOn(d)) digest_w_.Write(d);
 }
 

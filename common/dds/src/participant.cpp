@@ -193,6 +193,32 @@ Participant::~Participant() {
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
+std::string VehiclePartition(std::uint16_t vehicle_id) { return "vehicle-" + std::to_string(vehicle_id); }
+
+fdds::Publisher* Participant::PublisherIn(const std::string& partition) {
+  if (partition.empty()) return publisher_;
+  auto& pub = partition_publishers_[partition];
+  if (pub == nullptr) {
+    fdds::PublisherQos q = fdds::PUBLISHER_QOS_DEFAULT;
+    q.partition().push_back(partition.c_str());
+    pub = participant_->create_publisher(q);
+    if (pub == nullptr) throw std::runtime_error("cannot create a DDS publisher in partition " + partition);
+  }
+  return pub;
+}
+
+fdds::Subscriber* Participant::SubscriberIn(const std::string& partition) {
+  if (partition.empty()) return subscriber_;
+  auto& sub = partition_subscribers_[partition];
+  if (sub == nullptr) {
+    fdds::SubscriberQos q = fdds::SUBSCRIBER_QOS_DEFAULT;
+    q.partition().push_back(partition.c_str());
+    sub = participant_->create_subscriber(q);
+    if (sub == nullptr) throw std::runtime_error("cannot create a DDS subscriber in partition " + partition);
+  }
+  return sub;
+}
+
 void Participant::MarkLossy(const eprosima::fastrtps::rtps::GUID_t& guid) {
   if (gate_) gate_->Mark(guid.entityId);
 }

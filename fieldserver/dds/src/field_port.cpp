@@ -117,7 +117,7 @@ void FieldServerPort::CollectWeights(FieldServerCore& core, Taken& taken) {
 void FieldServerPort::PublishWeights(const mission::MissionWeights& w) { weights_w_.Write(auvmap::dds::ToIdl(w)); }
 
 void FieldServerPort::DigestIfDue(const Knowledge& k, double now_s) {
-  gossip_.DigestIfDue(now_s, k.history().step(), k.map().Checksum(), k.log());
+  gossip_.DigestIfDue(now_s, k.history().step(), k.map(), k.log());
 }
 
 std::vector<std::string> FieldServerPort::Figures() const {

@@ -39,13 +39,16 @@ SimulatorPort::SimulatorPort(const Scenario& s, int domain, auvmap::dds::Transpo
                              const std::string& security, std::string links_file)
     : participant_(domain, "auvmap-sim", transport, 0.0, 0, auvmap::dds::Security{security, security::kSimIdentity}),
       clock_w_(participant_.MakeWriter<::auvmap::Clock>()),
-      nav_w_(participant_.MakeWriter<::auvmap::NavEstimate>()),
-      sample_w_(participant_.MakeWriter<::auvmap::SensorSample>()),
       truth_w_(participant_.MakeWriter<::auvmap::TruthSnapshot>()),
       links_w_(s.comms.enabled ? std::make_optional(participant_.MakeWriter<::auvmap::CommsLinks>()) : std::nullopt),
       cmd_r_(participant_.MakeReader<::auvmap::ActuatorCommand>()),
       setpoint_r_(participant_.MakeReader<::auvmap::SetpointCommand>()),
       links_file_(std::move(links_file)) {
+  for (const VehicleConfig& v : s.vehicles) {
+    const auto id = static_cast<std::uint16_t>(v.id);
+    nav_w_.emplace(id, participant_.MakeWriter<::auvmap::NavEstimate>(auvmap::dds::VehiclePartition(id)));
+    sample_w_.emplace(id, participant_.MakeWriter<::auvmap::SensorSample>(auvmap::dds::VehiclePartition(id)));
+  }
   if (s.comms.enabled && s.comms.modem.enabled) {
     modem_r_.emplace(participant_.MakeReader<::auvmap::ModemFrame>());
     modem_w_.emplace(participant_.MakeWriter<::auvmap::ModemReception>());
@@ -94,11 +97,14 @@ void SimulatorPort::SetStep(const World& world, const std::vector<NavFix>& navs,
 
 void SimulatorPort::Announce() {
   clock_w_.Write(clock_msg_);
-  for (const auto& n : navs_) nav_w_.Write(n);
+  for (const auto& n : navs_) nav_w_.at(n.vehicle_id()).Write(n);
 }
 
 void SimulatorPort::PublishSamples(const std::vector<SampleRecord>& samples, std::uint64_t step) {
-  for (const SampleRecord& r : samples) sample_w_.Write(ToIdl(r, step));
+  for (const SampleRecord& r : samples) {
+    const ::auvmap::SensorSample m = ToIdl(r, step);
+    sample_w_.at(m.vehicle_id()).Write(m);
+  }
 }
 
 void SimulatorPort::PublishTruth(std::uint64_t step, double t_s, const Grid3& map_grid, const std::vector<double>& truth) {
@@ -154,8 +160,8 @@ bool SimulatorPort::WaitForAcks(double seconds) {
   const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
   auto left = [&] { return std::max(0.0, std::chrono::duration<double>(deadline - Clock::now()).count()); };
   bool acked = clock_w_.WaitForAcks(left());
-  acked = nav_w_.WaitForAcks(left()) && acked;
-  acked = sample_w_.WaitForAcks(left()) && acked;
+  for (auto& [id, w] : nav_w_) acked = w.WaitForAcks(left()) && acked;
+  for (auto& [id, w] : sample_w_) acked = w.WaitForAcks(left()) && acked;
   acked = truth_w_.WaitForAcks(left()) && acked;
   if (modem_w_) acked = modem_w_->WaitForAcks(left()) && acked;
   return acked;

@@ -67,7 +67,9 @@ TEST(SimulatorPort, TheStepsClockAndEveryVehiclesNavigationGoOut) {
   Rig rig;
   auvmap::dds::Participant agent(kStepDomain, "test-agent", auvmap::dds::TransportProfile::kLocalhost);
   auto clock_r = agent.MakeReader<::auvmap::Clock>();
-  auto nav_r = agent.MakeReader<::auvmap::NavEstimate>();
+  auto nav_r = agent.MakeReader<::auvmap::NavEstimate>(auvmap::dds::kEveryVehicle);
+  // What one vehicle's agent reads: its own navigation alone.
+  auto own_nav_r = agent.MakeReader<::auvmap::NavEstimate>(auvmap::dds::VehiclePartition(2));
   SimulatorPort port(rig.s, kStepDomain, auvmap::dds::TransportProfile::kLocalhost, "", "");
   std::vector<NavFix> fixes;
   for (std::size_t i = 0; i < rig.world->size(); ++i) fixes.push_back(rig.world->Navigation(i));
@@ -75,13 +77,16 @@ TEST(SimulatorPort, TheStepsClockAndEveryVehiclesNavigationGoOut) {
   // Announced again while the world waits, as the simulator does: the
   // same messages each time.
   std::vector<::auvmap::Clock> clocks;
-  std::vector<::auvmap::NavEstimate> navs;
-  for (int i = 0; i < 100 && (clocks.empty() || navs.size() < 2); ++i) {
+  std::vector<::auvmap::NavEstimate> navs, own;
+  for (int i = 0; i < 100 && (clocks.empty() || navs.size() < 2 || own.empty()); ++i) {
     port.Announce();
     nav_r.Wait(0.05);
     clock_r.TakeAll(clocks);
     nav_r.TakeAll(navs);
+    own_nav_r.TakeAll(own);
   }
+  ASSERT_FALSE(own.empty());
+  for (const auto& n : own) EXPECT_EQ(n.vehicle_id(), 2u);
   ASSERT_FALSE(clocks.empty());
   EXPECT_EQ(clocks.back().step(), 0u);
   EXPECT_EQ(clocks.back().dt_s(), rig.s.time_step_s);

@@ -107,8 +107,9 @@ class GossipPort {
   /// ones to `rejects`.
   std::vector<PeerDigest> Answer(const MeasurementLog& log, double wall_s, std::vector<std::string>& rejects);
   void Publish(const PointMeasurement& own);
-  /// Publishes this participant's digest when one is due at wall time wall_s.
-  void DigestIfDue(double wall_s, std::uint64_t step, std::uint64_t checksum, const MeasurementLog& log);
+  /// Publishes this participant's digest when one is due at wall time wall_s
+  /// (the map's checksum, a pass over every cell, only then).
+  void DigestIfDue(double wall_s, std::uint64_t step, const FieldMap& map, const MeasurementLog& log);
   /// Publishes it now (the last one before leaving: digests are best
   /// effort, so send it a few times).
   void DigestNow(std::uint64_t step, std::uint64_t checksum, const MeasurementLog& log);

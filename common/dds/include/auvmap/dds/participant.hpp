@@ -69,6 +69,14 @@ struct Security {
 /// "default" | "localhost". \throws InputError naming the value.
 TransportProfile ParseTransport(const std::string& name);
 
+/// The DDS partition of what belongs to one vehicle alone (its navigation
+/// and sensor samples from the simulator): only that vehicle's agent reads
+/// it, so the fleet's traffic on these topics grows with the fleet, not
+/// with its square.
+std::string VehiclePartition(std::uint16_t vehicle_id);
+/// Every vehicle's partition (a reader of all: tests, tools).
+inline constexpr const char* kEveryVehicle = "vehicle-*";
+
 /// The QoS intent of one topic (README topic table).
 struct TopicQos {
   bool reliable = true;
@@ -202,18 +210,22 @@ class Participant {
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
+  /// A writer in the default partition, or in `partition` (a vehicle's
+  /// own topics: VehiclePartition(id)).
   template <typename T>
-  Writer<T> MakeWriter() {
+  Writer<T> MakeWriter(const std::string& partition = "") {
     auto* topic = TopicFor<T>();
-    auto* w = publisher_->create_datawriter(topic, WriterQos(TopicOf<T>::Qos()));
+    auto* w = PublisherIn(partition)->create_datawriter(topic, WriterQos(TopicOf<T>::Qos()));
     if (!w) throw std::runtime_error(std::string("cannot create a writer on ") + TopicOf<T>::kName);
     if (TopicOf<T>::Qos().vehicle_link) MarkLossy(w->guid());
     return Writer<T>(w);
   }
+  /// A reader in the default partition, or in `partition` (which may be a
+  /// pattern: kEveryVehicle).
   template <typename T>
-  Reader<T> MakeReader() {
+  Reader<T> MakeReader(const std::string& partition = "") {
     auto* topic = TopicFor<T>();
-    auto* r = subscriber_->create_datareader(topic, ReaderQos(TopicOf<T>::Qos()));
+    auto* r = SubscriberIn(partition)->create_datareader(topic, ReaderQos(TopicOf<T>::Qos()));
     if (!r) throw std::runtime_error(std::string("cannot create a reader on ") + TopicOf<T>::kName);
     if (TopicOf<T>::Qos().vehicle_link) MarkLossy(r->guid());
     return Reader<T>(r);
@@ -228,6 +240,8 @@ class Participant {
 
  private:
   void MarkLossy(const eprosima::fastrtps::rtps::GUID_t& guid);
+  eprosima::fastdds::dds::Publisher* PublisherIn(const std::string& partition);
+  eprosima::fastdds::dds::Subscriber* SubscriberIn(const std::string& partition);
   template <typename T>
   eprosima::fastdds::dds::Topic* TopicFor() {
     const std::string name = TopicOf<T>::kName;
@@ -251,6 +265,8 @@ class Participant {
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::map<std::string, eprosima::fastdds::dds::Publisher*> partition_publishers_;
+  std::map<std::string, eprosima::fastdds::dds::Subscriber*> partition_subscribers_;
 };
 
 template <typename T>

@@ -12,6 +12,7 @@
 /// Thread safety: none; the simulator's loop owns it.
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -68,8 +69,9 @@ class SimulatorPort {
  private:
   auvmap::dds::Participant participant_;
   auvmap::dds::Writer<::auvmap::Clock> clock_w_;
-  auvmap::dds::Writer<::auvmap::NavEstimate> nav_w_;
-  auvmap::dds::Writer<::auvmap::SensorSample> sample_w_;
+  /// Each vehicle's navigation and samples in its own partition, by id.
+  std::map<std::uint16_t, auvmap::dds::Writer<::auvmap::NavEstimate>> nav_w_;
+  std::map<std::uint16_t, auvmap::dds::Writer<::auvmap::SensorSample>> sample_w_;
   auvmap::dds::Writer<::auvmap::TruthSnapshot> truth_w_;
   std::optional<auvmap::dds::Writer<::auvmap::CommsLinks>> links_w_;
   auvmap::dds::Reader<::auvmap::ActuatorCommand> cmd_r_;
