@@ -154,10 +154,14 @@ Participant::Participant(int domain_id, const std::string& name, TransportProfil
     eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
     qos.wire_protocol().builtin.initialPeersList.push_back(peer);
     // Unicast discovery has no multicast to fall back on: announce often
-    // so a participant that started first finds a late one quickly.
+    // at first, so a participant that started first finds a late one
+    // quickly; then every 2 s (each announcement goes to every port of the
+    // range and is parsed by every participant on the host, so a period
+    // of 250 ms cost a fleet of 32 a fifth of its datagrams).
     auto& disc = qos.wire_protocol().builtin.discovery_config;
-    disc.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(0, 250000000);
-    disc.initial_announcements.count = 10;
+    disc.initial_announcements.count = 20;
+    disc.initial_announcements.period = eprosima::fastrtps::Duration_t(0, 250000000);
+    disc.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(2, 0);
   }
   if (security.on()) {
     auto& props = qos.properties().properties();

@@ -90,10 +90,11 @@ std::optional<RepairAsk> AntiEntropy::OnDigest(const MeasurementLog& log, std::u
                                                const std::vector<OriginSeq>& progress, double t) {
   if (peer == self_) return std::nullopt;
   heard_[peer] = t;
+  const std::vector<OriginSeq> settled = Settled(peer, progress, t);
   if (t - last_request_ < c_.request_interval_s) return std::nullopt;
   // Looked for beyond the bounds of one request: what is on its way
   // already is left out before they apply.
-  const std::vector<SeqSpan> missing = log.Missing(progress, 4 * c_.max_ranges, 4 * c_.max_request_count);
+  const std::vector<SeqSpan> missing = log.Missing(settled, 4 * c_.max_ranges, 4 * c_.max_request_count);
   RepairAsk ask;
   ask.ranges = Trim(asked_.Without(missing, t - c_.answer_timeout_s), c_.max_ranges, c_.max_request_count);
   if (ask.ranges.empty()) return std::nullopt;
@@ -108,6 +109,22 @@ std::optional<RepairAsk> AntiEntropy::OnDigest(const MeasurementLog& log, std::u
   ++requests_sent_;
   for (const SeqSpan& span : ask.ranges) asked_.Add(span, t);
   return ask;
+}
+
+std::vector<OriginSeq> AntiEntropy::Settled(std::uint16_t peer, const std::vector<OriginSeq>& progress, double t) {
+  if (c_.settle_s <= 0.0) return progress;
+  std::map<std::uint16_t, std::deque<Reported>>& by_origin = reported_[peer];
+  const double before = t - c_.settle_s;
+  std::vector<OriginSeq> settled;
+  for (const OriginSeq& p : progress) {
+    std::deque<Reported>& seen = by_origin[p.origin];
+    const std::uint64_t highest = std::max(p.seq, p.highest);
+    if (!seen.empty() && p.seq < seen.back().seq) seen.clear();  // the peer lost some (a restart): anew
+    if (seen.empty() || p.seq > seen.back().seq || highest > seen.back().highest) seen.push_back({t, p.seq, highest});
+    while (seen.size() >= 2 && seen[1].t_s <= before) seen.pop_front();
+    if (seen.front().t_s <= before) settled.push_back({p.origin, seen.front().seq, seen.front().highest});
+  }
+  return settled;
 }
 
 std::vector<std::vector<PointMeasurement>> AntiEntropy::OnRequest(const MeasurementLog& log, std::uint16_t requester,

@@ -246,6 +246,7 @@ TEST(AntiEntropy, RequestsAndAnswersAreBounded) {
   for (std::uint64_t s = 1; s <= 10000; ++s) log.Add(Good(4, s));
   AntiEntropyConfig c;
   c.answer_rate_per_s = 1000;
+  c.settle_s = 0.0;  // each digest's report looked for at once
   AntiEntropy responder(9, c), requester(8, c);
   MeasurementLog empty;
   const auto ask = requester.OnDigest(empty, 9, log.Progress(), 0.0);
@@ -272,10 +273,34 @@ TEST(AntiEntropy, RequestsAndAnswersAreBounded) {
 }
 
 }  // namespace
+TEST(AntiEntropy, WhatADigestReportsIsAskedForOnlyOnceItHasBeenReportedForTheSettleTime) {
+  MeasurementLog held, mine;
+  for (std::uint64_t q = 1; q <= 10; ++q) held.Add(Good(4, q));
+  for (std::uint64_t q = 1; q <= 6; ++q) mine.Add(Good(4, q));
+  AntiEntropyConfig c;  // settle 1.5 s, request interval 1 s
+  AntiEntropy a(1, c);
+  // Seqs 7 to 10 first reported at 10 s: on their way, perhaps.
+  EXPECT_FALSE(a.OnDigest(mine, 3, held.Progress(), 10.0));
+  EXPECT_FALSE(a.OnDigest(mine, 3, held.Progress(), 11.0));
+  // 7 and 8 came meanwhile; 9 and 10, reported 2 s ago, did not.
+  mine.Add(Good(4, 7));
+  mine.Add(Good(4, 8));
+  for (std::uint64_t q = 11; q <= 12; ++q) held.Add(Good(4, q));
+  const auto ask = a.OnDigest(mine, 3, held.Progress(), 12.0);
+  ASSERT_TRUE(ask);
+  ASSERT_EQ(ask->ranges.size(), 1u);
+  EXPECT_EQ(ask->ranges[0].origin, 4);
+  EXPECT_EQ(ask->ranges[0].first, 9u);
+  EXPECT_EQ(ask->ranges[0].last, 10u);  // not 11 and 12, reported only now
+  // Another peer's report settles on its own: new from it, not asked.
+  EXPECT_FALSE(a.OnDigest(mine, 5, held.Progress(), 14.0));
+}
+
 TEST(AntiEntropy, WhatIsOnItsWayIsNotAskedForOrSentAgain) {
   MeasurementLog full, empty;
   for (std::uint64_t q = 1; q <= 100; ++q) full.Add(Good(4, q));
   AntiEntropyConfig c;  // request interval 1 s, answer timeout 3 s
+  c.settle_s = 0.0;     // each digest's report looked for at once
   AntiEntropy a(1, c), b(2, c), holder(3, c), other(5, c), far(6, c);
   b.OnDigest(empty, 3, {}, 9.0);  // b hears the holder (its digest came)
   // a asks holder for all 100; a second digest 1.5 s on (past the request

@@ -23,6 +23,12 @@
 /// whatever others sent: in a partition that is not transitive the
 /// requester may not hear them.
 ///
+/// What a digest reports is looked for only once it has been reported for
+/// settle_s: until then it may be on its way (sent, or held back by a
+/// lockstep agent until its plan is made), and asking for it would bring
+/// every participant a duplicate of each (a fleet of 32 had received more
+/// duplicates than measurements).
+///
 /// Traffic bounds: at most max_ranges ranges and max_request_count
 /// measurements per request; at most one request per request_interval_s; an
 /// answer budget of answer_rate_per_s measurements per second (a token
@@ -36,6 +42,7 @@
 /// Thread safety: none.
 
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <optional>
 #include <vector>
@@ -52,6 +59,10 @@ struct AntiEntropyConfig {
   std::uint64_t max_request_count = 2048;
   std::size_t max_batch = 256;         ///< the IDL bound of MeasurementBatch
   double answer_rate_per_s = 4096.0;
+  /// Reported this long before it is missing (0: at once). Between the
+  /// request and the digest intervals: what a peer's last digest but one
+  /// reported.
+  double settle_s = 1.5;
 };
 
 struct RepairAsk {
@@ -142,6 +153,16 @@ class AntiEntropy {
   RecentSpans sent_;   // answered by us
   RecentSpans heard_sent_;  // answered by others
   std::map<std::uint16_t, double> heard_;  // participants whose digests came, when last
+
+  /// A peer's progress of one origin, as its digests reported it first.
+  struct Reported {
+    double t_s;
+    std::uint64_t seq, highest;
+  };
+  /// What `peer` has reported of each origin for settle_s (recording this
+  /// digest's progress).
+  std::vector<OriginSeq> Settled(std::uint16_t peer, const std::vector<OriginSeq>& progress, double t_s);
+  std::map<std::uint16_t, std::map<std::uint16_t, std::deque<Reported>>> reported_;  // by peer, by origin
 };
 
 }  // namespace auvmap
