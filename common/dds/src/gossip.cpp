@@ -9,6 +9,11 @@ namespace auvmap::dds {
 
 AntiEntropyConfig AntiEntropyFor(const Scenario& s) {
   AntiEntropyConfig c;
+  // Every participant's digest reaches every other: the fleet's digests
+  // grow with the square of its size unless their interval grows with it.
+  // Up to 16 vehicles every 2 s; beyond, the fleet sends as many digests a
+  // second as 16 would (a gap is then seen a few seconds later).
+  c.digest_interval_s *= std::max(1.0, static_cast<double>(s.vehicles.size()) / 16.0);
   if (s.comms.enabled && s.comms.bandwidth_bytes_s > 0.0) {
     PointMeasurement probe;
     const double bytes = static_cast<double>(WireBytes(MakeBatch(1, 2, {probe, probe}))) / 2.0;

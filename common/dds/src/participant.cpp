@@ -255,10 +255,12 @@ fdds::DataWriterQos Participant::WriterQos(const TopicQos& t) {
   Apply(q, t);
   q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 100000000);
   // A lost packet is resent after the reader's NACK, which answers the
-  // writer's heartbeat: Fast DDS's default heartbeat of 3 s makes every
-  // loss cost seconds on a lossy link. 250 ms keeps repair in step with the
-  // mission at little cost (one small message per matched reader).
-  q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 250000000);
+  // writer's heartbeat: Fast DDS's default period of 3 s makes every loss
+  // cost seconds on a lossy link; 1 s keeps repair within a step or two of
+  // the mission. (250 ms cost a fleet of 32 on one host a fifth of its
+  // datagrams: a heartbeat and its acknowledgement per matched reader, and
+  // the readers are N - 1.)
+  q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(1, 0);
   return q;
 }
 

@@ -47,10 +47,12 @@ struct PeerDigest {
   std::vector<OriginSeq> progress;  ///< per origin, the highest seq held without gaps
 };
 
-/// The anti-entropy settings for a scenario: the defaults, except under
-/// the comms model's sending budget, where a repair answer is kept to a
-/// quarter of a second's budget (a long batch would silence the sender on
-/// a slow acoustic channel).
+/// The anti-entropy settings for a scenario: the defaults, except that
+/// beyond 16 vehicles the digest interval grows with the fleet (the
+/// fleet's digests a second stay those of 16), and under the comms model's
+/// sending budget a repair answer is kept to a quarter of a second's
+/// budget (a long batch would silence the sender on a slow acoustic
+/// channel).
 AntiEntropyConfig AntiEntropyFor(const Scenario& s);
 
 class GossipPort {
