@@ -8,6 +8,9 @@
 #    map checksums agree.
 # 2. Unicast discovery (initial peers written from the fleet file) with
 #    multicast dropped by nftables in every namespace: the same holds.
+# 2b. A discovery server (Fast DDS's, started by the command on the field
+#    server's host), multicast dropped: the same holds, the profile names
+#    the server's address, and the server is gone afterwards.
 # 3. Every namespace is removed afterwards.
 # 4. A fleet with ssh hosts, --dry-run: the remote command lines use the
 #    host's install prefix and profile; nothing starts, nothing is written.
@@ -24,6 +27,7 @@ before=$(ip netns list | wc -l)
 hosts=$(fleet_hosts 10.231.0.22)
 printf 'scenario: %s\ndiscovery: multicast\n%s\n' "$SRC/tests/data/fleet3.yaml" "$hosts" > multicast.yaml
 printf 'scenario: %s\ndiscovery: unicast\nnetns: {block_multicast: true}\n%s\n' "$SRC/tests/data/fleet3.yaml" "$hosts" > unicast.yaml
+printf 'scenario: %s\ndiscovery: server\nnetns: {block_multicast: true}\n%s\n' "$SRC/tests/data/fleet3.yaml" "$hosts" > server.yaml
 check() {
   "$PY" - "$1" <<'PYEOF' || fail "summary checks of $1"
 import json, sqlite3, sys
@@ -42,13 +46,16 @@ assert all(p["ok"] for p in s["processes"]), s["processes"]
 print("%s: %d measurements everywhere, checksum %s" % (d, taken, list(s["map_checksums"].values())[0]))
 PYEOF
 }
-for kind in multicast unicast; do
+for kind in multicast unicast server; do
   timeout 150 "$TOOL" fleet "$kind.yaml" --planner lawnmower --duration 40 --domain "$D" --out "$kind" \
     --vehicles-dir "$SRC/vehicles" --deploy-dir "$SRC/deploy" --no-progress 2> "$kind.log" || fail "the $kind fleet exited $?"
   check "$kind"
   D=$((D + 1))
 done
 grep -q '<address>10.231.0.22</address>' unicast/dds-unicast.xml || fail "the unicast profile lacks a host's address"
+grep -q '<address>10.231.0.14</address>' server/dds-discovery-server.xml || fail "the client profile lacks the server's address"
+grep -q "discovery server on shore (10.231.0.14:11811)" server.log || fail "no discovery server started: $(tail -5 server.log)"
+pgrep -f "fast-discovery-server -i 0 -l 10.231.0.14" > /dev/null && fail "the discovery server outlived the mission"
 [ "$(ip netns list | wc -l)" -eq "$before" ] || fail "network namespaces left behind: $(ip netns list)"
 
 printf 'scenario: %s\ndiscovery: unicast\nhosts:\n  - {name: sim, kind: netns, runs: [sim]}\n  - {name: auv1, kind: ssh, ssh: ops@192.0.2.11, address: 192.0.2.11, runs: ["agent:1", "agent:2", "agent:3"]}\n  - {name: shore, kind: ssh, ssh: ops@192.0.2.5, address: 192.0.2.5, prefix: /usr, runs: [fieldserver]}\n' \

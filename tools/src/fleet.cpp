@@ -1,10 +1,15 @@
 #include "fleet.hpp"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -12,10 +17,12 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "auvmap/common/comms.hpp"
 #include "auvmap/common/config_files.hpp"
 #include "auvmap/common/yaml_reader.hpp"
+#include "mission_plan.hpp"
 
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/scenario.hpp"
@@ -51,8 +58,9 @@ bool RunsSim(const FleetHost& h) { return std::find(h.runs.begin(), h.runs.end()
 // namespace of its own; everything is removed by the destructor.
 class NetnsLab {
  public:
-  NetnsLab(const std::vector<const FleetHost*>& hosts, bool block_multicast, bool with_faults, std::ostream& log)
-      : log_(log), with_faults_(with_faults) {
+  NetnsLab(const std::vector<const FleetHost*>& hosts, bool block_multicast, bool with_faults, int server_port,
+           std::ostream& log)
+      : log_(log), with_faults_(with_faults), server_port_(server_port) {
     token_ = LabToken();
     sw_ = token_ + "-sw";
     Ip({"netns", "add", sw_});
@@ -81,6 +89,7 @@ class NetnsLab {
         Nft(ns, {"add", "table", "inet", "auvmap"});
         Nft(ns, {"add", "chain", "inet", "auvmap", "out", "{ type filter hook output priority 0; }"});
       }
+      CountTraffic(ns);
     }
     block_multicast_ = block_multicast;
     for (const FleetHost* h : hosts) SetRules(*h, {});
@@ -112,6 +121,33 @@ class NetnsLab {
     if (nft == nullptr || std::fputs(script.c_str(), nft) < 0 || pclose(nft) != 0)
       throw std::runtime_error("auvmap fleet: setting the nftables rules failed: " + cmd + " with\n" + script);
   }
+  /// What each host has sent (after the fault rules' drops): UDP packets
+  /// and bytes of DDS discovery (the RTPS metatraffic ports, even offsets
+  /// from the domain's base port, and a discovery server's port) and of
+  /// data (odd offsets), by host name.
+  nlohmann::json Traffic(const std::vector<const FleetHost*>& hosts) const {
+    nlohmann::json out = nlohmann::json::object();
+    for (const FleetHost* h : hosts) {
+      const std::string cmd = "ip netns exec '" + NetnsName(*h) + "' nft list counters table inet auvmap_count 2>&1";
+      std::FILE* p = popen(cmd.c_str(), "r");
+      if (p == nullptr) continue;
+      std::string text;
+      char buf[512];
+      while (std::fgets(buf, sizeof buf, p)) text += buf;
+      pclose(p);
+      nlohmann::json host;
+      for (const char* name : {"discovery", "data"}) {
+        const auto at = text.find(std::string("counter ") + name + " ");
+        long long packets = -1, bytes = -1;
+        if (at != std::string::npos)
+          std::sscanf(text.c_str() + text.find("packets", at), "packets %lld bytes %lld", &packets, &bytes);
+        host[name] = {{"packets", packets}, {"bytes", bytes}};
+      }
+      out[h->name] = host;
+    }
+    return out;
+  }
+
   ~NetnsLab() {
     for (auto it = made_.rbegin(); it != made_.rend(); ++it) {
       const std::string cmd = "ip netns del '" + *it + "' 2>/dev/null";
@@ -139,12 +175,28 @@ class NetnsLab {
     args.insert(args.begin(), {"ip", "netns", "exec", ns, "nft"});
     Run(args);
   }
+  /// Two counters of what the host sends (Traffic()), after the drops.
+  /// RTPS ports are 7400 + 250 x domain + 10 + 2 x participant for
+  /// discovery, + 11 + 2 x participant for data (+ 0 and + 1 multicast): an
+  /// even port is discovery's; a discovery server listens on its own port.
+  void CountTraffic(const std::string& ns) {
+    const std::string script = "table inet auvmap_count {\n  counter discovery { }\n  counter data { }\n"
+                               "  chain out {\n    type filter hook output priority 10;\n"
+                               "    udp dport " + std::to_string(server_port_) + " counter name \"discovery\" accept\n"
+                               "    udp dport & 1 == 0 counter name \"discovery\" accept\n"
+                               "    meta l4proto udp counter name \"data\"\n  }\n}\n";
+    const std::string cmd = "ip netns exec '" + ns + "' nft -f - 2>&1";
+    std::FILE* nft = popen(cmd.c_str(), "w");
+    if (nft == nullptr || std::fputs(script.c_str(), nft) < 0 || pclose(nft) != 0)
+      throw std::runtime_error("auvmap fleet: setting the traffic counters failed: " + cmd);
+  }
   void InNs(const std::string& ns, std::vector<std::string> args) {
     args.insert(args.begin(), {"ip", "-n", ns});
     Run(args);
   }
   std::ostream& log_;
   bool with_faults_ = false, block_multicast_ = false;
+  int server_port_ = 11811;  // a discovery server's, counted as discovery
   std::string token_, sw_;
   std::vector<std::string> made_;
 };
@@ -156,6 +208,22 @@ std::string FindDeploy(const std::string& option) {
   for (const fs::path& d : {self.parent_path() / "share/auvmap/deploy", self.parent_path().parent_path().parent_path() / "deploy"})
     if (fs::exists(d / "dds-multicast.xml")) return d.string();
   throw InputError("cannot find deploy/dds-multicast.xml (pass --deploy-dir)");
+}
+
+std::string DiscoveryServerProfile(const std::string& template_path, const std::string& address, int port) {
+  std::ifstream in(template_path);
+  if (!in) throw InputError("cannot read " + template_path);
+  std::stringstream buf;
+  buf << in.rdbuf();
+  std::string xml = buf.str();
+  // The server's locator: the one address and port of the RemoteServer.
+  const auto server = xml.find("<RemoteServer");
+  const auto a = xml.find("<address>", server), b = xml.find("</address>", server);
+  const auto p = xml.find("<port>", server), q = xml.find("</port>", server);
+  if (server == std::string::npos || a == std::string::npos || b == std::string::npos || p == std::string::npos ||
+      q == std::string::npos || !(a < b && b < p && p < q))
+    throw InputError(template_path + ": no RemoteServer address and port to fill");
+  return xml.substr(0, a) + "<address>" + address + xml.substr(b, p - b) + "<port>" + std::to_string(port) + xml.substr(q);
 }
 
 std::string UnicastProfile(const std::string& template_path, const std::vector<std::string>& addresses) {
@@ -285,6 +353,28 @@ FleetFault ReadLinkFault(yaml::Section n, const std::string& kind, const Fleet& 
   return x;
 }
 
+void ReadDiscoveryServer(yaml::Section n, Fleet& f) {
+  f.discovery_host = n.String("host", "");
+  if (n.Has("host") && f.discovery_host.empty()) Fail(n.P("host"), "(empty)", "must name one of the hosts");
+  f.discovery_port = n.Integer("port", f.discovery_port);
+  if (f.discovery_port < 1024 || f.discovery_port > 65535)
+    Fail(n.P("port"), std::to_string(f.discovery_port), "must be in [1024, 65535]");
+  n.Done();
+}
+
+/// The discovery server's host: the one named, else the field server's.
+void PlaceDiscoveryServer(Fleet& f) {
+  if (f.discovery_host.empty()) {
+    for (const FleetHost& h : f.hosts)
+      if (std::find(h.runs.begin(), h.runs.end(), "fieldserver") != h.runs.end()) f.discovery_host = h.name;
+    if (f.discovery_host.empty()) Fail("discovery_server.host", "(none)", "must be given when no host runs the field server");
+    return;
+  }
+  for (const FleetHost& h : f.hosts)
+    if (h.name == f.discovery_host) return;
+  Fail("discovery_server.host", f.discovery_host, "must name one of the hosts");
+}
+
 void ReadFaults(yaml::Section& root, Fleet& f) {
   const std::vector<YAML::Node> faults = root.List("faults");
   if (faults.size() > 256) Fail("faults", "a list of " + std::to_string(faults.size()), "must hold at most 256 faults");
@@ -309,7 +399,11 @@ Fleet LoadFleet(const std::string& path) try {
   const std::string scenario = root.RequiredString("scenario");
   f.scenario = (fs::path(path).parent_path() / scenario).lexically_normal().string();
   f.discovery = root.String("discovery", f.discovery);
-  if (f.discovery != "multicast" && f.discovery != "unicast") Fail("discovery", f.discovery, "must be multicast or unicast");
+  if (f.discovery != "multicast" && f.discovery != "unicast" && f.discovery != "server")
+    Fail("discovery", f.discovery, "must be multicast, unicast or server");
+  const bool server_given = root.Has("discovery_server");
+  if (server_given && f.discovery != "server") Fail("discovery_server", "(given)", "needs discovery: server");
+  if (server_given) ReadDiscoveryServer(root.Sub("discovery_server"), f);
   if (root.Has("security")) {
     const std::string dir = root.String("security", "");
     if (dir.empty()) Fail("security", dir, "must name the directory `auvmap certs` wrote");
@@ -329,6 +423,11 @@ Fleet LoadFleet(const std::string& path) try {
   }
   ReadFaults(root, f);
   root.Done();
+  if (f.discovery == "server") PlaceDiscoveryServer(f);
+  if (f.discovery == "server" && !f.security.empty())
+    Fail("discovery", f.discovery,
+         "cannot go with security (Fast DDS's discovery server holds no identity of the fleet, so secure participants "
+         "refuse it): use multicast or unicast");
   return f;
 } catch (const YAML::Exception& e) {  // a node of the wrong kind where a value was read
   throw InputError("fleet file '" + path + "': " + e.what());
@@ -389,20 +488,92 @@ std::map<std::string, const FleetHost*> PlaceProcesses(const Fleet& f, const Sce
   return where;
 }
 
+const FleetHost& DiscoveryServerHost(const Fleet& f) {
+  for (const FleetHost& h : f.hosts)
+    if (h.name == f.discovery_host) return h;
+  throw std::logic_error("the discovery server's host " + f.discovery_host + " is not a host of the fleet");
+}
+
 /// The DDS profile every process uses: deploy/'s multicast one, or for
 /// unicast a copy of the unicast one with every host's address as an
 /// initial peer, written to the results directory. Its absolute path.
 std::string PrepareProfile(const Fleet& f, const std::string& deploy, const std::string& out, bool dry_run) {
-  if (f.discovery != "unicast") return fs::absolute(deploy + "/dds-multicast.xml").string();
-  std::vector<std::string> addrs;
-  for (const auto& h : f.hosts) addrs.push_back(h.address);
-  const std::string xml = UnicastProfile(deploy + "/dds-unicast.xml", addrs);
+  if (f.discovery == "multicast") return fs::absolute(deploy + "/dds-multicast.xml").string();
+  std::string xml, name;
+  if (f.discovery == "unicast") {
+    std::vector<std::string> addrs;
+    for (const auto& h : f.hosts) addrs.push_back(h.address);
+    xml = UnicastProfile(deploy + "/dds-unicast.xml", addrs);
+    name = "dds-unicast.xml";
+  } else {
+    xml = DiscoveryServerProfile(deploy + "/dds-discovery-server.xml", DiscoveryServerHost(f).address, f.discovery_port);
+    name = "dds-discovery-server.xml";
+  }
   if (!dry_run) {
     MakeDirectories(out, "--out");
-    std::ofstream(out + "/dds-unicast.xml") << xml;
+    std::ofstream(out + "/" + name) << xml;
   }
-  return fs::absolute(out + "/dds-unicast.xml").string();
+  return fs::absolute(out + "/" + name).string();
 }
+
+/// Fast DDS's discovery server on its host, listening on the host's
+/// address: `fast-discovery-server` is what `fastdds discovery` runs.
+std::vector<std::string> DiscoveryServerLine(const Fleet& f) {
+  const FleetHost& h = DiscoveryServerHost(f);
+  const std::vector<std::string> argv = {"fast-discovery-server", "-i", "0", "-l", h.address, "-p",
+                                         std::to_string(f.discovery_port)};
+  if (h.kind == "ssh") {
+    std::string cmd;
+    for (const auto& a : argv) cmd += (cmd.empty() ? "" : " ") + a;
+    return {"ssh", "-tt", "-o", "BatchMode=yes", h.ssh, cmd};
+  }
+  std::vector<std::string> a = {fs::exists("/usr/sbin/ip") ? "/usr/sbin/ip" : "/sbin/ip", "netns", "exec", NetnsName(h)};
+  a.insert(a.end(), argv.begin(), argv.end());
+  return a;
+}
+
+/// A process that serves the mission (the discovery server): started
+/// before it, its output in `log_path`, stopped (SIGTERM, then SIGKILL
+/// after 5 s) when this goes.
+class Service {
+ public:
+  Service(const std::vector<std::string>& argv, const std::string& log_path) {
+    pid_ = fork();
+    if (pid_ < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+    if (pid_ == 0) {
+      setpgid(0, 0);
+      const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd >= 0) {
+        dup2(fd, 1);
+        dup2(fd, 2);
+        close(fd);
+      }
+      std::vector<char*> args;
+      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+      args.push_back(nullptr);
+      execvp(args[0], args.data());
+      std::fprintf(stderr, "cannot run %s: %s\n", args[0], std::strerror(errno));
+      _exit(127);
+    }
+  }
+  ~Service() {
+    if (pid_ <= 0) return;
+    kill(pid_, SIGTERM);
+    for (int i = 0; i < 50; ++i) {
+      if (waitpid(pid_, nullptr, WNOHANG) == pid_) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    kill(pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+  }
+  Service(const Service&) = delete;
+  Service& operator=(const Service&) = delete;
+  /// False when it has exited already (its log says why).
+  bool Running() const { return pid_ > 0 && waitpid(pid_, nullptr, WNOHANG) == 0; }
+
+ private:
+  pid_t pid_ = -1;
+};
 
 /// A process's command line on its host: `ip netns exec` on a netns host;
 /// on an ssh host the installed binaries, scenarios and vehicle files under
@@ -426,7 +597,8 @@ std::vector<std::string> OnHost(const FleetHost& h, const Fleet& f, const std::v
     if (k == "--journal" || k == "--events" || k == "--out")
       v = "/var/lib/auvmap/" + (v.rfind(local_prefix, 0) == 0 ? v.substr(local_prefix.size() + 1) : fs::path(v).filename().string());
   }
-  std::string cmd = "FASTRTPS_DEFAULT_PROFILES_FILE=" + h.prefix + "/share/auvmap/deploy/dds-" + f.discovery + ".xml";
+  std::string cmd = "FASTRTPS_DEFAULT_PROFILES_FILE=" + h.prefix + "/share/auvmap/deploy/dds-" +
+                    (f.discovery == "server" ? std::string("discovery-server") : f.discovery) + ".xml";
   for (const auto& a : remote) cmd += " '" + a + "'";
   return {"ssh", "-tt", "-o", "BatchMode=yes", h.ssh, cmd};
 }
@@ -638,7 +810,7 @@ int RunFleet(const FleetOptions& o, std::ostream& log) {
            "the agents pace themselves to it\n";
   std::unique_ptr<NetnsLab> lab;
   if (!netns.empty() && !run.dry_run)
-    lab = std::make_unique<NetnsLab>(netns, f.block_multicast, !f.faults.empty() || comms, log);
+    lab = std::make_unique<NetnsLab>(netns, f.block_multicast, !f.faults.empty() || comms, f.discovery_port, log);
   const std::string local_prefix = fs::absolute(out).string();
   run.place = [&](const std::string& name, const std::vector<std::string>& argv) {
     return OnHost(*where.at(name), f, argv, local_prefix);
@@ -647,13 +819,34 @@ int RunFleet(const FleetOptions& o, std::ostream& log) {
   if (lab && (!f.faults.empty() || comms)) {
     rules = std::make_unique<LinkRules>(f, s, run, netns, *lab, out, log);
     run.on_tick = [&](const nlohmann::json& progress) { rules->Tick(progress); };
-    run.annotate = [&](nlohmann::json& summary) { rules->Annotate(summary); };
   }
+  if (lab)
+    run.annotate = [&](nlohmann::json& summary) {
+      if (rules) rules->Annotate(summary);
+      summary["network"] = {{"discovery", f.discovery}, {"sent_by_host", lab->Traffic(netns)}};
+    };
   if (run.dry_run) {
     log << "auvmap fleet: " << f.hosts.size() << " hosts, discovery " << f.discovery << ", DDS profile " << profile << "\n";
     for (const auto& h : f.hosts)
-      if (h.kind == "ssh" && f.discovery == "unicast")
-        log << "auvmap fleet: copy " << profile << " to " << h.ssh << ":" << h.prefix << "/share/auvmap/deploy/dds-unicast.xml\n";
+      if (h.kind == "ssh" && f.discovery != "multicast")
+        log << "auvmap fleet: copy " << profile << " to " << h.ssh << ":" << h.prefix << "/share/auvmap/deploy/"
+            << fs::path(profile).filename().string() << "\n";
+    if (f.discovery == "server") log << "discovery server: " << ShellLine(DiscoveryServerLine(f)) << "\n";
+  }
+  std::unique_ptr<Service> server;
+  if (f.discovery == "server" && !run.dry_run) {
+    MakeDirectories(out + "/logs", "--out");
+    const std::string server_log = out + "/logs/discovery-server.log";
+    server = std::make_unique<Service>(DiscoveryServerLine(f), server_log);
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // listening before the first client asks
+    if (!server->Running()) {
+      std::ifstream in(server_log);
+      std::stringstream why;
+      why << in.rdbuf();
+      throw std::runtime_error("the discovery server did not start on " + f.discovery_host + ": " + why.str());
+    }
+    log << "auvmap fleet: discovery server on " << f.discovery_host << " (" << DiscoveryServerHost(f).address << ":"
+        << f.discovery_port << ")\n";
   }
   return RunMission(run, log);
 }

@@ -14,7 +14,8 @@
 /// The fleet file:
 ///
 ///     scenario: ../scenarios/vortex.yaml   # relative to the fleet file
-///     discovery: multicast                 # or unicast (initial peers)
+///     discovery: multicast                 # or unicast (initial peers), or server
+///     discovery_server: {host: shore, port: 11811}   # discovery: server (default: the field server's host)
 ///     security: certs                      # DDS Security on (`auvmap certs` wrote it)
 ///     netns: {subnet: 10.231.0, block_multicast: false}
 ///     hosts:
@@ -35,7 +36,11 @@
 /// one agent; at most one simulator (none: the vehicles' own navigation and
 /// sensors publish) and one field server. The DDS profile is deploy/'s
 /// dds-multicast.xml, or for unicast a copy of dds-unicast.xml with every
-/// host's address as an initial peer, written to the results directory.
+/// host's address as an initial peer, or for server a copy of
+/// dds-discovery-server.xml with the server's address and port, written to
+/// the results directory. With a discovery server the command starts Fast
+/// DDS's (fast-discovery-server, of fastdds-tools) on its host before the
+/// mission and stops it after.
 
 #include <ostream>
 #include <string>
@@ -79,7 +84,9 @@ struct FleetFault {
 struct Fleet {
   std::string path;      ///< of the fleet file
   std::string scenario;  ///< resolved against the fleet file's folder
-  std::string discovery = "multicast";
+  std::string discovery = "multicast";  ///< multicast | unicast | server
+  std::string discovery_host;  ///< discovery: server: the host that runs it (default: the field server's)
+  int discovery_port = 11811;
   /// DDS Security on: the directory of `auvmap certs` (resolved against the
   /// fleet file's folder; ssh hosts read their copy in /etc/auvmap/certs).
   std::string security;

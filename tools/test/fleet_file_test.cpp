@@ -55,6 +55,28 @@ TEST(FleetFile, UnknownAndDuplicateKeysAreRefusedInEverySection) {
             0u);
 }
 
+TEST(FleetFile, ADiscoveryServerRunsOnTheFieldServersHostOrTheOneNamed) {
+  char name[] = "/tmp/auvmap-fleet-XXXXXX";
+  const int fd = mkstemp(name);
+  ASSERT_GE(fd, 0);
+  close(fd);
+  std::ofstream(name) << "scenario: " << SourceDir() << "/tests/data/fleet3.yaml\ndiscovery: server\n" << kHosts;
+  EXPECT_EQ(LoadFleet(name).discovery_host, "shore");
+  std::ofstream(name) << "scenario: " << SourceDir()
+                      << "/tests/data/fleet3.yaml\ndiscovery: server\ndiscovery_server: {host: sim, port: 12000}\n" << kHosts;
+  const Fleet f = LoadFleet(name);
+  EXPECT_EQ(f.discovery_host, "sim");
+  EXPECT_EQ(f.discovery_port, 12000);
+  std::remove(name);
+  EXPECT_EQ(Load(std::string("discovery: server\ndiscovery_server: {host: ship}\n") + kHosts),
+            "discovery_server.host = ship: must name one of the hosts");
+  EXPECT_EQ(Load(std::string("discovery: server\ndiscovery_server: {port: 80}\n") + kHosts),
+            "discovery_server.port = 80: must be in [1024, 65535]");
+  EXPECT_EQ(Load(std::string("discovery: unicast\ndiscovery_server: {port: 12000}\n") + kHosts),
+            "discovery_server = (given): needs discovery: server");
+  EXPECT_EQ(Load(std::string("discovery: gossip\n") + kHosts), "discovery = gossip: must be multicast, unicast or server");
+}
+
 TEST(FleetFile, EveryRuleNamesTheFieldTheValueAndTheRule) {
   EXPECT_EQ(Load("hosts:\n  - {name: Sim, kind: netns, runs: [sim]}\n"),
             "hosts[0].name = Sim: must be 1 to 12 characters of a-z, 0-9 and -");

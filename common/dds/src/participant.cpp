@@ -149,6 +149,14 @@ Participant::Participant(int domain_id, const std::string& name, TransportProfil
     } else {
       local(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
     }
+    // A lost packet is resent after the reader's NACK, which answers the
+    // writer's heartbeat: Fast DDS's default period of 3 s makes every loss
+    // cost seconds on a lossy link, so 250 ms elsewhere. On this host's
+    // loopback nothing is lost but to a full socket buffer, and 250 ms cost
+    // a fleet of 32 a fifth of its datagrams (a heartbeat and its
+    // acknowledgement per matched reader, and the readers are N - 1): 1 s,
+    // unless the loss gate drops datagrams.
+    if (link_loss == 0.0) heartbeat_period_ = eprosima::fastrtps::Duration_t(1, 0);
     eprosima::fastrtps::rtps::Locator_t peer;
     peer.kind = LOCATOR_KIND_UDPv4;
     eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
@@ -250,17 +258,11 @@ void Apply(Qos& q, const TopicQos& t) {
 }
 }  // namespace
 
-fdds::DataWriterQos Participant::WriterQos(const TopicQos& t) {
+fdds::DataWriterQos Participant::WriterQos(const TopicQos& t) const {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   Apply(q, t);
   q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 100000000);
-  // A lost packet is resent after the reader's NACK, which answers the
-  // writer's heartbeat: Fast DDS's default period of 3 s makes every loss
-  // cost seconds on a lossy link; 1 s keeps repair within a step or two of
-  // the mission. (250 ms cost a fleet of 32 on one host a fifth of its
-  // datagrams: a heartbeat and its acknowledgement per matched reader, and
-  // the readers are N - 1.)
-  q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(1, 0);
+  q.reliable_writer_qos().times.heartbeatPeriod = heartbeat_period_;
   return q;
 }
 

@@ -254,12 +254,14 @@ class Participant {
     topics_[name] = topic;
     return topic;
   }
-  static eprosima::fastdds::dds::DataWriterQos WriterQos(const TopicQos& q);
+  eprosima::fastdds::dds::DataWriterQos WriterQos(const TopicQos& q) const;
   static eprosima::fastdds::dds::DataReaderQos ReaderQos(const TopicQos& q);
 
   int domain_id_;
   bool secure_ = false;
   double link_loss_ = 0.0;
+  /// Reliable writers' heartbeat (see WriterQos).
+  eprosima::fastrtps::Duration_t heartbeat_period_{0, 250000000};
   std::shared_ptr<LinkLossGate> gate_;  // shared with the transport's filter
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
