@@ -100,7 +100,7 @@ void Security::Check() const {
 }
 
 Participant::Participant(int domain_id, const std::string& name, TransportProfile transport, double link_loss,
-                         std::uint64_t loss_seed, const Security& security)
+                         std::uint64_t loss_seed, const Security& security, int mission_processes)
     : domain_id_(domain_id), secure_(security.on()), link_loss_(link_loss) {
   security.Check();
   if (security.on() && link_loss > 0.0)
@@ -134,8 +134,12 @@ Participant::Participant(int domain_id, const std::string& name, TransportProfil
       udp->interfaceWhiteList.push_back("127.0.0.1");
       // Unicast discovery reaches the participants of this many indices on
       // the host: a mission of N agents has N + 2 (with 32, the field
-      // server never met the simulator beyond the former 32).
-      udp->maxInitialPeersRange = 100;
+      // server never met the simulator beyond Fast DDS's 4, then 32). Each
+      // announcement goes to every port of the range, so a mission's own
+      // size and a few more rather than 100 (a fleet of 8 sent ten times
+      // the datagrams it needed).
+      udp->maxInitialPeersRange = static_cast<std::uint32_t>(
+          mission_processes > 0 ? std::min(100, mission_processes + kSpareParticipants) : 100);
       qos.transport().user_transports.push_back(udp);
     };
     if (link_loss > 0.0) {

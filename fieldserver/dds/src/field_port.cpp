@@ -24,7 +24,8 @@ AgentRow FromIdl(const ::auvmap::AgentStatus& st) {
 FieldServerPort::FieldServerPort(const Scenario& s, const PortOptions& o, const MeasurementVerifier* verifier)
     : s_(s),
       participant_(o.domain, "auvmap-fieldserver", auvmap::dds::ParseTransport(o.transport), o.link_loss,
-                   s.seed * 65536u + 65535u, auvmap::dds::Security{o.security, security::kFieldServerIdentity}),
+                   s.seed * 65536u + 65535u, auvmap::dds::Security{o.security, security::kFieldServerIdentity},
+                   auvmap::dds::MissionProcesses(s.vehicles.size())),
       clock_r_(participant_.MakeReader<::auvmap::Clock>()),
       plan_r_(participant_.MakeReader<::auvmap::PlannedPath>()),
       status_r_(participant_.MakeReader<::auvmap::AgentStatus>()),

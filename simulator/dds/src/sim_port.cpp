@@ -37,7 +37,8 @@ std::string LinksJson(const LinkTable& table, std::uint64_t k, double t_s) {
 
 SimulatorPort::SimulatorPort(const Scenario& s, int domain, auvmap::dds::TransportProfile transport,
                              const std::string& security, std::string links_file)
-    : participant_(domain, "auvmap-sim", transport, 0.0, 0, auvmap::dds::Security{security, security::kSimIdentity}),
+    : participant_(domain, "auvmap-sim", transport, 0.0, 0, auvmap::dds::Security{security, security::kSimIdentity},
+                   auvmap::dds::MissionProcesses(s.vehicles.size())),
       clock_w_(participant_.MakeWriter<::auvmap::Clock>()),
       truth_w_(participant_.MakeWriter<::auvmap::TruthSnapshot>()),
       links_w_(s.comms.enabled ? std::make_optional(participant_.MakeWriter<::auvmap::CommsLinks>()) : std::nullopt),

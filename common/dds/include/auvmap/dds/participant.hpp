@@ -77,6 +77,16 @@ std::string VehiclePartition(std::uint16_t vehicle_id);
 /// Every vehicle's partition (a reader of all: tests, tools).
 inline constexpr const char* kEveryVehicle = "vehicle-*";
 
+/// Participants on the host beyond a mission's own that its unicast
+/// discovery reaches first (an operator's console, a test tool, a restarted
+/// process before its old port is free). One beyond them still finds the
+/// mission: its own announcements reach every port below 100, and those it
+/// reaches answer it.
+inline constexpr int kSpareParticipants = 8;
+/// The mission's participants: one agent per vehicle, the simulator and
+/// the field server.
+inline int MissionProcesses(std::size_t vehicles) { return static_cast<int>(vehicles) + 2; }
+
 /// The QoS intent of one topic (README topic table).
 struct TopicQos {
   bool reliable = true;
@@ -204,8 +214,13 @@ class Participant {
   /// link_loss is not in [0, 1), or > 0 without kLocalhost or with
   /// security (the gate reads the submessages the plugins encrypt), or when
   /// a security file is missing.
+  ///
+  /// `mission_processes`: with kLocalhost, how many participants the
+  /// mission has on this host (its vehicles, simulator and field server);
+  /// unicast discovery then announces to that many ports and
+  /// kSpareParticipants more instead of 100. 0: 100.
   Participant(int domain_id, const std::string& name, TransportProfile transport, double link_loss = 0.0,
-              std::uint64_t loss_seed = 0, const Security& security = {});
+              std::uint64_t loss_seed = 0, const Security& security = {}, int mission_processes = 0);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
