@@ -53,6 +53,7 @@ for kind in multicast unicast server; do
   D=$((D + 1))
 done
 grep -q '<address>10.231.0.22</address>' unicast/dds-unicast.xml || fail "the unicast profile lacks a host's address"
+grep -q '<maxInitialPeersRange>4</maxInitialPeersRange>' unicast/dds-unicast.xml || fail "the unicast profile's port range"
 grep -q '<address>10.231.0.14</address>' server/dds-discovery-server.xml || fail "the client profile lacks the server's address"
 grep -q "discovery server on shore (10.231.0.14:11811)" server.log || fail "no discovery server started: $(tail -5 server.log)"
 pgrep -f "fast-discovery-server -i 0 -l 10.231.0.14" > /dev/null && fail "the discovery server outlived the mission"

@@ -226,7 +226,8 @@ std::string DiscoveryServerProfile(const std::string& template_path, const std::
   return xml.substr(0, a) + "<address>" + address + xml.substr(b, p - b) + "<port>" + std::to_string(port) + xml.substr(q);
 }
 
-std::string UnicastProfile(const std::string& template_path, const std::vector<std::string>& addresses) {
+std::string UnicastProfile(const std::string& template_path, const std::vector<std::string>& addresses,
+                           int per_host) {
   std::ifstream in(template_path);
   if (!in) throw InputError("cannot read " + template_path);
   std::stringstream buf;
@@ -239,7 +240,15 @@ std::string UnicastProfile(const std::string& template_path, const std::vector<s
   for (const auto& addr : addresses)
     peers += "            <locator><udpv4><address>" + addr + "</address></udpv4></locator>\n";
   peers += "          ";
-  return xml.substr(0, a) + peers + xml.substr(b);
+  xml = xml.substr(0, a) + peers + xml.substr(b);
+  // Each address is tried at the ports of its first participants only
+  // (Fast DDS: 4): two hosts' fifth processes would never meet.
+  const std::string type = "<type>UDPv4</type>";
+  const auto t = xml.find(type);
+  if (t == std::string::npos) throw InputError(template_path + ": no UDPv4 transport to give the hosts' port range");
+  if (xml.find("<maxInitialPeersRange>") == std::string::npos)
+    xml.insert(t + type.size(), "\n        <maxInitialPeersRange>" + std::to_string(per_host) + "</maxInitialPeersRange>");
+  return xml;
 }
 
 }  // namespace
@@ -503,12 +512,24 @@ std::string PrepareProfile(const Fleet& f, const std::string& deploy, const std:
   if (f.discovery == "unicast") {
     std::vector<std::string> addrs;
     for (const auto& h : f.hosts) addrs.push_back(h.address);
-    xml = UnicastProfile(deploy + "/dds-unicast.xml", addrs);
+    // The most processes on one host, and two more (a restarted process
+    // before its old port is free).
+    std::size_t most = 0;
+    for (const auto& h : f.hosts) most = std::max(most, h.runs.size());
+    xml = UnicastProfile(deploy + "/dds-unicast.xml", addrs, std::max(4, static_cast<int>(most) + 2));
     name = "dds-unicast.xml";
   } else {
     xml = DiscoveryServerProfile(deploy + "/dds-discovery-server.xml", DiscoveryServerHost(f).address, f.discovery_port);
     name = "dds-discovery-server.xml";
   }
+  // Test hosts share this machine's cores: a start of 64 agents starved
+  // some for longer than the profiles' 10 s lease, and the discovery
+  // server dropped them.
+  const bool lab = std::all_of(f.hosts.begin(), f.hosts.end(), [](const FleetHost& h) { return h.kind == "netns"; });
+  const std::string open = "<leaseDuration>", close = "</leaseDuration>";
+  const auto a = xml.find(open), b = xml.find(close);
+  if (lab && a != std::string::npos && b != std::string::npos && a < b)
+    xml = xml.substr(0, a + open.size()) + "<sec>60</sec>" + xml.substr(b);
   if (!dry_run) {
     MakeDirectories(out, "--out");
     std::ofstream(out + "/" + name) << xml;

@@ -127,6 +127,14 @@ Participant::Participant(int domain_id, const std::string& name, TransportProfil
   // that sets its own size keeps it.
   constexpr std::uint32_t kSocketBuffer = 4u << 20;
   if (qos.transport().listen_socket_buffer_size == 0) qos.transport().listen_socket_buffer_size = kSocketBuffer;
+  // A lost packet is resent after the reader's NACK, which answers the
+  // writer's heartbeat: Fast DDS's default period of 3 s makes every loss
+  // cost seconds on a lossy link, so 250 ms. Each heartbeat goes to every
+  // matched reader and is acknowledged, and the readers are the fleet: so
+  // beyond 16 participants the period grows with the fleet (the fleet's
+  // heartbeats a second stay those of 16; at 250 ms they were a fifth of a
+  // 32-agent fleet's datagrams).
+  double heartbeat_s = 0.25 * std::max(1.0, mission_processes / 16.0);
   if (transport == TransportProfile::kLocalhost) {
     qos.transport().use_builtin_transports = false;
     auto local = [&](auto udp) {
@@ -153,14 +161,9 @@ Participant::Participant(int domain_id, const std::string& name, TransportProfil
     } else {
       local(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
     }
-    // A lost packet is resent after the reader's NACK, which answers the
-    // writer's heartbeat: Fast DDS's default period of 3 s makes every loss
-    // cost seconds on a lossy link, so 250 ms elsewhere. On this host's
-    // loopback nothing is lost but to a full socket buffer, and 250 ms cost
-    // a fleet of 32 a fifth of its datagrams (a heartbeat and its
-    // acknowledgement per matched reader, and the readers are N - 1): 1 s,
-    // unless the loss gate drops datagrams.
-    if (link_loss == 0.0) heartbeat_period_ = eprosima::fastrtps::Duration_t(1, 0);
+    // On this host's loopback nothing is lost but to a full socket buffer:
+    // at least 1 s unless the loss gate drops datagrams (see below).
+    if (link_loss == 0.0) heartbeat_s = std::max(heartbeat_s, 1.0);
     eprosima::fastrtps::rtps::Locator_t peer;
     peer.kind = LOCATOR_KIND_UDPv4;
     eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
@@ -189,6 +192,7 @@ Participant::Participant(int domain_id, const std::string& name, TransportProfil
                        file + security::PermissionsFile(security.identity));
     props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
   }
+  heartbeat_period_ = ToDuration(heartbeat_s);
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos);
   if (!participant_)
     throw std::runtime_error("cannot create the DDS participant on domain " + std::to_string(domain_id) +

@@ -218,7 +218,8 @@ class Participant {
   /// `mission_processes`: with kLocalhost, how many participants the
   /// mission has on this host (its vehicles, simulator and field server);
   /// unicast discovery then announces to that many ports and
-  /// kSpareParticipants more instead of 100. 0: 100.
+  /// kSpareParticipants more instead of 100 (0: 100); on any transport,
+  /// beyond 16 the reliable writers' heartbeat period grows with it.
   Participant(int domain_id, const std::string& name, TransportProfile transport, double link_loss = 0.0,
               std::uint64_t loss_seed = 0, const Security& security = {}, int mission_processes = 0);
   ~Participant();
