@@ -590,7 +590,10 @@ class Service {
   Service(const Service&) = delete;
   Service& operator=(const Service&) = delete;
   /// False when it has exited already (its log says why).
-  bool Running() const { return pid_ > 0 && waitpid(pid_, nullptr, WNOHANG) == 0; }
+  bool Running() {
+    if (pid_ > 0 && waitpid(pid_, nullptr, WNOHANG) == pid_) pid_ = -1;  // reaped: not to be signalled
+    return pid_ > 0;
+  }
 
  private:
   pid_t pid_ = -1;

@@ -144,8 +144,8 @@ Participant::Participant(int domain_id, const std::string& name, TransportProfil
       // the host: a mission of N agents has N + 2 (with 32, the field
       // server never met the simulator beyond Fast DDS's 4, then 32). Each
       // announcement goes to every port of the range, so a mission's own
-      // size and a few more rather than 100 (a fleet of 8 sent ten times
-      // the datagrams it needed).
+      // size and a few more rather than 100 (a fleet of 8 sent twice the
+      // datagrams it needed).
       udp->maxInitialPeersRange = static_cast<std::uint32_t>(
           mission_processes > 0 ? std::min(100, mission_processes + kSpareParticipants) : 100);
       qos.transport().user_transports.push_back(udp);
@@ -162,7 +162,8 @@ Participant::Participant(int domain_id, const std::string& name, TransportProfil
       local(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
     }
     // On this host's loopback nothing is lost but to a full socket buffer:
-    // at least 1 s unless the loss gate drops datagrams (see below).
+    // at least 1 s, unless the loss gate drops datagrams (a 1 s heartbeat
+    // under 30% loss held the lockstep barrier past its lease).
     if (link_loss == 0.0) heartbeat_s = std::max(heartbeat_s, 1.0);
     eprosima::fastrtps::rtps::Locator_t peer;
     peer.kind = LOCATOR_KIND_UDPv4;
