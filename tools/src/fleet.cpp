@@ -524,8 +524,13 @@ std::string PrepareProfile(const Fleet& f, const std::string& deploy, const std:
   }
   // Test hosts share this machine's cores: a start of 64 agents starved
   // some for longer than the profiles' 10 s lease, and the discovery
-  // server dropped them.
-  const bool lab = std::all_of(f.hosts.begin(), f.hosts.end(), [](const FleetHost& h) { return h.kind == "netns"; });
+  // server dropped them. So a large fleet of test hosts leases 60 s (a
+  // small one keeps 10 s: a partition longer than the lease is what the
+  // repair protocol is tested against).
+  std::size_t processes = 0;
+  for (const auto& h : f.hosts) processes += h.runs.size();
+  const bool lab = processes > 16 &&
+                   std::all_of(f.hosts.begin(), f.hosts.end(), [](const FleetHost& h) { return h.kind == "netns"; });
   const std::string open = "<leaseDuration>", close = "</leaseDuration>";
   const auto a = xml.find(open), b = xml.find(close);
   if (lab && a != std::string::npos && b != std::string::npos && a < b)
