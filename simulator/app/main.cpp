@@ -214,8 +214,12 @@ class Simulation {
     auto next_announce = Clock::now() + std::chrono::milliseconds(250);
     // Step 0 also waits for the mission's other processes to listen (a
     // field server that matches only after a fast mission has ended would
-    // never see the clock move).
-    auto ready = [&] { return board_.Complete(k) && (k > 0 || port_.clock_readers() >= o_.wait_readers); };
+    // never see the clock move), and for the field server's truth reader
+    // when truth goes out: one matched a few steps late had no truth of
+    // step 0 to score it against, and a run's figures then depended on it.
+    const bool truth_out = truth_fits_ && s_.simulator.truth_snapshot_interval_s > 0.0 && o_.wait_readers > 0;
+    auto listening = [&] { return port_.clock_readers() >= o_.wait_readers && (!truth_out || port_.truth_readers() >= 1); };
+    auto ready = [&] { return board_.Complete(k) && (k > 0 || listening()); };
     while (!ready() && !process::StopRequested()) {
       const double left = Seconds(deadline - Clock::now());
       if (left <= 0.0) break;

@@ -47,6 +47,7 @@ class SimulatorPort {
 
   /// Readers matched to the clock (the agents' vehicles, the field server).
   int clock_readers() const { return clock_w_.matched(); }
+  int truth_readers() const { return truth_w_.matched(); }
 
   /// Waits up to `seconds` for a command (actuators or setpoints).
   void Wait(double seconds);
