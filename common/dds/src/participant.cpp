@@ -216,28 +216,31 @@ Participant::~Participant() {
 
 std::string VehiclePartition(std::uint16_t vehicle_id) { return "vehicle-" + std::to_string(vehicle_id); }
 
+namespace {
+/// The publisher or subscriber of `partition`, made on first use with
+/// `make` from a QoS naming it.
+template <typename Entity, typename Qos, typename Make>
+Entity* InPartition(std::map<std::string, Entity*>& made, const std::string& partition, Qos qos, Make make) {
+  Entity*& e = made[partition];
+  if (e == nullptr) {
+    qos.partition().push_back(partition.c_str());
+    e = make(qos);
+    if (e == nullptr) throw std::runtime_error("cannot create a DDS publisher or subscriber in partition " + partition);
+  }
+  return e;
+}
+}  // namespace
+
 fdds::Publisher* Participant::PublisherIn(const std::string& partition) {
   if (partition.empty()) return publisher_;
-  auto& pub = partition_publishers_[partition];
-  if (pub == nullptr) {
-    fdds::PublisherQos q = fdds::PUBLISHER_QOS_DEFAULT;
-    q.partition().push_back(partition.c_str());
-    pub = participant_->create_publisher(q);
-    if (pub == nullptr) throw std::runtime_error("cannot create a DDS publisher in partition " + partition);
-  }
-  return pub;
+  return InPartition(partition_publishers_, partition, fdds::PUBLISHER_QOS_DEFAULT,
+                     [&](const fdds::PublisherQos& q) { return participant_->create_publisher(q); });
 }
 
 fdds::Subscriber* Participant::SubscriberIn(const std::string& partition) {
   if (partition.empty()) return subscriber_;
-  auto& sub = partition_subscribers_[partition];
-  if (sub == nullptr) {
-    fdds::SubscriberQos q = fdds::SUBSCRIBER_QOS_DEFAULT;
-    q.partition().push_back(partition.c_str());
-    sub = participant_->create_subscriber(q);
-    if (sub == nullptr) throw std::runtime_error("cannot create a DDS subscriber in partition " + partition);
-  }
-  return sub;
+  return InPartition(partition_subscribers_, partition, fdds::SUBSCRIBER_QOS_DEFAULT,
+                     [&](const fdds::SubscriberQos& q) { return participant_->create_subscriber(q); });
 }
 
 void Participant::MarkLossy(const eprosima::fastrtps::rtps::GUID_t& guid) {
