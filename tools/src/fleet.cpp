@@ -542,22 +542,6 @@ std::string PrepareProfile(const Fleet& f, const std::string& deploy, const std:
   return fs::absolute(out + "/" + name).string();
 }
 
-/// Fast DDS's discovery server on its host, listening on the host's
-/// address: `fast-discovery-server` is what `fastdds discovery` runs.
-std::vector<std::string> DiscoveryServerLine(const Fleet& f) {
-  const FleetHost& h = DiscoveryServerHost(f);
-  const std::vector<std::string> argv = {"fast-discovery-server", "-i", "0", "-l", h.address, "-p",
-                                         std::to_string(f.discovery_port)};
-  if (h.kind == "ssh") {
-    std::string cmd;
-    for (const auto& a : argv) cmd += (cmd.empty() ? "" : " ") + a;
-    return {"ssh", "-tt", "-o", "BatchMode=yes", h.ssh, cmd};
-  }
-  std::vector<std::string> a = {fs::exists("/usr/sbin/ip") ? "/usr/sbin/ip" : "/sbin/ip", "netns", "exec", NetnsName(h)};
-  a.insert(a.end(), argv.begin(), argv.end());
-  return a;
-}
-
 /// A process that serves the mission (the discovery server): started
 /// before it, its output in `log_path`, stopped (SIGTERM, then SIGKILL
 /// after 5 s) when this goes.
@@ -629,6 +613,19 @@ std::vector<std::string> OnHost(const FleetHost& h, const Fleet& f, const std::v
   std::string cmd = "FASTRTPS_DEFAULT_PROFILES_FILE=" + h.prefix + "/share/auvmap/deploy/dds-" +
                     (f.discovery == "server" ? std::string("discovery-server") : f.discovery) + ".xml";
   for (const auto& a : remote) cmd += " '" + a + "'";
+  return {"ssh", "-tt", "-o", "BatchMode=yes", h.ssh, cmd};
+}
+
+/// Fast DDS's discovery server on its host, listening on the host's
+/// address: `fast-discovery-server` is what `fastdds discovery` runs (on
+/// an ssh host from the PATH, not the install prefix).
+std::vector<std::string> DiscoveryServerLine(const Fleet& f) {
+  const FleetHost& h = DiscoveryServerHost(f);
+  const std::vector<std::string> argv = {"fast-discovery-server", "-i", "0", "-l", h.address, "-p",
+                                         std::to_string(f.discovery_port)};
+  if (h.kind == "netns") return OnHost(h, f, argv, "");
+  std::string cmd;
+  for (const auto& a : argv) cmd += (cmd.empty() ? "" : " ") + a;
   return {"ssh", "-tt", "-o", "BatchMode=yes", h.ssh, cmd};
 }
 
