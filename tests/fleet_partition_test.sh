@@ -16,7 +16,11 @@ need_netns
 D=${AUVMAP_TEST_DOMAIN:-152}
 printf 'scenario: %s\n%s\nfaults:\n  - {kind: cut, between: [auv1, "*"], from_s: 30, until_s: 3630}\n' \
   "$SRC/tests/data/fleet3.yaml" "$(fleet_hosts)" > hour.yaml
-timeout 250 "$TOOL" fleet hour.yaml --planner lawnmower --duration 3700 --domain "$D" --out hour \
+# At most 150x real time: the cut lasts 24 s of wall time or more, longer
+# than the profile's 10 s lease, so the peers drop vehicle 1 and its hour
+# comes back by the repair protocol (a cut shorter than the lease is healed
+# by DDS's own resends, as a short fade at sea would be).
+timeout 250 "$TOOL" fleet hour.yaml --planner lawnmower --duration 3700 --pace 150 --domain "$D" --out hour \
   --vehicles-dir "$SRC/vehicles" --deploy-dir "$SRC/deploy" --no-progress 2> hour.log || fail "the fleet exited $?"
 "$PY" "$SRC/tests/check_mission.py" hour --min-taken $((3 * 3600)) || fail "after the heal"
 "$PY" - <<'PYEOF' || fail "the partition"
