@@ -618,12 +618,22 @@ std::vector<std::string> OnHost(const FleetHost& h, const Fleet& f, const std::v
 
 /// Fast DDS's discovery server on its host, listening on the host's
 /// address: `fast-discovery-server` is what `fastdds discovery` runs (on
-/// an ssh host from the PATH, not the install prefix).
+/// an ssh host from the PATH, not the install prefix). On a netns host it
+/// runs at nice -10: every participant's discovery goes through it, and
+/// the test hosts share this machine's cores. At its fair share (one
+/// process of 67 in a 64-agent fleet) it had used 5 s of CPU in the first
+/// 94 s, its socket held 7.9 MB of unread announcements and had dropped
+/// 21,000, and the agents never matched the simulator (one start in five
+/// completed); at nice -10 the mission started within 8 s.
 std::vector<std::string> DiscoveryServerLine(const Fleet& f) {
   const FleetHost& h = DiscoveryServerHost(f);
   const std::vector<std::string> argv = {"fast-discovery-server", "-i", "0", "-l", h.address, "-p",
                                          std::to_string(f.discovery_port)};
-  if (h.kind == "netns") return OnHost(h, f, argv, "");
+  if (h.kind == "netns") {
+    std::vector<std::string> raised = {"nice", "-n", "-10"};
+    raised.insert(raised.end(), argv.begin(), argv.end());
+    return OnHost(h, f, raised, "");
+  }
   std::string cmd;
   for (const auto& a : argv) cmd += (cmd.empty() ? "" : " ") + a;
   return {"ssh", "-tt", "-o", "BatchMode=yes", h.ssh, cmd};
