@@ -1,9 +1,14 @@
 # REMUS 100, as published by T. I. Fossen: Handbook of Marine Craft
 # Hydrodynamics and Motion Control, 2nd ed., Wiley 2021, section 8.4.2, and
-# the remus100 model of his MIT-licensed Python Vehicle Simulator. Hull drag
-# from Allen, Vorus and Prestero (2000). Length 1.6 m, diameter 0.19 m; the
-# mass is that of the displaced prolate spheroid (31.0 kg, neutrally
-# buoyant); 2.5 m/s at 1525 rpm in still water.
+# the remus100 model of his MIT-licensed Python Vehicle Simulator (its
+# version of 2024 and later: two rudder fins and two stern planes of
+# 0.00665 m^2 each, fins with a 0.1 s lag and a 15 deg limit, a yaw time
+# constant of 1 s). Hull drag from Allen, Vorus and Prestero (2000).
+# Length 1.6 m, diameter 0.19 m; the mass is that of the displaced prolate
+# spheroid (31.0 kg, neutrally buoyant); 2.5 m/s at 1525 rpm in still
+# water. At 900 rpm the published model turns with 10 deg of rudder on a
+# circle of 28.1 m radius and settles at -7.12 deg of pitch after a 5 deg
+# stern-plane step; the unit tests hold this file to those figures.
 name: remus100
 hull:
   length_m: 1.6
@@ -24,22 +29,25 @@ damping:
   heave_time_constant_s: 20
   roll_damping_ratio: 0.3
   pitch_damping_ratio: 0.8
-  yaw_time_constant_s: 5
+  yaw_time_constant_s: 1
   low_speed_decay_s_per_m: 3  # surge and sway linear damping scale by exp(-3 U_r)
+# The published fins have a first-order lag and no slew limit of their
+# own: the rate bound here is the lag's fastest swing (from one limit to
+# the other, 30 deg in 0.1 s), so it never binds.
 rudder:
   lift_coefficient: 0.5
-  area_m2: 0.005              # one fin, 0.10 x 0.05 m
+  area_m2: 0.0133             # two fins of 0.00665 m^2 (upper and lower)
   x_m: -0.8                   # at the tail
-  max_angle_rad: 0.5235987756 # 30 deg
-  max_rate_rad_s: 0.5235987756  # servo slew, 30 deg/s
-  time_constant_s: 1.0
+  max_angle_rad: 0.2617993878 # 15 deg
+  max_rate_rad_s: 5.235987756 # 300 deg/s
+  time_constant_s: 0.1
 stern_plane:
   lift_coefficient: 0.7
-  area_m2: 0.01               # two fins, 0.10 x 0.05 m each
+  area_m2: 0.0133             # two fins of 0.00665 m^2 (port and starboard)
   x_m: -0.8
-  max_angle_rad: 0.5235987756
-  max_rate_rad_s: 0.5235987756
-  time_constant_s: 1.0
+  max_angle_rad: 0.2617993878
+  max_rate_rad_s: 5.235987756
+  time_constant_s: 0.1
 propeller:
   diameter_m: 0.14            # 5.5 inch
   thrust_deduction: 0.1
@@ -53,7 +61,7 @@ propeller:
                               # reference model's later versions scale it by 1/10 to
                               # match experiments
   max_rpm: 1525
-  max_rate_rpm_s: 1000
+  max_rate_rpm_s: 3050        # the 1 s lag's fastest swing (published: no slew limit)
   time_constant_s: 1.0
 # The vehicle's own autopilot (the frontseat's): heading and depth PDs and
 # the setpoints it accepts. A REMUS 100 is rated to 100 m and cruises

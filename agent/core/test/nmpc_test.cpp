@@ -418,7 +418,7 @@ TEST(NmpcZones, AnAreaOfHighInterestDrawsThePath) {
 }
 
 TEST(NmpcZones, AnAreaBesideThePathOutOfTheGainsReachDrawsItIn) {
-  // Everything unknown, heading north; an area 8 m to the east of the
+  // Everything unknown, heading north; an area 7 m to the east of the
   // straight path: the gain's gradient does not reach it, the area's
   // attraction does, and only for the vehicle nearest to it.
   Fixture f;
@@ -426,7 +426,7 @@ TEST(NmpcZones, AnAreaBesideThePathOutOfTheGainsReachDrawsItIn) {
   const NmpcInput in = f.Start(Vector3(20, 60, 3), 0.0);
   mission::MissionWeights w;
   w.revision = 3;
-  const mission::Zone zone = Box(mission::Zone::Kind::kHighInterest, 26, 34, 64, 72, 4.0);
+  const mission::Zone zone = Box(mission::Zone::Kind::kHighInterest, 26, 34, 63, 71, 4.0);
   w.zones.push_back(zone);
   ASSERT_FALSE(drawn.SetWeights(w));
   const std::vector<Vector3> straight = drawn.Rollout(in, std::vector<double>(30, 0.0));

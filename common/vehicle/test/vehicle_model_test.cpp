@@ -89,10 +89,9 @@ TEST(VehicleModel, RudderTurnsAreMirrorImages) {
 }
 
 TEST(VehicleModel, TurningCircleIsSteadyAndClosed) {
-  // 15 deg of rudder at full rpm: the yaw rate settles and the track is a
-  // circle (its points keep one distance from the centre). This model turns
-  // on a diameter of about 53 m (33 lengths) at 15 deg: the published fins
-  // are small (0.005 m^2 of rudder) against the hull's cross-flow drag.
+  // 15 deg of rudder (the limit) at full rpm: the yaw rate settles and the
+  // track is a circle (its points keep one distance from the centre), of
+  // about 37 m diameter (23 lengths).
   const VehicleModel m(ReferenceVehicle());
   VehicleState s = Simulate(m, {15 * kPi / 180, 0, 1525}, 60.0);
   const double r0 = s.nu[5];
@@ -131,6 +130,25 @@ TEST(VehicleModel, SternPlaneStepPitchesAndSettles) {
   EXPECT_LT(std::abs(s.nu[4]), 1e-3);
 }
 
+// The published model's figures (Fossen's remus100, the version the
+// vehicle file cites, run open-loop from rest with its own Euler at 5 ms
+// until settled): at 900 rpm, 10 deg of rudder turns on a circle of 28.12 m
+// radius at 1.493 m/s, and a 5 deg stern-plane step settles at -7.116 deg
+// of pitch. The shipped file must give the same turn and pitch, to 2%
+// (the integrators differ; the hull, fins and propeller do not).
+TEST(VehicleModel, ShippedFileTurnsAndPitchesAsThePublishedModel) {
+  const VehicleModel m(ReferenceVehicle());
+  VehicleState s0;
+  s0.eta[2] = 20.0;
+  const VehicleState turn = Simulate(m, {10 * kPi / 180, 0, 900}, 200.0, Vector3::Zero(), Integrator::kRk4, s0);
+  const double speed = turn.nu.head<2>().norm();
+  EXPECT_NEAR(speed, 1.493, 0.02 * 1.493);
+  EXPECT_NEAR(speed / std::abs(turn.nu[5]), 28.12, 0.02 * 28.12);
+  const VehicleState pitch = Simulate(m, {0, 5 * kPi / 180, 900}, 120.0, Vector3::Zero(), Integrator::kRk4, s0);
+  EXPECT_NEAR(pitch.eta[4] * 180 / kPi, -7.116, 0.02 * 7.116);
+  EXPECT_LT(std::abs(pitch.nu[4]), 1e-4);  // settled
+}
+
 TEST(VehicleModel, KineticEnergyDecaysWithoutThrust) {
   const VehicleModel m(ReferenceVehicle());
   VehicleState s;
@@ -149,18 +167,33 @@ TEST(VehicleModel, KineticEnergyDecaysWithoutThrust) {
   EXPECT_LT(energy, 0.05 * 0.5 * 2.0 * 2.0 * m.mass_matrix()(0, 0));
 }
 
+std::string RemusText();
+std::string Replaced(std::string text, const std::string& from, const std::string& to);
+
 TEST(VehicleModel, ActuatorsObeyHardAndRateLimits) {
-  const VehicleModel m(ReferenceVehicle());
+  // The shipped fins' rate bound is the lag's fastest swing, so it never
+  // binds: a servo of 30 deg/s and a propeller of 1000 rpm/s show the
+  // bound at work.
+  std::string text = Replaced(RemusText(), "max_rate_rad_s: 5.235987756", "max_rate_rad_s: 0.5235987756");
+  text = Replaced(text, "max_rate_rpm_s: 3050", "max_rate_rpm_s: 1000");
+  const VehicleModel m(ParseVehicle(text, "remus100 with slow servos"));
   VehicleState s;
   s.eta[2] = 10.0;
-  s = Simulate(m, {1.0, -1.0, 5000}, 0.5, Vector3::Zero(), Integrator::kSemiImplicitEuler, s);
-  EXPECT_LE(s.actuators.rudder_rad, 0.5 * 30 * kPi / 180 + 1e-12);   // 30 deg/s for 0.5 s
-  EXPECT_GE(s.actuators.stern_rad, -0.5 * 30 * kPi / 180 - 1e-12);
-  EXPECT_LE(s.actuators.rpm, 500.0 + 1e-9);                          // 1000 rpm/s
+  s = Simulate(m, {1.0, -1.0, 5000}, 0.2, Vector3::Zero(), Integrator::kSemiImplicitEuler, s);
+  EXPECT_NEAR(s.actuators.rudder_rad, 0.2 * 30 * kPi / 180, 1e-9);  // 30 deg/s for 0.2 s
+  EXPECT_NEAR(s.actuators.stern_rad, -0.2 * 30 * kPi / 180, 1e-9);
+  EXPECT_NEAR(s.actuators.rpm, 200.0, 1e-9);                         // 1000 rpm/s
   s = Simulate(m, {1.0, -1.0, 5000}, 10.0, Vector3::Zero(), Integrator::kSemiImplicitEuler, s);
-  EXPECT_NEAR(s.actuators.rudder_rad, 30 * kPi / 180, 1e-3);  // the lag's tail
-  EXPECT_NEAR(s.actuators.stern_rad, -30 * kPi / 180, 1e-3);
+  EXPECT_NEAR(s.actuators.rudder_rad, 15 * kPi / 180, 1e-6);  // the hard limit
+  EXPECT_NEAR(s.actuators.stern_rad, -15 * kPi / 180, 1e-6);
   EXPECT_LE(s.actuators.rpm, 1525.0);
+  // The shipped file: the lag alone (each 0.02 s step closes a fifth of
+  // the gap at 0.1 s), not the bound.
+  const VehicleModel shipped(ReferenceVehicle());
+  VehicleState f;
+  f.eta[2] = 10.0;
+  f = Simulate(shipped, {1.0, 0, 0}, 0.1, Vector3::Zero(), Integrator::kSemiImplicitEuler, f);
+  EXPECT_NEAR(f.actuators.rudder_rad / (15 * kPi / 180), 1 - std::pow(0.8, 5), 1e-9);
 }
 
 TEST(VehicleModel, SemiImplicitEulerAgreesWithRk4AtTheDefaultStep) {
@@ -192,11 +225,10 @@ TEST(VehicleModel, ReproducesTheReferenceModelStepResponse) {
   // The reference response (common/vehicle/test/data, computed with the remus100
   // model of Fossen's Python Vehicle Simulator): 150 s of rudder, stern-plane
   // and propeller steps from rest, over 300 m of climbing turns. The
-  // reference has no actuator rate limits, so they are lifted here; with the
-  // same semi-implicit Euler at 0.02 s the two models must agree to rounding.
-  std::string text = Replaced(RemusText(), "max_rate_rad_s: 0.5235987756", "max_rate_rad_s: 1000");
-  text = Replaced(text, "max_rate_rpm_s: 1000", "max_rate_rpm_s: 1000000");
-  const VehicleModel m(ParseVehicle(text, "remus100 without rate limits"));
+  // reference has no actuator rate limits and the shipped file's never bind;
+  // with the same semi-implicit Euler at 0.02 s the two models must agree to
+  // rounding.
+  const VehicleModel m(ReferenceVehicle());
   std::ifstream in(SourceDir() + "/common/vehicle/test/data/remus100_reference_steps.csv");
   ASSERT_TRUE(in.good());
   std::vector<std::vector<double>> rows;
@@ -253,7 +285,7 @@ TEST(VehicleFile, RulesNameFieldValueAndRule) {
   EXPECT_THAT(error_of("cg_m: [0, 0, 0.02]", "cg_m: [0, 0, -0.02]"),
               HasSubstr("hull.cg_m[2] = -0.02: must be > hull.cb_m[2]"));
   EXPECT_THAT(error_of("name: remus100", "name: ''"), HasSubstr("name: must be a non-empty string"));
-  EXPECT_THAT(error_of("max_angle_rad: 0.5235987756 # 30 deg", "max_angle_rad: 3"),
+  EXPECT_THAT(error_of("max_angle_rad: 0.2617993878 # 15 deg", "max_angle_rad: 3"),
               HasSubstr("rudder.max_angle_rad = 3: must be <= pi/2"));
   EXPECT_THAT(error_of("max_rpm: 1525", "max_rpm: .nan"), HasSubstr("propeller.max_rpm = .nan: must be a finite number"));
   EXPECT_THAT(error_of("kt_at_max_advance: 0.1798", "kt_at_max_advance: 0.5"),
