@@ -82,6 +82,8 @@ void FieldServerConfig::ValidateOrThrow() const {
   mc.ValidateOrThrow();
   if (!(agreement_window_s > 0.0) || std::isinf(agreement_window_s))
     throw InputError("agreement_window_s = " + internal::FormatNumber(agreement_window_s) + ": must be finite and > 0");
+  if (truth_wait_steps < 0 || truth_wait_steps > 100000)
+    throw InputError("truth_wait_steps = " + std::to_string(truth_wait_steps) + ": must be in [0, 100000]");
 }
 
 const std::array<std::vector<float>, 3>& CellVelocities::At(double t_s) {
@@ -105,6 +107,8 @@ FieldServerCore::FieldServerCore(const Scenario& s, const FlowField& flow, Field
   double every_s = c_.snapshot_interval_s > 0.0 ? c_.snapshot_interval_s : s.simulator.truth_snapshot_interval_s;
   if (!(every_s > 0.0)) every_s = 10.0;
   every_ = static_cast<std::uint64_t>(std::max(1.0, std::round(every_s / s.time_step_s)));
+  if (s.simulator.truth_snapshot_interval_s > 0.0)
+    truth_every_ = static_cast<std::uint64_t>(std::max(1.0, std::round(s.simulator.truth_snapshot_interval_s / s.time_step_s)));
   weights_.alpha_info = s.planner.alpha_info;
   weights_.alpha_coll = s.planner.alpha_coll;
   if (s.comms.enabled && s.comms.modem.enabled && s.comms.has_shore)
@@ -226,16 +230,31 @@ void FieldServerCore::Evaluate(std::uint64_t k, EvaluationSink& sink) {
   sink.OnEvaluated(m, knowledge_.map(), truth);
 }
 
-void FieldServerCore::AdvanceTo(std::uint64_t target, EvaluationSink& sink) {
+bool FieldServerCore::AwaitsTruth(std::uint64_t k, bool finishing) const {
+  return !finishing && truth_every_ > 0 && k % truth_every_ == 0 && truths_.count(k) == 0 &&
+         clock_step_ < static_cast<long long>(k) + c_.truth_wait_steps;
+}
+
+void FieldServerCore::AdvanceTo(std::uint64_t target, EvaluationSink& sink, bool finishing) {
   if (!step0_done_) {
     knowledge_.AdvanceTo(0);
+    if (AwaitsTruth(0, finishing)) return;
     Evaluate(0, sink);
     step0_done_ = true;
+  }
+  if (held_) {
+    if (AwaitsTruth(knowledge_.history().step(), finishing)) return;
+    Evaluate(knowledge_.history().step(), sink);
+    held_ = false;
   }
   while (knowledge_.history().step() < target) {
     const std::uint64_t k = knowledge_.history().step() + 1;
     knowledge_.AdvanceTo(k);
-    if (k > done_through_ && (k % every_ == 0 || k == last_step_)) Evaluate(k, sink);
+    if (k > done_through_ && (k % every_ == 0 || k == last_step_)) {
+      held_ = AwaitsTruth(k, finishing);
+      if (held_) break;
+      Evaluate(k, sink);
+    }
   }
   truths_.erase(truths_.begin(), truths_.lower_bound(knowledge_.history().step()));
 }
@@ -246,7 +265,7 @@ void FieldServerCore::Advance(EvaluationSink& sink) {
 
 void FieldServerCore::Finish(EvaluationSink& sink) {
   if (clock_step_ < 0) return;
-  AdvanceTo(static_cast<std::uint64_t>(clock_step_), sink);
+  AdvanceTo(static_cast<std::uint64_t>(clock_step_), sink, true);
   const std::uint64_t k = knowledge_.history().step();
   if (k > done_through_ || truths_.count(k)) Evaluate(k, sink);
 }

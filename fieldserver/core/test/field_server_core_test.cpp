@@ -53,12 +53,20 @@ PointMeasurement Measured(std::uint16_t origin, std::uint64_t seq, double t_s) {
   return m;
 }
 
+/// Snapshots wait for no truth unless `truth_wait_steps` is given (most
+/// tests send none).
+FieldServerConfig Config(int truth_wait_steps = 0) {
+  FieldServerConfig c;
+  c.truth_wait_steps = truth_wait_steps;
+  return c;
+}
+
 struct Fixture {
+  explicit Fixture(int truth_wait_steps = 0) : core(s, *flow, Config(truth_wait_steps)) { sink.core = &core; }
   Scenario s = Small();
   std::unique_ptr<FlowField> flow = MakeFlow(s);
-  FieldServerCore core{s, *flow, FieldServerConfig{}};
+  FieldServerCore core;
   Sink sink;
-  Fixture() { sink.core = &core; }
 };
 
 TEST(FieldServerCore, TheMapFollowsTheClockLagStepsBehindAndIsEvaluatedAtSnapshots) {
@@ -80,6 +88,47 @@ TEST(FieldServerCore, TheMapFollowsTheClockLagStepsBehindAndIsEvaluatedAtSnapsho
   f.core.Finish(f.sink);
   EXPECT_EQ(f.core.knowledge().history().step(), 29u);
   EXPECT_EQ(f.sink.rows.back().step, 29u);
+}
+
+TEST(FieldServerCore, ASnapshotWaitsForItsLateTruthWithinTheWait) {
+  Fixture f(20);  // truth every 5 steps, waited for up to 20 steps of the clock
+  const std::vector<float> prior(100, 10.0f);
+  f.core.TakeClock({7});
+  f.core.Advance(f.sink);
+  EXPECT_TRUE(f.sink.rows.empty());  // step 0 waits for its truth
+  EXPECT_EQ(f.core.knowledge().history().step(), 0u);
+  f.core.TakeTruth(0, 10, 10, 1, prior);
+  f.core.TakeClock({8});
+  f.core.Advance(f.sink);  // step 0 with its truth; the map then waits at 5
+  EXPECT_EQ(f.core.knowledge().history().step(), 5u);
+  f.core.TakeTruth(5, 10, 10, 1, prior);
+  f.core.TakeClock({9});
+  f.core.Advance(f.sink);  // step 5 with its truth, on to 7
+  EXPECT_EQ(f.core.knowledge().history().step(), 7u);
+  // Step 10's never comes: evaluated without it once the clock is 20 past.
+  f.core.TakeClock({29});
+  f.core.Advance(f.sink);
+  EXPECT_EQ(f.core.knowledge().history().step(), 10u);
+  f.core.TakeClock({31});
+  f.core.Advance(f.sink);
+  EXPECT_EQ(f.core.knowledge().history().step(), 15u);  // 15's wait lasts to clock 35
+  f.core.Finish(f.sink);  // the end waits for nothing
+  EXPECT_EQ(f.core.knowledge().history().step(), 31u);
+  std::vector<std::uint64_t> steps;
+  for (const MapMetrics& m : f.sink.rows) steps.push_back(m.step);
+  EXPECT_EQ(steps, (std::vector<std::uint64_t>{0, 5, 10, 15, 20, 25, 30, 31}));
+  EXPECT_EQ(f.sink.map_steps, steps);  // each at the map of its step
+  EXPECT_EQ(f.sink.with_truth, (std::vector<bool>{true, true, false, false, false, false, false, false}));
+  ASSERT_TRUE(f.sink.rows[0].rmse);
+  EXPECT_NEAR(*f.sink.rows[0].rmse, 0.0, 1e-12);
+  FieldServerConfig bad;
+  bad.truth_wait_steps = -1;
+  try {
+    bad.ValidateOrThrow();
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "truth_wait_steps = -1: must be in [0, 100000]");
+  }
 }
 
 TEST(FieldServerCore, ALateMeasurementCountsAtItsOwnStepWithinTheLag) {

@@ -37,6 +37,12 @@ struct FieldServerConfig {
   double coverage_factor = 2.0;      ///< a cell is covered when B <= factor * sensor noise
   double snapshot_interval_s = 0.0;  ///< metrics every this long; 0: the truth's interval, else 10 s
   double agreement_window_s = 10.0;  ///< agents heard within this long count for the agreement
+  /// A snapshot step whose truth has not come (the simulator's sample can
+  /// arrive after the clock has moved on: a reader matched late, a busy
+  /// host) holds the map at that step until it comes or the clock is this
+  /// many steps past it, so the series is scored against the truth of
+  /// its own step whatever the timing; [0, 100000].
+  int truth_wait_steps = 100;
   /// \throws InputError naming the option, the value and the rule.
   void ValidateOrThrow() const;
 };
@@ -136,7 +142,10 @@ class FieldServerCore {
     std::vector<OriginSeq> progress;
     double now_s = 0.0;
   };
-  void AdvanceTo(std::uint64_t target, EvaluationSink& sink);
+  /// `finishing`: the mission is over, nothing waits for a truth.
+  void AdvanceTo(std::uint64_t target, EvaluationSink& sink, bool finishing = false);
+  /// Whether snapshot step k is to wait for its truth (see truth_wait_steps).
+  bool AwaitsTruth(std::uint64_t k, bool finishing) const;
   void Evaluate(std::uint64_t k, EvaluationSink& sink);
   const Grid3& grid() const { return knowledge_.map().grid(); }
 
@@ -146,6 +155,8 @@ class FieldServerCore {
   Knowledge knowledge_;
   std::uint64_t every_ = 1, last_step_ = 0, done_through_ = 0;
   bool step0_done_ = false;
+  std::uint64_t truth_every_ = 0;  // the simulator's truth steps, 0: it sends none
+  bool held_ = false;              // the map waits at a snapshot step for its truth
   long long clock_step_ = -1;
   std::vector<MapMetrics> series_;
   std::map<std::uint16_t, AgentRow> agents_;
