@@ -133,8 +133,9 @@ void TakeOperatorWeights(LiveFeed& live, FieldServerCore& core, fieldserver::dds
     port.PublishWeights(w);
     core.AdoptWeights(w);
     store.SetMeta("weights", WeightsToJson(w).dump());
-    spdlog::info("operator weights revision {} published: alpha_info {}, alpha_coll {}, alpha_zone {}, {} zones",
-                 w.revision, w.alpha_info, w.alpha_coll, w.alpha_zone, w.zones.size());
+    spdlog::info("operator weights revision {} published: alpha_info {}, alpha_coll {}, alpha_zone {}, {} zones, "
+                 "alpha_comms {}",
+                 w.revision, w.alpha_info, w.alpha_coll, w.alpha_zone, w.zones.size(), w.alpha_comms);
   }
 }
 

@@ -277,6 +277,7 @@ void AgentStep::TakeWeights(const std::vector<WeightsMessage>& weights, StepActi
          "weights revision " + std::to_string(w.revision) + " applied: alpha_info " + FormatNumber(w.weights->alpha_info) +
              ", alpha_coll " + FormatNumber(w.weights->alpha_coll) + ", alpha_zone " +
              FormatNumber(w.weights->alpha_zone) + ", " + std::to_string(w.weights->zones.size()) + " zones" +
+             ", alpha_comms " + FormatNumber(w.weights->alpha_comms) +
              (planner_->kind() == PlannerKind::kLawnmower ? " (the lawnmower follows its lanes regardless)" : "")});
   }
 }

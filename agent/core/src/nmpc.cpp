@@ -125,6 +125,8 @@ NmpcConfig NmpcConfig::From(const PlannerConfig& p) {
   c.alpha_coll = p.alpha_coll;
   c.rho = p.rho;
   c.safety_distance_m = p.safety_distance_m;
+  c.alpha_comms = p.alpha_comms;
+  c.comms_range_m = p.comms_range_m;
   return c;
 }
 
@@ -303,6 +305,9 @@ struct PlanCost {
   // (for repulsion and separation), and all their points (for discounting).
   std::vector<std::vector<Vector3>> peers_at;
   std::vector<Vector3> peer_points;
+  // For the communication range: each own step's contacts (the peers where
+  // their plans have them then, and the gateway).
+  std::vector<std::vector<Vector3>> contacts_at;
   std::vector<const mission::Zone*> forbidden;
 
   int NumResiduals() const {
@@ -316,7 +321,15 @@ struct PlanCost {
     n += 2 * blocks;                                      // effort
     n += 2 * std::max(0, blocks - 1);                     // later blocks' rate limits
     n += attract ? 3 : 0;
+    n += KeepsInTouch() ? hp : 0;
     return n;
+  }
+
+  bool KeepsInTouch() const {
+    if (!(c->alpha_comms > 0.0 && c->comms_range_m > 0.0)) return false;
+    for (const auto& at : contacts_at)
+      if (!at.empty()) return true;
+    return false;
   }
 
   template <typename T>
@@ -488,6 +501,16 @@ struct PlanCost {
     }
     if (attract)
       for (int a = 0; a < 3; ++a) res[i++] = std::sqrt(attract_weight) * (p[hp - 1][a] - attractor[a]) * attract_scale;
+    if (KeepsInTouch())
+      for (int k = 0; k < hp; ++k) {
+        const auto& at = contacts_at[static_cast<std::size_t>(std::min<int>(k, static_cast<int>(contacts_at.size()) - 1))];
+        T nearest = T(std::numeric_limits<double>::infinity());
+        for (const Vector3& q : at) {
+          const T d = sqrt(d2(p[k], q) + 1e-6);
+          if (d < nearest) nearest = d;
+        }
+        res[i++] = at.empty() ? T(0.0) : std::sqrt(c->alpha_comms) * Hinge(nearest - c->comms_range_m);
+      }
     return true;
   }
 };
@@ -508,6 +531,13 @@ NmpcPlanner::NmpcPlanner(const Scenario& s, const VehicleModel& model, const Flo
   blocks_ = std::min(c_.horizon_steps, kMaxBlocks);
   weights_.alpha_info = c_.alpha_info;
   weights_.alpha_coll = c_.alpha_coll;
+  if (!(c_.alpha_comms >= 0.0) || !std::isfinite(c_.alpha_comms))
+    throw InputError("planner.alpha_comms = " + internal::FormatNumber(c_.alpha_comms) + ": must be finite and >= 0");
+  if (!(c_.comms_range_m >= 0.0) || !std::isfinite(c_.comms_range_m))
+    throw InputError("planner.comms_range_m = " + internal::FormatNumber(c_.comms_range_m) + ": must be finite and >= 0");
+  if (c_.comms_range_m == 0.0 && s.comms.enabled) c_.comms_range_m = s.comms.range_m;
+  if (!c_.comms_gateway && s.comms.enabled && s.comms.has_shore) c_.comms_gateway = s.comms.shore_m;
+  weights_.alpha_comms = c_.alpha_comms;
   reduced_ = ReducedModel::Identify(model, s.planner.cruise_speed_m_s);
   if (flow.IsTimeInvariant()) impl_->LoadFlow(0.0);  // once, not in the first solve's time
 }
@@ -760,6 +790,26 @@ void AttractWhereFlat(const NmpcPlanner::Impl& impl, const NmpcConfig& c, double
 
 // The peers' planned points at each of this vehicle's steps over the
 // horizon decided (for repulsion and separation).
+// Each own step's contacts for the communication range: every peer at its
+// plan's point nearest in time to the step (a plan that ended stands for
+// where the peer was last known to go), and the gateway.
+std::vector<std::vector<Vector3>> ContactsAtSteps(const NmpcInput& in, double sample_time_s, int steps,
+                                                  const std::optional<Vector3>& gateway) {
+  std::vector<std::vector<Vector3>> at(static_cast<std::size_t>(steps));
+  for (int k = 0; k < steps; ++k) {
+    const double t = in.t_s + sample_time_s * (k + 1);
+    auto& here = at[static_cast<std::size_t>(k)];
+    for (const PeerPath& pp : in.peers) {
+      if (pp.points.empty()) continue;
+      const double j = std::round((t - pp.t0_s) / (pp.ts_s > 0.0 ? pp.ts_s : 1.0));
+      const auto last = static_cast<double>(pp.points.size() - 1);
+      here.push_back(pp.points[static_cast<std::size_t>(std::clamp(j, 0.0, last))]);
+    }
+    if (gateway) here.push_back(*gateway);
+  }
+  return at;
+}
+
 std::vector<std::vector<Vector3>> PeersAtSteps(const NmpcInput& in, double sample_time_s, int steps) {
   std::vector<std::vector<Vector3>> at(static_cast<std::size_t>(steps));
   for (const PeerPath& pp : in.peers)
@@ -873,6 +923,7 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   NmpcConfig used = c_;
   used.alpha_info = weights_.alpha_info;
   used.alpha_coll = weights_.alpha_coll;
+  used.alpha_comms = weights_.alpha_comms;
   PlanCost* cost = new PlanCost(impl_.get(), &used, &reduced_, &in, blocks_);
   for (const mission::Zone& z : weights_.zones)
     if (z.kind == mission::Zone::Kind::kForbidden) cost->forbidden.push_back(&z);
@@ -890,6 +941,8 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   if (cost->attract) flat_count_ = 0;  // an area of high interest leads
   else AttractWhereFlat(*impl_, c_, reduced_.turn_radius_m, in, guess, flat_count_, *cost, used);
   cost->peers_at = PeersAtSteps(in, c_.sample_time_s, used.horizon_steps);
+  if (used.alpha_comms > 0.0 && used.comms_range_m > 0.0)
+    cost->contacts_at = ContactsAtSteps(in, c_.sample_time_s, used.horizon_steps, used.comms_gateway);
   const bool attracted = cost->attract;
   std::vector<double> x = CheapestStart(*cost, starts);
   const ceres::Solver::Summary summary = SolveBounded(*impl_, c_, in, cost, x);  // deletes the cost

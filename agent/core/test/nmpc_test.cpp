@@ -448,12 +448,63 @@ TEST(NmpcZones, AnAreaBesideThePathOutOfTheGainsReachDrawsItIn) {
   EXPECT_FALSE(other.Plan(crowded, f.map).attracted);
 }
 
+// The communication-range layer: a peer holding station 20 m to the east,
+// the vehicle heading north with 22 m of range. Straight on, the horizon
+// ends 25 m from the peer (and the repulsion pushes away); with the layer
+// the path bends toward the peer and ends within range. The operator's
+// weights turn it off again, and the gateway alone draws as a peer does.
+TEST(NmpcComms, TheLayerKeepsTheVehicleWithinRangeOfAPeerOrTheGateway) {
+  Fixture f;
+  NmpcConfig off = f.config(), on = f.config();
+  on.alpha_comms = 1.0;
+  on.comms_range_m = 22.0;
+  off.comms_range_m = 22.0;
+  NmpcInput in = f.Start(Vector3(40, 40, 3), 0.0);
+  in.peers.push_back(PeerPath{2, 0.0, 1.0, std::vector<Vector3>(16, Vector3(40, 60, 3))});
+  const Vector3 peer(40, 60, 3);
+  auto beyond = [&](const std::vector<Vector3>& path) {
+    double worst = -1e9;
+    for (const Vector3& q : path) worst = std::max(worst, (q - peer).norm() - 22.0);
+    return worst;
+  };
+  NmpcPlanner plain(f.s, f.model, *f.flow, off), kept(f.s, f.model, *f.flow, on);
+  const NmpcResult a = plain.Plan(in, f.map), b = kept.Plan(in, f.map);
+  EXPECT_GT(beyond(a.path), 2.0) << a.path.back().transpose();
+  EXPECT_LT(beyond(b.path), 0.5) << b.path.back().transpose();
+  // Off again at run time.
+  mission::MissionWeights w;
+  w.revision = 1;
+  w.alpha_comms = 0.0;
+  NmpcPlanner dropped(f.s, f.model, *f.flow, on);
+  ASSERT_FALSE(dropped.SetWeights(w));
+  EXPECT_NEAR(beyond(dropped.Plan(in, f.map).path), beyond(a.path), 1e-9);
+  // No peer, the gateway where the peer was: the same pull.
+  NmpcConfig gw = on;
+  gw.comms_gateway = peer;
+  NmpcInput alone = in;
+  alone.peers.clear();
+  NmpcPlanner gateway(f.s, f.model, *f.flow, gw);
+  EXPECT_LT(beyond(gateway.Plan(alone, f.map).path), 0.5);
+  // A bad weight is refused with its field.
+  NmpcConfig bad = on;
+  bad.alpha_comms = -1.0;
+  try {
+    NmpcPlanner refused(f.s, f.model, *f.flow, bad);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "planner.alpha_comms = -1: must be finite and >= 0");
+  }
+}
+
 TEST(NmpcZones, WeightsAreCheckedWithMessages) {
   mission::MissionWeights w;
   w.revision = 5;
   w.alpha_coll = -1;
   EXPECT_EQ(mission::CheckWeights(w).value_or("ok"), "weights[revision 5].alpha_coll = -1: must be finite and >= 0");
   w.alpha_coll = 1;
+  w.alpha_comms = std::nan("");
+  EXPECT_EQ(mission::CheckWeights(w).value_or("ok"), "weights[revision 5].alpha_comms = nan: must be finite and >= 0");
+  w.alpha_comms = 0;
   w.zones.push_back(Box(mission::Zone::Kind::kForbidden, 0, 1, 0, 1));
   w.zones[0].polygon.resize(2);
   EXPECT_EQ(mission::CheckWeights(w).value_or("ok"), "weights[revision 5].zones[0].polygon: 2 vertices: must be 3 to 32");

@@ -34,7 +34,8 @@ std::optional<std::string> CheckWeights(const MissionWeights& w) {
   using internal::FormatNumber;
   const std::string who = "weights[revision " + std::to_string(w.revision) + "]";
   const std::pair<const char*, double> alphas[] = {
-      {"alpha_info", w.alpha_info}, {"alpha_coll", w.alpha_coll}, {"alpha_zone", w.alpha_zone}};
+      {"alpha_info", w.alpha_info}, {"alpha_coll", w.alpha_coll}, {"alpha_zone", w.alpha_zone},
+      {"alpha_comms", w.alpha_comms}};
   for (const auto& [name, v] : alphas)
     if (!std::isfinite(v) || v < 0.0) return who + "." + name + " = " + FormatNumber(v) + ": must be finite and >= 0";
   if (w.zones.size() > 16) return who + ".zones: " + std::to_string(w.zones.size()) + " entries: must be at most 16";

@@ -192,7 +192,8 @@ void ReadPlanner(Section s, PlannerConfig& p) {
   p.flat_horizon_steps = s.Integer("flat_horizon_steps", p.flat_horizon_steps);
   p.flat_for_steps = s.Integer("flat_for_steps", p.flat_for_steps);
   for (auto [key, ref] : {std::pair<const char*, double*>{"alpha_info", &p.alpha_info},
-                          {"alpha_coll", &p.alpha_coll}, {"rho", &p.rho}, {"safety_distance_m", &p.safety_distance_m}})
+                          {"alpha_coll", &p.alpha_coll}, {"rho", &p.rho}, {"safety_distance_m", &p.safety_distance_m},
+                          {"alpha_comms", &p.alpha_comms}, {"comms_range_m", &p.comms_range_m}})
     *ref = s.Number(key, *ref);
   p.lane_spacing_m = s.Number("lane_spacing_m", p.lane_spacing_m);
   p.cruise_speed_m_s = s.Number("cruise_speed_m_s", p.cruise_speed_m_s);
@@ -363,7 +364,8 @@ void PlannerConfig::ValidateOrThrow(const std::string& prefix) const {
           "must be in [0, 100]");
   Require(flat_for_steps >= 1 && flat_for_steps <= 100, p + "flat_for_steps", flat_for_steps, "must be in [1, 100]");
   for (auto [key, v] : {std::pair<const char*, double>{"alpha_info", alpha_info},
-                        {"alpha_coll", alpha_coll}, {"rho", rho}, {"safety_distance_m", safety_distance_m}})
+                        {"alpha_coll", alpha_coll}, {"rho", rho}, {"safety_distance_m", safety_distance_m},
+                        {"alpha_comms", alpha_comms}, {"comms_range_m", comms_range_m}})
     Require(v >= 0.0, p + key, v, "must be >= 0");
   Require(lane_spacing_m > 0.0, p + "lane_spacing_m", lane_spacing_m, "must be > 0");
   Require(cruise_speed_m_s > 0.0, p + "cruise_speed_m_s", cruise_speed_m_s, "must be > 0");

@@ -205,6 +205,8 @@ INSTANTIATE_TEST_SUITE_P(
         RuleCase{"name: t", "name: t\nplanner: {flat_horizon_steps: 200}",
                  "planner.flat_horizon_steps = 200: must be in [0, 100]"},
         RuleCase{"name: t", "name: t\nplanner: {alpha_coll: -1}", "planner.alpha_coll = -1: must be >= 0"},
+        RuleCase{"name: t", "name: t\nplanner: {alpha_comms: -0.5}", "planner.alpha_comms = -0.5: must be >= 0"},
+        RuleCase{"name: t", "name: t\nplanner: {comms_range_m: -1}", "planner.comms_range_m = -1: must be >= 0"},
         RuleCase{"name: t", "name: t\nplanner: {lane_spacing_m: 0}", "planner.lane_spacing_m = 0: must be > 0"},
         RuleCase{"name: t", "name: t\ncomms: {loss_at_range: 1.5}", "comms.loss_at_range = 1.5: must be in [0, 1]"},
         RuleCase{"name: t", "name: t\ncomms: {enabled: maybe}", "comms.enabled = maybe: must be true or false"},

@@ -247,6 +247,7 @@ Parsed<mission::MissionWeights> FromIdl(const ::auvmap::MissionWeights& w) {
   out.alpha_info = w.alpha_info();
   out.alpha_coll = w.alpha_coll();
   out.alpha_zone = w.alpha_zone();
+  out.alpha_comms = w.alpha_comms();
   for (std::size_t i = 0; i < w.zones().size(); ++i) {
     const auto& z = w.zones()[i];
     if (z.polygon().size() > 32) {
@@ -272,6 +273,7 @@ Parsed<mission::MissionWeights> FromIdl(const ::auvmap::MissionWeights& w) {
   out.alpha_info(w.alpha_info);
   out.alpha_coll(w.alpha_coll);
   out.alpha_zone(w.alpha_zone);
+  out.alpha_comms(w.alpha_comms);
   for (const mission::Zone& z : w.zones) {
     ::auvmap::Zone iz;
     iz.kind(z.kind == mission::Zone::Kind::kForbidden ? ::auvmap::FORBIDDEN : ::auvmap::HIGH_INTEREST);

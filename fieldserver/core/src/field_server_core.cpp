@@ -111,6 +111,7 @@ FieldServerCore::FieldServerCore(const Scenario& s, const FlowField& flow, Field
     truth_every_ = static_cast<std::uint64_t>(std::max(1.0, std::round(s.simulator.truth_snapshot_interval_s / s.time_step_s)));
   weights_.alpha_info = s.planner.alpha_info;
   weights_.alpha_coll = s.planner.alpha_coll;
+  weights_.alpha_comms = s.planner.alpha_comms;
   if (s.comms.enabled && s.comms.modem.enabled && s.comms.has_shore)
     link_.emplace(static_cast<std::uint16_t>(kFieldServerId), acoustic::LinkConfigFor(s));
 }

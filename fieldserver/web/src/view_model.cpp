@@ -207,6 +207,7 @@ json WeightsToJson(const mission::MissionWeights& w) {
           {"alpha_info", w.alpha_info},
           {"alpha_coll", w.alpha_coll},
           {"alpha_zone", w.alpha_zone},
+          {"alpha_comms", w.alpha_comms},
           {"zones", zones}};
 }
 
@@ -231,12 +232,13 @@ WeightsParse WeightsFromJson(const json& body, const mission::MissionWeights& cu
   WeightsParse r;
   const std::string who = "weights";
   if (!body.is_object()) {
-    r.error = who + ": must be a JSON object (alpha_info, alpha_coll, alpha_zone, zones)";
+    r.error = who + ": must be a JSON object (alpha_info, alpha_coll, alpha_zone, alpha_comms, zones)";
     return r;
   }
   for (const auto& [key, value] : body.items())
-    if (key != "alpha_info" && key != "alpha_coll" && key != "alpha_zone" && key != "zones" && key != "revision") {
-      r.error = who + "." + key + ": not a field (alpha_info, alpha_coll, alpha_zone, zones)";
+    if (key != "alpha_info" && key != "alpha_coll" && key != "alpha_zone" && key != "alpha_comms" &&
+        key != "zones" && key != "revision") {
+      r.error = who + "." + key + ": not a field (alpha_info, alpha_coll, alpha_zone, alpha_comms, zones)";
       return r;
     }
   mission::MissionWeights w = current;
@@ -244,6 +246,7 @@ WeightsParse WeightsFromJson(const json& body, const mission::MissionWeights& cu
   if (auto e = NumberAt(body, who, "alpha_info", current.alpha_info, w.alpha_info)) return {std::nullopt, *e};
   if (auto e = NumberAt(body, who, "alpha_coll", current.alpha_coll, w.alpha_coll)) return {std::nullopt, *e};
   if (auto e = NumberAt(body, who, "alpha_zone", current.alpha_zone, w.alpha_zone)) return {std::nullopt, *e};
+  if (auto e = NumberAt(body, who, "alpha_comms", current.alpha_comms, w.alpha_comms)) return {std::nullopt, *e};
   if (body.contains("zones")) {
     const json& zs = body.at("zones");
     if (!zs.is_array()) return {std::nullopt, who + ".zones = " + zs.dump() + ": must be a list"};

@@ -358,6 +358,7 @@
     $('alpha-info').value = w.alpha_info;
     $('alpha-coll').value = w.alpha_coll;
     $('alpha-zone').value = w.alpha_zone;
+    $('alpha-comms').value = w.alpha_comms;
   }
 
   async function postWeights(body) {
@@ -377,7 +378,7 @@
 
   $('apply-weights').addEventListener('click', () => postWeights({
     alpha_info: Number($('alpha-info').value), alpha_coll: Number($('alpha-coll').value),
-    alpha_zone: Number($('alpha-zone').value) }));
+    alpha_zone: Number($('alpha-zone').value), alpha_comms: Number($('alpha-comms').value) }));
   $('draw-zone').addEventListener('click', () => {
     view.drawing = [];
     map.classList.add('drawing');

@@ -162,10 +162,10 @@ TEST(ViewModel, WeightsFromThePageReplaceTheSetWithTheNextRevision) {
 TEST(ViewModel, BadWeightsNameTheFieldTheValueAndTheRule) {
   const mission::MissionWeights now;
   auto error = [&](const char* text) { return WeightsFromJson(json::parse(text), now).error; };
-  EXPECT_EQ(error("[1, 2]"), "weights: must be a JSON object (alpha_info, alpha_coll, alpha_zone, zones)");
+  EXPECT_EQ(error("[1, 2]"), "weights: must be a JSON object (alpha_info, alpha_coll, alpha_zone, alpha_comms, zones)");
   EXPECT_EQ(error(R"({"alpha_info": "high"})"), "weights.alpha_info = \"high\": must be a number");
   EXPECT_EQ(error(R"({"alpha_coll": -1})"), "weights[revision 1].alpha_coll = -1: must be finite and >= 0");
-  EXPECT_EQ(error(R"({"beta": 1})"), "weights.beta: not a field (alpha_info, alpha_coll, alpha_zone, zones)");
+  EXPECT_EQ(error(R"({"beta": 1})"), "weights.beta: not a field (alpha_info, alpha_coll, alpha_zone, alpha_comms, zones)");
   EXPECT_EQ(error(R"({"zones": {}})"), "weights.zones = {}: must be a list");
   EXPECT_EQ(error(R"({"zones": [{"kind": "keep_out", "polygon": [[0,0],[0,1],[1,1]]}]})"),
             "weights.zones[0].kind = \"keep_out\": must be high_interest or forbidden");

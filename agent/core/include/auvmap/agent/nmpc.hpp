@@ -63,6 +63,11 @@
 ///   turning radius ahead of the horizon's end must be in the region too,
 ///   so the vehicle keeps room to turn (its turning circle is wider than a
 ///   horizon's travel near a wall);
+/// - communication range (off by default): per step sqrt(alpha_comms)
+///   times how far p_k lies beyond comms_range_m of its nearest contact:
+///   each live peer where its plan has it at that time (the plan's point
+///   nearest in time), and the surface gateway (the comms model's shore
+///   station), so the vehicle keeps in acoustic touch with someone;
 /// - control effort: changes between blocks.
 /// Operator zones (MissionWeights): an area of high interest multiplies the
 /// gain of its cells by 1 + alpha_zone weight (the layers are then scaled
@@ -70,8 +75,8 @@
 /// it draws its horizon's end to it (the gain's gradient reaches only a
 /// footprint from the path, so an area a few metres off would go unseen);
 /// a forbidden zone is a soft constraint, sqrt(rho)
-/// times how far a predicted point is inside it. alpha_info and alpha_coll
-/// from the latest weights replace the scenario's.
+/// times how far a predicted point is inside it. alpha_info, alpha_coll and
+/// alpha_comms from the latest weights replace the scenario's.
 /// When the predicted gain is flat (the mean g of the warm start below
 /// flat_gain for flat_for_steps solves in a row; a shorter dip, crossing
 /// a track already measured, passes by itself) the horizon's end is drawn
@@ -148,6 +153,14 @@ struct NmpcConfig {
   double rho = 100.0;
   double effort = 0.05;
   double safety_distance_m = 4.0;
+  /// The communication-range layer (PlannerConfig::alpha_comms): 0 is off.
+  double alpha_comms = 0.0;
+  /// Its range; 0 takes the scenario's comms.range_m when the comms model
+  /// is on (else the layer stays off).
+  double comms_range_m = 0.0;
+  /// The surface gateway, a contact at every step; the planner takes the
+  /// comms model's shore station when this is unset.
+  std::optional<Vector3> comms_gateway;
   double min_depth_m = 0.5;        ///< keep this far below the surface
   double seabed_margin_m = 1.0;    ///< and this far above the seabed
   double region_margin_m = 1.0;    ///< and this far inside the grid's sides

@@ -37,6 +37,7 @@ struct MissionWeights {
   double alpha_info = 1.0;
   double alpha_coll = 10.0;
   double alpha_zone = 1.0;
+  double alpha_comms = 0.0;  ///< the communication-range layer (PlannerConfig::alpha_comms)
   std::vector<Zone> zones;
 };
 

@@ -182,6 +182,15 @@ struct PlannerConfig {
   double alpha_coll = 10.0;
   double rho = 100.0;         ///< weight of the soft constraints' slack
   double safety_distance_m = 4.0;
+  /// The NMPC's communication-range layer (eq. 15 names the layers): a
+  /// soft cost sqrt(alpha_comms) times how far each predicted point lies
+  /// beyond comms_range_m of the nearest peer (at that time in its plan,
+  /// else its plan's last point) and of the surface gateway (comms.shore_m),
+  /// so a vehicle keeps in acoustic touch. 0: off (the default); the
+  /// operator's weights change it at run time. comms_range_m 0: the comms
+  /// model's range_m.
+  double alpha_comms = 0.0;
+  double comms_range_m = 0.0;
   double lane_spacing_m = 4.0;  ///< lawnmower
   double cruise_speed_m_s = 1.0;  ///< both planners' speed through the water
   /// Every rule of the section; `prefix` names it in messages. \throws InputError.

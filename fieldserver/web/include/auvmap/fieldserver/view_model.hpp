@@ -110,7 +110,8 @@ class ViewModel {
 nlohmann::json WeightsToJson(const mission::MissionWeights& w);
 
 /// The operator's weights from the page's JSON: alpha_info, alpha_coll,
-/// alpha_zone (each optional: the current value stays) and zones (optional:
+/// alpha_zone, alpha_comms (each optional: the current value stays) and
+/// zones (optional:
 /// the current zones stay), each zone {kind: "high_interest" | "forbidden",
 /// weight, depth_min_m, depth_max_m (optional: the whole water column),
 /// polygon: [[north, east], ...]}. The result has current.revision + 1 and
