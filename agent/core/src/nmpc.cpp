@@ -306,7 +306,7 @@ struct PlanCost {
   std::vector<std::vector<Vector3>> peers_at;
   std::vector<Vector3> peer_points;
   // For the communication range: each own step's contacts (the peers where
-  // their plans have them then, and the gateway).
+  // their plans have them then, and the gateway); empty: the layer is off.
   std::vector<std::vector<Vector3>> contacts_at;
   std::vector<const mission::Zone*> forbidden;
 
@@ -325,12 +325,7 @@ struct PlanCost {
     return n;
   }
 
-  bool KeepsInTouch() const {
-    if (!(c->alpha_comms > 0.0 && c->comms_range_m > 0.0)) return false;
-    for (const auto& at : contacts_at)
-      if (!at.empty()) return true;
-    return false;
-  }
+  bool KeepsInTouch() const { return !contacts_at.empty(); }
 
   template <typename T>
   void Rollout(const T* u, std::vector<std::array<T, 3>>& out, T* psi_end = nullptr) const {
@@ -503,13 +498,12 @@ struct PlanCost {
       for (int a = 0; a < 3; ++a) res[i++] = std::sqrt(attract_weight) * (p[hp - 1][a] - attractor[a]) * attract_scale;
     if (KeepsInTouch())
       for (int k = 0; k < hp; ++k) {
-        const auto& at = contacts_at[static_cast<std::size_t>(std::min<int>(k, static_cast<int>(contacts_at.size()) - 1))];
         T nearest = T(std::numeric_limits<double>::infinity());
-        for (const Vector3& q : at) {
+        for (const Vector3& q : contacts_at[static_cast<std::size_t>(k)]) {
           const T d = sqrt(d2(p[k], q) + 1e-6);
           if (d < nearest) nearest = d;
         }
-        res[i++] = at.empty() ? T(0.0) : std::sqrt(c->alpha_comms) * Hinge(nearest - c->comms_range_m);
+        res[i++] = std::sqrt(c->alpha_comms) * Hinge(nearest - c->comms_range_m);
       }
     return true;
   }
@@ -788,13 +782,15 @@ void AttractWhereFlat(const NmpcPlanner::Impl& impl, const NmpcConfig& c, double
 
 
 
-// The peers' planned points at each of this vehicle's steps over the
-// horizon decided (for repulsion and separation).
-// Each own step's contacts for the communication range: every peer at its
-// plan's point nearest in time to the step (a plan that ended stands for
-// where the peer was last known to go), and the gateway.
+// Each own step's contacts for the communication range: every live peer at
+// its plan's point nearest in time to the step, and the gateway. Every step
+// has the same number of them; none at all (no peer planned, no gateway)
+// gives an empty list.
 std::vector<std::vector<Vector3>> ContactsAtSteps(const NmpcInput& in, double sample_time_s, int steps,
                                                   const std::optional<Vector3>& gateway) {
+  const bool any = gateway || std::any_of(in.peers.begin(), in.peers.end(),
+                                          [](const PeerPath& pp) { return !pp.points.empty(); });
+  if (!any) return {};
   std::vector<std::vector<Vector3>> at(static_cast<std::size_t>(steps));
   for (int k = 0; k < steps; ++k) {
     const double t = in.t_s + sample_time_s * (k + 1);
@@ -810,6 +806,8 @@ std::vector<std::vector<Vector3>> ContactsAtSteps(const NmpcInput& in, double sa
   return at;
 }
 
+// The peers' planned points at each of this vehicle's steps over the
+// horizon decided (for repulsion and separation).
 std::vector<std::vector<Vector3>> PeersAtSteps(const NmpcInput& in, double sample_time_s, int steps) {
   std::vector<std::vector<Vector3>> at(static_cast<std::size_t>(steps));
   for (const PeerPath& pp : in.peers)

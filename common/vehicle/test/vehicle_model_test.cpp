@@ -167,8 +167,19 @@ TEST(VehicleModel, KineticEnergyDecaysWithoutThrust) {
   EXPECT_LT(energy, 0.05 * 0.5 * 2.0 * 2.0 * m.mass_matrix()(0, 0));
 }
 
-std::string RemusText();
-std::string Replaced(std::string text, const std::string& from, const std::string& to);
+// Reads the shipped vehicle file's text.
+std::string RemusText() {
+  std::ifstream in(SourceDir() + "/vehicles/remus100.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string Replaced(std::string text, const std::string& from, const std::string& to) {
+  for (auto at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+    text.replace(at, from.size(), to);
+  return text;
+}
 
 TEST(VehicleModel, ActuatorsObeyHardAndRateLimits) {
   // The shipped fins' rate bound is the lag's fastest swing, so it never
@@ -205,20 +216,6 @@ TEST(VehicleModel, SemiImplicitEulerAgreesWithRk4AtTheDefaultStep) {
   const VehicleState b = Simulate(m, cmd, 60.0, Vector3::Zero(), Integrator::kSemiImplicitEuler, s0);
   const double travelled = 60.0 * a.nu.head<3>().norm();
   EXPECT_LT((a.eta.head<3>() - b.eta.head<3>()).norm(), 0.01 * travelled);
-}
-
-// Reads the shipped vehicle file's text.
-std::string RemusText() {
-  std::ifstream in(SourceDir() + "/vehicles/remus100.yaml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::string Replaced(std::string text, const std::string& from, const std::string& to) {
-  for (auto at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
-    text.replace(at, from.size(), to);
-  return text;
 }
 
 TEST(VehicleModel, ReproducesTheReferenceModelStepResponse) {

@@ -237,11 +237,9 @@ bool FieldServerCore::AwaitsTruth(std::uint64_t k, bool finishing) const {
 }
 
 void FieldServerCore::AdvanceTo(std::uint64_t target, EvaluationSink& sink, bool finishing) {
-  if (!step0_done_) {
+  if (!step0_done_) {  // step 0 is always evaluated, as a held step
     knowledge_.AdvanceTo(0);
-    if (AwaitsTruth(0, finishing)) return;
-    Evaluate(0, sink);
-    step0_done_ = true;
+    step0_done_ = held_ = true;
   }
   if (held_) {
     if (AwaitsTruth(knowledge_.history().step(), finishing)) return;
