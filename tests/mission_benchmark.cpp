@@ -28,7 +28,8 @@
 // is the paper's setting: the known flow carries the map without model
 // error, so knowledge is only gained); --gain replaces the scenario's
 // planner.gain (what the NMPC counts a sample as worth); --variance-csv writes the last
-// setting's final map (x,y,z,variance per cell, metres NED) to FILE.
+// setting's final map (x,y,z,variance,estimate,truth per cell, metres NED)
+// to FILE.
 // --flow-error gives the agents a forecast that is not the truth: the true
 // flow plus a random error whose RMS speed is F times the flow's
 // (forecast.error, with --flow-error-length and --flow-error-seed);
@@ -248,10 +249,11 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, PlannerKind kind, dou
       std::fprintf(stderr, "--variance-csv %s: cannot be written\n", g_variance_csv.c_str());
       std::exit(2);
     }
-    std::fprintf(f, "x,y,z,variance\n");
+    std::fprintf(f, "x,y,z,variance,estimate,truth\n");
     for (std::size_t cell = 0; cell < truth.size(); ++cell) {
       const Vector3 at = map.grid().CellCenter(cell);
-      std::fprintf(f, "%.3f,%.3f,%.3f,%.6g\n", at.x(), at.y(), at.z(), map.Variance(cell));
+      std::fprintf(f, "%.3f,%.3f,%.3f,%.6g,%.6g,%.6g\n", at.x(), at.y(), at.z(), map.Variance(cell), map.Estimate(cell),
+                   truth[cell]);
     }
     std::fclose(f);
   }
@@ -259,9 +261,14 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, PlannerKind kind, dou
 }
 
 // --transport-error: the map's transport against the truth's, from a map
-// that knows the true field exactly.
+// that knows the true field exactly, carried with the agents' flow (the
+// forecast, when the scenario or --flow-error gives one) and growing its
+// variance by the stated flow uncertainty alone: the mean squared error
+// against the mean variance and their ratio per cell show whether that
+// uncertainty accounts for the forecast's error.
 void TransportError(const Scenario& s) {
   const auto flow = MakeFlow(s);
+  const auto forecast = MakeForecastFlow(s);
   const Grid3 grid = s.grid.ToGrid();
   simulator::TrueOcean ocean(grid, s.field, *flow);
   FieldMapConfig cfg = s.map;
@@ -270,8 +277,9 @@ void TransportError(const Scenario& s) {
   const std::vector<double> start = ocean.OnMapGrid();
   for (std::size_t c = 0; c < start.size(); ++c) map.SetCell(c, start[c], 1e-6);
   std::printf("transport error of %s's map against its truth (no measurements, no process noise)\n", s.name.c_str());
-  std::printf("%8s %14s %20s %18s\n", "t", "mean sq error", "mse / t (degC^2/s)", "truth moved (rms)");
-  const FlowStepper stepper(*flow, grid, s.time_step_s, cfg);
+  std::printf("%8s %14s %20s %18s %14s %16s\n", "t", "mean sq error", "mse / t (degC^2/s)", "truth moved (rms)",
+              "mean variance", "mean sq err / B");
+  const FlowStepper stepper(*forecast, grid, s.time_step_s, cfg);
   const auto steps = static_cast<int>(std::lround(s.duration_s / s.time_step_s));
   for (int k = 1; k <= steps; ++k) {
     const double t = k * s.time_step_s;
@@ -279,14 +287,17 @@ void TransportError(const Scenario& s) {
     ocean.Advance(t);
     if (k % 60 != 0 && k != steps) continue;
     const std::vector<double> truth = ocean.OnMapGrid();
-    double sq = 0.0, moved = 0.0;
+    double sq = 0.0, moved = 0.0, var = 0.0, nees = 0.0;
     for (std::size_t c = 0; c < truth.size(); ++c) {
       const double e = map.Estimate(c) - truth[c];
       sq += e * e;
       moved += (truth[c] - start[c]) * (truth[c] - start[c]);
+      var += map.Variance(c);
+      nees += e * e / map.Variance(c);
     }
     const double n = static_cast<double>(truth.size());
-    std::printf("%6.0f s %14.3g %20.3g %18.3g\n", t, sq / n, sq / n / t, std::sqrt(moved / n));
+    std::printf("%6.0f s %14.3g %20.3g %18.3g %14.3g %16.3g\n", t, sq / n, sq / n / t, std::sqrt(moved / n), var / n,
+                nees / n);
   }
 }
 
