@@ -82,8 +82,8 @@ void FieldServerConfig::ValidateOrThrow() const {
   mc.ValidateOrThrow();
   if (!(agreement_window_s > 0.0) || std::isinf(agreement_window_s))
     throw InputError("agreement_window_s = " + internal::FormatNumber(agreement_window_s) + ": must be finite and > 0");
-  if (truth_wait_steps < 0 || truth_wait_steps > 100000)
-    throw InputError("truth_wait_steps = " + std::to_string(truth_wait_steps) + ": must be in [0, 100000]");
+  if (snapshot_wait_steps < 0 || snapshot_wait_steps > 100000)
+    throw InputError("snapshot_wait_steps = " + std::to_string(snapshot_wait_steps) + ": must be in [0, 100000]");
 }
 
 const std::array<std::vector<float>, 3>& CellVelocities::At(double t_s) {
@@ -165,7 +165,9 @@ std::vector<PointMeasurement> FieldServerCore::TakeMeasurements(
 
 void FieldServerCore::TakeDigest(std::uint16_t agent, std::uint64_t step, std::uint64_t checksum,
                                  std::vector<OriginSeq> progress, double now_s) {
-  heard_[agent] = Heard{std::move(progress), now_s};
+  for (const OriginSeq& own : progress)
+    if (own.origin == agent && step >= knowledge_.history().step()) own_through_[agent].emplace(step, own.seq);
+  heard_[agent] = Heard{std::move(progress), now_s, step};
   AgentRow& a = agents_[agent];
   a.agent = agent;
   a.has_checksum = true;
@@ -231,9 +233,24 @@ void FieldServerCore::Evaluate(std::uint64_t k, EvaluationSink& sink) {
   sink.OnEvaluated(m, knowledge_.map(), truth);
 }
 
-bool FieldServerCore::AwaitsTruth(std::uint64_t k, bool finishing) const {
-  return !finishing && truth_every_ > 0 && k % truth_every_ == 0 && truths_.count(k) == 0 &&
-         clock_step_ < static_cast<long long>(k) + c_.truth_wait_steps;
+bool FieldServerCore::Awaits(std::uint64_t k, bool finishing) const {
+  if (finishing || clock_step_ >= static_cast<long long>(k) + c_.snapshot_wait_steps) return false;
+  return AwaitsTruth(k) || AwaitsMeasurements(k);
+}
+
+bool FieldServerCore::AwaitsTruth(std::uint64_t k) const {
+  return truth_every_ > 0 && k % truth_every_ == 0 && truths_.count(k) == 0;
+}
+
+bool FieldServerCore::AwaitsMeasurements(std::uint64_t k) const {
+  for (const auto& [agent, h] : heard_) {
+    if (static_cast<long long>(h.step) + c_.snapshot_wait_steps < clock_step_) continue;  // fell silent
+    const auto reported = own_through_.find(agent);
+    if (reported == own_through_.end()) continue;  // its digests hold none of its own
+    const auto at = reported->second.lower_bound(k);
+    if (at == reported->second.end() || knowledge_.log().Contiguous(agent) < at->second) return true;
+  }
+  return false;
 }
 
 void FieldServerCore::AdvanceTo(std::uint64_t target, EvaluationSink& sink, bool finishing) {
@@ -242,7 +259,7 @@ void FieldServerCore::AdvanceTo(std::uint64_t target, EvaluationSink& sink, bool
     step0_done_ = held_ = true;
   }
   if (held_) {
-    if (AwaitsTruth(knowledge_.history().step(), finishing)) return;
+    if (Awaits(knowledge_.history().step(), finishing)) return;
     Evaluate(knowledge_.history().step(), sink);
     held_ = false;
   }
@@ -250,12 +267,14 @@ void FieldServerCore::AdvanceTo(std::uint64_t target, EvaluationSink& sink, bool
     const std::uint64_t k = knowledge_.history().step() + 1;
     knowledge_.AdvanceTo(k);
     if (k > done_through_ && (k % every_ == 0 || k == last_step_)) {
-      held_ = AwaitsTruth(k, finishing);
+      held_ = Awaits(k, finishing);
       if (held_) break;
       Evaluate(k, sink);
     }
   }
-  truths_.erase(truths_.begin(), truths_.lower_bound(knowledge_.history().step()));
+  const std::uint64_t at = knowledge_.history().step();
+  truths_.erase(truths_.begin(), truths_.lower_bound(at));
+  for (auto& [agent, by_step] : own_through_) by_step.erase(by_step.begin(), by_step.lower_bound(at));
 }
 
 void FieldServerCore::Advance(EvaluationSink& sink) {

@@ -53,16 +53,16 @@ PointMeasurement Measured(std::uint16_t origin, std::uint64_t seq, double t_s) {
   return m;
 }
 
-/// Snapshots wait for no truth unless `truth_wait_steps` is given (most
-/// tests send none).
-FieldServerConfig Config(int truth_wait_steps = 0) {
+/// Snapshots wait for nothing unless `snapshot_wait_steps` is given (most
+/// tests send no truth).
+FieldServerConfig Config(int snapshot_wait_steps = 0) {
   FieldServerConfig c;
-  c.truth_wait_steps = truth_wait_steps;
+  c.snapshot_wait_steps = snapshot_wait_steps;
   return c;
 }
 
 struct Fixture {
-  explicit Fixture(int truth_wait_steps = 0) : core(s, *flow, Config(truth_wait_steps)) { sink.core = &core; }
+  explicit Fixture(int snapshot_wait_steps = 0) : core(s, *flow, Config(snapshot_wait_steps)) { sink.core = &core; }
   Scenario s = Small();
   std::unique_ptr<FlowField> flow = MakeFlow(s);
   FieldServerCore core;
@@ -88,6 +88,68 @@ TEST(FieldServerCore, TheMapFollowsTheClockLagStepsBehindAndIsEvaluatedAtSnapsho
   f.core.Finish(f.sink);
   EXPECT_EQ(f.core.knowledge().history().step(), 29u);
   EXPECT_EQ(f.sink.rows.back().step, 29u);
+}
+
+// A measurement that comes after the clock has passed its step still
+// counts in that step's row: the row waits until the map holds what each
+// agent's digest of that step or later says it took itself, unless the
+// agent has fallen silent or the wait is over.
+TEST(FieldServerCore, ASnapshotWaitsForTheMeasurementsTheAgentsTookUpToIt) {
+  Fixture f(20);
+  const std::vector<float> prior(100, 10.0f);
+  for (std::uint64_t k = 0; k <= 30; k += 5) f.core.TakeTruth(k, 10, 10, 1, prior);
+  f.core.TakeMeasurements({Measured(1, 1, 1.0), Measured(2, 1, 1.0)}, {});
+  f.core.TakeDigest(1, 1, 0, {{1, 1, 0}}, 0.0);
+  f.core.TakeDigest(2, 1, 0, {{2, 1, 0}}, 0.0);
+  f.core.TakeClock({4});
+  f.core.Advance(f.sink);
+  // Agent 1's digest of step 6 says it holds its own through seq 2 (taken
+  // at t = 4), which has not come: step 5 waits; agent 2 has sent no
+  // digest of step 5 or later, so it would wait for agent 2 too.
+  f.core.TakeDigest(1, 6, 0, {{1, 2, 0}}, 0.0);
+  f.core.TakeClock({9});
+  f.core.Advance(f.sink);
+  EXPECT_EQ(f.core.knowledge().history().step(), 5u);
+  EXPECT_EQ(f.sink.rows.size(), 1u);  // step 0 only
+  f.core.TakeDigest(2, 5, 0, {{2, 1, 0}}, 0.0);
+  f.core.TakeMeasurements({Measured(1, 2, 4.0)}, {});
+  f.core.TakeClock({10});
+  f.core.Advance(f.sink);
+  ASSERT_EQ(f.sink.rows.size(), 2u);
+  EXPECT_EQ(f.sink.rows[1].step, 5u);
+  EXPECT_EQ(f.core.knowledge().history().step(), 8u);
+  const double with_late = f.sink.rows[1].mean_variance;
+  // The same rows without the late measurement's wait differ: it counts.
+  Fixture g(0);
+  g.core.TakeMeasurements({Measured(1, 1, 1.0), Measured(2, 1, 1.0)}, {});
+  g.core.TakeClock({9});
+  g.core.Advance(g.sink);
+  ASSERT_GE(g.sink.rows.size(), 2u);
+  EXPECT_LT(with_late, g.sink.rows[1].mean_variance);
+  // Agent 2 falls silent (its latest digest is of step 5): step 10 waits
+  // for agent 1 alone, and past the wait for no one.
+  f.core.TakeDigest(1, 11, 0, {{1, 3, 0}}, 0.0);
+  f.core.TakeClock({26});
+  f.core.Advance(f.sink);
+  EXPECT_EQ(f.core.knowledge().history().step(), 10u);  // seq 3 of agent 1 has not come
+  f.core.TakeMeasurements({Measured(1, 3, 9.0)}, {});
+  f.core.TakeDigest(1, 24, 0, {{1, 3, 0}}, 0.0);
+  f.core.TakeClock({27});
+  f.core.Advance(f.sink);
+  EXPECT_EQ(f.core.knowledge().history().step(), 25u);  // 10, 15 and 20 made; 25 waits for a digest of 25 or later
+  EXPECT_EQ(f.sink.rows.size(), 5u);
+  f.core.TakeDigest(1, 26, 0, {{1, 9, 0}}, 0.0);  // seqs 4 to 9 never come
+  f.core.TakeClock({44});
+  f.core.Advance(f.sink);
+  EXPECT_EQ(f.core.knowledge().history().step(), 25u);  // the wait lasts to clock 45
+  f.core.TakeClock({45});
+  f.core.Advance(f.sink);
+  EXPECT_EQ(f.sink.rows.size(), 6u);                    // 25 past its wait
+  EXPECT_EQ(f.core.knowledge().history().step(), 30u);  // agent 1 is heard and has sent no digest of 30
+  f.core.TakeClock({47});
+  f.core.Advance(f.sink);  // its latest digest (of step 26) is more than 20 steps old: silent
+  ASSERT_EQ(f.sink.rows.size(), 7u);
+  EXPECT_EQ(f.sink.rows.back().step, 30u);
 }
 
 TEST(FieldServerCore, ASnapshotWaitsForItsLateTruthWithinTheWait) {
@@ -122,12 +184,12 @@ TEST(FieldServerCore, ASnapshotWaitsForItsLateTruthWithinTheWait) {
   ASSERT_TRUE(f.sink.rows[0].rmse);
   EXPECT_NEAR(*f.sink.rows[0].rmse, 0.0, 1e-12);
   FieldServerConfig bad;
-  bad.truth_wait_steps = -1;
+  bad.snapshot_wait_steps = -1;
   try {
     bad.ValidateOrThrow();
     ADD_FAILURE() << "no error";
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "truth_wait_steps = -1: must be in [0, 100000]");
+    EXPECT_STREQ(e.what(), "snapshot_wait_steps = -1: must be in [0, 100000]");
   }
 }
 

@@ -37,12 +37,16 @@ struct FieldServerConfig {
   double coverage_factor = 2.0;      ///< a cell is covered when B <= factor * sensor noise
   double snapshot_interval_s = 0.0;  ///< metrics every this long; 0: the truth's interval, else 10 s
   double agreement_window_s = 10.0;  ///< agents heard within this long count for the agreement
-  /// A snapshot step whose truth has not come (the simulator's sample can
-  /// arrive after the clock has moved on: a reader matched late, a busy
-  /// host) holds the map at that step until it comes or the clock is this
-  /// many steps past it, so the series is scored against the truth of
-  /// its own step whatever the timing; [0, 100000].
-  int truth_wait_steps = 100;
+  /// A snapshot step holds the map at that step until its truth has come
+  /// (the simulator's sample can arrive after the clock has moved on: a
+  /// reader matched late, a busy host) and the map holds every agent's own
+  /// measurements up to that step (each agent heard within this many
+  /// steps has sent a digest of that step or a later one, and its own
+  /// measurements are held through the sequence number the digest gave),
+  /// or until the clock is this many steps past it: so the series is
+  /// scored on the measurements and the truth of its own step whatever
+  /// the timing; [0, 100000].
+  int snapshot_wait_steps = 100;
   /// \throws InputError naming the option, the value and the rule.
   void ValidateOrThrow() const;
 };
@@ -141,11 +145,15 @@ class FieldServerCore {
   struct Heard {
     std::vector<OriginSeq> progress;
     double now_s = 0.0;
+    std::uint64_t step = 0;  // of the agent's latest digest
   };
   /// `finishing`: the mission is over, nothing waits for a truth.
   void AdvanceTo(std::uint64_t target, EvaluationSink& sink, bool finishing = false);
-  /// Whether snapshot step k is to wait for its truth (see truth_wait_steps).
-  bool AwaitsTruth(std::uint64_t k, bool finishing) const;
+  /// Whether snapshot step k is to wait (see snapshot_wait_steps): for its
+  /// truth, or for measurements the agents took up to it.
+  bool Awaits(std::uint64_t k, bool finishing) const;
+  bool AwaitsTruth(std::uint64_t k) const;
+  bool AwaitsMeasurements(std::uint64_t k) const;
   void Evaluate(std::uint64_t k, EvaluationSink& sink);
   const Grid3& grid() const { return knowledge_.map().grid(); }
 
@@ -156,11 +164,14 @@ class FieldServerCore {
   std::uint64_t every_ = 1, last_step_ = 0, done_through_ = 0;
   bool step0_done_ = false;
   std::uint64_t truth_every_ = 0;  // the simulator's truth steps, 0: it sends none
-  bool held_ = false;              // the map waits at a snapshot step for its truth
+  bool held_ = false;              // the map waits at a snapshot step (Awaits)
   long long clock_step_ = -1;
   std::vector<MapMetrics> series_;
   std::map<std::uint16_t, AgentRow> agents_;
   std::map<std::uint16_t, Heard> heard_;
+  // Per agent, from its digests of steps the map has not passed: the
+  // digest's step and how far it held its own measurements then.
+  std::map<std::uint16_t, std::map<std::uint64_t, std::uint64_t>> own_through_;
   std::map<std::uint64_t, std::vector<float>> truths_;  // pending, by step
   std::vector<float> latest_truth_;
   std::uint64_t latest_truth_step_ = 0;
