@@ -5,8 +5,9 @@
 # measurement is in every map and in the store exactly once and the map
 # checksums agree: each late measurement was replayed at its own step,
 # however old. Vehicle 1's hour of measurements reached the others by
-# repair answers, its map history held a few dozen checkpoints, and the
-# summary times the heal to agreement.
+# repair answers (vehicle 1's own, and those of whoever held a part first
+# and relayed it: who answers which part is a race), its map history held
+# a few dozen checkpoints, and the summary times the heal to agreement.
 # Needs root; skipped (77) without.
 set -u
 TOOL=$1
@@ -34,8 +35,11 @@ assert isinstance(cut["heal_to_agreement_wall_s"], (int, float)), cut
 finished = {i: [l for l in open("hour/logs/auvmap-agent-%d.log" % i) if "finished: held" in l][-1] for i in (1, 2, 3)}
 answers = {i: int(re.search(r"repair answers (\d+)", l).group(1)) for i, l in finished.items()}
 checkpoints = {i: int(re.search(r"checkpoints held (\d+)", l).group(1)) for i, l in finished.items()}
-# Only vehicle 1 had its hour of measurements to give.
-assert answers[1] >= 3400, answers
+shore = [l for l in open("hour/logs/auvmap-fieldserver.log") if "fieldserver finished" in l][-1]
+answers["shore"] = int(re.search(r"repair answers (\d+)", shore).group(1))
+# Only vehicle 1 had its hour of measurements to give: it answered first,
+# and the repairs carried the hour (about 3600 measurements) or more.
+assert answers[1] >= 1000 and sum(answers.values()) >= 3400, answers
 assert all(c <= 60 for c in checkpoints.values()), checkpoints
 print("cut for %.0f s of simulated time; heal to agreement %.1f s wall; repair answers %s; checkpoints held %s" %
       (ends - begins, cut["heal_to_agreement_wall_s"], answers, checkpoints))

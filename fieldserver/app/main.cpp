@@ -152,7 +152,7 @@ std::vector<PointMeasurement> RestoreFromStore(FieldServerCore& core, Journal& s
   return std::move(restored.measurements);
 }
 
-void LogFinish(const FieldServerCore& core, const Journal& store) {
+void LogFinish(const FieldServerCore& core, const Journal& store, const fieldserver::dds::FieldServerPort& port) {
   const Knowledge& k = core.knowledge();
   if (const acoustic::AcousticLink* link = core.acoustic()) {
     const acoustic::LinkCounters& l = link->counters();
@@ -161,10 +161,10 @@ void LogFinish(const FieldServerCore& core, const Journal& store) {
                  l.frames_received, l.frames_rejected, k.counters().quantised, k.counters().upgraded, l.batches_forged);
   }
   spdlog::info("fieldserver finished: {} measurements stored, map checksum {:016x} at step {}, information share {:.3f}, "
-               "{} metrics rows, {} rejected",
+               "{} metrics rows, {} rejected, repair requests {}, repair answers {}",
                store.Count(), k.map().Checksum(), k.history().step(),
                core.series().empty() ? 0.0 : core.series().back().information_share, core.series().size(),
-               core.rejected());
+               core.rejected(), port.repair_requests(), port.repair_answers());
 }
 
 int Run(const Options& o) {
@@ -242,7 +242,7 @@ int Run(const Options& o) {
   WriteAtomically(o.out + "/progress.json", core.Progress(wall(), url).dump() + "\n");
   WriteAtomically(o.out + "/metrics.json", core.MetricsDocument(o.domain, store.Count()).dump(1) + "\n");
   for (const auto& line : port.Figures()) spdlog::info("{}", line);
-  LogFinish(core, store);
+  LogFinish(core, store, port);
   return 0;
 }
 

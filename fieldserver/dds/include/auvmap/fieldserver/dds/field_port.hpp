@@ -55,6 +55,10 @@ class FieldServerPort {
   /// The reliable writers' acknowledgements, for up to `seconds`.
   void Flush(double seconds) { gossip_.Flush(seconds); }
   std::vector<std::string> Figures() const;
+  /// The repair requests this participant sent, and the measurements its
+  /// repair answers carried.
+  std::uint64_t repair_requests() const { return gossip_.anti_entropy().requests_sent(); }
+  std::uint64_t repair_answers() const { return gossip_.anti_entropy().measurements_answered(); }
 
  private:
   void CollectPlans(FieldServerCore& core, Taken& taken);
