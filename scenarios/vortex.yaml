@@ -1,15 +1,19 @@
 # The paper's vortex case (Section V): a nearly 2D lid-driven cavity mapped
 # by five AUVs that start from one point with one heading and small delays.
 #
-# Scale: a 40 m x 40 m basin (a harbour basin or a tank-like enclosure) with
-# 1 m cells, so a 1 m/s vehicle crosses one cell per 1 s step; two 1 m
-# layers between 2 m and 4 m depth (a REMUS 100 can hold depth to about
-# 0.1 m). The lid moves at 1 m/s (mean speed about 0.25 m/s); Re = 100 means
-# an eddy viscosity of 0.4 m^2/s, typical of a wind-stirred basin.
+# Scale: a 240 m x 240 m harbour basin with 6 m cells, so the REMUS 100
+# (which turns on about 48 m at 1 m/s with full rudder) flies a lawnmower:
+# each of five vehicles' 48 m strips holds lanes one cell apart, flown a
+# turning circle apart in turn. Two 1 m layers between 2 m and 4 m depth (a
+# REMUS 100 holds depth to about 0.1 m). The lid (a wind-driven surface
+# current along the north wall) moves at 0.25 m/s, mean speed about
+# 0.06 m/s; Re = 100 means an eddy viscosity of 0.6 m^2/s. In 3600 s the
+# NMPC's fleet takes the map to about 98% of the best attainable
+# information, the lawnmower to about 91% (docs/benchmarks.md).
 name: vortex
-description: Lid-driven cavity, 40 x 40 x 2 cells of 1 m, five vehicles
+description: Lid-driven cavity, 40 x 40 x 2 cells of 6 m, five vehicles
 seed: 1
-duration_s: 300
+duration_s: 3600
 time_step_s: 1
 # Where the grid's NED origin lies on the Earth, for drivers that speak
 # latitude and longitude (the huxley backseat interface): a site in
@@ -17,31 +21,30 @@ time_step_s: 1
 geodetic_origin: {lat_deg: 41.52, lon_deg: -70.67}
 grid:
   cells: [40, 40, 2]          # north, east, down
-  spacing_m: [1, 1, 1]
+  spacing_m: [6, 6, 1]
   origin_m: [0, 0, 2]         # the top layer starts 2 m below the surface
 map:
   prior_mean: 10.0            # degC, the basin's climatological mean
   prior_variance: 0.25        # degC^2: the true field differs from the prior mean by 0.48 degC RMS
   # degC^2/s: model error of the carried map. A map started from the
-  # truth and carried with no measurements errs by 2.9e-6 degC^2/s over
-  # its first minute (`./auvmap bench mission --transport-error`); with
-  # 2e-6 the maps stay honest over 4800 s (consistency 1.16 NMPC, 0.78
-  # lawnmower, seed 1), with 1e-5 they turned conservative (0.4 to 0.5
-  # after 2400 s) and with 0 overconfident (2.3 after 4800 s).
+  # truth and carried with no measurements errs by 0.0018 degC^2 after
+  # 3600 s and 0.011 after 7200 s (`./auvmap bench mission
+  # --transport-error --duration 7200`); with 2e-6 the maps of the 3600 s
+  # mission are honest (consistency 0.63 NMPC, 0.79 lawnmower, seed 1).
   process_noise: 2.0e-6
   diffusivity_m2_s: 0.0       # the flow's own mixing is resolved
 flow:
   kind: lid_driven_cavity
-  lid_speed_m_s: 1.0          # the north edge moves east
+  lid_speed_m_s: 0.25         # the north edge moves east
   reynolds: 100
   solver_nodes: 65
 field:
   units: degC
   background: 10.0
-  gradient_per_m: [0.01, 0.0, -0.05]   # warmer to the north and near the surface
+  gradient_per_m: [0.00167, 0.0, -0.05]   # warmer to the north and near the surface
   blobs:
-    - {center_m: [28, 12, 3], sigma_m: [5, 5, 2], amplitude: 1.5}   # a warm patch
-    - {center_m: [10, 30, 3], sigma_m: [4, 6, 2], amplitude: -1.0}  # a cold one
+    - {center_m: [168, 72, 3], sigma_m: [30, 30, 2], amplitude: 1.5}   # a warm patch
+    - {center_m: [60, 180, 3], sigma_m: [24, 36, 2], amplitude: -1.0}  # a cold one
 sensor:
   noise_variance: 0.01        # degC^2: 0.1 degC, a CTD plus representativeness error
   rate_hz: 1
@@ -52,10 +55,10 @@ navigation:
   depth_sigma_m: 0.05         # pressure sensor
   gnss_sigma_m: 3.0
   # Long-baseline acoustic positioning from transponders on the basin's
-  # walls: a fix every 2 s with 0.2 m error, as a basin LBL gives over 40 m.
-  # A map of 1 m cells needs position errors below the cell size: by dead
-  # reckoning alone the error grows past 1 m within 300 s, each sample then
-  # spreads over many cells and the map learns little (see the README).
+  # walls: a fix every 2 s with 0.2 m error, as a harbour LBL gives over a
+  # few hundred metres. A map needs position errors well below its cell
+  # size: by dead reckoning alone the error grows by metres within the
+  # hour, and each sample then spreads over many cells.
   acoustic_fix_interval_s: 2
   acoustic_sigma_m: 0.2
 # The basin is 8 m deep; the map covers the water between 2 m and 4 m.
@@ -65,21 +68,19 @@ navigation:
 # centre.)
 terrain: {seabed_depth_m: 8}
 vehicles:
-  - {id: 1, start_m: [2, 2, 2.5], heading_deg: 45, start_delay_s: 0}
-  - {id: 2, start_m: [2, 2, 2.5], heading_deg: 45, start_delay_s: 2}
-  - {id: 3, start_m: [2, 2, 2.5], heading_deg: 45, start_delay_s: 4}
-  - {id: 4, start_m: [2, 2, 3.5], heading_deg: 45, start_delay_s: 6}
-  - {id: 5, start_m: [2, 2, 3.5], heading_deg: 45, start_delay_s: 8}
+  - {id: 1, start_m: [12, 12, 2.5], heading_deg: 45, start_delay_s: 0}
+  - {id: 2, start_m: [12, 12, 2.5], heading_deg: 45, start_delay_s: 2}
+  - {id: 3, start_m: [12, 12, 2.5], heading_deg: 45, start_delay_s: 4}
+  - {id: 4, start_m: [12, 12, 3.5], heading_deg: 45, start_delay_s: 6}
+  - {id: 5, start_m: [12, 12, 3.5], heading_deg: 45, start_delay_s: 8}
 planner:
   kind: nmpc
   horizon_steps: 15           # Hp, as in the paper
   # The variable-length horizon: once the gain along the warm start has
   # stayed below flat_gain for flat_for_steps solves, the horizon grows to
   # flat_horizon_steps and its end is drawn toward the remaining unknown.
-  # Past 90% of the information the gain is flat in a third of the solves;
-  # the variable horizon takes the fleet from 90% to 98% in about 590 s
-  # where the fixed one (flat_gain: 0) needs about 820 s (README,
-  # "Benchmarks").
+  # Past 90% of the information the gain is flat in about half of the
+  # solves.
   flat_gain: 0.1
   flat_for_steps: 5
   flat_horizon_steps: 30
@@ -88,6 +89,6 @@ planner:
   alpha_coll: 10.0
   rho: 100.0
   safety_distance_m: 3.0
-  lane_spacing_m: 2.0         # lawnmower: the sensor footprint with position doubt
+  lane_spacing_m: 6.0         # lawnmower: one cell
 comms:
   enabled: false

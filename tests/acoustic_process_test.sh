@@ -37,7 +37,7 @@ SRC=$2
 . "$SRC/tests/lib.sh"
 D=${AUVMAP_TEST_DOMAIN:-140}
 {
-  sed '/^comms:/,$d' "$SRC/scenarios/vortex.yaml"
+  sed '/^comms:/,$d' "$SRC/tests/data/vortex40.yaml"
   cat <<'YAML'
 comms:
   enabled: true

@@ -2,7 +2,8 @@
 # Every agent on the huxley driver against auvmap-sim's frontseat emulator
 # (Bluefin's payload interface over loopback TCP), through the launcher.
 #
-# 1. The vortex mission on the sim driver in setpoint mode (lockstep),
+# 1. The vortex mission on its earlier 40 m basin (tests/data/vortex40.yaml)
+#    on the sim driver in setpoint mode (lockstep),
 #    both planners, seeds 1 and 2: the reference, and the mission checks
 #    on each (every measurement in the store and in every agent once,
 #    equal checksums).
@@ -33,25 +34,25 @@ D=${AUVMAP_TEST_DOMAIN:-130}
 set -- --vehicles-dir "$SRC/vehicles" --no-progress
 
 # 1. The reference: the sim driver in setpoint mode.
-timeout 300 "$TOOL" compare "$SRC/scenarios/vortex.yaml" --planners lawnmower,nmpc --seeds 1-2 --command-mode setpoints \
+timeout 300 "$TOOL" compare "$SRC/tests/data/vortex40.yaml" --planners lawnmower,nmpc --seeds 1-2 --command-mode setpoints \
   --domain "$D" --out sp "$@" 2> sp.log || fail "the setpoint-mode runs exited $?"
-grep -q "setpoints written [1-9]" sp/vortex-nmpc-1/logs/auvmap-agent-1.log || fail "agent 1 wrote no setpoints"
+grep -q "setpoints written [1-9]" sp/vortex40-nmpc-1/logs/auvmap-agent-1.log || fail "agent 1 wrote no setpoints"
 for run in lawnmower-1 lawnmower-2 nmpc-1 nmpc-2; do
-  "$PY" "$SRC/tests/check_mission.py" sp/vortex-$run --live 1,2,3,4,5 --min-taken 1400 ||
+  "$PY" "$SRC/tests/check_mission.py" sp/vortex40-$run --live 1,2,3,4,5 --min-taken 1400 ||
     fail "the setpoint-mode mission $run"
 done
 
 # 2. Every agent on the huxley driver.
-timeout 600 "$TOOL" compare "$SRC/scenarios/vortex.yaml" --planners lawnmower,nmpc --seeds 1-2 --frontseat huxley --realtime 8 \
+timeout 600 "$TOOL" compare "$SRC/tests/data/vortex40.yaml" --planners lawnmower,nmpc --seeds 1-2 --frontseat huxley --realtime 8 \
   --domain $((D + 1)) --out hx "$@" 2> hx.log || fail "the huxley runs exited $?"
 for i in 1 2 3 4 5; do
-  grep -q "vehicle huxley (Bluefin payload interface)" hx/vortex-nmpc-1/logs/auvmap-agent-$i.log ||
+  grep -q "vehicle huxley (Bluefin payload interface)" hx/vortex40-nmpc-1/logs/auvmap-agent-$i.log ||
     fail "agent $i is not on huxley"
 done
-grep -q "frontseat of vehicle 3: connections 1, .* setpoints taken [1-9]" hx/vortex-nmpc-1/logs/auvmap-sim.log ||
+grep -q "frontseat of vehicle 3: connections 1, .* setpoints taken [1-9]" hx/vortex40-nmpc-1/logs/auvmap-sim.log ||
   fail "vehicle 3's frontseat took no setpoints"
 for run in lawnmower-1 lawnmower-2 nmpc-1 nmpc-2; do
-  "$PY" "$SRC/tests/check_mission.py" hx/vortex-$run --live 1,2,3,4,5 --min-taken 1400 ||
+  "$PY" "$SRC/tests/check_mission.py" hx/vortex40-$run --live 1,2,3,4,5 --min-taken 1400 ||
     fail "the huxley mission $run"
 done
 "$PY" - sp/compare.json hx/compare.json <<'EOF' || fail "the huxley missions' information"
@@ -101,7 +102,7 @@ socat=$!
 # Stopped on every way out (a failure too): it would hold the test's output open.
 trap 'kill $socat 2>/dev/null; kill -9 $(jobs -p) 2>/dev/null; rm -rf "$DIR"' EXIT
 wait_for 50 "socat made no pseudo-terminals" test -e "$DIR/tty-ctd" -a -e "$DIR/tty-feed"
-sed "s|  - {id: 1, start_m: \[2, 2, 2.5\], heading_deg: 45, start_delay_s: 0}|  - {id: 1, start_m: [2, 2, 2.5], heading_deg: 45, sensor: {rate_hz: 8}, backseat: {driver: huxley, ctd_port: '$DIR/tty-ctd'}}|" \
+sed "s|  - {id: 1, start_m: \[12, 12, 2.5\], heading_deg: 45, start_delay_s: 0}|  - {id: 1, start_m: [12, 12, 2.5], heading_deg: 45, sensor: {rate_hz: 8}, backseat: {driver: huxley, ctd_port: '$DIR/tty-ctd'}}|" \
   "$SRC/scenarios/vortex.yaml" > ctd.yaml
 grep -q "ctd_port" ctd.yaml || fail "the scenario has no ctd_port"
 timeout 120 "$TOOL" run ctd.yaml --agents 1 --duration 40 --frontseat huxley --realtime 2 --domain $((D + 3)) --out ctd \

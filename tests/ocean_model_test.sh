@@ -39,7 +39,7 @@ ORIGIN=41.52,-70.67
 # A scenario: the vortex's with its flow replaced by the truth's file and
 # a forecast section naming the other.
 scenario() {
-  "$PY" - "$SRC/scenarios/vortex.yaml" "$1" "$2" "$3" <<'PYEOF'
+  "$PY" - "$SRC/tests/data/vortex40.yaml" "$1" "$2" "$3" <<'PYEOF'
 import re, sys
 text = open(sys.argv[1]).read()
 flow = ("flow:\n  kind: netcdf\n  file: %s\n  start_utc: 2026-12-07T00:30:00Z\n"

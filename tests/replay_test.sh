@@ -23,7 +23,7 @@ TOOL=$1
 SRC=$2
 . "$SRC/tests/lib.sh"
 D=${AUVMAP_TEST_DOMAIN:-146}
-timeout 250 "$TOOL" run "$SRC/scenarios/vortex.yaml" --domain "$D" --out run \
+timeout 250 "$TOOL" run "$SRC/scenarios/vortex.yaml" --duration 300 --domain "$D" --out run \
   --vehicles-dir "$SRC/vehicles" --no-progress 2> run.log || fail "the mission exited $?"
 before=$(sha256sum run/measurements.sqlite)
 "$TOOL" replay run 2> replay.log || fail "the replay of the store exited $?"
@@ -87,7 +87,9 @@ want = (lat0 + math.degrees(x[i] / m), lon0 + math.degrees(y[j] / (n * math.cos(
 got = (float(lat.isel(y=j, x=i)), float(lon.isel(y=j, x=i)))
 assert abs(got[0] - want[0]) < 1e-7 and abs(got[1] - want[1]) < 1e-7, (got, want)
 # map.nc's cell and the store's position agree within half a cell.
-assert abs(got[0] - plat) <= math.degrees(0.5 / m) + 1e-9 and abs(got[1] - plon) <= math.degrees(0.5 / (n * math.cos(phi))) + 1e-9
+hx, hy = 0.5 * abs(x[1] - x[0]), 0.5 * abs(y[1] - y[0])
+assert abs(got[0] - plat) <= math.degrees(hx / m) + 1e-9 and abs(got[1] - plon) <= math.degrees(hy / (n * math.cos(phi))) + 1e-9, (
+    got, plat, plon, hx, hy)
 print("%d stored measurements carry the closed form's latitude and longitude; one at %.1f m north, %.1f m east "
       "(%.7f N, %.7f E) lies in the cell map.nc puts at %.7f N, %.7f E" % (len(rows), px, py, plat, plon, got[0], got[1]))
 PYEOF

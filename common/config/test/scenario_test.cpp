@@ -54,7 +54,7 @@ TEST(Scenario, ShippedScenariosLoadAndBuildTheirFlows) {
   EXPECT_EQ(v.grid.cells, (std::array<int, 3>{40, 40, 2}));
   EXPECT_EQ(v.vehicles.size(), 5u);
   EXPECT_EQ(v.flow.kind, "lid_driven_cavity");
-  EXPECT_DOUBLE_EQ(v.flow.cavity.side_m, 40.0);
+  EXPECT_DOUBLE_EQ(v.flow.cavity.side_m, 240.0);
   EXPECT_EQ(LoadScenario(SourceDir() + "/scenarios/channel3d.yaml").grid.cells, (std::array<int, 3>{42, 64, 16}));
   EXPECT_EQ(LoadScenario(SourceDir() + "/scenarios/paper65.yaml").grid.cells, (std::array<int, 3>{65, 43, 16}));
 }
