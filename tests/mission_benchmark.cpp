@@ -292,8 +292,9 @@ void TransportError(const Scenario& s) {
       const double e = map.Estimate(c) - truth[c];
       sq += e * e;
       moved += (truth[c] - start[c]) * (truth[c] - start[c]);
-      var += map.Variance(c);
-      nees += e * e / map.Variance(c);
+      const double b = map.Variance(c);
+      var += b;
+      nees += e * e / b;
     }
     const double n = static_cast<double>(truth.size());
     std::printf("%6.0f s %14.3g %20.3g %18.3g %14.3g %16.3g\n", t, sq / n, sq / n / t, std::sqrt(moved / n), var / n,

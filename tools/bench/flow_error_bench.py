@@ -65,6 +65,7 @@ def main():
         text = open(os.path.join(a.src, "scenarios", scenario + ".yaml")).read()
         spacing = re.search(r"spacing_m:\s*\[\s*([0-9.]+)\s*,\s*([0-9.]+)", text)
         return max(10.0, 8.0 * min(float(spacing.group(1)), float(spacing.group(2)))) if spacing else 10.0
+    lengths = {s: length_of(s) for s in a.scenarios.split(",")}
     print("| scenario | duration | flow error | map told | lawnmower: variance removed | information | RMSE | consistency "
           "| NMPC: variance removed | information | RMSE | consistency |")
     print("| --- | ---: | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
@@ -73,7 +74,7 @@ def main():
             for matched in ([False] if fraction == 0 else [False, True]):
                 cells, rms, seconds = [], 0.0, ""
                 for _, label in PLANNERS:
-                    o = run(a.bench, a.src, scenario, duration, fraction, length_of(scenario), matched, label, a.seed,
+                    o = run(a.bench, a.src, scenario, duration, fraction, lengths[scenario], matched, label, a.seed,
                             a.error_seed)
                     rms, seconds = o["rms"], o["seconds"]
                     cells += [o["removed"], o["info"], o["rmse"], o["nees"]]
