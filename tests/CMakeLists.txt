@@ -87,6 +87,11 @@ add_test(NAME faults.comms_model_range_budget_and_relay
 # contact, and DDS's delivery takes wall time: it has both cores to itself.
 set_tests_properties(faults.comms_model_range_budget_and_relay PROPERTIES TIMEOUT 300 PROCESSORS 2)
 
+add_test(NAME faults.comms_layer_keeps_the_fleet_in_touch_with_the_shore
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/keep_in_touch_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
+# Out of lockstep (the comms model's gates), so both cores to itself.
+set_tests_properties(faults.comms_layer_keeps_the_fleet_in_touch_with_the_shore PROPERTIES TIMEOUT 300 PROCESSORS 2)
+
 add_test(NAME mission.lockstep_outcome_depends_on_the_seed_alone
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/reproducible_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
 # Its busy loops take both cores.

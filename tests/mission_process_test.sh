@@ -127,7 +127,8 @@ grep -q "held $total measurements" late.log || fail "the late joiner does not ho
 kill -TERM "$fs2"
 wait "$fs2" || fail "the restarted field server exited $?"
 grep -q "continuing with" fs2.log || fail "the restarted field server did not continue its store"
-dump() { "$PY" -c "import sqlite3,sys; [print(r) for r in sqlite3.connect(sys.argv[1]).execute('SELECT * FROM measurement ORDER BY origin, seq')]" "$1"; }
+# Every column but received_t, which is each copy's own arrival time.
+dump() { "$PY" -c "import sqlite3,sys; [print(r) for r in sqlite3.connect(sys.argv[1]).execute('SELECT origin, seq, t, px, py, pz, cxx, cxy, cxz, cyy, cyz, czz, value, r, chk, sig, lat, lon FROM measurement ORDER BY origin, seq')]" "$1"; }
 dump a1.db > store1.txt
 dump run2/measurements.sqlite > store2.txt
 [ -s store1.txt ] || fail "empty store"

@@ -62,10 +62,11 @@ void RestoreFromJournal(AgentStep& core, Journal& journal, const std::string& pa
                  core.knowledge().next_seq());
 }
 
-/// Journal first: own measurements (with their samples), then the fleet's.
-void Persist(const StepActions& a, Journal& journal) {
+/// Journal first: own measurements (with their samples), then the fleet's,
+/// received at the clock's time.
+void Persist(const StepActions& a, double clock_t_s, Journal& journal) {
   for (const auto& own : a.own) journal.AppendOwn(own.measurement, own.sample_seq);
-  for (const auto& batch : a.journal) journal.Append(batch);
+  for (const auto& batch : a.journal) journal.Append(batch, clock_t_s);
 }
 
 void Log(const std::vector<LogEvent>& events) {
@@ -142,7 +143,7 @@ int Run(const Options& o) {
     vehicle->Wait(0.01, core.NavDue());
     const double now = wall();
     const StepActions a = core.Step(Collect(*vehicle, port, modem ? &*modem : nullptr, core, now));
-    Persist(a, journal);
+    Persist(a, core.clock_t_s(), journal);
     // The fleet first: in lockstep the peers' next plans wait for this
     // step's plan and measurements, and the simulator's next step waits
     // for the command.

@@ -116,7 +116,7 @@ class Results : public EvaluationSink {
 /// What one pass took, carried to the store, the record and the view.
 void Keep(const fieldserver::dds::Taken& t, const FieldServerCore& core, Journal& store, MissionRecord& record, ViewModel& view,
           LiveFeed* live, double now) {
-  if (!t.fresh.empty()) store.Append(t.fresh);  // one transaction
+  if (!t.fresh.empty()) store.Append(t.fresh, core.clock_t_s());  // one transaction, received at the clock's time
   for (const auto& m : t.fresh) view.OnMeasurement(m, now);
   record.PutPlans(t.plans);
   for (const auto& p : t.plans) view.OnPlan(p, now);

@@ -321,7 +321,7 @@ struct PlanCost {
     n += 2 * blocks;                                      // effort
     n += 2 * std::max(0, blocks - 1);                     // later blocks' rate limits
     n += attract ? 3 : 0;
-    n += KeepsInTouch() ? hp : 0;
+    n += KeepsInTouch() ? hp + 1 : 0;                     // each step, and room to turn back
     return n;
   }
 
@@ -496,15 +496,23 @@ struct PlanCost {
     }
     if (attract)
       for (int a = 0; a < 3; ++a) res[i++] = std::sqrt(attract_weight) * (p[hp - 1][a] - attractor[a]) * attract_scale;
-    if (KeepsInTouch())
-      for (int k = 0; k < hp; ++k) {
+    if (KeepsInTouch()) {
+      auto beyond = [&](const std::array<T, 3>& q, int k) {
         T nearest = T(std::numeric_limits<double>::infinity());
-        for (const Vector3& q : contacts_at[static_cast<std::size_t>(k)]) {
-          const T d = sqrt(d2(p[k], q) + 1e-6);
+        for (const Vector3& contact : contacts_at[static_cast<std::size_t>(k)]) {
+          const T d = sqrt(d2(q, contact) + 1e-6);
           if (d < nearest) nearest = d;
         }
-        res[i++] = std::sqrt(c->alpha_comms) * Hinge(nearest - c->comms_range_m);
-      }
+        return Hinge(nearest - c->comms_range_m);
+      };
+      for (int k = 0; k < hp; ++k) res[i++] = std::sqrt(c->alpha_comms) * beyond(p[k], k);
+      // Room to turn back: a turn from heading straight away carries the
+      // vehicle a turning radius further out, so the point that far ahead
+      // of the horizon's end is to be within range too.
+      const std::array<T, 3> ahead = {p[hp - 1][0] + m->turn_radius_m * cos(psi_end),
+                                      p[hp - 1][1] + m->turn_radius_m * sin(psi_end), p[hp - 1][2]};
+      res[i++] = std::sqrt(c->alpha_comms) * beyond(ahead, hp - 1);
+    }
     return true;
   }
 };
@@ -780,28 +788,56 @@ void AttractWhereFlat(const NmpcPlanner::Impl& impl, const NmpcConfig& c, double
   if (c.flat_horizon_steps > c.horizon_steps) used.horizon_steps = c.flat_horizon_steps;
 }
 
+// The peers that reach the gateway without this vehicle: those within
+// range of it, directly or through a chain of such peers (a breadth-first
+// walk from the gateway over the peers' points).
+std::vector<Vector3> ReachTheGateway(const std::vector<Vector3>& peers, const Vector3& gateway, double range_m) {
+  std::vector<Vector3> reached;
+  std::vector<bool> taken(peers.size(), false);
+  std::vector<Vector3> frontier = {gateway};
+  while (!frontier.empty()) {
+    const Vector3 from = frontier.back();
+    frontier.pop_back();
+    for (std::size_t j = 0; j < peers.size(); ++j)
+      if (!taken[j] && (peers[j] - from).norm() <= range_m) {
+        taken[j] = true;
+        reached.push_back(peers[j]);
+        frontier.push_back(peers[j]);
+      }
+  }
+  return reached;
+}
 
-
-// Each own step's contacts for the communication range: every live peer at
-// its plan's point nearest in time to the step, and the gateway. Every step
-// has the same number of them; none at all (no peer planned, no gateway)
-// gives an empty list.
+// Each own step's contacts for the communication range, each live peer at
+// its plan's point nearest in time to the step. Without a gateway every
+// peer is a contact. With one, the contacts are the gateway and the peers
+// that reach it without this vehicle, so a pair far from the gateway is
+// not in touch with the shore and both are drawn back, and a vehicle that
+// relays others is held within range of the gateway or of a peer that
+// reaches it. Every step of a list has its own contacts; none at all (no
+// peer planned, no gateway) gives an empty list.
 std::vector<std::vector<Vector3>> ContactsAtSteps(const NmpcInput& in, double sample_time_s, int steps,
-                                                  const std::optional<Vector3>& gateway) {
+                                                  const std::optional<Vector3>& gateway, double range_m) {
   const bool any = gateway || std::any_of(in.peers.begin(), in.peers.end(),
                                           [](const PeerPath& pp) { return !pp.points.empty(); });
   if (!any) return {};
   std::vector<std::vector<Vector3>> at(static_cast<std::size_t>(steps));
   for (int k = 0; k < steps; ++k) {
     const double t = in.t_s + sample_time_s * (k + 1);
-    auto& here = at[static_cast<std::size_t>(k)];
+    std::vector<Vector3> peers;
     for (const PeerPath& pp : in.peers) {
       if (pp.points.empty()) continue;
       const double j = std::round((t - pp.t0_s) / (pp.ts_s > 0.0 ? pp.ts_s : 1.0));
       const auto last = static_cast<double>(pp.points.size() - 1);
-      here.push_back(pp.points[static_cast<std::size_t>(std::clamp(j, 0.0, last))]);
+      peers.push_back(pp.points[static_cast<std::size_t>(std::clamp(j, 0.0, last))]);
     }
-    if (gateway) here.push_back(*gateway);
+    auto& here = at[static_cast<std::size_t>(k)];
+    if (!gateway) {
+      here = std::move(peers);
+      continue;
+    }
+    here = ReachTheGateway(peers, *gateway, range_m);
+    here.push_back(*gateway);
   }
   return at;
 }
@@ -940,7 +976,8 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   else AttractWhereFlat(*impl_, c_, reduced_.turn_radius_m, in, guess, flat_count_, *cost, used);
   cost->peers_at = PeersAtSteps(in, c_.sample_time_s, used.horizon_steps);
   if (used.alpha_comms > 0.0 && used.comms_range_m > 0.0)
-    cost->contacts_at = ContactsAtSteps(in, c_.sample_time_s, used.horizon_steps, used.comms_gateway);
+    cost->contacts_at =
+        ContactsAtSteps(in, c_.sample_time_s, used.horizon_steps, used.comms_gateway, used.comms_range_m);
   const bool attracted = cost->attract;
   std::vector<double> x = CheapestStart(*cost, starts);
   const ceres::Solver::Summary summary = SolveBounded(*impl_, c_, in, cost, x);  // deletes the cost

@@ -496,6 +496,50 @@ TEST(NmpcComms, TheLayerKeepsTheVehicleWithinRangeOfAPeerOrTheGateway) {
   }
 }
 
+// With a gateway, a peer counts as a contact only if it reaches the
+// gateway without this vehicle. The vehicle heads north with 22 m of
+// range, the peer holds station 20 m to its east. With the gateway 15 m
+// beyond the peer, the peer is a contact and the vehicle keeps within
+// range of it, as without a gateway. With the gateway to the north-west
+// (30 m from the vehicle, 47 m from the peer) the two would be an island
+// out of touch with the shore: the vehicle bends for the gateway and
+// leaves the peer's range. With the gateway 42 m from the peer and a
+// second peer, 38 m from the vehicle, in range of both (a chain of two
+// links), the first peer counts again: the path is the one it was when
+// the peer reached the gateway directly, not one drawn to the second.
+TEST(NmpcComms, WithAGatewayOnlyPeersThatReachItAreContacts) {
+  Fixture f;
+  NmpcConfig on = f.config();
+  on.alpha_comms = 1.0;
+  on.comms_range_m = 22.0;
+  NmpcInput in = f.Start(Vector3(40, 40, 3), 0.0);
+  const Vector3 peer(40, 60, 3);
+  in.peers.push_back(PeerPath{2, 0.0, 1.0, std::vector<Vector3>(16, peer)});
+  auto beyond = [](const std::vector<Vector3>& path, const Vector3& q) {
+    double worst = -1e9;
+    for (const Vector3& p : path) worst = std::max(worst, (p - q).norm() - 22.0);
+    return worst;
+  };
+  auto plan = [&](const Vector3& gateway, const NmpcInput& input) {
+    NmpcConfig c = on;
+    c.comms_gateway = gateway;
+    NmpcPlanner planner(f.s, f.model, *f.flow, c);
+    return planner.Plan(input, f.map).path;
+  };
+  const std::vector<Vector3> via_peer = plan(Vector3(40, 75, 0), in);
+  EXPECT_LT(beyond(via_peer, peer), 0.5) << via_peer.back().transpose();
+  const Vector3 shore(60, 18, 0);
+  const std::vector<Vector3> island = plan(shore, in);
+  EXPECT_GT(beyond(island, peer), 0.5) << island.back().transpose();
+  EXPECT_LT((island.back() - shore).norm(), (via_peer.back() - shore).norm() - 3.0)
+      << island.back().transpose() << " / " << via_peer.back().transpose();
+  NmpcInput chained = in;
+  chained.peers.push_back(PeerPath{3, 0.0, 1.0, std::vector<Vector3>(16, Vector3(25, 75, 3))});
+  const std::vector<Vector3> chain = plan(Vector3(10, 90, 0), chained);
+  EXPECT_LT(beyond(chain, peer), 0.5) << chain.back().transpose();
+  EXPECT_LT((chain.back() - via_peer.back()).norm(), 0.3) << chain.back().transpose();  // 1.4 m drawn to the second
+}
+
 TEST(NmpcZones, WeightsAreCheckedWithMessages) {
   mission::MissionWeights w;
   w.revision = 5;

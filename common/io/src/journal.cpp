@@ -33,7 +33,7 @@ class Statement {
 
 constexpr const char* kInsert =
     "INSERT OR IGNORE INTO measurement (origin, seq, t, px, py, pz, cxx, cxy, cxz, cyy, cyz, czz, value, r, chk, sig, "
-    "lat, lon) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)";
+    "lat, lon, received_t) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)";
 
 }  // namespace
 
@@ -67,9 +67,10 @@ Journal::Journal(const std::string& path, bool full_sync) : path_(path) {
          " cxx REAL NOT NULL, cxy REAL NOT NULL, cxz REAL NOT NULL, cyy REAL NOT NULL, cyz REAL NOT NULL,"
          " czz REAL NOT NULL, value REAL NOT NULL, r REAL NOT NULL, chk INTEGER NOT NULL, sig BLOB,"
          " PRIMARY KEY (origin, seq)) WITHOUT ROWID");
-    // A journal or store from before signatures or geodetic positions:
-    // add the columns (NULL: unsigned, or not placed on the Earth).
-    bool has_sig = false, has_lat = false, has_lon = false;
+    // A journal or store from before signatures, geodetic positions or
+    // arrival times: add the columns (NULL: unsigned, not placed on the
+    // Earth, or no arrival time said).
+    bool has_sig = false, has_lat = false, has_lon = false, has_received = false;
     {
       Statement cols(db_, "PRAGMA table_info(measurement)");
       while (sqlite3_step(cols.get()) == SQLITE_ROW) {
@@ -77,11 +78,13 @@ Journal::Journal(const std::string& path, bool full_sync) : path_(path) {
         has_sig = has_sig || name == "sig";
         has_lat = has_lat || name == "lat";
         has_lon = has_lon || name == "lon";
+        has_received = has_received || name == "received_t";
       }
     }
     if (!has_sig) Exec("ALTER TABLE measurement ADD COLUMN sig BLOB");
     if (!has_lat) Exec("ALTER TABLE measurement ADD COLUMN lat REAL");
     if (!has_lon) Exec("ALTER TABLE measurement ADD COLUMN lon REAL");
+    if (!has_received) Exec("ALTER TABLE measurement ADD COLUMN received_t REAL");
     Exec("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)");
   } catch (const std::runtime_error& e) {
     sqlite3_close(db_);
@@ -135,7 +138,7 @@ void Journal::Exec(const char* sql) const {
   }
 }
 
-bool Journal::Append(const PointMeasurement& m) {
+bool Journal::Append(const PointMeasurement& m, std::optional<double> received_t_s) {
   if (insert_ == nullptr) throw std::runtime_error("journal '" + path_ + "': opened to read only");
   sqlite3_stmt* s = insert_;
   sqlite3_reset(s);
@@ -157,6 +160,10 @@ bool Journal::Append(const PointMeasurement& m) {
     sqlite3_bind_null(s, 17);
     sqlite3_bind_null(s, 18);
   }
+  if (received_t_s)
+    sqlite3_bind_double(s, 19, *received_t_s);
+  else
+    sqlite3_bind_null(s, 19);
   if (sqlite3_step(s) != SQLITE_DONE) throw std::runtime_error("journal '" + path_ + "': " + sqlite3_errmsg(db_));
   return sqlite3_changes(db_) == 1;
 }
@@ -174,17 +181,17 @@ auto Journal::InTransaction(Fn&& fn) {
   }
 }
 
-std::size_t Journal::Append(const std::vector<PointMeasurement>& batch) {
+std::size_t Journal::Append(const std::vector<PointMeasurement>& batch, std::optional<double> received_t_s) {
   return InTransaction([&] {
     std::size_t n = 0;
-    for (const auto& m : batch) n += Append(m) ? 1 : 0;
+    for (const auto& m : batch) n += Append(m, received_t_s) ? 1 : 0;
     return n;
   });
 }
 
 bool Journal::AppendOwn(const PointMeasurement& m, std::uint64_t sample_seq) {
   return InTransaction([&] {
-    const bool fresh = Append(m);
+    const bool fresh = Append(m, m.t_s);
     SetMeta("last_sample_seq", std::to_string(sample_seq));
     return fresh;
   });

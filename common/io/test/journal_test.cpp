@@ -152,6 +152,37 @@ TEST_F(JournalTest, RowsCarryLatitudeAndLongitudeWhereTheMissionIsPlaced) {
   sqlite3_close(db);
 }
 
+// Each copy says when it received a row: an own measurement when it was
+// taken, a batch at the time given, a row appended without one NULL. The
+// time is the copy's, not the measurement's: not in the check, and a row
+// held already keeps its first arrival.
+TEST_F(JournalTest, RowsSayWhenThisCopyReceivedThem) {
+  {
+    Journal j(Path("r.db"));
+    j.AppendOwn(Sample(1, 1), 1);
+    EXPECT_EQ(j.Append(std::vector<PointMeasurement>{Sample(2, 1), Sample(2, 2)}, 42.0), 2u);
+    EXPECT_TRUE(j.Append(Sample(3, 1)));
+    EXPECT_FALSE(j.Append(Sample(2, 1), 99.0));
+    EXPECT_EQ(j.Load().skipped, 0u);
+  }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(Path("r.db").c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* q = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT origin, seq, received_t FROM measurement ORDER BY origin, seq", -1, &q, nullptr),
+            SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(q), SQLITE_ROW);
+  EXPECT_DOUBLE_EQ(sqlite3_column_double(q, 2), Sample(1, 1).t_s);
+  for (int seq = 1; seq <= 2; ++seq) {
+    ASSERT_EQ(sqlite3_step(q), SQLITE_ROW);
+    EXPECT_EQ(sqlite3_column_int(q, 1), seq);
+    EXPECT_DOUBLE_EQ(sqlite3_column_double(q, 2), 42.0);
+  }
+  ASSERT_EQ(sqlite3_step(q), SQLITE_ROW);
+  EXPECT_EQ(sqlite3_column_type(q, 2), SQLITE_NULL);
+  sqlite3_finalize(q);
+  sqlite3_close(db);
+}
+
 TEST_F(JournalTest, OwnMeasurementsRememberTheirSample) {
   {
     Journal j(Path("o.db"));

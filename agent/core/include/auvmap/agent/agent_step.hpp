@@ -65,6 +65,7 @@
 ///
 /// Thread safety: none.
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -277,6 +278,8 @@ class AgentStep {
   const std::string& state() const { return state_; }
   /// The mission step of the latest clock, or -1 before the first.
   long long clock_step() const { return clock_step_; }
+  /// The clock's mission time (0 before the first clock step).
+  double clock_t_s() const { return static_cast<double>(std::max(clock_step_, 0LL)) * s_.time_step_s; }
 
   const Knowledge& knowledge() const { return knowledge_; }
   const Planner& planner() const { return *planner_; }

@@ -64,10 +64,12 @@
 ///   so the vehicle keeps room to turn (its turning circle is wider than a
 ///   horizon's travel near a wall);
 /// - communication range (off by default): per step sqrt(alpha_comms)
-///   times how far p_k lies beyond comms_range_m of its nearest contact:
+///   times how far p_k lies beyond comms_range_m of its nearest contact,
 ///   each live peer where its plan has it at that time (the plan's point
-///   nearest in time), and the surface gateway (the comms model's shore
-///   station), so the vehicle keeps in acoustic touch with someone;
+///   nearest in time): without a surface gateway every live peer; with one
+///   (the comms model's shore station) the gateway and the peers that
+///   reach it without this vehicle (within range of it, or of such a peer),
+///   so each vehicle keeps a chain of acoustic links to the shore;
 /// - control effort: changes between blocks.
 /// Operator zones (MissionWeights): an area of high interest multiplies the
 /// gain of its cells by 1 + alpha_zone weight (the layers are then scaled

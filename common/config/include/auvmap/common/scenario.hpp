@@ -184,9 +184,10 @@ struct PlannerConfig {
   double safety_distance_m = 4.0;
   /// The NMPC's communication-range layer (eq. 15 names the layers): a
   /// soft cost sqrt(alpha_comms) times how far each predicted point lies
-  /// beyond comms_range_m of the nearest peer (at that time in its plan,
-  /// else its plan's last point) and of the surface gateway (comms.shore_m),
-  /// so a vehicle keeps in acoustic touch. 0: off (the default); the
+  /// beyond comms_range_m of its nearest contact: a live peer (at that time
+  /// in its plan, else its plan's last point) or, with a surface gateway
+  /// (comms.shore_m), the gateway and only the peers that reach it without
+  /// this vehicle, so the fleet keeps a chain to the shore. 0: off (the default); the
   /// operator's weights change it at run time. comms_range_m 0: the comms
   /// model's range_m.
   double alpha_comms = 0.0;

@@ -23,10 +23,18 @@
 /// scientists who read the file, not part of the row's check; NULL
 /// otherwise.
 ///
+/// Each row also says when this copy received it (`received_t`, mission
+/// seconds on the holder's clock: an own measurement when it was taken, a
+/// peer's or the field server's copy at the clock step it arrived), so
+/// how long the fleet's measurements took to reach each holder, the shore
+/// above all, can be read off the files; not part of the row's check, as
+/// each copy has its own. NULL: the writer did not say (rows from before).
+///
 /// Thread safety: none; one journal per process and file.
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -58,14 +66,15 @@ class Journal {
   Journal& operator=(const Journal&) = delete;
   Journal& operator=(Journal&&) = delete;
 
-  /// Appends one measurement; false when (origin, seq) was already held.
+  /// Appends one measurement received at `received_t_s` (mission time;
+  /// none: NULL); false when (origin, seq) was already held.
   /// \throws std::runtime_error when the disk write fails.
-  bool Append(const PointMeasurement& m);
+  bool Append(const PointMeasurement& m, std::optional<double> received_t_s = std::nullopt);
   /// Appends many in one transaction; returns how many were new.
-  std::size_t Append(const std::vector<PointMeasurement>& batch);
-  /// Appends an own measurement and the seq of the sensor sample it was
-  /// made from, in one transaction, so a restart neither loses nor repeats
-  /// a sample.
+  std::size_t Append(const std::vector<PointMeasurement>& batch, std::optional<double> received_t_s = std::nullopt);
+  /// Appends an own measurement (received when it was taken) and the seq
+  /// of the sensor sample it was made from, in one transaction, so a
+  /// restart neither loses nor repeats a sample.
   bool AppendOwn(const PointMeasurement& m, std::uint64_t sample_seq);
   /// The sample seq of the last AppendOwn (0: none).
   std::uint64_t LastSampleSeq() const;

@@ -15,6 +15,7 @@
 ///
 /// Thread safety: none.
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <map>
@@ -137,6 +138,8 @@ class FieldServerCore {
   const MetricsConfig& metrics_config() const { return mc_; }
   std::uint64_t snapshot_every_steps() const { return every_; }
   long long clock_step() const { return clock_step_; }
+  /// The clock's mission time (0 before the first clock step).
+  double clock_t_s() const { return static_cast<double>(std::max(clock_step_, 0LL)) * s_.time_step_s; }
   std::uint64_t rejected() const { return rejected_; }
   /// The newest truth that came, empty before any.
   const std::vector<float>& latest_truth() const { return latest_truth_; }
