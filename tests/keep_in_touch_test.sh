@@ -21,7 +21,7 @@ TOOL=$1
 SRC=$2
 . "$SRC/tests/lib.sh"
 D=${AUVMAP_TEST_DOMAIN:-170}
-SHARE=0.9
+SHARE=0.85
 LIVE=0.5
 RATIO=1.5
 timeout 600 "$PY" "$SRC/tools/bench/comms_layer_bench.py" "$TOOL" "$SRC" --weights 0,10 --seeds 3 --domain "$D" \

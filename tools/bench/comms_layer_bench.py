@@ -17,9 +17,11 @@ a shore gateway at a corner of a 600 m square, modems of 150 m range) with
   - how many of the fleet's measurements the field server stored within
     LATENCY seconds of their being taken (the store's received_t, on the
     mission clock): what reached the shore in real time; and how many it
-    held at the end.
+    held at the end;
+  - the share of the grid's columns (north and east cells) the fleet
+    took a measurement in: what keeping in touch costs the survey.
 The modems' range and the gateway come from the scenario's `comms:` line
-(range_m, shore_m). Prints a table (mean and range over the seeds);
+(range_m, shore_m), the grid from its `grid:` line. Prints a table (mean and range over the seeds);
 --json writes every run's figures.
 """
 import argparse
@@ -57,6 +59,18 @@ def comms_of(path):
     return float(rng.group(1)), gateway
 
 
+def grid_of(path):
+    """Cells and spacing (north, east) from the scenario's grid line."""
+    line = re.search(r"^grid:.*$", open(path).read(), re.M)
+    cells = line and re.search(r"cells:\s*\[([^\]]*)\]", line.group(0))
+    spacing = line and re.search(r"spacing_m:\s*\[([^\]]*)\]", line.group(0))
+    origin = line and re.search(r"origin_m:\s*\[([^\]]*)\]", line.group(0))
+    if not (cells and spacing and origin):
+        sys.exit("comms_layer_bench: %s: the grid line must give cells, spacing_m and origin_m in one line" % path)
+    return ([int(v) for v in cells.group(1).split(",")][:2], [float(v) for v in spacing.group(1).split(",")][:2],
+            [float(v) for v in origin.group(1).split(",")][:2])
+
+
 def with_weight(text, weight, path):
     out, n = re.subn(r"(alpha_comms:\s*)[0-9.eE+-]+", r"\g<1>%g" % weight, text)
     if n != 1:
@@ -84,7 +98,7 @@ def linked_to(points, gateway, rng):
     return reached
 
 
-def figures(run_dir, rng, gateway, latency):
+def figures(run_dir, rng, gateway, latency, grid):
     journals = sorted(f for f in os.listdir(run_dir + "/journals") if re.fullmatch(r"agent-\d+\.db", f))
     at = {}
     for f in journals:
@@ -102,12 +116,16 @@ def figures(run_dir, rng, gateway, latency):
     for t in common:
         for b in linked_to({a: at[a][t] for a in at}, gateway, rng):
             linked[b] += 1
+    (ni, nj), (di, dj), (oi, oj) = grid
+    columns = {(int((p[0] - oi) // di), int((p[1] - oj) // dj)) for track in at.values() for p in track.values()}
+    columns = {c for c in columns if 0 <= c[0] < ni and 0 <= c[1] < nj}
     store = held(run_dir + "/measurements.sqlite")
     live = store.execute("SELECT COUNT(*) FROM measurement WHERE received_t - t <= ?", (latency,)).fetchone()[0]
     stored = store.execute("SELECT COUNT(*) FROM measurement").fetchone()[0]
     return {"in_touch": {str(a): touch[a] for a in sorted(touch)},
             "linked": {str(a): linked[a] / max(1, len(common)) for a in sorted(linked)},
-            "taken": sum(len(track) for track in at.values()), "live": live, "stored": stored}
+            "taken": sum(len(track) for track in at.values()), "live": live, "stored": stored,
+            "columns": len(columns) / (ni * nj)}
 
 
 def spread(values, fmt):
@@ -132,6 +150,7 @@ def main():
     a = ap.parse_args()
     scenario = a.scenario or os.path.join(a.src, "tests", "data", "fleet3-touch.yaml")
     rng, gateway = comms_of(scenario)
+    grid = grid_of(scenario)
     text = open(scenario).read()
     weights = [float(w) for w in a.weights.split(",")]
     seeds = seeds_of(a.seeds)
@@ -149,23 +168,25 @@ def main():
             r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=1200)
             if r.returncode != 0:
                 sys.exit("comms_layer_bench: %s exited %d:\n%s" % (" ".join(cmd), r.returncode, r.stderr[-2000:]))
-            f = figures(name, rng, gateway, a.latency)
+            f = figures(name, rng, gateway, a.latency, grid)
             f.update({"weight": w, "seed": seed})
             runs.append(f)
-            print("alpha_comms %g, seed %d: in touch %s; linked %s; stored within %g s %d of %d, by the end %d" %
+            print("alpha_comms %g, seed %d: in touch %s; linked %s; stored within %g s %d of %d, by the end %d; "
+                  "columns measured %.1f%%" %
                   (w, seed, ", ".join("%.2f" % v for v in f["in_touch"].values()),
                    ", ".join("%.2f" % v for v in f["linked"].values()), a.latency, f["live"], f["taken"],
-                   f["stored"]), file=sys.stderr)
-    print("| alpha_comms | least share in touch | share linked to the gateway | stored within %g s | stored by the end |"
-          % a.latency)
-    print("| ---: | ---: | ---: | ---: | ---: |")
+                   f["stored"], 100.0 * f["columns"]), file=sys.stderr)
+    print("| alpha_comms | least share in touch | share linked to the gateway | stored within %g s | stored by the end "
+          "| columns measured |" % a.latency)
+    print("| ---: | ---: | ---: | ---: | ---: | ---: |")
     for w in weights:
         mine = [f for f in runs if f["weight"] == w]
-        print("| %g | %s | %s | %s | %s |" % (
+        print("| %g | %s | %s | %s | %s | %s |" % (
             w, spread((min(f["in_touch"].values()) for f in mine), "%.2f"),
             spread((sum(f["linked"].values()) / len(f["linked"]) for f in mine), "%.2f"),
             spread((100.0 * f["live"] / f["taken"] for f in mine), "%.0f%%"),
-            spread((100.0 * f["stored"] / f["taken"] for f in mine), "%.0f%%")))
+            spread((100.0 * f["stored"] / f["taken"] for f in mine), "%.0f%%"),
+            spread((100.0 * f["columns"] for f in mine), "%.1f%%")))
     print("(%s, seeds %s, modems' range %g m, gateway at %s)" % (os.path.basename(scenario), a.seeds, rng, list(gateway)))
     if a.json:
         json.dump({"scenario": scenario, "range_m": rng, "gateway": gateway, "latency_s": a.latency, "runs": runs},

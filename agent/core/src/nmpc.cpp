@@ -127,6 +127,7 @@ NmpcConfig NmpcConfig::From(const PlannerConfig& p) {
   c.safety_distance_m = p.safety_distance_m;
   c.alpha_comms = p.alpha_comms;
   c.comms_range_m = p.comms_range_m;
+  c.comms_gateway = p.comms_gateway_m;
   return c;
 }
 

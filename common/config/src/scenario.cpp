@@ -195,6 +195,7 @@ void ReadPlanner(Section s, PlannerConfig& p) {
                           {"alpha_coll", &p.alpha_coll}, {"rho", &p.rho}, {"safety_distance_m", &p.safety_distance_m},
                           {"alpha_comms", &p.alpha_comms}, {"comms_range_m", &p.comms_range_m}})
     *ref = s.Number(key, *ref);
+  if (s.Has("comms_gateway_m")) p.comms_gateway_m = s.Vec3("comms_gateway_m", Vector3::Zero());
   p.lane_spacing_m = s.Number("lane_spacing_m", p.lane_spacing_m);
   p.cruise_speed_m_s = s.Number("cruise_speed_m_s", p.cruise_speed_m_s);
   s.Done();

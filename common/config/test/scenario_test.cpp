@@ -111,6 +111,18 @@ TEST(Scenario, ReadsTheBackseatAndTheGeodeticOrigin) {
   EXPECT_DOUBLE_EQ(s.geodetic_origin->lon_deg, -70.67);
 }
 
+// The communication-range layer's keys, the gateway among them for a
+// vehicle at sea with no comms model; unset, the gateway stays unset.
+TEST(Scenario, ReadsTheCommunicationRangeLayer) {
+  const Scenario s = ParseScenario(
+      With("name: t", "name: t\nplanner: {alpha_comms: 10, comms_range_m: 130, comms_gateway_m: [5, 6, 0]}"));
+  EXPECT_DOUBLE_EQ(s.planner.alpha_comms, 10.0);
+  EXPECT_DOUBLE_EQ(s.planner.comms_range_m, 130.0);
+  ASSERT_TRUE(s.planner.comms_gateway_m.has_value());
+  EXPECT_EQ(*s.planner.comms_gateway_m, Vector3(5, 6, 0));
+  EXPECT_FALSE(ParseScenario(With("name: t", "name: t")).planner.comms_gateway_m.has_value());
+}
+
 struct RuleCase {
   std::string from, to, message;
 };
@@ -207,6 +219,8 @@ INSTANTIATE_TEST_SUITE_P(
         RuleCase{"name: t", "name: t\nplanner: {alpha_coll: -1}", "planner.alpha_coll = -1: must be >= 0"},
         RuleCase{"name: t", "name: t\nplanner: {alpha_comms: -0.5}", "planner.alpha_comms = -0.5: must be >= 0"},
         RuleCase{"name: t", "name: t\nplanner: {comms_range_m: -1}", "planner.comms_range_m = -1: must be >= 0"},
+        RuleCase{"name: t", "name: t\nplanner: {comms_gateway_m: [0, 0]}",
+                 "planner.comms_gateway_m = [0, 0]: must be a list of 3 numbers"},
         RuleCase{"name: t", "name: t\nplanner: {lane_spacing_m: 0}", "planner.lane_spacing_m = 0: must be > 0"},
         RuleCase{"name: t", "name: t\ncomms: {loss_at_range: 1.5}", "comms.loss_at_range = 1.5: must be in [0, 1]"},
         RuleCase{"name: t", "name: t\ncomms: {enabled: maybe}", "comms.enabled = maybe: must be true or false"},

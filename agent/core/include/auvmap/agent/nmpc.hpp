@@ -160,8 +160,8 @@ struct NmpcConfig {
   /// Its range; 0 takes the scenario's comms.range_m when the comms model
   /// is on (else the layer stays off).
   double comms_range_m = 0.0;
-  /// The surface gateway, a contact at every step; the planner takes the
-  /// comms model's shore station when this is unset.
+  /// The surface gateway, a contact at every step (planner.comms_gateway_m);
+  /// the planner takes the comms model's shore station when this is unset.
   std::optional<Vector3> comms_gateway;
   double min_depth_m = 0.5;        ///< keep this far below the surface
   double seabed_margin_m = 1.0;    ///< and this far above the seabed

@@ -192,6 +192,9 @@ struct PlannerConfig {
   /// model's range_m.
   double alpha_comms = 0.0;
   double comms_range_m = 0.0;
+  /// The surface gateway for that layer (NED, m), for a vehicle at sea
+  /// where no comms model runs; unset: the comms model's shore station.
+  std::optional<Vector3> comms_gateway_m;
   double lane_spacing_m = 4.0;  ///< lawnmower
   double cruise_speed_m_s = 1.0;  ///< both planners' speed through the water
   /// Every rule of the section; `prefix` names it in messages. \throws InputError.
