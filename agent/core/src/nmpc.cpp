@@ -305,7 +305,11 @@ struct PlanCost {
   // Peers' points: for each own step k, the peers' positions at that time
   // (for repulsion and separation), and all their points (for discounting).
   std::vector<std::vector<Vector3>> peers_at;
-  std::vector<Vector3> peer_points;
+  struct PeerPoint {
+    Vector3 p;
+    double t_s;  // when the peer's plan has it there
+  };
+  std::vector<PeerPoint> peer_points;
   // For the communication range: each own step's contacts (the peers where
   // their plans have them then, and the gateway); empty: the layer is off.
   std::vector<std::vector<Vector3>> contacts_at;
@@ -410,7 +414,8 @@ struct PlanCost {
     };
     // Information, read where the water at p_k was at the start, with
     // diminishing returns: what the own path measured three or more steps
-    // earlier and what the peers' plans will measure is discounted.
+    // earlier (that water carried on by the current since) and what the
+    // peers' plans will measure is discounted.
     for (int k = 0; k < hp; ++k) {
       const Vector3 at(Scalar(p[k][0]), Scalar(p[k][1]), Scalar(p[k][2]));
       const Vector3 back = impl->Current(at) * (c->sample_time_s * (k + 1));
@@ -420,11 +425,17 @@ struct PlanCost {
       const double far2 = 16.0 * footprint * footprint;
       for (int l = 0; l + 3 <= k; ++l) {
         const Vector3 ql(Scalar(p[l][0]), Scalar(p[l][1]), Scalar(p[l][2]));
-        if ((at - ql).squaredNorm() > far2) continue;
-        const T dx = p[k][0] - p[l][0], dy = p[k][1] - p[l][1], dz = p[k][2] - p[l][2];
+        const Vector3 drift = impl->Current(ql) * (c->sample_time_s * (k - l));
+        if ((at - ql - drift).squaredNorm() > far2) continue;
+        const T dx = p[k][0] - p[l][0] - drift.x(), dy = p[k][1] - p[l][1] - drift.y(),
+                dz = p[k][2] - p[l][2] - drift.z();
         g *= 1.0 - c->alpha_self * exp(-(dx * dx + dy * dy + dz * dz) / two_f2);
       }
-      for (const Vector3& q : peer_points) {
+      // A peer's point: the water it measures there, where the current
+      // has it at this step (upstream of it for a point planned later).
+      const double tk = in->t_s + c->sample_time_s * (k + 1);
+      for (const PeerPoint& pq : peer_points) {
+        const Vector3 q = pq.p + impl->Current(pq.p) * (tk - pq.t_s);
         if ((at - q).squaredNorm() > far2) continue;
         g *= 1.0 - c->alpha_peer * exp(-d2(p[k], q) / two_f2);
       }
@@ -963,7 +974,9 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   for (const mission::Zone& z : weights_.zones)
     if (z.kind == mission::Zone::Kind::kForbidden) cost->forbidden.push_back(&z);
   cost->footprint = std::hypot(impl_->grid.spacing().head<2>().maxCoeff(), in.position_sigma_m);
-  for (const PeerPath& pp : in.peers) cost->peer_points.insert(cost->peer_points.end(), pp.points.begin(), pp.points.end());
+  for (const PeerPath& pp : in.peers)
+    for (std::size_t j = 0; j < pp.points.size(); ++j)
+      cost->peer_points.push_back({pp.points[j], pp.t0_s + pp.ts_s * static_cast<double>(j)});
 
   // Holding course and depth: the straight start and the fallback.
   const std::vector<double> hold = c_.closed_loop ? HoldBlocks(in) : std::vector<double>(kParams, 0.0);

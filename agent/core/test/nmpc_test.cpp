@@ -540,6 +540,24 @@ TEST(NmpcComms, WithAGatewayOnlyPeersThatReachItAreContacts) {
   EXPECT_LT((chain.back() - via_peer.back()).norm(), 0.3) << chain.back().transpose();  // 1.4 m drawn to the second
 }
 
+// The own path's diminishing returns are counted in the water: heading
+// into a 0.8 m/s current at 1 m/s the vehicle makes 0.2 m/s over the
+// ground, but each second it meets new water. Counted over the ground,
+// its next points would sit on water it had just measured and the plan
+// would turn off to cover ground; counted in the water it holds its
+// course upstream.
+TEST(NmpcGain, TheOwnPathsReturnsAreCountedInTheWater) {
+  Scenario s = Square();
+  s.flow.velocity_m_s = Vector3(0.8, 0.0, 0.0);
+  Fixture f(s);
+  NmpcPlanner planner(f.s, f.model, *f.flow, f.config());
+  NmpcInput in = f.Start(Vector3(60, 60, 3), 3.14159265358979323846);  // heading south, into the current
+  const NmpcResult r = planner.Plan(in, f.map);
+  double off_course = 0.0;
+  for (const Vector3& q : r.path) off_course = std::max(off_course, std::abs(q.y() - 60.0));
+  EXPECT_LT(off_course, 2.0) << r.path.back().transpose();
+}
+
 TEST(NmpcZones, WeightsAreCheckedWithMessages) {
   mission::MissionWeights w;
   w.revision = 5;
