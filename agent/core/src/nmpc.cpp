@@ -308,6 +308,7 @@ struct PlanCost {
   struct PeerPoint {
     Vector3 p;
     double t_s;  // when the peer's plan has it there
+    Vector3 u;   // the current there
   };
   std::vector<PeerPoint> peer_points;
   // For the communication range: each own step's contacts (the peers where
@@ -435,7 +436,7 @@ struct PlanCost {
       // has it at this step (upstream of it for a point planned later).
       const double tk = in->t_s + c->sample_time_s * (k + 1);
       for (const PeerPoint& pq : peer_points) {
-        const Vector3 q = pq.p + impl->Current(pq.p) * (tk - pq.t_s);
+        const Vector3 q = pq.p + pq.u * (tk - pq.t_s);
         if ((at - q).squaredNorm() > far2) continue;
         g *= 1.0 - c->alpha_peer * exp(-d2(p[k], q) / two_f2);
       }
@@ -976,7 +977,7 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   cost->footprint = std::hypot(impl_->grid.spacing().head<2>().maxCoeff(), in.position_sigma_m);
   for (const PeerPath& pp : in.peers)
     for (std::size_t j = 0; j < pp.points.size(); ++j)
-      cost->peer_points.push_back({pp.points[j], pp.t0_s + pp.ts_s * static_cast<double>(j)});
+      cost->peer_points.push_back({pp.points[j], pp.t0_s + pp.ts_s * static_cast<double>(j), impl_->Current(pp.points[j])});
 
   // Holding course and depth: the straight start and the fallback.
   const std::vector<double> hold = c_.closed_loop ? HoldBlocks(in) : std::vector<double>(kParams, 0.0);
