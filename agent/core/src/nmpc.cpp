@@ -416,17 +416,23 @@ struct PlanCost {
     // Information, read where the water at p_k was at the start, with
     // diminishing returns: what the own path measured three or more steps
     // earlier (that water carried on by the current since) and what the
-    // peers' plans will measure is discounted.
+    // peers' plans will measure is discounted. The points and the current
+    // at each are read once per evaluation.
+    std::vector<Vector3> points(static_cast<std::size_t>(hp)), current_at(static_cast<std::size_t>(hp));
     for (int k = 0; k < hp; ++k) {
-      const Vector3 at(Scalar(p[k][0]), Scalar(p[k][1]), Scalar(p[k][2]));
-      const Vector3 back = impl->Current(at) * (c->sample_time_s * (k + 1));
+      points[static_cast<std::size_t>(k)] = Vector3(Scalar(p[k][0]), Scalar(p[k][1]), Scalar(p[k][2]));
+      current_at[static_cast<std::size_t>(k)] = impl->Current(points[static_cast<std::size_t>(k)]);
+    }
+    for (int k = 0; k < hp; ++k) {
+      const Vector3& at = points[static_cast<std::size_t>(k)];
+      const Vector3 back = current_at[static_cast<std::size_t>(k)] * (c->sample_time_s * (k + 1));
       T g = impl->Gain(p[k][0] - back.x(), p[k][1] - back.y(), p[k][2] - back.z());
       // Pairs more than 4 footprints apart change g by less than 3e-4 of
       // it: skipped before any derivative is formed.
       const double far2 = 16.0 * footprint * footprint;
       for (int l = 0; l + 3 <= k; ++l) {
-        const Vector3 ql(Scalar(p[l][0]), Scalar(p[l][1]), Scalar(p[l][2]));
-        const Vector3 drift = impl->Current(ql) * (c->sample_time_s * (k - l));
+        const Vector3& ql = points[static_cast<std::size_t>(l)];
+        const Vector3 drift = current_at[static_cast<std::size_t>(l)] * (c->sample_time_s * (k - l));
         if ((at - ql - drift).squaredNorm() > far2) continue;
         const T dx = p[k][0] - p[l][0] - drift.x(), dy = p[k][1] - p[l][1] - drift.y(),
                 dz = p[k][2] - p[l][2] - drift.z();
