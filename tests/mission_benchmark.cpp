@@ -392,7 +392,7 @@ int Main(int argc, char** argv) {
     if (!only.empty() && only != r.label) continue;
     const Outcome o = Run(s, remus, r.kind, r.flat);
     const std::string stage = o.t80 >= 0 && o.t90 >= 0 ? std::to_string(static_cast<int>(o.t90 - o.t80)) + " s" : "-";
-    std::printf("%-26s %12s %12s %12s %12s %9.1f%% %9.1f%% %12s %12s %12s %12s %6.1f ms %7.3f %7.2f %7.1f%% %7.1f%% %7.1f%%\n",
+    std::printf("%-26s %12s %12s %12s %12s %9.2f%% %9.2f%% %12s %12s %12s %12s %6.1f ms %7.3f %7.2f %7.1f%% %7.1f%% %7.1f%%\n",
                 r.label, T(o.t50).c_str(), T(o.t80).c_str(), T(o.t90).c_str(), stage.c_str(), 100.0 * o.final_share,
                 100.0 * o.final_info, T(o.t_info[0]).c_str(), T(o.t_info[1]).c_str(), T(o.t_info[2]).c_str(),
                 T(o.t_info[3]).c_str(), o.solve_ms, o.rmse, o.consistency, 100.0 * o.attracted, 100.0 * o.attracted_final,

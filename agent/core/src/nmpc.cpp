@@ -128,6 +128,8 @@ NmpcConfig NmpcConfig::From(const PlannerConfig& p) {
   c.alpha_comms = p.alpha_comms;
   c.comms_range_m = p.comms_range_m;
   c.comms_gateway = p.comms_gateway_m;
+  c.alpha_stay = p.alpha_stay;
+  c.stay_below = p.stay_below;
   return c;
 }
 
@@ -157,7 +159,7 @@ struct NmpcPlanner::Impl {
 
   Impl(const Scenario& s, const VehicleModel& m, const FlowField& f)
       : grid(s.grid.ToGrid()), terrain(s.terrain), flow(f), noise_variance(s.sensor.noise_variance),
-        prior_variance(s.map.prior_variance) {
+        prior_variance(s.map.prior_variance), mission_s(s.duration_s) {
     const VehicleParams& p = m.params();
     max = {p.rudder.max_angle_rad, p.stern_plane.max_angle_rad, p.propeller.max_rpm};
     max_rate = {p.rudder.max_rate_rad_s, p.stern_plane.max_rate_rad_s, p.propeller.max_rate_rpm_s};
@@ -222,6 +224,50 @@ struct NmpcPlanner::Impl {
     currents_t = t;
   }
   Vector3 Current(const Vector3& p) const { return grid.InterpolateCentres(currents, p); }
+
+  // How long the water at each cell centre stays in the grid (s): traced
+  // forward with the sampled currents (midpoint rule, steps of half a
+  // cell's crossing) until it leaves through a face, at most
+  // kResidenceCap_s; land cells 0. A closed basin's water never leaves, so
+  // every cell reads the cap. Steady flows: once; else refreshed every
+  // kResidenceRefresh_s of mission time, on the currents of that moment.
+  static constexpr double kResidenceCap_s = 3600.0;
+  static constexpr double kResidenceRefresh_s = 60.0;
+  std::vector<double> residence;
+  double residence_t = -1.0;
+  double residence_best = 0.0;  // the longest stay of any water cell
+  double mission_s;             // the scenario's duration
+
+  void LoadResidence(double t) {
+    if (!residence.empty() && (flow.IsTimeInvariant() || t - residence_t < kResidenceRefresh_s)) return;
+    residence_t = t;
+    residence.assign(grid.size(), 0.0);
+    residence_best = 0.0;
+    const Vector3 lo = grid.origin(), hi = grid.max_corner();
+    const double cell = grid.spacing().minCoeff();
+    auto inside = [&](const Vector3& q) { return (q.array() >= lo.array()).all() && (q.array() <= hi.array()).all(); };
+    for (std::size_t c = 0; c < grid.size(); ++c) {
+      if (!land.empty() && land[c] != 0) continue;
+      Vector3 q = grid.CellCenter(c);
+      double stay = 0.0;
+      while (stay < kResidenceCap_s && inside(q)) {
+        const Vector3 u = Current(q);
+        const double dt = std::clamp(0.5 * cell / std::max(u.norm(), 1e-6), 1.0, 30.0);
+        q += dt * Current(q + 0.5 * dt * u);
+        stay += dt;
+      }
+      residence[c] = std::min(stay, kResidenceCap_s);
+      residence_best = std::max(residence_best, residence[c]);
+    }
+  }
+  // The residence of the cell nearest to a point (clamped into the grid).
+  double ResidenceAt(const Vector3& p) const { return residence[grid.Linear(NearestCell(p))]; }
+  CellIndex NearestCell(const Vector3& p) const {
+    const Vector3 f = (p - grid.origin()).cwiseQuotient(grid.spacing());
+    return CellIndex{std::clamp(static_cast<int>(std::floor(f.x())), 0, grid.nx() - 1),
+                     std::clamp(static_cast<int>(std::floor(f.y())), 0, grid.ny() - 1),
+                     std::clamp(static_cast<int>(std::floor(f.z())), 0, grid.nz() - 1)};
+  }
 
   void LoadMap(const FieldMap& map, const mission::MissionWeights& w, NmpcConfig::Gain measure) {
     const bool capped = measure == NmpcConfig::Gain::kInformation;
@@ -297,7 +343,10 @@ struct PlanCost {
   const ReducedModel* m;
   const NmpcInput* in;
   int blocks;
-  double footprint = 1.0;
+  double footprint = 1.0;  // horizontal sigma of a sample's reach, m
+  // Depths scaled by this count as horizontal metres in the discounts (see
+  // operator()).
+  double z_scale = 1.0;
   bool attract = false;
   Vector3 attractor = Vector3::Zero();
   double attract_weight = 0.0;
@@ -413,6 +462,17 @@ struct PlanCost {
       const T dx = a[0] - q.x(), dy = a[1] - q.y(), dz = a[2] - q.z();
       return dx * dx + dy * dy + dz * dz;
     };
+    // A sample updates the cells of its own layer only (as the map does), so
+    // two samples dz apart in depth hit the same cells with the chance that
+    // they share a layer: 1 - |dz| / h averaged over where the layers' faces
+    // lie (h the layer's thickness), here as a Gaussian of sigma h / 2 (the
+    // depths scaled by footprint / (h / 2)), smooth for the solver. With a
+    // single layer every sample shares it: the depth does not count.
+    auto dist2 = [this](const std::array<T, 3>& a, const Vector3& q) {
+      const T dx = a[0] - q.x(), dy = a[1] - q.y(), dz = z_scale * (a[2] - q.z());
+      return dx * dx + dy * dy + dz * dz;
+    };
+    auto reach2 = [this](const Vector3& v) { return v.head<2>().squaredNorm() + z_scale * z_scale * v.z() * v.z(); };
     // Information, read where the water at p_k was at the start, with
     // diminishing returns: what the own path measured three or more steps
     // earlier (that water carried on by the current since) and what the
@@ -433,9 +493,10 @@ struct PlanCost {
       for (int l = 0; l + 3 <= k; ++l) {
         const Vector3& ql = points[static_cast<std::size_t>(l)];
         const Vector3 drift = current_at[static_cast<std::size_t>(l)] * (c->sample_time_s * (k - l));
-        if ((at - ql - drift).squaredNorm() > far2) continue;
+        const Vector3 then = ql + drift;
+        if (reach2(at - then) > far2) continue;
         const T dx = p[k][0] - p[l][0] - drift.x(), dy = p[k][1] - p[l][1] - drift.y(),
-                dz = p[k][2] - p[l][2] - drift.z();
+                dz = z_scale * (p[k][2] - p[l][2] - drift.z());
         g *= 1.0 - c->alpha_self * exp(-(dx * dx + dy * dy + dz * dz) / two_f2);
       }
       // A peer's point: the water it measures there, where the current
@@ -443,8 +504,8 @@ struct PlanCost {
       const double tk = in->t_s + c->sample_time_s * (k + 1);
       for (const PeerPoint& pq : peer_points) {
         const Vector3 q = pq.p + pq.u * (tk - pq.t_s);
-        if ((at - q).squaredNorm() > far2) continue;
-        g *= 1.0 - c->alpha_peer * exp(-d2(p[k], q) / two_f2);
+        if (reach2(at - q) > far2) continue;
+        g *= 1.0 - c->alpha_peer * exp(-dist2(p[k], q) / two_f2);
       }
       res[i++] = std::sqrt(c->alpha_info) * (1.0 - g);
     }
@@ -560,7 +621,14 @@ NmpcPlanner::NmpcPlanner(const Scenario& s, const VehicleModel& model, const Flo
   if (!c_.comms_gateway && s.comms.enabled && s.comms.has_shore) c_.comms_gateway = s.comms.shore_m;
   weights_.alpha_comms = c_.alpha_comms;
   reduced_ = ReducedModel::Identify(model, s.planner.cruise_speed_m_s);
-  if (flow.IsTimeInvariant()) impl_->LoadFlow(0.0);  // once, not in the first solve's time
+  if (!(c_.alpha_stay >= 0.0) || !std::isfinite(c_.alpha_stay))
+    throw InputError("planner.alpha_stay = " + internal::FormatNumber(c_.alpha_stay) + ": must be finite and >= 0");
+  if (!(c_.stay_below > 0.0 && c_.stay_below < 1.0))
+    throw InputError("planner.stay_below = " + internal::FormatNumber(c_.stay_below) + ": must be in (0, 1)");
+  if (flow.IsTimeInvariant()) {  // once, not in the first solve's time
+    impl_->LoadFlow(0.0);
+    if (c_.alpha_stay > 0.0) impl_->LoadResidence(0.0);
+  }
 }
 
 NmpcPlanner::~NmpcPlanner() = default;
@@ -742,17 +810,12 @@ void AttractToHighInterest(const NmpcPlanner::Impl& impl, const mission::Mission
   }
 }
 
-// Where the gain is flat: the cell that still has gain and that this
-// vehicle reaches by the shortest turn and run, among those it reaches
-// sooner than any peer from its planned end; then the gain-weighted centre
-// of the gainy cells within a turning circle of it (not the centre of all
-// of them, which can lie in water already measured). Empty when no cell
-// is this vehicle's.
-std::optional<Vector3> UnknownWaterTarget(const NmpcPlanner::Impl& impl, const NmpcInput& in, double radius) {
-  struct PeerEnd {
-    Vector3 p;
-    double psi;
-  };
+// Each live peer's planned end and its heading there.
+struct PeerEnd {
+  Vector3 p;
+  double psi;
+};
+std::vector<PeerEnd> PeerEnds(const NmpcInput& in) {
   std::vector<PeerEnd> ends;
   for (const PeerPath& pp : in.peers) {
     if (pp.points.empty()) continue;
@@ -760,6 +823,17 @@ std::optional<Vector3> UnknownWaterTarget(const NmpcPlanner::Impl& impl, const N
     const Vector3 step = n >= 2 ? Vector3(pp.points[n - 1] - pp.points[n - 2]) : Vector3::Zero();
     ends.push_back({pp.points.back(), std::atan2(step.y(), step.x())});
   }
+  return ends;
+}
+
+// Where the gain is flat: the cell that still has gain and that this
+// vehicle reaches by the shortest turn and run, among those it reaches
+// sooner than any peer from its planned end; then the gain-weighted centre
+// of the gainy cells within a turning circle of it (not the centre of all
+// of them, which can lie in water already measured). Empty when no cell
+// is this vehicle's.
+std::optional<Vector3> UnknownWaterTarget(const NmpcPlanner::Impl& impl, const NmpcInput& in, double radius) {
+  const std::vector<PeerEnd> ends = PeerEnds(in);
   double nearest = std::numeric_limits<double>::infinity();
   Vector3 target = Vector3::Zero();
   ForEachCell(impl.grid, [&](int i, int j, int k, const Vector3& c) {
@@ -784,6 +858,79 @@ std::optional<Vector3> UnknownWaterTarget(const NmpcPlanner::Impl& impl, const N
     }
   });
   return Vector3(sum / wsum);
+}
+
+// Water that stays (the file comment): the target among the cells whose
+// water stays at least kResidenceRelease of the longest stay. Empty when
+// none is this vehicle's.
+constexpr double kResidenceRelease = 0.85;
+
+std::optional<Vector3> WaterThatStaysTarget(const NmpcPlanner::Impl& impl, const NmpcInput& in, double radius,
+                                            double speed_m_s, double floor_s, double left_s) {
+  const std::vector<PeerEnd> ends = PeerEnds(in);
+  // A peer takes the cells it reaches sooner within this of its planned
+  // end: the band of staying water is wide, and a peer far from it takes
+  // none of it.
+  const double claim_m = 2.0 * radius;
+  auto a_peers = [&](const Vector3& c, double d) {
+    for (const PeerEnd& e : ends)
+      if ((c - e.p).norm() < std::min(d, claim_m) && TurnThenStraightLength(e.p, e.psi, radius, c) < d) return true;
+    return false;
+  };
+  auto stays = [&](int i, int j, int k) {
+    return std::min(impl.residence[impl.grid.Linear({i, j, k})], left_s) >= floor_s;
+  };
+  auto arrival_gain = [&](const Vector3& c, double travel_m) {
+    const CellIndex from = impl.NearestCell(c - impl.Current(c) * (travel_m / speed_m_s));
+    return LayerGain(impl, from.i, from.j, from.k);
+  };
+  double nearest = std::numeric_limits<double>::infinity();
+  Vector3 target = Vector3::Zero();
+  ForEachCell(impl.grid, [&](int i, int j, int k, const Vector3& c) {
+    if (!stays(i, j, k) || (c - in.p_W).norm() >= nearest) return;
+    const double d = TurnThenStraightLength(in.p_W, in.psi, radius, c);
+    if (d >= nearest || arrival_gain(c, d) <= 0.5 || a_peers(c, d)) return;
+    nearest = d;
+    target = c;
+  });
+  if (!std::isfinite(nearest)) return std::nullopt;
+  // The centre of this vehicle's such cells around it (not the peers').
+  Vector3 sum = Vector3::Zero();
+  double wsum = 0.0;
+  const double around = 2.0 * radius;
+  ForEachCell(impl.grid, [&](int i, int j, int k, const Vector3& c) {
+    if (!stays(i, j, k) || (c - target).norm() > around) return;
+    const double w = arrival_gain(c, nearest);
+    if (w <= 0.3 || a_peers(c, TurnThenStraightLength(in.p_W, in.psi, radius, c))) return;
+    sum += w * c;
+    wsum += w;
+  });
+  return Vector3(sum / wsum);
+}
+
+// Starts the pull when the water around the vehicle stays less than
+// stay_below of the longest stay, holds it until it stays
+// kResidenceRelease of it; `seeking` carries that between solves.
+void AttractToWaterThatStays(const NmpcPlanner::Impl& impl, const NmpcConfig& c, const ReducedModel& m,
+                             const NmpcInput& in, bool& seeking, PlanCost& cost) {
+  // Water that stays as long as the whole mission lasts is as good as any
+  // (in a slow current every cell may be such water).
+  const double left = impl.mission_s > 0.0 ? impl.mission_s : NmpcPlanner::Impl::kResidenceCap_s;
+  if (c.alpha_stay <= 0.0 || impl.residence_best <= 0.0) return;
+  const double best = std::min(impl.residence_best, left), here = std::min(impl.ResidenceAt(in.p_W), left);
+  if (!seeking && here < c.stay_below * best) seeking = true;
+  if (seeking && here >= kResidenceRelease * best) seeking = false;
+  if (!seeking) return;
+  const std::optional<Vector3> target =
+      WaterThatStaysTarget(impl, in, m.turn_radius_m, m.speed_m_s, kResidenceRelease * best, left);
+  if (!target) {
+    seeking = false;
+    return;
+  }
+  cost.attract = true;
+  cost.attractor = *target;
+  cost.attract_weight = c.alpha_stay;
+  cost.attract_scale = 1.0 / (m.speed_m_s * c.sample_time_s * c.horizon_steps);
 }
 
 // Flat gain: after flat_for_steps solves in a row whose guess reads a mean
@@ -967,6 +1114,10 @@ bool AllFinite(const std::vector<double>& x) {
 
 }  // namespace
 
+double NmpcPlanner::ResidenceAt(const Vector3& p_W) const {
+  return impl_->residence.empty() ? 0.0 : impl_->ResidenceAt(p_W);
+}
+
 NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   const auto t0 = std::chrono::steady_clock::now();
   impl_->LoadMap(map, weights_, c_.gain);
@@ -981,6 +1132,7 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   for (const mission::Zone& z : weights_.zones)
     if (z.kind == mission::Zone::Kind::kForbidden) cost->forbidden.push_back(&z);
   cost->footprint = std::hypot(impl_->grid.spacing().head<2>().maxCoeff(), in.position_sigma_m);
+  cost->z_scale = impl_->grid.nz() > 1 ? cost->footprint / (0.5 * impl_->grid.spacing().z()) : 0.0;
   for (const PeerPath& pp : in.peers)
     for (std::size_t j = 0; j < pp.points.size(); ++j)
       cost->peer_points.push_back({pp.points[j], pp.t0_s + pp.ts_s * static_cast<double>(j), impl_->Current(pp.points[j])});
@@ -993,7 +1145,11 @@ NmpcResult NmpcPlanner::Plan(const NmpcInput& in, const FieldMap& map) {
   const std::vector<Vector3> guess = Rollout(in, starts.front());  // what both attractions look at
   AttractToHighInterest(*impl_, weights_, in, guess, c_.alpha_attract,
                         reduced_.speed_m_s * c_.sample_time_s * c_.horizon_steps, *cost);
-  if (cost->attract) flat_count_ = 0;  // an area of high interest leads
+  if (!cost->attract) {
+    if (c_.alpha_stay > 0.0) impl_->LoadResidence(in.t_s);
+    AttractToWaterThatStays(*impl_, c_, reduced_, in, seeking_, *cost);
+  }
+  if (cost->attract) flat_count_ = 0;  // an area of high interest, or water that stays, leads
   else AttractWhereFlat(*impl_, c_, reduced_.turn_radius_m, in, guess, flat_count_, *cost, used);
   cost->peers_at = PeersAtSteps(in, c_.sample_time_s, used.horizon_steps);
   if (used.alpha_comms > 0.0 && used.comms_range_m > 0.0)

@@ -558,6 +558,96 @@ TEST(NmpcGain, TheOwnPathsReturnsAreCountedInTheWater) {
   EXPECT_LT(off_course, 2.0) << r.path.back().transpose();
 }
 
+// A 120 m stretch of open channel: 0.5 m/s north through the grid, so the
+// water at x leaves through the north face after (120 - x) / 0.5 s.
+Scenario OpenChannel() {
+  Scenario s = Square();
+  s.flow.velocity_m_s = Vector3(0.5, 0.0, 0.0);
+  s.duration_s = 900.0;
+  return s;
+}
+
+TEST(NmpcStay, EachCellsResidenceIsTheTimeItsWaterTakesToLeave) {
+  Fixture f(OpenChannel());
+  NmpcPlanner planner(f.s, f.model, *f.flow, f.config());
+  const Grid3 g = f.s.grid.ToGrid();
+  for (const double x : {1.0, 41.0, 99.0, 119.0}) {
+    const Vector3 p(x, 61.0, 3.0);
+    // One trace step is half a cell's crossing (1 m, 2 s here).
+    EXPECT_NEAR(planner.ResidenceAt(p), (120.0 - g.CellCenter(*g.CellOf(p)).x()) / 0.5, 2.0) << "x = " << x;
+  }
+  // A closed basin (no current) keeps all its water: every cell at the cap.
+  Scenario still = OpenChannel();
+  still.flow.velocity_m_s = Vector3::Zero();
+  Fixture b(still);
+  NmpcPlanner basin(b.s, b.model, *b.flow, b.config());
+  EXPECT_EQ(basin.ResidenceAt(Vector3(60, 60, 3)), 3600.0);
+}
+
+// Near the outflow the water leaves within a minute, against four
+// minutes at the inflow: the plan turns back upstream, toward water that
+// stays, where without the pull it carries on with the current. In water
+// that stays, in a closed basin, or in a mission shorter than any water's
+// stay there is no pull.
+TEST(NmpcStay, AVehicleInWaterThatLeavesIsDrawnUpstream) {
+  Fixture f(OpenChannel());
+  const NmpcInput in = f.Start(Vector3(95, 60, 3), 1.5707963267948966);  // heading east, across the flow
+  NmpcConfig off = f.config();
+  off.alpha_stay = 0.0;
+  NmpcPlanner drifting(f.s, f.model, *f.flow, off);
+  const NmpcResult free = drifting.Plan(in, f.map);
+  EXPECT_FALSE(free.attracted);
+  NmpcPlanner staying(f.s, f.model, *f.flow, f.config());
+  const NmpcResult pulled = staying.Plan(in, f.map);
+  EXPECT_TRUE(pulled.attracted);
+  EXPECT_LT(pulled.path.back().x(), free.path.back().x() - 3.0)
+      << pulled.path.back().transpose() << " / " << free.path.back().transpose();
+  // Where the water stays there is no pull.
+  NmpcPlanner upstream(f.s, f.model, *f.flow, f.config());
+  EXPECT_FALSE(upstream.Plan(f.Start(Vector3(15, 60, 3), 1.5707963267948966), f.map).attracted);
+  // A closed basin, and a mission shorter than the water's stay anywhere.
+  Scenario still = OpenChannel();
+  still.flow.velocity_m_s = Vector3::Zero();
+  Fixture b(still);
+  NmpcPlanner basin(b.s, b.model, *b.flow, b.config());
+  EXPECT_FALSE(basin.Plan(in, b.map).attracted);
+  Scenario brief = OpenChannel();
+  brief.duration_s = 30.0;
+  Fixture q(brief);
+  NmpcPlanner short_mission(q.s, q.model, *q.flow, q.config());
+  EXPECT_FALSE(short_mission.Plan(in, q.map).attracted);
+}
+
+// Two vehicles, one already sweeping the inflow, the other in water that
+// leaves: the other's pull goes to staying water away from the first (the
+// band is shared), not to where the first will be. Alone, it heads
+// straight upstream.
+TEST(NmpcStay, APeerAtTheInflowKeepsItsStretchOfIt) {
+  Fixture f(OpenChannel());
+  const NmpcInput in = f.Start(Vector3(95, 60, 3), 3.14159265358979323846);  // heading upstream
+  NmpcPlanner alone(f.s, f.model, *f.flow, f.config());
+  const NmpcResult lone = alone.Plan(in, f.map);
+  ASSERT_TRUE(lone.attracted);
+  NmpcInput shared = in;
+  std::vector<Vector3> sweep;  // across the inflow, heading east, ending on the vehicle's line
+  for (int k = 0; k < 16; ++k) sweep.push_back(Vector3(10, 45 + k, 3));
+  shared.peers.push_back(PeerPath{2, 0.0, 1.0, sweep});
+  NmpcPlanner beside(f.s, f.model, *f.flow, f.config());
+  const NmpcResult r = beside.Plan(shared, f.map);
+  ASSERT_TRUE(r.attracted);
+  EXPECT_GT(std::abs(r.path.back().y() - 60.0), std::abs(lone.path.back().y() - 60.0) + 1.0)
+      << r.path.back().transpose() << " / " << lone.path.back().transpose();
+}
+
+TEST(NmpcStay, TheScenarioKeysAreRead) {
+  Scenario s = ParseScenario("name: t\nplanner: {alpha_stay: 0, stay_below: 0.4}\nvehicles: [{id: 1, start_m: [1, 1, 1]}]");
+  EXPECT_EQ(s.planner.alpha_stay, 0.0);
+  EXPECT_EQ(s.planner.stay_below, 0.4);
+  const NmpcConfig c = NmpcConfig::From(s.planner);
+  EXPECT_EQ(c.alpha_stay, 0.0);
+  EXPECT_EQ(c.stay_below, 0.4);
+}
+
 TEST(NmpcZones, WeightsAreCheckedWithMessages) {
   mission::MissionWeights w;
   w.revision = 5;
@@ -638,6 +728,41 @@ void ExpectFixedHorizon(Fixture& f, const NmpcInput& in) {
   const NmpcResult r = fixed.Plan(in, f.map);
   EXPECT_FALSE(r.attracted);
   EXPECT_EQ(r.path.size(), 15u);
+}
+
+// A sample updates its own layer only. Unknown water lies in a corridor
+// ahead, in both layers; a peer's plan runs along the corridor in one of
+// them. The vehicle, in the top layer, keeps to it when the peer's plan
+// is in the bottom layer, and dives to the bottom layer's water when the
+// peer's plan takes the top layer's. (Counted by the distance in 3D, a
+// peer a metre below would take most of the top layer's water too.)
+TEST(NmpcGain, APeersPlanInAnotherLayerTakesNoneOfThisLayersWater) {
+  Fixture f{Slab()};
+  const Grid3 g = f.s.grid.ToGrid();
+  for (std::size_t n = 0; n < g.size(); ++n)
+    if (std::abs(g.CellCenter(n).y() - 60.0) > 2.0) f.map.SetCell(n, 10.0, 0.01);
+  // Heading north in the top layer, near its lower face (at a layer's
+  // centre, beside a peer's plan there, the depth's gradient is zero).
+  const NmpcInput base = f.Start(Vector3(20, 60, 2.85), 0.0);
+  // The plan's end depth and cost with the peer's plan at peer_z (none: NaN).
+  auto plan = [&](double peer_z) {
+    NmpcInput in = base;
+    if (!std::isnan(peer_z)) {
+      std::vector<Vector3> track;
+      for (int k = 0; k <= 40; ++k) track.push_back(Vector3(20.0 + k, 60.0, peer_z));
+      in.peers.push_back(PeerPath{2, 500.0, 1.0, track});  // planned for later: no repulsion now
+    }
+    NmpcPlanner planner(f.s, f.model, *f.flow, f.config());
+    return planner.Plan(in, f.map);
+  };
+  const NmpcResult alone = plan(std::nan("")), below = plan(3.5), beside = plan(2.5);
+  ASSERT_FALSE(below.fallback || beside.fallback);
+  EXPECT_LT(below.path.back().z(), 3.0);
+  EXPECT_GT(beside.path.back().z(), 3.0);
+  // The peer below takes little of the vehicle's water: the plan costs
+  // under 0.6 of the one beside the peer (by the distance in 3D the two
+  // cost the same, 7.43 and 7.41; alone it costs 0.63).
+  EXPECT_LT(below.cost, 0.6 * beside.cost) << alone.cost;
 }
 
 TEST(Nmpc, AFlatGainDrawsTheHorizonTowardTheRemainingUnknown) {

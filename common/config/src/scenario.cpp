@@ -193,7 +193,8 @@ void ReadPlanner(Section s, PlannerConfig& p) {
   p.flat_for_steps = s.Integer("flat_for_steps", p.flat_for_steps);
   for (auto [key, ref] : {std::pair<const char*, double*>{"alpha_info", &p.alpha_info},
                           {"alpha_coll", &p.alpha_coll}, {"rho", &p.rho}, {"safety_distance_m", &p.safety_distance_m},
-                          {"alpha_comms", &p.alpha_comms}, {"comms_range_m", &p.comms_range_m}})
+                          {"alpha_comms", &p.alpha_comms}, {"comms_range_m", &p.comms_range_m},
+                          {"alpha_stay", &p.alpha_stay}, {"stay_below", &p.stay_below}})
     *ref = s.Number(key, *ref);
   if (s.Has("comms_gateway_m")) p.comms_gateway_m = s.Vec3("comms_gateway_m", Vector3::Zero());
   p.lane_spacing_m = s.Number("lane_spacing_m", p.lane_spacing_m);
@@ -366,8 +367,9 @@ void PlannerConfig::ValidateOrThrow(const std::string& prefix) const {
   Require(flat_for_steps >= 1 && flat_for_steps <= 100, p + "flat_for_steps", flat_for_steps, "must be in [1, 100]");
   for (auto [key, v] : {std::pair<const char*, double>{"alpha_info", alpha_info},
                         {"alpha_coll", alpha_coll}, {"rho", rho}, {"safety_distance_m", safety_distance_m},
-                        {"alpha_comms", alpha_comms}, {"comms_range_m", comms_range_m}})
+                        {"alpha_comms", alpha_comms}, {"comms_range_m", comms_range_m}, {"alpha_stay", alpha_stay}})
     Require(v >= 0.0, p + key, v, "must be >= 0");
+  Require(stay_below > 0.0 && stay_below < 1.0, p + "stay_below", stay_below, "must be in (0, 1)");
   Require(lane_spacing_m > 0.0, p + "lane_spacing_m", lane_spacing_m, "must be > 0");
   Require(cruise_speed_m_s > 0.0, p + "cruise_speed_m_s", cruise_speed_m_s, "must be > 0");
   Require(cruise_speed_m_s <= 3.0, p + "cruise_speed_m_s", cruise_speed_m_s, "must be <= 3 m/s");

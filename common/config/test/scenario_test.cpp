@@ -214,6 +214,8 @@ INSTANTIATE_TEST_SUITE_P(
         RuleCase{"name: t", "name: t\nplanner: {gain: entropy}", "planner.gain = entropy: must be information or variance"},
         RuleCase{"name: t", "name: t\nplanner: {flat_gain: 2}", "planner.flat_gain = 2: must be in [0, 1]"},
         RuleCase{"name: t", "name: t\nplanner: {flat_for_steps: 0}", "planner.flat_for_steps = 0: must be in [1, 100]"},
+        RuleCase{"name: t", "name: t\nplanner: {alpha_stay: -1}", "planner.alpha_stay = -1: must be >= 0"},
+        RuleCase{"name: t", "name: t\nplanner: {stay_below: 1}", "planner.stay_below = 1: must be in (0, 1)"},
         RuleCase{"name: t", "name: t\nplanner: {flat_horizon_steps: 200}",
                  "planner.flat_horizon_steps = 200: must be in [0, 100]"},
         RuleCase{"name: t", "name: t\nplanner: {alpha_coll: -1}", "planner.alpha_coll = -1: must be >= 0"},

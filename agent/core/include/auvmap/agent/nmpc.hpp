@@ -92,6 +92,24 @@
 /// high-variance water). Nearest by straight distance would often pick
 /// water behind the vehicle, which costs it a loop of its turning circle.
 ///
+/// Water that stays: an open flow carries what is measured out of the
+/// grid, and a vehicle that moves every way through the water alike drifts
+/// with it to the outflow, where what it measures leaves at once. So each
+/// cell's residence (how long its water stays in the grid, traced forward
+/// with the flow, at most an hour) is known to the planner, and when the
+/// water around the vehicle stays less than stay_below of the longest stay
+/// of any water, the horizon's end is drawn to water that stays: among the
+/// cells whose water stays at least 0.85 of the longest and that will
+/// still hold gain when the vehicle gets there (read where that water is
+/// now, upstream by the current times the travel), the one it reaches by
+/// the shortest turn and run, unless a peer whose planned end lies within
+/// four turning radii of it reaches it sooner (so the vehicles spread along
+/// the inflow); then the gain-weighted centre of such cells within two
+/// turning radii of it. The pull, sqrt(alpha_stay) times the end's
+/// distance per horizon's travel, holds until the vehicle is in water that
+/// stays 0.85 of the longest. In a closed basin all water stays (every
+/// residence at the cap), so it never acts there.
+///
 /// Solving: Levenberg-Marquardt on the dense Jacobian (automatic
 /// differentiation), warm-started from the previous solution shifted one
 /// step, for at most max_iterations and, in real time, within
@@ -177,6 +195,10 @@ struct NmpcConfig {
   int flat_horizon_steps = 30;
   /// The gain must have been flat for this many solves in a row (>= 1).
   int flat_for_steps = 5;
+  /// Water that stays (see the file comment): the pull's weight (0 is
+  /// off) and the share of the longest stay below which it starts.
+  double alpha_stay = 3.0;
+  double stay_below = 0.6;
   double time_budget_s = 0.05;
   int max_iterations = 30;
   /// kIterations: the wall budget does not end a solve (see SolveLimit).
@@ -217,7 +239,7 @@ struct NmpcResult {
   double cost = 0.0;
   double predicted_gain = 0.0;  ///< mean g along the path, in [0, 1]
   bool fallback = false;
-  bool attracted = false;       ///< the flat-gain attraction was on
+  bool attracted = false;       ///< an attraction (flat gain, area of interest, water that stays) was on
   std::string status;
 };
 
@@ -235,6 +257,10 @@ class NmpcPlanner : public Planner {
   std::string Describe() const override;
 
   const ReducedModel& reduced() const { return reduced_; }
+  /// How long the water at the cell nearest to p_W stays in the grid (s,
+  /// at most an hour), as the water-that-stays pull sees it; 0 on land or
+  /// before the first plan of an unsteady flow.
+  double ResidenceAt(const Vector3& p_W) const;
   const NmpcConfig& config() const { return c_; }
 
   /// Replaces the weights and zones (checked by CheckWeights; an
@@ -275,6 +301,7 @@ class NmpcPlanner : public Planner {
   int blocks_ = 15;
   std::vector<double> warm_;  // last solution's blocks
   int flat_count_ = 0;  // solves in a row with a flat gain
+  bool seeking_ = false;  // drawn to water that stays
   mission::MissionWeights weights_;
 };
 

@@ -179,6 +179,14 @@ struct PlannerConfig {
   /// A dip of a few solves (crossing a track already measured) passes by
   /// itself; only a flat gain that lasts calls for the longer horizon.
   int flat_for_steps = 5;
+  /// Water that stays (an open flow carries what is measured out of the
+  /// grid): when the water around an NMPC vehicle leaves the grid sooner
+  /// than stay_below times the longest stay of any water, its horizon's
+  /// end is drawn, with weight alpha_stay, to unknown water that stays.
+  /// A closed basin's water all stays, so this never acts there.
+  /// alpha_stay 0: off.
+  double alpha_stay = 3.0;
+  double stay_below = 0.6;
   double alpha_coll = 10.0;
   double rho = 100.0;         ///< weight of the soft constraints' slack
   double safety_distance_m = 4.0;
