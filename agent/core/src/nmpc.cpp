@@ -243,20 +243,24 @@ struct NmpcPlanner::Impl {
     residence_t = t;
     residence.assign(grid.size(), 0.0);
     residence_best = 0.0;
-    const Vector3 lo = grid.origin(), hi = grid.max_corner();
-    const double cell = grid.spacing().minCoeff();
+    const Vector3 lo = grid.origin(), hi = grid.max_corner(), h = grid.spacing();
+    // Water that stays the whole mission is as good as any: no need to
+    // trace it further.
+    const double cap = mission_s > 0.0 ? std::min(mission_s, kResidenceCap_s) : kResidenceCap_s;
     auto inside = [&](const Vector3& q) { return (q.array() >= lo.array()).all() && (q.array() <= hi.array()).all(); };
     for (std::size_t c = 0; c < grid.size(); ++c) {
       if (!land.empty() && land[c] != 0) continue;
       Vector3 q = grid.CellCenter(c);
       double stay = 0.0;
-      while (stay < kResidenceCap_s && inside(q)) {
+      while (stay < cap && inside(q)) {
         const Vector3 u = Current(q);
-        const double dt = std::clamp(0.5 * cell / std::max(u.norm(), 1e-6), 1.0, 30.0);
+        // Half a cell's crossing along the fastest axis (its Courant number).
+        const double courant = (u.cwiseAbs().cwiseQuotient(h)).maxCoeff();
+        const double dt = std::clamp(0.5 / std::max(courant, 1e-9), 1.0, 30.0);
         q += dt * Current(q + 0.5 * dt * u);
         stay += dt;
       }
-      residence[c] = std::min(stay, kResidenceCap_s);
+      residence[c] = std::min(stay, cap);
       residence_best = std::max(residence_best, residence[c]);
     }
   }

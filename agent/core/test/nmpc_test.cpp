@@ -576,12 +576,13 @@ TEST(NmpcStay, EachCellsResidenceIsTheTimeItsWaterTakesToLeave) {
     // One trace step is half a cell's crossing (1 m, 2 s here).
     EXPECT_NEAR(planner.ResidenceAt(p), (120.0 - g.CellCenter(*g.CellOf(p)).x()) / 0.5, 2.0) << "x = " << x;
   }
-  // A closed basin (no current) keeps all its water: every cell at the cap.
+  // A closed basin (no current) keeps all its water: every cell stays the
+  // mission's whole length.
   Scenario still = OpenChannel();
   still.flow.velocity_m_s = Vector3::Zero();
   Fixture b(still);
   NmpcPlanner basin(b.s, b.model, *b.flow, b.config());
-  EXPECT_EQ(basin.ResidenceAt(Vector3(60, 60, 3)), 3600.0);
+  EXPECT_EQ(basin.ResidenceAt(Vector3(60, 60, 3)), 900.0);
 }
 
 // Near the outflow the water leaves within a minute, against four

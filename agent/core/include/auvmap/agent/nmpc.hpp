@@ -96,7 +96,7 @@
 /// grid, and a vehicle that moves every way through the water alike drifts
 /// with it to the outflow, where what it measures leaves at once. So each
 /// cell's residence (how long its water stays in the grid, traced forward
-/// with the flow, at most an hour) is known to the planner, and when the
+/// with the flow, at most the mission's duration) is known to the planner, and when the
 /// water around the vehicle stays less than stay_below of the longest stay
 /// of any water, the horizon's end is drawn to water that stays: among the
 /// cells whose water stays at least 0.85 of the longest and that will
@@ -108,7 +108,7 @@
 /// turning radii of it. The pull, sqrt(alpha_stay) times the end's
 /// distance per horizon's travel, holds until the vehicle is in water that
 /// stays 0.85 of the longest. In a closed basin all water stays (every
-/// residence at the cap), so it never acts there.
+/// residence the mission's duration), so it never acts there.
 ///
 /// Solving: Levenberg-Marquardt on the dense Jacobian (automatic
 /// differentiation), warm-started from the previous solution shifted one
@@ -258,8 +258,8 @@ class NmpcPlanner : public Planner {
 
   const ReducedModel& reduced() const { return reduced_; }
   /// How long the water at the cell nearest to p_W stays in the grid (s,
-  /// at most an hour), as the water-that-stays pull sees it; 0 on land or
-  /// before the first plan of an unsteady flow.
+  /// at most the mission's duration, or an hour), as the water-that-stays
+  /// pull sees it; 0 on land or before the first plan of an unsteady flow.
   double ResidenceAt(const Vector3& p_W) const;
   const NmpcConfig& config() const { return c_; }
 
