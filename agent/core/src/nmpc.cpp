@@ -830,23 +830,30 @@ std::vector<PeerEnd> PeerEnds(const NmpcInput& in) {
   return ends;
 }
 
-// Where the gain is flat: the cell that still has gain and that this
-// vehicle reaches by the shortest turn and run, among those it reaches
-// sooner than any peer from its planned end; then the gain-weighted centre
-// of the gainy cells within a turning circle of it (not the centre of all
-// of them, which can lie in water already measured). Empty when no cell
-// is this vehicle's.
-std::optional<Vector3> UnknownWaterTarget(const NmpcPlanner::Impl& impl, const NmpcInput& in, double radius) {
-  const std::vector<PeerEnd> ends = PeerEnds(in);
+// Whether a peer takes cell c from this vehicle, which reaches it in d
+// (m, by the turn and run): a peer whose planned end lies nearer than d
+// and than claim_m and that reaches it by a shorter turn and run.
+bool APeersCell(const std::vector<PeerEnd>& ends, double radius, const Vector3& c, double d, double claim_m) {
+  for (const PeerEnd& e : ends)
+    if ((c - e.p).norm() < std::min(d, claim_m) && TurnThenStraightLength(e.p, e.psi, radius, c) < d) return true;
+  return false;
+}
+
+// The target both attractions share: among the cells `may(i, j, k)`
+// admits, the one this vehicle reaches by the shortest turn and run for
+// which `takes(c, d)` holds (d that length); then the centre of the cells
+// within two turning radii of it, each weighted by `weight(i, j, k, c, d)`
+// (0 leaves it out). Empty when no cell is taken.
+template <typename May, typename Takes, typename Weight>
+std::optional<Vector3> SoonestThenCentre(const NmpcPlanner::Impl& impl, const NmpcInput& in, double radius, May may,
+                                         Takes takes, Weight weight) {
   double nearest = std::numeric_limits<double>::infinity();
   Vector3 target = Vector3::Zero();
   ForEachCell(impl.grid, [&](int i, int j, int k, const Vector3& c) {
-    if (LayerGain(impl, i, j, k) <= 0.5) return;
+    if (!may(i, j, k)) return;
     if ((c - in.p_W).norm() >= nearest) return;  // a path is never shorter than the line
     const double d = TurnThenStraightLength(in.p_W, in.psi, radius, c);
-    if (d >= nearest) return;
-    for (const PeerEnd& e : ends)
-      if ((c - e.p).norm() < d && TurnThenStraightLength(e.p, e.psi, radius, c) < d) return;
+    if (d >= nearest || !takes(c, d)) return;
     nearest = d;
     target = c;
   });
@@ -855,13 +862,32 @@ std::optional<Vector3> UnknownWaterTarget(const NmpcPlanner::Impl& impl, const N
   double wsum = 0.0;
   const double around = 2.0 * radius;
   ForEachCell(impl.grid, [&](int i, int j, int k, const Vector3& c) {
-    const double w = LayerGain(impl, i, j, k);
-    if (w > 0.3 && (c - target).norm() <= around) {
+    if ((c - target).norm() > around) return;
+    const double w = weight(i, j, k, c, nearest);
+    if (w > 0.0) {
       sum += w * c;
       wsum += w;
     }
   });
   return Vector3(sum / wsum);
+}
+
+// Where the gain is flat: the cell that still has gain and that this
+// vehicle reaches by the shortest turn and run, among those it reaches
+// sooner than any peer from its planned end; then the gain-weighted centre
+// of the gainy cells within a turning circle of it (not the centre of all
+// of them, which can lie in water already measured). Empty when no cell
+// is this vehicle's.
+std::optional<Vector3> UnknownWaterTarget(const NmpcPlanner::Impl& impl, const NmpcInput& in, double radius) {
+  const std::vector<PeerEnd> ends = PeerEnds(in);
+  const double anywhere = std::numeric_limits<double>::infinity();
+  return SoonestThenCentre(
+      impl, in, radius, [&](int i, int j, int k) { return LayerGain(impl, i, j, k) > 0.5; },
+      [&](const Vector3& c, double d) { return !APeersCell(ends, radius, c, d, anywhere); },
+      [&](int i, int j, int k, const Vector3&, double) {
+        const double w = LayerGain(impl, i, j, k);
+        return w > 0.3 ? w : 0.0;
+      });
 }
 
 // Water that stays (the file comment): the target among the cells whose
@@ -876,40 +902,25 @@ std::optional<Vector3> WaterThatStaysTarget(const NmpcPlanner::Impl& impl, const
   // end: the band of staying water is wide, and a peer far from it takes
   // none of it.
   const double claim_m = 2.0 * radius;
-  auto a_peers = [&](const Vector3& c, double d) {
-    for (const PeerEnd& e : ends)
-      if ((c - e.p).norm() < std::min(d, claim_m) && TurnThenStraightLength(e.p, e.psi, radius, c) < d) return true;
-    return false;
-  };
   auto stays = [&](int i, int j, int k) {
     return std::min(impl.residence[impl.grid.Linear({i, j, k})], left_s) >= floor_s;
   };
+  // The gain of the water there on arrival, read where that water is now.
   auto arrival_gain = [&](const Vector3& c, double travel_m) {
     const CellIndex from = impl.NearestCell(c - impl.Current(c) * (travel_m / speed_m_s));
     return LayerGain(impl, from.i, from.j, from.k);
   };
-  double nearest = std::numeric_limits<double>::infinity();
-  Vector3 target = Vector3::Zero();
-  ForEachCell(impl.grid, [&](int i, int j, int k, const Vector3& c) {
-    if (!stays(i, j, k) || (c - in.p_W).norm() >= nearest) return;
-    const double d = TurnThenStraightLength(in.p_W, in.psi, radius, c);
-    if (d >= nearest || arrival_gain(c, d) <= 0.5 || a_peers(c, d)) return;
-    nearest = d;
-    target = c;
-  });
-  if (!std::isfinite(nearest)) return std::nullopt;
-  // The centre of this vehicle's such cells around it (not the peers').
-  Vector3 sum = Vector3::Zero();
-  double wsum = 0.0;
-  const double around = 2.0 * radius;
-  ForEachCell(impl.grid, [&](int i, int j, int k, const Vector3& c) {
-    if (!stays(i, j, k) || (c - target).norm() > around) return;
-    const double w = arrival_gain(c, nearest);
-    if (w <= 0.3 || a_peers(c, TurnThenStraightLength(in.p_W, in.psi, radius, c))) return;
-    sum += w * c;
-    wsum += w;
-  });
-  return Vector3(sum / wsum);
+  return SoonestThenCentre(
+      impl, in, radius, stays,
+      [&](const Vector3& c, double d) { return arrival_gain(c, d) > 0.5 && !APeersCell(ends, radius, c, d, claim_m); },
+      // The centre of this vehicle's such cells around it (not the peers').
+      [&](int i, int j, int k, const Vector3& c, double nearest) {
+        if (!stays(i, j, k)) return 0.0;
+        const double w = arrival_gain(c, nearest);
+        if (w <= 0.3 || APeersCell(ends, radius, c, TurnThenStraightLength(in.p_W, in.psi, radius, c), claim_m))
+          return 0.0;
+        return w;
+      });
 }
 
 // Starts the pull when the water around the vehicle stays less than
