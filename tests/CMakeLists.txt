@@ -8,8 +8,9 @@ target_link_libraries(auvmap-test-security PRIVATE auvmap::dds auvmap::warnings)
 target_compile_features(auvmap-test-security PRIVATE cxx_std_17)
 add_test(NAME security.certs_authenticate_encrypt_and_control_access
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/security_process_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR}
-          $<TARGET_FILE:auvmap-test-security> $<TARGET_FILE:auvmap-test-cyclone-reader>)
-set_tests_properties(security.certs_authenticate_encrypt_and_control_access PROPERTIES TIMEOUT 120)
+          $<TARGET_FILE:auvmap-test-security> $<TARGET_FILE:auvmap-test-cyclone-reader> $<TARGET_FILE:auvmap-sim>
+          $<TARGET_FILE:auvmap-test-commander>)
+set_tests_properties(security.certs_authenticate_encrypt_and_control_access PROPERTIES TIMEOUT 180)
 
 add_test(NAME security.flood_of_bad_measurements_bounded_and_rejected
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/flood_process_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR}

@@ -11,6 +11,8 @@ TOOL=$1
 SRC=$2
 CHECK=$3
 CYCLONE=$4
+SIM=$5
+COMMANDER=$6
 . "$SRC/tests/lib.sh"
 D=${AUVMAP_TEST_DOMAIN:-110}
 printf 'scenario: %s/tests/data/fleet3.yaml\n' "$SRC" > fleet.yaml
@@ -51,6 +53,44 @@ D=$((D + 1))
 timeout 30 "$CHECK" --expired expired certs "$D" > expired.log 2>&1 || { cat expired.log; fail "the expired certificate was accepted"; }
 grep -E "^(ok|FAIL)|refused at creation" expired.log | cut -c1-160
 
+# Commands only from their own agent: the secure simulator in lockstep
+# with agents 2 and 3 commanding their vehicles and vehicle 1 silent (its
+# agent never comes, so it drifts). In run "forged" agent-2's identity also
+# writes commands naming vehicle 1, hard over at full power, in every
+# partition it may write; its writer in vehicle 1's partition is refused.
+# Vehicle 1's trajectory is the same bit for bit as without the forger.
+"$TOOL" certs "$SRC/tests/data/fleet3.yaml" --out certs3 2> /dev/null || fail "certs for the scenario"
+commands_run() {  # NAME DOMAIN [agent-2's commander args]
+  name=$1 dom=$2; shift 2
+  timeout 90 "$SIM" --scenario "$SRC/tests/data/fleet3.yaml" --vehicles-dir "$SRC/vehicles" --domain "$dom" \
+    --transport localhost --security certs3 --duration 12 --start-timeout-s 15 --step-timeout-ms 500 --miss-limit 1 \
+    --record "$name.rec" 2> "$name.sim.log" &
+  sim=$!
+  timeout 90 "$COMMANDER" --domain "$dom" --vehicles 2 --steps 12 --security certs3 --identity agent-2 "$@" \
+    > "$name.agent-2.out" 2> "$name.agent-2.err" &
+  c2=$!
+  timeout 90 "$COMMANDER" --domain "$dom" --vehicles 3 --steps 12 --security certs3 --identity agent-3 > /dev/null 2>&1 &
+  c3=$!
+  wait $sim || fail "the secure simulator of run $name exited $?: $(tail -3 "$name.sim.log")"
+  wait $c2; wait $c3
+}
+D=$((D + 1)); commands_run plain "$D" &
+plain=$!
+D=$((D + 1)); commands_run forged "$D" --forge-as 1
+wait $plain
+cat forged.agent-2.out
+grep -q "a writer of actuators in vehicle-1: refused" forged.agent-2.out || fail "agent-2 made a writer of vehicle 1's commands"
+grep -q "a writer of setpoints in vehicle-1: refused" forged.agent-2.out || fail "agent-2 made a writer of vehicle 1's setpoints"
+grep -q "forged [1-9][0-9]* commands naming vehicle 1" forged.agent-2.out || fail "the forger sent nothing"
+grep "commands refused for naming another vehicle" forged.sim.log
+grep -q "commands refused for naming another vehicle than the partition they were written in: [1-9]" forged.sim.log ||
+  fail "the simulator saw none of the forgeries in agent-2's partition"
+grep -q "finished at step 12" forged.sim.log || fail "the forged run did not finish: $(grep finished forged.sim.log)"
+grep '^v,[0-9]*,1,' plain.rec > plain.v1; grep '^v,[0-9]*,1,' forged.rec > forged.v1
+[ "$(wc -l < plain.v1)" -ge 12 ] || fail "vehicle 1's trajectory is missing"
+cmp -s plain.v1 forged.v1 || fail "the forged commands moved vehicle 1"
+echo "vehicle 1: the same $(wc -l < plain.v1) steps with and without agent-2's forged commands"
+
 # A secure mission (fleet3, 60 s at 5x, the scenario's identities) with a
 # rogue participant on its domain throughout, and a fleet member gone bad
 # (agent-2's DDS identity) relaying forgeries of vehicle 1's next
@@ -58,7 +98,6 @@ grep -E "^(ok|FAIL)|refused at creation" expired.log | cut -c1-160
 # forgeries reached the store, every receiver dropped the relayed ones and
 # vehicle 1's stored measurements are exactly its own.
 D=$((D + 1))
-"$TOOL" certs "$SRC/tests/data/fleet3.yaml" --out certs3 2> /dev/null || fail "certs for the scenario"
 "$CHECK" --rogue "$D" 40 > rogue.log 2>&1 &
 rogue=$!
 "$CHECK" --relay-forger certs3 "$D" 40 > forger.log 2>&1 &

@@ -2,10 +2,20 @@
 // the Clock and publishes a fixed command pattern for its vehicles, can fall
 // silent for one vehicle from a given step, can add malformed commands, and
 // writes what it received to a file.
+//
+// With --security DIR --identity agent-<id> it is that agent (secure), and
+// with --forge-as ID a fleet member gone bad besides: every step it also
+// writes a command naming vehicle ID (hard over, full power) in each
+// partition its identity may write (its own vehicles' and the default
+// one), and it tries to make a writer in vehicle ID's own partition;
+// it prints whether that writer was refused and how many it forged.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <optional>
+#include <stdexcept>
 #include <set>
 #include <string>
 #include <thread>
@@ -25,7 +35,12 @@ int main(int argc, char** argv) {
   std::string log_path;
   double idle_timeout_s = 60.0;
   long long last = 0;
+  std::string security_dir, identity;
+  int forge_as = -1;
   app.add_option("--domain", domain)->required();
+  app.add_option("--security", security_dir, "DDS Security files (auvmap certs)");
+  app.add_option("--identity", identity, "the identity among them (agent-<id>)");
+  app.add_option("--forge-as", forge_as, "also forge commands naming this vehicle");
   app.add_option("--vehicles", vehicles)->required()->delimiter(',');
   app.add_option("--silent-vehicle", silent_vehicle);
   app.add_option("--silent-from-step", silent_from);
@@ -38,13 +53,22 @@ int main(int argc, char** argv) {
   using auvmap::dds::TransportProfile;
   int status = 0;
   {
-    auvmap::dds::Participant p(domain, "auvmap-test-commander", TransportProfile::kLocalhost);
+    auvmap::dds::Participant p(domain, "auvmap-test-commander", TransportProfile::kLocalhost, 0.0, 0,
+                               auvmap::dds::Security{security_dir, identity});
+    std::vector<std::string> own;
+    for (int id : vehicles) own.push_back(auvmap::dds::VehiclePartition(static_cast<std::uint16_t>(id)));
     auto clock_r = p.MakeReader<auvmap::Clock>();
-    auto sample_r = p.MakeReader<auvmap::SensorSample>(auvmap::dds::kEveryVehicle);
-    auto nav_r = p.MakeReader<auvmap::NavEstimate>(auvmap::dds::kEveryVehicle);
-    auto truth_r = p.MakeReader<auvmap::TruthSnapshot>();
+    auto sample_r = p.MakeReader<auvmap::SensorSample>(own);
+    auto nav_r = p.MakeReader<auvmap::NavEstimate>(own);
+    // The truth is the shore's (an agent's identity may not read it).
+    std::optional<auvmap::dds::Reader<auvmap::TruthSnapshot>> truth_r;
+    if (security_dir.empty()) truth_r.emplace(p.MakeReader<auvmap::TruthSnapshot>());
     std::vector<auvmap::TruthSnapshot> truths;
-    auto cmd_w = p.MakeWriter<auvmap::ActuatorCommand>();
+    // Each vehicle's commands in its own partition, where the simulator
+    // reads them.
+    std::map<int, auvmap::dds::Writer<auvmap::ActuatorCommand>> cmd_w;
+    for (int id : vehicles)
+      cmd_w.emplace(id, p.MakeWriter<auvmap::ActuatorCommand>(auvmap::dds::VehiclePartition(static_cast<std::uint16_t>(id))));
     std::FILE* log = log_path.empty() ? nullptr : std::fopen(log_path.c_str(), "w");
     long long last_step = -1;
     auto last_seen = std::chrono::steady_clock::now();
@@ -52,20 +76,68 @@ int main(int argc, char** argv) {
     std::vector<auvmap::Clock> clocks;
     std::vector<auvmap::SensorSample> samples;
     std::vector<auvmap::NavEstimate> navs;
-    auto send = [&](int id, unsigned long long step, double rudder, double stern, double rpm) {
+    // The forger's writers: in its own partitions, the default one and
+    // the forged vehicle's, where its identity lets it make them.
+    std::vector<auvmap::dds::Writer<auvmap::ActuatorCommand>> forge_w;
+    std::vector<auvmap::dds::Writer<auvmap::SetpointCommand>> forge_sp_w;
+    unsigned long long forged = 0;
+    if (forge_as >= 0) {
+      std::vector<std::string> partitions = own;
+      partitions.push_back("");
+      partitions.push_back(auvmap::dds::VehiclePartition(static_cast<std::uint16_t>(forge_as)));
+      for (const std::string& partition : partitions) {
+        const std::string where = partition.empty() ? "the default partition" : partition;
+        try {
+          forge_w.push_back(p.MakeWriter<auvmap::ActuatorCommand>(partition));
+          std::printf("a writer of actuators in %s: created\n", where.c_str());
+        } catch (const std::runtime_error&) {
+          std::printf("a writer of actuators in %s: refused\n", where.c_str());
+        }
+        try {
+          forge_sp_w.push_back(p.MakeWriter<auvmap::SetpointCommand>(partition));
+          std::printf("a writer of setpoints in %s: created\n", where.c_str());
+        } catch (const std::runtime_error&) {
+          std::printf("a writer of setpoints in %s: refused\n", where.c_str());
+        }
+      }
+      std::fflush(stdout);
+    }
+    auto forge = [&](unsigned long long step) {
+      for (auto& w : forge_w) {
+        auvmap::ActuatorCommand c;
+        c.vehicle_id(static_cast<std::uint16_t>(forge_as));
+        c.step(step);
+        c.rudder_rad(0.4);
+        c.stern_rad(-0.3);
+        c.rpm(2000.0);
+        forged += w.Write(c) ? 1 : 0;
+      }
+      for (auto& w : forge_sp_w) {
+        auvmap::SetpointCommand c;
+        c.vehicle_id(static_cast<std::uint16_t>(forge_as));
+        c.step(step);
+        c.heading_rad(3.0);
+        c.depth_m(1.0);
+        c.speed_m_s(2.0);
+        forged += w.Write(c) ? 1 : 0;
+      }
+    };
+    // `id`'s command, written in `in`'s partition (-1: its own).
+    auto send = [&](int id, unsigned long long step, double rudder, double stern, double rpm, int in = -1) {
       auvmap::ActuatorCommand c;
       c.vehicle_id(static_cast<std::uint16_t>(id));
       c.step(step);
       c.rudder_rad(rudder);
       c.stern_rad(stern);
       c.rpm(rpm);
-      cmd_w.Write(c);
+      cmd_w.at(in < 0 ? id : in).Write(c);
     };
     // The commands of the current step again, until the clock moves: a
     // command written before discovery has matched the simulator's reader
     // is lost, and this is how an agent covers that.
     auto send_step = [&](long long k) {
       const auto step = static_cast<unsigned long long>(k);
+      if (forge_as >= 0) forge(step);  // before the real ones: the world is still at this step
       for (int id : vehicles) {
         if (id == silent_vehicle && silent_from >= 0 && k >= silent_from) continue;
         send(id, step, 0.2 * std::sin(0.1 * static_cast<double>(k) + id), 0.02, 1000.0 + 10.0 * id);
@@ -79,7 +151,7 @@ int main(int argc, char** argv) {
       navs.clear();
       nav_r.TakeAll(navs);
       truths.clear();
-      truth_r.TakeAll(truths);
+      if (truth_r) truth_r->TakeAll(truths);
       if (log) {
         for (const auto& s : samples)
           std::fprintf(log, "sample %u %llu %llu %a\n", s.vehicle_id(), static_cast<unsigned long long>(s.step()),
@@ -116,7 +188,7 @@ int main(int argc, char** argv) {
           // before the step's good commands so the world is still at 3.
           send(vehicles[0], step, std::nan(""), 0.0, 1000.0);  // not finite
           pause();
-          send(999, step, 0.0, 0.0, 1000.0);  // unknown vehicle
+          send(999, step, 0.0, 0.0, 1000.0, vehicles[0]);  // another vehicle's than its partition's
           pause();
           send(vehicles[0], step - 1, 0.0, 0.0, 1000.0);  // stale
           pause();
@@ -141,6 +213,7 @@ int main(int argc, char** argv) {
       }
     }
     if (log) std::fclose(log);
+    if (forge_as >= 0) std::printf("forged %llu commands naming vehicle %d\n", forged, forge_as);
   }
   return status;
 }

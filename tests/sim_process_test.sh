@@ -76,11 +76,14 @@ x5=$(grep '^v,5,2,' d.rec | cut -d, -f4); x20=$(grep '^v,20,2,' d.rec | cut -d, 
 #    on. (The commander spaces them by 100 ms, so the step waits longer.)
 run e 85 --step-timeout-ms 3000 -- --bad
 [ "$(cat e.sim.rc)" = 0 ] || fail "sim e exited $(cat e.sim.rc)"
-grep -q 'clamped 1, rejected [0-9]* (unknown vehicle 1, not finite 1, stale [1-9][0-9]*, future 1); missed 0' e.sim.log || fail "summary of run e: $(grep finished e.sim.log)"
+grep -q 'clamped 1, rejected [0-9]* (unknown vehicle 0, not finite 1, stale [1-9][0-9]*, future 1); missed 0' e.sim.log || fail "summary of run e: $(grep finished e.sim.log)"
 grep -q 'stale: actuators\[vehicle 1, step 2\].step = 2: stale, the world is at step 3' e.sim.log || fail "no stale message"
 grep -q 'future: actuators\[vehicle 1, step 8\].step = 8: must not be ahead of the world (step 3)' e.sim.log || fail "no future message"
 grep -q 'not_finite: actuators\[vehicle 1, step 3\].rudder_rad = nan: must be a finite number' e.sim.log || fail "no NaN message"
-grep -q 'unknown_vehicle: actuators\[vehicle 999, step 3\].vehicle_id = 999' e.sim.log || fail "no unknown-id message"
+# A command naming vehicle 999, written in vehicle 1's partition: refused
+# before the board, whatever it names.
+grep -q "actuator command refused: vehicle_id = 999, written in the partition vehicle-1: a vehicle's actuator command is taken only from its own partition (vehicle-999)" e.sim.log || fail "no foreign-command message"
+grep -q 'commands refused for naming another vehicle than the partition they were written in: 1$' e.sim.log || fail "foreign commands not counted: $(grep 'commands refused' e.sim.log)"
 
 # 4. Real time x10: 20 simulated seconds take about 2 s of wall time, and
 #    the commands still reach the vehicles.

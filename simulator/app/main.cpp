@@ -170,6 +170,8 @@ class Simulation {
         "{}, not finite {}, stale {}, future {}); missed {}; samples {}; events {}",
         world_.step(), world_.t(), Seconds(Clock::now() - wall0_), c.accepted, c.clamped, c.rejected(), c.unknown_vehicle,
         c.not_finite, c.stale, c.future, missed_, samples_, events_);
+    spdlog::info("commands refused for naming another vehicle than the partition they were written in: {}",
+                 port_.foreign_commands());
     if (frontseats_)
       for (const auto& line : frontseats_->Figures()) spdlog::info("{}", line);
     if (channel_) {

@@ -1,6 +1,7 @@
 #include "certs.hpp"
 
 #include "auvmap/common/config_files.hpp"
+#include "auvmap/common/partitions.hpp"
 #include "auvmap/common/security_files.hpp"
 
 #include <sys/stat.h>
@@ -25,19 +26,26 @@ namespace auvmap::tools {
 namespace {
 
 // The topics of participant.hpp's table, by name.
-const char* const kSimPublishes[] = {"auvmap/clock", "auvmap/truth", "auvmap/links"};
-// Each vehicle's own, in its partition (participant.hpp's VehiclePartition).
-const char* const kVehicleTopics[] = {"auvmap/nav", "auvmap/sample"};
+const char* const kFleetWide[] = {"auvmap/clock", "auvmap/truth", "auvmap/links"};
 const char* const kGossip[] = {"auvmap/measurement", "auvmap/repair", "auvmap/repair_request", "auvmap/digest"};
-const char* const kAllTopics[] = {"auvmap/clock",  "auvmap/actuators",
-                                  "auvmap/setpoints",
-                                  "auvmap/truth",  "auvmap/measurement",   "auvmap/repair", "auvmap/repair_request",
-                                  "auvmap/digest", "auvmap/plan",          "auvmap/weights", "auvmap/status",
-                                  "auvmap/links"};
+// Written by the simulator (or a vehicle's own navigation and sensors) in
+// each vehicle's partition, for that vehicle's agent.
+const char* const kToVehicle[] = {"auvmap/nav", "auvmap/sample"};
+// Written by an agent in its vehicle's partition, for the simulator.
+const char* const kFromAgent[] = {"auvmap/actuators", "auvmap/setpoints", "auvmap/modem_tx"};
+// Written by an agent in its vehicle's partition, for every peer.
+const char* const kAgentNews[] = {"auvmap/plan", "auvmap/status"};
 
 template <std::size_t N>
 void Add(std::vector<std::string>& to, const char* const (&names)[N]) {
   for (const char* n : names) to.emplace_back(n);
+}
+
+template <std::size_t... N>
+std::vector<std::string> Topics(const char* const (&... lists)[N]) {
+  std::vector<std::string> to;
+  (Add(to, lists), ...);
+  return to;
 }
 
 // Runs argv (no shell); returns its standard output. \throws InputError
@@ -135,8 +143,9 @@ std::string Governance() {
 )";
 }
 
-std::string PermissionsXml(const std::string& name, const std::string& subject, std::time_t from, std::time_t until) {
-  const Permissions p = PermissionsFor(name);
+std::string PermissionsXml(const std::string& name, const std::string& subject, std::time_t from, std::time_t until,
+                           const std::vector<int>& vehicles) {
+  const Permissions p = PermissionsFor(name, vehicles);
   std::ostringstream x;
   x << R"(<?xml version="1.0" encoding="UTF-8"?>
 <!-- auvmap: the DDS Security permissions of )"
@@ -150,26 +159,24 @@ std::string PermissionsXml(const std::string& name, const std::string& subject, 
     << Escape(subject) << R"(</subject_name>
       <validity><not_before>)"
     << Utc(from) << "</not_before><not_after>" << Utc(until) << R"(</not_after></validity>
-      <allow_rule>
-        <domains><id_range><min>0</min><max>232</max></id_range></domains>
 )";
-  // No partitions element: the default partition alone (DDS Security
-  // 9.4.1.3.2.3.1.4).
-  auto list = [&](const char* what, const std::vector<std::string>& topics, const std::string& partition) {
-    if (topics.empty()) return;
+  // One rule per grant (certs.hpp's Grant). No partitions element: the
+  // default partition alone (DDS Security 9.4.1.3.2.3.1.4).
+  auto rule = [&](const char* what, const Grant& g) {
+    x << "      <allow_rule>\n        <domains><id_range><min>0</min><max>232</max></id_range></domains>\n";
     x << "        <" << what << ">\n          <topics>\n";
-    for (const auto& t : topics) x << "            <topic>" << t << "</topic>\n";
+    for (const auto& t : g.topics) x << "            <topic>" << t << "</topic>\n";
     x << "          </topics>\n";
-    if (!partition.empty())
-      x << "          <partitions>\n            <partition>" << partition << "</partition>\n          </partitions>\n";
-    x << "        </" << what << ">\n";
+    if (!g.partitions.empty()) {
+      x << "          <partitions>\n";
+      for (const auto& part : g.partitions) x << "            <partition>" << part << "</partition>\n";
+      x << "          </partitions>\n";
+    }
+    x << "        </" << what << ">\n      </allow_rule>\n";
   };
-  list("publish", p.publish, "");
-  list("publish", p.publish_vehicle, p.vehicles);
-  list("subscribe", p.subscribe, "");
-  list("subscribe", p.subscribe_vehicle, p.vehicles);
-  x << R"(      </allow_rule>
-      <default>DENY</default>
+  for (const Grant& g : p.publish) rule("publish", g);
+  for (const Grant& g : p.subscribe) rule("subscribe", g);
+  x << R"(      <default>DENY</default>
     </grant>
   </permissions>
 </dds>
@@ -184,33 +191,34 @@ bool Exists(const std::string& path) {
 
 }  // namespace
 
-Permissions PermissionsFor(const std::string& participant) {
+Permissions PermissionsFor(const std::string& participant, const std::vector<int>& vehicles) {
+  const std::string every = partition::kEveryVehicle;
   Permissions p;
-  p.vehicles = "vehicle-*";
   if (participant == "sim") {
-    Add(p.publish, kSimPublishes);
-    Add(p.publish_vehicle, kVehicleTopics);
-    p.publish.push_back("auvmap/modem_rx");  // what each modem heard (the acoustic channel)
-    p.subscribe = {"auvmap/actuators", "auvmap/setpoints", "auvmap/modem_tx"};
-  } else if (participant == "fieldserver") {
-    Add(p.publish, kGossip);  // it answers repair requests like any peer
-    p.publish.push_back("auvmap/weights");  // the operator's console is its live view
-    Add(p.subscribe, kAllTopics);
-    Add(p.subscribe_vehicle, kVehicleTopics);
-    p.subscribe.push_back("auvmap/modem_rx");  // the shore gateway's modem
-  } else if (participant == "operator") {
-    p.publish = {"auvmap/weights"};
-    Add(p.subscribe, kAllTopics);
-    Add(p.subscribe_vehicle, kVehicleTopics);
-  } else if (participant.rfind("agent-", 0) == 0 && participant.size() > 6 &&
+    std::vector<std::string> fleet, heard;
+    for (int id : vehicles) fleet.push_back(partition::Of(id));
+    heard = fleet;
+    heard.push_back(partition::kFieldServer);  // the shore gateway's modem
+    p.publish = {{Topics(kFleetWide), {}}, {Topics(kToVehicle), fleet}, {{"auvmap/modem_rx"}, heard}};
+    p.subscribe = {{Topics(kFromAgent), fleet}};
+  } else if (participant == "fieldserver" || participant == "operator") {
+    if (participant == "fieldserver")
+      p.publish = {{Topics(kGossip), {}}, {{"auvmap/weights"}, {}}};  // it answers repair requests; its live view is a console
+    else
+      p.publish = {{{"auvmap/weights"}, {}}};
+    std::vector<std::string> shared = Topics(kFleetWide, kGossip);
+    shared.push_back("auvmap/weights");
+    p.subscribe = {{shared, {}}, {Topics(kToVehicle, kAgentNews), {every}}};
+    if (participant == "fieldserver") p.subscribe.push_back({{"auvmap/modem_rx"}, {partition::kFieldServer}});
+  } else if (participant.rfind("agent-", 0) == 0 && participant.size() > 6 && participant.size() <= 11 &&
              participant.find_first_not_of("0123456789", 6) == std::string::npos) {
-    p.publish = {"auvmap/actuators", "auvmap/setpoints", "auvmap/status", "auvmap/plan", "auvmap/modem_tx"};
-    Add(p.publish, kGossip);
-    p.subscribe = {"auvmap/clock", "auvmap/status", "auvmap/plan", "auvmap/weights", "auvmap/links", "auvmap/modem_rx"};
-    Add(p.subscribe, kGossip);
-    const std::size_t digits = std::min(participant.find_first_not_of('0', 6), participant.size() - 1);
-    p.vehicles = "vehicle-" + participant.substr(digits);  // its own navigation and samples alone
-    Add(p.subscribe_vehicle, kVehicleTopics);
+    const std::string own = partition::Of(std::stoi(participant.substr(6)));
+    p.publish = {{Topics(kGossip), {}}, {Topics(kFromAgent, kAgentNews), {own}}};
+    std::vector<std::string> shared = Topics(kGossip);
+    for (const char* t : {"auvmap/clock", "auvmap/weights", "auvmap/links"}) shared.emplace_back(t);
+    std::vector<std::string> mine = Topics(kToVehicle);
+    mine.push_back("auvmap/modem_rx");
+    p.subscribe = {{shared, {}}, {mine, {own}}, {Topics(kAgentNews), {every}}};
   } else {
     throw InputError("participant = " + participant + ": must be sim, fieldserver, operator or agent-<id>");
   }
@@ -246,6 +254,9 @@ int RunCerts(const CertsOptions& o, std::ostream& log) {
   if (o.valid_days < 1 || o.valid_days > 36500)
     throw InputError("--valid-days = " + std::to_string(o.valid_days) + ": must be in [1, 36500]");
   const std::vector<std::string> names = FleetParticipants(o.fleet);
+  std::vector<int> vehicles;
+  for (const auto& n : names)
+    if (security::IsAgentIdentity(n)) vehicles.push_back(std::stoi(n.substr(6)));
   std::string fleet_name = o.fleet.substr(o.fleet.find_last_of('/') + 1);
   fleet_name = fleet_name.substr(0, fleet_name.find_last_of('.'));
   const std::string org = "auvmap " + fleet_name;
@@ -285,7 +296,7 @@ int RunCerts(const CertsOptions& o, std::ostream& log) {
       std::string subject = Run({"openssl", "x509", "-in", dir + security::CertificateFile(name), "-noout", "-subject", "-nameopt", "RFC2253"});
       subject = subject.substr(subject.find('=') + 1);  // "subject=CN=...,O=..."
       while (!subject.empty() && (subject.back() == '\n' || subject.back() == '\r')) subject.pop_back();
-      Write(dir + name + ".permissions.xml", PermissionsXml(name, subject, now - 3600, until));
+      Write(dir + name + ".permissions.xml", PermissionsXml(name, subject, now - 3600, until, vehicles));
       Run({"openssl", "smime", "-sign", "-in", dir + name + ".permissions.xml", "-text", "-out",
            dir + security::PermissionsFile(name), "-signer", dir + security::kCaFile, "-inkey", dir + security::kCaKeyFile});
       if (security::IsAgentIdentity(name)) {  // the key its measurements are signed with

@@ -28,19 +28,35 @@
 
 namespace auvmap::tools {
 
-/// What one role may publish and subscribe: topic names in the default
-/// partition, and the vehicles' own topics (navigation, samples) in the
-/// vehicles' partitions that `vehicles` names (vehicle-* for every one,
-/// vehicle-<id> for one agent's own).
-struct Permissions {
-  std::vector<std::string> publish, subscribe;
-  std::vector<std::string> publish_vehicle, subscribe_vehicle;
-  std::string vehicles;
+/// Topics one role may publish or subscribe in the given partitions (none:
+/// the default partition alone). Each becomes an allow rule of its own:
+/// Fast DDS's access control decides a topic by the first rule that names
+/// it and then checks the partitions within that rule alone, so each topic
+/// is in one grant per direction.
+struct Grant {
+  std::vector<std::string> topics;
+  std::vector<std::string> partitions;
 };
 
-/// The role of a participant name: sim, fieldserver, operator, agent-<id>.
+/// What one role may publish and subscribe.
+struct Permissions {
+  std::vector<Grant> publish, subscribe;
+};
+
+/// The grants of a participant name, for a fleet of `vehicles`:
+/// - `agent-<id>`: the gossip in the default partition; its commands,
+///   modem frames, plans and statuses in its own vehicle's partition alone;
+///   its navigation, samples and modem's receptions from that partition;
+///   every peer's plans and statuses;
+/// - `sim`: the clock, truth and link table; each vehicle's navigation,
+///   samples and modem receptions in its partition; the commands and modem
+///   frames of the fleet's vehicles, each from its own partition;
+/// - `fieldserver`: the gossip and the weights; reads everything but the
+///   commands and the modems' traffic, and its own modem's receptions;
+/// - `operator`: the weights; reads what the field server reads but its
+///   modem.
 /// \throws InputError for any other name.
-Permissions PermissionsFor(const std::string& participant);
+Permissions PermissionsFor(const std::string& participant, const std::vector<int>& vehicles);
 
 struct CertsOptions {
   std::string fleet;  ///< fleet YAML file

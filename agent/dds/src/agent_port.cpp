@@ -63,13 +63,13 @@ AgentPort::AgentPort(const Scenario& s, std::uint16_t id, const PortOptions& o, 
       participant_(o.domain, "auvmap-agent-" + std::to_string(id), auvmap::dds::ParseTransport(o.transport), o.link_loss,
                    s.seed * 65536u + id, auvmap::dds::Security{o.security, security::AgentIdentity(id)},
                    auvmap::dds::MissionProcesses(s.vehicles.size())),
-      plan_r_(participant_.MakeReader<::auvmap::PlannedPath>()),
+      plan_r_(participant_.MakeReader<::auvmap::PlannedPath>(auvmap::dds::kEveryVehicle)),
       weights_r_(participant_.MakeReader<::auvmap::MissionWeights>()),
       gossip_(participant_, id, auvmap::dds::AntiEntropyFor(s)),
       comms_(participant_, s, id, o.comms_gate, (gossip_.SetVerifier(verifier), gossip_)),
-      plan_w_(participant_.MakeWriter<::auvmap::PlannedPath>()),
-      status_w_(participant_.MakeWriter<::auvmap::AgentStatus>()),
-      status_r_(participant_.MakeReader<::auvmap::AgentStatus>()) {}
+      plan_w_(participant_.MakeWriter<::auvmap::PlannedPath>(auvmap::dds::VehiclePartition(id))),
+      status_w_(participant_.MakeWriter<::auvmap::AgentStatus>(auvmap::dds::VehiclePartition(id))),
+      status_r_(participant_.MakeReader<::auvmap::AgentStatus>(auvmap::dds::kEveryVehicle)) {}
 
 Arrivals AgentPort::Collect(double now_s, long long clock_step) {
   Arrivals in;
@@ -90,10 +90,14 @@ Arrivals AgentPort::Collect(double now_s, long long clock_step) {
 }
 
 void AgentPort::CollectPlans(Arrivals& in) {
-  std::vector<::auvmap::PlannedPath> plans;
-  plan_r_.TakeAll(plans);
-  for (const auto& p : plans) {
+  std::vector<auvmap::dds::Sourced<::auvmap::PlannedPath>> plans;
+  plan_r_.TakeAllSourced(plans);
+  for (const auto& [p, writer] : plans) {
     if (p.agent_id() == id_ || !gossip_.Admit(p.agent_id(), p)) continue;
+    if (auto why = auvmap::dds::WrongPartition("plan", "agent_id", p.agent_id(), writer); !why.empty()) {
+      in.rejects.push_back(std::move(why));
+      continue;
+    }
     auto parsed = auvmap::dds::FromIdl(p);
     if (!parsed.value) {
       in.rejects.push_back(parsed.error);
@@ -105,11 +109,15 @@ void AgentPort::CollectPlans(Arrivals& in) {
 }
 
 void AgentPort::CollectStatuses(Arrivals& in) {
-  std::vector<::auvmap::AgentStatus> statuses;
-  status_r_.TakeAll(statuses);
-  for (const auto& st : statuses)
-    if (st.agent_id() != id_ && gossip_.Admit(st.agent_id(), st))
+  std::vector<auvmap::dds::Sourced<::auvmap::AgentStatus>> statuses;
+  status_r_.TakeAllSourced(statuses);
+  for (const auto& [st, writer] : statuses) {
+    if (st.agent_id() == id_ || !gossip_.Admit(st.agent_id(), st)) continue;
+    if (auto why = auvmap::dds::WrongPartition("status", "agent_id", st.agent_id(), writer); !why.empty())
+      in.rejects.push_back(std::move(why));
+    else
       in.statuses.push_back(PeerStatusMessage{st.agent_id(), st.state().to_string()});
+  }
 }
 
 void AgentPort::CollectWeights(Arrivals& in) {

@@ -4,8 +4,8 @@ namespace auvmap::agent::dds {
 
 SimModem::SimModem(auvmap::dds::Participant& participant, std::uint16_t id)
     : id_(id),
-      tx_(participant.MakeWriter<::auvmap::ModemFrame>()),
-      rx_(participant.MakeReader<::auvmap::ModemReception>()) {}
+      tx_(participant.MakeWriter<::auvmap::ModemFrame>(auvmap::dds::VehiclePartition(id))),
+      rx_(participant.MakeReader<::auvmap::ModemReception>(auvmap::dds::VehiclePartition(id))) {}
 
 std::vector<ModemHeard> SimModem::Take() {
   std::vector<::auvmap::ModemReception> in;

@@ -10,8 +10,8 @@ SimVehicle::SimVehicle(auvmap::dds::Participant& participant, std::uint16_t id)
       clock_r_(participant.MakeReader<::auvmap::Clock>()),
       nav_r_(participant.MakeReader<::auvmap::NavEstimate>(auvmap::dds::VehiclePartition(id))),
       sample_r_(participant.MakeReader<::auvmap::SensorSample>(auvmap::dds::VehiclePartition(id))),
-      cmd_w_(participant.MakeWriter<::auvmap::ActuatorCommand>()),
-      setpoint_w_(participant.MakeWriter<::auvmap::SetpointCommand>()) {}
+      cmd_w_(participant.MakeWriter<::auvmap::ActuatorCommand>(auvmap::dds::VehiclePartition(id))),
+      setpoint_w_(participant.MakeWriter<::auvmap::SetpointCommand>(auvmap::dds::VehiclePartition(id))) {}
 
 std::string SimVehicle::Describe() const { return "sim (auvmap-sim's topics)"; }
 

@@ -197,8 +197,10 @@ TEST(AgentPort, APeersMeasurementPlanAndStatusCrossAndABadPlanIsANamedReject) {
   AgentPort one(s, 1, Local(kPeerDomain), nullptr);
   AgentPort two(s, 2, Local(kPeerDomain), nullptr);
   auvmap::dds::Participant peer(kPeerDomain, "test-peer", auvmap::dds::TransportProfile::kLocalhost);
-  auto forged_w = peer.MakeWriter<::auvmap::PlannedPath>();
+  auto forged_w = peer.MakeWriter<::auvmap::PlannedPath>(auvmap::dds::VehiclePartition(2));
+  auto elsewhere_w = peer.MakeWriter<::auvmap::PlannedPath>(auvmap::dds::VehiclePartition(3));
   WaitMatched(forged_w);
+  WaitMatched(elsewhere_w);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the two ports discover each other
 
   StepActions a;
@@ -251,6 +253,15 @@ TEST(AgentPort, APeersMeasurementPlanAndStatusCrossAndABadPlanIsANamedReject) {
   EXPECT_TRUE(bad.plans.empty());
   ASSERT_EQ(bad.rejects.size(), 1u);
   EXPECT_EQ(bad.rejects[0], "plan[agent 2].waypoints[1].p_W[1] = inf: must be finite and within 100 km");
+
+  // A good plan under agent 2's name, written in vehicle 3's partition.
+  ASSERT_TRUE(elsewhere_w.Write(auvmap::dds::MakePlan(2, 6, 7.0, 1.0, "nmpc", {Vector3(1, 1, 1), Vector3(2, 1, 1)})));
+  const Arrivals foreign = CollectUntil(one, [](const Arrivals& x) { return !x.rejects.empty(); });
+  EXPECT_TRUE(foreign.plans.empty());
+  ASSERT_EQ(foreign.rejects.size(), 1u);
+  EXPECT_EQ(foreign.rejects[0],
+            "plan refused: agent_id = 2, written in the partition vehicle-3: a vehicle's plan is taken only from its own "
+            "partition (vehicle-2)");
 }
 
 TEST(AgentPort, TheCommandReachesTheSimulatorThroughTheSimDriver) {
@@ -258,7 +269,7 @@ TEST(AgentPort, TheCommandReachesTheSimulatorThroughTheSimDriver) {
   AgentPort port(s, 1, Local(kCommandDomain), nullptr);
   SimVehicle vehicle(port.participant(), 1);
   auvmap::dds::Participant sim(kCommandDomain, "test-sim", auvmap::dds::TransportProfile::kLocalhost);
-  auto cmd_r = sim.MakeReader<::auvmap::ActuatorCommand>();
+  auto cmd_r = sim.MakeReader<::auvmap::ActuatorCommand>(auvmap::dds::VehiclePartition(1));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   StepActions a;
   a.command = CommandAction{7, ActuatorState{0.125, -0.0625, 1100.0}, false};
@@ -281,8 +292,8 @@ TEST(AgentPort, SetpointsReachTheSimulatorInSetpointMode) {
   AgentPort port(s, 2, Local(kSetpointDomain), nullptr);
   SimVehicle vehicle(port.participant(), 2);
   auvmap::dds::Participant sim(kSetpointDomain, "test-sim", auvmap::dds::TransportProfile::kLocalhost);
-  auto sp_r = sim.MakeReader<::auvmap::SetpointCommand>();
-  auto cmd_r = sim.MakeReader<::auvmap::ActuatorCommand>();
+  auto sp_r = sim.MakeReader<::auvmap::SetpointCommand>(auvmap::dds::VehiclePartition(2));
+  auto cmd_r = sim.MakeReader<::auvmap::ActuatorCommand>(auvmap::dds::VehiclePartition(2));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   StepActions a;
   a.command = CommandAction{9, ActuatorState{}, false, Setpoints{1.5, 3.25, 1.25}};

@@ -16,6 +16,7 @@
 #include <fastrtps/utils/IPLocator.h>
 
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/scenario.hpp"
 
 namespace auvmap::dds {
 
@@ -88,6 +89,34 @@ class LinkLossGate {
   std::mt19937_64 rng_;
   std::set<std::uint32_t> lossy_;
 };
+
+namespace {
+/// Records where each discovered remote writer publishes.
+class DiscoveryListener : public fdds::DomainParticipantListener {
+ public:
+  explicit DiscoveryListener(WriterPartitions& writers) : writers_(writers) {}
+  void on_publisher_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
+    if (info.status == Status::DISCOVERED_WRITER || info.status == Status::CHANGED_QOS_WRITER)
+      writers_.Set(info.info.guid(), info.info.m_qos.m_partition.names());
+  }
+
+ private:
+  WriterPartitions& writers_;
+};
+}  // namespace
+
+void WriterPartitions::Set(const eprosima::fastrtps::rtps::GUID_t& writer, std::vector<std::string> partitions) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  partitions_[writer] = std::move(partitions);
+}
+
+std::optional<std::uint16_t> WriterPartitions::VehicleOf(const eprosima::fastrtps::rtps::GUID_t& writer) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = partitions_.find(writer);
+  if (it == partitions_.end() || it->second.size() != 1) return std::nullopt;
+  return PartitionVehicle(it->second.front());
+}
 
 void Security::Check() const {
   if (!on()) return;
@@ -194,7 +223,10 @@ Participant::Participant(int domain_id, const std::string& name, TransportProfil
     props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
   }
   heartbeat_period_ = ToDuration(heartbeat_s);
-  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos);
+  // Discovery is reported whatever the mask; no other status is wanted.
+  discovery_ = std::make_unique<DiscoveryListener>(*writers_);
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos, discovery_.get(),
+                                             fdds::StatusMask::none());
   if (!participant_)
     throw std::runtime_error("cannot create the DDS participant on domain " + std::to_string(domain_id) +
                              (security.on() ? " (security: the files in " + security.dir + " for " + security.identity +
@@ -214,18 +246,28 @@ Participant::~Participant() {
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
-std::string VehiclePartition(std::uint16_t vehicle_id) { return "vehicle-" + std::to_string(vehicle_id); }
+std::string WrongPartition(const std::string& what, const std::string& field, std::uint16_t named,
+                           std::optional<std::uint16_t> writer_vehicle) {
+  if (writer_vehicle == named) return "";
+  const std::string where = writer_vehicle ? "in the partition " + VehiclePartition(*writer_vehicle)
+                                           : std::string("outside any one vehicle's partition");
+  return what + " refused: " + field + " = " + std::to_string(named) + ", written " + where + ": a vehicle's " + what +
+         " is taken only from its own partition (" + VehiclePartition(named) + ")";
+}
 
 namespace {
-/// The publisher or subscriber of `partition`, made on first use with
-/// `make` from a QoS naming it.
+/// The publisher or subscriber of `partitions`, made on first use with
+/// `make` from a QoS naming them.
 template <typename Entity, typename Qos, typename Make>
-Entity* InPartition(std::map<std::string, Entity*>& made, const std::string& partition, Qos qos, Make make) {
-  Entity*& e = made[partition];
+Entity* InPartition(std::map<std::string, Entity*>& made, const std::vector<std::string>& partitions, Qos qos,
+                    Make make) {
+  std::string key;
+  for (const auto& p : partitions) key += (key.empty() ? "" : ",") + p;
+  Entity*& e = made[key];
   if (e == nullptr) {
-    qos.partition().push_back(partition.c_str());
+    for (const auto& p : partitions) qos.partition().push_back(p.c_str());
     e = make(qos);
-    if (e == nullptr) throw std::runtime_error("cannot create a DDS publisher or subscriber in partition " + partition);
+    if (e == nullptr) throw std::runtime_error("cannot create a DDS publisher or subscriber in partition " + key);
   }
   return e;
 }
@@ -233,13 +275,13 @@ Entity* InPartition(std::map<std::string, Entity*>& made, const std::string& par
 
 fdds::Publisher* Participant::PublisherIn(const std::string& partition) {
   if (partition.empty()) return publisher_;
-  return InPartition(partition_publishers_, partition, fdds::PUBLISHER_QOS_DEFAULT,
+  return InPartition(partition_publishers_, {partition}, fdds::PUBLISHER_QOS_DEFAULT,
                      [&](const fdds::PublisherQos& q) { return participant_->create_publisher(q); });
 }
 
-fdds::Subscriber* Participant::SubscriberIn(const std::string& partition) {
-  if (partition.empty()) return subscriber_;
-  return InPartition(partition_subscribers_, partition, fdds::SUBSCRIBER_QOS_DEFAULT,
+fdds::Subscriber* Participant::SubscriberIn(const std::vector<std::string>& partitions) {
+  if (partitions.empty()) return subscriber_;
+  return InPartition(partition_subscribers_, partitions, fdds::SUBSCRIBER_QOS_DEFAULT,
                      [&](const fdds::SubscriberQos& q) { return participant_->create_subscriber(q); });
 }
 

@@ -27,8 +27,8 @@ FieldServerPort::FieldServerPort(const Scenario& s, const PortOptions& o, const 
                    s.seed * 65536u + 65535u, auvmap::dds::Security{o.security, security::kFieldServerIdentity},
                    auvmap::dds::MissionProcesses(s.vehicles.size())),
       clock_r_(participant_.MakeReader<::auvmap::Clock>()),
-      plan_r_(participant_.MakeReader<::auvmap::PlannedPath>()),
-      status_r_(participant_.MakeReader<::auvmap::AgentStatus>()),
+      plan_r_(participant_.MakeReader<::auvmap::PlannedPath>(auvmap::dds::kEveryVehicle)),
+      status_r_(participant_.MakeReader<::auvmap::AgentStatus>(auvmap::dds::kEveryVehicle)),
       truth_r_(participant_.MakeReader<::auvmap::TruthSnapshot>()),
       gossip_(participant_, static_cast<std::uint16_t>(kFieldServerId), auvmap::dds::AntiEntropyFor(s)),
       comms_(participant_, s, static_cast<std::uint16_t>(kFieldServerId), o.comms_gate,
@@ -36,7 +36,7 @@ FieldServerPort::FieldServerPort(const Scenario& s, const PortOptions& o, const 
       weights_w_(participant_.MakeWriter<::auvmap::MissionWeights>()),
       weights_r_(participant_.MakeReader<::auvmap::MissionWeights>()) {
   if (s.comms.enabled && s.comms.modem.enabled && s.comms.has_shore)
-    modem_r_.emplace(participant_.MakeReader<::auvmap::ModemReception>());
+    modem_r_.emplace(participant_.MakeReader<::auvmap::ModemReception>(auvmap::dds::VehiclePartition(kFieldServerId)));
 }
 
 void FieldServerPort::Wait() { clock_r_.Wait(0.02); }
@@ -75,10 +75,14 @@ Taken FieldServerPort::Collect(FieldServerCore& core, double now_s) {
 }
 
 void FieldServerPort::CollectPlans(FieldServerCore& core, Taken& taken) {
-  std::vector<::auvmap::PlannedPath> plans;
-  plan_r_.TakeAll(plans);
-  for (const auto& p : plans) {
+  std::vector<auvmap::dds::Sourced<::auvmap::PlannedPath>> plans;
+  plan_r_.TakeAllSourced(plans);
+  for (const auto& [p, writer] : plans) {
     if (!gossip_.Admit(p.agent_id(), p)) continue;
+    if (const auto why = auvmap::dds::WrongPartition("plan", "agent_id", p.agent_id(), writer); !why.empty()) {
+      core.Reject(why);
+      continue;
+    }
     auto parsed = auvmap::dds::FromIdl(p);
     if (!parsed.value) {
       core.Reject(parsed.error);
@@ -90,10 +94,15 @@ void FieldServerPort::CollectPlans(FieldServerCore& core, Taken& taken) {
 }
 
 void FieldServerPort::CollectStatuses(FieldServerCore& core, Taken& taken) {
-  std::vector<::auvmap::AgentStatus> statuses;
-  status_r_.TakeAll(statuses);
-  for (const auto& st : statuses)
-    if (gossip_.Admit(st.agent_id(), st)) taken.statuses.push_back(core.TakeStatus(FromIdl(st)));
+  std::vector<auvmap::dds::Sourced<::auvmap::AgentStatus>> statuses;
+  status_r_.TakeAllSourced(statuses);
+  for (const auto& [st, writer] : statuses) {
+    if (!gossip_.Admit(st.agent_id(), st)) continue;
+    if (const auto why = auvmap::dds::WrongPartition("status", "agent_id", st.agent_id(), writer); !why.empty())
+      core.Reject(why);
+    else
+      taken.statuses.push_back(core.TakeStatus(FromIdl(st)));
+  }
 }
 
 void FieldServerPort::CollectTruth(FieldServerCore& core) {

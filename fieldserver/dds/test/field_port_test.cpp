@@ -85,10 +85,14 @@ TEST(FieldServerPort, TheFleetsMessagesReachTheCoreAndBadOnesAreNamedRejects) {
   auvmap::dds::Participant agent(kFleetDomain, "test-agent", auvmap::dds::TransportProfile::kLocalhost);
   auvmap::dds::GossipPort gossip(agent, 1, auvmap::dds::AntiEntropyFor(s));
   auto clock_w = agent.MakeWriter<::auvmap::Clock>();
-  auto plan_w = agent.MakeWriter<::auvmap::PlannedPath>();
-  auto status_w = agent.MakeWriter<::auvmap::AgentStatus>();
+  auto plan_w = agent.MakeWriter<::auvmap::PlannedPath>(auvmap::dds::VehiclePartition(1));
+  auto plan2_w = agent.MakeWriter<::auvmap::PlannedPath>(auvmap::dds::VehiclePartition(2));
+  auto status_w = agent.MakeWriter<::auvmap::AgentStatus>(auvmap::dds::VehiclePartition(1));
+  auto status2_w = agent.MakeWriter<::auvmap::AgentStatus>(auvmap::dds::VehiclePartition(2));
   auto truth_w = agent.MakeWriter<::auvmap::TruthSnapshot>();
   WaitMatched(plan_w);
+  WaitMatched(plan2_w);
+  WaitMatched(status2_w);
   WaitMatched(truth_w);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the gossip topics match too
 
@@ -109,7 +113,7 @@ TEST(FieldServerPort, TheFleetsMessagesReachTheCoreAndBadOnesAreNamedRejects) {
   ASSERT_TRUE(plan_w.Write(auvmap::dds::MakePlan(1, 3, 4.0, 1.0, "lawnmower", path)));
   ::auvmap::PlannedPath bad = auvmap::dds::MakePlan(2, 3, 4.0, 1.0, "nmpc", path);
   bad.waypoints()[0].p_W({std::numeric_limits<double>::quiet_NaN(), 5.0, 2.5});
-  ASSERT_TRUE(plan_w.Write(bad));
+  ASSERT_TRUE(plan2_w.Write(bad));
   ::auvmap::AgentStatus st;
   st.agent_id(1);
   st.step(3);
@@ -117,6 +121,8 @@ TEST(FieldServerPort, TheFleetsMessagesReachTheCoreAndBadOnesAreNamedRejects) {
   st.measurements_own(1);
   st.state("lawnmower, lane 1 of 2");
   ASSERT_TRUE(status_w.Write(st));
+  st.agent_id(3);  // vehicle 3's status from vehicle 2's partition
+  ASSERT_TRUE(status2_w.Write(st));
   ::auvmap::TruthSnapshot truth;
   truth.step(3);
   truth.nx(20);
@@ -127,7 +133,7 @@ TEST(FieldServerPort, TheFleetsMessagesReachTheCoreAndBadOnesAreNamedRejects) {
 
   Taken all;
   std::vector<std::string> rejects;
-  for (int i = 0; i < 250 && (all.fresh.empty() || all.plans.empty() || all.statuses.empty() || rejects.size() < 2 ||
+  for (int i = 0; i < 250 && (all.fresh.empty() || all.plans.empty() || all.statuses.empty() || rejects.size() < 3 ||
                               core.clock_step() < 3);
        ++i) {
     port.Wait();
@@ -149,10 +155,13 @@ TEST(FieldServerPort, TheFleetsMessagesReachTheCoreAndBadOnesAreNamedRejects) {
   EXPECT_EQ(all.statuses[0].state, "lawnmower, lane 1 of 2");
   EXPECT_EQ(core.agents().at(1).own, 1u);
   std::sort(rejects.begin(), rejects.end());
-  ASSERT_EQ(rejects.size(), 2u);
+  ASSERT_EQ(rejects.size(), 3u);
   EXPECT_EQ(rejects[0], "plan[agent 2].waypoints[0].p_W[0] = nan: must be finite and within 100 km");
-  EXPECT_EQ(rejects[1], "truth[step 3]: 20x20x1 with 400 values: must match the map grid 20x20x2");
-  EXPECT_EQ(core.rejected(), 2u);
+  EXPECT_EQ(rejects[1],
+            "status refused: agent_id = 3, written in the partition vehicle-2: a vehicle's status is taken only from its "
+            "own partition (vehicle-3)");
+  EXPECT_EQ(rejects[2], "truth[step 3]: 20x20x1 with 400 values: must match the map grid 20x20x2");
+  EXPECT_EQ(core.rejected(), 3u);
   EXPECT_TRUE(core.latest_truth().empty());
 }
 

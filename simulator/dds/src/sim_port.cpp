@@ -42,25 +42,46 @@ SimulatorPort::SimulatorPort(const Scenario& s, int domain, auvmap::dds::Transpo
       clock_w_(participant_.MakeWriter<::auvmap::Clock>()),
       truth_w_(participant_.MakeWriter<::auvmap::TruthSnapshot>()),
       links_w_(s.comms.enabled ? std::make_optional(participant_.MakeWriter<::auvmap::CommsLinks>()) : std::nullopt),
-      cmd_r_(participant_.MakeReader<::auvmap::ActuatorCommand>()),
-      setpoint_r_(participant_.MakeReader<::auvmap::SetpointCommand>()),
       links_file_(std::move(links_file)) {
+  const bool modems = s.comms.enabled && s.comms.modem.enabled;
   for (const VehicleConfig& v : s.vehicles) {
     const auto id = static_cast<std::uint16_t>(v.id);
-    nav_w_.emplace(id, participant_.MakeWriter<::auvmap::NavEstimate>(auvmap::dds::VehiclePartition(id)));
-    sample_w_.emplace(id, participant_.MakeWriter<::auvmap::SensorSample>(auvmap::dds::VehiclePartition(id)));
+    const std::string own = auvmap::dds::VehiclePartition(id);
+    nav_w_.emplace(id, participant_.MakeWriter<::auvmap::NavEstimate>(own));
+    sample_w_.emplace(id, participant_.MakeWriter<::auvmap::SensorSample>(own));
+    inbox_.emplace(id, VehicleInbox{participant_.MakeReader<::auvmap::ActuatorCommand>(own),
+                                    participant_.MakeReader<::auvmap::SetpointCommand>(own),
+                                    modems ? std::make_optional(participant_.MakeReader<::auvmap::ModemFrame>(own))
+                                           : std::nullopt});
   }
-  if (s.comms.enabled && s.comms.modem.enabled) {
-    modem_r_.emplace(participant_.MakeReader<::auvmap::ModemFrame>());
-    modem_w_.emplace(participant_.MakeWriter<::auvmap::ModemReception>());
+  if (modems) {
+    for (const auto& [id, box] : inbox_)
+      modem_w_.emplace(id, participant_.MakeWriter<::auvmap::ModemReception>(auvmap::dds::VehiclePartition(id)));
+    if (s.comms.has_shore)
+      modem_w_.emplace(kFieldServerId, participant_.MakeWriter<::auvmap::ModemReception>(
+                                           auvmap::dds::VehiclePartition(kFieldServerId)));
     frame_bytes_ = static_cast<std::size_t>(s.comms.modem.frame_bytes);
   }
 }
 
+bool SimulatorPort::Foreign(std::uint16_t named, std::uint16_t partition, const char* what) {
+  const std::string why =
+      auvmap::dds::WrongPartition(what, std::string(what) == "modem frame" ? "sender_id" : "vehicle_id", named, partition);
+  if (why.empty()) return false;
+  ++foreign_commands_;
+  if (foreign_commands_ <= 20 || foreign_commands_ % 100 == 0) spdlog::warn("{}", why);
+  return true;
+}
+
 void SimulatorPort::DrainModems(AcousticChannel& channel, double t_s) {
-  if (!modem_r_) return;
   std::vector<::auvmap::ModemFrame> in;
-  modem_r_->TakeAll(in);
+  for (auto& [id, box] : inbox_) {
+    if (!box.modem) continue;
+    std::vector<::auvmap::ModemFrame> frames;
+    box.modem->TakeAll(frames);
+    for (auto& f : frames)
+      if (!Foreign(f.sender_id(), id, "modem frame")) in.push_back(std::move(f));
+  }
   for (const auto& f : in) {
     std::string why;
     if (!channel.schedule().Member(f.sender_id()))
@@ -77,15 +98,16 @@ void SimulatorPort::DrainModems(AcousticChannel& channel, double t_s) {
 }
 
 void SimulatorPort::PublishReceptions(const std::vector<Reception>& heard) {
-  if (!modem_w_) return;
   for (const Reception& r : heard) {
+    const auto w = modem_w_.find(r.to);
+    if (w == modem_w_.end()) continue;  // no modem of the scenario
     ::auvmap::ModemReception m;
     m.receiver_id(r.to);
     m.sender_id(r.from);
     m.sent_s(r.sent_s);
     m.t_s(r.t_s);
     m.data(r.bytes);
-    modem_w_->Write(m);
+    w->second.Write(m);
   }
 }
 
@@ -132,21 +154,27 @@ void SimulatorPort::Wait(double seconds) {
   // 2 ms, the other looked at between them.
   using Clock = std::chrono::steady_clock;
   const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  if (inbox_.empty()) return;
   for (;;) {
-    if (setpoint_r_.Wait(0.0)) return;
+    for (auto& [id, box] : inbox_)
+      if (box.setpoints.Wait(0.0) || box.actuators.Wait(0.0)) return;
     const double left = std::chrono::duration<double>(until - Clock::now()).count();
-    if (left <= 0.0 || cmd_r_.Wait(std::min(left, 0.002))) return;
+    if (left <= 0.0 || inbox_.begin()->second.actuators.Wait(std::min(left, 0.002))) return;
   }
 }
 
 void SimulatorPort::Drain(const World& world, CommandBoard& board) {
   std::vector<ReceivedCommand> inbox;
-  std::vector<::auvmap::ActuatorCommand> actuators;
-  cmd_r_.TakeAll(actuators);
-  for (const auto& c : actuators) inbox.push_back(FromIdl(c));
-  std::vector<::auvmap::SetpointCommand> setpoints;
-  setpoint_r_.TakeAll(setpoints);
-  for (const auto& c : setpoints) inbox.push_back(FromIdl(c));
+  for (auto& [id, box] : inbox_) {
+    std::vector<::auvmap::ActuatorCommand> actuators;
+    box.actuators.TakeAll(actuators);
+    for (const auto& c : actuators)
+      if (!Foreign(c.vehicle_id(), id, "actuator command")) inbox.push_back(FromIdl(c));
+    std::vector<::auvmap::SetpointCommand> setpoints;
+    box.setpoints.TakeAll(setpoints);
+    for (const auto& c : setpoints)
+      if (!Foreign(c.vehicle_id(), id, "setpoint command")) inbox.push_back(FromIdl(c));
+  }
   for (const ReceivedCommand& c : inbox) {
     const auto i = world.IndexOf(static_cast<int>(c.vehicle_id));
     const bool was_live = i && board.live(*i);
@@ -164,7 +192,7 @@ bool SimulatorPort::WaitForAcks(double seconds) {
   for (auto& [id, w] : nav_w_) acked = w.WaitForAcks(left()) && acked;
   for (auto& [id, w] : sample_w_) acked = w.WaitForAcks(left()) && acked;
   acked = truth_w_.WaitForAcks(left()) && acked;
-  if (modem_w_) acked = modem_w_->WaitForAcks(left()) && acked;
+  for (auto& [id, w] : modem_w_) acked = w.WaitForAcks(left()) && acked;
   return acked;
 }
 

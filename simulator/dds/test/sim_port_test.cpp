@@ -103,21 +103,28 @@ TEST(SimulatorPort, TheStepsClockAndEveryVehiclesNavigationGoOut) {
   }
 }
 
-TEST(SimulatorPort, CommandsReachTheBoardAndAnUnknownVehiclesIsRefused) {
+TEST(SimulatorPort, EachVehicleTakesOnlyTheCommandsWrittenInItsOwnPartition) {
   Rig rig;
   SimulatorPort port(rig.s, kCommandDomain, auvmap::dds::TransportProfile::kLocalhost, "", "");
   auvmap::dds::Participant agent(kCommandDomain, "test-agent", auvmap::dds::TransportProfile::kLocalhost);
-  auto cmd_w = agent.MakeWriter<::auvmap::ActuatorCommand>();
-  WaitMatched(cmd_w);
-  ASSERT_TRUE(cmd_w.Write(auvmap::dds::MakeCommand(1, 0, ActuatorState{0.1, -0.05, 900.0})));
-  ASSERT_TRUE(cmd_w.Write(auvmap::dds::MakeCommand(2, 0, ActuatorState{-0.2, 0.0, 1000.0})));
-  ASSERT_TRUE(cmd_w.Write(auvmap::dds::MakeCommand(9, 0, ActuatorState{0.0, 0.0, 1000.0})));
-  for (int i = 0; i < 100 && rig.board->counts().accepted + rig.board->counts().rejected() < 3; ++i) {
+  auto cmd1_w = agent.MakeWriter<::auvmap::ActuatorCommand>(auvmap::dds::VehiclePartition(1));
+  auto cmd2_w = agent.MakeWriter<::auvmap::ActuatorCommand>(auvmap::dds::VehiclePartition(2));
+  auto anywhere_w = agent.MakeWriter<::auvmap::ActuatorCommand>();  // the default partition: no vehicle reads it
+  WaitMatched(cmd1_w);
+  WaitMatched(cmd2_w);
+  ASSERT_TRUE(anywhere_w.Write(auvmap::dds::MakeCommand(1, 0, ActuatorState{0.3, 0.0, 1200.0})));
+  // Vehicle 2's partition naming vehicle 1 first: refused, so vehicle 1
+  // keeps its own command below.
+  ASSERT_TRUE(cmd2_w.Write(auvmap::dds::MakeCommand(1, 0, ActuatorState{0.3, 0.0, 1200.0})));
+  ASSERT_TRUE(cmd1_w.Write(auvmap::dds::MakeCommand(1, 0, ActuatorState{0.1, -0.05, 900.0})));
+  ASSERT_TRUE(cmd2_w.Write(auvmap::dds::MakeCommand(2, 0, ActuatorState{-0.2, 0.0, 1000.0})));
+  for (int i = 0; i < 100 && rig.board->counts().accepted + port.foreign_commands() < 3; ++i) {
     port.Wait(0.05);
     port.Drain(*rig.world, *rig.board);
   }
   EXPECT_EQ(rig.board->counts().accepted, 2u);
-  EXPECT_EQ(rig.board->counts().unknown_vehicle, 1u);
+  EXPECT_EQ(port.foreign_commands(), 1u);
+  EXPECT_EQ(rig.board->counts().rejected(), 0u);
   ASSERT_TRUE(rig.board->Complete(0));
   const std::vector<ActuatorState> applied = rig.board->Close(0);
   ASSERT_EQ(applied.size(), 2u);
@@ -130,8 +137,8 @@ TEST(SimulatorPort, SetpointsReachTheBoardAsTheVehiclesCommand) {
   Rig rig;
   SimulatorPort port(rig.s, kSetpointDomain, auvmap::dds::TransportProfile::kLocalhost, "", "");
   auvmap::dds::Participant agent(kSetpointDomain, "test-agent", auvmap::dds::TransportProfile::kLocalhost);
-  auto sp_w = agent.MakeWriter<::auvmap::SetpointCommand>();
-  auto cmd_w = agent.MakeWriter<::auvmap::ActuatorCommand>();
+  auto sp_w = agent.MakeWriter<::auvmap::SetpointCommand>(auvmap::dds::VehiclePartition(1));
+  auto cmd_w = agent.MakeWriter<::auvmap::ActuatorCommand>(auvmap::dds::VehiclePartition(2));
   WaitMatched(sp_w);
   WaitMatched(cmd_w);
   ::auvmap::SetpointCommand sp;

@@ -34,10 +34,13 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -46,6 +49,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include "auvmap/common/partitions.hpp"
 #include "auvmapPubSubTypes.h"
 
 namespace auvmap::dds {
@@ -69,13 +73,45 @@ struct Security {
 /// "default" | "localhost". \throws InputError naming the value.
 TransportProfile ParseTransport(const std::string& name);
 
-/// The DDS partition of what belongs to one vehicle alone (its navigation
-/// and sensor samples from the simulator): only that vehicle's agent reads
-/// it, so the fleet's traffic on these topics grows with the fleet, not
-/// with its square.
-std::string VehiclePartition(std::uint16_t vehicle_id);
+/// The DDS partition of what belongs to one vehicle alone (partitions.hpp):
+/// with security each agent's permissions name its own partition alone, so
+/// no other identity can write there.
+inline std::string VehiclePartition(std::uint16_t vehicle_id) { return partition::Of(vehicle_id); }
+/// The vehicle whose partition `name` is (partition::VehicleOf).
+inline std::optional<std::uint16_t> PartitionVehicle(const std::string& name) { return partition::VehicleOf(name); }
 /// Every vehicle's partition (a reader of all: tests, tools).
-inline constexpr const char* kEveryVehicle = "vehicle-*";
+inline constexpr const char* kEveryVehicle = partition::kEveryVehicle;
+
+/// Where each remote writer this participant discovered publishes: its
+/// partitions by GUID, kept for the participant's life (a writer's samples
+/// may still be waiting after it left). Fed by the middleware's discovery
+/// thread before the writer is matched (so before any of its samples is
+/// received); read by the owner's loop, hence the lock.
+class WriterPartitions {
+ public:
+  void Set(const eprosima::fastrtps::rtps::GUID_t& writer, std::vector<std::string> partitions);
+  /// The vehicle whose partition alone the writer publishes in; nullopt
+  /// for a writer in none, in several, in a pattern, or not discovered.
+  std::optional<std::uint16_t> VehicleOf(const eprosima::fastrtps::rtps::GUID_t& writer) const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<eprosima::fastrtps::rtps::GUID_t, std::vector<std::string>> partitions_;
+};
+
+/// A sample with the vehicle whose partition its writer publishes in
+/// (WriterPartitions::VehicleOf).
+template <typename T>
+struct Sourced {
+  T sample;
+  std::optional<std::uint16_t> writer_vehicle;
+};
+
+/// Empty when a sample that names vehicle `named` (in `field`) was written
+/// in that vehicle's partition; else why `what` is refused, naming the
+/// field, the value, where it was written and the rule.
+std::string WrongPartition(const std::string& what, const std::string& field, std::uint16_t named,
+                           std::optional<std::uint16_t> writer_vehicle);
 
 /// Participants on the host beyond a mission's own that its unicast
 /// discovery reaches first (an operator's console, a test tool, a restarted
@@ -197,14 +233,28 @@ class Reader {
     }
     return n;
   }
+  /// Appends every sample waiting with its writer's vehicle partition;
+  /// returns how many.
+  std::size_t TakeAllSourced(std::vector<Sourced<T>>& out) {
+    std::size_t n = 0;
+    T sample;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader_->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      out.push_back(Sourced<T>{sample, writers_->VehicleOf(eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle))});
+      ++n;
+    }
+    return n;
+  }
   /// Blocks until a sample is waiting or seconds pass; true if one is.
   bool Wait(double seconds);
 
  private:
   friend class Participant;
   using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
-  explicit Reader(eprosima::fastdds::dds::DataReader* r) : reader_(r) {}
+  Reader(eprosima::fastdds::dds::DataReader* r, const WriterPartitions* writers) : reader_(r), writers_(writers) {}
   eprosima::fastdds::dds::DataReader* reader_;
+  const WriterPartitions* writers_;
 };
 
 class Participant {
@@ -240,11 +290,16 @@ class Participant {
   /// pattern: kEveryVehicle).
   template <typename T>
   Reader<T> MakeReader(const std::string& partition = "") {
+    return MakeReader<T>(partition.empty() ? std::vector<std::string>{} : std::vector<std::string>{partition});
+  }
+  /// A reader in each of `partitions` (none: the default partition).
+  template <typename T>
+  Reader<T> MakeReader(const std::vector<std::string>& partitions) {
     auto* topic = TopicFor<T>();
-    auto* r = SubscriberIn(partition)->create_datareader(topic, ReaderQos(TopicOf<T>::Qos()));
+    auto* r = SubscriberIn(partitions)->create_datareader(topic, ReaderQos(TopicOf<T>::Qos()));
     if (!r) throw std::runtime_error(std::string("cannot create a reader on ") + TopicOf<T>::kName);
     if (TopicOf<T>::Qos().vehicle_link) MarkLossy(r->guid());
-    return Reader<T>(r);
+    return Reader<T>(r, writers_.get());
   }
 
   int domain_id() const { return domain_id_; }
@@ -257,7 +312,7 @@ class Participant {
  private:
   void MarkLossy(const eprosima::fastrtps::rtps::GUID_t& guid);
   eprosima::fastdds::dds::Publisher* PublisherIn(const std::string& partition);
-  eprosima::fastdds::dds::Subscriber* SubscriberIn(const std::string& partition);
+  eprosima::fastdds::dds::Subscriber* SubscriberIn(const std::vector<std::string>& partitions);
   template <typename T>
   eprosima::fastdds::dds::Topic* TopicFor() {
     const std::string name = TopicOf<T>::kName;
@@ -279,6 +334,8 @@ class Participant {
   /// Reliable writers' heartbeat (see WriterQos).
   eprosima::fastrtps::Duration_t heartbeat_period_{0, 250000000};
   std::shared_ptr<LinkLossGate> gate_;  // shared with the transport's filter
+  std::unique_ptr<WriterPartitions> writers_ = std::make_unique<WriterPartitions>();
+  std::unique_ptr<eprosima::fastdds::dds::DomainParticipantListener> discovery_;  // feeds writers_
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -62,12 +62,18 @@ class SimulatorPort {
   /// What the modems heard.
   void PublishReceptions(const std::vector<Reception>& heard);
   std::uint64_t modem_rejects() const { return modem_rejects_; }
+  /// Commands refused for naming another vehicle than their partition's.
+  std::uint64_t foreign_commands() const { return foreign_commands_; }
 
   /// The last messages' acknowledgements, within `seconds` shared by the
   /// writers; true when every reader acknowledged.
   bool WaitForAcks(double seconds);
 
  private:
+  /// True (logged, counted) when a command or frame read in `partition`'s
+  /// partition names another vehicle.
+  bool Foreign(std::uint16_t named, std::uint16_t partition, const char* what);
+
   auvmap::dds::Participant participant_;
   auvmap::dds::Writer<::auvmap::Clock> clock_w_;
   /// Each vehicle's navigation and samples in its own partition, by id.
@@ -75,10 +81,19 @@ class SimulatorPort {
   std::map<std::uint16_t, auvmap::dds::Writer<::auvmap::SensorSample>> sample_w_;
   auvmap::dds::Writer<::auvmap::TruthSnapshot> truth_w_;
   std::optional<auvmap::dds::Writer<::auvmap::CommsLinks>> links_w_;
-  auvmap::dds::Reader<::auvmap::ActuatorCommand> cmd_r_;
-  auvmap::dds::Reader<::auvmap::SetpointCommand> setpoint_r_;
-  std::optional<auvmap::dds::Reader<::auvmap::ModemFrame>> modem_r_;
-  std::optional<auvmap::dds::Writer<::auvmap::ModemReception>> modem_w_;
+  /// Each vehicle's commands and modem frames, read in its own partition
+  /// alone: what names another vehicle there is refused (a vehicle is
+  /// moved only by what is written in its partition, which with security
+  /// only its own agent may write).
+  struct VehicleInbox {
+    auvmap::dds::Reader<::auvmap::ActuatorCommand> actuators;
+    auvmap::dds::Reader<::auvmap::SetpointCommand> setpoints;
+    std::optional<auvmap::dds::Reader<::auvmap::ModemFrame>> modem;
+  };
+  std::map<std::uint16_t, VehicleInbox> inbox_;
+  /// What each modem heard, in its owner's partition, by receiver id.
+  std::map<std::uint16_t, auvmap::dds::Writer<::auvmap::ModemReception>> modem_w_;
+  std::uint64_t foreign_commands_ = 0;
   std::size_t frame_bytes_ = 0;
   std::uint64_t modem_rejects_ = 0;
   std::string links_file_;
