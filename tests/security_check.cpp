@@ -47,15 +47,28 @@
 // repair answer, a forgery of the seq after next (value 99, vehicle 1's
 // signature of the real one kept), so an unverifying receiver would take
 // the forgery before the real measurement comes. Prints how many it sent.
+//   auvmap-test-security --listen DOMAIN SECONDS
+//
+// --listen: a plain participant without credentials that prints, for each
+// participant it discovers on the domain, all its announcement says: the
+// participant's name, user data and properties, the identity and
+// permissions tokens (class and properties), and the names of the
+// binary properties. One line per participant ("announced: ...").
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 
 #include "auvmap/dds/participant.hpp"
 
@@ -124,6 +137,69 @@ int Rogue(int domain, double seconds) {
   std::printf("rogue heard %zu samples (measurements %zu, plans %zu, statuses %zu, clock %zu); sent %llu forged\n",
               heard + p.size() + st.size() + c.size(), heard, p.size(), st.size(), c.size(),
               static_cast<unsigned long long>(seq - 1000000));
+  return 0;
+}
+
+namespace {
+namespace fdds = eprosima::fastdds::dds;
+
+class AnnouncementPrinter : public fdds::DomainParticipantListener {
+ public:
+  void on_participant_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+    if (info.status != Status::DISCOVERED_PARTICIPANT) return;
+    const auto& d = info.info;
+    std::string line = "announced: name '" + std::string(d.m_participantName.c_str()) + "'; user data " +
+                       std::to_string(d.m_userData.size()) + " bytes '" +
+                       std::string(d.m_userData.begin(), d.m_userData.end()) + "'; properties";
+    for (const auto& p : d.m_properties) line += " " + p.first() + "=" + p.second();
+    auto token = [&](const char* what, const eprosima::fastrtps::rtps::Token& t) {
+      line += std::string("; ") + what + " '" + t.class_id() + "'";
+      for (const auto& p : t.properties()) line += " " + p.name() + "=" + p.value();
+      for (const auto& b : t.binary_properties()) line += " " + b.name() + "=(" + std::to_string(b.value().size()) + " bytes)";
+    };
+    token("identity token", d.identity_token_);
+    token("permissions token", d.permissions_token_);
+    std::lock_guard<std::mutex> lock(mutex_);
+    lines_.push_back(line);
+  }
+  std::vector<std::string> lines() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return lines_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::string> lines_;
+};
+}  // namespace
+
+// What a listener without credentials learns from the announcements, as
+// the fleet's own localhost participants discover each other.
+int Listen(int domain, double seconds) {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos qos;
+  factory->get_default_participant_qos(qos);
+  qos.name("listener");
+  qos.transport().use_builtin_transports = false;
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList.push_back("127.0.0.1");
+  udp->maxInitialPeersRange = 100;
+  qos.transport().user_transports.push_back(udp);
+  eprosima::fastrtps::rtps::Locator_t peer;
+  peer.kind = LOCATOR_KIND_UDPv4;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
+  qos.wire_protocol().builtin.initialPeersList.push_back(peer);
+  AnnouncementPrinter printer;
+  fdds::DomainParticipant* p = factory->create_participant(static_cast<fdds::DomainId_t>(domain), qos, &printer,
+                                                           fdds::StatusMask::none());
+  if (p == nullptr) return 1;
+  std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+  p->set_listener(nullptr);
+  factory->delete_participant(p);
+  const auto lines = printer.lines();
+  for (const auto& l : lines) std::printf("%s\n", l.c_str());
+  std::printf("listener: %zu participants announced\n", lines.size());
   return 0;
 }
 
@@ -264,6 +340,7 @@ int main(int argc, char** argv) {
   if (argc == 5 && std::string(argv[1]) == "--relay-forger")
     return RelayForger(argv[2], std::atoi(argv[3]), std::atof(argv[4]));
   if (argc == 4 && std::string(argv[1]) == "--rogue") return Rogue(std::atoi(argv[2]), std::atof(argv[3]));
+  if (argc == 4 && std::string(argv[1]) == "--listen") return Listen(std::atoi(argv[2]), std::atof(argv[3]));
   if (argc != 4) {
     std::fprintf(stderr, "usage: %s CERTS_DIR OTHER_FLEET_CERTS_DIR DOMAIN\n", argv[0]);
     return 2;

@@ -28,6 +28,10 @@ openssl verify -CAfile certs/ca.pem certs/agent-3.pem > /dev/null || fail "agent
 openssl smime -verify -in certs/governance.p7s -CAfile certs/ca.pem -out /dev/null 2> /dev/null || fail "the governance signature"
 subject=$(openssl x509 -in certs/agent-1.pem -noout -subject -nameopt RFC2253 | sed 's/^subject=//')
 grep -q "<subject_name>$subject</subject_name>" certs/agent-1.permissions.xml || fail "the subject name is not the certificate's ($subject)"
+# The subjects are random, the operator's list says whose each is.
+echo "$subject" | grep -qE '^CN=[0-9a-f]{32}$' || fail "agent-1's subject is not random: $subject"
+grep -qx "agent-1 $subject" certs/identities.txt || fail "identities.txt does not name agent-1's subject"
+grep -q "agent-1" certs/agent-1.permissions.xml && fail "agent-1's permissions name it"
 # Bad input: an existing set is kept unless --overwrite; a bad fleet file.
 "$TOOL" certs fleet.yaml --out certs 2> again.log
 [ $? -eq 2 ] && grep -q "already holds a fleet's certificates" again.log || fail "an existing set was not refused"
@@ -44,8 +48,9 @@ cat check.log | grep -v "^\[" || true
 # An expired certificate: agent-1's identity issued by the fleet's CA for
 # a day in 2020 (openssl ca can set the dates), everything else valid.
 mkdir -p expired ca-db && cp certs/* expired/ && : > ca-db/index.txt && echo 1000 > ca-db/serial
-printf '[ca]\ndefault_ca = d\n[d]\ndatabase = ca-db/index.txt\nserial = ca-db/serial\nnew_certs_dir = ca-db\ndefault_md = sha256\npolicy = p\n[p]\norganizationName = supplied\ncommonName = supplied\n' > ca.cnf
-openssl req -new -key certs/agent-1.key -subj "/O=auvmap fleet/CN=agent-1" -out expired.csr 2> /dev/null &&
+printf '[ca]\ndefault_ca = d\n[d]\ndatabase = ca-db/index.txt\nserial = ca-db/serial\nnew_certs_dir = ca-db\ndefault_md = sha256\npolicy = p\n[p]\ncommonName = supplied\n' > ca.cnf
+cn=$(openssl x509 -in certs/agent-1.pem -noout -subject -nameopt RFC2253 | sed 's/^subject=CN=//')
+openssl req -new -key certs/agent-1.key -subj "/CN=$cn" -out expired.csr 2> /dev/null &&
   openssl ca -batch -config ca.cnf -cert certs/ca.pem -keyfile certs/ca.key -in expired.csr -out expired/agent-1.pem \
     -startdate 20200101000000Z -enddate 20200102000000Z -notext > /dev/null 2>&1 || fail "could not make an expired certificate"
 openssl x509 -in expired/agent-1.pem -noout -checkend 0 > /dev/null && fail "the certificate made to be expired is not"
@@ -107,6 +112,9 @@ forger=$!
 CYCLONEDDS_URI=$CYCLONE_LOOPBACK \
   timeout 60 "$CYCLONE" "$D" cyclone.txt 25 0 forge > cyclone.log 2>&1 &
 cyclone=$!
+# A plain listener: what the announcements say.
+timeout 60 "$CHECK" --listen "$D" 25 > listen.log 2>&1 &
+listener=$!
 timeout 120 "$TOOL" run "$SRC/tests/data/fleet3.yaml" --duration 60 --realtime 5 --domain "$D" --out secure --security certs3 \
   --vehicles-dir "$SRC/vehicles" --no-progress 2> secure.log &
 secure=$!
@@ -128,6 +136,23 @@ done
 wait $rogue
 wait $forger
 wait $cyclone
+wait $listener
+# Nothing learned by listening: every secure participant's announcement
+# (the part of discovery DDS Security leaves in clear) names no vehicle,
+# role, fleet or program; its subjects are random.
+"$PY" - <<'PYEOF' || fail "a secure announcement says who it is"
+import re
+lines = [l for l in open("listen.log") if l.startswith("announced:")]
+secure = [l for l in lines if "identity token 'DDS:Auth:PKI-DH:1.0'" in l]
+assert len(secure) >= 5, "%d secure participants announced (sim, field server, three agents, the forger):\n%s" % (len(secure), "".join(lines))
+words = re.compile(r"agent|sim\b|sim-|field|operator|vehicle|fleet|auvmap|rogue", re.I)
+for l in secure:
+    assert not words.search(l), "names a role: " + l
+    assert re.search(r"name ''", l), "has a name: " + l
+    assert re.search(r"dds\.cert\.sn=/?CN=[0-9a-f]{32}\b", l), "the subject is not random: " + l
+    assert "physical_data" not in l, "names its host, user or process: " + l
+print("listener: %d secure participants announced, none says who it is; e.g. %s" % (len(secure), secure[0].strip()[:300]))
+PYEOF
 grep "cyclone reader" cyclone.log
 grep -q "forged sent [1-9]\|; [1-9][0-9]* forged sent" cyclone.log || fail "the Cyclone rogue could not forge"
 # What Cyclone read of the mission (the other rogue's forgeries, seq from

@@ -1,9 +1,10 @@
 #!/bin/sh
 # The live web view in a real browser (Debian's chromium, headless, driven
 # by playwright-core from npm) during a short NMPC mission on view3 (a 3D
-# grid with an eddy), paced at 2x real time, its API behind an access
-# token (refused without it), with a stuck browser (an event stream nobody
-# reads) connected all along:
+# grid with an eddy), paced at 2x real time, over HTTPS with the
+# certificate and tokens of `auvmap certs` (a read-only session and the
+# operator's, each by the page's login), with a stuck browser (an event
+# stream nobody reads) connected all along:
 # - tests/web/view_test.mjs: the page goes live at 2 Hz or more, the layers
 #   draw, the depth slider spans the layers, every vehicle's marker is
 #   where the field server says it is, an area of high interest drawn with
@@ -31,11 +32,17 @@ cp "$SRC/tests/web/view_test.mjs" "$WEB/"
 
 # Solves end by their iteration limit, not the clock (a generous time
 # budget): a loaded machine slows the lockstep mission, not the plans.
-# With an access token (allowed on loopback too): the page must carry it
-# on every request it makes.
-printf 'view-test-token-%s\n' "$$" > token
+# As at sea: HTTPS with the certificate `auvmap certs` made, the operator's
+# token and a read-only one (the page logs in; no token in any address).
+"$TOOL" certs "$SRC/tests/data/view3.yaml" --out certs 2> certs.log || fail "certs: $(cat certs.log)"
+export AUVMAP_VIEW_TOKEN="$(head -n 1 certs/operator.token)" AUVMAP_VIEW_VIEWER_TOKEN="$(head -n 1 certs/viewer.token)"
+# Chromium trusts the live view's certificate by its public key's hash.
+export AUVMAP_VIEW_SPKI="$(openssl x509 -in certs/liveview.pem -pubkey -noout | openssl pkey -pubin -outform der |
+  openssl dgst -sha256 -binary | base64)"
+openssl verify -CAfile certs/ca.pem certs/liveview.pem > /dev/null || fail "the live view's certificate is not the fleet's"
 timeout 300 "$TOOL" run "$SRC/tests/data/view3.yaml" --pace 2 --time-budget-ms 2000 --duration 150 --domain "$D" --out run \
-  --http 127.0.0.1:0 --http-token-file token --vehicles-dir "$SRC/vehicles" --no-progress 2> run.log &
+  --http 127.0.0.1:0 --http-token-file certs/operator.token --http-viewer-token-file certs/viewer.token \
+  --http-cert certs/liveview.pem --http-key certs/liveview.key --vehicles-dir "$SRC/vehicles" --no-progress 2> run.log &
 run=$!
 "$LISTENER" --domain "$D" --seconds 280 --until-revision 1 > weights.out 2> listener.log &
 listener=$!
@@ -43,23 +50,35 @@ url() { "$PY" -c "import json,sys; print(json.load(open(sys.argv[1]))['http_url'
 has_url() { [ -n "$(url)" ]; }
 wait_for 300 "the field server did not say where its live view is" has_url
 URL=$(url)
-case "$URL" in *"?token=view-test-token-"*) ;; *) fail "the live view's address $URL lacks its token" ;; esac
-"$PY" - "$URL" <<'PYEOF' || fail "the live view served its API without the token"
-import sys, urllib.error, urllib.request
-base = sys.argv[1].split("?")[0]
+case "$URL" in https://127.0.0.1:*/) ;; *) fail "the live view's address $URL is not HTTPS, or carries more" ;; esac
+"$PY" - "$URL" <<'PYEOF' || fail "the live view's access"
+import json, ssl, sys, urllib.error, urllib.request
+base, tls = sys.argv[1], ssl.create_default_context(cafile="certs/ca.pem")  # verified against the fleet's CA
+def status(path, **kw):
+    try:
+        return urllib.request.urlopen(urllib.request.Request(base + path, **kw), context=tls).status
+    except urllib.error.HTTPError as e:
+        return e.code
+assert status("api/config") == 401, "the API without a session"
+import os
+op = os.environ["AUVMAP_VIEW_TOKEN"]
+assert status("api/config?token=" + op) == 400, "a token in the URL was not refused"
+assert status("api/config", headers={"Authorization": "Bearer " + op}) == 200, "the operator's bearer token"
 try:
-    urllib.request.urlopen(base + "api/config")
-    sys.exit(1)
-except urllib.error.HTTPError as e:
-    assert e.code == 401, e.code
+    urllib.request.urlopen(base.replace("https:", "http:") + "api/config", timeout=5)
+    sys.exit("plain HTTP answered")
+except Exception:
+    pass
+print("access: the API needs a session (401), a token in the URL is refused (400), a bearer token works, plain HTTP gets no answer")
 PYEOF
 # A stuck browser: asks for the event stream and never reads it.
 "$PY" - "$URL" > stuck.log 2>&1 <<'PYEOF' &
-import socket, sys, time, urllib.parse
+import os, socket, ssl, sys, time, urllib.parse
 u = urllib.parse.urlparse(sys.argv[1])
-s = socket.create_connection((u.hostname, u.port))
-s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
-s.sendall(("GET /api/events?%s HTTP/1.1\r\nHost: x\r\n\r\n" % u.query).encode())
+raw = socket.create_connection((u.hostname, u.port))
+raw.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+s = ssl.create_default_context(cafile="certs/ca.pem").wrap_socket(raw, server_hostname=u.hostname)
+s.sendall(("GET /api/events HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer %s\r\n\r\n" % os.environ["AUVMAP_VIEW_TOKEN"]).encode())
 time.sleep(120)
 PYEOF
 (cd "$WEB" && timeout 260 node view_test.mjs "$URL" "$DIR") > view.log 2>&1 || fail "the browser test: $(tail -n 5 view.log)"

@@ -34,7 +34,8 @@ using nlohmann::json;
 
 struct Options : process::MissionOptions, process::LinkOptions {
   std::string out = ".", store;
-  std::string http = "127.0.0.1:0", http_token_file;
+  std::string http = "127.0.0.1:0";
+  HttpFiles http_files;
   FieldServerConfig core;
 };
 
@@ -176,7 +177,7 @@ int Run(const Options& o) {
   std::filesystem::create_directories(o.out, ec);
   if (!std::filesystem::is_directory(o.out)) throw InputError("--out = " + o.out + ": cannot be made a directory");
   const std::string store_path = o.store.empty() ? o.out + "/measurements.sqlite" : o.store;
-  const std::optional<HttpOptions> http = ParseHttp(o.http, o.http_token_file);
+  const std::optional<HttpOptions> http = ParseHttp(o.http, o.http_files);
 
   Journal store(store_path);
   if (s.geodetic_origin) store.SetGeodeticOrigin(*s.geodetic_origin);  // rows carry lat and lon
@@ -261,8 +262,12 @@ int main(int argc, char** argv) {
                  "metrics and map.nc every this many seconds (default: the truth interval, else 10)");
   app.add_option("--http", o.http,
                  "live web view: HOST:PORT, PORT (on 127.0.0.1) or off; port 0 picks a free one (default 127.0.0.1:0)");
-  app.add_option("--http-token-file", o.http_token_file,
-                 "access token of the live view (its first line, 16 characters or more); needed beyond localhost");
+  app.add_option("--http-token-file", o.http_files.token,
+                 "the operator's token of the live view (its first line, 16 characters or more); needed beyond localhost");
+  app.add_option("--http-viewer-token-file", o.http_files.viewer_token,
+                 "a read-only token of the live view beside the operator's");
+  app.add_option("--http-cert", o.http_files.cert, "HTTPS: the live view's certificate (PEM; needed beyond localhost)");
+  app.add_option("--http-key", o.http_files.key, "HTTPS: the live view's private key (PEM)");
   app.add_option("--lag-steps", o.core.lag_steps, "evaluate step k once the clock is at k + lag (late measurements)");
   CLI11_PARSE(app, argc, argv);
   return process::Run("auvmap-fieldserver", o.log_level, [&] { return Run(o); });

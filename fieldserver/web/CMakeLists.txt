@@ -21,4 +21,7 @@ auvmap_library(auvmap_fieldserver_web
 if(AUVMAP_BUILD_TESTS)
   auvmap_add_test(auvmap_fieldserver_web_test SOURCES test/view_model_test.cpp test/live_view_test.cpp
     LIBS auvmap::fieldserver_web PkgConfig::HTTPLIB)
+  # `./auvmap bench security`: what HTTPS costs the live view.
+  add_executable(live_view_bench test/live_view_bench.cpp)
+  target_link_libraries(live_view_bench PRIVATE auvmap::fieldserver_web PkgConfig::HTTPLIB auvmap::warnings)
 endif()

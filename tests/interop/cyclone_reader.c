@@ -68,7 +68,12 @@ int main(int argc, char** argv) {
   dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
   const dds_entity_t r_meas = dds_create_reader(participant, t_meas, qos, NULL);
   dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
-  const dds_entity_t r_plan = dds_create_reader(participant, t_plan, qos, NULL);
+  /* Each agent writes its plans in its vehicle's partition. */
+  dds_qos_t* every_vehicle = dds_create_qos();
+  dds_qset_partition1(every_vehicle, "vehicle-*");
+  const dds_entity_t s_plan = dds_create_subscriber(participant, every_vehicle, NULL);
+  dds_delete_qos(every_vehicle);
+  const dds_entity_t r_plan = dds_create_reader(s_plan, t_plan, qos, NULL);
   dds_delete_qos(qos);
   if (r_meas < 0 || r_plan < 0) {
     fprintf(stderr, "dds_create_reader: %s\n", dds_strretcode(-(r_meas < 0 ? r_meas : r_plan)));

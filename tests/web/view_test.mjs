@@ -10,6 +10,11 @@
 //    accepted (the reply, the next frame's weights);
 // 5. the next plans move into it (an area off the vehicle's plan, beside
 //    it, which the gain alone would not draw it to).
+// Access, over HTTPS (the certificate pinned by its public key,
+// AUVMAP_VIEW_SPKI): a read-only session (AUVMAP_VIEW_VIEWER_TOKEN) sees
+// the map and cannot set weights; the operator logs in on the page's form
+// (AUVMAP_VIEW_TOKEN), and no token is ever in an address or readable by
+// the page's script.
 // Prints one JSON line of what it saw (the zone drawn, for the DDS check
 // of the shell script) and exits 0, or prints the failure and exits 1.
 import { chromium } from 'playwright-core';
@@ -20,17 +25,47 @@ const [url, outDir] = process.argv.slice(2);
 const fail = (why) => { console.error('FAIL: ' + why); process.exitCode = 1; throw new Error(why); };
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
+const operatorToken = process.env.AUVMAP_VIEW_TOKEN, viewerToken = process.env.AUVMAP_VIEW_VIEWER_TOKEN;
 const browser = await chromium.launch({
   executablePath: process.env.AUVMAP_CHROMIUM || '/usr/bin/chromium',
   headless: true,
-  args: ['--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage'],
+  args: ['--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage',
+         '--ignore-certificate-errors-spki-list=' + process.env.AUVMAP_VIEW_SPKI],
 });
 const result = {};
+// Logs in on the page's form with `token`; returns the role it shows.
+const logIn = async (page, token) => {
+  await page.goto(url);
+  await page.waitForSelector('#login:not([hidden])', { timeout: 20000 });
+  await page.fill('#login-token', token);
+  await page.click('#login-submit');
+  await page.waitForFunction(() => document.getElementById('role').textContent !== '', null, { timeout: 20000 });
+  if (page.url().includes(token)) fail('the token is in the address: ' + page.url());
+  if ((await page.evaluate(() => document.cookie)) !== '') fail('the page script can read its session cookie');
+  return page.textContent('#role');
+};
 try {
-  const page = await browser.newPage({ viewport: { width: 1400, height: 950 } });
+  if (!url.startsWith('https://')) fail('the live view is not on HTTPS: ' + url);
+  // A read-only session: it sees the mission, cannot set weights.
+  const ro = await browser.newContext();
+  const viewerPage = await ro.newPage();
+  if ((await logIn(viewerPage, viewerToken)) !== 'read-only') fail('the viewer token did not give a read-only session');
+  await viewerPage.waitForFunction(() => window.auvmapView && window.auvmapView.frames >= 1, null, { timeout: 30000 });
+  if (!(await viewerPage.isDisabled('#apply-weights'))) fail('a read-only session has the operator controls');
+  const roPost = await viewerPage.evaluate(async () => {
+    const r = await fetch('/api/weights', { method: 'POST', headers: { 'Content-Type': 'application/json' },
+                                             body: JSON.stringify({ alpha_info: 9 }) });
+    return [r.status, (await r.json()).error];
+  });
+  if (roPost[0] !== 403) fail('a read-only session set weights: ' + roPost);
+  result.viewer_refused = roPost[1];
+  await ro.close();
+
+  const context = await browser.newContext({ viewport: { width: 1400, height: 950 } });
+  const page = await context.newPage();
   const pageErrors = [];
   page.on('pageerror', (e) => pageErrors.push(String(e)));
-  await page.goto(url);
+  if ((await logIn(page, operatorToken)) !== 'operator') fail('the operator token did not give an operator session');
 
   // 1. Live, and the frame rate.
   await page.waitForFunction(() => window.auvmapView && window.auvmapView.frames >= 2, null, { timeout: 30000 });
@@ -71,8 +106,7 @@ try {
   for (let attempt = 0; attempt < 100 && !markers; ++attempt) {
     markers = await page.evaluate(async () => {
       const v = window.auvmapView;
-      const token = new URLSearchParams(location.search).get('token');
-      const s = await (await fetch('/api/state' + (token ? '?token=' + token : ''))).json();
+      const s = await (await fetch('/api/state')).json();
       if (!v.frame || v.frame.seq !== s.seq) return null;
       const ctx = document.getElementById('map').getContext('2d');
       const out = [];

@@ -25,6 +25,8 @@
 namespace auvmap::tools {
 namespace {
 
+const char* const kIdentitiesFile = "identities.txt";
+
 // The topics of participant.hpp's table, by name.
 const char* const kFleetWide[] = {"auvmap/clock", "auvmap/truth", "auvmap/links"};
 const char* const kGossip[] = {"auvmap/measurement", "auvmap/repair", "auvmap/repair_request", "auvmap/digest"};
@@ -147,14 +149,14 @@ std::string PermissionsXml(const std::string& name, const std::string& subject, 
                            const std::vector<int>& vehicles) {
   const Permissions p = PermissionsFor(name, vehicles);
   std::ostringstream x;
+  // The document travels in clear in the authentication handshake: the
+  // grant is named by the certificate's random subject, not the role.
   x << R"(<?xml version="1.0" encoding="UTF-8"?>
-<!-- auvmap: the DDS Security permissions of )"
-    << name << R"( (signed as )" << name << R"(.permissions.p7s). -->
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
      xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_permissions.xsd">
   <permissions>
     <grant name=")"
-    << name << R"(">
+    << Escape(subject.substr(subject.find('=') + 1)) << R"(">
       <subject_name>)"
     << Escape(subject) << R"(</subject_name>
       <validity><not_before>)"
@@ -182,6 +184,31 @@ std::string PermissionsXml(const std::string& name, const std::string& subject, 
 </dds>
 )";
   return x.str();
+}
+
+const char* const kOperatorToken = "operator.token";
+const char* const kViewerToken = "viewer.token";
+
+// The live view's HTTPS certificate, issued by the fleet's authority.
+template <typename Key>
+void MakeLiveViewCertificate(const std::string& dir, const std::string& days, const std::vector<std::string>& names,
+                             Key&& key) {
+  std::string san = "DNS:localhost,IP:127.0.0.1,IP:::1";
+  for (const auto& n : names) {
+    const bool ip = n.find_first_not_of("0123456789.") == std::string::npos || n.find(':') != std::string::npos;
+    if (n.empty() || n.find_first_of(", \t\n") != std::string::npos)
+      throw InputError("--http-name = '" + n + "': must be one host name or address");
+    san += std::string(ip ? ",IP:" : ",DNS:") + n;
+  }
+  key(dir + "liveview.key", "P-256");
+  Run({"openssl", "req", "-new", "-key", dir + "liveview.key", "-subj", "/CN=auvmap live view", "-out", dir + "liveview.csr"});
+  Write(dir + "liveview.ext", "basicConstraints=critical,CA:FALSE\nkeyUsage=critical,digitalSignature\n"
+                              "extendedKeyUsage=serverAuth\nsubjectAltName=" + san + "\n");
+  Run({"openssl", "x509", "-req", "-in", dir + "liveview.csr", "-CA", dir + security::kCaFile, "-CAkey",
+       dir + security::kCaKeyFile, "-set_serial", "1000", "-days", days, "-sha256", "-extfile", dir + "liveview.ext",
+       "-out", dir + "liveview.pem"});
+  std::remove((dir + "liveview.csr").c_str());
+  std::remove((dir + "liveview.ext").c_str());
 }
 
 bool Exists(const std::string& path) {
@@ -257,9 +284,15 @@ int RunCerts(const CertsOptions& o, std::ostream& log) {
   std::vector<int> vehicles;
   for (const auto& n : names)
     if (security::IsAgentIdentity(n)) vehicles.push_back(std::stoi(n.substr(6)));
-  std::string fleet_name = o.fleet.substr(o.fleet.find_last_of('/') + 1);
-  fleet_name = fleet_name.substr(0, fleet_name.find_last_of('.'));
-  const std::string org = "auvmap " + fleet_name;
+  // Every subject is a random name: the identity tokens of the
+  // participants' announcements, which DDS Security leaves in clear, carry
+  // the certificate's and the authority's subject, and must not say which
+  // vehicle or role a participant is.
+  auto opaque = [] {
+    std::string hex = Run({"openssl", "rand", "-hex", "16"});
+    while (!hex.empty() && (hex.back() == '\n' || hex.back() == '\r')) hex.pop_back();
+    return hex;
+  };
   if (mkdir(o.out.c_str(), 0755) != 0 && errno != EEXIST)
     throw InputError("--out = " + o.out + ": cannot be created: " + std::strerror(errno));
   const std::string dir = o.out + "/";
@@ -279,24 +312,28 @@ int RunCerts(const CertsOptions& o, std::ostream& log) {
   try {
     key(dir + security::kCaKeyFile, "P-256");
     Run({"openssl", "req", "-x509", "-new", "-key", dir + security::kCaKeyFile, "-sha256", "-days", days, "-subj",
-         "/O=" + org + "/CN=auvmap CA", "-out", dir + security::kCaFile});
+         "/CN=" + opaque(), "-out", dir + security::kCaFile});
     const std::time_t now = std::time(nullptr);
     const std::time_t until = now + static_cast<std::time_t>(o.valid_days) * 86400;
     Write(dir + "governance.xml", Governance());
     Run({"openssl", "smime", "-sign", "-in", dir + "governance.xml", "-text", "-out", dir + security::kGovernanceFile,
          "-signer", dir + security::kCaFile, "-inkey", dir + security::kCaKeyFile});
     int serial = 1;
+    // Which random subject is which participant: for the operator's audit
+    // and withdrawals; it stays on shore.
+    std::ofstream names_file(dir + kIdentitiesFile);
     for (const auto& name : names) {
       key(dir + security::PrivateKeyFile(name), "P-256");
-      Run({"openssl", "req", "-new", "-key", dir + security::PrivateKeyFile(name), "-subj", "/O=" + org + "/CN=" + name, "-out",
+      Run({"openssl", "req", "-new", "-key", dir + security::PrivateKeyFile(name), "-subj", "/CN=" + opaque(), "-out",
            dir + name + ".csr"});
       Run({"openssl", "x509", "-req", "-in", dir + name + ".csr", "-CA", dir + security::kCaFile, "-CAkey", dir + security::kCaKeyFile,
            "-set_serial", std::to_string(++serial), "-days", days, "-sha256", "-out", dir + security::CertificateFile(name)});
       std::remove((dir + name + ".csr").c_str());
       std::string subject = Run({"openssl", "x509", "-in", dir + security::CertificateFile(name), "-noout", "-subject", "-nameopt", "RFC2253"});
-      subject = subject.substr(subject.find('=') + 1);  // "subject=CN=...,O=..."
+      subject = subject.substr(subject.find('=') + 1);  // "subject=CN=..."
       while (!subject.empty() && (subject.back() == '\n' || subject.back() == '\r')) subject.pop_back();
       Write(dir + name + ".permissions.xml", PermissionsXml(name, subject, now - 3600, until, vehicles));
+      names_file << name << " " << subject << "\n";
       Run({"openssl", "smime", "-sign", "-in", dir + name + ".permissions.xml", "-text", "-out",
            dir + security::PermissionsFile(name), "-signer", dir + security::kCaFile, "-inkey", dir + security::kCaKeyFile});
       if (security::IsAgentIdentity(name)) {  // the key its measurements are signed with
@@ -305,6 +342,14 @@ int RunCerts(const CertsOptions& o, std::ostream& log) {
              dir + security::SigningPublicKeyFile(name)});
       }
     }
+    names_file.close();
+    if (!names_file) throw InputError(dir + kIdentitiesFile + ": cannot be written");
+    MakeLiveViewCertificate(dir, days, o.http_names, key);
+    for (const char* token : {kOperatorToken, kViewerToken}) {
+      umask(077);
+      Write(dir + token, Run({"openssl", "rand", "-base64", "24"}));
+      umask(022);
+    }
   } catch (...) {
     umask(old_mask);
     throw;
@@ -312,7 +357,7 @@ int RunCerts(const CertsOptions& o, std::ostream& log) {
   umask(old_mask);
   log << "auvmap certs: " << names.size() << " identities (";
   for (std::size_t i = 0; i < names.size(); ++i) log << (i ? ", " : "") << names[i];
-  log << ") valid " << o.valid_days << " days, in " << o.out << "\n";
+  log << ") valid " << o.valid_days << " days, the live view's certificate and tokens, in " << o.out << "\n";
   return 0;
 }
 

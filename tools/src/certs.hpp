@@ -8,13 +8,21 @@
 /// - `ca.key`, `ca.pem`: the fleet's certificate authority (ECDSA P-256,
 ///   self-signed), which issues the identities and signs the documents;
 /// - per participant `<name>.key` and `<name>.pem` (ECDSA P-256, subject
-///   `CN=<name>,O=auvmap <fleet>`), the names being `sim`, `fieldserver`,
+///   `CN=` 32 random hex digits: the announcements DDS Security leaves in
+///   clear carry it, so it says nothing of the role), the names being `sim`, `fieldserver`,
 ///   `agent-<id>` for each vehicle of the fleet, and `operator`;
 /// - `governance.xml` and its signed `governance.p7s` (S/MIME): no
 ///   unauthenticated participant joins; discovery, liveliness and every
 ///   topic's data and metadata encrypted; read and write access checked;
 /// - per vehicle `agent-<id>.sign.key` and `.sign.pub`: the Ed25519 key
 ///   pair its measurements are signed with, end to end (signing.hpp);
+/// - `liveview.pem` and `liveview.key`: the live view's HTTPS certificate
+///   (ECDSA P-256, issued by the fleet's authority for serverAuth, named
+///   localhost, 127.0.0.1, ::1 and each of `http_names`);
+/// - `operator.token` and `viewer.token`: the live view's two access
+///   tokens (random, 32 characters), the operator's and a read-only one;
+/// - `identities.txt`: which random certificate subject is which
+///   participant (for the operator's audit; it stays on shore);
 /// - per participant `<name>.permissions.xml` and `.p7s`: its grant, the
 ///   topics its role may publish and subscribe (PermissionsFor), anything
 ///   else denied. The subject name is the certificate's own, as openssl
@@ -63,6 +71,10 @@ struct CertsOptions {
   std::string out;    ///< directory to write
   int valid_days = 365;
   bool overwrite = false;
+  /// Names and addresses the live view is reached by beyond localhost
+  /// (its certificate's subjectAltName has them, and localhost, 127.0.0.1
+  /// and ::1).
+  std::vector<std::string> http_names;
 };
 
 /// \throws InputError for a bad fleet file, an existing output or a

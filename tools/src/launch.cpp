@@ -107,7 +107,7 @@ Prepared Prepare(const RunOptions& o) {
   m.s = MissionScenario(LoadScenario(o.scenario), o);
   CheckRunOptions(o, m.s);
   m.planner = MissionPlanner(o, m.s);
-  m.http = ParseHttp(o.http, o.http_token_file).has_value();
+  m.http = ParseHttp(o.http, o.http_files).has_value();
   for (const auto& v : m.s.vehicles) m.ids.push_back(v.id);
   MissionPaths& p = m.paths;
   p.vehicles_dir = fs::absolute(process::VehiclesDir(m.s, o.vehicles_dir)).string();
@@ -120,7 +120,9 @@ Prepared Prepare(const RunOptions& o) {
   p.domain = o.domain >= 0 ? o.domain : FindFreeDomain();
   p.scenario = fs::absolute(o.scenario).string();
   if (!o.security.empty()) p.security = fs::absolute(o.security).string();
-  if (!o.http_token_file.empty()) p.http_token = fs::absolute(o.http_token_file).string();
+  for (auto [from, to] : {std::pair{&o.http_files.token, &p.http.token}, {&o.http_files.viewer_token, &p.http.viewer_token},
+                          {&o.http_files.cert, &p.http.cert}, {&o.http_files.key, &p.http.key}})
+    if (!from->empty()) *to = fs::absolute(*from).string();
   return m;
 }
 

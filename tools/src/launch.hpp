@@ -14,6 +14,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "auvmap/common/http_options.hpp"
+
 namespace auvmap::tools {
 
 /// A fault of one process, at a time of the simulated clock (as the field
@@ -52,7 +54,7 @@ struct RunOptions {
   double realtime = 0.0;     ///< 0: lockstep, else simulated seconds per wall second
   double pace = 0.0;         ///< lockstep no faster than this (simulated s per wall s); 0: no limit
   std::string http = "127.0.0.1:0";  ///< the field server's live view (--http); "off": none
-  std::string http_token_file;       ///< its access token, needed beyond localhost
+  HttpFiles http_files;              ///< its tokens and HTTPS certificate (needed beyond localhost)
   int domain = -1;           ///< -1: a free one
   double duration_s = 0.0;   ///< 0: the scenario's
   std::string transport = "localhost";

@@ -93,7 +93,10 @@ void AddRunOptions(CLI::App* c, auvmap::tools::RunOptions& run) {
   c->add_option("--realtime", run.realtime, "real-time mode at this speed factor (default: lockstep)");
   c->add_option("--pace", run.pace, "lockstep, but no faster than this speed factor (default: as fast as the agents)");
   c->add_option("--http", run.http, "the field server's live web view: HOST:PORT, PORT or off (default 127.0.0.1:0, a free port)");
-  c->add_option("--http-token-file", run.http_token_file, "the live view's access token (needed beyond localhost)");
+  c->add_option("--http-token-file", run.http_files.token, "the live view's operator token (needed beyond localhost)");
+  c->add_option("--http-viewer-token-file", run.http_files.viewer_token, "the live view's read-only token");
+  c->add_option("--http-cert", run.http_files.cert, "HTTPS: the live view's certificate (needed beyond localhost)");
+  c->add_option("--http-key", run.http_files.key, "HTTPS: the live view's private key");
   c->add_option("--domain", run.domain, "DDS domain id (default: a free one)");
   c->add_option("--duration", run.duration_s, "overrides the scenario's duration_s");
   c->add_option("--transport", run.transport, "localhost (default: every packet stays on this host) | default");
@@ -149,6 +152,8 @@ void AddCertsAndTable(Cli& c) {
   c.certs_cmd->add_option("--out", c.certs.out, "directory to write")->required();
   c.certs_cmd->add_option("--valid-days", c.certs.valid_days, "validity of the certificates and permissions");
   c.certs_cmd->add_flag("--overwrite", c.certs.overwrite, "replace the files of an earlier run");
+  c.certs_cmd->add_option("--http-name", c.certs.http_names,
+                          "a name or address the live view is reached by beyond localhost (repeatable)");
 
   c.replay_cmd = c.app.add_subcommand("replay", "rebuild a finished mission's map from its record; or what if (another flow or process noise)");
   c.replay_cmd->add_option("dir", c.replay.dir, "the mission's results directory")->required();

@@ -193,7 +193,11 @@ std::vector<ProcessLine> MissionProcesses(const RunOptions& o, const Scenario& s
   const std::vector<std::string> common = CommonArgs(o, s, p), links = LinkArgs(o);
   std::vector<ProcessLine> out;
   std::vector<std::string> fs = {"--out", p.out, "--http", o.http};
-  if (!p.http_token.empty()) fs.insert(fs.end(), {"--http-token-file", p.http_token});
+  for (const auto& [flag, file] : {std::pair<const char*, const std::string&>{"--http-token-file", p.http.token},
+                                   {"--http-viewer-token-file", p.http.viewer_token},
+                                   {"--http-cert", p.http.cert},
+                                   {"--http-key", p.http.key}})
+    if (!file.empty()) fs.insert(fs.end(), {flag, file});
   out.push_back({"auvmap-fieldserver", Join({{p.fieldserver_bin}, common, fs, links})});
   for (const auto& v : s.vehicles) {
     const std::string id = std::to_string(v.id);

@@ -40,7 +40,7 @@ struct MissionPaths {
   std::string sim_bin, agent_bin, fieldserver_bin;
   std::string scenario, vehicles_dir, out;
   std::string security;    ///< empty: off
-  std::string http_token;  ///< empty: none
+  HttpFiles http;          ///< the live view's files (each empty: none)
   int domain = 0;
 };
 

@@ -100,7 +100,7 @@ TEST(MissionProcesses, WithTheFrontseatEveryAgentIsOnTheHuxleyDriverToItsVehicle
   o.frontseat = "huxley";
   o.frontseat_faults = {"2:drop@30"};
   const Scenario s = Fleet3();
-  MissionPaths p{"/bin/sim", "/bin/agent", "/bin/fs", "/s.yaml", "/vehicles", "/out", "", "", 42};
+  MissionPaths p{"/bin/sim", "/bin/agent", "/bin/fs", "/s.yaml", "/vehicles", "/out", "", {}, 42};
   const auto lines = MissionProcesses(o, s, PlannerKind::kNmpc, p);
   auto has = [](const ProcessLine& l, const std::vector<std::string>& seq) {
     return std::search(l.argv.begin(), l.argv.end(), seq.begin(), seq.end()) != l.argv.end();
@@ -132,7 +132,7 @@ TEST(MissionProcesses, FieldServerFirstSimulatorLastEachWithItsOptions) {
   o.time_budget_ms = 40;
   o.pace = 3;
   const Scenario s = Fleet3();
-  MissionPaths p{"/bin/sim", "/bin/agent", "/bin/fs", "/s.yaml", "/vehicles", "/out", "", "", 42};
+  MissionPaths p{"/bin/sim", "/bin/agent", "/bin/fs", "/s.yaml", "/vehicles", "/out", "", {}, 42};
   const auto lines = MissionProcesses(o, s, PlannerKind::kNmpc, p);
   ASSERT_EQ(lines.size(), 5u);
   EXPECT_EQ(lines[0].name, "auvmap-fieldserver");
@@ -193,7 +193,7 @@ TEST(FaultSchedule, AVehicleLeavesByItselfOnTheSimulatedClock) {
   EXPECT_THROW(ParseLeave("x@4"), InputError);
   EXPECT_THROW(ParseLeave("2@-1"), InputError);
   const Scenario s = Fleet3();
-  MissionPaths p{"/bin/sim", "/bin/agent", "/bin/fs", "/s.yaml", "/vehicles", "/out", "", "", 42};
+  MissionPaths p{"/bin/sim", "/bin/agent", "/bin/fs", "/s.yaml", "/vehicles", "/out", "", {}, 42};
   const auto lines = MissionProcesses(o, s, PlannerKind::kLawnmower, p);
   auto has = [](const ProcessLine& l, const std::vector<std::string>& seq) {
     return std::search(l.argv.begin(), l.argv.end(), seq.begin(), seq.end()) != l.argv.end();

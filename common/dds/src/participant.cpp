@@ -148,7 +148,9 @@ Participant::Participant(int domain_id, const std::string& name, TransportProfil
   factory->load_profiles();
   fdds::DomainParticipantQos qos;
   factory->get_default_participant_qos(qos);
-  qos.name(name);
+  // With security the announcement, which DDS Security leaves in clear,
+  // names no vehicle or role: no name at all.
+  qos.name(security.on() ? "" : name);
   // Receive buffers of 4 MiB (the kernel caps them at net.core.rmem_max):
   // with the default 208 KiB a burst from one peer, a flood or a repair
   // batch overflows the socket and drops the other writers' packets too,
@@ -210,6 +212,14 @@ Participant::Participant(int domain_id, const std::string& name, TransportProfil
   }
   if (security.on()) {
     auto& props = qos.properties().properties();
+    // Fast DDS announces the host's name, the user and the process id
+    // (fastdds.physical_data.*) in the announcement, which DDS Security
+    // leaves in clear: not with security.
+    props.erase(std::remove_if(props.begin(), props.end(),
+                               [](const eprosima::fastrtps::rtps::Property& p) {
+                                 return p.name().rfind("fastdds.physical_data.", 0) == 0;
+                               }),
+                props.end());
     const std::string file = "file://" + security.dir + "/";
     props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
     props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", file + security::kCaFile);

@@ -1,5 +1,8 @@
 #include "auvmap/fieldserver/live_view.hpp"
 
+#include <sys/random.h>
+
+#include <cerrno>
 #include <chrono>
 #include <cstring>
 
@@ -32,20 +35,98 @@ bool SameSecret(const std::string& a, const std::string& b) {
 
 }  // namespace
 
+namespace {
+
+constexpr const char* kSessionCookie = "auvmap_session";
+constexpr int kSessionSeconds = 12 * 3600;
+constexpr std::size_t kMaxSessions = 256;
+
+std::unique_ptr<httplib::Server> MakeServer(const HttpOptions& o) {
+  if (!o.tls()) return std::make_unique<httplib::Server>();
+  auto tls = std::make_unique<httplib::SSLServer>(o.cert_file.c_str(), o.key_file.c_str());
+  if (!tls->is_valid())
+    throw InputError("--http-cert = " + o.cert_file + ", --http-key = " + o.key_file +
+                     ": not accepted as a PEM certificate and its private key");
+  return tls;
+}
+
+// A session id: 32 random bytes, in hex.
+std::string NewSessionId() {
+  unsigned char bytes[32];
+  std::size_t got = 0;
+  while (got < sizeof bytes) {
+    const ssize_t n = getrandom(bytes + got, sizeof bytes - got, 0);
+    if (n < 0 && errno != EINTR) throw std::runtime_error(std::string("getrandom: ") + std::strerror(errno));
+    if (n > 0) got += static_cast<std::size_t>(n);
+  }
+  static const char kHex[] = "0123456789abcdef";
+  std::string id;
+  for (unsigned char b : bytes) {
+    id += kHex[b >> 4];
+    id += kHex[b & 15];
+  }
+  return id;
+}
+
+// The value of one cookie in a Cookie header ("" when absent).
+std::string CookieValue(const std::string& header, const std::string& name) {
+  std::size_t pos = 0;
+  while (pos < header.size()) {
+    while (pos < header.size() && (header[pos] == ' ' || header[pos] == ';')) ++pos;
+    const std::size_t end = std::min(header.find(';', pos), header.size());
+    const std::string pair = header.substr(pos, end - pos);
+    const std::size_t eq = pair.find('=');
+    if (eq != std::string::npos && pair.substr(0, eq) == name) return pair.substr(eq + 1);
+    pos = end + 1;
+  }
+  return "";
+}
+
+const char* RoleName(LiveView::Role r) {
+  return r == LiveView::Role::kOperator ? "operator" : r == LiveView::Role::kViewer ? "viewer" : "none";
+}
+
+}  // namespace
+
 LiveView::LiveView(const HttpOptions& options, nlohmann::json config, const mission::MissionWeights& weights)
-    : options_(options), server_(std::make_unique<httplib::Server>()), config_(config.dump()), weights_(weights) {
+    : options_(options), server_(MakeServer(options)), config_(config.dump()), weights_(weights) {
   httplib::Server& svr = *server_;
   svr.set_write_timeout(2, 0);
   svr.set_read_timeout(5, 0);
   svr.set_keep_alive_timeout(1);
   svr.set_payload_max_length(1 << 20);
+  // A reply's header and body go as two writes: with Nagle's algorithm the
+  // body waits for the client's delayed acknowledgement (measured: 44 ms
+  // per request on a kept-alive connection, 0.07 ms without).
+  svr.set_tcp_nodelay(true);
   svr.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-    // The page and its script hold no mission data: only /api/ needs the token.
-    if (req.path.rfind("/api/", 0) != 0 ||
-        Authorized(req.get_header_value("Authorization"), req.get_param_value("token")))
+    res.set_header("X-Content-Type-Options", "nosniff");
+    if (req.has_param("token")) {
+      JsonError(res, 400,
+                "token in the URL: refused (addresses end up in histories and logs); log in with POST /api/login and "
+                "the token in the body, or send Authorization: Bearer TOKEN");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    // The page, its script, the login and the session's role hold no
+    // mission data: the rest of /api/ needs a role.
+    if (req.path.rfind("/api/", 0) != 0 || req.path == "/api/login" || req.path == "/api/session" ||
+        RoleOf(req) != Role::kNone)
       return httplib::Server::HandlerResponse::Unhandled;
-    JsonError(res, 401, "an access token is needed (Authorization: Bearer TOKEN, or ?token=TOKEN)");
+    JsonError(res, 401, "log in first: POST /api/login with {\"token\": ...}, or send Authorization: Bearer TOKEN");
     return httplib::Server::HandlerResponse::Handled;
+  });
+  svr.Post("/api/login", [this](const httplib::Request& req, httplib::Response& res) { Login(req, res); });
+  svr.Post("/api/logout", [this](const httplib::Request& req, httplib::Response& res) {
+    {
+      std::lock_guard<std::mutex> lock(sessions_mutex_);
+      sessions_.erase(CookieValue(req.get_header_value("Cookie"), kSessionCookie));
+    }
+    res.set_header("Set-Cookie", std::string(kSessionCookie) + "=; Path=/; Max-Age=0; HttpOnly; SameSite=Strict" +
+                                     (options_.tls() ? "; Secure" : ""));
+    res.set_content("{}", "application/json");
+  });
+  svr.Get("/api/session", [this](const httplib::Request& req, httplib::Response& res) {
+    res.set_content(nlohmann::json{{"role", RoleName(RoleOf(req))}}.dump(), "application/json");
   });
   svr.Get("/", [](const httplib::Request&, httplib::Response& res) {
     res.set_header("Cache-Control", "no-store");
@@ -87,6 +168,8 @@ LiveView::LiveView(const HttpOptions& options, nlohmann::json config, const miss
                     "application/octet-stream");
   });
   svr.Post("/api/weights", [this](const httplib::Request& req, httplib::Response& res) {
+    if (RoleOf(req) != Role::kOperator)
+      return JsonError(res, 403, "weights: only the operator may set them (this session is read-only)");
     nlohmann::json body;
     try {
       body = nlohmann::json::parse(req.body);
@@ -150,16 +233,60 @@ LiveView::~LiveView() {
 
 std::string LiveView::url() const {
   const bool v6 = options_.host.find(':') != std::string::npos;
-  std::string u = "http://" + (v6 ? "[" + options_.host + "]" : options_.host) + ":" + std::to_string(port_) + "/";
-  if (!options_.token.empty()) u += "?token=" + options_.token;
-  return u;
+  return std::string(options_.tls() ? "https://" : "http://") + (v6 ? "[" + options_.host + "]" : options_.host) + ":" +
+         std::to_string(port_) + "/";
 }
 
-bool LiveView::Authorized(const std::string& header, const std::string& query_token) const {
-  if (options_.token.empty()) return true;
-  const std::string bearer = "Bearer ";
-  if (header.rfind(bearer, 0) == 0 && SameSecret(header.substr(bearer.size()), options_.token)) return true;
-  return SameSecret(query_token, options_.token);
+LiveView::Role LiveView::RoleOfToken(const std::string& token) const {
+  if (SameSecret(token, options_.token)) return Role::kOperator;
+  if (!options_.viewer_token.empty() && SameSecret(token, options_.viewer_token)) return Role::kViewer;
+  return Role::kNone;
+}
+
+LiveView::Role LiveView::RoleOf(const httplib::Request& req) const {
+  if (options_.token.empty()) return Role::kOperator;
+  const std::string header = req.get_header_value("Authorization"), bearer = "Bearer ";
+  if (header.rfind(bearer, 0) == 0) return RoleOfToken(header.substr(bearer.size()));
+  const std::string id = CookieValue(req.get_header_value("Cookie"), kSessionCookie);
+  if (id.empty()) return Role::kNone;
+  std::lock_guard<std::mutex> lock(sessions_mutex_);
+  const auto it = sessions_.find(id);
+  if (it == sessions_.end() || it->second.expires < std::chrono::steady_clock::now()) return Role::kNone;
+  return it->second.role;
+}
+
+void LiveView::Login(const httplib::Request& req, httplib::Response& res) {
+  if (options_.token.empty()) {  // no token: everyone is the operator, no session needed
+    res.set_content(nlohmann::json{{"role", "operator"}}.dump(), "application/json");
+    return;
+  }
+  nlohmann::json body;
+  try {
+    body = nlohmann::json::parse(req.body);
+  } catch (const nlohmann::json::exception& e) {
+    return JsonError(res, 400, std::string("login: not JSON (") + e.what() + ")");
+  }
+  if (!body.is_object() || !body.contains("token") || !body["token"].is_string())
+    return JsonError(res, 400, "login.token: must be the access token, a string");
+  const Role role = RoleOfToken(body["token"].get<std::string>());
+  if (role == Role::kNone) return JsonError(res, 401, "login.token: not a token of this live view");
+  const std::string id = NewSessionId();
+  const auto now = std::chrono::steady_clock::now();
+  {
+    std::lock_guard<std::mutex> lock(sessions_mutex_);
+    for (auto it = sessions_.begin(); it != sessions_.end();) it = it->second.expires < now ? sessions_.erase(it) : std::next(it);
+    while (sessions_.size() >= kMaxSessions) {  // the oldest goes
+      auto oldest = sessions_.begin();
+      for (auto it = sessions_.begin(); it != sessions_.end(); ++it)
+        if (it->second.expires < oldest->second.expires) oldest = it;
+      sessions_.erase(oldest);
+    }
+    sessions_[id] = Session{role, now + std::chrono::seconds(kSessionSeconds)};
+  }
+  res.set_header("Set-Cookie", std::string(kSessionCookie) + "=" + id + "; Path=/; Max-Age=" +
+                                   std::to_string(kSessionSeconds) + "; HttpOnly; SameSite=Strict" +
+                                   (options_.tls() ? "; Secure" : ""));
+  res.set_content(nlohmann::json{{"role", RoleName(role)}}.dump(), "application/json");
 }
 
 void LiveView::PublishFrame(const nlohmann::json& frame) {

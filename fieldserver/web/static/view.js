@@ -4,13 +4,13 @@
 // map's coordinate transform (tests and the curious use them).
 'use strict';
 (function () {
-  const token = new URLSearchParams(location.search).get('token');
-  const withToken = (path) => token ? path + (path.includes('?') ? '&' : '?') + 'token=' + encodeURIComponent(token) : path;
+  // Access is by the session cookie of the login exchange (the token goes
+  // in a POST body once, never in an address).
   const $ = (id) => document.getElementById(id);
   const palette = ['#f97316', '#22c55e', '#a855f7', '#06b6d4', '#eab308', '#ec4899', '#84cc16', '#f43f5e'];
 
   const view = {
-    config: null, frame: null, frames: 0, layer: null, flow: null,
+    config: null, frame: null, frames: 0, layer: null, flow: null, role: null,
     drawing: null, toCanvas: null, toWorld: null,
   };
   window.auvmapView = view;
@@ -60,7 +60,7 @@
   function selectedLayer() { return document.querySelector('input[name=layer]:checked').value; }
 
   async function fetchSlice(name, k) {
-    const r = await fetch(withToken('/api/layer?name=' + name + '&k=' + k));
+    const r = await fetch('/api/layer?name=' + name + '&k=' + k);
     if (!r.ok) throw new Error((await r.json()).error);
     return { values: new Float32Array(await r.arrayBuffer()), version: Number(r.headers.get('X-Layers-Version')) };
   }
@@ -363,7 +363,7 @@
 
   async function postWeights(body) {
     try {
-      const r = await fetch(withToken('/api/weights'), {
+      const r = await fetch('/api/weights', {
         method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(body) });
       const reply = await r.json();
       if (!r.ok) { message(reply.error, true); return null; }
@@ -419,9 +419,36 @@
   $('depth').addEventListener('input', () => { updateDepthLabel(); refreshLayer(true); });
   for (const id of ['show-flow', 'show-trails', 'show-plans']) $(id).addEventListener('change', draw);
 
+  // The session's role; with none, the login form until a token is given.
+  async function login() {
+    const r = await fetch('/api/session');
+    const role = r.ok ? (await r.json()).role : 'none';
+    if (role !== 'none') return role;
+    $('login').hidden = false;
+    return new Promise((resolve) => {
+      $('login-form').addEventListener('submit', async (ev) => {
+        ev.preventDefault();
+        const reply = await fetch('/api/login', {
+          method: 'POST', headers: { 'Content-Type': 'application/json' },
+          body: JSON.stringify({ token: $('login-token').value }) });
+        const body = await reply.json();
+        if (!reply.ok) { $('login-message').textContent = body.error; return; }
+        $('login-token').value = '';
+        $('login').hidden = true;
+        resolve(body.role);
+      });
+    });
+  }
+
   async function start() {
+    if (!view.role) {
+      view.role = await login();
+      $('role').textContent = view.role === 'operator' ? 'operator' : 'read-only';
+      if (view.role !== 'operator')
+        for (const el of document.querySelectorAll('#operator input, #operator button, #operator select')) el.disabled = true;
+    }
     try {
-      const r = await fetch(withToken('/api/config'));
+      const r = await fetch('/api/config');
       if (!r.ok) throw new Error((await r.json()).error);
       view.config = await r.json();
     } catch (e) {
@@ -432,7 +459,7 @@
     $('title').textContent = 'auvmap: ' + view.config.scenario;
     setupGeometry();
     draw();
-    const events = new EventSource(withToken('/api/events'));
+    const events = new EventSource('/api/events');
     events.onopen = () => { $('conn').textContent = 'live'; };
     events.onerror = () => { $('conn').textContent = 'reconnecting'; };
     events.onmessage = (ev) => onFrame(JSON.parse(ev.data));

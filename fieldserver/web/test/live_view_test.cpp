@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <thread>
@@ -123,35 +124,132 @@ TEST(LiveView, EventsCarryTheLatestFrameAndAStuckReaderHoldsNothingUp) {
   EXPECT_GE(view.frames_served(), 1u);
 }
 
-TEST(LiveView, BeyondLocalhostEveryApiRequestNeedsTheToken) {
-  EXPECT_THROW(ParseHttp("0.0.0.0:8080", ""), InputError);
+std::string TempFile(const std::string& name, const std::string& text) {
+  const std::string path = testing::TempDir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string Refusal(const std::string& spec, const HttpFiles& files) {
   try {
-    ParseHttp("0.0.0.0:8080", "");
+    ParseHttp(spec, files);
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "--http = 0.0.0.0:8080: beyond localhost the view needs an access token (--http-token-file)");
+    return e.what();
   }
-  EXPECT_FALSE(ParseHttp("off", ""));
-  EXPECT_EQ(ParseHttp("8081", "")->port, 8081);
-  EXPECT_EQ(ParseHttp("[::1]:0", "")->host, "::1");
-  EXPECT_THROW(ParseHttp("127.0.0.1:70000", ""), InputError);
-  EXPECT_THROW(ParseHttp("127.0.0.1:", ""), InputError);
-  const std::string file = testing::TempDir() + "/token";
-  std::ofstream(file) << "short\n";
-  EXPECT_THROW(ParseHttp("127.0.0.1:0", file), InputError);
-  std::ofstream(file) << "0123456789abcdef-token\n";
-  const auto o = ParseHttp("127.0.0.1:0", file);
+  return "accepted";
+}
+
+TEST(LiveView, TheOptionsAreCheckedBeforeAnythingStarts) {
+  const std::string op = TempFile("operator.token", "0123456789abcdef-operator\n");
+  const std::string viewer = TempFile("viewer.token", "0123456789abcdef-viewer\n");
+  const std::string cert = TempFile("view.pem", "x"), key = TempFile("view.key", "x");
+  EXPECT_FALSE(ParseHttp("off", {}));
+  EXPECT_EQ(ParseHttp("8081", {})->port, 8081);
+  EXPECT_EQ(ParseHttp("[::1]:0", {})->host, "::1");
+  EXPECT_THROW(ParseHttp("127.0.0.1:70000", {}), InputError);
+  EXPECT_THROW(ParseHttp("127.0.0.1:", {}), InputError);
+  EXPECT_EQ(Refusal("0.0.0.0:8080", {}),
+            "--http = 0.0.0.0:8080: beyond localhost the view needs an access token (--http-token-file)");
+  EXPECT_EQ(Refusal("0.0.0.0:8080", {op, "", "", ""}),
+            "--http = 0.0.0.0:8080: beyond localhost the view needs HTTPS (--http-cert and --http-key; `auvmap certs` "
+            "makes them), or its token crosses the network in clear");
+  EXPECT_EQ(Refusal("0.0.0.0:8080", {op, "", cert, key}), "accepted");
+  EXPECT_EQ(Refusal("127.0.0.1:0", {TempFile("short", "short\n"), "", "", ""}),
+            "--http-token-file = " + testing::TempDir() + "/short: the token (its first line) must have at least 16 characters");
+  EXPECT_EQ(Refusal("127.0.0.1:0", {"", viewer, "", ""}),
+            "--http-viewer-token-file = " + viewer + ": needs the operator's token beside it (--http-token-file)");
+  EXPECT_EQ(Refusal("127.0.0.1:0", {op, op, "", ""}),
+            "--http-viewer-token-file = " + op + ": must differ from the operator's token");
+  EXPECT_EQ(Refusal("127.0.0.1:0", {"", "", cert, ""}), "--http-cert = " + cert + ": needs its key (--http-key)");
+  EXPECT_EQ(Refusal("127.0.0.1:0", {"", "", "", key}), "--http-key = " + key + ": needs its certificate (--http-cert)");
+  EXPECT_EQ(Refusal("127.0.0.1:0", {"", "", "/nonexistent.pem", key}), "--http-cert = /nonexistent.pem: cannot be read");
+  const auto o = ParseHttp("127.0.0.1:0", {op, viewer, "", ""});
   ASSERT_TRUE(o);
-  EXPECT_EQ(o->token, "0123456789abcdef-token");
-  LiveView view(*o, Config(), mission::MissionWeights{});
-  EXPECT_EQ(view.url(), "http://127.0.0.1:" + std::to_string(view.port()) + "/?token=0123456789abcdef-token");
+  EXPECT_EQ(o->token, "0123456789abcdef-operator");
+  EXPECT_EQ(o->viewer_token, "0123456789abcdef-viewer");
+}
+
+// The session cookie a login answer sets ("" when none).
+std::string SessionCookie(const httplib::Result& r) {
+  if (!r) return "";
+  const std::string c = r->get_header_value("Set-Cookie");
+  return c.substr(0, c.find(';'));
+}
+
+TEST(LiveView, WithTokensEveryApiRequestNeedsALoginAndOnlyTheOperatorSetsWeights) {
+  HttpOptions o;
+  o.token = "0123456789abcdef-operator";
+  o.viewer_token = "0123456789abcdef-viewer";
+  LiveView view(o, Config(), mission::MissionWeights{});
+  EXPECT_EQ(view.url(), "http://127.0.0.1:" + std::to_string(view.port()) + "/");  // no token in it
   httplib::Client c("127.0.0.1", view.port());
   EXPECT_EQ(c.Get("/")->status, 200);  // the page holds no data
   EXPECT_EQ(c.Get("/api/config")->status, 401);
-  EXPECT_EQ(c.Get("/api/config?token=wrong-token-0123456")->status, 401);
-  EXPECT_EQ(c.Get("/api/config?token=0123456789abcdef-token")->status, 200);
-  EXPECT_EQ(c.Get("/api/config", {{"Authorization", "Bearer 0123456789abcdef-token"}})->status, 200);
-  EXPECT_EQ(c.Post("/api/weights", "{}", "application/json")->status, 401);
+  EXPECT_EQ(json::parse(c.Get("/api/session")->body)["role"], "none");
+  // A token in the address is refused even when right.
+  const auto in_url = c.Get("/api/config?token=0123456789abcdef-operator");
+  EXPECT_EQ(in_url->status, 400);
+  EXPECT_NE(in_url->body.find("token in the URL: refused"), std::string::npos);
+  EXPECT_EQ(c.Post("/api/login", R"({"token": "wrong-token-0123456"})", "application/json")->status, 401);
+  EXPECT_EQ(c.Post("/api/login", "not json", "application/json")->status, 400);
+  EXPECT_EQ(c.Post("/api/login", R"({"token": 7})", "application/json")->status, 400);
+
+  const auto as_viewer = c.Post("/api/login", R"({"token": "0123456789abcdef-viewer"})", "application/json");
+  ASSERT_EQ(as_viewer->status, 200);
+  EXPECT_EQ(json::parse(as_viewer->body)["role"], "viewer");
+  const std::string set = as_viewer->get_header_value("Set-Cookie");
+  EXPECT_NE(set.find("HttpOnly"), std::string::npos);
+  EXPECT_NE(set.find("SameSite=Strict"), std::string::npos);
+  EXPECT_EQ(set.find("Secure"), std::string::npos);  // plain HTTP on loopback
+  const httplib::Headers viewer = {{"Cookie", SessionCookie(as_viewer)}};
+  EXPECT_EQ(c.Get("/api/config", viewer)->status, 200);
+  EXPECT_EQ(json::parse(c.Get("/api/session", viewer)->body)["role"], "viewer");
+  const auto refused = c.Post("/api/weights", viewer, R"({"alpha_info": 2})", "application/json");
+  EXPECT_EQ(refused->status, 403);
+  EXPECT_EQ(json::parse(refused->body)["error"], "weights: only the operator may set them (this session is read-only)");
   EXPECT_TRUE(view.TakeWeights().empty());
+
+  const auto as_operator = c.Post("/api/login", R"({"token": "0123456789abcdef-operator"})", "application/json");
+  ASSERT_EQ(as_operator->status, 200);
+  const httplib::Headers op = {{"Cookie", SessionCookie(as_operator)}};
+  EXPECT_EQ(c.Post("/api/weights", op, R"({"alpha_info": 2})", "application/json")->status, 200);
+  EXPECT_EQ(c.Post("/api/weights", {{"Authorization", "Bearer 0123456789abcdef-operator"}}, R"({"alpha_info": 3})",
+                   "application/json")
+                ->status,
+            200);
+  EXPECT_EQ(view.TakeWeights().size(), 2u);
+  EXPECT_EQ(c.Get("/api/config", {{"Cookie", "auvmap_session=0123"}})->status, 401);  // a made-up session
+  EXPECT_EQ(c.Post("/api/logout", op, "", "application/json")->status, 200);
+  EXPECT_EQ(c.Get("/api/config", op)->status, 401);  // the session ended
+}
+
+// Runs a shell command; true when it exits 0.
+bool Shell(const std::string& command) { return std::system(command.c_str()) == 0; }
+
+TEST(LiveView, WithACertificateItServesHttpsOnly) {
+  const std::string dir = testing::TempDir();
+  ASSERT_TRUE(Shell("cd '" + dir + "' && openssl req -x509 -newkey ec -pkeyopt ec_paramgen_curve:P-256 -nodes -days 1 "
+                    "-subj /CN=localhost -addext subjectAltName=IP:127.0.0.1 -keyout view.key -out view.pem 2> /dev/null"));
+  HttpOptions o;
+  o.cert_file = dir + "/view.pem";
+  o.key_file = dir + "/view.key";
+  o.token = "0123456789abcdef-operator";
+  LiveView view(o, Config(), mission::MissionWeights{});
+  EXPECT_EQ(view.url(), "https://127.0.0.1:" + std::to_string(view.port()) + "/");
+  httplib::SSLClient tls("127.0.0.1", view.port());
+  tls.set_ca_cert_path(o.cert_file.c_str());
+  tls.enable_server_certificate_verification(true);
+  const auto login = tls.Post("/api/login", R"({"token": "0123456789abcdef-operator"})", "application/json");
+  ASSERT_TRUE(login) << httplib::to_string(login.error());
+  EXPECT_EQ(login->status, 200);
+  EXPECT_NE(login->get_header_value("Set-Cookie").find("; Secure"), std::string::npos);
+  EXPECT_EQ(tls.Get("/api/config", {{"Cookie", SessionCookie(login)}})->status, 200);
+  httplib::Client plain("127.0.0.1", view.port());
+  EXPECT_FALSE(plain.Get("/api/session"));  // no plain HTTP on the HTTPS port
+  // A certificate file that is not one.
+  HttpOptions bad = o;
+  bad.cert_file = TempFile("bad.pem", "not a certificate\n");
+  EXPECT_THROW(LiveView(bad, Config(), mission::MissionWeights{}), InputError);
 }
 
 }  // namespace

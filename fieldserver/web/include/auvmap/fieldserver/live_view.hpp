@@ -16,11 +16,22 @@
 /// The field server's loop only swaps pointers under a mutex (PublishFrame,
 /// PublishLayers, TakeWeights): nothing the browser does can block it. A
 /// stuck reader is dropped after a 2 s write timeout; at most 4 event
-/// streams at a time. Bound to localhost by default; bound to any other
-/// address it needs an access token, which every request must carry
-/// (`Authorization: Bearer TOKEN`, or `?token=TOKEN`, as the page does).
+/// streams at a time.
+///
+/// Access. Bound to localhost by default, where it may go without a token
+/// (everyone is the operator). With the operator's token (and a read-only
+/// viewer's token beside it) every /api/ request needs a role: a session
+/// cookie from the login exchange (POST /api/login with {"token": ...} in
+/// the body; HttpOnly, SameSite=Strict, Secure over HTTPS; 12 h) or
+/// `Authorization: Bearer TOKEN` (scripts). A token in a URL is refused:
+/// addresses end up in histories and logs. Only the operator may POST
+/// /api/weights; the viewer sees everything else. GET /api/session says
+/// the request's role; POST /api/logout ends its session. With a
+/// certificate and key it serves HTTPS only (needed beyond localhost).
 
 #include <atomic>
+#include <chrono>
+#include <map>
 #include <condition_variable>
 #include <cstdint>
 #include <memory>
@@ -38,6 +49,8 @@
 
 namespace httplib {
 class Server;
+struct Request;
+struct Response;
 }
 
 namespace auvmap::fieldserver {
@@ -53,8 +66,10 @@ class LiveView {
   LiveView(const LiveView&) = delete;
   LiveView& operator=(const LiveView&) = delete;
 
+  enum class Role { kNone, kViewer, kOperator };
+
   int port() const { return port_; }
-  /// http://HOST:PORT/ (with ?token=... when there is a token).
+  /// http://HOST:PORT/, or https:// with a certificate (never a token).
   std::string url() const;
 
   void PublishFrame(const nlohmann::json& frame);
@@ -68,7 +83,16 @@ class LiveView {
   std::uint64_t frames_served() const { return frames_served_.load(); }
 
  private:
-  bool Authorized(const std::string& header, const std::string& query_token) const;
+  /// The request's role: by its bearer token or its session.
+  Role RoleOf(const httplib::Request& req) const;
+  Role RoleOfToken(const std::string& token) const;
+  /// POST /api/login: a session for the token in the body.
+  void Login(const httplib::Request& req, httplib::Response& res);
+
+  struct Session {
+    Role role;
+    std::chrono::steady_clock::time_point expires;
+  };
 
   HttpOptions options_;
   std::unique_ptr<httplib::Server> server_;
@@ -86,6 +110,8 @@ class LiveView {
   std::vector<mission::MissionWeights> queued_;
   std::atomic<int> streams_{0};
   std::atomic<std::uint64_t> frames_served_{0};
+  mutable std::mutex sessions_mutex_;
+  std::map<std::string, Session> sessions_;  // by session id, at most 256
 };
 
 }  // namespace auvmap::fieldserver
