@@ -47,6 +47,12 @@
 // repair answer, a forgery of the seq after next (value 99, vehicle 1's
 // signature of the real one kept), so an unverifying receiver would take
 // the forgery before the real measurement comes. Prints how many it sent.
+//   auvmap-test-security --withdrawn WITHDRAWN_DIR OLD_DIR DOMAIN
+//
+// --withdrawn: the field server with the files of WITHDRAWN_DIR (agent-2
+// withdrawn: its crl.pem) and agents 1 and 2 with OLD_DIR (a vehicle that
+// never got the list): agent-1 still matches the field server, agent-2's
+// identity is refused at the handshake and matches nothing.
 //   auvmap-test-security --listen DOMAIN SECONDS
 //
 // --listen: a plain participant without credentials that prints, for each
@@ -173,6 +179,23 @@ class AnnouncementPrinter : public fdds::DomainParticipantListener {
   std::vector<std::string> lines_;
 };
 }  // namespace
+
+int Withdrawn(const std::string& withdrawn, const std::string& old, int domain) {
+  const auto local = TransportProfile::kLocalhost;
+  Participant shore(domain, "", local, 0.0, 0, Security{withdrawn, "fieldserver"});
+  [[maybe_unused]] auto reader = shore.MakeReader<::auvmap::Measurement>();  // what the writers match
+  auto matches = [&](const std::string& identity) {
+    Participant p(domain, "", local, 0.0, 0, Security{old, identity});
+    auto w = p.MakeWriter<::auvmap::Measurement>();
+    for (int i = 0; i < 60 && w.matched() < 1; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    return w.matched();
+  };
+  const int one = matches("agent-1");
+  Check(one == 1, "agent-1 still matches the field server that holds the revocation list (" + std::to_string(one) + ")");
+  const int two = matches("agent-2");
+  Check(two == 0, "the withdrawn agent-2 is refused at the handshake and matches nothing (" + std::to_string(two) + ")");
+  return failures == 0 ? 0 : 1;
+}
 
 // What a listener without credentials learns from the announcements, as
 // the fleet's own localhost participants discover each other.
@@ -341,6 +364,7 @@ int main(int argc, char** argv) {
     return RelayForger(argv[2], std::atoi(argv[3]), std::atof(argv[4]));
   if (argc == 4 && std::string(argv[1]) == "--rogue") return Rogue(std::atoi(argv[2]), std::atof(argv[3]));
   if (argc == 4 && std::string(argv[1]) == "--listen") return Listen(std::atoi(argv[2]), std::atof(argv[3]));
+  if (argc == 5 && std::string(argv[1]) == "--withdrawn") return Withdrawn(argv[2], argv[3], std::atoi(argv[4]));
   if (argc != 4) {
     std::fprintf(stderr, "usage: %s CERTS_DIR OTHER_FLEET_CERTS_DIR DOMAIN\n", argv[0]);
     return 2;

@@ -58,13 +58,30 @@ D=$((D + 1))
 timeout 30 "$CHECK" --expired expired certs "$D" > expired.log 2>&1 || { cat expired.log; fail "the expired certificate was accepted"; }
 grep -E "^(ok|FAIL)|refused at creation" expired.log | cut -c1-160
 
+# Withdrawal: agent-2 withdrawn from t = 30 s by the fleet's authority.
+"$TOOL" certs "$SRC/tests/data/fleet3.yaml" --out certs3 2> /dev/null || fail "certs for the scenario"
+cp -r certs3 certs3w
+"$TOOL" withdraw certs3w agent-2 --from-t 30 2> withdraw.log || fail "withdraw: $(cat withdraw.log)"
+cat withdraw.log
+grep -q "^withdraw agent-2 subject=CN=[0-9a-f]* signing_key_sha256=[0-9a-f]* from_t_s=30$" certs3w/withdrawn.txt ||
+  fail "the list: $(cat certs3w/withdrawn.txt)"
+openssl smime -verify -in certs3w/withdrawn.p7s -CAfile certs3w/ca.pem -out /dev/null 2> /dev/null || fail "the list is not signed"
+openssl verify -crl_check -CAfile certs3w/ca.pem -CRLfile certs3w/crl.pem certs3w/agent-2.pem > crl.log 2>&1 &&
+  fail "agent-2's certificate is not revoked"
+grep -q "certificate revoked" crl.log || fail "the revocation list: $(cat crl.log)"
+openssl verify -crl_check -CAfile certs3w/ca.pem -CRLfile certs3w/crl.pem certs3w/agent-1.pem > /dev/null || fail "agent-1 revoked"
+"$TOOL" withdraw certs3w sim 2> bad-withdraw.log && fail "the simulator's identity was withdrawn"
+grep -q "identity = sim: must be a vehicle's agent-<id>" bad-withdraw.log || fail "bad withdraw: $(cat bad-withdraw.log)"
+D=$((D + 1))
+timeout 60 "$CHECK" --withdrawn certs3w certs3 "$D" > withdrawn.log 2>&1 || { cat withdrawn.log; fail "the withdrawn identity"; }
+grep -E "^(ok|FAIL)" withdrawn.log
+
 # Commands only from their own agent: the secure simulator in lockstep
 # with agents 2 and 3 commanding their vehicles and vehicle 1 silent (its
 # agent never comes, so it drifts). In run "forged" agent-2's identity also
 # writes commands naming vehicle 1, hard over at full power, in every
 # partition it may write; its writer in vehicle 1's partition is refused.
 # Vehicle 1's trajectory is the same bit for bit as without the forger.
-"$TOOL" certs "$SRC/tests/data/fleet3.yaml" --out certs3 2> /dev/null || fail "certs for the scenario"
 commands_run() {  # NAME DOMAIN [agent-2's commander args]
   name=$1 dom=$2; shift 2
   timeout 90 "$SIM" --scenario "$SRC/tests/data/fleet3.yaml" --vehicles-dir "$SRC/vehicles" --domain "$dom" \

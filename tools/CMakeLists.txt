@@ -1,8 +1,10 @@
 # auvmap-tool: the launcher's native half (the ./auvmap script calls it).
 add_library(auvmap_tools STATIC src/field_demo.cpp src/sim_vehicle.cpp src/mission_plan.cpp src/supervisor.cpp
             src/launch.cpp src/compare.cpp src/fleet.cpp src/certs.cpp)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 target_link_libraries(auvmap_tools PUBLIC auvmap::io yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog
-                      PRIVATE auvmap::warnings)
+                      PRIVATE PkgConfig::HTTPLIB auvmap::warnings)
 target_compile_features(auvmap_tools PUBLIC cxx_std_17)
 if(AUVMAP_FUZZ)
   return()  # the fuzz build needs only the library

@@ -67,6 +67,7 @@ void RestoreFromJournal(AgentStep& core, Journal& journal, const std::string& pa
 void Persist(const StepActions& a, double clock_t_s, Journal& journal) {
   for (const auto& own : a.own) journal.AppendOwn(own.measurement, own.sample_seq);
   for (const auto& batch : a.journal) journal.Append(batch, clock_t_s);
+  if (a.withdrawals) journal.SetMeta(kWithdrawalsMeta, FormatWithdrawals(*a.withdrawals));
 }
 
 void Log(const std::vector<LogEvent>& events) {

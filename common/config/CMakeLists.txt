@@ -1,4 +1,4 @@
-auvmap_library(auvmap_config SOURCES src/scenario.cpp src/mission_weights.cpp
+auvmap_library(auvmap_config SOURCES src/scenario.cpp src/mission_weights.cpp src/withdrawals.cpp
   PUBLIC auvmap::field auvmap::vehicle auvmap::geo)
 auvmap_pure_numerics(auvmap_config)
 if(AUVMAP_BUILD_TESTS)

@@ -1,5 +1,5 @@
 # DDS helpers and IDL converters (the only part of common/ that sees Fast DDS).
-auvmap_library(auvmap_dds SOURCES src/participant.cpp src/convert.cpp src/gossip.cpp PUBLIC auvmap::auvmap_idl auvmap::common auvmap::io)
+auvmap_library(auvmap_dds SOURCES src/participant.cpp src/convert.cpp src/gossip.cpp src/withdrawal_port.cpp PUBLIC auvmap::auvmap_idl auvmap::common auvmap::io)
 
 if(AUVMAP_BUILD_TESTS)
   auvmap_add_test(auvmap_idl_test

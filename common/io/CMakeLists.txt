@@ -7,7 +7,7 @@ find_package(OpenSSL REQUIRED)
 auvmap_library(auvmap_io
   SOURCES src/journal.cpp src/signing.cpp src/atomic_file.cpp src/netcdf_flow.cpp src/cavity_cache.cpp
           src/config_files.cpp src/http_options.cpp src/host.cpp src/line_socket.cpp src/serial_line.cpp
-  PUBLIC auvmap::common auvmap::geo spdlog::spdlog
+  PUBLIC auvmap::common auvmap::geo auvmap::config spdlog::spdlog
   PRIVATE SQLite::SQLite3 OpenSSL::Crypto netCDF::netcdf)
 if(AUVMAP_BUILD_TESTS)
   auvmap_add_test(auvmap_io_test

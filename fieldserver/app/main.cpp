@@ -19,6 +19,7 @@
 #include "auvmap/common/atomic_file.hpp"
 #include "auvmap/common/journal.hpp"
 #include "auvmap/common/process.hpp"
+#include "auvmap/common/security_files.hpp"
 #include "auvmap/common/signing.hpp"
 #include "auvmap/fieldserver/dds/field_port.hpp"
 #include "auvmap/fieldserver/field_server_core.hpp"
@@ -126,6 +127,25 @@ void Keep(const fieldserver::dds::Taken& t, const FieldServerCore& core, Journal
     store.SetMeta("weights", WeightsToJson(core.weights()).dump());
     if (live) live->SetWeights(core.weights());
   }
+  for (const auto& list : t.withdrawals) {
+    record.PutWithdrawals(list, UtcNow());
+    store.SetMeta(kWithdrawalsMeta, FormatWithdrawals(list));
+  }
+}
+
+/// The operator's withdrawals from the page: honoured, marked in the
+/// store, published to the fleet.
+void TakeOperatorWithdrawals(LiveFeed& live, FieldServerCore& core, fieldserver::dds::FieldServerPort& port,
+                             Journal& store, MissionRecord& record) {
+  for (const auto& w : live.TakeWithdrawals()) {
+    const auto offer = port.PublishWithdrawals(core, w.signed_list, w.crl);
+    if (!offer.error.empty()) spdlog::warn("operator withdrawals: {}", offer.error);
+    if (!offer.list) continue;
+    record.PutWithdrawals(*offer.list, UtcNow());
+    store.SetMeta(kWithdrawalsMeta, FormatWithdrawals(*offer.list));
+    spdlog::warn("operator withdrawals revision {} published: {} identities withdrawn", offer.list->revision,
+                 offer.list->entries.size());
+  }
 }
 
 /// The operator's weights from the page: published to the fleet, adopted.
@@ -195,6 +215,12 @@ int Run(const Options& o) {
 
   std::unique_ptr<MeasurementVerifier> verifier;  // security on: only signed measurements are stored
   if (!o.security.empty()) verifier = std::make_unique<MeasurementVerifier>(o.security);
+  // A restart honours the withdrawals the store holds (they may be newer
+  // than the security directory's).
+  if (const WithdrawalList stored = record.Withdrawals(); stored.revision > 0) {
+    if (verifier) verifier->Withdraw(stored);
+    for (const auto& line : core.Withdraw(stored)) spdlog::warn("store {}: {}", store_path, line);
+  }
   fieldserver::dds::FieldServerPort port(s, {o.domain, o.transport, o.link_loss, o.comms_gate == "on", o.security}, verifier.get());
   if (verifier)
     core.SetBatchVerifier([&](std::uint16_t origin, const std::vector<std::uint8_t>& in,
@@ -204,6 +230,7 @@ int Run(const Options& o) {
   std::unique_ptr<LiveFeed> live;
   if (http) {
     page = std::make_unique<LiveView>(*http, view.Config(), core.weights());
+    if (!o.security.empty()) page->AcceptWithdrawals(o.security + "/" + security::kCaFile);
     live = std::make_unique<LiveFeed>(*page, view, velocities);
     spdlog::info("live view: {}", page->url());
   }
@@ -220,6 +247,7 @@ int Run(const Options& o) {
     const double now = wall();
     Keep(port.Collect(core, now), core, store, record, view, live.get(), now);
     if (live) TakeOperatorWeights(*live, core, port, store);
+    if (live) TakeOperatorWithdrawals(*live, core, port, store, record);
     for (const auto& why : core.DrainRejects()) process::LogReject(why);
     core.Advance(results);
     if (live) live->Tick(core, now);

@@ -3,12 +3,15 @@
 #include "auvmap/common/config_files.hpp"
 #include "auvmap/common/partitions.hpp"
 #include "auvmap/common/security_files.hpp"
+#include "auvmap/common/signing.hpp"
+#include "auvmap/common/withdrawals.hpp"
 
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
@@ -16,6 +19,8 @@
 #include <set>
 #include <sstream>
 
+#include <httplib.h>
+#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include "auvmap/common/demand.hpp"
@@ -230,11 +235,12 @@ Permissions PermissionsFor(const std::string& participant, const std::vector<int
     p.subscribe = {{Topics(kFromAgent), fleet}};
   } else if (participant == "fieldserver" || participant == "operator") {
     if (participant == "fieldserver")
-      p.publish = {{Topics(kGossip), {}}, {{"auvmap/weights"}, {}}};  // it answers repair requests; its live view is a console
+      p.publish = {{Topics(kGossip), {}}, {{"auvmap/weights", "auvmap/withdrawals"}, {}}};  // it answers repair requests; its live view is a console
     else
-      p.publish = {{{"auvmap/weights"}, {}}};
+      p.publish = {{{"auvmap/weights", "auvmap/withdrawals"}, {}}};
     std::vector<std::string> shared = Topics(kFleetWide, kGossip);
     shared.push_back("auvmap/weights");
+    shared.push_back("auvmap/withdrawals");
     p.subscribe = {{shared, {}}, {Topics(kToVehicle, kAgentNews), {every}}};
     if (participant == "fieldserver") p.subscribe.push_back({{"auvmap/modem_rx"}, {partition::kFieldServer}});
   } else if (participant.rfind("agent-", 0) == 0 && participant.size() > 6 && participant.size() <= 11 &&
@@ -242,7 +248,7 @@ Permissions PermissionsFor(const std::string& participant, const std::vector<int
     const std::string own = partition::Of(std::stoi(participant.substr(6)));
     p.publish = {{Topics(kGossip), {}}, {Topics(kFromAgent, kAgentNews), {own}}};
     std::vector<std::string> shared = Topics(kGossip);
-    for (const char* t : {"auvmap/clock", "auvmap/weights", "auvmap/links"}) shared.emplace_back(t);
+    for (const char* t : {"auvmap/clock", "auvmap/weights", "auvmap/links", "auvmap/withdrawals"}) shared.emplace_back(t);
     std::vector<std::string> mine = Topics(kToVehicle);
     mine.push_back("auvmap/modem_rx");
     p.subscribe = {{shared, {}}, {mine, {own}}, {Topics(kAgentNews), {every}}};
@@ -358,6 +364,105 @@ int RunCerts(const CertsOptions& o, std::ostream& log) {
   log << "auvmap certs: " << names.size() << " identities (";
   for (std::size_t i = 0; i < names.size(); ++i) log << (i ? ", " : "") << names[i];
   log << ") valid " << o.valid_days << " days, the live view's certificate and tokens, in " << o.out << "\n";
+  return 0;
+}
+
+namespace {
+
+std::string Slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::ostringstream text;
+  text << f.rdbuf();
+  return text.str();
+}
+
+std::string Chomp(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+  return s;
+}
+
+// The CRL of every certificate the authority's database holds revoked,
+// with `identity`'s revoked now (once).
+void RevokeAndListRevoked(const std::string& dir, const std::string& identity, int crl_days) {
+  const std::string db = dir + "ca-db/";
+  if (mkdir(db.c_str(), 0700) != 0 && errno != EEXIST)
+    throw InputError(db + ": cannot be created: " + std::strerror(errno));
+  if (!Exists(db + "index.txt")) Write(db + "index.txt", "");
+  if (!Exists(db + "crlnumber")) Write(db + "crlnumber", "01\n");
+  Write(db + "ca.cnf", "[ca]\ndefault_ca = fleet\n[fleet]\ndatabase = " + db + "index.txt\ncrlnumber = " + db +
+                           "crlnumber\ndefault_md = sha256\nunique_subject = no\ndefault_crl_days = " +
+                           std::to_string(crl_days) + "\n");
+  const std::string serial =
+      Chomp(Run({"openssl", "x509", "-in", dir + security::CertificateFile(identity), "-noout", "-serial"}));
+  const std::string hex = serial.substr(serial.find('=') + 1);
+  if (Slurp(db + "index.txt").find("\t" + hex + "\t") == std::string::npos)
+    Run({"openssl", "ca", "-config", db + "ca.cnf", "-keyfile", dir + security::kCaKeyFile, "-cert",
+         dir + security::kCaFile, "-revoke", dir + security::CertificateFile(identity), "-crl_reason", "keyCompromise"});
+  Run({"openssl", "ca", "-config", db + "ca.cnf", "-keyfile", dir + security::kCaKeyFile, "-cert", dir + security::kCaFile,
+       "-gencrl", "-out", dir + "crl.pem"});
+}
+
+// The files to a running mission's live view (POST /api/withdrawals).
+void SendWithdrawals(const WithdrawOptions& o, std::ostream& log) {
+  if (o.token_file.empty()) throw InputError("--send = " + o.send + ": needs the operator's token (--token-file)");
+  std::ifstream tf(o.token_file);
+  std::string token;
+  if (!tf || !std::getline(tf, token) || token.empty()) throw InputError("--token-file = " + o.token_file + ": cannot be read");
+  while (!token.empty() && (token.back() == '\r' || token.back() == ' ')) token.pop_back();
+  std::string base = o.send;
+  const auto scheme = base.find("://");
+  if (scheme == std::string::npos) throw InputError("--send = " + o.send + ": must be the live view's https://HOST:PORT/");
+  const auto path = base.find('/', scheme + 3);
+  if (path != std::string::npos) base = base.substr(0, path);
+  httplib::Client c(base);
+  if (base.rfind("https://", 0) == 0) {
+    c.set_ca_cert_path((o.dir + "/" + security::kCaFile).c_str());
+    c.enable_server_certificate_verification(true);
+  }
+  c.set_connection_timeout(10);
+  c.set_read_timeout(10);
+  const nlohmann::json body = {{"signed_list", Slurp(o.dir + "/withdrawn.p7s")}, {"crl", Slurp(o.dir + "/crl.pem")}};
+  const auto r = c.Post("/api/withdrawals", {{"Authorization", "Bearer " + token}}, body.dump(), "application/json");
+  if (!r) throw InputError("--send = " + o.send + ": no answer (" + httplib::to_string(r.error()) + ")");
+  if (r->status != 200) throw InputError("--send = " + o.send + ": refused (" + std::to_string(r->status) + "): " + r->body);
+  log << "auvmap withdraw: sent to " << base << ": " << r->body << "\n";
+}
+
+}  // namespace
+
+int RunWithdraw(const WithdrawOptions& o, std::ostream& log) {
+  if (o.dir.empty()) throw InputError("dir: must name the fleet's certificates directory");
+  const std::string dir = o.dir + "/";
+  if (!Exists(dir + security::kCaKeyFile))
+    throw InputError("dir = " + o.dir + ": holds no ca.key: withdraw where the fleet's authority is (on shore)");
+  if (!security::IsAgentIdentity(o.identity) || !Exists(dir + security::CertificateFile(o.identity)) ||
+      !Exists(dir + security::SigningPublicKeyFile(o.identity)))
+    throw InputError("identity = " + o.identity + ": must be a vehicle's agent-<id> with its certificate and signing key in " +
+                     o.dir);
+  if (!(o.from_t_s >= 0.0) || !std::isfinite(o.from_t_s))
+    throw InputError("--from-t = " + std::to_string(o.from_t_s) + ": must be a mission time >= 0 s");
+  if (o.crl_days < 1 || o.crl_days > 36500)
+    throw InputError("--crl-days = " + std::to_string(o.crl_days) + ": must be in [1, 36500]");
+  WithdrawalList list;
+  if (Exists(dir + "withdrawn.txt")) list = ParseWithdrawals(Slurp(dir + "withdrawn.txt"), dir + "withdrawn.txt");
+  ++list.revision;
+  std::string subject = Chomp(Run({"openssl", "x509", "-in", dir + security::CertificateFile(o.identity), "-noout",
+                                   "-subject", "-nameopt", "RFC2253"}));
+  subject = subject.substr(subject.find('=') + 1);
+  Withdrawal w{o.identity, subject, KeyFingerprint(dir + security::SigningPublicKeyFile(o.identity)), o.from_t_s};
+  auto it = std::find_if(list.entries.begin(), list.entries.end(), [&](const Withdrawal& e) { return e.identity == o.identity; });
+  if (it != list.entries.end())
+    *it = w;
+  else
+    list.entries.push_back(w);
+  Write(dir + "withdrawn.txt", FormatWithdrawals(list));
+  Run({"openssl", "smime", "-sign", "-in", dir + "withdrawn.txt", "-text", "-out", dir + "withdrawn.p7s", "-signer",
+       dir + security::kCaFile, "-inkey", dir + security::kCaKeyFile});
+  RevokeAndListRevoked(dir, o.identity, o.crl_days);
+  log << "auvmap withdraw: " << o.identity << " withdrawn from t = " << o.from_t_s << " s (revision " << list.revision
+      << ", " << list.entries.size() << " withdrawn): " << o.dir << "/withdrawn.p7s and " << o.dir
+      << "/crl.pem; deploy both into every participant's security directory\n";
+  if (!o.send.empty()) SendWithdrawals(o, log);
   return 0;
 }
 

@@ -81,6 +81,29 @@ struct CertsOptions {
 /// failing openssl (with its message).
 int RunCerts(const CertsOptions& o, std::ostream& log);
 
+/// `auvmap withdraw DIR IDENTITY --from-t S`: withdraws a vehicle's
+/// identity and signing key, with the fleet's authority in DIR (ca.key):
+/// adds it to `withdrawn.txt` (the next revision; a second withdrawal of
+/// the same identity moves its time), signs the list as `withdrawn.p7s`,
+/// revokes its certificate in the authority's database (`ca-db/`) and
+/// writes the certificate revocation list `crl.pem`. Deploy both files
+/// into every participant's security directory: a participant honours
+/// them when it starts.
+struct WithdrawOptions {
+  std::string dir;
+  std::string identity;  ///< agent-<id>
+  double from_t_s = 0.0;
+  int crl_days = 365;
+  /// During a mission: the live view's address (https://HOST:PORT/) to
+  /// send the files to, with the operator's token file; the field server
+  /// honours them and publishes them to the fleet. Its certificate is
+  /// checked against the fleet's authority (DIR/ca.pem).
+  std::string send;
+  std::string token_file;
+};
+/// \throws InputError naming the option, the value and the rule.
+int RunWithdraw(const WithdrawOptions& o, std::ostream& log);
+
 /// The participant names of a fleet file (its hosts' agents) or of a
 /// scenario (its vehicles), in the order above.
 std::vector<std::string> FleetParticipants(const std::string& fleet_file);

@@ -52,10 +52,11 @@ struct Cli {
   std::vector<double> report_times;
   auvmap::tools::FleetOptions fleet;
   auvmap::tools::CertsOptions certs;
+  auvmap::tools::WithdrawOptions withdraw;
   std::vector<std::string> table_dirs;
   auvmap::tools::ReplayOptions replay;
   CLI::App *flow_cmd = nullptr, *demo_cmd = nullptr, *sim_vehicle = nullptr, *run_cmd = nullptr, *cmp_cmd = nullptr,
-           *fleet_cmd = nullptr, *certs_cmd = nullptr, *table_cmd = nullptr, *replay_cmd = nullptr;
+           *fleet_cmd = nullptr, *certs_cmd = nullptr, *withdraw_cmd = nullptr, *table_cmd = nullptr, *replay_cmd = nullptr;
 };
 
 void AddFlowAndDemo(Cli& c) {
@@ -152,6 +153,16 @@ void AddCertsAndTable(Cli& c) {
   c.certs_cmd->add_option("--out", c.certs.out, "directory to write")->required();
   c.certs_cmd->add_option("--valid-days", c.certs.valid_days, "validity of the certificates and permissions");
   c.certs_cmd->add_flag("--overwrite", c.certs.overwrite, "replace the files of an earlier run");
+  c.withdraw_cmd = c.app.add_subcommand(
+      "withdraw", "withdraw a vehicle's identity and signing key: the signed list withdrawn.p7s and the revocation list crl.pem");
+  c.withdraw_cmd->add_option("dir", c.withdraw.dir, "the fleet's certificates (with ca.key)")->required();
+  c.withdraw_cmd->add_option("identity", c.withdraw.identity, "the vehicle's identity, agent-<id>")->required();
+  c.withdraw_cmd->add_option("--from-t", c.withdraw.from_t_s,
+                             "mission time (s) from which its measurements are refused (default 0: all)");
+  c.withdraw_cmd->add_option("--crl-days", c.withdraw.crl_days, "validity of the revocation list (days)");
+  c.withdraw_cmd->add_option("--send", c.withdraw.send,
+                             "during a mission: the live view's address (https://HOST:PORT/), which publishes them");
+  c.withdraw_cmd->add_option("--token-file", c.withdraw.token_file, "with --send: the operator's token file");
   c.certs_cmd->add_option("--http-name", c.certs.http_names,
                           "a name or address the live view is reached by beyond localhost (repeatable)");
 
@@ -208,6 +219,7 @@ int Dispatch(Cli& c) {
     return auvmap::tools::RunMission(c.run, std::cerr);
   }
   if (*c.certs_cmd) return auvmap::tools::RunCerts(c.certs, std::cerr);
+  if (*c.withdraw_cmd) return auvmap::tools::RunWithdraw(c.withdraw, std::cerr);
   if (*c.fleet_cmd) {
     c.fleet.run = c.run;
     return auvmap::tools::RunFleet(c.fleet, std::cerr);

@@ -115,10 +115,12 @@ void ReplayOptions::ValidateOrThrow() const {
 }
 
 Replayed ReplayMap(const Scenario& s, const FlowField& flow, const std::vector<PointMeasurement>& measurements,
-                   std::uint64_t step) {
+                   std::uint64_t step, const std::string& withdrawals) {
   Replayed r;
   r.knowledge = std::make_unique<Knowledge>(s, kFieldServerId, flow);
   r.knowledge->Restore(measurements);
+  // What the recorder withdrew (its journal keeps them, its map did not).
+  if (!withdrawals.empty()) r.withdrawn = ApplyWithdrawals(*r.knowledge, ParseWithdrawals(withdrawals, "withdrawals"));
   r.knowledge->AdvanceTo(step);
   r.step = r.knowledge->history().step();
   r.rejected = r.knowledge->counters().rejected;
@@ -146,7 +148,8 @@ int RunReplay(const ReplayOptions& o, std::ostream& log) {
   }
   s.ValidateOrThrow();
   const std::unique_ptr<FlowField> flow = MakeForecastFlow(s);
-  const Replayed r = ReplayMap(s, *flow, load.measurements, step);
+  const Replayed r = ReplayMap(s, *flow, load.measurements, step, record.Meta(kWithdrawalsMeta));
+  for (const auto& line : r.withdrawn) log << "auvmap replay: " << line << "\n";
   const std::string sum = Hex(r.knowledge->map().Checksum());
   log << "auvmap replay: " << load.measurements.size() << " measurements of " << source << " (" << load.skipped
       << " rows failed their check, " << r.rejected << " refused), to step " << r.step << ": map checksum " << sum

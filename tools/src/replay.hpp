@@ -43,11 +43,14 @@ struct Replayed {
   std::unique_ptr<Knowledge> knowledge;
   std::uint64_t step = 0;
   std::uint64_t rejected = 0;  ///< measurements the knowledge refused
+  std::vector<std::string> withdrawn;  ///< what the withdrawal list took out, per identity
 };
 
-/// Replays measurements (any order) to `step`. Pure.
+/// Replays measurements (any order) to `step`, without what the
+/// withdrawal list (FormatWithdrawals text, as the journal's meta keeps
+/// it; empty: none) withdraws. Pure.
 Replayed ReplayMap(const Scenario& s, const FlowField& flow, const std::vector<PointMeasurement>& measurements,
-                   std::uint64_t step);
+                   std::uint64_t step, const std::string& withdrawals = "");
 
 int RunReplay(const ReplayOptions& o, std::ostream& log);
 

@@ -85,6 +85,7 @@ StepActions AgentStep::Step(const Arrivals& in) {
   const std::optional<NavMessage> before = nav_;
   TakeNavigation(in.navs, out);
   if (nav_ && (!before || nav_->step != before->step || nav_->t_s != before->t_s)) nav_seen_s_ = in.now_s;
+  TakeWithdrawals(in.withdrawals, out);
   // One replay of the map for all the late measurements of this pass.
   knowledge_.Defer();
   TakeOwnSamples(in.samples, out);
@@ -259,6 +260,13 @@ void AgentStep::TakePeers(const Arrivals& in, StepActions& out) {
     } else {
       left_.erase(st.agent_id);
     }
+  }
+}
+
+void AgentStep::TakeWithdrawals(const std::vector<WithdrawalList>& lists, StepActions& out) {
+  for (const WithdrawalList& list : lists) {
+    for (const std::string& line : ApplyWithdrawals(knowledge_, list)) out.events.push_back({LogEvent::Level::kWarn, line});
+    out.withdrawals = list;
   }
 }
 

@@ -57,7 +57,7 @@ OwnSample FromIdl(const ::auvmap::SensorSample& s) {
   return st;
 }
 
-AgentPort::AgentPort(const Scenario& s, std::uint16_t id, const PortOptions& o, const MeasurementVerifier* verifier)
+AgentPort::AgentPort(const Scenario& s, std::uint16_t id, const PortOptions& o, MeasurementVerifier* verifier)
     : s_(s),
       id_(id),
       participant_(o.domain, "auvmap-agent-" + std::to_string(id), auvmap::dds::ParseTransport(o.transport), o.link_loss,
@@ -69,7 +69,9 @@ AgentPort::AgentPort(const Scenario& s, std::uint16_t id, const PortOptions& o, 
       comms_(participant_, s, id, o.comms_gate, (gossip_.SetVerifier(verifier), gossip_)),
       plan_w_(participant_.MakeWriter<::auvmap::PlannedPath>(auvmap::dds::VehiclePartition(id))),
       status_w_(participant_.MakeWriter<::auvmap::AgentStatus>(auvmap::dds::VehiclePartition(id))),
-      status_r_(participant_.MakeReader<::auvmap::AgentStatus>(auvmap::dds::kEveryVehicle)) {}
+      status_r_(participant_.MakeReader<::auvmap::AgentStatus>(auvmap::dds::kEveryVehicle)) {
+  if (verifier != nullptr) withdrawals_.emplace(participant_, o.security, *verifier);
+}
 
 Arrivals AgentPort::Collect(double now_s, long long clock_step) {
   Arrivals in;
@@ -79,6 +81,8 @@ Arrivals AgentPort::Collect(double now_s, long long clock_step) {
   const double mission_t = clock_step >= 0 ? static_cast<double>(clock_step) * s_.time_step_s : 0.0;
   comms_.Update(mission_t, in.rejects);
   if (clock_step >= 0) gossip_.SetMissionTime(mission_t, now_s);
+  // Withdrawals first: this pass's measurements are checked against them.
+  if (withdrawals_) in.withdrawals = withdrawals_->Take(in.rejects);
   auvmap::dds::GossipArrivals arrived = gossip_.Take(now_s);
   in.live = std::move(arrived.live);
   in.batches = std::move(arrived.batches);

@@ -59,7 +59,7 @@ bool GossipPort::Authentic(const PointMeasurement& m, std::uint16_t from, std::v
   if (verifier_ == nullptr) return true;
   const SignatureCheck c = verifier_->Verify(m);
   if (c == SignatureCheck::kValid) return true;
-  ++forged_;
+  ++(c == SignatureCheck::kWithdrawn ? withdrawn_ : forged_);
   rejects.push_back("measurement origin " + std::to_string(m.origin) + " seq " + std::to_string(m.seq) + " from " +
                     std::to_string(from) + ": " + ToString(c) + " (dropped: only its origin's signature is accepted)");
   return false;
@@ -185,7 +185,8 @@ std::vector<std::string> LinkFigures(const Participant& participant, const Gossi
                   std::to_string(gossip.bytes_spent()) + " bytes sent");
   if (participant.secure())
     out.push_back("security on: " + std::to_string(gossip.forged()) +
-                  " measurements dropped for a missing or invalid origin signature");
+                  " measurements dropped for a missing or invalid origin signature, " +
+                  std::to_string(gossip.withdrawn()) + " for a key the fleet's authority withdrew");
   if (participant.link_loss() > 0.0) {
     const auto dropped = participant.link_datagrams_dropped();
     out.push_back("link loss " + internal::FormatNumber(participant.link_loss()) + ": dropped " + std::to_string(dropped) + " of " +

@@ -225,6 +225,10 @@ Participant::Participant(int domain_id, const std::string& name, TransportProfil
     props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", file + security::kCaFile);
     props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", file + security::CertificateFile(security.identity));
     props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", file + security::PrivateKeyFile(security.identity));
+    // The identities the fleet's authority withdrew (`auvmap withdraw`):
+    // refused at every handshake of this participant.
+    if (::access((security.dir + "/" + security::kRevocationFile).c_str(), R_OK) == 0)
+      props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_crl", file + security::kRevocationFile);
     props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
     props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", file + security::kCaFile);
     props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", file + security::kGovernanceFile);

@@ -139,5 +139,126 @@ TEST_F(Signing, BadKeysAreRefusedWithTheFile) {
   EXPECT_THROW(MeasurementVerifier v(empty.string()), InputError);
 }
 
+// A withdrawal list signed by a fleet authority made here with the openssl
+// command, as `auvmap withdraw` signs it; `dir` gets ca.pem and
+// withdrawn.p7s.
+void SignWithdrawals(const fs::path& dir, const std::string& text, const fs::path& ca_dir) {
+  std::FILE* f = std::fopen((ca_dir / "withdrawn.txt").c_str(), "w");
+  std::fputs(text.c_str(), f);
+  std::fclose(f);
+  const std::string c = ca_dir.string();
+  ASSERT_EQ(std::system(("cd '" + c + "' && [ -f ca.key ] || openssl req -x509 -newkey ec -pkeyopt "
+                         "ec_paramgen_curve:P-256 -nodes -days 1 -subj /CN=test-authority -keyout ca.key -out ca.pem "
+                         "2> /dev/null")
+                            .c_str()),
+            0);
+  ASSERT_EQ(std::system(("cd '" + c + "' && openssl smime -sign -in withdrawn.txt -text -out '" +
+                         (dir / "withdrawn.p7s").string() + "' -signer ca.pem -inkey ca.key && cp ca.pem '" +
+                         (dir / "ca.pem").string() + "'")
+                            .c_str()),
+            0);
+}
+
+TEST(Withdrawals, TheListIsReadAsWrittenAndBadLinesAreNamed) {
+  const std::string key(64, 'a');
+  WithdrawalList list;
+  list.revision = 3;
+  list.entries.push_back({"agent-2", "CN=0123abcd", key, 30.5});
+  const WithdrawalList back = ParseWithdrawals(FormatWithdrawals(list), "w.txt");
+  EXPECT_EQ(back.revision, 3u);
+  ASSERT_EQ(back.entries.size(), 1u);
+  EXPECT_EQ(back.entries[0].identity, "agent-2");
+  EXPECT_EQ(back.entries[0].subject, "CN=0123abcd");
+  EXPECT_EQ(back.entries[0].signing_key_sha256, key);
+  EXPECT_EQ(back.entries[0].from_t_s, 30.5);
+  auto refusal = [](const std::string& text) {
+    try {
+      ParseWithdrawals(text, "w.txt");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string head = "auvmap withdrawals v1\nrevision 1\n";
+  EXPECT_EQ(refusal("revision 1\n"), "w.txt:1: 'revision 1': must begin with 'auvmap withdrawals v1'");
+  EXPECT_EQ(refusal("auvmap withdrawals v1\n"), "w.txt: revision: missing");
+  EXPECT_EQ(refusal(head + "withdraw sim subject=CN=x signing_key_sha256=" + key + " from_t_s=1\n"),
+            "w.txt:3: identity = sim: must be agent-<id> (a vehicle's)");
+  EXPECT_EQ(refusal(head + "withdraw agent-2 subject=CN=x signing_key_sha256=abc from_t_s=1\n"),
+            "w.txt:3: signing_key_sha256 = abc: must be 64 lower-case hex digits");
+  EXPECT_EQ(refusal(head + "withdraw agent-2 subject=CN=x signing_key_sha256=" + key + " from_t_s=-4\n"),
+            "w.txt:3: from_t_s = -4: must be a mission time >= 0 s");
+  EXPECT_EQ(refusal(head + "withdraw agent-2 subject=CN=x signing_key_sha256=" + key + " from_t_s=1\nwithdraw agent-2 subject=CN=x signing_key_sha256=" + key + " from_t_s=2\n"),
+            "w.txt:4: agent-2: withdrawn twice");
+  EXPECT_EQ(refusal(head + "allow agent-2\n"), "w.txt:3: 'allow': must be revision or withdraw");
+}
+
+TEST_F(Signing, AWithdrawnKeysLaterMeasurementsAreRefusedAndOnlyTheAuthoritysListCounts) {
+  const fs::path dir = dir_ / "withdrawn", ca = dir_ / "authority";
+  fs::create_directories(dir);
+  fs::create_directories(ca);
+  for (const char* f : {"agent-1.sign.pub", "agent-2.sign.pub"}) fs::copy_file(dir_ / f, dir / f);
+  const std::string key2 = KeyFingerprint((dir / "agent-2.sign.pub").string());
+  EXPECT_EQ(key2.size(), 64u);
+  EXPECT_NE(key2, KeyFingerprint((dir / "agent-1.sign.pub").string()));
+  SignWithdrawals(dir, "auvmap withdrawals v1\nrevision 1\nwithdraw agent-2 subject=CN=x signing_key_sha256=" + key2 +
+                           " from_t_s=20\n", ca);
+  MeasurementVerifier verifier(dir.string());
+  EXPECT_EQ(verifier.withdrawals().revision, 1u);
+  ASSERT_TRUE(verifier.WithdrawnFrom(2));
+  EXPECT_EQ(*verifier.WithdrawnFrom(2), 20.0);
+  EXPECT_FALSE(verifier.WithdrawnFrom(1));
+  MeasurementSigner signer2(2, Key(2)), signer1(1, Key(1));
+  PointMeasurement before = Sample(2), after = Sample(2), other = Sample(1);
+  before.t_s = 19.9;
+  after.t_s = 20.0;
+  other.t_s = 25.0;
+  signer2.Sign(before);
+  signer2.Sign(after);
+  signer1.Sign(other);
+  EXPECT_EQ(verifier.Verify(before), SignatureCheck::kValid);  // taken before its withdrawal
+  EXPECT_EQ(verifier.Verify(after), SignatureCheck::kWithdrawn);
+  EXPECT_EQ(verifier.Verify(other), SignatureCheck::kValid);
+  EXPECT_NE(verifier.WhyNot(2, {1, 2, 3}, signer2.SignBytes({1, 2, 3})), "");  // its acoustic batches too
+  EXPECT_EQ(verifier.WhyNot(1, {1, 2, 3}, signer1.SignBytes({1, 2, 3})), "");
+  // An older revision does not replace the list held.
+  EXPECT_FALSE(verifier.Withdraw(WithdrawalList{1, {}}));
+  EXPECT_TRUE(verifier.WithdrawnFrom(2));
+
+  // Altered after signing: refused, naming the file.
+  std::string text;
+  {
+    std::FILE* f = std::fopen((dir / "withdrawn.p7s").c_str(), "r");
+    char buf[8192];
+    text.assign(buf, std::fread(buf, 1, sizeof buf, f));
+    std::fclose(f);
+  }
+  const auto at = text.find("from_t_s=20");
+  ASSERT_NE(at, std::string::npos);
+  std::string altered = text;
+  altered.replace(at, 11, "from_t_s=90");
+  EXPECT_THROW(VerifiedContent(altered, (dir / "ca.pem").string(), "withdrawn.p7s"), InputError);
+  // Signed by another authority: refused.
+  const fs::path other_ca = dir_ / "other-authority";
+  fs::create_directories(other_ca);
+  const fs::path elsewhere = dir_ / "elsewhere";
+  fs::create_directories(elsewhere);
+  SignWithdrawals(elsewhere, "auvmap withdrawals v1\nrevision 1\n", other_ca);
+  std::string foreign;
+  {
+    std::FILE* f = std::fopen((elsewhere / "withdrawn.p7s").c_str(), "r");
+    char buf[8192];
+    foreign.assign(buf, std::fread(buf, 1, sizeof buf, f));
+    std::fclose(f);
+  }
+  try {
+    VerifiedContent(foreign, (dir / "ca.pem").string(), "withdrawn.p7s");
+    ADD_FAILURE() << "another authority's list was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("withdrawn.p7s: its signature is not the fleet authority's"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace auvmap

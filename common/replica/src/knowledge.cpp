@@ -74,6 +74,23 @@ PointMeasurement Knowledge::MakeOwn(double t, const Vector3& p, const Matrix3& c
   return m;
 }
 
+std::size_t Knowledge::Withdraw(std::uint16_t origin, double from_t_s) {
+  const std::uint64_t highest = log_.Highest(origin);
+  if (highest == 0) return 0;
+  std::vector<PointMeasurement> held = log_.Range(SeqSpan{origin, 1, highest}, log_.size(), Held::kAny);
+  std::size_t removed = 0;
+  history_.Defer();
+  for (const PointMeasurement& m : held) {
+    if (m.t_s < from_t_s) continue;
+    history_.Remove(m);
+    log_.Remove(m.origin, m.seq);
+    ++removed;
+  }
+  history_.Settle();
+  counters_.withdrawn += removed;
+  return removed;
+}
+
 AcceptResult Knowledge::Accept(const PointMeasurement& m) {
   auto why = CheckMeasurement(m);
   if (!why) why = Implausible(m);
@@ -111,6 +128,18 @@ AcceptResult Knowledge::Accept(const PointMeasurement& m) {
 void Knowledge::AdvanceTo(std::uint64_t step) {
   history_.Settle();
   while (history_.step() < step) history_.Advance();
+}
+
+std::vector<std::string> ApplyWithdrawals(Knowledge& k, const WithdrawalList& list) {
+  std::vector<std::string> lines;
+  for (const Withdrawal& w : list.entries) {
+    const auto origin = static_cast<std::uint16_t>(std::stoul(w.identity.substr(6)));  // ParseWithdrawals: agent-<id>
+    const std::size_t n = k.Withdraw(origin, w.from_t_s);
+    lines.push_back("withdrawals revision " + std::to_string(list.revision) + ": " + w.identity + " withdrawn from t = " +
+                    FormatNumber(w.from_t_s) + " s: " + std::to_string(n) +
+                    " of its measurements removed from the map; its later ones are refused");
+  }
+  return lines;
 }
 
 }  // namespace auvmap

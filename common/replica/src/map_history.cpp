@@ -132,6 +132,18 @@ HistoryResult MapHistory::Replace(const PointMeasurement& old, const PointMeasur
   return Refresh(std::min(k_old, k_new), r);
 }
 
+HistoryResult MapHistory::Remove(const PointMeasurement& m) {
+  HistoryResult r;
+  const std::uint64_t k = r.step = StepOf(m.t_s);
+  auto bucket = steps_.find(k);
+  AUVMAP_DEMAND(bucket != steps_.end());
+  auto at = std::find_if(bucket->second.begin(), bucket->second.end(),
+                         [&](const PointMeasurement& x) { return x.origin == m.origin && x.seq == m.seq; });
+  AUVMAP_DEMAND(at != bucket->second.end());
+  bucket->second.erase(at);
+  return Refresh(k, r);
+}
+
 void MapHistory::Settle() {
   deferring_ = false;
   if (!dirty_from_) return;

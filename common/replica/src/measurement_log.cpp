@@ -52,6 +52,19 @@ LogInsert MeasurementLog::Add(const PointMeasurement& m, PointMeasurement* repla
   return result;
 }
 
+bool MeasurementLog::Remove(std::uint16_t origin, std::uint64_t seq) {
+  const auto o = origins_.find(origin);
+  if (o == origins_.end()) return false;
+  const auto m = o->second.by_seq.find(seq);
+  if (m == o->second.by_seq.end()) return false;
+  --size_;
+  if (m->second.quantised) --quantised_;
+  o->second.by_seq.erase(m);
+  o->second.contiguous = std::min(o->second.contiguous, seq - 1);
+  o->second.contiguous_exact = std::min(o->second.contiguous_exact, seq - 1);
+  return true;
+}
+
 bool MeasurementLog::Has(std::uint16_t origin, std::uint64_t seq) const { return Find(origin, seq) != nullptr; }
 
 const PointMeasurement* MeasurementLog::Find(std::uint16_t origin, std::uint64_t seq) const {

@@ -140,6 +140,40 @@ TEST(Knowledge, ExactMeasurementsReplaceQuantisedOnesAndTheMapEndsAsIfOnlyExactO
   EXPECT_EQ(mixed.counters().peer, 40u);
 }
 
+TEST(Knowledge, AWithdrawnKeysMeasurementsLeaveTheMapAsIfTheyHadNeverCome) {
+  const Scenario s = Small();
+  const auto flow = MakeFlow(s);
+  // `never` holds vehicle 2's measurements and vehicle 3's before 25 s.
+  Knowledge withdrawn(s, 1, *flow), never(s, 1, *flow);
+  for (std::uint64_t step = 1; step <= 50; ++step) {
+    withdrawn.AdvanceTo(step);
+    never.AdvanceTo(step);
+    if (step > 40) continue;
+    for (const int origin : {2, 3}) {
+      const PointMeasurement m = Good(static_cast<std::uint16_t>(origin), step);
+      EXPECT_EQ(withdrawn.Accept(m).kind, Accepted::kNew);
+      if (origin == 2 || m.t_s < 25.0) {
+        EXPECT_EQ(never.Accept(m).kind, Accepted::kNew);
+      }
+    }
+  }
+  EXPECT_NE(withdrawn.map().Checksum(), never.map().Checksum());
+  // Vehicle 3's key withdrawn from t = 25 s: its 15 measurements since go,
+  // and the map is bit for bit the one that never held them.
+  EXPECT_EQ(withdrawn.Withdraw(3, 25.0), 15u);
+  EXPECT_EQ(withdrawn.counters().withdrawn, 15u);
+  EXPECT_EQ(withdrawn.log().size(), 65u);
+  EXPECT_EQ(withdrawn.log().Contiguous(3), 25u);
+  EXPECT_FALSE(withdrawn.log().Has(3, 26));
+  EXPECT_EQ(withdrawn.map().Checksum(), never.map().Checksum());
+  EXPECT_EQ(withdrawn.Withdraw(3, 25.0), 0u);  // nothing more to remove
+  EXPECT_EQ(withdrawn.Withdraw(9, 0.0), 0u);   // an origin never heard
+  // Later steps stay equal.
+  withdrawn.AdvanceTo(55);
+  never.AdvanceTo(55);
+  EXPECT_EQ(withdrawn.map().Checksum(), never.map().Checksum());
+}
+
 TEST(Knowledge, RestartContinuesItsSequenceAndRebuildsTheSameMap) {
   const Scenario s = Small();
   const auto flow = MakeFlow(s);

@@ -211,6 +211,8 @@ bool FieldServerCore::OfferWeights(const mission::MissionWeights& w) {
   return true;
 }
 
+std::vector<std::string> FieldServerCore::Withdraw(const WithdrawalList& list) { return ApplyWithdrawals(knowledge_, list); }
+
 void FieldServerCore::Reject(const std::string& why) {
   ++rejected_;
   rejects_.push_back(why);

@@ -1,5 +1,7 @@
 #include "auvmap/fieldserver/dds/field_port.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include "auvmap/common/security_files.hpp"
 #include "auvmap/dds/convert.hpp"
 
@@ -21,7 +23,7 @@ AgentRow FromIdl(const ::auvmap::AgentStatus& st) {
   return a;
 }
 
-FieldServerPort::FieldServerPort(const Scenario& s, const PortOptions& o, const MeasurementVerifier* verifier)
+FieldServerPort::FieldServerPort(const Scenario& s, const PortOptions& o, MeasurementVerifier* verifier)
     : s_(s),
       participant_(o.domain, "auvmap-fieldserver", auvmap::dds::ParseTransport(o.transport), o.link_loss,
                    s.seed * 65536u + 65535u, auvmap::dds::Security{o.security, security::kFieldServerIdentity},
@@ -37,6 +39,18 @@ FieldServerPort::FieldServerPort(const Scenario& s, const PortOptions& o, const 
       weights_r_(participant_.MakeReader<::auvmap::MissionWeights>()) {
   if (s.comms.enabled && s.comms.modem.enabled && s.comms.has_shore)
     modem_r_.emplace(participant_.MakeReader<::auvmap::ModemReception>(auvmap::dds::VehiclePartition(kFieldServerId)));
+  if (verifier != nullptr) withdrawals_.emplace(participant_, o.security, *verifier);
+}
+
+auvmap::dds::WithdrawalPort::Offer FieldServerPort::PublishWithdrawals(FieldServerCore& core, const std::string& signed_list,
+                                                                       const std::string& crl) {
+  if (!withdrawals_) return {std::nullopt, "withdrawals: need security on (--security)"};
+  auto offer = withdrawals_->Publish(signed_list, crl);
+  std::vector<std::string> ignored;
+  withdrawals_->Take(ignored);  // the list just published is the core's below
+  if (offer.list)
+    for (const auto& line : core.Withdraw(*offer.list)) spdlog::warn("{}", line);
+  return offer;
 }
 
 void FieldServerPort::Wait() { clock_r_.Wait(0.02); }
@@ -53,6 +67,12 @@ Taken FieldServerPort::Collect(FieldServerCore& core, double now_s) {
   const double mission_t = k >= 0 ? static_cast<double>(k) * s_.time_step_s : 0.0;
   comms_.Update(mission_t, rejects);
   if (k >= 0) gossip_.SetMissionTime(mission_t, now_s);
+  // Withdrawals first: this pass's measurements are checked against them.
+  if (withdrawals_)
+    for (auto& list : withdrawals_->Take(rejects)) {
+      for (const auto& line : core.Withdraw(list)) spdlog::warn("{}", line);
+      taken.withdrawals.push_back(std::move(list));
+    }
   auvmap::dds::GossipArrivals in = gossip_.Take(now_s);
   if (modem_r_) {
     std::vector<::auvmap::ModemReception> heard;

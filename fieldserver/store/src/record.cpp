@@ -102,6 +102,13 @@ MissionRecord::MissionRecord(const std::string& path) : path_(path) {
          " own INTEGER NOT NULL, peer INTEGER NOT NULL, rejected INTEGER NOT NULL, solves INTEGER NOT NULL,"
          " solve_median REAL NOT NULL, solve_p99 REAL NOT NULL, solve_max REAL NOT NULL, state TEXT NOT NULL,"
          " checksum_step INTEGER, checksum TEXT)");
+    Exec("CREATE TABLE IF NOT EXISTS withdrawal (revision INTEGER NOT NULL, identity TEXT NOT NULL,"
+         " origin INTEGER NOT NULL, subject TEXT NOT NULL, signing_key_sha256 TEXT NOT NULL, from_t REAL NOT NULL,"
+         " received_utc TEXT NOT NULL, PRIMARY KEY (revision, identity)) WITHOUT ROWID");
+    // The stored measurements the latest withdrawal list marks: kept (the
+    // record is whole), in no map.
+    Exec("CREATE VIEW IF NOT EXISTS withdrawn_measurement AS SELECT m.* FROM measurement m JOIN withdrawal w"
+         " ON w.origin = m.origin AND m.t >= w.from_t WHERE w.revision = (SELECT MAX(revision) FROM withdrawal)");
   } catch (const std::runtime_error& e) {
     sqlite3_close(db_);
     throw InputError("store '" + path + "': " + e.what());
@@ -219,6 +226,33 @@ std::map<std::uint16_t, AgentRow> MissionRecord::Agents() const {
     out[a.agent] = a;
   }
   return out;
+}
+
+void MissionRecord::PutWithdrawals(const WithdrawalList& list, const std::string& received_utc) {
+  Exec("BEGIN");
+  try {
+    for (const Withdrawal& w : list.entries) {
+      Statement s(db_, "INSERT OR REPLACE INTO withdrawal VALUES (?, ?, ?, ?, ?, ?, ?)");
+      s.Bind(1, std::uint64_t{list.revision}).Bind(2, w.identity).Bind(3, std::uint64_t{std::stoul(w.identity.substr(6))});
+      s.Bind(4, w.subject).Bind(5, w.signing_key_sha256).Bind(6, w.from_t_s).Bind(7, received_utc);
+      s.Run();
+    }
+    Exec("COMMIT");
+  } catch (...) {
+    Exec("ROLLBACK");
+    throw;
+  }
+}
+
+WithdrawalList MissionRecord::Withdrawals() const {
+  Statement s(db_, "SELECT revision, identity, subject, signing_key_sha256, from_t FROM withdrawal WHERE revision ="
+                   " (SELECT MAX(revision) FROM withdrawal) ORDER BY identity");
+  WithdrawalList list;
+  while (s.Step()) {
+    list.revision = static_cast<std::uint32_t>(s.Int(0));
+    list.entries.push_back(Withdrawal{s.Text(1), s.Text(2), s.Text(3), s.Real(4)});
+  }
+  return list;
 }
 
 }  // namespace auvmap::fieldserver

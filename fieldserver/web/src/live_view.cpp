@@ -9,6 +9,8 @@
 #include <httplib.h>
 
 #include "auvmap/common/demand.hpp"
+#include "auvmap/common/signing.hpp"
+#include "auvmap/common/withdrawals.hpp"
 
 namespace auvmap::fieldserver {
 
@@ -183,6 +185,7 @@ LiveView::LiveView(const HttpOptions& options, nlohmann::json config, const miss
     queued_.push_back(*p.weights);
     res.set_content(nlohmann::json{{"accepted", WeightsToJson(weights_)}}.dump(), "application/json");
   });
+  svr.Post("/api/withdrawals", [this](const httplib::Request& req, httplib::Response& res) { OfferWithdrawals(req, res); });
   svr.Get("/api/events", [this](const httplib::Request&, httplib::Response& res) {
     if (streams_.fetch_add(1) >= kMaxStreams) {
       streams_.fetch_sub(1);
@@ -309,6 +312,51 @@ std::vector<mission::MissionWeights> LiveView::TakeWeights() {
   std::vector<mission::MissionWeights> out;
   out.swap(queued_);
   return out;
+}
+
+void LiveView::AcceptWithdrawals(const std::string& ca_file) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  withdrawal_ca_ = ca_file;
+}
+
+std::vector<LiveView::WithdrawalOffer> LiveView::TakeWithdrawals() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<WithdrawalOffer> out;
+  out.swap(withdrawals_);
+  return out;
+}
+
+void LiveView::OfferWithdrawals(const httplib::Request& req, httplib::Response& res) {
+  if (RoleOf(req) != Role::kOperator)
+    return JsonError(res, 403, "withdrawals: only the operator may withdraw a vehicle (this session is read-only)");
+  std::string ca;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ca = withdrawal_ca_;
+  }
+  if (ca.empty()) return JsonError(res, 404, "withdrawals: need the field server's security on (--security)");
+  WithdrawalOffer offer;
+  WithdrawalList list;
+  try {
+    const nlohmann::json body = nlohmann::json::parse(req.body);
+    if (!body.is_object() || !body.contains("signed_list") || !body["signed_list"].is_string() || !body.contains("crl") ||
+        !body["crl"].is_string())
+      return JsonError(res, 400, "withdrawals: must be {\"signed_list\": withdrawn.p7s, \"crl\": crl.pem}, as text");
+    offer = {body["signed_list"].get<std::string>(), body["crl"].get<std::string>()};
+    list = ParseWithdrawals(VerifiedContent(offer.signed_list, ca, "withdrawals.signed_list"), "withdrawals.signed_list");
+  } catch (const nlohmann::json::exception& e) {
+    return JsonError(res, 400, std::string("withdrawals: not JSON (") + e.what() + ")");
+  } catch (const InputError& e) {
+    return JsonError(res, 400, e.what());
+  }
+  nlohmann::json withdrawn = nlohmann::json::array();
+  for (const Withdrawal& w : list.entries) withdrawn.push_back({{"identity", w.identity}, {"from_t_s", w.from_t_s}});
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    withdrawals_.push_back(std::move(offer));
+  }
+  res.set_content(nlohmann::json{{"accepted", {{"revision", list.revision}, {"withdrawn", withdrawn}}}}.dump(),
+                  "application/json");
 }
 
 void LiveView::SetWeights(const mission::MissionWeights& w) {

@@ -165,6 +165,10 @@ struct Arrivals {
   std::vector<PeerPlanMessage> plans;
   std::vector<PeerStatusMessage> statuses;
   std::vector<WeightsMessage> weights;
+  /// The fleet authority's withdrawals, verified by the adapter (its
+  /// signature, a newer revision): the withdrawn keys' measurements from
+  /// their times on leave the map.
+  std::vector<WithdrawalList> withdrawals;
   /// What the adapters refused before it reached the core (a message out
   /// of bounds, a forged signature): counted as rejects here.
   std::vector<std::string> rejects;
@@ -220,6 +224,9 @@ struct LogEvent {
 struct StepActions {
   std::vector<OwnMeasurement> own;
   std::vector<std::vector<PointMeasurement>> journal;  ///< the fleet's new ones, a transaction each
+  /// The withdrawal list honoured this pass (its measurements stay in the
+  /// journal; the journal keeps the list, so a replay leaves them out too).
+  std::optional<WithdrawalList> withdrawals;
   std::optional<CommandAction> command;
   std::optional<PlanAction> plan;
   std::optional<StatusReport> status;
@@ -308,6 +315,7 @@ class AgentStep {
   void ProgressIfDue(StepActions& out);
   void TakePeers(const Arrivals& in, StepActions& out);
   void TakeWeights(const std::vector<WeightsMessage>& weights, StepActions& out);
+  void TakeWithdrawals(const std::vector<WithdrawalList>& lists, StepActions& out);
   void CommandIfDue(double now_s, StepActions& out);
   /// The command guard: drops the step's command while it holds.
   void Guard(double now_s, StepActions& out);

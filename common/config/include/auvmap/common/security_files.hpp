@@ -22,6 +22,11 @@ namespace auvmap::security {
 inline const char* const kCaFile = "ca.pem";
 inline const char* const kCaKeyFile = "ca.key";
 inline const char* const kGovernanceFile = "governance.p7s";
+/// Optional, from `auvmap withdraw`: the withdrawn identities' certificate
+/// revocation list (DDS handshakes) and the signed list of withdrawn
+/// signing keys (measurements).
+inline const char* const kRevocationFile = "crl.pem";
+inline const char* const kWithdrawnFile = "withdrawn.p7s";
 inline const char* const kSimIdentity = "sim";
 inline const char* const kFieldServerIdentity = "fieldserver";
 /// The operator console's identity (it may publish the mission weights).

@@ -99,6 +99,8 @@ class GossipPort {
   /// the port.
   void SetVerifier(const MeasurementVerifier* v) { verifier_ = v; }
   std::uint64_t forged() const { return forged_; }
+  /// Measurements dropped for a key the fleet's authority withdrew.
+  std::uint64_t withdrawn() const { return withdrawn_; }
 
   /// The mission's clock read t_s at wall time wall_s (see GossipClock).
   void SetMissionTime(double t_s, double wall_s) { clock_.Mission(t_s, wall_s); }
@@ -125,7 +127,7 @@ class GossipPort {
   std::uint16_t self_;
   ReceiveGate* gate_ = nullptr;
   const MeasurementVerifier* verifier_ = nullptr;
-  std::uint64_t forged_ = 0;
+  std::uint64_t forged_ = 0, withdrawn_ = 0;
   /// False (counted, the reason in rejects) for a measurement that fails
   /// the verifier.
   bool Authentic(const PointMeasurement& m, std::uint16_t from, std::vector<std::string>& rejects);

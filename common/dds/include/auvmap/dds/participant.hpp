@@ -170,6 +170,7 @@ AUVMAP_TOPIC(RepairRequest, "auvmap/repair_request", true, false, false, 4, true
 AUVMAP_TOPIC(Digest, "auvmap/digest", false, false, false, 1, true)
 AUVMAP_TOPIC(PlannedPath, "auvmap/plan", true, true, false, 4, true)
 AUVMAP_TOPIC(MissionWeights, "auvmap/weights", true, true, false, 1, true)
+AUVMAP_TOPIC(Withdrawals, "auvmap/withdrawals", true, true, false, 1, true)
 AUVMAP_TOPIC(AgentStatus, "auvmap/status", false, false, false, 1, true)
 AUVMAP_TOPIC(CommsLinks, "auvmap/links", true, true, false, 1, false)
 // Acoustic frames between a participant and its modem: the vehicle's own

@@ -105,6 +105,11 @@ class Journal {
   std::unique_ptr<LocalFrame> frame_;  // set: rows carry lat and lon
 };
 
+/// The meta key of the withdrawal list a journal's owner honoured
+/// (FormatWithdrawals): its withdrawn measurements stay in the journal, in
+/// no map; a replay leaves them out the same way.
+inline constexpr const char* kWithdrawalsMeta = "withdrawals";
+
 /// The check a row carries: FNV-1a 64 over the fields' bytes.
 std::uint64_t RowCheck(const PointMeasurement& m);
 

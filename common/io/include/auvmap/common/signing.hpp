@@ -21,12 +21,23 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "auvmap/common/field_map.hpp"
+#include "auvmap/common/withdrawals.hpp"
 
 namespace auvmap {
+
+/// The content of an S/MIME document signed (openssl smime -sign -text)
+/// by the authority of `ca_pem_file`. \throws InputError naming `where`
+/// when it is not signed by that authority or was altered.
+std::string VerifiedContent(const std::string& smime, const std::string& ca_pem_file, const std::string& where);
+
+/// SHA-256 of a PEM public key's DER (SubjectPublicKeyInfo), 64 hex
+/// digits. \throws InputError naming the file.
+std::string KeyFingerprint(const std::string& public_key_pem_file);
 
 /// The bytes an origin signs for one measurement.
 std::vector<std::uint8_t> SignedBytes(const PointMeasurement& m);
@@ -51,13 +62,18 @@ class MeasurementSigner {
   std::unique_ptr<Key> key_;
 };
 
-enum class SignatureCheck { kValid, kUnsigned, kUnknownOrigin, kInvalid };
+/// kWithdrawn: a valid signature by a key the fleet's authority withdrew,
+/// over a measurement taken at or after its withdrawal time.
+enum class SignatureCheck { kValid, kUnsigned, kUnknownOrigin, kInvalid, kWithdrawn };
 const char* ToString(SignatureCheck c);
 
 class MeasurementVerifier {
  public:
-  /// Reads every agent-<id>.sign.pub in `dir`. \throws InputError for a
-  /// file that is not an Ed25519 public key, or when there is none.
+  /// Reads every agent-<id>.sign.pub in `dir`, and the authority's list of
+  /// withdrawn keys (withdrawn.p7s, checked against ca.pem) when there is
+  /// one. \throws InputError for a file that is not an Ed25519 public key,
+  /// when there is none, or for a withdrawal list that is not the
+  /// authority's or not well formed.
   explicit MeasurementVerifier(const std::string& dir);
   ~MeasurementVerifier();
   MeasurementVerifier(const MeasurementVerifier&) = delete;
@@ -73,9 +89,20 @@ class MeasurementVerifier {
                      const std::array<std::uint8_t, 64>& signature) const;
   std::size_t origins() const { return keys_.size(); }
 
+  /// Honours a (verified) withdrawal list: a measurement signed by a
+  /// listed key and taken at or after its from_t_s is kWithdrawn from now
+  /// on. A list of a lower revision than the one held is ignored (false).
+  bool Withdraw(const WithdrawalList& list);
+  const WithdrawalList& withdrawals() const { return withdrawals_; }
+  /// The origin's withdrawal time, if its key is withdrawn.
+  std::optional<double> WithdrawnFrom(std::uint16_t origin) const;
+
  private:
   struct Key;
   std::map<std::uint16_t, std::unique_ptr<Key>> keys_;
+  std::map<std::uint16_t, std::string> fingerprints_;  // each key's SHA-256
+  std::map<std::uint16_t, double> withdrawn_from_;
+  WithdrawalList withdrawals_;
 };
 
 }  // namespace auvmap

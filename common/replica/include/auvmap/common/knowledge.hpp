@@ -24,6 +24,7 @@
 #include "auvmap/common/flow_field.hpp"
 #include "auvmap/common/map_history.hpp"
 #include "auvmap/common/measurement_log.hpp"
+#include "auvmap/common/withdrawals.hpp"
 #include "auvmap/common/scenario.hpp"
 
 namespace auvmap {
@@ -51,6 +52,7 @@ inline bool Durable(const AcceptResult& r, const PointMeasurement& m) {
 struct KnowledgeCounters {
   std::uint64_t own = 0, peer = 0, duplicates = 0, conflicts = 0, rejected = 0;
   std::uint64_t quantised = 0, upgraded = 0;  ///< peer ones held quantised; of them, replaced by the exact one
+  std::uint64_t withdrawn = 0;  ///< removed for a key the fleet's authority withdrew
 };
 
 class Knowledge {
@@ -80,6 +82,12 @@ class Knowledge {
   /// rate allows by then.
   std::optional<std::string> Implausible(const PointMeasurement& m) const;
 
+  /// Removes every held measurement of `origin` taken at or after
+  /// from_t_s (its key was withdrawn: they may be a captured vehicle's) from
+  /// the log and the map, which then is as if they had never been held.
+  /// Returns how many.
+  std::size_t Withdraw(std::uint16_t origin, double from_t_s);
+
   /// Holds back the map's replays until Settle (MapHistory::Defer): for
   /// the many late measurements of one pass.
   void Defer() { history_.Defer(); }
@@ -104,5 +112,10 @@ class Knowledge {
   std::map<std::uint16_t, double> rate_hz_;  // per vehicle of the fleet
   double last_t_s_;
 };
+
+/// Withdraws from `k` what each identity of the list (agent-<id>) measured
+/// from its time on (Knowledge::Withdraw); one line per identity saying
+/// how many went, for the owner's log.
+std::vector<std::string> ApplyWithdrawals(Knowledge& k, const WithdrawalList& list);
 
 }  // namespace auvmap

@@ -97,6 +97,10 @@ class MapHistory {
   /// from the earlier of their steps). \pre old is held.
   HistoryResult Replace(const PointMeasurement& old, const PointMeasurement& m);
 
+  /// Removes `m` (held; same origin and seq): the map then is as if it had
+  /// never been held (replayed from its step). \pre m is held.
+  HistoryResult Remove(const PointMeasurement& m);
+
   /// Defers the replays of late measurements until Settle (map() is not
   /// current in between): many late ones (a repair batch, the catch-up
   /// after a surfacing) then cost one replay from the earliest step they

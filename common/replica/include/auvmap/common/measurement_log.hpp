@@ -53,6 +53,9 @@ class MeasurementLog {
   /// exact m replaces a quantised one held (kUpgraded; the one replaced is
   /// copied to `replaced` when given).
   LogInsert Add(const PointMeasurement& m, PointMeasurement* replaced = nullptr);
+  /// Removes (origin, seq); false when it is not held. The contiguous
+  /// marks fall back below it.
+  bool Remove(std::uint16_t origin, std::uint64_t seq);
   bool Has(std::uint16_t origin, std::uint64_t seq) const;
   const PointMeasurement* Find(std::uint16_t origin, std::uint64_t seq) const;
 

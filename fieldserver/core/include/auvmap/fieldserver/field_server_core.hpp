@@ -114,6 +114,11 @@ class FieldServerCore {
   /// Weights the operator set (checked by the live view): adopted.
   void AdoptWeights(const mission::MissionWeights& w) { weights_ = w; }
 
+  /// Honours a verified withdrawal list: the withdrawn keys' measurements
+  /// from their times on leave the map (they stay in the store, marked).
+  /// Returns a line per identity for the log.
+  std::vector<std::string> Withdraw(const WithdrawalList& list);
+
   /// Counts a refused input; DrainRejects hands the messages to the log.
   void Reject(const std::string& why);
   std::vector<std::string> DrainRejects();

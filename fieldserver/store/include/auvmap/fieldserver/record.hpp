@@ -8,7 +8,7 @@
 ///
 /// Writes are idempotent: a metrics row replaces the row of its step, a plan
 /// is kept once per (agent, step), a status or checksum replaces the
-/// agent's previous one.
+/// agent's previous one, a withdrawal list is kept per revision.
 ///
 /// Thread safety: none; one record per process and file.
 
@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "auvmap/common/frames.hpp"
+#include "auvmap/common/withdrawals.hpp"
 #include "auvmap/fieldserver/fleet_rows.hpp"
 #include "auvmap/fieldserver/metrics.hpp"
 
@@ -43,6 +44,13 @@ class MissionRecord {
 
   void PutAgent(const AgentRow& a);
   std::map<std::uint16_t, AgentRow> Agents() const;
+
+  /// The fleet authority's withdrawal list as the field server honoured it
+  /// (table `withdrawal`; the view `withdrawn_measurement` holds the stored
+  /// measurements it marks, which no map holds). Withdrawals(): the latest
+  /// revision (revision 0: none).
+  void PutWithdrawals(const WithdrawalList& list, const std::string& received_utc);
+  WithdrawalList Withdrawals() const;
 
  private:
   void Exec(const char* sql) const;

@@ -30,6 +30,7 @@ class LiveFeed {
   std::vector<mission::MissionWeights> TakeWeights() { return view_.TakeWeights(); }
   /// Weights learnt elsewhere: the page's next ones build on them.
   void SetWeights(const mission::MissionWeights& w) { view_.SetWeights(w); }
+  std::vector<LiveView::WithdrawalOffer> TakeWithdrawals() { return view_.TakeWithdrawals(); }
 
  private:
   LiveView& view_;

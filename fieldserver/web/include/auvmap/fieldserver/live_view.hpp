@@ -11,7 +11,12 @@
 ///   fastest (flow: the north components, then the east ones);
 /// - POST /api/weights: the operator's weights and zones (JSON, see
 ///   WeightsFromJson); accepted ones are queued for the field server's loop,
-///   which publishes them as MissionWeights.
+///   which publishes them as MissionWeights;
+/// - POST /api/withdrawals: the operator's withdrawal of lost vehicles
+///   (JSON {"signed_list": withdrawn.p7s, "crl": crl.pem}, as `auvmap
+///   withdraw` wrote them; security on): checked against the fleet's
+///   authority here and queued for the loop, which honours and publishes
+///   them.
 ///
 /// The field server's loop only swaps pointers under a mutex (PublishFrame,
 /// PublishLayers, TakeWeights): nothing the browser does can block it. A
@@ -80,6 +85,15 @@ class LiveView {
   /// next accepted ones build on them and number after them.
   void SetWeights(const mission::MissionWeights& w);
 
+  /// POST /api/withdrawals is served, its lists checked against this
+  /// authority (the security directory's ca.pem). Without: 404.
+  void AcceptWithdrawals(const std::string& ca_file);
+  struct WithdrawalOffer {
+    std::string signed_list, crl;
+  };
+  /// The withdrawal files accepted since the last call, oldest first.
+  std::vector<WithdrawalOffer> TakeWithdrawals();
+
   std::uint64_t frames_served() const { return frames_served_.load(); }
 
  private:
@@ -88,6 +102,8 @@ class LiveView {
   Role RoleOfToken(const std::string& token) const;
   /// POST /api/login: a session for the token in the body.
   void Login(const httplib::Request& req, httplib::Response& res);
+  /// POST /api/withdrawals.
+  void OfferWithdrawals(const httplib::Request& req, httplib::Response& res);
 
   struct Session {
     Role role;
@@ -108,6 +124,8 @@ class LiveView {
   std::shared_ptr<const MapLayers> layers_;
   mission::MissionWeights weights_;  // the latest accepted or learnt
   std::vector<mission::MissionWeights> queued_;
+  std::string withdrawal_ca_;
+  std::vector<WithdrawalOffer> withdrawals_;
   std::atomic<int> streams_{0};
   std::atomic<std::uint64_t> frames_served_{0};
   mutable std::mutex sessions_mutex_;

@@ -14,12 +14,14 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "auvmap/agent/agent_step.hpp"
 #include "auvmap/dds/gossip.hpp"
 #include "auvmap/dds/participant.hpp"
+#include "auvmap/dds/withdrawal_port.hpp"
 
 namespace auvmap::agent::dds {
 
@@ -34,8 +36,10 @@ using auvmap::dds::PortOptions;
 class AgentPort {
  public:
   /// \throws InputError for a bad transport or missing security files.
-  AgentPort(const Scenario& s, std::uint16_t id, const PortOptions& o,
-            const MeasurementVerifier* verifier);
+  /// With a verifier (security on) the port also takes the fleet
+  /// authority's withdrawals (WithdrawalPort) and hands the verified lists
+  /// to the core.
+  AgentPort(const Scenario& s, std::uint16_t id, const PortOptions& o, MeasurementVerifier* verifier);
 
   /// Everything the fleet sent, for the step at wall time now_s
   /// (clock_step: the mission's step, for the comms gate and the
@@ -72,6 +76,7 @@ class AgentPort {
   auvmap::dds::Reader<::auvmap::MissionWeights> weights_r_;
   auvmap::dds::GossipPort gossip_;
   auvmap::dds::CommsGatePort comms_;
+  std::optional<auvmap::dds::WithdrawalPort> withdrawals_;
   auvmap::dds::Writer<::auvmap::PlannedPath> plan_w_;
   auvmap::dds::Writer<::auvmap::AgentStatus> status_w_;
   auvmap::dds::Reader<::auvmap::AgentStatus> status_r_;

@@ -17,6 +17,7 @@
 
 #include "auvmap/dds/gossip.hpp"
 #include "auvmap/dds/participant.hpp"
+#include "auvmap/dds/withdrawal_port.hpp"
 #include "auvmap/fieldserver/field_server_core.hpp"
 
 namespace auvmap::fieldserver::dds {
@@ -33,12 +34,17 @@ struct Taken {
   std::vector<PlanRow> plans;
   std::vector<AgentRow> statuses;       ///< the rows as updated
   bool weights_adopted = false;         ///< the fleet's topic brought newer weights
+  /// The fleet authority's withdrawals newly honoured (verified; held by
+  /// the core already).
+  std::vector<WithdrawalList> withdrawals;
 };
 
 class FieldServerPort {
  public:
   /// \throws InputError for a bad transport or missing security files.
-  FieldServerPort(const Scenario& s, const PortOptions& o, const MeasurementVerifier* verifier);
+  /// With a verifier (security on) it also takes and publishes the fleet
+  /// authority's withdrawals (WithdrawalPort).
+  FieldServerPort(const Scenario& s, const PortOptions& o, MeasurementVerifier* verifier);
 
   /// Waits at most 20 ms for the next clock.
   void Wait();
@@ -50,6 +56,10 @@ class FieldServerPort {
   /// Publishes weights (the operator's, or at the start the kept ones for
   /// agents that join late).
   void PublishWeights(const mission::MissionWeights& w);
+  /// The operator's withdrawal files: checked, honoured by the verifier and
+  /// the core, published. Needs security on.
+  auvmap::dds::WithdrawalPort::Offer PublishWithdrawals(FieldServerCore& core, const std::string& signed_list,
+                                                        const std::string& crl);
   /// The digest, when due.
   void DigestIfDue(const Knowledge& k, double now_s);
   /// The reliable writers' acknowledgements, for up to `seconds`.
@@ -77,6 +87,7 @@ class FieldServerPort {
   auvmap::dds::Writer<::auvmap::MissionWeights> weights_w_;
   auvmap::dds::Reader<::auvmap::MissionWeights> weights_r_;
   std::optional<auvmap::dds::Reader<::auvmap::ModemReception>> modem_r_;  // the shore gateway's modem
+  std::optional<auvmap::dds::WithdrawalPort> withdrawals_;
 };
 
 }  // namespace auvmap::fieldserver::dds
