@@ -12,6 +12,10 @@ add_test(NAME security.certs_authenticate_encrypt_and_control_access
           $<TARGET_FILE:auvmap-test-commander>)
 set_tests_properties(security.certs_authenticate_encrypt_and_control_access PROPERTIES TIMEOUT 180)
 
+add_test(NAME security.withdrawn_vehicle_mid_mission_reaches_no_map
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/withdraw_process_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR})
+set_tests_properties(security.withdrawn_vehicle_mid_mission_reaches_no_map PROPERTIES TIMEOUT 180)
+
 add_test(NAME security.flood_of_bad_measurements_bounded_and_rejected
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/flood_process_test.sh $<TARGET_FILE:auvmap-tool> ${PROJECT_SOURCE_DIR}
           $<TARGET_FILE:auvmap-test-security>)

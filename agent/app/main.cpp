@@ -121,6 +121,10 @@ int Run(const Options& o) {
   const Signing signing = OpenSigning(o);
   AgentStep::SignHook sign;
   if (signing.signer) sign = [&](PointMeasurement& m) { signing.signer->Sign(m); };
+  // A restart honours the withdrawals its journal kept (a vehicle's
+  // security directory may be read-only); the port hands them to the core.
+  if (signing.verifier && !journal.Meta(kWithdrawalsMeta).empty())
+    signing.verifier->Withdraw(ParseWithdrawals(journal.Meta(kWithdrawalsMeta), journal_path + ": withdrawals"));
   agent::dds::AgentPort port(s, setup.vehicle_id, {o.domain, o.transport, o.link_loss, o.comms_gate == "on", o.security},
                       signing.verifier.get());
   AgentStepConfig step = o.step;

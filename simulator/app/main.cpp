@@ -219,8 +219,16 @@ class Simulation {
     // never see the clock move), and for the field server's truth reader
     // when truth goes out: one matched a few steps late had no truth of
     // step 0 to score it against, and a run's figures then depended on it.
+    // Matched on the writer's side is not enough: the field server's
+    // reader takes the snapshot only once it has discovered the writer too,
+    // and in a fast lockstep mission the next snapshot (the writer keeps the
+    // last) could replace step 0's first. So step 0 waits until the truth
+    // is acknowledged.
     const bool truth_out = truth_fits_ && s_.simulator.truth_snapshot_interval_s > 0.0 && o_.wait_readers > 0;
-    auto listening = [&] { return port_.clock_readers() >= o_.wait_readers && (!truth_out || port_.truth_readers() >= 1); };
+    auto listening = [&] {
+      return port_.clock_readers() >= o_.wait_readers &&
+             (!truth_out || (port_.truth_readers() >= 1 && port_.truth_delivered()));
+    };
     auto ready = [&] { return board_.Complete(k) && (k > 0 || listening()); };
     while (!ready() && !process::StopRequested()) {
       const double left = Seconds(deadline - Clock::now());

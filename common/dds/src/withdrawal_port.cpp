@@ -62,7 +62,6 @@ WithdrawalPort::Offer WithdrawalPort::Publish(const std::string& signed_list, co
     o.error = e.what();
     return o;
   }
-  pending_.push_back(*o.list);
   if (!writer_) writer_.emplace(participant_.MakeWriter<::auvmap::Withdrawals>());
   ::auvmap::Withdrawals msg;
   msg.revision(o.list->revision);

@@ -245,10 +245,22 @@ bool FieldServerCore::AwaitsTruth(std::uint64_t k) const {
 }
 
 bool FieldServerCore::AwaitsMeasurements(std::uint64_t k) const {
+  // At the mission's start an agent of the fleet not heard yet may only be
+  // still in discovery: its measurements are awaited too (a fast lockstep
+  // mission's first snapshots were otherwise scored without them).
+  if (clock_step_ < c_.snapshot_wait_steps)
+    for (const VehicleConfig& v : s_.vehicles)
+      if (heard_.count(static_cast<std::uint16_t>(v.id)) == 0) return true;
   for (const auto& [agent, h] : heard_) {
     if (static_cast<long long>(h.step) + c_.snapshot_wait_steps < clock_step_) continue;  // fell silent
+    // Its digests hold none of its own yet: at the start its first
+    // measurements may be on the way, so they are awaited (within the
+    // wait); later an agent that measures nothing holds nothing back.
     const auto reported = own_through_.find(agent);
-    if (reported == own_through_.end()) continue;  // its digests hold none of its own
+    if (reported == own_through_.end()) {
+      if (clock_step_ < c_.snapshot_wait_steps) return true;
+      continue;
+    }
     const auto at = reported->second.lower_bound(k);
     if (at == reported->second.end() || knowledge_.log().Contiguous(agent) < at->second) return true;
   }

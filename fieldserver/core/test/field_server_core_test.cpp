@@ -152,9 +152,37 @@ TEST(FieldServerCore, ASnapshotWaitsForTheMeasurementsTheAgentsTookUpToIt) {
   EXPECT_EQ(f.sink.rows.back().step, 30u);
 }
 
+TEST(FieldServerCore, AtTheStartAnAgentNotHeardYetIsAwaitedWithinTheWait) {
+  Fixture f(20);
+  const std::vector<float> prior(100, 10.0f);
+  for (std::uint64_t k : {0u, 5u}) f.core.TakeTruth(k, 10, 10, 1, prior);
+  f.core.TakeDigest(1, 6, 0, {{1, 0, 0}}, 0.0);  // agent 1 heard (nothing of its own yet); agent 2 in discovery
+  f.core.TakeClock({7});
+  f.core.Advance(f.sink);
+  EXPECT_TRUE(f.sink.rows.empty());  // step 0 waits for agent 2
+  f.core.TakeDigest(2, 6, 0, {{2, 0, 0}}, 0.0);
+  f.core.TakeClock({8});
+  f.core.Advance(f.sink);
+  EXPECT_EQ(f.sink.rows.size(), 2u);  // steps 0 and 5
+  // One that never comes holds the start only until the wait is over.
+  Fixture g(20);
+  for (std::uint64_t k : {0u, 5u}) g.core.TakeTruth(k, 10, 10, 1, prior);
+  g.core.TakeDigest(1, 6, 0, {{1, 0, 0}}, 0.0);
+  g.core.TakeClock({19});
+  g.core.Advance(g.sink);
+  EXPECT_TRUE(g.sink.rows.empty());
+  g.core.TakeClock({20});
+  g.core.Advance(g.sink);
+  EXPECT_EQ(g.sink.rows.size(), 2u);  // steps 0 and 5: the start's wait is over for every step
+}
+
 TEST(FieldServerCore, ASnapshotWaitsForItsLateTruthWithinTheWait) {
   Fixture f(20);  // truth every 5 steps, waited for up to 20 steps of the clock
   const std::vector<float> prior(100, 10.0f);
+  for (const int agent : {1, 2}) {  // heard, with nothing of their own to wait for
+    const auto id = static_cast<std::uint16_t>(agent);
+    f.core.TakeDigest(id, 100, 0, {{id, 0, 0}}, 0.0);
+  }
   f.core.TakeClock({7});
   f.core.Advance(f.sink);
   EXPECT_TRUE(f.sink.rows.empty());  // step 0 waits for its truth

@@ -46,8 +46,6 @@ auvmap::dds::WithdrawalPort::Offer FieldServerPort::PublishWithdrawals(FieldServ
                                                                        const std::string& crl) {
   if (!withdrawals_) return {std::nullopt, "withdrawals: need security on (--security)"};
   auto offer = withdrawals_->Publish(signed_list, crl);
-  std::vector<std::string> ignored;
-  withdrawals_->Take(ignored);  // the list just published is the core's below
   if (offer.list)
     for (const auto& line : core.Withdraw(*offer.list)) spdlog::warn("{}", line);
   return offer;

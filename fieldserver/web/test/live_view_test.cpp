@@ -223,6 +223,28 @@ TEST(LiveView, WithTokensEveryApiRequestNeedsALoginAndOnlyTheOperatorSetsWeights
   EXPECT_EQ(c.Get("/api/config", op)->status, 401);  // the session ended
 }
 
+TEST(LiveView, OnlyTheOperatorWithdrawsAndOnlyTheAuthoritysListIsTaken) {
+  HttpOptions o;
+  o.token = "0123456789abcdef-operator";
+  o.viewer_token = "0123456789abcdef-viewer";
+  LiveView view(o, Config(), mission::MissionWeights{});
+  httplib::Client c("127.0.0.1", view.port());
+  const httplib::Headers op = {{"Authorization", "Bearer 0123456789abcdef-operator"}};
+  const std::string body = R"({"signed_list": "not signed", "crl": "none"})";
+  EXPECT_EQ(c.Post("/api/withdrawals", op, body, "application/json")->status, 404);  // security off
+  view.AcceptWithdrawals(TempFile("ca.pem", "not a certificate\n"));
+  const auto viewer = c.Post("/api/withdrawals", {{"Authorization", "Bearer 0123456789abcdef-viewer"}}, body,
+                             "application/json");
+  EXPECT_EQ(viewer->status, 403);
+  EXPECT_EQ(json::parse(viewer->body)["error"],
+            "withdrawals: only the operator may withdraw a vehicle (this session is read-only)");
+  EXPECT_EQ(c.Post("/api/withdrawals", op, R"({"signed_list": 1})", "application/json")->status, 400);
+  const auto unsigned_list = c.Post("/api/withdrawals", op, body, "application/json");
+  EXPECT_EQ(unsigned_list->status, 400);
+  EXPECT_NE(unsigned_list->body.find("withdrawals.signed_list"), std::string::npos) << unsigned_list->body;
+  EXPECT_TRUE(view.TakeWithdrawals().empty());
+}
+
 // Runs a shell command; true when it exits 0.
 bool Shell(const std::string& command) { return std::system(command.c_str()) == 0; }
 

@@ -161,7 +161,11 @@ AUVMAP_TOPIC(NavEstimate, "auvmap/nav", true, false, false, 1, false)
 AUVMAP_TOPIC(SensorSample, "auvmap/sample", true, true, false, 4096, false)
 AUVMAP_TOPIC(ActuatorCommand, "auvmap/actuators", true, false, false, 1, false)
 AUVMAP_TOPIC(SetpointCommand, "auvmap/setpoints", true, false, false, 1, false)
-AUVMAP_TOPIC(TruthSnapshot, "auvmap/truth", true, true, false, 1, false)
+// Truth snapshots: the last 4 (transient local), so a field server whose
+// loop is slow at its start does not lose step 0's to step 10's before it
+// takes it (keep-last 1 did, in a fast lockstep mission, and step 0 then
+// had no RMSE).
+AUVMAP_TOPIC(TruthSnapshot, "auvmap/truth", true, true, false, 4, false)
 // Measurements: a late joiner gets each origin's last 4096 from every
 // writer (transient local); older ones come by repair.
 AUVMAP_TOPIC(Measurement, "auvmap/measurement", true, true, false, 4096, true)

@@ -36,7 +36,8 @@ class WithdrawalPort {
 
   /// Checks and honours the files (`auvmap withdraw`'s withdrawn.p7s and
   /// crl.pem) and publishes them to the fleet. Returns the list (and a note
-  /// when it could not be saved), or why not (the rule) and no list.
+  /// when it could not be saved), or why not (the rule) and no list; the
+  /// caller hands the list to its core (Take does not return it).
   struct Offer {
     std::optional<WithdrawalList> list;
     std::string error;

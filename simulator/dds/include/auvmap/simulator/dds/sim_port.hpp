@@ -48,6 +48,9 @@ class SimulatorPort {
   /// Readers matched to the clock (the agents' vehicles, the field server).
   int clock_readers() const { return clock_w_.matched(); }
   int truth_readers() const { return truth_w_.matched(); }
+  /// Every matched truth reader has acknowledged the snapshots written (a
+  /// reader that matched the writer before it discovered it has not yet).
+  bool truth_delivered() { return truth_w_.WaitForAcks(0.0); }
 
   /// Waits up to `seconds` for a command (actuators or setpoints).
   void Wait(double seconds);
@@ -84,7 +87,10 @@ class SimulatorPort {
   /// Each vehicle's commands and modem frames, read in its own partition
   /// alone: what names another vehicle there is refused (a vehicle is
   /// moved only by what is written in its partition, which with security
-  /// only its own agent may write).
+  /// only its own agent may write). A reader per vehicle, not one for the
+  /// fleet's partitions: a reader keeps the last command per vehicle, so in
+  /// a shared one a command written in another partition under this
+  /// vehicle's id would displace its own before it is taken.
   struct VehicleInbox {
     auvmap::dds::Reader<::auvmap::ActuatorCommand> actuators;
     auvmap::dds::Reader<::auvmap::SetpointCommand> setpoints;
