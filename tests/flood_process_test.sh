@@ -15,7 +15,7 @@ CHECK=$3
 . "$SRC/tests/lib.sh"
 D=${AUVMAP_TEST_DOMAIN:-116}
 "$TOOL" certs "$SRC/tests/data/fleet3.yaml" --out certs 2> /dev/null || fail "certs"
-"$CHECK" --flood "$D" 18 certs > flood.log 2>&1 &
+timeout 60 "$CHECK" --flood "$D" 18 certs > flood.log 2>&1 &
 flood=$!
 timeout 120 "$TOOL" run "$SRC/tests/data/fleet3.yaml" --duration 60 --realtime 4 --domain "$D" --out run --security certs \
   --vehicles-dir "$SRC/vehicles" --no-progress 2> run.log || fail "the run exited $?"

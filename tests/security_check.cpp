@@ -143,6 +143,7 @@ int Rogue(int domain, double seconds) {
   std::printf("rogue heard %zu samples (measurements %zu, plans %zu, statuses %zu, clock %zu); sent %llu forged\n",
               heard + p.size() + st.size() + c.size(), heard, p.size(), st.size(), c.size(),
               static_cast<unsigned long long>(seq - 1000000));
+  std::fflush(stdout);  // before the participant goes: a teardown killed by the test's timeout keeps it
   return 0;
 }
 
@@ -250,6 +251,7 @@ int RelayForger(const std::string& dir, int domain, double seconds) {
     }
   }
   std::printf("relay forger sent %llu forgeries\n", static_cast<unsigned long long>(sent));
+  std::fflush(stdout);  // before the participant goes: a teardown killed by the test's timeout keeps it
   return 0;
 }
 
@@ -352,6 +354,7 @@ int Flood(int domain, double seconds, const std::string& dir) {
     if (b_w.Write(batch)) sent += batch.measurements().size();
   }
   std::printf("flood sent %llu measurements\n", static_cast<unsigned long long>(sent));
+  std::fflush(stdout);  // before the participant goes: a teardown killed by the test's timeout keeps it
   return 0;
 }
 

@@ -120,9 +120,9 @@ echo "vehicle 1: the same $(wc -l < plain.v1) steps with and without agent-2's f
 # forgeries reached the store, every receiver dropped the relayed ones and
 # vehicle 1's stored measurements are exactly its own.
 D=$((D + 1))
-"$CHECK" --rogue "$D" 40 > rogue.log 2>&1 &
+timeout 90 "$CHECK" --rogue "$D" 40 > rogue.log 2>&1 &
 rogue=$!
-"$CHECK" --relay-forger certs3 "$D" 40 > forger.log 2>&1 &
+timeout 90 "$CHECK" --relay-forger certs3 "$D" 40 > forger.log 2>&1 &
 forger=$!
 # A second implementation without credentials: Cyclone DDS on the loopback
 # with unicast discovery (as in the interop test), reading and forging.
