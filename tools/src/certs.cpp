@@ -1,6 +1,7 @@
 #include "certs.hpp"
 
 #include "auvmap/common/config_files.hpp"
+#include "auvmap/common/http_options.hpp"
 #include "auvmap/common/partitions.hpp"
 #include "auvmap/common/security_files.hpp"
 #include "auvmap/common/signing.hpp"
@@ -369,13 +370,6 @@ int RunCerts(const CertsOptions& o, std::ostream& log) {
 
 namespace {
 
-std::string Slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::ostringstream text;
-  text << f.rdbuf();
-  return text.str();
-}
-
 std::string Chomp(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
   return s;
@@ -395,7 +389,7 @@ void RevokeAndListRevoked(const std::string& dir, const std::string& identity, i
   const std::string serial =
       Chomp(Run({"openssl", "x509", "-in", dir + security::CertificateFile(identity), "-noout", "-serial"}));
   const std::string hex = serial.substr(serial.find('=') + 1);
-  if (Slurp(db + "index.txt").find("\t" + hex + "\t") == std::string::npos)
+  if (ReadTextFile(db + "index.txt", "the authority's database").find("\t" + hex + "\t") == std::string::npos)
     Run({"openssl", "ca", "-config", db + "ca.cnf", "-keyfile", dir + security::kCaKeyFile, "-cert",
          dir + security::kCaFile, "-revoke", dir + security::CertificateFile(identity), "-crl_reason", "keyCompromise"});
   Run({"openssl", "ca", "-config", db + "ca.cnf", "-keyfile", dir + security::kCaKeyFile, "-cert", dir + security::kCaFile,
@@ -405,10 +399,7 @@ void RevokeAndListRevoked(const std::string& dir, const std::string& identity, i
 // The files to a running mission's live view (POST /api/withdrawals).
 void SendWithdrawals(const WithdrawOptions& o, std::ostream& log) {
   if (o.token_file.empty()) throw InputError("--send = " + o.send + ": needs the operator's token (--token-file)");
-  std::ifstream tf(o.token_file);
-  std::string token;
-  if (!tf || !std::getline(tf, token) || token.empty()) throw InputError("--token-file = " + o.token_file + ": cannot be read");
-  while (!token.empty() && (token.back() == '\r' || token.back() == ' ')) token.pop_back();
+  const std::string token = ReadToken("--token-file", o.token_file);
   std::string base = o.send;
   const auto scheme = base.find("://");
   if (scheme == std::string::npos) throw InputError("--send = " + o.send + ": must be the live view's https://HOST:PORT/");
@@ -421,7 +412,8 @@ void SendWithdrawals(const WithdrawOptions& o, std::ostream& log) {
   }
   c.set_connection_timeout(10);
   c.set_read_timeout(10);
-  const nlohmann::json body = {{"signed_list", Slurp(o.dir + "/withdrawn.p7s")}, {"crl", Slurp(o.dir + "/crl.pem")}};
+  const nlohmann::json body = {{"signed_list", ReadTextFile(o.dir + "/withdrawn.p7s", "withdrawal list")},
+                                {"crl", ReadTextFile(o.dir + "/crl.pem", "revocation list")}};
   const auto r = c.Post("/api/withdrawals", {{"Authorization", "Bearer " + token}}, body.dump(), "application/json");
   if (!r) throw InputError("--send = " + o.send + ": no answer (" + httplib::to_string(r.error()) + ")");
   if (r->status != 200) throw InputError("--send = " + o.send + ": refused (" + std::to_string(r->status) + "): " + r->body);
@@ -444,7 +436,7 @@ int RunWithdraw(const WithdrawOptions& o, std::ostream& log) {
   if (o.crl_days < 1 || o.crl_days > 36500)
     throw InputError("--crl-days = " + std::to_string(o.crl_days) + ": must be in [1, 36500]");
   WithdrawalList list;
-  if (Exists(dir + "withdrawn.txt")) list = ParseWithdrawals(Slurp(dir + "withdrawn.txt"), dir + "withdrawn.txt");
+  if (Exists(dir + "withdrawn.txt")) list = ParseWithdrawals(ReadTextFile(dir + "withdrawn.txt", "withdrawal list"), dir + "withdrawn.txt");
   ++list.revision;
   std::string subject = Chomp(Run({"openssl", "x509", "-in", dir + security::CertificateFile(o.identity), "-noout",
                                    "-subject", "-nameopt", "RFC2253"}));

@@ -9,13 +9,6 @@
 
 namespace auvmap {
 
-bool IsLoopback(const std::string& host) {
-  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
-}
-
-namespace {
-
-// The token in a file's first line. \throws InputError naming the option.
 std::string ReadToken(const std::string& option, const std::string& file) {
   std::ifstream f(file);
   if (!f) throw InputError(option + " = " + file + ": cannot be read");
@@ -25,6 +18,12 @@ std::string ReadToken(const std::string& option, const std::string& file) {
   if (token.size() < 16) throw InputError(option + " = " + file + ": the token (its first line) must have at least 16 characters");
   return token;
 }
+
+bool IsLoopback(const std::string& host) {
+  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+}
+
+namespace {
 
 void RequireReadable(const std::string& option, const std::string& file) {
   if (::access(file.c_str(), R_OK) != 0) throw InputError(option + " = " + file + ": cannot be read");

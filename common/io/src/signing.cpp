@@ -1,6 +1,7 @@
 #include "auvmap/common/signing.hpp"
 
 #include <dirent.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstring>
@@ -11,6 +12,7 @@
 #include <openssl/pkcs7.h>
 #include <openssl/x509.h>
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/security_files.hpp"
 
@@ -120,13 +122,9 @@ MeasurementVerifier::MeasurementVerifier(const std::string& dir) {
   if (keys_.empty())
     throw InputError("--security = " + dir + ": holds no agent-<id>.sign.pub (make the files with `auvmap certs`)");
   const std::string list_file = dir + "/" + security::kWithdrawnFile;
-  if (std::FILE* f = std::fopen(list_file.c_str(), "r")) {
-    std::string smime;
-    char buf[4096];
-    for (std::size_t got; (got = std::fread(buf, 1, sizeof buf, f)) > 0;) smime.append(buf, got);
-    std::fclose(f);
-    Withdraw(ParseWithdrawals(VerifiedContent(smime, dir + "/ca.pem", list_file), list_file));
-  }
+  if (::access(list_file.c_str(), F_OK) == 0)
+    Withdraw(ParseWithdrawals(
+        VerifiedContent(ReadTextFile(list_file, "withdrawal list"), dir + "/" + security::kCaFile, list_file), list_file));
 }
 
 bool MeasurementVerifier::Withdraw(const WithdrawalList& list) {

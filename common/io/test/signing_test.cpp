@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 
+#include "auvmap/common/config_files.hpp"
 #include "auvmap/common/demand.hpp"
 
 namespace auvmap {
@@ -226,13 +227,7 @@ TEST_F(Signing, AWithdrawnKeysLaterMeasurementsAreRefusedAndOnlyTheAuthoritysLis
   EXPECT_TRUE(verifier.WithdrawnFrom(2));
 
   // Altered after signing: refused, naming the file.
-  std::string text;
-  {
-    std::FILE* f = std::fopen((dir / "withdrawn.p7s").c_str(), "r");
-    char buf[8192];
-    text.assign(buf, std::fread(buf, 1, sizeof buf, f));
-    std::fclose(f);
-  }
+  const std::string text = ReadTextFile((dir / "withdrawn.p7s").string(), "list");
   const auto at = text.find("from_t_s=20");
   ASSERT_NE(at, std::string::npos);
   std::string altered = text;
@@ -244,13 +239,7 @@ TEST_F(Signing, AWithdrawnKeysLaterMeasurementsAreRefusedAndOnlyTheAuthoritysLis
   const fs::path elsewhere = dir_ / "elsewhere";
   fs::create_directories(elsewhere);
   SignWithdrawals(elsewhere, "auvmap withdrawals v1\nrevision 1\n", other_ca);
-  std::string foreign;
-  {
-    std::FILE* f = std::fopen((elsewhere / "withdrawn.p7s").c_str(), "r");
-    char buf[8192];
-    foreign.assign(buf, std::fread(buf, 1, sizeof buf, f));
-    std::fclose(f);
-  }
+  const std::string foreign = ReadTextFile((elsewhere / "withdrawn.p7s").string(), "list");
   try {
     VerifiedContent(foreign, (dir / "ca.pem").string(), "withdrawn.p7s");
     ADD_FAILURE() << "another authority's list was accepted";

@@ -32,6 +32,10 @@ struct HttpFiles {
   std::string key;           ///< --http-key
 };
 
+/// The access token in a file's first line. \throws InputError naming the
+/// option, the file and the rule (readable, 16 characters or more).
+std::string ReadToken(const std::string& option, const std::string& file);
+
 /// Whether a host name or address is this host's loopback.
 bool IsLoopback(const std::string& host);
 
