@@ -4,8 +4,10 @@
 # operator withdraws agent-2 from 5 s before then (`auvmap withdraw ...
 # --send`, through the live view, with the operator's token). Then:
 # - the field server and agents 1 and 3 removed what they held of vehicle
-#   2's measurements since then from their maps and refused the later ones
-#   (counted in their logs);
+#   2's measurements since then from their maps, and took none of the
+#   measurements and digests agent-2's participant wrote afterwards
+#   (counted in their logs by topic), while still taking its plans and
+#   statuses;
 # - their final maps agree, and the field server's is the store's
 #   measurements less those the withdrawal marks (`auvmap replay`
 #   reproduces its checksum, and the view withdrawn_measurement lists the
@@ -43,8 +45,16 @@ for p in auvmap-fieldserver auvmap-agent-1 auvmap-agent-3; do
   grep -q "withdrawals revision 1: agent-2 withdrawn from t = $from s: [0-9]* of its measurements removed" "$log" ||
     fail "$p did not honour the withdrawal"
   n=$(sed -n "s/.*security on: [0-9]* measurements dropped for a missing or invalid origin signature, \([0-9]*\) for a key.*/\1/p" "$log" | tail -n 1)
-  echo "$p: $(grep -o "agent-2 withdrawn from t = $from s: [0-9]* of its measurements removed" "$log" | head -n 1); refused ${n:-none} later ones"
-  [ "${n:-0}" -gt 0 ] || fail "$p refused none of vehicle 2's later measurements"
+  cut=$(grep "samples written by withdrawn identities' participants, dropped:" "$log" | tail -n 1)
+  echo "$p: $(grep -o "agent-2 withdrawn from t = $from s: [0-9]* of its measurements removed" "$log" | head -n 1); refused ${n:-none} later ones by their signature; dropped what agent-2's participant wrote: ${cut#*dropped: }"
+  # agent-2's participant goes on writing: none of its measurements or
+  # digests is taken (what reaches here by another's relay is refused by
+  # its key); its plans and statuses still are (the vehicle is still in
+  # the water, to be avoided).
+  m=$(echo "$cut" | sed -n 's|.*auvmap/measurement \([0-9]*\).*|\1|p')
+  [ $((${n:-0} + ${m:-0})) -gt 0 ] || fail "$p refused none of vehicle 2's later measurements"
+  echo "$cut" | grep -q "auvmap/digest [1-9]" || fail "$p still took vehicle 2's digests after the withdrawal"
+  echo "$cut" | grep -q "auvmap/plan\|auvmap/status" && fail "$p dropped vehicle 2's plans or statuses: it must still avoid it"
 done
 "$PY" - "$from" <<'PYEOF' || fail "the withdrawn measurements"
 import json, re, sqlite3, sys

@@ -1,5 +1,7 @@
 #include "auvmap/common/withdrawals.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -89,6 +91,49 @@ std::string FormatWithdrawals(const WithdrawalList& list) {
       << " from_t_s=" << t << "\n";
   }
   return o.str();
+}
+
+namespace {
+/// "type=value" with the type upper-cased; empty when malformed.
+std::string Attribute(const std::string& a) {
+  const std::size_t eq = a.find('=');
+  if (eq == std::string::npos || eq == 0) return "";
+  std::string type = a.substr(0, eq);
+  for (char& c : type) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return type + "=" + a.substr(eq + 1);
+}
+}  // namespace
+
+std::string SubjectKey(const std::string& name) {
+  std::vector<std::string> attributes;  // most significant first
+  if (!name.empty() && name.front() == '/') {
+    std::size_t at = 1;
+    while (at <= name.size()) {
+      const std::size_t slash = std::min(name.find('/', at), name.size());
+      attributes.push_back(name.substr(at, slash - at));
+      at = slash + 1;
+    }
+  } else {
+    std::string current;
+    for (std::size_t i = 0; i < name.size(); ++i) {
+      if (name[i] == '\\' && i + 1 < name.size()) {
+        current += name[++i];
+      } else if (name[i] == ',') {
+        attributes.insert(attributes.begin(), current);
+        current.clear();
+      } else {
+        current += name[i];
+      }
+    }
+    attributes.insert(attributes.begin(), current);
+  }
+  std::string key;
+  for (const std::string& a : attributes) {
+    const std::string attribute = Attribute(a);
+    if (attribute.empty()) return "";
+    key += "/" + attribute;
+  }
+  return key;
 }
 
 }  // namespace auvmap

@@ -183,10 +183,19 @@ std::vector<std::string> LinkFigures(const Participant& participant, const Gossi
     out.push_back("sending budget " + internal::FormatNumber(gossip.budget()) + " bytes/s: " +
                   std::to_string(gossip.skipped_for_budget()) + " digests, plans, statuses or repair answers skipped; " +
                   std::to_string(gossip.bytes_spent()) + " bytes sent");
-  if (participant.secure())
+  if (participant.secure()) {
     out.push_back("security on: " + std::to_string(gossip.forged()) +
                   " measurements dropped for a missing or invalid origin signature, " +
                   std::to_string(gossip.withdrawn()) + " for a key the fleet's authority withdrew");
+    std::uint64_t total = 0;
+    std::string by_topic;
+    for (const auto& [topic, n] : participant.withdrawn_samples()) {
+      total += n;
+      by_topic += (by_topic.empty() ? "" : ", ") + topic + " " + std::to_string(n);
+    }
+    out.push_back("samples written by withdrawn identities' participants, dropped: " + std::to_string(total) +
+                  (by_topic.empty() ? "" : " (" + by_topic + ")"));
+  }
   if (participant.link_loss() > 0.0) {
     const auto dropped = participant.link_datagrams_dropped();
     out.push_back("link loss " + internal::FormatNumber(participant.link_loss()) + ": dropped " + std::to_string(dropped) + " of " +

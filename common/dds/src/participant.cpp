@@ -17,6 +17,7 @@
 
 #include "auvmap/common/demand.hpp"
 #include "auvmap/common/scenario.hpp"
+#include "auvmap/common/withdrawals.hpp"
 
 namespace auvmap::dds {
 
@@ -91,10 +92,20 @@ class LinkLossGate {
 };
 
 namespace {
-/// Records where each discovered remote writer publishes.
+/// Records where each discovered remote writer publishes, and who each
+/// remote participant is.
 class DiscoveryListener : public fdds::DomainParticipantListener {
  public:
-  explicit DiscoveryListener(WriterPartitions& writers) : writers_(writers) {}
+  DiscoveryListener(WriterPartitions& writers, RemoteIdentities& identities) : writers_(writers), identities_(identities) {}
+  void on_participant_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+    if (info.status != Status::DISCOVERED_PARTICIPANT && info.status != Status::CHANGED_QOS_PARTICIPANT) return;
+    // The subject of the certificate it authenticated with (DDS Security's
+    // identity token, "dds.cert.sn"); none without security.
+    const std::string* subject =
+        eprosima::fastrtps::rtps::DataHolderHelper::find_property_value(info.info.identity_token_, "dds.cert.sn");
+    if (subject) identities_.Set(info.info.m_guid.guidPrefix, *subject);
+  }
   void on_publisher_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
     if (info.status == Status::DISCOVERED_WRITER || info.status == Status::CHANGED_QOS_WRITER)
@@ -103,12 +114,44 @@ class DiscoveryListener : public fdds::DomainParticipantListener {
 
  private:
   WriterPartitions& writers_;
+  RemoteIdentities& identities_;
 };
 }  // namespace
 
 void WriterPartitions::Set(const eprosima::fastrtps::rtps::GUID_t& writer, std::vector<std::string> partitions) {
   std::lock_guard<std::mutex> lock(mutex_);
   partitions_[writer] = std::move(partitions);
+}
+
+void RemoteIdentities::Set(const eprosima::fastrtps::rtps::GuidPrefix_t& participant, const std::string& subject) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  subjects_[participant] = SubjectKey(subject);
+}
+
+std::size_t RemoteIdentities::Withdraw(const std::vector<std::string>& subjects) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const std::string& s : subjects) {
+    const std::string key = SubjectKey(s);
+    if (!key.empty()) withdrawn_.insert(key);
+  }
+  any_.store(!withdrawn_.empty(), std::memory_order_release);
+  std::size_t cut = 0;
+  for (const auto& [prefix, subject] : subjects_) cut += withdrawn_.count(subject);
+  return cut;
+}
+
+bool RemoteIdentities::Drop(const eprosima::fastrtps::rtps::GUID_t& writer, const char* topic) {
+  if (!any_.load(std::memory_order_acquire)) return false;
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = subjects_.find(writer.guidPrefix);
+  if (it == subjects_.end() || withdrawn_.count(it->second) == 0) return false;
+  ++dropped_[topic];
+  return true;
+}
+
+std::map<std::string, std::uint64_t> RemoteIdentities::dropped() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return dropped_;
 }
 
 std::optional<std::uint16_t> WriterPartitions::VehicleOf(const eprosima::fastrtps::rtps::GUID_t& writer) const {
@@ -238,7 +281,7 @@ Participant::Participant(int domain_id, const std::string& name, TransportProfil
   }
   heartbeat_period_ = ToDuration(heartbeat_s);
   // Discovery is reported whatever the mask; no other status is wanted.
-  discovery_ = std::make_unique<DiscoveryListener>(*writers_);
+  discovery_ = std::make_unique<DiscoveryListener>(*writers_, *identities_);
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos, discovery_.get(),
                                              fdds::StatusMask::none());
   if (!participant_)

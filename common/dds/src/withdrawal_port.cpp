@@ -11,7 +11,16 @@ WithdrawalPort::WithdrawalPort(Participant& participant, std::string security_di
       verifier_(verifier),
       reader_(participant.MakeReader<::auvmap::Withdrawals>()),
       participant_(participant) {
-  if (verifier_.withdrawals().revision > 0) pending_.push_back(verifier_.withdrawals());
+  if (verifier_.withdrawals().revision > 0) {
+    CutOff(verifier_.withdrawals());
+    pending_.push_back(verifier_.withdrawals());
+  }
+}
+
+void WithdrawalPort::CutOff(const WithdrawalList& list) {
+  std::vector<std::string> subjects;
+  for (const Withdrawal& w : list.entries) subjects.push_back(w.subject);
+  participant_.Withdraw(subjects);
 }
 
 WithdrawalPort::Honoured WithdrawalPort::Honour(const std::string& signed_list, const std::string& crl) {
@@ -23,6 +32,7 @@ WithdrawalPort::Honoured WithdrawalPort::Honour(const std::string& signed_list, 
   if (crl.find("-----BEGIN X509 CRL-----") == std::string::npos)
     throw InputError(where + ".crl: must be a PEM certificate revocation list (auvmap withdraw's crl.pem)");
   verifier_.Withdraw(list);
+  CutOff(list);
   // Where a restart finds them; a read-only security directory keeps the
   // list in force until the process ends.
   Honoured h{list, ""};

@@ -58,6 +58,32 @@ TEST(Participant, KeepAllSamplesArriveInOrderAndTheClockWaitsForLateJoiners) {
   EXPECT_EQ(clocks[0].step(), 42u);
 }
 
+// What a withdrawn identity's participant writes is dropped from the
+// withdrawal on, by the subject its identity token named (one-line form)
+// against the list's (RFC 2253); the others' is not.
+TEST(RemoteIdentities, AWithdrawnSubjectsWritersAreDroppedAndCounted) {
+  using eprosima::fastrtps::rtps::GUID_t;
+  RemoteIdentities ids;
+  GUID_t a, b, unknown;
+  a.guidPrefix.value[0] = 1;
+  b.guidPrefix.value[0] = 2;
+  unknown.guidPrefix.value[0] = 3;
+  ids.Set(a.guidPrefix, "/CN=00aa");
+  ids.Set(b.guidPrefix, "/CN=00bb");
+  EXPECT_FALSE(ids.Drop(a, "auvmap/measurement"));
+  EXPECT_EQ(ids.Withdraw({"CN=00aa", "CN=00cc"}), 1u);  // 00cc: not discovered (yet)
+  EXPECT_TRUE(ids.Drop(a, "auvmap/measurement"));
+  EXPECT_TRUE(ids.Drop(a, "auvmap/digest"));
+  EXPECT_TRUE(ids.Drop(a, "auvmap/digest"));
+  EXPECT_FALSE(ids.Drop(b, "auvmap/measurement"));
+  EXPECT_FALSE(ids.Drop(unknown, "auvmap/measurement"));
+  ids.Set(unknown.guidPrefix, "/CN=00cc");  // a withdrawn identity that joins later
+  EXPECT_TRUE(ids.Drop(unknown, "auvmap/measurement"));
+  const std::map<std::string, std::uint64_t> want{{"auvmap/digest", 2}, {"auvmap/measurement", 2}};
+  EXPECT_EQ(ids.dropped(), want);
+  static_assert(kKeptFromWithdrawn<auvmap::PlannedPath> && !kKeptFromWithdrawn<auvmap::Measurement>);
+}
+
 TEST(Convert, CovariancePacksItsUpperTriangle) {
   Matrix3 c;
   c << 4, 1, 0.5, 1, 3, 0.25, 0.5, 0.25, 2;

@@ -194,6 +194,35 @@ TEST(Withdrawals, TheListIsReadAsWrittenAndBadLinesAreNamed) {
   EXPECT_EQ(refusal(head + "allow agent-2\n"), "w.txt:3: 'allow': must be revision or withdraw");
 }
 
+// Fast DDS's identity tokens carry a subject in OpenSSL's one-line form,
+// the list in RFC 2253: both printed here by openssl itself, from one
+// certificate with several attributes, must give one key.
+TEST_F(Signing, ASubjectPrintedEitherWayGivesOneKey) {
+  const std::string d = dir_.string();
+  ASSERT_EQ(std::system(("cd '" + d + "' && openssl req -x509 -newkey ec -pkeyopt ec_paramgen_curve:P-256 -nodes -days 1 "
+                         "-subj '/C=NO/O=Fleet, North/CN=0123abcd' -keyout s.key -out s.pem 2> /dev/null && "
+                         "openssl x509 -in s.pem -noout -subject -nameopt compat > one-line.txt && "
+                         "openssl x509 -in s.pem -noout -subject -nameopt RFC2253 > rfc2253.txt")
+                            .c_str()),
+            0);
+  auto printed = [&](const std::string& file) {
+    std::string line = ReadTextFile((dir_ / file).string(), "subject");
+    line = line.substr(line.find('=') + 1);  // "subject="
+    while (!line.empty() && (line.back() == '\n' || line.back() == ' ')) line.pop_back();
+    return line;
+  };
+  const std::string one_line = printed("one-line.txt"), rfc2253 = printed("rfc2253.txt");
+  EXPECT_EQ(one_line, "/C=NO/O=Fleet, North/CN=0123abcd");
+  EXPECT_EQ(rfc2253, "CN=0123abcd,O=Fleet\\, North,C=NO");
+  EXPECT_EQ(SubjectKey(one_line), "/C=NO/O=Fleet, North/CN=0123abcd");
+  EXPECT_EQ(SubjectKey(rfc2253), SubjectKey(one_line));
+  EXPECT_EQ(SubjectKey("cn=0123abcd"), SubjectKey("/CN=0123abcd"));
+  EXPECT_NE(SubjectKey("CN=0123abcd"), SubjectKey("CN=0123abce"));
+  EXPECT_EQ(SubjectKey(""), "");
+  EXPECT_EQ(SubjectKey("CN=x,junk"), "");
+  EXPECT_EQ(SubjectKey("/=x"), "");
+}
+
 TEST_F(Signing, AWithdrawnKeysLaterMeasurementsAreRefusedAndOnlyTheAuthoritysListCounts) {
   const fs::path dir = dir_ / "withdrawn", ca = dir_ / "authority";
   fs::create_directories(dir);

@@ -43,4 +43,14 @@ struct WithdrawalList {
 WithdrawalList ParseWithdrawals(const std::string& text, const std::string& where);
 std::string FormatWithdrawals(const WithdrawalList& list);
 
+/// A certificate subject in one form whichever way it was printed:
+/// OpenSSL's one-line form, most significant first (`/O=Fleet/CN=x`, as
+/// Fast DDS's identity tokens carry it), or RFC 2253, least significant
+/// first (`CN=x,O=Fleet`, as the list does). The result is the one-line
+/// form with attribute types upper-cased and RFC 2253's escapes undone;
+/// empty when `name` is neither (an attribute without '=', an empty
+/// type). A value holding '/' cannot be told apart in the one-line form;
+/// `auvmap certs` makes subjects of hex digits only.
+std::string SubjectKey(const std::string& name);
+
 }  // namespace auvmap

@@ -31,11 +31,13 @@
 /// Thread safety: one thread per participant, except Reader::Wait, which may
 /// block while other threads write.
 
+#include <atomic>
 #include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -97,6 +99,44 @@ class WriterPartitions {
  private:
   mutable std::mutex mutex_;
   std::map<eprosima::fastrtps::rtps::GUID_t, std::vector<std::string>> partitions_;
+};
+
+/// Who each remote participant is, and which of them the fleet's authority
+/// withdrew (security on). A participant's identity is its certificate's
+/// subject, from the identity token it announces; authentication checks
+/// that the certificate it proves it holds has that subject, so a
+/// participant cannot pass for another. Withdraw names subjects (the
+/// withdrawal list's); from then on every sample written by a
+/// participant with one of them is dropped before its owner takes it, on
+/// every topic but two (kKeptFromWithdrawn), and counted by topic: its
+/// measurements, digests and repair requests and answers, so it can no
+/// longer feed the maps nor draw the fleet's repair traffic. Its vehicle's
+/// plans and statuses are still taken: the vehicle is still in the water,
+/// its peers must still avoid it and the operator see where it is, and
+/// each is checked against the partition its writer publishes in, so it
+/// speaks for its own vehicle alone. This ends at once what a withdrawn
+/// participant already authenticated can write, which Fast DDS 2.9 cannot
+/// (its identity_crl is read when a participant is created and checked at
+/// handshakes; ignore_participant is not implemented). Fed by the
+/// middleware's discovery thread; read by the owner's loop, hence the lock.
+class RemoteIdentities {
+ public:
+  void Set(const eprosima::fastrtps::rtps::GuidPrefix_t& participant, const std::string& subject);
+  /// Adds subjects (either printed form: SubjectKey) to those withdrawn;
+  /// returns how many participants discovered so far are now cut off.
+  std::size_t Withdraw(const std::vector<std::string>& subjects);
+  /// True (and counted under `topic`) when `writer` belongs to a
+  /// withdrawn participant.
+  bool Drop(const eprosima::fastrtps::rtps::GUID_t& writer, const char* topic);
+  /// Samples dropped so far, by topic.
+  std::map<std::string, std::uint64_t> dropped() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<eprosima::fastrtps::rtps::GuidPrefix_t, std::string> subjects_;  // SubjectKey form
+  std::set<std::string> withdrawn_;
+  std::map<std::string, std::uint64_t> dropped_;
+  std::atomic<bool> any_{false};  // fast path without the lock: nothing withdrawn yet
 };
 
 /// A sample with the vehicle whose partition its writer publishes in
@@ -199,6 +239,15 @@ inline eprosima::fastrtps::Duration_t ToDuration(double seconds) {
   return eprosima::fastrtps::Duration_t(sec, static_cast<std::uint32_t>((seconds - sec) * 1e9));
 }
 
+/// The topics still taken from a withdrawn identity's participant
+/// (RemoteIdentities): where its vehicle is and is going.
+template <typename T>
+inline constexpr bool kKeptFromWithdrawn = false;
+template <>
+inline constexpr bool kKeptFromWithdrawn<::auvmap::PlannedPath> = true;
+template <>
+inline constexpr bool kKeptFromWithdrawn<::auvmap::AgentStatus> = true;
+
 template <typename T>
 class Writer {
  public:
@@ -232,7 +281,7 @@ class Reader {
     T sample;
     eprosima::fastdds::dds::SampleInfo info;
     while (reader_->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
+      if (!info.valid_data || Withdrawn(info)) continue;
       out.push_back(sample);
       ++n;
     }
@@ -245,7 +294,7 @@ class Reader {
     T sample;
     eprosima::fastdds::dds::SampleInfo info;
     while (reader_->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
+      if (!info.valid_data || Withdrawn(info)) continue;
       out.push_back(Sourced<T>{sample, writers_->VehicleOf(eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle))});
       ++n;
     }
@@ -257,9 +306,15 @@ class Reader {
  private:
   friend class Participant;
   using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
-  Reader(eprosima::fastdds::dds::DataReader* r, const WriterPartitions* writers) : reader_(r), writers_(writers) {}
+  Reader(eprosima::fastdds::dds::DataReader* r, const WriterPartitions* writers, RemoteIdentities* identities)
+      : reader_(r), writers_(writers), identities_(identities) {}
+  bool Withdrawn(const eprosima::fastdds::dds::SampleInfo& info) {
+    if constexpr (kKeptFromWithdrawn<T>) return false;
+    return identities_->Drop(eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle), TopicOf<T>::kName);
+  }
   eprosima::fastdds::dds::DataReader* reader_;
   const WriterPartitions* writers_;
+  RemoteIdentities* identities_;
 };
 
 class Participant {
@@ -304,11 +359,17 @@ class Participant {
     auto* r = SubscriberIn(partitions)->create_datareader(topic, ReaderQos(TopicOf<T>::Qos()));
     if (!r) throw std::runtime_error(std::string("cannot create a reader on ") + TopicOf<T>::kName);
     if (TopicOf<T>::Qos().vehicle_link) MarkLossy(r->guid());
-    return Reader<T>(r, writers_.get());
+    return Reader<T>(r, writers_.get(), identities_.get());
   }
 
   int domain_id() const { return domain_id_; }
   bool secure() const { return secure_; }
+  /// Drops from now on what participants with these certificate subjects
+  /// write (RemoteIdentities::Withdraw); returns how many discovered
+  /// participants that cuts off.
+  std::size_t Withdraw(const std::vector<std::string>& subjects) { return identities_->Withdraw(subjects); }
+  /// Samples of withdrawn participants dropped, by topic.
+  std::map<std::string, std::uint64_t> withdrawn_samples() const { return identities_->dropped(); }
   double link_loss() const { return link_loss_; }
   /// Datagrams the link-loss gate dropped and let through (0 without one).
   std::uint64_t link_datagrams_dropped() const;
@@ -340,7 +401,8 @@ class Participant {
   eprosima::fastrtps::Duration_t heartbeat_period_{0, 250000000};
   std::shared_ptr<LinkLossGate> gate_;  // shared with the transport's filter
   std::unique_ptr<WriterPartitions> writers_ = std::make_unique<WriterPartitions>();
-  std::unique_ptr<eprosima::fastdds::dds::DomainParticipantListener> discovery_;  // feeds writers_
+  std::unique_ptr<RemoteIdentities> identities_ = std::make_unique<RemoteIdentities>();
+  std::unique_ptr<eprosima::fastdds::dds::DomainParticipantListener> discovery_;  // feeds writers_, identities_
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -4,8 +4,10 @@
 /// (security on). A list that arrives is honoured only when its signature
 /// is the authority's (the security directory's ca.pem) and its revision
 /// is newer than the one held: the verifier then refuses the withdrawn
-/// keys' later measurements from the next one it checks, the owner removes
-/// those it holds (Take), and the list and its revocation list are saved
+/// keys' later measurements from the next one it checks, the participant
+/// drops whatever the withdrawn identities' participants write from then
+/// on, the owner removes the measurements it holds (Take), and the list
+/// and its revocation list are saved
 /// into the security directory, where a restarted participant finds them
 /// (its handshakes then refuse the withdrawn identities too). Publish is
 /// the operator's console's (the field server's live view).
@@ -52,6 +54,9 @@ class WithdrawalPort {
     std::string unsaved;
   };
   Honoured Honour(const std::string& signed_list, const std::string& crl);
+  /// From now on, nothing the listed identities' participants write is
+  /// taken (Participant::Withdraw).
+  void CutOff(const WithdrawalList& list);
 
   std::string dir_;
   MeasurementVerifier& verifier_;
