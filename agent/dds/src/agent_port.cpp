@@ -63,13 +63,13 @@ AgentPort::AgentPort(const Scenario& s, std::uint16_t id, const PortOptions& o, 
       participant_(o.domain, "auvmap-agent-" + std::to_string(id), auvmap::dds::ParseTransport(o.transport), o.link_loss,
                    s.seed * 65536u + id, auvmap::dds::Security{o.security, security::AgentIdentity(id)},
                    auvmap::dds::MissionProcesses(s.vehicles.size())),
-      plan_r_(participant_.MakeReader<::auvmap::PlannedPath>(auvmap::dds::kEveryVehicle)),
+      plan_r_(participant_.MakeVehicleReaders<::auvmap::PlannedPath>(auvmap::dds::FleetVehicles(s, id), participant_.secure())),
       weights_r_(participant_.MakeReader<::auvmap::MissionWeights>()),
       gossip_(participant_, id, auvmap::dds::AntiEntropyFor(s)),
       comms_(participant_, s, id, o.comms_gate, (gossip_.SetVerifier(verifier), gossip_)),
       plan_w_(participant_.MakeWriter<::auvmap::PlannedPath>(auvmap::dds::VehiclePartition(id))),
       status_w_(participant_.MakeWriter<::auvmap::AgentStatus>(auvmap::dds::VehiclePartition(id))),
-      status_r_(participant_.MakeReader<::auvmap::AgentStatus>(auvmap::dds::kEveryVehicle)) {
+      status_r_(participant_.MakeVehicleReaders<::auvmap::AgentStatus>(auvmap::dds::FleetVehicles(s, id), participant_.secure())) {
   if (verifier != nullptr) withdrawals_.emplace(participant_, o.security, *verifier);
 }
 

@@ -303,6 +303,13 @@ Participant::~Participant() {
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
+std::vector<std::uint16_t> FleetVehicles(const Scenario& s, std::optional<std::uint16_t> except) {
+  std::vector<std::uint16_t> ids;
+  for (const VehicleConfig& v : s.vehicles)
+    if (static_cast<std::uint16_t>(v.id) != except) ids.push_back(static_cast<std::uint16_t>(v.id));
+  return ids;
+}
+
 std::string WrongPartition(const std::string& what, const std::string& field, std::uint16_t named,
                            std::optional<std::uint16_t> writer_vehicle) {
   if (writer_vehicle == named) return "";

@@ -15,7 +15,7 @@ namespace {
 
 constexpr int kDomain = 57;
 
-template <typename W, typename R>
+template <typename W>
 void WaitMatched(W& w, int n = 1) {
   for (int i = 0; i < 200 && w.matched() < n; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   ASSERT_GE(w.matched(), n);
@@ -35,7 +35,7 @@ TEST(Participant, KeepAllSamplesArriveInOrderAndTheClockWaitsForLateJoiners) {
   Participant b(kDomain, "test-b", TransportProfile::kLocalhost);
   auto clock_r = b.MakeReader<auvmap::Clock>();
   auto sample_r = b.MakeReader<auvmap::SensorSample>();
-  WaitMatched<decltype(sample_w), decltype(sample_r)>(sample_w);
+  WaitMatched(sample_w);
   for (unsigned long long i = 1; i <= 200; ++i) {
     auvmap::SensorSample s;
     s.vehicle_id(3);
@@ -82,6 +82,54 @@ TEST(RemoteIdentities, AWithdrawnSubjectsWritersAreDroppedAndCounted) {
   const std::map<std::string, std::uint64_t> want{{"auvmap/digest", 2}, {"auvmap/measurement", 2}};
   EXPECT_EQ(ids.dropped(), want);
   static_assert(kKeptFromWithdrawn<auvmap::PlannedPath> && !kKeptFromWithdrawn<auvmap::Measurement>);
+}
+
+// A writer in vehicle 2's partition floods plans under vehicle 1's id.
+// One reader of every partition keeps 4 plans per vehicle id, so the
+// flood pushes vehicle 1's real plan out before it is taken; split
+// readers keep it, and hand the forgeries on as written in vehicle 2's.
+TEST(VehicleReaders, AFloodInOnePartitionCannotPushAnotherVehiclesPlanOut) {
+  Participant real(kDomain + 1, "test-real", TransportProfile::kLocalhost);
+  Participant forger(kDomain + 1, "test-forger", TransportProfile::kLocalhost);
+  Participant peer(kDomain + 1, "test-peer", TransportProfile::kLocalhost);
+  auto whole = peer.MakeVehicleReaders<auvmap::PlannedPath>({1, 2}, false);
+  auto split = peer.MakeVehicleReaders<auvmap::PlannedPath>({1, 2}, true);
+  EXPECT_EQ(whole.readers(), 1u);
+  EXPECT_EQ(split.readers(), 2u);
+  auto real_w = real.MakeWriter<auvmap::PlannedPath>(VehiclePartition(1));
+  auto forged_w = forger.MakeWriter<auvmap::PlannedPath>(VehiclePartition(2));
+  WaitMatched(real_w, 2);
+  WaitMatched(forged_w, 2);
+  auvmap::PlannedPath p;
+  p.agent_id(1);
+  p.step(7);
+  ASSERT_TRUE(real_w.Write(p));
+  ASSERT_TRUE(real_w.WaitForAcks(5.0));
+  for (int i = 0; i < 20; ++i) {
+    p.step(1000 + i);
+    ASSERT_TRUE(forged_w.Write(p));
+  }
+  ASSERT_TRUE(forged_w.WaitForAcks(5.0));
+  auto take = [](VehicleReaders<auvmap::PlannedPath>& r) {
+    std::vector<Sourced<auvmap::PlannedPath>> got;
+    r.TakeAllSourced(got);
+    return got;
+  };
+  const auto from_whole = take(whole), from_split = take(split);
+  auto real_plans = [](const std::vector<Sourced<auvmap::PlannedPath>>& got) {
+    int n = 0;
+    for (const auto& g : got) n += g.sample.step() == 7 && g.writer_vehicle == std::uint16_t{1};
+    return n;
+  };
+  EXPECT_EQ(from_whole.size(), 4u);
+  EXPECT_EQ(real_plans(from_whole), 0);  // pushed out
+  EXPECT_EQ(from_split.size(), 5u);
+  EXPECT_EQ(real_plans(from_split), 1);
+  for (const auto& g : from_split) {
+    if (g.sample.step() != 7) {
+      EXPECT_EQ(g.writer_vehicle, std::uint16_t{2});
+    }
+  }
 }
 
 TEST(Convert, CovariancePacksItsUpperTriangle) {

@@ -39,6 +39,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -53,6 +54,10 @@
 
 #include "auvmap/common/partitions.hpp"
 #include "auvmapPubSubTypes.h"
+
+namespace auvmap {
+struct Scenario;
+}
 
 namespace auvmap::dds {
 
@@ -152,6 +157,9 @@ struct Sourced {
 /// field, the value, where it was written and the rule.
 std::string WrongPartition(const std::string& what, const std::string& field, std::uint16_t named,
                            std::optional<std::uint16_t> writer_vehicle);
+
+/// The scenario's vehicles' ids, but `except` (an agent's own).
+std::vector<std::uint16_t> FleetVehicles(const Scenario& s, std::optional<std::uint16_t> except = std::nullopt);
 
 /// Participants on the host beyond a mission's own that its unicast
 /// discovery reaches first (an operator's console, a test tool, a restarted
@@ -317,6 +325,39 @@ class Reader {
   RemoteIdentities* identities_;
 };
 
+/// What each vehicle writes in its own partition (plans, statuses), read
+/// from a set of vehicles. Split (with security): one reader per vehicle's
+/// partition, so each vehicle's samples have a history of their own and
+/// what one writer floods into its own partition, under another vehicle's
+/// id, cannot push that vehicle's out of a shared keep-last history before
+/// it is taken. Whole (without security, where any participant may write
+/// in any partition): one reader of every vehicle's partition. Either way
+/// each sample comes with the vehicle whose partition alone its writer
+/// announced (Sourced), and the split readers keep only the vehicle that
+/// partition is (a writer announcing another is handed on as in none).
+template <typename T>
+class VehicleReaders {
+ public:
+  std::size_t TakeAllSourced(std::vector<Sourced<T>>& out) {
+    std::size_t n = 0;
+    for (auto& [vehicle, reader] : readers_) {
+      const std::size_t first = out.size();
+      n += reader.TakeAllSourced(out);
+      if (!vehicle) continue;
+      for (std::size_t i = first; i < out.size(); ++i)
+        if (out[i].writer_vehicle != vehicle) out[i].writer_vehicle.reset();
+    }
+    return n;
+  }
+  /// How many readers (1 whole, one per vehicle split).
+  std::size_t readers() const { return readers_.size(); }
+
+ private:
+  friend class Participant;
+  /// nullopt: the reader of every vehicle's partition.
+  std::vector<std::pair<std::optional<std::uint16_t>, Reader<T>>> readers_;
+};
+
 class Participant {
  public:
   /// \throws std::runtime_error when the middleware cannot create it (with
@@ -360,6 +401,19 @@ class Participant {
     if (!r) throw std::runtime_error(std::string("cannot create a reader on ") + TopicOf<T>::kName);
     if (TopicOf<T>::Qos().vehicle_link) MarkLossy(r->guid());
     return Reader<T>(r, writers_.get(), identities_.get());
+  }
+
+  /// Readers of `vehicles`' partitions (VehicleReaders): split when
+  /// `split`, else one of every vehicle's.
+  template <typename T>
+  VehicleReaders<T> MakeVehicleReaders(const std::vector<std::uint16_t>& vehicles, bool split) {
+    VehicleReaders<T> r;
+    if (!split) {
+      r.readers_.emplace_back(std::nullopt, MakeReader<T>(kEveryVehicle));
+    } else {
+      for (std::uint16_t v : vehicles) r.readers_.emplace_back(v, MakeReader<T>(VehiclePartition(v)));
+    }
+    return r;
   }
 
   int domain_id() const { return domain_id_; }

@@ -72,14 +72,14 @@ class AgentPort {
   const Scenario& s_;
   std::uint16_t id_;
   auvmap::dds::Participant participant_;
-  auvmap::dds::Reader<::auvmap::PlannedPath> plan_r_;
+  auvmap::dds::VehicleReaders<::auvmap::PlannedPath> plan_r_;
   auvmap::dds::Reader<::auvmap::MissionWeights> weights_r_;
   auvmap::dds::GossipPort gossip_;
   auvmap::dds::CommsGatePort comms_;
   std::optional<auvmap::dds::WithdrawalPort> withdrawals_;
   auvmap::dds::Writer<::auvmap::PlannedPath> plan_w_;
   auvmap::dds::Writer<::auvmap::AgentStatus> status_w_;
-  auvmap::dds::Reader<::auvmap::AgentStatus> status_r_;
+  auvmap::dds::VehicleReaders<::auvmap::AgentStatus> status_r_;
 };
 
 }  // namespace auvmap::agent::dds

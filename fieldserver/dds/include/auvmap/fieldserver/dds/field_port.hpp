@@ -79,8 +79,8 @@ class FieldServerPort {
   const Scenario& s_;
   auvmap::dds::Participant participant_;
   auvmap::dds::Reader<::auvmap::Clock> clock_r_;
-  auvmap::dds::Reader<::auvmap::PlannedPath> plan_r_;
-  auvmap::dds::Reader<::auvmap::AgentStatus> status_r_;
+  auvmap::dds::VehicleReaders<::auvmap::PlannedPath> plan_r_;
+  auvmap::dds::VehicleReaders<::auvmap::AgentStatus> status_r_;
   auvmap::dds::Reader<::auvmap::TruthSnapshot> truth_r_;
   auvmap::dds::GossipPort gossip_;
   auvmap::dds::CommsGatePort comms_;
