@@ -15,7 +15,7 @@
 //                     [--process-noise Q] [--gain information|variance] [--variance-csv FILE]
 //                     [--transport-error] [--setpoints] [--trace]
 //                     [--flow-error F] [--flow-error-length L] [--flow-error-seed N]
-//                     [--flow-uncertainty U|match] [--uncertainty-time T]
+//                     [--flow-uncertainty U|match] [--uncertainty-time T|match]
 //                     [--solve-limit iterations|wall]
 //
 // --only runs one setting (its label as printed); --alpha-attract,
@@ -35,7 +35,7 @@
 // (forecast.error, with --flow-error-length and --flow-error-seed);
 // --flow-uncertainty and --uncertainty-time set the map's stated flow
 // uncertainty (forecast.uncertainty_m_s, uncertainty_time_s; `match`: the
-// error's own RMS speed); --solve-limit: what ends an NMPC solve besides
+// error's own RMS speed, and its length scale over the flow's RMS speed); --solve-limit: what ends an NMPC solve besides
 // its 30 iterations (iterations, the default: nothing, so the figures do
 // not depend on the machine's load; wall: the agents' 50 ms budget);
 // --transport-error runs no mission: it starts a map from the true field
@@ -339,7 +339,8 @@ int Main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--flow-error-seed") == 0) flow_error_seed = std::strtoull(argv[i + 1], nullptr, 10);
     if (std::strcmp(argv[i], "--flow-uncertainty") == 0)
       flow_uncertainty = std::strcmp(argv[i + 1], "match") == 0 ? kMatch : std::atof(argv[i + 1]);
-    if (std::strcmp(argv[i], "--uncertainty-time") == 0) uncertainty_time = std::atof(argv[i + 1]);
+    if (std::strcmp(argv[i], "--uncertainty-time") == 0)
+      uncertainty_time = std::strcmp(argv[i + 1], "match") == 0 ? kMatch : std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--solve-limit") == 0) {
       try {
         g_solve_limit = ParseSolveLimit("--solve-limit", argv[i + 1]);
@@ -362,9 +363,15 @@ int Main(int argc, char** argv) {
   if (flow_error_length > 0.0) s.forecast.error.length_scale_m = flow_error_length;
   if (flow_error_seed > 0) s.forecast.error.seed = flow_error_seed;
   if (flow_uncertainty >= 0.0) s.map.flow_uncertainty_m_s = flow_uncertainty;
-  if (flow_uncertainty == kMatch && s.forecast.error.Any()) {
+  if ((flow_uncertainty == kMatch || uncertainty_time == kMatch) && s.forecast.error.Any()) {
     const ErroneousFlow forecast(MakeFlow(s), s.forecast.error, s.grid.ToGrid());
-    s.map.flow_uncertainty_m_s = std::hypot(forecast.random_rms_m_s(), s.forecast.error.bias_m_s.norm());
+    if (flow_uncertainty == kMatch)
+      s.map.flow_uncertainty_m_s = std::hypot(forecast.random_rms_m_s(), s.forecast.error.bias_m_s.norm());
+    // The error's Lagrangian time: its length scale over the flow's RMS
+    // speed (the random error's RMS is `fraction` of that speed).
+    if (uncertainty_time == kMatch && s.forecast.error.fraction > 0.0 && forecast.random_rms_m_s() > 0.0)
+      s.map.flow_error_time_s =
+          s.forecast.error.length_scale_m * s.forecast.error.fraction / forecast.random_rms_m_s();
   }
   if (uncertainty_time > 0.0) s.map.flow_error_time_s = uncertainty_time;
   s.ValidateOrThrow();

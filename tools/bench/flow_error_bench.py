@@ -13,7 +13,9 @@ with the true flow plus a seeded random error whose RMS speed over the map
 grid is F times the flow's (forecast.error.fraction; its length scale is
 the scenario's cell size times 8, at least 10 m), first with the map
 unaware of the error (no stated uncertainty), then with the matching
-stated uncertainty (forecast.uncertainty_m_s = the error's RMS speed).
+stated uncertainty (forecast.uncertainty_m_s = the error's RMS speed,
+uncertainty_time_s = its length scale over the flow's RMS speed: the time
+the error goes on pushing the same water).
 Reported at the end of the mission: the share of the prior variance
 removed, region information (share of the best attainable, capped per
 cell at the sensor's noise), RMSE against the truth, and consistency (the mean
@@ -35,20 +37,22 @@ def run(bench, src, scenario, duration, fraction, length, matched, label, seed, 
     if fraction > 0:
         cmd += ["--flow-error", str(fraction), "--flow-error-length", str(length), "--flow-error-seed", str(error_seed)]
         if matched:
-            cmd += ["--flow-uncertainty", "match"]
+            cmd += ["--flow-uncertainty", "match", "--uncertainty-time", "match"]
     if seed:
         cmd += ["--seed", str(seed)]
     r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=3600)
     if r.returncode != 0:
         sys.exit("flow_error_bench: %s exited %d:\n%s" % (" ".join(cmd), r.returncode, r.stderr[-2000:]))
     rms = re.search(r"random ([0-9.e-]+) m/s RMS", r.stdout)
+    tau = re.search(r"flow uncertainty [0-9.e-]+ m/s over ([0-9.e+-]+) s", r.stdout)
     seconds = re.search(r"vehicles?, ([0-9.]+) s,", r.stdout).group(1)
     row = [l for l in r.stdout.splitlines() if l.startswith(label)][-1]
     # The variance removed and the region information, then (after the
     # solve time) RMSE and consistency.
     removed, info = re.search(r"([0-9.]+%)\s+([0-9.]+%)", row[len(label):]).groups()
     rmse, nees = re.search(r"ms\s+([0-9.]+)\s+([0-9.]+)", row).groups()
-    return {"seconds": seconds, "removed": removed, "info": info, "rmse": rmse, "nees": nees, "rms": float(rms.group(1)) if rms else 0.0}
+    return {"seconds": seconds, "removed": removed, "info": info, "rmse": rmse, "nees": nees,
+            "rms": float(rms.group(1)) if rms else 0.0, "tau": float(tau.group(1)) if tau else 0.0}
 
 
 def main():
@@ -72,13 +76,13 @@ def main():
     for scenario, duration in [(s, d) for s in a.scenarios.split(",") for d in a.durations.split(",")]:
         for fraction in [float(f) for f in a.errors.split(",")]:
             for matched in ([False] if fraction == 0 else [False, True]):
-                cells, rms, seconds = [], 0.0, ""
+                cells, rms, seconds, tau = [], 0.0, "", 0.0
                 for _, label in PLANNERS:
                     o = run(a.bench, a.src, scenario, duration, fraction, lengths[scenario], matched, label, a.seed,
                             a.error_seed)
-                    rms, seconds = o["rms"], o["seconds"]
+                    rms, seconds, tau = o["rms"], o["seconds"], o["tau"]
                     cells += [o["removed"], o["info"], o["rmse"], o["nees"]]
-                told = "-" if fraction == 0 else ("%.3f m/s" % rms if matched else "nothing")
+                told = "-" if fraction == 0 else ("%.3f m/s for %.0f s" % (rms, tau) if matched else "nothing")
                 error = "none (the truth)" if fraction == 0 else "%d%% (%.3f m/s)" % (round(100 * fraction), rms)
                 print("| %s | %s | %s | %s | %s |" % (scenario, seconds + " s", error, told, " | ".join(cells)), flush=True)
 

@@ -584,31 +584,37 @@ void FieldMap::FlowUncertaintyNoise(double dt_s) {
   // The estimates and variances before this step's growth, in scratch kept
   // from step to step (no allocation per prediction).
   std::vector<double>& theta = scratch_theta_;
-  std::vector<double>& var = scratch_var_;
   theta.resize(grid_.size());
-  var.resize(grid_.size());
-  for (std::size_t c = 0; c < theta.size(); ++c) {
-    theta[c] = Estimate(c);
-    var[c] = Variance(c);
-  }
+  for (std::size_t c = 0; c < theta.size(); ++c) theta[c] = Estimate(c);
   const double sigma = config_.flow_uncertainty_m_s;
   const double tau = config_.flow_error_time_s > 0.0 ? config_.flow_error_time_s : std::min(h[0], h[1]) / sigma;
   // Over [a, a + dt]: the integral of sigma^2 tau (1 - exp(-a / tau)).
   const double decay = -std::expm1(-dt_s / tau);
   auto growth_of_age = [&](double a) { return sigma * sigma * tau * (dt_s - tau * std::exp(-a / tau) * decay); };
-  const double floor = 1.0 / config_.prior_variance;
+  // The displacement's variance along one horizontal axis after an age a
+  // (half of Taylor's 2 sigma^2 tau (a - tau (1 - exp(-a / tau)))).
+  auto spread2 = [&](double a) { return sigma * sigma * tau * (a + tau * std::expm1(-a / tau)); };
+  const double floor = 1.0 / config_.prior_variance, prior_y = config_.prior_mean * floor;
   const std::size_t sx = 1, sy = static_cast<std::size_t>(nx), sz = sy * static_cast<std::size_t>(ny);
   // The squared slope along one axis at index i of n cells (stride s
-  // apart), central inside and one-sided at a wall, zero along an axis of
-  // one cell. The estimates' own errors (variances B) would add B_lo + B_hi
-  // to the squared difference on average, so they are taken off: noise of
-  // the measurements and the edge between known and unknown water are not
-  // a gradient of the field.
-  auto slope2 = [&](std::size_t c, int i, int n, std::size_t s, double step) {
+  // apart) over the span the water may have come from: the cells about
+  // one displacement (its RMS, `reach` metres, at least one cell) either
+  // side, fewer at a wall or before land, zero along an axis of one cell.
+  // Over a span the slope saturates as the error does: water displaced
+  // further than the field's features are wide differs by those features,
+  // not by the local slope times the distance. The estimates' difference
+  // is the error's own scale (what the displaced water differs from this
+  // cell's estimate by), so their variances are not taken off it.
+  auto slope2 = [&](std::size_t c, int i, int n, std::size_t s, double step, double reach) {
     if (n == 1) return 0.0;
-    const std::size_t lo = i > 0 ? c - s : c, hi = i + 1 < n ? c + s : c;
-    const double d = theta[hi] - theta[lo], span = step * static_cast<double>((hi - lo) / s);
-    return std::max(0.0, d * d - (var[hi] + var[lo])) / (span * span);
+    const int cells = std::max(1, static_cast<int>(std::lround(reach / step)));
+    int down = 0, up = 0;
+    while (down < cells && i - down > 0 && !IsLand(c - static_cast<std::size_t>(down + 1) * s)) ++down;
+    while (up < cells && i + up + 1 < n && !IsLand(c + static_cast<std::size_t>(up + 1) * s)) ++up;
+    if (down + up == 0) return 0.0;
+    const double d = theta[c + static_cast<std::size_t>(up) * s] - theta[c - static_cast<std::size_t>(down) * s];
+    const double span = step * (down + up);
+    return d * d / (span * span);
   };
   for (int k = 0; k < nz; ++k)
     for (int j = 0; j < ny; ++j)
@@ -617,8 +623,17 @@ void FieldMap::FlowUncertaintyNoise(double dt_s) {
                               static_cast<std::size_t>(k) * sz;
         // The error is horizontal: a vertical slope does not count.
         const std::size_t slot = Slot(c);
-        const double growth = growth_of_age(age_[slot]) * (slope2(c, i, nx, sx, h[0]) + slope2(c, j, ny, sy, h[1]));
-        if (growth > 0.0) NoiseRow(1, growth, floor, &info_[slot], &y_[slot]);
+        const double a = age_[slot], reach = std::sqrt(spread2(a));
+        const double growth =
+            growth_of_age(a) * (slope2(c, i, nx, sx, h[0], reach) + slope2(c, j, ny, sy, h[1], reach));
+        if (growth > 0.0) {
+          // What the error takes is knowledge above the prior: the estimate
+          // goes back toward the prior mean as that knowledge goes (a cell
+          // left with the prior's information holds the prior's mean).
+          const double before = info_[slot], y_before = y_[slot];
+          NoiseRow(1, growth, floor, &info_[slot], &y_[slot]);
+          y_[slot] = before > floor ? prior_y + (y_before - prior_y) * ((info_[slot] - floor) / (before - floor)) : prior_y;
+        }
         age_[slot] += dt_s;
       }
 }

@@ -240,11 +240,19 @@ double TaylorGrowth(double sigma, double tau, double a, double dt) {
   return sigma * sigma * tau * (dt - tau * (std::exp(-a / tau) - std::exp(-(a + dt) / tau)));
 }
 
+// The estimate after a flow uncertainty took a cell from variance b to
+// b + g: what it knew above the prior (mean m0, variance p0) is taken in
+// proportion, so it goes back toward the prior mean.
+double Reverted(double estimate, double b, double g, double m0, double p0) {
+  const double floor = 1.0 / p0, before = 1.0 / b, after = 1.0 / (b + g);
+  return (m0 * floor + (estimate * before - m0 * floor) * ((after - floor) / (before - floor))) / after;
+}
+
 // A flow uncertainty grows each cell's variance with its horizontal slope
 // and the age of its knowledge: exactly so for a linear field known in
-// every cell (central differences are exact), and not at all for a
-// vertical slope (the error is horizontal), across the edge of known water
-// or from the estimates' own scatter.
+// every cell (central differences are exact, one-sided at a wall), and
+// not at all for a vertical slope (the error is horizontal). The
+// estimate goes back toward the prior mean as the knowledge goes.
 TEST(FieldMap, FlowUncertaintyGrowsTheVarianceWithTheSlopeAndTheAge) {
   FieldMapConfig c = Config(10.0, 4.0);
   c.flow_uncertainty_m_s = 0.1;
@@ -255,10 +263,11 @@ TEST(FieldMap, FlowUncertaintyGrowsTheVarianceWithTheSlopeAndTheAge) {
   const std::size_t inner = kGrid.Linear({5, 4, 1}), wall = kGrid.Linear({0, 4, 1});
   EXPECT_EQ(map.KnowledgeAge(inner), 0.0);
   map.Predict(FaceVelocities(kGrid), 2.0);
-  // Interior: (slope^2 - 2 b0 / (2 h)^2) with h = 1; at the walls one-sided.
-  EXPECT_NEAR(map.Variance(inner), b0 + TaylorGrowth(0.1, 20.0, 0.0, 2.0) * (slope * slope - 2 * b0 / 4.0), 1e-12);
-  EXPECT_NEAR(map.Variance(wall), b0 + TaylorGrowth(0.1, 20.0, 0.0, 2.0) * (slope * slope - 2 * b0), 1e-12);
-  EXPECT_DOUBLE_EQ(map.Estimate(inner), 10.0 + slope * 5);
+  const double g = TaylorGrowth(0.1, 20.0, 0.0, 2.0) * slope * slope;
+  EXPECT_NEAR(map.Variance(inner), b0 + g, 1e-12);
+  EXPECT_NEAR(map.Variance(wall), b0 + g, 1e-12);
+  EXPECT_NEAR(map.Estimate(inner), Reverted(10.0 + slope * 5, b0, g, 10.0, 4.0), 1e-9);
+  EXPECT_LT(map.Estimate(inner), 10.0 + slope * 5);
   EXPECT_DOUBLE_EQ(map.KnowledgeAge(inner), 2.0);
   // Young knowledge grows as under a frozen error, by sigma^2 a per second
   // (sigma^2 dt^2 / 2 over the first step, to within a tenth here); old
@@ -269,27 +278,23 @@ TEST(FieldMap, FlowUncertaintyGrowsTheVarianceWithTheSlopeAndTheAge) {
   FieldMap old(kGrid, brief);
   for (std::size_t n = 0; n < kGrid.size(); ++n) old.SetCell(n, 10.0 + slope * kGrid.Unlinear(n).i, b0);
   for (int s = 0; s < 10; ++s) old.Predict(FaceVelocities(kGrid), 2.0);
+  // Still linear (every inner cell lost alike); its slope now:
+  const double now = 0.5 * (old.Estimate(kGrid.Linear({6, 4, 1})) - old.Estimate(kGrid.Linear({4, 4, 1})));
   const double before = old.Variance(inner);
   old.Predict(FaceVelocities(kGrid), 2.0);
-  EXPECT_NEAR(old.Variance(inner), before + TaylorGrowth(0.1, 1.0, 20.0, 2.0) * (slope * slope - 2 * before / 4.0),
-              1e-12);
+  EXPECT_NEAR(old.Variance(inner), before + TaylorGrowth(0.1, 1.0, 20.0, 2.0) * now * now, 1e-12);
   EXPECT_NEAR(TaylorGrowth(0.1, 1.0, 20.0, 2.0), 0.01 * 1.0 * 2.0, 1e-9);
   // A vertical slope adds nothing.
   FieldMap layered(kGrid, c);
   for (std::size_t n = 0; n < kGrid.size(); ++n) layered.SetCell(n, 10.0 + slope * kGrid.Unlinear(n).k, b0);
   layered.Predict(FaceVelocities(kGrid), 2.0);
   EXPECT_DOUBLE_EQ(layered.Variance(inner), b0);
-  // Never above the prior.
+  // Never above the prior, and then the prior's mean.
   FieldMap steep(kGrid, c);
   for (std::size_t n = 0; n < kGrid.size(); ++n) steep.SetCell(n, 100.0 * kGrid.Unlinear(n).i, b0);
   for (int s = 0; s < 10; ++s) steep.Predict(FaceVelocities(kGrid), 2.0);
   EXPECT_DOUBLE_EQ(steep.Variance(inner), 4.0);
-  // One known cell in unknown water: the step to the prior mean is within
-  // the unknown cells' variance, so nothing is added.
-  FieldMap lone(kGrid, c);
-  lone.SetCell(inner, 11.0, b0);
-  lone.Predict(FaceVelocities(kGrid), 2.0);
-  EXPECT_DOUBLE_EQ(lone.Variance(inner), b0);
+  EXPECT_DOUBLE_EQ(steep.Estimate(inner), 10.0);
   // Without an uncertainty, nothing changes and no age is kept.
   FieldMap known(kGrid, Config(10.0, 4.0));
   known.SetCell(inner, 11.0, b0);
@@ -297,6 +302,39 @@ TEST(FieldMap, FlowUncertaintyGrowsTheVarianceWithTheSlopeAndTheAge) {
   EXPECT_DOUBLE_EQ(known.Variance(inner), b0);
   EXPECT_EQ(known.KnowledgeAge(inner), 0.0);
   EXPECT_TRUE(known.SaveState().age.empty());
+}
+
+// The slope is taken over the span the water may have come from, one RMS
+// displacement either side: a cell on a flat plateau beside a front gains
+// nothing while its knowledge is young and the front is beyond reach, and
+// gains once the displacement reaches it; at a front the slope over a wide
+// span is the front's step over the span, not its steepest local slope.
+TEST(FieldMap, FlowUncertaintyReachesAsFarAsTheWaterMayHaveMoved) {
+  FieldMapConfig c = Config(10.0, 4.0);
+  c.flow_uncertainty_m_s = 0.1;
+  c.flow_error_time_s = 1000.0;  // about frozen over these ages: the reach along an axis about 0.1 a / sqrt(2)
+  const double b0 = 1e-4;
+  auto front = [&](FieldMap& m) {  // 10 north of i = 7.5, 11 south of it
+    for (std::size_t n = 0; n < kGrid.size(); ++n) m.SetCell(n, kGrid.Unlinear(n).i >= 8 ? 11.0 : 10.0, b0);
+  };
+  const std::size_t plateau = kGrid.Linear({3, 4, 1});  // 4.5 m from the front
+  FieldMap young(kGrid, c);
+  front(young);
+  young.Predict(FaceVelocities(kGrid), 2.0);  // reach 0: one cell either side, flat
+  EXPECT_DOUBLE_EQ(young.Variance(plateau), b0);
+  FieldMap aged(kGrid, c);
+  front(aged);
+  for (int s = 0; s < 40; ++s) aged.Predict(FaceVelocities(kGrid), 2.0);  // age 80 s
+  const double reach = std::sqrt(0.01 * 1000.0 * (78.0 + 1000.0 * std::expm1(-78.0 / 1000.0)));
+  ASSERT_GT(reach, 4.5);  // the last steps' span reached the front
+  EXPECT_GT(aged.Variance(plateau), 10 * b0);
+  // At the front after the same time: over the reach's span, not the one
+  // cell across the step (1 degC per m would have added ten times more).
+  const std::size_t edge = kGrid.Linear({7, 4, 1});
+  FieldMap narrow(kGrid, c);
+  front(narrow);
+  narrow.Predict(FaceVelocities(kGrid), 2.0);
+  EXPECT_NEAR(narrow.Variance(edge), b0 + TaylorGrowth(0.1, 1000.0, 0.0, 2.0) * 0.25, 1e-12);  // (1 / 2 m)^2
 }
 
 // The age of a cell's knowledge: a measurement makes it the

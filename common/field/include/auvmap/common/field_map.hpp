@@ -43,10 +43,13 @@
 /// cell's mean face velocity, trilinear between cells; water entering the
 /// grid is new), and a measurement makes it the information-weighted mean
 /// age of what the cell knew above the prior and of the new sample (age
-/// 0). The gradient is by central differences of the estimate, one-sided
-/// at the grid's walls, each squared difference less the two cells'
-/// variances, which it holds on average from their errors alone; applied
-/// after the transport.
+/// 0). The gradient is the estimate's difference across the span the
+/// water may have come from, one RMS displacement along each axis either
+/// side of the cell (at least one cell; fewer at a wall or before land):
+/// so it saturates as the error does, where the displacement outgrows the
+/// field's features; applied after the transport. What the error takes is
+/// knowledge above the prior: the estimate's departure from the prior mean
+/// shrinks with the information above the prior's.
 /// Why information form: knowledge moves with the water. In an
 /// incompressible flow with closed boundaries the scheme conserves total
 /// information to rounding, while interpolating B itself smears the few known
@@ -340,7 +343,7 @@ class FieldMap {
   // With a flow uncertainty: the age of each cell's knowledge, s, kept as
   // info_ is.
   std::vector<double> age_;
-  std::vector<double> scratch_theta_, scratch_var_, scratch_age_;  // FlowUncertaintyNoise's, CarryAge's
+  std::vector<double> scratch_theta_, scratch_age_;  // FlowUncertaintyNoise's, CarryAge's
   std::vector<std::uint8_t> land_;       // empty: no land
   std::vector<std::size_t> land_cells_;  // the land cells, in order
 };
