@@ -393,7 +393,7 @@ void RevokeAndListRevoked(const std::string& dir, const std::string& identity, i
     Run({"openssl", "ca", "-config", db + "ca.cnf", "-keyfile", dir + security::kCaKeyFile, "-cert",
          dir + security::kCaFile, "-revoke", dir + security::CertificateFile(identity), "-crl_reason", "keyCompromise"});
   Run({"openssl", "ca", "-config", db + "ca.cnf", "-keyfile", dir + security::kCaKeyFile, "-cert", dir + security::kCaFile,
-       "-gencrl", "-out", dir + "crl.pem"});
+       "-gencrl", "-out", dir + security::kRevocationFile});
 }
 
 // The files to a running mission's live view (POST /api/withdrawals).
@@ -412,8 +412,9 @@ void SendWithdrawals(const WithdrawOptions& o, std::ostream& log) {
   }
   c.set_connection_timeout(10);
   c.set_read_timeout(10);
-  const nlohmann::json body = {{"signed_list", ReadTextFile(o.dir + "/withdrawn.p7s", "withdrawal list")},
-                                {"crl", ReadTextFile(o.dir + "/crl.pem", "revocation list")}};
+  const nlohmann::json body = {
+      {"signed_list", ReadTextFile(o.dir + "/" + security::kWithdrawnFile, "withdrawal list")},
+      {"crl", ReadTextFile(o.dir + "/" + security::kRevocationFile, "revocation list")}};
   const auto r = c.Post("/api/withdrawals", {{"Authorization", "Bearer " + token}}, body.dump(), "application/json");
   if (!r) throw InputError("--send = " + o.send + ": no answer (" + httplib::to_string(r.error()) + ")");
   if (r->status != 200) throw InputError("--send = " + o.send + ": refused (" + std::to_string(r->status) + "): " + r->body);
@@ -435,8 +436,11 @@ int RunWithdraw(const WithdrawOptions& o, std::ostream& log) {
     throw InputError("--from-t = " + std::to_string(o.from_t_s) + ": must be a mission time >= 0 s");
   if (o.crl_days < 1 || o.crl_days > 36500)
     throw InputError("--crl-days = " + std::to_string(o.crl_days) + ": must be in [1, 36500]");
+  // The list's text beside its signed copy (withdrawn.p7s), each call the
+  // next revision.
+  const std::string text = dir + "withdrawn.txt";
   WithdrawalList list;
-  if (Exists(dir + "withdrawn.txt")) list = ParseWithdrawals(ReadTextFile(dir + "withdrawn.txt", "withdrawal list"), dir + "withdrawn.txt");
+  if (Exists(text)) list = ParseWithdrawals(ReadTextFile(text, "withdrawal list"), text);
   ++list.revision;
   std::string subject = Chomp(Run({"openssl", "x509", "-in", dir + security::CertificateFile(o.identity), "-noout",
                                    "-subject", "-nameopt", "RFC2253"}));
@@ -447,13 +451,13 @@ int RunWithdraw(const WithdrawOptions& o, std::ostream& log) {
     *it = w;
   else
     list.entries.push_back(w);
-  Write(dir + "withdrawn.txt", FormatWithdrawals(list));
-  Run({"openssl", "smime", "-sign", "-in", dir + "withdrawn.txt", "-text", "-out", dir + "withdrawn.p7s", "-signer",
+  Write(text, FormatWithdrawals(list));
+  Run({"openssl", "smime", "-sign", "-in", text, "-text", "-out", dir + security::kWithdrawnFile, "-signer",
        dir + security::kCaFile, "-inkey", dir + security::kCaKeyFile});
   RevokeAndListRevoked(dir, o.identity, o.crl_days);
   log << "auvmap withdraw: " << o.identity << " withdrawn from t = " << o.from_t_s << " s (revision " << list.revision
-      << ", " << list.entries.size() << " withdrawn): " << o.dir << "/withdrawn.p7s and " << o.dir
-      << "/crl.pem; deploy both into every participant's security directory\n";
+      << ", " << list.entries.size() << " withdrawn): " << o.dir << "/" << security::kWithdrawnFile << " and " << o.dir
+      << "/" << security::kRevocationFile << "; deploy both into every participant's security directory\n";
   if (!o.send.empty()) SendWithdrawals(o, log);
   return 0;
 }
