@@ -17,6 +17,10 @@ namespace {
 
 using internal::FormatNumber;
 
+// The weight of the variance's curvature over the span in a flow
+// uncertainty's growth (FlowUncertaintyNoise).
+constexpr double kEdgeWeight = 0.5;
+
 // Hot loops get one clone per x86-64 level (AVX-512, AVX2, baseline) and
 // the loader picks the best the CPU has. No clone fuses multiply-adds (the
 // library builds with -ffp-contract=off), so every clone rounds alike and
@@ -584,8 +588,13 @@ void FieldMap::FlowUncertaintyNoise(double dt_s) {
   // The estimates and variances before this step's growth, in scratch kept
   // from step to step (no allocation per prediction).
   std::vector<double>& theta = scratch_theta_;
+  std::vector<double>& var = scratch_var_;
   theta.resize(grid_.size());
-  for (std::size_t c = 0; c < theta.size(); ++c) theta[c] = Estimate(c);
+  var.resize(grid_.size());
+  for (std::size_t c = 0; c < theta.size(); ++c) {
+    theta[c] = Estimate(c);
+    var[c] = Variance(c);
+  }
   const double sigma = config_.flow_uncertainty_m_s;
   const double tau = config_.flow_error_time_s > 0.0 ? config_.flow_error_time_s : std::min(h[0], h[1]) / sigma;
   // Over [a, a + dt]: the integral of sigma^2 tau (1 - exp(-a / tau)).
@@ -596,25 +605,44 @@ void FieldMap::FlowUncertaintyNoise(double dt_s) {
   auto spread2 = [&](double a) { return sigma * sigma * tau * (a + tau * std::expm1(-a / tau)); };
   const double floor = 1.0 / config_.prior_variance, prior_y = config_.prior_mean * floor;
   const std::size_t sx = 1, sy = static_cast<std::size_t>(nx), sz = sy * static_cast<std::size_t>(ny);
-  // The squared slope along one axis at index i of n cells (stride s
-  // apart) over the span the water may have come from: the cells about
-  // one displacement (its RMS, `reach` metres, at least one cell) either
-  // side, fewer at a wall or before land, zero along an axis of one cell.
-  // Over a span the slope saturates as the error does: water displaced
-  // further than the field's features are wide differs by those features,
-  // not by the local slope times the distance. The estimates' difference
-  // is the error's own scale (what the displaced water differs from this
-  // cell's estimate by), so their variances are not taken off it.
-  auto slope2 = [&](std::size_t c, int i, int n, std::size_t s, double step, double reach) {
-    if (n == 1) return 0.0;
-    const int cells = std::max(1, static_cast<int>(std::lround(reach / step)));
+  // The span the water may have come from along one axis, at index i of n
+  // cells (stride s apart): the cells about one displacement (its RMS,
+  // `reach` metres, at least one cell) either side, fewer at a wall or
+  // before land, none along an axis of one cell.
+  struct Span {
+    std::size_t down, up;  // the span's ends (cells)
+    double hd, hu;         // their distances, m
+  };
+  auto span_of = [&](std::size_t c, int i, int n, std::size_t s, double step, double reach) {
     int down = 0, up = 0;
-    while (down < cells && i - down > 0 && !IsLand(c - static_cast<std::size_t>(down + 1) * s)) ++down;
-    while (up < cells && i + up + 1 < n && !IsLand(c + static_cast<std::size_t>(up + 1) * s)) ++up;
-    if (down + up == 0) return 0.0;
-    const double d = theta[c + static_cast<std::size_t>(up) * s] - theta[c - static_cast<std::size_t>(down) * s];
-    const double span = step * (down + up);
-    return d * d / (span * span);
+    if (n > 1) {
+      const int cells = std::max(1, static_cast<int>(std::lround(reach / step)));
+      while (down < cells && i - down > 0 && !IsLand(c - static_cast<std::size_t>(down + 1) * s)) ++down;
+      while (up < cells && i + up + 1 < n && !IsLand(c + static_cast<std::size_t>(up + 1) * s)) ++up;
+    }
+    return Span{c - static_cast<std::size_t>(down) * s, c + static_cast<std::size_t>(up) * s, step * down, step * up};
+  };
+  // The squared slope over the span. Over a span the slope saturates as
+  // the error does: water displaced further than the field's features are
+  // wide differs by those features, not by the local slope times the
+  // distance. The estimates' difference is the error's own scale (what the
+  // displaced water differs from this cell's estimate by), so their
+  // variances are not taken off it.
+  auto slope2 = [&](const Span& sp) {
+    const double width = sp.hd + sp.hu;
+    if (width == 0.0) return 0.0;
+    const double d = theta[sp.up] - theta[sp.down];
+    return d * d / (width * width);
+  };
+  // The variance's curvature over the span (mirrored at a wall): the water
+  // that came in brings its own variance, the prior's from beyond an edge
+  // of knowledge.
+  auto curvature = [&](std::size_t c, const Span& sp) {
+    if (sp.hd > 0.0 && sp.hu > 0.0)
+      return 2.0 * ((var[sp.up] - var[c]) / sp.hu + (var[sp.down] - var[c]) / sp.hd) / (sp.hu + sp.hd);
+    if (sp.hu > 0.0) return 2.0 * (var[sp.up] - var[c]) / (sp.hu * sp.hu);
+    if (sp.hd > 0.0) return 2.0 * (var[sp.down] - var[c]) / (sp.hd * sp.hd);
+    return 0.0;
   };
   for (int k = 0; k < nz; ++k)
     for (int j = 0; j < ny; ++j)
@@ -624,12 +652,20 @@ void FieldMap::FlowUncertaintyNoise(double dt_s) {
         // The error is horizontal: a vertical slope does not count.
         const std::size_t slot = Slot(c);
         const double a = age_[slot], reach = std::sqrt(spread2(a));
-        const double growth =
-            growth_of_age(a) * (slope2(c, i, nx, sx, h[0], reach) + slope2(c, j, ny, sy, h[1], reach));
+        const Span along_x = span_of(c, i, nx, sx, h[0], reach), along_y = span_of(c, j, ny, sy, h[1], reach);
+        // Taylor's second-order term, half the displacement's variance
+        // times the curvature, over a span as wide as the displacement
+        // itself counts an edge of knowledge twice: at half weight it
+        // follows the share of water from beyond the edge a Gaussian
+        // displacement gives (the unit test). Water less known than its
+        // surroundings gains no knowledge from them.
+        const double brought = std::max(0.0, kEdgeWeight * 0.5 * (curvature(c, along_x) + curvature(c, along_y)));
+        const double growth = growth_of_age(a) * (slope2(along_x) + slope2(along_y) + brought);
         if (growth > 0.0) {
           // What the error takes is knowledge above the prior: the estimate
           // goes back toward the prior mean as that knowledge goes (a cell
-          // left with the prior's information holds the prior's mean).
+          // left with the prior's information holds the prior's mean; at
+          // an edge of knowledge, the mixture's mean).
           const double before = info_[slot], y_before = y_[slot];
           NoiseRow(1, growth, floor, &info_[slot], &y_[slot]);
           y_[slot] = before > floor ? prior_y + (y_before - prior_y) * ((info_[slot] - floor) / (before - floor)) : prior_y;

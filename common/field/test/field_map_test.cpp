@@ -337,6 +337,43 @@ TEST(FieldMap, FlowUncertaintyReachesAsFarAsTheWaterMayHaveMoved) {
   EXPECT_NEAR(narrow.Variance(edge), b0 + TaylorGrowth(0.1, 1000.0, 0.0, 2.0) * 0.25, 1e-12);  // (1 / 2 m)^2
 }
 
+// At an edge of knowledge (known water beside unknown water of the same
+// estimate) the water that may have come from beyond the edge brings the
+// prior's variance: the closed form for a Gaussian displacement of RMS s
+// along the axis is the share Phi(-d / s) of water from beyond an edge d
+// away. The variance's curvature over the span, at half weight, follows
+// it to within 0.05 of the gap (at full weight it takes 0.37 to 0.52 where
+// Phi gives 0.25 to 0.37); the unknown water stays at the prior, and the
+// estimates, alike on both sides, stay.
+TEST(FieldMap, FlowUncertaintyBringsInTheVarianceFromBeyondAnEdgeOfKnowledge) {
+  const Grid3 line({80, 1, 1}, Vector3(1.0, 1.0, 1.0), Vector3::Zero());
+  FieldMapConfig c = Config(10.0, 0.3);
+  c.flow_uncertainty_m_s = 0.1;
+  c.flow_error_time_s = 50.0;
+  FieldMap map(line, c);
+  const int edge = 40;  // cells 0 .. 39 known, 40 .. 79 unknown
+  const double b0 = 0.01, prior = 0.3;
+  for (int i = 0; i < edge; ++i) map.SetCell(line.Linear({i, 0, 0}), 10.0, b0);
+  auto spread = [&](double a) { return std::sqrt(0.01 * 50.0 * (a + 50.0 * std::expm1(-a / 50.0))); };
+  for (const int back : {2, 4}) {
+    const double d = back - 0.5;  // from the cell's centre to the edge, m
+    FieldMap m = map;
+    double age = 0.0;
+    for (const double ratio : {1.5, 2.0, 3.0}) {
+      while (spread(age) < ratio * d) {
+        m.Predict(FaceVelocities(line), 1.0);
+        age += 1.0;
+      }
+      const std::size_t cell = line.Linear({edge - back, 0, 0});
+      const double share = (m.Variance(cell) - b0) / (prior - b0);
+      const double exact = 0.5 * std::erfc(d / (spread(age) * std::sqrt(2.0)));
+      EXPECT_NEAR(share, exact, 0.05) << back << " cells from the edge, s = " << spread(age) << " m";
+      EXPECT_DOUBLE_EQ(m.Variance(line.Linear({edge + back, 0, 0})), prior);
+      EXPECT_NEAR(m.Estimate(cell), 10.0, 1e-12);
+    }
+  }
+}
+
 // The age of a cell's knowledge: a measurement makes it the
 // information-weighted mean of what the cell knew above the prior (its old
 // age) and of the sample (0); it moves with the water; water entering the

@@ -343,7 +343,7 @@ class FieldMap {
   // With a flow uncertainty: the age of each cell's knowledge, s, kept as
   // info_ is.
   std::vector<double> age_;
-  std::vector<double> scratch_theta_, scratch_age_;  // FlowUncertaintyNoise's, CarryAge's
+  std::vector<double> scratch_theta_, scratch_var_, scratch_age_;  // FlowUncertaintyNoise's, CarryAge's
   std::vector<std::uint8_t> land_;       // empty: no land
   std::vector<std::size_t> land_cells_;  // the land cells, in order
 };
