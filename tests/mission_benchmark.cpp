@@ -46,6 +46,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
@@ -80,7 +81,8 @@ struct Outcome {
   // mission and over its final stage (80% to 90% of the variance removed).
   double attracted = 0, attracted_final = 0;
   double attracted_saturating = 0;  // the same after 90% of the best attainable information
-  double rmse = 0, consistency = 0;  // against the world's truth at the end
+  double rmse = 0;                     // against the world's truth at the end
+  std::optional<double> consistency;  // none while no cell counts as measured
 };
 
 constexpr std::array<double, 4> kInfoShares{0.8, 0.9, 0.95, 0.98};
@@ -242,7 +244,7 @@ Outcome Run(const Scenario& s, const VehicleParams& remus, PlannerKind kind, dou
   const fieldserver::MapMetrics final_metrics =
       fieldserver::Evaluate(map, mc, static_cast<std::uint64_t>(steps), world.t(), &truth_f);
   out.rmse = final_metrics.rmse.value_or(0.0);
-  out.consistency = final_metrics.consistency.value_or(0.0);
+  out.consistency = final_metrics.consistency;
   if (!g_variance_csv.empty()) {
     std::FILE* f = std::fopen(g_variance_csv.c_str(), "w");
     if (!f) {
@@ -399,10 +401,12 @@ int Main(int argc, char** argv) {
     if (!only.empty() && only != r.label) continue;
     const Outcome o = Run(s, remus, r.kind, r.flat);
     const std::string stage = o.t80 >= 0 && o.t90 >= 0 ? std::to_string(static_cast<int>(o.t90 - o.t80)) + " s" : "-";
-    std::printf("%-26s %12s %12s %12s %12s %9.2f%% %9.2f%% %12s %12s %12s %12s %6.1f ms %7.3f %7.2f %7.1f%% %7.1f%% %7.1f%%\n",
+    char nees[16] = "-";
+    if (o.consistency) std::snprintf(nees, sizeof nees, "%.2f", *o.consistency);
+    std::printf("%-26s %12s %12s %12s %12s %9.2f%% %9.2f%% %12s %12s %12s %12s %6.1f ms %7.3f %7s %7.1f%% %7.1f%% %7.1f%%\n",
                 r.label, T(o.t50).c_str(), T(o.t80).c_str(), T(o.t90).c_str(), stage.c_str(), 100.0 * o.final_share,
                 100.0 * o.final_info, T(o.t_info[0]).c_str(), T(o.t_info[1]).c_str(), T(o.t_info[2]).c_str(),
-                T(o.t_info[3]).c_str(), o.solve_ms, o.rmse, o.consistency, 100.0 * o.attracted, 100.0 * o.attracted_final,
+                T(o.t_info[3]).c_str(), o.solve_ms, o.rmse, nees, 100.0 * o.attracted, 100.0 * o.attracted_final,
                 100.0 * o.attracted_saturating);
   }
   return 0;

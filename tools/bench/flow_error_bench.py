@@ -19,7 +19,8 @@ the error goes on pushing the same water).
 Reported at the end of the mission: the share of the prior variance
 removed, region information (share of the best attainable, capped per
 cell at the sensor's noise), RMSE against the truth, and consistency (the mean
-normalised squared error of the measured cells; 1 is honest).
+normalised squared error of the measured cells, those under half the prior
+variance; 1 is honest; "-" while there are none).
 """
 import argparse
 import os
@@ -50,7 +51,8 @@ def run(bench, src, scenario, duration, fraction, length, matched, label, seed, 
     # The variance removed and the region information, then (after the
     # solve time) RMSE and consistency.
     removed, info = re.search(r"([0-9.]+%)\s+([0-9.]+%)", row[len(label):]).groups()
-    rmse, nees = re.search(r"ms\s+([0-9.]+)\s+([0-9.]+)", row).groups()
+    # (consistency "-": no cell counts as measured)
+    rmse, nees = re.search(r"ms\s+([0-9.]+)\s+([0-9.]+|-)\s", row).groups()
     return {"seconds": seconds, "removed": removed, "info": info, "rmse": rmse, "nees": nees,
             "rms": float(rms.group(1)) if rms else 0.0, "tau": float(tau.group(1)) if tau else 0.0}
 

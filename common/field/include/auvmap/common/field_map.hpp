@@ -47,7 +47,11 @@
 /// water may have come from, one RMS displacement along each axis either
 /// side of the cell (at least one cell; fewer at a wall or before land):
 /// so it saturates as the error does, where the displacement outgrows the
-/// field's features; applied after the transport. What the error takes is
+/// field's features; applied after the transport. The water that came in
+/// brings its own variance too: a quarter of the variance's curvature over
+/// the same span (mirrored at a wall) adds to |grad_h Theta|^2, never below
+/// zero, which at an edge of knowledge follows the share of water a
+/// Gaussian displacement brings from beyond it. What the error takes is
 /// knowledge above the prior: the estimate's departure from the prior mean
 /// shrinks with the information above the prior's.
 /// Why information form: knowledge moves with the water. In an
