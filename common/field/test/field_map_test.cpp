@@ -372,6 +372,16 @@ TEST(FieldMap, FlowUncertaintyBringsInTheVarianceFromBeyondAnEdgeOfKnowledge) {
       EXPECT_NEAR(m.Estimate(cell), 10.0, 1e-12);
     }
   }
+  // Land is no water that could have come in: beside it the known water
+  // keeps its variance, though land holds the prior's.
+  FieldMap coast = map;
+  std::vector<std::uint8_t> land(line.size(), 0);
+  for (int i = edge; i < 80; ++i) land[line.Linear({i, 0, 0})] = 1;
+  coast.SetLand(land);
+  for (int s = 0; s < 400; ++s) coast.Predict(FaceVelocities(line), 1.0);
+  ASSERT_GT(spread(400.0), 3.0 * 1.5);
+  EXPECT_DOUBLE_EQ(coast.Variance(line.Linear({edge - 2, 0, 0})), b0);
+  EXPECT_DOUBLE_EQ(coast.Variance(line.Linear({edge - 1, 0, 0})), b0);
 }
 
 // The age of a cell's knowledge: a measurement makes it the
