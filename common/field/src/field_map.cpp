@@ -210,6 +210,14 @@ void DiffuseRow(int n, const double* __restrict q, const double* __restrict ym, 
   out[n - 1] += at(n - 1, q[n - 2], q[n - 1]);
 }
 
+// The information I / (1 + growth I) of a cell of information I after a
+// process noise `growth` (B += growth), rounded as NoiseRow rounds it.
+inline double NoisedInformation(double i, double growth) {
+  const double g = 1.0 + growth * i;
+  const double inv = 1.0 / (i * g);  // 1 / (I (1 + growth I))
+  return i * (i * inv);
+}
+
 // Process noise over n cells: B += growth, i.e. I' = I / (1 + growth I),
 // Theta unchanged, never less known than the prior (I >= floor). One
 // division per cell.
@@ -651,7 +659,11 @@ void FieldMap::FlowUncertaintyNoise(double dt_s) {
                               static_cast<std::size_t>(k) * sz;
         // The error is horizontal: a vertical slope does not count.
         const std::size_t slot = Slot(c);
-        const double a = age_[slot], reach = std::sqrt(spread2(a));
+        const double a = age_[slot];
+        age_[slot] += dt_s;
+        // Water never known stays so (the prior's mean and variance).
+        if (info_[slot] == floor && y_[slot] == prior_y) continue;
+        const double reach = std::sqrt(spread2(a));
         const Span along_x = span_of(c, i, nx, sx, h[0], reach), along_y = span_of(c, j, ny, sy, h[1], reach);
         // Taylor's second-order term, half the displacement's variance
         // times the curvature, over a span as wide as the displacement
@@ -666,11 +678,11 @@ void FieldMap::FlowUncertaintyNoise(double dt_s) {
           // goes back toward the prior mean as that knowledge goes (a cell
           // left with the prior's information holds the prior's mean; at
           // an edge of knowledge, the mixture's mean).
-          const double before = info_[slot], y_before = y_[slot];
-          NoiseRow(1, growth, floor, &info_[slot], &y_[slot]);
-          y_[slot] = before > floor ? prior_y + (y_before - prior_y) * ((info_[slot] - floor) / (before - floor)) : prior_y;
+          const double before = info_[slot];
+          const double after = std::max(floor, NoisedInformation(before, growth));
+          y_[slot] = before > floor ? prior_y + (y_[slot] - prior_y) * ((after - floor) / (before - floor)) : prior_y;
+          info_[slot] = after;
         }
-        age_[slot] += dt_s;
       }
 }
 

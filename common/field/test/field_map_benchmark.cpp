@@ -85,6 +85,40 @@ BENCHMARK(BM_Predict)
     ->Args({100, 25, 16, 2, 1, 0})
     ->Unit(benchmark::kMillisecond);
 
+// The same step (the rotation, the default kernels) with a stated flow
+// uncertainty of 0.02 m/s persisting 500 s, on knowledge 300 s old: the
+// age carried with the water and the variance grown over a span of 4
+// cells either side. Each repetition starts from the same state.
+void BM_PredictFlowUncertainty(benchmark::State& state) {
+  const int nx = static_cast<int>(state.range(0)), ny = static_cast<int>(state.range(1)),
+            nz = static_cast<int>(state.range(2));
+  const Grid3 g({nx, ny, nz}, Vector3(1, 1, 1), Vector3::Zero());
+  const SolidBodyRotation rotation(nx / 2.0, ny / 2.0, 0.2 / (nx / 2.0));
+  FieldMapConfig cfg;
+  cfg.process_noise = 1e-4;
+  cfg.transport = HostTransportTuning();
+  cfg.flow_uncertainty_m_s = 0.02;
+  cfg.flow_error_time_s = 500.0;
+  FieldMap map(g, cfg);
+  for (std::size_t n = 0; n < g.size(); n += 7) map.SetCell(n, 1.0 + 1e-3 * static_cast<double>(n % 13), 0.01);
+  const FlowStep step(rotation.OnFaces(g, 0.0), 1.0, cfg);
+  for (int s = 0; s < 300; ++s) map.Predict(step);
+  const FieldMap::State aged = map.SaveState();
+  for (auto _ : state) {
+    state.PauseTiming();
+    map.RestoreState(aged);
+    state.ResumeTiming();
+    map.Predict(step);
+    benchmark::ClobberMemory();
+  }
+  state.counters["cells"] = static_cast<double>(g.size());
+}
+BENCHMARK(BM_PredictFlowUncertainty)
+    ->ComputeStatistics("min", Fastest)
+    ->Args({65, 43, 16})
+    ->Args({100, 100, 100})
+    ->Unit(benchmark::kMillisecond);
+
 // Preparing a step (reads every face): paid once for a steady flow.
 void BM_PrepareFlowStep(benchmark::State& state) {
   const Grid3 g({100, 100, 100}, Vector3(1, 1, 1), Vector3::Zero());
