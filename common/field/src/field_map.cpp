@@ -558,7 +558,9 @@ void FieldMap::CarryAge(const FlowStep& step) {
   const int n[3] = {grid_.nx(), grid_.ny(), grid_.nz()};
   std::vector<double>& old = scratch_age_;
   old.resize(grid_.size());
-  for (std::size_t c = 0; c < old.size(); ++c) old[c] = age_[Slot(c)];
+  ForEachRow([&](std::size_t first, std::size_t slot) {
+    for (std::size_t t = 0; t < nx_; ++t) old[first + t] = age_[slot + t];
+  });
   auto at = [&](int i, int j, int k) { return old[grid_.Linear({i, j, k})]; };
   std::size_t c = 0;
   for (int ck = 0; ck < n[2]; ++ck)
@@ -586,7 +588,8 @@ void FieldMap::CarryAge(const FlowStep& step) {
           const double far = along_x(lo[1], hi[2]) * (1 - w[1]) + along_x(hi[1], hi[2]) * w[1];
           age = near * (1 - w[2]) + far * w[2];
         }
-        age_[Slot(c)] = age;
+        age_[(static_cast<std::size_t>(cj) + static_cast<std::size_t>(ck) * static_cast<std::size_t>(n[1])) * stride_ +
+             static_cast<std::size_t>(ci)] = age;
       }
 }
 
@@ -599,10 +602,12 @@ void FieldMap::FlowUncertaintyNoise(double dt_s) {
   std::vector<double>& var = scratch_var_;
   theta.resize(grid_.size());
   var.resize(grid_.size());
-  for (std::size_t c = 0; c < theta.size(); ++c) {
-    theta[c] = Estimate(c);
-    var[c] = Variance(c);
-  }
+  ForEachRow([&](std::size_t first, std::size_t slot) {
+    for (std::size_t t = 0; t < nx_; ++t) {
+      theta[first + t] = y_[slot + t] / info_[slot + t];
+      var[first + t] = 1.0 / info_[slot + t];
+    }
+  });
   const double sigma = config_.flow_uncertainty_m_s;
   const double tau = config_.flow_error_time_s > 0.0 ? config_.flow_error_time_s : std::min(h[0], h[1]) / sigma;
   // Over [a, a + dt]: the integral of sigma^2 tau (1 - exp(-a / tau)).
@@ -624,7 +629,8 @@ void FieldMap::FlowUncertaintyNoise(double dt_s) {
   auto span_of = [&](std::size_t c, int i, int n, std::size_t s, double step, double reach) {
     int down = 0, up = 0;
     if (n > 1) {
-      const int cells = std::max(1, static_cast<int>(std::lround(reach / step)));
+      // (reach / step rounded half away from zero, as std::lround, without its call)
+      const int cells = std::max(1, static_cast<int>(reach / step + 0.5));
       while (down < cells && i - down > 0 && !IsLand(c - static_cast<std::size_t>(down + 1) * s)) ++down;
       while (up < cells && i + up + 1 < n && !IsLand(c + static_cast<std::size_t>(up + 1) * s)) ++up;
     }
@@ -658,7 +664,8 @@ void FieldMap::FlowUncertaintyNoise(double dt_s) {
         const std::size_t c = static_cast<std::size_t>(i) * sx + static_cast<std::size_t>(j) * sy +
                               static_cast<std::size_t>(k) * sz;
         // The error is horizontal: a vertical slope does not count.
-        const std::size_t slot = Slot(c);
+        const std::size_t slot = (static_cast<std::size_t>(j) + static_cast<std::size_t>(k) * static_cast<std::size_t>(ny)) * stride_ +
+                                 static_cast<std::size_t>(i);
         const double a = age_[slot];
         age_[slot] += dt_s;
         // Water never known stays so (the prior's mean and variance).
