@@ -46,11 +46,11 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <optional>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 

@@ -17,10 +17,6 @@ namespace {
 
 using internal::FormatNumber;
 
-// The weight of the variance's curvature over the span in a flow
-// uncertainty's growth (FlowUncertaintyNoise).
-constexpr double kEdgeWeight = 0.5;
-
 // Hot loops get one clone per x86-64 level (AVX-512, AVX2, baseline) and
 // the loader picks the best the CPU has. No clone fuses multiply-adds (the
 // library builds with -ffp-contract=off), so every clone rounds alike and
@@ -664,8 +660,8 @@ void FieldMap::FlowUncertaintyNoise(double dt_s) {
         const std::size_t c = static_cast<std::size_t>(i) * sx + static_cast<std::size_t>(j) * sy +
                               static_cast<std::size_t>(k) * sz;
         // The error is horizontal: a vertical slope does not count.
-        const std::size_t slot = (static_cast<std::size_t>(j) + static_cast<std::size_t>(k) * static_cast<std::size_t>(ny)) * stride_ +
-                                 static_cast<std::size_t>(i);
+        const std::size_t row = static_cast<std::size_t>(j) + static_cast<std::size_t>(k) * static_cast<std::size_t>(ny);
+        const std::size_t slot = row * stride_ + static_cast<std::size_t>(i);
         const double a = age_[slot];
         age_[slot] += dt_s;
         // Water never known stays so (the prior's mean and variance).
@@ -673,11 +669,12 @@ void FieldMap::FlowUncertaintyNoise(double dt_s) {
         const double reach = std::sqrt(spread2(a));
         const Span along_x = span_of(c, i, nx, sx, h[0], reach), along_y = span_of(c, j, ny, sy, h[1], reach);
         // Taylor's second-order term, half the displacement's variance
-        // times the curvature, over a span as wide as the displacement
-        // itself counts an edge of knowledge twice: at half weight it
-        // follows the share of water from beyond the edge a Gaussian
-        // displacement gives (the unit test). Water less known than its
-        // surroundings gains no knowledge from them.
+        // times the curvature, taken over a span as wide as the
+        // displacement itself, brings about half as much again as a
+        // Gaussian displacement brings from beyond an edge of knowledge;
+        // at half weight it follows that share (the unit test). Water less
+        // known than its surroundings gains no knowledge from them.
+        constexpr double kEdgeWeight = 0.5;
         const double brought = std::max(0.0, kEdgeWeight * 0.5 * (curvature(c, along_x) + curvature(c, along_y)));
         const double growth = growth_of_age(a) * (slope2(along_x) + slope2(along_y) + brought);
         if (growth > 0.0) {

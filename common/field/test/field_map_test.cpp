@@ -379,7 +379,7 @@ TEST(FieldMap, FlowUncertaintyBringsInTheVarianceFromBeyondAnEdgeOfKnowledge) {
   for (int i = edge; i < 80; ++i) land[line.Linear({i, 0, 0})] = 1;
   coast.SetLand(land);
   for (int s = 0; s < 400; ++s) coast.Predict(FaceVelocities(line), 1.0);
-  ASSERT_GT(spread(400.0), 3.0 * 1.5);
+  ASSERT_GT(spread(400.0), 3.0 * 1.5);  // the span has long reached past the edge
   EXPECT_DOUBLE_EQ(coast.Variance(line.Linear({edge - 2, 0, 0})), b0);
   EXPECT_DOUBLE_EQ(coast.Variance(line.Linear({edge - 1, 0, 0})), b0);
 }
