@@ -206,12 +206,16 @@ void DiffuseRow(int n, const double* __restrict q, const double* __restrict ym, 
   out[n - 1] += at(n - 1, q[n - 2], q[n - 1]);
 }
 
-// The information I / (1 + growth I) of a cell of information I after a
-// process noise `growth` (B += growth), rounded as NoiseRow rounds it.
-inline double NoisedInformation(double i, double growth) {
+// A process noise `growth` (B += growth) on a cell of information I:
+// g = 1 + growth I, inv = 1 / (I g), and the new information
+// next = I / (1 + growth I), with one division.
+struct Noised {
+  double g, inv, next;
+};
+inline Noised Noise(double i, double growth) {
   const double g = 1.0 + growth * i;
-  const double inv = 1.0 / (i * g);  // 1 / (I (1 + growth I))
-  return i * (i * inv);
+  const double inv = 1.0 / (i * g);
+  return {g, inv, i * (i * inv)};
 }
 
 // Process noise over n cells: B += growth, i.e. I' = I / (1 + growth I),
@@ -221,13 +225,11 @@ AUVMAP_VECTOR_CLONES
 void NoiseRow(std::size_t n, double growth, double floor, double* __restrict info, double* __restrict y) {
   for (std::size_t t = 0; t < n; ++t) {
     const double i = info[t];
-    const double g = 1.0 + growth * i;
-    const double inv = 1.0 / (i * g);  // 1 / (I (1 + growth I))
-    const double next = i * (i * inv);
-    const double keep_factor = i * inv, floor_factor = floor * (g * inv);
-    const bool keep = next >= floor;
+    const Noised d = Noise(i, growth);
+    const double keep_factor = i * d.inv, floor_factor = floor * (d.g * d.inv);
+    const bool keep = d.next >= floor;
     y[t] *= keep ? keep_factor : floor_factor;
-    info[t] = keep ? next : floor;
+    info[t] = keep ? d.next : floor;
   }
 }
 
@@ -560,7 +562,9 @@ void FieldMap::CarryAge(const FlowStep& step) {
   auto at = [&](int i, int j, int k) { return old[grid_.Linear({i, j, k})]; };
   std::size_t c = 0;
   for (int ck = 0; ck < n[2]; ++ck)
-    for (int cj = 0; cj < n[1]; ++cj)
+    for (int cj = 0; cj < n[1]; ++cj) {
+      const std::size_t row = static_cast<std::size_t>(cj) + static_cast<std::size_t>(ck) * static_cast<std::size_t>(n[1]);
+      const std::size_t first_slot = row * stride_;
       for (int ci = 0; ci < n[0]; ++ci, ++c) {
         const int idx[3] = {ci, cj, ck};
         int lo[3], hi[3];
@@ -584,9 +588,9 @@ void FieldMap::CarryAge(const FlowStep& step) {
           const double far = along_x(lo[1], hi[2]) * (1 - w[1]) + along_x(hi[1], hi[2]) * w[1];
           age = near * (1 - w[2]) + far * w[2];
         }
-        age_[(static_cast<std::size_t>(cj) + static_cast<std::size_t>(ck) * static_cast<std::size_t>(n[1])) * stride_ +
-             static_cast<std::size_t>(ci)] = age;
+        age_[first_slot + static_cast<std::size_t>(ci)] = age;
       }
+    }
 }
 
 void FieldMap::FlowUncertaintyNoise(double dt_s) {
@@ -655,13 +659,14 @@ void FieldMap::FlowUncertaintyNoise(double dt_s) {
     return 0.0;
   };
   for (int k = 0; k < nz; ++k)
-    for (int j = 0; j < ny; ++j)
+    for (int j = 0; j < ny; ++j) {
+      const std::size_t first = static_cast<std::size_t>(j) * sy + static_cast<std::size_t>(k) * sz;
+      const std::size_t row = static_cast<std::size_t>(j) + static_cast<std::size_t>(k) * static_cast<std::size_t>(ny);
+      const std::size_t first_slot = row * stride_;
       for (int i = 0; i < nx; ++i) {
-        const std::size_t c = static_cast<std::size_t>(i) * sx + static_cast<std::size_t>(j) * sy +
-                              static_cast<std::size_t>(k) * sz;
+        const std::size_t c = first + static_cast<std::size_t>(i) * sx;
+        const std::size_t slot = first_slot + static_cast<std::size_t>(i);
         // The error is horizontal: a vertical slope does not count.
-        const std::size_t row = static_cast<std::size_t>(j) + static_cast<std::size_t>(k) * static_cast<std::size_t>(ny);
-        const std::size_t slot = row * stride_ + static_cast<std::size_t>(i);
         const double a = age_[slot];
         age_[slot] += dt_s;
         // Water never known stays so (the prior's mean and variance).
@@ -683,11 +688,12 @@ void FieldMap::FlowUncertaintyNoise(double dt_s) {
           // left with the prior's information holds the prior's mean; at
           // an edge of knowledge, the mixture's mean).
           const double before = info_[slot];
-          const double after = std::max(floor, NoisedInformation(before, growth));
+          const double after = std::max(floor, Noise(before, growth).next);
           y_[slot] = before > floor ? prior_y + (y_[slot] - prior_y) * ((after - floor) / (before - floor)) : prior_y;
           info_[slot] = after;
         }
       }
+    }
 }
 
 void FieldMap::Transport(const FlowStep& step, double growth) {
